@@ -1,0 +1,1 @@
+# can: see docs/architecture.md. Targets are added by the issue that builds this room.

@@ -1,0 +1,1 @@
+# firmware: see docs/architecture.md. Targets are added by the issue that builds this room.

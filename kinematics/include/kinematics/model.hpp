@@ -1,0 +1,66 @@
+#pragma once
+// The Kinova JACO2 6-DOF (J2N6S200) model: classic DH constants with the Kinova angle mapping,
+// the tool frame, joint limits and the collision geometry of every link. Constants only; the
+// per-cycle scratch lives in kinematics::Data (data.hpp).
+#include <array>
+
+#include "kinematics/types.hpp"
+
+namespace kinematics {
+
+// One row of the classic DH table: T_i = Rz(theta) * Tz(d) * Tx(a) * Rx(alpha), with
+// theta = sign * q_i + offset mapping the actuator angle q_i (Kinova API angle, radians).
+struct DhRow {
+  double alpha;
+  double a;
+  double d;
+  double theta_sign;
+  double theta_offset;
+};
+
+struct JointLimit {
+  bool continuous;   // true: no position limit
+  double lower;      // rad (ignored when continuous)
+  double upper;      // rad
+  double max_speed;  // rad/s
+};
+
+// Collision geometry rigidly attached to link `link` (1..6: the body moved by joints 1..link).
+// Capsule: segment a-b (in the link's DH frame) swept by `radius`. Box: centre `a`, axes given by
+// the columns of `rotation`, half extents `half_extents` (all in the link's DH frame).
+enum class BodyShape { kCapsule, kBox };
+
+struct LinkBody {
+  const char* name;
+  int link;
+  BodyShape shape;
+  Vec3 a;
+  Vec3 b;
+  double radius;
+  Mat3 rotation;
+  Vec3 half_extents;
+};
+
+inline constexpr int kMaxBodies = 10;
+
+struct Model {
+  std::array<DhRow, kDof> dh;
+  std::array<JointLimit, kDof> limits;
+  Iso3 tool;  // tool (end-effector) frame relative to DH frame 6
+  std::array<LinkBody, kMaxBodies> bodies;
+  int num_bodies;
+};
+
+// The J2N6S200 as published (see docs/kinematics.md for every number and its source).
+// `hand` chooses the hand geometry: kFine models the palm as a box and the two fingers as thin
+// capsules (needed to get between the paper's spheres); kCoarse is one 6 cm capsule.
+enum class HandModel { kFine, kCoarse };
+Model j2n6s200(HandModel hand = HandModel::kFine) noexcept;
+
+// Wrap an angle to (-pi, pi].
+double wrap_angle(double a) noexcept;
+
+// True when q is inside every position limit (continuous joints always are) and finite.
+bool within_limits(const Model& model, const JointVector& q, double margin = 0.0) noexcept;
+
+}  // namespace kinematics

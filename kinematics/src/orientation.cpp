@@ -1,0 +1,76 @@
+#include "kinematics/orientation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace kinematics {
+
+Mat3 matrix_from_euler_xyz(const Vec3& abc) noexcept {
+  return (Eigen::AngleAxisd(abc.x(), Vec3::UnitX()) * Eigen::AngleAxisd(abc.y(), Vec3::UnitY()) *
+          Eigen::AngleAxisd(abc.z(), Vec3::UnitZ()))
+      .toRotationMatrix();
+}
+
+Vec3 euler_xyz_from_matrix(const Mat3& r) noexcept {
+  // R = Rx(a) Ry(b) Rz(c):
+  //   R(0,2) = sin b, R(0,0) = cos b cos c, R(0,1) = -cos b sin c,
+  //   R(1,2) = -sin a cos b, R(2,2) = cos a cos b.
+  const double sb = std::clamp(r(0, 2), -1.0, 1.0);
+  const double cb = std::hypot(r(0, 0), r(0, 1));
+  if (cb > 1e-12) {
+    return {std::atan2(-r(1, 2), r(2, 2)), std::atan2(sb, cb), std::atan2(-r(0, 1), r(0, 0))};
+  }
+  // Gimbal lock (b = +-pi/2): only a + c or a - c is defined. With c = 0, R = Rx(a) Ry(b) has
+  // R(2,1) = sin a and R(1,1) = cos a.
+  const double half_pi = std::numbers::pi / 2.0;
+  return {std::atan2(r(2, 1), r(1, 1)), sb > 0.0 ? half_pi : -half_pi, 0.0};
+}
+
+Quat quaternion_from_euler_xyz(const Vec3& abc) noexcept {
+  return Quat(Eigen::AngleAxisd(abc.x(), Vec3::UnitX()) * Eigen::AngleAxisd(abc.y(), Vec3::UnitY()) *
+              Eigen::AngleAxisd(abc.z(), Vec3::UnitZ()));
+}
+
+Vec3 euler_xyz_from_quaternion(const Quat& q) noexcept {
+  return euler_xyz_from_matrix(q.normalized().toRotationMatrix());
+}
+
+AxisAngle rotation_between(const Vec3& from, const Vec3& to) noexcept {
+  const double nf = from.norm();
+  const double nt = to.norm();
+  if (!(nf > 1e-15) || !(nt > 1e-15) || !std::isfinite(nf) || !std::isfinite(nt)) {
+    return {Vec3::UnitZ(), 0.0};
+  }
+  const Vec3 a = from / nf;
+  const Vec3 b = to / nt;
+  const Vec3 c = a.cross(b);
+  const double s = c.norm();
+  const double cosine = a.dot(b);
+  const double angle = std::atan2(s, cosine);  // robust at both ends, in [0, pi]
+  if (s > 1e-12) {
+    return {c / s, angle};
+  }
+  if (cosine > 0.0) {
+    return {Vec3::UnitZ(), 0.0};
+  }
+  // Antiparallel: any axis orthogonal to a; take the one built from a's smallest component.
+  Eigen::Index k = 0;
+  a.cwiseAbs().minCoeff(&k);
+  Vec3 e = Vec3::Zero();
+  e[k] = 1.0;
+  return {a.cross(e).normalized(), std::numbers::pi};
+}
+
+Vec3 rotation_vector(const Mat3& r) noexcept {
+  const Eigen::AngleAxisd aa(r);
+  double angle = aa.angle();
+  Vec3 axis = aa.axis();
+  if (angle > std::numbers::pi) {
+    angle = 2.0 * std::numbers::pi - angle;
+    axis = -axis;
+  }
+  return axis * angle;
+}
+
+}  // namespace kinematics

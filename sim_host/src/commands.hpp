@@ -1,0 +1,15 @@
+#pragma once
+// The subcommands of ivpf-sim. Each lives in its own cmd_*.cpp and registers itself on the app;
+// its callback sets the process exit code through `exit_code`.
+#include <CLI/CLI.hpp>
+
+namespace sim::cli {
+
+// Exit codes shared by every subcommand.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;   // the run itself failed (e.g. a scenario did not arrive)
+inline constexpr int kExitUsage = 2;     // bad command line or malformed input
+
+void add_fk_command(CLI::App& app, int& exit_code);
+
+}  // namespace sim::cli
