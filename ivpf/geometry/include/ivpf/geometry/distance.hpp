@@ -1,0 +1,41 @@
+#pragma once
+// Signed distance between two convex shapes, with witness points and normal.
+// Nothing here allocates or throws.
+#include "ivpf/geometry/shapes.hpp"
+
+namespace ivpf::geometry {
+
+enum class DistanceStatus : std::uint8_t {
+  kOk = 0,
+  kDegenerateInput,  // e.g. negative radius, empty hull, non-orthonormal box rotation
+  kInvalidInput,     // NaN or infinite coordinates
+  kIterationCap,     // GJK/EPA hit its iteration bound; the result is the best found so far
+};
+
+const char* to_string(DistanceStatus s) noexcept;
+
+struct DistanceResult {
+  // Signed distance: > 0 separated, 0 touching, < 0 overlapping (minus the penetration depth).
+  double distance = 0.0;
+  Vec3 point_a = Vec3::Zero();  // witness point on (the surface of) shape a
+  Vec3 point_b = Vec3::Zero();  // witness point on (the surface of) shape b
+  // Unit normal from a towards b: moving b along +normal by -distance separates an overlap; for a
+  // separated pair normal = (point_b - point_a) / distance.
+  Vec3 normal = Vec3::UnitX();
+  DistanceStatus status = DistanceStatus::kOk;
+  int iterations = 0;  // GJK/EPA iterations used (0 for closed forms)
+};
+
+// Generic entry point: dispatches to the closed forms (sphere/capsule pairs) or GJK (anything with
+// a box or a hull), and to the penetration-depth solver when the pair overlaps.
+DistanceResult distance(const Shape& a, const Shape& b) noexcept;
+
+// Typed entry points (no dispatch), for the hot path.
+DistanceResult distance(const Sphere& a, const Sphere& b) noexcept;
+DistanceResult distance(const Capsule& a, const Sphere& b) noexcept;
+DistanceResult distance(const Capsule& a, const Capsule& b) noexcept;
+DistanceResult distance(const Capsule& a, const Box& b) noexcept;
+DistanceResult distance(const Sphere& a, const Box& b) noexcept;
+DistanceResult distance(const Box& a, const Box& b) noexcept;
+
+}  // namespace ivpf::geometry
