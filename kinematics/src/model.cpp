@@ -91,11 +91,13 @@ Model j2n6s200(HandModel hand) noexcept {
     // Palm: 0.115 m from the joint-6 actuator to the finger bases, +-0.0543 x +-0.0315 m.
     m.bodies[static_cast<std::size_t>(n++)] =
         box("palm", 6, Vec3(0.0, 0.0, -kD6 + 0.0575), Vec3(0.0543, 0.0315, 0.0575));
-    // Fingers: bases at (+-0.03095, -0.0025, -0.04518), closing towards the tool point.
+    // Fingers: bases at the URDF's (-0.0025, +-0.03095, -0.11482) in link_6, which is
+    // (+-0.03095, -0.0025, 0.11482 - D6) in DH frame 6; closing towards the tool point.
+    const double finger_z = 0.11482 - kD6;
     m.bodies[static_cast<std::size_t>(n++)] = capsule(
-        "finger_1", 6, Vec3(0.031, -0.0025, -0.045), Vec3(0.012, -0.0025, 0.035), 0.010);
+        "finger_1", 6, Vec3(0.03095, -0.0025, finger_z), Vec3(0.012, -0.0025, 0.035), 0.010);
     m.bodies[static_cast<std::size_t>(n++)] = capsule(
-        "finger_2", 6, Vec3(-0.031, -0.0025, -0.045), Vec3(-0.012, -0.0025, 0.035), 0.010);
+        "finger_2", 6, Vec3(-0.03095, -0.0025, finger_z), Vec3(-0.012, -0.0025, 0.035), 0.010);
   } else {
     m.bodies[static_cast<std::size_t>(n++)] =
         capsule("hand", 6, Vec3(0.0, 0.0, -kD6), Vec3(0.0, 0.0, 0.04), 0.06);

@@ -14,12 +14,21 @@ Mat3 matrix_from_euler_xyz(const Vec3& abc) noexcept {
 
 Vec3 euler_xyz_from_matrix(const Mat3& r) noexcept {
   // R = Rx(a) Ry(b) Rz(c):
-  //   R(0,2) = sin b, R(0,0) = cos b cos c, R(0,1) = -cos b sin c,
-  //   R(1,2) = -sin a cos b, R(2,2) = cos a cos b.
+  //   R(0,2) = sin b, R(1,2) = -sin a cos b, R(2,2) = cos a cos b.
+  // a comes from the last column; then M = Rx(a)^T R = Ry(b) Rz(c) has the well-conditioned row
+  // M(1,:) = (sin c, cos c, 0) and M(2,2) = cos b >= 0. Taking c from M rather than from R(0,0),
+  // R(0,1) (which carry the factor cos b) keeps R = Rx(a) Ry(b) Rz(c) to rounding even a hair away
+  // from gimbal lock, where a and c individually are ill-conditioned.
+  const double cb = std::hypot(r(1, 2), r(2, 2));
   const double sb = std::clamp(r(0, 2), -1.0, 1.0);
-  const double cb = std::hypot(r(0, 0), r(0, 1));
   if (cb > 1e-12) {
-    return {std::atan2(-r(1, 2), r(2, 2)), std::atan2(sb, cb), std::atan2(-r(0, 1), r(0, 0))};
+    const double a = std::atan2(-r(1, 2), r(2, 2));
+    const double ca = std::cos(a);
+    const double sa = std::sin(a);
+    const double m10 = ca * r(1, 0) + sa * r(2, 0);
+    const double m11 = ca * r(1, 1) + sa * r(2, 1);
+    const double m22 = -sa * r(1, 2) + ca * r(2, 2);
+    return {a, std::atan2(sb, m22), std::atan2(m10, m11)};
   }
   // Gimbal lock (b = +-pi/2): only a + c or a - c is defined. With c = 0, R = Rx(a) Ry(b) has
   // R(2,1) = sin a and R(1,1) = cos a.
