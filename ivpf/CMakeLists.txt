@@ -1,1 +1,21 @@
-# ivpf: see docs/architecture.md. Targets are added by the issue that builds this room.
+# ivpf/: the algorithm. geometry/ is the distance engine; the rest is the controller.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/geometry/CMakeLists.txt)
+  add_subdirectory(geometry)
+endif()
+
+if(NOT TARGET ivpf::geometry)
+  message(STATUS "ivpf: distance engine not present yet, controller not built")
+  return()
+endif()
+
+add_library(ivpf STATIC
+  src/parameters.cpp
+  src/attractive_field.cpp
+  src/repulsive_field.cpp
+  src/tangential.cpp
+  src/damped_least_squares.cpp
+  src/controller.cpp)
+add_library(ivpf::ivpf ALIAS ivpf)
+target_include_directories(ivpf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(ivpf PUBLIC ivpf::kinematics ivpf::geometry)
+ivpf_strict(ivpf)

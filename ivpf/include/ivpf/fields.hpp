@@ -1,0 +1,93 @@
+#pragma once
+// The velocity fields of the IVPF (section 2 of the paper), one function per equation group.
+// Pure functions on fixed-size types: no heap, no exceptions.
+#include "ivpf/geometry/shapes.hpp"
+#include "ivpf/parameters.hpp"
+#include "kinematics/types.hpp"
+
+namespace ivpf {
+
+using kinematics::Mat3;
+using kinematics::Quat;
+using kinematics::Vec3;
+
+// The goal of the end effector: a position and, optionally, an orientation.
+struct Target {
+  Vec3 position = Vec3::Zero();
+  Quat orientation = Quat::Identity();
+  bool has_orientation = false;
+};
+
+// --- Attraction, eqs. (9)-(10) ------------------------------------------------------------------
+// Linear attractive velocity of the end effector at p towards the target position: zeta * rho_g
+// along the direction to the target inside rho_g0, constant speed zeta * s outside.
+Vec3 attractive_linear_velocity(const Parameters& p, const Vec3& ee, const Vec3& target) noexcept;
+
+// --- Attractive angular velocity, eq. (11) ------------------------------------------------------
+// r_ee: orientation of the tool frame; actuator: the joint-6 actuator point (tool point minus the
+// hand length along the approach axis z6). `aim` is what B points at: the target position for
+// eq. (11), the tangent point P_tan for the tangential mode.
+Vec3 attractive_angular_velocity(const Parameters& p, const Mat3& r_ee, const Vec3& actuator,
+                                 const Vec3& aim, const Target& target) noexcept;
+
+// --- Repulsion, eqs. (12)-(21) ------------------------------------------------------------------
+// Range of action rho_0 of an obstacle moving at speed v_obs, eq. (21).
+double range_of_action(const Parameters& p, double v_obs) noexcept;
+// Static velocity-direction factor sigma_s, eq. (13).
+double sigma_s(const Parameters& p, double theta_rob_tar, double v_obs) noexcept;
+// Dynamic velocity-direction factor sigma_d, eq. (14).
+double sigma_d(const Parameters& p, double theta_rob_vobs, double v_obs) noexcept;
+
+// The geometry of one (arm point, obstacle) pair that the repulsive field needs.
+struct RepulsiveGeometry {
+  Vec3 o_j;      // closest point on the arm
+  Vec3 p_j;      // closest point on the obstacle
+  Vec3 n_hat;    // unit vector from the obstacle towards the arm (gradient of rho_b wrt O_j)
+  double rho_b;  // signed distance (clamped to rho_min inside the field)
+  // d n_hat / d O_j: how the direction obstacle -> arm turns when O_j moves (zero on a box face,
+  // (I - n n^T) / (rho_b + R) near a sphere of radius R, ...). See obstacle_direction_jacobian().
+  Mat3 dn_do;
+};
+
+// Everything eq. (12)-(21) computes for one pair, for diagnostics and tests.
+struct RepulsiveTerms {
+  double rho_b = 0.0;         // the distance used (>= rho_min)
+  double rho_0 = 0.0;         // eq. (21)
+  double theta_rob_tar = 0.0; // angle between P_j->O_j and O_j->T (docs/ivpf.md, "angles")
+  double theta_rob_vobs = 0.0;// angle between O_j->P_j and V_obs
+  double sigma_s = 0.0;
+  double sigma_d = 0.0;
+  double exponent = 0.0;      // m (sigma_s + sigma_d), after clamping
+  bool exponent_clamped = false;
+  double potential = 0.0;     // U_rep, eq. (12)
+  double w1 = 0.0, w2 = 0.0, w3 = 0.0;  // eqs. (18)-(20)
+  Vec3 grad_rho = Vec3::Zero();          // nabla rho_b
+  Vec3 grad_theta_rob_tar = Vec3::Zero();
+  Vec3 grad_theta_rob_vobs = Vec3::Zero();
+  Vec3 velocity = Vec3::Zero();          // v_rep = -nabla U_rep, eq. (16)
+  bool in_range = false;                 // rho_b < rho_0
+};
+
+// Improved repulsive field, eqs. (12)-(21), at one pair. v_obs: obstacle velocity (m/s).
+RepulsiveTerms repulsive_field(const Parameters& p, const RepulsiveGeometry& g, const Vec3& target,
+                               const Vec3& v_obs) noexcept;
+
+// Plain VPF repulsion, eqs. (2) and (4): k (1/rho - 1/rho_0) / rho^2 along n_hat, rho_0 = rho_01.
+RepulsiveTerms vpf_repulsive_field(const Parameters& p, const RepulsiveGeometry& g) noexcept;
+
+// d n_hat / d O for the closest point p_j of `obstacle` to a point at distance rho_b along n_hat.
+Mat3 obstacle_direction_jacobian(const geometry::Shape& obstacle, const Vec3& p_j,
+                                 const Vec3& n_hat, double rho_b) noexcept;
+
+// --- Tangential velocity, eq. (22) --------------------------------------------------------------
+// True when the segment a-b crosses the box grown by `margin` on every side.
+bool segment_crosses_box(const Vec3& a, const Vec3& b, const geometry::Box& box,
+                         double margin) noexcept;
+// The tangent point P_tan for an end effector at ee going to target past the box (docs/ivpf.md,
+// "tangential velocity"). Returns false when no candidate is usable.
+bool tangent_point(const Parameters& p, const geometry::Box& box, const Vec3& ee,
+                   const Vec3& target, Vec3& p_tan) noexcept;
+// v_tan = (mu * rho_t + delta) along ee -> P_tan, eq. (22).
+Vec3 tangential_velocity(const Parameters& p, const Vec3& ee, const Vec3& p_tan) noexcept;
+
+}  // namespace ivpf

@@ -1,0 +1,93 @@
+#pragma once
+// Every parameter of the IVPF controller (and of the plain VPF baseline), with the equation of
+// the paper it belongs to. Table 1 of the paper is one named set; see docs/ivpf.md for what each
+// set does in the paper's experiments.
+
+namespace ivpf {
+
+// How the attractive angular velocity (eq. 11) chooses the direction B the hand turns to.
+enum class OrientationMode {
+  kNone,             // no angular attraction (plain VPF, eq. 5 with w_att = 0: hold orientation)
+  kPointAtTarget,    // A = hand approach axis z6, B = joint-6 actuator -> target direction
+  kFullOrientation,  // the target carries an orientation; the error rotation is R_t * R^T
+};
+
+// How the error rotation becomes an angular velocity.
+enum class AngularLaw {
+  kEulerXyz,        // the paper: Euler XYZ angles of the error rotation (eq. 11)
+  kRotationVector,  // axis * angle (log map), identical to first order, exact for large errors
+};
+
+struct Parameters {
+  // --- Attraction, eqs. (9)-(10) -----------------------------------------------------------
+  double zeta = 1.0;    // zeta [1/s]: attractive gain (linear region)
+  double rho_g0 = 0.1;  // rho_g0 [m]: switch from linear to constant speed
+  // s [m]: the constant-speed region gives |v| = zeta * s; s = rho_g0 makes v continuous at
+  // rho_g0. A negative value means "use rho_g0" (the default).
+  double s = -1.0;
+  // --- Attractive angular velocity, eq. (11) ------------------------------------------------
+  OrientationMode orientation = OrientationMode::kPointAtTarget;
+  AngularLaw angular_law = AngularLaw::kEulerXyz;
+  double zeta_a = 1.0;  // zeta_a [1/s]
+  double max_angular_speed = 1.0;  // [rad/s] saturation of w_att (0 = none)
+
+  // --- Repulsion, eqs. (12)-(21) ------------------------------------------------------------
+  double k = 0.01;    // k: repulsive gain
+  double m = 5.0;     // m: order of the exponential factor
+  double n = 10.0;    // n: exponent of eq. (13)
+  double a = 2.0;     // a: weight of theta_rob_tar, eq. (13)
+  double b = 5.0;     // b: weight of V_obs * theta_rob_Vobs, eq. (14)
+  double r = 200.0;   // r = 1 / V_ref [s/m], eq. (13)
+  double rho_01 = 0.15;  // rho_01 [m]: range of action of a static obstacle, eq. (21)
+  double rho_02 = 0.30;  // rho_02 [m]: range of action of a fast obstacle
+  double v_obs0 = 0.2;   // V_obs0 [m/s]: speed at which the range reaches rho_02
+  // Numerical safety: the exponent m * (sigma_s + sigma_d) is clamped to this value (the
+  // gradient of the clamped part is then zero). Table 1 literally reaches 31.4 (e^31 = 4e13).
+  double max_exponent = 30.0;
+  // Distances at or below this are treated as this (eq. 12 is singular at rho_b = 0).
+  double rho_min = 0.002;
+  // Upper bound of the repulsive linear speed of one (link, obstacle) pair [m/s] (0 = none).
+  double max_repulsive_speed = 0.0;
+  // Below this V_obs [m/s] an obstacle is static for eq. (21) (V_obs = 0 branch).
+  double v_static_epsilon = 1e-9;
+
+  // --- Tangential velocity, eq. (22) --------------------------------------------------------
+  bool tangential = true;
+  double mu = 1.0;             // mu [1/s]
+  double delta = 0.02;         // delta [m/s]
+  double wall_margin = 0.08;   // expansion of the box's side boundary [m]
+  double tangent_advance = 0.06;  // from the apex of the expanded boundary towards the back side
+  double tangent_activation = 0.30;  // start only when the end effector is this close to the box
+  double tangent_reach = 0.03;       // end when the end effector is this close to P_tan [m]
+  double attraction_weight_tangential = 0.1;  // weight of v_att while tangential is active
+  double min_tangent_height = 0.05;  // P_tan candidates below this z [m] are rejected (table)
+  double tangent_max_reach = 0.85;   // ... and those farther than this from the shoulder point
+
+  // --- Damped least squares, eqs. (24)-(26) --------------------------------------------------
+  double k_const = 0.02;     // k_const
+  double d_threshold = 1.45; // d_threshold [rad]: lambda = 0 once d_threshold + c >= pi/2
+  // Plain VPF has no singularity strategy; this fixed damping only keeps eq. (7) finite.
+  double vpf_damping = 1e-4;
+
+  // --- Limits --------------------------------------------------------------------------------
+  double joint_margin = 0.035;   // [rad] kept from every position limit
+  double limit_gain = 4.0;       // [1/s] speed towards a limit <= gain * remaining distance
+  double speed_scale = 1.0;      // fraction of the model's joint speed limits used
+  double max_joint_speed = 0.0;  // [rad/s] extra cap on every joint (0 = none), e.g. 15 deg/s
+
+  // --- Plain VPF baseline, eqs. (1)-(8) ------------------------------------------------------
+  bool vpf = false;  // true: linear attraction, no w_att, fixed rho_0 = rho_01, no direction
+                     // or velocity factors, no tangential velocity, fixed tiny damping
+};
+
+// The paper's Table 1 taken literally (zeta, k, m, n, a, b, r), other values as the defaults.
+Parameters table1() noexcept;
+// The set this project runs the paper's experiments with (docs/ivpf.md says why).
+Parameters tuned() noexcept;
+// Plain VPF with the same gains as tuned() (eqs. 1-8).
+Parameters vpf_baseline() noexcept;
+
+// Returns nullptr when every value is finite and in range, else a message naming the field.
+const char* validate(const Parameters& p) noexcept;
+
+}  // namespace ivpf

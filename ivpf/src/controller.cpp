@@ -1,0 +1,300 @@
+// The controller step: kinematics -> distances -> fields -> damped least squares -> limits.
+#include "ivpf/controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <variant>
+
+namespace ivpf {
+
+using kinematics::JointVector;
+
+const char* to_string(StepStatus s) noexcept {
+  switch (s) {
+    case StepStatus::kOk:
+      return "ok";
+    case StepStatus::kInvalidInput:
+      return "invalid input";
+    case StepStatus::kInvalidParameters:
+      return "invalid parameters";
+    case StepStatus::kDistanceFailure:
+      return "distance failure";
+  }
+  return "unknown";
+}
+
+bool make_model(const kinematics::Model& robot, const Parameters& params, Model& out,
+                const char** error) noexcept {
+  const char* msg = validate(params);
+  if (error != nullptr) {
+    *error = msg;
+  }
+  if (msg != nullptr) {
+    return false;
+  }
+  out.robot = robot;
+  out.params = params;
+  return true;
+}
+
+void update_link_bodies(const Model& model, Data& data) noexcept {
+  for (int i = 0; i < model.robot.num_bodies; ++i) {
+    const kinematics::LinkBody& b = model.robot.bodies[static_cast<std::size_t>(i)];
+    const kinematics::Iso3& f = data.kin.frames[static_cast<std::size_t>(b.link)];
+    if (b.shape == kinematics::BodyShape::kCapsule) {
+      data.bodies[static_cast<std::size_t>(i)] = geometry::Capsule{f * b.a, f * b.b, b.radius};
+    } else {
+      data.bodies[static_cast<std::size_t>(i)] =
+          geometry::Box{f * b.a, f.linear() * b.rotation, b.half_extents};
+    }
+  }
+}
+
+namespace {
+
+bool finite(const Vec3& v) { return v.allFinite(); }
+
+bool valid_input(const StepInput& in) noexcept {
+  if (!in.q.allFinite() || !finite(in.target.position) ||
+      !in.target.orientation.coeffs().allFinite()) {
+    return false;
+  }
+  if (in.num_obstacles < 0 || in.num_obstacles > kMaxObstacles) {
+    return false;
+  }
+  for (int j = 0; j < in.num_obstacles; ++j) {
+    if (!in.obstacles[static_cast<std::size_t>(j)].velocity.allFinite()) {
+      return false;
+    }
+  }
+  return true;
+}
+
+// Cuts joint speeds that would carry a joint past its position limit (minus the margin) and
+// scales the whole vector to the speed limits, keeping its direction.
+void apply_limits(const Model& model, const JointVector& q, JointVector& qdot,
+                  StepOutput& out) noexcept {
+  const Parameters& p = model.params;
+  out.position_limited_joints = 0;
+  for (int i = 0; i < kinematics::kDof; ++i) {
+    const kinematics::JointLimit& lim = model.robot.limits[static_cast<std::size_t>(i)];
+    if (lim.continuous) {
+      continue;
+    }
+    const double lo = lim.lower + p.joint_margin;
+    const double hi = lim.upper - p.joint_margin;
+    const double up = p.limit_gain * std::max(0.0, hi - q[i]);
+    const double down = -p.limit_gain * std::max(0.0, q[i] - lo);
+    const double clipped = std::clamp(qdot[i], down, up);
+    if (clipped != qdot[i]) {
+      qdot[i] = clipped;
+      out.position_limited_joints = static_cast<std::uint8_t>(out.position_limited_joints | (1U << i));
+      out.limits_mask |= kLimitPosition;
+    }
+  }
+  double scale = 1.0;
+  for (int i = 0; i < kinematics::kDof; ++i) {
+    double vmax = p.speed_scale * model.robot.limits[static_cast<std::size_t>(i)].max_speed;
+    if (p.max_joint_speed > 0.0) {
+      vmax = std::min(vmax, p.max_joint_speed);
+    }
+    const double mag = std::abs(qdot[i]);
+    if (mag > vmax) {
+      scale = std::min(scale, vmax / mag);
+    }
+  }
+  if (scale < 1.0) {
+    qdot *= scale;
+    out.limits_mask |= kLimitSpeed;
+  }
+  out.speed_scale = scale;
+}
+
+int find_obstacle_by_id(const StepInput& in, int id) noexcept {
+  for (int j = 0; j < in.num_obstacles; ++j) {
+    if (in.obstacles[static_cast<std::size_t>(j)].id == id) {
+      return j;
+    }
+  }
+  return -1;
+}
+
+// The tangential rule of section 2.4 (docs/ivpf.md, "tangential velocity"): starts when the
+// straight segment from the end effector to the target crosses an expanded box obstacle that
+// is within tangent_activation of the end effector; ends when the end effector comes within
+// tangent_reach of P_tan, when the segment is clear, or when the obstacle is gone.
+void update_tangential(const Model& model, Data& data, const StepInput& in, const Vec3& ee) noexcept {
+  const Parameters& p = model.params;
+  if (!p.tangential || p.vpf) {
+    data.reset();
+    return;
+  }
+  if (data.tangential_active) {
+    const int j = find_obstacle_by_id(in, data.tangential_obstacle_id);
+    const geometry::Box* box =
+        j >= 0 ? std::get_if<geometry::Box>(&in.obstacles[static_cast<std::size_t>(j)].shape)
+               : nullptr;
+    if (box == nullptr || !segment_crosses_box(ee, in.target.position, *box, p.wall_margin) ||
+        (ee - data.p_tan).norm() < p.tangent_reach) {
+      data.reset();
+    } else {
+      data.tangential_obstacle = j;
+      return;
+    }
+  }
+  for (int j = 0; j < in.num_obstacles; ++j) {
+    const Obstacle& ob = in.obstacles[static_cast<std::size_t>(j)];
+    const auto* box = std::get_if<geometry::Box>(&ob.shape);
+    if (box == nullptr || !segment_crosses_box(ee, in.target.position, *box, p.wall_margin)) {
+      continue;
+    }
+    const geometry::DistanceResult d = geometry::distance(geometry::Sphere{ee, 0.0}, *box);
+    if (d.status != geometry::DistanceStatus::kOk || d.distance > p.tangent_activation) {
+      continue;
+    }
+    Vec3 pt;
+    if (tangent_point(p, *box, ee, in.target.position, pt)) {
+      data.tangential_active = true;
+      data.tangential_obstacle = j;
+      data.tangential_obstacle_id = ob.id;
+      data.p_tan = pt;
+      return;
+    }
+  }
+}
+
+}  // namespace
+
+void step(const Model& model, Data& data, const StepInput& in, StepOutput& out) noexcept {
+  const Parameters& p = model.params;
+  out = StepOutput{};
+  out.num_obstacles = std::clamp(in.num_obstacles, 0, kMaxObstacles);
+  out.min_distance = std::numeric_limits<double>::infinity();
+  if (!valid_input(in)) {
+    out.status = StepStatus::kInvalidInput;
+    data.reset();
+    return;
+  }
+
+  // Kinematics: every frame, the link bodies in world, the tool Jacobian.
+  kinematics::forward_kinematics(model.robot, in.q, data.kin);
+  update_link_bodies(model, data);
+  kinematics::tool_jacobian(data.kin, data.jac_tool);
+  const kinematics::Iso3& tool = kinematics::tool_pose(data.kin);
+  const Vec3 ee = tool.translation();
+  const Vec3 actuator = ee - model.hand_length * tool.linear().col(2);
+  out.ee_position = ee;
+  out.d0 = (in.target.position - ee).norm();
+
+  // Attraction (eqs. 9-11, or eq. 3 and w = 0 for the plain VPF) and the tangential mode (22).
+  Vec3 aim = in.target.position;
+  if (p.vpf) {
+    out.v_att = p.zeta * (in.target.position - ee);  // eq. (3)
+    out.w_att.setZero();                              // eq. (5): VPF has no angular attraction
+  } else {
+    update_tangential(model, data, in, ee);
+    out.v_att = attractive_linear_velocity(p, ee, in.target.position);
+    if (data.tangential_active) {
+      out.tangential_active = true;
+      out.tangential_obstacle = data.tangential_obstacle;
+      out.p_tan = data.p_tan;
+      out.v_tan = tangential_velocity(p, ee, data.p_tan);
+      out.v_att = p.attraction_weight_tangential * out.v_att + out.v_tan;
+      aim = data.p_tan;
+    }
+    out.w_att = attractive_angular_velocity(p, tool.linear(), actuator, aim, in.target);
+  }
+  kinematics::Twist xdot;
+  xdot << out.v_att, out.w_att;
+  const DlsResult att =
+      p.vpf ? dls_twist_fixed(data.jac_tool, xdot, p.vpf_damping) : dls_twist(p, data.jac_tool, xdot);
+  out.qdot_att = att.qdot;
+  out.lambda_att = att.lambda;
+  out.c_att = att.c;
+
+  // Repulsion (eqs. 12-21, or eqs. 2 and 4), for every (link, obstacle) pair, mapped through the
+  // point Jacobian of O_j on that link (section 2.5).
+  out.qdot_rep.setZero();
+  for (int j = 0; j < out.num_obstacles; ++j) {
+    const Obstacle& ob = in.obstacles[static_cast<std::size_t>(j)];
+    ObstacleDiagnostics& diag = out.obstacles[static_cast<std::size_t>(j)];
+    diag.id = ob.id;
+    diag.rho_b = std::numeric_limits<double>::infinity();
+    const double rho_0 = p.vpf ? p.rho_01 : range_of_action(p, ob.velocity.norm());
+    for (int link = 1; link <= kinematics::kDof; ++link) {
+      // The closest body of this link to the obstacle.
+      geometry::DistanceResult best;
+      best.distance = std::numeric_limits<double>::infinity();
+      int best_body = -1;
+      for (int bi = 0; bi < model.robot.num_bodies; ++bi) {
+        if (model.robot.bodies[static_cast<std::size_t>(bi)].link != link) {
+          continue;
+        }
+        const geometry::DistanceResult d =
+            geometry::distance(data.bodies[static_cast<std::size_t>(bi)], ob.shape);
+        if (d.status == geometry::DistanceStatus::kInvalidInput ||
+            d.status == geometry::DistanceStatus::kDegenerateInput) {
+          diag.distance_status = d.status;
+          out.status = StepStatus::kDistanceFailure;
+          continue;
+        }
+        if (d.distance < best.distance) {
+          best = d;
+          best_body = bi;
+        }
+      }
+      if (best_body < 0) {
+        continue;
+      }
+      RepulsiveGeometry g;
+      g.o_j = best.point_a;
+      g.p_j = best.point_b;
+      g.n_hat = -best.normal;
+      g.rho_b = best.distance;
+      const bool closest = best.distance < diag.rho_b;
+      if (!(best.distance < rho_0) && !closest) {
+        continue;
+      }
+      RepulsiveTerms terms;
+      if (best.distance < rho_0) {
+        g.dn_do = p.vpf ? Mat3::Zero()
+                        : obstacle_direction_jacobian(ob.shape, g.p_j, g.n_hat, g.rho_b);
+        terms = p.vpf ? vpf_repulsive_field(p, g)
+                      : repulsive_field(p, g, in.target.position, ob.velocity);
+      } else {
+        terms.rho_b = best.distance;
+        terms.rho_0 = rho_0;
+      }
+      if (terms.in_range) {
+        ++diag.pairs_in_range;
+        kinematics::point_jacobian(data.kin, link, g.o_j, data.jac_point);
+        const DlsResult rep = p.vpf ? dls_point_fixed(data.jac_point, link, terms.velocity, p.vpf_damping)
+                                    : dls_point(p, data.jac_point, link, terms.velocity);
+        out.qdot_rep += rep.qdot;
+        out.max_lambda_rep = std::max(out.max_lambda_rep, rep.lambda);
+      }
+      if (closest) {
+        diag.rho_b = best.distance;
+        diag.link = link;
+        diag.body = best_body;
+        diag.o_j = g.o_j;
+        diag.p_j = g.p_j;
+        diag.terms = terms;
+      }
+    }
+    out.min_distance = std::min(out.min_distance, diag.rho_b);
+  }
+
+  JointVector qdot = out.qdot_att + out.qdot_rep;
+  if (!qdot.allFinite()) {
+    out.status = StepStatus::kInvalidInput;
+    out.qdot.setZero();
+    data.reset();
+    return;
+  }
+  apply_limits(model, in.q, qdot, out);
+  out.qdot = qdot;
+}
+
+}  // namespace ivpf

@@ -1,0 +1,81 @@
+#include <cmath>
+
+#include "ivpf/parameters.hpp"
+
+namespace ivpf {
+
+Parameters table1() noexcept {
+  Parameters p;
+  // Table 1 of the paper: zeta, k, m, n, a, b, r.
+  p.zeta = 0.1;
+  p.k = 0.01;
+  p.m = 5.0;
+  p.n = 10.0;
+  p.a = 2.0;
+  p.b = 5.0;
+  p.r = 200.0;
+  return p;
+}
+
+Parameters tuned() noexcept {
+  Parameters p;  // the defaults in parameters.hpp are the tuned set
+  return p;
+}
+
+Parameters vpf_baseline() noexcept {
+  Parameters p = tuned();
+  p.vpf = true;
+  p.orientation = OrientationMode::kNone;
+  p.tangential = false;
+  return p;
+}
+
+namespace {
+bool finite_nonneg(double v) { return std::isfinite(v) && v >= 0.0; }
+bool finite_pos(double v) { return std::isfinite(v) && v > 0.0; }
+}  // namespace
+
+const char* validate(const Parameters& p) noexcept {
+  if (!finite_pos(p.zeta)) return "zeta must be finite and > 0";
+  if (!finite_pos(p.rho_g0)) return "rho_g0 must be finite and > 0";
+  if (!std::isfinite(p.s)) return "s must be finite (negative: use rho_g0)";
+  if (!finite_nonneg(p.zeta_a)) return "zeta_a must be finite and >= 0";
+  if (!finite_nonneg(p.max_angular_speed)) return "max_angular_speed must be >= 0";
+  if (!finite_nonneg(p.k)) return "k must be finite and >= 0";
+  if (!finite_nonneg(p.m)) return "m must be finite and >= 0";
+  if (!finite_nonneg(p.n)) return "n must be finite and >= 0";
+  if (!finite_nonneg(p.a)) return "a must be finite and >= 0";
+  if (!finite_nonneg(p.b)) return "b must be finite and >= 0";
+  if (!finite_nonneg(p.r)) return "r (1/V_ref) must be finite and >= 0";
+  if (!finite_pos(p.rho_01)) return "rho_01 must be finite and > 0";
+  if (!(std::isfinite(p.rho_02) && p.rho_02 >= p.rho_01)) return "rho_02 must be >= rho_01";
+  if (!finite_pos(p.v_obs0)) return "v_obs0 must be finite and > 0";
+  if (!finite_pos(p.max_exponent) || p.max_exponent > 700.0)
+    return "max_exponent must be in (0, 700]";
+  if (!finite_pos(p.rho_min) || p.rho_min >= p.rho_01) return "rho_min must be in (0, rho_01)";
+  if (!finite_nonneg(p.max_repulsive_speed)) return "max_repulsive_speed must be >= 0";
+  if (!finite_nonneg(p.v_static_epsilon)) return "v_static_epsilon must be >= 0";
+  if (!finite_nonneg(p.mu)) return "mu must be finite and >= 0";
+  if (!finite_nonneg(p.delta)) return "delta must be finite and >= 0";
+  if (!finite_nonneg(p.wall_margin)) return "wall_margin must be finite and >= 0";
+  if (!std::isfinite(p.tangent_advance)) return "tangent_advance must be finite";
+  if (!finite_nonneg(p.tangent_activation)) return "tangent_activation must be >= 0";
+  if (!finite_pos(p.tangent_reach)) return "tangent_reach must be > 0";
+  if (!(std::isfinite(p.attraction_weight_tangential) && p.attraction_weight_tangential >= 0.0 &&
+        p.attraction_weight_tangential <= 1.0))
+    return "attraction_weight_tangential must be in [0, 1]";
+  if (!std::isfinite(p.min_tangent_height)) return "min_tangent_height must be finite";
+  if (!finite_pos(p.tangent_max_reach)) return "tangent_max_reach must be > 0";
+  if (!finite_pos(p.k_const)) return "k_const must be finite and > 0";
+  if (!(std::isfinite(p.d_threshold) && p.d_threshold >= 0.0 && p.d_threshold < 1.5707963))
+    return "d_threshold must be in [0, pi/2)";
+  if (!finite_nonneg(p.vpf_damping)) return "vpf_damping must be >= 0";
+  if (!finite_nonneg(p.joint_margin)) return "joint_margin must be >= 0";
+  if (!finite_pos(p.limit_gain)) return "limit_gain must be > 0";
+  if (!(std::isfinite(p.speed_scale) && p.speed_scale > 0.0 && p.speed_scale <= 1.0))
+    return "speed_scale must be in (0, 1]";
+  if (!finite_nonneg(p.max_joint_speed)) return "max_joint_speed must be >= 0";
+  return nullptr;
+}
+
+}  // namespace ivpf

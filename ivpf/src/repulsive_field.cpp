@@ -1,0 +1,181 @@
+// Improved repulsive field: eqs. (12)-(21), and the plain VPF repulsion of eqs. (2) and (4).
+// The derivation of the gradient is in docs/ivpf.md, "The repulsive gradient".
+#include <algorithm>
+#include <cmath>
+#include <variant>
+
+#include "ivpf/fields.hpp"
+
+namespace ivpf {
+namespace {
+
+constexpr double kSinEpsilon = 1e-9;
+
+// theta = angle(a, b) for unit a, b, and its gradient wrt O given da/dO and db/dO (both 3x3,
+// acting on dO). At sin(theta) ~ 0 the direction of the gradient is undefined: return zero.
+double angle_and_gradient(const Vec3& a, const Mat3& da_do, const Vec3& b, const Mat3& db_do,
+                          Vec3& grad) noexcept {
+  const double s = a.cross(b).norm();
+  const double c = a.dot(b);
+  const double theta = std::atan2(s, c);
+  if (s < kSinEpsilon) {
+    grad.setZero();
+    return theta;
+  }
+  // d cos(theta) / dO = da^T b + db^T a; d theta = -d cos(theta) / sin(theta).
+  grad = -(da_do.transpose() * b + db_do.transpose() * a) / s;
+  return theta;
+}
+
+}  // namespace
+
+double range_of_action(const Parameters& p, double v_obs) noexcept {
+  if (!(v_obs > p.v_static_epsilon)) {
+    return p.rho_01;  // eq. (21), V_obs = 0
+  }
+  if (v_obs > p.v_obs0) {
+    return p.rho_02;  // eq. (21), V_obs > V_obs0
+  }
+  return p.rho_01 + (p.rho_02 - p.rho_01) / p.v_obs0 * v_obs;  // eq. (21), 0 < V_obs <= V_obs0
+}
+
+double sigma_s(const Parameters& p, double theta_rob_tar, double v_obs) noexcept {
+  // Eq. (13): (a theta + (r V)^n) / (1 + r V)^n, written as a theta / (1 + rV)^n +
+  // (rV / (1 + rV))^n so that neither power overflows for a fast obstacle.
+  const double rv = p.r * v_obs;
+  const double inv = 1.0 / (1.0 + rv);
+  return p.a * theta_rob_tar * std::pow(inv, p.n) + std::pow(rv * inv, p.n);
+}
+
+double sigma_d(const Parameters& p, double theta_rob_vobs, double v_obs) noexcept {
+  return p.b * v_obs * theta_rob_vobs;  // eq. (14)
+}
+
+RepulsiveTerms repulsive_field(const Parameters& p, const RepulsiveGeometry& g, const Vec3& target,
+                               const Vec3& v_obs) noexcept {
+  RepulsiveTerms t;
+  const double speed = v_obs.norm();
+  t.rho_0 = range_of_action(p, speed);
+  t.rho_b = std::max(g.rho_b, p.rho_min);
+  if (!(g.rho_b < t.rho_0)) {
+    return t;  // eq. (12): U_rep = 0 outside rho_0
+  }
+  t.in_range = true;
+
+  // Angles (docs/ivpf.md, "angles"): theta_rob_tar between P_j->O_j (= n_hat) and O_j->T;
+  // theta_rob_Vobs between O_j->P_j (= -n_hat) and V_obs.
+  const Vec3 to_target = target - g.o_j;
+  const double dist_target = to_target.norm();
+  if (dist_target > 1e-12) {
+    const Vec3 g_hat = to_target / dist_target;
+    const Mat3 dg_do = -(Mat3::Identity() - g_hat * g_hat.transpose()) / dist_target;
+    t.theta_rob_tar = angle_and_gradient(g.n_hat, g.dn_do, g_hat, dg_do, t.grad_theta_rob_tar);
+  }
+  if (speed > p.v_static_epsilon) {
+    const Vec3 v_hat = v_obs / speed;
+    t.theta_rob_vobs =
+        angle_and_gradient(-g.n_hat, -g.dn_do, v_hat, Mat3::Zero(), t.grad_theta_rob_vobs);
+  }
+
+  t.sigma_s = sigma_s(p, t.theta_rob_tar, speed);
+  t.sigma_d = sigma_d(p, t.theta_rob_vobs, speed);
+  double x = p.m * (t.sigma_s + t.sigma_d);
+  if (x > p.max_exponent) {
+    x = p.max_exponent;
+    t.exponent_clamped = true;
+  }
+  t.exponent = x;
+  const double e = std::exp(x);
+  const double f = 1.0 / t.rho_b - 1.0 / t.rho_0;
+  const double s1 = p.k * f / (t.rho_b * t.rho_b);  // s_1 of eqs. (18)-(20)
+  const double s2 = 0.5 * p.k * f * f;              // s_2
+  t.potential = s2 * e;                             // eq. (12)
+  t.grad_rho = g.n_hat;
+
+  // -grad U = w1 grad(rho_b) - w2 grad(theta_rob_tar) - w3 grad(theta_rob_Vobs): eq. (16) with
+  // the paper's "Delta" read as the descent direction of each angle (docs/ivpf.md).
+  t.w1 = s1 * e;  // eq. (18)
+  if (!t.exponent_clamped) {
+    t.w2 = s2 * p.a * p.m * std::pow(1.0 / (1.0 + p.r * speed), p.n) * e;  // eq. (19)
+    t.w3 = s2 * p.m * p.b * speed * e;                                      // eq. (20)
+  }
+  t.velocity = t.w1 * t.grad_rho - t.w2 * t.grad_theta_rob_tar - t.w3 * t.grad_theta_rob_vobs;
+  const double vn = t.velocity.norm();
+  if (p.max_repulsive_speed > 0.0 && vn > p.max_repulsive_speed) {
+    t.velocity *= p.max_repulsive_speed / vn;
+  }
+  return t;
+}
+
+RepulsiveTerms vpf_repulsive_field(const Parameters& p, const RepulsiveGeometry& g) noexcept {
+  RepulsiveTerms t;
+  t.rho_0 = p.rho_01;
+  t.rho_b = std::max(g.rho_b, p.rho_min);
+  if (!(g.rho_b <= t.rho_0)) {
+    return t;  // eq. (2)
+  }
+  t.in_range = true;
+  const double f = 1.0 / t.rho_b - 1.0 / t.rho_0;
+  t.potential = 0.5 * p.k * f * f;            // eq. (2)
+  t.w1 = p.k * f / (t.rho_b * t.rho_b);       // eq. (4)
+  t.grad_rho = g.n_hat;
+  t.velocity = t.w1 * g.n_hat;
+  const double vn = t.velocity.norm();
+  if (p.max_repulsive_speed > 0.0 && vn > p.max_repulsive_speed) {
+    t.velocity *= p.max_repulsive_speed / vn;
+  }
+  return t;
+}
+
+Mat3 obstacle_direction_jacobian(const geometry::Shape& obstacle, const Vec3& p_j,
+                                 const Vec3& n_hat, double rho_b) noexcept {
+  const double rho = std::max(rho_b, 1e-9);
+  const Mat3 perp = Mat3::Identity() - n_hat * n_hat.transpose();
+  if (const auto* sp = std::get_if<geometry::Sphere>(&obstacle)) {
+    return perp / (rho + sp->radius);
+  }
+  if (const auto* cap = std::get_if<geometry::Capsule>(&obstacle)) {
+    const Vec3 core = p_j - cap->radius * n_hat;
+    const Vec3 ab = cap->b - cap->a;
+    const double len2 = ab.squaredNorm();
+    const double tpar = len2 > 0.0 ? (core - cap->a).dot(ab) / len2 : 0.0;
+    if (len2 > 0.0 && tpar > 1e-9 && tpar < 1.0 - 1e-9) {
+      const Vec3 e = ab / std::sqrt(len2);
+      return (perp - e * e.transpose()) / (rho + cap->radius);
+    }
+    return perp / (rho + cap->radius);
+  }
+  if (const auto* box = std::get_if<geometry::Box>(&obstacle)) {
+    const Vec3 local = box->rotation.transpose() * (p_j - box->center);
+    int clamped = 0;
+    int free_axis = -1;
+    for (int k = 0; k < 3; ++k) {
+      const double h = box->half_extents[k];
+      if (std::abs(local[k]) >= h - 1e-9 * std::max(1.0, h)) {
+        ++clamped;
+      } else {
+        free_axis = k;
+      }
+    }
+    if (clamped >= 3) {
+      return perp / rho;  // vertex: n turns like around a point
+    }
+    if (clamped == 2 && free_axis >= 0) {
+      const Vec3 e = box->rotation.col(free_axis);
+      return (perp - e * e.transpose()) / rho;  // edge: like around a line
+    }
+    return Mat3::Zero();  // face (or inside): n is the constant face normal
+  }
+  if (const auto* hull = std::get_if<geometry::ConvexHull>(&obstacle)) {
+    const Vec3 core = p_j - hull->radius * n_hat;
+    for (int i = 0; i < hull->count; ++i) {
+      if ((hull->vertices[static_cast<std::size_t>(i)] - core).norm() < 1e-9) {
+        return perp / (rho + hull->radius);
+      }
+    }
+    return Mat3::Zero();  // face or edge: treated as a face (docs/ivpf.md)
+  }
+  return Mat3::Zero();
+}
+
+}  // namespace ivpf
