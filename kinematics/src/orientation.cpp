@@ -58,7 +58,10 @@ AxisAngle rotation_between(const Vec3& from, const Vec3& to) noexcept {
   const double cosine = a.dot(b);
   const double angle = std::atan2(s, cosine);  // robust at both ends, in [0, pi]
   if (s > 1e-12) {
-    return {c / s, angle};
+    // a x b is orthogonal to a only to absolute rounding (~1e-16), which is large relative to |c|
+    // near antiparallel; project it out so that the rotation maps a onto b to rounding there too.
+    const Vec3 k = c - c.dot(a) * a;
+    return {k.normalized(), angle};
   }
   if (cosine > 0.0) {
     return {Vec3::UnitZ(), 0.0};

@@ -13,5 +13,5 @@ ivpf_add_test(NAME kinematics_kdl_oracle_test
 
 # Finite differences, orientation helpers, model sanity.
 ivpf_add_test(NAME kinematics_unit_test
-  SOURCES test_jacobian_fd.cpp
+  SOURCES test_jacobian_fd.cpp test_orientation.cpp
   LIBS kinematics_kdl_oracle)
