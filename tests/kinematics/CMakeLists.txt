@@ -13,5 +13,20 @@ ivpf_add_test(NAME kinematics_kdl_oracle_test
 
 # Finite differences, orientation helpers, model sanity.
 ivpf_add_test(NAME kinematics_unit_test
-  SOURCES test_jacobian_fd.cpp test_orientation.cpp
+  SOURCES test_jacobian_fd.cpp test_orientation.cpp test_model.cpp
   LIBS kinematics_kdl_oracle)
+
+# FK + all 7 Jacobians under the allocation counter: zero heap.
+ivpf_add_test(NAME kinematics_alloc_test
+  SOURCES test_alloc.cpp
+  LIBS ivpf::kinematics)
+target_include_directories(kinematics_alloc_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+
+# `ivpf-sim fk` as a user runs it (output values, exit codes, help).
+if(TARGET ivpf-sim)
+  ivpf_add_test(NAME sim_fk_cli_test
+    SOURCES test_cli_fk.cpp
+    LIBS kinematics_kdl_oracle)
+  target_compile_definitions(sim_fk_cli_test PRIVATE IVPF_SIM_BINARY="$<TARGET_FILE:ivpf-sim>")
+  add_dependencies(sim_fk_cli_test ivpf-sim)
+endif()

@@ -1,0 +1,171 @@
+// `ivpf-sim fk` as a user runs it: output values, exit codes, help. The binary's path comes in
+// as IVPF_SIM_BINARY (CMake's $<TARGET_FILE:ivpf-sim>).
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include <kdl/chainfksolverpos_recursive.hpp>
+
+#include "kinematics/forward_kinematics.hpp"
+#include "kinematics/orientation.hpp"
+#include "urdf_chain.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace kinematics;
+
+namespace {
+
+struct Run {
+  int exit_code;
+  std::string output;
+};
+
+// Runs `ivpf-sim ARGS`; stderr joins stdout unless `stdout_only`.
+Run run_sim(const std::string& args, bool stdout_only = false) {
+  const std::string cmd =
+      std::string("'") + IVPF_SIM_BINARY + "' " + args + (stdout_only ? " 2>/dev/null" : " 2>&1");
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (pipe == nullptr) {
+    return {-1, ""};
+  }
+  std::string out;
+  char buf[512];
+  size_t n = 0;
+  while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0) {
+    out.append(buf, n);
+  }
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+// Every number inside the JSON value that follows "key": (an array, possibly nested).
+std::vector<double> json_numbers(const std::string& json, const std::string& key) {
+  std::vector<double> v;
+  std::size_t i = json.find("\"" + key + "\":");
+  if (i == std::string::npos) {
+    return v;
+  }
+  i = json.find('[', i);
+  int depth = 0;
+  for (; i < json.size(); ++i) {
+    const char c = json[i];
+    if (c == '[') {
+      ++depth;
+    } else if (c == ']') {
+      if (--depth == 0) {
+        break;
+      }
+    } else if (c == '-' || (c >= '0' && c <= '9')) {
+      char* end = nullptr;
+      v.push_back(std::strtod(json.c_str() + i, &end));
+      i = static_cast<std::size_t>(end - json.c_str()) - 1;
+    }
+  }
+  return v;
+}
+
+bool contains(const std::string& s, const char* what) { return s.find(what) != std::string::npos; }
+
+}  // namespace
+
+TEST_GROUP(FkCli){};
+
+// Given Kinova's home configuration in degrees, when `fk --json` runs, then position, Euler XYZ and
+// the 7 DH frame origins are our FK's to the last digit printed (%.17g round-trips), and the pose
+// agrees with the URDF chain (KDL) to 0.1 mm.
+TEST(FkCli, JsonMatchesForwardKinematics) {
+  const Run r = run_sim("fk --deg 275 167.5 57 240 82.5 75 --json", true);
+  CHECK_EQUAL(0, r.exit_code);
+  const std::vector<double> pos = json_numbers(r.output, "position");
+  const std::vector<double> eul = json_numbers(r.output, "euler_xyz");
+  const std::vector<double> frames = json_numbers(r.output, "frames");
+  CHECK_EQUAL(3U, pos.size());
+  CHECK_EQUAL(3U, eul.size());
+  CHECK_EQUAL(21U, frames.size());
+  if (pos.size() != 3 || eul.size() != 3 || frames.size() != 21) {
+    return;
+  }
+  const double d2r = std::numbers::pi / 180.0;
+  JointVector q;
+  q << 275 * d2r, 167.5 * d2r, 57 * d2r, 240 * d2r, 82.5 * d2r, 75 * d2r;
+  const Model model = j2n6s200();
+  Data data;
+  forward_kinematics(model, q, data);
+  const Vec3 euler = euler_xyz_from_matrix(tool_pose(data).linear());
+  for (int k = 0; k < 3; ++k) {
+    DOUBLES_EQUAL(tool_pose(data).translation()[k], pos[static_cast<std::size_t>(k)], 1e-15);
+    DOUBLES_EQUAL(euler[k], eul[static_cast<std::size_t>(k)], 1e-15);
+  }
+  for (int f = 0; f <= kDof; ++f) {
+    for (int k = 0; k < 3; ++k) {
+      DOUBLES_EQUAL(data.frames[static_cast<std::size_t>(f)].translation()[k],
+                    frames[static_cast<std::size_t>(3 * f + k)], 1e-15);
+    }
+  }
+  const KDL::Chain chain = test::make_urdf_chain();
+  KDL::ChainFkSolverPos_recursive fk(chain);
+  KDL::Frame ee;
+  CHECK_EQUAL(0, fk.JntToCart(test::to_kdl(q), ee));
+  CHECK_TRUE((Vec3(pos[0], pos[1], pos[2]) - test::to_eigen(ee.p)).norm() < 1e-4);
+  CHECK_TRUE((matrix_from_euler_xyz(Vec3(eul[0], eul[1], eul[2])) - test::to_eigen(ee.M)).cwiseAbs().maxCoeff() < 1e-9);
+}
+
+// Given the same configuration in radians, --rad prints the same pose.
+TEST(FkCli, RadiansEqualDegrees) {
+  const Run deg = run_sim("fk --deg 90 180 180 0 0 0 --json", true);
+  const Run rad = run_sim("fk --rad 1.5707963267948966 3.141592653589793 3.141592653589793 0 0 0 --json", true);
+  CHECK_EQUAL(0, deg.exit_code);
+  CHECK_EQUAL(0, rad.exit_code);
+  const std::vector<double> a = json_numbers(deg.output, "position");
+  const std::vector<double> b = json_numbers(rad.output, "position");
+  CHECK_EQUAL(3U, a.size());
+  CHECK_EQUAL(3U, b.size());
+  for (std::size_t k = 0; k < a.size() && k < b.size(); ++k) {
+    DOUBLES_EQUAL(a[k], b[k], 1e-12);
+  }
+}
+
+// Given no --json, the pose is printed for people: position, Euler angles and the frames.
+TEST(FkCli, TextOutput) {
+  const Run r = run_sim("fk --deg 275 167.5 57 240 82.5 75");
+  CHECK_EQUAL(0, r.exit_code);
+  CHECK_TRUE(contains(r.output, "position"));
+  CHECK_TRUE(contains(r.output, "euler_xyz"));
+  CHECK_TRUE(contains(r.output, "frame 6"));
+}
+
+// Given a wrong number of angles, a non-number, a non-finite number, no angles or both units,
+// the tool says what is wrong and exits with 2.
+TEST(FkCli, BadInputExitsWithTwo) {
+  const char* bad[] = {
+      "fk --deg 1 2 3 4 5",           "fk --deg 1 2 3 4 5 6 7", "fk --deg 1 2 three 4 5 6",
+      "fk --rad 1 2 3 4 5 nan",       "fk --rad 1 2 3 4 5 inf", "fk",
+      "fk --deg 1 2 3 4 5 6 --rad 1 2 3 4 5 6", "fk --deg", "nonsense",
+  };
+  for (const char* args : bad) {
+    const Run r = run_sim(args);
+    if (r.exit_code != 2) {
+      std::printf("\n  `ivpf-sim %s` exited %d:\n%s\n", args, r.exit_code, r.output.c_str());
+    }
+    CHECK_EQUAL(2, r.exit_code);
+    CHECK_FALSE(r.output.empty());  // a message, not silence
+  }
+}
+
+// Given --help, the usage is printed and the exit code is 0.
+TEST(FkCli, HelpExitsWithZero) {
+  const Run top = run_sim("--help");
+  CHECK_EQUAL(0, top.exit_code);
+  CHECK_TRUE(contains(top.output, "fk"));
+  const Run fk = run_sim("fk --help");
+  CHECK_EQUAL(0, fk.exit_code);
+  CHECK_TRUE(contains(fk.output, "--deg"));
+  CHECK_TRUE(contains(fk.output, "--rad"));
+  CHECK_TRUE(contains(fk.output, "--json"));
+}
