@@ -1,1 +1,19 @@
-# can: see docs/architecture.md. Targets are added by the issue that builds this room.
+# can: SocketCAN, the CANopen codecs, the CiA 402 master and the CAN-backed hal (docs/can.md).
+# can_protocol is pure (no kernel, no I/O) so the firmware's tests and the emulators can use it
+# anywhere; can_socket adds SocketCAN.
+add_library(can_protocol STATIC
+  src/canopen.cpp
+  src/mapping.cpp
+  src/master.cpp
+  src/candump.cpp)
+add_library(ivpf::can_protocol ALIAS can_protocol)
+target_include_directories(can_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(can_protocol PUBLIC ivpf::hal)
+ivpf_strict(can_protocol)
+
+add_library(can_socket STATIC
+  src/socket.cpp
+  src/socket_bus.cpp)
+add_library(ivpf::can ALIAS can_socket)
+target_link_libraries(can_socket PUBLIC can_protocol)
+ivpf_strict(can_socket)

@@ -1,0 +1,93 @@
+#pragma once
+// CiA 402 drive profile: statusword decoding, controlword commands, and the objects this project
+// uses. Shared by the master (can/) and the drive emulator (sim_host/).
+#include <cstdint>
+
+#include "hal/joint_bus.hpp"
+
+namespace can::cia402 {
+
+namespace obj {
+inline constexpr std::uint16_t kErrorRegister = 0x1001;
+inline constexpr std::uint16_t kConsumerHeartbeat = 0x1016;  // sub 1: u32 (node << 16) | ms
+inline constexpr std::uint16_t kProducerHeartbeat = 0x1017;  // u16 ms
+inline constexpr std::uint16_t kErrorBehaviour = 0x1029;
+inline constexpr std::uint16_t kErrorCode = 0x603F;
+inline constexpr std::uint16_t kControlword = 0x6040;
+inline constexpr std::uint16_t kStatusword = 0x6041;
+inline constexpr std::uint16_t kModesOfOperation = 0x6060;
+inline constexpr std::uint16_t kModesDisplay = 0x6061;
+inline constexpr std::uint16_t kPositionActual = 0x6064;
+inline constexpr std::uint16_t kVelocityActual = 0x606C;
+inline constexpr std::uint16_t kTargetVelocity = 0x60FF;
+inline constexpr std::uint16_t kVelocityActual16 = 0x2100;  // manufacturer: i16, 0.1 mrad/s
+}  // namespace obj
+
+inline constexpr std::int8_t kModeCyclicSyncVelocity = 9;
+
+namespace cw {
+inline constexpr std::uint16_t kShutdown = 0x0006;
+inline constexpr std::uint16_t kSwitchOn = 0x0007;
+inline constexpr std::uint16_t kEnableOperation = 0x000F;
+inline constexpr std::uint16_t kDisableVoltage = 0x0000;
+inline constexpr std::uint16_t kQuickStop = 0x0002;
+inline constexpr std::uint16_t kFaultReset = 0x0080;  // rising edge of bit 7
+inline constexpr std::uint16_t kHalt = 0x0100;
+}  // namespace cw
+
+namespace sw {
+inline constexpr std::uint16_t kReadyToSwitchOn = 0x0001;
+inline constexpr std::uint16_t kSwitchedOn = 0x0002;
+inline constexpr std::uint16_t kOperationEnabled = 0x0004;
+inline constexpr std::uint16_t kFault = 0x0008;
+inline constexpr std::uint16_t kVoltageEnabled = 0x0010;
+inline constexpr std::uint16_t kQuickStop = 0x0020;  // active low: 0 = quick stop active
+inline constexpr std::uint16_t kSwitchOnDisabled = 0x0040;
+inline constexpr std::uint16_t kWarning = 0x0080;
+inline constexpr std::uint16_t kRemote = 0x0200;
+inline constexpr std::uint16_t kTargetReached = 0x0400;
+inline constexpr std::uint16_t kInternalLimit = 0x0800;
+}  // namespace sw
+
+// The state a statusword encodes (masks 0x4F / 0x6F as in CiA 402).
+constexpr hal::DriveState decode_state(std::uint16_t s) noexcept {
+  if ((s & 0x4FU) == 0x00U) return hal::DriveState::kNotReadyToSwitchOn;
+  if ((s & 0x4FU) == 0x40U) return hal::DriveState::kSwitchOnDisabled;
+  if ((s & 0x6FU) == 0x21U) return hal::DriveState::kReadyToSwitchOn;
+  if ((s & 0x6FU) == 0x23U) return hal::DriveState::kSwitchedOn;
+  if ((s & 0x6FU) == 0x27U) return hal::DriveState::kOperationEnabled;
+  if ((s & 0x6FU) == 0x07U) return hal::DriveState::kQuickStopActive;
+  if ((s & 0x4FU) == 0x0FU) return hal::DriveState::kFaultReactionActive;
+  if ((s & 0x4FU) == 0x08U) return hal::DriveState::kFault;
+  return hal::DriveState::kUnknown;
+}
+
+// The statusword state bits of a state (other bits zero).
+constexpr std::uint16_t encode_state(hal::DriveState s) noexcept {
+  switch (s) {
+    case hal::DriveState::kNotReadyToSwitchOn: return 0x0000;
+    case hal::DriveState::kSwitchOnDisabled: return 0x0040;
+    case hal::DriveState::kReadyToSwitchOn: return 0x0021;
+    case hal::DriveState::kSwitchedOn: return 0x0023;
+    case hal::DriveState::kOperationEnabled: return 0x0027;
+    case hal::DriveState::kQuickStopActive: return 0x0007;
+    case hal::DriveState::kFaultReactionActive: return 0x000F;
+    case hal::DriveState::kFault: return 0x0008;
+    default: return 0x0000;
+  }
+}
+
+// The controlword that takes a drive in `s` one transition closer to Operation enabled
+// (CiA 402 transitions 2, 3, 4); in Operation enabled it keeps it there.
+constexpr std::uint16_t next_enable_command(hal::DriveState s) noexcept {
+  switch (s) {
+    case hal::DriveState::kSwitchOnDisabled: return cw::kShutdown;        // -> ready to switch on
+    case hal::DriveState::kReadyToSwitchOn: return cw::kSwitchOn;         // -> switched on
+    case hal::DriveState::kSwitchedOn: return cw::kEnableOperation;       // -> operation enabled
+    case hal::DriveState::kOperationEnabled: return cw::kEnableOperation;
+    case hal::DriveState::kQuickStopActive: return cw::kQuickStop;        // stay until stopped
+    default: return cw::kDisableVoltage;
+  }
+}
+
+}  // namespace can::cia402
