@@ -1,0 +1,10 @@
+# Benchmarks (Google Benchmark). Each also runs briefly under ctest (label bench) so it cannot rot;
+# run the executable directly for real numbers.
+if(TARGET kinematics_kdl_oracle)
+  add_executable(bench_kinematics bench_kinematics.cpp)
+  target_link_libraries(bench_kinematics PRIVATE kinematics_kdl_oracle benchmark::benchmark)
+  ivpf_strict(bench_kinematics)
+  add_test(NAME bench_kinematics_smoke COMMAND bench_kinematics --benchmark_min_time=0.01)
+  set_tests_properties(bench_kinematics_smoke PROPERTIES LABELS bench TIMEOUT 120
+    PASS_REGULAR_EXPRESSION "kdl/ours ratio = [0-9]")
+endif()
