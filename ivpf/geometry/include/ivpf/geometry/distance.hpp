@@ -22,6 +22,8 @@ struct DistanceResult {
   // Unit normal from a towards b: moving b along +normal by -distance separates an overlap; for a
   // separated pair normal = (point_b - point_a) / distance.
   Vec3 normal = Vec3::UnitX();
+  // When status is kInvalidInput or kDegenerateInput: distance is NaN, the points are zero and the
+  // normal is UnitX (never a usable number). kIterationCap still carries a usable estimate.
   DistanceStatus status = DistanceStatus::kOk;
   int iterations = 0;  // GJK/EPA iterations used (0 for closed forms)
 };
@@ -37,5 +39,14 @@ DistanceResult distance(const Capsule& a, const Capsule& b) noexcept;
 DistanceResult distance(const Capsule& a, const Box& b) noexcept;
 DistanceResult distance(const Sphere& a, const Box& b) noexcept;
 DistanceResult distance(const Box& a, const Box& b) noexcept;
+DistanceResult distance(const Sphere& a, const ConvexHull& b) noexcept;
+DistanceResult distance(const Capsule& a, const ConvexHull& b) noexcept;
+DistanceResult distance(const Box& a, const ConvexHull& b) noexcept;
+DistanceResult distance(const ConvexHull& a, const ConvexHull& b) noexcept;
+
+// Input checks used by every entry point (exposed for callers that validate scenes up front):
+// kInvalidInput for NaN/Inf anywhere, kDegenerateInput for a negative radius or half extent, a box
+// rotation that is not orthonormal to 1e-6, or a hull with count outside [1, kMaxHullVertices].
+DistanceStatus validate(const Shape& s) noexcept;
 
 }  // namespace ivpf::geometry

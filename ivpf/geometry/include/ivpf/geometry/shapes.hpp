@@ -35,8 +35,17 @@ struct Box {
 // Convex hull of up to kMaxHullVertices points (e.g. a decimated obstacle mesh), optionally
 // swept by a radius.
 inline constexpr int kMaxHullVertices = 32;
+namespace detail {
+// Eigen's default constructor leaves coefficients uninitialised; unused hull slots are zero so that
+// copying a hull never reads indeterminate values.
+inline std::array<Vec3, kMaxHullVertices> zero_vertices() noexcept {
+  std::array<Vec3, kMaxHullVertices> v;
+  v.fill(Vec3::Zero());
+  return v;
+}
+}  // namespace detail
 struct ConvexHull {
-  std::array<Vec3, kMaxHullVertices> vertices{};
+  std::array<Vec3, kMaxHullVertices> vertices = detail::zero_vertices();
   int count = 0;
   double radius = 0.0;
 };

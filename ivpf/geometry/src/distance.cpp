@@ -1,0 +1,373 @@
+// The distance engine: input checks, closed forms on swept-sphere cores, GJK for boxes and hulls,
+// exact SAT penetration for box/segment/point cores and EPA for hulls. See docs/distance.md.
+#include "ivpf/geometry/distance.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "ivpf/geometry/detail/closed_forms.hpp"
+#include "ivpf/geometry/detail/epa.hpp"
+#include "ivpf/geometry/detail/gjk.hpp"
+#include "ivpf/geometry/detail/support.hpp"
+
+namespace ivpf::geometry {
+
+const char* to_string(DistanceStatus s) noexcept {
+  switch (s) {
+    case DistanceStatus::kOk:
+      return "ok";
+    case DistanceStatus::kDegenerateInput:
+      return "degenerate_input";
+    case DistanceStatus::kInvalidInput:
+      return "invalid_input";
+    case DistanceStatus::kIterationCap:
+      return "iteration_cap";
+  }
+  return "unknown";
+}
+
+namespace {
+
+using detail::BoxCore;
+using detail::HullCore;
+using detail::PointCore;
+using detail::SegmentCore;
+
+constexpr double kRotationTolerance = 1e-6;
+
+DistanceStatus check_radius(double r) noexcept {
+  if (!std::isfinite(r)) {
+    return DistanceStatus::kInvalidInput;
+  }
+  return r < 0.0 ? DistanceStatus::kDegenerateInput : DistanceStatus::kOk;
+}
+
+DistanceStatus check(const Sphere& s) noexcept {
+  if (!s.center.allFinite()) {
+    return DistanceStatus::kInvalidInput;
+  }
+  return check_radius(s.radius);
+}
+
+DistanceStatus check(const Capsule& c) noexcept {
+  if (!c.a.allFinite() || !c.b.allFinite()) {
+    return DistanceStatus::kInvalidInput;
+  }
+  return check_radius(c.radius);
+}
+
+DistanceStatus check(const Box& b) noexcept {
+  if (!b.center.allFinite() || !b.rotation.allFinite() || !b.half_extents.allFinite()) {
+    return DistanceStatus::kInvalidInput;
+  }
+  if (b.half_extents.minCoeff() < 0.0) {
+    return DistanceStatus::kDegenerateInput;
+  }
+  const Mat3 e = b.rotation.transpose() * b.rotation - Mat3::Identity();
+  if (e.cwiseAbs().maxCoeff() > kRotationTolerance) {
+    return DistanceStatus::kDegenerateInput;
+  }
+  return DistanceStatus::kOk;
+}
+
+DistanceStatus check(const ConvexHull& h) noexcept {
+  if (h.count < 1 || h.count > kMaxHullVertices) {
+    return DistanceStatus::kDegenerateInput;
+  }
+  for (int i = 0; i < h.count; ++i) {
+    if (!h.vertices[static_cast<std::size_t>(i)].allFinite()) {
+      return DistanceStatus::kInvalidInput;
+    }
+  }
+  return check_radius(h.radius);
+}
+
+// The worse of two statuses (invalid beats degenerate beats ok).
+DistanceStatus worst(DistanceStatus a, DistanceStatus b) noexcept {
+  if (a == DistanceStatus::kInvalidInput || b == DistanceStatus::kInvalidInput) {
+    return DistanceStatus::kInvalidInput;
+  }
+  if (a == DistanceStatus::kDegenerateInput || b == DistanceStatus::kDegenerateInput) {
+    return DistanceStatus::kDegenerateInput;
+  }
+  return DistanceStatus::kOk;
+}
+
+DistanceResult rejected(DistanceStatus s) noexcept {
+  DistanceResult r;
+  r.distance = std::numeric_limits<double>::quiet_NaN();
+  r.status = s;
+  return r;
+}
+
+// Two swept points: cores pa (radius ra) and pb (radius rb); `fallback` is the normal used when the
+// cores coincide (then any direction is a minimum translation, and the depth ra + rb is exact).
+DistanceResult swept_points(const Vec3& pa, double ra, const Vec3& pb, double rb,
+                            const Vec3& fallback) noexcept {
+  DistanceResult r;
+  const Vec3 d = pb - pa;
+  const double len = d.norm();
+  r.normal = len > 0.0 ? Vec3(d / len) : fallback;
+  r.distance = len - ra - rb;
+  r.point_a = pa + ra * r.normal;
+  r.point_b = pb - rb * r.normal;
+  return r;
+}
+
+DistanceResult flipped(DistanceResult r) noexcept {
+  std::swap(r.point_a, r.point_b);
+  r.normal = -r.normal;
+  return r;
+}
+
+template <class S>
+struct Shifted {
+  const S& s;
+  Vec3 t;
+  [[nodiscard]] Vec3 support(const Vec3& d) const noexcept { return s.support(d) + t; }
+  [[nodiscard]] Vec3 centre() const noexcept { return s.centre() + t; }
+};
+
+// Exact penetration of polytope cores whose Minkowski difference has its face normals among
+// `axes` (box-box: 3 + 3 + 9 cross products; segment-box: 3 + 3; point-box: 3). The minimum
+// translation is min over those normals n (both signs) of h_A(n) + h_B(-n). Witness points come
+// from a GJK on the pair brought into contact.
+template <class A, class B>
+detail::Penetration sat_penetration(const A& ca, const B& cb, const Vec3* axes, int naxes) noexcept {
+  detail::Penetration p;
+  double best = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < naxes; ++i) {
+    const double len2 = axes[i].squaredNorm();
+    if (!(len2 > 1e-20)) {
+      continue;  // parallel edges: no face of A - B
+    }
+    const Vec3 u = axes[i] / std::sqrt(len2);
+    for (int sgn = 0; sgn < 2; ++sgn) {
+      const Vec3 n = sgn == 0 ? u : Vec3(-u);
+      const double h = n.dot(ca.support(n) - cb.support(-n));
+      if (h < best) {
+        best = h;
+        p.normal = n;
+      }
+    }
+  }
+  p.depth = std::fmax(best, 0.0);
+  const Shifted<B> moved{cb, p.depth * p.normal};
+  const detail::GjkResult g = detail::gjk(ca, moved);
+  p.pa = g.pa;
+  p.pb = g.pb - p.depth * p.normal;
+  p.iterations = g.iterations;
+  p.ok = true;
+  return p;
+}
+
+// GJK on the cores; radii subtracted; overlapping cores go to SAT (naxes > 0) or EPA.
+template <class A, class B>
+DistanceResult core_distance(const A& ca, double ra, const B& cb, double rb, const Vec3* axes,
+                             int naxes) noexcept {
+  const detail::GjkResult g = detail::gjk(ca, cb);
+  DistanceResult r;
+  r.iterations = g.iterations;
+  if (g.capped) {
+    r.status = DistanceStatus::kIterationCap;
+  }
+  if (!g.overlap) {
+    const Vec3 d = g.pb - g.pa;
+    const double dc = d.norm();
+    if (dc > 0.0) {
+      r.normal = d / dc;
+      r.distance = dc - ra - rb;
+      r.point_a = g.pa + ra * r.normal;
+      r.point_b = g.pb - rb * r.normal;
+      return r;
+    }
+  }
+  detail::Penetration p;
+  if (naxes > 0) {
+    p = sat_penetration(ca, cb, axes, naxes);
+  } else {
+    p = detail::epa(ca, cb, g.simplex);
+    r.iterations += p.iterations;
+    if (!p.ok || p.capped) {
+      r.status = DistanceStatus::kIterationCap;
+    }
+    if (!p.ok) {
+      p.pa = g.pa;
+      p.pb = g.pb;
+      p.depth = 0.0;
+    }
+  }
+  r.normal = p.normal;
+  r.distance = -p.depth - ra - rb;
+  r.point_a = p.pa + ra * r.normal;
+  r.point_b = p.pb - rb * r.normal;
+  return r;
+}
+
+DistanceResult capsule_box(const Capsule& a, const Box& b) noexcept {
+  const BoxCore cb = detail::core_of(b);
+  const Vec3 s = a.b - a.a;
+  if (!(s.squaredNorm() > 0.0)) {
+    const Vec3 axes[3] = {b.rotation.col(0), b.rotation.col(1), b.rotation.col(2)};
+    return core_distance(PointCore{a.a}, a.radius, cb, 0.0, axes, 3);
+  }
+  const Vec3 axes[6] = {b.rotation.col(0),           b.rotation.col(1),
+                        b.rotation.col(2),           s.cross(b.rotation.col(0)),
+                        s.cross(b.rotation.col(1)), s.cross(b.rotation.col(2))};
+  return core_distance(SegmentCore{a.a, a.b}, a.radius, cb, 0.0, axes, 6);
+}
+
+template <class A>
+DistanceResult with_hull(const A& ca, double ra, const ConvexHull& b) noexcept {
+  return core_distance(ca, ra, detail::core_of(b), b.radius, nullptr, 0);
+}
+
+}  // namespace
+
+DistanceStatus validate(const Shape& s) noexcept {
+  if (const auto* p = std::get_if<Sphere>(&s)) {
+    return check(*p);
+  }
+  if (const auto* p = std::get_if<Capsule>(&s)) {
+    return check(*p);
+  }
+  if (const auto* p = std::get_if<Box>(&s)) {
+    return check(*p);
+  }
+  if (const auto* p = std::get_if<ConvexHull>(&s)) {
+    return check(*p);
+  }
+  return DistanceStatus::kDegenerateInput;
+}
+
+DistanceResult distance(const Sphere& a, const Sphere& b) noexcept {
+  const DistanceStatus st = worst(check(a), check(b));
+  if (st != DistanceStatus::kOk) {
+    return rejected(st);
+  }
+  return swept_points(a.center, a.radius, b.center, b.radius, Vec3::UnitX());
+}
+
+DistanceResult distance(const Capsule& a, const Sphere& b) noexcept {
+  const DistanceStatus st = worst(check(a), check(b));
+  if (st != DistanceStatus::kOk) {
+    return rejected(st);
+  }
+  const Vec3 q = detail::closest_on_segment(a.a, a.b, b.center);
+  return swept_points(q, a.radius, b.center, b.radius, detail::any_perpendicular(a.b - a.a));
+}
+
+DistanceResult distance(const Capsule& a, const Capsule& b) noexcept {
+  const DistanceStatus st = worst(check(a), check(b));
+  if (st != DistanceStatus::kOk) {
+    return rejected(st);
+  }
+  Vec3 p;
+  Vec3 q;
+  detail::closest_segment_segment(a.a, a.b, b.a, b.b, p, q);
+  const Vec3 u = a.b - a.a;
+  const Vec3 c = u.cross(b.b - b.a);
+  const double cl = c.norm();
+  const Vec3 fallback = cl > 0.0 ? Vec3(c / cl) : detail::any_perpendicular(u.squaredNorm() > 0.0 ? u : Vec3(b.b - b.a));
+  return swept_points(p, a.radius, q, b.radius, fallback);
+}
+
+DistanceResult distance(const Capsule& a, const Box& b) noexcept {
+  const DistanceStatus st = worst(check(a), check(b));
+  if (st != DistanceStatus::kOk) {
+    return rejected(st);
+  }
+  return capsule_box(a, b);
+}
+
+DistanceResult distance(const Sphere& a, const Box& b) noexcept {
+  const DistanceStatus st = worst(check(a), check(b));
+  if (st != DistanceStatus::kOk) {
+    return rejected(st);
+  }
+  const Vec3 axes[3] = {b.rotation.col(0), b.rotation.col(1), b.rotation.col(2)};
+  return core_distance(PointCore{a.center}, a.radius, detail::core_of(b), 0.0, axes, 3);
+}
+
+DistanceResult distance(const Box& a, const Box& b) noexcept {
+  const DistanceStatus st = worst(check(a), check(b));
+  if (st != DistanceStatus::kOk) {
+    return rejected(st);
+  }
+  Vec3 axes[15];
+  for (int i = 0; i < 3; ++i) {
+    axes[i] = a.rotation.col(i);
+    axes[3 + i] = b.rotation.col(i);
+    for (int j = 0; j < 3; ++j) {
+      axes[6 + 3 * i + j] = a.rotation.col(i).cross(b.rotation.col(j));
+    }
+  }
+  return core_distance(detail::core_of(a), 0.0, detail::core_of(b), 0.0, axes, 15);
+}
+
+DistanceResult distance(const Sphere& a, const ConvexHull& b) noexcept {
+  const DistanceStatus st = worst(check(a), check(b));
+  if (st != DistanceStatus::kOk) {
+    return rejected(st);
+  }
+  return with_hull(PointCore{a.center}, a.radius, b);
+}
+
+DistanceResult distance(const Capsule& a, const ConvexHull& b) noexcept {
+  const DistanceStatus st = worst(check(a), check(b));
+  if (st != DistanceStatus::kOk) {
+    return rejected(st);
+  }
+  return with_hull(SegmentCore{a.a, a.b}, a.radius, b);
+}
+
+DistanceResult distance(const Box& a, const ConvexHull& b) noexcept {
+  const DistanceStatus st = worst(check(a), check(b));
+  if (st != DistanceStatus::kOk) {
+    return rejected(st);
+  }
+  return with_hull(detail::core_of(a), 0.0, b);
+}
+
+DistanceResult distance(const ConvexHull& a, const ConvexHull& b) noexcept {
+  const DistanceStatus st = worst(check(a), check(b));
+  if (st != DistanceStatus::kOk) {
+    return rejected(st);
+  }
+  return with_hull(detail::core_of(a), a.radius, b);
+}
+
+DistanceResult distance(const Shape& a, const Shape& b) noexcept {
+  const auto* sa = std::get_if<Sphere>(&a);
+  const auto* ca = std::get_if<Capsule>(&a);
+  const auto* ba = std::get_if<Box>(&a);
+  const auto* ha = std::get_if<ConvexHull>(&a);
+  const auto* sb = std::get_if<Sphere>(&b);
+  const auto* cb = std::get_if<Capsule>(&b);
+  const auto* bb = std::get_if<Box>(&b);
+  const auto* hb = std::get_if<ConvexHull>(&b);
+  if (sa != nullptr) {
+    if (sb != nullptr) return distance(*sa, *sb);
+    if (cb != nullptr) return flipped(distance(*cb, *sa));
+    if (bb != nullptr) return distance(*sa, *bb);
+    if (hb != nullptr) return distance(*sa, *hb);
+  } else if (ca != nullptr) {
+    if (sb != nullptr) return distance(*ca, *sb);
+    if (cb != nullptr) return distance(*ca, *cb);
+    if (bb != nullptr) return distance(*ca, *bb);
+    if (hb != nullptr) return distance(*ca, *hb);
+  } else if (ba != nullptr) {
+    if (sb != nullptr) return flipped(distance(*sb, *ba));
+    if (cb != nullptr) return flipped(distance(*cb, *ba));
+    if (bb != nullptr) return distance(*ba, *bb);
+    if (hb != nullptr) return distance(*ba, *hb);
+  } else if (ha != nullptr) {
+    if (sb != nullptr) return flipped(distance(*sb, *ha));
+    if (cb != nullptr) return flipped(distance(*cb, *ha));
+    if (bb != nullptr) return flipped(distance(*bb, *ha));
+    if (hb != nullptr) return distance(*ha, *hb);
+  }
+  return rejected(DistanceStatus::kDegenerateInput);
+}
+
+}  // namespace ivpf::geometry
