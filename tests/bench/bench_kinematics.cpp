@@ -124,14 +124,15 @@ BENCHMARK(BM_Ours)->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_Kdl)->Unit(benchmark::kNanosecond);
 BENCHMARK(BM_KdlOnePassFk)->Unit(benchmark::kNanosecond);
 
-// Console output as usual, and the fastest time per iteration of each benchmark kept for the ratio.
+// Console output as usual, and the fastest CPU time per iteration of each benchmark kept for the
+// ratio (CPU rather than wall time: the machine may be shared).
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& r : runs) {
       if (r.run_type == Run::RT_Iteration && !r.error_occurred) {
         const std::string name = r.benchmark_name();
-        const double t = r.GetAdjustedRealTime();
+        const double t = r.GetAdjustedCPUTime();  // CPU time: robust to a loaded machine
         auto it = best_.find(name);
         if (it == best_.end() || t < it->second) {
           best_[name] = t;
@@ -148,7 +149,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
     }
     std::fflush(stdout);
     GetOutputStream().flush();
-    std::printf("\nFK of all frames + 7 Jacobians, per configuration:\n");
+    std::printf("\nFK of all frames + 7 Jacobians, CPU time per configuration (fastest run):\n");
     std::printf("  ours                        %10.1f ns\n", ours->second);
     for (const char* name : {"BM_Kdl", "BM_KdlOnePassFk"}) {
       const auto kdl = best_.find(name);
