@@ -130,8 +130,10 @@ class RatioReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& r : runs) {
-      if (r.run_type == Run::RT_Iteration && !r.error_occurred) {
-        const std::string name = r.benchmark_name();
+      // Single runs, or the medians when only aggregates are reported.
+      const bool usable = r.run_type == Run::RT_Iteration || r.aggregate_name == "median";
+      if (usable && !r.error_occurred) {
+        const std::string name = r.run_name.function_name;
         const double t = r.GetAdjustedCPUTime();  // CPU time: robust to a loaded machine
         auto it = best_.find(name);
         if (it == best_.end() || t < it->second) {
