@@ -1,2 +1,6 @@
 # The distance engine's suites.
 ivpf_add_test(NAME test_geometry_distance SOURCES test_distance.cpp LIBS ivpf::geometry)
+
+# 100k random pairs per shape pair against the independent oracles and FCL 0.7 (test-only).
+ivpf_add_test(NAME test_geometry_oracle SOURCES test_distance_oracle.cpp
+  LIBS ivpf::geometry fcl LABELS oracle)
