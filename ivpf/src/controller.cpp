@@ -71,28 +71,12 @@ bool valid_input(const StepInput& in) noexcept {
   return true;
 }
 
-// Cuts joint speeds that would carry a joint past its position limit (minus the margin) and
-// scales the whole vector to the speed limits, keeping its direction.
+// Scales the whole vector to the speed limits, keeping its direction, then cuts joint speeds
+// that would carry a joint past its position limit (minus the margin).
 void apply_limits(const Model& model, const JointVector& q, JointVector& qdot,
                   StepOutput& out) noexcept {
   const Parameters& p = model.params;
-  out.position_limited_joints = 0;
-  for (int i = 0; i < kinematics::kDof; ++i) {
-    const kinematics::JointLimit& lim = model.robot.limits[static_cast<std::size_t>(i)];
-    if (lim.continuous) {
-      continue;
-    }
-    const double lo = lim.lower + p.joint_margin;
-    const double hi = lim.upper - p.joint_margin;
-    const double up = p.limit_gain * std::max(0.0, hi - q[i]);
-    const double down = -p.limit_gain * std::max(0.0, q[i] - lo);
-    const double clipped = std::clamp(qdot[i], down, up);
-    if (clipped != qdot[i]) {
-      qdot[i] = clipped;
-      out.position_limited_joints = static_cast<std::uint8_t>(out.position_limited_joints | (1U << i));
-      out.limits_mask |= kLimitPosition;
-    }
-  }
+  // Speed limits first, on the whole vector (direction kept)...
   double scale = 1.0;
   for (int i = 0; i < kinematics::kDof; ++i) {
     double vmax = p.speed_scale * model.robot.limits[static_cast<std::size_t>(i)].max_speed;
@@ -109,6 +93,26 @@ void apply_limits(const Model& model, const JointVector& q, JointVector& qdot,
     out.limits_mask |= kLimitSpeed;
   }
   out.speed_scale = scale;
+  // ...then position limits, joint by joint: the speed towards a limit is at most limit_gain
+  // times what is left to it, so a joint slows down exponentially and never passes it.
+  out.position_limited_joints = 0;
+  for (int i = 0; i < kinematics::kDof; ++i) {
+    const kinematics::JointLimit& lim = model.robot.limits[static_cast<std::size_t>(i)];
+    if (lim.continuous) {
+      continue;
+    }
+    const double lo = lim.lower + p.joint_margin;
+    const double hi = lim.upper - p.joint_margin;
+    const double up = p.limit_gain * std::max(0.0, hi - q[i]);
+    const double down = -p.limit_gain * std::max(0.0, q[i] - lo);
+    const double clipped = std::clamp(qdot[i], down, up);
+    if (clipped != qdot[i]) {
+      qdot[i] = clipped;
+      out.position_limited_joints =
+          static_cast<std::uint8_t>(out.position_limited_joints | (1U << i));
+      out.limits_mask |= kLimitPosition;
+    }
+  }
 }
 
 int find_obstacle_by_id(const StepInput& in, int id) noexcept {

@@ -13,12 +13,12 @@ using kinematics::Jacobian;
 using kinematics::JointVector;
 using kinematics::Twist;
 
-double damping_factor(const Parameters& p, double c) noexcept {
-  const double x = p.d_threshold + (c > 0.0 ? c : 0.0);
+double damping_factor(double k_const, double d_threshold, double c) noexcept {
+  const double x = d_threshold + (c > 0.0 ? c : 0.0);
   if (!(x < std::numbers::pi / 2.0)) {
     return 0.0;  // tan(d + c) has reached +infinity: no damping (eq. 24 becomes eq. 23)
   }
-  return p.k_const / (std::tan(x) + p.k_const);  // eq. (25)
+  return k_const / (std::tan(x) + k_const);  // eq. (25)
 }
 
 namespace {
@@ -92,7 +92,7 @@ DlsResult solve_point(const Jacobian& jac, int link, const Eigen::Vector3d& v, d
 
 DlsResult dls_twist(const Parameters& p, const Jacobian& jac, const Twist& xdot) noexcept {
   const double c = std::abs(jac.determinant());  // eq. (26): sqrt(det(J J^T)) = |det J|
-  return solve_twist(jac, xdot, damping_factor(p, c), c);
+  return solve_twist(jac, xdot, damping_factor(p.k_const, p.d_threshold, c), c);
 }
 
 DlsResult dls_twist_fixed(const Jacobian& jac, const Twist& xdot, double lambda) noexcept {
@@ -103,7 +103,7 @@ DlsResult dls_point(const Parameters& p, const Jacobian& jac, int link,
                     const Eigen::Vector3d& v) noexcept {
   const Eigen::Matrix<double, 3, 6> jv = jac.topRows<3>();
   const double c = point_condition(jv, link);
-  return solve_point(jac, link, v, damping_factor(p, c), c);
+  return solve_point(jac, link, v, damping_factor(p.k_const, p.d_threshold_point, c), c);
 }
 
 DlsResult dls_point_fixed(const Jacobian& jac, int link, const Eigen::Vector3d& v,

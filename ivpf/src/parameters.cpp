@@ -69,6 +69,9 @@ const char* validate(const Parameters& p) noexcept {
   if (!finite_pos(p.k_const)) return "k_const must be finite and > 0";
   if (!(std::isfinite(p.d_threshold) && p.d_threshold >= 0.0 && p.d_threshold < 1.5707963))
     return "d_threshold must be in [0, pi/2)";
+  if (!(std::isfinite(p.d_threshold_point) && p.d_threshold_point >= 0.0 &&
+        p.d_threshold_point < 1.5707963))
+    return "d_threshold_point must be in [0, pi/2)";
   if (!finite_nonneg(p.vpf_damping)) return "vpf_damping must be >= 0";
   if (!finite_nonneg(p.joint_margin)) return "joint_margin must be >= 0";
   if (!finite_pos(p.limit_gain)) return "limit_gain must be > 0";

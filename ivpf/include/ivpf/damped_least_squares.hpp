@@ -13,7 +13,7 @@ struct DlsResult {
 
 // Eq. (25), made well defined: lambda = k / (tan(d + c) + k) while d + c < pi/2, and 0 beyond
 // (where tan(d + c) has passed +infinity). c < 0 is treated as 0.
-double damping_factor(const Parameters& p, double c) noexcept;
+double damping_factor(double k_const, double d_threshold, double c) noexcept;
 
 // qdot = (J^T J + lambda^2 I)^-1 J^T xdot for the full 6x6 tool Jacobian and twist [v; w].
 DlsResult dls_twist(const Parameters& p, const kinematics::Jacobian& jac,

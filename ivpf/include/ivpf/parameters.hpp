@@ -64,8 +64,13 @@ struct Parameters {
   double tangent_max_reach = 0.85;   // ... and those farther than this from the shoulder point
 
   // --- Damped least squares, eqs. (24)-(26) --------------------------------------------------
-  double k_const = 0.02;     // k_const
-  double d_threshold = 1.45; // d_threshold [rad]: lambda = 0 once d_threshold + c >= pi/2
+  // lambda = k_const / (tan(d_threshold + c) + k_const) while d_threshold + c < pi/2, else 0.
+  // c of the 6x6 tool Jacobian is |det J| (median 0.009 over the J2N6S200's workspace, 5th
+  // percentile 0.0005); c of a 3 x i link-point Jacobian is a volume of another unit (median
+  // 0.05), so the point solves have their own threshold (docs/ivpf.md, "damping").
+  double k_const = 10.0;                  // k_const
+  double d_threshold = 1.5668;            // d_threshold [rad], tool: damping ends at c = 0.004
+  double d_threshold_point = 1.5628;      // link points: damping ends at c = 0.008
   // Plain VPF has no singularity strategy; this fixed damping only keeps eq. (7) finite.
   double vpf_damping = 1e-4;
 

@@ -1,0 +1,198 @@
+// The controller step as a whole: allocation-free, safe on bad input, limits respected.
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "alloc_counter.hpp"
+#include "ivpf/controller.hpp"
+
+// CppUTest last: its leak-detector macros redefine new.
+#include <CppUTest/TestHarness.h>
+
+using ivpf::Vec3;
+using kinematics::JointVector;
+namespace geo = ivpf::geometry;
+
+namespace {
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+JointVector home() {
+  JointVector q;
+  q << 275 * kDeg, 167.5 * kDeg, 57 * kDeg, 240 * kDeg, 82.5 * kDeg, 75 * kDeg;
+  return q;
+}
+
+ivpf::Model model_with(const ivpf::Parameters& p) {
+  ivpf::Model m;
+  const char* err = nullptr;
+  CHECK_TEXT(ivpf::make_model(kinematics::j2n6s200(), p, m, &err), err ? err : "");
+  return m;
+}
+
+// 16 obstacles around the arm, 2 of them boxes, several within range.
+ivpf::StepInput crowded_input() {
+  ivpf::StepInput in;
+  in.q = home();
+  in.target.position = Vec3(0.45, 0.0, 0.4);
+  in.num_obstacles = 16;
+  for (int j = 0; j < 16; ++j) {
+    ivpf::Obstacle& o = in.obstacles[static_cast<std::size_t>(j)];
+    o.id = j;
+    const double a = 0.39 * j;
+    const Vec3 c(0.3 + 0.2 * std::cos(a), -0.2 + 0.25 * std::sin(a), 0.3 + 0.02 * j);
+    if (j == 3 || j == 9) {
+      o.shape = geo::Box{c, Eigen::AngleAxisd(a, Vec3::UnitZ()).toRotationMatrix(),
+                         Vec3(0.005, 0.1, 0.1)};
+    } else if (j % 3 == 0) {
+      o.shape = geo::Capsule{c, c + Vec3(0.05, 0.0, 0.05), 0.03};
+    } else {
+      o.shape = geo::Sphere{c, 0.04};
+    }
+    o.velocity = Vec3(0.01 * j, -0.1, 0.02);
+  }
+  return in;
+}
+}  // namespace
+
+TEST_GROUP(Controller){};
+
+TEST(Controller, StepAllocatesNothingWithSevenBodiesAndSixteenObstacles) {
+  if (!ivpf::test::alloc_counting_available()) {
+    UT_PRINT("allocation counting unavailable here; skipping the zero assertion");
+    return;
+  }
+  const ivpf::Model model = model_with(ivpf::tuned());
+  CHECK(model.robot.num_bodies >= 7);
+  ivpf::Data data;
+  ivpf::StepOutput out;
+  const ivpf::StepInput in = crowded_input();
+  ivpf::step(model, data, in, out);  // warm-up (nothing to warm, but be fair)
+  ivpf::test::AllocScope scope;
+  for (int i = 0; i < 1000; ++i) {
+    ivpf::step(model, data, in, out);
+  }
+  const auto stats = scope.stats();
+  CHECK_EQUAL(0U, stats.allocations);
+  CHECK(out.obstacles[0].pairs_in_range >= 0);
+  CHECK(out.qdot.allFinite());
+}
+
+TEST(Controller, NanJointPositionGivesZeroCommandAndStatus) {
+  const ivpf::Model model = model_with(ivpf::tuned());
+  ivpf::Data data;
+  ivpf::StepOutput out;
+  ivpf::StepInput in = crowded_input();
+  in.q[2] = std::numeric_limits<double>::quiet_NaN();
+  ivpf::step(model, data, in, out);
+  CHECK(out.status == ivpf::StepStatus::kInvalidInput);
+  DOUBLES_EQUAL(0.0, out.qdot.norm(), 0.0);
+}
+
+TEST(Controller, NanObstacleIsReportedNotPropagated) {
+  const ivpf::Model model = model_with(ivpf::tuned());
+  ivpf::Data data;
+  ivpf::StepOutput out;
+  ivpf::StepInput in = crowded_input();
+  std::get<geo::Sphere>(in.obstacles[1].shape).center.x() = std::numeric_limits<double>::infinity();
+  ivpf::step(model, data, in, out);
+  CHECK(out.status == ivpf::StepStatus::kDistanceFailure);
+  CHECK(out.obstacles[1].distance_status == geo::DistanceStatus::kInvalidInput);
+  CHECK(out.qdot.allFinite());
+}
+
+TEST(Controller, TooManyObstaclesIsInvalidInput) {
+  const ivpf::Model model = model_with(ivpf::tuned());
+  ivpf::Data data;
+  ivpf::StepOutput out;
+  ivpf::StepInput in = crowded_input();
+  in.num_obstacles = 17;
+  ivpf::step(model, data, in, out);
+  CHECK(out.status == ivpf::StepStatus::kInvalidInput);
+  DOUBLES_EQUAL(0.0, out.qdot.norm(), 0.0);
+}
+
+TEST(Controller, BadParametersAreRefusedByName) {
+  ivpf::Parameters p = ivpf::tuned();
+  p.rho_02 = 0.01;  // below rho_01
+  ivpf::Model m;
+  const char* err = nullptr;
+  CHECK_FALSE(ivpf::make_model(kinematics::j2n6s200(), p, m, &err));
+  STRCMP_CONTAINS("rho_02", err);
+  p = ivpf::tuned();
+  p.zeta = std::numeric_limits<double>::quiet_NaN();
+  CHECK_FALSE(ivpf::make_model(kinematics::j2n6s200(), p, m, &err));
+  STRCMP_CONTAINS("zeta", err);
+}
+
+TEST(Controller, SpeedLimitScalesTheWholeVector) {
+  ivpf::Parameters p = ivpf::tuned();
+  p.zeta = 50.0;  // ask for far too much
+  p.rho_g0 = 1.0;
+  const ivpf::Model model = model_with(p);
+  ivpf::Data data;
+  ivpf::StepOutput out;
+  ivpf::StepInput in;
+  in.q = home();
+  in.target.position = Vec3(0.5, 0.2, 0.3);
+  ivpf::step(model, data, in, out);
+  CHECK(out.limits_mask & ivpf::kLimitSpeed);
+  const JointVector raw = out.qdot_att + out.qdot_rep;
+  // Same direction, and the tightest joint exactly at its limit.
+  DOUBLES_EQUAL(1.0, out.qdot.normalized().dot(raw.normalized()), 1e-12);
+  double worst = 0.0;
+  for (int i = 0; i < 6; ++i) {
+    worst = std::max(worst, std::abs(out.qdot[i]) / model.robot.limits[static_cast<std::size_t>(i)].max_speed);
+  }
+  DOUBLES_EQUAL(1.0, worst, 1e-12);
+}
+
+TEST(Controller, PositionLimitIsNeverCrossed) {
+  const ivpf::Model model = model_with(ivpf::tuned());
+  ivpf::Data data;
+  ivpf::StepOutput out;
+  ivpf::StepInput in;
+  // Joint 2 just inside its lower limit + margin, target that pulls it further down.
+  in.q = home();
+  in.q[1] = model.robot.limits[1].lower + model.params.joint_margin + 1e-3;
+  JointVector q = in.q;
+  in.target.position = Vec3(0.7, -0.3, 0.05);
+  const double dt = 0.004;
+  for (int i = 0; i < 3000; ++i) {
+    in.q = q;
+    ivpf::step(model, data, in, out);
+    q += dt * out.qdot;
+    for (int k = 0; k < 6; ++k) {
+      const auto& lim = model.robot.limits[static_cast<std::size_t>(k)];
+      if (!lim.continuous) {
+        CHECK(q[k] >= lim.lower + model.params.joint_margin - 1e-9);
+        CHECK(q[k] <= lim.upper - model.params.joint_margin + 1e-9);
+      }
+    }
+  }
+}
+
+TEST(Controller, TangentialModeStartsBehindAWallAndEnds) {
+  const ivpf::Model model = model_with(ivpf::tuned());
+  ivpf::Data data;
+  ivpf::StepOutput out;
+  ivpf::StepInput in;
+  in.q = home();
+  kinematics::Data kd;
+  kinematics::forward_kinematics(model.robot, in.q, kd);
+  const Vec3 ee = kinematics::tool_pose(kd).translation();
+  // A wall just in front of the end effector, across the straight line to the target.
+  const Vec3 target = ee + Vec3(0.35, 0.0, 0.0);
+  in.target.position = target;
+  in.num_obstacles = 1;
+  in.obstacles[0].id = 7;
+  in.obstacles[0].shape = geo::Box{ee + Vec3(0.15, 0, 0), Eigen::Matrix3d::Identity(),
+                                   Vec3(0.005, 0.15, 0.15)};
+  ivpf::step(model, data, in, out);
+  CHECK(out.tangential_active);
+  CHECK_EQUAL(0, out.tangential_obstacle);
+  CHECK(out.v_tan.norm() > model.params.delta);
+  // Remove the wall: the mode ends at once.
+  in.num_obstacles = 0;
+  ivpf::step(model, data, in, out);
+  CHECK_FALSE(out.tangential_active);
+}

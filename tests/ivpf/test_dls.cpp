@@ -1,0 +1,149 @@
+// Damped least squares with the dynamic damping factor, eqs. (24)-(26), on the J2N6S200.
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "ivpf/damped_least_squares.hpp"
+#include "kinematics/forward_kinematics.hpp"
+
+// CppUTest last: its leak-detector macros redefine new.
+#include <CppUTest/TestHarness.h>
+
+using kinematics::Jacobian;
+using kinematics::JointVector;
+using kinematics::Twist;
+
+namespace {
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+Jacobian tool_jacobian_at(const JointVector& q) {
+  static const kinematics::Model model = kinematics::j2n6s200();
+  kinematics::Data data;
+  kinematics::forward_kinematics(model, q, data);
+  Jacobian j;
+  kinematics::tool_jacobian(data, j);
+  return j;
+}
+}  // namespace
+
+TEST_GROUP(DampingFactor){};
+
+TEST(DampingFactor, Equation25AndItsWellDefinedContinuation) {
+  const double k = 10.0;
+  const double d = 1.5;
+  DOUBLES_EQUAL(k / (std::tan(d) + k), ivpf::damping_factor(k, d, 0.0), 1e-15);
+  DOUBLES_EQUAL(k / (std::tan(d + 0.05) + k), ivpf::damping_factor(k, d, 0.05), 1e-15);
+  // Past pi/2 tan() turns negative and periodic: the damping is defined as zero there.
+  DOUBLES_EQUAL(0.0, ivpf::damping_factor(k, d, std::numbers::pi / 2.0 - d), 0.0);
+  DOUBLES_EQUAL(0.0, ivpf::damping_factor(k, d, 2.0), 0.0);
+  DOUBLES_EQUAL(0.0, ivpf::damping_factor(k, d, 100.0), 0.0);
+  // Monotone non-increasing in c, and c < 0 is treated as 0.
+  double prev = ivpf::damping_factor(k, d, -1.0);
+  DOUBLES_EQUAL(ivpf::damping_factor(k, d, 0.0), prev, 0.0);
+  for (double c = 0.0; c < 0.2; c += 1e-4) {
+    const double l = ivpf::damping_factor(k, d, c);
+    CHECK(l <= prev);
+    CHECK(l >= 0.0);
+    prev = l;
+  }
+}
+
+TEST_GROUP(Dls){};
+
+TEST(Dls, NearTheElbowSingularityLambdaRisesAndSpeedsStayBounded) {
+  const ivpf::Parameters p;
+  Twist xdot;
+  xdot << 0.0, 0.0, 0.1, 0.0, 0.0, 0.0;  // push straight along the stretched arm
+  double prev_lambda = -1.0;
+  double max_speed = 0.0;
+  for (double eps_deg : {30.0, 10.0, 3.0, 1.0, 0.3, 0.1, 0.01, 0.0}) {
+    JointVector q;
+    q << 0.0, 180.0 * kDeg, (180.0 - eps_deg) * kDeg, 0.0, 180.0 * kDeg, 0.0;
+    const ivpf::DlsResult r = ivpf::dls_twist(p, tool_jacobian_at(q), xdot);
+    CHECK(r.qdot.allFinite());
+    CHECK(r.lambda >= prev_lambda);
+    prev_lambda = r.lambda;
+    max_speed = std::max(max_speed, r.qdot.norm());
+    if (r.lambda > 0.0) {
+      // DLS bound: |qdot| <= |xdot| / (2 lambda).
+      CHECK(r.qdot.norm() <= xdot.norm() / (2.0 * r.lambda) + 1e-12);
+    }
+  }
+  CHECK(prev_lambda > 0.03);  // fully damped at the singularity
+  CHECK(max_speed < 5.0);
+  // The plain inverse blows up on the same path.
+  JointVector q;
+  q << 0.0, 180.0 * kDeg, (180.0 - 0.01) * kDeg, 0.0, 180.0 * kDeg, 0.0;
+  const JointVector plain = tool_jacobian_at(q).inverse() * xdot;
+  CHECK(!plain.allFinite() || plain.norm() > 10.0 * max_speed);
+}
+
+TEST(Dls, FarFromSingularitiesItIsThePlainInverse) {
+  const ivpf::Parameters p;
+  const kinematics::Model model = kinematics::j2n6s200();
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int undamped = 0;
+  for (int i = 0; i < 2000; ++i) {
+    JointVector q;
+    for (int k = 0; k < 6; ++k) {
+      const auto& l = model.limits[static_cast<std::size_t>(k)];
+      q[k] = l.continuous ? 2.0 * std::numbers::pi * u(rng) : l.lower + (l.upper - l.lower) * u(rng);
+    }
+    const Jacobian j = tool_jacobian_at(q);
+    Twist xdot;
+    for (int k = 0; k < 6; ++k) {
+      xdot[k] = 2.0 * u(rng) - 1.0;
+    }
+    const ivpf::DlsResult r = ivpf::dls_twist(p, j, xdot);
+    if (r.lambda != 0.0) {
+      continue;
+    }
+    ++undamped;
+    const JointVector plain = j.inverse() * xdot;
+    CHECK((r.qdot - plain).norm() <= 1e-9 * std::max(1.0, plain.norm()));
+  }
+  CHECK(undamped > 1000);  // most of the workspace is far from singular
+}
+
+TEST(Dls, PointSolveOnlyMovesTheJointsBeforeTheLink) {
+  const ivpf::Parameters p;
+  const kinematics::Model model = kinematics::j2n6s200();
+  kinematics::Data data;
+  JointVector q;
+  q << 275 * kDeg, 167.5 * kDeg, 57 * kDeg, 240 * kDeg, 82.5 * kDeg, 75 * kDeg;
+  kinematics::forward_kinematics(model, q, data);
+  for (int link = 1; link <= 6; ++link) {
+    const kinematics::Vec3 pt = data.frames[static_cast<std::size_t>(link)].translation() +
+                                kinematics::Vec3(0.01, 0.02, -0.01);
+    Jacobian j;
+    kinematics::point_jacobian(data, link, pt, j);
+    const Eigen::Vector3d v(0.05, -0.02, 0.03);
+    const ivpf::DlsResult r = ivpf::dls_point(p, j, link, v);
+    CHECK(r.qdot.allFinite());
+    for (int k = link; k < 6; ++k) {
+      DOUBLES_EQUAL(0.0, r.qdot[k], 0.0);
+    }
+    // Least squares: the achieved point velocity is the projection of v on the reachable space
+    // (up to damping), so it never points against v.
+    const Eigen::Vector3d achieved = j.topRows<3>() * r.qdot;
+    CHECK(achieved.dot(v) >= 0.0);
+    if (link >= 3 && r.lambda == 0.0) {
+      CHECK((achieved - v).norm() < 1e-9);
+    }
+  }
+}
+
+TEST(Dls, FixedDampingMatchesTheNormalEquations) {
+  JointVector q;
+  q << 10 * kDeg, 150 * kDeg, 60 * kDeg, 30 * kDeg, 100 * kDeg, 0.0;
+  const Jacobian j = tool_jacobian_at(q);
+  Twist xdot;
+  xdot << 0.1, 0.0, -0.05, 0.1, 0.2, 0.0;
+  const double lambda = 0.05;
+  const ivpf::DlsResult r = ivpf::dls_twist_fixed(j, xdot, lambda);
+  const Eigen::Matrix<double, 6, 6> a =
+      j.transpose() * j + lambda * lambda * Eigen::Matrix<double, 6, 6>::Identity();
+  const JointVector expected = a.inverse() * j.transpose() * xdot;
+  CHECK((r.qdot - expected).norm() < 1e-10);
+}

@@ -1,0 +1,248 @@
+// Each field term alone against hand-computed values.
+#include <cmath>
+#include <numbers>
+
+#include "ivpf/fields.hpp"
+#include "kinematics/orientation.hpp"
+
+// CppUTest last: its leak-detector macros redefine new.
+#include <CppUTest/TestHarness.h>
+
+using ivpf::Mat3;
+using ivpf::Vec3;
+namespace geo = ivpf::geometry;
+
+TEST_GROUP(AttractiveField){};
+
+TEST(AttractiveField, LinearInsideRhoG0) {
+  ivpf::Parameters p;
+  p.zeta = 2.0;
+  p.rho_g0 = 0.1;
+  const Vec3 v = ivpf::attractive_linear_velocity(p, Vec3(0, 0, 0), Vec3(0.03, 0.04, 0));
+  DOUBLES_EQUAL(0.06, v.x(), 1e-15);  // zeta * (T - p), |v| = zeta * rho_g = 0.1
+  DOUBLES_EQUAL(0.08, v.y(), 1e-15);
+}
+
+TEST(AttractiveField, ConstantSpeedOutsideAndContinuousAtRhoG0) {
+  ivpf::Parameters p;
+  p.zeta = 2.0;
+  p.rho_g0 = 0.1;
+  const Vec3 far = ivpf::attractive_linear_velocity(p, Vec3(0, 0, 0), Vec3(3.0, 0, 4.0));
+  DOUBLES_EQUAL(0.2, far.norm(), 1e-15);  // zeta * s with s = rho_g0
+  DOUBLES_EQUAL(0.12, far.x(), 1e-15);
+  const Vec3 in = ivpf::attractive_linear_velocity(p, Vec3(0, 0, 0), Vec3(0.1 - 1e-12, 0, 0));
+  const Vec3 out = ivpf::attractive_linear_velocity(p, Vec3(0, 0, 0), Vec3(0.1, 0, 0));
+  DOUBLES_EQUAL(in.norm(), out.norm(), 1e-11);
+  p.s = 0.5;  // an explicit s is used as given
+  DOUBLES_EQUAL(1.0, ivpf::attractive_linear_velocity(p, Vec3::Zero(), Vec3(5, 0, 0)).norm(), 1e-15);
+}
+
+TEST(AttractiveField, AngularVelocityIsZetaATimesEulerAnglesOfTheRotationFromAToB) {
+  ivpf::Parameters p;
+  p.zeta_a = 0.5;
+  p.max_angular_speed = 0.0;
+  p.orientation = ivpf::OrientationMode::kPointAtTarget;
+  // Hand pointing along +z (identity tool rotation), actuator at the origin, aim along a
+  // direction 0.3 rad from +z towards +x: the rotation is 0.3 rad about +y.
+  const double th = 0.3;
+  const Vec3 aim(std::sin(th), 0.0, std::cos(th));
+  const Vec3 w = ivpf::attractive_angular_velocity(p, Mat3::Identity(), Vec3::Zero(), aim, {});
+  DOUBLES_EQUAL(0.0, w.x(), 1e-12);
+  DOUBLES_EQUAL(0.5 * th, w.y(), 1e-12);  // Euler XYZ of Ry(0.3) is (0, 0.3, 0)
+  DOUBLES_EQUAL(0.0, w.z(), 1e-12);
+}
+
+TEST(AttractiveField, FullOrientationUsesTheErrorRotation) {
+  ivpf::Parameters p;
+  p.zeta_a = 2.0;
+  p.max_angular_speed = 0.0;
+  p.orientation = ivpf::OrientationMode::kFullOrientation;
+  ivpf::Target t;
+  t.has_orientation = true;
+  t.orientation = ivpf::Quat(Eigen::AngleAxisd(0.2, Vec3::UnitZ()));
+  const Vec3 w = ivpf::attractive_angular_velocity(p, Mat3::Identity(), Vec3::Zero(), Vec3::UnitZ(), t);
+  DOUBLES_EQUAL(0.4, w.z(), 1e-12);
+  DOUBLES_EQUAL(0.0, w.head<2>().norm(), 1e-12);
+}
+
+TEST(AttractiveField, AngularSpeedSaturates) {
+  ivpf::Parameters p;
+  p.zeta_a = 10.0;
+  p.max_angular_speed = 0.5;
+  const Vec3 w = ivpf::attractive_angular_velocity(p, Mat3::Identity(), Vec3::Zero(), Vec3::UnitX(), {});
+  DOUBLES_EQUAL(0.5, w.norm(), 1e-12);
+}
+
+TEST(AttractiveField, NoAngularAttractionInVpfMode) {
+  ivpf::Parameters p;
+  p.orientation = ivpf::OrientationMode::kNone;
+  const Vec3 w = ivpf::attractive_angular_velocity(p, Mat3::Identity(), Vec3::Zero(), Vec3::UnitX(), {});
+  DOUBLES_EQUAL(0.0, w.norm(), 0.0);
+}
+
+TEST_GROUP(RangeOfAction){};
+
+TEST(RangeOfAction, BreakpointsOfEquation21) {
+  ivpf::Parameters p;
+  p.rho_01 = 0.1;
+  p.rho_02 = 0.3;
+  p.v_obs0 = 0.2;
+  DOUBLES_EQUAL(0.1, ivpf::range_of_action(p, 0.0), 0.0);         // V = 0
+  DOUBLES_EQUAL(0.2, ivpf::range_of_action(p, 0.1), 1e-15);       // halfway
+  DOUBLES_EQUAL(0.3, ivpf::range_of_action(p, 0.2), 1e-15);       // V = V_obs0 (linear branch)
+  DOUBLES_EQUAL(0.3, ivpf::range_of_action(p, 0.2 + 1e-9), 0.0);  // V > V_obs0
+  DOUBLES_EQUAL(0.3, ivpf::range_of_action(p, 5.0), 0.0);
+  DOUBLES_EQUAL(0.1 + 1e-6, ivpf::range_of_action(p, 1e-6), 1e-15);  // continuous at 0+
+}
+
+TEST_GROUP(VelocityDirectionFactors){};
+
+TEST(VelocityDirectionFactors, StaticObstacleSigmaSIsAThetaAndSigmaDVanishes) {
+  ivpf::Parameters p;  // a = 2, r = 200, n = 10 (Table 1)
+  p.a = 2.0;
+  p.r = 200.0;
+  p.n = 10.0;
+  DOUBLES_EQUAL(2.0 * 1.2, ivpf::sigma_s(p, 1.2, 0.0), 1e-15);
+  DOUBLES_EQUAL(0.0, ivpf::sigma_d(p, 1.2, 0.0), 0.0);
+  // V_obs << V_ref = 1/r = 5 mm/s: still ~ a theta.
+  DOUBLES_EQUAL(2.0 * 1.2, ivpf::sigma_s(p, 1.2, 1e-7), 1e-3);
+}
+
+TEST(VelocityDirectionFactors, FastObstacleSigmaSTendsToOne) {
+  ivpf::Parameters p;
+  p.a = 2.0;
+  p.r = 200.0;
+  p.n = 10.0;
+  // V_obs >> V_ref: (rV/(1+rV))^n -> 1 and a theta / (1+rV)^n -> 0.
+  const double v = 2.0;  // rV = 400
+  const double expected = std::pow(400.0 / 401.0, 10.0) + 2.0 * 3.0 / std::pow(401.0, 10.0);
+  DOUBLES_EQUAL(expected, ivpf::sigma_s(p, 3.0, v), 1e-15);
+  DOUBLES_EQUAL(1.0, ivpf::sigma_s(p, 3.0, 1e3), 1e-4);
+  // Eq. (13) as printed, evaluated directly where it does not overflow:
+  const double vv = 0.01;
+  const double printed = (2.0 * 0.7 + std::pow(200.0 * vv, 10.0)) / std::pow(1.0 + 200.0 * vv, 10.0);
+  DOUBLES_EQUAL(printed, ivpf::sigma_s(p, 0.7, vv), 1e-15);
+}
+
+TEST(VelocityDirectionFactors, SigmaDIsBTimesSpeedTimesAngle) {
+  ivpf::Parameters p;
+  p.b = 5.0;
+  DOUBLES_EQUAL(5.0 * 0.2 * 2.5, ivpf::sigma_d(p, 2.5, 0.2), 1e-15);  // eq. (14)
+}
+
+TEST_GROUP(RepulsiveTerms){};
+
+TEST(RepulsiveTerms, AnglesFollowTheBehaviourTheTextDescribes) {
+  // Sphere at the origin; target on +x. An arm point on the target side gets theta_rob_tar = 0
+  // (small repulsion), one on the far side gets pi (large repulsion).
+  ivpf::Parameters p;
+  p.m = 1.0;
+  p.a = 1.0;
+  const geo::Sphere s{Vec3::Zero(), 0.1};
+  ivpf::RepulsiveGeometry near;
+  near.o_j = Vec3(0.15, 0, 0);
+  near.p_j = Vec3(0.1, 0, 0);
+  near.n_hat = Vec3::UnitX();
+  near.rho_b = 0.05;
+  near.dn_do = ivpf::obstacle_direction_jacobian(s, near.p_j, near.n_hat, near.rho_b);
+  ivpf::RepulsiveGeometry far = near;
+  far.o_j = -near.o_j;
+  far.p_j = -near.p_j;
+  far.n_hat = -near.n_hat;
+  const Vec3 target(0.5, 0, 0);
+  const ivpf::RepulsiveTerms tn = ivpf::repulsive_field(p, near, target, Vec3::Zero());
+  const ivpf::RepulsiveTerms tf = ivpf::repulsive_field(p, far, target, Vec3::Zero());
+  DOUBLES_EQUAL(0.0, tn.theta_rob_tar, 1e-12);
+  DOUBLES_EQUAL(std::numbers::pi, tf.theta_rob_tar, 1e-12);
+  CHECK(tf.potential > tn.potential * 20.0);  // e^(m a pi) / e^0 = 23.1
+  DOUBLES_EQUAL(std::exp(std::numbers::pi), tf.potential / tn.potential, 1e-9);
+  // An obstacle moving straight at the arm point: theta_rob_Vobs = pi (eq. 14 largest).
+  const ivpf::RepulsiveTerms tm = ivpf::repulsive_field(p, near, target, Vec3(0.1, 0, 0));
+  DOUBLES_EQUAL(std::numbers::pi, tm.theta_rob_vobs, 1e-12);
+  const ivpf::RepulsiveTerms ta = ivpf::repulsive_field(p, near, target, Vec3(-0.1, 0, 0));
+  DOUBLES_EQUAL(0.0, ta.theta_rob_vobs, 1e-12);
+}
+
+TEST(RepulsiveTerms, ZeroOutsideRangeOfAction) {
+  ivpf::Parameters p;
+  ivpf::RepulsiveGeometry g;
+  g.o_j = Vec3(1, 0, 0);
+  g.p_j = Vec3::Zero();
+  g.n_hat = Vec3::UnitX();
+  g.rho_b = p.rho_01;  // exactly at rho_0: U = 0 (eq. 12 uses rho_b < rho_0)
+  g.dn_do = Mat3::Zero();
+  const ivpf::RepulsiveTerms t = ivpf::repulsive_field(p, g, Vec3(2, 2, 2), Vec3::Zero());
+  CHECK_FALSE(t.in_range);
+  DOUBLES_EQUAL(0.0, t.velocity.norm(), 0.0);
+}
+
+TEST(RepulsiveTerms, ExponentIsClampedForTable1) {
+  ivpf::Parameters p = ivpf::table1();
+  ivpf::RepulsiveGeometry g;
+  g.o_j = Vec3(-0.15, 0, 0);
+  g.p_j = Vec3(-0.1, 0, 0);
+  g.n_hat = -Vec3::UnitX();
+  g.rho_b = 0.05;
+  g.dn_do = Mat3::Zero();
+  const ivpf::RepulsiveTerms t = ivpf::repulsive_field(p, g, Vec3(0.5, 0, 0), Vec3::Zero());
+  // m a theta = 5 * 2 * pi = 31.4 > 30.
+  CHECK(t.exponent_clamped);
+  DOUBLES_EQUAL(p.max_exponent, t.exponent, 0.0);
+  CHECK(std::isfinite(t.velocity.norm()));
+}
+
+TEST(RepulsiveTerms, VpfRepulsionIsEquation4) {
+  ivpf::Parameters p;
+  p.k = 0.01;
+  p.rho_01 = 0.2;
+  ivpf::RepulsiveGeometry g;
+  g.n_hat = Vec3::UnitY();
+  g.rho_b = 0.1;
+  const ivpf::RepulsiveTerms t = ivpf::vpf_repulsive_field(p, g);
+  DOUBLES_EQUAL(0.01 * (10.0 - 5.0) / 0.01, t.velocity.y(), 1e-12);
+  DOUBLES_EQUAL(0.5 * 0.01 * 25.0, t.potential, 1e-12);
+}
+
+TEST(RepulsiveTerms, DirectionJacobianOfBoxFeatures) {
+  const geo::Box box{Vec3::Zero(), Mat3::Identity(), Vec3(1, 1, 1)};
+  // Face: constant normal.
+  const Mat3 face = ivpf::obstacle_direction_jacobian(box, Vec3(1, 0.2, 0.3), Vec3::UnitX(), 0.5);
+  DOUBLES_EQUAL(0.0, face.norm(), 0.0);
+  // Edge along z: n turns in the x-y plane only, with 1/rho.
+  const Vec3 n = Vec3(1, 1, 0).normalized();
+  const Mat3 edge = ivpf::obstacle_direction_jacobian(box, Vec3(1, 1, 0.3), n, 0.5);
+  DOUBLES_EQUAL(0.0, edge(2, 2), 1e-15);
+  DOUBLES_EQUAL(1.0 / 0.5, (edge * Vec3(1, -1, 0).normalized()).norm(), 1e-12);
+}
+
+TEST_GROUP(Tangential){};
+
+TEST(Tangential, SegmentThroughAWallCrossesIt) {
+  const geo::Box wall{Vec3(0.36, 0, 0.4), Mat3::Identity(), Vec3(0.005, 0.18, 0.18)};
+  CHECK(ivpf::segment_crosses_box(Vec3(0.2, 0, 0.4), Vec3(0.5, 0, 0.4), wall, 0.0));
+  CHECK_FALSE(ivpf::segment_crosses_box(Vec3(0.2, 0, 0.7), Vec3(0.5, 0, 0.7), wall, 0.05));
+  CHECK(ivpf::segment_crosses_box(Vec3(0.2, 0, 0.6), Vec3(0.5, 0, 0.6), wall, 0.05));  // grown
+  CHECK_FALSE(ivpf::segment_crosses_box(Vec3(0.2, 0, 0.4), Vec3(0.3, 0, 0.4), wall, 0.05));
+}
+
+TEST(Tangential, TangentPointIsPastTheNearestExpandedEdge) {
+  ivpf::Parameters p;
+  p.wall_margin = 0.05;
+  p.tangent_advance = 0.02;
+  // Wall normal along x, spanning y and z; EE in front near the top edge.
+  const geo::Box wall{Vec3(0.36, 0, 0.4), Mat3::Identity(), Vec3(0.005, 0.18, 0.18)};
+  Vec3 pt;
+  CHECK(ivpf::tangent_point(p, wall, Vec3(0.25, 0.0, 0.55), Vec3(0.45, 0.0, 0.5), pt));
+  DOUBLES_EQUAL(0.4 + 0.18 + 0.05, pt.z(), 1e-12);            // over the top
+  DOUBLES_EQUAL(0.36 - (0.055 - 0.02), pt.x(), 1e-12);         // near side, advanced 2 cm
+  DOUBLES_EQUAL(0.0, pt.y(), 1e-12);
+}
+
+TEST(Tangential, VelocityIsMuRhoPlusDeltaTowardsTheTangentPoint) {
+  ivpf::Parameters p;
+  p.mu = 0.5;
+  p.delta = 0.02;
+  const Vec3 v = ivpf::tangential_velocity(p, Vec3::Zero(), Vec3(0, 0.3, 0.4));
+  DOUBLES_EQUAL(0.5 * 0.5 + 0.02, v.norm(), 1e-15);  // eq. (22)
+  DOUBLES_EQUAL(0.6, v.normalized().y(), 1e-15);
+}

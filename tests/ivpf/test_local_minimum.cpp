@@ -1,0 +1,1 @@
+// Placeholder filled by the local-minimum integration test (experiment A geometry).
