@@ -4,3 +4,6 @@ ivpf_add_test(NAME test_geometry_distance SOURCES test_distance.cpp LIBS ivpf::g
 # 100k random pairs per shape pair against the independent oracles and FCL 0.7 (test-only).
 ivpf_add_test(NAME test_geometry_oracle SOURCES test_distance_oracle.cpp
   LIBS ivpf::geometry fcl LABELS oracle)
+
+# Penetration depth: our EPA vs libccd MPR against exact depths (prints the error distribution).
+ivpf_add_test(NAME test_geometry_penetration SOURCES test_penetration.cpp LIBS ivpf::geometry)

@@ -20,12 +20,12 @@ struct Penetration {
 };
 
 struct EpaSettings {
-  int max_iterations = 64;
+  int max_iterations = 128;  // one new vertex per iteration (polytopes need far fewer)
   double tolerance = 1e-12;  // stop when the support gap of the closest face is below this (m)
 };
 
-inline constexpr int kEpaMaxVertices = 68;
-inline constexpr int kEpaMaxFaces = 136;
+inline constexpr int kEpaMaxVertices = 132;
+inline constexpr int kEpaMaxFaces = 264;
 
 namespace epa_detail {
 
