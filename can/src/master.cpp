@@ -30,6 +30,8 @@ void Cia402Drive::start(std::uint64_t now_us) noexcept {
   tpdo_us_ = 0;
   tpdo_due_ = false;
   was_fresh_ = false;
+  frozen_ = false;
+  frozen_count_ = 0;
   heartbeat_seen_ = false;
   lost_ = false;
   fault_reset_pending_ = false;
@@ -43,8 +45,10 @@ Cia402Drive::SdoStep Cia402Drive::step(int i) const noexcept {
       return {SdoKind::kDownloadRequest, obj::kModesOfOperation, 0,
               static_cast<std::uint8_t>(cia402::kModeCyclicSyncVelocity), 1};
     case 1:
-      return {SdoKind::kDownloadRequest, obj::kProducerHeartbeat, 0, cfg_.producer_heartbeat_ms, 2};
+      return {SdoKind::kDownloadRequest, obj::kCyclePeriod, 0, cfg_.cycle_us, 4};
     case 2:
+      return {SdoKind::kDownloadRequest, obj::kProducerHeartbeat, 0, cfg_.producer_heartbeat_ms, 2};
+    case 3:
       return {SdoKind::kDownloadRequest, obj::kConsumerHeartbeat, 1,
               (static_cast<std::uint32_t>(cfg_.master_node) << 16) | cfg_.consumer_heartbeat_ms, 4};
     default:
@@ -95,7 +99,7 @@ hal::JointFeedback Cia402Drive::feedback(std::uint64_t now_us) const noexcept {
   fb.statusword = statusword_;
   fb.last_emcy = last_emcy_;
   fb.stamp_us = tpdo_us_;
-  fb.fresh = !lost_ && tpdo_us_ != 0 && now_us >= tpdo_us_ && now_us - tpdo_us_ <= cfg_.feedback_timeout_us;
+  fb.fresh = !lost_ && !frozen_ && tpdo_us_ != 0 && now_us >= tpdo_us_ && now_us - tpdo_us_ <= cfg_.feedback_timeout_us;
   return fb;
 }
 
@@ -144,7 +148,7 @@ void Cia402Drive::process(std::uint64_t now_us, FrameSink& out) noexcept {
     lost_ = true;
     ++counters_.heartbeat_timeouts;
   }
-  const bool fresh = tpdo_us_ != 0 && now_us >= tpdo_us_ && now_us - tpdo_us_ <= cfg_.feedback_timeout_us;
+  const bool fresh = !frozen_ && tpdo_us_ != 0 && now_us >= tpdo_us_ && now_us - tpdo_us_ <= cfg_.feedback_timeout_us;
   if (was_fresh_ && !fresh) {
     ++counters_.feedback_timeouts;
   }
@@ -202,7 +206,8 @@ void Cia402Drive::process(std::uint64_t now_us, FrameSink& out) noexcept {
     case DrivePhase::kRunning: {
       controlword_ = next_controlword();
       const bool drive_it = goal_ == Goal::kEnabled && state() == hal::DriveState::kOperationEnabled && fresh;
-      send(out, map::encode_rpdo1(cfg_.node, {controlword_, drive_it ? target_ : 0}));
+      sent_target_ = drive_it ? target_ : 0;
+      send(out, map::encode_rpdo1(cfg_.node, {controlword_, sent_target_}));
       return;
     }
   }
@@ -303,6 +308,17 @@ bool Cia402Drive::on_frame(const Frame& f, std::uint64_t now_us) noexcept {
       ++counters_.bad_frames;
       return true;
     }
+    const bool moving_cmd = sent_target_ >= cfg_.frozen_min_target || sent_target_ <= -cfg_.frozen_min_target;
+    if (tpdo_us_ != 0 && moving_cmd && p.position == position_ &&
+        cia402::decode_state(p.statusword) == hal::DriveState::kOperationEnabled) {
+      if (++frozen_count_ >= cfg_.frozen_cycles && !frozen_) {
+        frozen_ = true;
+        ++counters_.frozen_feedback;
+      }
+    } else if (p.position != position_) {
+      frozen_count_ = 0;
+      frozen_ = false;
+    }
     statusword_ = p.statusword;
     position_ = p.position;
     velocity_ = p.velocity;
@@ -333,6 +349,7 @@ BusConfig default_bus_config() noexcept {
   for (int j = 0; j < hal::kJoints; ++j) {
     c.drives[static_cast<std::size_t>(j)].node = static_cast<std::uint8_t>(j + 1);
     c.drives[static_cast<std::size_t>(j)].master_node = c.master_node;
+    c.drives[static_cast<std::size_t>(j)].cycle_us = c.cycle_us;
   }
   return c;
 }
@@ -446,7 +463,7 @@ std::uint32_t BusMaster::error_count() const noexcept {
   for (const auto& d : drives_) {
     const auto& c = d.counters();
     n += c.bad_frames + c.emcy + c.heartbeat_timeouts + c.feedback_timeouts + c.sdo_timeouts +
-         c.unexpected_bootups + c.send_failures + c.rejected_commands + c.unexpected_sdo;
+         c.unexpected_bootups + c.send_failures + c.rejected_commands + c.unexpected_sdo + c.frozen_feedback;
   }
   return n;
 }

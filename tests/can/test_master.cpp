@@ -58,7 +58,7 @@ std::uint64_t bring_up(Cia402Drive& d, Recorder& rec, std::uint64_t t = 1000) {
   d.process(t, rec);
   CHECK_EQUAL(1, rec.count(0x000));
   d.on_frame(bootup(1), t += 100);
-  for (int i = 0; i < 4; ++i) {
+  for (int i = 0; i < 5; ++i) {
     rec.clear();
     d.process(t += 1000, rec);
     const Frame* req = rec.last(0x601);
@@ -89,7 +89,7 @@ TEST(DriveMaster, GivenBootUpWhenConfiguredThenSdoSequenceIsMode9HeartbeatsAndMo
   d.on_frame(bootup(1), 10);
   std::vector<Frame> reqs;
   std::uint64_t t = 10;
-  for (int i = 0; i < 4; ++i) {
+  for (int i = 0; i < 5; ++i) {
     rec.clear();
     d.process(t += 2000, rec);
     CHECK_EQUAL(1, static_cast<int>(rec.frames.size()));  // one SDO at a time
@@ -102,13 +102,16 @@ TEST(DriveMaster, GivenBootUpWhenConfiguredThenSdoSequenceIsMode9HeartbeatsAndMo
   CHECK_EQUAL(0x6060, s.index);
   CHECK_EQUAL(9U, s.value);
   co::decode_sdo_request(reqs[1], node, s);
+  CHECK_EQUAL(0x1006, s.index);
+  CHECK_EQUAL(4000U, s.value);
+  co::decode_sdo_request(reqs[2], node, s);
   CHECK_EQUAL(0x1017, s.index);
   CHECK_EQUAL(100U, s.value);
-  co::decode_sdo_request(reqs[2], node, s);
+  co::decode_sdo_request(reqs[3], node, s);
   CHECK_EQUAL(0x1016, s.index);
   CHECK_EQUAL(1, s.subindex);
   CHECK_EQUAL((0x7FU << 16) | 150U, s.value);
-  co::decode_sdo_request(reqs[3], node, s);
+  co::decode_sdo_request(reqs[4], node, s);
   CHECK_TRUE(s.kind == co::SdoKind::kUploadRequest);
   CHECK_EQUAL(0x6061, s.index);
   CHECK_TRUE(d.phase() == DrivePhase::kStarting);
@@ -163,7 +166,7 @@ TEST(DriveMaster, GivenDriveThatRefusesMode9ThenConfigFails) {
   d.process(0, rec);
   d.on_frame(bootup(1), 10);
   std::uint64_t t = 10;
-  for (int i = 0; i < 4; ++i) {
+  for (int i = 0; i < 5; ++i) {
     rec.clear();
     d.process(t += 1000, rec);
     d.on_frame(answer(rec.frames[0], 3), t + 10);  // modes display says 3
@@ -317,7 +320,7 @@ TEST(BusMaster, GivenSixDrivesRunningThenCycleIsRpdosThenSyncAndNoHeap) {
   CHECK_EQUAL(6, rec.count(0x000));
   CHECK_EQUAL(1, rec.count(0x77F));  // master heartbeat
   for (std::uint8_t n = 1; n <= 6; ++n) bus.on_frame(bootup(n), t + 1);
-  for (int i = 0; i < 4; ++i) {
+  for (int i = 0; i < 5; ++i) {
     rec.clear();
     bus.cycle(t += 4000, rec);
     for (const Frame& f : rec.frames)

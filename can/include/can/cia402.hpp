@@ -9,6 +9,7 @@ namespace can::cia402 {
 
 namespace obj {
 inline constexpr std::uint16_t kErrorRegister = 0x1001;
+inline constexpr std::uint16_t kCyclePeriod = 0x1006;       // u32 us: communication cycle period
 inline constexpr std::uint16_t kConsumerHeartbeat = 0x1016;  // sub 1: u32 (node << 16) | ms
 inline constexpr std::uint16_t kProducerHeartbeat = 0x1017;  // u16 ms
 inline constexpr std::uint16_t kErrorBehaviour = 0x1029;

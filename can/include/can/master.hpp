@@ -18,6 +18,7 @@ namespace can {
 struct DriveConfig {
   std::uint8_t node = 1;
   std::uint8_t master_node = 0x7F;              // the node id the master's heartbeat uses
+  std::uint32_t cycle_us = 4000;                // written to the drive's 0x1006 (SYNC period)
   std::uint16_t producer_heartbeat_ms = 100;    // written to the drive's 0x1017
   std::uint16_t consumer_heartbeat_ms = 150;    // the drive's watch on the master (0x1016:1)
   std::uint32_t heartbeat_timeout_us = 300000;  // the master's watch on the drive
@@ -26,6 +27,8 @@ struct DriveConfig {
   std::uint8_t sdo_retries = 2;
   std::uint32_t boot_timeout_us = 500000;       // wait for boot-up after reset communication
   std::uint8_t boot_retries = 3;
+  std::uint16_t frozen_cycles = 25;             // position unchanged while commanded to move
+  std::int32_t frozen_min_target = 10000;       // urad/s: below this a still joint is plausible
 };
 
 enum class DrivePhase : std::uint8_t {
@@ -48,6 +51,7 @@ struct DriveCounters {
   std::uint32_t send_failures = 0;       // frames the sink refused
   std::uint32_t rejected_commands = 0;   // non-finite target velocities (sent as 0)
   std::uint32_t unexpected_sdo = 0;      // SDO responses nobody asked for
+  std::uint32_t frozen_feedback = 0;     // position stuck while commanded to move
 };
 
 class Cia402Drive {
@@ -72,6 +76,7 @@ class Cia402Drive {
   [[nodiscard]] std::uint32_t last_abort() const noexcept { return last_abort_; }
   [[nodiscard]] std::uint16_t last_emcy() const noexcept { return last_emcy_; }
   [[nodiscard]] bool lost() const noexcept { return lost_; }
+  [[nodiscard]] bool feedback_frozen() const noexcept { return frozen_; }
   [[nodiscard]] std::uint16_t last_controlword() const noexcept { return controlword_; }
   // True while a reply is due (SDO response, boot-up, operational heartbeat, TPDO after SYNC).
   [[nodiscard]] bool awaiting_reply() const noexcept;
@@ -87,7 +92,7 @@ class Cia402Drive {
     std::uint32_t value;  // to write, or expected on upload
     std::uint8_t size;
   };
-  static constexpr int kSteps = 4;
+  static constexpr int kSteps = 5;
   [[nodiscard]] SdoStep step(int i) const noexcept;
   bool send(FrameSink& out, const Frame& f) noexcept;
   void on_sdo(const co::Sdo& s, std::uint64_t now_us) noexcept;
@@ -112,6 +117,9 @@ class Cia402Drive {
   std::uint64_t tpdo_us_ = 0;
   bool was_fresh_ = false;
   bool tpdo_due_ = false;
+  int frozen_count_ = 0;
+  bool frozen_ = false;
+  std::int32_t sent_target_ = 0;
 
   std::uint64_t heartbeat_us_ = 0;
   bool heartbeat_seen_ = false;
