@@ -7,3 +7,10 @@ ivpf_add_test(NAME test_geometry_oracle SOURCES test_distance_oracle.cpp
 
 # Penetration depth: our EPA vs libccd MPR against exact depths (prints the error distribution).
 ivpf_add_test(NAME test_geometry_penetration SOURCES test_penetration.cpp LIBS ivpf::geometry)
+
+# `ivpf-sim distance` as a user runs it.
+if(TARGET ivpf-sim)
+  ivpf_add_test(NAME sim_distance_cli_test SOURCES test_cli_distance.cpp)
+  target_compile_definitions(sim_distance_cli_test PRIVATE IVPF_SIM_BINARY="$<TARGET_FILE:ivpf-sim>")
+  add_dependencies(sim_distance_cli_test ivpf-sim)
+endif()
