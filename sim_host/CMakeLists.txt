@@ -2,11 +2,12 @@
 add_executable(ivpf-sim
   src/main.cpp
   src/cmd_fk.cpp
+  src/cmd_run.cpp
   src/cmd_distance.cpp
   src/cmd_drives.cpp
   src/cmd_sensor.cpp)
 target_include_directories(ivpf-sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(ivpf-sim PRIVATE ivpf::kinematics ivpf::geometry CLI11::CLI11 sim_can ivpf::can)
+target_link_libraries(ivpf-sim PRIVATE ivpf::kinematics ivpf::geometry CLI11::CLI11 sim_can ivpf::can sim_core)
 ivpf_strict(ivpf-sim)
 
 # The drives' plant, shared by the CAN drive emulator and the in-process simulator.
@@ -20,3 +21,14 @@ add_library(sim_can STATIC src/drive_emulator.cpp src/obstacle_scenario.cpp)
 target_include_directories(sim_can PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(sim_can PUBLIC sim_plant ivpf::can_protocol PRIVATE yaml-cpp)
 ivpf_strict(sim_can)
+
+# The in-process simulator: scenarios, plant, planners (IVPF, VPF, informed RRT*), metrics.
+set(SIM_CORE_SOURCES src/scenario.cpp src/simulation.cpp)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/rrt_planner.cpp)
+  list(APPEND SIM_CORE_SOURCES src/rrt_planner.cpp)
+endif()
+add_library(sim_core STATIC ${SIM_CORE_SOURCES})
+target_include_directories(sim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(sim_core SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
+target_link_libraries(sim_core PUBLIC ivpf::ivpf sim_plant PRIVATE yaml-cpp ${OMPL_LIBRARIES})
+ivpf_strict(sim_core)

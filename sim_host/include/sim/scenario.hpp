@@ -1,0 +1,88 @@
+#pragma once
+// A simulation scenario: the arm's start, the target, the obstacles and how they move, what to
+// measure and how long to run. Loaded from YAML (scenarios/*.yaml; format in docs/scenarios.md).
+#include <string>
+#include <vector>
+
+#include "ivpf/controller.hpp"
+#include "ivpf/parameters.hpp"
+#include "kinematics/model.hpp"
+
+namespace sim {
+
+using Vec3 = Eigen::Vector3d;
+using Quat = Eigen::Quaterniond;
+
+enum class ObstacleType { kSphere, kCapsule, kBox };
+
+// A waypoint of piecewise-linear obstacle motion.
+struct Waypoint {
+  double t = 0.0;  // s
+  Vec3 position = Vec3::Zero();
+};
+
+struct ScenarioObstacle {
+  std::string name;  // e.g. "A", "B", "wall"
+  int id = 0;
+  ObstacleType type = ObstacleType::kSphere;
+  Vec3 position = Vec3::Zero();      // centre at t = 0 (m, base frame)
+  Quat orientation = Quat::Identity();  // box axes / capsule axis (z)
+  double radius = 0.0;               // sphere, capsule
+  double half_length = 0.0;          // capsule: half the core segment, along the local z axis
+  Vec3 size = Vec3::Zero();          // box: full edge lengths (m) along the local axes
+  Vec3 velocity = Vec3::Zero();      // constant velocity (m/s) when there are no waypoints
+  std::vector<Waypoint> waypoints;   // piecewise-linear motion (held after the last one)
+};
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  std::string file;  // where it was loaded from
+
+  // Robot.
+  kinematics::JointVector start_q = kinematics::JointVector::Zero();  // rad
+  kinematics::HandModel hand = kinematics::HandModel::kFine;
+
+  // Target.
+  ivpf::Target target;
+  double tolerance = 0.01;  // arrival when d0 < tolerance (m)
+
+  std::vector<ScenarioObstacle> obstacles;
+  std::string obstacle_a;  // names used for d1 and d2 (empty: none)
+  std::string obstacle_b;
+
+  // Simulation.
+  double duration = 20.0;      // s
+  double control_rate = 250.0; // Hz
+  double plant_rate = 1000.0;  // Hz (an integer multiple of the control rate)
+  double max_accel = 4.0;      // rad/s^2 of the simulated drives
+  double settle_time = 0.0;    // keep running this long after arrival (s)
+
+  // Controller parameters: a named base set ("tuned" or "table1") plus overrides; the VPF
+  // baseline uses vpf_baseline() with the same overrides where they apply.
+  std::string parameter_set = "tuned";
+  ivpf::Parameters params;     // IVPF parameters after overrides
+  ivpf::Parameters vpf_params; // VPF baseline parameters after overrides
+
+  // Informed RRT* (OMPL).
+  double rrt_time = 1.0;        // planning time limit (s)
+  unsigned rrt_seed = 1;
+  double rrt_clearance = 0.005; // validity: every link-obstacle distance above this (m)
+};
+
+// Loads and validates a scenario. On failure returns false; `error` names the file, the line and
+// the field ("scenarios/x.yaml:12: obstacles[1].radius: must be > 0").
+bool load_scenario(const std::string& path, Scenario& out, std::string& error);
+bool parse_scenario(const std::string& yaml_text, const std::string& file_label, Scenario& out,
+                    std::string& error);
+
+// Where obstacle `o` is at time t, as the controller's shape (world coordinates), and its
+// velocity at t.
+ivpf::geometry::Shape obstacle_shape_at(const ScenarioObstacle& o, double t) noexcept;
+Vec3 obstacle_position_at(const ScenarioObstacle& o, double t) noexcept;
+Vec3 obstacle_velocity_at(const ScenarioObstacle& o, double t) noexcept;
+
+// Index of the obstacle called `name`, or -1.
+int find_obstacle(const Scenario& s, const std::string& name) noexcept;
+
+}  // namespace sim

@@ -1,0 +1,94 @@
+#pragma once
+// The in-process simulator: the scenario's obstacles moving, the arm's drives (sim::JointPlant)
+// integrating the commanded joint velocities at the plant rate, a planner commanding them at the
+// control rate, and the metrics of the paper (d0, d1, d2, arrival, collision, time).
+#include <string>
+#include <vector>
+
+#include "sim/scenario.hpp"
+
+namespace sim {
+
+enum class Planner { kIvpf, kVpf, kRrt };
+const char* to_string(Planner p) noexcept;
+bool parse_planner(const std::string& s, Planner& out) noexcept;
+
+// One control cycle's record (the CSV time series).
+struct Sample {
+  double t = 0.0;
+  kinematics::JointVector q = kinematics::JointVector::Zero();
+  kinematics::JointVector qdot = kinematics::JointVector::Zero();  // commanded
+  Vec3 ee = Vec3::Zero();
+  double d0 = 0.0;  // end effector to target
+  double d1 = 0.0;  // arm to obstacle A (inf when none)
+  double d2 = 0.0;  // arm to obstacle B
+  double d_min = 0.0;  // arm to any obstacle
+  bool tangential = false;
+  double lambda = 0.0;
+  double v_att = 0.0;  // |attractive linear velocity|
+  int repulsive_pairs = 0;
+};
+
+struct Metrics {
+  bool arrived = false;
+  double time_s = -1.0;           // first time d0 < tolerance (-1: never)
+  bool collision = false;
+  double collision_time_s = -1.0; // first time any link-obstacle distance <= 0
+  std::string collision_with;     // obstacle name
+  double min_d1_m = 0.0;
+  double min_d2_m = 0.0;
+  double min_distance_m = 0.0;    // to any obstacle
+  double final_d0_m = 0.0;
+  double path_length_m = 0.0;     // end-effector path length
+  double peak_joint_speed = 0.0;  // rad/s, largest |qdot_i| actually reached
+  double jerk_cost = 0.0;         // integral of |d^3 q / dt^3|^2 dt (rad^2/s^5)
+  double planning_time_s = 0.0;   // RRT* only
+  bool planning_failed = false;
+  std::string note;               // e.g. why a planner failed
+};
+
+struct RunResult {
+  std::string scenario;
+  Planner planner = Planner::kIvpf;
+  Metrics metrics;
+  std::vector<Sample> series;
+};
+
+struct RunOptions {
+  bool record = true;            // keep the time series
+  bool stop_on_arrival = true;   // end the run settle_time after arrival
+};
+
+// A joint-space path (RRT*'s output), executed open loop by execute_path().
+struct JointPath {
+  std::vector<kinematics::JointVector> waypoints;
+};
+
+// Runs the scenario closed-loop with the IVPF or VPF controller.
+RunResult run_controller(const Scenario& s, Planner planner, const RunOptions& opt);
+
+// Executes a joint path open loop: each segment at the largest speed the joint speed limits
+// allow (the slowest joint sets the pace), obstacles moving as in the scenario.
+RunResult execute_path(const Scenario& s, const JointPath& path, const RunOptions& opt);
+
+// Any planner: IVPF/VPF via run_controller, RRT* via plan_rrt + execute_path.
+RunResult run(const Scenario& s, Planner planner, const RunOptions& opt);
+
+// Informed RRT* (OMPL) from s.start_q to a goal configuration for s.target found by IK, with the
+// obstacles where they are at t = 0. Returns false with `error` when no path was found.
+bool plan_rrt(const Scenario& s, JointPath& path, double& planning_time_s, std::string& error);
+
+// Minimum distance between the arm's bodies at q and every obstacle at time t; per obstacle in
+// `per_obstacle` (same order as s.obstacles) when given.
+double arm_obstacle_distance(const Scenario& s, const kinematics::Model& robot,
+                             const kinematics::JointVector& q, double t,
+                             std::vector<double>* per_obstacle);
+
+// Writes the series as CSV (header: t, q1..q6, qd1..qd6, ee_x, ee_y, ee_z, d0, d1, d2, d_min,
+// tangential, lambda, v_att, repulsive_pairs).
+bool write_csv(const RunResult& r, const std::string& path, std::string& error);
+
+// The metrics as one JSON object (the `run --json` format).
+std::string metrics_json(const RunResult& r);
+
+}  // namespace sim

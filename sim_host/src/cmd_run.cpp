@@ -1,0 +1,101 @@
+// ivpf-sim run: one scenario with one planner.
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "commands.hpp"
+#include "sim/simulation.hpp"
+
+namespace sim::cli {
+namespace {
+
+struct RunCliOptions {
+  std::string scenario;
+  std::string planner = "ivpf";
+  std::string out;
+  bool json = false;
+};
+
+void print_metrics(const RunResult& r, double tolerance) {
+  const Metrics& m = r.metrics;
+  std::printf("scenario %s, planner %s\n", r.scenario.c_str(), to_string(r.planner));
+  if (m.planning_failed) {
+    std::printf("  planning failed: %s (after %.2f s)\n", m.note.c_str(), m.planning_time_s);
+    return;
+  }
+  if (r.planner == Planner::kRrt) {
+    std::printf("  planning time      %.3f s\n", m.planning_time_s);
+  }
+  std::printf("  arrived            %s", m.arrived ? "yes" : "no");
+  if (m.arrived) {
+    std::printf(" at %.3f s (d0 < %.3f m)", m.time_s, tolerance);
+  }
+  std::printf("\n  collision          %s", m.collision ? "yes" : "no");
+  if (m.collision) {
+    std::printf(" at %.3f s with %s", m.collision_time_s, m.collision_with.c_str());
+  }
+  std::printf("\n  minimum d1         %.4f m\n", m.min_d1_m);
+  std::printf("  minimum d2         %.4f m\n", m.min_d2_m);
+  std::printf("  minimum distance   %.4f m (any obstacle)\n", m.min_distance_m);
+  std::printf("  final d0           %.4f m\n", m.final_d0_m);
+  std::printf("  path length        %.4f m\n", m.path_length_m);
+  std::printf("  peak joint speed   %.4f rad/s\n", m.peak_joint_speed);
+  std::printf("  jerk cost          %.4g rad^2/s^5\n", m.jerk_cost);
+  if (!m.note.empty()) {
+    std::printf("  note               %s\n", m.note.c_str());
+  }
+}
+
+int run_cmd(const RunCliOptions& o) {
+  Scenario s;
+  std::string error;
+  if (!load_scenario(o.scenario, s, error)) {
+    std::fprintf(stderr, "ivpf-sim run: %s\n", error.c_str());
+    return kExitUsage;
+  }
+  Planner planner{};
+  if (!parse_planner(o.planner, planner)) {
+    std::fprintf(stderr, "ivpf-sim run: unknown planner '%s' (ivpf, vpf or rrt)\n", o.planner.c_str());
+    return kExitUsage;
+  }
+  RunOptions opt;
+  opt.record = !o.out.empty();
+  const RunResult r = run(s, planner, opt);
+  if (!o.out.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(o.out, ec);
+    const std::string csv = o.out + "/" + s.name + "_" + to_string(planner) + ".csv";
+    if (ec || !write_csv(r, csv, error)) {
+      std::fprintf(stderr, "ivpf-sim run: %s\n", ec ? (o.out + ": " + ec.message()).c_str() : error.c_str());
+      return kExitFailure;
+    }
+    if (!o.json) {
+      std::printf("time series written to %s\n", csv.c_str());
+    }
+  }
+  if (o.json) {
+    std::printf("%s\n", metrics_json(r).c_str());
+  } else {
+    print_metrics(r, s.tolerance);
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void add_run_command(CLI::App& app, int& exit_code) {
+  auto opts = std::make_shared<RunCliOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "run",
+      "Simulate one scenario with one planner and print the paper's metrics (arrival, collision,\n"
+      "time, minimum distances to obstacles A and B, final distance to target, path length).");
+  cmd->add_option("scenario", opts->scenario, "Scenario file (YAML), e.g. scenarios/paper_static_1.yaml")
+      ->required();
+  cmd->add_option("--planner", opts->planner, "ivpf (default), vpf or rrt (informed RRT*)")
+      ->check(CLI::IsMember({"ivpf", "vpf", "rrt"}));
+  cmd->add_option("--out", opts->out, "Directory for the time series CSV (SCENARIO_PLANNER.csv)");
+  cmd->add_flag("--json", opts->json, "Print the metrics as one JSON object");
+  cmd->callback([opts, &exit_code]() { exit_code = run_cmd(*opts); });
+}
+
+}  // namespace sim::cli

@@ -1,0 +1,378 @@
+// The in-process simulator: plant, obstacles, planners, metrics.
+#include "sim/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "sim/joint_plant.hpp"
+
+namespace sim {
+
+using kinematics::JointVector;
+
+const char* to_string(Planner p) noexcept {
+  switch (p) {
+    case Planner::kIvpf:
+      return "ivpf";
+    case Planner::kVpf:
+      return "vpf";
+    case Planner::kRrt:
+      return "rrt";
+  }
+  return "?";
+}
+
+bool parse_planner(const std::string& s, Planner& out) noexcept {
+  if (s == "ivpf") {
+    out = Planner::kIvpf;
+  } else if (s == "vpf") {
+    out = Planner::kVpf;
+  } else if (s == "rrt" || s == "rrtstar" || s == "informed_rrt") {
+    out = Planner::kRrt;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+double arm_obstacle_distance(const Scenario& s, const kinematics::Model& robot, const JointVector& q,
+                             double t, std::vector<double>* per_obstacle) {
+  ivpf::Model model;
+  model.robot = robot;
+  ivpf::Data data;
+  kinematics::forward_kinematics(robot, q, data.kin);
+  ivpf::update_link_bodies(model, data);
+  double best = std::numeric_limits<double>::infinity();
+  if (per_obstacle != nullptr) {
+    per_obstacle->assign(s.obstacles.size(), std::numeric_limits<double>::infinity());
+  }
+  for (std::size_t j = 0; j < s.obstacles.size(); ++j) {
+    const ivpf::geometry::Shape shape = obstacle_shape_at(s.obstacles[j], t);
+    double dj = std::numeric_limits<double>::infinity();
+    for (int b = 0; b < robot.num_bodies; ++b) {
+      const ivpf::geometry::DistanceResult d =
+          ivpf::geometry::distance(data.bodies[static_cast<std::size_t>(b)], shape);
+      dj = std::min(dj, d.distance);
+    }
+    if (per_obstacle != nullptr) {
+      (*per_obstacle)[j] = dj;
+    }
+    best = std::min(best, dj);
+  }
+  return best;
+}
+
+namespace {
+
+// Shared bookkeeping of a run: plant, metrics, series.
+class Runner {
+ public:
+  Runner(const Scenario& s, const RunOptions& opt, Planner planner)
+      : s_(s), opt_(opt), robot_(kinematics::j2n6s200(s.hand)) {
+    result_.scenario = s.name;
+    result_.planner = planner;
+    const auto limits = j2n6s200_plant_limits(s.max_accel);
+    for (int i = 0; i < kinematics::kDof; ++i) {
+      plant_[static_cast<std::size_t>(i)] = JointPlant(limits[static_cast<std::size_t>(i)], s.start_q[i]);
+    }
+    ia_ = find_obstacle(s, s.obstacle_a);
+    ib_ = find_obstacle(s, s.obstacle_b);
+    result_.metrics.min_d1_m = std::numeric_limits<double>::infinity();
+    result_.metrics.min_d2_m = std::numeric_limits<double>::infinity();
+    result_.metrics.min_distance_m = std::numeric_limits<double>::infinity();
+    dt_ = 1.0 / s.control_rate;
+    substeps_ = static_cast<int>(std::lround(s.plant_rate / s.control_rate));
+  }
+
+  [[nodiscard]] double dt() const { return dt_; }
+  [[nodiscard]] const kinematics::Model& robot() const { return robot_; }
+  [[nodiscard]] int cycles() const { return static_cast<int>(std::floor(s_.duration * s_.control_rate)); }
+
+  JointVector q() const {
+    JointVector q;
+    for (int i = 0; i < kinematics::kDof; ++i) q[i] = plant_[static_cast<std::size_t>(i)].position();
+    return q;
+  }
+  JointVector v() const {
+    JointVector v;
+    for (int i = 0; i < kinematics::kDof; ++i) v[i] = plant_[static_cast<std::size_t>(i)].velocity();
+    return v;
+  }
+
+  // Records cycle k at time t with the command about to be applied; returns false when the run
+  // should end (arrived and settled).
+  bool record(double t, const JointVector& qdot, Sample extra) {
+    const JointVector q_now = q();
+    kinematics::forward_kinematics(robot_, q_now, kin_);
+    const Vec3 ee = kinematics::tool_pose(kin_).translation();
+    std::vector<double>& per = per_obstacle_;
+    const double dmin = arm_obstacle_distance(s_, robot_, q_now, t, &per);
+    Metrics& m = result_.metrics;
+    const double d0 = (s_.target.position - ee).norm();
+    const double d1 = ia_ >= 0 ? per[static_cast<std::size_t>(ia_)] : std::numeric_limits<double>::infinity();
+    const double d2 = ib_ >= 0 ? per[static_cast<std::size_t>(ib_)] : std::numeric_limits<double>::infinity();
+    m.min_d1_m = std::min(m.min_d1_m, d1);
+    m.min_d2_m = std::min(m.min_d2_m, d2);
+    m.min_distance_m = std::min(m.min_distance_m, dmin);
+    if (dmin <= 0.0 && !m.collision) {
+      m.collision = true;
+      m.collision_time_s = t;
+      for (std::size_t j = 0; j < per.size(); ++j) {
+        if (per[j] <= 0.0) {
+          m.collision_with = s_.obstacles[j].name;
+          break;
+        }
+      }
+    }
+    if (have_prev_) {
+      m.path_length_m += (ee - prev_ee_).norm();
+    }
+    const JointVector vel = v();
+    m.peak_joint_speed = std::max(m.peak_joint_speed, vel.cwiseAbs().maxCoeff());
+    // Jerk from the second difference of the drives' velocity at the control rate.
+    if (nvel_ >= 2) {
+      const JointVector jerk = (vel - 2.0 * vel1_ + vel2_) / (dt_ * dt_);
+      m.jerk_cost += jerk.squaredNorm() * dt_;
+    }
+    vel2_ = vel1_;
+    vel1_ = vel;
+    ++nvel_;
+    prev_ee_ = ee;
+    have_prev_ = true;
+    m.final_d0_m = d0;
+    if (!m.arrived && d0 < s_.tolerance) {
+      m.arrived = true;
+      m.time_s = t;
+    }
+    if (opt_.record) {
+      extra.t = t;
+      extra.q = q_now;
+      extra.qdot = qdot;
+      extra.ee = ee;
+      extra.d0 = d0;
+      extra.d1 = d1;
+      extra.d2 = d2;
+      extra.d_min = dmin;
+      result_.series.push_back(extra);
+    }
+    return !(opt_.stop_on_arrival && m.arrived && t >= m.time_s + s_.settle_time);
+  }
+
+  void apply(const JointVector& qdot) {
+    const double h = dt_ / substeps_;
+    for (int k = 0; k < substeps_; ++k) {
+      for (int i = 0; i < kinematics::kDof; ++i) {
+        plant_[static_cast<std::size_t>(i)].step(qdot[i], h);
+      }
+    }
+  }
+
+  RunResult take() { return std::move(result_); }
+  Metrics& metrics() { return result_.metrics; }
+
+ private:
+  const Scenario& s_;
+  RunOptions opt_;
+  kinematics::Model robot_;
+  kinematics::Data kin_;
+  std::array<JointPlant, kinematics::kDof> plant_{};
+  int ia_ = -1;
+  int ib_ = -1;
+  double dt_ = 0.004;
+  int substeps_ = 1;
+  RunResult result_;
+  std::vector<double> per_obstacle_;
+  Vec3 prev_ee_ = Vec3::Zero();
+  bool have_prev_ = false;
+  JointVector vel1_ = JointVector::Zero();
+  JointVector vel2_ = JointVector::Zero();
+  int nvel_ = 0;
+};
+
+}  // namespace
+
+RunResult run_controller(const Scenario& s, Planner planner, const RunOptions& opt) {
+  Runner runner(s, opt, planner);
+  ivpf::Model model;
+  const char* err = nullptr;
+  const ivpf::Parameters& params = planner == Planner::kVpf ? s.vpf_params : s.params;
+  if (!ivpf::make_model(runner.robot(), params, model, &err)) {
+    RunResult r = runner.take();
+    r.metrics.note = std::string("invalid parameters: ") + (err ? err : "?");
+    return r;
+  }
+  ivpf::Data data;
+  ivpf::StepInput in;
+  ivpf::StepOutput out;
+  in.target = s.target;
+  in.num_obstacles = static_cast<int>(s.obstacles.size());
+  const int n = runner.cycles();
+  for (int k = 0; k <= n; ++k) {
+    const double t = k * runner.dt();
+    in.q = runner.q();
+    for (std::size_t j = 0; j < s.obstacles.size(); ++j) {
+      ivpf::Obstacle& o = in.obstacles[j];
+      o.id = s.obstacles[j].id;
+      o.shape = obstacle_shape_at(s.obstacles[j], t);
+      o.velocity = obstacle_velocity_at(s.obstacles[j], t);
+    }
+    ivpf::step(model, data, in, out);
+    Sample extra;
+    extra.tangential = out.tangential_active;
+    extra.lambda = out.lambda_att;
+    extra.v_att = out.v_att.norm();
+    for (int j = 0; j < out.num_obstacles; ++j) {
+      extra.repulsive_pairs += out.obstacles[static_cast<std::size_t>(j)].pairs_in_range;
+    }
+    if (!runner.record(t, out.qdot, extra)) {
+      break;
+    }
+    runner.apply(out.qdot);
+  }
+  return runner.take();
+}
+
+RunResult execute_path(const Scenario& s, const JointPath& path, const RunOptions& opt) {
+  Runner runner(s, opt, Planner::kRrt);
+  if (path.waypoints.empty()) {
+    RunResult r = runner.take();
+    r.metrics.note = "empty path";
+    return r;
+  }
+  // Time-parameterise: each segment at the pace of its slowest joint (speed limits of the model,
+  // scaled like the controller's: speed_scale and max_joint_speed).
+  const kinematics::Model& robot = runner.robot();
+  std::vector<double> t_at(path.waypoints.size(), 0.0);
+  for (std::size_t i = 1; i < path.waypoints.size(); ++i) {
+    const JointVector dq = path.waypoints[i] - path.waypoints[i - 1];
+    double seg = 0.0;
+    for (int j = 0; j < kinematics::kDof; ++j) {
+      double vmax = s.params.speed_scale * robot.limits[static_cast<std::size_t>(j)].max_speed;
+      if (s.params.max_joint_speed > 0.0) vmax = std::min(vmax, s.params.max_joint_speed);
+      seg = std::max(seg, std::abs(dq[j]) / vmax);
+    }
+    t_at[i] = t_at[i - 1] + seg;
+  }
+  auto reference = [&](double t, JointVector& q_ref, JointVector& v_ref) {
+    if (t >= t_at.back()) {
+      q_ref = path.waypoints.back();
+      v_ref.setZero();
+      return;
+    }
+    std::size_t i = 1;
+    while (i + 1 < t_at.size() && t > t_at[i]) ++i;
+    const double span = t_at[i] - t_at[i - 1];
+    const double u = span > 0.0 ? (t - t_at[i - 1]) / span : 1.0;
+    q_ref = path.waypoints[i - 1] + u * (path.waypoints[i] - path.waypoints[i - 1]);
+    v_ref = span > 0.0 ? JointVector((path.waypoints[i] - path.waypoints[i - 1]) / span) : JointVector::Zero();
+  };
+  const int n = runner.cycles();
+  constexpr double kTrack = 5.0;  // 1/s, feedback on the reference
+  for (int k = 0; k <= n; ++k) {
+    const double t = k * runner.dt();
+    JointVector q_ref;
+    JointVector v_ref;
+    reference(t, q_ref, v_ref);
+    JointVector qdot = v_ref + kTrack * (q_ref - runner.q());
+    if (!runner.record(t, qdot, Sample{})) {
+      break;
+    }
+    runner.apply(qdot);
+  }
+  return runner.take();
+}
+
+RunResult run(const Scenario& s, Planner planner, const RunOptions& opt) {
+  if (planner != Planner::kRrt) {
+    return run_controller(s, planner, opt);
+  }
+  JointPath path;
+  double planning = 0.0;
+  std::string error;
+  if (!plan_rrt(s, path, planning, error)) {
+    RunResult r;
+    r.scenario = s.name;
+    r.planner = planner;
+    r.metrics.planning_failed = true;
+    r.metrics.planning_time_s = planning;
+    r.metrics.note = error;
+    r.metrics.final_d0_m = std::numeric_limits<double>::quiet_NaN();
+    r.metrics.min_d1_m = r.metrics.min_d2_m = r.metrics.min_distance_m =
+        std::numeric_limits<double>::quiet_NaN();
+    return r;
+  }
+  RunResult r = execute_path(s, path, opt);
+  r.metrics.planning_time_s = planning;
+  return r;
+}
+
+bool write_csv(const RunResult& r, const std::string& path, std::string& error) {
+  std::ofstream f(path);
+  if (!f) {
+    error = path + ": cannot write";
+    return false;
+  }
+  f << "t,q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6,ee_x,ee_y,ee_z,d0,d1,d2,d_min,tangential,lambda,v_att,"
+       "repulsive_pairs\n";
+  char buf[64];
+  auto num = [&](double v) {
+    if (std::isfinite(v)) {
+      std::snprintf(buf, sizeof buf, "%.9g", v);
+    } else {
+      std::snprintf(buf, sizeof buf, "nan");
+    }
+    return std::string(buf);
+  };
+  for (const Sample& s : r.series) {
+    f << num(s.t);
+    for (int i = 0; i < 6; ++i) f << "," << num(s.q[i]);
+    for (int i = 0; i < 6; ++i) f << "," << num(s.qdot[i]);
+    f << "," << num(s.ee.x()) << "," << num(s.ee.y()) << "," << num(s.ee.z()) << "," << num(s.d0) << ","
+      << num(s.d1) << "," << num(s.d2) << "," << num(s.d_min) << "," << (s.tangential ? 1 : 0) << ","
+      << num(s.lambda) << "," << num(s.v_att) << "," << s.repulsive_pairs << "\n";
+  }
+  if (!f) {
+    error = path + ": write failed";
+    return false;
+  }
+  return true;
+}
+
+namespace {
+std::string jnum(double v) {
+  if (!std::isfinite(v)) return "null";
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+std::string jstr(const std::string& v) {
+  std::string o = "\"";
+  for (char c : v) {
+    if (c == '"' || c == '\\') o += '\\';
+    if (static_cast<unsigned char>(c) >= 0x20) o += c;
+  }
+  return o + "\"";
+}
+}  // namespace
+
+std::string metrics_json(const RunResult& r) {
+  const Metrics& m = r.metrics;
+  std::ostringstream o;
+  o << "{\"scenario\":" << jstr(r.scenario) << ",\"planner\":" << jstr(to_string(r.planner))
+    << ",\"arrived\":" << (m.arrived ? "true" : "false") << ",\"collision\":" << (m.collision ? "true" : "false")
+    << ",\"time_s\":" << (m.arrived ? jnum(m.time_s) : "null") << ",\"min_d1_m\":" << jnum(m.min_d1_m)
+    << ",\"min_d2_m\":" << jnum(m.min_d2_m) << ",\"final_d0_m\":" << jnum(m.final_d0_m)
+    << ",\"path_length_m\":" << jnum(m.path_length_m) << ",\"collision_time_s\":"
+    << (m.collision ? jnum(m.collision_time_s) : "null") << ",\"collision_with\":"
+    << (m.collision ? jstr(m.collision_with) : "null") << ",\"min_distance_m\":" << jnum(m.min_distance_m)
+    << ",\"peak_joint_speed_rad_s\":" << jnum(m.peak_joint_speed) << ",\"jerk_cost\":" << jnum(m.jerk_cost)
+    << ",\"planning_time_s\":" << jnum(m.planning_time_s) << ",\"planning_failed\":"
+    << (m.planning_failed ? "true" : "false") << ",\"note\":" << jstr(m.note) << "}";
+  return o.str();
+}
+
+}  // namespace sim
