@@ -6,3 +6,14 @@ if(TARGET sim_can)
   ivpf_add_test(NAME test_can_emulator SOURCES test_emulator.cpp LIBS sim_can ivpf::can_protocol)
   target_compile_definitions(test_can_emulator PRIVATE IVPF_GOLDEN_DEFAULT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
 endif()
+if(TARGET sim_can)
+  # vcan integration: the binary needs a live vcan0; vcan_runner.sh provides one natively or in qemu.
+  add_executable(test_can_vcan test_vcan.cpp)
+  target_link_libraries(test_can_vcan PRIVATE ivpf_test_support sim_can ivpf::can Threads::Threads)
+  target_compile_definitions(test_can_vcan PRIVATE IVPF_GOLDEN_DEFAULT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
+  ivpf_strict(test_can_vcan)
+  add_test(NAME vcan_suite
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vcan_runner.sh --cache ${CMAKE_BINARY_DIR}/vcan-vm
+            --golden ${CMAKE_CURRENT_SOURCE_DIR}/golden -- $<TARGET_FILE:test_can_vcan>)
+  set_tests_properties(vcan_suite PROPERTIES LABELS vcan TIMEOUT 300)
+endif()

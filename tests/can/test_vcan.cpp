@@ -1,0 +1,342 @@
+// Integration on a real SocketCAN interface (vcan0, or $IVPF_VCAN): the CiA 402 master over can::Socket
+// against six emulated drives (sim::DriveBank on its own socket and thread) and an obstacle sensor.
+// Run by tests/can/vcan_runner.sh: natively where the kernel has CAN, else inside a qemu VM.
+#include <ctime>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "can/candump.hpp"
+#include "can/socket.hpp"
+#include "can/socket_bus.hpp"
+#include "hal/clock.hpp"
+#include "sim/drive_emulator.hpp"
+#include "trace.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+using can::Frame;
+using hal::DriveState;
+namespace co = can::co;
+
+namespace {
+
+const char* ifname() {
+  const char* n = std::getenv("IVPF_VCAN");
+  return n != nullptr ? n : "vcan0";
+}
+
+struct PlainSink final : can::FrameSink {
+  explicit PlainSink(can::Socket& s) : sock{s} {}
+  bool send(const Frame& f) noexcept override {
+    const auto r = sock.send(f);
+    return r == can::SendResult::kSent || r == can::SendResult::kQueued;
+  }
+  can::Socket& sock;
+};
+
+// Six emulated drives on their own socket and thread.
+class EmulatorThread {
+ public:
+  EmulatorThread() {
+    can::SocketOptions o;
+    o.error_frames = false;
+    if (!sock_.open(ifname(), o)) {
+      FAIL(sock_.error());
+    }
+    PlainSink sink{sock_};
+    bank_.power_on(clock_.now_us(), sink);
+    thread_ = std::thread([this] { run(); });
+  }
+  ~EmulatorThread() {
+    stop_ = true;
+    thread_.join();
+  }
+  void inject(int node, sim::DriveFault f) {
+    std::lock_guard<std::mutex> lk(mu_);
+    PlainSink sink{sock_};
+    bank_.inject(node, f, clock_.now_us(), sink);
+  }
+
+ private:
+  void run() {
+    PlainSink sink{sock_};
+    while (!stop_) {
+      Frame f;
+      std::uint64_t stamp = 0;
+      const auto r = sock_.receive(f, stamp, 1);
+      std::lock_guard<std::mutex> lk(mu_);
+      if (r == can::RecvResult::kFrame) bank_.on_frame(f, clock_.now_us(), sink);
+      bank_.process(clock_.now_us(), sink);
+      sock_.flush();
+    }
+  }
+  can::Socket sock_;
+  hal::SteadyClock clock_;
+  sim::DriveBank bank_;
+  std::mutex mu_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+can::BusConfig test_config() {
+  can::BusConfig c = can::default_bus_config();
+  for (auto& d : c.drives) {
+    d.feedback_timeout_us = 100000;  // generous: the VM runs on an emulated CPU
+  }
+  return c;
+}
+
+struct Rig {
+  EmulatorThread emu;
+  can::Socket sock;
+  can::BusMaster master{test_config()};
+  hal::SteadyClock clock;
+  char* log_buf = nullptr;
+  std::size_t log_len = 0;
+  std::FILE* log_file = nullptr;
+  can::CandumpLog log{nullptr, ifname()};
+  can::SocketBus* bus = nullptr;
+  timespec next{};
+
+  Rig() {
+    if (!sock.open(ifname(), can::master_socket_options())) {
+      FAIL(sock.error());
+    }
+    log_file = open_memstream(&log_buf, &log_len);
+    log = can::CandumpLog{log_file, ifname()};
+    bus = new can::SocketBus(sock, master, clock, &log);
+    clock_gettime(CLOCK_MONOTONIC, &next);
+  }
+  ~Rig() {
+    delete bus;
+    std::fclose(log_file);
+    std::free(log_buf);
+  }
+  // The candump log since the last call, as golden-relevant normalised lines.
+  std::string take_trace() {
+    std::fflush(log_file);
+    cantest::Trace t;
+    std::string all(log_buf, log_len);
+    std::size_t pos = 0;
+    while (pos < all.size()) {
+      const std::size_t nl = all.find('\n', pos);
+      const std::string line = all.substr(pos, nl - pos);
+      pos = nl == std::string::npos ? all.size() : nl + 1;
+      Frame f;
+      std::uint64_t ts = 0;
+      if (can::parse_candump(line.c_str(), f, ts)) t.add(f);
+    }
+    std::fseek(log_file, 0, SEEK_SET);  // restart the memstream
+    log_len = 0;
+    return t.text();
+  }
+  // One cycle: RPDOs + SYNC (+ heartbeat), wait for the replies, then wait for the next 4 ms tick.
+  void cycle() {
+    bus->cycle();
+    bus->poll(50);
+    next.tv_nsec += 4000000;
+    if (next.tv_nsec >= 1000000000L) {
+      next.tv_nsec -= 1000000000L;
+      ++next.tv_sec;
+    }
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+  }
+  template <typename Pred>
+  bool cycle_until(Pred p, int max_cycles) {
+    for (int i = 0; i < max_cycles; ++i) {
+      cycle();
+      if (p()) return true;
+    }
+    return false;
+  }
+  void drain() {
+    bus->poll(0);
+    take_trace();
+  }
+  void bring_up() {
+    drain();
+    bus->start();
+    master.request(hal::DriveRequest::kEnable);
+    CHECK_TRUE(cycle_until([&] { return master.all_in(DriveState::kOperationEnabled); }, 200));
+  }
+};
+
+}  // namespace
+
+TEST_GROUP(Vcan){};
+
+TEST(Vcan, GivenSixDrivesWhenBroughtUpThenEnableSequenceAndSyncCycleMatchGoldenTraces) {
+  Rig rig;
+  rig.bring_up();
+  std::string diff = cantest::check_golden("enable_sequence.log", rig.take_trace());
+  CHECK_TEXT(diff.empty(), diff.c_str());
+  hal::JointCommand cmd;
+  cmd.velocity_rad_s = {0.1, -0.1, 0.2, -0.2, 0.3, -0.3};
+  rig.master.write(cmd);
+  rig.cycle();
+  diff = cantest::check_golden("sync_cycle.log", rig.take_trace());
+  CHECK_TEXT(diff.empty(), diff.c_str());
+  CHECK_EQUAL(0U, rig.sock.counters().kernel_drops);
+}
+
+TEST(Vcan, GivenOperationEnabledWhenCommandedThenFeedbackFollows) {
+  Rig rig;
+  rig.bring_up();
+  hal::JointBusFeedback fb0, fb;
+  rig.bus->read(fb0);
+  hal::JointCommand cmd;
+  cmd.velocity_rad_s = {0.3, 0.3, -0.3, 0.3, -0.3, 0.3};
+  for (int i = 0; i < 75; ++i) {
+    rig.bus->write(cmd);
+    rig.bus->poll(50);
+  }
+  CHECK_TRUE(rig.bus->read(fb));
+  for (std::size_t j = 0; j < 6; ++j) {
+    CHECK_TRUE(fb.joints[j].fresh);
+    DOUBLES_EQUAL(cmd.velocity_rad_s[j], fb.joints[j].velocity_rad_s, 2e-3);
+    const double moved = fb.joints[j].position_rad - fb0.joints[j].position_rad;
+    CHECK_TEXT(moved * cmd.velocity_rad_s[j] > 0.0 && std::abs(moved) > 0.05, "joint did not move as commanded");
+  }
+}
+
+TEST(Vcan, GivenInjectedFaultThenMasterSeesFaultAndEmcyAndResetRecovers) {
+  Rig rig;
+  rig.bring_up();
+  rig.emu.inject(2, sim::DriveFault::kFault);
+  CHECK_TRUE(rig.cycle_until([&] { return rig.master.drive(1).state() == DriveState::kFault; }, 100));
+  CHECK_EQUAL(co::emcy::kTemperature, rig.master.drive(1).last_emcy());
+  CHECK_TRUE(rig.master.drive(0).state() == DriveState::kOperationEnabled);  // the others carry on
+  rig.master.request(hal::DriveRequest::kFaultReset, 1);
+  CHECK_TRUE(rig.cycle_until([&] { return rig.master.all_in(DriveState::kOperationEnabled); }, 50));
+}
+
+TEST(Vcan, GivenSilentDriveThenHeartbeatTimeoutMarksItLostUntilItAnswersAgain) {
+  Rig rig;
+  rig.bring_up();
+  rig.emu.inject(4, sim::DriveFault::kSilent);
+  CHECK_TRUE(rig.cycle_until([&] { return rig.master.drive(3).lost(); }, 250));
+  CHECK_TRUE(rig.master.drive(3).state() == DriveState::kLost);
+  hal::JointBusFeedback fb;
+  rig.bus->read(fb);
+  CHECK_FALSE(fb.joints[3].fresh);
+  CHECK_EQUAL(1U, rig.master.drive(3).counters().heartbeat_timeouts);
+  rig.emu.inject(4, sim::DriveFault::kNone);
+  CHECK_TRUE(rig.cycle_until([&] { return !rig.master.drive(3).lost() && rig.master.drive(3).feedback(rig.clock.now_us()).fresh; }, 100));
+}
+
+TEST(Vcan, GivenCorruptPdoThenCountedAndFeedbackGoesStale) {
+  Rig rig;
+  rig.bring_up();
+  rig.emu.inject(5, sim::DriveFault::kCorruptPdo);
+  CHECK_TRUE(rig.cycle_until([&] { return !rig.master.drive(4).feedback(rig.clock.now_us()).fresh; }, 100));
+  rig.cycle();  // the master's own monitor counts the fresh -> stale transition in its cycle
+  CHECK(rig.master.drive(4).counters().bad_frames > 0U);
+  CHECK(rig.master.drive(4).counters().feedback_timeouts > 0U);
+  rig.emu.inject(5, sim::DriveFault::kNone);
+  CHECK_TRUE(rig.cycle_until([&] { return rig.master.drive(4).feedback(rig.clock.now_us()).fresh; }, 50));
+}
+
+TEST(Vcan, GivenFrozenPositionWhileMovingThenFeedbackIsFlaggedFrozen) {
+  Rig rig;
+  rig.bring_up();
+  hal::JointCommand cmd;
+  cmd.velocity_rad_s = {0, 0, 0, 0, 0, 0.2};
+  rig.master.write(cmd);
+  rig.emu.inject(6, sim::DriveFault::kFreezePosition);
+  CHECK_TRUE(rig.cycle_until([&] { return rig.master.drive(5).feedback_frozen(); }, 150));
+  hal::JointBusFeedback fb;
+  rig.bus->read(fb);
+  CHECK_FALSE(fb.joints[5].fresh);
+  CHECK_EQUAL(1U, rig.master.drive(5).counters().frozen_feedback);
+  rig.emu.inject(6, sim::DriveFault::kNone);
+  CHECK_TRUE(rig.cycle_until([&] { return !rig.master.drive(5).feedback_frozen(); }, 50));
+}
+
+TEST(Vcan, GivenSilentMasterThenDrivesSendHeartbeatEmcyAndFault) {
+  Rig rig;
+  rig.bring_up();
+  // The master stops cycling (no SYNC, no heartbeat) but keeps listening.
+  const std::uint64_t t0 = rig.clock.now_us();
+  while (rig.clock.now_us() - t0 < 400000) {
+    rig.bus->poll(0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  rig.bus->poll(0);
+  for (int j = 0; j < 6; ++j) CHECK_EQUAL(co::emcy::kHeartbeat, rig.master.drive(j).last_emcy());
+  CHECK_TRUE(rig.cycle_until([&] { return rig.master.all_in(DriveState::kFault); }, 150));
+  rig.master.request(hal::DriveRequest::kFaultReset);
+  CHECK_TRUE(rig.cycle_until([&] { return rig.master.all_in(DriveState::kOperationEnabled); }, 50));
+}
+
+TEST(Vcan, GivenJointDrivenIntoItsLimitThenEmcyAndFault) {
+  Rig rig;
+  rig.bring_up();
+  hal::JointCommand cmd;
+  cmd.velocity_rad_s = {0, 0, -0.7, 0, 0, 0};  // joint 3: 57 deg toward its 19 deg limit, above max speed
+  CHECK_TRUE(rig.cycle_until([&] {
+    rig.master.write(cmd);
+    return rig.master.drive(2).state() == DriveState::kFault;
+  }, 600));
+  CHECK_EQUAL(co::emcy::kPositionLimit, rig.master.drive(2).last_emcy());
+  hal::JointBusFeedback fb;
+  rig.bus->read(fb);
+  DOUBLES_EQUAL(19.0 * M_PI / 180.0, fb.joints[2].position_rad, 1e-5);
+}
+
+TEST(Vcan, GivenObstacleSensorFramesThenMasterAssemblesTheList) {
+  Rig rig;
+  can::Socket s;
+  can::SocketOptions o;
+  o.filter_count = 0;
+  CHECK_TRUE(s.open(ifname(), o));
+  hal::Obstacle a;
+  a.id = 3;
+  a.position_m = {0.4, 0.1, 0.5};
+  a.size_m = {0.05, 0, 0};
+  hal::Obstacle b = a;
+  b.id = 4;
+  b.shape = hal::ObstacleShape::kCapsule;
+  b.size_m = {0.04, 0.2, 0};
+  b.orientation_wxyz = {0.7071068, 0.7071068, 0, 0};
+  for (std::uint8_t seq = 0; seq < 3; ++seq) {
+    Frame f[4];
+    int n = can::map::encode_obstacle(0, seq, a, f);
+    for (int k = 0; k < n; ++k) s.send(f[k]);
+    n = can::map::encode_obstacle(1, seq, b, f);
+    for (int k = 0; k < n; ++k) s.send(f[k]);
+    s.send(can::map::encode_obstacle_end(seq, 2, seq * 33U));
+  }
+  hal::ObstacleList list;
+  for (int i = 0; i < 50 && !(rig.bus->read(list) && list.sequence == 3); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  CHECK_EQUAL(3U, list.sequence);
+  CHECK_EQUAL(2, list.count);
+  CHECK_EQUAL(4, list.items[1].id);
+  DOUBLES_EQUAL(0.7071068, list.items[1].orientation_wxyz[1], 1e-4);
+  CHECK_EQUAL(0U, list.error_count);
+}
+
+TEST(Vcan, GivenCanFdRequestedThenItOpensOnlyWithMtu72) {
+  can::SocketOptions o;
+  o.fd = true;
+  can::Socket s;
+  const bool ok = s.open(ifname(), o);
+  if (ok) {
+    Frame f;
+    f.id = 0x123;
+    f.flags = Frame::kFd;
+    f.len = 12;
+    CHECK_TRUE(s.send(f) == can::SendResult::kSent);
+  } else {
+    CHECK(std::string{s.error()}.find("mtu") != std::string::npos);
+  }
+}
