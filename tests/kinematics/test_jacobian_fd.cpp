@@ -1,6 +1,8 @@
 // Geometric Jacobians against central finite differences of forward kinematics.
 #include <algorithm>
+#include <array>
 #include <cstdio>
+#include <vector>
 
 #include "kinematics/forward_kinematics.hpp"
 #include "link_points.hpp"
@@ -13,7 +15,7 @@ using namespace kinematics::test;
 
 namespace {
 
-constexpr int kSamples = 1000;
+constexpr int kSamples = 300;  // x 6 links x 4-6 points x 12 FK evaluations (slow under ASan)
 constexpr double kStep = 1e-6;   // rad; central differences: O(h^2) truncation, ~1e-10 rounding
 constexpr double kFdTol = 1e-7;
 
@@ -52,12 +54,16 @@ TEST(JacobianFd, LinkPointsMatchCentralDifferences) {
   Data data;
   Jacobian jac;
   double max_err = 0.0;
+  std::array<std::vector<Vec3>, kDof> points;
+  for (int link = 1; link <= kDof; ++link) {
+    points[static_cast<std::size_t>(link - 1)] = link_points_local(model, link);
+  }
   for (int s = 0; s < kSamples; ++s) {
     const JointVector q = gen.next();
     forward_kinematics(model, q, data);
     for (int link = 1; link <= kDof; ++link) {
       const Iso3& frame = data.frames[static_cast<std::size_t>(link)];
-      for (const Vec3& p_local : link_points_local(model, link)) {
+      for (const Vec3& p_local : points[static_cast<std::size_t>(link - 1)]) {
         point_jacobian(data, link, frame * p_local, jac);
         const Jacobian fd = fd_jacobian(model, q, link, p_local);
         max_err = std::max(max_err, (jac - fd).cwiseAbs().maxCoeff());

@@ -5,7 +5,9 @@
 // of segment n (the URDF link frame's origin), rows [v; w] like ours. Jacobian::changeRefPoint moves
 // it to the point under test.
 #include <algorithm>
+#include <array>
 #include <cstdio>
+#include <vector>
 
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
@@ -47,6 +49,10 @@ TEST(JacobianVsKdl, LinkPoints) {
   Jacobian ours;
   double max_lin = 0.0;
   double max_ang = 0.0;
+  std::array<std::vector<Vec3>, kDof> points;
+  for (int link = 1; link <= kDof; ++link) {
+    points[static_cast<std::size_t>(link - 1)] = link_points_local(model, link);
+  }
   for (int s = 0; s < kSamples; ++s) {
     const JointVector q = gen.next();
     const KDL::JntArray kq = to_kdl(q);
@@ -57,7 +63,7 @@ TEST(JacobianVsKdl, LinkPoints) {
       CHECK_EQUAL(0, fk.JntToCart(kq, tip, segments));
       CHECK_EQUAL(0, jac_solver.JntToJac(kq, kdl_jac, segments));
       const Iso3& frame = data.frames[static_cast<std::size_t>(link)];
-      for (const Vec3& p_local : link_points_local(model, link)) {
+      for (const Vec3& p_local : points[static_cast<std::size_t>(link - 1)]) {
         const Vec3 p = frame * p_local;
         point_jacobian(data, link, p, ours);
         KDL::Jacobian moved(kDof);
