@@ -1,5 +1,10 @@
 // The bus budget of docs/can.md, computed from the frames the code actually builds.
 #include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "can/bus_load.hpp"
 #include "can/canopen.hpp"
@@ -81,4 +86,55 @@ TEST(BusBudget, At500HzTheSensorNeedsItsOwnInterface) {
   add_heartbeats(b);
   add_obstacles(b, 8, 30.0);
   CHECK(load::percent(b.worst) > 80.0);  // docs/can.md: put the sensor on can1 at 500 Hz
+}
+
+// ---- can/ivpf.dbc describes every frame the code builds ----------------------------------------
+
+namespace {
+std::map<std::uint32_t, int> dbc_messages() {
+  std::map<std::uint32_t, int> m;
+  std::ifstream in(IVPF_DBC_PATH);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("BO_ ", 0) != 0) continue;
+    std::istringstream ss(line.substr(4));
+    std::uint32_t id = 0;
+    std::string name;
+    int dlc = -1;
+    ss >> id >> name >> dlc;
+    m[id] = dlc;
+  }
+  return m;
+}
+}  // namespace
+
+TEST_GROUP(Dbc){};
+
+TEST(Dbc, EveryFrameOfTheBusIsDescribedWithItsLength) {
+  const auto m = dbc_messages();
+  CHECK(m.size() > 100U);
+  std::vector<Frame> frames = {co::encode_nmt(co::NmtCommand::kStart, 1), co::encode_sync(),
+                               co::encode_heartbeat(0x7F, co::NmtState::kOperational),
+                               map::encode_obstacle_end(0, 0, 0)};
+  for (std::uint8_t n = 1; n <= 6; ++n) {
+    frames.push_back(map::encode_rpdo1(n, {}));
+    frames.push_back(map::encode_tpdo1(n, {}));
+    frames.push_back(co::encode_emcy({n, 0, 0, {}}));
+    frames.push_back(co::encode_heartbeat(n, co::NmtState::kOperational));
+    frames.push_back(co::encode_sdo_request(n, {co::SdoKind::kUploadRequest, 0x6061, 0, 0, 0}));
+    frames.push_back(co::encode_sdo_response(n, {co::SdoKind::kDownloadResponse, 0x6060, 0, 0, 0}));
+  }
+  hal::Obstacle box;
+  box.shape = hal::ObstacleShape::kBox;
+  for (int s = 0; s < hal::kMaxObstacles; ++s) {
+    Frame f[4];
+    const int n = map::encode_obstacle(s, 0, box, f);
+    for (int k = 0; k < n; ++k) frames.push_back(f[k]);
+  }
+  for (const Frame& f : frames) {
+    const auto it = m.find(f.id);
+    char msg[64];
+    std::snprintf(msg, sizeof msg, "frame 0x%03X (DLC %d) not in can/ivpf.dbc", static_cast<unsigned>(f.id), f.len);
+    CHECK_TEXT(it != m.end() && it->second == f.len, msg);
+  }
 }
