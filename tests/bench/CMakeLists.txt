@@ -8,3 +8,14 @@ if(TARGET kinematics_kdl_oracle)
   set_tests_properties(bench_kinematics_smoke PROPERTIES LABELS bench TIMEOUT 120
     PASS_REGULAR_EXPRESSION "kdl/ours ratio = [0-9]")
 endif()
+
+# Distance engine vs FCL 0.7 and libccd (issue 3).
+if(TARGET ivpf::geometry AND TARGET fcl)
+  add_executable(bench_distance bench_distance.cpp)
+  target_include_directories(bench_distance PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../geometry)
+  target_link_libraries(bench_distance PRIVATE ivpf::geometry fcl benchmark::benchmark)
+  ivpf_strict(bench_distance)
+  add_test(NAME bench_distance_smoke COMMAND bench_distance --benchmark_min_time=0.01)
+  set_tests_properties(bench_distance_smoke PROPERTIES LABELS bench TIMEOUT 120
+    PASS_REGULAR_EXPRESSION "capsule-box fcl/ours ratio = [0-9]")
+endif()

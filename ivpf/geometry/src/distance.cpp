@@ -280,13 +280,37 @@ DistanceResult distance(const Capsule& a, const Box& b) noexcept {
   return capsule_box(a, b);
 }
 
+// Point-box in closed form (clamp in the box frame; inside: the nearest face), which is exact and
+// several times cheaper than GJK on a point core.
 DistanceResult distance(const Sphere& a, const Box& b) noexcept {
   const DistanceStatus st = worst(check(a), check(b));
   if (st != DistanceStatus::kOk) {
     return rejected(st);
   }
-  const Vec3 axes[3] = {b.rotation.col(0), b.rotation.col(1), b.rotation.col(2)};
-  return core_distance(PointCore{a.center}, a.radius, detail::core_of(b), 0.0, axes, 3);
+  const Vec3 l = b.rotation.transpose() * (a.center - b.center);
+  const Vec3& h = b.half_extents;
+  if (std::fabs(l.x()) <= h.x() && std::fabs(l.y()) <= h.y() && std::fabs(l.z()) <= h.z()) {
+    int axis = 0;
+    double depth = h.x() - std::fabs(l.x());
+    for (int i = 1; i < 3; ++i) {
+      const double di = h[i] - std::fabs(l[i]);
+      if (di < depth) {
+        depth = di;
+        axis = i;
+      }
+    }
+    const double sgn = l[axis] >= 0.0 ? 1.0 : -1.0;
+    Vec3 q = l;
+    q[axis] = sgn * h[axis];
+    DistanceResult r;
+    r.normal = -sgn * b.rotation.col(axis);
+    r.distance = -depth - a.radius;
+    r.point_a = a.center + a.radius * r.normal;
+    r.point_b = b.center + b.rotation * q;
+    return r;
+  }
+  const Vec3 q = l.cwiseMax(-h).cwiseMin(h);
+  return swept_points(a.center, a.radius, Vec3(b.center + b.rotation * q), 0.0, Vec3::UnitX());
 }
 
 DistanceResult distance(const Box& a, const Box& b) noexcept {

@@ -1,6 +1,7 @@
 #pragma once
 // Closed-form closest points between the cores of spheres and capsules (points and segments).
 // Robust on parallel and zero-length segments. Internal to the distance engine.
+#include <algorithm>
 #include <cmath>
 
 #include "ivpf/geometry/shapes.hpp"
@@ -40,12 +41,8 @@ inline Vec3 any_perpendicular(const Vec3& u) noexcept {
 
 // Closest points cp on p0-p1 and cq on q0-q1.
 //
-// The interior critical point of |p0 + s u - q0 - t v|^2 solves a 2x2 system whose determinant
-// and numerators are written with cross products (Lagrange's identity), |u x v|^2 etc., which do not
-// cancel catastrophically. When it lies outside the unit square, or the segments are (nearly)
-// parallel, the minimum of this convex function lies on the square's boundary: the four
-// endpoint-to-segment distances, of which the least is taken. Every candidate is a real pair of
-// points, so rounding can only lose accuracy along the (flat) valley of parallel segments.
+// Minimises |p0 + s u - q0 - t v|^2 over the unit square. Every result is a real pair of points,
+// so rounding can only lose accuracy along the (flat) valley of nearly parallel segments.
 inline void closest_segment_segment(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Vec3& q1,
                                     Vec3& cp, Vec3& cq) noexcept {
   const Vec3 u = p1 - p0;
@@ -63,41 +60,45 @@ inline void closest_segment_segment(const Vec3& p0, const Vec3& p1, const Vec3& 
     cp = closest_on_segment(p0, p1, q0);
     return;
   }
+  // Interior critical point, numerators and determinant by Lagrange's identity:
+  // s = (u x v).(v x w) / |u x v|^2 (no cancellation in the determinant). Then clamp s, solve t
+  // for that s, and if t had to be clamped re-solve s for the clamped t (Ericson, RTCD 5.1.9): exact
+  // for a strictly convex quadratic on the unit square.
   const Vec3 n = u.cross(v);
   const double nn = n.squaredNorm();
-  if (nn > 1e-20 * uu * vv) {
-    const double s = n.dot(v.cross(w)) / nn;
-    const double t = n.dot(u.cross(w)) / nn;
-    if (s >= 0.0 && s <= 1.0 && t >= 0.0 && t <= 1.0) {
-      cp = p0 + s * u;
-      cq = q0 + t * v;
-      return;
+  const double b = u.dot(v);
+  const double c = u.dot(w);
+  const double f = v.dot(w);
+  if (!(nn > 1e-20 * uu * vv)) {
+    // (Nearly) parallel: the minimum is attained at an endpoint of one of the segments; the least
+    // of the four endpoint-to-segment distances is exact (no ill-conditioned solve at all).
+    cp = p0;
+    cq = closest_on_segment(q0, q1, p0);
+    double best = (cq - cp).squaredNorm();
+    const Vec3* ends[3] = {&p1, &q0, &q1};
+    for (int k = 0; k < 3; ++k) {
+      const Vec3& e = *ends[k];
+      const Vec3 y = k == 0 ? closest_on_segment(q0, q1, e) : closest_on_segment(p0, p1, e);
+      const double dd = (y - e).squaredNorm();
+      if (dd < best) {
+        best = dd;
+        cp = k == 0 ? e : y;
+        cq = k == 0 ? y : e;
+      }
     }
+    return;
   }
-  // Boundary of the parameter square.
-  cp = p0;
-  cq = closest_on_segment(q0, q1, p0);
-  double best = (cq - cp).squaredNorm();
-  Vec3 y = closest_on_segment(q0, q1, p1);
-  double d = (y - p1).squaredNorm();
-  if (d < best) {
-    best = d;
-    cp = p1;
-    cq = y;
+  double s = std::clamp(n.dot(v.cross(w)) / nn, 0.0, 1.0);
+  double t = (b * s + f) / vv;
+  if (t < 0.0) {
+    t = 0.0;
+    s = std::clamp(-c / uu, 0.0, 1.0);
+  } else if (t > 1.0) {
+    t = 1.0;
+    s = std::clamp((b - c) / uu, 0.0, 1.0);
   }
-  y = closest_on_segment(p0, p1, q0);
-  d = (y - q0).squaredNorm();
-  if (d < best) {
-    best = d;
-    cp = y;
-    cq = q0;
-  }
-  y = closest_on_segment(p0, p1, q1);
-  d = (y - q1).squaredNorm();
-  if (d < best) {
-    cp = y;
-    cq = q1;
-  }
+  cp = p0 + s * u;
+  cq = q0 + t * v;
 }
 
 }  // namespace ivpf::geometry::detail
