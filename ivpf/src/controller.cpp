@@ -124,10 +124,37 @@ int find_obstacle_by_id(const StepInput& in, int id) noexcept {
   return -1;
 }
 
-// The tangential rule of section 2.4 (docs/ivpf.md, "tangential velocity"): starts when the
-// straight segment from the end effector to the target crosses an expanded box obstacle that
-// is within tangent_activation of the end effector; ends when the end effector comes within
-// tangent_reach of P_tan, when the segment is clear, or when the obstacle is gone.
+// True when the end effector is beyond the wall's slab on the target's side.
+bool passed_wall(const Vec3& ee, const Vec3& target, const geometry::Box& box) noexcept {
+  int w = 0;
+  box.half_extents.minCoeff(&w);
+  const Vec3 axis = box.rotation.col(w);
+  const double e = axis.dot(ee - box.center);
+  const double t = axis.dot(target - box.center);
+  return (e > box.half_extents[w] && t > 0.0) || (e < -box.half_extents[w] && t < 0.0);
+}
+
+// True when the path a -> b -> c, swept by `radius`, keeps clear of every obstacle but `skip`.
+bool legs_clear(const StepInput& in, int skip, const Vec3& a, const Vec3& b, const Vec3& c,
+                double radius) noexcept {
+  for (int j = 0; j < in.num_obstacles; ++j) {
+    if (j == skip) {
+      continue;
+    }
+    const geometry::Shape& s = in.obstacles[static_cast<std::size_t>(j)].shape;
+    if (geometry::distance(geometry::Capsule{a, b, radius}, s).distance <= 0.0 ||
+        geometry::distance(geometry::Capsule{b, c, radius}, s).distance <= 0.0) {
+      return false;
+    }
+  }
+  return true;
+}
+
+// The tangential rule of section 2.4 (docs/ivpf.md, "tangential velocity"): starts when a box
+// obstacle within tangent_activation of the end effector stands between it and the target
+// (wall_separates); ends when the end effector comes within
+// tangent_reach of P_tan, when the end effector is no longer on the far side of the wall, or
+// when the obstacle is gone.
 void update_tangential(const Model& model, Data& data, const StepInput& in, const Vec3& ee) noexcept {
   const Parameters& p = model.params;
   if (!p.tangential || p.vpf) {
@@ -139,7 +166,10 @@ void update_tangential(const Model& model, Data& data, const StepInput& in, cons
     const geometry::Box* box =
         j >= 0 ? std::get_if<geometry::Box>(&in.obstacles[static_cast<std::size_t>(j)].shape)
                : nullptr;
-    if (box == nullptr || !segment_crosses_box(ee, in.target.position, *box, p.wall_margin) ||
+    // Once started the mode ends only near P_tan (the paper's rule), or when the end effector
+    // has passed the wall to the target's side: it does not stop half-way because the straight
+    // segment to the target happens to clear an edge.
+    if (box == nullptr || passed_wall(ee, in.target.position, *box) ||
         (ee - data.p_tan).norm() < p.tangent_reach) {
       data.reset();
     } else {
@@ -150,21 +180,33 @@ void update_tangential(const Model& model, Data& data, const StepInput& in, cons
   for (int j = 0; j < in.num_obstacles; ++j) {
     const Obstacle& ob = in.obstacles[static_cast<std::size_t>(j)];
     const auto* box = std::get_if<geometry::Box>(&ob.shape);
-    if (box == nullptr || !segment_crosses_box(ee, in.target.position, *box, p.wall_margin)) {
+    if (box == nullptr || !wall_separates(ee, in.target.position, *box, p.trigger_margin)) {
       continue;
     }
     const geometry::DistanceResult d = geometry::distance(geometry::Sphere{ee, 0.0}, *box);
     if (d.status != geometry::DistanceStatus::kOk || d.distance > p.tangent_activation) {
       continue;
     }
-    Vec3 pt;
-    if (tangent_point(p, *box, ee, in.target.position, pt)) {
-      data.tangential_active = true;
-      data.tangential_obstacle = j;
-      data.tangential_obstacle_id = ob.id;
-      data.p_tan = pt;
-      return;
+    std::array<Vec3, 4> cands;
+    const int n = tangent_candidates(p, *box, ee, in.target.position, cands);
+    if (n == 0) {
+      continue;
     }
+    // The cheapest tangent point whose two legs (end effector -> P_tan -> target), swept by half
+    // the margin, touch no other obstacle; the cheapest one if every side is blocked.
+    int pick = 0;
+    for (int c = 0; c < n; ++c) {
+      if (legs_clear(in, j, ee, cands[static_cast<std::size_t>(c)], in.target.position,
+                     0.5 * p.wall_margin)) {
+        pick = c;
+        break;
+      }
+    }
+    data.tangential_active = true;
+    data.tangential_obstacle = j;
+    data.tangential_obstacle_id = ob.id;
+    data.p_tan = cands[static_cast<std::size_t>(pick)];
+    return;
   }
 }
 

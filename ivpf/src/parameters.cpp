@@ -59,6 +59,7 @@ const char* validate(const Parameters& p) noexcept {
   if (!finite_nonneg(p.delta)) return "delta must be finite and >= 0";
   if (!finite_nonneg(p.wall_margin)) return "wall_margin must be finite and >= 0";
   if (!std::isfinite(p.tangent_advance)) return "tangent_advance must be finite";
+  if (!finite_nonneg(p.trigger_margin)) return "trigger_margin must be finite and >= 0";
   if (!finite_nonneg(p.tangent_activation)) return "tangent_activation must be >= 0";
   if (!finite_pos(p.tangent_reach)) return "tangent_reach must be > 0";
   if (!(std::isfinite(p.attraction_weight_tangential) && p.attraction_weight_tangential >= 0.0 &&

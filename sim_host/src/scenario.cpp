@@ -161,6 +161,7 @@ constexpr NamedParam kParams[] = {
     {"delta", &ivpf::Parameters::delta},
     {"wall_margin", &ivpf::Parameters::wall_margin},
     {"tangent_advance", &ivpf::Parameters::tangent_advance},
+    {"trigger_margin", &ivpf::Parameters::trigger_margin},
     {"tangent_activation", &ivpf::Parameters::tangent_activation},
     {"tangent_reach", &ivpf::Parameters::tangent_reach},
     {"attraction_weight_tangential", &ivpf::Parameters::attraction_weight_tangential},
@@ -503,6 +504,20 @@ ivpf::geometry::Shape obstacle_shape_at(const ScenarioObstacle& o, double t) noe
       return ivpf::geometry::Box{c, r, 0.5 * o.size};
   }
   return ivpf::geometry::Sphere{c, o.radius};
+}
+
+bool set_parameter(ivpf::Parameters& p, const std::string& name, double value) noexcept {
+  for (const NamedParam& np : kParams) {
+    if (name == np.name) {
+      p.*np.field = value;
+      return true;
+    }
+  }
+  if (name == "max_joint_speed_deg") {
+    p.max_joint_speed = value * kDeg;
+    return true;
+  }
+  return false;
 }
 
 int find_obstacle(const Scenario& s, const std::string& name) noexcept {

@@ -217,15 +217,21 @@ TEST(RepulsiveTerms, DirectionJacobianOfBoxFeatures) {
 
 TEST_GROUP(Tangential){};
 
-TEST(Tangential, SegmentThroughAWallCrossesIt) {
+TEST(Tangential, AWallSeparatesOnlyWhenItStandsBetween) {
   const geo::Box wall{Vec3(0.36, 0, 0.4), Mat3::Identity(), Vec3(0.005, 0.18, 0.18)};
-  CHECK(ivpf::segment_crosses_box(Vec3(0.2, 0, 0.4), Vec3(0.5, 0, 0.4), wall, 0.0));
-  CHECK_FALSE(ivpf::segment_crosses_box(Vec3(0.2, 0, 0.7), Vec3(0.5, 0, 0.7), wall, 0.05));
-  CHECK(ivpf::segment_crosses_box(Vec3(0.2, 0, 0.6), Vec3(0.5, 0, 0.6), wall, 0.05));  // grown
-  CHECK_FALSE(ivpf::segment_crosses_box(Vec3(0.2, 0, 0.4), Vec3(0.3, 0, 0.4), wall, 0.05));
+  CHECK(ivpf::wall_separates(Vec3(0.2, 0, 0.4), Vec3(0.5, 0, 0.4), wall, 0.0));
+  CHECK(ivpf::wall_separates(Vec3(0.5, 0, 0.4), Vec3(0.2, 0.1, 0.3), wall, 0.0));  // either way
+  // Passing above the top edge: clear without a margin, blocked with one (the hand's width).
+  CHECK_FALSE(ivpf::wall_separates(Vec3(0.2, 0, 0.6), Vec3(0.5, 0, 0.6), wall, 0.0));
+  CHECK(ivpf::wall_separates(Vec3(0.2, 0, 0.6), Vec3(0.5, 0, 0.6), wall, 0.05));
+  // Same side, or the end effector inside the wall's slab (going over it): not separated.
+  CHECK_FALSE(ivpf::wall_separates(Vec3(0.2, 0, 0.4), Vec3(0.3, 0, 0.4), wall, 0.05));
+  CHECK_FALSE(ivpf::wall_separates(Vec3(0.36, 0, 0.7), Vec3(0.5, 0, 0.4), wall, 0.05));
+  // A target just behind the wall, end effector in front: separated.
+  CHECK(ivpf::wall_separates(Vec3(0.25, -0.2, 0.5), Vec3(0.4, -0.15, 0.4), wall, 0.06));
 }
 
-TEST(Tangential, TangentPointIsPastTheNearestExpandedEdge) {
+TEST(Tangential, TangentPointIsTheBackApexOfTheNearestExpandedEdge) {
   ivpf::Parameters p;
   p.wall_margin = 0.05;
   p.tangent_advance = 0.02;
@@ -233,9 +239,22 @@ TEST(Tangential, TangentPointIsPastTheNearestExpandedEdge) {
   const geo::Box wall{Vec3(0.36, 0, 0.4), Mat3::Identity(), Vec3(0.005, 0.18, 0.18)};
   Vec3 pt;
   CHECK(ivpf::tangent_point(p, wall, Vec3(0.25, 0.0, 0.55), Vec3(0.45, 0.0, 0.5), pt));
-  DOUBLES_EQUAL(0.4 + 0.18 + 0.05, pt.z(), 1e-12);            // over the top
-  DOUBLES_EQUAL(0.36 - (0.055 - 0.02), pt.x(), 1e-12);         // near side, advanced 2 cm
+  DOUBLES_EQUAL(0.4 + 0.18 + 0.05, pt.z(), 1e-12);           // over the top
+  DOUBLES_EQUAL(0.36 + 0.055 + 0.02, pt.x(), 1e-12);         // back side, 2 cm further
   DOUBLES_EQUAL(0.0, pt.y(), 1e-12);
+  // All four edges are candidates, cheapest first.
+  std::array<Vec3, 4> c;
+  CHECK_EQUAL(4, ivpf::tangent_candidates(p, wall, Vec3(0.25, 0.0, 0.55), Vec3(0.45, 0.0, 0.5), c));
+  CHECK((c[0] - pt).norm() < 1e-12);
+  for (int i = 1; i < 4; ++i) {
+    const Vec3 ee(0.25, 0.0, 0.55);
+    const Vec3 t(0.45, 0.0, 0.5);
+    CHECK((c[static_cast<std::size_t>(i - 1)] - ee).norm() + (t - c[static_cast<std::size_t>(i - 1)]).norm() <=
+          (c[static_cast<std::size_t>(i)] - ee).norm() + (t - c[static_cast<std::size_t>(i)]).norm() + 1e-12);
+  }
+  // Candidates under the table are dropped.
+  p.min_tangent_height = 0.3;
+  CHECK_EQUAL(3, ivpf::tangent_candidates(p, wall, Vec3(0.25, 0.0, 0.55), Vec3(0.45, 0.0, 0.5), c));
 }
 
 TEST(Tangential, VelocityIsMuRhoPlusDeltaTowardsTheTangentPoint) {

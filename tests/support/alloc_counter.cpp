@@ -18,7 +18,9 @@ inline void note(std::size_t n) noexcept {
 }  // namespace
 
 #if defined(__SANITIZE_ADDRESS__)
-#include <sanitizer/allocator_interface.h>
+// GCC 12 ships the hook in its ASan runtime but not <sanitizer/allocator_interface.h>.
+extern "C" int __sanitizer_install_malloc_and_free_hooks(
+    void (*malloc_hook)(const volatile void*, std::size_t), void (*free_hook)(const volatile void*));
 namespace {
 void malloc_hook(const volatile void*, std::size_t n) { note(n); }
 void free_hook(const volatile void*) {}

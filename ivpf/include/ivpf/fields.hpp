@@ -1,6 +1,8 @@
 #pragma once
 // The velocity fields of the IVPF (section 2 of the paper), one function per equation group.
 // Pure functions on fixed-size types: no heap, no exceptions.
+#include <array>
+
 #include "ivpf/geometry/shapes.hpp"
 #include "ivpf/parameters.hpp"
 #include "kinematics/types.hpp"
@@ -80,13 +82,19 @@ Mat3 obstacle_direction_jacobian(const geometry::Shape& obstacle, const Vec3& p_
                                  const Vec3& n_hat, double rho_b) noexcept;
 
 // --- Tangential velocity, eq. (22) --------------------------------------------------------------
-// True when the segment a-b crosses the box grown by `margin` on every side.
-bool segment_crosses_box(const Vec3& a, const Vec3& b, const geometry::Box& box,
-                         double margin) noexcept;
+// True when the wall (the box, its thinnest axis the normal) stands between the end effector and
+// the target: they are on opposite sides of its slab, and the straight segment between them
+// meets the wall's plane within its extent grown by `lateral_margin`.
+bool wall_separates(const Vec3& ee, const Vec3& target, const geometry::Box& box,
+                    double lateral_margin) noexcept;
 // The tangent point P_tan for an end effector at ee going to target past the box (docs/ivpf.md,
 // "tangential velocity"). Returns false when no candidate is usable.
 bool tangent_point(const Parameters& p, const geometry::Box& box, const Vec3& ee,
                    const Vec3& target, Vec3& p_tan) noexcept;
+// All usable tangent points (at most 4, one per edge of the expanded boundary), cheapest path
+// first. Returns how many were written.
+int tangent_candidates(const Parameters& p, const geometry::Box& box, const Vec3& ee,
+                       const Vec3& target, std::array<Vec3, 4>& out) noexcept;
 // v_tan = (mu * rho_t + delta) along ee -> P_tan, eq. (22).
 Vec3 tangential_velocity(const Parameters& p, const Vec3& ee, const Vec3& p_tan) noexcept;
 

@@ -56,7 +56,13 @@ struct Parameters {
   double mu = 1.0;             // mu [1/s]
   double delta = 0.02;         // delta [m/s]
   double wall_margin = 0.08;   // expansion of the box's side boundary [m]
-  double tangent_advance = 0.06;  // from the apex of the expanded boundary towards the back side
+  // P_tan: the apex of the expanded boundary on the end effector's side, moved towards the back
+  // side by the expanded box's thickness plus this much (0: the back apex) [m].
+  double tangent_advance = 0.0;
+  // The mode starts when the wall separates the end effector from the target and the straight
+  // segment between them meets the wall's plane within its extent grown by this [m] (about the
+  // hand's half width plus clearance: the hand cannot slip past an edge closer than that).
+  double trigger_margin = 0.06;
   double tangent_activation = 0.30;  // start only when the end effector is this close to the box
   double tangent_reach = 0.03;       // end when the end effector is this close to P_tan [m]
   double attraction_weight_tangential = 0.1;  // weight of v_att while tangential is active

@@ -82,6 +82,10 @@ ivpf::geometry::Shape obstacle_shape_at(const ScenarioObstacle& o, double t) noe
 Vec3 obstacle_position_at(const ScenarioObstacle& o, double t) noexcept;
 Vec3 obstacle_velocity_at(const ScenarioObstacle& o, double t) noexcept;
 
+// Sets the numeric controller parameter called `name` (the names of the scenario files'
+// planner.overrides, e.g. "k", "rho_01", "max_joint_speed_deg"). False for an unknown name.
+bool set_parameter(ivpf::Parameters& p, const std::string& name, double value) noexcept;
+
 // Index of the obstacle called `name`, or -1.
 int find_obstacle(const Scenario& s, const std::string& name) noexcept;
 
