@@ -352,7 +352,7 @@ double ik_refine_clearance(const Scenario& s, StaticWorld& world, kinematics::Da
 std::vector<JointVector> retreat_chain(StaticWorld& world, const JointVector& goal,
                                        double room) {
   constexpr double kStep = 0.01;
-  constexpr int kMaxSteps = 15;
+  constexpr int kMaxSteps = 25;
   const kinematics::Model& m = world.robot();
   kinematics::Data kin;
   kinematics::forward_kinematics(m, goal, kin);
@@ -513,15 +513,38 @@ bool plan_rrt(const Scenario& s, const RrtOptions& opt, JointPath& path, RrtRepo
 
   const auto t_ik = std::chrono::steady_clock::now();
   JointVector goal;
-  if (!solve_goal_ik(s, opt.ik_attempts, goal, report.goal_error_m, error)) {
+  bool have_goal = solve_goal_ik(s, opt.ik_attempts, goal, report.goal_error_m, error);
+  // With an oriented target, "arrived" is d0 < tolerance: when the exact target leaves less than
+  // rrt_clearance (the hand in a narrow gap), aim short of it along the approach axis, inside the
+  // arrival tolerance.
+  for (int k = 1; !have_goal && s.target.has_orientation && k <= 3; ++k) {
+    Scenario shifted = s;
+    const Vec3 approach = s.target.orientation.normalized().toRotationMatrix().col(2);
+    shifted.target.position -= (0.25 * k * s.tolerance) * approach;
+    std::string ignored;
+    have_goal = solve_goal_ik(shifted, opt.ik_attempts, goal, report.goal_error_m, ignored);
+    if (have_goal) {
+      report.goal_error_m = (0.25 * k * s.tolerance);
+    }
+  }
+  if (!have_goal && s.target.has_orientation) {
+    // Last resort: the position alone (the paper's RRT* goal is a point), with the null-space
+    // clearance refinement free to turn the hand.
+    Scenario position_only = s;
+    position_only.target.has_orientation = false;
+    std::string ignored;
+    have_goal = solve_goal_ik(position_only, opt.ik_attempts, goal, report.goal_error_m, ignored);
+  }
+  if (!have_goal) {
     error = "RRT*: " + error;
     report.ik_time_s = seconds_since(t_ik);
     return false;
   }
+  error.clear();
   report.goal = goal;
   // Narrow passage at the goal: plan to a backed-out configuration, approach along the tool axis.
   const std::vector<JointVector> approach =
-      retreat_chain(world, goal, std::max(0.03, 3.0 * s.rrt_clearance));
+      retreat_chain(world, goal, std::max(0.06, 3.0 * s.rrt_clearance));
   const JointVector& plan_goal = approach.back();
   report.ik_time_s = seconds_since(t_ik);
 

@@ -27,7 +27,9 @@ struct RrtReport {
   double planning_time_s = 0.0;  // wall time of InformedRRTstar::solve() (+ simplification)
   double ik_time_s = 0.0;
   kinematics::JointVector goal = kinematics::JointVector::Zero();
-  double goal_error_m = 0.0;     // |FK(goal) - target|
+  double goal_error_m = 0.0;     // |FK(goal) - target| (an oriented target may be aimed short of,
+                                 // within its arrival tolerance, when the exact pose has too
+                                 // little clearance)
   double path_cost = 0.0;        // joint-space length of the final path (rad)
   std::size_t iterations = 0;    // planner iterations (termination-condition evaluations)
   unsigned process_seed = 0;     // the seed OMPL actually uses in this process
