@@ -1,1 +1,31 @@
-# firmware: see docs/architecture.md. Targets are added by the issue that builds this room.
+# firmware: the control program for the onboard computer (docs/firmware.md).
+# firmware_core is the cycle logic over the hal interfaces (no CAN, no clock, no I/O on the cycle
+# path) plus configuration; ivpf-fw binds it to the CAN master and the Linux clock.
+if(NOT TARGET ivpf::ivpf)
+  message(STATUS "firmware: the controller is not built, firmware skipped")
+  return()
+endif()
+if(NOT TARGET yaml-cpp)
+  find_package(yaml-cpp QUIET)
+endif()
+if(NOT TARGET yaml-cpp)
+  message(WARNING "firmware: yaml-cpp not found, ivpf-fw not built")
+  return()
+endif()
+
+add_library(firmware_core STATIC
+  src/config.cpp
+  src/obstacle_tracker.cpp
+  src/safety_envelope.cpp
+  src/telemetry.cpp
+  src/control_cycle.cpp)
+add_library(ivpf::firmware ALIAS firmware_core)
+target_include_directories(firmware_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(firmware_core PUBLIC ivpf::ivpf ivpf::hal PRIVATE yaml-cpp)
+ivpf_strict(firmware_core)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
+  add_executable(ivpf-fw src/main.cpp src/can_port.cpp)
+  target_link_libraries(ivpf-fw PRIVATE firmware_core ivpf::can Threads::Threads)
+  ivpf_strict(ivpf-fw)
+endif()

@@ -1,0 +1,84 @@
+#pragma once
+// The firmware's configuration: everything ivpf-fw reads from its config file and flags, validated
+// once at start-up (docs/firmware.md, "Configuration"). Strings and parsing live here, never on
+// the cycle path.
+#include <cstdint>
+#include <string>
+
+#include "ivpf/fields.hpp"
+#include "ivpf/parameters.hpp"
+#include "kinematics/model.hpp"
+
+namespace firmware {
+
+// Watchdogs and the fault reaction (docs/firmware.md, "Watchdogs").
+struct WatchdogConfig {
+  int feedback_missing_cycles = 3;     // a drive's TPDO missing this many cycles in a row -> stop
+  double sensor_timeout_s = 0.25;      // no obstacle list for this long -> stop
+  double obstacle_stale_s = 0.10;      // a track not updated for this long: last pose, counted stale
+  double overrun_tolerance = 0.5;      // a cycle starting later than (1 + this) periods overruns
+  int overrun_fault_cycles = 3;        // this many overruns in a row -> stop
+  double overrun_max_gap_periods = 4.0;  // one gap this long (in periods) -> stop at once
+  int quick_stop_delay_cycles = 2;     // zero velocity for this many cycles, then quick stop
+  double startup_timeout_s = 5.0;      // drives enabled and sensor heard within this, else refuse
+  bool require_sensor = true;          // start (and keep running) only with obstacle data
+  double joint_limit_tolerance = 0.02; // rad beyond a joint's limit that feedback may read
+  double velocity_tolerance = 1.5;     // |feedback velocity| <= this * joint speed limit + 0.05
+  double workspace_radius = 3.0;       // m: obstacle centres farther from the base are invalid
+  double max_obstacle_speed = 5.0;     // m/s
+  double max_obstacle_size = 2.0;      // m: any size entry above this is invalid
+};
+
+// The speed-and-separation monitor (docs/firmware.md, "Safety envelope").
+struct EnvelopeConfig {
+  bool enabled = true;
+  double reaction_time_s = 0.04;  // T_r: sensing + cycle + drive latency
+  double stop_decel = 1.0;        // a_s [m/s^2]: deceleration of the arm's closest point in a stop
+  double v_h_min = 0.0;           // [m/s] floor of the obstacle's approach speed (ISO: 1.6 for humans)
+  double intrusion = 0.0;         // C [m]
+  double z_d = 0.003;             // Z_d [m]: obstacle position uncertainty
+  double z_r = 0.001;             // Z_r [m]: robot position uncertainty
+};
+
+struct TelemetryConfig {
+  std::string csv_path;           // empty: no CSV
+  int every = 1;                  // write every n-th cycle record
+};
+
+struct Config {
+  std::string can = "vcan0";
+  double rate_hz = 250.0;
+  bool rt = false;
+  int rt_priority = 80;
+  double collect_fraction = 0.6;  // in-cycle deadline for feedback, fraction of the period
+  double duration_s = 0.0;        // 0: run until stopped
+  bool exit_on_arrival = false;   // leave the loop settle_s after d0 < tolerance
+  double tolerance = 0.01;        // m
+  double settle_s = 0.0;
+  bool has_target = false;
+  ivpf::Target target;
+  kinematics::HandModel hand = kinematics::HandModel::kFine;
+  ivpf::Parameters params = ivpf::tuned();
+  WatchdogConfig watchdog;
+  EnvelopeConfig envelope;
+  TelemetryConfig telemetry;
+};
+
+// Parses "x,y,z" or "x,y,z,qw,qx,qy,qz" (metres; unit quaternion within 1e-6).
+bool parse_target(const std::string& text, ivpf::Target& out, std::string& error);
+
+// Applies a YAML document to `out` (unknown keys are errors, naming the file, line and key).
+bool parse_config(const std::string& yaml_text, const std::string& file_label, Config& out, std::string& error);
+bool load_config(const std::string& path, Config& out, std::string& error);
+
+// nullptr when the configuration is usable, else what is wrong.
+const char* validate(const Config& c) noexcept;
+
+// Every ivpf::Parameters field by its name (the scenario files' override names): numbers, flags
+// (0/1) and the enums (orientation: 0 none, 1 point, 2 full; angular_law: 0 euler, 1 rotvec).
+// Returns false for an unknown name.
+bool set_ivpf_parameter(ivpf::Parameters& p, const std::string& name, double value) noexcept;
+// Writes every field as "name: value" lines (YAML), so a Parameters set round-trips.
+std::string ivpf_parameters_yaml(const ivpf::Parameters& p, const std::string& indent);
+
+}  // namespace firmware

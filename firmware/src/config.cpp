@@ -1,0 +1,470 @@
+// ivpf-fw configuration: YAML file, target flag, validation, the ivpf parameter table.
+#include "firmware/config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+namespace firmware {
+namespace {
+
+struct DoubleField {
+  const char* name;
+  double ivpf::Parameters::*field;
+};
+constexpr DoubleField kDoubles[] = {
+    {"zeta", &ivpf::Parameters::zeta},
+    {"rho_g0", &ivpf::Parameters::rho_g0},
+    {"s", &ivpf::Parameters::s},
+    {"zeta_a", &ivpf::Parameters::zeta_a},
+    {"max_angular_speed", &ivpf::Parameters::max_angular_speed},
+    {"k", &ivpf::Parameters::k},
+    {"m", &ivpf::Parameters::m},
+    {"n", &ivpf::Parameters::n},
+    {"a", &ivpf::Parameters::a},
+    {"b", &ivpf::Parameters::b},
+    {"r", &ivpf::Parameters::r},
+    {"rho_01", &ivpf::Parameters::rho_01},
+    {"rho_02", &ivpf::Parameters::rho_02},
+    {"v_obs0", &ivpf::Parameters::v_obs0},
+    {"max_exponent", &ivpf::Parameters::max_exponent},
+    {"rho_min", &ivpf::Parameters::rho_min},
+    {"max_repulsive_speed", &ivpf::Parameters::max_repulsive_speed},
+    {"v_static_epsilon", &ivpf::Parameters::v_static_epsilon},
+    {"mu", &ivpf::Parameters::mu},
+    {"delta", &ivpf::Parameters::delta},
+    {"wall_margin", &ivpf::Parameters::wall_margin},
+    {"tangent_advance", &ivpf::Parameters::tangent_advance},
+    {"trigger_margin", &ivpf::Parameters::trigger_margin},
+    {"tangent_activation", &ivpf::Parameters::tangent_activation},
+    {"tangent_reach", &ivpf::Parameters::tangent_reach},
+    {"attraction_weight_tangential", &ivpf::Parameters::attraction_weight_tangential},
+    {"min_tangent_height", &ivpf::Parameters::min_tangent_height},
+    {"tangent_max_reach", &ivpf::Parameters::tangent_max_reach},
+    {"k_const", &ivpf::Parameters::k_const},
+    {"d_threshold", &ivpf::Parameters::d_threshold},
+    {"d_threshold_point", &ivpf::Parameters::d_threshold_point},
+    {"vpf_damping", &ivpf::Parameters::vpf_damping},
+    {"joint_margin", &ivpf::Parameters::joint_margin},
+    {"limit_gain", &ivpf::Parameters::limit_gain},
+    {"speed_scale", &ivpf::Parameters::speed_scale},
+    {"max_joint_speed", &ivpf::Parameters::max_joint_speed},
+};
+
+std::string where(const std::string& file, const YAML::Node& n, const std::string& key) {
+  std::ostringstream o;
+  o << file;
+  if (n.Mark().line >= 0) o << ":" << (n.Mark().line + 1);
+  o << ": " << key;
+  return o.str();
+}
+
+bool get_double(const YAML::Node& n, const std::string& file, const std::string& key, double& out,
+                std::string& error) {
+  try {
+    out = n.as<double>();
+  } catch (const YAML::Exception&) {
+    error = where(file, n, key) + ": expected a number";
+    return false;
+  }
+  if (!std::isfinite(out)) {
+    error = where(file, n, key) + ": must be finite";
+    return false;
+  }
+  return true;
+}
+
+bool get_int(const YAML::Node& n, const std::string& file, const std::string& key, int& out, std::string& error) {
+  try {
+    out = n.as<int>();
+  } catch (const YAML::Exception&) {
+    error = where(file, n, key) + ": expected an integer";
+    return false;
+  }
+  return true;
+}
+
+bool get_bool(const YAML::Node& n, const std::string& file, const std::string& key, bool& out, std::string& error) {
+  try {
+    out = n.as<bool>();
+  } catch (const YAML::Exception&) {
+    error = where(file, n, key) + ": expected true or false";
+    return false;
+  }
+  return true;
+}
+
+bool get_string(const YAML::Node& n, const std::string& file, const std::string& key, std::string& out,
+                std::string& error) {
+  if (!n.IsScalar()) {
+    error = where(file, n, key) + ": expected a string";
+    return false;
+  }
+  out = n.as<std::string>();
+  return true;
+}
+
+bool get_vector(const YAML::Node& n, const std::string& file, const std::string& key, std::size_t size,
+                std::vector<double>& out, std::string& error) {
+  if (!n.IsSequence() || n.size() != size) {
+    error = where(file, n, key) + ": expected a list of " + std::to_string(size) + " numbers";
+    return false;
+  }
+  out.assign(size, 0.0);
+  for (std::size_t i = 0; i < size; ++i) {
+    if (!get_double(n[i], file, key + "[" + std::to_string(i) + "]", out[i], error)) return false;
+  }
+  return true;
+}
+
+bool set_orientation_target(const std::vector<double>& q, ivpf::Target& t, std::string& error) {
+  const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  if (std::abs(norm - 1.0) > 1e-6) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "orientation quaternion must be unit (norm %.9g)", norm);
+    error = buf;
+    return false;
+  }
+  t.orientation = ivpf::Quat(q[0], q[1], q[2], q[3]);
+  t.has_orientation = true;
+  return true;
+}
+
+bool parse_enum_param(ivpf::Parameters& p, const std::string& name, const std::string& v) {
+  if (name == "orientation") {
+    if (v == "none") p.orientation = ivpf::OrientationMode::kNone;
+    else if (v == "point") p.orientation = ivpf::OrientationMode::kPointAtTarget;
+    else if (v == "full") p.orientation = ivpf::OrientationMode::kFullOrientation;
+    else return false;
+    return true;
+  }
+  if (name == "angular_law") {
+    if (v == "euler") p.angular_law = ivpf::AngularLaw::kEulerXyz;
+    else if (v == "rotvec") p.angular_law = ivpf::AngularLaw::kRotationVector;
+    else return false;
+    return true;
+  }
+  return false;
+}
+
+using Handler = bool (*)(const YAML::Node&, const std::string&, const std::string&, Config&, std::string&);
+
+bool parse_watchdog(const YAML::Node& node, const std::string& file, Config& c, std::string& error) {
+  WatchdogConfig& w = c.watchdog;
+  for (const auto& kv : node) {
+    const std::string k = kv.first.as<std::string>();
+    const YAML::Node& v = kv.second;
+    const std::string key = "watchdog." + k;
+    bool ok = true;
+    if (k == "feedback_missing_cycles") ok = get_int(v, file, key, w.feedback_missing_cycles, error);
+    else if (k == "sensor_timeout_s") ok = get_double(v, file, key, w.sensor_timeout_s, error);
+    else if (k == "obstacle_stale_s") ok = get_double(v, file, key, w.obstacle_stale_s, error);
+    else if (k == "overrun_tolerance") ok = get_double(v, file, key, w.overrun_tolerance, error);
+    else if (k == "overrun_fault_cycles") ok = get_int(v, file, key, w.overrun_fault_cycles, error);
+    else if (k == "overrun_max_gap_periods") ok = get_double(v, file, key, w.overrun_max_gap_periods, error);
+    else if (k == "quick_stop_delay_cycles") ok = get_int(v, file, key, w.quick_stop_delay_cycles, error);
+    else if (k == "startup_timeout_s") ok = get_double(v, file, key, w.startup_timeout_s, error);
+    else if (k == "require_sensor") ok = get_bool(v, file, key, w.require_sensor, error);
+    else if (k == "joint_limit_tolerance") ok = get_double(v, file, key, w.joint_limit_tolerance, error);
+    else if (k == "velocity_tolerance") ok = get_double(v, file, key, w.velocity_tolerance, error);
+    else if (k == "workspace_radius") ok = get_double(v, file, key, w.workspace_radius, error);
+    else if (k == "max_obstacle_speed") ok = get_double(v, file, key, w.max_obstacle_speed, error);
+    else if (k == "max_obstacle_size") ok = get_double(v, file, key, w.max_obstacle_size, error);
+    else {
+      error = where(file, kv.first, key) + ": unknown key";
+      return false;
+    }
+    if (!ok) return false;
+  }
+  return true;
+}
+
+bool parse_envelope(const YAML::Node& node, const std::string& file, Config& c, std::string& error) {
+  EnvelopeConfig& e = c.envelope;
+  for (const auto& kv : node) {
+    const std::string k = kv.first.as<std::string>();
+    const YAML::Node& v = kv.second;
+    const std::string key = "envelope." + k;
+    bool ok = true;
+    if (k == "enabled") ok = get_bool(v, file, key, e.enabled, error);
+    else if (k == "reaction_time_s") ok = get_double(v, file, key, e.reaction_time_s, error);
+    else if (k == "stop_decel") ok = get_double(v, file, key, e.stop_decel, error);
+    else if (k == "v_h_min") ok = get_double(v, file, key, e.v_h_min, error);
+    else if (k == "intrusion") ok = get_double(v, file, key, e.intrusion, error);
+    else if (k == "z_d") ok = get_double(v, file, key, e.z_d, error);
+    else if (k == "z_r") ok = get_double(v, file, key, e.z_r, error);
+    else {
+      error = where(file, kv.first, key) + ": unknown key";
+      return false;
+    }
+    if (!ok) return false;
+  }
+  return true;
+}
+
+bool parse_ivpf(const YAML::Node& node, const std::string& file, Config& c, std::string& error) {
+  // parameter_set first, so overrides apply on top of it whatever their order in the file.
+  if (node["parameter_set"]) {
+    std::string set;
+    if (!get_string(node["parameter_set"], file, "ivpf.parameter_set", set, error)) return false;
+    if (set == "tuned") c.params = ivpf::tuned();
+    else if (set == "table1") c.params = ivpf::table1();
+    else if (set == "vpf") c.params = ivpf::vpf_baseline();
+    else {
+      error = where(file, node["parameter_set"], "ivpf.parameter_set") + ": expected tuned, table1 or vpf";
+      return false;
+    }
+  }
+  for (const auto& kv : node) {
+    const std::string k = kv.first.as<std::string>();
+    if (k == "parameter_set") continue;
+    const std::string key = "ivpf." + k;
+    const YAML::Node& v = kv.second;
+    if ((k == "orientation" || k == "angular_law") && v.IsScalar()) {
+      if (parse_enum_param(c.params, k, v.as<std::string>())) continue;
+    }
+    if (k == "tangential" || k == "vpf") {
+      bool b = false;
+      if (!get_bool(v, file, key, b, error)) return false;
+      (k == "tangential" ? c.params.tangential : c.params.vpf) = b;
+      continue;
+    }
+    double x = 0.0;
+    if (!get_double(v, file, key, x, error)) return false;
+    if (!set_ivpf_parameter(c.params, k, x)) {
+      error = where(file, kv.first, key) + ": unknown controller parameter";
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+bool set_ivpf_parameter(ivpf::Parameters& p, const std::string& name, double value) noexcept {
+  for (const auto& f : kDoubles) {
+    if (name == f.name) {
+      p.*(f.field) = value;
+      return true;
+    }
+  }
+  if (name == "tangential") {
+    p.tangential = value != 0.0;
+  } else if (name == "vpf") {
+    p.vpf = value != 0.0;
+  } else if (name == "orientation" && (value == 0.0 || value == 1.0 || value == 2.0)) {
+    p.orientation = value == 0.0 ? ivpf::OrientationMode::kNone
+                    : value == 1.0 ? ivpf::OrientationMode::kPointAtTarget
+                                   : ivpf::OrientationMode::kFullOrientation;
+  } else if (name == "angular_law" && (value == 0.0 || value == 1.0)) {
+    p.angular_law = value == 0.0 ? ivpf::AngularLaw::kEulerXyz : ivpf::AngularLaw::kRotationVector;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+std::string ivpf_parameters_yaml(const ivpf::Parameters& p, const std::string& indent) {
+  std::ostringstream o;
+  char buf[64];
+  for (const auto& f : kDoubles) {
+    std::snprintf(buf, sizeof buf, "%.17g", p.*(f.field));
+    o << indent << f.name << ": " << buf << "\n";
+  }
+  o << indent << "tangential: " << (p.tangential ? "true" : "false") << "\n";
+  o << indent << "vpf: " << (p.vpf ? "true" : "false") << "\n";
+  const char* orient = p.orientation == ivpf::OrientationMode::kNone            ? "none"
+                       : p.orientation == ivpf::OrientationMode::kPointAtTarget ? "point"
+                                                                                 : "full";
+  o << indent << "orientation: " << orient << "\n";
+  o << indent << "angular_law: " << (p.angular_law == ivpf::AngularLaw::kEulerXyz ? "euler" : "rotvec") << "\n";
+  return o.str();
+}
+
+bool parse_target(const std::string& text, ivpf::Target& out, std::string& error) {
+  std::vector<double> v;
+  std::size_t pos = 0;
+  while (pos <= text.size()) {
+    const std::size_t comma = text.find(',', pos);
+    const std::string item = text.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
+    char* end = nullptr;
+    const double x = std::strtod(item.c_str(), &end);
+    if (item.empty() || end == item.c_str() || *end != '\0' || !std::isfinite(x)) {
+      error = "--target: '" + item + "' is not a number (expected x,y,z[,qw,qx,qy,qz])";
+      return false;
+    }
+    v.push_back(x);
+    if (comma == std::string::npos) break;
+    pos = comma + 1;
+  }
+  if (v.size() != 3 && v.size() != 7) {
+    error = "--target: expected 3 or 7 numbers (x,y,z[,qw,qx,qy,qz]), got " + std::to_string(v.size());
+    return false;
+  }
+  ivpf::Target t;
+  t.position = ivpf::Vec3(v[0], v[1], v[2]);
+  if (v.size() == 7) {
+    std::string e;
+    if (!set_orientation_target({v[3], v[4], v[5], v[6]}, t, e)) {
+      error = "--target: " + e;
+      return false;
+    }
+  }
+  out = t;
+  return true;
+}
+
+bool parse_config(const std::string& yaml_text, const std::string& file, Config& c, std::string& error) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    error = file + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg;
+    return false;
+  }
+  if (root.IsNull()) return true;
+  if (!root.IsMap()) {
+    error = file + ": expected a mapping at the top level";
+    return false;
+  }
+  try {
+    for (const auto& kv : root) {
+      const std::string k = kv.first.as<std::string>();
+      const YAML::Node& v = kv.second;
+      bool ok = true;
+      if (k == "can") ok = get_string(v, file, k, c.can, error);
+      else if (k == "rate_hz") ok = get_double(v, file, k, c.rate_hz, error);
+      else if (k == "rt") ok = get_bool(v, file, k, c.rt, error);
+      else if (k == "rt_priority") ok = get_int(v, file, k, c.rt_priority, error);
+      else if (k == "collect_fraction") ok = get_double(v, file, k, c.collect_fraction, error);
+      else if (k == "duration_s") ok = get_double(v, file, k, c.duration_s, error);
+      else if (k == "exit_on_arrival") ok = get_bool(v, file, k, c.exit_on_arrival, error);
+      else if (k == "settle_s") ok = get_double(v, file, k, c.settle_s, error);
+      else if (k == "hand") {
+        std::string h;
+        ok = get_string(v, file, k, h, error);
+        if (ok && h == "fine") c.hand = kinematics::HandModel::kFine;
+        else if (ok && h == "coarse") c.hand = kinematics::HandModel::kCoarse;
+        else if (ok) {
+          error = where(file, v, k) + ": expected fine or coarse";
+          ok = false;
+        }
+      } else if (k == "target") {
+        if (!v.IsMap()) {
+          error = where(file, v, k) + ": expected a mapping (position, orientation, tolerance)";
+          return false;
+        }
+        ivpf::Target t;
+        for (const auto& tk : v) {
+          const std::string n = tk.first.as<std::string>();
+          std::vector<double> xs;
+          if (n == "position") {
+            ok = get_vector(tk.second, file, "target.position", 3, xs, error);
+            if (ok) t.position = ivpf::Vec3(xs[0], xs[1], xs[2]);
+          } else if (n == "orientation") {
+            ok = get_vector(tk.second, file, "target.orientation", 4, xs, error);
+            std::string e;
+            if (ok && !set_orientation_target(xs, t, e)) {
+              error = where(file, tk.second, "target.orientation") + ": " + e;
+              ok = false;
+            }
+          } else if (n == "tolerance") {
+            ok = get_double(tk.second, file, "target.tolerance", c.tolerance, error);
+          } else {
+            error = where(file, tk.first, "target." + n) + ": unknown key";
+            ok = false;
+          }
+          if (!ok) return false;
+        }
+        if (!v["position"]) {
+          error = where(file, v, "target.position") + ": missing";
+          return false;
+        }
+        c.target = t;
+        c.has_target = true;
+      } else if (k == "ivpf") {
+        ok = v.IsMap() ? parse_ivpf(v, file, c, error) : (error = where(file, v, k) + ": expected a mapping", false);
+      } else if (k == "watchdog") {
+        ok = v.IsMap() ? parse_watchdog(v, file, c, error) : (error = where(file, v, k) + ": expected a mapping", false);
+      } else if (k == "envelope") {
+        ok = v.IsMap() ? parse_envelope(v, file, c, error) : (error = where(file, v, k) + ": expected a mapping", false);
+      } else if (k == "telemetry") {
+        if (!v.IsMap()) {
+          error = where(file, v, k) + ": expected a mapping (csv, every)";
+          return false;
+        }
+        for (const auto& tk : v) {
+          const std::string n = tk.first.as<std::string>();
+          if (n == "csv") ok = get_string(tk.second, file, "telemetry.csv", c.telemetry.csv_path, error);
+          else if (n == "every") ok = get_int(tk.second, file, "telemetry.every", c.telemetry.every, error);
+          else {
+            error = where(file, tk.first, "telemetry." + n) + ": unknown key";
+            ok = false;
+          }
+          if (!ok) return false;
+        }
+      } else {
+        error = where(file, kv.first, k) + ": unknown key";
+        return false;
+      }
+      if (!ok) return false;
+    }
+  } catch (const YAML::Exception& e) {
+    error = file + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg;
+    return false;
+  }
+  return true;
+}
+
+bool load_config(const std::string& path, Config& out, std::string& error) {
+  std::ifstream f(path);
+  if (!f) {
+    error = path + ": cannot read";
+    return false;
+  }
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return parse_config(ss.str(), path, out, error);
+}
+
+const char* validate(const Config& c) noexcept {
+  if (c.can.empty() || c.can.size() >= 16) return "can: interface name must have 1-15 characters";
+  if (!(c.rate_hz >= 10.0 && c.rate_hz <= 1000.0)) return "rate_hz: must be in [10, 1000]";
+  if (!(c.collect_fraction > 0.05 && c.collect_fraction < 0.95)) return "collect_fraction: must be in (0.05, 0.95)";
+  if (c.rt_priority < 1 || c.rt_priority > 99) return "rt_priority: must be in [1, 99]";
+  if (!(c.duration_s >= 0.0)) return "duration_s: must be >= 0";
+  if (!(c.tolerance > 0.0)) return "target.tolerance: must be > 0";
+  if (!(c.settle_s >= 0.0)) return "settle_s: must be >= 0";
+  if (!c.has_target) return "no target: give --target x,y,z[,qw,qx,qy,qz] or target.position in the config";
+  if (!c.target.position.allFinite() || c.target.position.norm() > 1.5) return "target: position must be finite and within 1.5 m of the base";
+  const WatchdogConfig& w = c.watchdog;
+  if (w.feedback_missing_cycles < 1 || w.feedback_missing_cycles > 100) return "watchdog.feedback_missing_cycles: must be in [1, 100]";
+  if (!(w.sensor_timeout_s > 0.0)) return "watchdog.sensor_timeout_s: must be > 0";
+  if (!(w.obstacle_stale_s > 0.0)) return "watchdog.obstacle_stale_s: must be > 0";
+  if (!(w.overrun_tolerance > 0.0)) return "watchdog.overrun_tolerance: must be > 0";
+  if (w.overrun_fault_cycles < 1) return "watchdog.overrun_fault_cycles: must be >= 1";
+  if (!(w.overrun_max_gap_periods > 1.0 + w.overrun_tolerance)) return "watchdog.overrun_max_gap_periods: must exceed 1 + overrun_tolerance";
+  if (w.quick_stop_delay_cycles < 0 || w.quick_stop_delay_cycles > 100) return "watchdog.quick_stop_delay_cycles: must be in [0, 100]";
+  if (!(w.startup_timeout_s > 0.0)) return "watchdog.startup_timeout_s: must be > 0";
+  if (!(w.joint_limit_tolerance >= 0.0)) return "watchdog.joint_limit_tolerance: must be >= 0";
+  if (!(w.velocity_tolerance >= 1.0)) return "watchdog.velocity_tolerance: must be >= 1";
+  if (!(w.workspace_radius > 0.0)) return "watchdog.workspace_radius: must be > 0";
+  if (!(w.max_obstacle_speed > 0.0)) return "watchdog.max_obstacle_speed: must be > 0";
+  if (!(w.max_obstacle_size > 0.0)) return "watchdog.max_obstacle_size: must be > 0";
+  const EnvelopeConfig& e = c.envelope;
+  if (!(e.reaction_time_s >= 0.0)) return "envelope.reaction_time_s: must be >= 0";
+  if (!(e.stop_decel > 0.0)) return "envelope.stop_decel: must be > 0";
+  if (!(e.v_h_min >= 0.0)) return "envelope.v_h_min: must be >= 0";
+  if (!(e.intrusion >= 0.0)) return "envelope.intrusion: must be >= 0";
+  if (!(e.z_d >= 0.0)) return "envelope.z_d: must be >= 0";
+  if (!(e.z_r >= 0.0)) return "envelope.z_r: must be >= 0";
+  if (c.telemetry.every < 1) return "telemetry.every: must be >= 1";
+  if (const char* p = ivpf::validate(c.params)) return p;
+  return nullptr;
+}
+
+}  // namespace firmware

@@ -1,0 +1,333 @@
+#include "firmware/control_cycle.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace firmware {
+
+namespace {
+constexpr std::uint64_t kFaultGraceCycles = 10;
+}  // namespace
+
+const char* to_string(State s) noexcept {
+  switch (s) {
+    case State::kStartup: return "startup";
+    case State::kRunning: return "running";
+    case State::kStopping: return "stopping";
+    case State::kStopped: return "stopped";
+    case State::kStartFailed: return "start-failed";
+  }
+  return "?";
+}
+
+const char* to_string(FaultCause c) noexcept {
+  switch (c) {
+    case FaultCause::kNone: return "none";
+    case FaultCause::kFeedbackMissing: return "drive feedback missing";
+    case FaultCause::kHeartbeatLost: return "drive heartbeat lost";
+    case FaultCause::kEmcy: return "EMCY received";
+    case FaultCause::kDriveFault: return "drive in Fault";
+    case FaultCause::kDriveNotEnabled: return "drive left Operation enabled";
+    case FaultCause::kBusOff: return "CAN bus-off";
+    case FaultCause::kErrorPassive: return "CAN error-passive";
+    case FaultCause::kInvalidFeedback: return "invalid joint feedback (NaN or out of range)";
+    case FaultCause::kInvalidObstacle: return "invalid obstacle data (NaN or out of range)";
+    case FaultCause::kSensorSilent: return "obstacle sensor silent";
+    case FaultCause::kCycleOverrun: return "cycle overrun";
+    case FaultCause::kStepFailure: return "IVPF step rejected its input";
+    case FaultCause::kStartupTimeout: return "start-up timed out";
+    case FaultCause::kStartupLimits: return "joint outside its limits at start-up";
+    case FaultCause::kOperatorStop: return "operator stop";
+  }
+  return "?";
+}
+
+ControlCycle::ControlCycle(const Config& cfg, const ivpf::Model& model, hal::JointBus& bus,
+                           hal::ObstacleFeed& feed) noexcept
+    : cfg_{cfg},
+      model_{model},
+      bus_{bus},
+      feed_{feed},
+      period_us_{static_cast<std::uint64_t>(std::llround(1e6 / cfg.rate_hz))} {
+  in_.target = cfg.target;
+}
+
+void ControlCycle::start(std::uint64_t now_us) noexcept {
+  state_ = State::kStartup;
+  startup_since_us_ = now_us;
+  stop_cycles_ = 0;
+  consecutive_overruns_ = 0;
+  missing_.fill(0);
+  last_stamp_.fill(0);
+  data_.reset();
+  bus_.request(hal::DriveRequest::kEnable, -1);
+}
+
+bool ControlCycle::request_recovery(std::uint64_t now_us) noexcept {
+  if (state_ != State::kStopped && state_ != State::kStartFailed) return false;
+  bus_.request(hal::DriveRequest::kFaultReset, -1);
+  FaultEvent e;
+  e.cycle = counters_.cycles;
+  e.t_us = now_us;
+  e.state_before = state_;
+  e.recovery = true;
+  events_.push(e);
+  ++counters_.recoveries;
+  start(now_us);
+  return true;
+}
+
+void ControlCycle::operator_stop(std::uint64_t now_us) noexcept {
+  if (state_ == State::kRunning || state_ == State::kStartup) fault(now_us, FaultCause::kOperatorStop, -1, 0);
+}
+
+void ControlCycle::fault(std::uint64_t now_us, FaultCause c, int joint, std::uint32_t detail) noexcept {
+  FaultEvent e;
+  e.cycle = counters_.cycles;
+  e.t_us = now_us;
+  e.cause = c;
+  e.joint = static_cast<std::int8_t>(joint);
+  e.detail = detail;
+  e.state_before = state_;
+  last_fault_ = e;
+  events_.push(e);
+  ++counters_.faults;
+  if (state_ == State::kStartup && (c == FaultCause::kStartupTimeout || c == FaultCause::kStartupLimits ||
+                                    c == FaultCause::kDriveFault)) {
+    state_ = State::kStartFailed;
+    bus_.request(hal::DriveRequest::kQuickStop, -1);
+    return;
+  }
+  state_ = State::kStopping;
+  stop_cycles_ = 0;
+  if (cfg_.watchdog.quick_stop_delay_cycles == 0) {
+    bus_.request(hal::DriveRequest::kQuickStop, -1);
+    state_ = State::kStopped;
+  }
+}
+
+void ControlCycle::write_zero() noexcept {
+  for (double& v : cmd_.velocity_rad_s) v = 0.0;
+  bus_.write(cmd_);
+}
+
+bool ControlCycle::feedback_sane(int& bad) const noexcept {
+  const double tol = cfg_.watchdog.joint_limit_tolerance;
+  for (int j = 0; j < hal::kJoints; ++j) {
+    const hal::JointFeedback& f = fb_.joints[static_cast<std::size_t>(j)];
+    const kinematics::JointLimit& lim = model_.robot.limits[static_cast<std::size_t>(j)];
+    bad = j;
+    if (!std::isfinite(f.position_rad) || !std::isfinite(f.velocity_rad_s)) return false;
+    if (std::abs(f.velocity_rad_s) > cfg_.watchdog.velocity_tolerance * lim.max_speed + 0.05) return false;
+    if (!lim.continuous && (f.position_rad < lim.lower - tol || f.position_rad > lim.upper + tol)) return false;
+    if (std::abs(f.position_rad) > 1000.0) return false;  // multi-turn beyond any plausible count
+  }
+  bad = -1;
+  return true;
+}
+
+bool ControlCycle::check_drives(std::uint64_t now_us, const BusHealth& health) noexcept {
+  if (health.bus_off) {
+    fault(now_us, FaultCause::kBusOff, -1, 0);
+    return false;
+  }
+  if (health.error_passive) {
+    fault(now_us, FaultCause::kErrorPassive, -1, 0);
+    return false;
+  }
+  for (int j = 0; j < hal::kJoints; ++j) {
+    const auto k = static_cast<std::size_t>(j);
+    const hal::JointFeedback& f = fb_.joints[k];
+    if (f.state == hal::DriveState::kLost) {
+      fault(now_us, FaultCause::kHeartbeatLost, j, 0);
+      return false;
+    }
+    if (f.state == hal::DriveState::kFault || f.state == hal::DriveState::kFaultReactionActive) {
+      fault(now_us, FaultCause::kDriveFault, j, f.last_emcy != 0 ? f.last_emcy : f.statusword);
+      return false;
+    }
+    if (f.last_emcy != emcy_baseline_[k]) {
+      fault(now_us, FaultCause::kEmcy, j, f.last_emcy);
+      return false;
+    }
+    const bool new_sample = f.fresh && f.stamp_us != last_stamp_[k];
+    last_stamp_[k] = f.stamp_us;
+    missing_[k] = new_sample ? 0 : missing_[k] + 1;
+    if (missing_[k] >= cfg_.watchdog.feedback_missing_cycles) {
+      fault(now_us, FaultCause::kFeedbackMissing, j, static_cast<std::uint32_t>(missing_[k]));
+      return false;
+    }
+    if (f.state != hal::DriveState::kOperationEnabled && f.state != hal::DriveState::kUnknown) {
+      fault(now_us, FaultCause::kDriveNotEnabled, j, f.statusword);
+      return false;
+    }
+  }
+  int bad = -1;
+  if (!feedback_sane(bad)) {
+    fault(now_us, FaultCause::kInvalidFeedback, bad, 0);
+    return false;
+  }
+  return true;
+}
+
+void ControlCycle::startup(std::uint64_t now_us) noexcept {
+  write_zero();
+  bool all_enabled = true;
+  for (int j = 0; j < hal::kJoints; ++j) {
+    const hal::JointFeedback& f = fb_.joints[static_cast<std::size_t>(j)];
+    if (f.state == hal::DriveState::kFault && now_us - startup_since_us_ > kFaultGraceCycles * period_us_) {
+      // A drive in Fault at start-up: refuse (after a recovery's fault reset had a few cycles).
+      fault(now_us, FaultCause::kDriveFault, j, f.last_emcy != 0 ? f.last_emcy : f.statusword);
+      return;
+    }
+    all_enabled = all_enabled && f.state == hal::DriveState::kOperationEnabled && f.fresh;
+  }
+  const bool sensor_ok = !cfg_.watchdog.require_sensor || tracker_.lists() > 0;
+  if (all_enabled) {
+    int bad = -1;
+    if (!feedback_sane(bad)) {
+      fault(now_us, FaultCause::kStartupLimits, bad, 0);
+      return;
+    }
+  }
+  if (all_enabled && sensor_ok) {
+    state_ = State::kRunning;
+    if (t0_us_ == 0) t0_us_ = now_us;
+    for (int j = 0; j < hal::kJoints; ++j) {
+      const auto k = static_cast<std::size_t>(j);
+      emcy_baseline_[k] = fb_.joints[k].last_emcy;
+      last_stamp_[k] = fb_.joints[k].stamp_us;
+      missing_[k] = 0;
+    }
+    consecutive_overruns_ = 0;
+    return;
+  }
+  if (now_us - startup_since_us_ > static_cast<std::uint64_t>(cfg_.watchdog.startup_timeout_s * 1e6)) {
+    std::uint32_t not_enabled = 0;
+    for (int j = 0; j < hal::kJoints; ++j) {
+      const hal::JointFeedback& f = fb_.joints[static_cast<std::size_t>(j)];
+      if (!(f.state == hal::DriveState::kOperationEnabled && f.fresh)) not_enabled |= 1U << j;
+    }
+    // detail: bit j = drive j not enabled, bit 8 = no sensor data
+    fault(now_us, FaultCause::kStartupTimeout, -1, not_enabled | (sensor_ok ? 0U : 0x100U));
+  }
+}
+
+void ControlCycle::run(std::uint64_t now_us) noexcept {
+  // Sensor watchdog.
+  if (cfg_.watchdog.require_sensor &&
+      (tracker_.last_list_us() == 0 ||
+       now_us - tracker_.last_list_us() > static_cast<std::uint64_t>(cfg_.watchdog.sensor_timeout_s * 1e6))) {
+    fault(now_us, FaultCause::kSensorSilent, -1,
+          static_cast<std::uint32_t>((now_us - tracker_.last_list_us()) / 1000U));
+    write_zero();
+    return;
+  }
+  for (int j = 0; j < hal::kJoints; ++j) in_.q[j] = fb_.joints[static_cast<std::size_t>(j)].position_rad;
+  const int stale = tracker_.build(now_us, static_cast<std::uint64_t>(cfg_.watchdog.obstacle_stale_s * 1e6), in_);
+  if (stale > 0) ++counters_.stale_obstacle_cycles;
+  record_.stale = static_cast<std::uint8_t>(stale);
+  ivpf::step(model_, data_, in_, out_);
+  record_.step_status = static_cast<std::uint8_t>(out_.status);
+  if (out_.status == ivpf::StepStatus::kInvalidInput || out_.status == ivpf::StepStatus::kInvalidParameters) {
+    fault(now_us, FaultCause::kStepFailure, -1, static_cast<std::uint32_t>(out_.status));
+    write_zero();
+    return;
+  }
+  if (out_.status == ivpf::StepStatus::kDistanceFailure) ++counters_.distance_failures;
+  const EnvelopeResult env = monitor_.evaluate(cfg_.envelope, data_, in_, out_, out_.qdot);
+  if (env.scale < 1.0) {
+    ++counters_.envelope_limited_cycles;
+    if (env.scale < counters_.min_envelope_scale) counters_.min_envelope_scale = env.scale;
+  }
+  for (int j = 0; j < hal::kJoints; ++j) {
+    const double v = out_.qdot[j] * env.scale;
+    cmd_.velocity_rad_s[static_cast<std::size_t>(j)] = std::isfinite(v) ? v : 0.0;
+    record_.qdot_ivpf[static_cast<std::size_t>(j)] = out_.qdot[j];
+  }
+  bus_.write(cmd_);
+  record_.envelope_scale = env.scale;
+  record_.envelope_margin_m = env.min_margin_m;
+  record_.min_distance_m = out_.min_distance;
+  record_.d0_m = out_.d0;
+  record_.obstacles = static_cast<std::uint8_t>(in_.num_obstacles);
+  if (!arrived_ && out_.d0 < cfg_.tolerance) {
+    arrived_ = true;
+    arrival_s_ = static_cast<double>(now_us - t0_us_) * 1e-6;
+  }
+}
+
+const CycleRecord& ControlCycle::cycle(std::uint64_t now_us, const BusHealth& health) noexcept {
+  record_ = CycleRecord{};
+  record_.cycle = counters_.cycles;
+  record_.t_us = now_us;
+  ++counters_.cycles;
+
+  // Cycle overrun: this cycle started too long after the previous one.
+  if (prev_now_us_ != 0 && now_us > prev_now_us_) {
+    const std::uint64_t gap = now_us - prev_now_us_;
+    if (gap > counters_.max_gap_us) counters_.max_gap_us = gap;
+    const auto late = static_cast<double>(gap) > static_cast<double>(period_us_) * (1.0 + cfg_.watchdog.overrun_tolerance);
+    if (late) {
+      ++counters_.overruns;
+      ++consecutive_overruns_;
+    } else {
+      consecutive_overruns_ = 0;
+    }
+    if (state_ == State::kRunning &&
+        (consecutive_overruns_ >= cfg_.watchdog.overrun_fault_cycles ||
+         static_cast<double>(gap) > static_cast<double>(period_us_) * cfg_.watchdog.overrun_max_gap_periods)) {
+      fault(now_us, FaultCause::kCycleOverrun, -1, static_cast<std::uint32_t>(gap));
+    }
+  }
+  prev_now_us_ = now_us;
+
+  bus_.read(fb_);
+  if (feed_.read(list_) || list_.stamp_us != 0) {
+    const ObstacleCheck oc = tracker_.update(list_, cfg_.watchdog);
+    if (oc != ObstacleCheck::kOk && state_ == State::kRunning) {
+      fault(now_us, FaultCause::kInvalidObstacle, -1, static_cast<std::uint32_t>(oc));
+    }
+  }
+  counters_.obstacle_lists = tracker_.lists();
+
+  switch (state_) {
+    case State::kStartup:
+      startup(now_us);
+      break;
+    case State::kRunning:
+      if (check_drives(now_us, health)) {
+        ++counters_.running_cycles;
+        run(now_us);
+      } else {
+        write_zero();
+      }
+      break;
+    case State::kStopping:
+    case State::kStopped:
+    case State::kStartFailed:
+      write_zero();
+      break;
+  }
+  if (state_ == State::kStopping) {
+    if (stop_cycles_ >= cfg_.watchdog.quick_stop_delay_cycles) {
+      bus_.request(hal::DriveRequest::kQuickStop, -1);
+      state_ = State::kStopped;
+    }
+    ++stop_cycles_;
+  }
+  if (state_ != State::kRunning) {
+    for (double& v : record_.qdot_ivpf) v = 0.0;
+  }
+  record_.state = static_cast<std::uint8_t>(state_);
+  record_.cause = static_cast<std::uint8_t>(last_fault_.cause);
+  record_.t_s = t0_us_ != 0 && now_us >= t0_us_ ? static_cast<double>(now_us - t0_us_) * 1e-6 : 0.0;
+  for (int j = 0; j < hal::kJoints; ++j) {
+    const auto k = static_cast<std::size_t>(j);
+    record_.q[k] = fb_.joints[k].position_rad;
+    record_.qdot_cmd[k] = cmd_.velocity_rad_s[k];
+  }
+  return record_;
+}
+
+}  // namespace firmware

@@ -1,0 +1,201 @@
+// firmware parts: configuration (file, target flag, validation), the obstacle tracker
+// (extrapolation, stale tracks), the separation monitor's formula, the telemetry ring.
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "firmware/config.hpp"
+#include "firmware/obstacle_tracker.hpp"
+#include "firmware/safety_envelope.hpp"
+#include "firmware/telemetry.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+namespace {
+// yaml-cpp allocates some statics lazily (first parse, first error paths); exercise them once
+// before CppUTest's per-test leak detector starts counting.
+const bool g_warm = [] {
+  for (const char* y : {"rate_hz: 250\nwatchdog:\n  bogus: 1\n", "rate_hz: fast\n", "ivpf: {kk: 1}\n",
+                        "target: {position: [1, 2]}\n", "a: [\n", "ivpf: {k: 0.5, tangential: false, orientation: full}\n",
+                        "target: {position: [0.4, 0.1, 0.3], orientation: [1, 0, 0, 0], tolerance: 0.02}\n"}) {
+    firmware::Config c;
+    std::string err;
+    firmware::parse_config(y, "w.yaml", c, err);
+  }
+  return true;
+}();
+}  // namespace
+
+TEST_GROUP(FirmwareConfig){};
+
+TEST(FirmwareConfig, TargetFlag) {
+  ivpf::Target t;
+  std::string err;
+  CHECK(firmware::parse_target("0.45,0,0.4", t, err));
+  DOUBLES_EQUAL(0.45, t.position.x(), 0);
+  CHECK_FALSE(t.has_orientation);
+  CHECK(firmware::parse_target("0.45,0,0.4,0.7071067811865476,0,0.7071067811865476,0", t, err));
+  CHECK(t.has_orientation);
+  CHECK_FALSE(firmware::parse_target("0.45,0", t, err));
+  STRCMP_CONTAINS("expected 3 or 7 numbers", err.c_str());
+  CHECK_FALSE(firmware::parse_target("0.45,x,0.4", t, err));
+  STRCMP_CONTAINS("'x' is not a number", err.c_str());
+  CHECK_FALSE(firmware::parse_target("0.45,0,0.4,1,1,0,0", t, err));
+  STRCMP_CONTAINS("unit", err.c_str());
+}
+
+TEST(FirmwareConfig, FileWithEverySection) {
+  const char* yaml =
+      "can: vcan1\n"
+      "rate_hz: 500\n"
+      "hand: coarse\n"
+      "target: {position: [0.4, 0.1, 0.3], orientation: [1, 0, 0, 0], tolerance: 0.02}\n"
+      "ivpf: {parameter_set: table1, k: 0.02, orientation: full, tangential: false}\n"
+      "watchdog: {feedback_missing_cycles: 5, sensor_timeout_s: 0.5}\n"
+      "envelope: {reaction_time_s: 0.05, z_d: 0.01}\n"
+      "telemetry: {csv: /tmp/x.csv, every: 2}\n";
+  firmware::Config c;
+  std::string err;
+  CHECK_TRUE_TEXT(firmware::parse_config(yaml, "t.yaml", c, err), err.c_str());
+  STRCMP_EQUAL("vcan1", c.can.c_str());
+  DOUBLES_EQUAL(500, c.rate_hz, 0);
+  CHECK(c.hand == kinematics::HandModel::kCoarse);
+  CHECK(c.has_target && c.target.has_orientation);
+  DOUBLES_EQUAL(0.02, c.tolerance, 0);
+  DOUBLES_EQUAL(0.02, c.params.k, 0);
+  DOUBLES_EQUAL(ivpf::table1().zeta, c.params.zeta, 0);
+  CHECK(c.params.orientation == ivpf::OrientationMode::kFullOrientation);
+  CHECK_FALSE(c.params.tangential);
+  CHECK_EQUAL(5, c.watchdog.feedback_missing_cycles);
+  DOUBLES_EQUAL(0.01, c.envelope.z_d, 0);
+  STRCMP_EQUAL("/tmp/x.csv", c.telemetry.csv_path.c_str());
+  POINTERS_EQUAL(nullptr, firmware::validate(c));
+}
+
+TEST(FirmwareConfig, ErrorsNameFileLineAndKey) {
+  firmware::Config c;
+  std::string err;
+  CHECK_FALSE(firmware::parse_config("rate_hz: 250\nwatchdog:\n  bogus: 1\n", "f.yaml", c, err));
+  STRCMP_EQUAL("f.yaml:3: watchdog.bogus: unknown key", err.c_str());
+  CHECK_FALSE(firmware::parse_config("rate_hz: fast\n", "f.yaml", c, err));
+  STRCMP_EQUAL("f.yaml:1: rate_hz: expected a number", err.c_str());
+  CHECK_FALSE(firmware::parse_config("ivpf: {kk: 1}\n", "f.yaml", c, err));
+  STRCMP_CONTAINS("ivpf.kk: unknown controller parameter", err.c_str());
+  CHECK_FALSE(firmware::parse_config("target: {position: [1, 2]}\n", "f.yaml", c, err));
+  STRCMP_CONTAINS("target.position: expected a list of 3 numbers", err.c_str());
+  CHECK_FALSE(firmware::parse_config("a: [\n", "f.yaml", c, err));
+}
+
+TEST(FirmwareConfig, Validation) {
+  firmware::Config c;
+  STRCMP_CONTAINS("no target", firmware::validate(c));
+  c.has_target = true;
+  c.target.position = ivpf::Vec3(0.4, 0, 0.4);
+  POINTERS_EQUAL(nullptr, firmware::validate(c));
+  c.rate_hz = 5000;
+  STRCMP_CONTAINS("rate_hz", firmware::validate(c));
+  c.rate_hz = 250;
+  c.params.k = -1;
+  CHECK(firmware::validate(c) != nullptr);
+}
+
+TEST(FirmwareConfig, ParametersRoundTrip) {
+  ivpf::Parameters p = ivpf::tuned();
+  p.k = 0.0123456789;
+  p.orientation = ivpf::OrientationMode::kFullOrientation;
+  p.tangential = false;
+  const std::string y = "ivpf:\n" + firmware::ivpf_parameters_yaml(p, "  ");
+  firmware::Config c;
+  std::string err;
+  CHECK_TRUE_TEXT(firmware::parse_config(y, "p.yaml", c, err), err.c_str());
+  DOUBLES_EQUAL(p.k, c.params.k, 0);
+  DOUBLES_EQUAL(p.d_threshold, c.params.d_threshold, 0);
+  CHECK(c.params.orientation == ivpf::OrientationMode::kFullOrientation);
+  CHECK_FALSE(c.params.tangential);
+}
+
+TEST_GROUP(FirmwareTracker){};
+
+TEST(FirmwareTracker, ExtrapolatesWithVelocityThenHoldsStaleTracks) {
+  firmware::WatchdogConfig w;
+  firmware::ObstacleTracker tr;
+  hal::ObstacleList l;
+  l.count = 1;
+  l.stamp_us = 1000000;
+  l.items[0].id = 7;
+  l.items[0].position_m = {0.5, 0.0, 0.4};
+  l.items[0].velocity_m_s = {0.0, 0.2, 0.0};
+  l.items[0].size_m = {0.05, 0, 0};
+  l.items[0].stamp_us = 1000000;
+  CHECK(tr.update(l, w) == firmware::ObstacleCheck::kOk);
+  ivpf::StepInput in;
+  CHECK_EQUAL(0, tr.build(1050000, 100000, in));  // 50 ms later: extrapolated 1 cm
+  CHECK_EQUAL(1, in.num_obstacles);
+  const auto& s = std::get<ivpf::geometry::Sphere>(in.obstacles[0].shape);
+  DOUBLES_EQUAL(0.01, s.center.y(), 1e-12);
+  CHECK_EQUAL(7, in.obstacles[0].id);
+  CHECK_EQUAL(1, tr.build(1150000, 100000, in));  // 150 ms: stale, held at its last pose
+  const auto& s2 = std::get<ivpf::geometry::Sphere>(in.obstacles[0].shape);
+  DOUBLES_EQUAL(0.0, s2.center.y(), 1e-12);
+  CHECK(in.obstacles[0].velocity.isZero());
+  // A track missing from a newer list is kept; a new id takes a new slot.
+  l.stamp_us = 1200000;
+  l.items[0].id = 8;
+  l.items[0].stamp_us = 1200000;
+  CHECK(tr.update(l, w) == firmware::ObstacleCheck::kOk);
+  CHECK_EQUAL(2, tr.tracks());
+  // An implausible list is refused and not taken.
+  l.stamp_us = 1300000;
+  l.items[0].position_m[0] = std::numeric_limits<double>::infinity();
+  CHECK(tr.update(l, w) == firmware::ObstacleCheck::kNonFinite);
+  CHECK_EQUAL(1200000U, tr.last_list_us());
+}
+
+TEST(FirmwareTracker, Shapes) {
+  hal::Obstacle o;
+  o.shape = hal::ObstacleShape::kCapsule;
+  o.size_m = {0.05, 0.2, 0};
+  const auto c = std::get<ivpf::geometry::Capsule>(firmware::to_shape(o, ivpf::Vec3(0, 0, 1)));
+  DOUBLES_EQUAL(0.8, c.a.z(), 1e-12);
+  DOUBLES_EQUAL(1.2, c.b.z(), 1e-12);
+  o.shape = hal::ObstacleShape::kBox;
+  o.size_m = {0.1, 0.2, 0.3};
+  const auto b = std::get<ivpf::geometry::Box>(firmware::to_shape(o, ivpf::Vec3(0, 0, 1)));
+  DOUBLES_EQUAL(0.3, b.half_extents.z(), 1e-12);
+}
+
+TEST_GROUP(FirmwareEnvelope){};
+
+TEST(FirmwareEnvelope, ProtectiveDistanceFormula) {
+  firmware::EnvelopeConfig e;
+  e.reaction_time_s = 0.1;
+  e.stop_decel = 2.0;
+  e.intrusion = 0.01;
+  e.z_d = 0.02;
+  e.z_r = 0.005;
+  // v_r = 0.4, v_h = 0.5: T_s = 0.2; S_h = 0.5*0.3 = 0.15; S_r = 0.04; S_s = 0.04; + 0.035
+  DOUBLES_EQUAL(0.265, firmware::protective_distance(e, 0.4, 0.5), 1e-12);
+  // The allowed speed is the inverse: S_p(v_allow) = d.
+  const double v = firmware::allowed_approach_speed(e, 0.265, 0.5);
+  DOUBLES_EQUAL(0.4, v, 1e-12);
+  // Closer than the stationary part (v_h T_r + C + Z): no approach at all.
+  DOUBLES_EQUAL(0.0, firmware::allowed_approach_speed(e, 0.08, 0.5), 0);
+  // v_h_min is a floor of the obstacle's speed.
+  e.v_h_min = 1.6;
+  DOUBLES_EQUAL(1.6 * 0.1 + 0.035, firmware::protective_distance(e, 0.0, 0.0), 1e-12);
+}
+
+TEST_GROUP(FirmwareTelemetry){};
+
+TEST(FirmwareTelemetry, RingDropsWhenFullAndKeepsOrder) {
+  auto* ring = new firmware::SpscRing<int, 4>;
+  for (int i = 0; i < 6; ++i) ring->push(i);
+  CHECK_EQUAL(2U, ring->dropped());
+  int v = -1;
+  for (int i = 0; i < 4; ++i) {
+    CHECK(ring->pop(v));
+    CHECK_EQUAL(i, v);
+  }
+  CHECK_FALSE(ring->pop(v));
+  delete ring;
+}
