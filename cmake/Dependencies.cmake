@@ -12,8 +12,10 @@ if(IVPF_BUILD_TESTS)
     add_library(CppUTest INTERFACE IMPORTED)
     target_link_libraries(CppUTest INTERFACE PkgConfig::CPPUTEST)
   endif()
-  find_package(orocos_kdl REQUIRED)   # test oracle only
-  find_package(fcl 0.7 REQUIRED)       # test oracle only
+  find_package(orocos_kdl REQUIRED)   # test oracle (the URDF chain), also used by kinematics_unit_test
+  if(IVPF_BUILD_ORACLES)
+    find_package(fcl 0.7 REQUIRED)     # test oracle only
+  endif()
 endif()
 if(IVPF_BUILD_BENCH)
   find_package(benchmark REQUIRED)
@@ -22,4 +24,19 @@ if(IVPF_BUILD_SIM)
   find_package(yaml-cpp REQUIRED)
   find_package(CLI11 REQUIRED)
   find_package(ompl REQUIRED)
+endif()
+
+# The firmware's configuration parser needs yaml-cpp on the target too. Debian 12's
+# libyaml-cpp-dev is not Multi-Arch: same (installing libyaml-cpp-dev:arm64 removes the host's), so
+# the cross build takes the host's headers (arch-independent, same version) and links the arm64
+# runtime library of libyaml-cpp0.7:arm64 (Multi-Arch: same; scripts/install-deps --cross).
+if(CMAKE_CROSSCOMPILING AND NOT TARGET yaml-cpp)
+  find_library(IVPF_YAML_CPP_LIBRARY NAMES libyaml-cpp.so.0.7 yaml-cpp)
+  find_path(IVPF_YAML_CPP_INCLUDE_DIR yaml-cpp/yaml.h)
+  if(IVPF_YAML_CPP_LIBRARY AND IVPF_YAML_CPP_INCLUDE_DIR)
+    add_library(yaml-cpp SHARED IMPORTED)
+    set_target_properties(yaml-cpp PROPERTIES
+      IMPORTED_LOCATION ${IVPF_YAML_CPP_LIBRARY}
+      INTERFACE_INCLUDE_DIRECTORIES ${IVPF_YAML_CPP_INCLUDE_DIR})
+  endif()
 endif()

@@ -6,10 +6,13 @@ target_include_directories(kinematics_kdl_oracle SYSTEM INTERFACE ${orocos_kdl_I
 target_link_libraries(kinematics_kdl_oracle INTERFACE ${orocos_kdl_LIBRARIES} ivpf::kinematics)
 
 # FK and Jacobians against the independent URDF chain evaluated by KDL.
-ivpf_add_test(NAME kinematics_kdl_oracle_test
-  SOURCES test_fk_kdl.cpp test_jacobian_kdl.cpp
-  LIBS kinematics_kdl_oracle
-  LABELS oracle)
+# (Oracle suites are off in the aarch64 cross build: IVPF_BUILD_ORACLES=OFF.)
+if(IVPF_BUILD_ORACLES)
+  ivpf_add_test(NAME kinematics_kdl_oracle_test
+    SOURCES test_fk_kdl.cpp test_jacobian_kdl.cpp
+    LIBS kinematics_kdl_oracle
+    LABELS oracle)
+endif()
 
 # Finite differences, orientation helpers, model sanity.
 ivpf_add_test(NAME kinematics_unit_test
