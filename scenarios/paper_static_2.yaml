@@ -10,7 +10,8 @@
 #   sits just past the wall's -y edge (at y = -0.18), closing the short way around that side.
 # - obstacle B: none in this experiment; d2 is the distance to the wall.
 # - start: Kinova's home pose, tool point at (0.214, -0.256, 0.508), in front of the wall.
-# - hand: fine model; target without orientation (the hand points at the target, eq. 11).
+# - hand: fine model; the target carries an orientation (see target below), reached with the
+#   full-orientation mode of eq. (11).
 # - arrival tolerance 1 cm; run time 20 s.
 name: paper_static_2
 description: A wall between the arm and the target, a sphere beside the target (paper experiment B)
@@ -19,6 +20,9 @@ robot:
   hand: fine
 target:
   position: [0.4, -0.15, 0.4]
+  # Hand pointing down (-z) with its narrow side (+-3.15 cm, y6) towards the wall: the target is
+  # only 3.5 cm behind the wall's back face, where the hand's wide side (+-5.43 cm) cannot go.
+  orientation: [0.0, 0.7071067811865476, 0.7071067811865476, 0.0]
   tolerance: 0.01
 obstacles:
   - name: A
@@ -38,5 +42,7 @@ simulation:
   plant_rate: 1000
 planner:
   parameters: tuned
+  overrides:
+    orientation: full
   rrt_time: 1.0
   rrt_seed: 1

@@ -38,6 +38,29 @@ bool make_model(const kinematics::Model& robot, const Parameters& params, Model&
   return true;
 }
 
+Bound bound_of(const geometry::Shape& shape) noexcept {
+  if (const auto* sp = std::get_if<geometry::Sphere>(&shape)) {
+    return {sp->center, sp->radius};
+  }
+  if (const auto* c = std::get_if<geometry::Capsule>(&shape)) {
+    return {0.5 * (c->a + c->b), 0.5 * (c->b - c->a).norm() + c->radius};
+  }
+  if (const auto* b = std::get_if<geometry::Box>(&shape)) {
+    return {b->center, b->half_extents.norm()};
+  }
+  const auto& h = std::get<geometry::ConvexHull>(shape);
+  Vec3 c = Vec3::Zero();
+  for (int i = 0; i < h.count; ++i) {
+    c += h.vertices[static_cast<std::size_t>(i)];
+  }
+  c /= std::max(1, h.count);
+  double r = 0.0;
+  for (int i = 0; i < h.count; ++i) {
+    r = std::max(r, (h.vertices[static_cast<std::size_t>(i)] - c).norm());
+  }
+  return {c, r + h.radius};
+}
+
 void update_link_bodies(const Model& model, Data& data) noexcept {
   for (int i = 0; i < model.robot.num_bodies; ++i) {
     const kinematics::LinkBody& b = model.robot.bodies[static_cast<std::size_t>(i)];
@@ -48,6 +71,7 @@ void update_link_bodies(const Model& model, Data& data) noexcept {
       data.bodies[static_cast<std::size_t>(i)] =
           geometry::Box{f * b.a, f.linear() * b.rotation, b.half_extents};
     }
+    data.body_bounds[static_cast<std::size_t>(i)] = bound_of(data.bodies[static_cast<std::size_t>(i)]);
   }
 }
 
@@ -268,29 +292,69 @@ void step(const Model& model, Data& data, const StepInput& in, StepOutput& out) 
     diag.id = ob.id;
     diag.rho_b = std::numeric_limits<double>::infinity();
     const double rho_0 = p.vpf ? p.rho_01 : range_of_action(p, ob.velocity.norm());
-    for (int link = 1; link <= kinematics::kDof; ++link) {
-      // The closest body of this link to the obstacle.
-      geometry::DistanceResult best;
-      best.distance = std::numeric_limits<double>::infinity();
-      int best_body = -1;
-      for (int bi = 0; bi < model.robot.num_bodies; ++bi) {
-        if (model.robot.bodies[static_cast<std::size_t>(bi)].link != link) {
-          continue;
-        }
-        const geometry::DistanceResult d =
-            geometry::distance(data.bodies[static_cast<std::size_t>(bi)], ob.shape);
-        if (d.status == geometry::DistanceStatus::kInvalidInput ||
-            d.status == geometry::DistanceStatus::kDegenerateInput) {
-          diag.distance_status = d.status;
-          out.status = StepStatus::kDistanceFailure;
-          continue;
-        }
-        if (d.distance < best.distance) {
-          best = d;
-          best_body = bi;
-        }
+    const geometry::DistanceStatus valid = geometry::validate(ob.shape);
+    if (valid != geometry::DistanceStatus::kOk) {
+      diag.distance_status = valid;  // a broken obstacle is reported and ignored
+      out.status = StepStatus::kDistanceFailure;
+      continue;
+    }
+    // Broad phase: bounding-sphere lower bounds, visited nearest first. A body whose bound is
+    // beyond both the range of action and the closest pair found so far can change nothing, so
+    // its exact distance is not computed (the result is the same as computing them all).
+    const Bound ob_bound = bound_of(ob.shape);
+    const int nb = model.robot.num_bodies;
+    std::array<double, kinematics::kMaxBodies> lower{};
+    std::array<int, kinematics::kMaxBodies> order{};
+    for (int bi = 0; bi < nb; ++bi) {
+      const Bound& bb = data.body_bounds[static_cast<std::size_t>(bi)];
+      const double lb = (bb.center - ob_bound.center).norm() - bb.radius - ob_bound.radius;
+      int k = bi;
+      while (k > 0 && lower[static_cast<std::size_t>(k - 1)] > lb) {
+        lower[static_cast<std::size_t>(k)] = lower[static_cast<std::size_t>(k - 1)];
+        order[static_cast<std::size_t>(k)] = order[static_cast<std::size_t>(k - 1)];
+        --k;
       }
-      if (best_body < 0) {
+      lower[static_cast<std::size_t>(k)] = lb;
+      order[static_cast<std::size_t>(k)] = bi;
+    }
+    // The closest body of every link (index 1..6) to this obstacle.
+    std::array<geometry::DistanceResult, kinematics::kDof + 1> link_best{};
+    std::array<int, kinematics::kDof + 1> link_body{};
+    link_body.fill(-1);
+    double closest = std::numeric_limits<double>::infinity();
+    int closest_link = -1;
+    for (int k = 0; k < nb; ++k) {
+      const int bi = order[static_cast<std::size_t>(k)];
+      if (lower[static_cast<std::size_t>(k)] >= rho_0 && lower[static_cast<std::size_t>(k)] >= closest) {
+        break;  // sorted: every remaining body is at least as far
+      }
+      const geometry::DistanceResult d =
+          geometry::distance(data.bodies[static_cast<std::size_t>(bi)], ob.shape);
+      if (d.status == geometry::DistanceStatus::kInvalidInput ||
+          d.status == geometry::DistanceStatus::kDegenerateInput) {
+        diag.distance_status = d.status;
+        out.status = StepStatus::kDistanceFailure;
+        continue;
+      }
+      const int link = model.robot.bodies[static_cast<std::size_t>(bi)].link;
+      const auto li = static_cast<std::size_t>(link);
+      if (link_body[li] < 0 || d.distance < link_best[li].distance) {
+        link_best[li] = d;
+        link_body[li] = bi;
+      }
+      if (d.distance < closest) {
+        closest = d.distance;
+        closest_link = link;
+      }
+    }
+    for (int link = 1; link <= kinematics::kDof; ++link) {
+      const auto li = static_cast<std::size_t>(link);
+      if (link_body[li] < 0) {
+        continue;
+      }
+      const geometry::DistanceResult& best = link_best[li];
+      const bool is_closest = link == closest_link;
+      if (!(best.distance < rho_0) && !is_closest) {
         continue;
       }
       RepulsiveGeometry g;
@@ -298,10 +362,6 @@ void step(const Model& model, Data& data, const StepInput& in, StepOutput& out) 
       g.p_j = best.point_b;
       g.n_hat = -best.normal;
       g.rho_b = best.distance;
-      const bool closest = best.distance < diag.rho_b;
-      if (!(best.distance < rho_0) && !closest) {
-        continue;
-      }
       RepulsiveTerms terms;
       if (best.distance < rho_0) {
         g.dn_do = p.vpf ? Mat3::Zero()
@@ -315,15 +375,16 @@ void step(const Model& model, Data& data, const StepInput& in, StepOutput& out) 
       if (terms.in_range) {
         ++diag.pairs_in_range;
         kinematics::point_jacobian(data.kin, link, g.o_j, data.jac_point);
-        const DlsResult rep = p.vpf ? dls_point_fixed(data.jac_point, link, terms.velocity, p.vpf_damping)
-                                    : dls_point(p, data.jac_point, link, terms.velocity);
+        const DlsResult rep =
+            p.vpf ? dls_point_fixed(data.jac_point, link, terms.velocity, p.vpf_damping)
+                  : dls_point(p, data.jac_point, link, terms.velocity);
         out.qdot_rep += rep.qdot;
         out.max_lambda_rep = std::max(out.max_lambda_rep, rep.lambda);
       }
-      if (closest) {
+      if (is_closest) {
         diag.rho_b = best.distance;
         diag.link = link;
-        diag.body = best_body;
+        diag.body = link_body[li];
         diag.o_j = g.o_j;
         diag.p_j = g.p_j;
         diag.terms = terms;

@@ -44,7 +44,8 @@ double sigma_s(const Parameters& p, double theta_rob_tar, double v_obs) noexcept
   // (rV / (1 + rV))^n so that neither power overflows for a fast obstacle.
   const double rv = p.r * v_obs;
   const double inv = 1.0 / (1.0 + rv);
-  return p.a * theta_rob_tar * std::pow(inv, p.n) + std::pow(rv * inv, p.n);
+  const double inv_n = v_obs > 0.0 ? std::pow(inv, p.n) : 1.0;
+  return p.a * theta_rob_tar * inv_n + (v_obs > 0.0 ? std::pow(rv * inv, p.n) : 0.0);
 }
 
 double sigma_d(const Parameters& p, double theta_rob_vobs, double v_obs) noexcept {
@@ -96,7 +97,8 @@ RepulsiveTerms repulsive_field(const Parameters& p, const RepulsiveGeometry& g, 
   // the paper's "Delta" read as the descent direction of each angle (docs/ivpf.md).
   t.w1 = s1 * e;  // eq. (18)
   if (!t.exponent_clamped) {
-    t.w2 = s2 * p.a * p.m * std::pow(1.0 / (1.0 + p.r * speed), p.n) * e;  // eq. (19)
+    const double inv_n = speed > 0.0 ? std::pow(1.0 / (1.0 + p.r * speed), p.n) : 1.0;
+    t.w2 = s2 * p.a * p.m * inv_n * e;  // eq. (19)
     t.w3 = s2 * p.m * p.b * speed * e;                                      // eq. (20)
   }
   t.velocity = t.w1 * t.grad_rho - t.w2 * t.grad_theta_rob_tar - t.w3 * t.grad_theta_rob_vobs;

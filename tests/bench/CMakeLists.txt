@@ -19,3 +19,13 @@ if(TARGET ivpf::geometry AND TARGET fcl)
   set_tests_properties(bench_distance_smoke PROPERTIES LABELS bench TIMEOUT 120
     PASS_REGULAR_EXPRESSION "capsule-box fcl/ours ratio = [0-9]")
 endif()
+
+# The controller step and its breakdown, with the plain VPF step as the anchor (issue 4).
+if(TARGET ivpf::ivpf)
+  add_executable(bench_ivpf bench_ivpf.cpp)
+  target_link_libraries(bench_ivpf PRIVATE ivpf::ivpf benchmark::benchmark)
+  ivpf_strict(bench_ivpf)
+  add_test(NAME bench_ivpf_smoke COMMAND bench_ivpf --benchmark_min_time=0.01)
+  set_tests_properties(bench_ivpf_smoke PROPERTIES LABELS bench TIMEOUT 120
+    PASS_REGULAR_EXPRESSION "ivpf/vpf ratio = [0-9]")
+endif()

@@ -86,12 +86,20 @@ struct Model {
   double hand_length = 0.160;  // tool point to joint-6 actuator along -z6 (J2N6S200 D6)
 };
 
+// A bounding sphere (the controller's broad phase).
+struct Bound {
+  Vec3 center = Vec3::Zero();
+  double radius = 0.0;
+};
+Bound bound_of(const geometry::Shape& shape) noexcept;
+
 // Scratch and cross-cycle state; sized at construction, reused every cycle.
 struct Data {
   kinematics::Data kin;
   kinematics::Jacobian jac_tool;
   kinematics::Jacobian jac_point;
   std::array<geometry::Shape, kinematics::kMaxBodies> bodies{};  // link bodies in world
+  std::array<Bound, kinematics::kMaxBodies> body_bounds{};
   // Tangential mode: started and ended by the rules in docs/ivpf.md.
   bool tangential_active = false;
   int tangential_obstacle = -1;  // index into StepInput::obstacles
