@@ -325,6 +325,7 @@ const CycleRecord& ControlCycle::cycle(std::uint64_t now_us, const BusHealth& he
   for (int j = 0; j < hal::kJoints; ++j) {
     const auto k = static_cast<std::size_t>(j);
     record_.q[k] = fb_.joints[k].position_rad;
+    record_.v[k] = fb_.joints[k].velocity_rad_s;
     record_.qdot_cmd[k] = cmd_.velocity_rad_s[k];
   }
   return record_;

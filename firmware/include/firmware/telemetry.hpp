@@ -19,6 +19,7 @@ struct CycleRecord {
   std::uint8_t state = 0;          // firmware::State
   std::uint8_t cause = 0;          // firmware::FaultCause of the latched fault (0: none)
   std::array<double, hal::kJoints> q{};
+  std::array<double, hal::kJoints> v{};          // feedback velocity
   std::array<double, hal::kJoints> qdot_ivpf{};  // the potential field's command
   std::array<double, hal::kJoints> qdot_cmd{};   // after the envelope / the stop
   double envelope_scale = 1.0;

@@ -1,0 +1,97 @@
+#include "can_port.hpp"
+
+#include <poll.h>
+
+#include <ctime>
+
+#include "can/socket_bus.hpp"
+
+namespace firmware {
+
+std::uint64_t monotonic_us() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::uint64_t>(ts.tv_sec) * 1000000U + static_cast<std::uint64_t>(ts.tv_nsec) / 1000U;
+}
+
+bool CanPort::open(const char* ifname) noexcept { return socket_.open(ifname, can::master_socket_options()); }
+
+void CanPort::handle(const can::Frame& f, std::uint64_t now_us) noexcept {
+  if (f.is_error()) {
+    const can::ErrorEvent e = can::decode_error_frame(f);
+    if (e.bus_off) health_.bus_off = true;
+    if (e.controller_passive) health_.error_passive = true;
+    if (e.restarted) health_.bus_off = false;
+    return;
+  }
+  master_.on_frame(f, now_us);
+  if (f.id > can::co::kTpdo1Base && f.id <= can::co::kTpdo1Base + hal::kJoints) last_rx_us_ = now_us;
+}
+
+int CanPort::drain(std::uint64_t now_us) noexcept {
+  int n = 0;
+  can::Frame f;
+  std::uint64_t stamp = 0;
+  while (socket_.receive(f, stamp, 0) == can::RecvResult::kFrame) {
+    handle(f, now_us);
+    ++n;
+  }
+  return n;
+}
+
+bool CanPort::any_running() const noexcept {
+  for (int j = 0; j < hal::kJoints; ++j) {
+    if (master_.drive(j).phase() == can::DrivePhase::kRunning) return true;
+  }
+  return false;
+}
+
+bool CanPort::any_failed() const noexcept {
+  for (int j = 0; j < hal::kJoints; ++j) {
+    if (master_.drive(j).phase() == can::DrivePhase::kFailed) return true;
+  }
+  return false;
+}
+
+bool CanPort::awaiting() const noexcept {
+  for (int j = 0; j < hal::kJoints; ++j) {
+    const can::Cia402Drive& d = master_.drive(j);
+    if (d.phase() == can::DrivePhase::kRunning && d.awaiting_reply()) return true;
+  }
+  return false;
+}
+
+bool CanPort::send_sync(std::uint64_t now_us) noexcept {
+  if (!any_running()) return false;
+  socket_.flush();
+  if (!sink_.send(can::co::encode_sync())) return false;
+  for (int j = 0; j < hal::kJoints; ++j) master_.drive(j).note_sync(now_us);
+  return true;
+}
+
+bool CanPort::collect(std::uint64_t deadline_us) noexcept {
+  for (;;) {
+    drain(monotonic_us());
+    if (!awaiting()) return true;
+    const std::uint64_t now = monotonic_us();
+    if (now >= deadline_us) return false;
+    const std::uint64_t wait = deadline_us - now;
+    pollfd p{socket_.fd(), POLLIN, 0};
+    const timespec ts{static_cast<time_t>(wait / 1000000U), static_cast<long>((wait % 1000000U) * 1000U)};
+    ppoll(&p, 1, &ts, nullptr);
+  }
+}
+
+void CanPort::send_commands(std::uint64_t now_us) noexcept {
+  for (int j = 0; j < hal::kJoints; ++j) master_.drive(j).process(now_us, sink_);
+  const std::uint64_t hb_us = static_cast<std::uint64_t>(master_.config().master_heartbeat_ms) * 1000U;
+  if (!heartbeat_sent_ || now_us - last_heartbeat_us_ >= hb_us) {
+    if (sink_.send(can::co::encode_heartbeat(master_.config().master_node, can::co::NmtState::kOperational))) {
+      heartbeat_sent_ = true;
+      last_heartbeat_us_ = now_us;
+    }
+  }
+  socket_.flush();
+}
+
+}  // namespace firmware
