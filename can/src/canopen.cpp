@@ -153,7 +153,7 @@ std::uint32_t masked(std::uint32_t v, std::uint8_t size) noexcept {
 Frame expedited(std::uint32_t id, std::uint8_t ccs, const Sdo& s) noexcept {
   Frame f = make(id, 8);
   const std::uint8_t size = s.size > 4 ? 4 : s.size;
-  std::uint8_t cmd = static_cast<std::uint8_t>((ccs << 5) | 0x02U);  // e = 1
+  std::uint8_t cmd = static_cast<std::uint8_t>((static_cast<unsigned>(ccs) << 5U) | 0x02U);  // e = 1
   if (size != 0) {
     cmd = static_cast<std::uint8_t>(cmd | 0x01U | ((4U - size) << 2));  // s = 1, n
   }
