@@ -12,6 +12,8 @@ inline constexpr int kExitUsage = 2;     // bad command line or malformed input
 
 void add_fk_command(CLI::App& app, int& exit_code);
 void add_run_command(CLI::App& app, int& exit_code);  // in-process simulator (issue 5)
+void add_paper_command(CLI::App& app, int& exit_code);  // the paper's experiments (issue 5)
+void add_sweep_command(CLI::App& app, int& exit_code);  // randomized sweep (issue 5)
 void add_distance_command(CLI::App& app, int& exit_code);  // shape distances (issue 3)
 void add_drives_command(CLI::App& app, int& exit_code);  // CAN stand-ins (issue 6)
 void add_sensor_command(CLI::App& app, int& exit_code);

@@ -13,6 +13,8 @@ int main(int argc, char** argv) {
   int exit_code = sim::cli::kExitOk;
   sim::cli::add_fk_command(app, exit_code);
   sim::cli::add_run_command(app, exit_code);
+  sim::cli::add_paper_command(app, exit_code);
+  sim::cli::add_sweep_command(app, exit_code);
   sim::cli::add_distance_command(app, exit_code);
   sim::cli::add_drives_command(app, exit_code);
   sim::cli::add_sensor_command(app, exit_code);

@@ -1,0 +1,28 @@
+#pragma once
+// Figures through gnuplot (Debian gnuplot-nox): for one scenario, d0, d1 and d2 against time with
+// one panel per planner (like the paper's figures 4, 6, 8 and 10) and the end-effector paths of
+// all planners in 3D with the obstacles' start positions. The data files and the gnuplot script
+// are written next to the PNGs, so `cd DIR && gnuplot NAME.gp` re-renders them.
+#include <string>
+#include <vector>
+
+#include "sim/simulation.hpp"
+
+namespace sim {
+
+// "pngcairo" when gnuplot has it, else "png", else "" (no gnuplot on PATH). Asked once.
+const std::string& gnuplot_terminal();
+
+struct PlotFiles {
+  std::vector<std::string> data;    // NAME_PLANNER.dat, NAME_obstacles.dat
+  std::string script;               // NAME.gp
+  std::vector<std::string> images;  // NAME_distances.png, NAME_path3d.png (when gnuplot ran)
+};
+
+// Writes the data and the script, then runs gnuplot when it is there. Returns false only when a
+// file could not be written or gnuplot failed; a missing gnuplot leaves `warning` set and
+// returns true (the figures are optional).
+bool write_plots(const Scenario& s, const std::vector<RunResult>& runs, const std::string& dir,
+                 PlotFiles& files, std::string& warning, std::string& error);
+
+}  // namespace sim
