@@ -24,6 +24,11 @@ Parameters tuned() noexcept {
 
 Parameters vpf_baseline() noexcept {
   Parameters p = tuned();
+  // Eqs. (1)-(8) have no direction factor to strengthen the repulsion, so the VPF gets its own
+  // gains: the smallest k (searched over 2e-8..2e-6) with which it touches no obstacle in the
+  // paper's experiments, and zeta = 1 (eq. 3 is linear: 0.36 m/s at the start of experiment A).
+  p.k = 2e-6;
+  p.zeta = 1.0;
   p.vpf = true;
   p.orientation = OrientationMode::kNone;
   p.tangential = false;

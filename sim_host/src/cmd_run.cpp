@@ -1,7 +1,10 @@
 // ivpf-sim run: one scenario with one planner.
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "sim/simulation.hpp"
@@ -13,6 +16,8 @@ struct RunCliOptions {
   std::string scenario;
   std::string planner = "ivpf";
   std::string out;
+  std::string parameters;            // tuned | table1: replaces the scenario's parameter set
+  std::vector<std::string> sets;     // name=value overrides, applied last
   bool json = false;
 };
 
@@ -51,6 +56,33 @@ int run_cmd(const RunCliOptions& o) {
   std::string error;
   if (!load_scenario(o.scenario, s, error)) {
     std::fprintf(stderr, "ivpf-sim run: %s\n", error.c_str());
+    return kExitUsage;
+  }
+  if (!o.parameters.empty()) {
+    const ivpf::Parameters base = o.parameters == "table1" ? ivpf::table1() : ivpf::tuned();
+    const ivpf::Parameters old = s.params;
+    s.params = base;
+    s.params.orientation = old.orientation;  // the scenario's choices that are not gains
+    s.params.max_joint_speed = old.max_joint_speed;
+    s.parameter_set = o.parameters;
+  }
+  for (const std::string& kv : o.sets) {
+    const auto eq = kv.find('=');
+    char* end = nullptr;
+    const double v = eq == std::string::npos ? 0.0 : std::strtod(kv.c_str() + eq + 1, &end);
+    if (eq == std::string::npos || end == kv.c_str() + eq + 1 || *end != '\0' || !std::isfinite(v)) {
+      std::fprintf(stderr, "ivpf-sim run: --set expects NAME=NUMBER, got '%s'\n", kv.c_str());
+      return kExitUsage;
+    }
+    const std::string name = kv.substr(0, eq);
+    if (!set_parameter(s.params, name, v)) {
+      std::fprintf(stderr, "ivpf-sim run: --set: unknown parameter '%s'\n", name.c_str());
+      return kExitUsage;
+    }
+    set_parameter(s.vpf_params, name, v);
+  }
+  if (const char* bad = ivpf::validate(s.params)) {
+    std::fprintf(stderr, "ivpf-sim run: invalid parameters: %s\n", bad);
     return kExitUsage;
   }
   Planner planner{};
@@ -94,6 +126,12 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--planner", opts->planner, "ivpf (default), vpf or rrt (informed RRT*)")
       ->check(CLI::IsMember({"ivpf", "vpf", "rrt"}));
   cmd->add_option("--out", opts->out, "Directory for the time series CSV (SCENARIO_PLANNER.csv)");
+  cmd->add_option("--parameters", opts->parameters,
+                  "Controller parameter set replacing the scenario's: tuned or table1 (the paper's Table 1)")
+      ->check(CLI::IsMember({"tuned", "table1"}));
+  cmd->add_option("--set", opts->sets,
+                  "Override one controller parameter, NAME=VALUE (repeatable; names as in the scenario "
+                  "files' planner.overrides, e.g. --set k=1e-8 --set rho_01=0.12)");
   cmd->add_flag("--json", opts->json, "Print the metrics as one JSON object");
   cmd->callback([opts, &exit_code]() { exit_code = run_cmd(*opts); });
 }

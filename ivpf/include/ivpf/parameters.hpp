@@ -18,29 +18,32 @@ enum class AngularLaw {
   kRotationVector,  // axis * angle (log map), identical to first order, exact for large errors
 };
 
+// The defaults are the "tuned" set: found by a seeded random search over the paper's five
+// experiments in simulation (scenarios/paper_*.yaml), scored on arrival, collisions, clearance
+// and time; docs/ivpf.md ("Parameter sets") gives the search and what each set does.
 struct Parameters {
   // --- Attraction, eqs. (9)-(10) -----------------------------------------------------------
-  double zeta = 1.0;    // zeta [1/s]: attractive gain (linear region)
-  double rho_g0 = 0.1;  // rho_g0 [m]: switch from linear to constant speed
+  double zeta = 3.5;    // zeta [1/s]: attractive gain (linear region)
+  double rho_g0 = 0.049;  // rho_g0 [m]: switch from linear to constant speed
   // s [m]: the constant-speed region gives |v| = zeta * s; s = rho_g0 makes v continuous at
   // rho_g0. A negative value means "use rho_g0" (the default).
   double s = -1.0;
   // --- Attractive angular velocity, eq. (11) ------------------------------------------------
   OrientationMode orientation = OrientationMode::kPointAtTarget;
   AngularLaw angular_law = AngularLaw::kEulerXyz;
-  double zeta_a = 1.0;  // zeta_a [1/s]
+  double zeta_a = 3.0;  // zeta_a [1/s]
   double max_angular_speed = 1.0;  // [rad/s] saturation of w_att (0 = none)
 
   // --- Repulsion, eqs. (12)-(21) ------------------------------------------------------------
-  double k = 0.01;    // k: repulsive gain
-  double m = 5.0;     // m: order of the exponential factor
+  double k = 5.75e-9;    // k: repulsive gain
+  double m = 2.0;     // m: order of the exponential factor
   double n = 10.0;    // n: exponent of eq. (13)
-  double a = 2.0;     // a: weight of theta_rob_tar, eq. (13)
-  double b = 5.0;     // b: weight of V_obs * theta_rob_Vobs, eq. (14)
+  double a = 0.19;     // a: weight of theta_rob_tar, eq. (13)
+  double b = 12.0;     // b: weight of V_obs * theta_rob_Vobs, eq. (14)
   double r = 200.0;   // r = 1 / V_ref [s/m], eq. (13)
-  double rho_01 = 0.15;  // rho_01 [m]: range of action of a static obstacle, eq. (21)
-  double rho_02 = 0.30;  // rho_02 [m]: range of action of a fast obstacle
-  double v_obs0 = 0.2;   // V_obs0 [m/s]: speed at which the range reaches rho_02
+  double rho_01 = 0.13;  // rho_01 [m]: range of action of a static obstacle, eq. (21)
+  double rho_02 = 0.35;  // rho_02 [m]: range of action of a fast obstacle
+  double v_obs0 = 0.1;   // V_obs0 [m/s]: speed at which the range reaches rho_02
   // Numerical safety: the exponent m * (sigma_s + sigma_d) is clamped to this value (the
   // gradient of the clamped part is then zero). Table 1 literally reaches 31.4 (e^31 = 4e13).
   double max_exponent = 30.0;
@@ -53,19 +56,19 @@ struct Parameters {
 
   // --- Tangential velocity, eq. (22) --------------------------------------------------------
   bool tangential = true;
-  double mu = 1.0;             // mu [1/s]
-  double delta = 0.02;         // delta [m/s]
-  double wall_margin = 0.08;   // expansion of the box's side boundary [m]
+  double mu = 0.9;             // mu [1/s]
+  double delta = 0.045;         // delta [m/s]
+  double wall_margin = 0.103;   // expansion of the box's side boundary [m]
   // P_tan: the apex of the expanded boundary on the end effector's side, moved towards the back
   // side by the expanded box's thickness plus this much (0: the back apex) [m].
-  double tangent_advance = 0.0;
+  double tangent_advance = 0.05;
   // The mode starts when the wall separates the end effector from the target and the straight
   // segment between them meets the wall's plane within its extent grown by this [m] (about the
   // hand's half width plus clearance: the hand cannot slip past an edge closer than that).
-  double trigger_margin = 0.06;
+  double trigger_margin = 0.07;
   double tangent_activation = 0.30;  // start only when the end effector is this close to the box
   double tangent_reach = 0.03;       // end when the end effector is this close to P_tan [m]
-  double attraction_weight_tangential = 0.1;  // weight of v_att while tangential is active
+  double attraction_weight_tangential = 0.053;  // weight of v_att while tangential is active
   double min_tangent_height = 0.05;  // P_tan candidates below this z [m] are rejected (table)
   double tangent_max_reach = 0.85;   // ... and those farther than this from the shoulder point
 
