@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <numbers>
 #include <sstream>
 
 #include "sim/joint_plant.hpp"
@@ -243,35 +244,61 @@ RunResult execute_path(const Scenario& s, const JointPath& path, const RunOption
     r.metrics.note = "empty path";
     return r;
   }
-  // Time-parameterise: each segment at the pace of its slowest joint (speed limits of the model,
-  // scaled like the controller's: speed_scale and max_joint_speed).
+  // Time-parameterise the path so the drives can follow it exactly: consecutive waypoints whose
+  // direction changes by less than 2 degrees are merged into one straight segment, and each
+  // segment is a rest-to-rest cubic q0 + (3u^2 - 2u^3) dq, as long as the slowest joint needs
+  // for both its speed limit (peak speed 1.5 |dq| / T) and the drives' acceleration limit (peak
+  // 6 |dq| / T^2). Speed limits are the controller's (speed_scale, max_joint_speed).
   const kinematics::Model& robot = runner.robot();
-  std::vector<double> t_at(path.waypoints.size(), 0.0);
-  for (std::size_t i = 1; i < path.waypoints.size(); ++i) {
-    const JointVector dq = path.waypoints[i] - path.waypoints[i - 1];
+  std::vector<JointVector> corners;
+  corners.push_back(path.waypoints.front());
+  for (std::size_t i = 1; i + 1 < path.waypoints.size(); ++i) {
+    const JointVector a = path.waypoints[i] - corners.back();
+    const JointVector b = path.waypoints[i + 1] - path.waypoints[i];
+    if (a.norm() < 1e-12) {
+      continue;
+    }
+    const double c = b.norm() < 1e-12 ? 1.0 : a.normalized().dot(b.normalized());
+    if (c < std::cos(2.0 * std::numbers::pi / 180.0)) {
+      corners.push_back(path.waypoints[i]);
+    }
+  }
+  if (path.waypoints.size() > 1) {
+    corners.push_back(path.waypoints.back());
+  }
+  std::vector<double> t_at(corners.size(), 0.0);
+  for (std::size_t i = 1; i < corners.size(); ++i) {
+    const JointVector dq = corners[i] - corners[i - 1];
     double seg = 0.0;
     for (int j = 0; j < kinematics::kDof; ++j) {
       double vmax = s.params.speed_scale * robot.limits[static_cast<std::size_t>(j)].max_speed;
       if (s.params.max_joint_speed > 0.0) vmax = std::min(vmax, s.params.max_joint_speed);
-      seg = std::max(seg, std::abs(dq[j]) / vmax);
+      const double d = std::abs(dq[j]);
+      seg = std::max({seg, 1.5 * d / vmax, std::sqrt(6.0 * d / s.max_accel)});
     }
     t_at[i] = t_at[i - 1] + seg;
   }
   auto reference = [&](double t, JointVector& q_ref, JointVector& v_ref) {
-    if (t >= t_at.back()) {
-      q_ref = path.waypoints.back();
+    if (corners.size() < 2 || t >= t_at.back()) {
+      q_ref = corners.back();
       v_ref.setZero();
       return;
     }
     std::size_t i = 1;
     while (i + 1 < t_at.size() && t > t_at[i]) ++i;
     const double span = t_at[i] - t_at[i - 1];
-    const double u = span > 0.0 ? (t - t_at[i - 1]) / span : 1.0;
-    q_ref = path.waypoints[i - 1] + u * (path.waypoints[i] - path.waypoints[i - 1]);
-    v_ref = span > 0.0 ? JointVector((path.waypoints[i] - path.waypoints[i - 1]) / span) : JointVector::Zero();
+    const JointVector dq = corners[i] - corners[i - 1];
+    if (!(span > 0.0)) {
+      q_ref = corners[i];
+      v_ref.setZero();
+      return;
+    }
+    const double u = std::clamp((t - t_at[i - 1]) / span, 0.0, 1.0);
+    q_ref = corners[i - 1] + (3.0 * u * u - 2.0 * u * u * u) * dq;
+    v_ref = ((6.0 * u - 6.0 * u * u) / span) * dq;
   };
   const int n = runner.cycles();
-  constexpr double kTrack = 5.0;  // 1/s, feedback on the reference
+  constexpr double kTrack = 10.0;  // 1/s, feedback on the reference
   for (int k = 0; k <= n; ++k) {
     const double t = k * runner.dt();
     JointVector q_ref;
