@@ -1,0 +1,167 @@
+// Scenario files and the paper's experiments as regressions: the loader's errors name the file,
+// the line and the field; runs are deterministic; the qualitative outcomes of tables 2-5 hold and
+// the metrics stay within stated tolerances of the committed reference values.
+#include <cmath>
+#include <string>
+
+#include "sim/simulation.hpp"
+
+// CppUTest last: its leak-detector macros redefine new.
+#include <CppUTest/TestHarness.h>
+
+#ifndef IVPF_SCENARIO_DIR
+#error "IVPF_SCENARIO_DIR must point at scenarios/"
+#endif
+
+namespace {
+
+const char* const kMinimal = R"(name: t
+robot:
+  start_deg: [275, 167.5, 57, 240, 82.5, 75]
+target:
+  position: [0.45, 0.0, 0.4]
+obstacles:
+  - name: A
+    type: sphere
+    position: [0.45, 0.1, 0.4]
+    radius: 0.08
+)";
+
+std::string parse_error(const std::string& text) {
+  sim::Scenario s;
+  std::string err;
+  CHECK_FALSE_TEXT(sim::parse_scenario(text, "x.yaml", s, err), "a broken file was accepted");
+  return err;
+}
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto at = s.find(from);
+  CHECK(at != std::string::npos);
+  return s.replace(at, from.size(), to);
+}
+
+sim::Scenario load(const char* name) {
+  sim::Scenario s;
+  std::string err;
+  const std::string path = std::string(IVPF_SCENARIO_DIR) + "/" + name + ".yaml";
+  CHECK_TEXT(sim::load_scenario(path, s, err), err.c_str());
+  return s;
+}
+
+sim::Metrics simulate(const char* name, sim::Planner p) {
+  sim::RunOptions o;
+  o.record = false;
+  return sim::run(load(name), p, o).metrics;
+}
+
+}  // namespace
+
+TEST_GROUP(ScenarioFile){};
+
+TEST(ScenarioFile, MinimalFileLoadsWithDefaults) {
+  sim::Scenario s;
+  std::string err;
+  CHECK_TEXT(sim::parse_scenario(kMinimal, "x.yaml", s, err), err.c_str());
+  STRCMP_EQUAL("t", s.name.c_str());
+  CHECK_EQUAL(1U, s.obstacles.size());
+  DOUBLES_EQUAL(0.08, s.obstacles[0].radius, 0.0);
+  DOUBLES_EQUAL(250.0, s.control_rate, 0.0);
+  CHECK(s.vpf_params.vpf);
+  CHECK_FALSE(s.params.vpf);
+}
+
+TEST(ScenarioFile, ErrorsNameFileLineAndField) {
+  STRCMP_CONTAINS("x.yaml:10: obstacles[0].radius: must be > 0",
+                  parse_error(replace(kMinimal, "radius: 0.08", "radius: -1")).c_str());
+  STRCMP_CONTAINS("obstacles[0].type: expected sphere, capsule or box",
+                  parse_error(replace(kMinimal, "type: sphere", "type: cone")).c_str());
+  STRCMP_CONTAINS("x.yaml:5: target.position: expected a list of 3 numbers",
+                  parse_error(replace(kMinimal, "[0.45, 0.0, 0.4]", "[0.45, 0.0]")).c_str());
+  STRCMP_CONTAINS("unknown key",
+                  parse_error(replace(kMinimal, "target:", "targett: 1\ntarget:")).c_str());
+  STRCMP_CONTAINS("expected a finite number",
+                  parse_error(replace(kMinimal, "radius: 0.08", "radius: .nan")).c_str());
+  STRCMP_CONTAINS("YAML syntax error", parse_error("name: [unclosed").c_str());
+  STRCMP_CONTAINS("start configuration outside the joint limits",
+                  parse_error(replace(kMinimal, "167.5", "10")).c_str());
+  STRCMP_CONTAINS("planner.overrides.zetta: unknown parameter",
+                  parse_error(std::string(kMinimal) + "planner:\n  overrides:\n    zetta: 1\n").c_str());
+  STRCMP_CONTAINS("rho_02 must be >= rho_01",
+                  parse_error(std::string(kMinimal) + "planner:\n  overrides:\n    rho_02: 0.01\n").c_str());
+  STRCMP_CONTAINS("metrics.obstacle_a: no obstacle named 'Z'",
+                  parse_error(std::string(kMinimal) + "metrics:\n  obstacle_a: Z\n").c_str());
+  STRCMP_CONTAINS("integer multiple",
+                  parse_error(std::string(kMinimal) + "simulation:\n  plant_rate: 333\n").c_str());
+}
+
+TEST(ScenarioFile, MissingFileIsAClearError) {
+  sim::Scenario s;
+  std::string err;
+  CHECK_FALSE(sim::load_scenario("/nonexistent/x.yaml", s, err));
+  STRCMP_CONTAINS("cannot open", err.c_str());
+}
+
+TEST(ScenarioFile, WaypointMotionIsPiecewiseLinear) {
+  sim::Scenario s;
+  std::string err;
+  const std::string text = replace(kMinimal, "    radius: 0.08\n",
+                                   "    radius: 0.08\n    waypoints:\n      - {t: 0, position: [0, 0, 0]}\n"
+                                   "      - {t: 2, position: [0.2, 0, 0]}\n");
+  CHECK_TEXT(sim::parse_scenario(text, "x.yaml", s, err), err.c_str());
+  DOUBLES_EQUAL(0.05, sim::obstacle_position_at(s.obstacles[0], 0.5).x(), 1e-15);
+  DOUBLES_EQUAL(0.1, sim::obstacle_velocity_at(s.obstacles[0], 1.0).x(), 1e-15);
+  DOUBLES_EQUAL(0.2, sim::obstacle_position_at(s.obstacles[0], 9.0).x(), 1e-15);  // held
+  DOUBLES_EQUAL(0.0, sim::obstacle_velocity_at(s.obstacles[0], 9.0).norm(), 0.0);
+}
+
+TEST_GROUP(PaperExperiments){};
+
+TEST(PaperExperiments, RunsAreDeterministic) {
+  const sim::Metrics a = simulate("paper_dynamic_2", sim::Planner::kIvpf);
+  const sim::Metrics b = simulate("paper_dynamic_2", sim::Planner::kIvpf);
+  DOUBLES_EQUAL(a.time_s, b.time_s, 0.0);
+  DOUBLES_EQUAL(a.min_d1_m, b.min_d1_m, 0.0);
+  DOUBLES_EQUAL(a.path_length_m, b.path_length_m, 0.0);
+}
+
+// Reference values committed from `ivpf-sim paper` (docs/results.md); tolerances: arrival time
+// +-0.5 s, minimum distances +-0.5 cm. A change of the controller that moves them must update
+// the reference here and the results in docs/results.md together.
+TEST(PaperExperiments, IvpfArrivesWithoutCollisionEverywhere) {
+  struct Ref {
+    const char* name;
+    double time_s;
+    double min_d1_m;
+  };
+  const Ref refs[] = {{"paper_static_1", 4.17, 0.0076},
+                      {"paper_static_2", 6.97, 0.0258},
+                      {"paper_dynamic_1", 4.06, 0.3078},
+                      {"paper_dynamic_2", 5.66, 0.0726},
+                      {"paper_hardware", 32.33, 0.0036}};
+  for (const Ref& r : refs) {
+    const sim::Metrics m = simulate(r.name, sim::Planner::kIvpf);
+    CHECK_TEXT(m.arrived, r.name);
+    CHECK_FALSE_TEXT(m.collision, r.name);
+    DOUBLES_EQUAL_TEXT(r.time_s, m.time_s, 0.5, r.name);
+    DOUBLES_EQUAL_TEXT(r.min_d1_m, m.min_d1_m, 0.005, r.name);
+  }
+}
+
+TEST(PaperExperiments, VpfStallsInFrontOfStaticObstacles) {
+  for (const char* name : {"paper_static_1", "paper_static_2"}) {
+    const sim::Metrics m = simulate(name, sim::Planner::kVpf);
+    CHECK_FALSE_TEXT(m.arrived, name);
+    CHECK_FALSE_TEXT(m.collision, name);
+    CHECK_TEXT(m.final_d0_m > 0.05, name);  // the paper: 7.4 cm short in experiment A
+  }
+}
+
+TEST(PaperExperiments, OpenLoopRrtHitsTheObstacleMovingAtJoint3) {
+  // OMPL keeps process-lifetime singletons that the per-test leak check would report (valgrind
+  // shows them freed at exit; see test_rrt_planner.cpp).
+  IGNORE_ALL_LEAKS_IN_TEST();
+  const sim::Metrics m = simulate("paper_dynamic_2", sim::Planner::kRrt);
+  CHECK_FALSE(m.planning_failed);
+  CHECK(m.collision);
+  CHECK(m.collision_time_s < 1.5);  // the paper: at 1.02 s
+}
