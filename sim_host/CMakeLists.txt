@@ -9,6 +9,9 @@ add_executable(ivpf-sim
 target_include_directories(ivpf-sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(ivpf-sim PRIVATE ivpf::kinematics ivpf::geometry CLI11::CLI11 sim_can ivpf::can sim_core)
 ivpf_strict(ivpf-sim)
+# ivpf-sim e2e: drives, sensor and ivpf-fw as separate processes on a CAN bus (issue 7).
+target_sources(ivpf-sim PRIVATE src/cmd_e2e.cpp)
+target_link_libraries(ivpf-sim PRIVATE firmware_core)
 
 # The drives' plant, shared by the CAN drive emulator and the in-process simulator.
 add_library(sim_plant STATIC src/joint_plant.cpp)

@@ -338,6 +338,7 @@ bool parse_config(const std::string& yaml_text, const std::string& file, Config&
       bool ok = true;
       if (k == "can") ok = get_string(v, file, k, c.can, error);
       else if (k == "rate_hz") ok = get_double(v, file, k, c.rate_hz, error);
+      else if (k == "time_scale") ok = get_double(v, file, k, c.time_scale, error);
       else if (k == "rt") ok = get_bool(v, file, k, c.rt, error);
       else if (k == "rt_priority") ok = get_int(v, file, k, c.rt_priority, error);
       else if (k == "collect_fraction") ok = get_double(v, file, k, c.collect_fraction, error);
@@ -434,6 +435,7 @@ bool load_config(const std::string& path, Config& out, std::string& error) {
 const char* validate(const Config& c) noexcept {
   if (c.can.empty() || c.can.size() >= 16) return "can: interface name must have 1-15 characters";
   if (!(c.rate_hz >= 10.0 && c.rate_hz <= 1000.0)) return "rate_hz: must be in [10, 1000]";
+  if (!(c.time_scale >= 1.0 && c.time_scale <= 100.0)) return "time_scale: must be in [1, 100]";
   if (!(c.collect_fraction > 0.05 && c.collect_fraction < 0.95)) return "collect_fraction: must be in (0.05, 0.95)";
   if (c.rt_priority < 1 || c.rt_priority > 99) return "rt_priority: must be in [1, 99]";
   if (!(c.duration_s >= 0.0)) return "duration_s: must be >= 0";

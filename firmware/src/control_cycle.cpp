@@ -48,7 +48,7 @@ ControlCycle::ControlCycle(const Config& cfg, const ivpf::Model& model, hal::Joi
       model_{model},
       bus_{bus},
       feed_{feed},
-      period_us_{static_cast<std::uint64_t>(std::llround(1e6 / cfg.rate_hz))} {
+      period_us_{static_cast<std::uint64_t>(std::llround(1e6 * cfg.time_scale / cfg.rate_hz))} {
   in_.target = cfg.target;
 }
 
@@ -202,7 +202,7 @@ void ControlCycle::startup(std::uint64_t now_us) noexcept {
     consecutive_overruns_ = 0;
     return;
   }
-  if (now_us - startup_since_us_ > static_cast<std::uint64_t>(cfg_.watchdog.startup_timeout_s * 1e6)) {
+  if (now_us - startup_since_us_ > static_cast<std::uint64_t>(cfg_.watchdog.startup_timeout_s * cfg_.time_scale * 1e6)) {
     std::uint32_t not_enabled = 0;
     for (int j = 0; j < hal::kJoints; ++j) {
       const hal::JointFeedback& f = fb_.joints[static_cast<std::size_t>(j)];
@@ -215,16 +215,19 @@ void ControlCycle::startup(std::uint64_t now_us) noexcept {
 
 void ControlCycle::run(std::uint64_t now_us) noexcept {
   // Sensor watchdog.
+  // A list received after this cycle's SYNC time (frames collected within the cycle) has age 0.
+  const std::uint64_t last_list = tracker_.last_list_us();
+  const std::uint64_t silent_us = now_us > last_list ? now_us - last_list : 0;
   if (cfg_.watchdog.require_sensor &&
-      (tracker_.last_list_us() == 0 ||
-       now_us - tracker_.last_list_us() > static_cast<std::uint64_t>(cfg_.watchdog.sensor_timeout_s * 1e6))) {
-    fault(now_us, FaultCause::kSensorSilent, -1,
-          static_cast<std::uint32_t>((now_us - tracker_.last_list_us()) / 1000U));
+      (last_list == 0 ||
+       silent_us > static_cast<std::uint64_t>(cfg_.watchdog.sensor_timeout_s * cfg_.time_scale * 1e6))) {
+    fault(now_us, FaultCause::kSensorSilent, -1, static_cast<std::uint32_t>(silent_us / 1000U));
     write_zero();
     return;
   }
   for (int j = 0; j < hal::kJoints; ++j) in_.q[j] = fb_.joints[static_cast<std::size_t>(j)].position_rad;
-  const int stale = tracker_.build(now_us, static_cast<std::uint64_t>(cfg_.watchdog.obstacle_stale_s * 1e6), in_);
+  const int stale = tracker_.build(now_us, static_cast<std::uint64_t>(cfg_.watchdog.obstacle_stale_s * cfg_.time_scale * 1e6), in_,
+                                   cfg_.time_scale);
   if (stale > 0) ++counters_.stale_obstacle_cycles;
   record_.stale = static_cast<std::uint8_t>(stale);
   ivpf::step(model_, data_, in_, out_);
@@ -253,7 +256,7 @@ void ControlCycle::run(std::uint64_t now_us) noexcept {
   record_.obstacles = static_cast<std::uint8_t>(in_.num_obstacles);
   if (!arrived_ && out_.d0 < cfg_.tolerance) {
     arrived_ = true;
-    arrival_s_ = static_cast<double>(now_us - t0_us_) * 1e-6;
+    arrival_s_ = static_cast<double>(now_us - t0_us_) * 1e-6 / cfg_.time_scale;
   }
 }
 
@@ -321,7 +324,7 @@ const CycleRecord& ControlCycle::cycle(std::uint64_t now_us, const BusHealth& he
   }
   record_.state = static_cast<std::uint8_t>(state_);
   record_.cause = static_cast<std::uint8_t>(last_fault_.cause);
-  record_.t_s = t0_us_ != 0 && now_us >= t0_us_ ? static_cast<double>(now_us - t0_us_) * 1e-6 : 0.0;
+  record_.t_s = t0_us_ != 0 && now_us >= t0_us_ ? static_cast<double>(now_us - t0_us_) * 1e-6 / cfg_.time_scale : 0.0;
   for (int j = 0; j < hal::kJoints; ++j) {
     const auto k = static_cast<std::size_t>(j);
     record_.q[k] = fb_.joints[k].position_rad;

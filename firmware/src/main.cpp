@@ -128,7 +128,7 @@ void go_realtime(int priority) {
   if (e == 0) std::fprintf(stderr, "ivpf-fw: --rt: SCHED_FIFO priority %d, memory locked, stack pre-faulted\n", priority);
 }
 
-void print_event(const firmware::FaultEvent& e, double t0_s, std::uint64_t period_us, int qs_delay) {
+void print_event(const firmware::FaultEvent& e, double t0_s, double scale, std::uint64_t period_us, int qs_delay) {
   if (e.recovery) {
     std::fprintf(stderr, "ivpf-fw: cycle %llu: recovery requested by the operator (from %s): re-enabling\n",
                  static_cast<unsigned long long>(e.cycle), firmware::to_string(e.state_before));
@@ -139,7 +139,7 @@ void print_event(const firmware::FaultEvent& e, double t0_s, std::uint64_t perio
   std::fprintf(stderr,
                "ivpf-fw: cycle %llu (t=%.3f s): STOP: %s%s, detail 0x%X; zero velocity now, quick stop in %d "
                "cycles (%.1f ms); recover with `recover` on stdin or restart\n",
-               static_cast<unsigned long long>(e.cycle), static_cast<double>(e.t_us) * 1e-6 - t0_s,
+               static_cast<unsigned long long>(e.cycle), (static_cast<double>(e.t_us) * 1e-6 - t0_s) / scale,
                firmware::to_string(e.cause), joint, e.detail, qs_delay,
                static_cast<double>(qs_delay) * static_cast<double>(period_us) * 1e-3);
 }
@@ -222,10 +222,19 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "ivpf-fw: error: controller parameters: %s\n", merr != nullptr ? merr : "?");
     return kExitUsage;
   }
-  const auto period_us = static_cast<std::uint64_t>(std::llround(1e6 / cfg.rate_hz));
+  // Wall-clock period; the drives integrate the nominal period per SYNC (time_scale, Config).
+  const auto period_us = static_cast<std::uint64_t>(std::llround(1e6 * cfg.time_scale / cfg.rate_hz));
+  const auto nominal_us = static_cast<std::uint32_t>(std::llround(1e6 / cfg.rate_hz));
   can::BusConfig bus_cfg = can::default_bus_config();
-  bus_cfg.cycle_us = static_cast<std::uint32_t>(period_us);
-  for (auto& d : bus_cfg.drives) d.cycle_us = static_cast<std::uint32_t>(period_us);
+  bus_cfg.cycle_us = nominal_us;
+  for (auto& d : bus_cfg.drives) {
+    d.cycle_us = nominal_us;
+    d.feedback_timeout_us = static_cast<std::uint32_t>(static_cast<double>(d.feedback_timeout_us) * cfg.time_scale);
+  }
+  if (cfg.time_scale != 1.0) {
+    std::fprintf(stderr, "ivpf-fw: time_scale %.1f: cycles every %.1f ms of wall time (simulation only)\n",
+                 cfg.time_scale, static_cast<double>(period_us) * 1e-3);
+  }
   auto port = std::make_unique<firmware::CanPort>(bus_cfg);
   if (!port->open(cfg.can.c_str())) {
     std::fprintf(stderr, "ivpf-fw: error: %s: %s\n", cfg.can.c_str(), port->error());
@@ -252,12 +261,13 @@ int main(int argc, char** argv) {
   std::atomic<std::uint64_t> t0_us{0};
   const int every = cfg.telemetry.every;
   const int qs_delay = cfg.watchdog.quick_stop_delay_cycles;
+  const double scale = cfg.time_scale;
   std::thread telemetry([&]() {
     firmware::CycleRecord r;
     firmware::FaultEvent e;
     for (;;) {
       const bool last = !telemetry_run.load();
-      while (cc->pop_event(e)) print_event(e, static_cast<double>(t0_us.load()) * 1e-6, period_us, qs_delay);
+      while (cc->pop_event(e)) print_event(e, static_cast<double>(t0_us.load()) * 1e-6, scale, period_us, qs_delay);
       while (ring->pop(r)) {
         if (csv != nullptr && r.cycle % static_cast<std::uint64_t>(every) == 0) firmware::write_csv_record(csv, r);
       }
@@ -369,12 +379,14 @@ int main(int argc, char** argv) {
     }
     if (g_quit.load() != 0) break;
     if (cfg.duration_s > 0.0 && cc->control_time_s() >= cfg.duration_s) break;
+    if (st == firmware::State::kStartup && cfg.duration_s > 0.0 &&
+        static_cast<double>(t_sync - now) * 1e-6 > cfg.duration_s * cfg.time_scale + 60.0) break;
     if (cfg.exit_on_arrival && cc->arrived()) {
       if (arrived_at == 0) arrived_at = t_sync;
-      if (static_cast<double>(t_sync - arrived_at) * 1e-6 >= cfg.settle_s) break;
+      if (static_cast<double>(t_sync - arrived_at) * 1e-6 >= cfg.settle_s * cfg.time_scale) break;
     }
     if (cfg.exit_on_arrival && st == firmware::State::kStopped && cfg.duration_s > 0.0 &&
-        static_cast<double>(t_sync - cc->last_fault().t_us) * 1e-6 > 0.5) {
+        static_cast<double>(t_sync - cc->last_fault().t_us) * 1e-6 > 0.5 * cfg.time_scale) {
       break;  // unattended run (e2e): a latched stop ends it after half a second
     }
   }

@@ -17,5 +17,6 @@ void add_sweep_command(CLI::App& app, int& exit_code);  // randomized sweep (iss
 void add_distance_command(CLI::App& app, int& exit_code);  // shape distances (issue 3)
 void add_drives_command(CLI::App& app, int& exit_code);  // CAN stand-ins (issue 6)
 void add_sensor_command(CLI::App& app, int& exit_code);
+void add_e2e_command(CLI::App& app, int& exit_code);  // end to end over CAN (issue 7)
 
 }  // namespace sim::cli

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs test binaries against a real vcan0 and returns their exit status.
 #
-#   vcan_runner.sh [--cache DIR] [--golden DIR] [--mode auto|native|vm] -- BINARY [BINARY ...]
+#   vcan_runner.sh [--cache DIR] [--golden DIR] [--mode auto|native|vm] [--extra FILE]... -- BINARY [BINARY ...]
 #
 # native: where the kernel has SocketCAN (vcan0 exists, or `ip link add dev vcan0 type vcan` works).
 # vm:     otherwise (this project's CI): boots Debian's kernel (the package linux-image-amd64 depends
@@ -9,18 +9,22 @@
 #         initramfs, loads can.ko can-raw.ko can-dev.ko vcan.ko, brings vcan0 up and runs the same
 #         binaries there, with their shared libraries copied in. Kernel, modules and the base
 #         initramfs are cached in DIR (default build/vcan-vm); the binaries go into a second cpio
-#         archive appended per run. See docs/can.md.
+#         archive appended per run. See docs/can.md. --extra FILE: also copied into the VM's /tests
+#         (debug info stripped, shared libraries included) without being run, e.g. the programs and
+#         data a test script starts (tests/firmware/e2e_vcan.sh).
 set -euo pipefail
 
 here=$(cd "$(dirname "$0")" && pwd)
 cache="$here/../../build/vcan-vm"
 golden="$here/golden"
 mode=${IVPF_VCAN_MODE:-auto}
+extras=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --cache) cache=$2; shift 2 ;;
     --golden) golden=$2; shift 2 ;;
     --mode) mode=$2; shift 2 ;;
+    --extra) extras+=("$2"); shift 2 ;;
     --) shift; break ;;
     *) echo "vcan_runner: unknown option $1" >&2; exit 2 ;;
   esac
@@ -124,11 +128,17 @@ run_vm() {
   mkdir -p "$root/tests" "$root/golden"
   : > "$root/tests/list"
   local b lib
-  for b in "${bins[@]}"; do
+  for b in "${bins[@]}" "${extras[@]}"; do
     cp "$b" "$root/tests/"
-    basename "$b" >> "$root/tests/list"
+    local listed=0 x
+    for x in "${bins[@]}"; do if [ "$x" = "$b" ]; then listed=1; fi; done
+    if [ "$listed" = 1 ]; then
+      basename "$b" >> "$root/tests/list"
+    else
+      strip --strip-debug "$root/tests/$(basename "$b")" 2>/dev/null || true
+    fi
     # shared libraries (and the dynamic loader) at their host paths
-    for lib in $(ldd "$b" | awk '$2 == "=>" && $3 ~ /^\// {print $3} $1 ~ /^\// {print $1}'); do
+    for lib in $( (ldd "$b" 2>/dev/null || true) | awk '$2 == "=>" && $3 ~ /^\// {print $3} $1 ~ /^\// {print $1}'); do
       mkdir -p "$root$(dirname "$lib")"
       cp -L "$lib" "$root$lib"
     done

@@ -429,3 +429,19 @@ TEST(ControlCycleHeap, NoAllocationOverThousandsOfCycles) {
     CHECK_EQUAL(0U, st.allocations);
   }
 }
+
+TEST(ControlCycleObstacles, AListStampedAfterTheCycleTimeIsFresh) {
+  // The executive collects frames after SYNC, so a list can carry a stamp later than the cycle's
+  // time: that is age 0, not an underflow.
+  Rig rig;
+  rig.make();
+  for (int i = 0; i < 100; ++i) {
+    rig.feed.list.stamp_us = rig.now + 1500;
+    rig.feed.list.items[0].stamp_us = rig.now + 1500;
+    rig.world();
+    rig.feed.list.stamp_us = rig.now + 1500;
+    rig.cc->cycle(rig.now);
+    rig.now += rig.period;
+  }
+  CHECK_EQUAL(static_cast<int>(State::kRunning), static_cast<int>(rig.cc->state()));
+}

@@ -48,6 +48,10 @@ struct TelemetryConfig {
 struct Config {
   std::string can = "vcan0";
   double rate_hz = 250.0;
+  // Simulation under emulation only (the e2e runs in a VM): every wall-clock period and timeout
+  // is this many times longer while the drives integrate the nominal period per SYNC, so the arm
+  // moves as at time_scale 1 in "scenario time". The arm itself always runs at 1.
+  double time_scale = 1.0;
   bool rt = false;
   int rt_priority = 80;
   double collect_fraction = 0.6;  // in-cycle deadline for feedback, fraction of the period

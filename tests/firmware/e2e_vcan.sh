@@ -1,0 +1,19 @@
+#!/bin/sh
+# ivpf-sim e2e on two short paper scenarios against a live vcan0, compared with the in-process
+# simulation (docs/firmware.md). Run by tests/can/vcan_runner.sh: natively the programs come from
+# IVPF_E2E_BIN and the scenarios from IVPF_E2E_SCENARIOS; in the VM everything sits next to this
+# script in /tests.
+here=$(dirname "$0")
+bin=${IVPF_E2E_BIN:-$here}
+scenarios=${IVPF_E2E_SCENARIOS:-$here}
+# In the VM (TCG, no KVM) every process runs time_scale times slower in wall time and the runs
+# are cut to IVPF_E2E_DURATION seconds of scenario time, to keep the VM short.
+if [ -n "${IVPF_E2E_BIN:-}" ]; then scale=${IVPF_E2E_TIME_SCALE:-1}; else scale=${IVPF_E2E_TIME_SCALE:-10}; fi
+duration=${IVPF_E2E_DURATION:-3}
+rc=0
+for s in ${IVPF_E2E_LIST:-paper_static_1 paper_dynamic_1}; do
+  echo "e2e_vcan: $s"
+  "$bin/ivpf-sim" e2e "$scenarios/$s.yaml" --can vcan0 --fw "$bin/ivpf-fw" --compare --time-scale "$scale" --duration "$duration" || rc=1
+done
+echo "e2e_vcan: exit status $rc"
+exit $rc
