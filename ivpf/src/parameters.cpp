@@ -1,4 +1,5 @@
 #include <cmath>
+#include <cstring>
 
 #include "ivpf/parameters.hpp"
 
@@ -34,6 +35,83 @@ Parameters vpf_baseline() noexcept {
   p.tangential = false;
   return p;
 }
+
+
+namespace {
+
+struct NamedParameter {
+  const char* name;
+  double Parameters::*field;
+};
+
+constexpr NamedParameter kNamed[] = {
+    {"zeta", &Parameters::zeta},
+    {"rho_g0", &Parameters::rho_g0},
+    {"s", &Parameters::s},
+    {"zeta_a", &Parameters::zeta_a},
+    {"max_angular_speed", &Parameters::max_angular_speed},
+    {"k", &Parameters::k},
+    {"m", &Parameters::m},
+    {"n", &Parameters::n},
+    {"a", &Parameters::a},
+    {"b", &Parameters::b},
+    {"r", &Parameters::r},
+    {"rho_01", &Parameters::rho_01},
+    {"rho_02", &Parameters::rho_02},
+    {"v_obs0", &Parameters::v_obs0},
+    {"max_exponent", &Parameters::max_exponent},
+    {"rho_min", &Parameters::rho_min},
+    {"max_repulsive_speed", &Parameters::max_repulsive_speed},
+    {"v_static_epsilon", &Parameters::v_static_epsilon},
+    {"mu", &Parameters::mu},
+    {"delta", &Parameters::delta},
+    {"wall_margin", &Parameters::wall_margin},
+    {"tangent_advance", &Parameters::tangent_advance},
+    {"trigger_margin", &Parameters::trigger_margin},
+    {"tangent_activation", &Parameters::tangent_activation},
+    {"tangent_reach", &Parameters::tangent_reach},
+    {"attraction_weight_tangential", &Parameters::attraction_weight_tangential},
+    {"min_tangent_height", &Parameters::min_tangent_height},
+    {"tangent_max_reach", &Parameters::tangent_max_reach},
+    {"k_const", &Parameters::k_const},
+    {"d_threshold", &Parameters::d_threshold},
+    {"d_threshold_point", &Parameters::d_threshold_point},
+    {"vpf_damping", &Parameters::vpf_damping},
+    {"joint_margin", &Parameters::joint_margin},
+    {"limit_gain", &Parameters::limit_gain},
+    {"speed_scale", &Parameters::speed_scale},
+    {"max_joint_speed", &Parameters::max_joint_speed},
+};
+
+constexpr std::size_t kNamedCount = sizeof(kNamed) / sizeof(kNamed[0]);
+
+struct NameList {
+  const char* names[kNamedCount + 1];
+  constexpr NameList() : names{} {
+    for (std::size_t i = 0; i < kNamedCount; ++i) {
+      names[i] = kNamed[i].name;
+    }
+    names[kNamedCount] = nullptr;
+  }
+};
+constexpr NameList kNameList{};
+
+}  // namespace
+
+bool set_parameter(Parameters& p, const char* name, double value) noexcept {
+  if (name == nullptr) {
+    return false;
+  }
+  for (const NamedParameter& np : kNamed) {
+    if (std::strcmp(name, np.name) == 0) {
+      p.*np.field = value;
+      return true;
+    }
+  }
+  return false;
+}
+
+const char* const* parameter_names() noexcept { return kNameList.names; }
 
 namespace {
 bool finite_nonneg(double v) { return std::isfinite(v) && v >= 0.0; }

@@ -134,47 +134,15 @@ class Reader {
   std::string file_;
 };
 
-// Named numeric parameters that a scenario may override.
-struct NamedParam {
-  const char* name;
-  double ivpf::Parameters::*field;
-};
-constexpr NamedParam kParams[] = {
-    {"zeta", &ivpf::Parameters::zeta},
-    {"rho_g0", &ivpf::Parameters::rho_g0},
-    {"s", &ivpf::Parameters::s},
-    {"zeta_a", &ivpf::Parameters::zeta_a},
-    {"max_angular_speed", &ivpf::Parameters::max_angular_speed},
-    {"k", &ivpf::Parameters::k},
-    {"m", &ivpf::Parameters::m},
-    {"n", &ivpf::Parameters::n},
-    {"a", &ivpf::Parameters::a},
-    {"b", &ivpf::Parameters::b},
-    {"r", &ivpf::Parameters::r},
-    {"rho_01", &ivpf::Parameters::rho_01},
-    {"rho_02", &ivpf::Parameters::rho_02},
-    {"v_obs0", &ivpf::Parameters::v_obs0},
-    {"max_exponent", &ivpf::Parameters::max_exponent},
-    {"rho_min", &ivpf::Parameters::rho_min},
-    {"max_repulsive_speed", &ivpf::Parameters::max_repulsive_speed},
-    {"mu", &ivpf::Parameters::mu},
-    {"delta", &ivpf::Parameters::delta},
-    {"wall_margin", &ivpf::Parameters::wall_margin},
-    {"tangent_advance", &ivpf::Parameters::tangent_advance},
-    {"trigger_margin", &ivpf::Parameters::trigger_margin},
-    {"tangent_activation", &ivpf::Parameters::tangent_activation},
-    {"tangent_reach", &ivpf::Parameters::tangent_reach},
-    {"attraction_weight_tangential", &ivpf::Parameters::attraction_weight_tangential},
-    {"min_tangent_height", &ivpf::Parameters::min_tangent_height},
-    {"tangent_max_reach", &ivpf::Parameters::tangent_max_reach},
-    {"k_const", &ivpf::Parameters::k_const},
-    {"d_threshold", &ivpf::Parameters::d_threshold},
-    {"d_threshold_point", &ivpf::Parameters::d_threshold_point},
-    {"vpf_damping", &ivpf::Parameters::vpf_damping},
-    {"joint_margin", &ivpf::Parameters::joint_margin},
-    {"limit_gain", &ivpf::Parameters::limit_gain},
-    {"speed_scale", &ivpf::Parameters::speed_scale},
-};
+// Scenario files give the joint speed cap in degrees (max_joint_speed_deg), not in rad/s.
+bool is_numeric_parameter(const std::string& key) {
+  for (const char* const* n = ivpf::parameter_names(); *n != nullptr; ++n) {
+    if (key == *n) {
+      return true;
+    }
+  }
+  return false;
+}
 
 void apply_overrides(const Reader& rd, const YAML::Node& node, const std::string& field,
                      ivpf::Parameters& p, bool vpf) {
@@ -188,13 +156,10 @@ void apply_overrides(const Reader& rd, const YAML::Node& node, const std::string
     const std::string key = kv.first.Scalar();
     const std::string f = field + "." + key;
     bool done = false;
-    for (const NamedParam& np : kParams) {
-      if (key == np.name) {
-        p.*np.field = rd.number(kv.second, f);
-        done = true;
-      }
-    }
-    if (key == "max_joint_speed_deg") {
+    if (key != "max_joint_speed" && is_numeric_parameter(key)) {
+      ivpf::set_parameter(p, key.c_str(), rd.number(kv.second, f));
+      done = true;
+    } else if (key == "max_joint_speed_deg") {
       p.max_joint_speed = rd.number(kv.second, f) * kDeg;
       done = true;
     } else if (key == "tangential") {
@@ -507,17 +472,11 @@ ivpf::geometry::Shape obstacle_shape_at(const ScenarioObstacle& o, double t) noe
 }
 
 bool set_parameter(ivpf::Parameters& p, const std::string& name, double value) noexcept {
-  for (const NamedParam& np : kParams) {
-    if (name == np.name) {
-      p.*np.field = value;
-      return true;
-    }
-  }
   if (name == "max_joint_speed_deg") {
     p.max_joint_speed = value * kDeg;
     return true;
   }
-  return false;
+  return name != "max_joint_speed" && ivpf::set_parameter(p, name.c_str(), value);
 }
 
 int find_obstacle(const Scenario& s, const std::string& name) noexcept {

@@ -265,3 +265,37 @@ TEST(Tangential, VelocityIsMuRhoPlusDeltaTowardsTheTangentPoint) {
   DOUBLES_EQUAL(0.5 * 0.5 + 0.02, v.norm(), 1e-15);  // eq. (22)
   DOUBLES_EQUAL(0.6, v.normalized().y(), 1e-15);
 }
+
+TEST_GROUP(ParameterTable){};
+
+TEST(ParameterTable, EveryNameSetsItsFieldAndUnknownNamesAreRefused) {
+  int count = 0;
+  for (const char* const* n = ivpf::parameter_names(); *n != nullptr; ++n) {
+    ivpf::Parameters p;
+    CHECK_TEXT(ivpf::set_parameter(p, *n, 0.123456), *n);
+    ++count;
+  }
+  CHECK(count >= 30);
+  ivpf::Parameters p;
+  CHECK(ivpf::set_parameter(p, "rho_02", 0.4));
+  DOUBLES_EQUAL(0.4, p.rho_02, 0.0);
+  CHECK(ivpf::set_parameter(p, "max_joint_speed", 0.26));
+  DOUBLES_EQUAL(0.26, p.max_joint_speed, 0.0);
+  CHECK_FALSE(ivpf::set_parameter(p, "zetta", 1.0));
+  CHECK_FALSE(ivpf::set_parameter(p, nullptr, 1.0));
+}
+
+TEST(ParameterTable, Table1IsThePapersTable) {
+  const ivpf::Parameters t = ivpf::table1();
+  DOUBLES_EQUAL(0.1, t.zeta, 0.0);
+  DOUBLES_EQUAL(0.01, t.k, 0.0);
+  DOUBLES_EQUAL(5.0, t.m, 0.0);
+  DOUBLES_EQUAL(10.0, t.n, 0.0);
+  DOUBLES_EQUAL(2.0, t.a, 0.0);
+  DOUBLES_EQUAL(5.0, t.b, 0.0);
+  DOUBLES_EQUAL(200.0, t.r, 0.0);
+  CHECK(ivpf::validate(t) == nullptr);
+  CHECK(ivpf::validate(ivpf::tuned()) == nullptr);
+  CHECK(ivpf::validate(ivpf::vpf_baseline()) == nullptr);
+  CHECK(ivpf::vpf_baseline().vpf);
+}

@@ -101,6 +101,13 @@ Parameters tuned() noexcept;
 // Plain VPF with the same gains as tuned() (eqs. 1-8).
 Parameters vpf_baseline() noexcept;
 
+// Sets the numeric parameter called `name` (the field's name, e.g. "k", "rho_01",
+// "max_joint_speed" in rad/s); false for an unknown name. The one table of names that scenario
+// files, the firmware's configuration and the command lines share.
+bool set_parameter(Parameters& p, const char* name, double value) noexcept;
+// The names set_parameter() accepts, nullptr-terminated.
+const char* const* parameter_names() noexcept;
+
 // Returns nullptr when every value is finite and in range, else a message naming the field.
 const char* validate(const Parameters& p) noexcept;
 
