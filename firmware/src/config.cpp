@@ -12,49 +12,6 @@
 namespace firmware {
 namespace {
 
-struct DoubleField {
-  const char* name;
-  double ivpf::Parameters::*field;
-};
-constexpr DoubleField kDoubles[] = {
-    {"zeta", &ivpf::Parameters::zeta},
-    {"rho_g0", &ivpf::Parameters::rho_g0},
-    {"s", &ivpf::Parameters::s},
-    {"zeta_a", &ivpf::Parameters::zeta_a},
-    {"max_angular_speed", &ivpf::Parameters::max_angular_speed},
-    {"k", &ivpf::Parameters::k},
-    {"m", &ivpf::Parameters::m},
-    {"n", &ivpf::Parameters::n},
-    {"a", &ivpf::Parameters::a},
-    {"b", &ivpf::Parameters::b},
-    {"r", &ivpf::Parameters::r},
-    {"rho_01", &ivpf::Parameters::rho_01},
-    {"rho_02", &ivpf::Parameters::rho_02},
-    {"v_obs0", &ivpf::Parameters::v_obs0},
-    {"max_exponent", &ivpf::Parameters::max_exponent},
-    {"rho_min", &ivpf::Parameters::rho_min},
-    {"max_repulsive_speed", &ivpf::Parameters::max_repulsive_speed},
-    {"v_static_epsilon", &ivpf::Parameters::v_static_epsilon},
-    {"mu", &ivpf::Parameters::mu},
-    {"delta", &ivpf::Parameters::delta},
-    {"wall_margin", &ivpf::Parameters::wall_margin},
-    {"tangent_advance", &ivpf::Parameters::tangent_advance},
-    {"trigger_margin", &ivpf::Parameters::trigger_margin},
-    {"tangent_activation", &ivpf::Parameters::tangent_activation},
-    {"tangent_reach", &ivpf::Parameters::tangent_reach},
-    {"attraction_weight_tangential", &ivpf::Parameters::attraction_weight_tangential},
-    {"min_tangent_height", &ivpf::Parameters::min_tangent_height},
-    {"tangent_max_reach", &ivpf::Parameters::tangent_max_reach},
-    {"k_const", &ivpf::Parameters::k_const},
-    {"d_threshold", &ivpf::Parameters::d_threshold},
-    {"d_threshold_point", &ivpf::Parameters::d_threshold_point},
-    {"vpf_damping", &ivpf::Parameters::vpf_damping},
-    {"joint_margin", &ivpf::Parameters::joint_margin},
-    {"limit_gain", &ivpf::Parameters::limit_gain},
-    {"speed_scale", &ivpf::Parameters::speed_scale},
-    {"max_joint_speed", &ivpf::Parameters::max_joint_speed},
-};
-
 std::string where(const std::string& file, const YAML::Node& n, const std::string& key) {
   std::ostringstream o;
   o << file;
@@ -246,11 +203,8 @@ bool parse_ivpf(const YAML::Node& node, const std::string& file, Config& c, std:
 }  // namespace
 
 bool set_ivpf_parameter(ivpf::Parameters& p, const std::string& name, double value) noexcept {
-  for (const auto& f : kDoubles) {
-    if (name == f.name) {
-      p.*(f.field) = value;
-      return true;
-    }
+  if (ivpf::set_parameter(p, name.c_str(), value)) {  // the shared table of numeric fields
+    return true;
   }
   if (name == "tangential") {
     p.tangential = value != 0.0;
@@ -271,9 +225,11 @@ bool set_ivpf_parameter(ivpf::Parameters& p, const std::string& name, double val
 std::string ivpf_parameters_yaml(const ivpf::Parameters& p, const std::string& indent) {
   std::ostringstream o;
   char buf[64];
-  for (const auto& f : kDoubles) {
-    std::snprintf(buf, sizeof buf, "%.17g", p.*(f.field));
-    o << indent << f.name << ": " << buf << "\n";
+  for (const char* const* name = ivpf::parameter_names(); *name != nullptr; ++name) {
+    double v = 0.0;
+    ivpf::get_parameter(p, *name, v);
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    o << indent << *name << ": " << buf << "\n";
   }
   o << indent << "tangential: " << (p.tangential ? "true" : "false") << "\n";
   o << indent << "vpf: " << (p.vpf ? "true" : "false") << "\n";

@@ -111,6 +111,19 @@ bool set_parameter(Parameters& p, const char* name, double value) noexcept {
   return false;
 }
 
+bool get_parameter(const Parameters& p, const char* name, double& value) noexcept {
+  if (name == nullptr) {
+    return false;
+  }
+  for (const NamedParameter& np : kNamed) {
+    if (std::strcmp(name, np.name) == 0) {
+      value = p.*np.field;
+      return true;
+    }
+  }
+  return false;
+}
+
 const char* const* parameter_names() noexcept { return kNameList.names; }
 
 namespace {

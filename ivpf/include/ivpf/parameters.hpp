@@ -105,6 +105,8 @@ Parameters vpf_baseline() noexcept;
 // "max_joint_speed" in rad/s); false for an unknown name. The one table of names that scenario
 // files, the firmware's configuration and the command lines share.
 bool set_parameter(Parameters& p, const char* name, double value) noexcept;
+// Reads the numeric parameter called `name`; false for an unknown name.
+bool get_parameter(const Parameters& p, const char* name, double& value) noexcept;
 // The names set_parameter() accepts, nullptr-terminated.
 const char* const* parameter_names() noexcept;
 
