@@ -200,5 +200,5 @@ TEST(Oracle, CapsuleBoxCoreOverlapTranslationSeparates) {
     DOUBLES_EQUAL(0.0, oracle::segment_box(a.a, a.b, b) - a.radius, 1e-9);
   }
   std::printf("\n  capsule-box core-overlap pairs checked: %d\n", n);
-  CHECK(n > 1000);
+  CHECK(n > kPairs / 50);  // about 45 % of the draws overlap; kPairs is scaled down under ASan
 }
