@@ -73,7 +73,9 @@ void Socket::fail(const char* what, int err) noexcept {
   } else if (err == ENODEV) {
     hint = " (no such CAN interface: `ip link add dev vcan0 type vcan && ip link set vcan0 up`)";
   }
-  std::snprintf(error_.data(), error_.size(), "%s: %s%s", what, err != 0 ? std::strerror(err) : "failed", hint);
+  char why[128];
+  std::snprintf(error_.data(), error_.size(), "%s: %s%s", what,
+                err != 0 ? strerror_r(err, why, sizeof why) : "failed", hint);
   if (fd_ >= 0) {
     ::close(fd_);
     fd_ = -1;

@@ -106,7 +106,7 @@ struct Timing {
 };
 
 void prefault_stack() {
-  constexpr std::size_t kBytes = 512 * 1024;
+  constexpr std::size_t kBytes = std::size_t{512} * 1024;
   volatile unsigned char buf[kBytes];
   for (std::size_t i = 0; i < kBytes; i += 4096) buf[i] = 0;
   asm volatile("" : : "r"(buf) : "memory");
@@ -117,12 +117,14 @@ void go_realtime(int priority) {
   sp.sched_priority = priority;
   const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
   if (e != 0) {
+    char why[128];
     std::fprintf(stderr, "ivpf-fw: warning: --rt: SCHED_FIFO %d not permitted (%s); normal scheduling\n", priority,
-                 std::strerror(e));
+                 strerror_r(e, why, sizeof why));
   }
   if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+    char why[128];
     std::fprintf(stderr, "ivpf-fw: warning: --rt: mlockall failed (%s); pages may fault in the cycle\n",
-                 std::strerror(errno));
+                 strerror_r(errno, why, sizeof why));
   }
   prefault_stack();
   if (e == 0) std::fprintf(stderr, "ivpf-fw: --rt: SCHED_FIFO priority %d, memory locked, stack pre-faulted\n", priority);
@@ -161,6 +163,7 @@ int main(int argc, char** argv) {
       {nullptr, 0, nullptr, 0}};
   opterr = 0;
   for (;;) {
+    // NOLINTNEXTLINE(concurrency-mt-unsafe): the command line is parsed before any thread starts.
     const int c = getopt_long(argc, argv, "", opts, nullptr);
     if (c == -1) break;
     auto number = [&](const char* name, double& out) {
@@ -168,7 +171,7 @@ int main(int argc, char** argv) {
       out = std::strtod(optarg, &end);
       if (end == optarg || *end != '\0') {
         std::fprintf(stderr, "ivpf-fw: error: %s: '%s' is not a number\n", name, optarg);
-        std::exit(kExitUsage);
+        std::exit(kExitUsage);  // NOLINT(concurrency-mt-unsafe): before any thread starts
       }
     };
     switch (c) {

@@ -48,7 +48,11 @@ Bound bound_of(const geometry::Shape& shape) noexcept {
   if (const auto* b = std::get_if<geometry::Box>(&shape)) {
     return {b->center, b->half_extents.norm()};
   }
-  const auto& h = std::get<geometry::ConvexHull>(shape);
+  const auto* hp = std::get_if<geometry::ConvexHull>(&shape);
+  if (hp == nullptr) {
+    return {};
+  }
+  const geometry::ConvexHull& h = *hp;
   Vec3 c = Vec3::Zero();
   for (int i = 0; i < h.count; ++i) {
     c += h.vertices[static_cast<std::size_t>(i)];
@@ -61,6 +65,9 @@ Bound bound_of(const geometry::Shape& shape) noexcept {
   return {c, r + h.radius};
 }
 
+// Assigning a variant alternative made of fixed-size Eigen members (no allocation, no throwing
+// constructor) cannot throw; clang-tidy's analysis cannot see that.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 void update_link_bodies(const Model& model, Data& data) noexcept {
   for (int i = 0; i < model.robot.num_bodies; ++i) {
     const kinematics::LinkBody& b = model.robot.bodies[static_cast<std::size_t>(i)];
@@ -236,6 +243,9 @@ void update_tangential(const Model& model, Data& data, const StepInput& in, cons
 
 }  // namespace
 
+// As update_link_bodies(): only fixed-size Eigen and std::array/variant copies, none of which
+// can throw.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 void step(const Model& model, Data& data, const StepInput& in, StepOutput& out) noexcept {
   const Parameters& p = model.params;
   out = StepOutput{};

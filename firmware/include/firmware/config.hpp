@@ -72,7 +72,7 @@ struct Config {
 bool parse_target(const std::string& text, ivpf::Target& out, std::string& error);
 
 // Applies a YAML document to `out` (unknown keys are errors, naming the file, line and key).
-bool parse_config(const std::string& yaml_text, const std::string& file_label, Config& out, std::string& error);
+bool parse_config(const std::string& yaml_text, const std::string& file, Config& c, std::string& error);
 bool load_config(const std::string& path, Config& out, std::string& error);
 
 // nullptr when the configuration is usable, else what is wrong.

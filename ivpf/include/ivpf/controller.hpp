@@ -117,9 +117,11 @@ bool make_model(const kinematics::Model& robot, const Parameters& params, Model&
                 const char** error) noexcept;
 
 // One control cycle (IVPF, or the plain VPF baseline when params.vpf is set).
+// NOLINTNEXTLINE(bugprone-exception-escape): nothing on this path throws (controller.cpp).
 void step(const Model& model, Data& data, const StepInput& in, StepOutput& out) noexcept;
 
 // The link bodies of the arm at the configuration already in data.kin (world coordinates).
+// NOLINTNEXTLINE(bugprone-exception-escape): see controller.cpp.
 void update_link_bodies(const Model& model, Data& data) noexcept;
 
 }  // namespace ivpf
