@@ -216,6 +216,20 @@ TEST(HardCases, FarFromTheOrigin) {
 
 TEST_GROUP(InputChecks){};
 
+// Found by fuzz_distance: a sphere at z = -5e303 (finite) gave an infinite distance with status ok.
+TEST(InputChecks, CoordinatesBeyondAMillionMetresAreInvalidInput) {
+  const Sphere origin{Vec3::Zero(), 0.0};
+  const DistanceResult r = distance(Sphere{Vec3(0.0, 0.98, -5.48746e303), 0.0078}, origin);
+  CHECK_EQUAL(kInvalid, status_of(r));
+  CHECK(std::isnan(r.distance));
+  CHECK_EQUAL(kInvalid, status_of(distance(Sphere{Vec3::Zero(), 2e6}, origin)));
+  CHECK_EQUAL(kInvalid, status_of(distance(axis_box(Vec3(0, 0, 0), Vec3(1e7, 1, 1)), origin)));
+  // 1e3 m from the origin is still a scene (the hard case of the reference list).
+  const DistanceResult far = distance(Sphere{Vec3(1e3, 0, 0), 0.5}, Sphere{Vec3(1e3 + 2.0, 0, 0), 0.5});
+  CHECK_EQUAL(kOk, status_of(far));
+  DOUBLES_EQUAL(1.0, far.distance, 1e-12);
+}
+
 TEST(InputChecks, NanAndInfAreInvalidInput) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();

@@ -35,29 +35,37 @@ using detail::SegmentCore;
 
 constexpr double kRotationTolerance = 1e-6;
 
+// Coordinates and sizes beyond this (m) are out of range: finite, but squared distances of such
+// values overflow (a fuzzer found a sphere at z = -5e303 giving an infinite distance).
+constexpr double kMaxMagnitude = 1e6;
+
+bool in_range(const Vec3& v) noexcept {
+  return v.allFinite() && v.cwiseAbs().maxCoeff() <= kMaxMagnitude;
+}
+
 DistanceStatus check_radius(double r) noexcept {
-  if (!std::isfinite(r)) {
+  if (!std::isfinite(r) || r > kMaxMagnitude) {
     return DistanceStatus::kInvalidInput;
   }
   return r < 0.0 ? DistanceStatus::kDegenerateInput : DistanceStatus::kOk;
 }
 
 DistanceStatus check(const Sphere& s) noexcept {
-  if (!s.center.allFinite()) {
+  if (!in_range(s.center)) {
     return DistanceStatus::kInvalidInput;
   }
   return check_radius(s.radius);
 }
 
 DistanceStatus check(const Capsule& c) noexcept {
-  if (!c.a.allFinite() || !c.b.allFinite()) {
+  if (!in_range(c.a) || !in_range(c.b)) {
     return DistanceStatus::kInvalidInput;
   }
   return check_radius(c.radius);
 }
 
 DistanceStatus check(const Box& b) noexcept {
-  if (!b.center.allFinite() || !b.rotation.allFinite() || !b.half_extents.allFinite()) {
+  if (!in_range(b.center) || !b.rotation.allFinite() || !in_range(b.half_extents)) {
     return DistanceStatus::kInvalidInput;
   }
   if (b.half_extents.minCoeff() < 0.0) {
@@ -75,7 +83,7 @@ DistanceStatus check(const ConvexHull& h) noexcept {
     return DistanceStatus::kDegenerateInput;
   }
   for (int i = 0; i < h.count; ++i) {
-    if (!h.vertices[static_cast<std::size_t>(i)].allFinite()) {
+    if (!in_range(h.vertices[static_cast<std::size_t>(i)])) {
       return DistanceStatus::kInvalidInput;
     }
   }

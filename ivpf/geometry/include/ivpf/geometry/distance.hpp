@@ -8,7 +8,7 @@ namespace ivpf::geometry {
 enum class DistanceStatus : std::uint8_t {
   kOk = 0,
   kDegenerateInput,  // e.g. negative radius, empty hull, non-orthonormal box rotation
-  kInvalidInput,     // NaN or infinite coordinates
+  kInvalidInput,     // NaN, infinite, or beyond 1e6 m (coordinates, radii, half extents)
   kIterationCap,     // GJK/EPA hit its iteration bound; the result is the best found so far
 };
 
