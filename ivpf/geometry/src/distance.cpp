@@ -114,8 +114,18 @@ DistanceResult swept_points(const Vec3& pa, double ra, const Vec3& pb, double rb
                             const Vec3& fallback) noexcept {
   DistanceResult r;
   const Vec3 d = pb - pa;
-  const double len = d.norm();
-  r.normal = len > 0.0 ? Vec3(d / len) : fallback;
+  // Scaled first, so that a core gap of 1e-158 m (whose squared norm is subnormal) still gives a
+  // unit normal (a fuzzer found one that did not).
+  const double big = d.cwiseAbs().maxCoeff();
+  double len = 0.0;
+  if (big > 0.0) {
+    const Vec3 scaled = d / big;
+    const double n = scaled.norm();
+    len = big * n;
+    r.normal = scaled / n;
+  } else {
+    r.normal = fallback;
+  }
   r.distance = len - ra - rb;
   r.point_a = pa + ra * r.normal;
   r.point_b = pb - rb * r.normal;
