@@ -5,31 +5,28 @@ if(IVPF_SANITIZE OR CMAKE_CROSSCOMPILING OR NOT TARGET ivpf::ivpf)
   return()
 endif()
 find_program(IVPF_VALGRIND valgrind)
-add_executable(cycle_memcheck cycle_memcheck.cpp)
-target_link_libraries(cycle_memcheck PRIVATE ivpf::ivpf ivpf::hal)
-ivpf_strict(cycle_memcheck)
-if(IVPF_VALGRIND)
-  add_test(NAME valgrind_cycle_memcheck
-    COMMAND ${IVPF_VALGRIND} --tool=memcheck --error-exitcode=99 --leak-check=full
-            --show-leak-kinds=all --errors-for-leak-kinds=definite,indirect,possible
-            --track-origins=yes
-            $<TARGET_FILE:cycle_memcheck> 3000)
-  set_tests_properties(valgrind_cycle_memcheck PROPERTIES LABELS valgrind TIMEOUT 600)
-else()
-  message(WARNING "valgrind not found: valgrind_cycle_memcheck not registered (scripts/install-deps --tools)")
+if(NOT IVPF_VALGRIND)
+  message(WARNING "valgrind not found: the memcheck tests are not registered (scripts/install-deps --tools)")
 endif()
 
-# The firmware's ControlCycle itself (start-up, fault, stop, recovery) under memcheck.
-if(TARGET ivpf::firmware)
-  add_executable(firmware_memcheck firmware_memcheck.cpp)
-  target_link_libraries(firmware_memcheck PRIVATE ivpf::firmware)
-  ivpf_strict(firmware_memcheck)
+# ivpf_memcheck_test(NAME source LIBS...): the program, run for 3000 cycles under memcheck.
+function(ivpf_memcheck_test name source)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ${ARGN})
+  ivpf_strict(${name})
   if(IVPF_VALGRIND)
-    add_test(NAME valgrind_firmware_memcheck
+    add_test(NAME valgrind_${name}
       COMMAND ${IVPF_VALGRIND} --tool=memcheck --error-exitcode=99 --leak-check=full
               --show-leak-kinds=all --errors-for-leak-kinds=definite,indirect,possible
               --track-origins=yes
-              $<TARGET_FILE:firmware_memcheck> 3000)
-    set_tests_properties(valgrind_firmware_memcheck PROPERTIES LABELS valgrind TIMEOUT 600)
+              $<TARGET_FILE:${name}> 3000)
+    set_tests_properties(valgrind_${name} PROPERTIES LABELS valgrind TIMEOUT 600)
   endif()
+endfunction()
+
+# The controller step loop over the HAL, and the firmware's ControlCycle itself (start-up, fault,
+# stop, recovery).
+ivpf_memcheck_test(cycle_memcheck cycle_memcheck.cpp ivpf::ivpf ivpf::hal)
+if(TARGET ivpf::firmware)
+  ivpf_memcheck_test(firmware_memcheck firmware_memcheck.cpp ivpf::firmware)
 endif()
