@@ -40,6 +40,31 @@ bool parse_planner(const std::string& s, Planner& out) noexcept {
   return true;
 }
 
+const char* to_string(Layers l) noexcept {
+  switch (l) {
+    case Layers::kField:
+      return "field";
+    case Layers::kFirmware:
+      return "firmware";
+    case Layers::kFull:
+      return "full";
+  }
+  return "?";
+}
+
+bool parse_layers(const std::string& s, Layers& out) noexcept {
+  if (s == "field") {
+    out = Layers::kField;
+  } else if (s == "firmware") {
+    out = Layers::kFirmware;
+  } else if (s == "full") {
+    out = Layers::kFull;
+  } else {
+    return false;
+  }
+  return true;
+}
+
 double arm_obstacle_distance(const Scenario& s, const kinematics::Model& robot, const JointVector& q,
                              double t, std::vector<double>* per_obstacle) {
   ivpf::Model model;

@@ -13,6 +13,15 @@ enum class Planner { kIvpf, kVpf, kRrt };
 const char* to_string(Planner p) noexcept;
 bool parse_planner(const std::string& s, Planner& out) noexcept;
 
+// Which layers of the firmware's cycle a controller run goes through (docs/safety.md):
+//   kField:    ivpf::step alone (the paper's method, no firmware), for comparison;
+//   kFirmware: firmware::ControlCycle with the safety layer switched off (tracker, watchdogs,
+//              separation monitor);
+//   kFull:     firmware::ControlCycle with every layer: field, safety layer, monitor (default).
+enum class Layers { kField, kFirmware, kFull };
+const char* to_string(Layers l) noexcept;
+bool parse_layers(const std::string& s, Layers& out) noexcept;
+
 // One control cycle's record (the CSV time series).
 struct Sample {
   double t = 0.0;
@@ -27,6 +36,36 @@ struct Sample {
   double lambda = 0.0;
   double v_att = 0.0;  // |attractive linear velocity|
   int repulsive_pairs = 0;
+  // What the firmware's layers did to this cycle's command (all false with Layers::kField).
+  bool safety_active = false;      // the safety layer changed the field's command
+  bool safety_stop = false;        // no safe command existed: the layer braked the arm
+  bool monitor_limited = false;    // the separation monitor scaled the command down
+  bool contact = false;            // some link-obstacle distance <= 0 at this sample
+};
+
+// One contact: an interval of samples in which a (link, obstacle) pair is at distance <= 0,
+// recorded at its first sample.
+struct Contact {
+  double t = 0.0;
+  std::string obstacle;            // scenario name
+  int link = 0;                    // 1..6 (the link of the arm body that touched)
+  bool obstacle_static = true;     // the obstacle does not move at any time in the scenario
+  double approach_speed_m_s = 0.0; // the arm's own speed at the contact point along the normal
+                                   // towards the obstacle (> 0: approaching), from the drives'
+                                   // actual joint velocities
+  double depth_m = 0.0;            // -distance at that sample
+};
+
+// Cycles in which each layer limited the command (docs/safety.md).
+struct LayerCounts {
+  int cycles = 0;                  // control cycles run (running state)
+  int limits = 0;                  // the field's own speed / position limits cut the command
+  int safety_active = 0;           // the safety layer changed the command
+  int safety_stop = 0;             // ... and of those, no safe command existed: braking
+  int monitor_limited = 0;         // the separation monitor scaled the command down
+  double min_monitor_scale = 1.0;
+  int faults = 0;                  // firmware faults (watchdogs); the run ends in a stop
+  std::string first_fault;         // its cause, empty when none
 };
 
 struct Metrics {
@@ -45,7 +84,17 @@ struct Metrics {
   double planning_time_s = 0.0;   // RRT* only
   bool planning_failed = false;
   std::string note;               // e.g. why a planner failed
+  // Contact accounting (every contact, and the three counts of docs/safety.md).
+  std::vector<Contact> contacts;
+  int contacts_static = 0;        // with an obstacle that never moves
+  int contacts_approaching = 0;   // the arm moving towards the obstacle faster than 1 cm/s
+  int contacts_stopped = 0;       // the arm stopped or retreating (approach <= 1 cm/s)
+  Layers layers = Layers::kField; // what the run went through
+  LayerCounts layer_counts;
 };
+
+// Approach speeds above this count a contact as "the arm drove into it".
+inline constexpr double kContactApproachThreshold = 0.01;  // m/s
 
 struct RunResult {
   std::string scenario;
@@ -57,6 +106,7 @@ struct RunResult {
 struct RunOptions {
   bool record = true;            // keep the time series
   bool stop_on_arrival = true;   // end the run settle_time after arrival
+  Layers layers = Layers::kFull; // IVPF/VPF runs: which firmware layers (RRT* runs open loop)
 };
 
 // A joint-space path (RRT*'s output), executed open loop by execute_path().
