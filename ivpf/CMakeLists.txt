@@ -14,7 +14,8 @@ add_library(ivpf STATIC
   src/repulsive_field.cpp
   src/tangential.cpp
   src/damped_least_squares.cpp
-  src/controller.cpp)
+  src/controller.cpp
+  src/qp.cpp)
 add_library(ivpf::ivpf ALIAS ivpf)
 target_include_directories(ivpf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ivpf PUBLIC ivpf::kinematics ivpf::geometry)

@@ -1,0 +1,352 @@
+// Dual active-set QP of Goldfarb & Idnani (1983), written from the paper's algorithm
+// (section 3, "the basic algorithm", and section 4, the J = L^-T Q, R factorisation updated by
+// Givens rotations). Internally every row is normalised and turned round into the paper's
+// form n_i^T x >= e_i, with n_i = -c_i / |c_i|, e_i = -b_i / |c_i|, so that the slack
+// s_i(x) = n_i^T x - e_i is the Euclidean distance of x to the i-th half-space (negative when
+// violated) and the multipliers u_i of the normalised rows relate to the caller's by
+// lambda_i = u_i / |c_i|.
+#include "ivpf/qp.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace ivpf::qp {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Plane rotation [c s; -s c] that maps (a, b) to (h, 0), h = hypot(a, b) >= 0.
+struct Givens {
+  double c = 1.0;
+  double s = 0.0;
+};
+
+Givens givens(double a, double b) noexcept {
+  const double h = std::hypot(a, b);
+  return Givens{a / h, b / h};
+}
+
+// Columns j and k of J, (J_j, J_k) <- (c J_j + s J_k, -s J_j + c J_k).
+void rotate_columns(Mat& m, int j, int k, const Givens& g) noexcept {
+  for (int i = 0; i < kN; ++i) {
+    const double mj = m(i, j);
+    const double mk = m(i, k);
+    m(i, j) = g.c * mj + g.s * mk;
+    m(i, k) = -g.s * mj + g.c * mk;
+  }
+}
+
+double objective_at(const Problem& p, const Vec& x) noexcept {
+  return 0.5 * x.dot(p.G * x) + p.a.dot(x);
+}
+
+void finish(const Problem& p, const Workspace& w, int q, Status s, Result& r) noexcept {
+  r.status = s;
+  r.active_count = q;
+  for (int k = 0; k < q; ++k) {
+    const int i = w.active[static_cast<std::size_t>(k)];
+    r.active[static_cast<std::size_t>(k)] = i;
+    const double norm = w.norm[static_cast<std::size_t>(i)];
+    const double u = w.u[static_cast<std::size_t>(k)];
+    r.lambda[static_cast<std::size_t>(i)] = (norm > 0.0 && u > 0.0) ? u / norm : 0.0;
+  }
+  r.objective = objective_at(p, r.x);
+}
+
+// Cholesky factor of the lower triangle of G, with the pivot test of kPositiveDefiniteTol.
+bool cholesky(const Mat& G, Mat& L) noexcept {
+  L.setZero();
+  const double dmax = G.diagonal().maxCoeff();
+  if (!(dmax > 0.0)) {
+    return false;
+  }
+  for (int j = 0; j < kN; ++j) {
+    double s = G(j, j);
+    for (int k = 0; k < j; ++k) {
+      s -= L(j, k) * L(j, k);
+    }
+    if (!(s > kPositiveDefiniteTol * dmax) || !std::isfinite(s)) {
+      return false;
+    }
+    L(j, j) = std::sqrt(s);
+    for (int i = j + 1; i < kN; ++i) {
+      double t = G(i, j);
+      for (int k = 0; k < j; ++k) {
+        t -= L(i, k) * L(j, k);
+      }
+      L(i, j) = t / L(j, j);
+    }
+  }
+  return L.allFinite();
+}
+
+// Adds n_p, whose d = J^T n_p is in w.d, as active constraint number q: rotations in the
+// columns q..kN-1 of J zero d below position q (J+ = J Q^T), then d's
+// first q+1 entries are R's new column.
+void add_constraint(Workspace& w, int q) noexcept {
+  for (int j = kN - 1; j > q; --j) {
+    if (w.d[j] == 0.0) {
+      continue;
+    }
+    const Givens g = givens(w.d[j - 1], w.d[j]);
+    w.d[j - 1] = g.c * w.d[j - 1] + g.s * w.d[j];
+    w.d[j] = 0.0;
+    rotate_columns(w.J, j - 1, j, g);
+  }
+  for (int k = 0; k <= q; ++k) {
+    w.R(k, q) = w.d[k];
+  }
+}
+
+// Drops active constraint number k of q: R loses column k and turns upper Hessenberg in the
+// columns k..q-2; rotations of rows (j, j+1) restore it, and the same rotations of J's columns
+// (j, j+1) keep J^T N_A = [R; 0]. The multipliers (the pending one at q included) and the
+// index list shift down by one.
+void drop_constraint(Workspace& w, int k, int q) noexcept {
+  for (int j = k; j < q - 1; ++j) {
+    for (int i = 0; i <= j + 1; ++i) {
+      w.R(i, j) = w.R(i, j + 1);
+    }
+  }
+  for (int i = 0; i < kN; ++i) {
+    w.R(i, q - 1) = 0.0;
+  }
+  for (int j = k; j < q - 1; ++j) {
+    const double b = w.R(j + 1, j);
+    if (b != 0.0) {
+      const Givens g = givens(w.R(j, j), b);
+      for (int l = j; l < q - 1; ++l) {
+        const double rj = w.R(j, l);
+        const double rk = w.R(j + 1, l);
+        w.R(j, l) = g.c * rj + g.s * rk;
+        w.R(j + 1, l) = -g.s * rj + g.c * rk;
+      }
+      w.R(j + 1, j) = 0.0;
+      rotate_columns(w.J, j, j + 1, g);
+    }
+  }
+  for (int j = k; j < q - 1; ++j) {
+    w.active[static_cast<std::size_t>(j)] = w.active[static_cast<std::size_t>(j + 1)];
+  }
+  w.active[static_cast<std::size_t>(q - 1)] = -1;
+  for (int j = k; j < q; ++j) {
+    w.u[static_cast<std::size_t>(j)] = w.u[static_cast<std::size_t>(j + 1)];
+  }
+  w.u[static_cast<std::size_t>(q)] = 0.0;
+}
+
+}  // namespace
+
+bool Problem::add(const Vec& ci, double bi) noexcept {
+  if (m < 0 || m >= kMaxConstraints) {
+    return false;
+  }
+  c[static_cast<std::size_t>(m)] = ci;
+  b[static_cast<std::size_t>(m)] = bi;
+  ++m;
+  return true;
+}
+
+const char* to_string(Status s) noexcept {
+  switch (s) {
+    case Status::kOptimal:
+      return "optimal";
+    case Status::kInfeasible:
+      return "infeasible";
+    case Status::kMaxIterations:
+      return "max_iterations";
+    case Status::kInvalidInput:
+      return "invalid_input";
+  }
+  return "unknown";
+}
+
+Status solve(const Problem& p, Workspace& w, Result& r, int max_iterations) noexcept {
+  r.x.setZero();
+  r.status = Status::kInvalidInput;
+  r.iterations = 0;
+  r.active_count = 0;
+  r.active.fill(-1);
+  r.lambda.fill(0.0);
+  r.objective = 0.0;
+  r.violated = -1;
+
+  // --- input checks ---------------------------------------------------------------------------
+  if (max_iterations < 0 || p.m < 0 || p.m > kMaxConstraints) {
+    return r.status;
+  }
+  if (!p.G.allFinite() || !p.a.allFinite()) {
+    return r.status;
+  }
+  for (int i = 0; i < p.m; ++i) {
+    if (!p.c[static_cast<std::size_t>(i)].allFinite() || !std::isfinite(p.b[static_cast<std::size_t>(i)])) {
+      return r.status;
+    }
+  }
+  const double gmax = p.G.cwiseAbs().maxCoeff();
+  if (!(gmax > 0.0) || (p.G - p.G.transpose()).cwiseAbs().maxCoeff() > kSymmetryTol * gmax) {
+    return r.status;
+  }
+  if (!cholesky(p.G, w.L)) {
+    return r.status;
+  }
+
+  // --- step 0: unconstrained minimiser, J = L^-T, empty active set ----------------------------
+  w.J = w.L.transpose().triangularView<Eigen::Upper>().solve(Mat::Identity());
+  w.x0 = -(w.J * (w.J.transpose() * p.a));
+  if (!w.J.allFinite() || !w.x0.allFinite()) {
+    return r.status;  // G^-1 or the unconstrained minimiser overflows
+  }
+  w.R.setZero();
+  w.u.fill(0.0);
+  w.active.fill(-1);
+  r.x = w.x0;
+
+  // Normalised rows. A zero row (or one so small against b_i that b_i / |c_i| overflows) is
+  // always satisfied when b_i >= 0 and ignored, and makes the problem infeasible when b_i < 0.
+  int zero_row_infeasible = -1;
+  for (int i = 0; i < p.m; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    w.is_active[ui] = 0;
+    w.norm[ui] = 0.0;
+    const Vec& ci = p.c[ui];
+    const double bi = p.b[ui];
+    const double mx = ci.cwiseAbs().maxCoeff();
+    if (mx > 0.0) {
+      const Vec cs = ci / mx;  // scaled first: |c_i| neither under- nor overflows
+      const double ns = cs.norm();
+      const double e = -(bi / mx) / ns;
+      if (std::isfinite(e)) {
+        w.n[ui] = -cs / ns;
+        w.e[ui] = e;
+        w.norm[ui] = mx * ns;
+        continue;
+      }
+    }
+    if (bi < 0.0 && zero_row_infeasible < 0) {
+      zero_row_infeasible = i;
+    }
+  }
+  if (zero_row_infeasible >= 0) {
+    r.violated = zero_row_infeasible;
+    finish(p, w, 0, Status::kInfeasible, r);
+    return r.status;
+  }
+
+  const double x0_norm = w.x0.norm();
+  Vec& x = r.x;
+  int q = 0;
+  int iterations = 0;
+  Status status = Status::kOptimal;
+
+  for (;;) {
+    // --- step 1: the most violated constraint (normalised slack) -----------------------------
+    const double x_norm = x.norm();
+    int pick = -1;
+    double s_pick = 0.0;
+    for (int i = 0; i < p.m; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      if (w.is_active[ui] != 0 || w.norm[ui] == 0.0) {
+        continue;
+      }
+      const double s = w.n[ui].dot(x) - w.e[ui];
+      const double tol = kFeasibilityTol * (std::abs(w.e[ui]) + x_norm + x0_norm);
+      if (s < -tol && s < s_pick) {
+        s_pick = s;
+        pick = i;
+      }
+    }
+    if (pick < 0) {
+      break;  // optimal
+    }
+    const auto up = static_cast<std::size_t>(pick);
+    const Vec& np = w.n[up];
+    w.u[static_cast<std::size_t>(q)] = 0.0;
+
+    // --- step 2: move towards satisfying constraint `pick`, dropping blocking ones ------------
+    bool added = false;
+    while (!added) {
+      if (iterations >= max_iterations) {
+        status = Status::kMaxIterations;
+        break;
+      }
+      ++iterations;
+
+      w.d.noalias() = w.J.transpose() * np;
+      const double dd = w.d.squaredNorm();  // n^T G^-1 n > 0
+      double d2 = 0.0;
+      w.z.setZero();
+      for (int k = q; k < kN; ++k) {
+        d2 += w.d[k] * w.d[k];
+        w.z += w.d[k] * w.J.col(k);
+      }
+      // r = R^-1 d_1 (back substitution), and the largest |r_k| for the sign test below.
+      double rmax = 0.0;
+      for (int k = q - 1; k >= 0; --k) {
+        double t = w.d[k];
+        for (int l = k + 1; l < q; ++l) {
+          t -= w.R(k, l) * w.r[l];
+        }
+        w.r[k] = t / w.R(k, k);
+        rmax = std::max(rmax, std::abs(w.r[k]));
+      }
+      // Partial step length t1: the first active multiplier to reach zero.
+      double t1 = kInf;
+      int drop = -1;
+      for (int k = 0; k < q; ++k) {
+        if (w.r[k] > kDependenceTol * rmax) {
+          const double t = w.u[static_cast<std::size_t>(k)] / w.r[k];
+          if (t < t1) {
+            t1 = t;
+            drop = k;
+          }
+        }
+      }
+      // Full step length t2: the step that makes constraint `pick` active (none if n_p is
+      // dependent on the active normals: z = 0 to rounding).
+      const bool dependent = d2 <= kDependenceTol * kDependenceTol * dd;
+      double t2 = kInf;
+      if (!dependent) {
+        const double s = np.dot(x) - w.e[up];
+        t2 = std::max(0.0, -s / d2);
+      }
+      if (t1 == kInf && t2 == kInf) {
+        status = Status::kInfeasible;
+        r.violated = pick;
+        break;
+      }
+      const double t = std::min(t1, t2);
+      if (!dependent) {
+        x += t * w.z;
+      }
+      for (int k = 0; k < q; ++k) {
+        auto& uk = w.u[static_cast<std::size_t>(k)];
+        uk = std::max(0.0, uk - t * w.r[k]);
+      }
+      w.u[static_cast<std::size_t>(q)] += t;
+      if (t2 <= t1) {
+        add_constraint(w, q);  // full step
+        w.active[static_cast<std::size_t>(q)] = pick;
+        w.is_active[up] = 1;
+        ++q;
+        added = true;
+      } else {
+        w.u[static_cast<std::size_t>(drop)] = 0.0;  // partial step
+        w.is_active[static_cast<std::size_t>(w.active[static_cast<std::size_t>(drop)])] = 0;
+        drop_constraint(w, drop, q);
+        --q;
+      }
+    }
+    if (!added) {
+      break;
+    }
+  }
+
+  r.iterations = iterations;
+  finish(p, w, q, status, r);
+  return r.status;
+}
+
+}  // namespace ivpf::qp
