@@ -26,13 +26,14 @@ target_link_libraries(sim_can PUBLIC sim_plant ivpf::can_protocol PRIVATE yaml-c
 ivpf_strict(sim_can)
 
 # The in-process simulator: scenarios, plant, planners (IVPF, VPF, informed RRT*), metrics.
-set(SIM_CORE_SOURCES src/scenario.cpp src/simulation.cpp)
+set(SIM_CORE_SOURCES src/scenario.cpp src/simulation.cpp src/run_recorder.cpp src/sitl.cpp)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/rrt_planner.cpp)
   list(APPEND SIM_CORE_SOURCES src/rrt_planner.cpp)
 endif()
 add_library(sim_core STATIC ${SIM_CORE_SOURCES})
 target_include_directories(sim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(sim_core SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
-target_link_libraries(sim_core PUBLIC ivpf::ivpf sim_plant PRIVATE yaml-cpp ${OMPL_LIBRARIES})
+target_include_directories(sim_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(sim_core PUBLIC ivpf::ivpf sim_plant PRIVATE firmware_core yaml-cpp ${OMPL_LIBRARIES})
 ivpf_strict(sim_core)
 include(${CMAKE_CURRENT_SOURCE_DIR}/experiments.cmake)

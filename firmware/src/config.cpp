@@ -163,6 +163,33 @@ bool parse_envelope(const YAML::Node& node, const std::string& file, Config& c, 
   return true;
 }
 
+bool parse_safety(const YAML::Node& node, const std::string& file, Config& c, std::string& error) {
+  ivpf::SafetyParameters& sp = c.safety;
+  for (const auto& kv : node) {
+    const std::string k = kv.first.as<std::string>();
+    const YAML::Node& v = kv.second;
+    const std::string key = "safety." + k;
+    bool ok = true;
+    if (k == "enabled") ok = get_bool(v, file, key, sp.enabled, error);
+    else if (k == "influence_distance") ok = get_double(v, file, key, sp.influence_distance, error);
+    else if (k == "gain") ok = get_double(v, file, key, sp.gain, error);
+    else if (k == "margin") ok = get_double(v, file, key, sp.margin, error);
+    else if (k == "reaction_time_s") ok = get_double(v, file, key, sp.reaction_time_s, error);
+    else if (k == "point_decel") ok = get_double(v, file, key, sp.point_decel, error);
+    else if (k == "joint_accel") ok = get_double(v, file, key, sp.joint_accel, error);
+    else if (k == "brake_decel") ok = get_double(v, file, key, sp.brake_decel, error);
+    else if (k == "angular_length") ok = get_double(v, file, key, sp.angular_length, error);
+    else if (k == "joint_weight") ok = get_double(v, file, key, sp.joint_weight, error);
+    else if (k == "max_iterations") ok = get_int(v, file, key, sp.max_iterations, error);
+    else {
+      error = where(file, kv.first, key) + ": unknown key";
+      return false;
+    }
+    if (!ok) return false;
+  }
+  return true;
+}
+
 bool parse_ivpf(const YAML::Node& node, const std::string& file, Config& c, std::string& error) {
   // parameter_set first, so overrides apply on top of it whatever their order in the file.
   if (node["parameter_set"]) {
@@ -347,6 +374,8 @@ bool parse_config(const std::string& yaml_text, const std::string& file, Config&
         ok = v.IsMap() ? parse_ivpf(v, file, c, error) : (error = where(file, v, k) + ": expected a mapping", false);
       } else if (k == "watchdog") {
         ok = v.IsMap() ? parse_watchdog(v, file, c, error) : (error = where(file, v, k) + ": expected a mapping", false);
+      } else if (k == "safety") {
+        ok = v.IsMap() ? parse_safety(v, file, c, error) : (error = where(file, v, k) + ": expected a mapping", false);
       } else if (k == "envelope") {
         ok = v.IsMap() ? parse_envelope(v, file, c, error) : (error = where(file, v, k) + ": expected a mapping", false);
       } else if (k == "telemetry") {
@@ -421,6 +450,7 @@ const char* validate(const Config& c) noexcept {
   if (!(e.z_d >= 0.0)) return "envelope.z_d: must be >= 0";
   if (!(e.z_r >= 0.0)) return "envelope.z_r: must be >= 0";
   if (c.telemetry.every < 1) return "telemetry.every: must be >= 1";
+  if (const char* p = ivpf::validate(c.safety)) return p;
   if (const char* p = ivpf::validate(c.params)) return p;
   return nullptr;
 }

@@ -238,13 +238,44 @@ void ControlCycle::run(std::uint64_t now_us) noexcept {
     return;
   }
   if (out_.status == ivpf::StepStatus::kDistanceFailure) ++counters_.distance_failures;
-  const EnvelopeResult env = monitor_.evaluate(cfg_.envelope, data_, in_, out_, out_.qdot);
+  // The safety layer: the nearest command that keeps every pair able to stop (docs/safety.md).
+  kinematics::JointVector qdot = out_.qdot;
+  if (cfg_.safety.enabled) {
+    kinematics::JointVector previous;
+    for (int j = 0; j < hal::kJoints; ++j) previous[j] = cmd_.velocity_rad_s[static_cast<std::size_t>(j)];
+    safety_result_ = safety_.filter(cfg_.safety, model_, data_, in_, out_.qdot, previous, 1.0 / cfg_.rate_hz, qdot);
+    record_.safety_constraints = static_cast<std::uint8_t>(safety_result_.pairs > 255 ? 255 : safety_result_.pairs);
+    switch (safety_result_.outcome) {
+      case ivpf::SafetyOutcome::kPassed:
+        break;
+      case ivpf::SafetyOutcome::kProjected:
+        record_.safety = kSafetyActive;
+        break;
+      case ivpf::SafetyOutcome::kAccelRelaxed:
+        record_.safety = kSafetyActive | kSafetyAccelRelaxed;
+        ++counters_.safety_relaxed_cycles;
+        break;
+      case ivpf::SafetyOutcome::kStop:
+        record_.safety = kSafetyActive | kSafetyStop;
+        ++counters_.safety_stop_cycles;
+        break;
+      case ivpf::SafetyOutcome::kSolverFailure:
+        record_.safety = kSafetyActive | kSafetySolverFailure;
+        ++counters_.safety_solver_failures;
+        break;
+    }
+    if (record_.safety != 0) ++counters_.safety_active_cycles;
+  } else {
+    safety_result_ = ivpf::SafetyResult{};
+  }
+  // The separation monitor, last line: scales what the layers above let through.
+  const EnvelopeResult env = monitor_.evaluate(cfg_.envelope, data_, in_, out_, qdot);
   if (env.scale < 1.0) {
     ++counters_.envelope_limited_cycles;
     if (env.scale < counters_.min_envelope_scale) counters_.min_envelope_scale = env.scale;
   }
   for (int j = 0; j < hal::kJoints; ++j) {
-    const double v = out_.qdot[j] * env.scale;
+    const double v = qdot[j] * env.scale;
     cmd_.velocity_rad_s[static_cast<std::size_t>(j)] = std::isfinite(v) ? v : 0.0;
     record_.qdot_ivpf[static_cast<std::size_t>(j)] = out_.qdot[j];
   }

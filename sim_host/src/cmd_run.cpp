@@ -19,6 +19,7 @@ struct RunCliOptions {
   std::string parameters;            // tuned | table1: replaces the scenario's parameter set
   std::vector<std::string> sets;     // name=value overrides, applied last
   bool json = false;
+  std::string layers = "full";       // field | firmware | full
 };
 
 void print_metrics(const RunResult& r, double tolerance) {
@@ -46,6 +47,24 @@ void print_metrics(const RunResult& r, double tolerance) {
   std::printf("  path length        %.4f m\n", m.path_length_m);
   std::printf("  peak joint speed   %.4f rad/s\n", m.peak_joint_speed);
   std::printf("  jerk cost          %.4g rad^2/s^5\n", m.jerk_cost);
+  if (r.planner != Planner::kRrt) {
+    const LayerCounts& lc = m.layer_counts;
+    std::printf("  layers             %s", to_string(m.layers));
+    if (m.layers != Layers::kField) {
+      std::printf(": %d cycles; limited by the field's limits %d, safety layer %d (stops %d), monitor %d",
+                  lc.cycles, lc.limits, lc.safety_active, lc.safety_stop, lc.monitor_limited);
+      if (lc.monitor_limited > 0) std::printf(" (min scale %.3f)", lc.min_monitor_scale);
+      if (lc.faults > 0) std::printf("; %d fault(s), first: %s", lc.faults, lc.first_fault.c_str());
+    }
+    std::printf("\n");
+  }
+  std::printf("  contacts           %zu (static %d, arm approaching > %.0f cm/s %d, arm stopped or retreating %d)\n",
+              m.contacts.size(), m.contacts_static, kContactApproachThreshold * 100.0, m.contacts_approaching,
+              m.contacts_stopped);
+  for (const Contact& c : m.contacts) {
+    std::printf("    t %.3f s  %-10s link %d  %s  approach %+.4f m/s  depth %.4f m\n", c.t, c.obstacle.c_str(), c.link,
+                c.obstacle_static ? "static" : "moving", c.approach_speed_m_s, c.depth_m);
+  }
   if (!m.note.empty()) {
     std::printf("  note               %s\n", m.note.c_str());
   }
@@ -92,6 +111,10 @@ int run_cmd(const RunCliOptions& o) {
   }
   RunOptions opt;
   opt.record = !o.out.empty();
+  if (!parse_layers(o.layers, opt.layers)) {
+    std::fprintf(stderr, "ivpf-sim run: unknown --layers '%s' (field, firmware or full)\n", o.layers.c_str());
+    return kExitUsage;
+  }
   const RunResult r = run(s, planner, opt);
   if (!o.out.empty()) {
     std::error_code ec;
@@ -133,6 +156,11 @@ void add_run_command(CLI::App& app, int& exit_code) {
                   "Override one controller parameter, NAME=VALUE (repeatable; names as in the scenario "
                   "files' planner.overrides, e.g. --set k=1e-8 --set rho_01=0.12)");
   cmd->add_flag("--json", opts->json, "Print the metrics as one JSON object");
+  cmd->add_option("--layers", opts->layers,
+                  "What commands the arm (IVPF and VPF): full = the firmware's cycle with the safety layer "
+                  "(default), firmware = the firmware's cycle without the safety layer, field = ivpf::step "
+                  "alone (the paper's method, no firmware)")
+      ->check(CLI::IsMember({"field", "firmware", "full"}));
   cmd->callback([opts, &exit_code]() { exit_code = run_cmd(*opts); });
 }
 

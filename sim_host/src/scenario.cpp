@@ -341,12 +341,20 @@ void parse_root(const Reader& rd, const YAML::Node& root, Scenario& s) {
   }
 
   if (const YAML::Node sim = root["simulation"]) {
-    rd.only_keys(sim, "simulation", {"duration", "control_rate", "plant_rate", "max_accel", "settle_time"});
+    rd.only_keys(sim, "simulation", {"duration", "control_rate", "plant_rate", "max_accel", "settle_time",
+                                           "sensor_rate", "sensor_latency"});
     if (sim["duration"]) s.duration = rd.positive(sim["duration"], "simulation.duration");
     if (sim["control_rate"]) s.control_rate = rd.positive(sim["control_rate"], "simulation.control_rate");
     if (sim["plant_rate"]) s.plant_rate = rd.positive(sim["plant_rate"], "simulation.plant_rate");
     if (sim["max_accel"]) s.max_accel = rd.positive(sim["max_accel"], "simulation.max_accel");
     if (sim["settle_time"]) s.settle_time = rd.number(sim["settle_time"], "simulation.settle_time");
+    if (sim["sensor_rate"]) s.sensor_rate = rd.positive(sim["sensor_rate"], "simulation.sensor_rate");
+    if (sim["sensor_latency"]) {
+      s.sensor_latency = rd.number(sim["sensor_latency"], "simulation.sensor_latency");
+      if (!(s.sensor_latency >= 0.0 && s.sensor_latency <= 1.0)) {
+        rd.fail(sim["sensor_latency"], "simulation.sensor_latency", "must be in [0, 1] s");
+      }
+    }
     const double ratio = s.plant_rate / s.control_rate;
     if (ratio < 1.0 || std::abs(ratio - std::round(ratio)) > 1e-9) {
       rd.fail(sim, "simulation.plant_rate", "must be an integer multiple of control_rate");

@@ -9,6 +9,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "run_recorder.hpp"
 #include "sim/joint_plant.hpp"
 
 namespace sim {
@@ -67,162 +68,19 @@ bool parse_layers(const std::string& s, Layers& out) noexcept {
 
 double arm_obstacle_distance(const Scenario& s, const kinematics::Model& robot, const JointVector& q,
                              double t, std::vector<double>* per_obstacle) {
-  ivpf::Model model;
-  model.robot = robot;
-  ivpf::Data data;
-  kinematics::forward_kinematics(robot, q, data.kin);
-  ivpf::update_link_bodies(model, data);
-  double best = std::numeric_limits<double>::infinity();
+  std::vector<ObstacleProximity> per;
+  const double best = arm_obstacle_proximity(s, robot, q, t, per);
   if (per_obstacle != nullptr) {
-    per_obstacle->assign(s.obstacles.size(), std::numeric_limits<double>::infinity());
-  }
-  for (std::size_t j = 0; j < s.obstacles.size(); ++j) {
-    const ivpf::geometry::Shape shape = obstacle_shape_at(s.obstacles[j], t);
-    double dj = std::numeric_limits<double>::infinity();
-    for (int b = 0; b < robot.num_bodies; ++b) {
-      const ivpf::geometry::DistanceResult d =
-          ivpf::geometry::distance(data.bodies[static_cast<std::size_t>(b)], shape);
-      dj = std::min(dj, d.distance);
-    }
-    if (per_obstacle != nullptr) {
-      (*per_obstacle)[j] = dj;
-    }
-    best = std::min(best, dj);
+    per_obstacle->clear();
+    for (const ObstacleProximity& p : per) per_obstacle->push_back(p.distance);
   }
   return best;
 }
 
-namespace {
-
-// Shared bookkeeping of a run: plant, metrics, series.
-class Runner {
- public:
-  Runner(const Scenario& s, const RunOptions& opt, Planner planner)
-      : s_(s), opt_(opt), robot_(kinematics::j2n6s200(s.hand)) {
-    result_.scenario = s.name;
-    result_.planner = planner;
-    const auto limits = j2n6s200_plant_limits(s.max_accel);
-    for (int i = 0; i < kinematics::kDof; ++i) {
-      plant_[static_cast<std::size_t>(i)] = JointPlant(limits[static_cast<std::size_t>(i)], s.start_q[i]);
-    }
-    ia_ = find_obstacle(s, s.obstacle_a);
-    ib_ = find_obstacle(s, s.obstacle_b);
-    result_.metrics.min_d1_m = std::numeric_limits<double>::infinity();
-    result_.metrics.min_d2_m = std::numeric_limits<double>::infinity();
-    result_.metrics.min_distance_m = std::numeric_limits<double>::infinity();
-    dt_ = 1.0 / s.control_rate;
-    substeps_ = static_cast<int>(std::lround(s.plant_rate / s.control_rate));
-  }
-
-  [[nodiscard]] double dt() const { return dt_; }
-  [[nodiscard]] const kinematics::Model& robot() const { return robot_; }
-  [[nodiscard]] int cycles() const { return static_cast<int>(std::floor(s_.duration * s_.control_rate)); }
-
-  JointVector q() const {
-    JointVector q;
-    for (int i = 0; i < kinematics::kDof; ++i) q[i] = plant_[static_cast<std::size_t>(i)].position();
-    return q;
-  }
-  JointVector v() const {
-    JointVector v;
-    for (int i = 0; i < kinematics::kDof; ++i) v[i] = plant_[static_cast<std::size_t>(i)].velocity();
-    return v;
-  }
-
-  // Records cycle k at time t with the command about to be applied; returns false when the run
-  // should end (arrived and settled).
-  bool record(double t, const JointVector& qdot, Sample extra) {
-    const JointVector q_now = q();
-    kinematics::forward_kinematics(robot_, q_now, kin_);
-    const Vec3 ee = kinematics::tool_pose(kin_).translation();
-    std::vector<double>& per = per_obstacle_;
-    const double dmin = arm_obstacle_distance(s_, robot_, q_now, t, &per);
-    Metrics& m = result_.metrics;
-    const double d0 = (s_.target.position - ee).norm();
-    const double d1 = ia_ >= 0 ? per[static_cast<std::size_t>(ia_)] : std::numeric_limits<double>::infinity();
-    const double d2 = ib_ >= 0 ? per[static_cast<std::size_t>(ib_)] : std::numeric_limits<double>::infinity();
-    m.min_d1_m = std::min(m.min_d1_m, d1);
-    m.min_d2_m = std::min(m.min_d2_m, d2);
-    m.min_distance_m = std::min(m.min_distance_m, dmin);
-    if (dmin <= 0.0 && !m.collision) {
-      m.collision = true;
-      m.collision_time_s = t;
-      for (std::size_t j = 0; j < per.size(); ++j) {
-        if (per[j] <= 0.0) {
-          m.collision_with = s_.obstacles[j].name;
-          break;
-        }
-      }
-    }
-    if (have_prev_) {
-      m.path_length_m += (ee - prev_ee_).norm();
-    }
-    const JointVector vel = v();
-    m.peak_joint_speed = std::max(m.peak_joint_speed, vel.cwiseAbs().maxCoeff());
-    // Jerk from the second difference of the drives' velocity at the control rate.
-    if (nvel_ >= 2) {
-      const JointVector jerk = (vel - 2.0 * vel1_ + vel2_) / (dt_ * dt_);
-      m.jerk_cost += jerk.squaredNorm() * dt_;
-    }
-    vel2_ = vel1_;
-    vel1_ = vel;
-    ++nvel_;
-    prev_ee_ = ee;
-    have_prev_ = true;
-    m.final_d0_m = d0;
-    if (!m.arrived && d0 < s_.tolerance) {
-      m.arrived = true;
-      m.time_s = t;
-    }
-    if (opt_.record) {
-      extra.t = t;
-      extra.q = q_now;
-      extra.qdot = qdot;
-      extra.ee = ee;
-      extra.d0 = d0;
-      extra.d1 = d1;
-      extra.d2 = d2;
-      extra.d_min = dmin;
-      result_.series.push_back(extra);
-    }
-    return !(opt_.stop_on_arrival && m.arrived && t >= m.time_s + s_.settle_time);
-  }
-
-  void apply(const JointVector& qdot) {
-    const double h = dt_ / substeps_;
-    for (int k = 0; k < substeps_; ++k) {
-      for (int i = 0; i < kinematics::kDof; ++i) {
-        plant_[static_cast<std::size_t>(i)].step(qdot[i], h);
-      }
-    }
-  }
-
-  RunResult take() { return std::move(result_); }
-  Metrics& metrics() { return result_.metrics; }
-
- private:
-  const Scenario& s_;
-  RunOptions opt_;
-  kinematics::Model robot_;
-  kinematics::Data kin_;
-  std::array<JointPlant, kinematics::kDof> plant_{};
-  int ia_ = -1;
-  int ib_ = -1;
-  double dt_ = 0.004;
-  int substeps_ = 1;
-  RunResult result_;
-  std::vector<double> per_obstacle_;
-  Vec3 prev_ee_ = Vec3::Zero();
-  bool have_prev_ = false;
-  JointVector vel1_ = JointVector::Zero();
-  JointVector vel2_ = JointVector::Zero();
-  int nvel_ = 0;
-};
-
-}  // namespace
-
-RunResult run_controller(const Scenario& s, Planner planner, const RunOptions& opt) {
-  Runner runner(s, opt, planner);
+RunResult run_field(const Scenario& s, Planner planner, const RunOptions& opt) {
+  RunOptions field = opt;
+  field.layers = Layers::kField;
+  RunRecorder runner(s, field, planner);
   ivpf::Model model;
   const char* err = nullptr;
   const ivpf::Parameters& params = planner == Planner::kVpf ? s.vpf_params : s.params;
@@ -262,8 +120,12 @@ RunResult run_controller(const Scenario& s, Planner planner, const RunOptions& o
   return runner.take();
 }
 
+RunResult run_controller(const Scenario& s, Planner planner, const RunOptions& opt) {
+  return opt.layers == Layers::kField ? run_field(s, planner, opt) : run_firmware(s, planner, opt);
+}
+
 RunResult execute_path(const Scenario& s, const JointPath& path, const RunOptions& opt) {
-  Runner runner(s, opt, Planner::kRrt);
+  RunRecorder runner(s, opt, Planner::kRrt);
   if (path.waypoints.empty()) {
     RunResult r = runner.take();
     r.metrics.note = "empty path";

@@ -7,6 +7,7 @@
 
 #include "ivpf/fields.hpp"
 #include "ivpf/parameters.hpp"
+#include "ivpf/safety_filter.hpp"
 #include "kinematics/model.hpp"
 
 namespace firmware {
@@ -64,6 +65,7 @@ struct Config {
   kinematics::HandModel hand = kinematics::HandModel::kFine;
   ivpf::Parameters params = ivpf::tuned();
   WatchdogConfig watchdog;
+  ivpf::SafetyParameters safety;  // the safety layer under the field (docs/safety.md)
   EnvelopeConfig envelope;
   TelemetryConfig telemetry;
 };

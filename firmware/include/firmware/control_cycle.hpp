@@ -2,8 +2,8 @@
 // firmware::ControlCycle: the firmware's cycle logic over the hal interfaces. Time comes in as an
 // argument (the cycle's SYNC time), so every watchdog and fault reaction is tested with hal's
 // in-memory bus and feed without sleeping. One call per cycle: read feedback and obstacles, run
-// the watchdogs, build the step input (tracks extrapolated), ivpf::step, the separation monitor,
-// write the command. No heap, no exceptions, no I/O (docs/firmware.md).
+// the watchdogs, build the step input (tracks extrapolated), ivpf::step (the field), the safety
+// layer (ivpf::SafetyFilter), the separation monitor, write the command. No heap, no exceptions, no I/O (docs/firmware.md).
 #include <array>
 #include <cstdint>
 
@@ -67,6 +67,10 @@ struct CycleCounters {
   std::uint64_t running_cycles = 0;
   std::uint64_t overruns = 0;
   std::uint64_t stale_obstacle_cycles = 0;   // cycles with at least one stale track
+  std::uint64_t safety_active_cycles = 0;    // cycles the safety layer changed the field's command
+  std::uint64_t safety_relaxed_cycles = 0;   // ... solved without the acceleration limits
+  std::uint64_t safety_stop_cycles = 0;      // ... found no safe command: controlled stop
+  std::uint64_t safety_solver_failures = 0;  // ... the QP failed: controlled stop
   std::uint64_t envelope_limited_cycles = 0; // cycles the separation monitor scaled down
   double min_envelope_scale = 1.0;
   std::uint64_t distance_failures = 0;       // steps reporting kDistanceFailure
@@ -97,6 +101,7 @@ class ControlCycle {
   [[nodiscard]] const CycleCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] const CycleRecord& record() const noexcept { return record_; }
   [[nodiscard]] const ivpf::StepOutput& step_output() const noexcept { return out_; }
+  [[nodiscard]] const ivpf::SafetyResult& safety_result() const noexcept { return safety_result_; }
   [[nodiscard]] bool arrived() const noexcept { return arrived_; }
   [[nodiscard]] double arrival_time_s() const noexcept { return arrival_s_; }
   [[nodiscard]] double control_time_s() const noexcept { return record_.t_s; }
@@ -134,11 +139,13 @@ class ControlCycle {
   std::array<std::uint16_t, hal::kJoints> emcy_baseline_{};
 
   ObstacleTracker tracker_;
+  ivpf::SafetyFilter safety_;
   SeparationMonitor monitor_;
   ivpf::Data data_;
   ivpf::StepInput in_;
   ivpf::StepOutput out_;
   hal::JointCommand cmd_{};
+  ivpf::SafetyResult safety_result_{};
   CycleRecord record_{};
   FaultEvent last_fault_{};
   CycleCounters counters_{};

@@ -12,6 +12,14 @@
 
 namespace firmware {
 
+// Bits of CycleRecord::safety (docs/safety.md).
+enum SafetyFlag : std::uint8_t {
+  kSafetyActive = 1U << 0,        // the safety layer changed the field's command
+  kSafetyAccelRelaxed = 1U << 1,  // no command met the acceleration limits: solved without them
+  kSafetyStop = 1U << 2,          // no safe command existed: controlled stop at the braking limit
+  kSafetySolverFailure = 1U << 3, // the QP solver failed (iterations, bad input): controlled stop
+};
+
 struct CycleRecord {
   std::uint64_t cycle = 0;
   std::uint64_t t_us = 0;          // cycle start (the deadline it woke for), monotonic
@@ -29,6 +37,8 @@ struct CycleRecord {
   std::uint8_t obstacles = 0;
   std::uint8_t stale = 0;
   std::uint8_t step_status = 0;
+  std::uint8_t safety = 0;             // bits of SafetyFlag: what the safety layer did
+  std::uint8_t safety_constraints = 0; // link-obstacle pairs the safety layer constrained
   // Timing, filled by the executive (0 in unit tests).
   std::int32_t wake_late_us = 0;       // actual wake-up minus the deadline
   std::int32_t feedback_us = 0;        // SYNC to the last TPDO of this cycle (-1: not all came)

@@ -114,8 +114,11 @@ struct JointPath {
   std::vector<kinematics::JointVector> waypoints;
 };
 
-// Runs the scenario closed-loop with the IVPF or VPF controller.
+// Runs the scenario closed-loop with the IVPF or VPF controller, through opt.layers: run_field
+// (ivpf::step alone) or run_firmware (firmware::ControlCycle in process, software in the loop).
 RunResult run_controller(const Scenario& s, Planner planner, const RunOptions& opt);
+RunResult run_field(const Scenario& s, Planner planner, const RunOptions& opt);
+RunResult run_firmware(const Scenario& s, Planner planner, const RunOptions& opt);
 
 // Executes a joint path open loop: each segment at the largest speed the joint speed limits
 // allow (the slowest joint sets the pace), obstacles moving as in the scenario.

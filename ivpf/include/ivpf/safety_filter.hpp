@@ -1,0 +1,93 @@
+#pragma once
+// ivpf::SafetyFilter: the safety layer under the potential field (docs/safety.md). It can only make
+// the field's command safer. Every cycle it projects the field's joint velocities onto the set
+// of commands that keep every link-obstacle pair able to stop before contact:
+//
+//   minimise   (qdot - qdot_field)^T W (qdot - qdot_field)
+//   subject to n_i^T J_i(O_i) qdot - n_i^T v_obs,i <= xi (d_i - d_s) / (d_in - d_s)   for every
+//              (body, obstacle) pair with d_i < d_in      (velocity damper, Faverjon & Tournassoud)
+//              joint position, speed and acceleration limits (boxes on qdot)
+//
+// n_i: unit normal from the arm's closest point O_i towards the obstacle; d_i the pair's signed
+// distance; d_in the influence distance; d_s the stopping distance; xi the damper's gain (the
+// approach speed allowed at d_in); W = J_v^T J_v + l^2 J_w^T J_w + mu I weighs the deviation as
+// the tool's twist would (J the tool Jacobian). Solved by ivpf::qp (dual active set), fixed size,
+// bounded iterations, no heap. When the limits leave no command, it is solved again without the
+// acceleration limits (the drives ramp anyway); when even that set is empty, the layer brings the
+// arm to a controlled stop: each joint's previous command ramped to zero at the braking limit.
+#include <array>
+#include <cstdint>
+
+#include "ivpf/controller.hpp"
+#include "ivpf/qp.hpp"
+
+namespace ivpf {
+
+struct SafetyParameters {
+  bool enabled = true;
+  double influence_distance = 0.15;  // d_in [m]: pairs closer than this are constrained
+  double gain = 0.10;                // xi [m/s]: approach speed allowed at d_in
+  double margin = 0.005;             // [m]: obstacle and arm position uncertainty
+  double reaction_time_s = 0.012;    // T_r: cycle + bus + drive latency (3 periods at 250 Hz)
+  double point_decel = 1.0;          // a_s [m/s^2]: braking of the arm's closest point
+  // d_s = margin + xi T_r + xi^2 / (2 a_s): a pair at d_s approaching at the largest speed the
+  // dampers allow can still be stopped before contact (stopping_distance()).
+  double joint_accel = 4.0;          // [rad/s^2] the drives' acceleration limit (0: none)
+  double brake_decel = 4.0;          // [rad/s^2] joint deceleration of the controlled stop
+  double angular_length = 0.10;      // l [m] in W
+  double joint_weight = 0.01;        // mu [m^2] in W
+  int max_iterations = 256;          // QP iteration bound
+};
+
+// d_s of the parameters (see SafetyParameters).
+double stopping_distance(const SafetyParameters& p) noexcept;
+// nullptr when usable, else what is wrong (naming the field as the config files spell it).
+const char* validate(const SafetyParameters& p) noexcept;
+
+enum class SafetyOutcome : std::uint8_t {
+  kPassed = 0,     // the field's command was already safe
+  kProjected,      // the command was changed to the nearest safe one
+  kAccelRelaxed,   // ... found only without the acceleration limits
+  kStop,           // no safe command: controlled stop
+  kSolverFailure,  // the solver failed (iteration bound, bad numbers): controlled stop
+};
+const char* to_string(SafetyOutcome o) noexcept;
+
+struct SafetyResult {
+  SafetyOutcome outcome = SafetyOutcome::kPassed;
+  int pairs = 0;             // (body, obstacle) pairs constrained
+  int active = 0;            // constraints active at the solution
+  int iterations = 0;
+  double min_slack = 0.0;    // smallest b_i - c_i^T qdot over the pair rows (m/s), after filtering
+  int limiting_obstacle = -1;  // index into StepInput::obstacles of the most active pair (-1: none)
+};
+
+class SafetyFilter {
+ public:
+  // Filters `nominal` (the field's command) into `qdot`. data.kin and data.bodies must hold the
+  // configuration in.q (ivpf::step leaves them there); `previous` is the command sent last cycle
+  // (the acceleration limits and the controlled stop start from it); dt the cycle period [s].
+  SafetyResult filter(const SafetyParameters& sp, const Model& model, const Data& data, const StepInput& in,
+                      const kinematics::JointVector& nominal, const kinematics::JointVector& previous, double dt,
+                      kinematics::JointVector& qdot) noexcept;
+
+ private:
+  struct Pair {
+    double distance = 0.0;
+    int body = 0;
+    int obstacle = 0;
+    Vec3 point = Vec3::Zero();
+    Vec3 normal = Vec3::UnitX();
+  };
+  static constexpr int kMaxPairs = kinematics::kMaxBodies * kMaxObstacles;
+  static constexpr int kBoxRows = 2 * kinematics::kDof;
+  static constexpr int kMaxPairRows = qp::kMaxConstraints - kBoxRows;
+
+  std::array<Pair, kMaxPairs> pairs_{};
+  kinematics::Jacobian jac_ = kinematics::Jacobian::Zero();
+  qp::Problem problem_;
+  qp::Workspace work_;
+  qp::Result result_;
+};
+
+}  // namespace ivpf

@@ -1,0 +1,221 @@
+// The safety layer under the potential field (see safety_filter.hpp and docs/safety.md).
+#include "ivpf/safety_filter.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <utility>
+
+namespace ivpf {
+
+using kinematics::JointVector;
+
+double stopping_distance(const SafetyParameters& p) noexcept {
+  return p.margin + p.gain * p.reaction_time_s + p.gain * p.gain / (2.0 * p.point_decel);
+}
+
+const char* validate(const SafetyParameters& p) noexcept {
+  if (!(p.influence_distance > 0.0 && p.influence_distance <= 1.0)) return "safety.influence_distance: must be in (0, 1] m";
+  if (!(p.gain > 0.0 && p.gain <= 2.0)) return "safety.gain: must be in (0, 2] m/s";
+  if (!(p.margin >= 0.0)) return "safety.margin: must be >= 0";
+  if (!(p.reaction_time_s >= 0.0 && p.reaction_time_s <= 1.0)) return "safety.reaction_time_s: must be in [0, 1] s";
+  if (!(p.point_decel > 0.0)) return "safety.point_decel: must be > 0";
+  if (!(p.joint_accel >= 0.0)) return "safety.joint_accel: must be >= 0 (0: no acceleration limits)";
+  if (!(p.brake_decel > 0.0)) return "safety.brake_decel: must be > 0";
+  if (!(p.angular_length >= 0.0)) return "safety.angular_length: must be >= 0";
+  if (!(p.joint_weight > 0.0)) return "safety.joint_weight: must be > 0 (keeps W positive definite)";
+  if (p.max_iterations < 1 || p.max_iterations > 10000) return "safety.max_iterations: must be in [1, 10000]";
+  if (!(stopping_distance(p) < p.influence_distance)) {
+    return "safety: stopping distance (margin + gain * reaction_time_s + gain^2 / (2 point_decel)) must be below influence_distance";
+  }
+  return nullptr;
+}
+
+const char* to_string(SafetyOutcome o) noexcept {
+  switch (o) {
+    case SafetyOutcome::kPassed:
+      return "passed";
+    case SafetyOutcome::kProjected:
+      return "projected";
+    case SafetyOutcome::kAccelRelaxed:
+      return "projected without acceleration limits";
+    case SafetyOutcome::kStop:
+      return "controlled stop (no safe command)";
+    case SafetyOutcome::kSolverFailure:
+      return "controlled stop (solver failure)";
+  }
+  return "?";
+}
+
+namespace {
+
+// The controlled stop: each joint's previous command ramped towards zero at the braking limit.
+void brake(const SafetyParameters& sp, const JointVector& previous, double dt, JointVector& qdot) noexcept {
+  const double step = sp.brake_decel * dt;
+  for (int j = 0; j < kinematics::kDof; ++j) {
+    const double v = std::isfinite(previous[j]) ? previous[j] : 0.0;
+    qdot[j] = v > step ? v - step : (v < -step ? v + step : 0.0);
+  }
+}
+
+}  // namespace
+
+// NOLINTNEXTLINE(bugprone-exception-escape): fixed-size Eigen and variant reads only.
+SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model, const Data& data,
+                                  const StepInput& in, const JointVector& nominal, const JointVector& previous,
+                                  double dt, JointVector& qdot) noexcept {
+  SafetyResult r;
+  r.min_slack = std::numeric_limits<double>::infinity();
+  if (!nominal.allFinite() || !(dt > 0.0)) {
+    brake(sp, previous, dt > 0.0 ? dt : 0.0, qdot);
+    r.outcome = SafetyOutcome::kSolverFailure;
+    return r;
+  }
+  const Parameters& p = model.params;
+  const double d_in = sp.influence_distance;
+  const double d_s = stopping_distance(sp);
+
+  // Pairs within the influence distance: bounding spheres first, exact distances for the rest.
+  int np = 0;
+  const int nobs = std::clamp(in.num_obstacles, 0, kMaxObstacles);
+  for (int j = 0; j < nobs; ++j) {
+    const Obstacle& ob = in.obstacles[static_cast<std::size_t>(j)];
+    const Bound ob_bound = bound_of(ob.shape);
+    for (int b = 0; b < model.robot.num_bodies; ++b) {
+      const Bound& bb = data.body_bounds[static_cast<std::size_t>(b)];
+      if ((bb.center - ob_bound.center).norm() - bb.radius - ob_bound.radius >= d_in) continue;
+      const geometry::DistanceResult d = geometry::distance(data.bodies[static_cast<std::size_t>(b)], ob.shape);
+      if (d.status == geometry::DistanceStatus::kInvalidInput || d.status == geometry::DistanceStatus::kDegenerateInput ||
+          !std::isfinite(d.distance) || !d.normal.allFinite()) {
+        continue;  // the field reports the broken obstacle (StepStatus::kDistanceFailure)
+      }
+      if (d.distance >= d_in) continue;
+      Pair& pr = pairs_[static_cast<std::size_t>(np++)];
+      pr.distance = d.distance;
+      pr.body = b;
+      pr.obstacle = j;
+      pr.point = d.point_a;
+      pr.normal = d.normal;
+    }
+  }
+  // More pairs than rows: keep the closest.
+  if (np > kMaxPairRows) {
+    std::nth_element(pairs_.begin(), pairs_.begin() + kMaxPairRows, pairs_.begin() + np,
+                     [](const Pair& a, const Pair& b) { return a.distance < b.distance; });
+    np = kMaxPairRows;
+  }
+  r.pairs = np;
+
+  // W = J_v^T J_v + l^2 J_w^T J_w + mu I; the objective 1/2 x^T W x - (W qdot_field)^T x.
+  const kinematics::Jacobian& jt = data.jac_tool;
+  qp::Mat w = jt.topRows<3>().transpose() * jt.topRows<3>();
+  w.noalias() += (sp.angular_length * sp.angular_length) * (jt.bottomRows<3>().transpose() * jt.bottomRows<3>());
+  w.diagonal().array() += sp.joint_weight;
+  problem_.G = w;
+  problem_.a = -(w * nominal);
+  problem_.m = 0;
+  for (int i = 0; i < np; ++i) {
+    const Pair& pr = pairs_[static_cast<std::size_t>(i)];
+    const int link = model.robot.bodies[static_cast<std::size_t>(pr.body)].link;
+    kinematics::point_jacobian(data.kin, link, pr.point, jac_);
+    const qp::Vec row = jac_.topRows<3>().transpose() * pr.normal;
+    const Vec3& v_obs = in.obstacles[static_cast<std::size_t>(pr.obstacle)].velocity;
+    const double rhs = sp.gain * (pr.distance - d_s) / (d_in - d_s) + pr.normal.dot(v_obs);
+    problem_.add(row, rhs);
+  }
+  // Joint boxes: speed limits, position limits (as the field's: approach speed to a limit at
+  // most limit_gain times what is left), acceleration limits from the previous command.
+  std::array<double, kinematics::kDof> lo{};
+  std::array<double, kinematics::kDof> hi{};
+  bool accel_fits = true;
+  for (int j = 0; j < kinematics::kDof; ++j) {
+    const kinematics::JointLimit& lim = model.robot.limits[static_cast<std::size_t>(j)];
+    double vmax = p.speed_scale * lim.max_speed;
+    if (p.max_joint_speed > 0.0) vmax = std::min(vmax, p.max_joint_speed);
+    double l = -vmax;
+    double h = vmax;
+    if (!lim.continuous) {
+      h = std::min(h, p.limit_gain * std::max(0.0, lim.upper - p.joint_margin - in.q[j]));
+      l = std::max(l, -p.limit_gain * std::max(0.0, in.q[j] - (lim.lower + p.joint_margin)));
+    }
+    lo[static_cast<std::size_t>(j)] = l;
+    hi[static_cast<std::size_t>(j)] = h;
+    if (sp.joint_accel > 0.0) {
+      const double prev = std::isfinite(previous[j]) ? previous[j] : 0.0;
+      const double la = std::max(l, prev - sp.joint_accel * dt);
+      const double ha = std::min(h, prev + sp.joint_accel * dt);
+      if (la > ha) accel_fits = false;
+    }
+  }
+  const int pair_rows = problem_.m;
+  auto add_boxes = [&](bool with_accel) {
+    problem_.m = pair_rows;
+    for (int j = 0; j < kinematics::kDof; ++j) {
+      double l = lo[static_cast<std::size_t>(j)];
+      double h = hi[static_cast<std::size_t>(j)];
+      if (with_accel) {
+        const double prev = std::isfinite(previous[j]) ? previous[j] : 0.0;
+        l = std::max(l, prev - sp.joint_accel * dt);
+        h = std::min(h, prev + sp.joint_accel * dt);
+      }
+      qp::Vec e = qp::Vec::Zero();
+      e[j] = 1.0;
+      problem_.add(e, h);
+      problem_.add(-e, -l);
+    }
+  };
+
+  // The field's command already inside every constraint: passed unchanged (the paper's
+  // behaviour wherever the layer is inactive).
+  auto slack_of = [&](const JointVector& x) {
+    double s = std::numeric_limits<double>::infinity();
+    int arg = -1;
+    for (int i = 0; i < pair_rows; ++i) {
+      const double si = problem_.b[static_cast<std::size_t>(i)] - problem_.c[static_cast<std::size_t>(i)].dot(x);
+      if (si < s) {
+        s = si;
+        arg = i;
+      }
+    }
+    return std::pair<double, int>{s, arg};
+  };
+
+  bool with_accel = sp.joint_accel > 0.0 && accel_fits;
+  add_boxes(with_accel);
+  bool inside = true;
+  for (int i = 0; i < problem_.m; ++i) {
+    if (problem_.c[static_cast<std::size_t>(i)].dot(nominal) > problem_.b[static_cast<std::size_t>(i)]) {
+      inside = false;
+      break;
+    }
+  }
+  if (inside) {
+    qdot = nominal;
+    const auto [s, arg] = slack_of(qdot);
+    r.min_slack = s;
+    r.limiting_obstacle = arg >= 0 ? pairs_[static_cast<std::size_t>(arg)].obstacle : -1;
+    return r;
+  }
+  qp::Status st = qp::solve(problem_, work_, result_, sp.max_iterations);
+  r.outcome = with_accel ? SafetyOutcome::kProjected : SafetyOutcome::kAccelRelaxed;
+  if (st == qp::Status::kInfeasible && with_accel) {
+    with_accel = false;
+    add_boxes(false);
+    st = qp::solve(problem_, work_, result_, sp.max_iterations);
+    r.outcome = SafetyOutcome::kAccelRelaxed;
+  }
+  r.iterations = result_.iterations;
+  r.active = result_.active_count;
+  if (st != qp::Status::kOptimal || !result_.x.allFinite()) {
+    r.outcome = st == qp::Status::kInfeasible ? SafetyOutcome::kStop : SafetyOutcome::kSolverFailure;
+    brake(sp, previous, dt, qdot);
+  } else {
+    qdot = result_.x;
+  }
+  const auto [s, arg] = slack_of(qdot);
+  r.min_slack = s;
+  r.limiting_obstacle = arg >= 0 ? pairs_[static_cast<std::size_t>(arg)].obstacle : -1;
+  return r;
+}
+
+}  // namespace ivpf
