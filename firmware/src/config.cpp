@@ -164,28 +164,22 @@ bool parse_envelope(const YAML::Node& node, const std::string& file, Config& c, 
 }
 
 bool parse_safety(const YAML::Node& node, const std::string& file, Config& c, std::string& error) {
-  ivpf::SafetyParameters& sp = c.safety;
   for (const auto& kv : node) {
     const std::string k = kv.first.as<std::string>();
     const YAML::Node& v = kv.second;
     const std::string key = "safety." + k;
-    bool ok = true;
-    if (k == "enabled") ok = get_bool(v, file, key, sp.enabled, error);
-    else if (k == "influence_distance") ok = get_double(v, file, key, sp.influence_distance, error);
-    else if (k == "gain") ok = get_double(v, file, key, sp.gain, error);
-    else if (k == "margin") ok = get_double(v, file, key, sp.margin, error);
-    else if (k == "reaction_time_s") ok = get_double(v, file, key, sp.reaction_time_s, error);
-    else if (k == "point_decel") ok = get_double(v, file, key, sp.point_decel, error);
-    else if (k == "joint_accel") ok = get_double(v, file, key, sp.joint_accel, error);
-    else if (k == "brake_decel") ok = get_double(v, file, key, sp.brake_decel, error);
-    else if (k == "angular_length") ok = get_double(v, file, key, sp.angular_length, error);
-    else if (k == "joint_weight") ok = get_double(v, file, key, sp.joint_weight, error);
-    else if (k == "max_iterations") ok = get_int(v, file, key, sp.max_iterations, error);
-    else {
+    double value = 0.0;
+    if (k == "enabled") {
+      bool on = true;
+      if (!get_bool(v, file, key, on, error)) return false;
+      value = on ? 1.0 : 0.0;
+    } else if (!get_double(v, file, key, value, error)) {
+      return false;
+    }
+    if (!ivpf::set_safety_parameter(c.safety, k.c_str(), value)) {
       error = where(file, kv.first, key) + ": unknown key";
       return false;
     }
-    if (!ok) return false;
   }
   return true;
 }

@@ -4,20 +4,57 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string_view>
 #include <utility>
 
 namespace ivpf {
 
 using kinematics::JointVector;
 
-double stopping_distance(const SafetyParameters& p) noexcept {
-  return p.margin + p.gain * p.reaction_time_s + p.gain * p.gain / (2.0 * p.point_decel);
+namespace {
+constexpr const char* kSafetyNames[] = {"enabled",        "influence_distance", "gain",           "stopping_distance",
+                                        "reaction_time_s", "point_decel",        "joint_accel",    "brake_decel",
+                                        "angular_length",  "joint_weight",       "max_iterations", nullptr};
+}  // namespace
+
+const char* const* safety_parameter_names() noexcept { return kSafetyNames; }
+
+bool set_safety_parameter(SafetyParameters& p, const char* name, double value) noexcept {
+  if (name == nullptr || !std::isfinite(value)) return false;
+  const std::string_view n(name);
+  if (n == "enabled") {
+    p.enabled = value != 0.0;
+  } else if (n == "influence_distance") {
+    p.influence_distance = value;
+  } else if (n == "gain") {
+    p.gain = value;
+  } else if (n == "stopping_distance") {
+    p.stopping_distance = value;
+  } else if (n == "reaction_time_s") {
+    p.reaction_time_s = value;
+  } else if (n == "point_decel") {
+    p.point_decel = value;
+  } else if (n == "joint_accel") {
+    p.joint_accel = value;
+  } else if (n == "brake_decel") {
+    p.brake_decel = value;
+  } else if (n == "angular_length") {
+    p.angular_length = value;
+  } else if (n == "joint_weight") {
+    p.joint_weight = value;
+  } else if (n == "max_iterations") {
+    if (!(std::abs(value) < 1e6)) return false;
+    p.max_iterations = static_cast<int>(std::lround(value));
+  } else {
+    return false;
+  }
+  return true;
 }
 
 const char* validate(const SafetyParameters& p) noexcept {
   if (!(p.influence_distance > 0.0 && p.influence_distance <= 1.0)) return "safety.influence_distance: must be in (0, 1] m";
   if (!(p.gain > 0.0 && p.gain <= 2.0)) return "safety.gain: must be in (0, 2] m/s";
-  if (!(p.margin >= 0.0)) return "safety.margin: must be >= 0";
+  if (!(p.stopping_distance >= 0.0)) return "safety.stopping_distance: must be >= 0";
   if (!(p.reaction_time_s >= 0.0 && p.reaction_time_s <= 1.0)) return "safety.reaction_time_s: must be in [0, 1] s";
   if (!(p.point_decel > 0.0)) return "safety.point_decel: must be > 0";
   if (!(p.joint_accel >= 0.0)) return "safety.joint_accel: must be >= 0 (0: no acceleration limits)";
@@ -25,8 +62,15 @@ const char* validate(const SafetyParameters& p) noexcept {
   if (!(p.angular_length >= 0.0)) return "safety.angular_length: must be >= 0";
   if (!(p.joint_weight > 0.0)) return "safety.joint_weight: must be > 0 (keeps W positive definite)";
   if (p.max_iterations < 1 || p.max_iterations > 10000) return "safety.max_iterations: must be in [1, 10000]";
-  if (!(stopping_distance(p) < p.influence_distance)) {
-    return "safety: stopping distance (margin + gain * reaction_time_s + gain^2 / (2 point_decel)) must be below influence_distance";
+  const double span = p.influence_distance - p.stopping_distance;
+  if (!(span > 0.0)) return "safety.stopping_distance: must be below influence_distance";
+  if (span < p.gain * p.reaction_time_s + p.gain * p.gain / (2.0 * p.point_decel)) {
+    return "safety: influence_distance - stopping_distance must cover the stop from the damper's speed "
+           "(gain * reaction_time_s + gain^2 / (2 point_decel))";
+  }
+  if (p.gain * p.gain / span > p.point_decel) {
+    return "safety: following the damper would need more than point_decel (gain^2 / (influence_distance - "
+           "stopping_distance) > point_decel)";
   }
   return nullptr;
 }
@@ -73,7 +117,7 @@ SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model
   }
   const Parameters& p = model.params;
   const double d_in = sp.influence_distance;
-  const double d_s = stopping_distance(sp);
+  const double d_s = sp.stopping_distance;
 
   // Pairs within the influence distance: bounding spheres first, exact distances for the rest.
   int np = 0;

@@ -94,14 +94,17 @@ int run_cmd(const RunCliOptions& o) {
       return kExitUsage;
     }
     const std::string name = kv.substr(0, eq);
-    if (!set_parameter(s.params, name, v)) {
+    if (!set_scenario_parameter(s, name, v)) {
       std::fprintf(stderr, "ivpf-sim run: --set: unknown parameter '%s'\n", name.c_str());
       return kExitUsage;
     }
-    set_parameter(s.vpf_params, name, v);
   }
   if (const char* bad = ivpf::validate(s.params)) {
     std::fprintf(stderr, "ivpf-sim run: invalid parameters: %s\n", bad);
+    return kExitUsage;
+  }
+  if (const char* bad = ivpf::validate(s.safety)) {
+    std::fprintf(stderr, "ivpf-sim run: invalid safety parameters: %s\n", bad);
     return kExitUsage;
   }
   Planner planner{};

@@ -262,8 +262,19 @@ void parse_root(const Reader& rd, const YAML::Node& root, Scenario& s) {
     rd.fail(root, "scenario", "expected a mapping at the top level");
   }
   rd.only_keys(root, "", {"name", "description", "robot", "target", "obstacles", "metrics",
-                          "simulation", "planner"});
+                          "simulation", "planner", "safety"});
   s.name = rd.text(root["name"], "name");
+  if (const YAML::Node sf = root["safety"]) {
+    if (!sf.IsMap()) rd.fail(sf, "safety", "expected a mapping of safety-layer parameter names to values");
+    for (const auto& kv : sf) {
+      const std::string key = kv.first.as<std::string>();
+      const std::string f = "safety." + key;
+      if (!ivpf::set_safety_parameter(s.safety, key.c_str(), rd.number(kv.second, f))) {
+        rd.fail(kv.first, f, "unknown safety-layer parameter");
+      }
+    }
+    if (const char* bad = ivpf::validate(s.safety)) rd.fail(sf, "safety", bad);
+  }
   if (root["description"]) {
     s.description = rd.text(root["description"], "description");
   }
@@ -485,6 +496,16 @@ bool set_parameter(ivpf::Parameters& p, const std::string& name, double value) n
     return true;
   }
   return name != "max_joint_speed" && ivpf::set_parameter(p, name.c_str(), value);
+}
+
+bool set_scenario_parameter(Scenario& s, const std::string& name, double value) noexcept {
+  constexpr const char* kPrefix = "safety.";
+  if (name.rfind(kPrefix, 0) == 0) {
+    return ivpf::set_safety_parameter(s.safety, name.c_str() + 7, value);
+  }
+  if (!set_parameter(s.params, name, value)) return false;
+  set_parameter(s.vpf_params, name, value);
+  return true;
 }
 
 int find_obstacle(const Scenario& s, const std::string& name) noexcept {

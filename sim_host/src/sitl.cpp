@@ -80,6 +80,7 @@ firmware::Config firmware_config(const Scenario& s, Planner planner, Layers laye
   c.target = s.target;
   c.hand = s.hand;
   c.params = planner == Planner::kVpf ? s.vpf_params : s.params;
+  c.safety = s.safety;
   c.safety.enabled = layers == Layers::kFull;
   return c;
 }

@@ -26,12 +26,13 @@ namespace ivpf {
 struct SafetyParameters {
   bool enabled = true;
   double influence_distance = 0.15;  // d_in [m]: pairs closer than this are constrained
-  double gain = 0.10;                // xi [m/s]: approach speed allowed at d_in
-  double margin = 0.005;             // [m]: obstacle and arm position uncertainty
+  double stopping_distance = 0.005;  // d_s [m]: where the allowed approach speed reaches zero
+  double gain = 0.30;                // xi [m/s]: approach speed allowed at d_in
   double reaction_time_s = 0.012;    // T_r: cycle + bus + drive latency (3 periods at 250 Hz)
   double point_decel = 1.0;          // a_s [m/s^2]: braking of the arm's closest point
-  // d_s = margin + xi T_r + xi^2 / (2 a_s): a pair at d_s approaching at the largest speed the
-  // dampers allow can still be stopped before contact (stopping_distance()).
+  // validate() requires d_in - d_s >= xi T_r + xi^2 / (2 a_s) and xi^2 / (d_in - d_s) <= a_s:
+  // a pair obeying its damper anywhere in [d_s, d_in] can be stopped before it comes closer
+  // than d_s, and following the damper never asks for more than a_s (docs/safety.md).
   double joint_accel = 4.0;          // [rad/s^2] the drives' acceleration limit (0: none)
   double brake_decel = 4.0;          // [rad/s^2] joint deceleration of the controlled stop
   double angular_length = 0.10;      // l [m] in W
@@ -39,8 +40,13 @@ struct SafetyParameters {
   int max_iterations = 256;          // QP iteration bound
 };
 
-// d_s of the parameters (see SafetyParameters).
-double stopping_distance(const SafetyParameters& p) noexcept;
+// The one table of the safety layer's parameter names (as config and scenario files spell them,
+// without the "safety." prefix): sets `name` to `value` (flags: 0 or 1; max_iterations rounded).
+// Returns false for an unknown name or a non-finite value.
+bool set_safety_parameter(SafetyParameters& p, const char* name, double value) noexcept;
+// The names set_safety_parameter() takes, nullptr-terminated.
+const char* const* safety_parameter_names() noexcept;
+
 // nullptr when usable, else what is wrong (naming the field as the config files spell it).
 const char* validate(const SafetyParameters& p) noexcept;
 

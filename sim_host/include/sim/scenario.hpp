@@ -6,6 +6,7 @@
 
 #include "ivpf/controller.hpp"
 #include "ivpf/parameters.hpp"
+#include "ivpf/safety_filter.hpp"
 #include "kinematics/model.hpp"
 
 namespace sim {
@@ -67,6 +68,9 @@ struct Scenario {
   std::string parameter_set = "tuned";
   ivpf::Parameters params;     // IVPF parameters after overrides
   ivpf::Parameters vpf_params; // VPF baseline parameters after overrides
+  // The firmware's safety layer in the software-in-the-loop runs (the file's `safety:` mapping;
+  // enabled is decided by RunOptions::layers).
+  ivpf::SafetyParameters safety;
 
   // Informed RRT* (OMPL).
   double rrt_time = 1.0;        // planning time limit (s)
@@ -89,6 +93,10 @@ Vec3 obstacle_velocity_at(const ScenarioObstacle& o, double t) noexcept;
 // Sets the numeric controller parameter called `name` (the names of the scenario files'
 // planner.overrides, e.g. "k", "rho_01", "max_joint_speed_deg"). False for an unknown name.
 bool set_parameter(ivpf::Parameters& p, const std::string& name, double value) noexcept;
+
+// Sets a parameter of the scenario's controller by the name --set and the files use: "safety.X"
+// for the safety layer, anything else as set_parameter() (IVPF and, where it applies, VPF).
+bool set_scenario_parameter(Scenario& s, const std::string& name, double value) noexcept;
 
 // Index of the obstacle called `name`, or -1.
 int find_obstacle(const Scenario& s, const std::string& name) noexcept;

@@ -1,0 +1,368 @@
+// The safety layer (ivpf::SafetyFilter, docs/safety.md): its constraints hold, it leaves a safe
+// command alone, it brakes when nothing is safe, it allocates nothing, and -- the property the
+// layer exists for -- on random static scenes with random nominal commands, integrated at the
+// plant rate under the drives' acceleration limits, no distance ever falls to zero.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <numbers>
+
+#include "alloc_counter.hpp"
+#include "ivpf/controller.hpp"
+#include "ivpf/safety_filter.hpp"
+
+// CppUTest last: its leak-detector macros redefine new.
+#include <CppUTest/TestHarness.h>
+
+using ivpf::Vec3;
+using kinematics::JointVector;
+namespace geo = ivpf::geometry;
+
+namespace {
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+JointVector home() {
+  JointVector q;
+  q << 275 * kDeg, 167.5 * kDeg, 57 * kDeg, 240 * kDeg, 82.5 * kDeg, 75 * kDeg;
+  return q;
+}
+
+// splitmix64: the same numbers everywhere.
+class Rng {
+ public:
+  explicit Rng(std::uint64_t s) : s_(s) {}
+  std::uint64_t next() {
+    std::uint64_t z = (s_ += 0x9E3779B97F4A7C15ULL);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    return z ^ (z >> 31);
+  }
+  double uniform(double lo, double hi) { return lo + (hi - lo) * (static_cast<double>(next() >> 11) * 0x1.0p-53); }
+  Vec3 unit() {
+    const double z = uniform(-1.0, 1.0);
+    const double phi = uniform(0.0, 2.0 * std::numbers::pi);
+    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+    return {r * std::cos(phi), r * std::sin(phi), z};
+  }
+
+ private:
+  std::uint64_t s_;
+};
+
+struct Rig {
+  ivpf::Model model;
+  ivpf::Data data;
+  ivpf::StepInput in;
+  ivpf::SafetyFilter filter;
+  ivpf::SafetyParameters sp;
+
+  Rig() {
+    const char* err = nullptr;
+    CHECK_TEXT(ivpf::make_model(kinematics::j2n6s200(), ivpf::tuned(), model, &err), err != nullptr ? err : "");
+    in.q = home();
+    in.target.position = Vec3(0.45, 0.0, 0.4);
+  }
+  // Kinematics, link bodies and the tool Jacobian at in.q (what ivpf::step leaves in data).
+  void kinematics_at(const JointVector& q) {
+    in.q = q;
+    kinematics::forward_kinematics(model.robot, q, data.kin);
+    ivpf::update_link_bodies(model, data);
+    kinematics::tool_jacobian(data.kin, data.jac_tool);
+  }
+  // Smallest distance from the arm's bodies to any obstacle.
+  [[nodiscard]] double min_distance() const {
+    double best = 1e9;
+    for (int j = 0; j < in.num_obstacles; ++j) {
+      for (int b = 0; b < model.robot.num_bodies; ++b) {
+        best = std::min(best, geo::distance(data.bodies[static_cast<std::size_t>(b)],
+                                            in.obstacles[static_cast<std::size_t>(j)].shape)
+                                  .distance);
+      }
+    }
+    return best;
+  }
+  // The largest violation of any velocity damper by qdot, checked independently of the filter.
+  [[nodiscard]] double worst_damper_violation(const JointVector& qdot) const {
+    double worst = -1e9;
+    kinematics::Jacobian jac;
+    for (int j = 0; j < in.num_obstacles; ++j) {
+      const ivpf::Obstacle& ob = in.obstacles[static_cast<std::size_t>(j)];
+      for (int b = 0; b < model.robot.num_bodies; ++b) {
+        const geo::DistanceResult d = geo::distance(data.bodies[static_cast<std::size_t>(b)], ob.shape);
+        if (d.distance >= sp.influence_distance) continue;
+        kinematics::point_jacobian(data.kin, model.robot.bodies[static_cast<std::size_t>(b)].link, d.point_a, jac);
+        const double approach = d.normal.dot(jac.topRows<3>() * qdot) - d.normal.dot(ob.velocity);
+        const double allowed = sp.gain * (d.distance - sp.stopping_distance) /
+                               (sp.influence_distance - sp.stopping_distance);
+        worst = std::max(worst, approach - allowed);
+      }
+    }
+    return worst;
+  }
+};
+
+JointVector speed_limits(const ivpf::Model& m) {
+  JointVector v;
+  for (int j = 0; j < kinematics::kDof; ++j) {
+    double vmax = m.params.speed_scale * m.robot.limits[static_cast<std::size_t>(j)].max_speed;
+    if (m.params.max_joint_speed > 0.0) vmax = std::min(vmax, m.params.max_joint_speed);
+    v[j] = vmax;
+  }
+  return v;
+}
+
+}  // namespace
+
+TEST_GROUP(SafetyFilter){};
+
+TEST(SafetyFilter, GivenNoObstacleInRange_ThenTheFieldsCommandPassesUnchanged) {
+  Rig rig;
+  rig.sp.joint_accel = 0.0;
+  rig.kinematics_at(home());
+  rig.in.num_obstacles = 1;
+  rig.in.obstacles[0].shape = geo::Sphere{Vec3(1.2, 1.2, 1.2), 0.05};
+  JointVector nominal;
+  nominal << 0.1, -0.2, 0.15, 0.05, -0.1, 0.2;
+  JointVector out = JointVector::Zero();
+  const ivpf::SafetyResult r = rig.filter.filter(rig.sp, rig.model, rig.data, rig.in, nominal, nominal, 0.004, out);
+  CHECK(r.outcome == ivpf::SafetyOutcome::kPassed);
+  LONGS_EQUAL(0, r.pairs);
+  CHECK((out - nominal).cwiseAbs().maxCoeff() == 0.0);
+}
+
+TEST(SafetyFilter, GivenAnObstacleAheadOfTheTool_WhenTheFieldDrivesAtIt_ThenEveryDamperHolds) {
+  Rig rig;
+  rig.sp.joint_accel = 0.0;
+  rig.kinematics_at(home());
+  const Vec3 ee = kinematics::tool_pose(rig.data.kin).translation();
+  // A command that moves the tool along +x at 0.2 m/s, and a sphere 6 cm ahead of the tool.
+  kinematics::Twist twist;
+  twist << 0.2, 0.0, 0.0, 0.0, 0.0, 0.0;
+  const JointVector nominal = rig.data.jac_tool.colPivHouseholderQr().solve(twist);
+  rig.in.num_obstacles = 1;
+  rig.in.obstacles[0].shape = geo::Sphere{ee + Vec3(0.10, 0.0, 0.0), 0.04};
+  CHECK(rig.worst_damper_violation(nominal) > 0.05);  // the field's command breaks a damper
+  JointVector out = JointVector::Zero();
+  const ivpf::SafetyResult r = rig.filter.filter(rig.sp, rig.model, rig.data, rig.in, nominal, nominal, 0.004, out);
+  CHECK(r.outcome == ivpf::SafetyOutcome::kProjected);
+  CHECK(r.pairs >= 1);
+  CHECK(r.active >= 1);
+  CHECK(rig.worst_damper_violation(out) <= 1e-9);
+  // The projection keeps the motion that does not approach: the tool still moves, not stopped.
+  const Vec3 v_tool = rig.data.jac_tool.topRows<3>() * out;
+  CHECK(v_tool.norm() < 0.2);
+  CHECK(std::isfinite(v_tool.norm()));
+}
+
+TEST(SafetyFilter, GivenAnObstacleComingAtTheArm_ThenTheArmMustRetreatFasterThanItComes) {
+  Rig rig;
+  rig.sp.joint_accel = 0.0;
+  rig.kinematics_at(home());
+  const Vec3 ee = kinematics::tool_pose(rig.data.kin).translation();
+  rig.in.num_obstacles = 1;
+  rig.in.obstacles[0].shape = geo::Sphere{ee + Vec3(0.0, 0.0, 0.08), 0.03};
+  rig.in.obstacles[0].velocity = Vec3(0.0, 0.0, -0.05);  // coming down at 5 cm/s
+  const JointVector nominal = JointVector::Zero();        // the field would stay put
+  CHECK(rig.worst_damper_violation(nominal) > 0.0);
+  JointVector out = JointVector::Zero();
+  const ivpf::SafetyResult r = rig.filter.filter(rig.sp, rig.model, rig.data, rig.in, nominal, nominal, 0.004, out);
+  CHECK(r.outcome == ivpf::SafetyOutcome::kProjected);
+  CHECK(rig.worst_damper_violation(out) <= 1e-9);
+  const Vec3 v_tool = rig.data.jac_tool.topRows<3>() * out;
+  CHECK(v_tool.z() < -0.01);  // the tool moves away, downwards
+}
+
+TEST(SafetyFilter, GivenNoSafeCommandExists_ThenAControlledStopAtTheBrakingLimit) {
+  Rig rig;
+  rig.sp.joint_accel = 0.0;
+  rig.model.params.max_joint_speed = 0.01;  // far too slow to get out of the way
+  rig.kinematics_at(home());
+  const Vec3 ee = kinematics::tool_pose(rig.data.kin).translation();
+  rig.in.num_obstacles = 1;
+  rig.in.obstacles[0].shape = geo::Sphere{ee + Vec3(0.0, 0.0, 0.05), 0.03};
+  rig.in.obstacles[0].velocity = Vec3(0.0, 0.0, -1.0);
+  JointVector previous;
+  previous << 0.2, -0.1, 0.005, 0.0, 0.3, -0.3;
+  JointVector out = JointVector::Zero();
+  const double dt = 0.004;
+  const ivpf::SafetyResult r =
+      rig.filter.filter(rig.sp, rig.model, rig.data, rig.in, JointVector::Zero(), previous, dt, out);
+  CHECK(r.outcome == ivpf::SafetyOutcome::kStop);
+  const double step = rig.sp.brake_decel * dt;
+  for (int j = 0; j < kinematics::kDof; ++j) {
+    const double expect = std::abs(previous[j]) <= step ? 0.0 : previous[j] - std::copysign(step, previous[j]);
+    DOUBLES_EQUAL(expect, out[j], 1e-15);
+  }
+}
+
+TEST(SafetyFilter, GivenANonFiniteCommand_ThenBrakesInsteadOfPassingGarbage) {
+  Rig rig;
+  rig.kinematics_at(home());
+  JointVector nominal = JointVector::Zero();
+  nominal[2] = std::nan("");
+  JointVector previous = JointVector::Constant(0.001);
+  JointVector out = JointVector::Constant(7.0);
+  const ivpf::SafetyResult r = rig.filter.filter(rig.sp, rig.model, rig.data, rig.in, nominal, previous, 0.004, out);
+  CHECK(r.outcome == ivpf::SafetyOutcome::kSolverFailure);
+  CHECK(out.allFinite());
+  DOUBLES_EQUAL(0.0, out.cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(SafetyFilter, AccelerationLimitsHoldWhereTheyLeaveASafeCommand) {
+  Rig rig;
+  rig.kinematics_at(home());
+  rig.in.num_obstacles = 0;
+  JointVector nominal;
+  nominal << 0.5, -0.5, 0.5, -0.5, 0.5, -0.5;
+  const JointVector previous = JointVector::Zero();
+  JointVector out = JointVector::Zero();
+  const double dt = 0.004;
+  const ivpf::SafetyResult r = rig.filter.filter(rig.sp, rig.model, rig.data, rig.in, nominal, previous, dt, out);
+  CHECK(r.outcome == ivpf::SafetyOutcome::kProjected);
+  CHECK((out - previous).cwiseAbs().maxCoeff() <= rig.sp.joint_accel * dt + 1e-12);
+}
+
+// The property: 200 random static scenes (1-4 spheres, boxes or capsules near the arm), each with
+// a random nominal joint velocity redrawn every 0.4 s; the command filtered at 250 Hz and
+// integrated at 1 kHz with 4 rad/s^2 acceleration limits for 3 s. No distance may reach zero.
+// The same scenes without the filter must collide often, or the test proves nothing.
+TEST(SafetyFilter, PropertyRandomStaticScenesNeverReachContact) {
+  constexpr int kScenes = 200;
+  constexpr double kControlDt = 0.004;
+  constexpr int kSub = 4;
+  constexpr double kAccel = 4.0;
+  int contacts_filtered = 0;
+  int contacts_unfiltered = 0;
+  int active_cycles = 0;
+  int stop_cycles = 0;
+  double closest = 1e9;
+  for (int scene = 0; scene < kScenes; ++scene) {
+    for (int filtered = 0; filtered < 2; ++filtered) {
+      Rig rig;
+      Rng rng(0xC0FFEEULL + static_cast<std::uint64_t>(scene));
+      JointVector q = home();
+      for (int j = 0; j < kinematics::kDof; ++j) q[j] += rng.uniform(-0.3, 0.3);
+      rig.kinematics_at(q);
+      const int n = 1 + static_cast<int>(rng.next() % 4);
+      rig.in.num_obstacles = 0;
+      for (int k = 0; k < n; ++k) {
+        // Around a random body of the arm, 4-20 cm from its bound.
+        const int b = static_cast<int>(rng.next() % static_cast<std::uint64_t>(rig.model.robot.num_bodies));
+        const ivpf::Bound& bb = rig.data.body_bounds[static_cast<std::size_t>(b)];
+        const Vec3 c = bb.center + (bb.radius + rng.uniform(0.06, 0.22)) * rng.unit();
+        ivpf::Obstacle& o = rig.in.obstacles[static_cast<std::size_t>(rig.in.num_obstacles)];
+        const double kind = rng.uniform(0.0, 3.0);
+        if (kind < 1.0) {
+          o.shape = geo::Sphere{c, rng.uniform(0.02, 0.07)};
+        } else if (kind < 2.0) {
+          const Vec3 axis = rng.unit();
+          o.shape = geo::Capsule{c - 0.06 * axis, c + 0.06 * axis, rng.uniform(0.02, 0.05)};
+        } else {
+          const Eigen::Matrix3d rot = Eigen::Quaterniond(Eigen::AngleAxisd(rng.uniform(0.0, 3.0), rng.unit()))
+                                          .toRotationMatrix();
+          o.shape = geo::Box{c, rot, Vec3(rng.uniform(0.005, 0.1), rng.uniform(0.02, 0.1), rng.uniform(0.02, 0.1))};
+        }
+        o.id = k;
+        ++rig.in.num_obstacles;
+        if (rig.min_distance() <= 0.02) --rig.in.num_obstacles;  // never start in (near) contact
+      }
+      const JointVector vmax = speed_limits(rig.model);
+      JointVector v = JointVector::Zero();  // the drives' actual velocity
+      JointVector cmd = JointVector::Zero();
+      JointVector nominal = JointVector::Zero();
+      bool touched = false;
+      for (int cycle = 0; cycle < 750 && !touched; ++cycle) {
+        if (cycle % 100 == 0) {
+          for (int j = 0; j < kinematics::kDof; ++j) nominal[j] = rng.uniform(-1.0, 1.0) * vmax[j];
+        }
+        rig.kinematics_at(q);
+        if (filtered == 1) {
+          JointVector out;
+          const ivpf::SafetyResult r = rig.filter.filter(rig.sp, rig.model, rig.data, rig.in, nominal, cmd, kControlDt, out);
+          if (r.outcome != ivpf::SafetyOutcome::kPassed) ++active_cycles;
+          if (r.outcome == ivpf::SafetyOutcome::kStop || r.outcome == ivpf::SafetyOutcome::kSolverFailure) ++stop_cycles;
+          cmd = out;
+        } else {
+          cmd = nominal;
+        }
+        for (int s = 0; s < kSub; ++s) {
+          const double h = kControlDt / kSub;
+          for (int j = 0; j < kinematics::kDof; ++j) {
+            v[j] += std::clamp(cmd[j] - v[j], -kAccel * h, kAccel * h);
+            q[j] += v[j] * h;
+          }
+          kinematics::forward_kinematics(rig.model.robot, q, rig.data.kin);
+          ivpf::update_link_bodies(rig.model, rig.data);
+          const double d = rig.min_distance();
+          if (filtered == 1) closest = std::min(closest, d);
+          if (d <= 0.0) touched = true;
+        }
+      }
+      (filtered == 1 ? contacts_filtered : contacts_unfiltered) += touched ? 1 : 0;
+    }
+  }
+  std::printf("\n  safety property: %d/%d scenes in contact unfiltered, %d filtered; closest %.4f m; layer active "
+              "in %d cycles, stopped in %d",
+              contacts_unfiltered, kScenes, contacts_filtered, closest, active_cycles, stop_cycles);
+  CHECK(contacts_unfiltered >= kScenes / 5);  // the scenes are dangerous
+  LONGS_EQUAL(0, contacts_filtered);
+  CHECK(closest > 0.0);
+}
+
+TEST(SafetyFilter, NoAllocationWhileFiltering) {
+  Rig rig;
+  rig.kinematics_at(home());
+  rig.in.num_obstacles = ivpf::kMaxObstacles;
+  for (int j = 0; j < ivpf::kMaxObstacles; ++j) {
+    const double a = 2.0 * std::numbers::pi * j / ivpf::kMaxObstacles;
+    rig.in.obstacles[static_cast<std::size_t>(j)].shape =
+        geo::Sphere{Vec3(0.35 * std::cos(a), 0.35 * std::sin(a), 0.2 + 0.03 * j), 0.05};
+  }
+  JointVector nominal;
+  nominal << 0.3, -0.3, 0.3, -0.3, 0.3, -0.3;
+  JointVector out = JointVector::Zero();
+  JointVector prev = JointVector::Zero();
+  int pairs = 0;
+  ivpf::test::AllocScope scope;
+  for (int i = 0; i < 2000; ++i) {
+    const ivpf::SafetyResult r = rig.filter.filter(rig.sp, rig.model, rig.data, rig.in, nominal, prev, 0.004, out);
+    pairs = std::max(pairs, r.pairs);
+    prev = out;
+  }
+  const ivpf::test::AllocStats st = scope.stats();
+  CHECK(pairs > 0);
+  if (ivpf::test::alloc_counting_available()) {
+    CHECK_EQUAL(0U, st.allocations);
+  }
+}
+
+TEST_GROUP(SafetyParameters){};
+
+TEST(SafetyParameters, DefaultsAreValidAndEveryNameInTheTableSetsItsField) {
+  ivpf::SafetyParameters p;
+  CHECK(ivpf::validate(p) == nullptr);
+  int names = 0;
+  for (const char* const* n = ivpf::safety_parameter_names(); *n != nullptr; ++n) {
+    ivpf::SafetyParameters q;
+    CHECK_TEXT(ivpf::set_safety_parameter(q, *n, 0.5), *n);
+    ++names;
+  }
+  LONGS_EQUAL(11, names);
+  CHECK(ivpf::set_safety_parameter(p, "gain", 0.2));
+  DOUBLES_EQUAL(0.2, p.gain, 0.0);
+  CHECK_FALSE(ivpf::set_safety_parameter(p, "gian", 0.2));
+  CHECK_FALSE(ivpf::set_safety_parameter(p, "gain", std::nan("")));
+}
+
+TEST(SafetyParameters, ValidateNamesTheField) {
+  ivpf::SafetyParameters p;
+  p.stopping_distance = 0.2;
+  STRCMP_CONTAINS("stopping_distance", ivpf::validate(p));
+  p = ivpf::SafetyParameters{};
+  p.gain = 1.5;  // the stop from 1.5 m/s needs more than the influence distance
+  STRCMP_CONTAINS("influence_distance - stopping_distance", ivpf::validate(p));
+  p = ivpf::SafetyParameters{};
+  p.joint_weight = 0.0;
+  STRCMP_CONTAINS("joint_weight", ivpf::validate(p));
+}
