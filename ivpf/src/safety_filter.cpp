@@ -51,6 +51,24 @@ bool set_safety_parameter(SafetyParameters& p, const char* name, double value) n
   return true;
 }
 
+bool get_safety_parameter(const SafetyParameters& p, const char* name, double& value) noexcept {
+  if (name == nullptr) return false;
+  const std::string_view n(name);
+  if (n == "enabled") value = p.enabled ? 1.0 : 0.0;
+  else if (n == "influence_distance") value = p.influence_distance;
+  else if (n == "stopping_distance") value = p.stopping_distance;
+  else if (n == "gain") value = p.gain;
+  else if (n == "reaction_time_s") value = p.reaction_time_s;
+  else if (n == "point_decel") value = p.point_decel;
+  else if (n == "joint_accel") value = p.joint_accel;
+  else if (n == "brake_decel") value = p.brake_decel;
+  else if (n == "angular_length") value = p.angular_length;
+  else if (n == "joint_weight") value = p.joint_weight;
+  else if (n == "max_iterations") value = p.max_iterations;
+  else return false;
+  return true;
+}
+
 const char* validate(const SafetyParameters& p) noexcept {
   if (!(p.influence_distance > 0.0 && p.influence_distance <= 1.0)) return "safety.influence_distance: must be in (0, 1] m";
   if (!(p.gain > 0.0 && p.gain <= 2.0)) return "safety.gain: must be in (0, 2] m/s";
@@ -241,7 +259,9 @@ SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model
     return r;
   }
   qp::Status st = qp::solve(problem_, work_, result_, sp.max_iterations);
-  r.outcome = with_accel ? SafetyOutcome::kProjected : SafetyOutcome::kAccelRelaxed;
+  // Relaxed: acceleration limits were asked for but left no command (accel_fits false or the QP
+  // infeasible with them).
+  r.outcome = with_accel || !(sp.joint_accel > 0.0) ? SafetyOutcome::kProjected : SafetyOutcome::kAccelRelaxed;
   if (st == qp::Status::kInfeasible && with_accel) {
     with_accel = false;
     add_boxes(false);

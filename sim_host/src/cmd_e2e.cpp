@@ -361,6 +361,16 @@ std::string write_config(const Scenario& s, const E2eOptions& o, const std::stri
   }
   y << "  tolerance: " << num(s.tolerance) << "\n";
   y << "ivpf:\n" << firmware::ivpf_parameters_yaml(s.params, "  ");
+  y << "safety:\n";
+  for (const char* const* n = ivpf::safety_parameter_names(); *n != nullptr; ++n) {
+    double v = 0.0;
+    ivpf::get_safety_parameter(s.safety, *n, v);
+    if (std::string(*n) == "enabled") {
+      y << "  enabled: " << (v != 0.0 ? "true" : "false") << "\n";
+    } else {
+      y << "  " << *n << ": " << num(v) << "\n";
+    }
+  }
   y << "watchdog:\n  overrun_max_gap_periods: " << num(o.overrun_gap_periods)
     << "\n  overrun_fault_cycles: " << o.overrun_fault_cycles << "\n  startup_timeout_s: 10\n";
   y << "telemetry:\n  csv: " << dir << "/telemetry.csv\n";

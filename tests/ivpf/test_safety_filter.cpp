@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <numbers>
+#include <string>
 
 #include "alloc_counter.hpp"
 #include "ivpf/controller.hpp"
@@ -162,7 +163,7 @@ TEST(SafetyFilter, GivenAnObstacleComingAtTheArm_ThenTheArmMustRetreatFasterThan
   const Vec3 ee = kinematics::tool_pose(rig.data.kin).translation();
   rig.in.num_obstacles = 1;
   rig.in.obstacles[0].shape = geo::Sphere{ee + Vec3(0.0, 0.0, 0.08), 0.03};
-  rig.in.obstacles[0].velocity = Vec3(0.0, 0.0, -0.05);  // coming down at 5 cm/s
+  rig.in.obstacles[0].velocity = Vec3(0.0, 0.0, -0.15);  // coming down at 15 cm/s
   const JointVector nominal = JointVector::Zero();        // the field would stay put
   CHECK(rig.worst_damper_violation(nominal) > 0.0);
   JointVector out = JointVector::Zero();
@@ -240,7 +241,7 @@ TEST(SafetyFilter, PropertyRandomStaticScenesNeverReachContact) {
   for (int scene = 0; scene < kScenes; ++scene) {
     for (int filtered = 0; filtered < 2; ++filtered) {
       Rig rig;
-      Rng rng(0xC0FFEEULL + static_cast<std::uint64_t>(scene));
+      Rng rng(std::uint64_t{0xC0FFEE} + static_cast<std::uint64_t>(scene));
       JointVector q = home();
       for (int j = 0; j < kinematics::kDof; ++j) q[j] += rng.uniform(-0.3, 0.3);
       rig.kinematics_at(q);
@@ -346,6 +347,11 @@ TEST(SafetyParameters, DefaultsAreValidAndEveryNameInTheTableSetsItsField) {
   for (const char* const* n = ivpf::safety_parameter_names(); *n != nullptr; ++n) {
     ivpf::SafetyParameters q;
     CHECK_TEXT(ivpf::set_safety_parameter(q, *n, 0.5), *n);
+    double back = -1.0;
+    CHECK_TEXT(ivpf::get_safety_parameter(q, *n, back), *n);
+    CHECK_TEXT(back == 0.5 || (back == 1.0 && std::string(*n) == "enabled") ||
+                   (back == 1.0 && std::string(*n) == "max_iterations"),
+               *n);
     ++names;
   }
   LONGS_EQUAL(11, names);

@@ -44,6 +44,8 @@ struct SafetyParameters {
 // without the "safety." prefix): sets `name` to `value` (flags: 0 or 1; max_iterations rounded).
 // Returns false for an unknown name or a non-finite value.
 bool set_safety_parameter(SafetyParameters& p, const char* name, double value) noexcept;
+// Reads `name` back (flags as 0/1). Returns false for an unknown name.
+bool get_safety_parameter(const SafetyParameters& p, const char* name, double& value) noexcept;
 // The names set_safety_parameter() takes, nullptr-terminated.
 const char* const* safety_parameter_names() noexcept;
 
