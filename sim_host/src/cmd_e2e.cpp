@@ -207,8 +207,10 @@ int run_sensor(const std::string& path, const std::string& ifname, double rate, 
       int count = 0;
       for (const auto& o : s.obstacles) {
         can::Frame frames[4];
-        hal::Obstacle h = to_sensor(o, t);
-        for (double& v : h.velocity_m_s) v /= scale;  // per wall second (the firmware scales back)
+        // Velocities in scene time (m per scene second), as the controller uses them: the
+        // firmware's tracker extrapolates over wall-clock ages divided by time_scale. (Dividing
+        // them by the scale here made the firmware see movers time_scale times slower.)
+        const hal::Obstacle h = to_sensor(o, t);
         const int n = can::map::encode_obstacle(count, seq, h, frames);
         if (n == 0) continue;
         for (int k = 0; k < n; ++k) sink.send(frames[k]);

@@ -266,12 +266,18 @@ void parse_root(const Reader& rd, const YAML::Node& root, Scenario& s) {
   s.name = rd.text(root["name"], "name");
   if (const YAML::Node sf = root["safety"]) {
     if (!sf.IsMap()) rd.fail(sf, "safety", "expected a mapping of safety-layer parameter names to values");
+    // Errors are raised after the loop: throwing out of a yaml-cpp map iteration leaks a node.
+    std::string unknown;
     for (const auto& kv : sf) {
       const std::string key = kv.first.as<std::string>();
-      const std::string f = "safety." + key;
-      if (!ivpf::set_safety_parameter(s.safety, key.c_str(), rd.number(kv.second, f))) {
-        rd.fail(kv.first, f, "unknown safety-layer parameter");
+      if (!ivpf::set_safety_parameter(s.safety, key.c_str(), 0.0)) {
+        unknown = key;
+        break;
       }
+    }
+    if (!unknown.empty()) rd.fail(sf, "safety." + unknown, "unknown safety-layer parameter");
+    for (const char* const* n = ivpf::safety_parameter_names(); *n != nullptr; ++n) {
+      if (sf[*n]) ivpf::set_safety_parameter(s.safety, *n, rd.number(sf[*n], std::string("safety.") + *n));
     }
     if (const char* bad = ivpf::validate(s.safety)) rd.fail(sf, "safety", bad);
   }

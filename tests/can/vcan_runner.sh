@@ -152,7 +152,7 @@ run_vm() {
   local out="$cache/console.log"
   local t_boot
   t_boot=$(date +%s.%N)
-  timeout 280 qemu-system-x86_64 "${accel[@]}" -m 512 -smp 2 -nographic -no-reboot \
+  timeout "${IVPF_VM_TIMEOUT:-280}" qemu-system-x86_64 "${accel[@]}" -m 512 -smp 2 -nographic -no-reboot \
     -kernel "$cache/vmlinuz" -initrd "$cache/initrd.gz" \
     -append "console=ttyS0 panic=-1 quiet loglevel=3" </dev/null 2>&1 | tee "$out" | grep -v -e '^\s*$' -e 'SeaBIOS' -e 'iPXE' -e 'Booting from' -e 'Press Ctrl-B' | sed -e 's/\x1b\[[0-9;?]*[a-zA-Z]//g' -e 's/\x1bc//g' || true
   local rc

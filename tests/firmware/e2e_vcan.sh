@@ -7,11 +7,13 @@ here=$(dirname "$0")
 bin=${IVPF_E2E_BIN:-$here}
 scenarios=${IVPF_E2E_SCENARIOS:-$here}
 # In the VM (TCG, no KVM) every process runs time_scale times slower in wall time and the runs
-# are cut to IVPF_E2E_DURATION seconds of scenario time, to keep the VM short.
+# run to arrival (the firmware's exit_on_arrival) or to IVPF_E2E_DURATION seconds of scenario time
+# (0: the scenario's own duration): static I and dynamic II both arrive, so the compare checks
+# arrival, time and clearances of the whole run against the in-process run of the same cycle.
 if [ -n "${IVPF_E2E_BIN:-}" ]; then scale=${IVPF_E2E_TIME_SCALE:-1}; else scale=${IVPF_E2E_TIME_SCALE:-10}; fi
-duration=${IVPF_E2E_DURATION:-3}
+duration=${IVPF_E2E_DURATION:-0}
 rc=0
-for s in ${IVPF_E2E_LIST:-paper_static_1 paper_dynamic_1}; do
+for s in ${IVPF_E2E_LIST:-paper_static_1 paper_dynamic_2}; do
   echo "e2e_vcan: $s"
   "$bin/ivpf-sim" e2e "$scenarios/$s.yaml" --can vcan0 --fw "$bin/ivpf-fw" --compare --time-scale "$scale" --duration "$duration" || rc=1
 done

@@ -404,6 +404,8 @@ TEST(ControlCycleHeap, NoAllocationOverThousandsOfCycles) {
   firmware::TelemetryRing* ring = new firmware::TelemetryRing;
   firmware::CycleRecord out;
   ivpf::test::AllocStats st;
+  int safety_cycles = 0;
+  int max_pairs = 0;
   {
     ivpf::test::AllocScope scope;
     for (int i = 0; i < 5000; ++i) {
@@ -413,7 +415,10 @@ TEST(ControlCycleHeap, NoAllocationOverThousandsOfCycles) {
         f.velocity_rad_s = rig.bus.command.velocity_rad_s[static_cast<std::size_t>(j)];
         f.position_rad += f.velocity_rad_s * 0.004;
       }
-      ring->push(rig.step());
+      const firmware::CycleRecord& rec = rig.step();
+      safety_cycles += rec.safety != 0 ? 1 : 0;
+      max_pairs = rec.safety_constraints > max_pairs ? rec.safety_constraints : max_pairs;
+      ring->push(rec);
       if (i % 64 == 0) {
         while (ring->pop(out)) {
         }
@@ -422,8 +427,10 @@ TEST(ControlCycleHeap, NoAllocationOverThousandsOfCycles) {
     st = scope.stats();
   }
   delete ring;
-  std::printf("\n  heap: %llu allocations over 5000 cycles (state %s)", static_cast<unsigned long long>(st.allocations),
-              firmware::to_string(rig.cc->state()));
+  std::printf("\n  heap: %llu allocations over 5000 cycles (state %s; safety layer active in %d, up to %d pairs)",
+              static_cast<unsigned long long>(st.allocations), firmware::to_string(rig.cc->state()), safety_cycles,
+              max_pairs);
+  CHECK(safety_cycles > 0);  // the QP path ran inside the counted scope
   CHECK_EQUAL(static_cast<int>(State::kRunning), static_cast<int>(rig.cc->state()));
   if (ivpf::test::alloc_counting_available()) {
     CHECK_EQUAL(0U, st.allocations);

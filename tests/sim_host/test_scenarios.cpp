@@ -127,24 +127,45 @@ TEST(PaperExperiments, RunsAreDeterministic) {
 // Reference values committed from `ivpf-sim paper` (docs/results.md); tolerances: arrival time
 // +-0.5 s, minimum distances +-0.5 cm. A change of the controller that moves them must update
 // the reference here and the results in docs/results.md together.
-TEST(PaperExperiments, IvpfArrivesWithoutCollisionEverywhere) {
-  struct Ref {
-    const char* name;
-    double time_s;
-    double min_d1_m;
-  };
-  const Ref refs[] = {{"paper_static_1", 4.17, 0.0076},
-                      {"paper_static_2", 6.97, 0.0258},
-                      {"paper_dynamic_1", 4.06, 0.3078},
-                      {"paper_dynamic_2", 5.66, 0.0726},
-                      {"paper_hardware", 32.33, 0.0036}};
-  for (const Ref& r : refs) {
-    const sim::Metrics m = simulate(r.name, sim::Planner::kIvpf);
+struct PaperRef {
+  const char* name;
+  double time_s;
+  double min_d1_m;
+};
+
+void check_arrivals(const PaperRef* refs, int n, sim::Layers layers) {
+  for (int i = 0; i < n; ++i) {
+    const PaperRef& r = refs[i];
+    sim::RunOptions o;
+    o.record = false;
+    o.layers = layers;
+    const sim::Metrics m = sim::run(load(r.name), sim::Planner::kIvpf, o).metrics;
     CHECK_TEXT(m.arrived, r.name);
     CHECK_FALSE_TEXT(m.collision, r.name);
+    LONGS_EQUAL_TEXT(0, static_cast<long>(m.contacts.size()), r.name);
     DOUBLES_EQUAL_TEXT(r.time_s, m.time_s, 0.5, r.name);
     DOUBLES_EQUAL_TEXT(r.min_d1_m, m.min_d1_m, 0.005, r.name);
   }
+}
+
+// What runs on the arm: the firmware's cycle with every layer (the simulator's default).
+TEST(PaperExperiments, IvpfArrivesWithoutCollisionEverywhere) {
+  const PaperRef refs[] = {{"paper_static_1", 4.91, 0.0080},
+                           {"paper_static_2", 8.56, 0.0291},
+                           {"paper_dynamic_1", 4.38, 0.3078},
+                           {"paper_dynamic_2", 5.95, 0.0736},
+                           {"paper_hardware", 39.03, 0.0040}};
+  check_arrivals(refs, 5, sim::Layers::kFull);
+}
+
+// The paper's method alone (ivpf::step, --layers field): the outcomes of the first round.
+TEST(PaperExperiments, TheFieldAloneArrivesWithoutCollisionEverywhere) {
+  const PaperRef refs[] = {{"paper_static_1", 4.17, 0.0076},
+                           {"paper_static_2", 6.97, 0.0258},
+                           {"paper_dynamic_1", 4.06, 0.3078},
+                           {"paper_dynamic_2", 5.66, 0.0726},
+                           {"paper_hardware", 32.33, 0.0036}};
+  check_arrivals(refs, 5, sim::Layers::kField);
 }
 
 TEST(PaperExperiments, VpfStallsInFrontOfStaticObstacles) {

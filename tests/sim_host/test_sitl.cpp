@@ -1,0 +1,155 @@
+// Software in the loop and contact accounting (issue 11; docs/safety.md): the simulator runs the
+// firmware's own cycle, the layers can be compared, and every contact is counted by who caused it.
+#include <cmath>
+#include <string>
+
+#include "sim/simulation.hpp"
+
+// CppUTest last: its leak-detector macros redefine new.
+#include <CppUTest/TestHarness.h>
+
+#ifndef IVPF_SCENARIO_DIR
+#error "IVPF_SCENARIO_DIR must point at scenarios/"
+#endif
+
+namespace {
+
+sim::Scenario load(const std::string& name) {
+  sim::Scenario s;
+  std::string err;
+  const std::string path = std::string(IVPF_SCENARIO_DIR) + "/" + name + ".yaml";
+  CHECK_TEXT(sim::load_scenario(path, s, err), err.c_str());
+  return s;
+}
+
+sim::Metrics simulate(const sim::Scenario& s, sim::Layers layers, sim::Planner p = sim::Planner::kIvpf) {
+  sim::RunOptions o;
+  o.record = false;
+  o.layers = layers;
+  return sim::run(s, p, o).metrics;
+}
+
+}  // namespace
+
+TEST_GROUP(ContactAccounting){};
+
+TEST(ContactAccounting, GivenTheFieldAloneDrivesIntoAWall_ThenOneStaticContactApproachingFast) {
+  const sim::Scenario s = load("regressions/wall_tangent_contact");
+  const sim::Metrics m = simulate(s, sim::Layers::kField);
+  CHECK(m.collision);
+  CHECK(m.contacts.size() >= 1U);
+  const sim::Contact& c = m.contacts.front();
+  STRCMP_EQUAL("O0", c.obstacle.c_str());
+  CHECK(c.obstacle_static);
+  CHECK(c.link >= 1 && c.link <= 6);
+  CHECK_TEXT(c.approach_speed_m_s > sim::kContactApproachThreshold, std::to_string(c.approach_speed_m_s).c_str());
+  CHECK(c.depth_m >= 0.0);
+  CHECK(m.contacts_static >= 1);
+  CHECK(m.contacts_approaching >= 1);
+  LONGS_EQUAL(static_cast<long>(m.contacts.size()), m.contacts_approaching + m.contacts_stopped);
+  DOUBLES_EQUAL(0.48, m.collision_time_s, 0.05);  // issue 11: contact at 0.48 s
+}
+
+TEST(ContactAccounting, GivenASphereThrownAtAStoppedArm_ThenTheContactCountsAsArmStopped) {
+  const sim::Scenario s = load("regressions/sphere_at_stopped_arm");
+  const sim::Metrics m = simulate(s, sim::Layers::kField);
+  CHECK(m.collision);
+  LONGS_EQUAL(1, static_cast<long>(m.contacts.size()));
+  const sim::Contact& c = m.contacts.front();
+  STRCMP_EQUAL("thrown", c.obstacle.c_str());
+  CHECK_FALSE(c.obstacle_static);
+  CHECK(std::abs(c.approach_speed_m_s) <= sim::kContactApproachThreshold);
+  LONGS_EQUAL(0, m.contacts_static);
+  LONGS_EQUAL(0, m.contacts_approaching);
+  LONGS_EQUAL(1, m.contacts_stopped);
+}
+
+TEST_GROUP(SoftwareInTheLoop){};
+
+TEST(SoftwareInTheLoop, GivenTheWallScene_TheLayersBehaveAsIssue11Measured) {
+  const sim::Scenario s = load("regressions/wall_tangent_contact");
+  // Without the safety layer the firmware's separation monitor prevents the contact by holding
+  // the arm: safe, but stuck short of the target.
+  const sim::Metrics fw = simulate(s, sim::Layers::kFirmware);
+  CHECK(fw.layers == sim::Layers::kFirmware);
+  CHECK_FALSE(fw.collision);
+  CHECK_FALSE(fw.arrived);
+  CHECK(fw.final_d0_m > 0.1);
+  CHECK(fw.layer_counts.monitor_limited > fw.layer_counts.cycles / 2);
+  DOUBLES_EQUAL(0.0, fw.layer_counts.min_monitor_scale, 1e-9);
+  LONGS_EQUAL(0, fw.layer_counts.safety_active);
+  // Every layer: around the wall, arrived, no contact; the monitor never has to act.
+  const sim::Metrics full = simulate(s, sim::Layers::kFull);
+  CHECK(full.layers == sim::Layers::kFull);
+  CHECK(full.arrived);
+  CHECK_FALSE(full.collision);
+  LONGS_EQUAL(0, static_cast<long>(full.contacts.size()));
+  CHECK(full.min_distance_m > 0.0);
+  CHECK(full.layer_counts.safety_active > 0);
+  LONGS_EQUAL(0, full.layer_counts.monitor_limited);
+  LONGS_EQUAL(0, full.layer_counts.faults);
+}
+
+TEST(SoftwareInTheLoop, RunsAreDeterministic) {
+  const sim::Scenario s = load("paper_dynamic_2");
+  const sim::Metrics a = simulate(s, sim::Layers::kFull);
+  const sim::Metrics b = simulate(s, sim::Layers::kFull);
+  DOUBLES_EQUAL(a.time_s, b.time_s, 0.0);
+  DOUBLES_EQUAL(a.min_d1_m, b.min_d1_m, 0.0);
+  DOUBLES_EQUAL(a.path_length_m, b.path_length_m, 0.0);
+  LONGS_EQUAL(a.layer_counts.safety_active, b.layer_counts.safety_active);
+}
+
+TEST(SoftwareInTheLoop, WhereNoLayerActsTheFirmwareRunsTheFieldsPath) {
+  // No obstacle anywhere near: the firmware's cycle (tracker, watchdogs, monitor, safety layer)
+  // changes nothing, so it follows the field-only run to within the sensor's sampling.
+  sim::Scenario s = load("paper_static_1");
+  s.obstacles.clear();
+  s.obstacle_a.clear();
+  s.obstacle_b.clear();
+  const sim::Metrics field = simulate(s, sim::Layers::kField);
+  const sim::Metrics full = simulate(s, sim::Layers::kFull);
+  CHECK(field.arrived);
+  CHECK(full.arrived);
+  LONGS_EQUAL(0, full.layer_counts.faults);
+  LONGS_EQUAL(0, full.layer_counts.monitor_limited);
+  // The safety layer's acceleration boxes may act, never a damper (there is no obstacle).
+  DOUBLES_EQUAL(field.time_s, full.time_s, std::max(0.1, 0.05 * field.time_s));
+  DOUBLES_EQUAL(field.path_length_m, full.path_length_m, 0.03 * field.path_length_m + 0.005);
+}
+
+TEST(SoftwareInTheLoop, ASlowSensorStillKeepsTheArmClear) {
+  // The sensor at 10 Hz with 50 ms latency: the tracker extrapolates, the layer keeps its margin.
+  sim::Scenario s = load("paper_dynamic_2");
+  s.sensor_rate = 10.0;
+  s.sensor_latency = 0.05;
+  const sim::Metrics m = simulate(s, sim::Layers::kFull);
+  CHECK_FALSE(m.collision);
+  LONGS_EQUAL(0, m.layer_counts.faults);
+  CHECK(m.min_distance_m > 0.0);
+}
+
+TEST(SoftwareInTheLoop, BadSafetyParametersInAScenarioAreAnErrorNamingTheField) {
+  sim::Scenario s;
+  std::string err;
+  const char* text = R"(name: t
+robot:
+  start_deg: [275, 167.5, 57, 240, 82.5, 75]
+target:
+  position: [0.45, 0.0, 0.4]
+safety:
+  gian: 0.2
+)";
+  CHECK_FALSE(sim::parse_scenario(text, "x.yaml", s, err));
+  STRCMP_CONTAINS("safety.gian", err.c_str());
+  const char* bad = R"(name: t
+robot:
+  start_deg: [275, 167.5, 57, 240, 82.5, 75]
+target:
+  position: [0.45, 0.0, 0.4]
+safety:
+  stopping_distance: 0.5
+)";
+  CHECK_FALSE(sim::parse_scenario(bad, "x.yaml", s, err));
+  STRCMP_CONTAINS("stopping_distance", err.c_str());
+}
