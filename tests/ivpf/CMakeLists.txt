@@ -6,3 +6,4 @@ ivpf_add_test(NAME test_ivpf_fields SOURCES test_fields.cpp test_repulsive_gradi
 ivpf_add_test(NAME test_ivpf_dls SOURCES test_dls.cpp LIBS ivpf::ivpf)
 ivpf_add_test(NAME test_ivpf_controller SOURCES test_controller.cpp test_local_minimum.cpp
   LIBS ivpf::ivpf)
+ivpf_add_test(NAME test_ivpf_qp SOURCES test_qp.cpp LIBS ivpf::ivpf)
