@@ -448,12 +448,27 @@ TEST(QpInfeasible, ParallelRowsFarApartAfterOtherConstraintsAreActive) {
   int detected = 0;
   for (int trial = 0; trial < 200; ++trial) {
     qp::Problem p = g.feasible(20);
-    const Vec c = g.vec();
+    const Vec c = g.vec(g.uniform(0.1, 10.0));
     p.add(c, 1.0);
     p.add(-3.0 * c, -6.0);  // c^T x >= 2
     const qp::Status s = qp::solve(p, w, r);
     CHECK(s == qp::Status::kInfeasible);
     CHECK(r.x.allFinite());
+    // The pair is recognised as dependent (no step to infinity): the last iterate stays in the
+    // region of the feasible problem's solution and satisfies the rows it holds active.
+    p.m -= 2;
+    qp::Result feasible_part;
+    CHECK(qp::solve(p, w, feasible_part) == qp::Status::kOptimal);
+    if (!(r.x.norm() <= 1e4 * (1.0 + feasible_part.x.norm() + 2.0 / c.norm()))) {
+      std::printf("\n  trial %d |x| %g |xf| %g |c| %g it %d act %d viol %d\n", trial, r.x.norm(),
+                  feasible_part.x.norm(), c.norm(), r.iterations, r.active_count, r.violated);
+    }
+    CHECK(r.x.norm() <= 1e4 * (1.0 + feasible_part.x.norm() + 2.0 / c.norm()));
+    for (int k = 0; k < r.active_count; ++k) {
+      const auto i = static_cast<std::size_t>(r.active[static_cast<std::size_t>(k)]);
+      CHECK(std::abs(p.c[i].dot(r.x) - p.b[i]) <= 1e-9 * (std::abs(p.b[i]) + p.c[i].norm() * (1.0 + r.x.norm())));
+    }
+    CHECK(r.violated >= 0 && r.violated < 22);
     detected += s == qp::Status::kInfeasible ? 1 : 0;
   }
   CHECK_EQUAL(200, detected);
