@@ -209,7 +209,7 @@ Status solve(const Problem& p, Workspace& w, Result& r, int max_iterations) noex
   int zero_row_infeasible = -1;
   for (int i = 0; i < p.m; ++i) {
     const auto ui = static_cast<std::size_t>(i);
-    w.is_active[ui] = 0;
+    w.skip[i] = kInf;
     w.norm[ui] = 0.0;
     const Vec& ci = p.c[ui];
     const double bi = p.b[ui];
@@ -219,8 +219,10 @@ Status solve(const Problem& p, Workspace& w, Result& r, int max_iterations) noex
       const double ns = cs.norm();
       const double e = -(bi / mx) / ns;
       if (std::isfinite(e)) {
-        w.n[ui] = -cs / ns;
-        w.e[ui] = e;
+        w.N.col(i) = -cs / ns;
+        w.e[i] = e;
+        w.e_tol[i] = kFeasibilityTol * std::abs(e);
+        w.skip[i] = 0.0;
         w.norm[ui] = mx * ns;
         continue;
       }
@@ -243,26 +245,22 @@ Status solve(const Problem& p, Workspace& w, Result& r, int max_iterations) noex
 
   for (;;) {
     // --- step 1: the most violated constraint (normalised slack) -----------------------------
-    const double x_norm = x.norm();
-    int pick = -1;
-    double s_pick = 0.0;
-    for (int i = 0; i < p.m; ++i) {
-      const auto ui = static_cast<std::size_t>(i);
-      if (w.is_active[ui] != 0 || w.norm[ui] == 0.0) {
-        continue;
-      }
-      const double s = w.n[ui].dot(x) - w.e[ui];
-      const double tol = kFeasibilityTol * (std::abs(w.e[ui]) + x_norm + x0_norm);
-      if (s < -tol && s < s_pick) {
-        s_pick = s;
-        pick = i;
-      }
+    // Vectorised: slack_i = n_i^T x - e_i + kFeasibilityTol (|e_i| + |x| + |x0|) (+inf when
+    // skipped); the most negative one, if negative, is the constraint to add.
+    if (p.m == 0) {
+      break;
     }
+    const double x_tol = kFeasibilityTol * (x.norm() + x0_norm);
+    const int m = p.m;
+    w.slack.head(m).noalias() = w.N.leftCols(m).transpose() * x;
+    w.slack.head(m) += w.e_tol.head(m) - w.e.head(m) + w.skip.head(m);
+    Eigen::Index imin = 0;
+    const double smin = w.slack.head(m).minCoeff(&imin) + x_tol;
+    const int pick = smin < 0.0 ? static_cast<int>(imin) : -1;
     if (pick < 0) {
       break;  // optimal
     }
-    const auto up = static_cast<std::size_t>(pick);
-    const Vec& np = w.n[up];
+    const auto np = w.N.col(pick);
     w.u[static_cast<std::size_t>(q)] = 0.0;
 
     // --- step 2: move towards satisfying constraint `pick`, dropping blocking ones ------------
@@ -309,7 +307,7 @@ Status solve(const Problem& p, Workspace& w, Result& r, int max_iterations) noex
       const bool dependent = d2 <= kDependenceTol * kDependenceTol * dd;
       double t2 = kInf;
       if (!dependent) {
-        const double s = np.dot(x) - w.e[up];
+        const double s = np.dot(x) - w.e[pick];
         t2 = std::max(0.0, -s / d2);
       }
       if (t1 == kInf && t2 == kInf) {
@@ -329,12 +327,12 @@ Status solve(const Problem& p, Workspace& w, Result& r, int max_iterations) noex
       if (t2 <= t1) {
         add_constraint(w, q);  // full step
         w.active[static_cast<std::size_t>(q)] = pick;
-        w.is_active[up] = 1;
+        w.skip[pick] = kInf;
         ++q;
         added = true;
       } else {
         w.u[static_cast<std::size_t>(drop)] = 0.0;  // partial step
-        w.is_active[static_cast<std::size_t>(w.active[static_cast<std::size_t>(drop)])] = 0;
+        w.skip[w.active[static_cast<std::size_t>(drop)]] = 0.0;
         drop_constraint(w, drop, q);
         --q;
       }

@@ -29,3 +29,13 @@ if(TARGET ivpf::ivpf)
   set_tests_properties(bench_ivpf_smoke PROPERTIES LABELS bench TIMEOUT 120
     PASS_REGULAR_EXPRESSION "ivpf/vpf ratio = [0-9]")
 endif()
+
+# The safety layer's QP, with the unconstrained LLT solve of the same problems as the anchor.
+if(TARGET ivpf::ivpf)
+  add_executable(bench_qp bench_qp.cpp)
+  target_link_libraries(bench_qp PRIVATE ivpf::ivpf benchmark::benchmark)
+  ivpf_strict(bench_qp)
+  add_test(NAME bench_qp_smoke COMMAND bench_qp --benchmark_min_time=0.01 --benchmark_repetitions=2)
+  set_tests_properties(bench_qp_smoke PROPERTIES LABELS bench TIMEOUT 120
+    PASS_REGULAR_EXPRESSION "qp/llt ratio = [0-9]")
+endif()

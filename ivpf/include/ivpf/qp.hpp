@@ -81,10 +81,13 @@ struct Workspace {
   Vec r = Vec::Zero();   // R^-1 d_1: change of the active multipliers per unit step
   std::array<double, kN + 1> u{};  // multipliers of the active set (+ the one being added), normalised rows
   std::array<int, kN> active{};
-  std::array<Vec, kMaxConstraints> n{};       // -c_i / |c_i|: rows in the n_i^T x >= e_i form
-  std::array<double, kMaxConstraints> e{};    // -b_i / |c_i|
+  using Column = Eigen::Matrix<double, kMaxConstraints, 1>;
+  Eigen::Matrix<double, kN, kMaxConstraints> N = decltype(N)::Zero();  // columns n_i = -c_i / |c_i|
+  Column e = Column::Zero();        // -b_i / |c_i|: rows in the n_i^T x >= e_i form
+  Column e_tol = Column::Zero();    // kFeasibilityTol |e_i|
+  Column skip = Column::Zero();     // +inf for active and ignored rows, else 0
+  Column slack = Column::Zero();    // n_i^T x - e_i + tolerance + skip: violated when < 0
   std::array<double, kMaxConstraints> norm{};  // |c_i|, 0 for a row that is ignored (always satisfied)
-  std::array<std::uint8_t, kMaxConstraints> is_active{};
 };
 
 // Solves p into r using w as scratch. max_iterations bounds the number of add/drop steps (the
