@@ -237,7 +237,7 @@ Status solve(const Problem& p, Workspace& w, Result& r, int max_iterations) noex
     return r.status;
   }
 
-  const double x0_norm = w.x0.norm();
+  const double x0_norm = w.x0.cwiseAbs().maxCoeff();  // max-norms: no overflow of |x|^2
   Vec& x = r.x;
   int q = 0;
   int iterations = 0;
@@ -245,12 +245,12 @@ Status solve(const Problem& p, Workspace& w, Result& r, int max_iterations) noex
 
   for (;;) {
     // --- step 1: the most violated constraint (normalised slack) -----------------------------
-    // Vectorised: slack_i = n_i^T x - e_i + kFeasibilityTol (|e_i| + |x| + |x0|) (+inf when
+    // Vectorised: slack_i = n_i^T x - e_i + kFeasibilityTol (|e_i| + |x|_inf + |x0|_inf) (+inf when
     // skipped); the most negative one, if negative, is the constraint to add.
     if (p.m == 0) {
       break;
     }
-    const double x_tol = kFeasibilityTol * (x.norm() + x0_norm);
+    const double x_tol = kFeasibilityTol * (x.cwiseAbs().maxCoeff() + x0_norm);
     const int m = p.m;
     w.slack.head(m).noalias() = w.N.leftCols(m).transpose() * x;
     w.slack.head(m) += w.e_tol.head(m) - w.e.head(m) + w.skip.head(m);
@@ -317,7 +317,15 @@ Status solve(const Problem& p, Workspace& w, Result& r, int max_iterations) noex
       }
       const double t = std::min(t1, t2);
       if (!dependent) {
-        x += t * w.z;
+        const Vec next = x + t * w.z;
+        if (!next.allFinite()) {
+          // A step beyond the range of double: numerically there is no feasible point. x stays the
+          // last finite iterate.
+          status = Status::kInfeasible;
+          r.violated = pick;
+          break;
+        }
+        x = next;
       }
       for (int k = 0; k < q; ++k) {
         auto& uk = w.u[static_cast<std::size_t>(k)];

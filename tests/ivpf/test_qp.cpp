@@ -474,6 +474,22 @@ TEST(QpInfeasible, ParallelRowsFarApartAfterOtherConstraintsAreActive) {
   CHECK_EQUAL(200, detected);
 }
 
+TEST(QpInfeasible, AStepBeyondTheRangeOfDoubleIsInfeasibleAndLeavesAFiniteIterate) {
+  // x1 <= -1e300 and x1 + 1e-11 x2 >= 1e300: feasible only for x2 >= 2e311, beyond double.
+  qp::Problem p;
+  p.G = 1e-300 * Mat::Identity();
+  p.add(Vec::Unit(0), -1e300);
+  Vec c = Vec::Zero();
+  c << -1.0, -1e-11, 0, 0, 0, 0;
+  p.add(c, -1e300);
+  qp::Workspace w;
+  qp::Result r;
+  CHECK(qp::solve(p, w, r) == qp::Status::kInfeasible);
+  CHECK(r.x.allFinite());
+  CHECK(r.violated == 0 || r.violated == 1);
+  CHECK_EQUAL(1, r.active_count);
+}
+
 TEST_GROUP(QpInvalidInput){};
 
 TEST(QpInvalidInput, NanInfRangeAndNonPositiveDefiniteG) {

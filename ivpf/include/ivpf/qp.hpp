@@ -21,7 +21,7 @@ inline constexpr int kMaxConstraints = 128;
 inline constexpr int kDefaultMaxIterations = 4 * kMaxConstraints;
 
 // A constraint i is taken as satisfied when c_i^T x - b_i <= kFeasibilityTol * (|b_i| +
-// |c_i| (|x| + |x0|)), x0 the unconstrained minimiser (2-norms): relative to the size of the
+// |c_i|_2 (|x|_inf + |x0|_inf)), x0 the unconstrained minimiser: relative to the size of the
 // terms compared, so the test is invariant to scaling a row, the problem or the units of x.
 inline constexpr double kFeasibilityTol = 1e-10;
 // A new normal n is taken as linearly dependent on the active ones when the part of G^-1/2 n
