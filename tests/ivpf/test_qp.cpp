@@ -22,6 +22,14 @@ using qp::Vec;
 
 namespace {
 
+// Debug + ASan is about 100 times slower: the random sets are cut to a tenth there.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int kCut = 10;
+#else
+constexpr int kCut = 1;
+#endif
+constexpr int trials(int n) { return n / kCut; }
+
 // --- random problems ------------------------------------------------------------------------
 
 class Gen {
@@ -266,8 +274,10 @@ TEST(QpKkt, RandomFeasibleProblemsMeetTheKktConditions) {
   qp::Workspace w;
   qp::Result r;
   Gen g(20261215);
-  for (int trial = 0; trial < 4000; ++trial) {
-    const int m = trial < 1000 ? g.integer(1, 16) : (trial < 2000 ? 32 : (trial < 3000 ? 64 : 128));
+  const int n = trials(4000);
+  for (int trial = 0; trial < n; ++trial) {
+    const int quarter = 4 * trial / n;
+    const int m = quarter == 0 ? g.integer(1, 16) : (quarter == 1 ? 32 : (quarter == 2 ? 64 : 128));
     const qp::Problem p = g.feasible(m, false, trial % 4 == 0 ? 1e8 : 1e4);
     const qp::Status s = qp::solve(p, w, r);
     CHECK_EQUAL(static_cast<int>(qp::Status::kOptimal), static_cast<int>(s));
@@ -288,7 +298,7 @@ TEST(QpKkt, RandomFeasibleProblemsMeetTheKktConditions) {
               "largest active set %d\n",
               solved, worst.stationarity, worst.primal, worst.dual, worst.complementarity,
               worst_iterations, worst_m, max_active);
-  CHECK_EQUAL(4000, solved);
+  CHECK_EQUAL(n, solved);
   CHECK(max_active == qp::kN);  // the generator does reach full active sets
 }
 
@@ -297,7 +307,7 @@ TEST(QpKkt, WhenTheUnconstrainedOptimumIsFeasibleItIsTheAnswer) {
   qp::Result r;
   double worst = 0.0;
   int count = 0;
-  for (const qp::Problem& p : problems(7, 500, 40, true)) {
+  for (const qp::Problem& p : problems(7, trials(500), 40, true)) {
     CHECK(qp::solve(p, w, r) == qp::Status::kOptimal);
     check_kkt(p, r);
     const Vec x0 = -p.G.llt().solve(p.a);
@@ -322,7 +332,7 @@ TEST(QpBruteForce, EveryActiveSetEnumeratedAgreesWithTheSolver) {
   double worst_x = 0.0;
   double worst_f = 0.0;
   double worst_spread = 0.0;
-  for (int trial = 0; trial < 2000; ++trial) {
+  for (int trial = 0; trial < trials(2000); ++trial) {
     const int m = g.integer(1, 10);
     const qp::Problem p = g.feasible(m);
     const Oracle o = brute_force(p);
@@ -357,7 +367,7 @@ TEST(QpBruteForce, FeasibilityAgreesWithTheEnumerationOnProblemsThatMayBeInfeasi
   int feasible = 0;
   int agree = 0;
   double worst_dx = 0.0;
-  for (int trial = 0; trial < 2000; ++trial) {
+  for (int trial = 0; trial < trials(2000); ++trial) {
     const qp::Problem p = g.maybe_infeasible(g.integer(2, 10));
     const Oracle o = brute_force(p);
     const qp::Status s = qp::solve(p, w, r);
@@ -387,8 +397,8 @@ TEST(QpBruteForce, FeasibilityAgreesWithTheEnumerationOnProblemsThatMayBeInfeasi
   std::printf("\n  %d random small problems: %d feasible, %d infeasible by enumeration; solver agrees on %d "
               "(feasible ones: |dx| %.1e)\n",
               feasible + infeasible, feasible, infeasible, agree, worst_dx);
-  CHECK(infeasible >= 200);  // the generator does produce both kinds
-  CHECK(feasible >= 200);
+  CHECK(infeasible >= trials(200));  // the generator does produce both kinds
+  CHECK(feasible >= trials(200));
   CHECK_EQUAL(feasible + infeasible, agree);
 }
 
@@ -446,7 +456,7 @@ TEST(QpInfeasible, ParallelRowsFarApartAfterOtherConstraintsAreActive) {
   qp::Workspace w;
   qp::Result r;
   int detected = 0;
-  for (int trial = 0; trial < 200; ++trial) {
+  for (int trial = 0; trial < trials(200); ++trial) {
     qp::Problem p = g.feasible(20);
     const Vec c = g.vec(g.uniform(0.1, 10.0));
     p.add(c, 1.0);
@@ -471,7 +481,7 @@ TEST(QpInfeasible, ParallelRowsFarApartAfterOtherConstraintsAreActive) {
     CHECK(r.violated >= 0 && r.violated < 22);
     detected += s == qp::Status::kInfeasible ? 1 : 0;
   }
-  CHECK_EQUAL(200, detected);
+  CHECK_EQUAL(trials(200), detected);
 }
 
 TEST(QpInfeasible, AStepBeyondTheRangeOfDoubleIsInfeasibleAndLeavesAFiniteIterate) {
@@ -579,7 +589,7 @@ TEST(QpDegenerate, DuplicatedAndRescaledRowsGiveTheSameSolution) {
   qp::Result r0;
   qp::Result r;
   double worst = 0.0;
-  for (int trial = 0; trial < 300; ++trial) {
+  for (int trial = 0; trial < trials(300); ++trial) {
     const qp::Problem p = g.feasible(g.integer(5, 30));
     CHECK(qp::solve(p, w, r0) == qp::Status::kOptimal);
     qp::Problem d;
@@ -609,7 +619,7 @@ TEST(QpDegenerate, MoreThanSixConstraintsActiveAtTheOptimum) {
   qp::Result r;
   double worst = 0.0;
   int worst_iterations = 0;
-  for (int trial = 0; trial < 500; ++trial) {
+  for (int trial = 0; trial < trials(500); ++trial) {
     const int k = g.integer(7, 40);
     qp::Problem p;
     p.G = g.spd(1e4);
@@ -644,7 +654,7 @@ TEST(QpDegenerate, ZeroTinyAndHugeRows) {
   qp::Result r0;
   qp::Result r;
   double worst = 0.0;
-  for (int trial = 0; trial < 200; ++trial) {
+  for (int trial = 0; trial < trials(200); ++trial) {
     const qp::Problem p = g.feasible(12);
     CHECK(qp::solve(p, w, r0) == qp::Status::kOptimal);
     qp::Problem d;
@@ -731,12 +741,12 @@ TEST(QpBudget, IterationCountsStayFarBelowTheDefaultBound) {
   for (int m : {8, 32, 128}) {
     int worst_m = 0;
     long total = 0;
-    for (const qp::Problem& p : problems(static_cast<std::uint64_t>(1000 + m), 1000, m)) {
+    for (const qp::Problem& p : problems(static_cast<std::uint64_t>(1000 + m), trials(1000), m)) {
       CHECK(qp::solve(p, w, r) == qp::Status::kOptimal);
       worst_m = std::max(worst_m, r.iterations);
       total += r.iterations;
     }
-    std::printf("\n  m = %3d: iterations mean %.2f, worst %d", m, static_cast<double>(total) / 1000.0, worst_m);
+    std::printf("\n  m = %3d: iterations mean %.2f, worst %d", m, static_cast<double>(total) / trials(1000), worst_m);
     worst = std::max(worst, worst_m);
   }
   std::printf("\n");
