@@ -21,7 +21,7 @@ inline constexpr int kMaxConstraints = 128;
 inline constexpr int kDefaultMaxIterations = 4 * kMaxConstraints;
 
 // A constraint i is taken as satisfied when c_i^T x - b_i <= kFeasibilityTol * (|b_i| +
-// |c_i| (|x| + |x0|)), x0 the unconstrained minimiser (2-norms): relative to the size of the
+// |c_i|_2 (|x|_inf + |x0|_inf)), x0 the unconstrained minimiser: relative to the size of the
 // terms compared, so the test is invariant to scaling a row, the problem or the units of x.
 inline constexpr double kFeasibilityTol = 1e-10;
 // A new normal n is taken as linearly dependent on the active ones when the part of G^-1/2 n
@@ -81,10 +81,13 @@ struct Workspace {
   Vec r = Vec::Zero();   // R^-1 d_1: change of the active multipliers per unit step
   std::array<double, kN + 1> u{};  // multipliers of the active set (+ the one being added), normalised rows
   std::array<int, kN> active{};
-  std::array<Vec, kMaxConstraints> n{};       // -c_i / |c_i|: rows in the n_i^T x >= e_i form
-  std::array<double, kMaxConstraints> e{};    // -b_i / |c_i|
+  using Column = Eigen::Matrix<double, kMaxConstraints, 1>;
+  Eigen::Matrix<double, kN, kMaxConstraints> N = decltype(N)::Zero();  // columns n_i = -c_i / |c_i|
+  Column e = Column::Zero();        // -b_i / |c_i|: rows in the n_i^T x >= e_i form
+  Column e_tol = Column::Zero();    // kFeasibilityTol |e_i|
+  Column skip = Column::Zero();     // +inf for active and ignored rows, else 0
+  Column slack = Column::Zero();    // n_i^T x - e_i + tolerance + skip: violated when < 0
   std::array<double, kMaxConstraints> norm{};  // |c_i|, 0 for a row that is ignored (always satisfied)
-  std::array<std::uint8_t, kMaxConstraints> is_active{};
 };
 
 // Solves p into r using w as scratch. max_iterations bounds the number of add/drop steps (the
