@@ -12,6 +12,7 @@
 #include "json.hpp"
 #include "sim/paper.hpp"
 #include "sim/plots.hpp"
+#include "sim/replay.hpp"
 #include "sim/simulation.hpp"
 
 #ifndef IVPF_SCENARIOS_DIR
@@ -28,6 +29,7 @@ struct PaperCliOptions {
   std::string scenarios;
   bool json = false;
   bool no_plots = false;
+  bool no_replay = false;
 };
 
 const char* const kScenarios[] = {"paper_static_1", "paper_static_2", "paper_dynamic_1",
@@ -61,6 +63,7 @@ int paper_cmd(const PaperCliOptions& o) {
   std::string json = "[";
   bool first_json = true;
   bool plot_warning_shown = false;
+  std::vector<ReplayIndexEntry> index;
   for (const char* name : kScenarios) {
     const std::string path = dir + "/" + name + ".yaml";
     Scenario s;
@@ -89,6 +92,17 @@ int paper_cmd(const PaperCliOptions& o) {
       std::printf("%s\n", table.c_str());
     }
     summary += "## " + s.name + "\n\n```\n" + table + "```\n\n";
+    if (!o.no_replay) {
+      index.push_back({s.name, s.description, table, {}, {}, {}});
+      for (const RunResult& r : runs) {
+        if (!write_replay(s, r, o.out + "/" + replay_file_name(r), ReplayOptions{}, error)) {
+          std::fprintf(stderr, "ivpf-sim paper: replay: %s\n", error.c_str());
+          return kExitFailure;
+        }
+        index.back().replays.push_back(replay_file_name(r));
+        index.back().planners.emplace_back(to_string(r.planner));
+      }
+    }
     if (!o.no_plots) {
       PlotFiles files;
       std::string warning;
@@ -101,6 +115,9 @@ int paper_cmd(const PaperCliOptions& o) {
       for (const std::string& img : files.images) {
         summary += "![" + fs::path(img).filename().string() + "](" +
                    fs::path(img).filename().string() + ")\n";
+        if (!index.empty() && index.back().scenario == s.name) {
+          index.back().images.push_back(fs::path(img).filename().string());
+        }
       }
       summary += "\n";
     }
@@ -115,10 +132,17 @@ int paper_cmd(const PaperCliOptions& o) {
     std::ofstream f(o.out + "/results.md");
     f << summary;
   }
+  if (!o.no_replay) {
+    std::string error;
+    if (!write_replay_index(o.out + "/index.html", index, error)) {
+      std::fprintf(stderr, "ivpf-sim paper: %s\n", error.c_str());
+      return kExitFailure;
+    }
+  }
   if (o.json) {
     std::printf("%s]\n", json.c_str());
   } else {
-    std::printf("CSVs, figures and results.md written to %s (%.1f s)\n", o.out.c_str(), elapsed);
+    std::printf("CSVs, figures, replays and results.md written to %s (%.1f s)\n", o.out.c_str(), elapsed);
   }
   return kExitOk;
 }
@@ -138,6 +162,8 @@ void add_paper_command(CLI::App& app, int& exit_code) {
                   "source tree's scenarios/)");
   cmd->add_flag("--json", opts->json, "Print every run's metrics as a JSON array instead of tables");
   cmd->add_flag("--no-plots", opts->no_plots, "Skip the gnuplot figures");
+  cmd->add_flag("--no-replay", opts->no_replay,
+                "Skip the HTML replays (SCENARIO_PLANNER.html) and index.html");
   cmd->callback([opts, &exit_code]() { exit_code = paper_cmd(*opts); });
 }
 

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "sim/replay.hpp"
 #include "sim/simulation.hpp"
 
 namespace sim::cli {
@@ -19,6 +20,7 @@ struct RunCliOptions {
   std::string parameters;            // tuned | table1: replaces the scenario's parameter set
   std::vector<std::string> sets;     // name=value overrides, applied last
   bool json = false;
+  bool no_replay = false;            // skip SCENARIO_PLANNER.html
 };
 
 void print_metrics(const RunResult& r, double tolerance) {
@@ -104,6 +106,16 @@ int run_cmd(const RunCliOptions& o) {
     if (!o.json) {
       std::printf("time series written to %s\n", csv.c_str());
     }
+    if (!o.no_replay) {
+      const std::string html = o.out + "/" + replay_file_name(r);
+      if (!write_replay(s, r, html, ReplayOptions{}, error)) {
+        std::fprintf(stderr, "ivpf-sim run: replay: %s\n", error.c_str());
+        return kExitFailure;
+      }
+      if (!o.json) {
+        std::printf("replay written to %s\n", html.c_str());
+      }
+    }
   }
   if (o.json) {
     std::printf("%s\n", metrics_json(r).c_str());
@@ -125,7 +137,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
       ->required();
   cmd->add_option("--planner", opts->planner, "ivpf (default), vpf or rrt (informed RRT*)")
       ->check(CLI::IsMember({"ivpf", "vpf", "rrt"}));
-  cmd->add_option("--out", opts->out, "Directory for the time series CSV (SCENARIO_PLANNER.csv)");
+  cmd->add_option("--out", opts->out, "Directory for the time series CSV (SCENARIO_PLANNER.csv) and the replay (SCENARIO_PLANNER.html)");
   cmd->add_option("--parameters", opts->parameters,
                   "Controller parameter set replacing the scenario's: tuned or table1 (the paper's Table 1)")
       ->check(CLI::IsMember({"tuned", "table1"}));
@@ -133,6 +145,8 @@ void add_run_command(CLI::App& app, int& exit_code) {
                   "Override one controller parameter, NAME=VALUE (repeatable; names as in the scenario "
                   "files' planner.overrides, e.g. --set k=1e-8 --set rho_01=0.12)");
   cmd->add_flag("--json", opts->json, "Print the metrics as one JSON object");
+  cmd->add_flag("--no-replay", opts->no_replay,
+                "With --out: skip the interactive 3D replay SCENARIO_PLANNER.html (three.js, libjs-three)");
   cmd->callback([opts, &exit_code]() { exit_code = run_cmd(*opts); });
 }
 
