@@ -214,7 +214,7 @@ function resetView() {
   // Far enough that a sphere of `radius` around the centre fits the narrower field of view.
   var half = Math.min(camera.fov, camera.fov * camera.aspect) * Math.PI / 360;
   var dir = new THREE.Vector3(1.0, -1.5, 0.75).normalize();
-  camera.position.copy(centre).addScaledVector(dir, 1.05 * radius / Math.sin(half));
+  camera.position.copy(centre).addScaledVector(dir, 0.85 * radius / Math.sin(half));
   camera.lookAt(centre);
   controls.update();
 }

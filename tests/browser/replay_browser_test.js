@@ -11,7 +11,7 @@
 // fd 4 out, messages separated by NUL), so nothing but Node.js and Debian's chromium is needed.
 //
 //   node replay_browser_test.js --html PAGE --csv CSV --bodies N --obstacles M [--chromium PATH]
-//                               [--shots DIR]
+//                               [--shots DIR] [--moving OBSTACLE_INDEX]
 'use strict';
 const fs = require('fs');
 const os = require('os');
@@ -247,6 +247,15 @@ async function main() {
   check(after.time > before.time + 0.3, 'Play advanced the time: ' + before.time + ' s -> ' + after.time + ' s');
   check(after.frame > before.frame, 'frame advanced: ' + before.frame + ' -> ' + after.frame);
   check(moved > 0.005, 'the hand moved ' + (1000 * moved).toFixed(1) + ' mm');
+  if (args.moving !== undefined) {
+    const j = Number(args.moving);
+    const p0 = await evaluate('window.replayState.obstaclePosition(' + j + ')');
+    await evaluate('document.getElementById("time").value = "0"; document.getElementById("time").dispatchEvent(new Event("input")); 0');
+    const pStart = await evaluate('window.replayState.obstaclePosition(' + j + ')');
+    const om = Math.hypot(p0[0] - pStart[0], p0[1] - pStart[1], p0[2] - pStart[2]);
+    check(om > 0.01, 'moving obstacle ' + j + ' is ' + (1000 * om).toFixed(1) + ' mm from its start at t = ' + after.time + ' s');
+    await evaluate('document.getElementById("time").value = "' + after.frame + '"; document.getElementById("time").dispatchEvent(new Event("input")); 0');
+  }
   const img1 = await shot('replay_after.png');
   const changed = countDiffering(img1, region, (o) =>
     Math.abs(img1.data[o] - img0.data[o]) > 24 || Math.abs(img1.data[o + 1] - img0.data[o + 1]) > 24 ||
