@@ -6,3 +6,4 @@ target_include_directories(sim_replay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
 target_link_libraries(sim_replay PUBLIC sim_core)
 ivpf_strict(sim_replay)
 target_link_libraries(ivpf-sim PRIVATE sim_replay)
+target_link_libraries(sim_experiments PUBLIC sim_replay)  # plots.cpp: arm_bodies_at, closest_pair

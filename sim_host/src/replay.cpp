@@ -159,40 +159,6 @@ std::string shape_fields(const Shape& shape) {
   return out;
 }
 
-// The arm's bodies in world coordinates at q.
-struct ArmPoseCalculator {
-  explicit ArmPoseCalculator(const kinematics::Model& robot) { model.robot = robot; }
-  void at(const kinematics::JointVector& q) {
-    kinematics::forward_kinematics(model.robot, q, data.kin);
-    ivpf::update_link_bodies(model, data);
-  }
-  ivpf::Model model;
-  ivpf::Data data;
-};
-
-// Closest pair between the arm and one obstacle.
-struct Closest {
-  double distance = kInf;
-  int body = -1;
-  Vec3 on_arm = Vec3::Zero();
-  Vec3 on_obstacle = Vec3::Zero();
-};
-
-Closest closest_pair(const ivpf::Data& data, int num_bodies, const Shape& obstacle) {
-  Closest best;
-  for (int b = 0; b < num_bodies; ++b) {
-    const ivpf::geometry::DistanceResult d =
-        ivpf::geometry::distance(data.bodies[static_cast<std::size_t>(b)], obstacle);
-    if (std::isfinite(d.distance) && d.distance < best.distance) {
-      best.distance = d.distance;
-      best.body = b;
-      best.on_arm = d.point_a;
-      best.on_obstacle = d.point_b;
-    }
-  }
-  return best;
-}
-
 bool obstacle_moves(const ScenarioObstacle& o) {
   if (!o.waypoints.empty()) {
     for (const Waypoint& w : o.waypoints) {
@@ -249,6 +215,30 @@ std::string read_file(const std::string& path, bool& ok) {
 }
 
 }  // namespace
+
+std::vector<Shape> arm_bodies_at(const kinematics::Model& robot, const kinematics::JointVector& q) {
+  ivpf::Model model;
+  model.robot = robot;
+  ivpf::Data data;
+  kinematics::forward_kinematics(robot, q, data.kin);
+  ivpf::update_link_bodies(model, data);
+  return std::vector<Shape>(data.bodies.begin(), data.bodies.begin() + robot.num_bodies);
+}
+
+ClosestPair closest_pair(const std::vector<Shape>& bodies, const Shape& obstacle) {
+  ClosestPair best;
+  best.distance = kInf;
+  for (std::size_t b = 0; b < bodies.size(); ++b) {
+    const ivpf::geometry::DistanceResult d = ivpf::geometry::distance(bodies[b], obstacle);
+    if (std::isfinite(d.distance) && d.distance < best.distance) {
+      best.distance = d.distance;
+      best.body = static_cast<int>(b);
+      best.on_arm = d.point_a;
+      best.on_obstacle = d.point_b;
+    }
+  }
+  return best;
+}
 
 std::string three_js_dir() {
   const char* env = std::getenv("IVPF_THREE_JS_DIR");
@@ -314,7 +304,6 @@ std::string replay_json(const Scenario& s, const RunResult& r, const ReplayOptio
   const int nb = robot.num_bodies;
   const std::size_t no = s.obstacles.size();
   const std::vector<std::size_t> idx = replay_sample_indices(r, opt.rate_hz);
-  ArmPoseCalculator arm(robot);
   const Metrics& m = r.metrics;
 
   std::string out;
@@ -362,13 +351,13 @@ std::string replay_json(const Scenario& s, const RunResult& r, const ReplayOptio
   out += '}';
 
   // Arm bodies: shapes (constant) from the start configuration.
-  arm.at(r.series.empty() ? s.start_q : r.series.front().q);
+  std::vector<Shape> arm = arm_bodies_at(robot, r.series.empty() ? s.start_q : r.series.front().q);
   out += ",\"bodies\":[";
   for (int b = 0; b < nb; ++b) {
     const kinematics::LinkBody& lb = robot.bodies[static_cast<std::size_t>(b)];
     out += b == 0 ? "{" : ",{";
     out += "\"name\":" + jstr(lb.name) + ",\"link\":" + std::to_string(lb.link) + ',' +
-           shape_fields(arm.data.bodies[static_cast<std::size_t>(b)]) + '}';
+           shape_fields(arm[static_cast<std::size_t>(b)]) + '}';
   }
   out += ']';
 
@@ -383,12 +372,15 @@ std::string replay_json(const Scenario& s, const RunResult& r, const ReplayOptio
   out += ']';
 
   // Per obstacle, its closest approach over every recorded sample (not only the replayed ones).
-  std::vector<Closest> nearest(no);
+  std::vector<ClosestPair> nearest(no);
+  for (ClosestPair& c : nearest) {
+    c.distance = kInf;
+  }
   std::vector<double> nearest_t(no, 0.0);
   for (const Sample& x : r.series) {
-    arm.at(x.q);
+    arm = arm_bodies_at(robot, x.q);
     for (std::size_t j = 0; j < no; ++j) {
-      const Closest c = closest_pair(arm.data, nb, obstacle_shape_at(s.obstacles[j], x.t));
+      const ClosestPair c = closest_pair(arm, obstacle_shape_at(s.obstacles[j], x.t));
       if (c.distance < nearest[j].distance) {
         nearest[j] = c;
         nearest_t[j] = x.t;
@@ -444,16 +436,16 @@ std::string replay_json(const Scenario& s, const RunResult& r, const ReplayOptio
     flags_s += sep;
     flags_s += std::to_string(flags);
 
-    arm.at(x.q);
+    arm = arm_bodies_at(robot, x.q);
     for (int b = 0; b < nb; ++b) {
       body_s += (f == 0 && b == 0) ? "" : ",";
-      put_pose(body_s, pose_of(arm.data.bodies[static_cast<std::size_t>(b)]));
+      put_pose(body_s, pose_of(arm[static_cast<std::size_t>(b)]));
     }
     for (std::size_t j = 0; j < no; ++j) {
       const Shape shape = obstacle_shape_at(s.obstacles[j], x.t);
       obst_s += (f == 0 && j == 0) ? "" : ",";
       put_pose(obst_s, pose_of(shape));
-      const Closest c = closest_pair(arm.data, nb, shape);
+      const ClosestPair c = closest_pair(arm, shape);
       close_s += (f == 0 && j == 0) ? "" : ",";
       for (double v : {c.on_arm.x(), c.on_arm.y(), c.on_arm.z(), c.on_obstacle.x(), c.on_obstacle.y(),
                        c.on_obstacle.z()}) {

@@ -389,6 +389,14 @@ function drawPlot() {
     c.fillText(t.toFixed(tstep < 1 ? 1 : 0), x, g.y1 + 2);
   }
   c.fillText('t (s)', g.x1 - 12, g.y1 + 12);
+  // Samples in contact (d_min <= 0), shaded.
+  c.fillStyle = 'rgba(208,0,0,0.12)';
+  for (var fc = 0; fc < NF; ++fc) {
+    if (D.d_min[fc] !== null && D.d_min[fc] <= 0) {
+      var xa0 = xOf(g, D.t[Math.max(0, fc - 1)]), xb0 = xOf(g, D.t[Math.min(NF - 1, fc + 1)]);
+      c.fillRect(xa0, g.y0, Math.max(1, (xb0 - xa0) / 2), g.y1 - g.y0);
+    }
+  }
   c.strokeStyle = '#888';
   c.strokeRect(g.x0, g.y0, g.x1 - g.x0, g.y1 - g.y0);
   if (ymin < 0) { c.strokeStyle = '#d00000'; c.beginPath(); c.moveTo(g.x0, yOf(g, 0)); c.lineTo(g.x1, yOf(g, 0)); c.stroke(); }

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "ivpf/geometry/shapes.hpp"
 #include "sim/simulation.hpp"
 
 namespace sim {
@@ -49,6 +50,22 @@ struct ReplayIndexEntry {
 // index.html: every experiment's table, links to its replays, its figures.
 bool write_replay_index(const std::string& path, const std::vector<ReplayIndexEntry>& entries,
                         std::string& error);
+
+// The arm's collision bodies in world coordinates at q (forward kinematics, then
+// ivpf::update_link_bodies): what the controller and the metrics measure distances to.
+std::vector<ivpf::geometry::Shape> arm_bodies_at(const kinematics::Model& robot,
+                                                 const kinematics::JointVector& q);
+
+// The closest pair between the arm's bodies and one obstacle: distance (inf when no body gave a
+// finite one), the body (index into Model::bodies, -1 for none) and the two witness points.
+struct ClosestPair {
+  double distance = 0.0;
+  int body = -1;
+  Vec3 on_arm = Vec3::Zero();
+  Vec3 on_obstacle = Vec3::Zero();
+};
+ClosestPair closest_pair(const std::vector<ivpf::geometry::Shape>& bodies,
+                         const ivpf::geometry::Shape& obstacle);
 
 // "SCENARIO_PLANNER.html", the name `run --out` and `paper` give a replay.
 std::string replay_file_name(const RunResult& r);
