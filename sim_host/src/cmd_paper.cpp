@@ -101,7 +101,10 @@ int paper_cmd(const PaperCliOptions& o) {
         }
         index.back().replays.push_back(replay_file_name(r));
         index.back().planners.emplace_back(to_string(r.planner));
+        summary += std::string(r.planner == runs.front().planner ? "Replays: " : ", ") + "[" +
+                   to_string(r.planner) + "](" + replay_file_name(r) + ")";
       }
+      summary += "\n\n";
     }
     if (!o.no_plots) {
       PlotFiles files;

@@ -34,6 +34,20 @@ var errors = [];
 window.addEventListener('error', function (e) { errors.push(String(e.message)); });
 var D = JSON.parse(document.getElementById('replay-data').textContent);
 var NB = D.bodies.length, NO = D.obstacles.length, NF = D.t.length;
+if (NF === 0) {
+  // Nothing was recorded (e.g. RRT* found no plan): say so instead of drawing.
+  var msg = document.createElement('p');
+  msg.id = 'empty';
+  msg.style.margin = '2em';
+  msg.textContent = D.scenario + ' / ' + D.planner + ': this run recorded no samples' +
+    (D.metrics.note ? ' (' + D.metrics.note + ')' : '') + '.';
+  document.body.appendChild(msg);
+  document.body.setAttribute('data-selfcheck', 'ok: no samples');
+  document.body.setAttribute('data-frames', '0');
+  window.replayState = Object.freeze({ready: true, selfCheck: 'ok: no samples', frames: 0, frame: -1,
+                                      errors: errors.slice()});
+  return;
+}
 var T0 = D.t[0], T1 = D.t[NF - 1];
 var LINK_COLOURS = ['#4e79a7', '#59a14f', '#9c755f', '#76b7b2', '#edc948', '#b07aa1'];
 var FLAGS = [

@@ -306,3 +306,21 @@ TEST(ReplayPage, IndexLinksEveryReplayAndEscapesTheTables) {
   CHECK(html.find("<pre>row | a&lt;b &amp; c\n</pre>") != std::string::npos);
   CHECK(html.find("<img src=\"paper_static_2_distances.png\"") != std::string::npos);
 }
+
+TEST(ReplayPage, ARunWithoutSamplesStillGetsAPage) {
+  const FakeThree three;
+  const sim::Scenario s = scenario();
+  sim::RunResult r;
+  r.scenario = s.name;
+  r.planner = sim::Planner::kRrt;
+  r.metrics.planning_failed = true;
+  r.metrics.note = "no plan";
+  sim::ReplayOptions opt;
+  opt.three_dir = (three.dir / "three").string();
+  std::string err;
+  CHECK_TEXT(sim::write_replay(s, r, (three.dir / "e.html").string(), opt, err), err.c_str());
+  const std::string j = sim::replay_json(s, r, opt);
+  CHECK(j.find("\"source_samples\":0,\"frames\":0") != std::string::npos);
+  CHECK_EQUAL(0U, array_of(j, "t").size());
+  CHECK(j.find("\"note\":\"no plan\"") != std::string::npos);
+}
