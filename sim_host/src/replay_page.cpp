@@ -545,7 +545,8 @@ window.replayState = Object.freeze({
   get obstacles() { return countKind('obstacle'); },
   get errors() { return errors.slice(); },
   bodyPosition: function (b) { var p = bodies[b].position; return [p.x, p.y, p.z]; },
-  obstaclePosition: function (j) { var p = obstacles[j].position; return [p.x, p.y, p.z]; }
+  obstaclePosition: function (j) { var p = obstacles[j].position; return [p.x, p.y, p.z]; },
+  cameraPosition: function () { return [camera.position.x, camera.position.y, camera.position.z]; }
 });
 if (params.get('play') === '1') { setPlaying(true); }
 window.requestAnimationFrame(tick);

@@ -6,7 +6,8 @@
 //      number of arm bodies and obstacles;
 //   3. a screenshot is not blank (pixels differ from the page's background);
 //   4. clicking Play (a real mouse event) advances the replay's time, moves the hand and changes
-//      the rendered pixels.
+//      the rendered pixels; with --moving J, obstacle J has moved;
+//   5. a mouse drag over the 3D view orbits the camera.
 // Chromium is driven over the DevTools protocol on a pipe (--remote-debugging-pipe: fd 3 in,
 // fd 4 out, messages separated by NUL), so nothing but Node.js and Debian's chromium is needed.
 //
@@ -261,6 +262,19 @@ async function main() {
     Math.abs(img1.data[o] - img0.data[o]) > 24 || Math.abs(img1.data[o + 1] - img0.data[o + 1]) > 24 ||
     Math.abs(img1.data[o + 2] - img0.data[o + 2]) > 24);
   check(changed > 200, 'the rendered arm changed: ' + changed + ' pixels of the 3D view differ after playing');
+  // Orbit: a left-button drag across the 3D view turns the camera about its target.
+  const cam0 = await evaluate('window.replayState.cameraPosition()');
+  const cx = view.x + view.w * 0.6, cy = view.y + view.h * 0.5;
+  await cmd('Input.dispatchMouseEvent', {type: 'mouseMoved', x: cx, y: cy});
+  await cmd('Input.dispatchMouseEvent', {type: 'mousePressed', x: cx, y: cy, button: 'left', buttons: 1, clickCount: 1});
+  for (let k = 1; k <= 10; ++k) {
+    await cmd('Input.dispatchMouseEvent', {type: 'mouseMoved', x: cx + 15 * k, y: cy, button: 'left', buttons: 1});
+  }
+  await cmd('Input.dispatchMouseEvent', {type: 'mouseReleased', x: cx + 150, y: cy, button: 'left', buttons: 1, clickCount: 1});
+  await sleep(300);
+  const cam1 = await evaluate('window.replayState.cameraPosition()');
+  const turned = Math.hypot(cam1[0] - cam0[0], cam1[1] - cam0[1], cam1[2] - cam0[2]);
+  check(turned > 0.05, 'dragging orbits the camera: it moved ' + (1000 * turned).toFixed(0) + ' mm');
   check(problems.filter((p) => /^(console|exception|log)/.test(p)).length === 0, 'no console errors or exceptions');
   try { await send('Browser.close'); } catch (e) { /* it exits */ }
   return problems;
