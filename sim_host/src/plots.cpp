@@ -240,6 +240,7 @@ bool write_plots(const Scenario& s, const std::vector<RunResult>& runs, const st
     bool last_in_row = false;
     double t = 0.0;
     int first = 0;
+    int arm_sets = 0;  // the arm's data sets come first, then the obstacles'
     int count = 0;
     bool has_pair = false;
     Vec3 a = Vec3::Zero();
@@ -277,6 +278,7 @@ bool write_plots(const Scenario& s, const std::vector<RunResult>& runs, const st
         for (std::size_t b = 0; b < arm.size(); ++b) {
           sets += write_shape_surfaces(f, arm[b], (robot.bodies[b].link - 1) % 6, snap_bounds);
         }
+        pn.arm_sets = sets - pn.first;
         ClosestPair best;
         best.distance = std::numeric_limits<double>::infinity();
         std::string best_name;
@@ -375,8 +377,14 @@ bool write_plots(const Scenario& s, const std::vector<RunResult>& runs, const st
           << " to " << value(pn.b.x()) << ',' << value(pn.b.y()) << ',' << value(pn.b.z())
           << " nohead lw 2.5 lc rgb '#d00000' front\n";
       }
-      g << "splot for [i=" << pn.first << ':' << pn.first + pn.count - 1 << "] '" << snapshots
-        << "' index i using 1:2:3:4 with pm3d, \\\n      '" << names[pn.run]
+      // The arm opaque, the obstacles see-through (a body behind a wall stays visible).
+      g << "splot for [i=" << pn.first << ':' << pn.first + pn.arm_sets - 1 << "] '" << snapshots
+        << "' index i using 1:2:3:4 with pm3d, \\\n";
+      if (pn.count > pn.arm_sets) {
+        g << "      for [i=" << pn.first + pn.arm_sets << ':' << pn.first + pn.count - 1 << "] '"
+          << snapshots << "' index i using 1:2:3:4 with pm3d fs transparent solid 0.45, \\\n";
+      }
+      g << "      '" << names[pn.run]
         << "' using 5:6:($1 <= " << value(pn.t) << " ? $7 : NaN) with lines lw 1.5 lc rgb '#111111'\n";
       if (pn.last_in_row) {
         for (std::size_t k = pn.col + 1; k < cols; ++k) {
