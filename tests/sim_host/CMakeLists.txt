@@ -11,3 +11,6 @@ target_compile_definitions(sim_scenarios_test PRIVATE IVPF_SCENARIO_DIR="${PROJE
 if(TARGET sim_replay)
   ivpf_add_test(NAME sim_replay_test SOURCES test_replay.cpp LIBS sim_replay)
 endif()
+if(TARGET sim_experiments AND TARGET sim_replay)
+  ivpf_add_test(NAME sim_plots_test SOURCES test_plots.cpp LIBS sim_experiments)
+endif()
