@@ -138,9 +138,9 @@ function setPose(obj, arr, k) {
 }
 
 var bodies = D.bodies.map(function (b) {
-  var mat = new THREE.MeshLambertMaterial({color: LINK_COLOURS[(b.link - 1) % 6], emissive: 0x000000});
+  var mat = new THREE.MeshLambertMaterial({color: LINK_COLOURS[(b.link - 1) % 6]});
   var g = makeShape(b, mat, false);
-  g.userData = {kind: 'arm-body', name: b.name, material: mat};
+  g.userData = {kind: 'arm-body', name: b.name, material: mat, colour: mat.color.clone()};
   scene.add(g);
   return g;
 });
@@ -279,12 +279,13 @@ el('div', {style: 'color:#666'}, info, 'replayed at ' + (D.frames > 1 ? (1 / ((T
 
 // ---- frame update ----
 var frame = -1;
+var RED = new THREE.Color(0xd00000);
 var tmpA = new THREE.Vector3(), tmpB = new THREE.Vector3(), tmpD = new THREE.Vector3(), tmpC = new THREE.Color();
 function showFrame(f) {
   frame = f;
   for (var b = 0; b < NB; ++b) {
     setPose(bodies[b], D.body_pose, (f * NB + b) * 7);
-    bodies[b].userData.material.emissive.setHex(0x000000);
+    bodies[b].userData.material.color.copy(bodies[b].userData.colour);
   }
   for (var j = 0; j < NO; ++j) {
     setPose(obstacles[j], D.obstacle_pose, (f * NO + j) * 7);
@@ -304,8 +305,9 @@ function showFrame(f) {
     }
     g.visible = d !== null && body >= 0;
     distanceColour(d, u.material.color);
+    // A body within 5 cm of an obstacle turns red, fully at contact.
     if (d !== null && body >= 0 && d < 0.05) {
-      bodies[body].userData.material.emissive.setHex(d <= 0 ? 0x660000 : 0x331100);
+      bodies[body].userData.material.color.lerp(RED, d <= 0 ? 0.9 : 0.6 * (1 - d / 0.05) + 0.2);
     }
     rows[j].now.textContent = cm(d);
     rows[j].now.style.color = '#' + distanceColour(d, tmpC).getHexString();
@@ -355,7 +357,7 @@ document.addEventListener('keydown', function (e) {
 
 // ---- the distance plot ----
 var plotDirty = true;
-var PL = 78, PR = 12, PT = 22, ROW = 11, NROWS = FLAGS.length, PB = 26 + NROWS * ROW;
+var PL = 78, PR = 12, PT = 22, ROW = 11, NROWS = FLAGS.length, PB = 30 + NROWS * ROW;
 var ymin = 0, ymax = 0;
 SERIES.forEach(function (s) {
   D[s.key].forEach(function (v) { if (v !== null) { ymin = Math.min(ymin, v); ymax = Math.max(ymax, v); } });
