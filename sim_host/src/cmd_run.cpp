@@ -21,6 +21,7 @@ struct RunCliOptions {
   std::vector<std::string> sets;     // name=value overrides, applied last
   bool json = false;
   bool no_replay = false;            // skip SCENARIO_PLANNER.html
+  std::string layers = "full";       // field | firmware | full
 };
 
 void print_metrics(const RunResult& r, double tolerance) {
@@ -48,6 +49,24 @@ void print_metrics(const RunResult& r, double tolerance) {
   std::printf("  path length        %.4f m\n", m.path_length_m);
   std::printf("  peak joint speed   %.4f rad/s\n", m.peak_joint_speed);
   std::printf("  jerk cost          %.4g rad^2/s^5\n", m.jerk_cost);
+  if (r.planner != Planner::kRrt) {
+    const LayerCounts& lc = m.layer_counts;
+    std::printf("  layers             %s", to_string(m.layers));
+    if (m.layers != Layers::kField) {
+      std::printf(": %d cycles; limited by the field's limits %d, safety layer %d (stops %d), monitor %d",
+                  lc.cycles, lc.limits, lc.safety_active, lc.safety_stop, lc.monitor_limited);
+      if (lc.monitor_limited > 0) std::printf(" (min scale %.3f)", lc.min_monitor_scale);
+      if (lc.faults > 0) std::printf("; %d fault(s), first: %s", lc.faults, lc.first_fault.c_str());
+    }
+    std::printf("\n");
+  }
+  std::printf("  contacts           %zu (static %d, arm approaching > %.0f cm/s %d, arm stopped or retreating %d)\n",
+              m.contacts.size(), m.contacts_static, kContactApproachThreshold * 100.0, m.contacts_approaching,
+              m.contacts_stopped);
+  for (const Contact& c : m.contacts) {
+    std::printf("    t %.3f s  %-10s link %d  %s  approach %+.4f m/s  depth %.4f m\n", c.t, c.obstacle.c_str(), c.link,
+                c.obstacle_static ? "static" : "moving", c.approach_speed_m_s, c.depth_m);
+  }
   if (!m.note.empty()) {
     std::printf("  note               %s\n", m.note.c_str());
   }
@@ -77,14 +96,17 @@ int run_cmd(const RunCliOptions& o) {
       return kExitUsage;
     }
     const std::string name = kv.substr(0, eq);
-    if (!set_parameter(s.params, name, v)) {
+    if (!set_scenario_parameter(s, name, v)) {
       std::fprintf(stderr, "ivpf-sim run: --set: unknown parameter '%s'\n", name.c_str());
       return kExitUsage;
     }
-    set_parameter(s.vpf_params, name, v);
   }
   if (const char* bad = ivpf::validate(s.params)) {
     std::fprintf(stderr, "ivpf-sim run: invalid parameters: %s\n", bad);
+    return kExitUsage;
+  }
+  if (const char* bad = ivpf::validate(s.safety)) {
+    std::fprintf(stderr, "ivpf-sim run: invalid safety parameters: %s\n", bad);
     return kExitUsage;
   }
   Planner planner{};
@@ -94,6 +116,10 @@ int run_cmd(const RunCliOptions& o) {
   }
   RunOptions opt;
   opt.record = !o.out.empty();
+  if (!parse_layers(o.layers, opt.layers)) {
+    std::fprintf(stderr, "ivpf-sim run: unknown --layers '%s' (field, firmware or full)\n", o.layers.c_str());
+    return kExitUsage;
+  }
   const RunResult r = run(s, planner, opt);
   if (!o.out.empty()) {
     std::error_code ec;
@@ -147,6 +173,11 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--json", opts->json, "Print the metrics as one JSON object");
   cmd->add_flag("--no-replay", opts->no_replay,
                 "With --out: skip the interactive 3D replay SCENARIO_PLANNER.html (three.js, libjs-three)");
+  cmd->add_option("--layers", opts->layers,
+                  "What commands the arm (IVPF and VPF): full = the firmware's cycle with the safety layer "
+                  "(default), firmware = the firmware's cycle without the safety layer, field = ivpf::step "
+                  "alone (the paper's method, no firmware)")
+      ->check(CLI::IsMember({"field", "firmware", "full"}));
   cmd->callback([opts, &exit_code]() { exit_code = run_cmd(*opts); });
 }
 

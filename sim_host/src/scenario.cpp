@@ -262,8 +262,19 @@ void parse_root(const Reader& rd, const YAML::Node& root, Scenario& s) {
     rd.fail(root, "scenario", "expected a mapping at the top level");
   }
   rd.only_keys(root, "", {"name", "description", "robot", "target", "obstacles", "metrics",
-                          "simulation", "planner"});
+                          "simulation", "planner", "safety"});
   s.name = rd.text(root["name"], "name");
+  if (const YAML::Node sf = root["safety"]) {
+    if (!sf.IsMap()) rd.fail(sf, "safety", "expected a mapping of safety-layer parameter names to values");
+    for (const auto& kv : sf) {
+      const std::string key = kv.first.as<std::string>();
+      const std::string f = "safety." + key;
+      if (!ivpf::set_safety_parameter(s.safety, key.c_str(), rd.number(kv.second, f))) {
+        rd.fail(kv.first, f, "unknown safety-layer parameter");
+      }
+    }
+    if (const char* bad = ivpf::validate(s.safety)) rd.fail(sf, "safety", bad);
+  }
   if (root["description"]) {
     s.description = rd.text(root["description"], "description");
   }
@@ -341,12 +352,20 @@ void parse_root(const Reader& rd, const YAML::Node& root, Scenario& s) {
   }
 
   if (const YAML::Node sim = root["simulation"]) {
-    rd.only_keys(sim, "simulation", {"duration", "control_rate", "plant_rate", "max_accel", "settle_time"});
+    rd.only_keys(sim, "simulation", {"duration", "control_rate", "plant_rate", "max_accel", "settle_time",
+                                           "sensor_rate", "sensor_latency"});
     if (sim["duration"]) s.duration = rd.positive(sim["duration"], "simulation.duration");
     if (sim["control_rate"]) s.control_rate = rd.positive(sim["control_rate"], "simulation.control_rate");
     if (sim["plant_rate"]) s.plant_rate = rd.positive(sim["plant_rate"], "simulation.plant_rate");
     if (sim["max_accel"]) s.max_accel = rd.positive(sim["max_accel"], "simulation.max_accel");
     if (sim["settle_time"]) s.settle_time = rd.number(sim["settle_time"], "simulation.settle_time");
+    if (sim["sensor_rate"]) s.sensor_rate = rd.positive(sim["sensor_rate"], "simulation.sensor_rate");
+    if (sim["sensor_latency"]) {
+      s.sensor_latency = rd.number(sim["sensor_latency"], "simulation.sensor_latency");
+      if (!(s.sensor_latency >= 0.0 && s.sensor_latency <= 1.0)) {
+        rd.fail(sim["sensor_latency"], "simulation.sensor_latency", "must be in [0, 1] s");
+      }
+    }
     const double ratio = s.plant_rate / s.control_rate;
     if (ratio < 1.0 || std::abs(ratio - std::round(ratio)) > 1e-9) {
       rd.fail(sim, "simulation.plant_rate", "must be an integer multiple of control_rate");
@@ -477,6 +496,16 @@ bool set_parameter(ivpf::Parameters& p, const std::string& name, double value) n
     return true;
   }
   return name != "max_joint_speed" && ivpf::set_parameter(p, name.c_str(), value);
+}
+
+bool set_scenario_parameter(Scenario& s, const std::string& name, double value) noexcept {
+  constexpr const char* kPrefix = "safety.";
+  if (name.rfind(kPrefix, 0) == 0) {
+    return ivpf::set_safety_parameter(s.safety, name.c_str() + 7, value);
+  }
+  if (!set_parameter(s.params, name, value)) return false;
+  set_parameter(s.vpf_params, name, value);
+  return true;
 }
 
 int find_obstacle(const Scenario& s, const std::string& name) noexcept {

@@ -6,6 +6,7 @@
 
 #include "ivpf/controller.hpp"
 #include "ivpf/parameters.hpp"
+#include "ivpf/safety_filter.hpp"
 #include "kinematics/model.hpp"
 
 namespace sim {
@@ -57,12 +58,19 @@ struct Scenario {
   double plant_rate = 1000.0;  // Hz (an integer multiple of the control rate)
   double max_accel = 4.0;      // rad/s^2 of the simulated drives
   double settle_time = 0.0;    // keep running this long after arrival (s)
+  // The simulated obstacle sensor of the software-in-the-loop runs (sim::run_firmware): a list
+  // of every obstacle every 1/sensor_rate s, each pose sensor_latency s old when it arrives.
+  double sensor_rate = 30.0;   // Hz (the CAN sensor emulator's default)
+  double sensor_latency = 0.0; // s
 
   // Controller parameters: a named base set ("tuned" or "table1") plus overrides; the VPF
   // baseline uses vpf_baseline() with the same overrides where they apply.
   std::string parameter_set = "tuned";
   ivpf::Parameters params;     // IVPF parameters after overrides
   ivpf::Parameters vpf_params; // VPF baseline parameters after overrides
+  // The firmware's safety layer in the software-in-the-loop runs (the file's `safety:` mapping;
+  // enabled is decided by RunOptions::layers).
+  ivpf::SafetyParameters safety;
 
   // Informed RRT* (OMPL).
   double rrt_time = 1.0;        // planning time limit (s)
@@ -85,6 +93,10 @@ Vec3 obstacle_velocity_at(const ScenarioObstacle& o, double t) noexcept;
 // Sets the numeric controller parameter called `name` (the names of the scenario files'
 // planner.overrides, e.g. "k", "rho_01", "max_joint_speed_deg"). False for an unknown name.
 bool set_parameter(ivpf::Parameters& p, const std::string& name, double value) noexcept;
+
+// Sets a parameter of the scenario's controller by the name --set and the files use: "safety.X"
+// for the safety layer, anything else as set_parameter() (IVPF and, where it applies, VPF).
+bool set_scenario_parameter(Scenario& s, const std::string& name, double value) noexcept;
 
 // Index of the obstacle called `name`, or -1.
 int find_obstacle(const Scenario& s, const std::string& name) noexcept;
