@@ -220,6 +220,13 @@ for (var b0 = 0; b0 < NB; ++b0) {
   bodies[b0].updateMatrixWorld(true);
   box.expandByObject(bodies[b0]);
 }
+// ... and wherever the arm's bodies go later (their centres, every 10th frame).
+for (var f0 = 0; f0 < NF; f0 += 10) {
+  for (var b1 = 0; b1 < NB; ++b1) {
+    var k1 = (f0 * NB + b1) * 7;
+    box.expandByPoint(new THREE.Vector3(D.body_pose[k1], D.body_pose[k1 + 1], D.body_pose[k1 + 2]));
+  }
+}
 var centre = box.getCenter(new THREE.Vector3());
 var radius = Math.max(0.3, box.getSize(new THREE.Vector3()).length() / 2);
 var controls = new THREE.OrbitControls(camera, renderer.domElement);
