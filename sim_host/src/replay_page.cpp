@@ -281,6 +281,18 @@ var rows = D.obstacles.map(function (o, j) {
 });
 var flagBox = el('div', {style: 'margin-top:3px'}, info);
 var flagEls = FLAGS.map(function (f) { return el('span', {'class': 'flag'}, flagBox, f.label); });
+// Contacts (Metrics::contacts), the first few with a jump.
+if (D.contacts.length) {
+  var cbox = el('div', {style: 'margin-top:3px'}, info, D.contacts.length + ' contact(s): ');
+  D.contacts.slice(0, 4).forEach(function (ct) {
+    var sp = el('span', {'class': 'contact-entry'}, cbox, 't ' + ct.t.toFixed(2) + ' s ' + ct.obstacle + ' link ' + ct.link +
+                (ct['static'] ? ' static' : ' moving') + ', approach ' + (100 * ct.approach_speed_m_s).toFixed(1) + ' cm/s ');
+    var go = el('button', {type: 'button'}, sp, 'go');
+    go.addEventListener('click', function () { pause(); seekTime(ct.t); });
+    sp.appendChild(document.createTextNode(' '));
+  });
+  if (D.contacts.length > 4) { cbox.appendChild(document.createTextNode('...')); }
+}
 el('div', {style: 'color:#666'}, info, 'replayed at ' + (D.frames > 1 ? (1 / ((T1 - T0) / (NF - 1))).toFixed(0) : '-') +
    ' Hz: ' + NF + ' of ' + D.source_samples + ' samples (every ' + D.stride + 'th); layers: ' + D.layers);
 

@@ -324,3 +324,34 @@ TEST(ReplayPage, ARunWithoutSamplesStillGetsAPage) {
   CHECK_EQUAL(0U, array_of(j, "t").size());
   CHECK(j.find("\"note\":\"no plan\"") != std::string::npos);
 }
+
+TEST(ReplayJson, CarriesTheLayersActivityAndTheContacts) {
+  const sim::Scenario s = scenario();
+  sim::RunResult r = series(s, 26, 0.004);
+  for (std::size_t i = 10; i <= 12; ++i) {
+    r.series[i].safety_active = true;
+    r.series[i].contact = true;
+  }
+  r.series[11].safety_stop = true;
+  r.series[20].monitor_limited = true;
+  sim::Contact c;
+  c.t = 0.04;
+  c.obstacle = "wall";
+  c.link = 3;
+  c.obstacle_static = false;
+  c.approach_speed_m_s = 0.025;
+  c.depth_m = 0.002;
+  r.metrics.contacts.push_back(c);
+  const std::string j = sim::replay_json(s, r, sim::ReplayOptions{});
+  CHECK(j.find("\"safety_active\":[[0.04,0.048]]") != std::string::npos);
+  CHECK(j.find("\"safety_stop\":[[0.044,0.044]]") != std::string::npos);
+  CHECK(j.find("\"monitor_limited\":[[0.08,0.08]]") != std::string::npos);
+  CHECK(j.find("\"contact\":[[0.04,0.048]]") != std::string::npos);
+  CHECK(j.find("\"contacts\":[{\"t\":0.04,\"obstacle\":\"wall\",\"link\":3,\"static\":false,"
+               "\"approach_speed_m_s\":0.025,\"depth_m\":0.002}]") != std::string::npos);
+  // Frame 2 (samples 6..10) and frame 3 (11..15) carry the flags: 2 safety, 4 stop, 16 contact.
+  const std::vector<double> flags = array_of(j, "flags");
+  CHECK_EQUAL(18.0, flags[2]);
+  CHECK_EQUAL(22.0, flags[3]);
+  CHECK_EQUAL(8.0, flags[4]);
+}
