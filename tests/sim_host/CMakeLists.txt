@@ -11,3 +11,9 @@ target_compile_definitions(sim_scenarios_test PRIVATE IVPF_SCENARIO_DIR="${PROJE
 # Software in the loop (the firmware's cycle in the simulator) and contact accounting (issue 11).
 ivpf_add_test(NAME sim_sitl_test SOURCES test_sitl.cpp LIBS sim_core LABELS scenario)
 target_compile_definitions(sim_sitl_test PRIVATE IVPF_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+if(TARGET sim_replay)
+  ivpf_add_test(NAME sim_replay_test SOURCES test_replay.cpp LIBS sim_replay)
+endif()
+if(TARGET sim_experiments AND TARGET sim_replay)
+  ivpf_add_test(NAME sim_plots_test SOURCES test_plots.cpp LIBS sim_experiments)
+endif()
