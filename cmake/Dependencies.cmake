@@ -24,6 +24,7 @@ if(IVPF_BUILD_SIM)
   find_package(yaml-cpp REQUIRED)
   find_package(CLI11 REQUIRED)
   find_package(ompl REQUIRED)
+  find_package(nlohmann_json 3 REQUIRED)  # the host tools' JSON (results, sweep files)
 endif()
 
 # The firmware's configuration parser needs yaml-cpp on the target too. Debian 12's

@@ -27,12 +27,14 @@ ivpf_strict(sim_can)
 
 # The in-process simulator: scenarios, plant, planners (IVPF, VPF, informed RRT*), metrics.
 set(SIM_CORE_SOURCES src/scenario.cpp src/simulation.cpp)
+# Results as JSON (nlohmann-json), scene checks before a run, scenario files written back (issue 11).
+list(APPEND SIM_CORE_SOURCES src/result_json.cpp src/scene_checks.cpp src/scenario_writer.cpp)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/rrt_planner.cpp)
   list(APPEND SIM_CORE_SOURCES src/rrt_planner.cpp)
 endif()
 add_library(sim_core STATIC ${SIM_CORE_SOURCES})
 target_include_directories(sim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(sim_core SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
-target_link_libraries(sim_core PUBLIC ivpf::ivpf sim_plant PRIVATE yaml-cpp ${OMPL_LIBRARIES})
+target_link_libraries(sim_core PUBLIC ivpf::ivpf sim_plant nlohmann_json::nlohmann_json PRIVATE yaml-cpp ${OMPL_LIBRARIES})
 ivpf_strict(sim_core)
 include(${CMAKE_CURRENT_SOURCE_DIR}/experiments.cmake)

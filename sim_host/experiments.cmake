@@ -2,7 +2,7 @@
 # randomized sweep, and the `paper` and `sweep` commands. Informed RRT* (src/rrt_planner.cpp) is
 # part of sim_core. Included from sim_host/CMakeLists.txt after sim_core and ivpf-sim.
 
-add_library(sim_experiments STATIC src/paper.cpp src/plots.cpp src/sweep.cpp)
+add_library(sim_experiments STATIC src/paper.cpp src/plots.cpp src/sweep.cpp src/sweep_run.cpp)
 target_include_directories(sim_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(sim_experiments PUBLIC sim_core)
 ivpf_strict(sim_experiments)

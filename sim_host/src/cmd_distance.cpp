@@ -9,9 +9,10 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "commands.hpp"
 #include "ivpf/geometry/distance.hpp"
-#include "json.hpp"
 
 namespace sim::cli {
 namespace {
@@ -144,10 +145,13 @@ int run_distance(const DistanceOptions& o) {
   }
   const geo::DistanceResult r = geo::distance(*a, *b);
   if (o.json) {
-    std::printf("{\"distance\":%s,\"point_a\":%s,\"point_b\":%s,\"normal\":%s,\"status\":%s}\n",
-                json::number(r.distance).c_str(), json::array(r.point_a).c_str(),
-                json::array(r.point_b).c_str(), json::array(r.normal).c_str(),
-                json::string(geo::to_string(r.status)).c_str());
+    auto vec = [](const geo::Vec3& v) { return nlohmann::ordered_json::array({v.x(), v.y(), v.z()}); };
+    const nlohmann::ordered_json j = {{"distance", r.distance},
+                                      {"point_a", vec(r.point_a)},
+                                      {"point_b", vec(r.point_b)},
+                                      {"normal", vec(r.normal)},
+                                      {"status", geo::to_string(r.status)}};
+    std::printf("%s\n", j.dump().c_str());
     return kExitOk;
   }
   std::printf("distance [m]  %+.12f  (%s)\n", r.distance,

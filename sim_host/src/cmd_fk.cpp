@@ -5,8 +5,9 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "commands.hpp"
-#include "json.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "kinematics/orientation.hpp"
 
@@ -42,16 +43,15 @@ int run_fk(const FkOptions& o) {
   const kinematics::Iso3& tool = kinematics::tool_pose(data);
   const kinematics::Vec3 euler = kinematics::euler_xyz_from_matrix(tool.linear());
   if (o.json) {
-    std::string s = "{\"position\":" + json::array(tool.translation()) +
-                    ",\"euler_xyz\":" + json::array(euler) + ",\"frames\":[";
+    // Keys in the documented order (position, euler_xyz, frames).
+    auto vec = [](const kinematics::Vec3& v) { return nlohmann::ordered_json::array({v.x(), v.y(), v.z()}); };
+    nlohmann::ordered_json frames = nlohmann::ordered_json::array();
     for (int f = 0; f <= kinematics::kDof; ++f) {
-      if (f != 0) {
-        s += ",";
-      }
-      s += json::array(data.frames[static_cast<std::size_t>(f)].translation());
+      frames.push_back(vec(data.frames[static_cast<std::size_t>(f)].translation()));
     }
-    s += "]}";
-    std::printf("%s\n", s.c_str());
+    const nlohmann::ordered_json j = {
+        {"position", vec(tool.translation())}, {"euler_xyz", vec(euler)}, {"frames", frames}};
+    std::printf("%s\n", j.dump().c_str());
     return kExitOk;
   }
   std::printf("position  [m]   x %+.6f  y %+.6f  z %+.6f\n", tool.translation().x(),

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "sim/scene_checks.hpp"
 #include "sim/simulation.hpp"
 
 namespace sim::cli {
@@ -57,6 +58,13 @@ int run_cmd(const RunCliOptions& o) {
   if (!load_scenario(o.scenario, s, error)) {
     std::fprintf(stderr, "ivpf-sim run: %s\n", error.c_str());
     return kExitUsage;
+  }
+  if (!check_start(s, error)) {  // a bad start (sim/scene_checks.hpp)
+    std::fprintf(stderr, "ivpf-sim run: %s\n", error.c_str());
+    return kExitUsage;
+  }
+  for (const std::string& w : target_warnings(s)) {
+    std::fprintf(stderr, "ivpf-sim run: warning: %s\n", w.c_str());
   }
   if (!o.parameters.empty()) {
     const ivpf::Parameters base = o.parameters == "table1" ? ivpf::table1() : ivpf::tuned();

@@ -1,16 +1,22 @@
-// ivpf-sim sweep: randomized scenarios, all planners, success / collision rates and the
-// distributions of minimum distance and time.
+// ivpf-sim sweep: randomized scenes in eleven families, every planner, a per-family table of
+// success, arrival, contacts, clearance and time; threads, shards, JSON records and merging.
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "commands.hpp"
-#include "json.hpp"
+#include "sim/scenario_writer.hpp"
 #include "sim/simulation.hpp"
 #include "sim/sweep.hpp"
+#include "sim/sweep_run.hpp"
 
 namespace sim::cli {
 namespace {
@@ -19,18 +25,16 @@ struct SweepCliOptions {
   int n = 30;
   unsigned seed = 1;
   std::string planners = "ivpf,vpf,rrt";
-  bool json = false;
-};
-
-struct PlannerStats {
-  Planner planner = Planner::kIvpf;
-  int runs = 0;
-  int arrived = 0;
-  int arrived_clean = 0;  // arrived without collision
-  int collisions = 0;
-  int planning_failures = 0;
-  std::vector<double> min_distance;
-  std::vector<double> time;
+  std::string layers = "full";
+  int threads = 0;  // 0: every core
+  std::string shard = "0/1";
+  std::string json_file;
+  std::string export_dir;
+  bool no_run = false;
+  double duration = 0.0;
+  bool prove_blocked = false;
+  double prove_time = 10.0;
+  std::vector<std::string> merge;
 };
 
 void progress(int done, int total) {
@@ -39,7 +43,7 @@ void progress(int done, int total) {
   }
   constexpr int kWidth = 40;
   const int filled = total > 0 ? done * kWidth / total : kWidth;
-  std::fprintf(stderr, "\r[%.*s%*s] %d/%d", filled, "########################################",
+  std::fprintf(stderr, "\r[%.*s%*s] %d/%d scenes", filled, "########################################",
                kWidth - filled, "", done, total);
   if (done == total) {
     std::fprintf(stderr, "\n");
@@ -47,14 +51,103 @@ void progress(int done, int total) {
   std::fflush(stderr);
 }
 
-std::string dist_json(const Distribution& d) {
-  return "{\"count\":" + std::to_string(d.count) + ",\"min\":" + json::number(d.min) +
-         ",\"median\":" + json::number(d.median) + ",\"p90\":" + json::number(d.p90) +
-         ",\"max\":" + json::number(d.max) + "}";
+bool parse_shard(const std::string& text, int& index, int& count) {
+  const auto slash = text.find('/');
+  if (slash == std::string::npos) return false;
+  try {
+    std::size_t a = 0;
+    std::size_t b = 0;
+    index = std::stoi(text.substr(0, slash), &a);
+    count = std::stoi(text.substr(slash + 1), &b);
+    return a == slash && b == text.size() - slash - 1 && count >= 1 && index >= 0 && index < count;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+bool write_text(const std::string& path, const std::string& text, std::string& error) {
+  if (path == "-") {
+    std::fwrite(text.data(), 1, text.size(), stdout);
+    return true;
+  }
+  std::ofstream f(path);
+  f << text;
+  f.close();
+  if (!f) {
+    error = path + ": cannot write";
+    return false;
+  }
+  return true;
+}
+
+bool read_sweep_file(const std::string& path, SweepConfig& c, std::vector<SweepRecord>& records,
+                     std::string& error) {
+  std::ifstream f(path);
+  if (!f) {
+    error = path + ": cannot open";
+    return false;
+  }
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(f);
+  } catch (const nlohmann::json::parse_error& e) {
+    error = path + ": not JSON: " + e.what();
+    return false;
+  }
+  if (!sweep_from_json(j, c, records, error)) {
+    error = path + ": " + error;
+    return false;
+  }
+  return true;
+}
+
+// The table on stdout (unless the JSON goes there), the JSON file when asked for.
+int report(const SweepConfig& c, const std::vector<SweepRecord>& records, const std::string& json_file) {
+  if (json_file != "-") {
+    std::printf("%s", sweep_table(c, records).c_str());
+  }
+  if (!json_file.empty()) {
+    std::string error;
+    if (!write_text(json_file, sweep_to_json(c, records).dump() + "\n", error)) {
+      std::fprintf(stderr, "ivpf-sim sweep: %s\n", error.c_str());
+      return kExitFailure;
+    }
+  }
+  return kExitOk;
+}
+
+int merge_cmd(const SweepCliOptions& o) {
+  std::vector<SweepConfig> configs;
+  std::vector<std::vector<SweepRecord>> parts;
+  for (const std::string& path : o.merge) {
+    SweepConfig c;
+    std::vector<SweepRecord> r;
+    std::string error;
+    if (!read_sweep_file(path, c, r, error)) {
+      std::fprintf(stderr, "ivpf-sim sweep --merge: %s\n", error.c_str());
+      return kExitUsage;
+    }
+    configs.push_back(c);
+    parts.push_back(std::move(r));
+  }
+  SweepConfig merged;
+  std::vector<SweepRecord> records;
+  std::string error;
+  if (!merge_sweeps(configs, parts, merged, records, error)) {
+    std::fprintf(stderr, "ivpf-sim sweep --merge: %s\n", error.c_str());
+    return kExitUsage;
+  }
+  return report(merged, records, o.json_file);
 }
 
 int sweep_cmd(const SweepCliOptions& o) {
-  std::vector<PlannerStats> stats;
+  if (!o.merge.empty()) {
+    return merge_cmd(o);
+  }
+  SweepConfig c;
+  c.n = o.n;
+  c.seed = o.seed;
+  c.planners.clear();
   std::stringstream list(o.planners);
   std::string item;
   while (std::getline(list, item, ',')) {
@@ -63,77 +156,59 @@ int sweep_cmd(const SweepCliOptions& o) {
       std::fprintf(stderr, "ivpf-sim sweep: unknown planner '%s' (ivpf, vpf or rrt)\n", item.c_str());
       return kExitUsage;
     }
-    stats.push_back(PlannerStats{});
-    stats.back().planner = p;
+    c.planners.push_back(p);
   }
-  if (o.n < 1 || stats.empty()) {
-    std::fprintf(stderr, "ivpf-sim sweep: need --n >= 1 and at least one planner\n");
+  if (!parse_layers(o.layers, c.layers)) {
+    std::fprintf(stderr, "ivpf-sim sweep: --layers: expected field, firmware or full, got '%s'\n",
+                 o.layers.c_str());
     return kExitUsage;
   }
-  const int total = o.n * static_cast<int>(stats.size());
-  int done = 0;
-  progress(0, total);
-  for (int i = 0; i < o.n; ++i) {
-    const Scenario s = make_sweep_scenario(o.seed, i);
-    for (PlannerStats& st : stats) {
-      RunOptions opt;
-      opt.record = false;
-      const RunResult r = run(s, st.planner, opt);
-      const Metrics& m = r.metrics;
-      ++st.runs;
-      if (m.planning_failed) {
-        ++st.planning_failures;
-      } else {
-        st.arrived += m.arrived ? 1 : 0;
-        st.collisions += m.collision ? 1 : 0;
-        st.arrived_clean += (m.arrived && !m.collision) ? 1 : 0;
-        st.min_distance.push_back(m.min_distance_m);
-        if (m.arrived) {
-          st.time.push_back(m.time_s);
-        }
+  if (!parse_shard(o.shard, c.shard_index, c.shard_count)) {
+    std::fprintf(stderr, "ivpf-sim sweep: --shard: expected i/n with 0 <= i < n, got '%s'\n", o.shard.c_str());
+    return kExitUsage;
+  }
+  const unsigned cores = std::thread::hardware_concurrency();
+  c.threads = o.threads > 0 ? o.threads : static_cast<int>(cores > 0 ? cores : 1);
+  c.duration = o.duration;
+  c.prove_blocked = o.prove_blocked;
+  c.prove_time_s = o.prove_time;
+  std::string error;
+  if (o.threads < 0) {
+    error = "--threads must be >= 1 (0: every core)";
+  }
+  if (!error.empty() || !validate_sweep_config(c, error)) {
+    std::fprintf(stderr, "ivpf-sim sweep: %s\n", error.c_str());
+    return kExitUsage;
+  }
+  if (!o.export_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(o.export_dir, ec);
+    if (ec) {
+      std::fprintf(stderr, "ivpf-sim sweep: %s: %s\n", o.export_dir.c_str(), ec.message().c_str());
+      return kExitFailure;
+    }
+    for (int i : shard_indices(c)) {
+      const SweepScene scene = sweep_scene(c, i);
+      const std::string path = o.export_dir + "/" + scene.scenario.name + ".yaml";
+      if (!write_scenario(scene.scenario, path, error)) {
+        std::fprintf(stderr, "ivpf-sim sweep: %s\n", error.c_str());
+        return kExitFailure;
       }
-      progress(++done, total);
+    }
+    std::fprintf(stderr, "ivpf-sim sweep: %zu scenes written to %s\n", shard_indices(c).size(),
+                 o.export_dir.c_str());
+    if (o.no_run) {
+      return kExitOk;
     }
   }
-  if (o.json) {
-    std::string out = "{\"n\":" + std::to_string(o.n) + ",\"seed\":" + std::to_string(o.seed) +
-                      ",\"planners\":[";
-    for (std::size_t k = 0; k < stats.size(); ++k) {
-      const PlannerStats& st = stats[k];
-      out += (k ? "," : "") + std::string("{\"planner\":\"") + to_string(st.planner) +
-             "\",\"runs\":" + std::to_string(st.runs) +
-             ",\"success_rate\":" + json::number(static_cast<double>(st.arrived_clean) / st.runs) +
-             ",\"arrival_rate\":" + json::number(static_cast<double>(st.arrived) / st.runs) +
-             ",\"collision_rate\":" + json::number(static_cast<double>(st.collisions) / st.runs) +
-             ",\"planning_failures\":" + std::to_string(st.planning_failures) +
-             ",\"min_distance_m\":" + dist_json(distribution(st.min_distance)) +
-             ",\"time_s\":" + dist_json(distribution(st.time)) + "}";
-    }
-    std::printf("%s]}\n", out.c_str());
-    return kExitOk;
+  std::vector<SweepRecord> records;
+  try {
+    records = run_sweep(c, progress);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ivpf-sim sweep: a run failed: %s\n", e.what());
+    return kExitFailure;
   }
-  std::printf("sweep: %d scenarios (seed %u; families approaching sphere / wall / clutter in turn)\n\n",
-              o.n, o.seed);
-  std::printf("%-6s %8s %8s %10s %9s | %-36s | %-30s\n", "", "success", "arrived", "collision",
-              "no plan", "min distance (cm) min/med/p90/max", "time (s) min/med/p90/max");
-  for (const PlannerStats& st : stats) {
-    const Distribution d = distribution(st.min_distance);
-    const Distribution t = distribution(st.time);
-    char dd[64] = "-";
-    char tt[64] = "-";
-    if (d.count > 0) {
-      std::snprintf(dd, sizeof dd, "%.1f / %.1f / %.1f / %.1f", 100 * d.min, 100 * d.median,
-                    100 * d.p90, 100 * d.max);
-    }
-    if (t.count > 0) {
-      std::snprintf(tt, sizeof tt, "%.2f / %.2f / %.2f / %.2f", t.min, t.median, t.p90, t.max);
-    }
-    std::printf("%-6s %7.0f%% %7.0f%% %9.0f%% %9d | %-36s | %-30s\n", to_string(st.planner),
-                100.0 * st.arrived_clean / st.runs, 100.0 * st.arrived / st.runs,
-                100.0 * st.collisions / st.runs, st.planning_failures, dd, tt);
-  }
-  std::printf("\nsuccess = arrived without collision; time over arrived runs only.\n");
-  return kExitOk;
+  return report(c, records, o.json_file);
 }
 
 }  // namespace
@@ -142,13 +217,39 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
   auto opts = std::make_shared<SweepCliOptions>();
   CLI::App* cmd = app.add_subcommand(
       "sweep",
-      "Run N randomized scenarios (a sphere approaching at 0.05-0.5 m/s, a wall between start\n"
-      "and target, clutter of 3-8 static spheres) with the planners and print success and\n"
-      "collision rates and the distributions of minimum distance and time.");
-  cmd->add_option("--n", opts->n, "Number of scenarios (default 30)");
-  cmd->add_option("--seed", opts->seed, "Seed (default 1); the same seed gives the same scenarios");
+      "Run N randomized scenes in eleven families (approaching sphere, wall, clutter, wall with\n"
+      "obstacles behind, target between obstacles, rotated boxes, moving box or capsule, several\n"
+      "movers, obstacle faster than the arm, target near the table, random start pose) with the\n"
+      "planners and print a per-family table: success (arrived, no contact), arrival, contacts\n"
+      "(static / arm approaching / arm stopped), clearance and time. Scene k is the same whatever\n"
+      "N, the threads or the shard. docs/results.md describes the families.");
+  cmd->add_option("--n", opts->n, "Number of scenes (default 30)");
+  cmd->add_option("--seed", opts->seed, "Seed (default 1); the same seed gives the same scenes");
   cmd->add_option("--planners", opts->planners, "Comma-separated: ivpf,vpf,rrt (default all)");
-  cmd->add_flag("--json", opts->json, "Print the statistics as JSON");
+  cmd->add_option("--layers", opts->layers,
+                  "Controller layers for IVPF/VPF: field (ivpf::step alone), firmware (the firmware's "
+                  "cycle without the safety layer) or full (default)");
+  cmd->add_option("--threads", opts->threads,
+                  "Scenes run in parallel (default: every core); results are identical to --threads 1");
+  cmd->add_option("--shard", opts->shard,
+                  "i/n: run only the scenes with index % n == i (default 0/1); combine the shards' "
+                  "--json files with --merge");
+  cmd->add_option("--json", opts->json_file,
+                  "Write every scene's results and the per-family summary as JSON to FILE ('-': "
+                  "stdout, instead of the table)");
+  cmd->add_option("--export", opts->export_dir,
+                  "Write each scene of the run as DIR/NAME.yaml (a scenario file `ivpf-sim run` "
+                  "reproduces exactly)");
+  cmd->add_flag("--no-run", opts->no_run, "With --export: write the scenes and stop");
+  cmd->add_option("--duration", opts->duration, "Seconds per scene (default: the generator's 10 s)");
+  cmd->add_flag("--prove-blocked", opts->prove_blocked,
+                "Where IVPF or VPF failed on a static family, run informed RRT* with a long budget "
+                "to show whether a collision-free path exists at all");
+  cmd->add_option("--prove-time", opts->prove_time, "RRT* budget of --prove-blocked (default 10 s)");
+  cmd->add_option("--merge", opts->merge,
+                  "Combine the --json files of a sharded sweep: print the same table (and with "
+                  "--json, the same JSON) as the unsharded run; other options are ignored")
+      ->expected(1, -1);
   cmd->callback([opts, &exit_code]() { exit_code = sweep_cmd(*opts); });
 }
 

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "sim/joint_plant.hpp"
+#include "sim/result_json.hpp"
 
 namespace sim {
 
@@ -394,37 +395,8 @@ bool write_csv(const RunResult& r, const std::string& path, std::string& error) 
   return true;
 }
 
-namespace {
-std::string jnum(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-std::string jstr(const std::string& v) {
-  std::string o = "\"";
-  for (char c : v) {
-    if (c == '"' || c == '\\') o += '\\';
-    if (static_cast<unsigned char>(c) >= 0x20) o += c;
-  }
-  return o + "\"";
-}
-}  // namespace
-
 std::string metrics_json(const RunResult& r) {
-  const Metrics& m = r.metrics;
-  std::ostringstream o;
-  o << "{\"scenario\":" << jstr(r.scenario) << ",\"planner\":" << jstr(to_string(r.planner))
-    << ",\"arrived\":" << (m.arrived ? "true" : "false") << ",\"collision\":" << (m.collision ? "true" : "false")
-    << ",\"time_s\":" << (m.arrived ? jnum(m.time_s) : "null") << ",\"min_d1_m\":" << jnum(m.min_d1_m)
-    << ",\"min_d2_m\":" << jnum(m.min_d2_m) << ",\"final_d0_m\":" << jnum(m.final_d0_m)
-    << ",\"path_length_m\":" << jnum(m.path_length_m) << ",\"collision_time_s\":"
-    << (m.collision ? jnum(m.collision_time_s) : "null") << ",\"collision_with\":"
-    << (m.collision ? jstr(m.collision_with) : "null") << ",\"min_distance_m\":" << jnum(m.min_distance_m)
-    << ",\"peak_joint_speed_rad_s\":" << jnum(m.peak_joint_speed) << ",\"jerk_cost\":" << jnum(m.jerk_cost)
-    << ",\"planning_time_s\":" << jnum(m.planning_time_s) << ",\"planning_failed\":"
-    << (m.planning_failed ? "true" : "false") << ",\"note\":" << jstr(m.note) << "}";
-  return o.str();
+  return to_json(r).dump();
 }
 
 }  // namespace sim

@@ -1,0 +1,264 @@
+// Scenario -> YAML (see sim/scenario_writer.hpp). The reader is sim_host/src/scenario.cpp.
+#include "sim/scenario_writer.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <numbers>
+
+#include "ivpf/parameters.hpp"
+
+namespace sim {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+std::string num(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+template <typename Derived>
+std::string list(const Eigen::MatrixBase<Derived>& v) {
+  std::string s = "[";
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    s += (i != 0 ? ", " : "") + num(v(i));
+  }
+  return s + "]";
+}
+
+std::string quat(const Quat& q) {
+  return "[" + num(q.w()) + ", " + num(q.x()) + ", " + num(q.y()) + ", " + num(q.z()) + "]";
+}
+
+// A double-quoted YAML scalar.
+std::string quoted(const std::string& v) {
+  std::string s = "\"";
+  for (const char c : v) {
+    if (c == '"' || c == '\\') {
+      s += '\\';
+      s += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+      s += buf;
+    } else {
+      s += c;
+    }
+  }
+  return s + "\"";
+}
+
+const char* orientation_name(ivpf::OrientationMode m) {
+  switch (m) {
+    case ivpf::OrientationMode::kNone:
+      return "none";
+    case ivpf::OrientationMode::kPointAtTarget:
+      return "point_at_target";
+    case ivpf::OrientationMode::kFullOrientation:
+      break;
+  }
+  return "full";
+}
+
+const char* angular_law_name(ivpf::AngularLaw l) {
+  return l == ivpf::AngularLaw::kEulerXyz ? "euler_xyz" : "rotation_vector";
+}
+
+bool same(double a, double b) {
+  return a == b || (std::isnan(a) && std::isnan(b));
+}
+
+// The value in degrees whose conversion back to radians (value * pi / 180, as the reader does)
+// gives `rad` exactly, when a nearby double does.
+double degrees_reading_back_as(double rad) {
+  const double d = rad / kDeg;
+  double up = d;
+  double down = d;
+  for (int k = 0; k < 8; ++k) {
+    if (up * kDeg == rad) return up;
+    if (down * kDeg == rad) return down;
+    up = std::nextafter(up, INFINITY);
+    down = std::nextafter(down, -INFINITY);
+  }
+  return d;
+}
+
+// The numeric parameters of `want` that differ from `have`, as override lines, applied to `have`
+// as the reader would (vpf: tangential and orientation are not read for the VPF baseline).
+std::string overrides(const ivpf::Parameters& want, ivpf::Parameters& have, bool vpf) {
+  std::string out;
+  for (const char* const* n = ivpf::parameter_names(); *n != nullptr; ++n) {
+    double w = 0.0;
+    double h = 0.0;
+    ivpf::get_parameter(want, *n, w);
+    ivpf::get_parameter(have, *n, h);
+    if (same(w, h)) {
+      continue;
+    }
+    if (std::strcmp(*n, "max_joint_speed") == 0) {
+      const double deg = degrees_reading_back_as(w);
+      out += "    max_joint_speed_deg: " + num(deg) + "\n";
+      have.max_joint_speed = deg * kDeg;
+    } else {
+      out += std::string("    ") + *n + ": " + num(w) + "\n";
+      ivpf::set_parameter(have, *n, w);
+    }
+  }
+  if (!vpf && want.tangential != have.tangential) {
+    out += std::string("    tangential: ") + (want.tangential ? "true" : "false") + "\n";
+    have.tangential = want.tangential;
+  }
+  if (!vpf && want.orientation != have.orientation) {
+    out += std::string("    orientation: ") + orientation_name(want.orientation) + "\n";
+    have.orientation = want.orientation;
+  }
+  if (want.angular_law != have.angular_law) {
+    out += std::string("    angular_law: ") + angular_law_name(want.angular_law) + "\n";
+    have.angular_law = want.angular_law;
+  }
+  return out;
+}
+
+// Applies the override lines written for the IVPF set to the VPF set the way the reader does
+// (planner.overrides go to both): the numeric ones, the speed cap and the angular law.
+void apply_shared(const ivpf::Parameters& ivpf_wanted, const ivpf::Parameters& ivpf_base,
+                  ivpf::Parameters& vpf) {
+  for (const char* const* n = ivpf::parameter_names(); *n != nullptr; ++n) {
+    double w = 0.0;
+    double b = 0.0;
+    ivpf::get_parameter(ivpf_wanted, *n, w);
+    ivpf::get_parameter(ivpf_base, *n, b);
+    if (same(w, b)) {
+      continue;
+    }
+    if (std::strcmp(*n, "max_joint_speed") == 0) {
+      vpf.max_joint_speed = degrees_reading_back_as(w) * kDeg;
+    } else {
+      ivpf::set_parameter(vpf, *n, w);
+    }
+  }
+  if (ivpf_wanted.angular_law != ivpf_base.angular_law) {
+    vpf.angular_law = ivpf_wanted.angular_law;
+  }
+}
+
+const char* type_name(ObstacleType t) {
+  switch (t) {
+    case ObstacleType::kSphere:
+      return "sphere";
+    case ObstacleType::kCapsule:
+      return "capsule";
+    case ObstacleType::kBox:
+      break;
+  }
+  return "box";
+}
+
+}  // namespace
+
+Quat canonical_orientation(const Quat& q) {
+  Quat c = q.normalized();
+  for (int k = 0; k < 16; ++k) {
+    const Quat next = Quat(c.w(), c.x(), c.y(), c.z()).normalized();
+    if (next.coeffs() == c.coeffs()) {
+      break;
+    }
+    c = next;
+  }
+  return c;
+}
+
+std::string scenario_yaml(const Scenario& s) {
+  std::string y = "# Written by ivpf-sim (sim::write_scenario); numbers are exact (%.17g).\n";
+  y += "name: " + quoted(s.name) + "\n";
+  if (!s.description.empty()) {
+    y += "description: " + quoted(s.description) + "\n";
+  }
+  y += "robot:\n  start_rad: " + list(s.start_q) + "\n";
+  y += std::string("  hand: ") + (s.hand == kinematics::HandModel::kFine ? "fine" : "coarse") + "\n";
+  y += "target:\n  position: " + list(s.target.position) + "\n";
+  if (s.target.has_orientation) {
+    y += "  orientation: " + quat(s.target.orientation) + "\n";
+  }
+  y += "  tolerance: " + num(s.tolerance) + "\n";
+  if (!s.obstacles.empty()) {
+    y += "obstacles:\n";
+  }
+  for (const ScenarioObstacle& o : s.obstacles) {
+    y += "  - name: " + quoted(o.name) + "\n";
+    y += "    id: " + std::to_string(o.id) + "\n";
+    y += std::string("    type: ") + type_name(o.type) + "\n";
+    y += "    position: " + list(o.position) + "\n";
+    y += "    orientation: " + quat(o.orientation) + "\n";
+    if (o.type != ObstacleType::kBox) {
+      y += "    radius: " + num(o.radius) + "\n";
+    }
+    if (o.type == ObstacleType::kCapsule) {
+      y += "    half_length: " + num(o.half_length) + "\n";
+    }
+    if (o.type == ObstacleType::kBox) {
+      y += "    size: " + list(o.size) + "\n";
+    }
+    if (o.waypoints.empty()) {
+      y += "    velocity: " + list(o.velocity) + "\n";
+    } else {
+      y += "    waypoints:\n";
+      for (const Waypoint& w : o.waypoints) {
+        y += "      - {t: " + num(w.t) + ", position: " + list(w.position) + "}\n";
+      }
+    }
+  }
+  if (!s.obstacle_a.empty() || !s.obstacle_b.empty()) {
+    y += "metrics:\n";
+    if (!s.obstacle_a.empty()) y += "  obstacle_a: " + quoted(s.obstacle_a) + "\n";
+    if (!s.obstacle_b.empty()) y += "  obstacle_b: " + quoted(s.obstacle_b) + "\n";
+  }
+  y += "simulation:\n";
+  y += "  duration: " + num(s.duration) + "\n";
+  y += "  control_rate: " + num(s.control_rate) + "\n";
+  y += "  plant_rate: " + num(s.plant_rate) + "\n";
+  y += "  max_accel: " + num(s.max_accel) + "\n";
+  y += "  settle_time: " + num(s.settle_time) + "\n";
+
+  // The reader starts from the named set (and the VPF baseline with, for table1, its zeta and
+  // k), applies planner.overrides to both and planner.vpf_overrides to the VPF set.
+  const bool table1 = s.parameter_set == "table1";
+  const ivpf::Parameters base = table1 ? ivpf::table1() : ivpf::tuned();
+  ivpf::Parameters have = base;
+  const std::string ivpf_lines = overrides(s.params, have, false);
+  ivpf::Parameters vpf_have = ivpf::vpf_baseline();
+  if (table1) {
+    vpf_have.zeta = base.zeta;
+    vpf_have.k = base.k;
+  }
+  apply_shared(s.params, base, vpf_have);
+  const std::string vpf_lines = overrides(s.vpf_params, vpf_have, true);
+  y += "planner:\n";
+  y += std::string("  parameters: ") + (table1 ? "table1" : "tuned") + "\n";
+  if (!ivpf_lines.empty()) y += "  overrides:\n" + ivpf_lines;
+  if (!vpf_lines.empty()) y += "  vpf_overrides:\n" + vpf_lines;
+  y += "  rrt_time: " + num(s.rrt_time) + "\n";
+  y += "  rrt_seed: " + std::to_string(s.rrt_seed) + "\n";
+  y += "  rrt_clearance: " + num(s.rrt_clearance) + "\n";
+  return y;
+}
+
+bool write_scenario(const Scenario& s, const std::string& path, std::string& error) {
+  std::ofstream f(path);
+  if (!f) {
+    error = path + ": cannot write";
+    return false;
+  }
+  f << scenario_yaml(s);
+  f.close();
+  if (!f) {
+    error = path + ": write failed";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace sim

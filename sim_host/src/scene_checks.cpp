@@ -1,0 +1,105 @@
+// Scene checks before a run (see sim/scene_checks.hpp).
+#include "sim/scene_checks.hpp"
+
+#include <cstdio>
+
+#include "ivpf/controller.hpp"
+#include "ivpf/geometry/distance.hpp"
+#include "kinematics/forward_kinematics.hpp"
+
+namespace sim {
+
+std::vector<StartOverlap> start_overlaps(const Scenario& s, double margin_m) {
+  const kinematics::Model robot = kinematics::j2n6s200(s.hand);
+  ivpf::Model model;
+  model.robot = robot;
+  ivpf::Data data;
+  kinematics::forward_kinematics(robot, s.start_q, data.kin);
+  ivpf::update_link_bodies(model, data);
+  std::vector<StartOverlap> out;
+  for (const ScenarioObstacle& o : s.obstacles) {
+    const ivpf::geometry::Shape shape = obstacle_shape_at(o, 0.0);
+    for (int b = 0; b < robot.num_bodies; ++b) {
+      const auto ub = static_cast<std::size_t>(b);
+      const double d = ivpf::geometry::distance(data.bodies[ub], shape).distance;
+      if (d <= margin_m) {
+        out.push_back(StartOverlap{o.name, robot.bodies[ub].link, robot.bodies[ub].name, d});
+      }
+    }
+  }
+  return out;
+}
+
+bool check_start(const Scenario& s, std::string& error) {
+  const std::vector<StartOverlap> bad = start_overlaps(s, 0.0);
+  if (bad.empty()) {
+    return true;
+  }
+  const StartOverlap& f = bad.front();
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "obstacle '%s' overlaps link %d (%s) at the start: distance %.4f m",
+                f.obstacle.c_str(), f.link, f.body.c_str(), f.distance_m);
+  error = buf;
+  if (bad.size() > 1) {
+    error += " (and " + std::to_string(bad.size() - 1) + " more obstacle-link pair" +
+             (bad.size() > 2 ? "s" : "") + ")";
+  }
+  error += "; move the obstacle or change robot.start";
+  if (!s.file.empty()) {
+    error = s.file + ": " + error;
+  }
+  return false;
+}
+
+double arm_reach_m(const kinematics::Model& robot) {
+  kinematics::Data kin;
+  kinematics::forward_kinematics(robot, kinematics::JointVector::Zero(), kin);
+  // Consecutive frame origins are a fixed distance apart whatever q is (sqrt(a^2 + d^2)).
+  double reach = 0.0;
+  for (int f = 1; f < kinematics::kDof; ++f) {
+    reach += (kin.frames[static_cast<std::size_t>(f + 1)].translation() -
+              kin.frames[static_cast<std::size_t>(f)].translation())
+                 .norm();
+  }
+  return reach + robot.tool.translation().norm();
+}
+
+double target_distance_from_shoulder(const Scenario& s) {
+  const kinematics::Model robot = kinematics::j2n6s200(s.hand);
+  kinematics::Data kin;
+  kinematics::forward_kinematics(robot, s.start_q, kin);
+  return (s.target.position - kin.frames[1].translation()).norm();
+}
+
+std::vector<std::string> obstacles_containing_target(const Scenario& s) {
+  std::vector<std::string> out;
+  const ivpf::geometry::Shape point = ivpf::geometry::Sphere{s.target.position, 0.0};
+  for (const ScenarioObstacle& o : s.obstacles) {
+    if (ivpf::geometry::distance(point, obstacle_shape_at(o, 0.0)).distance <= 0.0) {
+      out.push_back(o.name);
+    }
+  }
+  return out;
+}
+
+std::vector<std::string> target_warnings(const Scenario& s) {
+  std::vector<std::string> out;
+  const double reach = arm_reach_m(kinematics::j2n6s200(s.hand));
+  const double d = target_distance_from_shoulder(s);
+  char buf[256];
+  if (d > reach) {
+    std::snprintf(buf, sizeof buf,
+                  "target (%.3f, %.3f, %.3f) is out of the arm's reach: %.3f m from the shoulder, "
+                  "the arm reaches %.3f m",
+                  s.target.position.x(), s.target.position.y(), s.target.position.z(), d, reach);
+    out.emplace_back(buf);
+  }
+  for (const std::string& name : obstacles_containing_target(s)) {
+    std::snprintf(buf, sizeof buf, "target (%.3f, %.3f, %.3f) is inside obstacle '%s' at t = 0",
+                  s.target.position.x(), s.target.position.y(), s.target.position.z(), name.c_str());
+    out.emplace_back(buf);
+  }
+  return out;
+}
+
+}  // namespace sim
