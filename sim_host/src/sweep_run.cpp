@@ -522,7 +522,7 @@ std::string sweep_table(const SweepConfig& c, const std::vector<SweepRecord>& re
   for (const SweepRecord& r : records) invalid += r.valid ? 0 : 1;
   for (Planner p : c.planners) {
     std::snprintf(line, sizeof line,
-                  "\n%s\n%-19s %6s %7s %7s %7s | %6s %6s %6s | %7s | %-27s | %-23s%s\n", to_string(p), "family",
+                  "\n%s\n%-19s %6s %7s %7s %7s | %6s %6s %6s | %7s | %-30s | %-24s%s\n", to_string(p), "family",
                   "scenes", "success", "arrived", "contact", "static", "approa", "stoppd", "no plan",
                   "clearance (cm) min/med/p90/max", "time (s) min/med/p90/max",
                   c.prove_blocked ? " | no path / path" : "");

@@ -93,24 +93,38 @@ TEST(Sweep, GeneratorIsDeterministicForASeed) {
 }
 
 TEST(Sweep, FamiliesMatchTheSpecification) {
-  for (int i = 0; i < 30; ++i) {
+  for (int i = 0; i < 33; ++i) {
     const sim::Scenario s = sim::make_sweep_scenario(7, i);
-    switch (i % 3) {
-      case 0: {
+    switch (sim::sweep_family(i)) {
+      case sim::SweepFamily::kApproachingSphere: {
         LONGS_EQUAL(1, static_cast<long>(s.obstacles.size()));
         const double v = s.obstacles[0].velocity.norm();
-        CHECK(v >= 0.05 - 1e-12 && v <= 0.5 + 1e-12);
+        CHECK(v >= 0.05 - 1e-12 && v <= 0.3 + 1e-12);
         break;
       }
-      case 1:
+      case sim::SweepFamily::kWall:
         LONGS_EQUAL(1, static_cast<long>(s.obstacles.size()));
         CHECK(s.obstacles[0].type == sim::ObstacleType::kBox);
         break;
-      default:
+      case sim::SweepFamily::kClutter:
         CHECK(s.obstacles.size() >= 1 && s.obstacles.size() <= 8);
         for (const sim::ScenarioObstacle& o : s.obstacles) {
           CHECK(o.velocity.isZero());
+          CHECK(o.type == sim::ObstacleType::kSphere);
         }
+        break;
+      case sim::SweepFamily::kWallBehind:
+        CHECK(s.obstacles.size() >= 2 && s.obstacles.size() <= 3);
+        STRCMP_EQUAL("wall", s.obstacles[0].name.c_str());
+        break;
+      case sim::SweepFamily::kSeveralMovers:
+        CHECK(s.obstacles.size() >= 2 && s.obstacles.size() <= 4);
+        for (const sim::ScenarioObstacle& o : s.obstacles) {
+          CHECK(o.velocity.norm() > 0.0);
+        }
+        break;
+      default:
+        CHECK(!s.obstacles.empty());
         break;
     }
   }
