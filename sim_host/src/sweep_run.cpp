@@ -522,7 +522,7 @@ std::string sweep_table(const SweepConfig& c, const std::vector<SweepRecord>& re
   for (const SweepRecord& r : records) invalid += r.valid ? 0 : 1;
   for (Planner p : c.planners) {
     std::snprintf(line, sizeof line,
-                  "\n%s\n%-19s %6s %7s %7s %7s | %6s %6s %6s | %7s | %-30s | %-24s%s\n", to_string(p), "family",
+                  "\n%s\n%-19s %6s %7s %7s %7s | %6s %6s %6s | %7s | %-30s | %-25s%s\n", to_string(p), "family",
                   "scenes", "success", "arrived", "contact", "static", "approa", "stoppd", "no plan",
                   "clearance (cm) min/med/p90/max", "time (s) min/med/p90/max",
                   c.prove_blocked ? " | no path / path" : "");
@@ -545,7 +545,7 @@ std::string sweep_table(const SweepConfig& c, const std::vector<SweepRecord>& re
       if (c.prove_blocked) {
         std::snprintf(proof, sizeof proof, " | %7d / %d", st.no_path, st.path_exists);
       }
-      std::snprintf(line, sizeof line, "%-19s %6d %6.0f%% %6.0f%% %6.0f%% | %6d %6d %6d | %7d | %-30s | %-24s%s\n",
+      std::snprintf(line, sizeof line, "%-19s %6d %6.0f%% %6.0f%% %6.0f%% | %6d %6d %6d | %7d | %-30s | %-25s%s\n",
                     name.c_str(), st.scenes, 100.0 * st.success / n, 100.0 * st.arrived / n,
                     100.0 * st.contact_scenes / n, st.contacts_static, st.contacts_approaching,
                     st.contacts_stopped, st.planning_failures, dd, tt, proof);

@@ -13,7 +13,7 @@ ivpf_add_test(NAME test_geometry_penetration SOURCES test_penetration.cpp LIBS i
 
 # `ivpf-sim distance` as a user runs it.
 if(TARGET ivpf-sim)
-  ivpf_add_test(NAME sim_distance_cli_test SOURCES test_cli_distance.cpp)
+  ivpf_add_test(NAME sim_distance_cli_test SOURCES test_cli_distance.cpp LIBS nlohmann_json::nlohmann_json)
   target_compile_definitions(sim_distance_cli_test PRIVATE IVPF_SIM_BINARY="$<TARGET_FILE:ivpf-sim>")
   add_dependencies(sim_distance_cli_test ivpf-sim)
 endif()

@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include <CppUTest/TestHarness.h>
 
 namespace {
@@ -48,7 +50,12 @@ TEST(CliDistance, Fcl508BoxesJson) {
   DOUBLES_EQUAL(3.0, json_distance(r.output), 1e-12);
   CHECK(contains(r.output, "\"point_a\":["));
   CHECK(contains(r.output, "\"point_b\":["));
-  CHECK(contains(r.output, "\"normal\":[0,1,0]"));
+  // The output is one JSON object (nlohmann-json writes 0 and 1 as 0.0 and 1.0).
+  const nlohmann::json j = nlohmann::json::parse(r.output);
+  DOUBLES_EQUAL(0.0, j["normal"][0].get<double>(), 0.0);
+  DOUBLES_EQUAL(1.0, j["normal"][1].get<double>(), 0.0);
+  DOUBLES_EQUAL(0.0, j["normal"][2].get<double>(), 0.0);
+  DOUBLES_EQUAL(3.0, j["distance"].get<double>(), 1e-12);
   CHECK(contains(r.output, "\"status\":\"ok\""));
 }
 
