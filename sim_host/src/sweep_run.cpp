@@ -99,8 +99,7 @@ json stats_json(const Stats& s) {
 }
 
 // Rows of one planner: every family present, then the static and moving totals and all.
-std::vector<std::pair<std::string, Stats>> rows_of(const SweepConfig& c, Planner p,
-                                                   const std::vector<SweepRecord>& records) {
+std::vector<std::pair<std::string, Stats>> rows_of(Planner p, const std::vector<SweepRecord>& records) {
   std::vector<Stats> fam(kSweepFamilies);
   Stats stat;
   Stats moving;
@@ -111,7 +110,6 @@ std::vector<std::pair<std::string, Stats>> rows_of(const SweepConfig& c, Planner
     (sweep_family_moving(r.family) ? moving : stat).add(r);
     all.add(r);
   }
-  (void)c;
   std::vector<std::pair<std::string, Stats>> rows;
   for (int f = 0; f < kSweepFamilies; ++f) {
     if (fam[static_cast<std::size_t>(f)].scenes > 0) {
@@ -320,7 +318,7 @@ nlohmann::json sweep_to_json(const SweepConfig& c, const std::vector<SweepRecord
   }
   json summary = json::array();
   for (Planner p : c.planners) {
-    for (const auto& [name, stats] : rows_of(c, p, records)) {
+    for (const auto& [name, stats] : rows_of(p, records)) {
       json row = stats_json(stats);
       row["planner"] = to_string(p);
       row["family"] = name;
@@ -527,7 +525,7 @@ std::string sweep_table(const SweepConfig& c, const std::vector<SweepRecord>& re
                   "clearance (cm) min/med/p90/max", "time (s) min/med/p90/max",
                   c.prove_blocked ? " | no path / path" : "");
     out += line;
-    for (const auto& [name, st] : rows_of(c, p, records)) {
+    for (const auto& [name, st] : rows_of(p, records)) {
       if (name == "all static") out += std::string(120, '-') + "\n";
       const Distribution d = distribution(st.clearance);
       const Distribution t = distribution(st.time);

@@ -183,17 +183,22 @@ TEST_GROUP(SweepRun) {
   void teardown() override { MemoryLeakWarningPlugin::turnOnDefaultNotThreadSafeNewDeleteOverloads(); }
 };
 
-// Given the same sweep on 1 and on 3 threads, the records (as JSON) are byte-identical.
+// Given the same sweep on 1 and on 3 threads, the records (as JSON) are byte-identical, with the
+// field alone and with the firmware's full cycle.
 TEST(SweepRun, ThreadsGiveTheResultsOfOneThread) {
-  const std::vector<sim::SweepRecord> one = sim::run_sweep(small_sweep(1), nullptr);
-  const std::vector<sim::SweepRecord> three = sim::run_sweep(small_sweep(3), nullptr);
-  LONGS_EQUAL(sim::kSweepFamilies, static_cast<long>(one.size()));
-  for (std::size_t i = 0; i < one.size(); ++i) {
-    LONGS_EQUAL(static_cast<long>(i), one[i].index);
-    CHECK(one[i].result.metrics.path_length_m > 0.0);  // the runs did move the arm
+  for (sim::Layers layers : {sim::Layers::kField, sim::Layers::kFull}) {
+    sim::SweepConfig c1 = small_sweep(1);
+    sim::SweepConfig c3 = small_sweep(3);
+    c1.layers = c3.layers = layers;
+    const std::vector<sim::SweepRecord> one = sim::run_sweep(c1, nullptr);
+    const std::vector<sim::SweepRecord> three = sim::run_sweep(c3, nullptr);
+    LONGS_EQUAL(sim::kSweepFamilies, static_cast<long>(one.size()));
+    for (std::size_t i = 0; i < one.size(); ++i) {
+      LONGS_EQUAL(static_cast<long>(i), one[i].index);
+      CHECK(one[i].result.metrics.path_length_m > 0.0);  // the runs did move the arm
+    }
+    STRCMP_EQUAL(sim::sweep_to_json(c1, one).dump().c_str(), sim::sweep_to_json(c3, three).dump().c_str());
   }
-  STRCMP_EQUAL(sim::sweep_to_json(small_sweep(1), one).dump().c_str(),
-               sim::sweep_to_json(small_sweep(3), three).dump().c_str());
 }
 
 // Given three shards written to JSON and read back, merging them gives the unsharded run's JSON
