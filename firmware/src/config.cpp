@@ -163,6 +163,27 @@ bool parse_envelope(const YAML::Node& node, const std::string& file, Config& c, 
   return true;
 }
 
+bool parse_safety(const YAML::Node& node, const std::string& file, Config& c, std::string& error) {
+  for (const auto& kv : node) {
+    const std::string k = kv.first.as<std::string>();
+    const YAML::Node& v = kv.second;
+    const std::string key = "safety." + k;
+    double value = 0.0;
+    if (k == "enabled") {
+      bool on = true;
+      if (!get_bool(v, file, key, on, error)) return false;
+      value = on ? 1.0 : 0.0;
+    } else if (!get_double(v, file, key, value, error)) {
+      return false;
+    }
+    if (!ivpf::set_safety_parameter(c.safety, k.c_str(), value)) {
+      error = where(file, kv.first, key) + ": unknown key";
+      return false;
+    }
+  }
+  return true;
+}
+
 bool parse_ivpf(const YAML::Node& node, const std::string& file, Config& c, std::string& error) {
   // parameter_set first, so overrides apply on top of it whatever their order in the file.
   if (node["parameter_set"]) {
@@ -347,6 +368,8 @@ bool parse_config(const std::string& yaml_text, const std::string& file, Config&
         ok = v.IsMap() ? parse_ivpf(v, file, c, error) : (error = where(file, v, k) + ": expected a mapping", false);
       } else if (k == "watchdog") {
         ok = v.IsMap() ? parse_watchdog(v, file, c, error) : (error = where(file, v, k) + ": expected a mapping", false);
+      } else if (k == "safety") {
+        ok = v.IsMap() ? parse_safety(v, file, c, error) : (error = where(file, v, k) + ": expected a mapping", false);
       } else if (k == "envelope") {
         ok = v.IsMap() ? parse_envelope(v, file, c, error) : (error = where(file, v, k) + ": expected a mapping", false);
       } else if (k == "telemetry") {
@@ -421,6 +444,7 @@ const char* validate(const Config& c) noexcept {
   if (!(e.z_d >= 0.0)) return "envelope.z_d: must be >= 0";
   if (!(e.z_r >= 0.0)) return "envelope.z_r: must be >= 0";
   if (c.telemetry.every < 1) return "telemetry.every: must be >= 1";
+  if (const char* p = ivpf::validate(c.safety)) return p;
   if (const char* p = ivpf::validate(c.params)) return p;
   return nullptr;
 }
