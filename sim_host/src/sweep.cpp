@@ -109,6 +109,20 @@ ScenarioObstacle wall(const Vec3& c, const Vec3& d, double side) {
   return box("wall", 1, c, Vec3(0.01, side, side), Quat::FromTwoVectors(Vec3::UnitX(), d));
 }
 
+// A point on the straight way from p to the target, a fraction u of the way along.
+Vec3 along(const Vec3& p, const Vec3& target, double u) { return p + u * (target - p); }
+
+// Moves `o` from where it is at `velocity` through the point it reaches at t_aim, and stops it 1 m
+// past that point (two waypoints; held after the last): an obstacle that has passed the arm stays
+// in the sensor's workspace instead of flying on for metres (the firmware refuses obstacle
+// centres beyond its workspace radius, 3 m).
+void pass_through(ScenarioObstacle& o, const Vec3& velocity, double t_aim) {
+  const double speed = velocity.norm();
+  const double t_end = t_aim + 1.0 / speed;
+  o.waypoints = {Waypoint{0.0, o.position}, Waypoint{t_end, o.position + t_end * velocity}};
+  o.velocity = Vec3::Zero();
+}
+
 // An obstacle of a random kind (sphere, capsule or box) of about `scale` across, moving through
 // `aim` at time t_hit with speed `speed` from a random direction.
 ScenarioObstacle mover(Rng& rng, const std::string& name, int id, const Vec3& aim, double speed, double t_hit,
@@ -124,12 +138,9 @@ ScenarioObstacle mover(Rng& rng, const std::string& name, int id, const Vec3& ai
     o = box(name, id, start, Vec3(rng.uniform(0.05, 0.15), rng.uniform(0.05, 0.15), rng.uniform(0.05, 0.15)),
             rng.rotation());
   }
-  o.velocity = -speed * dir;
+  pass_through(o, -speed * dir, t_hit);
   return o;
 }
-
-// A point on the straight way from p to the target, a fraction u of the way along.
-Vec3 along(const Vec3& p, const Vec3& target, double u) { return p + u * (target - p); }
 
 // Draw `attempt` of scene `index`.
 Scenario draw(unsigned seed, int index, int attempt, SweepFamily family) {
@@ -178,7 +189,7 @@ Scenario draw(unsigned seed, int index, int attempt, SweepFamily family) {
       const Vec3 dir = rng.unit_vector();
       const double dist = std::max(0.25, speed * t_hit);
       ScenarioObstacle o = sphere("A", 1, aim + dist * dir, rng.uniform(0.06, 0.10));
-      o.velocity = -speed * dir;
+      pass_through(o, -speed * dir, dist / speed);
       s.obstacles.push_back(o);
       break;
     }

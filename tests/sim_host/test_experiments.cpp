@@ -84,6 +84,7 @@ TEST(Sweep, GeneratorIsDeterministicForASeed) {
     for (std::size_t k = 0; k < a.obstacles.size(); ++k) {
       CHECK(a.obstacles[k].position == b.obstacles[k].position);
       CHECK(a.obstacles[k].velocity == b.obstacles[k].velocity);
+      LONGS_EQUAL(static_cast<long>(a.obstacles[k].waypoints.size()), static_cast<long>(b.obstacles[k].waypoints.size()));
       DOUBLES_EQUAL(a.obstacles[k].radius, b.obstacles[k].radius, 0.0);
     }
   }
@@ -98,7 +99,7 @@ TEST(Sweep, FamiliesMatchTheSpecification) {
     switch (sim::sweep_family(i)) {
       case sim::SweepFamily::kApproachingSphere: {
         LONGS_EQUAL(1, static_cast<long>(s.obstacles.size()));
-        const double v = s.obstacles[0].velocity.norm();
+        const double v = sim::obstacle_velocity_at(s.obstacles[0], 0.0).norm();
         CHECK(v >= 0.05 - 1e-12 && v <= 0.3 + 1e-12);
         break;
       }
@@ -120,7 +121,7 @@ TEST(Sweep, FamiliesMatchTheSpecification) {
       case sim::SweepFamily::kSeveralMovers:
         CHECK(s.obstacles.size() >= 2 && s.obstacles.size() <= 4);
         for (const sim::ScenarioObstacle& o : s.obstacles) {
-          CHECK(o.velocity.norm() > 0.0);
+          CHECK(sim::obstacle_velocity_at(o, 0.0).norm() > 0.0);
         }
         break;
       default:

@@ -124,9 +124,11 @@ int check_family_scene(unsigned seed, int index) {
   CHECK_TEXT(!s.obstacles.empty(), where.c_str());
   CHECK_TEXT(kinematics::within_limits(kinematics::j2n6s200(), s.start_q), where.c_str());
   for (const sim::ScenarioObstacle& o : s.obstacles) {
-    const double v = o.velocity.norm();
+    const double v = sim::obstacle_velocity_at(o, 0.0).norm();
+    // Every obstacle stays within 2.5 m of the base (the firmware's workspace is 3 m).
+    CHECK_TEXT(sim::obstacle_position_at(o, 1e3).norm() < 2.5, where.c_str());
     if (!sim::sweep_family_moving(scene.family)) {
-      CHECK_TEXT(v == 0.0, where.c_str());
+      CHECK_TEXT(v == 0.0 && o.waypoints.empty(), where.c_str());
     } else if (scene.family == sim::SweepFamily::kFastObstacle) {
       CHECK_TEXT(v >= 0.6 && v <= 1.2, where.c_str());
     } else {

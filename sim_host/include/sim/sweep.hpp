@@ -31,6 +31,9 @@ bool sweep_family_moving(SweepFamily f) noexcept;
 // Scene `index` belongs to family index % kSweepFamilies.
 SweepFamily sweep_family(int index) noexcept;
 
+// Moving obstacles move at constant velocity through a point of the arm's way and stop 1 m past
+// it (waypoints), so that they stay inside the sensor's workspace.
+
 // A sweep scene and how it was drawn.
 struct SweepScene {
   Scenario scenario;
