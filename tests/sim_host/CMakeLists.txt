@@ -17,3 +17,12 @@ endif()
 if(TARGET sim_experiments AND TARGET sim_replay)
   ivpf_add_test(NAME sim_plots_test SOURCES test_plots.cpp LIBS sim_experiments)
 endif()
+# The sweep of issue 11 (families, threads, shards, export, scene checks, result JSON); its CLI
+# cases run ivpf-sim.
+if(TARGET sim_experiments AND TARGET ivpf-sim)
+  ivpf_add_test(NAME sim_sweep_test SOURCES test_sweep.cpp LIBS sim_experiments ARGS -xg SweepFamiliesSlow)
+  add_test(NAME sim_sweep_families_200_seeds COMMAND sim_sweep_test -g SweepFamiliesSlow)
+  set_tests_properties(sim_sweep_families_200_seeds PROPERTIES LABELS slow TIMEOUT 900)
+  target_compile_definitions(sim_sweep_test PRIVATE IVPF_SIM_BINARY="$<TARGET_FILE:ivpf-sim>")
+  add_dependencies(sim_sweep_test ivpf-sim)
+endif()
