@@ -126,17 +126,37 @@ Status decode_emcy(const Frame& f, Emcy& out) noexcept {
 
 const char* abort_text(std::uint32_t code) noexcept {
   switch (code) {
+    case abort_code::kToggleBit: return "toggle bit not alternated";
     case abort_code::kTimeout: return "SDO protocol timed out";
-    case abort_code::kBadCommand: return "command specifier not valid";
+    case abort_code::kBadCommand: return "command specifier not valid or unknown";
+    case abort_code::kBlockSize: return "invalid block size";
+    case abort_code::kSequence: return "invalid sequence number";
+    case abort_code::kCrc: return "CRC error";
+    case abort_code::kOutOfMemory: return "out of memory";
     case abort_code::kUnsupportedAccess: return "unsupported access to an object";
     case abort_code::kWriteOnly: return "attempt to read a write-only object";
     case abort_code::kReadOnly: return "attempt to write a read-only object";
-    case abort_code::kNoObject: return "object does not exist";
-    case abort_code::kLengthMismatch: return "data type does not match, length mismatch";
+    case abort_code::kNoObject: return "object does not exist in the object dictionary";
+    case abort_code::kNotMappable: return "object cannot be mapped to the PDO";
+    case abort_code::kPdoTooLong: return "number and length of mapped objects exceed the PDO length";
+    case abort_code::kParameterIncompatible: return "general parameter incompatibility";
+    case abort_code::kInternalIncompatible: return "general internal incompatibility in the device";
+    case abort_code::kHardware: return "access failed due to a hardware error";
+    case abort_code::kLengthMismatch: return "data type does not match, length of service parameter does not match";
+    case abort_code::kTooLong: return "data type does not match, length of service parameter too high";
+    case abort_code::kTooShort: return "data type does not match, length of service parameter too low";
     case abort_code::kNoSubindex: return "sub-index does not exist";
-    case abort_code::kValueRange: return "value range exceeded";
+    case abort_code::kValueRange: return "invalid value for parameter (download only)";
+    case abort_code::kValueTooHigh: return "value of parameter written too high";
+    case abort_code::kValueTooLow: return "value of parameter written too low";
+    case abort_code::kMaxBelowMin: return "maximum value is less than minimum value";
+    case abort_code::kResource: return "resource not available: SDO connection";
     case abort_code::kGeneral: return "general error";
-    case abort_code::kDeviceState: return "not possible in the present device state";
+    case abort_code::kCannotStore: return "data cannot be transferred or stored to the application";
+    case abort_code::kLocalControl: return "data cannot be transferred or stored because of local control";
+    case abort_code::kDeviceState: return "data cannot be transferred or stored in the present device state";
+    case abort_code::kNoDictionary: return "object dictionary dynamic generation failed or no dictionary";
+    case abort_code::kNoData: return "no data available";
     default: return "unknown abort code";
   }
 }

@@ -1,6 +1,7 @@
 #include "can/master.hpp"
 
 #include <cmath>
+#include <cstdio>
 
 namespace can {
 
@@ -16,6 +17,137 @@ const char* to_string(DrivePhase p) noexcept {
   return "?";
 }
 
+const char* to_string(BringUpError::Kind k) noexcept {
+  using K = BringUpError::Kind;
+  switch (k) {
+    case K::kNone: return "none";
+    case K::kNoBootUp: return "no boot-up after reset communication";
+    case K::kSdoTimeout: return "SDO timeout";
+    case K::kSdoAbort: return "SDO abort";
+    case K::kBadResponse: return "bad SDO response";
+    case K::kCheckFailed: return "unexpected value";
+    case K::kNoOperational: return "no heartbeat 'operational' after NMT start";
+    case K::kBadConfig: return "configuration not expressible";
+  }
+  return "?";
+}
+
+int format(const BringUpError& e, char* buf, std::size_t n) noexcept {
+  using K = BringUpError::Kind;
+  switch (e.kind) {
+    case K::kSdoTimeout:
+    case K::kSdoAbort:
+    case K::kBadResponse:
+      return std::snprintf(buf, n, "node %u: %s on 0x%04X:%02X: abort 0x%08X (%s)", e.node, to_string(e.kind),
+                           e.index, e.subindex, e.abort_code, co::abort_text(e.abort_code));
+    case K::kCheckFailed:
+      return std::snprintf(buf, n, "node %u: %s in 0x%04X:%02X: read 0x%08X, want 0x%08X", e.node,
+                           to_string(e.kind), e.index, e.subindex, e.got, e.want);
+    default:
+      return std::snprintf(buf, n, "node %u: %s", e.node, to_string(e.kind));
+  }
+}
+
+const char* to_string(LinkFault f) noexcept {
+  switch (f) {
+    case LinkFault::kNone: return "none";
+    case LinkFault::kHeartbeatTimeout: return "heartbeat timeout";
+    case LinkFault::kPreOperational: return "drive dropped to NMT pre-operational";
+    case LinkFault::kStopped: return "drive dropped to NMT stopped";
+    case LinkFault::kNotRemote: return "statusword bit 9 (remote) clear";
+    case LinkFault::kSecondMaster: return "second master on the bus";
+  }
+  return "?";
+}
+
+bool interpolation_period(std::uint32_t us, std::uint8_t& value, std::int8_t& index) noexcept {
+  if (us == 0) {
+    return false;
+  }
+  std::uint32_t v = us;
+  int e = -6;
+  while (v % 10 == 0 && e < 0) {  // smallest mantissa: 4000 us = 4 x 10^-3 s
+    v /= 10;
+    ++e;
+  }
+  if (v > 255) {
+    return false;
+  }
+  value = static_cast<std::uint8_t>(v);
+  index = static_cast<std::int8_t>(e);
+  return true;
+}
+
+ConfigPlan make_config_plan(const DriveConfig& cfg) noexcept {
+  using co::SdoKind;
+  namespace obj = cia402::obj;
+  ConfigPlan p;
+  const std::uint32_t n = cfg.node;
+  auto add = [&p](const ConfigStep& st) {
+    if (p.count < kMaxConfigSteps) {
+      p.steps[static_cast<std::size_t>(p.count++)] = st;
+    } else {
+      p.ok = false;
+    }
+  };
+  auto write = [&add](std::uint16_t i, std::uint8_t sub, std::uint32_t v, std::uint8_t size) {
+    add({SdoKind::kDownloadRequest, i, sub, v, size, StepCheck::kNone});
+  };
+  auto read = [&add](std::uint16_t i, std::uint8_t sub, std::uint32_t want, StepCheck c) {
+    add({SdoKind::kUploadRequest, i, sub, want, 0, c});
+  };
+  // Identity first: a wrong device is not configured at all.
+  read(obj::kDeviceType, 0, cia402::kProfile, StepCheck::kLow16);
+  read(obj::kIdentity, 1, cfg.vendor_id, cfg.vendor_id != 0 ? StepCheck::kEqual : StepCheck::kNone);
+  read(obj::kIdentity, 2, cfg.product_code, cfg.product_code != 0 ? StepCheck::kEqual : StepCheck::kNone);
+  read(obj::kSupportedModes, 0, cia402::kSupportsCsv, StepCheck::kAllBits);
+  // PDOs (CiA 301): disable (COB-ID bit 31), count 0, entries, count, transmission type, enable.
+  auto pdo = [&](std::uint16_t comm, std::uint16_t mapping, std::uint32_t cob, const std::uint32_t* entries,
+                 int count) {
+    write(comm, 1, cia402::kPdoDisabled | cob, 4);
+    write(mapping, 0, 0, 1);
+    for (int i = 0; i < count; ++i) {
+      write(mapping, static_cast<std::uint8_t>(i + 1), entries[i], 4);
+    }
+    write(mapping, 0, static_cast<std::uint32_t>(count), 1);
+    write(comm, 2, 1, 1);  // RPDO: applied at the next SYNC; TPDO: sent on every SYNC
+    write(comm, 1, cob, 4);
+  };
+  const std::uint32_t rpdo1[] = {cia402::map_entry(obj::kControlword, 0, 16),
+                                 cia402::map_entry(obj::kTargetVelocity, 0, 32)};
+  const std::uint32_t tpdo1[] = {cia402::map_entry(obj::kStatusword, 0, 16),
+                                 cia402::map_entry(obj::kPositionActual, 0, 32),
+                                 cia402::map_entry(obj::kVelocityActual16, 0, 16)};
+  pdo(obj::kRpdoComm, obj::kRpdoMap, co::kRpdo1Base + n, rpdo1, 2);
+  pdo(obj::kTpdoComm, obj::kTpdoMap, co::kTpdo1Base + n, tpdo1, 3);
+  for (std::uint16_t k = 1; k < 4; ++k) {  // RPDO2-4 and TPDO2-4 unused: disabled
+    write(static_cast<std::uint16_t>(obj::kRpdoComm + k), 1,
+          cia402::kPdoDisabled | (co::kRpdo1Base + 0x100U * k + n), 4);
+    write(static_cast<std::uint16_t>(obj::kTpdoComm + k), 1,
+          cia402::kPdoDisabled | (co::kTpdo1Base + 0x100U * k + n), 4);
+  }
+  // Mode 9 (0x6502 said the drive has it), its interpolation period, the SYNC period.
+  write(obj::kModesOfOperation, 0, static_cast<std::uint8_t>(cia402::kModeCyclicSyncVelocity), 1);
+  std::uint8_t ip_value = 0;
+  std::int8_t ip_index = 0;
+  if (!interpolation_period(cfg.cycle_us, ip_value, ip_index)) {
+    p.ok = false;
+  }
+  write(obj::kInterpolationPeriod, 1, ip_value, 1);
+  write(obj::kInterpolationPeriod, 2, static_cast<std::uint8_t>(ip_index), 1);
+  write(obj::kCyclePeriod, 0, cfg.cycle_us, 4);
+  // Reactions: quick stop, lost connection, communication error.
+  write(obj::kQuickStopOption, 0, static_cast<std::uint16_t>(cfg.quick_stop_option), 2);
+  write(obj::kAbortConnection, 0, static_cast<std::uint16_t>(cfg.abort_connection_option), 2);
+  write(obj::kErrorBehaviour, 1, cfg.error_behaviour, 1);
+  // Heartbeats: the drive produces, and consumes the master's.
+  write(obj::kProducerHeartbeat, 0, cfg.producer_heartbeat_ms, 2);
+  write(obj::kConsumerHeartbeat, 1,
+        (static_cast<std::uint32_t>(cfg.master_node) << 16) | cfg.consumer_heartbeat_ms, 4);
+  read(obj::kModesDisplay, 0, static_cast<std::uint8_t>(cia402::kModeCyclicSyncVelocity), StepCheck::kEqual);
+  return p;
+}
+
 // ---- Cia402Drive -------------------------------------------------------------------------------
 
 void Cia402Drive::start(std::uint64_t now_us) noexcept {
@@ -26,6 +158,8 @@ void Cia402Drive::start(std::uint64_t now_us) noexcept {
   sdo_outstanding_ = false;
   sdo_index_ = 0;
   last_abort_ = 0;
+  error_ = {};
+  error_.node = cfg_.node;
   statusword_ = 0;
   tpdo_us_ = 0;
   tpdo_due_ = false;
@@ -34,27 +168,65 @@ void Cia402Drive::start(std::uint64_t now_us) noexcept {
   frozen_count_ = 0;
   heartbeat_seen_ = false;
   lost_ = false;
+  link_ = LinkFault::kNone;
+  rebring_up_ = false;
   fault_reset_pending_ = false;
+  ++counters_.bring_ups;
+  if (!plan_.ok) {
+    fail(BringUpError::Kind::kBadConfig, 0);
+  }
 }
 
-Cia402Drive::SdoStep Cia402Drive::step(int i) const noexcept {
-  using co::SdoKind;
-  namespace obj = cia402::obj;
-  switch (i) {
-    case 0:
-      return {SdoKind::kDownloadRequest, obj::kModesOfOperation, 0,
-              static_cast<std::uint8_t>(cia402::kModeCyclicSyncVelocity), 1};
-    case 1:
-      return {SdoKind::kDownloadRequest, obj::kCyclePeriod, 0, cfg_.cycle_us, 4};
-    case 2:
-      return {SdoKind::kDownloadRequest, obj::kProducerHeartbeat, 0, cfg_.producer_heartbeat_ms, 2};
-    case 3:
-      return {SdoKind::kDownloadRequest, obj::kConsumerHeartbeat, 1,
-              (static_cast<std::uint32_t>(cfg_.master_node) << 16) | cfg_.consumer_heartbeat_ms, 4};
-    default:
-      return {SdoKind::kUploadRequest, obj::kModesDisplay, 0,
-              static_cast<std::uint8_t>(cia402::kModeCyclicSyncVelocity), 1};
+void Cia402Drive::fail(BringUpError::Kind k, std::uint32_t abort_code, std::uint32_t got, std::uint32_t want) noexcept {
+  error_.kind = k;
+  error_.node = cfg_.node;
+  if (phase_ == DrivePhase::kConfiguring && sdo_index_ < plan_.count) {
+    const ConfigStep& st = plan_.steps[static_cast<std::size_t>(sdo_index_)];
+    error_.index = st.index;
+    error_.subindex = st.subindex;
   }
+  error_.abort_code = abort_code;
+  error_.got = got;
+  error_.want = want;
+  last_abort_ = abort_code;
+  phase_ = DrivePhase::kFailed;
+}
+
+void Cia402Drive::set_link(LinkFault f) noexcept {
+  if (f != LinkFault::kNone && link_ != f) {
+    ++counters_.link_faults;
+  }
+  link_ = f;
+}
+
+int Cia402Drive::emcy_count() const noexcept { return emcy_n_; }
+
+const EmcyRecord& Cia402Drive::emcy(int i) const noexcept {
+  const int k = ((emcy_head_ - i) % kEmcyHistory + kEmcyHistory) % kEmcyHistory;
+  return emcy_hist_[static_cast<std::size_t>(k)];
+}
+
+void Cia402Drive::on_emcy(const co::Emcy& e, std::uint64_t now_us) noexcept {
+  const bool reset = e.code == co::emcy::kNoError;  // "error reset or no error" (CiA 301)
+  if (reset) {
+    ++counters_.emcy_resets;
+  } else {
+    ++counters_.emcy;
+  }
+  if (emcy_n_ > 0) {
+    EmcyRecord& newest = emcy_hist_[static_cast<std::size_t>(emcy_head_)];
+    if (newest.code == e.code && newest.error_register == e.error_register) {
+      ++newest.repeats;  // the same condition again: one record, counted
+      newest.t_us = now_us;
+      return;
+    }
+  }
+  emcy_head_ = (emcy_head_ + 1) % kEmcyHistory;
+  emcy_hist_[static_cast<std::size_t>(emcy_head_)] = {e.code, e.error_register, 0, now_us};
+  if (emcy_n_ < kEmcyHistory) {
+    ++emcy_n_;
+  }
+  last_emcy_ = e.code;  // 0 after a reset: no active error
 }
 
 bool Cia402Drive::send(FrameSink& out, const Frame& f) noexcept {
@@ -76,13 +248,13 @@ bool Cia402Drive::awaiting_reply() const noexcept {
     case DrivePhase::kResetting:
     case DrivePhase::kStarting: return true;
     case DrivePhase::kConfiguring: return sdo_outstanding_;
-    case DrivePhase::kRunning: return tpdo_due_ && !lost_;
+    case DrivePhase::kRunning: return tpdo_due_ && !lost();
     default: return false;
   }
 }
 
 hal::DriveState Cia402Drive::state() const noexcept {
-  if (lost_) {
+  if (lost()) {
     return hal::DriveState::kLost;
   }
   if (phase_ != DrivePhase::kRunning || tpdo_us_ == 0) {
@@ -99,7 +271,8 @@ hal::JointFeedback Cia402Drive::feedback(std::uint64_t now_us) const noexcept {
   fb.statusword = statusword_;
   fb.last_emcy = last_emcy_;
   fb.stamp_us = tpdo_us_;
-  fb.fresh = !lost_ && !frozen_ && tpdo_us_ != 0 && now_us >= tpdo_us_ && now_us - tpdo_us_ <= cfg_.feedback_timeout_us;
+  fb.fresh = !lost() && !frozen_ && tpdo_us_ != 0 && now_us >= tpdo_us_ &&
+             now_us - tpdo_us_ <= cfg_.feedback_timeout_us;
   return fb;
 }
 
@@ -119,7 +292,14 @@ void Cia402Drive::request(hal::DriveRequest r) noexcept {
     case hal::DriveRequest::kEnable: goal_ = Goal::kEnabled; break;
     case hal::DriveRequest::kQuickStop: goal_ = Goal::kQuickStop; break;
     case hal::DriveRequest::kDisable: goal_ = Goal::kDisabled; break;
-    case hal::DriveRequest::kFaultReset: fault_reset_pending_ = true; break;
+    case hal::DriveRequest::kFaultReset:
+      fault_reset_pending_ = true;
+      // The explicit recovery of a drive that left the master's control (NMT state, bit 9) or
+      // whose bring-up failed is a new bring-up, from reset communication.
+      if (link_ != LinkFault::kNone || phase_ == DrivePhase::kFailed) {
+        rebring_up_ = true;
+      }
+      break;
   }
 }
 
@@ -143,12 +323,18 @@ std::uint16_t Cia402Drive::next_controlword() noexcept {
 }
 
 void Cia402Drive::process(std::uint64_t now_us, FrameSink& out) noexcept {
+  if (rebring_up_) {
+    const bool reset_pending = fault_reset_pending_;
+    start(now_us);
+    fault_reset_pending_ = reset_pending;
+  }
   // Monitoring first: heartbeat consumer and feedback freshness.
   if (heartbeat_seen_ && !lost_ && now_us > heartbeat_us_ && now_us - heartbeat_us_ > cfg_.heartbeat_timeout_us) {
     lost_ = true;
     ++counters_.heartbeat_timeouts;
   }
-  const bool fresh = !frozen_ && tpdo_us_ != 0 && now_us >= tpdo_us_ && now_us - tpdo_us_ <= cfg_.feedback_timeout_us;
+  const bool fresh = !lost() && !frozen_ && tpdo_us_ != 0 && now_us >= tpdo_us_ &&
+                     now_us - tpdo_us_ <= cfg_.feedback_timeout_us;
   if (was_fresh_ && !fresh) {
     ++counters_.feedback_timeouts;
   }
@@ -160,18 +346,17 @@ void Cia402Drive::process(std::uint64_t now_us, FrameSink& out) noexcept {
       return;
     case DrivePhase::kResetting:
     case DrivePhase::kStarting: {
-      const std::uint32_t timeout =
-          phase_ == DrivePhase::kResetting ? cfg_.boot_timeout_us : cfg_.heartbeat_timeout_us;
+      const bool resetting = phase_ == DrivePhase::kResetting;
+      const std::uint32_t timeout = resetting ? cfg_.boot_timeout_us : cfg_.heartbeat_timeout_us;
       if (!send_pending_ && now_us - phase_since_us_ > timeout) {
         if (++tries_ > cfg_.boot_retries) {
-          phase_ = DrivePhase::kFailed;
+          fail(resetting ? BringUpError::Kind::kNoBootUp : BringUpError::Kind::kNoOperational, 0);
           return;
         }
         send_pending_ = true;
       }
       if (send_pending_) {
-        const co::NmtCommand cmd = phase_ == DrivePhase::kResetting ? co::NmtCommand::kResetCommunication
-                                                                     : co::NmtCommand::kStart;
+        const co::NmtCommand cmd = resetting ? co::NmtCommand::kResetCommunication : co::NmtCommand::kStart;
         if (send(out, co::encode_nmt(cmd, cfg_.node))) {
           send_pending_ = false;
           phase_since_us_ = now_us;
@@ -180,22 +365,20 @@ void Cia402Drive::process(std::uint64_t now_us, FrameSink& out) noexcept {
       return;
     }
     case DrivePhase::kConfiguring: {
+      const ConfigStep& st = plan_.steps[static_cast<std::size_t>(sdo_index_)];
       if (sdo_outstanding_ && now_us - sdo_sent_us_ > cfg_.sdo_timeout_us) {
         ++counters_.sdo_timeouts;
         sdo_outstanding_ = false;
         if (++tries_ > cfg_.sdo_retries) {
-          const SdoStep st = step(sdo_index_);
           send(out, co::encode_sdo_request(cfg_.node, {co::SdoKind::kAbort, st.index, st.subindex,
                                                        co::abort_code::kTimeout, 0}));
-          last_abort_ = co::abort_code::kTimeout;
-          phase_ = DrivePhase::kFailed;
+          fail(BringUpError::Kind::kSdoTimeout, co::abort_code::kTimeout);
           return;
         }
       }
       if (!sdo_outstanding_) {
-        const SdoStep st = step(sdo_index_);
-        const co::Sdo req{st.kind, st.index, st.subindex, st.kind == co::SdoKind::kUploadRequest ? 0 : st.value,
-                          st.kind == co::SdoKind::kUploadRequest ? std::uint8_t{0} : st.size};
+        const bool upload = st.kind == co::SdoKind::kUploadRequest;
+        const co::Sdo req{st.kind, st.index, st.subindex, upload ? 0 : st.value, upload ? std::uint8_t{0} : st.size};
         if (send(out, co::encode_sdo_request(cfg_.node, req))) {
           sdo_outstanding_ = true;
           sdo_sent_us_ = now_us;
@@ -218,32 +401,38 @@ void Cia402Drive::on_sdo(const co::Sdo& s, std::uint64_t now_us) noexcept {
     ++counters_.unexpected_sdo;
     return;
   }
-  const SdoStep st = step(sdo_index_);
+  const ConfigStep& st = plan_.steps[static_cast<std::size_t>(sdo_index_)];
   if (s.index != st.index || s.subindex != st.subindex) {
     ++counters_.unexpected_sdo;
     return;
   }
   sdo_outstanding_ = false;
   if (s.kind == co::SdoKind::kAbort) {
-    last_abort_ = s.value;
-    phase_ = DrivePhase::kFailed;
+    fail(BringUpError::Kind::kSdoAbort, s.value);
     return;
   }
   const bool want_upload = st.kind == co::SdoKind::kUploadRequest;
   if ((want_upload && s.kind != co::SdoKind::kUploadResponse) ||
       (!want_upload && s.kind != co::SdoKind::kDownloadResponse)) {
     ++counters_.bad_frames;
-    last_abort_ = co::abort_code::kBadCommand;
-    phase_ = DrivePhase::kFailed;
+    fail(BringUpError::Kind::kBadResponse, co::abort_code::kBadCommand);
     return;
   }
-  if (want_upload && (s.value & 0xFFU) != st.value) {
-    last_abort_ = co::abort_code::kValueRange;  // the drive did not take mode 9
-    phase_ = DrivePhase::kFailed;
-    return;
+  if (want_upload) {
+    bool ok = true;
+    switch (st.check) {
+      case StepCheck::kNone: break;
+      case StepCheck::kEqual: ok = s.value == st.value; break;
+      case StepCheck::kLow16: ok = (s.value & 0xFFFFU) == st.value; break;
+      case StepCheck::kAllBits: ok = (s.value & st.value) == st.value; break;
+    }
+    if (!ok) {
+      fail(BringUpError::Kind::kCheckFailed, 0, s.value, st.value);
+      return;
+    }
   }
   tries_ = 0;
-  if (++sdo_index_ >= kSteps) {
+  if (++sdo_index_ >= plan_.count) {
     phase_ = DrivePhase::kStarting;
     phase_since_us_ = now_us;
     send_pending_ = true;
@@ -274,6 +463,7 @@ bool Cia402Drive::on_frame(const Frame& f, std::uint64_t now_us) noexcept {
         phase_ = DrivePhase::kConfiguring;
         send_pending_ = false;
       }
+      nmt_state_ = hb.state;
       heartbeat_seen_ = false;
       return true;
     }
@@ -283,6 +473,10 @@ bool Cia402Drive::on_frame(const Frame& f, std::uint64_t now_us) noexcept {
     nmt_state_ = hb.state;
     if (phase_ == DrivePhase::kStarting && hb.state == co::NmtState::kOperational) {
       phase_ = DrivePhase::kRunning;
+    } else if (phase_ == DrivePhase::kRunning && hb.state != co::NmtState::kOperational) {
+      // The drive left Operational on its own (its 0x1029 reaction, a local NMT command, another
+      // master): no PDOs flow any more; it stays lost until an explicit recovery re-brings it up.
+      set_link(hb.state == co::NmtState::kStopped ? LinkFault::kStopped : LinkFault::kPreOperational);
     }
     return true;
   }
@@ -292,9 +486,8 @@ bool Cia402Drive::on_frame(const Frame& f, std::uint64_t now_us) noexcept {
     if (co::decode_sdo_response(f, node, s) != co::Status::kOk) {
       ++counters_.bad_frames;
       if (phase_ == DrivePhase::kConfiguring && sdo_outstanding_) {
-        last_abort_ = co::abort_code::kBadCommand;
         sdo_outstanding_ = false;
-        phase_ = DrivePhase::kFailed;
+        fail(BringUpError::Kind::kBadResponse, co::abort_code::kBadCommand);
       }
       return true;
     }
@@ -327,6 +520,14 @@ bool Cia402Drive::on_frame(const Frame& f, std::uint64_t now_us) noexcept {
     if (phase_ == DrivePhase::kStarting) {
       phase_ = DrivePhase::kRunning;  // PDOs flow only in Operational
     }
+    // Statusword bit 9 (remote): 0 means the drive takes no commands from the bus.
+    if (phase_ == DrivePhase::kRunning) {
+      if ((p.statusword & cia402::sw::kRemote) == 0) {
+        set_link(LinkFault::kNotRemote);
+      } else if (link_ == LinkFault::kNotRemote) {
+        set_link(LinkFault::kNone);  // back under bus control: nothing else was lost
+      }
+    }
     return true;
   }
   if (f.id == co::kEmcyBase + n) {
@@ -335,8 +536,7 @@ bool Cia402Drive::on_frame(const Frame& f, std::uint64_t now_us) noexcept {
       ++counters_.bad_frames;
       return true;
     }
-    ++counters_.emcy;
-    last_emcy_ = e.code;
+    on_emcy(e, now_us);
     return true;
   }
   return false;
@@ -367,8 +567,47 @@ void BusMaster::start(std::uint64_t now_us) noexcept {
   }
 }
 
+void BusMaster::on_bus_event(BusEvent e, std::uint64_t now_us) noexcept {
+  now_us_ = now_us;
+  switch (e) {
+    case BusEvent::kErrorPassive:
+      if (!status_.error_passive) {
+        ++status_.passive_episodes;
+      }
+      status_.error_passive = true;
+      break;
+    case BusEvent::kErrorActive:
+      status_.error_passive = false;
+      break;
+    case BusEvent::kBusOff:
+      status_.bus_off = true;
+      break;
+    case BusEvent::kRestarted:
+      // After bus-off every drive may have reset or taken its communication-error reaction
+      // (0x1029): configure them all again from reset communication.
+      status_.bus_off = false;
+      status_.error_passive = false;
+      ++status_.restarts;
+      start(now_us);
+      break;
+  }
+}
+
 void BusMaster::on_frame(const Frame& f, std::uint64_t now_us) noexcept {
   now_us_ = now_us;
+  if (!f.is_error() && !f.is_extended()) {
+    // Frames only a master sends, which this master never receives from itself: another master.
+    const bool sync = f.id == co::kSyncId;
+    const bool nmt = f.id == co::kNmtId;
+    const bool master_hb = f.id == co::kHeartbeatBase + cfg_.master_node;
+    if (sync || nmt || master_hb) {
+      if (!status_.second_master) {
+        status_.second_master = true;
+        status_.second_master_id = f.id;
+      }
+      return;
+    }
+  }
   if (obstacles_.on_frame(f, now_us)) {
     return;
   }
@@ -409,8 +648,13 @@ void BusMaster::cycle(std::uint64_t now_us, FrameSink& out) noexcept {
 bool BusMaster::read(hal::JointBusFeedback& out) noexcept {
   bool any = false;
   for (int j = 0; j < hal::kJoints; ++j) {
-    out.joints[static_cast<std::size_t>(j)] = drive(j).feedback(now_us_);
-    any = any || out.joints[static_cast<std::size_t>(j)].fresh;
+    hal::JointFeedback& fb = out.joints[static_cast<std::size_t>(j)];
+    fb = drive(j).feedback(now_us_);
+    if (status_.second_master) {
+      fb.state = hal::DriveState::kLost;  // nobody knows whose commands the drives follow
+      fb.fresh = false;
+    }
+    any = any || fb.fresh;
   }
   out.stamp_us = now_us_;
   out.error_count = error_count();
@@ -460,10 +704,12 @@ bool BusMaster::awaiting_reply() const noexcept {
 
 std::uint32_t BusMaster::error_count() const noexcept {
   std::uint32_t n = unknown_frames_ + rejected_commands_ + send_failures_ + obstacles_.errors();
+  n += status_.restarts + status_.passive_episodes + (status_.second_master ? 1U : 0U);
   for (const auto& d : drives_) {
     const auto& c = d.counters();
     n += c.bad_frames + c.emcy + c.heartbeat_timeouts + c.feedback_timeouts + c.sdo_timeouts +
-         c.unexpected_bootups + c.send_failures + c.rejected_commands + c.unexpected_sdo + c.frozen_feedback;
+         c.unexpected_bootups + c.send_failures + c.rejected_commands + c.unexpected_sdo + c.frozen_feedback +
+         c.link_faults;
   }
   return n;
 }

@@ -1,5 +1,7 @@
 #include "can/socket.hpp"
 
+#include "can/master.hpp"
+
 #include <linux/can.h>
 #include <linux/can/error.h>
 #include <linux/can/raw.h>
@@ -32,8 +34,16 @@ ErrorEvent decode_error_frame(const Frame& f) noexcept {
   e.restarted = (c & CAN_ERR_RESTARTED) != 0;
   if (e.controller && f.len >= 2) {
     e.controller_passive = (f.data[1] & (CAN_ERR_CRTL_RX_PASSIVE | CAN_ERR_CRTL_TX_PASSIVE)) != 0;
+    e.controller_active = (f.data[1] & CAN_ERR_CRTL_ACTIVE) != 0;
   }
   return e;
+}
+
+void apply_error_event(const ErrorEvent& e, BusMaster& master, std::uint64_t now_us) noexcept {
+  if (e.bus_off) master.on_bus_event(BusEvent::kBusOff, now_us);
+  if (e.controller_passive) master.on_bus_event(BusEvent::kErrorPassive, now_us);
+  if (e.controller_active) master.on_bus_event(BusEvent::kErrorActive, now_us);
+  if (e.restarted) master.on_bus_event(BusEvent::kRestarted, now_us);
 }
 
 Socket::~Socket() { close(); }

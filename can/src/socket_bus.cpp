@@ -38,6 +38,7 @@ void SocketBus::handle(const Frame& f, std::uint64_t kernel_us) noexcept {
   }
   if (f.is_error()) {
     last_error_ = decode_error_frame(f);
+    apply_error_event(last_error_, master_, clock_.now_us());
     return;
   }
   master_.on_frame(f, clock_.now_us());

@@ -18,10 +18,11 @@ bool CanPort::open(const char* ifname) noexcept { return socket_.open(ifname, ca
 
 void CanPort::handle(const can::Frame& f, std::uint64_t now_us) noexcept {
   if (f.is_error()) {
-    const can::ErrorEvent e = can::decode_error_frame(f);
-    if (e.bus_off) health_.bus_off = true;
-    if (e.controller_passive) health_.error_passive = true;
-    if (e.restarted) health_.bus_off = false;
+    // The master keeps the bus state: passive until CAN_ERR_CRTL_ACTIVE, bus-off until the
+    // restart, which also re-runs every drive's bring-up.
+    can::apply_error_event(can::decode_error_frame(f), master_, now_us);
+    health_.bus_off = master_.bus_status().bus_off;
+    health_.error_passive = master_.bus_status().error_passive;
     return;
   }
   master_.on_frame(f, now_us);

@@ -369,9 +369,13 @@ int main(int argc, char** argv) {
                    cc->last_fault().joint + 1, cc->last_fault().detail);
       for (int j = 0; j < hal::kJoints; ++j) {
         const can::Cia402Drive& d = port->master().drive(j);
-        if (d.phase() != can::DrivePhase::kRunning) {
-          std::fprintf(stderr, "ivpf-fw:   drive %d: phase %s%s%s\n", j + 1, can::to_string(d.phase()),
-                       d.last_abort() != 0 ? ", SDO abort: " : "", d.last_abort() != 0 ? can::co::abort_text(d.last_abort()) : "");
+        if (d.phase() == can::DrivePhase::kFailed) {
+          char why[200];
+          can::format(d.bring_up_error(), why, sizeof why);
+          std::fprintf(stderr, "ivpf-fw:   drive %d: bring-up failed: %s\n", j + 1, why);
+        } else if (d.phase() != can::DrivePhase::kRunning || d.link_fault() != can::LinkFault::kNone) {
+          std::fprintf(stderr, "ivpf-fw:   drive %d: phase %s, link: %s\n", j + 1, can::to_string(d.phase()),
+                       can::to_string(d.link_fault()));
         }
       }
       exit_code = kExitFailure;

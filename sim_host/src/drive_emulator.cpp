@@ -20,13 +20,17 @@ const char* to_string(DriveFault f) noexcept {
     case DriveFault::kFault: return "fault";
     case DriveFault::kCorruptPdo: return "corrupt-pdo";
     case DriveFault::kFreezePosition: return "freeze-position";
+    case DriveFault::kPreOperational: return "pre-operational";
+    case DriveFault::kStopped: return "stopped";
+    case DriveFault::kLocal: return "local";
   }
   return "?";
 }
 
 bool parse_fault(const char* s, DriveFault& out) noexcept {
-  const DriveFault all[] = {DriveFault::kNone, DriveFault::kSilent, DriveFault::kFault, DriveFault::kCorruptPdo,
-                            DriveFault::kFreezePosition};
+  const DriveFault all[] = {DriveFault::kNone,           DriveFault::kSilent,         DriveFault::kFault,
+                            DriveFault::kCorruptPdo,     DriveFault::kFreezePosition, DriveFault::kPreOperational,
+                            DriveFault::kStopped,        DriveFault::kLocal};
   for (DriveFault f : all) {
     if (s != nullptr && std::strcmp(s, to_string(f)) == 0) {
       out = f;
@@ -40,15 +44,38 @@ DriveEmulator::DriveEmulator(std::uint8_t node, const JointPlantLimits& limits, 
     : node_{node}, plant_{limits, q0} {}
 
 void DriveEmulator::reset_communication() noexcept {
+  // CiA 301: reset communication restores the communication area (0x1000-0x1FFF) to its defaults,
+  // the PDOs among it: the vendor-style default mapping until the master writes its own.
   producer_ms_ = 0;
   consumer_ = 0;
   cycle_us_ = 4000;
+  error_behaviour_ = 0;
   master_seen_ = false;
   master_lost_ = false;
+  length_emcy_sent_ = false;
+  using can::cia402::map_entry;
+  using can::cia402::kPdoDisabled;
+  const std::uint32_t n = node_;
+  const std::uint32_t cw = map_entry(obj::kControlword, 0, 16);
+  const std::uint32_t sw = map_entry(obj::kStatusword, 0, 16);
+  rpdo_ = {};
+  tpdo_ = {};
+  rpdo_[0] = {0x200 + n, 255, 1, {cw}, 0, {}, 0, false};
+  rpdo_[1] = {0x300 + n, 255, 2, {cw, map_entry(obj::kModesOfOperation, 0, 8)}, 0, {}, 0, false};
+  rpdo_[2] = {kPdoDisabled | (0x400 + n), 255, 2, {cw, map_entry(obj::kTargetVelocity, 0, 32)}, 0, {}, 0, false};
+  rpdo_[3] = {0x500 + n, 255, 2, {cw, map_entry(obj::kTargetVelocity, 0, 32)}, 0, {}, 0, false};
+  tpdo_[0] = {0x180 + n, 255, 1, {sw}, 0, {}, 0, false};
+  tpdo_[1] = {0x280 + n, 255, 2, {sw, map_entry(obj::kModesDisplay, 0, 8)}, 0, {}, 0, false};
+  tpdo_[2] = {kPdoDisabled | (0x380 + n), 1, 2, {sw, map_entry(obj::kPositionActual, 0, 32)}, 0, {}, 0, false};
+  tpdo_[3] = {kPdoDisabled | (0x480 + n), 1, 2, {sw, map_entry(obj::kVelocityActual, 0, 32)}, 0, {}, 0, false};
 }
 
 void DriveEmulator::power_on(std::uint64_t now_us, can::FrameSink& out) noexcept {
   reset_communication();
+  quick_stop_option_ = 2;
+  abort_connection_ = 1;
+  ip_value_ = 1;
+  ip_index_ = -3;
   mode_ = 0;
   state_ = DriveState::kSwitchOnDisabled;  // not ready to switch on passes at once
   controlword_ = prev_controlword_ = 0;
@@ -69,7 +96,9 @@ std::uint16_t DriveEmulator::statusword() const noexcept {
       state_ != DriveState::kFaultReactionActive) {
     s = static_cast<std::uint16_t>(s | can::cia402::sw::kQuickStop);
   }
-  s = static_cast<std::uint16_t>(s | can::cia402::sw::kRemote);
+  if (remote_) {
+    s = static_cast<std::uint16_t>(s | can::cia402::sw::kRemote);
+  }
   if (state_ == DriveState::kOperationEnabled || state_ == DriveState::kSwitchedOn) {
     s = static_cast<std::uint16_t>(s | can::cia402::sw::kVoltageEnabled);
   }
@@ -107,15 +136,40 @@ void DriveEmulator::inject(DriveFault f, std::uint64_t now_us, can::FrameSink& o
     bool ok = true;
     frozen_position_ = can::map::to_i32(plant_.position(), can::map::kPositionUnitRad, ok);
   }
+  if (f == DriveFault::kPreOperational || f == DriveFault::kStopped) {
+    // One-shot, as an operator's local NMT command would be: the drive stays there until the
+    // master starts it again.
+    enter_nmt(f == DriveFault::kStopped ? co::NmtState::kStopped : co::NmtState::kPreOperational, now_us, out);
+    return;
+  }
+  if (f == DriveFault::kLocal || (f == DriveFault::kNone && fault_ == DriveFault::kLocal)) {
+    remote_ = f != DriveFault::kLocal;
+  }
   if (f == DriveFault::kNone && fault_ == DriveFault::kSilent) {
     master_hb_us_ = now_us;  // do not blame the master for our own silence
   }
   fault_ = f;
 }
 
+void DriveEmulator::enter_nmt(co::NmtState st, std::uint64_t now_us, can::FrameSink& out) noexcept {
+  if (nmt_ == st) {
+    return;
+  }
+  nmt_ = st;
+  if (producer_ms_ != 0) {
+    heartbeat(out);  // state changes are announced at once
+    last_hb_sent_us_ = now_us;
+  }
+}
+
 void DriveEmulator::on_nmt(co::NmtCommand c, std::uint64_t now_us, can::FrameSink& out) noexcept {
   switch (c) {
-    case co::NmtCommand::kStart: nmt_ = co::NmtState::kOperational; break;
+    case co::NmtCommand::kStart:
+      if (nmt_ != co::NmtState::kOperational) {
+        for (auto& p : tpdo_) p.sent = false;  // event-driven TPDOs go out once on entering
+      }
+      nmt_ = co::NmtState::kOperational;
+      break;
     case co::NmtCommand::kStop: nmt_ = co::NmtState::kStopped; break;
     case co::NmtCommand::kEnterPreOperational: nmt_ = co::NmtState::kPreOperational; break;
     case co::NmtCommand::kResetNode:
@@ -153,7 +207,76 @@ void DriveEmulator::on_sdo(const co::Sdo& s, can::FrameSink& out) noexcept {
   }
   auto size_ok = [&](std::uint8_t want) { return s.size == 0 || s.size == want; };
   bool ok = true;
+  if ((s.index >= obj::kRpdoComm && s.index < obj::kRpdoComm + 4) || (s.index >= obj::kRpdoMap && s.index < obj::kRpdoMap + 4) ||
+      (s.index >= obj::kTpdoComm && s.index < obj::kTpdoComm + 4) || (s.index >= obj::kTpdoMap && s.index < obj::kTpdoMap + 4)) {
+    return sdo_pdo(s, write, out);
+  }
+  // A read-only object's value and size: sub-index checked by the caller.
+  auto ro = [&](std::uint32_t v, std::uint8_t size) {
+    if (write) return abort(co::abort_code::kReadOnly);
+    return upload(v, size);
+  };
   switch (s.index) {
+    case obj::kDeviceType:
+      if (s.subindex != 0) return abort(co::abort_code::kNoSubindex);
+      return ro(kDeviceType, 4);
+    case obj::kIdentity:
+      switch (s.subindex) {
+        case 0: return ro(4, 1);
+        case 1: return ro(kVendorId, 4);
+        case 2: return ro(kProductCode, 4);
+        case 3: return ro(0x00010000, 4);
+        case 4: return ro(0x1000U + node_, 4);
+        default: return abort(co::abort_code::kNoSubindex);
+      }
+    case obj::kSupportedModes:
+      if (s.subindex != 0) return abort(co::abort_code::kNoSubindex);
+      return ro(kSupportedModes, 4);
+    case obj::kErrorBehaviour:
+      if (s.subindex == 0) return ro(1, 1);
+      if (s.subindex != 1) return abort(co::abort_code::kNoSubindex);
+      if (!write) return upload(error_behaviour_, 1);
+      if (!size_ok(1)) return abort(co::abort_code::kLengthMismatch);
+      if (s.value > 2) return abort(co::abort_code::kValueRange);
+      error_behaviour_ = static_cast<std::uint8_t>(s.value);
+      return done();
+    case obj::kQuickStopOption:
+    case obj::kAbortConnection: {
+      if (s.subindex != 0) return abort(co::abort_code::kNoSubindex);
+      std::int16_t& v = s.index == obj::kQuickStopOption ? quick_stop_option_ : abort_connection_;
+      if (!write) return upload(static_cast<std::uint16_t>(v), 2);
+      if (!size_ok(2)) return abort(co::abort_code::kLengthMismatch);
+      const auto w = static_cast<std::int16_t>(s.value & 0xFFFFU);
+      const std::int16_t hi = s.index == obj::kQuickStopOption ? 8 : 3;
+      if (w < 0 || w > hi) return abort(co::abort_code::kValueRange);
+      v = w;
+      return done();
+    }
+    case obj::kInterpolationPeriod:
+      if (s.subindex == 0) return ro(2, 1);
+      if (s.subindex == 1) {
+        if (!write) return upload(ip_value_, 1);
+        if (!size_ok(1)) return abort(co::abort_code::kLengthMismatch);
+        ip_value_ = static_cast<std::uint8_t>(s.value);
+        return done();
+      }
+      if (s.subindex == 2) {
+        if (!write) return upload(static_cast<std::uint8_t>(ip_index_), 1);
+        if (!size_ok(1)) return abort(co::abort_code::kLengthMismatch);
+        {
+          const auto e = static_cast<std::int8_t>(s.value & 0xFFU);
+          if (e < -6 || e > 0) return abort(co::abort_code::kValueRange);
+          ip_index_ = e;
+        }
+        return done();
+      }
+      return abort(co::abort_code::kNoSubindex);
+    case obj::kTargetVelocity:
+      if (s.subindex != 0) return abort(co::abort_code::kNoSubindex);
+      if (!write) return upload(static_cast<std::uint32_t>(target_), 4);
+      if (!size_ok(4)) return abort(co::abort_code::kLengthMismatch);
+      target_ = static_cast<std::int32_t>(s.value);
+      return done();
     case obj::kModesOfOperation:
       if (s.subindex != 0) return abort(co::abort_code::kNoSubindex);
       if (!write) return upload(static_cast<std::uint8_t>(mode_), 1);
@@ -216,7 +339,199 @@ void DriveEmulator::on_sdo(const co::Sdo& s, can::FrameSink& out) noexcept {
   }
 }
 
+std::uint32_t DriveEmulator::read_object(std::uint32_t entry, std::uint32_t& value) const noexcept {
+  const auto index = static_cast<std::uint16_t>(entry >> 16);
+  const auto sub = static_cast<std::uint8_t>((entry >> 8) & 0xFFU);
+  const auto bits = static_cast<std::uint8_t>(entry & 0xFFU);
+  if (sub != 0) return co::abort_code::kNotMappable;
+  bool ok = true;
+  std::uint8_t want = 0;
+  switch (index) {
+    case obj::kControlword: value = controlword_; want = 16; break;
+    case obj::kStatusword: value = statusword(); want = 16; break;
+    case obj::kModesOfOperation: value = static_cast<std::uint8_t>(mode_); want = 8; break;
+    case obj::kModesDisplay: value = static_cast<std::uint8_t>(mode_); want = 8; break;
+    case obj::kErrorCode: value = error_code_; want = 16; break;
+    case obj::kTargetVelocity: value = static_cast<std::uint32_t>(target_); want = 32; break;
+    case obj::kPositionActual:
+      value = static_cast<std::uint32_t>(fault_ == DriveFault::kFreezePosition
+                                             ? frozen_position_
+                                             : can::map::to_i32(plant_.position(), can::map::kPositionUnitRad, ok));
+      want = 32;
+      break;
+    case obj::kVelocityActual:
+      value = fault_ == DriveFault::kFreezePosition
+                  ? 0U
+                  : static_cast<std::uint32_t>(can::map::to_i32(plant_.velocity(), can::map::kVelocityUnitRadS, ok));
+      want = 32;
+      break;
+    case obj::kVelocityActual16:
+      value = fault_ == DriveFault::kFreezePosition
+                  ? 0U
+                  : static_cast<std::uint16_t>(can::map::to_i16(plant_.velocity(), can::map::kVelocity16UnitRadS, ok));
+      want = 16;
+      break;
+    default: return co::abort_code::kNoObject;
+  }
+  return bits == want ? 0U : co::abort_code::kNotMappable;
+}
+
+bool DriveEmulator::write_object(std::uint32_t entry, std::uint32_t value) noexcept {
+  switch (entry >> 16) {
+    case obj::kControlword: controlword_ = static_cast<std::uint16_t>(value); return true;
+    case obj::kTargetVelocity: target_ = static_cast<std::int32_t>(value); return true;
+    case obj::kModesOfOperation:
+      if (static_cast<std::int8_t>(value & 0xFFU) == can::cia402::kModeCyclicSyncVelocity) {
+        mode_ = can::cia402::kModeCyclicSyncVelocity;
+      }
+      return true;
+    default: return false;
+  }
+}
+
+// 0 when `entry` may be mapped into a receive (or transmit) PDO, else the abort code.
+std::uint32_t DriveEmulator::check_mapping(bool receive, std::uint32_t entry) const noexcept {
+  std::uint32_t v = 0;
+  const std::uint32_t r = read_object(entry, v);
+  if (r != 0) return r;
+  if (receive) {
+    const std::uint32_t index = entry >> 16;
+    if (index != obj::kControlword && index != obj::kTargetVelocity && index != obj::kModesOfOperation)
+      return co::abort_code::kNotMappable;  // read-only objects cannot be received
+  }
+  return 0;
+}
+
+void DriveEmulator::sdo_pdo(const co::Sdo& s, bool write, can::FrameSink& out) noexcept {
+  using co::SdoKind;
+  auto reply = [&](SdoKind k, std::uint32_t v, std::uint8_t size) {
+    out.send(co::encode_sdo_response(node_, {k, s.index, s.subindex, v, size}));
+  };
+  auto abort = [&](std::uint32_t code) { reply(SdoKind::kAbort, code, 0); };
+  auto done = [&]() { reply(SdoKind::kDownloadResponse, 0, 0); };
+  const std::uint16_t base = s.index & 0xFF00U;
+  const bool receive = base == obj::kRpdoComm || base == obj::kRpdoMap;
+  const bool comm = base == obj::kRpdoComm || base == obj::kTpdoComm;
+  Pdo& p = (receive ? rpdo_ : tpdo_)[static_cast<std::size_t>(s.index & 0x3U)];
+  const bool valid = (p.cob_id & can::cia402::kPdoDisabled) == 0;
+  auto size_ok = [&](std::uint8_t want) { return s.size == 0 || s.size == want; };
+  if (comm) {
+    switch (s.subindex) {
+      case 0: return write ? abort(co::abort_code::kReadOnly) : reply(SdoKind::kUploadResponse, 2, 1);
+      case 1: {
+        if (!write) return reply(SdoKind::kUploadResponse, p.cob_id, 4);
+        if (!size_ok(4)) return abort(co::abort_code::kLengthMismatch);
+        const bool new_valid = (s.value & can::cia402::kPdoDisabled) == 0;
+        const std::uint32_t id = s.value & 0x1FFFFFFFU;
+        // No extended frames; a valid PDO's identifier changes only through disabling it (CiA 301).
+        if ((s.value & 0x20000000U) != 0 || id > 0x7FF) return abort(co::abort_code::kValueRange);
+        if (valid && new_valid && id != (p.cob_id & 0x7FFU)) return abort(co::abort_code::kValueRange);
+        if (new_valid && (id < 0x081 || (id >= 0x581 && id <= 0x67F) || id >= 0x701))
+          return abort(co::abort_code::kValueRange);  // restricted COB-IDs (CiA 301 7.3.5)
+        p.cob_id = s.value & 0x800007FFU;
+        p.syncs = 0;
+        p.sent = false;
+        return done();
+      }
+      case 2: {
+        if (!write) return reply(SdoKind::kUploadResponse, p.type, 1);
+        if (!size_ok(1)) return abort(co::abort_code::kLengthMismatch);
+        const std::uint32_t t = s.value & 0xFFU;
+        const bool ok = t <= 240 || t >= (receive ? 254U : 252U);
+        if (!ok) return abort(co::abort_code::kValueRange);
+        p.type = static_cast<std::uint8_t>(t);
+        return done();
+      }
+      default: return abort(co::abort_code::kNoSubindex);
+    }
+  }
+  // Mapping parameter.
+  if (s.subindex > 8) return abort(co::abort_code::kNoSubindex);
+  if (!write) {
+    if (s.subindex == 0) return reply(SdoKind::kUploadResponse, p.count, 1);
+    return reply(SdoKind::kUploadResponse, p.map[static_cast<std::size_t>(s.subindex - 1)], 4);
+  }
+  if (valid) return abort(co::abort_code::kUnsupportedAccess);  // disable the PDO first
+  if (s.subindex == 0) {
+    if (!size_ok(1)) return abort(co::abort_code::kLengthMismatch);
+    const std::uint32_t n = s.value & 0xFFU;
+    if (n > 8) return abort(co::abort_code::kValueRange);
+    std::uint32_t bits = 0;
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const std::uint32_t e = p.map[i];
+      if (check_mapping(receive, e) != 0) return abort(co::abort_code::kNotMappable);
+      bits += e & 0xFFU;
+    }
+    if (bits > 64) return abort(co::abort_code::kPdoTooLong);
+    p.count = static_cast<std::uint8_t>(n);
+    return done();
+  }
+  if (p.count != 0) return abort(co::abort_code::kUnsupportedAccess);  // count must be 0 first
+  if (!size_ok(4)) return abort(co::abort_code::kLengthMismatch);
+  if (const std::uint32_t r = check_mapping(receive, s.value); r != 0) return abort(r);
+  p.map[static_cast<std::size_t>(s.subindex - 1)] = s.value;
+  return done();
+}
+
+void DriveEmulator::on_rpdo(Pdo& p, const Frame& f, can::FrameSink& out) noexcept {
+  std::uint32_t bytes = 0;
+  for (std::uint8_t i = 0; i < p.count; ++i) bytes += (p.map[i] & 0xFFU) / 8U;
+  if (f.len < bytes) {
+    ++bad_frames_;
+    emcy(co::emcy::kPdoLength, out);  // 0x8210: not processed
+    return;
+  }
+  if (f.len > bytes && !length_emcy_sent_) {
+    length_emcy_sent_ = true;
+    emcy(0x8220, out);  // PDO length exceeded: processed, reported once
+  }
+  std::uint32_t at = 0;
+  for (std::uint8_t i = 0; i < p.count; ++i) {
+    const std::uint32_t nb = (p.map[i] & 0xFFU) / 8U;
+    std::uint32_t v = 0;
+    for (std::uint32_t b = 0; b < nb; ++b) v |= static_cast<std::uint32_t>(f.data[at + b]) << (8U * b);
+    if (nb == 1 && (p.map[i] >> 16) == obj::kModesOfOperation) v &= 0xFFU;
+    if (remote_) write_object(p.map[i], v);  // local control: the bus has no say
+    at += nb;
+  }
+}
+
+void DriveEmulator::send_tpdos(bool sync, can::FrameSink& out) noexcept {
+  for (Pdo& p : tpdo_) {
+    if ((p.cob_id & can::cia402::kPdoDisabled) != 0) continue;
+    Frame f;
+    f.id = p.cob_id & 0x7FFU;
+    std::uint32_t at = 0;
+    for (std::uint8_t i = 0; i < p.count; ++i) {
+      std::uint32_t v = 0;
+      read_object(p.map[i], v);
+      const std::uint32_t nb = (p.map[i] & 0xFFU) / 8U;
+      for (std::uint32_t b = 0; b < nb && at + b < 8; ++b) f.data[at + b] = static_cast<std::uint8_t>(v >> (8U * b));
+      at += nb;
+    }
+    f.len = static_cast<std::uint8_t>(at > 8 ? 8 : at);
+    bool due = false;
+    if (p.type >= 1 && p.type <= 240) {
+      due = sync && ++p.syncs >= p.type;
+    } else {
+      // Acyclic (0: at SYNC) and event-driven (254/255): when the data changed.
+      const bool changed = !p.sent || p.last_len != f.len || std::memcmp(p.last.data(), f.data.data(), f.len) != 0;
+      due = changed && (p.type != 0 || sync);
+    }
+    if (!due) continue;
+    p.syncs = 0;
+    p.sent = true;
+    p.last_len = f.len;
+    std::memcpy(p.last.data(), f.data.data(), f.len);
+    if (fault_ == DriveFault::kCorruptPdo && &p == &tpdo_[0]) f.len = 5;
+    out.send(f);
+  }
+}
+
 void DriveEmulator::apply_controlword() noexcept {
+  if (!remote_) {
+    return;  // local control: the controlword from the bus is not acted on
+  }
   const std::uint16_t c = controlword_;
   const bool reset_edge = (c & 0x80U) != 0 && (prev_controlword_ & 0x80U) == 0;
   prev_controlword_ = c;
@@ -267,7 +582,11 @@ void DriveEmulator::on_sync(std::uint64_t now_us, can::FrameSink& out) noexcept 
   // jitter of its arrival, so the motion (and the golden traces) do not depend on scheduling.
   const double dt = static_cast<double>(cycle_us_) * 1e-6;
   last_sync_us_ = now_us;
+  const bool was_fault = state_ == DriveState::kFault;
   apply_controlword();
+  if (was_fault && state_ != DriveState::kFault) {
+    emcy(co::emcy::kNoError, out);  // error reset (CiA 301): the error is gone
+  }
   const bool drive_it = state_ == DriveState::kOperationEnabled && mode_ == can::cia402::kModeCyclicSyncVelocity;
   const double v_cmd = drive_it ? static_cast<double>(target_) * can::map::kVelocityUnitRadS : 0.0;
   // Quick stop and fault reaction ramp down at the plant's acceleration limit.
@@ -278,20 +597,7 @@ void DriveEmulator::on_sync(std::uint64_t now_us, can::FrameSink& out) noexcept 
   if (st.position_limited && drive_it) {
     enter_fault(co::emcy::kPositionLimit, now_us, out);
   }
-  if (fault_ == DriveFault::kCorruptPdo) {
-    Frame f = can::map::encode_tpdo1(node_, {statusword(), 0, 0});
-    f.len = 5;
-    out.send(f);
-    return;
-  }
-  bool ok = true;
-  std::int32_t pos = can::map::to_i32(plant_.position(), can::map::kPositionUnitRad, ok);
-  std::int16_t vel = can::map::to_i16(plant_.velocity(), can::map::kVelocity16UnitRadS, ok);
-  if (fault_ == DriveFault::kFreezePosition) {
-    pos = frozen_position_;
-    vel = 0;
-  }
-  out.send(can::map::encode_tpdo1(node_, {statusword(), pos, vel}));
+  send_tpdos(true, out);
 }
 
 void DriveEmulator::on_frame(const Frame& f, std::uint64_t now_us, can::FrameSink& out) noexcept {
@@ -337,20 +643,11 @@ void DriveEmulator::on_frame(const Frame& f, std::uint64_t now_us, can::FrameSin
     on_sdo(s, out);
     return;
   }
-  if (f.id == co::kRpdo1Base + node_) {
-    if (nmt_ != co::NmtState::kOperational) {
+  for (Pdo& p : rpdo_) {
+    if ((p.cob_id & can::cia402::kPdoDisabled) == 0 && f.id == (p.cob_id & 0x7FFU)) {
+      if (nmt_ == co::NmtState::kOperational) on_rpdo(p, f, out);
       return;
     }
-    std::uint8_t node = 0;
-    can::map::Rpdo1 p{};
-    if (can::map::decode_rpdo1(f, node, p) != co::Status::kOk) {
-      ++bad_frames_;
-      emcy(co::emcy::kPdoLength, out);
-      return;
-    }
-    controlword_ = p.controlword;
-    target_ = p.target_velocity;
-    return;
   }
   const std::uint32_t master = (consumer_ >> 16) & 0x7FU;
   if (consumer_ != 0 && f.id == co::kHeartbeatBase + master) {
@@ -375,9 +672,13 @@ void DriveEmulator::process(std::uint64_t now_us, can::FrameSink& out) noexcept 
   if (ms != 0 && master_seen_ && !master_lost_ && now_us > master_hb_us_ && now_us - master_hb_us_ > ms * 1000ULL) {
     master_lost_ = true;
     emcy(co::emcy::kHeartbeat, out);
-    if (state_ == DriveState::kOperationEnabled || state_ == DriveState::kQuickStopActive) {
+    // 0x6007 (abort connection option): 1 = fault; 0x1029:1 then decides the NMT state.
+    if ((state_ == DriveState::kOperationEnabled || state_ == DriveState::kQuickStopActive) && abort_connection_ != 0) {
       error_code_ = co::emcy::kHeartbeat;
       state_ = DriveState::kFaultReactionActive;
+    }
+    if (nmt_ == co::NmtState::kOperational && error_behaviour_ != 1) {
+      enter_nmt(error_behaviour_ == 2 ? co::NmtState::kStopped : co::NmtState::kPreOperational, now_us, out);
     }
   }
   // Without SYNC (the master is gone) a fault reaction still has to bring the joint to rest.

@@ -181,7 +181,7 @@ TEST(Sdo, DecodeRejectsBadInput) {
 
 TEST(Sdo, AbortTexts) {
   STRCMP_EQUAL("SDO protocol timed out", abort_text(abort_code::kTimeout));
-  STRCMP_EQUAL("object does not exist", abort_text(abort_code::kNoObject));
+  STRCMP_EQUAL("object does not exist in the object dictionary", abort_text(abort_code::kNoObject));
   STRCMP_EQUAL("unknown abort code", abort_text(0x12345678));
 }
 

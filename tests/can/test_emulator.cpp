@@ -4,6 +4,7 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "can/master.hpp"
@@ -50,10 +51,25 @@ sim::DriveEmulator make_drive(double q0 = 1.0, bool continuous = true) {
   return sim::DriveEmulator{1, l, q0};
 }
 
+// The master's whole configuration (can::make_config_plan) over SDO: every download accepted,
+// every upload answered.
+void configure_like_master(sim::DriveEmulator& d, Rec& rec) {
+  can::DriveConfig c;
+  c.node = d.node();
+  const can::ConfigPlan plan = can::make_config_plan(c);
+  for (int i = 0; i < plan.count; ++i) {
+    const can::ConfigStep& st = plan.steps[static_cast<std::size_t>(i)];
+    const co::Sdo r = sdo_reply(d, rec, {st.kind, st.index, st.subindex, st.value, st.size});
+    const co::SdoKind want = st.kind == co::SdoKind::kUploadRequest ? co::SdoKind::kUploadResponse
+                                                                     : co::SdoKind::kDownloadResponse;
+    CHECK_TEXT(r.kind == want, ("step " + std::to_string(i) + " refused: " + co::abort_text(r.value)).c_str());
+  }
+}
+
 void operational(sim::DriveEmulator& d, Rec& rec) {
   d.power_on(0, rec);
+  configure_like_master(d, rec);
   d.on_frame(co::encode_nmt(co::NmtCommand::kStart, 1), 0, rec);
-  sdo_reply(d, rec, {co::SdoKind::kDownloadRequest, 0x6060, 0, 9, 1});
 }
 
 // RPDO with controlword then SYNC: one transition.
@@ -220,6 +236,158 @@ TEST(DriveEmulator, MalformedFramesAreCountedNotFatal) {
   CHECK_TRUE(sim::parse_fault("freeze-position", f));
 }
 
+TEST(DriveEmulator, GivenNoConfigurationWhenOperationalThenVendorDefaultPdosAreSent) {
+  auto d = make_drive();
+  d.power_on(0, rec);
+  sdo_reply(d, rec, {co::SdoKind::kDownloadRequest, 0x6060, 0, 9, 1});
+  d.on_frame(co::encode_nmt(co::NmtCommand::kStart, 1), 0, rec);
+  rec.frames.clear();
+  step(d, rec, 0x06, 0);
+  // Event-driven default TPDO1 (statusword only) and TPDO2 (statusword + modes display).
+  const Frame* t1 = rec.last(0x181);
+  CHECK(t1 != nullptr);
+  CHECK_EQUAL(2, t1->len);
+  CHECK_EQUAL(3, rec.last(0x281)->len);
+  // The master's 6-byte RPDO1 against the 2-byte default: processed, EMCY 0x8220 once.
+  step(d, rec, 0x07, 0);
+  CHECK_EQUAL(0x8220, get_u16(*rec.last(0x081), 0));
+  CHECK_TRUE(d.state() == DriveState::kSwitchedOn);
+  rec.frames.clear();
+  step(d, rec, 0x0F, 0);
+  CHECK(rec.last(0x081) == nullptr);
+  CHECK(rec.last(0x181) != nullptr);  // statusword changed: event-driven TPDO1 again
+  rec.frames.clear();
+  step(d, rec, 0x0F, 0);
+  CHECK(rec.last(0x181) == nullptr);  // nothing changed: no event
+}
+
+TEST(DriveEmulator, GivenMasterConfigurationThenMappingTakesEffectOnlyAsWritten) {
+  auto d = make_drive();
+  d.power_on(0, rec);
+  CHECK_EQUAL(0x181U, d.tpdo(0).cob_id);
+  CHECK_EQUAL(1, d.tpdo(0).count);
+  configure_like_master(d, rec);
+  CHECK_EQUAL(0x181U, d.tpdo(0).cob_id);
+  CHECK_EQUAL(3, d.tpdo(0).count);
+  CHECK_EQUAL(1, d.tpdo(0).type);
+  CHECK_EQUAL(0x21000010U, d.tpdo(0).map[2]);
+  CHECK_EQUAL(2, d.rpdo(0).count);
+  CHECK_EQUAL(0x80000281U, d.tpdo(1).cob_id);  // unused: disabled
+  CHECK_EQUAL(0x80000501U, d.rpdo(3).cob_id);
+  CHECK_EQUAL(4, d.interpolation_value());
+  CHECK_EQUAL(-3, d.interpolation_index());
+  CHECK_EQUAL(2, d.quick_stop_option());
+  CHECK_EQUAL(1, d.abort_connection_option());
+  d.on_frame(co::encode_nmt(co::NmtCommand::kStart, 1), 0, rec);
+  rec.frames.clear();
+  step(d, rec, 0x06, 0);
+  CHECK_EQUAL(8, rec.last(0x181)->len);
+  CHECK(rec.last(0x281) == nullptr);
+  // Reset communication restores the vendor default: configure again after every reset.
+  d.on_frame(co::encode_nmt(co::NmtCommand::kResetCommunication, 1), 0, rec);
+  CHECK_EQUAL(1, d.tpdo(0).count);
+  CHECK_EQUAL(0x281U, d.tpdo(1).cob_id);
+}
+
+TEST(DriveEmulator, GivenPdoWritesAgainstCia301RulesThenAbortsWithTheirCodes) {
+  auto d = make_drive();
+  d.power_on(0, rec);
+  struct Row { co::Sdo req; std::uint32_t abort; };
+  const Row rows[] = {
+      {{co::SdoKind::kDownloadRequest, 0x1A00, 0, 0, 1}, co::abort_code::kUnsupportedAccess},   // PDO still valid
+      {{co::SdoKind::kDownloadRequest, 0x1800, 1, 0x182, 4}, co::abort_code::kValueRange},      // COB-ID while valid
+      {{co::SdoKind::kDownloadRequest, 0x1800, 1, 0x80000181, 4}, 0},                            // disable
+      {{co::SdoKind::kDownloadRequest, 0x1A00, 1, 0x60640020, 4}, co::abort_code::kUnsupportedAccess},  // count != 0
+      {{co::SdoKind::kDownloadRequest, 0x1A00, 0, 0, 1}, 0},
+      {{co::SdoKind::kDownloadRequest, 0x1A00, 1, 0x60640010, 4}, co::abort_code::kNotMappable},  // wrong length
+      {{co::SdoKind::kDownloadRequest, 0x1A00, 1, 0x12340010, 4}, co::abort_code::kNoObject},
+      {{co::SdoKind::kDownloadRequest, 0x1A00, 1, 0x60640020, 4}, 0},
+      {{co::SdoKind::kDownloadRequest, 0x1A00, 2, 0x606C0020, 4}, 0},
+      {{co::SdoKind::kDownloadRequest, 0x1A00, 3, 0x60410010, 4}, 0},
+      {{co::SdoKind::kDownloadRequest, 0x1A00, 0, 3, 1}, co::abort_code::kPdoTooLong},         // 80 bits
+      {{co::SdoKind::kDownloadRequest, 0x1600, 1, 0x60410010, 4}, co::abort_code::kUnsupportedAccess},  // RPDO1 valid
+      {{co::SdoKind::kDownloadRequest, 0x1400, 1, 0x80000201, 4}, 0},
+      {{co::SdoKind::kDownloadRequest, 0x1600, 0, 0, 1}, 0},
+      {{co::SdoKind::kDownloadRequest, 0x1600, 1, 0x60410010, 4}, co::abort_code::kNotMappable},  // read-only
+      {{co::SdoKind::kDownloadRequest, 0x1400, 2, 250, 1}, co::abort_code::kValueRange},
+      {{co::SdoKind::kDownloadRequest, 0x1400, 1, 0x601, 4}, co::abort_code::kValueRange},     // SDO's COB-ID
+  };
+  int i = 0;
+  for (const Row& r : rows) {
+    const co::Sdo s = sdo_reply(d, rec, r.req);
+    const std::string where = "row " + std::to_string(i++);
+    if (r.abort == 0) {
+      CHECK_TEXT(s.kind == co::SdoKind::kDownloadResponse, where.c_str());
+    } else {
+      CHECK_TEXT(s.kind == co::SdoKind::kAbort, where.c_str());
+      CHECK_EQUAL_TEXT(r.abort, s.value, where.c_str());
+    }
+  }
+}
+
+TEST(DriveEmulator, GivenIdentityObjectsThenCia402ServoWithCsv) {
+  auto d = make_drive();
+  d.power_on(0, rec);
+  CHECK_EQUAL(0x00020192U, sdo_reply(d, rec, {co::SdoKind::kUploadRequest, 0x1000, 0, 0, 0}).value);
+  CHECK_EQUAL(sim::DriveEmulator::kVendorId, sdo_reply(d, rec, {co::SdoKind::kUploadRequest, 0x1018, 1, 0, 0}).value);
+  CHECK_EQUAL(0x100U, sdo_reply(d, rec, {co::SdoKind::kUploadRequest, 0x6502, 0, 0, 0}).value & 0x100U);
+  CHECK_EQUAL(co::abort_code::kReadOnly, sdo_reply(d, rec, {co::SdoKind::kDownloadRequest, 0x1000, 0, 0, 4}).value);
+}
+
+TEST(DriveEmulator, GivenLocalModeThenBit9ClearAndControlwordIgnored) {
+  auto d = make_drive();
+  operational(d, rec);
+  step(d, rec, 0x06);
+  CHECK_TRUE(d.state() == DriveState::kReadyToSwitchOn);
+  d.inject(sim::DriveFault::kLocal, 0, rec);
+  step(d, rec, 0x07);
+  CHECK_EQUAL(0, get_u16(*rec.last(0x181), 0) & 0x0200);
+  CHECK_TRUE(d.state() == DriveState::kReadyToSwitchOn);  // the bus has no say
+  d.inject(sim::DriveFault::kNone, 0, rec);
+  step(d, rec, 0x07);
+  CHECK_EQUAL(0x0200, get_u16(*rec.last(0x181), 0) & 0x0200);
+  CHECK_TRUE(d.state() == DriveState::kSwitchedOn);
+}
+
+TEST(DriveEmulator, GivenNmtDropOnCommandThenHeartbeatAnnouncesItAndPdosStop) {
+  auto d = make_drive();
+  operational(d, rec);
+  rec.frames.clear();
+  d.inject(sim::DriveFault::kPreOperational, 0, rec);
+  CHECK_TRUE(d.nmt() == co::NmtState::kPreOperational);
+  CHECK_EQUAL(0x7F, rec.last(0x701)->data[0]);
+  rec.frames.clear();
+  step(d, rec, 0x06);
+  CHECK(rec.last(0x181) == nullptr);
+  d.on_frame(co::encode_nmt(co::NmtCommand::kStart, 1), 0, rec);
+  d.inject(sim::DriveFault::kStopped, 0, rec);
+  CHECK_EQUAL(0x04, rec.last(0x701)->data[0]);
+  rec.frames.clear();
+  d.on_frame(co::encode_sdo_request(1, {co::SdoKind::kUploadRequest, 0x1000, 0, 0, 0}), 0, rec);
+  CHECK_EQUAL(0U, rec.frames.size());  // stopped: no SDO either
+}
+
+TEST(DriveEmulator, GivenLostMasterThenErrorBehaviourDecidesTheNmtState) {
+  auto d = make_drive();
+  operational(d, rec);
+  for (int cw : {0x06, 0x07, 0x0F}) step(d, rec, static_cast<std::uint16_t>(cw));
+  d.on_frame(co::encode_heartbeat(0x7F, co::NmtState::kOperational), 1000, rec);
+  d.process(200000, rec);
+  CHECK_TRUE(d.nmt() == co::NmtState::kPreOperational);  // 0x1029:1 = 0 as the master wrote
+  CHECK_EQUAL(0x7F, rec.last(0x701)->data[0]);
+}
+
+TEST(DriveEmulator, GivenFaultResetThenEmcyErrorResetIsSent) {
+  auto d = make_drive();
+  operational(d, rec);
+  d.inject(sim::DriveFault::kFault, 0, rec);
+  step(d, rec, 0x00);
+  CHECK_TRUE(d.state() == DriveState::kFault);
+  step(d, rec, 0x80);
+  CHECK_EQUAL(0x0000, get_u16(*rec.last(0x081), 0));
+  CHECK_EQUAL(0x00, rec.last(0x081)->data[2]);
+}
+
 // ---- master + six emulated drives over an in-memory bus ----------------------------------------
 
 namespace {
@@ -253,8 +421,22 @@ struct MemoryLoop {
       master.on_frame(f, t);
     }
   }
+  bool skip_configuration = false;  // PDO configuration never reaches the drives; a stand-in says "done"
   void cycle() {
     master.cycle(t, to_bank);
+    if (skip_configuration) {
+      std::deque<Frame> keep;
+      for (const Frame& f : to_bank.q) {
+        std::uint8_t node = 0;
+        co::Sdo s{};
+        if (co::decode_sdo_request(f, node, s) != co::Status::kOk || s.index < 0x1400 || s.index > 0x1BFF) {
+          keep.push_back(f);
+          continue;
+        }
+        to_master.q.push_back(co::encode_sdo_response(node, {co::SdoKind::kDownloadResponse, s.index, s.subindex, 0, 0}));
+      }
+      to_bank.q = keep;
+    }
     deliver();
     t += master.config().cycle_us;
   }
@@ -274,6 +456,8 @@ TEST(MasterWithEmulatedDrives, EnableSequenceMatchesGoldenTrace) {
     ++cycles;
   }
   CHECK_TRUE(loop.master.all_in(DriveState::kOperationEnabled));
+  // 1 reset + 35 SDO transfers + NMT start + 3 controlwords + the TPDO that reports the state.
+  CHECK_EQUAL(41, cycles);
   const std::string diff = cantest::check_golden("enable_sequence.log", loop.trace.text());
   CHECK_TEXT(diff.empty(), diff.c_str());
   // One SYNC cycle with targets.
@@ -289,7 +473,7 @@ TEST(MasterWithEmulatedDrives, EnableSequenceMatchesGoldenTrace) {
 TEST(MasterWithEmulatedDrives, FollowsCommandsAndReactsToFaults) {
   loop.master.start(loop.t);
   loop.master.request(hal::DriveRequest::kEnable);
-  for (int i = 0; i < 30; ++i) loop.cycle();
+  for (int i = 0; i < 100 && !loop.master.all_in(DriveState::kOperationEnabled); ++i) loop.cycle();
   CHECK_TRUE(loop.master.all_in(DriveState::kOperationEnabled));
   hal::JointCommand cmd;
   cmd.velocity_rad_s = {0.2, 0.2, 0.2, 0.2, 0.2, 0.2};
@@ -314,4 +498,93 @@ TEST(MasterWithEmulatedDrives, FollowsCommandsAndReactsToFaults) {
   loop.master.request(hal::DriveRequest::kFaultReset, 2);
   for (int i = 0; i < 10; ++i) loop.cycle();
   CHECK_TRUE(loop.master.drive(2).state() == DriveState::kOperationEnabled);
+}
+
+TEST(MasterWithEmulatedDrives, GivenMasterThatSkipsPdoConfigurationThenDrivesNeverReachOperationEnabled) {
+  loop.skip_configuration = true;
+  loop.master.start(loop.t);
+  loop.master.request(hal::DriveRequest::kEnable);
+  for (int i = 0; i < 400; ++i) loop.cycle();
+  // The vendor default TPDO1 holds the statusword only (2 bytes, sent on change): the master
+  // rejects every one, never learns a state, and its 6-byte RPDO1 overruns the default RPDO1.
+  CHECK_FALSE(loop.master.all_in(DriveState::kOperationEnabled));
+  for (int j = 0; j < 6; ++j) {
+    const can::Cia402Drive& d = loop.master.drive(j);
+    CHECK_TRUE(d.phase() == can::DrivePhase::kRunning);
+    CHECK_TRUE(d.state() == DriveState::kUnknown);
+    CHECK(d.counters().bad_frames >= 1);
+    CHECK_EQUAL(0x8220, d.last_emcy());  // PDO length exceeded
+  }
+  hal::JointBusFeedback fb;
+  CHECK_FALSE(loop.master.read(fb));
+}
+
+TEST(MasterWithEmulatedDrives, GivenDriveDropsToPreOperationalThenLostWithCauseAndRecoveryReBringsItUp) {
+  loop.master.start(loop.t);
+  loop.master.request(hal::DriveRequest::kEnable);
+  for (int i = 0; i < 100 && !loop.master.all_in(DriveState::kOperationEnabled); ++i) loop.cycle();
+  loop.bank.inject(4, sim::DriveFault::kPreOperational, loop.t, loop.to_master);
+  int cycles = 0;
+  while (loop.master.drive(3).state() != DriveState::kLost && cycles < 50) {
+    loop.cycle();
+    ++cycles;
+  }
+  CHECK_EQUAL(1, cycles);  // the heartbeat announcing the change arrives within the cycle
+  CHECK_TRUE(loop.master.drive(3).link_fault() == can::LinkFault::kPreOperational);
+  for (int i = 0; i < 20; ++i) loop.cycle();
+  CHECK_TRUE(loop.master.drive(3).state() == DriveState::kLost);  // latched until recovery
+  loop.master.request(hal::DriveRequest::kFaultReset);
+  loop.master.request(hal::DriveRequest::kEnable);
+  cycles = 0;
+  while (!loop.master.all_in(DriveState::kOperationEnabled) && cycles < 100) {
+    loop.cycle();
+    ++cycles;
+  }
+  CHECK_TRUE(loop.master.all_in(DriveState::kOperationEnabled));
+  CHECK_EQUAL(2U, loop.master.drive(3).counters().bring_ups);
+  CHECK_EQUAL(1U, loop.master.drive(0).counters().bring_ups);  // the others kept running
+  CHECK_EQUAL(37, cycles);  // reset, 35 SDO transfers, NMT start (the drive kept its power state)
+}
+
+TEST(MasterWithEmulatedDrives, GivenDriveStoppedOrLocalThenLostWithItsCause) {
+  loop.master.start(loop.t);
+  loop.master.request(hal::DriveRequest::kEnable);
+  for (int i = 0; i < 100 && !loop.master.all_in(DriveState::kOperationEnabled); ++i) loop.cycle();
+  loop.bank.inject(2, sim::DriveFault::kStopped, loop.t, loop.to_master);
+  loop.bank.inject(5, sim::DriveFault::kLocal, loop.t, loop.to_master);
+  loop.cycle();
+  CHECK_TRUE(loop.master.drive(1).link_fault() == can::LinkFault::kStopped);
+  CHECK_TRUE(loop.master.drive(4).link_fault() == can::LinkFault::kNotRemote);
+  CHECK_TRUE(loop.master.drive(4).state() == DriveState::kLost);
+  hal::JointBusFeedback fb;
+  loop.master.read(fb);
+  CHECK_FALSE(fb.joints[4].fresh);
+  loop.bank.inject(5, sim::DriveFault::kNone, loop.t, loop.to_master);
+  loop.cycle();
+  CHECK_TRUE(loop.master.drive(4).link_fault() == can::LinkFault::kNone);  // bit 9 back: no re-bring-up
+  CHECK_TRUE(loop.master.drive(4).state() == DriveState::kOperationEnabled);
+}
+
+TEST(MasterWithEmulatedDrives, GivenDriveFaultAndResetThenEmcyHistoryHoldsTheCodeAndTheReset) {
+  loop.master.start(loop.t);
+  loop.master.request(hal::DriveRequest::kEnable);
+  for (int i = 0; i < 100 && !loop.master.all_in(DriveState::kOperationEnabled); ++i) loop.cycle();
+  loop.bank.inject(1, sim::DriveFault::kFault, loop.t, loop.to_master);
+  int cycles = 0;
+  while (loop.master.drive(0).state() != DriveState::kFault && cycles < 100) {
+    loop.cycle();
+    ++cycles;
+  }
+  CHECK_TRUE(loop.master.drive(0).state() == DriveState::kFault);
+  CHECK(cycles <= 2);
+  loop.master.request(hal::DriveRequest::kFaultReset, 0);
+  for (int i = 0; i < 10; ++i) loop.cycle();
+  const can::Cia402Drive& d = loop.master.drive(0);
+  CHECK_TRUE(d.state() == DriveState::kOperationEnabled);
+  CHECK_EQUAL(2, d.emcy_count());
+  CHECK_EQUAL(0x0000, d.emcy(0).code);
+  CHECK_EQUAL(co::emcy::kTemperature, d.emcy(1).code);
+  CHECK_EQUAL(0, d.last_emcy());
+  CHECK_EQUAL(1U, d.counters().emcy);
+  CHECK_EQUAL(1U, d.counters().emcy_resets);
 }

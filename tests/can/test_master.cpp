@@ -3,6 +3,7 @@
 #include <CppUTest/TestHarness.h>
 
 #include <cmath>
+#include <string>
 #include <limits>
 #include <vector>
 
@@ -41,15 +42,49 @@ Frame tpdo(std::uint8_t n, hal::DriveState s, std::int32_t pos = 0, std::int16_t
   return map::encode_tpdo1(n, {static_cast<std::uint16_t>(can::cia402::encode_state(s) | 0x0200), pos, vel});
 }
 
-// Answers the SDO request the drive master just sent, as a well-behaved drive would.
-Frame answer(const Frame& req, std::uint32_t upload_value = 9) {
+// What a well-behaved CiA 402 drive holds in the objects the master reads.
+std::uint32_t drive_value(std::uint16_t index, std::uint8_t sub) {
+  switch (index) {
+    case 0x1000: return 0x00020192;  // CiA 402 servo drive
+    case 0x1018: return sub == 1 ? 0x49565046U : 0x402U;
+    case 0x6502: return 0x184;       // pv, csp, csv
+    case 0x6061: return 9;
+    default: return 0;
+  }
+}
+
+// Answers the SDO request the drive master just sent, as a well-behaved drive would; an upload of
+// `wrong_index` answers `wrong_value` instead.
+Frame answer(const Frame& req, std::uint16_t wrong_index = 0, std::uint32_t wrong_value = 0) {
   std::uint8_t node = 0;
   co::Sdo s{};
   CHECK_TRUE(co::decode_sdo_request(req, node, s) == co::Status::kOk);
   if (s.kind == co::SdoKind::kUploadRequest) {
-    return co::encode_sdo_response(node, {co::SdoKind::kUploadResponse, s.index, s.subindex, upload_value, 1});
+    const std::uint32_t v = s.index == wrong_index ? wrong_value : drive_value(s.index, s.subindex);
+    return co::encode_sdo_response(node, {co::SdoKind::kUploadResponse, s.index, s.subindex, v, 4});
   }
   return co::encode_sdo_response(node, {co::SdoKind::kDownloadResponse, s.index, s.subindex, 0, 0});
+}
+
+co::Sdo request_of(const Frame& f) {
+  std::uint8_t node = 0;
+  co::Sdo s{};
+  CHECK_TRUE(co::decode_sdo_request(f, node, s) == co::Status::kOk);
+  return s;
+}
+
+// Answers every SDO of the configuration; returns the requests in order.
+std::vector<co::Sdo> configure(Cia402Drive& d, Recorder& rec, std::uint64_t& t) {
+  std::vector<co::Sdo> reqs;
+  for (int i = 0; i < 100 && d.phase() == DrivePhase::kConfiguring; ++i) {
+    rec.clear();
+    d.process(t += 1000, rec);
+    const Frame* req = rec.last(0x600U + d.config().node);
+    CHECK(req != nullptr);
+    reqs.push_back(request_of(*req));
+    d.on_frame(answer(*req), t += 100);
+  }
+  return reqs;
 }
 
 // Brings one drive master (node 1) from start() to kRunning; returns the time reached.
@@ -58,13 +93,7 @@ std::uint64_t bring_up(Cia402Drive& d, Recorder& rec, std::uint64_t t = 1000) {
   d.process(t, rec);
   CHECK_EQUAL(1, rec.count(0x000));
   d.on_frame(bootup(1), t += 100);
-  for (int i = 0; i < 5; ++i) {
-    rec.clear();
-    d.process(t += 1000, rec);
-    const Frame* req = rec.last(0x601);
-    CHECK(req != nullptr);
-    d.on_frame(answer(*req), t += 100);
-  }
+  configure(d, rec, t);
   CHECK_TRUE(d.phase() == DrivePhase::kStarting);
   rec.clear();
   d.process(t += 1000, rec);
@@ -74,6 +103,19 @@ std::uint64_t bring_up(Cia402Drive& d, Recorder& rec, std::uint64_t t = 1000) {
   return t;
 }
 
+// Runs the configuration up to the step writing or reading (index, sub); returns its position.
+int run_to(Cia402Drive& d, Recorder& rec, std::uint64_t& t, std::uint16_t index, std::uint8_t sub) {
+  for (int i = 0; i < 100 && d.phase() == DrivePhase::kConfiguring; ++i) {
+    rec.clear();
+    d.process(t += 1000, rec);
+    const co::Sdo s = request_of(*rec.last(0x601));
+    if (s.index == index && s.subindex == sub) return i;
+    d.on_frame(answer(*rec.last(0x601)), t += 100);
+  }
+  FAIL("step not reached");
+  return -1;
+}
+
 }  // namespace
 
 TEST_GROUP(DriveMaster){
@@ -81,40 +123,146 @@ TEST_GROUP(DriveMaster){
   Cia402Drive d{DriveConfig{}};
 };
 
-TEST(DriveMaster, GivenBootUpWhenConfiguredThenSdoSequenceIsMode9HeartbeatsAndModeCheck) {
+TEST(DriveMaster, GivenBootUpWhenConfiguredThenIdentityModesPdosReactionsAndHeartbeatsInOrder) {
   d.start(0);
   d.process(0, rec);
   CHECK_EQUAL(0x82, rec.frames[0].data[0]);  // reset communication first
   CHECK_TRUE(d.awaiting_reply());
   d.on_frame(bootup(1), 10);
-  std::vector<Frame> reqs;
   std::uint64_t t = 10;
-  for (int i = 0; i < 5; ++i) {
-    rec.clear();
-    d.process(t += 2000, rec);
-    CHECK_EQUAL(1, static_cast<int>(rec.frames.size()));  // one SDO at a time
-    reqs.push_back(rec.frames[0]);
-    d.on_frame(answer(rec.frames[0]), t + 10);
+  const std::vector<co::Sdo> got = configure(d, rec, t);
+  struct Want { bool upload; std::uint16_t index; std::uint8_t sub; std::uint32_t value; std::uint8_t size; };
+  const Want want[] = {
+      {true, 0x1000, 0, 0, 0}, {true, 0x1018, 1, 0, 0}, {true, 0x1018, 2, 0, 0}, {true, 0x6502, 0, 0, 0},
+      // RPDO1: disable, count 0, 0x6040 and 0x60FF, count 2, on SYNC, enable
+      {false, 0x1400, 1, 0x80000201, 4}, {false, 0x1600, 0, 0, 1}, {false, 0x1600, 1, 0x60400010, 4},
+      {false, 0x1600, 2, 0x60FF0020, 4}, {false, 0x1600, 0, 2, 1}, {false, 0x1400, 2, 1, 1},
+      {false, 0x1400, 1, 0x201, 4},
+      // TPDO1: 0x6041, 0x6064, 0x2100, every SYNC
+      {false, 0x1800, 1, 0x80000181, 4}, {false, 0x1A00, 0, 0, 1}, {false, 0x1A00, 1, 0x60410010, 4},
+      {false, 0x1A00, 2, 0x60640020, 4}, {false, 0x1A00, 3, 0x21000010, 4}, {false, 0x1A00, 0, 3, 1},
+      {false, 0x1800, 2, 1, 1}, {false, 0x1800, 1, 0x181, 4},
+      // the unused PDOs disabled
+      {false, 0x1401, 1, 0x80000301, 4}, {false, 0x1801, 1, 0x80000281, 4}, {false, 0x1402, 1, 0x80000401, 4},
+      {false, 0x1802, 1, 0x80000381, 4}, {false, 0x1403, 1, 0x80000501, 4}, {false, 0x1803, 1, 0x80000481, 4},
+      // mode 9 after the 0x6502 check, 4 ms as 4 x 10^-3 s, cycle period
+      {false, 0x6060, 0, 9, 1}, {false, 0x60C2, 1, 4, 1}, {false, 0x60C2, 2, 0xFD, 1}, {false, 0x1006, 0, 4000, 4},
+      // reactions: quick stop 2, abort connection 1 (fault), communication error 0 (pre-operational)
+      {false, 0x605A, 0, 2, 2}, {false, 0x6007, 0, 1, 2}, {false, 0x1029, 1, 0, 1},
+      {false, 0x1017, 0, 100, 2}, {false, 0x1016, 1, (0x7FU << 16) | 150U, 4}, {true, 0x6061, 0, 0, 0},
+  };
+  const int n = static_cast<int>(sizeof want / sizeof want[0]);
+  CHECK_EQUAL(n, static_cast<int>(got.size()));
+  CHECK_EQUAL(n, d.plan().count);
+  for (int i = 0; i < n && i < static_cast<int>(got.size()); ++i) {
+    const Want& w = want[i];
+    const co::Sdo& s = got[static_cast<std::size_t>(i)];
+    CHECK_EQUAL_TEXT(w.index, s.index, ("step " + std::to_string(i)).c_str());
+    CHECK_EQUAL_TEXT(w.sub, s.subindex, ("step " + std::to_string(i)).c_str());
+    CHECK_TRUE(s.kind == (w.upload ? co::SdoKind::kUploadRequest : co::SdoKind::kDownloadRequest));
+    if (!w.upload) {
+      CHECK_EQUAL_TEXT(w.value, s.value, ("step " + std::to_string(i)).c_str());
+      CHECK_EQUAL_TEXT(w.size, s.size, ("step " + std::to_string(i)).c_str());
+    }
   }
-  std::uint8_t node = 0;
-  co::Sdo s{};
-  co::decode_sdo_request(reqs[0], node, s);
-  CHECK_EQUAL(0x6060, s.index);
-  CHECK_EQUAL(9U, s.value);
-  co::decode_sdo_request(reqs[1], node, s);
-  CHECK_EQUAL(0x1006, s.index);
-  CHECK_EQUAL(4000U, s.value);
-  co::decode_sdo_request(reqs[2], node, s);
-  CHECK_EQUAL(0x1017, s.index);
-  CHECK_EQUAL(100U, s.value);
-  co::decode_sdo_request(reqs[3], node, s);
-  CHECK_EQUAL(0x1016, s.index);
-  CHECK_EQUAL(1, s.subindex);
-  CHECK_EQUAL((0x7FU << 16) | 150U, s.value);
-  co::decode_sdo_request(reqs[4], node, s);
-  CHECK_TRUE(s.kind == co::SdoKind::kUploadRequest);
-  CHECK_EQUAL(0x6061, s.index);
   CHECK_TRUE(d.phase() == DrivePhase::kStarting);
+}
+
+TEST(DriveMaster, GivenCyclePeriodsThenInterpolationPeriodIsMantissaAndPowerOfTen) {
+  std::uint8_t v = 0;
+  std::int8_t e = 0;
+  CHECK_TRUE(interpolation_period(4000, v, e));
+  CHECK_EQUAL(4, v);
+  CHECK_EQUAL(-3, e);
+  CHECK_TRUE(interpolation_period(2500, v, e));
+  CHECK_EQUAL(25, v);
+  CHECK_EQUAL(-4, e);
+  CHECK_TRUE(interpolation_period(250, v, e));
+  CHECK_EQUAL(25, v);
+  CHECK_EQUAL(-5, e);
+  CHECK_TRUE(interpolation_period(125, v, e));
+  CHECK_EQUAL(125, v);
+  CHECK_EQUAL(-6, e);
+  CHECK_FALSE(interpolation_period(3333, v, e));  // 3333 us has no u8 mantissa
+  DriveConfig c;
+  c.cycle_us = 3333;
+  Cia402Drive odd{c};
+  odd.start(0);
+  CHECK_TRUE(odd.phase() == DrivePhase::kFailed);
+  CHECK_TRUE(odd.bring_up_error().kind == BringUpError::Kind::kBadConfig);
+}
+
+TEST(DriveMaster, GivenWrongDeviceProfileThenBringUpStopsAtTheIdentityWithANamedError) {
+  d.start(0);
+  d.process(0, rec);
+  d.on_frame(bootup(1), 10);
+  d.process(100, rec);
+  d.on_frame(answer(*rec.last(0x601), 0x1000, 0x00000191), 200);  // CiA 401 I/O module
+  CHECK_TRUE(d.phase() == DrivePhase::kFailed);
+  const BringUpError& e = d.bring_up_error();
+  CHECK_TRUE(e.kind == BringUpError::Kind::kCheckFailed);
+  CHECK_EQUAL(0x1000, e.index);
+  CHECK_EQUAL(0x191U, e.got);
+  char buf[160];
+  format(e, buf, sizeof buf);
+  STRCMP_EQUAL("node 1: unexpected value in 0x1000:00: read 0x00000191, want 0x00000192", buf);
+}
+
+TEST(DriveMaster, GivenConfiguredVendorWhenDriveIsAnotherThenIdentityCheckFails) {
+  DriveConfig c;
+  c.vendor_id = 0x000000FB;  // configured: another vendor than the drive's
+  Cia402Drive other{c};
+  other.start(0);
+  other.process(0, rec);
+  other.on_frame(bootup(1), 10);
+  std::uint64_t t = 10;
+  configure(other, rec, t);
+  CHECK_TRUE(other.phase() == DrivePhase::kFailed);
+  CHECK_EQUAL(0x1018, other.bring_up_error().index);
+  CHECK_EQUAL(1, other.bring_up_error().subindex);
+  CHECK_EQUAL(0xFBU, other.bring_up_error().want);
+  CHECK_EQUAL(2, static_cast<int>(rec.count(0x601)) + 1);  // nothing written after the failed read
+}
+
+TEST(DriveMaster, GivenDriveWithoutCsvThenModeIsNeverWritten) {
+  d.start(0);
+  d.process(0, rec);
+  d.on_frame(bootup(1), 10);
+  std::uint64_t t = 10;
+  run_to(d, rec, t, 0x6502, 0);
+  d.on_frame(answer(*rec.last(0x601), 0x6502, 0x00000005), t += 100);  // pp and pv only
+  CHECK_TRUE(d.phase() == DrivePhase::kFailed);
+  CHECK_EQUAL(0x6502, d.bring_up_error().index);
+  CHECK_EQUAL(0x100U, d.bring_up_error().want);
+  rec.clear();
+  d.process(t += 1000, rec);
+  CHECK_EQUAL(0U, rec.frames.size());
+}
+
+TEST(DriveMaster, GivenAbortOnAMappingEntryThenErrorNamesNodeObjectAndCode) {
+  d.start(0);
+  d.process(0, rec);
+  d.on_frame(bootup(1), 10);
+  std::uint64_t t = 10;
+  run_to(d, rec, t, 0x1A00, 3);
+  d.on_frame(co::encode_sdo_response(1, {co::SdoKind::kAbort, 0x1A00, 3, co::abort_code::kNotMappable, 0}), t += 10);
+  CHECK_TRUE(d.phase() == DrivePhase::kFailed);
+  char buf[200];
+  format(d.bring_up_error(), buf, sizeof buf);
+  STRCMP_EQUAL("node 1: SDO abort on 0x1A00:03: abort 0x06040041 (object cannot be mapped to the PDO)", buf);
+}
+
+TEST(DriveMaster, GivenNoOperationalHeartbeatAfterStartThenRetriedThenNamedFailure) {
+  d.start(0);
+  d.process(0, rec);
+  d.on_frame(bootup(1), 10);
+  std::uint64_t t = 10;
+  configure(d, rec, t);
+  rec.clear();
+  for (int i = 0; i < 5; ++i) d.process(t += 310000, rec);  // 300 ms each, 3 retries
+  CHECK_EQUAL(4, rec.count(0x000));
+  CHECK_TRUE(d.phase() == DrivePhase::kFailed);
+  CHECK_TRUE(d.bring_up_error().kind == BringUpError::Kind::kNoOperational);
 }
 
 TEST(DriveMaster, GivenNoBootUpWhenTimeoutsPassThenResetIsRetriedThenFailed) {
@@ -129,6 +277,7 @@ TEST(DriveMaster, GivenNoBootUpWhenTimeoutsPassThenResetIsRetriedThenFailed) {
   CHECK_EQUAL(4, rec.count(0x000));
   d.process(t += 600000, rec);
   CHECK_TRUE(d.phase() == DrivePhase::kFailed);
+  CHECK_TRUE(d.bring_up_error().kind == BringUpError::Kind::kNoBootUp);
 }
 
 TEST(DriveMaster, GivenSdoWithoutAnswerWhenRetriesRunOutThenAbortIsSentAndConfigFails) {
@@ -145,6 +294,8 @@ TEST(DriveMaster, GivenSdoWithoutAnswerWhenRetriesRunOutThenAbortIsSentAndConfig
   d.process(t += 60000, rec);        // out of retries
   CHECK_TRUE(d.phase() == DrivePhase::kFailed);
   CHECK_EQUAL(co::abort_code::kTimeout, d.last_abort());
+  CHECK_TRUE(d.bring_up_error().kind == BringUpError::Kind::kSdoTimeout);
+  CHECK_EQUAL(0x1000, d.bring_up_error().index);
   CHECK_EQUAL(3U, d.counters().sdo_timeouts);
   const Frame* abort = rec.last(0x601);
   CHECK_EQUAL(0x80, abort->data[0]);
@@ -156,8 +307,10 @@ TEST(DriveMaster, GivenSdoAbortFromDriveThenConfigFailsWithItsCode) {
   d.process(0, rec);
   d.on_frame(bootup(1), 10);
   d.process(100, rec);
-  d.on_frame(co::encode_sdo_response(1, {co::SdoKind::kAbort, 0x6060, 0, co::abort_code::kValueRange, 0}), 200);
+  d.on_frame(co::encode_sdo_response(1, {co::SdoKind::kAbort, 0x1000, 0, co::abort_code::kValueRange, 0}), 200);
   CHECK_TRUE(d.phase() == DrivePhase::kFailed);
+  CHECK_TRUE(d.bring_up_error().kind == BringUpError::Kind::kSdoAbort);
+  CHECK_EQUAL(co::abort_code::kValueRange, d.bring_up_error().abort_code);
   CHECK_EQUAL(co::abort_code::kValueRange, d.last_abort());
 }
 
@@ -166,13 +319,11 @@ TEST(DriveMaster, GivenDriveThatRefusesMode9ThenConfigFails) {
   d.process(0, rec);
   d.on_frame(bootup(1), 10);
   std::uint64_t t = 10;
-  for (int i = 0; i < 5; ++i) {
-    rec.clear();
-    d.process(t += 1000, rec);
-    d.on_frame(answer(rec.frames[0], 3), t + 10);  // modes display says 3
-  }
+  run_to(d, rec, t, 0x6061, 0);
+  d.on_frame(answer(*rec.last(0x601), 0x6061, 3), t + 10);  // modes display says 3
   CHECK_TRUE(d.phase() == DrivePhase::kFailed);
-  CHECK_EQUAL(co::abort_code::kValueRange, d.last_abort());
+  CHECK_EQUAL(3U, d.bring_up_error().got);
+  CHECK_EQUAL(9U, d.bring_up_error().want);
 }
 
 TEST(DriveMaster, GivenRunningWhenEnabledThenOneTransitionPerCycle) {
@@ -320,7 +471,7 @@ TEST(BusMaster, GivenSixDrivesRunningThenCycleIsRpdosThenSyncAndNoHeap) {
   CHECK_EQUAL(6, rec.count(0x000));
   CHECK_EQUAL(1, rec.count(0x77F));  // master heartbeat
   for (std::uint8_t n = 1; n <= 6; ++n) bus.on_frame(bootup(n), t + 1);
-  for (int i = 0; i < 5; ++i) {
+  for (int i = 0; i < bus.drive(0).plan().count; ++i) {
     rec.clear();
     bus.cycle(t += 4000, rec);
     for (const Frame& f : rec.frames)

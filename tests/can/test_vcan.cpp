@@ -271,9 +271,16 @@ TEST(Vcan, GivenSilentMasterThenDrivesSendHeartbeatEmcyAndFault) {
   }
   rig.bus->poll(0);
   for (int j = 0; j < 6; ++j) CHECK_EQUAL(co::emcy::kHeartbeat, rig.master.drive(j).last_emcy());
-  CHECK_TRUE(rig.cycle_until([&] { return rig.master.all_in(DriveState::kFault); }, 150));
+  // The master wrote 0x6007 = 1 (fault) and 0x1029:1 = 0 (pre-operational): each drive faults and
+  // announces pre-operational, so the master marks it lost with that cause.
+  for (int j = 0; j < 6; ++j) {
+    CHECK_TRUE(rig.master.drive(j).link_fault() == can::LinkFault::kPreOperational);
+    CHECK_TRUE(rig.master.drive(j).state() == DriveState::kLost);
+  }
+  // The explicit recovery is a new bring-up: reset communication, configuration, start, fault reset.
   rig.master.request(hal::DriveRequest::kFaultReset);
-  CHECK_TRUE(rig.cycle_until([&] { return rig.master.all_in(DriveState::kOperationEnabled); }, 50));
+  CHECK_TRUE(rig.cycle_until([&] { return rig.master.all_in(DriveState::kOperationEnabled); }, 150));
+  for (int j = 0; j < 6; ++j) CHECK_EQUAL(2U, rig.master.drive(j).counters().bring_ups);
 }
 
 TEST(Vcan, GivenJointDrivenIntoItsLimitThenEmcyAndFault) {

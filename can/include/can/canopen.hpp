@@ -89,17 +89,38 @@ Status decode_emcy(const Frame& f, Emcy& out) noexcept;
 
 // --- SDO expedited -----------------------------------------------------------------------------
 namespace abort_code {
+// CiA 301 SDO abort codes (table 22 of CiA 301 v4.2).
+inline constexpr std::uint32_t kToggleBit = 0x05030000;
 inline constexpr std::uint32_t kTimeout = 0x05040000;
 inline constexpr std::uint32_t kBadCommand = 0x05040001;
+inline constexpr std::uint32_t kBlockSize = 0x05040002;
+inline constexpr std::uint32_t kSequence = 0x05040003;
+inline constexpr std::uint32_t kCrc = 0x05040004;
+inline constexpr std::uint32_t kOutOfMemory = 0x05040005;
 inline constexpr std::uint32_t kUnsupportedAccess = 0x06010000;
 inline constexpr std::uint32_t kWriteOnly = 0x06010001;
 inline constexpr std::uint32_t kReadOnly = 0x06010002;
 inline constexpr std::uint32_t kNoObject = 0x06020000;
+inline constexpr std::uint32_t kNotMappable = 0x06040041;
+inline constexpr std::uint32_t kPdoTooLong = 0x06040042;
+inline constexpr std::uint32_t kParameterIncompatible = 0x06040043;
+inline constexpr std::uint32_t kInternalIncompatible = 0x06040047;
+inline constexpr std::uint32_t kHardware = 0x06060000;
 inline constexpr std::uint32_t kLengthMismatch = 0x06070010;
+inline constexpr std::uint32_t kTooLong = 0x06070012;
+inline constexpr std::uint32_t kTooShort = 0x06070013;
 inline constexpr std::uint32_t kNoSubindex = 0x06090011;
 inline constexpr std::uint32_t kValueRange = 0x06090030;
+inline constexpr std::uint32_t kValueTooHigh = 0x06090031;
+inline constexpr std::uint32_t kValueTooLow = 0x06090032;
+inline constexpr std::uint32_t kMaxBelowMin = 0x06090036;
+inline constexpr std::uint32_t kResource = 0x060A0023;
 inline constexpr std::uint32_t kGeneral = 0x08000000;
+inline constexpr std::uint32_t kCannotStore = 0x08000020;
+inline constexpr std::uint32_t kLocalControl = 0x08000021;
 inline constexpr std::uint32_t kDeviceState = 0x08000022;
+inline constexpr std::uint32_t kNoDictionary = 0x08000023;
+inline constexpr std::uint32_t kNoData = 0x08000024;
 }  // namespace abort_code
 const char* abort_text(std::uint32_t code) noexcept;
 

@@ -8,11 +8,21 @@
 namespace can::cia402 {
 
 namespace obj {
+inline constexpr std::uint16_t kDeviceType = 0x1000;        // u32: profile in bits 0-15 (402)
 inline constexpr std::uint16_t kErrorRegister = 0x1001;
 inline constexpr std::uint16_t kCyclePeriod = 0x1006;       // u32 us: communication cycle period
 inline constexpr std::uint16_t kConsumerHeartbeat = 0x1016;  // sub 1: u32 (node << 16) | ms
 inline constexpr std::uint16_t kProducerHeartbeat = 0x1017;  // u16 ms
-inline constexpr std::uint16_t kErrorBehaviour = 0x1029;
+inline constexpr std::uint16_t kIdentity = 0x1018;          // 1 vendor, 2 product, 3 revision, 4 serial
+inline constexpr std::uint16_t kErrorBehaviour = 0x1029;    // sub 1: communication error (u8)
+inline constexpr std::uint16_t kRpdoComm = 0x1400;          // + n-1: 1 COB-ID, 2 transmission type
+inline constexpr std::uint16_t kRpdoMap = 0x1600;           // + n-1: 0 count, 1..8 (index << 16 | sub << 8 | bits)
+inline constexpr std::uint16_t kTpdoComm = 0x1800;
+inline constexpr std::uint16_t kTpdoMap = 0x1A00;
+inline constexpr std::uint16_t kAbortConnection = 0x6007;   // i16 option code
+inline constexpr std::uint16_t kQuickStopOption = 0x605A;   // i16 option code
+inline constexpr std::uint16_t kInterpolationPeriod = 0x60C2;  // 1 value u8, 2 index i8 (10^index s)
+inline constexpr std::uint16_t kSupportedModes = 0x6502;    // u32, bit 8 = cyclic synchronous velocity
 inline constexpr std::uint16_t kErrorCode = 0x603F;
 inline constexpr std::uint16_t kControlword = 0x6040;
 inline constexpr std::uint16_t kStatusword = 0x6041;
@@ -25,6 +35,13 @@ inline constexpr std::uint16_t kVelocityActual16 = 0x2100;  // manufacturer: i16
 }  // namespace obj
 
 inline constexpr std::int8_t kModeCyclicSyncVelocity = 9;
+inline constexpr std::uint32_t kSupportsCsv = 1U << 8;     // 0x6502 bit for mode 9
+inline constexpr std::uint16_t kProfile = 402;             // 0x1000 bits 0-15
+inline constexpr std::uint32_t kPdoDisabled = 0x80000000U; // COB-ID bit 31: PDO not valid
+// A PDO mapping entry: object index, sub-index and length in bits.
+constexpr std::uint32_t map_entry(std::uint16_t index, std::uint8_t sub, std::uint8_t bits) noexcept {
+  return (static_cast<std::uint32_t>(index) << 16) | (static_cast<std::uint32_t>(sub) << 8) | bits;
+}
 
 namespace cw {
 inline constexpr std::uint16_t kShutdown = 0x0006;

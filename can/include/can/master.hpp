@@ -18,7 +18,7 @@ namespace can {
 struct DriveConfig {
   std::uint8_t node = 1;
   std::uint8_t master_node = 0x7F;              // the node id the master's heartbeat uses
-  std::uint32_t cycle_us = 4000;                // written to the drive's 0x1006 (SYNC period)
+  std::uint32_t cycle_us = 4000;                // written to the drive's 0x1006 and 0x60C2 (SYNC period)
   std::uint16_t producer_heartbeat_ms = 100;    // written to the drive's 0x1017
   std::uint16_t consumer_heartbeat_ms = 150;    // the drive's watch on the master (0x1016:1)
   std::uint32_t heartbeat_timeout_us = 300000;  // the master's watch on the drive
@@ -29,7 +29,87 @@ struct DriveConfig {
   std::uint8_t boot_retries = 3;
   std::uint16_t frozen_cycles = 25;             // position unchanged while commanded to move
   std::int32_t frozen_min_target = 10000;       // urad/s: below this a still joint is plausible
+  // Identity (0x1000, 0x1018): the device profile must be 402; vendor and product are checked when
+  // non-zero.
+  std::uint32_t vendor_id = 0;
+  std::uint32_t product_code = 0;
+  // Reactions (CiA 402 / CiA 301), written before NMT start.
+  std::int16_t quick_stop_option = 2;           // 0x605A: 2 = quick-stop ramp, then switch on disabled
+  std::int16_t abort_connection_option = 1;     // 0x6007: 1 = fault on a lost connection
+  std::uint8_t error_behaviour = 0;             // 0x1029:1: 0 = pre-operational on a communication error
 };
+
+// One step of the configuration a master performs over SDO before NMT start (CiA 301 / 402).
+enum class StepCheck : std::uint8_t {
+  kNone,     // download, or an upload only read
+  kEqual,    // upload must equal `value`
+  kLow16,    // upload's low 16 bits must equal `value` (device profile in 0x1000)
+  kAllBits,  // upload must have every bit of `value` set (0x6502 supported modes)
+};
+struct ConfigStep {
+  co::SdoKind kind;  // kDownloadRequest or kUploadRequest
+  std::uint16_t index;
+  std::uint8_t subindex;
+  std::uint32_t value;  // to write, or what the check compares with
+  std::uint8_t size;    // bytes written (downloads)
+  StepCheck check;
+};
+inline constexpr int kMaxConfigSteps = 48;
+struct ConfigPlan {
+  std::array<ConfigStep, kMaxConfigSteps> steps{};
+  int count = 0;
+  bool ok = true;  // false: the configuration cannot be expressed (e.g. 0x60C2 for this cycle time)
+};
+// The whole configuration of one drive, in order: identity, supported modes, PDOs (each used one
+// disabled, cleared, mapped, counted, given its transmission type and enabled; every unused one
+// disabled), mode 9, interpolation period and cycle period, reactions, heartbeats, mode check.
+ConfigPlan make_config_plan(const DriveConfig& cfg) noexcept;
+// 0x60C2: period = value * 10^index s. False when us cannot be written with a u8 mantissa.
+bool interpolation_period(std::uint32_t us, std::uint8_t& value, std::int8_t& index) noexcept;
+
+// Why a bring-up failed: which node, which step and object, and the SDO abort code.
+struct BringUpError {
+  enum class Kind : std::uint8_t {
+    kNone,
+    kNoBootUp,        // no boot-up after reset communication (all retries)
+    kSdoTimeout,      // no SDO response (all retries); abort 0x05040000 sent
+    kSdoAbort,        // the drive aborted the transfer; `abort_code` is its code
+    kBadResponse,     // a malformed or wrong-kind SDO response
+    kCheckFailed,     // an upload did not hold the expected value (`got` vs `want`)
+    kNoOperational,   // no heartbeat "operational" after NMT start (all retries)
+    kBadConfig,       // the configuration cannot be expressed for this drive
+  };
+  Kind kind = Kind::kNone;
+  std::uint8_t node = 0;
+  std::uint16_t index = 0;
+  std::uint8_t subindex = 0;
+  std::uint32_t abort_code = 0;
+  std::uint32_t got = 0;
+  std::uint32_t want = 0;
+};
+const char* to_string(BringUpError::Kind k) noexcept;
+// "node 3: SDO abort on 0x1600:01: 0x06040041 (object cannot be mapped to the PDO)"; returns the length.
+int format(const BringUpError& e, char* buf, std::size_t n) noexcept;
+
+// Why a configured drive is not under the master's control any more (DriveState::kLost).
+enum class LinkFault : std::uint8_t {
+  kNone,
+  kHeartbeatTimeout,   // no heartbeat within heartbeat_timeout_us
+  kPreOperational,     // its heartbeat says pre-operational (PDOs stopped)
+  kStopped,            // its heartbeat says stopped
+  kNotRemote,          // statusword bit 9 clear: the drive does not take commands from the bus
+  kSecondMaster,       // another master on the bus (BusMaster only)
+};
+const char* to_string(LinkFault f) noexcept;
+
+// One EMCY as kept in a drive's history; `repeats` counts identical codes that followed it.
+struct EmcyRecord {
+  std::uint16_t code = 0;
+  std::uint8_t error_register = 0;
+  std::uint16_t repeats = 0;
+  std::uint64_t t_us = 0;
+};
+inline constexpr int kEmcyHistory = 8;
 
 enum class DrivePhase : std::uint8_t {
   kIdle,         // not started
@@ -52,11 +132,14 @@ struct DriveCounters {
   std::uint32_t rejected_commands = 0;   // non-finite target velocities (sent as 0)
   std::uint32_t unexpected_sdo = 0;      // SDO responses nobody asked for
   std::uint32_t frozen_feedback = 0;     // position stuck while commanded to move
+  std::uint32_t emcy_resets = 0;         // EMCY 0x0000 (error reset / no error): not an error
+  std::uint32_t link_faults = 0;         // transitions into a LinkFault other than the timeout
+  std::uint32_t bring_ups = 0;           // start() calls (first bring-up and every re-bring-up)
 };
 
 class Cia402Drive {
  public:
-  explicit Cia402Drive(const DriveConfig& cfg = {}) noexcept : cfg_{cfg} {}
+  explicit Cia402Drive(const DriveConfig& cfg = {}) noexcept : cfg_{cfg}, plan_{make_config_plan(cfg)} {}
 
   // Begins (or restarts) the bring-up: reset communication, configuration, NMT start.
   void start(std::uint64_t now_us) noexcept;
@@ -75,7 +158,15 @@ class Cia402Drive {
   [[nodiscard]] const DriveCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] std::uint32_t last_abort() const noexcept { return last_abort_; }
   [[nodiscard]] std::uint16_t last_emcy() const noexcept { return last_emcy_; }
-  [[nodiscard]] bool lost() const noexcept { return lost_; }
+  [[nodiscard]] const BringUpError& bring_up_error() const noexcept { return error_; }
+  // EMCY history, newest first (i < emcy_count(), at most kEmcyHistory kept).
+  [[nodiscard]] int emcy_count() const noexcept;
+  [[nodiscard]] const EmcyRecord& emcy(int i) const noexcept;
+  [[nodiscard]] LinkFault link_fault() const noexcept { return lost_ ? LinkFault::kHeartbeatTimeout : link_; }
+  [[nodiscard]] co::NmtState nmt_state() const noexcept { return nmt_state_; }
+  [[nodiscard]] const ConfigPlan& plan() const noexcept { return plan_; }
+  [[nodiscard]] int config_step() const noexcept { return sdo_index_; }
+  [[nodiscard]] bool lost() const noexcept { return lost_ || link_ != LinkFault::kNone; }
   [[nodiscard]] bool feedback_frozen() const noexcept { return frozen_; }
   [[nodiscard]] std::uint16_t last_controlword() const noexcept { return controlword_; }
   // True while a reply is due (SDO response, boot-up, operational heartbeat, TPDO after SYNC).
@@ -85,20 +176,21 @@ class Cia402Drive {
 
  private:
   enum class Goal : std::uint8_t { kDisabled, kEnabled, kQuickStop };
-  struct SdoStep {
-    co::SdoKind kind;
-    std::uint16_t index;
-    std::uint8_t subindex;
-    std::uint32_t value;  // to write, or expected on upload
-    std::uint8_t size;
-  };
-  static constexpr int kSteps = 5;
-  [[nodiscard]] SdoStep step(int i) const noexcept;
   bool send(FrameSink& out, const Frame& f) noexcept;
   void on_sdo(const co::Sdo& s, std::uint64_t now_us) noexcept;
+  void on_emcy(const co::Emcy& e, std::uint64_t now_us) noexcept;
+  void fail(BringUpError::Kind k, std::uint32_t abort_code, std::uint32_t got = 0, std::uint32_t want = 0) noexcept;
+  void set_link(LinkFault f) noexcept;
   std::uint16_t next_controlword() noexcept;
 
   DriveConfig cfg_;
+  ConfigPlan plan_{};
+  BringUpError error_{};
+  LinkFault link_ = LinkFault::kNone;
+  bool rebring_up_ = false;  // a fault reset asked for a new bring-up (link fault, failed)
+  std::array<EmcyRecord, kEmcyHistory> emcy_hist_{};
+  int emcy_head_ = 0;   // index of the newest record
+  int emcy_n_ = 0;
   DrivePhase phase_ = DrivePhase::kIdle;
   Goal goal_ = Goal::kDisabled;
   bool fault_reset_pending_ = false;
@@ -132,6 +224,22 @@ class Cia402Drive {
   DriveCounters counters_{};
 };
 
+// What the CAN controller reports (SocketCAN error frames), as the master acts on it.
+enum class BusEvent : std::uint8_t {
+  kErrorPassive,  // CAN_ERR_CRTL_RX/TX_PASSIVE
+  kErrorActive,   // CAN_ERR_CRTL_ACTIVE: back to error active (e.g. the drives powered up)
+  kBusOff,        // CAN_ERR_BUSOFF
+  kRestarted,     // CAN_ERR_RESTARTED: the controller left bus-off; every drive is brought up again
+};
+struct BusStatus {
+  bool bus_off = false;
+  bool error_passive = false;
+  std::uint32_t restarts = 0;          // bus-off restarts, each followed by a full bring-up
+  std::uint32_t passive_episodes = 0;  // error-passive entries (each cleared by error active)
+  bool second_master = false;          // latched: a SYNC, NMT or master heartbeat we did not send
+  std::uint32_t second_master_id = 0;  // the COB-ID that gave it away
+};
+
 struct BusConfig {
   std::uint32_t cycle_us = 4000;                // SYNC period (250 Hz default)
   std::uint16_t master_heartbeat_ms = 50;
@@ -146,6 +254,8 @@ class BusMaster final : public hal::JointBus, public hal::ObstacleFeed {
 
   void start(std::uint64_t now_us) noexcept;
   void on_frame(const Frame& f, std::uint64_t now_us) noexcept;
+  void on_bus_event(BusEvent e, std::uint64_t now_us) noexcept;
+  [[nodiscard]] const BusStatus& bus_status() const noexcept { return status_; }
   // One cycle: each drive's process() (RPDOs), then SYNC when any drive runs, then the master's
   // heartbeat when due.
   void cycle(std::uint64_t now_us, FrameSink& out) noexcept;
@@ -174,6 +284,7 @@ class BusMaster final : public hal::JointBus, public hal::ObstacleFeed {
   std::uint32_t unknown_frames_ = 0;
   std::uint32_t rejected_commands_ = 0;
   std::uint32_t send_failures_ = 0;
+  BusStatus status_{};
 };
 
 }  // namespace can

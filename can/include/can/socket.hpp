@@ -33,6 +33,7 @@ struct ErrorEvent {
   bool bus_off = false;
   bool controller = false;      // data[1]: rx/tx overflow, warning, passive
   bool controller_passive = false;
+  bool controller_active = false;  // CAN_ERR_CRTL_ACTIVE: back to error active
   bool ack = false;
   bool bus_error = false;
   bool protocol = false;
@@ -41,6 +42,9 @@ struct ErrorEvent {
   bool tx_timeout = false;
 };
 ErrorEvent decode_error_frame(const Frame& f) noexcept;
+// Hands an error frame's conditions to the master (bus-off, passive, active, restarted).
+class BusMaster;
+void apply_error_event(const ErrorEvent& e, BusMaster& master, std::uint64_t now_us) noexcept;
 
 struct SocketCounters {
   std::uint64_t sent = 0;

@@ -1,10 +1,21 @@
 #pragma once
 // sim::DriveEmulator: one emulated CiA 402 drive on a CANopen bus (node 1..127). NMT slave with
-// boot-up and heartbeat producer, expedited SDO server over a small object dictionary, the CiA 402
-// power state machine (one transition per SYNC), cyclic synchronous velocity (mode 9) through a
-// sim::JointPlant, TPDO1 on every SYNC, a consumer of the master's heartbeat, EMCY on limit
-// violations and a lost master. Fault injection per drive. Time is an argument; frames go out
-// through a can::FrameSink. sim::DriveBank holds the six of the arm.
+// boot-up and heartbeat producer, expedited SDO server over the object dictionary of
+// can/eds/ivpf_cia402_drive.eds, the CiA 402 power state machine (one transition per SYNC), cyclic
+// synchronous velocity (mode 9) through a sim::JointPlant, a consumer of the master's heartbeat with
+// the 0x1029 reaction, EMCY on limit violations and a lost master, EMCY 0x0000 on fault reset.
+//
+// PDOs behave as on a real drive: after power-on and after every reset communication the mapping is
+// the vendor-style default below, and only what the master writes to 0x1400-0x1403, 0x1600-0x1603,
+// 0x1800-0x1803 and 0x1A00-0x1A03 changes it (CiA 301 rules: the COB-ID's bit 31 must be set and the
+// mapping count 0 while entries are written). A master that skips the configuration gets a 2-byte
+// TPDO1 and its 6-byte RPDO1 is answered with EMCY 0x8220 (PDO length exceeded).
+//   default RPDO1 0x200+n {0x6040}           event    RPDO2 0x300+n {0x6040, 0x6060}  event
+//           RPDO3 disabled {0x6040, 0x60FF}           RPDO4 0x500+n {0x6040, 0x60FF}  event
+//           TPDO1 0x180+n {0x6041}           event    TPDO2 0x280+n {0x6041, 0x6061}  event
+//           TPDO3 disabled {0x6041, 0x6064}  SYNC     TPDO4 disabled {0x6041, 0x606C}  SYNC
+// Fault injection per drive. Time is an argument; frames go out through a can::FrameSink.
+// sim::DriveBank holds the six of the arm.
 #include <array>
 #include <cstdint>
 
@@ -21,6 +32,9 @@ enum class DriveFault : std::uint8_t {
   kFault,           // goes to Fault now (EMCY 0x4210), once; fault reset works afterwards
   kCorruptPdo,      // TPDO1 sent with a wrong DLC (5 instead of 8)
   kFreezePosition,  // position actual stops updating (stuck encoder), velocity actual reads 0
+  kPreOperational,  // drops to NMT pre-operational on its own (heartbeat says so; no PDOs)
+  kStopped,         // drops to NMT stopped on its own
+  kLocal,           // statusword bit 9 (remote) cleared: takes no commands from the bus
 };
 const char* to_string(DriveFault f) noexcept;
 bool parse_fault(const char* s, DriveFault& out) noexcept;
@@ -47,6 +61,33 @@ class DriveEmulator {
   [[nodiscard]] std::uint16_t error_code() const noexcept { return error_code_; }
   [[nodiscard]] std::uint32_t bad_frames() const noexcept { return bad_frames_; }
   [[nodiscard]] std::uint32_t syncs() const noexcept { return syncs_; }
+  [[nodiscard]] bool remote() const noexcept { return remote_; }
+  void set_remote(bool on) noexcept { remote_ = on; }
+
+  // The PDO configuration as the master left it (index 0..3 = PDO 1..4).
+  struct Pdo {
+    std::uint32_t cob_id = 0;  // bit 31 set: not valid
+    std::uint8_t type = 255;   // transmission type
+    std::uint8_t count = 0;    // mapped objects
+    std::array<std::uint32_t, 8> map{};
+    std::uint8_t syncs = 0;    // SYNCs since the last transmission (types 1..240)
+    std::array<std::uint8_t, 8> last{};  // last data sent (event-driven TPDOs)
+    std::uint8_t last_len = 0;
+    bool sent = false;
+  };
+  [[nodiscard]] const Pdo& rpdo(int i) const noexcept { return rpdo_[static_cast<std::size_t>(i)]; }
+  [[nodiscard]] const Pdo& tpdo(int i) const noexcept { return tpdo_[static_cast<std::size_t>(i)]; }
+  [[nodiscard]] std::int16_t quick_stop_option() const noexcept { return quick_stop_option_; }
+  [[nodiscard]] std::int16_t abort_connection_option() const noexcept { return abort_connection_; }
+  [[nodiscard]] std::uint8_t error_behaviour() const noexcept { return error_behaviour_; }
+  [[nodiscard]] std::uint32_t cycle_us() const noexcept { return cycle_us_; }
+  [[nodiscard]] std::uint8_t interpolation_value() const noexcept { return ip_value_; }
+  [[nodiscard]] std::int8_t interpolation_index() const noexcept { return ip_index_; }
+
+  static constexpr std::uint32_t kVendorId = 0x49565046;  // 'IVPF' (this project's emulator)
+  static constexpr std::uint32_t kProductCode = 0x00000402;
+  static constexpr std::uint32_t kDeviceType = 0x00020192;  // CiA 402, servo drive
+  static constexpr std::uint32_t kSupportedModes = 0x00000184;  // pv, csp, csv
 
  private:
   void on_sync(std::uint64_t now_us, can::FrameSink& out) noexcept;
@@ -57,6 +98,14 @@ class DriveEmulator {
   void emcy(std::uint16_t code, can::FrameSink& out) noexcept;
   void heartbeat(can::FrameSink& out) noexcept;
   void reset_communication() noexcept;
+  void sdo_pdo(const can::co::Sdo& s, bool write, can::FrameSink& out) noexcept;
+  // Object value for PDOs: 0 when mappable (value, bits set), else the abort code.
+  std::uint32_t read_object(std::uint32_t entry, std::uint32_t& value) const noexcept;
+  bool write_object(std::uint32_t entry, std::uint32_t value) noexcept;
+  std::uint32_t check_mapping(bool receive, std::uint32_t entry) const noexcept;
+  void on_rpdo(Pdo& p, const can::Frame& f, can::FrameSink& out) noexcept;
+  void send_tpdos(bool sync, can::FrameSink& out) noexcept;
+  void enter_nmt(can::co::NmtState s, std::uint64_t now_us, can::FrameSink& out) noexcept;
 
   std::uint8_t node_ = 1;
   JointPlant plant_{};
@@ -80,6 +129,15 @@ class DriveEmulator {
   std::int32_t frozen_position_ = 0;
   std::uint32_t bad_frames_ = 0;
   std::uint32_t syncs_ = 0;
+  bool remote_ = true;
+  std::array<Pdo, 4> rpdo_{};
+  std::array<Pdo, 4> tpdo_{};
+  bool length_emcy_sent_ = false;
+  std::int16_t quick_stop_option_ = 2;
+  std::int16_t abort_connection_ = 1;
+  std::uint8_t error_behaviour_ = 0;
+  std::uint8_t ip_value_ = 1;
+  std::int8_t ip_index_ = -3;
 };
 
 class DriveBank {
