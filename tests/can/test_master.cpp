@@ -513,3 +513,115 @@ TEST(BusMaster, GivenUnknownFramesAndBadRequestsThenCounted) {
   hal::ObstacleList l;
   CHECK_FALSE(bus.read(l));
 }
+
+// ---- master behaviour: bit 9, NMT state, EMCY history, bus events, a second master ---------------
+
+TEST(DriveMaster, GivenStatuswordWithoutRemoteBitThenLostAtThatTpdoAndBackWhenSet) {
+  std::uint64_t t = bring_up(d, rec);
+  d.request(hal::DriveRequest::kEnable);
+  d.on_frame(tpdo(1, hal::DriveState::kOperationEnabled), t += 100);
+  CHECK_TRUE(d.state() == hal::DriveState::kOperationEnabled);
+  Frame local = map::encode_tpdo1(1, {cia402::encode_state(hal::DriveState::kOperationEnabled), 0, 0});
+  d.on_frame(local, t += 100);  // the same state, bit 9 clear
+  CHECK_TRUE(d.state() == hal::DriveState::kLost);
+  CHECK_TRUE(d.link_fault() == LinkFault::kNotRemote);
+  CHECK_FALSE(d.feedback(t).fresh);
+  rec.clear();
+  d.process(t += 1000, rec);
+  CHECK_EQUAL(0, get_i32(*rec.last(0x201), 2));  // no target to a drive that is not listening
+  d.on_frame(tpdo(1, hal::DriveState::kOperationEnabled), t += 100);
+  CHECK_TRUE(d.state() == hal::DriveState::kOperationEnabled);
+  CHECK_EQUAL(1U, d.counters().link_faults);
+}
+
+TEST(DriveMaster, GivenHeartbeatPreOperationalWhileRunningThenLostUntilFaultResetReBringsUp) {
+  std::uint64_t t = bring_up(d, rec);
+  d.on_frame(tpdo(1, hal::DriveState::kOperationEnabled), t += 100);
+  d.on_frame(hb(1, co::NmtState::kPreOperational), t += 100);
+  CHECK_TRUE(d.state() == hal::DriveState::kLost);
+  CHECK_TRUE(d.link_fault() == LinkFault::kPreOperational);
+  CHECK_TRUE(d.nmt_state() == co::NmtState::kPreOperational);
+  d.on_frame(tpdo(1, hal::DriveState::kOperationEnabled), t += 100);
+  CHECK_TRUE(d.state() == hal::DriveState::kLost);  // latched: a PDO does not undo it
+  d.on_frame(hb(1, co::NmtState::kStopped), t += 100);
+  CHECK_TRUE(d.link_fault() == LinkFault::kStopped);
+  d.request(hal::DriveRequest::kFaultReset);
+  rec.clear();
+  d.process(t += 1000, rec);
+  CHECK_TRUE(d.phase() == DrivePhase::kResetting);
+  CHECK_EQUAL(0x82, rec.last(0x000)->data[0]);  // reset communication again
+  CHECK_TRUE(d.link_fault() == LinkFault::kNone);
+  CHECK_EQUAL(2U, d.counters().bring_ups);
+}
+
+TEST(DriveMaster, GivenEmcysThenHistoryKeepsCodesCountsRepeatsAndTreatsZeroAsReset) {
+  std::uint64_t t = bring_up(d, rec);
+  d.on_frame(co::encode_emcy({1, co::emcy::kTemperature, 0x09, {}}), t += 10);
+  d.on_frame(co::encode_emcy({1, co::emcy::kTemperature, 0x09, {}}), t += 10);
+  d.on_frame(co::encode_emcy({1, co::emcy::kTemperature, 0x09, {}}), t += 10);
+  CHECK_EQUAL(1, d.emcy_count());
+  CHECK_EQUAL(2, d.emcy(0).repeats);
+  CHECK_EQUAL(3U, d.counters().emcy);  // every occurrence counts as an error
+  d.on_frame(co::encode_emcy({1, co::emcy::kNoError, 0x00, {}}), t += 10);
+  CHECK_EQUAL(0, d.last_emcy());
+  CHECK_EQUAL(3U, d.counters().emcy);  // the reset is not an error
+  CHECK_EQUAL(1U, d.counters().emcy_resets);
+  d.on_frame(co::encode_emcy({1, co::emcy::kDcLinkOverVoltage, 0x05, {}}), t += 10);
+  CHECK_EQUAL(3, d.emcy_count());
+  CHECK_EQUAL(co::emcy::kDcLinkOverVoltage, d.emcy(0).code);
+  CHECK_EQUAL(co::emcy::kNoError, d.emcy(1).code);
+  CHECK_EQUAL(co::emcy::kTemperature, d.emcy(2).code);
+  for (int i = 0; i < 20; ++i) {
+    d.on_frame(co::encode_emcy({1, static_cast<std::uint16_t>(0x5000 + i), 0x01, {}}), t += 10);
+  }
+  CHECK_EQUAL(kEmcyHistory, d.emcy_count());
+  CHECK_EQUAL(0x5013, d.emcy(0).code);
+  CHECK_EQUAL(0x5013 - (kEmcyHistory - 1), d.emcy(kEmcyHistory - 1).code);
+}
+
+TEST(BusMaster, GivenErrorPassiveThenLatchedUntilErrorActive) {
+  bus.on_bus_event(BusEvent::kErrorPassive, 10);
+  bus.on_bus_event(BusEvent::kErrorPassive, 20);
+  CHECK_TRUE(bus.bus_status().error_passive);
+  CHECK_EQUAL(1U, bus.bus_status().passive_episodes);
+  bus.on_bus_event(BusEvent::kErrorActive, 30);  // the drives powered up and ACK
+  CHECK_FALSE(bus.bus_status().error_passive);
+  bus.on_bus_event(BusEvent::kErrorPassive, 40);
+  CHECK_EQUAL(2U, bus.bus_status().passive_episodes);
+}
+
+TEST(BusMaster, GivenBusOffThenRestartReRunsEveryBringUp) {
+  std::uint64_t t = 1000;
+  bus.start(t);
+  bus.cycle(t, rec);
+  for (std::uint8_t n = 1; n <= 6; ++n) bus.on_frame(bootup(n), t + 1);
+  CHECK_TRUE(bus.drive(0).phase() == DrivePhase::kConfiguring);
+  bus.on_bus_event(BusEvent::kBusOff, t += 10);
+  CHECK_TRUE(bus.bus_status().bus_off);
+  bus.on_bus_event(BusEvent::kRestarted, t += 10);
+  CHECK_FALSE(bus.bus_status().bus_off);
+  CHECK_EQUAL(1U, bus.bus_status().restarts);
+  rec.clear();
+  bus.cycle(t += 4000, rec);
+  CHECK_EQUAL(6, rec.count(0x000));  // reset communication to all six
+  for (int j = 0; j < 6; ++j) {
+    CHECK_TRUE(bus.drive(j).phase() == DrivePhase::kResetting);
+    CHECK_EQUAL(2U, bus.drive(j).counters().bring_ups);
+  }
+}
+
+TEST(BusMaster, GivenAForeignSyncNmtOrMasterHeartbeatThenSecondMasterStopsEveryJoint) {
+  const Frame foreign[] = {co::encode_sync(), co::encode_nmt(co::NmtCommand::kStart, 0), hb(0x7F)};
+  for (const Frame& f : foreign) {
+    BusMaster m;
+    hal::JointBusFeedback fb;
+    m.on_frame(f, 100);
+    CHECK_TRUE(m.bus_status().second_master);
+    CHECK_EQUAL(f.id, m.bus_status().second_master_id);
+    m.read(fb);
+    for (const auto& j : fb.joints) CHECK_TRUE(j.state == hal::DriveState::kLost);
+  }
+  hal::JointBusFeedback fb;
+  bus.on_frame(hb(0x05), 100);  // a drive's heartbeat is not a master's
+  CHECK_FALSE(bus.bus_status().second_master);
+}

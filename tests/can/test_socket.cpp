@@ -6,6 +6,7 @@
 #include <cstring>
 #include <string>
 
+#include "can/master.hpp"
 #include "can/socket.hpp"
 
 TEST_GROUP(SocketErrors){};
@@ -65,4 +66,28 @@ TEST(ErrorFrames, DecodeClasses) {
   CHECK_FALSE(e.ack);
   f.flags = 0;
   CHECK_FALSE(can::decode_error_frame(f).bus_off);  // not an error frame
+}
+
+TEST(ErrorFrames, GivenPassiveThenActiveThenRestartedFramesThenMasterRecoversAndReBringsUp) {
+  can::BusMaster m;
+  m.start(0);
+  can::Frame f;
+  f.flags = can::Frame::kError;
+  f.len = 8;
+  f.id = CAN_ERR_CRTL;
+  f.data[1] = CAN_ERR_CRTL_RX_PASSIVE;
+  can::apply_error_event(can::decode_error_frame(f), m, 10);
+  CHECK_TRUE(m.bus_status().error_passive);
+  f.data[1] = CAN_ERR_CRTL_ACTIVE;
+  CHECK_TRUE(can::decode_error_frame(f).controller_active);
+  can::apply_error_event(can::decode_error_frame(f), m, 20);
+  CHECK_FALSE(m.bus_status().error_passive);
+  f.id = CAN_ERR_BUSOFF;
+  f.data[1] = 0;
+  can::apply_error_event(can::decode_error_frame(f), m, 30);
+  CHECK_TRUE(m.bus_status().bus_off);
+  f.id = CAN_ERR_RESTARTED;
+  can::apply_error_event(can::decode_error_frame(f), m, 40);
+  CHECK_FALSE(m.bus_status().bus_off);
+  CHECK_EQUAL(2U, m.drive(0).counters().bring_ups);
 }
