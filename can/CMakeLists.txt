@@ -5,6 +5,7 @@ add_library(can_protocol STATIC
   src/canopen.cpp
   src/mapping.cpp
   src/master.cpp
+  src/sdo_client.cpp
   src/candump.cpp)
 add_library(ivpf::can_protocol ALIAS can_protocol)
 target_include_directories(can_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

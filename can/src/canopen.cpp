@@ -291,3 +291,126 @@ Status decode_sdo_response(const Frame& f, std::uint8_t& node, Sdo& out) noexcep
 }
 
 }  // namespace can::co
+
+namespace can::co {
+
+namespace {
+std::uint8_t seg_cmd(std::uint8_t cs, const SdoFrame& s) noexcept {
+  const unsigned n = s.len <= 7 ? 7U - s.len : 0U;
+  return static_cast<std::uint8_t>((static_cast<unsigned>(cs) << 5) | (s.toggle ? 0x10U : 0U) | (n << 1) |
+                                   (s.last ? 0x01U : 0U));
+}
+std::uint8_t init_cmd(std::uint8_t cs, const SdoFrame& s) noexcept {
+  unsigned c = static_cast<unsigned>(cs) << 5;
+  if (s.expedited) {
+    c |= 0x02U;
+    if (s.len >= 1 && s.len <= 4) c |= 0x01U | ((4U - s.len) << 2);
+  } else if (s.size_indicated) {
+    c |= 0x01U;
+  }
+  return static_cast<std::uint8_t>(c);
+}
+}  // namespace
+
+Frame encode_sdo_frame(const SdoFrame& s, bool from_server) noexcept {
+  Frame f;
+  f.id = (from_server ? kSdoTxBase : kSdoRxBase) + s.node;
+  f.len = 8;
+  auto mux = [&] {
+    put_u16(f, 1, s.index);
+    f.data[3] = s.subindex;
+  };
+  auto segment = [&](std::uint8_t cs) {
+    f.data[0] = seg_cmd(cs, s);
+    for (std::size_t i = 0; i < 7; ++i) f.data[1 + i] = i < s.len ? s.data[i] : 0;
+  };
+  switch (s.kind) {
+    case SdoFrameKind::kInitDownload:
+      f.data[0] = init_cmd(1, s);
+      mux();
+      put_u32(f, 4, s.value);
+      break;
+    case SdoFrameKind::kInitUploadResponse:
+      f.data[0] = init_cmd(2, s);
+      mux();
+      put_u32(f, 4, s.value);
+      break;
+    case SdoFrameKind::kInitDownloadResponse:
+      f.data[0] = 0x60;
+      mux();
+      break;
+    case SdoFrameKind::kInitUpload:
+      f.data[0] = 0x40;
+      mux();
+      break;
+    case SdoFrameKind::kDownloadSegment: segment(0); break;
+    case SdoFrameKind::kUploadSegment: segment(0); break;
+    case SdoFrameKind::kDownloadSegmentResponse: f.data[0] = static_cast<std::uint8_t>(0x20U | (s.toggle ? 0x10U : 0U)); break;
+    case SdoFrameKind::kUploadSegmentRequest: f.data[0] = static_cast<std::uint8_t>(0x60U | (s.toggle ? 0x10U : 0U)); break;
+    case SdoFrameKind::kAbort:
+      f.data[0] = 0x80;
+      mux();
+      put_u32(f, 4, s.value);
+      break;
+  }
+  return f;
+}
+
+Status decode_sdo_frame(const Frame& f, bool from_server, SdoFrame& out) noexcept {
+  if (const Status st = decode_common(f, from_server ? kSdoTxBase : kSdoRxBase, out.node); st != Status::kOk) {
+    return st;
+  }
+  const std::uint8_t c = f.data[0];
+  const unsigned cs = c >> 5;
+  out.index = get_u16(f, 1);
+  out.subindex = f.data[3];
+  out.value = 0;
+  out.len = 0;
+  out.expedited = false;
+  out.size_indicated = false;
+  out.toggle = (c & 0x10U) != 0;
+  out.last = (c & 0x01U) != 0;
+  out.data = {};
+  auto init = [&](SdoFrameKind k) {
+    out.kind = k;
+    out.expedited = (c & 0x02U) != 0;
+    out.size_indicated = (c & 0x01U) != 0;
+    out.value = get_u32(f, 4);
+    if (out.expedited && out.size_indicated) {
+      out.len = static_cast<std::uint8_t>(4U - ((c >> 2) & 0x03U));
+      out.value = masked(out.value, out.len);
+    }
+    return Status::kOk;
+  };
+  auto segment = [&](SdoFrameKind k) {
+    out.kind = k;
+    out.len = static_cast<std::uint8_t>(7U - ((c >> 1) & 0x07U));
+    for (std::size_t i = 0; i < 7; ++i) out.data[i] = f.data[1 + i];
+    return Status::kOk;
+  };
+  if (cs == 4) {
+    out.kind = SdoFrameKind::kAbort;
+    out.value = get_u32(f, 4);
+    return Status::kOk;
+  }
+  if (from_server) {
+    switch (cs) {
+      case 0: return segment(SdoFrameKind::kUploadSegment);
+      case 1: out.kind = SdoFrameKind::kDownloadSegmentResponse; return Status::kOk;
+      case 2: return init(SdoFrameKind::kInitUploadResponse);
+      case 3: out.kind = SdoFrameKind::kInitDownloadResponse; return Status::kOk;
+      case 5: case 6: return Status::kUnsupported;  // block transfer
+      default: return Status::kBadValue;
+    }
+  }
+  switch (cs) {
+    case 0: return segment(SdoFrameKind::kDownloadSegment);
+    case 1: return init(SdoFrameKind::kInitDownload);
+    case 2: out.kind = SdoFrameKind::kInitUpload; return Status::kOk;
+    case 3: out.kind = SdoFrameKind::kUploadSegmentRequest; return Status::kOk;
+    case 5: case 6: return Status::kUnsupported;
+    default: return Status::kBadValue;
+  }
+}
+
+}  // namespace can::co

@@ -233,6 +233,10 @@ int main(int argc, char** argv) {
   for (auto& d : bus_cfg.drives) {
     d.cycle_us = nominal_us;
     d.feedback_timeout_us = static_cast<std::uint32_t>(static_cast<double>(d.feedback_timeout_us) * cfg.time_scale);
+    // A scaled run's cycles are time_scale times longer in wall time: so may be the gaps between
+    // the master's heartbeats, which the drives watch in wall time.
+    d.consumer_heartbeat_ms = static_cast<std::uint16_t>(std::min(65535.0, d.consumer_heartbeat_ms * cfg.time_scale));
+    d.heartbeat_timeout_us = static_cast<std::uint32_t>(static_cast<double>(d.heartbeat_timeout_us) * cfg.time_scale);
   }
   if (cfg.time_scale != 1.0) {
     std::fprintf(stderr, "ivpf-fw: time_scale %.1f: cycles every %.1f ms of wall time (simulation only)\n",

@@ -1,6 +1,7 @@
 #include "sim/drive_emulator.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 #include "can/cia402.hpp"
@@ -41,7 +42,120 @@ bool parse_fault(const char* s, DriveFault& out) noexcept {
 }
 
 DriveEmulator::DriveEmulator(std::uint8_t node, const JointPlantLimits& limits, double q0) noexcept
-    : node_{node}, plant_{limits, q0} {}
+    : node_{node}, plant_{limits, q0} {
+  std::snprintf(label_.data(), label_.size(), "joint %u", static_cast<unsigned>(node));
+}
+
+bool DriveEmulator::sdo_segmented(const Frame& f, can::FrameSink& out) noexcept {
+  using co::SdoFrame;
+  using co::SdoFrameKind;
+  SdoFrame in;
+  if (co::decode_sdo_frame(f, false, in) != co::Status::kOk) return false;
+  SdoFrame r;
+  r.node = node_;
+  r.index = in.index;
+  r.subindex = in.subindex;
+  auto abort = [&](std::uint32_t code) {
+    SdoFrame a;
+    a.kind = SdoFrameKind::kAbort;
+    a.node = node_;
+    a.index = seg_.active ? seg_.index : in.index;
+    a.subindex = seg_.active ? seg_.subindex : in.subindex;
+    a.value = code;
+    seg_.active = false;
+    out.send(co::encode_sdo_frame(a, true));
+    return true;
+  };
+  const bool string_object = (in.index == 0x1008 || in.index == 0x2000) && in.subindex == 0;
+  switch (in.kind) {
+    case SdoFrameKind::kInitUpload: {
+      if (!string_object) return false;  // the expedited path answers the others
+      const char* text = in.index == 0x1008 ? kDeviceName : label_.data();
+      const std::size_t n = std::strlen(text);
+      if (n <= 4) {
+        r.kind = SdoFrameKind::kInitUploadResponse;
+        r.expedited = r.size_indicated = true;
+        r.len = static_cast<std::uint8_t>(n);
+        for (std::size_t i = 0; i < n; ++i) r.value |= static_cast<std::uint32_t>(static_cast<std::uint8_t>(text[i])) << (8U * i);
+        out.send(co::encode_sdo_frame(r, true));
+        return true;
+      }
+      seg_ = {};
+      seg_.active = seg_.upload = true;
+      seg_.index = in.index;
+      seg_.subindex = in.subindex;
+      seg_.size = static_cast<std::uint8_t>(n);
+      std::memcpy(seg_.buf.data(), text, n);
+      r.kind = SdoFrameKind::kInitUploadResponse;
+      r.size_indicated = true;
+      r.value = static_cast<std::uint32_t>(n);
+      out.send(co::encode_sdo_frame(r, true));
+      return true;
+    }
+    case SdoFrameKind::kUploadSegmentRequest: {
+      if (!seg_.active || !seg_.upload) return abort(co::abort_code::kBadCommand);
+      if (in.toggle != seg_.toggle) return abort(co::abort_code::kToggleBit);
+      const std::uint8_t n = static_cast<std::uint8_t>(seg_.size - seg_.pos < 7 ? seg_.size - seg_.pos : 7);
+      r.kind = SdoFrameKind::kUploadSegment;
+      r.toggle = seg_.toggle;
+      r.len = n;
+      std::memcpy(r.data.data(), seg_.buf.data() + seg_.pos, n);
+      seg_.pos = static_cast<std::uint8_t>(seg_.pos + n);
+      r.last = seg_.pos >= seg_.size;
+      seg_.toggle = !seg_.toggle;
+      if (r.last) seg_.active = false;
+      out.send(co::encode_sdo_frame(r, true));
+      return true;
+    }
+    case SdoFrameKind::kInitDownload: {
+      if (in.expedited && !string_object) return false;
+      if (in.index == 0x1008 && in.subindex == 0) return abort(co::abort_code::kReadOnly);
+      if (!string_object) return abort(co::abort_code::kNoObject);  // no other object takes segments
+      if (in.expedited) {
+        const std::size_t n = in.len != 0 ? in.len : 4;
+        label_ = {};
+        for (std::size_t i = 0; i < n; ++i) label_[i] = static_cast<char>((in.value >> (8U * i)) & 0xFFU);
+        r.kind = SdoFrameKind::kInitDownloadResponse;
+        out.send(co::encode_sdo_frame(r, true));
+        return true;
+      }
+      if (in.size_indicated && in.value > seg_.buf.size()) return abort(co::abort_code::kTooLong);
+      seg_ = {};
+      seg_.active = true;
+      seg_.index = in.index;
+      seg_.subindex = in.subindex;
+      seg_.expect = static_cast<std::uint8_t>(in.size_indicated ? in.value : 0);
+      r.kind = SdoFrameKind::kInitDownloadResponse;
+      out.send(co::encode_sdo_frame(r, true));
+      return true;
+    }
+    case SdoFrameKind::kDownloadSegment: {
+      if (!seg_.active || seg_.upload) return abort(co::abort_code::kBadCommand);
+      if (in.toggle != seg_.toggle) return abort(co::abort_code::kToggleBit);
+      if (seg_.size + in.len > seg_.buf.size()) return abort(co::abort_code::kTooLong);
+      std::memcpy(seg_.buf.data() + seg_.size, in.data.data(), in.len);
+      seg_.size = static_cast<std::uint8_t>(seg_.size + in.len);
+      if (in.last) {
+        if (seg_.expect != 0 && seg_.size != seg_.expect) return abort(co::abort_code::kLengthMismatch);
+        label_ = {};
+        std::memcpy(label_.data(), seg_.buf.data(), seg_.size);
+        seg_.active = false;
+      }
+      r = {};
+      r.node = node_;
+      r.kind = SdoFrameKind::kDownloadSegmentResponse;
+      r.toggle = seg_.toggle;
+      seg_.toggle = !seg_.toggle;
+      out.send(co::encode_sdo_frame(r, true));
+      return true;
+    }
+    case SdoFrameKind::kAbort:
+      seg_.active = false;
+      return false;  // the expedited path ignores aborts too
+    default:
+      return false;
+  }
+}
 
 void DriveEmulator::reset_communication() noexcept {
   // CiA 301: reset communication restores the communication area (0x1000-0x1FFF) to its defaults,
@@ -628,6 +742,9 @@ void DriveEmulator::on_frame(const Frame& f, std::uint64_t now_us, can::FrameSin
   }
   if (f.id == co::kSdoRxBase + node_) {
     if (nmt_ == co::NmtState::kStopped) {
+      return;
+    }
+    if (sdo_segmented(f, out)) {
       return;
     }
     std::uint8_t node = 0;

@@ -8,6 +8,7 @@ if(TARGET sim_can)
   ivpf_add_test(NAME test_can_emulator SOURCES test_emulator.cpp LIBS sim_can ivpf::can_protocol)
   ivpf_add_test(NAME test_sim_obstacle_scenario SOURCES test_scenario.cpp LIBS sim_can)
   target_compile_definitions(test_can_emulator PRIVATE IVPF_GOLDEN_DEFAULT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
+  ivpf_add_test(NAME test_can_sdo SOURCES test_sdo.cpp LIBS sim_can ivpf::can_protocol)
   if(TARGET firmware_core)
     ivpf_add_test(NAME test_can_firmware_over_can SOURCES test_firmware_over_can.cpp
                   LIBS firmware_core sim_can ivpf::can_protocol)

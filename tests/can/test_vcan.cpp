@@ -178,6 +178,10 @@ TEST(Vcan, GivenSixDrivesWhenBroughtUpThenEnableSequenceAndSyncCycleMatchGoldenT
   rig.bring_up();
   std::string diff = cantest::check_golden("enable_sequence.log", rig.take_trace());
   CHECK_TEXT(diff.empty(), diff.c_str());
+  // Comparing the 490-line start-up took wall time: one cycle at rest makes the feedback fresh again
+  // (its frames equal the golden cycle's but for the targets, and are not compared).
+  rig.cycle();
+  rig.take_trace();
   hal::JointCommand cmd;
   cmd.velocity_rad_s = {0.1, -0.1, 0.2, -0.2, 0.3, -0.3};
   rig.master.write(cmd);

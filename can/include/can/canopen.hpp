@@ -146,3 +146,38 @@ Status decode_sdo_request(const Frame& f, std::uint8_t& node, Sdo& out) noexcept
 Status decode_sdo_response(const Frame& f, std::uint8_t& node, Sdo& out) noexcept;
 
 }  // namespace can::co
+
+namespace can::co {
+
+// --- SDO frames of every kind, segmented transfer included (CiA 301 7.2.4.3) -------------------
+// The expedited helpers above cover the configuration's fast path; these cover the rest: initiate
+// with size indicated (e = 0, s = 1), download and upload segments with their toggle bit.
+enum class SdoFrameKind : std::uint8_t {
+  kInitDownload,          // client: initiate download (expedited or with size)
+  kInitDownloadResponse,  // server
+  kInitUpload,            // client
+  kInitUploadResponse,    // server: expedited data or the size of a segmented upload
+  kDownloadSegment,       // client: up to 7 bytes, toggle, last
+  kDownloadSegmentResponse,  // server: toggle
+  kUploadSegmentRequest,  // client: toggle
+  kUploadSegment,         // server: up to 7 bytes, toggle, last
+  kAbort,                 // either way
+};
+struct SdoFrame {
+  SdoFrameKind kind = SdoFrameKind::kAbort;
+  std::uint8_t node = 0;
+  std::uint16_t index = 0;       // initiate frames and aborts
+  std::uint8_t subindex = 0;
+  bool expedited = false;        // initiate: data in bytes 4..7
+  bool size_indicated = false;
+  std::uint32_t value = 0;       // expedited data, indicated size, or abort code
+  bool toggle = false;           // segments
+  bool last = false;             // segments: c bit
+  std::uint8_t len = 0;          // expedited data bytes (1..4, 0 = not indicated) or segment bytes (0..7)
+  std::array<std::uint8_t, 7> data{};  // segment payload
+};
+// from_server: the frame is on 0x580+node (server -> client), else on 0x600+node.
+Frame encode_sdo_frame(const SdoFrame& s, bool from_server) noexcept;
+Status decode_sdo_frame(const Frame& f, bool from_server, SdoFrame& out) noexcept;
+
+}  // namespace can::co

@@ -84,6 +84,9 @@ class DriveEmulator {
   [[nodiscard]] std::uint8_t interpolation_value() const noexcept { return ip_value_; }
   [[nodiscard]] std::int8_t interpolation_index() const noexcept { return ip_index_; }
 
+  // 0x2000: the joint's label (VISIBLE_STRING, up to 32 bytes, written by segmented download).
+  [[nodiscard]] const char* label() const noexcept { return label_.data(); }
+  static constexpr const char* kDeviceName = "IVPF CiA 402 drive emulator";  // 0x1008
   static constexpr std::uint32_t kVendorId = 0x49565046;  // 'IVPF' (this project's emulator)
   static constexpr std::uint32_t kProductCode = 0x00000402;
   static constexpr std::uint32_t kDeviceType = 0x00020192;  // CiA 402, servo drive
@@ -99,6 +102,8 @@ class DriveEmulator {
   void heartbeat(can::FrameSink& out) noexcept;
   void reset_communication() noexcept;
   void sdo_pdo(const can::co::Sdo& s, bool write, can::FrameSink& out) noexcept;
+  // Segmented transfers (and expedited ones of string objects); false: not such a frame.
+  bool sdo_segmented(const can::Frame& f, can::FrameSink& out) noexcept;
   // Object value for PDOs: 0 when mappable (value, bits set), else the abort code.
   std::uint32_t read_object(std::uint32_t entry, std::uint32_t& value) const noexcept;
   bool write_object(std::uint32_t entry, std::uint32_t value) noexcept;
@@ -130,6 +135,19 @@ class DriveEmulator {
   std::uint32_t bad_frames_ = 0;
   std::uint32_t syncs_ = 0;
   bool remote_ = true;
+  struct Segmented {
+    bool active = false;
+    bool upload = false;
+    std::uint16_t index = 0;
+    std::uint8_t subindex = 0;
+    std::array<std::uint8_t, 32> buf{};
+    std::uint8_t size = 0;     // upload: bytes to send; download: bytes received
+    std::uint8_t expect = 0;   // download: indicated size
+    std::uint8_t pos = 0;      // upload: bytes sent
+    bool toggle = false;
+  };
+  Segmented seg_{};
+  std::array<char, 33> label_{};
   std::array<Pdo, 4> rpdo_{};
   std::array<Pdo, 4> tpdo_{};
   bool length_emcy_sent_ = false;
