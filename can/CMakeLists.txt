@@ -18,3 +18,16 @@ add_library(can_socket STATIC
 add_library(ivpf::can ALIAS can_socket)
 target_link_libraries(can_socket PUBLIC can_protocol)
 ivpf_strict(can_socket)
+
+# The bus configuration file (YAML, ros2_canopen's bus.yml convention) and the EDS reader (inih):
+# start-up only, so outside can_protocol. Built where yaml-cpp and inih are found.
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(INIH QUIET IMPORTED_TARGET inih)
+endif()
+if(TARGET yaml-cpp AND INIH_FOUND)
+  add_library(can_config STATIC src/eds.cpp src/bus_file.cpp)
+  add_library(ivpf::can_config ALIAS can_config)
+  target_link_libraries(can_config PUBLIC can_protocol PRIVATE yaml-cpp PkgConfig::INIH)
+  ivpf_strict(can_config)
+endif()

@@ -29,6 +29,9 @@
 #include <thread>
 
 #include "can_port.hpp"
+#ifdef IVPF_HAVE_BUS_FILE
+#include "can/bus_file.hpp"
+#endif
 #include "firmware/config.hpp"
 #include "firmware/control_cycle.hpp"
 #include "firmware/telemetry.hpp"
@@ -49,6 +52,8 @@ void usage(std::FILE* f) {
       "usage: ivpf-fw --can IFACE [--rate HZ] [--config FILE] [--target x,y,z[,qw,qx,qy,qz]] [--rt]\n"
       "               [--csv FILE] [--duration S] [--exit-on-arrival] [--summary FILE]\n"
       "  --can IFACE        SocketCAN interface of the drives and the sensor (default vcan0)\n"
+      "  --bus FILE         bus configuration (YAML, ros2_canopen bus.yml style, with EDS files;\n"
+      "                     docs/can.md); default: can/bus/default.yml's values, built in\n"
       "  --rate HZ          control rate, 10..1000 (default 250)\n"
       "  --config FILE      YAML configuration (docs/firmware.md); flags override it\n"
       "  --target ...       end-effector target position (m) and optional unit quaternion\n"
@@ -153,13 +158,14 @@ int main(int argc, char** argv) {
   std::string config_path, target_text, csv_path, summary_path;
   double rate = -1.0, duration = -1.0;
   bool rt = false, exit_on_arrival = false, rate_given = false;
-  std::string can_if;
+  std::string can_if, bus_path;
   static const option opts[] = {
       {"can", required_argument, nullptr, 'c'},      {"rate", required_argument, nullptr, 'r'},
       {"config", required_argument, nullptr, 'f'},   {"target", required_argument, nullptr, 't'},
       {"rt", no_argument, nullptr, 'R'},             {"csv", required_argument, nullptr, 'o'},
       {"duration", required_argument, nullptr, 'd'}, {"exit-on-arrival", no_argument, nullptr, 'a'},
       {"summary", required_argument, nullptr, 's'},  {"help", no_argument, nullptr, 'h'},
+      {"bus", required_argument, nullptr, 'b'},
       {nullptr, 0, nullptr, 0}};
   opterr = 0;
   for (;;) {
@@ -176,6 +182,7 @@ int main(int argc, char** argv) {
     };
     switch (c) {
       case 'c': can_if = optarg; break;
+      case 'b': bus_path = optarg; break;
       case 'r': number("--rate", rate); rate_given = true; break;
       case 'f': config_path = optarg; break;
       case 't': target_text = optarg; break;
@@ -229,6 +236,27 @@ int main(int argc, char** argv) {
   const auto period_us = static_cast<std::uint64_t>(std::llround(1e6 * cfg.time_scale / cfg.rate_hz));
   const auto nominal_us = static_cast<std::uint32_t>(std::llround(1e6 / cfg.rate_hz));
   can::BusConfig bus_cfg = can::default_bus_config();
+  if (!bus_path.empty()) {
+#ifdef IVPF_HAVE_BUS_FILE
+    can::BusFile bus_file;
+    if (!can::load_bus_file(bus_path, bus_file, err)) {
+      std::fprintf(stderr, "ivpf-fw: error: %s\n", err.c_str());
+      return kExitUsage;
+    }
+    if (bus_file.bus.cycle_us != nominal_us) {
+      std::fprintf(stderr, "ivpf-fw: error: %s: master.sync_period is %u us but the control rate gives %u us\n",
+                   bus_path.c_str(), bus_file.bus.cycle_us, nominal_us);
+      return kExitUsage;
+    }
+    bus_cfg = bus_file.bus;
+    std::fprintf(stderr, "ivpf-fw: bus %s: master 0x%02X, nodes %u %u %u %u %u %u, EDS checked\n", bus_path.c_str(),
+                 bus_cfg.master_node, bus_cfg.drives[0].node, bus_cfg.drives[1].node, bus_cfg.drives[2].node,
+                 bus_cfg.drives[3].node, bus_cfg.drives[4].node, bus_cfg.drives[5].node);
+#else
+    std::fprintf(stderr, "ivpf-fw: error: --bus: built without the bus file reader (yaml-cpp and inih)\n");
+    return kExitUsage;
+#endif
+  }
   bus_cfg.cycle_us = nominal_us;
   for (auto& d : bus_cfg.drives) {
     d.cycle_us = nominal_us;

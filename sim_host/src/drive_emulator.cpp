@@ -442,6 +442,9 @@ void DriveEmulator::on_sdo(const co::Sdo& s, can::FrameSink& out) noexcept {
     case obj::kVelocityActual:
       if (write) return abort(co::abort_code::kReadOnly);
       return upload(static_cast<std::uint32_t>(can::map::to_i32(plant_.velocity(), can::map::kVelocityUnitRadS, ok)), 4);
+    case obj::kVelocityActual16:
+      if (write) return abort(co::abort_code::kReadOnly);
+      return upload(static_cast<std::uint16_t>(can::map::to_i16(plant_.velocity(), can::map::kVelocity16UnitRadS, ok)), 2);
     case obj::kErrorCode:
       if (write) return abort(co::abort_code::kReadOnly);
       return upload(error_code_, 2);

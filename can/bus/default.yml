@@ -1,0 +1,24 @@
+# The arm's bus, ros2_canopen bus.yml style: what ivpf-fw does without --bus.
+options:
+  dcf_path: ../eds
+master:
+  node_id: 127            # 0x7F: the master's heartbeat is 0x77F
+  baudrate: 1000          # kbit/s (the interface's; used for the bus budget)
+  sync_period: 4000       # us: 250 Hz
+  heartbeat_producer: 50  # ms
+defaults:
+  dcf: ivpf_cia402_drive.eds
+  heartbeat_producer: 100        # ms, written to 0x1017
+  heartbeat_consumer: 150        # ms, written to 0x1016:1 (the drive watches the master)
+  heartbeat_timeout: 300         # ms, the master watches the drive
+  sdo_timeout: 50                # ms
+  quick_stop_option: 2           # 0x605A: quick-stop ramp, then switch on disabled
+  abort_connection_option: 1     # 0x6007: fault on a lost connection
+  error_behaviour: 0             # 0x1029:1: pre-operational on a communication error
+nodes:
+  joint_1: {node_id: 1}
+  joint_2: {node_id: 2}
+  joint_3: {node_id: 3}
+  joint_4: {node_id: 4}
+  joint_5: {node_id: 5}
+  joint_6: {node_id: 6}

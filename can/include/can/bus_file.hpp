@@ -1,0 +1,32 @@
+#pragma once
+// The bus configuration file: YAML after ros2_canopen's bus.yml convention (options / master /
+// defaults / nodes), read into a can::BusConfig before start-up (it allocates). Every drive's EDS
+// (or DCF) is read and checked against the configuration the master will write (can/eds.hpp).
+//
+//   options:  {dcf_path: .}                    # EDS paths are relative to this (default: the file's folder)
+//   master:   {node_id: 127, baudrate: 1000, sync_period: 4000, heartbeat_producer: 50}
+//   defaults: {dcf: ivpf_cia402_drive.eds, heartbeat_producer: 100, heartbeat_consumer: 150, ...}
+//   nodes:
+//     joint_1: {node_id: 1}                    # joint_1..joint_6, each with the defaults' keys as overrides
+//
+// Per-drive keys: node_id, dcf, heartbeat_producer (ms, 0x1017), heartbeat_consumer (ms, 0x1016:1),
+// heartbeat_timeout (ms, the master's watch), sdo_timeout (ms), vendor_id, product_code (0x1018,
+// 0 = not checked), quick_stop_option (0x605A), abort_connection_option (0x6007),
+// error_behaviour (0x1029:1). sync_period is in us, baudrate in kbit/s, other times in ms.
+#include <array>
+#include <string>
+
+#include "can/master.hpp"
+
+namespace can {
+
+struct BusFile {
+  BusConfig bus = default_bus_config();
+  std::uint32_t baudrate_kbit = 1000;
+  std::array<std::string, hal::kJoints> eds{};  // resolved paths
+};
+
+// False with `error` naming the file and the key. Unknown keys are errors.
+bool load_bus_file(const std::string& path, BusFile& out, std::string& error);
+
+}  // namespace can

@@ -1,0 +1,167 @@
+#include "can/bus_file.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <set>
+
+#include "can/eds.hpp"
+
+namespace can {
+
+namespace {
+
+std::string folder_of(const std::string& p) {
+  const auto slash = p.find_last_of('/');
+  return slash == std::string::npos ? std::string{"."} : p.substr(0, slash);
+}
+
+struct Reader {
+  const std::string& file;
+  std::string& error;
+
+  bool fail(const std::string& key, const std::string& what) {
+    error = file + ": " + key + ": " + what;
+    return false;
+  }
+  template <typename T>
+  bool get(const YAML::Node& n, const std::string& key, T lo, T hi, T& out) {
+    try {
+      const long long v = n.as<long long>();
+      if (v < static_cast<long long>(lo) || v > static_cast<long long>(hi)) {
+        return fail(key, "out of range " + std::to_string(static_cast<long long>(lo)) + ".." +
+                             std::to_string(static_cast<long long>(hi)) + ": " + std::to_string(v));
+      }
+      out = static_cast<T>(v);
+      return true;
+    } catch (const YAML::Exception&) {
+      return fail(key, "not an integer");
+    }
+  }
+  // Applies one drive key (from defaults or a node) to d; `dcf` gets the EDS name.
+  bool drive_key(const std::string& prefix, const std::string& k, const YAML::Node& v, DriveConfig& d,
+                 std::string& dcf) {
+    const std::string key = prefix + "." + k;
+    std::uint32_t ms = 0;
+    if (k == "node_id") return get<std::uint8_t>(v, key, 1, 127, d.node);
+    if (k == "dcf") {
+      dcf = v.as<std::string>();
+      return true;
+    }
+    if (k == "heartbeat_producer") return get<std::uint16_t>(v, key, 0, 65535, d.producer_heartbeat_ms);
+    if (k == "heartbeat_consumer") return get<std::uint16_t>(v, key, 0, 65535, d.consumer_heartbeat_ms);
+    if (k == "heartbeat_timeout") {
+      if (!get<std::uint32_t>(v, key, 1, 60000, ms)) return false;
+      d.heartbeat_timeout_us = ms * 1000U;
+      return true;
+    }
+    if (k == "sdo_timeout") {
+      if (!get<std::uint32_t>(v, key, 1, 10000, ms)) return false;
+      d.sdo_timeout_us = ms * 1000U;
+      return true;
+    }
+    if (k == "vendor_id") return get<std::uint32_t>(v, key, 0, 0xFFFFFFFFU, d.vendor_id);
+    if (k == "product_code") return get<std::uint32_t>(v, key, 0, 0xFFFFFFFFU, d.product_code);
+    if (k == "quick_stop_option") return get<std::int16_t>(v, key, -32768, 32767, d.quick_stop_option);
+    if (k == "abort_connection_option") return get<std::int16_t>(v, key, -32768, 32767, d.abort_connection_option);
+    if (k == "error_behaviour") return get<std::uint8_t>(v, key, 0, 2, d.error_behaviour);
+    return fail(key, "unknown key");
+  }
+};
+
+}  // namespace
+
+bool load_bus_file(const std::string& path, BusFile& out, std::string& error) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    error = path + ": " + e.what();
+    return false;
+  }
+  Reader r{path, error};
+  out = BusFile{};
+  BusConfig& bus = out.bus;
+  std::string dcf_path = folder_of(path);
+  DriveConfig defaults = bus.drives[0];
+  std::string default_dcf;
+  if (!root.IsMap()) return r.fail("(top)", "not a mapping");
+  for (const auto& top : root) {
+    const std::string section = top.first.as<std::string>();
+    const YAML::Node& n = top.second;
+    if (section != "options" && section != "master" && section != "defaults" && section != "nodes") {
+      return r.fail(section, "unknown section (options, master, defaults, nodes)");
+    }
+    if (!n.IsMap()) return r.fail(section, "not a mapping");
+    if (section == "options") {
+      for (const auto& kv : n) {
+        const std::string k = kv.first.as<std::string>();
+        if (k != "dcf_path") return r.fail("options." + k, "unknown key");
+        const std::string p = kv.second.as<std::string>();
+        dcf_path = !p.empty() && p[0] == '/' ? p : folder_of(path) + "/" + p;
+      }
+    } else if (section == "master") {
+      for (const auto& kv : n) {
+        const std::string k = kv.first.as<std::string>();
+        const std::string key = "master." + k;
+        bool ok = true;
+        if (k == "node_id") ok = r.get<std::uint8_t>(kv.second, key, 1, 127, bus.master_node);
+        else if (k == "baudrate") ok = r.get<std::uint32_t>(kv.second, key, 10, 1000, out.baudrate_kbit);
+        else if (k == "sync_period") ok = r.get<std::uint32_t>(kv.second, key, 250, 100000, bus.cycle_us);
+        else if (k == "heartbeat_producer") ok = r.get<std::uint16_t>(kv.second, key, 1, 65535, bus.master_heartbeat_ms);
+        else return r.fail(key, "unknown key");
+        if (!ok) return false;
+      }
+    } else if (section == "defaults") {
+      for (const auto& kv : n) {
+        if (kv.first.as<std::string>() == "node_id") return r.fail("defaults.node_id", "a node id is per node");
+        if (!r.drive_key("defaults", kv.first.as<std::string>(), kv.second, defaults, default_dcf)) return false;
+      }
+    }
+  }
+  // Nodes after the defaults, whatever the order in the file.
+  const YAML::Node nodes = root["nodes"];
+  if (!nodes || !nodes.IsMap()) return r.fail("nodes", "missing: one entry per joint, joint_1..joint_6");
+  std::array<bool, hal::kJoints> seen{};
+  std::set<int> ids;
+  for (const auto& kv : nodes) {
+    const std::string name = kv.first.as<std::string>();
+    int j = -1;
+    if (name.size() == 7 && name.compare(0, 6, "joint_") == 0 && name[6] >= '1' && name[6] <= '6') j = name[6] - '1';
+    if (j < 0) return r.fail("nodes." + name, "not a joint name (joint_1..joint_6)");
+    if (!kv.second.IsMap()) return r.fail("nodes." + name, "not a mapping");
+    DriveConfig d = defaults;
+    std::string dcf = default_dcf;
+    bool has_id = false;
+    for (const auto& item : kv.second) {
+      const std::string k = item.first.as<std::string>();
+      has_id = has_id || k == "node_id";
+      if (!r.drive_key("nodes." + name, k, item.second, d, dcf)) return false;
+    }
+    if (!has_id) return r.fail("nodes." + name + ".node_id", "missing");
+    if (!ids.insert(d.node).second) return r.fail("nodes." + name + ".node_id", "used twice: " + std::to_string(d.node));
+    if (d.node == bus.master_node) return r.fail("nodes." + name + ".node_id", "is the master's");
+    if (dcf.empty()) return r.fail("nodes." + name + ".dcf", "missing (and no defaults.dcf)");
+    d.master_node = bus.master_node;
+    d.cycle_us = bus.cycle_us;
+    bus.drives[static_cast<std::size_t>(j)] = d;
+    out.eds[static_cast<std::size_t>(j)] = dcf[0] == '/' ? dcf : dcf_path + "/" + dcf;
+    seen[static_cast<std::size_t>(j)] = true;
+  }
+  for (int j = 0; j < hal::kJoints; ++j) {
+    if (!seen[static_cast<std::size_t>(j)]) return r.fail("nodes.joint_" + std::to_string(j + 1), "missing");
+  }
+  // Every drive's dictionary must hold what the master will write.
+  for (int j = 0; j < hal::kJoints; ++j) {
+    eds::Dictionary dict;
+    if (!eds::load(out.eds[static_cast<std::size_t>(j)], dict, error)) return false;
+    const ConfigPlan plan = make_config_plan(bus.drives[static_cast<std::size_t>(j)]);
+    if (!plan.ok) return r.fail("master.sync_period", "no 0x60C2 interpolation period for it");
+    if (!eds::check_plan(dict, plan, error)) {
+      error = path + ": nodes.joint_" + std::to_string(j + 1) + ": " + error;
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace can

@@ -1,0 +1,242 @@
+#include "can/eds.hpp"
+
+#include <ini.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <utility>
+
+namespace can::eds {
+
+const char* to_string(Access a) noexcept {
+  switch (a) {
+    case Access::kRo: return "ro";
+    case Access::kWo: return "wo";
+    case Access::kRw: return "rw";
+    case Access::kRwr: return "rwr";
+    case Access::kRww: return "rww";
+    case Access::kConst: return "const";
+  }
+  return "?";
+}
+
+int type_size(std::uint16_t t) noexcept {
+  switch (t) {
+    case 0x0001: case 0x0002: case 0x0005: return 1;  // BOOLEAN, INTEGER8, UNSIGNED8
+    case 0x0003: case 0x0006: return 2;               // INTEGER16, UNSIGNED16
+    case 0x0010: case 0x0016: return 3;               // INTEGER24, UNSIGNED24
+    case 0x0004: case 0x0007: case 0x0008: return 4;  // INTEGER32, UNSIGNED32, REAL32
+    case 0x0015: case 0x001B: case 0x0011: return 8;  // INTEGER64, UNSIGNED64, REAL64
+    default: return 0;
+  }
+}
+
+const Entry* Dictionary::find(std::uint16_t index, std::uint8_t subindex) const noexcept {
+  for (const Entry& e : entries) {
+    if (e.index == index && e.subindex == subindex) return &e;
+  }
+  return nullptr;
+}
+
+namespace {
+
+struct Raw {
+  std::map<std::string, std::string> keys;
+};
+
+struct Parse {
+  std::map<std::string, Raw> sections;  // upper-case section name
+  std::string current;
+};
+
+std::string upper(const char* s) {
+  std::string r{s};
+  for (char& c : r) {
+    if (c >= 'a' && c <= 'z') c = static_cast<char>(c - 'a' + 'A');
+  }
+  return r;
+}
+
+int on_key(void* user, const char* section, const char* name, const char* value) {
+  auto* p = static_cast<Parse*>(user);
+  Raw& r = p->sections[upper(section)];
+  if (name != nullptr) r.keys[upper(name)] = value != nullptr ? value : "";
+  return 1;
+}
+
+// Section names of objects: "1018" or "1018SUB2" (hex).
+bool object_section(const std::string& s, std::uint16_t& index, int& sub) {
+  if (s.size() < 4) return false;
+  for (int i = 0; i < 4; ++i) {
+    if (std::strchr("0123456789ABCDEF", s[static_cast<std::size_t>(i)]) == nullptr) return false;
+  }
+  index = static_cast<std::uint16_t>(std::strtoul(s.substr(0, 4).c_str(), nullptr, 16));
+  if (s.size() == 4) {
+    sub = -1;
+    return true;
+  }
+  if (s.compare(4, 3, "SUB") != 0 || s.size() == 7) return false;
+  char* end = nullptr;
+  const unsigned long v = std::strtoul(s.c_str() + 7, &end, 16);
+  if (*end != '\0' || v > 255) return false;
+  sub = static_cast<int>(v);
+  return true;
+}
+
+bool number(const std::string& v, unsigned long& out) {
+  if (v.empty()) return false;
+  char* end = nullptr;
+  out = std::strtoul(v.c_str(), &end, 0);
+  return *end == '\0';
+}
+
+bool access_of(std::string v, Access& out) {
+  for (char& c : v) {
+    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+  }
+  const std::pair<const char*, Access> table[] = {{"ro", Access::kRo},   {"wo", Access::kWo},   {"rw", Access::kRw},
+                                                  {"rwr", Access::kRwr}, {"rww", Access::kRww}, {"const", Access::kConst}};
+  for (const auto& [name, a] : table) {
+    if (v == name) {
+      out = a;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string where(const Dictionary& d, const std::string& section, const char* key) {
+  std::string s = d.file + ": [" + section + "]";
+  if (key != nullptr) s += std::string{" "} + key;
+  return s;
+}
+
+std::string obj_name(std::uint16_t index, std::uint8_t sub) {
+  char b[16];
+  std::snprintf(b, sizeof b, "0x%04X:%02X", index, sub);
+  return b;
+}
+
+std::string section_of(std::uint16_t index, int sub) {
+  char b[16];
+  if (sub < 0) {
+    std::snprintf(b, sizeof b, "%04X", index);
+  } else {
+    std::snprintf(b, sizeof b, "%04Xsub%X", index, static_cast<unsigned>(sub));
+  }
+  return b;
+}
+
+}  // namespace
+
+bool load(const std::string& path, Dictionary& out, std::string& error) {
+  Parse p;
+  out = {};
+  out.file = path;
+  std::FILE* f = std::fopen(path.c_str(), "r");
+  if (f == nullptr) {
+    error = path + ": cannot open";
+    return false;
+  }
+  const int rc = ini_parse_file(f, on_key, &p);  // inih: one call per key; > 0: first bad line
+  std::fclose(f);
+  if (rc != 0) {
+    error = path + ":" + std::to_string(rc) + ": not an INI file (inih stopped at this line)";
+    return false;
+  }
+  for (const auto& [name, raw] : p.sections) {
+    std::uint16_t index = 0;
+    int sub = -1;
+    if (!object_section(name, index, sub)) continue;  // FileInfo, DeviceInfo, object lists
+    const auto key = [&](const char* k) -> const std::string* {
+      const auto it = raw.keys.find(k);
+      return it == raw.keys.end() ? nullptr : &it->second;
+    };
+    const std::string sec = section_of(index, sub);
+    unsigned long object_type = 0x7;
+    if (const std::string* v = key("OBJECTTYPE"); v != nullptr && !number(*v, object_type)) {
+      error = where(out, sec, "ObjectType") + ": not a number: '" + *v + "'";
+      return false;
+    }
+    if (sub < 0 && (object_type == 0x8 || object_type == 0x9)) continue;  // ARRAY/RECORD: its subs follow
+    Entry e;
+    e.index = index;
+    e.subindex = static_cast<std::uint8_t>(sub < 0 ? 0 : sub);
+    e.section = sec;
+    const std::string* dt = key("DATATYPE");
+    unsigned long t = 0;
+    if (dt == nullptr || !number(*dt, t) || t > 0xFFFF) {
+      error = where(out, sec, "DataType") + (dt == nullptr ? ": missing" : ": not a type index: '" + *dt + "'");
+      return false;
+    }
+    e.data_type = static_cast<std::uint16_t>(t);
+    const std::string* ac = key("ACCESSTYPE");
+    if (ac == nullptr || !access_of(*ac, e.access)) {
+      error = where(out, sec, "AccessType") + (ac == nullptr ? ": missing" : ": unknown: '" + *ac + "'");
+      return false;
+    }
+    if (const std::string* m = key("PDOMAPPING"); m != nullptr) {
+      e.pdo_mapping = *m == "1";
+    }
+    if (const std::string* d = key("DEFAULTVALUE"); d != nullptr) e.default_value = *d;
+    out.entries.push_back(e);
+  }
+  return true;
+}
+
+bool check_plan(const Dictionary& d, const ConfigPlan& plan, std::string& error) {
+  for (int i = 0; i < plan.count; ++i) {
+    const ConfigStep& st = plan.steps[static_cast<std::size_t>(i)];
+    const Entry* e = d.find(st.index, st.subindex);
+    const std::string obj = obj_name(st.index, st.subindex);
+    if (e == nullptr) {
+      // Sub-index 0 of a plain variable is the section without "sub".
+      error = d.file + ": no section [" + section_of(st.index, st.subindex) + "] or [" + section_of(st.index, -1) +
+              "]: the master " + (st.kind == co::SdoKind::kUploadRequest ? "reads " : "writes ") + obj;
+      return false;
+    }
+    const bool write = st.kind == co::SdoKind::kDownloadRequest;
+    if (write && (e->access == Access::kRo || e->access == Access::kConst)) {
+      error = where(d, e->section, "AccessType") + "=" + to_string(e->access) + ": the master writes " + obj;
+      return false;
+    }
+    if (!write && e->access == Access::kWo) {
+      error = where(d, e->section, "AccessType") + "=wo: the master reads " + obj;
+      return false;
+    }
+    const int size = type_size(e->data_type);
+    if (write && size != 0 && size != st.size) {
+      char b[96];
+      std::snprintf(b, sizeof b, "=0x%04X (%d bytes): the master writes %d bytes to ", e->data_type, size, st.size);
+      error = where(d, e->section, "DataType") + b + obj;
+      return false;
+    }
+    // A mapping entry: the mapped object must exist, be mappable, and have the mapped length.
+    const bool mapping = (st.index >= 0x1600 && st.index < 0x1800) || (st.index >= 0x1A00 && st.index < 0x1C00);
+    if (write && mapping && st.subindex != 0) {
+      const auto mi = static_cast<std::uint16_t>(st.value >> 16);
+      const auto ms = static_cast<std::uint8_t>((st.value >> 8) & 0xFFU);
+      const int bits = static_cast<int>(st.value & 0xFFU);
+      const Entry* m = d.find(mi, ms);
+      const std::string mobj = obj_name(mi, ms);
+      if (m == nullptr) {
+        error = d.file + ": no section [" + section_of(mi, -1) + "]: the master maps " + mobj + " into " + obj;
+        return false;
+      }
+      if (!m->pdo_mapping) {
+        error = where(d, m->section, "PDOMapping") + "=0: the master maps " + mobj + " into " + obj;
+        return false;
+      }
+      if (type_size(m->data_type) * 8 != bits) {
+        error = where(d, m->section, "DataType") + ": " + std::to_string(type_size(m->data_type) * 8) +
+                " bits, the master maps " + std::to_string(bits) + " bits of " + mobj;
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+}  // namespace can::eds

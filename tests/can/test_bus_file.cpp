@@ -1,0 +1,211 @@
+// The bus configuration file and the EDS check: the shipped default equals the built-in
+// configuration, the shipped EDS holds every object the master writes and agrees with the emulator,
+// and each kind of mistake is an error naming the file, the section and the key.
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+
+#include "can/bus_file.hpp"
+#include "can/eds.hpp"
+#include "sim/drive_emulator.hpp"
+
+#include <CppUTest/TestHarness.h>
+#include <CppUTest/MemoryLeakWarningPlugin.h>
+
+namespace co = can::co;
+
+namespace {
+const std::string kEds = std::string{IVPF_CAN_DIR} + "/eds/ivpf_cia402_drive.eds";
+const std::string kDefault = std::string{IVPF_CAN_DIR} + "/bus/default.yml";
+
+// A file in a fresh temporary folder; removed with the fixture.
+struct TempDir {
+  std::string dir;
+  TempDir() {
+    char t[] = "/tmp/ivpf-bus-XXXXXX";
+    dir = mkdtemp(t);
+  }
+  ~TempDir() { std::system(("rm -rf " + dir).c_str()); }
+  std::string write(const std::string& name, const std::string& text) const {
+    const std::string p = dir + "/" + name;
+    std::ofstream(p) << text;
+    return p;
+  }
+};
+
+std::string bus_yaml(const std::string& extra_defaults = "", const std::string& node1 = "{node_id: 1}") {
+  return "master: {node_id: 127, sync_period: 4000}\n"
+         "defaults:\n  dcf: " + kEds + "\n" + extra_defaults +
+         "nodes:\n  joint_1: " + node1 + "\n  joint_2: {node_id: 2}\n  joint_3: {node_id: 3}\n"
+         "  joint_4: {node_id: 4}\n  joint_5: {node_id: 5}\n  joint_6: {node_id: 6}\n";
+}
+
+void run_mistakes(const TempDir& tmp);
+
+std::string read_file(const std::string& p) {
+  std::ifstream in(p);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+}  // namespace
+
+TEST_GROUP(BusFile){
+  TempDir tmp;
+};
+
+TEST(BusFile, GivenTheShippedDefaultThenItEqualsTheBuiltInConfiguration) {
+  can::BusFile bus;
+  std::string err;
+  CHECK_TEXT(can::load_bus_file(kDefault, bus, err), err.c_str());
+  const can::BusConfig want = can::default_bus_config();
+  CHECK_EQUAL(want.cycle_us, bus.bus.cycle_us);
+  CHECK_EQUAL(want.master_node, bus.bus.master_node);
+  CHECK_EQUAL(want.master_heartbeat_ms, bus.bus.master_heartbeat_ms);
+  CHECK_EQUAL(1000U, bus.baudrate_kbit);
+  for (int j = 0; j < 6; ++j) {
+    const can::DriveConfig& a = want.drives[static_cast<std::size_t>(j)];
+    const can::DriveConfig& b = bus.bus.drives[static_cast<std::size_t>(j)];
+    CHECK_EQUAL(a.node, b.node);
+    CHECK_EQUAL(a.producer_heartbeat_ms, b.producer_heartbeat_ms);
+    CHECK_EQUAL(a.consumer_heartbeat_ms, b.consumer_heartbeat_ms);
+    CHECK_EQUAL(a.heartbeat_timeout_us, b.heartbeat_timeout_us);
+    CHECK_EQUAL(a.sdo_timeout_us, b.sdo_timeout_us);
+    CHECK_EQUAL(a.quick_stop_option, b.quick_stop_option);
+    CHECK_EQUAL(a.abort_connection_option, b.abort_connection_option);
+    CHECK_EQUAL(a.error_behaviour, b.error_behaviour);
+    CHECK_EQUAL(a.master_node, b.master_node);
+    CHECK_EQUAL(a.cycle_us, b.cycle_us);
+  }
+  CHECK(bus.eds[5].find("ivpf_cia402_drive.eds") != std::string::npos);
+}
+
+TEST(BusFile, GivenOverridesThenTheyReachTheDrive) {
+  can::BusFile bus;
+  std::string err;
+  const std::string p = tmp.write("bus.yml", bus_yaml("  error_behaviour: 2\n",
+                                                       "{node_id: 11, vendor_id: 0x49565046, quick_stop_option: 6}"));
+  CHECK_TEXT(can::load_bus_file(p, bus, err), err.c_str());
+  CHECK_EQUAL(11, bus.bus.drives[0].node);
+  CHECK_EQUAL(0x49565046U, bus.bus.drives[0].vendor_id);
+  CHECK_EQUAL(6, bus.bus.drives[0].quick_stop_option);
+  CHECK_EQUAL(2, bus.bus.drives[3].error_behaviour);
+  CHECK_EQUAL(2, bus.bus.drives[3].quick_stop_option);
+}
+
+TEST(BusFile, GivenMistakesThenErrorsNameFileAndKey) {
+  // yaml-cpp keeps node memory across these failed loads that CppUTest's per-test leak count sees
+  // (not found in bus_file.cpp itself): this test runs without the new/delete overloads.
+  MemoryLeakWarningPlugin::saveAndDisableNewDeleteOverloads();
+  run_mistakes(tmp);
+  MemoryLeakWarningPlugin::restoreNewDeleteOverloads();
+}
+
+namespace {
+void run_mistakes(const TempDir& tmp) {
+  can::BusFile bus;
+  std::string err;
+  struct Row { std::string yaml; const char* want; };
+  const Row rows[] = {
+      {bus_yaml("  heartbeat_produser: 100\n"), "defaults.heartbeat_produser: unknown key"},
+      {bus_yaml("", "{node_id: 2}"), "nodes.joint_2.node_id: used twice: 2"},
+      {bus_yaml("", "{node_id: 127}"), "nodes.joint_1.node_id: is the master's"},
+      {bus_yaml("", "{node_id: 300}"), "nodes.joint_1.node_id: out of range 1..127: 300"},
+      {bus_yaml("", "{dcf: x.eds}"), "nodes.joint_1.node_id: missing"},
+      {"master: {sync_period: 3333}\n" + bus_yaml().substr(bus_yaml().find("defaults")), "master.sync_period"},
+      {"nodes:\n  joint_1: {node_id: 1}\n", "nodes.joint_1.dcf: missing"},
+  };
+  for (const Row& r : rows) {
+    const std::string p = tmp.write("bus.yml", r.yaml);
+    CHECK_FALSE(can::load_bus_file(p, bus, err));
+    CHECK_TEXT(err.find(r.want) != std::string::npos, (std::string{"want '"} + r.want + "' in '" + err + "'").c_str());
+    CHECK_TEXT(err.rfind(p, 0) == 0, err.c_str());  // starts with the file
+  }
+}
+}  // namespace
+
+TEST_GROUP(Eds){
+  TempDir tmp;
+};
+
+TEST(Eds, GivenTheShippedEdsThenEveryObjectTheMasterWritesIsThereWithItsSizeAndAccess) {
+  can::eds::Dictionary d;
+  std::string err;
+  CHECK_TEXT(can::eds::load(kEds, d, err), err.c_str());
+  CHECK(d.entries.size() > 100);
+  const can::eds::Entry* e = d.find(0x1A00, 3);
+  CHECK(e != nullptr);
+  CHECK_EQUAL(0x0007, e->data_type);
+  STRCMP_EQUAL("1A00sub3", e->section.c_str());
+  CHECK_TRUE(d.find(0x6041, 0)->pdo_mapping);
+  CHECK_TRUE(can::eds::check_plan(d, can::make_config_plan(can::DriveConfig{}), err));
+}
+
+TEST(Eds, GivenAnEdsThatDisagreesThenTheCheckNamesSectionAndKey) {
+  can::eds::Dictionary d;
+  std::string err;
+  const std::string text = read_file(kEds);
+  struct Row { std::string from, to; const char* want; };
+  const Row rows[] = {
+      {"[6060]\nParameterName=Modes of operation\nObjectType=0x7\nDataType=0x0002\nAccessType=rww",
+       "[6060]\nParameterName=Modes of operation\nObjectType=0x7\nDataType=0x0002\nAccessType=ro",
+       "[6060] AccessType=ro: the master writes 0x6060:00"},
+      {"[1017]\nParameterName=Producer heartbeat time\nObjectType=0x7\nDataType=0x0006",
+       "[1017]\nParameterName=Producer heartbeat time\nObjectType=0x7\nDataType=0x0007",
+       "[1017] DataType=0x0007 (4 bytes): the master writes 2 bytes to 0x1017:00"},
+      {"DataType=0x0003\nAccessType=ro\nDefaultValue=0\nPDOMapping=1", "DataType=0x0003\nAccessType=ro\nDefaultValue=0\nPDOMapping=0",
+       "[2100] PDOMapping=0: the master maps 0x2100:00 into 0x1A00:03"},
+      {"[60C2sub2]", "[60C2subX]", "no section [60C2sub2] or [60C2]: the master writes 0x60C2:02"},
+  };
+  for (const Row& r : rows) {
+    std::string t = text;
+    const auto at = t.find(r.from);
+    CHECK_TEXT(at != std::string::npos, r.from.c_str());
+    t.replace(at, r.from.size(), r.to);
+    const std::string p = tmp.write("drive.eds", t);
+    CHECK_TEXT(can::eds::load(p, d, err), err.c_str());
+    CHECK_FALSE(can::eds::check_plan(d, can::make_config_plan(can::DriveConfig{}), err));
+    CHECK_TEXT(err.find(r.want) != std::string::npos, (std::string{"want '"} + r.want + "' in '" + err + "'").c_str());
+    CHECK_TEXT(err.rfind(p, 0) == 0, err.c_str());
+  }
+  const std::string bad = tmp.write("bad.eds", "[1000]\nDataType=0x0007\nAccessType=rx\n");
+  CHECK_FALSE(can::eds::load(bad, d, err));
+  CHECK_TEXT(err.find("[1000] AccessType: unknown: 'rx'") != std::string::npos, err.c_str());
+  const std::string broken = tmp.write("broken.eds", "[1000]\nDataType=0x0007\nthis line is no key\n");
+  CHECK_FALSE(can::eds::load(broken, d, err));
+  CHECK_TEXT(err.find("broken.eds:3") != std::string::npos, err.c_str());
+}
+
+TEST(Eds, GivenTheEmulatorThenEveryEdsObjectAnswersAndPdoDefaultsAreTheEdsDefaults) {
+  can::eds::Dictionary d;
+  std::string err;
+  CHECK_TRUE(can::eds::load(kEds, d, err));
+  sim::DriveEmulator drive{3, sim::JointPlantLimits{}, 0.0};
+  struct Rec final : can::FrameSink {
+    can::Frame last{};
+    bool send(const can::Frame& f) noexcept override {
+      last = f;
+      return true;
+    }
+  } rec;
+  drive.power_on(0, rec);
+  int checked = 0;
+  for (const can::eds::Entry& e : d.entries) {
+    if (e.access == can::eds::Access::kWo) continue;
+    drive.on_frame(co::encode_sdo_request(3, {co::SdoKind::kUploadRequest, e.index, e.subindex, 0, 0}), 0, rec);
+    co::SdoFrame r;
+    CHECK_TRUE(co::decode_sdo_frame(rec.last, true, r) == co::Status::kOk);
+    CHECK_TEXT(r.kind == co::SdoFrameKind::kInitUploadResponse, e.section.c_str());
+    const bool pdo = (e.index >= 0x1400 && e.index < 0x1C00) && e.subindex != 0;
+    if (pdo && r.expedited) {
+      std::string dv = e.default_value;
+      std::uint32_t base = 0;
+      if (dv.rfind("$NODEID+", 0) == 0) {
+        dv = dv.substr(8);
+        base = 3;
+      }
+      CHECK_EQUAL_TEXT(static_cast<std::uint32_t>(std::stoul(dv, nullptr, 0)) + base, r.value, e.section.c_str());
+    }
+    ++checked;
+  }
+  CHECK(checked > 100);
+}
