@@ -9,6 +9,7 @@ if(TARGET sim_can)
   ivpf_add_test(NAME test_sim_obstacle_scenario SOURCES test_scenario.cpp LIBS sim_can)
   target_compile_definitions(test_can_emulator PRIVATE IVPF_GOLDEN_DEFAULT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
   ivpf_add_test(NAME test_can_sdo SOURCES test_sdo.cpp LIBS sim_can ivpf::can_protocol)
+  target_compile_definitions(test_can_sdo PRIVATE IVPF_GOLDEN_DEFAULT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
   if(TARGET can_config)
     ivpf_add_test(NAME test_can_bus_file SOURCES test_bus_file.cpp LIBS can_config sim_can)
     target_compile_definitions(test_can_bus_file PRIVATE IVPF_CAN_DIR="${PROJECT_SOURCE_DIR}/can")
@@ -29,3 +30,12 @@ if(TARGET sim_can)
             --golden ${CMAKE_CURRENT_SOURCE_DIR}/golden -- $<TARGET_FILE:test_can_vcan>)
   set_tests_properties(vcan_suite PROPERTIES LABELS vcan TIMEOUT 300)
 endif()
+
+# Golden traces decoded by an independent dissector: tshark's CANopen (Debian's tshark).
+add_executable(candump_to_pcap candump_to_pcap.cpp)
+target_link_libraries(candump_to_pcap PRIVATE ivpf::can_protocol)
+ivpf_strict(candump_to_pcap)
+add_test(NAME can_golden_tshark
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tshark_golden.sh $<TARGET_FILE:candump_to_pcap>
+          ${CMAKE_CURRENT_SOURCE_DIR}/golden ${CMAKE_CURRENT_BINARY_DIR}/tshark)
+set_tests_properties(can_golden_tshark PROPERTIES LABELS "unit;can" TIMEOUT 120)

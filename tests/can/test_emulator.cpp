@@ -588,3 +588,71 @@ TEST(MasterWithEmulatedDrives, GivenDriveFaultAndResetThenEmcyHistoryHoldsTheCod
   CHECK_EQUAL(1U, d.counters().emcy);
   CHECK_EQUAL(1U, d.counters().emcy_resets);
 }
+
+// ---- golden traces of the faults (also decoded by tshark: tests/can/tshark_golden.sh) ----------
+
+namespace {
+void enable_all(MemoryLoop& loop) {
+  loop.master.start(loop.t);
+  loop.master.request(hal::DriveRequest::kEnable);
+  for (int i = 0; i < 100 && !loop.master.all_in(DriveState::kOperationEnabled); ++i) loop.cycle();
+  CHECK_TRUE(loop.master.all_in(DriveState::kOperationEnabled));
+  loop.trace.lines.clear();
+}
+}  // namespace
+
+TEST(MasterWithEmulatedDrives, GivenDriveFaultThenEmcyFaultResetAndEmcyResetMatchGoldenTrace) {
+  enable_all(loop);
+  loop.bank.inject(3, sim::DriveFault::kFault, loop.t, loop.to_master);
+  int cycles = 0;
+  while (loop.master.drive(2).state() != DriveState::kFault && cycles < 100) {
+    loop.cycle();
+    ++cycles;
+  }
+  loop.master.request(hal::DriveRequest::kFaultReset, 2);
+  while (!loop.master.all_in(DriveState::kOperationEnabled) && cycles < 100) {
+    loop.cycle();
+    ++cycles;
+  }
+  CHECK_TRUE(loop.master.all_in(DriveState::kOperationEnabled));
+  const std::string text = loop.trace.text();
+  CHECK(text.find("083#1042") != std::string::npos);  // EMCY 0x4210 from node 3
+  CHECK(text.find("083#0000") != std::string::npos);  // EMCY 0x0000 after the reset
+  CHECK(text.find("203#8000") != std::string::npos);  // controlword 0x0080: fault reset
+  const std::string diff = cantest::check_golden("drive_fault.log", text);
+  CHECK_TEXT(diff.empty(), diff.c_str());
+}
+
+TEST(MasterWithEmulatedDrives, GivenSilentDriveThenLostAfterTheHeartbeatTimeoutMatchesGoldenTrace) {
+  enable_all(loop);
+  loop.bank.inject(2, sim::DriveFault::kSilent, loop.t, loop.to_master);
+  int cycles = 0;
+  while (loop.master.drive(1).state() != DriveState::kLost && cycles < 200) {
+    loop.cycle();
+    ++cycles;
+  }
+  CHECK_TRUE(loop.master.drive(1).link_fault() == can::LinkFault::kHeartbeatTimeout);
+  // The last heartbeat came up to 100 ms before the silence; the timeout is 300 ms.
+  CHECK(cycles >= 50);
+  CHECK(cycles <= 76);
+  const std::string diff = cantest::check_golden("lost_heartbeat.log", loop.trace.text());
+  CHECK_TEXT(diff.empty(), diff.c_str());
+}
+
+TEST(MasterWithEmulatedDrives, GivenBusOffRestartThenFullBringUpAgainMatchesGoldenTrace) {
+  enable_all(loop);
+  loop.master.on_bus_event(can::BusEvent::kBusOff, loop.t);
+  loop.master.on_bus_event(can::BusEvent::kRestarted, loop.t);
+  int cycles = 0;
+  while (!loop.master.all_in(DriveState::kOperationEnabled) && cycles < 100) {
+    loop.cycle();
+    ++cycles;
+  }
+  CHECK_TRUE(loop.master.all_in(DriveState::kOperationEnabled));
+  CHECK_EQUAL(41, cycles);  // reset communication, 35 SDO transfers, NMT start, the enable ladder
+  const std::string text = loop.trace.text();
+  CHECK(text.find("000#8201") != std::string::npos);
+  CHECK(text.find("601#2F001A0003000000") != std::string::npos);  // 0x1A00:0 = 3 again
+  const std::string diff = cantest::check_golden("bus_off_recovery.log", text);
+  CHECK_TEXT(diff.empty(), diff.c_str());
+}

@@ -7,6 +7,7 @@
 
 #include "can/sdo_client.hpp"
 #include "sim/drive_emulator.hpp"
+#include "trace.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -31,6 +32,7 @@ struct Pair {
   Rec to_drive, to_client;
   std::uint64_t t = 1000;
   int frames = 0;
+  cantest::Trace trace;
   Pair() {
     drive.power_on(0, to_client);
     to_client.frames.clear();
@@ -41,11 +43,13 @@ struct Pair {
       client.process(t, to_drive);
       for (const Frame& f : to_drive.frames) {
         ++frames;
+        trace.add(f);
         drive.on_frame(f, t, to_client);
       }
       to_drive.frames.clear();
       for (const Frame& f : to_client.frames) {
         ++frames;
+        trace.add(f);
         client.on_frame(f, t);
       }
       to_client.frames.clear();
@@ -243,4 +247,15 @@ TEST(SdoClient, GivenClientThatRepeatsTheToggleThenEmulatorAbortsWithToggleError
   CHECK_TRUE(a.kind == SdoFrameKind::kAbort);
   CHECK_EQUAL(co::abort_code::kToggleBit, a.value);
   CHECK_EQUAL(0x2000, a.index);
+}
+
+TEST(SdoClient, GivenSegmentedUploadAndDownloadThenTraceMatchesGolden) {
+  CHECK_TRUE(p.client.upload(1, 0x1008, 0, p.t));
+  p.run();
+  const char* text = "J2N6S200 shoulder lift";
+  CHECK_TRUE(p.client.download(1, 0x2000, 0, reinterpret_cast<const std::uint8_t*>(text), std::strlen(text), p.t));
+  p.run();
+  CHECK_EQUAL(20U, p.trace.lines.size());  // 27 bytes up, 22 down: 4 segments each, 10 frames each
+  const std::string diff = cantest::check_golden("sdo_segmented.log", p.trace.text());
+  CHECK_TEXT(diff.empty(), diff.c_str());
 }
