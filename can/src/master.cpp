@@ -619,21 +619,25 @@ void BusMaster::on_frame(const Frame& f, std::uint64_t now_us) noexcept {
   ++unknown_frames_;
 }
 
-void BusMaster::cycle(std::uint64_t now_us, FrameSink& out) noexcept {
+bool BusMaster::send_sync(std::uint64_t now_us, FrameSink& out) noexcept {
   now_us_ = now_us;
-  bool running = false;
+  if (!any_running()) {
+    return false;
+  }
+  if (!out.send(co::encode_sync())) {
+    ++send_failures_;
+    return false;
+  }
+  for (auto& d : drives_) {
+    d.note_sync(now_us);
+  }
+  return true;
+}
+
+void BusMaster::send_commands(std::uint64_t now_us, FrameSink& out) noexcept {
+  now_us_ = now_us;
   for (auto& d : drives_) {
     d.process(now_us, out);
-    running = running || d.phase() == DrivePhase::kRunning;
-  }
-  if (running) {
-    if (out.send(co::encode_sync())) {
-      for (auto& d : drives_) {
-        d.note_sync(now_us);
-      }
-    } else {
-      ++send_failures_;
-    }
   }
   if (!heartbeat_sent_ || now_us - last_heartbeat_us_ >= cfg_.master_heartbeat_ms * 1000ULL) {
     if (out.send(co::encode_heartbeat(cfg_.master_node, co::NmtState::kOperational))) {
@@ -643,6 +647,45 @@ void BusMaster::cycle(std::uint64_t now_us, FrameSink& out) noexcept {
       ++send_failures_;
     }
   }
+}
+
+void BusMaster::cycle(std::uint64_t now_us, FrameSink& out) noexcept {
+  // RPDOs first, then SYNC (the drives apply the RPDO at SYNC), then the heartbeat: the order of the
+  // golden traces.
+  now_us_ = now_us;
+  for (auto& d : drives_) {
+    d.process(now_us, out);
+  }
+  send_sync(now_us, out);
+  if (!heartbeat_sent_ || now_us - last_heartbeat_us_ >= cfg_.master_heartbeat_ms * 1000ULL) {
+    if (out.send(co::encode_heartbeat(cfg_.master_node, co::NmtState::kOperational))) {
+      heartbeat_sent_ = true;
+      last_heartbeat_us_ = now_us;
+    } else {
+      ++send_failures_;
+    }
+  }
+}
+
+bool BusMaster::any_running() const noexcept {
+  for (const auto& d : drives_) {
+    if (d.phase() == DrivePhase::kRunning) return true;
+  }
+  return false;
+}
+
+bool BusMaster::any_failed() const noexcept {
+  for (const auto& d : drives_) {
+    if (d.phase() == DrivePhase::kFailed) return true;
+  }
+  return false;
+}
+
+bool BusMaster::awaiting_feedback() const noexcept {
+  for (const auto& d : drives_) {
+    if (d.phase() == DrivePhase::kRunning && d.awaiting_reply()) return true;
+  }
+  return false;
 }
 
 bool BusMaster::read(hal::JointBusFeedback& out) noexcept {

@@ -26,7 +26,7 @@ void CanPort::handle(const can::Frame& f, std::uint64_t now_us) noexcept {
     return;
   }
   master_.on_frame(f, now_us);
-  if (f.id > can::co::kTpdo1Base && f.id <= can::co::kTpdo1Base + hal::kJoints) last_rx_us_ = now_us;
+  if (f.id > can::co::kTpdo1Base && f.id <= can::co::kTpdo1Base + 127) last_rx_us_ = now_us;  // any TPDO1
 }
 
 int CanPort::drain(std::uint64_t now_us) noexcept {
@@ -40,40 +40,15 @@ int CanPort::drain(std::uint64_t now_us) noexcept {
   return n;
 }
 
-bool CanPort::any_running() const noexcept {
-  for (int j = 0; j < hal::kJoints; ++j) {
-    if (master_.drive(j).phase() == can::DrivePhase::kRunning) return true;
-  }
-  return false;
-}
-
-bool CanPort::any_failed() const noexcept {
-  for (int j = 0; j < hal::kJoints; ++j) {
-    if (master_.drive(j).phase() == can::DrivePhase::kFailed) return true;
-  }
-  return false;
-}
-
-bool CanPort::awaiting() const noexcept {
-  for (int j = 0; j < hal::kJoints; ++j) {
-    const can::Cia402Drive& d = master_.drive(j);
-    if (d.phase() == can::DrivePhase::kRunning && d.awaiting_reply()) return true;
-  }
-  return false;
-}
-
 bool CanPort::send_sync(std::uint64_t now_us) noexcept {
-  if (!any_running()) return false;
   socket_.flush();
-  if (!sink_.send(can::co::encode_sync())) return false;
-  for (int j = 0; j < hal::kJoints; ++j) master_.drive(j).note_sync(now_us);
-  return true;
+  return master_.send_sync(now_us, sink_);
 }
 
 bool CanPort::collect(std::uint64_t deadline_us) noexcept {
   for (;;) {
     drain(monotonic_us());
-    if (!awaiting()) return true;
+    if (!master_.awaiting_feedback()) return true;
     const std::uint64_t now = monotonic_us();
     if (now >= deadline_us) return false;
     const std::uint64_t wait = deadline_us - now;
@@ -84,14 +59,7 @@ bool CanPort::collect(std::uint64_t deadline_us) noexcept {
 }
 
 void CanPort::send_commands(std::uint64_t now_us) noexcept {
-  for (int j = 0; j < hal::kJoints; ++j) master_.drive(j).process(now_us, sink_);
-  const std::uint64_t hb_us = static_cast<std::uint64_t>(master_.config().master_heartbeat_ms) * 1000U;
-  if (!heartbeat_sent_ || now_us - last_heartbeat_us_ >= hb_us) {
-    if (sink_.send(can::co::encode_heartbeat(master_.config().master_node, can::co::NmtState::kOperational))) {
-      heartbeat_sent_ = true;
-      last_heartbeat_us_ = now_us;
-    }
-  }
+  master_.send_commands(now_us, sink_);
   socket_.flush();
 }
 

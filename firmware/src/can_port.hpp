@@ -1,7 +1,9 @@
 #pragma once
-// ivpf-fw's binding of the CAN layer: the SocketCAN socket and the CiA 402 master, driven in the
-// cycle's order (SYNC, collect TPDOs up to a deadline, commands), with the bus health from the
-// controller's error frames. Everything here is allocation-free after open().
+// ivpf-fw's binding of the CAN layer: the SocketCAN socket and the CiA 402 master, driven through
+// the master's phases in the cycle's order (send_sync, frames in until the TPDOs are in or a
+// deadline, send_commands), with the bus health the master keeps from the controller's error
+// frames. The protocol work (SYNC, heartbeat, bring-up) is the master's only. Allocation-free
+// after open().
 #include <cstdint>
 
 #include "can/master.hpp"
@@ -19,7 +21,7 @@ class CanPort {
   void start(std::uint64_t now_us) noexcept { master_.start(now_us); }
   // Receives every queued frame (no waiting).
   int drain(std::uint64_t now_us) noexcept;
-  // SYNC, when a drive is running. Returns true when sent.
+  // The master's SYNC phase, when a drive is running. Returns true when sent.
   bool send_sync(std::uint64_t now_us) noexcept;
   // Receives until every running drive has answered the SYNC or deadline_us (CLOCK_MONOTONIC).
   // Returns true when all answered.
@@ -31,8 +33,8 @@ class CanPort {
   [[nodiscard]] const BusHealth& health() const noexcept { return health_; }
   [[nodiscard]] const can::SocketCounters& socket_counters() const noexcept { return socket_.counters(); }
   [[nodiscard]] std::uint64_t last_feedback_us() const noexcept { return last_rx_us_; }
-  [[nodiscard]] bool any_running() const noexcept;
-  [[nodiscard]] bool any_failed() const noexcept;
+  [[nodiscard]] bool any_running() const noexcept { return master_.any_running(); }
+  [[nodiscard]] bool any_failed() const noexcept { return master_.any_failed(); }
 
  private:
   class Sink final : public can::FrameSink {
@@ -47,14 +49,11 @@ class CanPort {
     can::Socket& s_;
   };
   void handle(const can::Frame& f, std::uint64_t now_us) noexcept;
-  [[nodiscard]] bool awaiting() const noexcept;
 
   can::Socket socket_;
   can::BusMaster master_;
   Sink sink_{socket_};
   BusHealth health_{};
-  std::uint64_t last_heartbeat_us_ = 0;
-  bool heartbeat_sent_ = false;
   std::uint64_t last_rx_us_ = 0;
 };
 

@@ -625,3 +625,34 @@ TEST(BusMaster, GivenAForeignSyncNmtOrMasterHeartbeatThenSecondMasterStopsEveryJ
   bus.on_frame(hb(0x05), 100);  // a drive's heartbeat is not a master's
   CHECK_FALSE(bus.bus_status().second_master);
 }
+
+TEST(BusMaster, GivenThePhaseApiThenSyncOnlyWhenRunningAndCommandsCarryRpdosAndHeartbeat) {
+  std::uint64_t t = 1000;
+  bus.start(t);
+  CHECK_FALSE(bus.send_sync(t, rec));  // nothing running: no SYNC
+  CHECK_EQUAL(0, rec.count(0x080));
+  bus.send_commands(t, rec);
+  CHECK_EQUAL(6, rec.count(0x000));
+  CHECK_EQUAL(1, rec.count(0x77F));
+  for (std::uint8_t n = 1; n <= 6; ++n) bus.on_frame(bootup(n), t + 1);
+  for (int i = 0; i < bus.drive(0).plan().count; ++i) {
+    rec.clear();
+    bus.send_commands(t += 4000, rec);
+    for (const Frame& f : rec.frames)
+      if (f.id > 0x600 && f.id <= 0x606) bus.on_frame(answer(f), t + 1);
+  }
+  bus.send_commands(t += 4000, rec);
+  for (std::uint8_t n = 1; n <= 6; ++n) bus.on_frame(hb(n), t + 1);
+  CHECK_TRUE(bus.any_running());
+  CHECK_FALSE(bus.any_failed());
+  rec.clear();
+  CHECK_TRUE(bus.send_sync(t += 4000, rec));
+  CHECK_EQUAL(1, static_cast<int>(rec.frames.size()));
+  CHECK_TRUE(bus.awaiting_feedback());
+  for (std::uint8_t n = 1; n <= 6; ++n) bus.on_frame(tpdo(n, hal::DriveState::kSwitchOnDisabled), t + 100);
+  CHECK_FALSE(bus.awaiting_feedback());
+  rec.clear();
+  bus.send_commands(t + 200, rec);
+  CHECK_EQUAL(6, static_cast<int>(rec.frames.size()));  // six RPDO1, heartbeat not yet due
+  CHECK_EQUAL(0x201U, rec.frames[0].id);
+}

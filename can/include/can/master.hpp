@@ -256,9 +256,19 @@ class BusMaster final : public hal::JointBus, public hal::ObstacleFeed {
   void on_frame(const Frame& f, std::uint64_t now_us) noexcept;
   void on_bus_event(BusEvent e, std::uint64_t now_us) noexcept;
   [[nodiscard]] const BusStatus& bus_status() const noexcept { return status_; }
-  // One cycle: each drive's process() (RPDOs), then SYNC when any drive runs, then the master's
-  // heartbeat when due.
+  // The cycle's phases (CANopenNode's CO_process_SYNC / _RPDO / _TPDO), over one injected sink:
+  //   send_sync      SYNC, when any drive runs; marks the TPDOs as due. Returns true when sent.
+  //   on_frame       every received frame, with its time (above)
+  //   send_commands  each drive's process() (bring-up steps, RPDO1 with the targets of write()),
+  //                  then the master's heartbeat when due
+  bool send_sync(std::uint64_t now_us, FrameSink& out) noexcept;
+  void send_commands(std::uint64_t now_us, FrameSink& out) noexcept;
+  // One cycle in the order of the tests and the in-memory runs: send_commands, then send_sync.
   void cycle(std::uint64_t now_us, FrameSink& out) noexcept;
+  [[nodiscard]] bool any_running() const noexcept;
+  [[nodiscard]] bool any_failed() const noexcept;
+  // True while a running drive still owes its TPDO for the last SYNC.
+  [[nodiscard]] bool awaiting_feedback() const noexcept;
 
   // hal::JointBus / hal::ObstacleFeed (feedback as of the last on_frame/cycle time).
   bool read(hal::JointBusFeedback& out) noexcept override;
