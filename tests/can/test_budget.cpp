@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "can/bus_load.hpp"
+#include "can/candump.hpp"
 #include "can/canopen.hpp"
 #include "can/mapping.hpp"
 
@@ -137,4 +138,221 @@ TEST(Dbc, EveryFrameOfTheBusIsDescribedWithItsLength) {
     std::snprintf(msg, sizeof msg, "frame 0x%03X (DLC %d) not in can/ivpf.dbc", static_cast<unsigned>(f.id), f.len);
     CHECK_TEXT(it != m.end() && it->second == f.len, msg);
   }
+}
+
+// ---- the worst single cycle: every heartbeat in the same cycle (issue 13) -------------------------
+
+namespace {
+// Bits on the wire in one cycle: the control frames, every node's heartbeat, and `boxes` obstacles.
+Bits one_cycle(int boxes) {
+  Bits b;
+  add_cycle(b, 1.0);
+  b.add(co::encode_heartbeat(0x7F, co::NmtState::kOperational), 1.0);
+  for (std::uint8_t n = 1; n <= 6; ++n) b.add(co::encode_heartbeat(n, co::NmtState::kOperational), 1.0);
+  if (boxes > 0) add_obstacles(b, boxes, 1.0);
+  return b;
+}
+}  // namespace
+
+TEST(BusBudget, GivenAllSevenHeartbeatsInOneCycleThen500HzOverrunsItsCycleAt1Mbit) {
+  const Bits b = one_cycle(0);
+  char msg[200];
+  std::snprintf(msg, sizeof msg, "worst 2 ms cycle (6 RPDO1 + SYNC + 6 TPDO1 + 7 heartbeats): %.0f us nominal, %.0f us worst",
+                b.nominal, b.worst);
+  UT_PRINT(msg);
+  DOUBLES_EQUAL(1668.0, b.nominal, 0.5);  // 1 bit = 1 us at 1 Mbit/s
+  DOUBLES_EQUAL(2010.0, b.worst, 0.5);
+  CHECK(b.worst > 2000.0);  // docs/can.md: at 500 Hz stagger the heartbeats or lengthen them
+}
+
+TEST(BusBudget, GivenAllHeartbeatsAndAFullSensorBurstInOneCycleThenTheBurstSpillsButControlFramesFit) {
+  const Bits all = one_cycle(8);
+  const Bits control = one_cycle(0);
+  char msg[200];
+  std::snprintf(msg, sizeof msg, "worst 4 ms cycle (+ 8 boxes of the sensor in one burst): %.0f us nominal, %.0f us worst",
+                all.nominal, all.worst);
+  UT_PRINT(msg);
+  DOUBLES_EQUAL(5315.0, all.nominal, 0.5);
+  DOUBLES_EQUAL(6445.0, all.worst, 0.5);
+  // The sensor's COB-IDs (0x4BF-0x4FF) lose arbitration to every control frame (0x080-0x206) and
+  // win it against the heartbeats (0x701-0x77F): the control frames go first and fit the 4 ms even
+  // in the worst case; the burst and the heartbeats behind it slip into the next cycle.
+  CHECK(control.worst < 4000.0);
+  CHECK(all.worst > 4000.0);
+}
+
+TEST(BusBudget, GivenTheVendorDefaultMappingThenTheSkippedConfigurationIsVisibleOnTheBus) {
+  // A master that skips the PDO configuration: per drive and SYNC the default event-driven TPDO1
+  // (statusword, 2 bytes) and TPDO2 (statusword + mode display, 3 bytes) when they change, and the
+  // master's 6-byte RPDO1 that the default 2-byte RPDO1 reports as too long (EMCY 0x8220, once).
+  Frame t1, t2;
+  t1.len = 2;
+  t2.len = 3;
+  Bits b;
+  for (int n = 0; n < 6; ++n) {
+    b.add(t1, 1.0);
+    b.add(t2, 1.0);
+  }
+  char msg[160];
+  std::snprintf(msg, sizeof msg, "default mapping, every drive changing at once: %.0f us nominal, %.0f us worst", b.nominal,
+                b.worst);
+  UT_PRINT(msg);
+  DOUBLES_EQUAL(6.0 * (63 + 71), b.nominal, 0.5);
+  DOUBLES_EQUAL(6.0 * (75 + 85), b.worst, 0.5);
+}
+
+// ---- the DBC decodes the golden frames to the codecs' values (issue 13) ---------------------------
+
+namespace {
+struct DbcSignal {
+  std::string name;
+  int mux = -1;  // -1 plain, -2 the multiplexor, else the multiplexor value that selects it
+  int start = 0, length = 0;
+  bool is_signed = false;
+  double factor = 1, offset = 0;
+};
+struct Dbc {
+  std::map<std::uint32_t, std::vector<DbcSignal>> signals;
+  std::map<std::string, std::map<long, std::string>> values;  // "id:signal" -> value -> text
+};
+
+// Enough of the DBC grammar for this file: BO_, SG_ (Intel byte order only), VAL_.
+Dbc read_dbc() {
+  Dbc d;
+  std::ifstream in(IVPF_DBC_PATH);
+  std::string line;
+  std::uint32_t id = 0;
+  while (std::getline(in, line)) {
+    if (line.rfind("BO_ ", 0) == 0) {
+      std::istringstream ss(line.substr(4));
+      ss >> id;
+    } else if (line.rfind(" SG_ ", 0) == 0) {
+      DbcSignal s;
+      std::istringstream ss(line.substr(5));
+      std::string tok;
+      ss >> s.name >> tok;
+      if (tok == "M") {
+        s.mux = -2;
+        ss >> tok;
+      } else if (tok.size() > 1 && tok[0] == 'm') {
+        s.mux = std::stoi(tok.substr(1));
+        ss >> tok;
+      }
+      ss >> tok;  // start|length@1+
+      std::sscanf(tok.c_str(), "%d|%d@1", &s.start, &s.length);
+      s.is_signed = tok.back() == '-';
+      ss >> tok;  // (factor,offset)
+      std::sscanf(tok.c_str(), "(%lf,%lf)", &s.factor, &s.offset);
+      d.signals[id].push_back(s);
+    } else if (line.rfind("VAL_ ", 0) == 0) {
+      std::istringstream ss(line.substr(5));
+      std::uint32_t vid = 0;
+      std::string sig;
+      ss >> vid >> sig;
+      long v = 0;
+      std::string text;
+      while (ss >> v) {
+        ss >> std::ws;
+        std::getline(ss, text, '"');
+        std::getline(ss, text, '"');
+        d.values[std::to_string(vid) + ":" + sig][v] = text;
+      }
+    }
+  }
+  return d;
+}
+
+double raw(const Frame& f, const DbcSignal& s) {
+  std::uint64_t v = 0;
+  for (int b = 0; b < s.length; ++b) {
+    const int bit = s.start + b;
+    if ((f.data[static_cast<std::size_t>(bit / 8)] >> (bit % 8)) & 1U) v |= std::uint64_t{1} << b;
+  }
+  if (s.is_signed && s.length < 64 && ((v >> (s.length - 1)) & 1U) != 0) {
+    return static_cast<double>(static_cast<std::int64_t>(v | (~std::uint64_t{0} << s.length)));
+  }
+  return static_cast<double>(v);
+}
+
+// The frame decoded through the DBC: signal name -> physical value (multiplexed signals only when
+// selected).
+std::map<std::string, double> decode(const Dbc& d, const Frame& f) {
+  std::map<std::string, double> out;
+  const auto it = d.signals.find(f.id);
+  if (it == d.signals.end()) return out;
+  long mux = -1;
+  for (const DbcSignal& s : it->second)
+    if (s.mux == -2) mux = static_cast<long>(raw(f, s));
+  for (const DbcSignal& s : it->second) {
+    if (s.mux >= 0 && s.mux != mux) continue;
+    out[s.name] = raw(f, s) * s.factor + s.offset;
+  }
+  return out;
+}
+
+std::vector<Frame> golden_frames(const char* name) {
+  std::vector<Frame> v;
+  std::ifstream in(std::string{IVPF_GOLDEN_DEFAULT_DIR} + "/" + name);
+  std::string line;
+  while (std::getline(in, line)) {
+    Frame f;
+    std::uint64_t t = 0;
+    if (parse_candump(line.c_str(), f, t)) v.push_back(f);
+  }
+  return v;
+}
+}  // namespace
+
+TEST(Dbc, GivenTheGoldenTracesThenTheDbcDecodesPdosSdosAndStatesAsTheCodecsDo) {
+  const Dbc d = read_dbc();
+  int tpdos = 0, rpdos = 0, sdos = 0, states = 0;
+  for (const char* file : {"enable_sequence.log", "sync_cycle.log", "drive_fault.log"}) {
+    const std::vector<Frame> frames = golden_frames(file);
+    CHECK(frames.size() > 10);
+    for (const Frame& f : frames) {
+      const auto sig = decode(d, f);
+      std::uint8_t node = 0;
+      const std::string n = std::to_string(f.id & 0x7FU);
+      map::Tpdo1 t{};
+      map::Rpdo1 r{};
+      co::Sdo s{};
+      if (map::decode_tpdo1(f, node, t) == co::Status::kOk) {
+        DOUBLES_EQUAL(t.statusword, sig.at("Statusword_N" + n), 0.0);
+        DOUBLES_EQUAL(t.position * map::kPositionUnitRad, sig.at("PositionActual_N" + n), 1e-12);
+        DOUBLES_EQUAL(t.velocity * map::kVelocity16UnitRadS, sig.at("VelocityActual_N" + n), 1e-12);
+        // The state bits through the value table, as the codec decodes them (bit 4 set: + 16).
+        const long st = static_cast<long>(sig.at("StatusState_N" + n)) & ~16L;
+        const auto& table = d.values.at(std::to_string(f.id) + ":StatusState_N" + n);
+        CHECK_TEXT(table.count(st & 0x6F) == 1 || table.count(st & 0x4F) == 1, ("state " + std::to_string(st)).c_str());
+        ++tpdos;
+      } else if (map::decode_rpdo1(f, node, r) == co::Status::kOk) {
+        DOUBLES_EQUAL(r.controlword, sig.at("Controlword_N" + n), 0.0);
+        DOUBLES_EQUAL(r.target_velocity * map::kVelocityUnitRadS, sig.at("TargetVelocity_N" + n), 1e-12);
+        CHECK_EQUAL(1U, d.values.at(std::to_string(f.id) + ":Controlword_N" + n).count(r.controlword));
+        ++rpdos;
+      } else if (co::decode_sdo_request(f, node, s) == co::Status::kOk ||
+                 co::decode_sdo_response(f, node, s) == co::Status::kOk) {
+        const bool rx = f.id >= co::kSdoRxBase;
+        const std::string dir = rx ? "_RX_N" : "_TX_N";
+        DOUBLES_EQUAL(s.index, sig.at("SdoIndex" + dir + n), 0.0);
+        DOUBLES_EQUAL(s.subindex, sig.at("SdoSubindex" + dir + n), 0.0);
+        const char* data = s.size == 1 ? "SdoData8" : s.size == 2 ? "SdoData16" : "SdoData32";
+        if (s.kind == co::SdoKind::kDownloadRequest || s.kind == co::SdoKind::kUploadResponse) {
+          DOUBLES_EQUAL(s.value, sig.at(data + dir + n), 0.0);
+        }
+        CHECK_EQUAL(1U, d.values.at(std::to_string(f.id) + ":SdoCommand" + dir + n).count(f.data[0]));
+        ++sdos;
+      } else if (f.id > co::kHeartbeatBase && f.id <= co::kHeartbeatBase + 6) {
+        CHECK_EQUAL(1U, d.values.at(std::to_string(f.id) + ":NmtState_N" + n).count(f.data[0]));
+        ++states;
+      }
+    }
+  }
+  char msg[160];
+  std::snprintf(msg, sizeof msg, "DBC = codecs on %d TPDO1, %d RPDO1, %d SDO, %d boot-up frames", tpdos, rpdos, sdos, states);
+  UT_PRINT(msg);
+  CHECK(tpdos > 30);
+  CHECK(rpdos > 30);
+  CHECK_EQUAL(6 * 35 * 2, sdos);
+  CHECK_EQUAL(6, states);
 }
