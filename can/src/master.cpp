@@ -313,7 +313,9 @@ std::uint16_t Cia402Drive::next_controlword() noexcept {
     }
     return cia402::cw::kDisableVoltage;
   }
-  fault_reset_pending_ = false;
+  if (tpdo_us_ != 0) {
+    fault_reset_pending_ = false;  // a reported state that is no Fault: the reset is done (or moot)
+  }
   switch (goal_) {
     case Goal::kEnabled: return cia402::next_enable_command(s);
     case Goal::kQuickStop: return cia402::cw::kQuickStop;

@@ -656,3 +656,25 @@ TEST(MasterWithEmulatedDrives, GivenBusOffRestartThenFullBringUpAgainMatchesGold
   const std::string diff = cantest::check_golden("bus_off_recovery.log", text);
   CHECK_TEXT(diff.empty(), diff.c_str());
 }
+
+TEST(MasterWithEmulatedDrives, GivenSilentMasterThenDrivesFaultAndGoPreOperationalAndRecoveryReBringsAllUp) {
+  enable_all(loop);
+  // The master stops cycling for 400 ms but keeps listening.
+  for (int i = 0; i < 100; ++i) {
+    loop.deliver();
+    loop.t += 4000;
+  }
+  for (int j = 0; j < 6; ++j) {
+    CHECK_EQUAL(co::emcy::kHeartbeat, loop.master.drive(j).last_emcy());
+    CHECK_TRUE(loop.master.drive(j).link_fault() == can::LinkFault::kPreOperational);
+    CHECK_TRUE(loop.bank.drive(j).state() == DriveState::kFault);
+  }
+  loop.master.request(hal::DriveRequest::kFaultReset);
+  int cycles = 0;
+  while (!loop.master.all_in(DriveState::kOperationEnabled) && cycles < 150) {
+    loop.cycle();
+    ++cycles;
+  }
+  CHECK_TRUE(loop.master.all_in(DriveState::kOperationEnabled));
+  CHECK_EQUAL(42, cycles);  // reset, 35 SDO transfers, NMT start, fault reset, the ladder
+}
