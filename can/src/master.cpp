@@ -602,7 +602,11 @@ void BusMaster::on_frame(const Frame& f, std::uint64_t now_us) noexcept {
     const bool sync = f.id == co::kSyncId;
     const bool nmt = f.id == co::kNmtId;
     const bool master_hb = f.id == co::kHeartbeatBase + cfg_.master_node;
-    if (sync || nmt || master_hb) {
+    bool rpdo = false;  // a second producer of one of our drives' RPDO1
+    for (const auto& d : drives_) {
+      rpdo = rpdo || f.id == co::kRpdo1Base + d.config().node;
+    }
+    if (sync || nmt || master_hb || rpdo) {
       if (!status_.second_master) {
         status_.second_master = true;
         status_.second_master_id = f.id;

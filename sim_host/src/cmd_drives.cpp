@@ -60,7 +60,7 @@ int run_drives(const DrivesOptions& o) {
     if (!parse_fault_spec(s, node, f)) {
       std::fprintf(stderr,
                    "ivpf-sim drives: bad --fault '%s' (NODE:KIND, NODE 0-6, KIND none|silent|fault|corrupt-pdo|"
-                   "freeze-position)\n",
+                   "freeze-position|pre-operational|stopped|local)\n",
                    s.c_str());
       return kExitUsage;
     }
@@ -146,7 +146,7 @@ void add_drives_command(CLI::App& app, int& exit_code) {
       "Fault injection with --fault or on stdin: `fault N KIND`, `clear N`, `quit`.");
   c->add_option("--can", o->can, "CAN interface")->capture_default_str();
   c->add_option("--fault", o->faults,
-                "NODE:KIND from the start (NODE 1-6, 0 = all; KIND none|silent|fault|corrupt-pdo|freeze-position)");
+                "NODE:KIND from the start (NODE 1-6, 0 = all; KIND none|silent|fault|corrupt-pdo|freeze-position|pre-operational|stopped|local)");
   c->add_option("--log", o->log, "Write a candump log of every frame sent and received");
   c->add_option("--duration", o->duration_s, "Stop after this many seconds (default: run until stopped)");
   c->add_flag("--no-stdin", o->no_stdin, "Do not read commands from stdin");

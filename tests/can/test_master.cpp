@@ -506,7 +506,7 @@ TEST(BusMaster, GivenSixDrivesRunningThenCycleIsRpdosThenSyncAndNoHeap) {
 }
 
 TEST(BusMaster, GivenUnknownFramesAndBadRequestsThenCounted) {
-  bus.on_frame(map::encode_rpdo1(9, {0, 0}), 1);
+  bus.on_frame(map::encode_rpdo1(9, {0, 0}), 1);  // not one of our drives' RPDO1
   bus.request(hal::DriveRequest::kEnable, 7);
   CHECK_EQUAL(1U, bus.unknown_frames());
   CHECK_EQUAL(2U, bus.error_count());
@@ -611,7 +611,8 @@ TEST(BusMaster, GivenBusOffThenRestartReRunsEveryBringUp) {
 }
 
 TEST(BusMaster, GivenAForeignSyncNmtOrMasterHeartbeatThenSecondMasterStopsEveryJoint) {
-  const Frame foreign[] = {co::encode_sync(), co::encode_nmt(co::NmtCommand::kStart, 0), hb(0x7F)};
+  const Frame foreign[] = {co::encode_sync(), co::encode_nmt(co::NmtCommand::kStart, 0), hb(0x7F),
+                           map::encode_rpdo1(4, {0x0F, 1000})};
   for (const Frame& f : foreign) {
     BusMaster m;
     hal::JointBusFeedback fb;
@@ -623,6 +624,7 @@ TEST(BusMaster, GivenAForeignSyncNmtOrMasterHeartbeatThenSecondMasterStopsEveryJ
   }
   hal::JointBusFeedback fb;
   bus.on_frame(hb(0x05), 100);  // a drive's heartbeat is not a master's
+  bus.on_frame(map::encode_rpdo1(9, {0x0F, 0}), 100);  // an RPDO1 of a node not ours
   CHECK_FALSE(bus.bus_status().second_master);
 }
 

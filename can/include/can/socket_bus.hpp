@@ -10,8 +10,9 @@
 
 namespace can {
 
-// The filters the master needs: NMT/SYNC/EMCY (0x080-0x0FF), TPDO1, SDO responses, heartbeats,
-// and the obstacle sensor's frames.
+// The filters the master needs: SYNC/EMCY (0x080-0x0FF), TPDO1, SDO responses, heartbeats, the
+// obstacle sensor's frames, and what only another master would send (NMT, RPDO1: a socket never
+// receives its own frames).
 SocketOptions master_socket_options() noexcept;
 
 class SocketBus final : public hal::JointBus, public hal::ObstacleFeed {
