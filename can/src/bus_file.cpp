@@ -64,6 +64,18 @@ struct Reader {
     if (k == "quick_stop_option") return get<std::int16_t>(v, key, -32768, 32767, d.quick_stop_option);
     if (k == "abort_connection_option") return get<std::int16_t>(v, key, -32768, 32767, d.abort_connection_option);
     if (k == "error_behaviour") return get<std::uint8_t>(v, key, 0, 2, d.error_behaviour);
+    if (k == "position_unit" || k == "velocity_unit" || k == "velocity_actual_unit") {
+      double u = 0.0;
+      try {
+        u = v.as<double>();
+      } catch (const YAML::Exception&) {
+        return fail(key, "not a number");
+      }
+      if (!(u > 0.0 && u < 1.0)) return fail(key, "rad (per second) per increment, in (0, 1)");
+      (k == "position_unit" ? d.position_unit_rad : k == "velocity_unit" ? d.velocity_unit_rad_s
+                                                                         : d.velocity16_unit_rad_s) = u;
+      return true;
+    }
     return fail(key, "unknown key");
   }
 };

@@ -265,8 +265,8 @@ hal::DriveState Cia402Drive::state() const noexcept {
 
 hal::JointFeedback Cia402Drive::feedback(std::uint64_t now_us) const noexcept {
   hal::JointFeedback fb;
-  fb.position_rad = static_cast<double>(position_) * map::kPositionUnitRad;
-  fb.velocity_rad_s = static_cast<double>(velocity_) * map::kVelocity16UnitRadS;
+  fb.position_rad = static_cast<double>(position_) * cfg_.position_unit_rad;
+  fb.velocity_rad_s = static_cast<double>(velocity_) * cfg_.velocity16_unit_rad_s;
   fb.state = state();
   fb.statusword = statusword_;
   fb.last_emcy = last_emcy_;
@@ -278,7 +278,7 @@ hal::JointFeedback Cia402Drive::feedback(std::uint64_t now_us) const noexcept {
 
 void Cia402Drive::set_target_velocity(double rad_s) noexcept {
   bool ok = true;
-  target_ = map::to_i32(rad_s, map::kVelocityUnitRadS, ok);
+  target_ = map::to_i32(rad_s, cfg_.velocity_unit_rad_s, ok);
   if (!std::isfinite(rad_s)) {
     target_ = 0;
   }

@@ -92,6 +92,21 @@ TEST(BusFile, GivenOverridesThenTheyReachTheDrive) {
   CHECK_EQUAL(2, bus.bus.drives[3].quick_stop_option);
 }
 
+TEST(BusFile, GivenUnitsOfADriveThenTheyReachItsConfiguration) {
+  can::BusFile bus;
+  std::string err;
+  // A drive counting 2^20 increments per revolution: 2 pi / 2^20 rad per increment.
+  const std::string p = tmp.write("bus.yml", bus_yaml("", "{node_id: 1, position_unit: 5.992112452678286e-06, "
+                                                          "velocity_unit: 1e-5, velocity_actual_unit: 1e-3}"));
+  CHECK_TEXT(can::load_bus_file(p, bus, err), err.c_str());
+  DOUBLES_EQUAL(5.992112452678286e-06, bus.bus.drives[0].position_unit_rad, 0.0);
+  DOUBLES_EQUAL(1e-5, bus.bus.drives[0].velocity_unit_rad_s, 0.0);
+  DOUBLES_EQUAL(1e-3, bus.bus.drives[0].velocity16_unit_rad_s, 0.0);
+  DOUBLES_EQUAL(1e-6, bus.bus.drives[1].position_unit_rad, 0.0);  // the default
+  CHECK_FALSE(can::load_bus_file(tmp.write("b2.yml", bus_yaml("  velocity_unit: 0\n")), bus, err));
+  CHECK_TEXT(err.find("defaults.velocity_unit: rad (per second) per increment") != std::string::npos, err.c_str());
+}
+
 TEST(BusFile, GivenMistakesThenErrorsNameFileAndKey) {
   // yaml-cpp keeps node memory across these failed loads that CppUTest's per-test leak count sees
   // (not found in bus_file.cpp itself): this test runs without the new/delete overloads.

@@ -658,3 +658,20 @@ TEST(BusMaster, GivenThePhaseApiThenSyncOnlyWhenRunningAndCommandsCarryRpdosAndH
   CHECK_EQUAL(6, static_cast<int>(rec.frames.size()));  // six RPDO1, heartbeat not yet due
   CHECK_EQUAL(0x201U, rec.frames[0].id);
 }
+
+TEST(DriveMaster, GivenConfiguredUnitsThenFeedbackAndTargetsAreScaledWithThem) {
+  DriveConfig c;
+  c.position_unit_rad = 2.0 * M_PI / 1048576.0;  // 2^20 increments per turn
+  c.velocity_unit_rad_s = 1e-5;
+  c.velocity16_unit_rad_s = 1e-3;
+  Cia402Drive u{c};
+  std::uint64_t t = bring_up(u, rec);
+  u.request(hal::DriveRequest::kEnable);
+  u.set_target_velocity(0.5);
+  u.on_frame(tpdo(1, hal::DriveState::kOperationEnabled, 1 << 19, 300), t += 100);
+  DOUBLES_EQUAL(M_PI, u.feedback(t).position_rad, 1e-12);  // half a turn
+  DOUBLES_EQUAL(0.3, u.feedback(t).velocity_rad_s, 1e-12);
+  rec.clear();
+  u.process(t += 1000, rec);
+  CHECK_EQUAL(50000, get_i32(*rec.last(0x201), 2));  // 0.5 rad/s in 10 urad/s increments
+}

@@ -37,6 +37,10 @@ struct DriveConfig {
   std::int16_t quick_stop_option = 2;           // 0x605A: 2 = quick-stop ramp, then switch on disabled
   std::int16_t abort_connection_option = 1;     // 0x6007: 1 = fault on a lost connection
   std::uint8_t error_behaviour = 0;             // 0x1029:1: 0 = pre-operational on a communication error
+  // Units of the drive's objects, as its EDS/configuration says (the factor group is not written):
+  double position_unit_rad = 1e-6;              // 0x6064 per increment
+  double velocity_unit_rad_s = 1e-6;            // 0x60FF per increment
+  double velocity16_unit_rad_s = 1e-4;          // 0x2100 per increment
 };
 
 // One step of the configuration a master performs over SDO before NMT start (CiA 301 / 402).
