@@ -89,17 +89,38 @@ Status decode_emcy(const Frame& f, Emcy& out) noexcept;
 
 // --- SDO expedited -----------------------------------------------------------------------------
 namespace abort_code {
+// CiA 301 SDO abort codes (table 22 of CiA 301 v4.2).
+inline constexpr std::uint32_t kToggleBit = 0x05030000;
 inline constexpr std::uint32_t kTimeout = 0x05040000;
 inline constexpr std::uint32_t kBadCommand = 0x05040001;
+inline constexpr std::uint32_t kBlockSize = 0x05040002;
+inline constexpr std::uint32_t kSequence = 0x05040003;
+inline constexpr std::uint32_t kCrc = 0x05040004;
+inline constexpr std::uint32_t kOutOfMemory = 0x05040005;
 inline constexpr std::uint32_t kUnsupportedAccess = 0x06010000;
 inline constexpr std::uint32_t kWriteOnly = 0x06010001;
 inline constexpr std::uint32_t kReadOnly = 0x06010002;
 inline constexpr std::uint32_t kNoObject = 0x06020000;
+inline constexpr std::uint32_t kNotMappable = 0x06040041;
+inline constexpr std::uint32_t kPdoTooLong = 0x06040042;
+inline constexpr std::uint32_t kParameterIncompatible = 0x06040043;
+inline constexpr std::uint32_t kInternalIncompatible = 0x06040047;
+inline constexpr std::uint32_t kHardware = 0x06060000;
 inline constexpr std::uint32_t kLengthMismatch = 0x06070010;
+inline constexpr std::uint32_t kTooLong = 0x06070012;
+inline constexpr std::uint32_t kTooShort = 0x06070013;
 inline constexpr std::uint32_t kNoSubindex = 0x06090011;
 inline constexpr std::uint32_t kValueRange = 0x06090030;
+inline constexpr std::uint32_t kValueTooHigh = 0x06090031;
+inline constexpr std::uint32_t kValueTooLow = 0x06090032;
+inline constexpr std::uint32_t kMaxBelowMin = 0x06090036;
+inline constexpr std::uint32_t kResource = 0x060A0023;
 inline constexpr std::uint32_t kGeneral = 0x08000000;
+inline constexpr std::uint32_t kCannotStore = 0x08000020;
+inline constexpr std::uint32_t kLocalControl = 0x08000021;
 inline constexpr std::uint32_t kDeviceState = 0x08000022;
+inline constexpr std::uint32_t kNoDictionary = 0x08000023;
+inline constexpr std::uint32_t kNoData = 0x08000024;
 }  // namespace abort_code
 const char* abort_text(std::uint32_t code) noexcept;
 
@@ -123,5 +144,40 @@ Frame encode_sdo_response(std::uint8_t node, const Sdo& s) noexcept;
 // Decode a frame on 0x600+node (client->server) or 0x580+node (server->client); `node` gets the id.
 Status decode_sdo_request(const Frame& f, std::uint8_t& node, Sdo& out) noexcept;
 Status decode_sdo_response(const Frame& f, std::uint8_t& node, Sdo& out) noexcept;
+
+}  // namespace can::co
+
+namespace can::co {
+
+// --- SDO frames of every kind, segmented transfer included (CiA 301 7.2.4.3) -------------------
+// The expedited helpers above cover the configuration's fast path; these cover the rest: initiate
+// with size indicated (e = 0, s = 1), download and upload segments with their toggle bit.
+enum class SdoFrameKind : std::uint8_t {
+  kInitDownload,          // client: initiate download (expedited or with size)
+  kInitDownloadResponse,  // server
+  kInitUpload,            // client
+  kInitUploadResponse,    // server: expedited data or the size of a segmented upload
+  kDownloadSegment,       // client: up to 7 bytes, toggle, last
+  kDownloadSegmentResponse,  // server: toggle
+  kUploadSegmentRequest,  // client: toggle
+  kUploadSegment,         // server: up to 7 bytes, toggle, last
+  kAbort,                 // either way
+};
+struct SdoFrame {
+  SdoFrameKind kind = SdoFrameKind::kAbort;
+  std::uint8_t node = 0;
+  std::uint16_t index = 0;       // initiate frames and aborts
+  std::uint8_t subindex = 0;
+  bool expedited = false;        // initiate: data in bytes 4..7
+  bool size_indicated = false;
+  std::uint32_t value = 0;       // expedited data, indicated size, or abort code
+  bool toggle = false;           // segments
+  bool last = false;             // segments: c bit
+  std::uint8_t len = 0;          // expedited data bytes (1..4, 0 = not indicated) or segment bytes (0..7)
+  std::array<std::uint8_t, 7> data{};  // segment payload
+};
+// from_server: the frame is on 0x580+node (server -> client), else on 0x600+node.
+Frame encode_sdo_frame(const SdoFrame& s, bool from_server) noexcept;
+Status decode_sdo_frame(const Frame& f, bool from_server, SdoFrame& out) noexcept;
 
 }  // namespace can::co
