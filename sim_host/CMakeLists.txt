@@ -40,3 +40,4 @@ target_link_libraries(sim_core PUBLIC ivpf::ivpf sim_plant nlohmann_json::nlohma
                       PRIVATE firmware_core yaml-cpp ${OMPL_LIBRARIES})
 ivpf_strict(sim_core)
 include(${CMAKE_CURRENT_SOURCE_DIR}/experiments.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/replay.cmake)

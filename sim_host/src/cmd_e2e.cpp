@@ -207,8 +207,10 @@ int run_sensor(const std::string& path, const std::string& ifname, double rate, 
       int count = 0;
       for (const auto& o : s.obstacles) {
         can::Frame frames[4];
-        hal::Obstacle h = to_sensor(o, t);
-        for (double& v : h.velocity_m_s) v /= scale;  // per wall second (the firmware scales back)
+        // Velocities in scene time (m per scene second), as the controller uses them: the
+        // firmware's tracker extrapolates over wall-clock ages divided by time_scale. (Dividing
+        // them by the scale here made the firmware see movers time_scale times slower.)
+        const hal::Obstacle h = to_sensor(o, t);
         const int n = can::map::encode_obstacle(count, seq, h, frames);
         if (n == 0) continue;
         for (int k = 0; k < n; ++k) sink.send(frames[k]);
@@ -361,6 +363,16 @@ std::string write_config(const Scenario& s, const E2eOptions& o, const std::stri
   }
   y << "  tolerance: " << num(s.tolerance) << "\n";
   y << "ivpf:\n" << firmware::ivpf_parameters_yaml(s.params, "  ");
+  y << "safety:\n";
+  for (const char* const* n = ivpf::safety_parameter_names(); *n != nullptr; ++n) {
+    double v = 0.0;
+    ivpf::get_safety_parameter(s.safety, *n, v);
+    if (std::string(*n) == "enabled") {
+      y << "  enabled: " << (v != 0.0 ? "true" : "false") << "\n";
+    } else {
+      y << "  " << *n << ": " << num(v) << "\n";
+    }
+  }
   y << "watchdog:\n  overrun_max_gap_periods: " << num(o.overrun_gap_periods)
     << "\n  overrun_fault_cycles: " << o.overrun_fault_cycles << "\n  startup_timeout_s: 10\n";
   y << "telemetry:\n  csv: " << dir << "/telemetry.csv\n";

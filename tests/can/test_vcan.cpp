@@ -178,6 +178,10 @@ TEST(Vcan, GivenSixDrivesWhenBroughtUpThenEnableSequenceAndSyncCycleMatchGoldenT
   rig.bring_up();
   std::string diff = cantest::check_golden("enable_sequence.log", rig.take_trace());
   CHECK_TEXT(diff.empty(), diff.c_str());
+  // Comparing the 490-line start-up took wall time: one cycle at rest makes the feedback fresh again
+  // (its frames equal the golden cycle's but for the targets, and are not compared).
+  rig.cycle();
+  rig.take_trace();
   hal::JointCommand cmd;
   cmd.velocity_rad_s = {0.1, -0.1, 0.2, -0.2, 0.3, -0.3};
   rig.master.write(cmd);
@@ -271,9 +275,16 @@ TEST(Vcan, GivenSilentMasterThenDrivesSendHeartbeatEmcyAndFault) {
   }
   rig.bus->poll(0);
   for (int j = 0; j < 6; ++j) CHECK_EQUAL(co::emcy::kHeartbeat, rig.master.drive(j).last_emcy());
-  CHECK_TRUE(rig.cycle_until([&] { return rig.master.all_in(DriveState::kFault); }, 150));
+  // The master wrote 0x6007 = 1 (fault) and 0x1029:1 = 0 (pre-operational): each drive faults and
+  // announces pre-operational, so the master marks it lost with that cause.
+  for (int j = 0; j < 6; ++j) {
+    CHECK_TRUE(rig.master.drive(j).link_fault() == can::LinkFault::kPreOperational);
+    CHECK_TRUE(rig.master.drive(j).state() == DriveState::kLost);
+  }
+  // The explicit recovery is a new bring-up: reset communication, configuration, start, fault reset.
   rig.master.request(hal::DriveRequest::kFaultReset);
-  CHECK_TRUE(rig.cycle_until([&] { return rig.master.all_in(DriveState::kOperationEnabled); }, 50));
+  CHECK_TRUE(rig.cycle_until([&] { return rig.master.all_in(DriveState::kOperationEnabled); }, 150));
+  for (int j = 0; j < 6; ++j) CHECK_EQUAL(2U, rig.master.drive(j).counters().bring_ups);
 }
 
 TEST(Vcan, GivenJointDrivenIntoItsLimitThenEmcyAndFault) {
