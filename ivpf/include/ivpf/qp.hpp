@@ -64,7 +64,7 @@ struct Result {
   Status status = Status::kInvalidInput;
   int iterations = 0;    // steps taken (each adds or drops one constraint)
   int active_count = 0;  // <= kN: the active constraints are linearly independent
-  std::array<int, kN> active{};                  // indices of the active constraints
+  std::array<int, kN> active{};                  // indices of the active constraints, -1 past active_count
   std::array<double, kMaxConstraints> lambda{};  // multipliers, >= 0, 0 for inactive
   double objective = 0.0;                        // 1/2 x^T G x + a^T x at x
   int violated = -1;                             // kInfeasible: the constraint that could not be added
