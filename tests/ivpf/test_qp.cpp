@@ -321,6 +321,23 @@ TEST(QpKkt, WhenTheUnconstrainedOptimumIsFeasibleItIsTheAnswer) {
   CHECK(worst <= 1e-12);
 }
 
+TEST(QpKkt, NoRowsGiveTheUnconstrainedMinimiser) {
+  Gen g(1);
+  qp::Problem p;
+  p.G = g.spd(1e6);
+  p.a = g.vec(5.0);
+  qp::Workspace w;
+  qp::Result r;
+  r.lambda.fill(3.0);  // stale values from an earlier solve are cleared
+  CHECK(qp::solve(p, w, r) == qp::Status::kOptimal);
+  const Vec x0 = -p.G.llt().solve(p.a);
+  CHECK((r.x - x0).norm() <= 1e-9 * (1.0 + x0.norm()));
+  CHECK_EQUAL(0, r.iterations);
+  CHECK_EQUAL(0, r.active_count);
+  DOUBLES_EQUAL(0.0, r.lambda[0], 0.0);
+  DOUBLES_EQUAL(0.5 * p.a.dot(x0), r.objective, 1e-9 * (1.0 + std::abs(r.objective)));
+}
+
 TEST_GROUP(QpBruteForce){};
 
 TEST(QpBruteForce, EveryActiveSetEnumeratedAgreesWithTheSolver) {
