@@ -242,7 +242,7 @@ SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model
     return std::pair<double, int>{s, arg};
   };
 
-  bool with_accel = sp.joint_accel > 0.0 && accel_fits;
+  const bool with_accel = sp.joint_accel > 0.0 && accel_fits;
   add_boxes(with_accel);
   bool inside = true;
   for (int i = 0; i < problem_.m; ++i) {
@@ -263,7 +263,6 @@ SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model
   // infeasible with them).
   r.outcome = with_accel || !(sp.joint_accel > 0.0) ? SafetyOutcome::kProjected : SafetyOutcome::kAccelRelaxed;
   if (st == qp::Status::kInfeasible && with_accel) {
-    with_accel = false;
     add_boxes(false);
     st = qp::solve(problem_, work_, result_, sp.max_iterations);
     r.outcome = SafetyOutcome::kAccelRelaxed;

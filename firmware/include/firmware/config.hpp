@@ -54,13 +54,13 @@ struct Config {
   // moves as at time_scale 1 in "scenario time". The arm itself always runs at 1.
   double time_scale = 1.0;
   bool rt = false;
+  bool exit_on_arrival = false;   // leave the loop settle_s after d0 < tolerance
+  bool has_target = false;
   int rt_priority = 80;
   double collect_fraction = 0.6;  // in-cycle deadline for feedback, fraction of the period
   double duration_s = 0.0;        // 0: run until stopped
-  bool exit_on_arrival = false;   // leave the loop settle_s after d0 < tolerance
   double tolerance = 0.01;        // m
   double settle_s = 0.0;
-  bool has_target = false;
   ivpf::Target target;
   kinematics::HandModel hand = kinematics::HandModel::kFine;
   ivpf::Parameters params = ivpf::tuned();

@@ -24,7 +24,6 @@
 namespace ivpf {
 
 struct SafetyParameters {
-  bool enabled = true;
   double influence_distance = 0.15;  // d_in [m]: pairs closer than this are constrained
   double stopping_distance = 0.005;  // d_s [m]: where the allowed approach speed reaches zero
   double gain = 0.30;                // xi [m/s]: approach speed allowed at d_in
@@ -38,6 +37,7 @@ struct SafetyParameters {
   double angular_length = 0.10;      // l [m] in W
   double joint_weight = 0.01;        // mu [m^2] in W
   int max_iterations = 256;          // QP iteration bound
+  bool enabled = true;               // (last: the struct packs without padding holes)
 };
 
 // The one table of the safety layer's parameter names (as config and scenario files spell them,
