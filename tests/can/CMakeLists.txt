@@ -36,7 +36,11 @@ endif()
 add_executable(candump_to_pcap candump_to_pcap.cpp)
 target_link_libraries(candump_to_pcap PRIVATE ivpf::can_protocol)
 ivpf_strict(candump_to_pcap)
-add_test(NAME can_golden_tshark
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tshark_golden.sh $<TARGET_FILE:candump_to_pcap>
-          ${CMAKE_CURRENT_SOURCE_DIR}/golden ${CMAKE_CURRENT_BINARY_DIR}/tshark)
-set_tests_properties(can_golden_tshark PROPERTIES LABELS "unit;can" TIMEOUT 120)
+# The host's tshark reads the traces; in a cross build the converter is a target binary, so the
+# check runs in the host builds only (the traces and the converter's code are the same).
+if(NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME can_golden_tshark
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tshark_golden.sh $<TARGET_FILE:candump_to_pcap>
+            ${CMAKE_CURRENT_SOURCE_DIR}/golden ${CMAKE_CURRENT_BINARY_DIR}/tshark)
+  set_tests_properties(can_golden_tshark PROPERTIES LABELS "unit;can" TIMEOUT 120)
+endif()
