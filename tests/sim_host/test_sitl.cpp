@@ -31,6 +31,35 @@ sim::Metrics simulate(const sim::Scenario& s, sim::Layers layers, sim::Planner p
 
 }  // namespace
 
+// Defined first so that it runs last (CppUTest runs tests in reverse order): yaml-cpp's first
+// use in a process allocates statics that the per-test leak check would count.
+TEST_GROUP(ScenarioSafetySection){};
+
+TEST(ScenarioSafetySection, BadSafetyParametersAreAnErrorNamingTheField) {
+  sim::Scenario s;
+  std::string err;
+  const char* text = R"(name: t
+robot:
+  start_deg: [275, 167.5, 57, 240, 82.5, 75]
+target:
+  position: [0.45, 0.0, 0.4]
+safety:
+  gian: 0.2
+)";
+  CHECK_FALSE(sim::parse_scenario(text, "x.yaml", s, err));
+  STRCMP_CONTAINS("safety.gian", err.c_str());
+  const char* bad = R"(name: t
+robot:
+  start_deg: [275, 167.5, 57, 240, 82.5, 75]
+target:
+  position: [0.45, 0.0, 0.4]
+safety:
+  stopping_distance: 0.5
+)";
+  CHECK_FALSE(sim::parse_scenario(bad, "x.yaml", s, err));
+  STRCMP_CONTAINS("stopping_distance", err.c_str());
+}
+
 TEST_GROUP(ContactAccounting){};
 
 TEST(ContactAccounting, GivenTheFieldAloneDrivesIntoAWall_ThenOneStaticContactApproachingFast) {
@@ -129,27 +158,17 @@ TEST(SoftwareInTheLoop, ASlowSensorStillKeepsTheArmClear) {
   CHECK(m.min_distance_m > 0.0);
 }
 
-TEST(SoftwareInTheLoop, BadSafetyParametersInAScenarioAreAnErrorNamingTheField) {
-  sim::Scenario s;
-  std::string err;
-  const char* text = R"(name: t
-robot:
-  start_deg: [275, 167.5, 57, 240, 82.5, 75]
-target:
-  position: [0.45, 0.0, 0.4]
-safety:
-  gian: 0.2
-)";
-  CHECK_FALSE(sim::parse_scenario(text, "x.yaml", s, err));
-  STRCMP_CONTAINS("safety.gian", err.c_str());
-  const char* bad = R"(name: t
-robot:
-  start_deg: [275, 167.5, 57, 240, 82.5, 75]
-target:
-  position: [0.45, 0.0, 0.4]
-safety:
-  stopping_distance: 0.5
-)";
-  CHECK_FALSE(sim::parse_scenario(bad, "x.yaml", s, err));
-  STRCMP_CONTAINS("stopping_distance", err.c_str());
+
+// Defined last, so it runs first (CppUTest runs tests in reverse order): the process's first
+// yaml-cpp parse allocates statics that live until exit, which the per-test leak check would
+// blame on whichever test parsed first.
+TEST_GROUP(ScenarioFirstLoad){};
+
+TEST(ScenarioFirstLoad, TheRegressionScenesLoad) {
+  IGNORE_ALL_LEAKS_IN_TEST();
+  const sim::Scenario wall = load("regressions/wall_tangent_contact");
+  LONGS_EQUAL(2, static_cast<long>(wall.obstacles.size()));
+  const sim::Scenario thrown = load("regressions/sphere_at_stopped_arm");
+  LONGS_EQUAL(1, static_cast<long>(thrown.obstacles.size()));
+  CHECK(thrown.params.max_joint_speed < 1e-5);
 }
