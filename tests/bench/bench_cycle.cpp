@@ -186,13 +186,11 @@ BENCHMARK(BM_ControlCycle)
     ->Args({0, 0})
     ->Args({1, 0})
     ->Repetitions(9)
-    ->ReportAggregatesOnly(false)
-    ->DisplayAggregatesOnly(true);
+    ->ReportAggregatesOnly(true);
 
 struct Spread {
   double median = 0.0;
-  double min = 1e300;
-  double max = 0.0;
+  double cv = 0.0;  // coefficient of variation over the repetitions (stddev / mean)
 };
 
 class Collect : public benchmark::ConsoleReporter {
@@ -205,9 +203,7 @@ class Collect : public benchmark::ConsoleReporter {
       Spread& s = ns[name];
       if (r.run_type == Run::RT_Aggregate) {
         if (r.aggregate_name == "median") s.median = r.GetAdjustedCPUTime();
-      } else {
-        s.min = std::min(s.min, r.GetAdjustedCPUTime());
-        s.max = std::max(s.max, r.GetAdjustedCPUTime());
+        if (r.aggregate_name == "cv") s.cv = r.cpu_accumulated_time;  // a ratio, stored raw
       }
     }
     ConsoleReporter::ReportRuns(runs);
@@ -223,14 +219,10 @@ int main(int argc, char** argv) {
   const auto get = [&](const std::string& n) { return rep.ns.count(n) != 0 ? rep.ns[n] : Spread{}; };
   const auto us = [](const Spread& s) {
     char buf[96];
-    if (s.min > s.max) {
-      std::snprintf(buf, sizeof buf, "%.2f us", s.median / 1e3);
-    } else {
-      std::snprintf(buf, sizeof buf, "%.2f us [%.2f..%.2f]", s.median / 1e3, s.min / 1e3, s.max / 1e3);
-    }
+    std::snprintf(buf, sizeof buf, "%.2f us (cv %.0f %%)", s.median / 1e3, 100.0 * s.cv);
     return std::string(buf);
   };
-  std::printf("\nFirmware control cycle, 8 link bodies x 16 obstacles, median CPU time [min..max of 9 repetitions]:\n");
+  std::printf("\nFirmware control cycle, 8 link bodies x 16 obstacles, median CPU time of 9 repetitions (cv: their spread):\n");
   for (int crowded = 0; crowded < 2; ++crowded) {
     const std::string a = crowded != 0 ? "1" : "0";
     const Spread full = get("BM_ControlCycle/" + a + "/1");
