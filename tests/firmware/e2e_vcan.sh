@@ -12,10 +12,15 @@ scenarios=${IVPF_E2E_SCENARIOS:-$here}
 # arrival, time and clearances of the whole run against the in-process run of the same cycle.
 if [ -n "${IVPF_E2E_BIN:-}" ]; then scale=${IVPF_E2E_TIME_SCALE:-1}; else scale=${IVPF_E2E_TIME_SCALE:-10}; fi
 duration=${IVPF_E2E_DURATION:-0}
+# The overrun watchdog in the VM: TCG on a shared host stalls the guest for up to ~300 ms (7
+# periods) when the host is loaded, which is the emulation, not the program; the watchdog's own
+# behaviour is tested in test_firmware_cycle. Natively the firmware's defaults (4 periods, 3 in a row).
+if [ -n "${IVPF_E2E_BIN:-}" ]; then gap=${IVPF_E2E_GAP_PERIODS:-4}; overruns=3; else gap=${IVPF_E2E_GAP_PERIODS:-12}; overruns=6; fi
 rc=0
 for s in ${IVPF_E2E_LIST:-paper_static_1 paper_dynamic_2}; do
   echo "e2e_vcan: $s"
-  "$bin/ivpf-sim" e2e "$scenarios/$s.yaml" --can vcan0 --fw "$bin/ivpf-fw" --compare --time-scale "$scale" --duration "$duration" || rc=1
+  "$bin/ivpf-sim" e2e "$scenarios/$s.yaml" --can vcan0 --fw "$bin/ivpf-fw" --compare --time-scale "$scale" --duration "$duration" \
+    --overrun-gap-periods "$gap" --overrun-fault-cycles "$overruns" || rc=1
 done
 echo "e2e_vcan: exit status $rc"
 exit $rc
