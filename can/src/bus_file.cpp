@@ -156,7 +156,13 @@ bool load_bus_file(const std::string& path, BusFile& out, std::string& error) {
     d.master_node = bus.master_node;
     d.cycle_us = bus.cycle_us;
     bus.drives[static_cast<std::size_t>(j)] = d;
-    out.eds[static_cast<std::size_t>(j)] = dcf[0] == '/' ? dcf : dcf_path + "/" + dcf;
+    std::string file = dcf;
+    if (dcf[0] != '/') {
+      file = dcf_path;
+      file += '/';
+      file += dcf;
+    }
+    out.eds[static_cast<std::size_t>(j)] = file;
     seen[static_cast<std::size_t>(j)] = true;
   }
   for (int j = 0; j < hal::kJoints; ++j) {
@@ -169,7 +175,12 @@ bool load_bus_file(const std::string& path, BusFile& out, std::string& error) {
     const ConfigPlan plan = make_config_plan(bus.drives[static_cast<std::size_t>(j)]);
     if (!plan.ok) return r.fail("master.sync_period", "no 0x60C2 interpolation period for it");
     if (!eds::check_plan(dict, plan, error)) {
-      error = path + ": nodes.joint_" + std::to_string(j + 1) + ": " + error;
+      std::string prefixed = path;
+      prefixed += ": nodes.joint_";
+      prefixed += std::to_string(j + 1);
+      prefixed += ": ";
+      prefixed += error;
+      error = prefixed;
       return false;
     }
   }

@@ -22,7 +22,8 @@ const char* to_string(Access a) noexcept {
   return "?";
 }
 
-int type_size(std::uint16_t t) noexcept {
+int type_size(std::uint16_t data_type) noexcept {
+  const std::uint16_t t = data_type;
   switch (t) {
     case 0x0001: case 0x0002: case 0x0005: return 1;  // BOOLEAN, INTEGER8, UNSIGNED8
     case 0x0003: case 0x0006: return 2;               // INTEGER16, UNSIGNED16
@@ -146,7 +147,9 @@ bool load(const std::string& path, Dictionary& out, std::string& error) {
     error = path + ":" + std::to_string(rc) + ": not an INI file (inih stopped at this line)";
     return false;
   }
-  for (const auto& [name, raw] : p.sections) {
+  for (const auto& section : p.sections) {
+    const std::string& name = section.first;
+    const auto& raw = section.second;  // a plain reference: lambdas may capture it (not a binding)
     std::uint16_t index = 0;
     int sub = -1;
     if (!object_section(name, index, sub)) continue;  // FileInfo, DeviceInfo, object lists
@@ -222,11 +225,21 @@ bool check_plan(const Dictionary& d, const ConfigPlan& plan, std::string& error)
       const Entry* m = d.find(mi, ms);
       const std::string mobj = obj_name(mi, ms);
       if (m == nullptr) {
-        error = d.file + ": no section [" + section_of(mi, -1) + "]: the master maps " + mobj + " into " + obj;
+        error = d.file;
+        error += ": no section [";
+        error += section_of(mi, -1);
+        error += "]: the master maps ";
+        error += mobj;
+        error += " into ";
+        error += obj;
         return false;
       }
       if (!m->pdo_mapping) {
-        error = where(d, m->section, "PDOMapping") + "=0: the master maps " + mobj + " into " + obj;
+        error = where(d, m->section, "PDOMapping");
+        error += "=0: the master maps ";
+        error += mobj;
+        error += " into ";
+        error += obj;
         return false;
       }
       if (type_size(m->data_type) * 8 != bits) {
