@@ -142,6 +142,10 @@ RunResult run_firmware(const Scenario& s, Planner planner, const RunOptions& opt
       hal::ObstacleList l{};
       const double t_meas = scene_time(next_list_us);
       for (const ScenarioObstacle& o : s.obstacles) {
+        // The sensor sees the workspace only: an obstacle that has flown beyond the radius the
+        // firmware accepts is not in the list (the CAN sensor emulator drops what its frames
+        // cannot carry); the tracker keeps its last track.
+        if (obstacle_position_at(o, t_meas).norm() > cfg.watchdog.workspace_radius) continue;
         l.items[static_cast<std::size_t>(l.count)] = sensor_obstacle(o, t_meas);
         l.items[static_cast<std::size_t>(l.count)].stamp_us = next_list_us + latency_us;
         ++l.count;
