@@ -266,7 +266,8 @@ double raw(const Frame& f, const DbcSignal& s) {
   std::uint64_t v = 0;
   for (int b = 0; b < s.length; ++b) {
     const int bit = s.start + b;
-    if ((f.data[static_cast<std::size_t>(bit / 8)] >> (bit % 8)) & 1U) v |= std::uint64_t{1} << b;
+    const unsigned byte = f.data[static_cast<std::size_t>(bit / 8)];
+    if (((byte >> static_cast<unsigned>(bit % 8)) & 1U) != 0U) v |= std::uint64_t{1} << b;
   }
   if (s.is_signed && s.length < 64 && ((v >> (s.length - 1)) & 1U) != 0) {
     return static_cast<double>(static_cast<std::int64_t>(v | (~std::uint64_t{0} << s.length)));
