@@ -194,7 +194,16 @@ Status solve(const Problem& p, Workspace& w, Result& r, int max_iterations) noex
   }
 
   // --- step 0: unconstrained minimiser, J = L^-T, empty active set ----------------------------
-  w.J = w.L.transpose().triangularView<Eigen::Upper>().solve(Mat::Identity());
+  // J = L^-T: column by column back substitution on the upper triangle L^T (plain loops: Eigen's
+  // matrix triangular solve goes through its blocked level-3 kernel, whose scratch is a dynamic
+  // stack allocation that scripts/size-report refuses on the cycle path).
+  for (int c = 0; c < kN; ++c) {
+    for (int i = kN - 1; i >= 0; --i) {
+      double v = i == c ? 1.0 : 0.0;
+      for (int k = i + 1; k < kN; ++k) v -= w.L(k, i) * w.J(k, c);
+      w.J(i, c) = v / w.L(i, i);
+    }
+  }
   w.x0 = -(w.J * (w.J.transpose() * p.a));
   if (!w.J.allFinite() || !w.x0.allFinite()) {
     return r.status;  // G^-1 or the unconstrained minimiser overflows
