@@ -228,8 +228,9 @@ TEST(SafetyFilter, AccelerationLimitsHoldWhereTheyLeaveASafeCommand) {
 // a random nominal joint velocity redrawn every 0.4 s; the command filtered at 250 Hz and
 // integrated at 1 kHz with 4 rad/s^2 acceleration limits for 3 s. No distance may reach zero.
 // The same scenes without the filter must collide often, or the test proves nothing.
-// Under the sanitizers (about 20x slower) a fifth of the scenes, the same generator.
-#if defined(__SANITIZE_ADDRESS__)
+// Under the sanitizers (about 100x slower) and under qemu-user in the cross build (about 40x) a
+// fifth of the scenes, the same generator.
+#if defined(__SANITIZE_ADDRESS__) || defined(IVPF_EMULATED_TARGET)
 constexpr int kPropertyScenes = 40;
 #else
 constexpr int kPropertyScenes = 200;
