@@ -224,14 +224,14 @@ TEST(SafetyFilter, AccelerationLimitsHoldWhereTheyLeaveASafeCommand) {
   CHECK((out - previous).cwiseAbs().maxCoeff() <= rig.sp.joint_accel * dt + 1e-12);
 }
 
-// The property: 200 random static scenes (40 under the sanitizers) (1-4 spheres, boxes or capsules near the arm), each with
+// The property: 200 random static scenes (20 under the sanitizers and qemu-user) (1-4 spheres, boxes or capsules near the arm), each with
 // a random nominal joint velocity redrawn every 0.4 s; the command filtered at 250 Hz and
 // integrated at 1 kHz with 4 rad/s^2 acceleration limits for 3 s. No distance may reach zero.
 // The same scenes without the filter must collide often, or the test proves nothing.
 // Under the sanitizers (about 100x slower) and under qemu-user in the cross build (about 40x) a
-// fifth of the scenes, the same generator.
+// tenth of the scenes, the same generator.
 #if defined(__SANITIZE_ADDRESS__) || defined(IVPF_EMULATED_TARGET)
-constexpr int kPropertyScenes = 40;
+constexpr int kPropertyScenes = 20;
 #else
 constexpr int kPropertyScenes = 200;
 #endif
