@@ -31,6 +31,7 @@
 #include "kinematics/forward_kinematics.hpp"
 #include "sim/drive_emulator.hpp"
 #include "sim/scenario.hpp"
+#include "sim/sensor.hpp"
 #include "sim/simulation.hpp"
 
 extern char** environ;
@@ -98,31 +99,6 @@ bool load(const std::string& path, Scenario& s) {
     return false;
   }
   return true;
-}
-
-hal::Obstacle to_sensor(const ScenarioObstacle& o, double t) {
-  hal::Obstacle h;
-  h.id = static_cast<std::uint8_t>(o.id);
-  const Vec3 p = obstacle_position_at(o, t);
-  const Vec3 v = obstacle_velocity_at(o, t);
-  h.position_m = {p.x(), p.y(), p.z()};
-  h.velocity_m_s = {v.x(), v.y(), v.z()};
-  h.orientation_wxyz = {o.orientation.w(), o.orientation.x(), o.orientation.y(), o.orientation.z()};
-  switch (o.type) {
-    case ObstacleType::kSphere:
-      h.shape = hal::ObstacleShape::kSphere;
-      h.size_m = {o.radius, 0.0, 0.0};
-      break;
-    case ObstacleType::kCapsule:
-      h.shape = hal::ObstacleShape::kCapsule;
-      h.size_m = {o.radius, o.half_length, 0.0};
-      break;
-    case ObstacleType::kBox:
-      h.shape = hal::ObstacleShape::kBox;
-      h.size_m = {0.5 * o.size.x(), 0.5 * o.size.y(), 0.5 * o.size.z()};
-      break;
-  }
-  return h;
 }
 
 // --- e2e-drives ------------------------------------------------------------------------------
@@ -210,7 +186,7 @@ int run_sensor(const std::string& path, const std::string& ifname, double rate, 
         // Velocities in scene time (m per scene second), as the controller uses them: the
         // firmware's tracker extrapolates over wall-clock ages divided by time_scale. (Dividing
         // them by the scale here made the firmware see movers time_scale times slower.)
-        const hal::Obstacle h = to_sensor(o, t);
+        const hal::Obstacle h = sensor_obstacle(o, t);
         const int n = can::map::encode_obstacle(count, seq, h, frames);
         if (n == 0) continue;
         for (int k = 0; k < n; ++k) sink.send(frames[k]);

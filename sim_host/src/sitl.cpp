@@ -12,14 +12,11 @@
 #include "firmware/control_cycle.hpp"
 #include "hal/memory.hpp"
 #include "run_recorder.hpp"
+#include "sim/sensor.hpp"
 #include "sim/simulation.hpp"
 
 namespace sim {
-namespace {
 
-using kinematics::JointVector;
-
-// The hal-side view of one scenario obstacle at scene time t (the sensor's frame contents).
 hal::Obstacle sensor_obstacle(const ScenarioObstacle& o, double t) {
   hal::Obstacle h;
   h.id = static_cast<std::uint8_t>(o.id);
@@ -44,6 +41,10 @@ hal::Obstacle sensor_obstacle(const ScenarioObstacle& o, double t) {
   }
   return h;
 }
+
+namespace {
+
+using kinematics::JointVector;
 
 // Six drives' CiA 402 power state as the firmware's requests move it (the CAN emulator's
 // behaviour without the bus): enable -> Operation enabled in the next cycle; quick stop -> Quick
