@@ -16,7 +16,8 @@ add_library(ivpf STATIC
   src/damped_least_squares.cpp
   src/controller.cpp
   src/qp.cpp
-  src/safety_filter.cpp)
+  src/safety_filter.cpp
+  src/route.cpp)
 add_library(ivpf::ivpf ALIAS ivpf)
 target_include_directories(ivpf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ivpf PUBLIC ivpf::kinematics ivpf::geometry)

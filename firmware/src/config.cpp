@@ -163,11 +163,14 @@ bool parse_envelope(const YAML::Node& node, const std::string& file, Config& c, 
   return true;
 }
 
-bool parse_safety(const YAML::Node& node, const std::string& file, Config& c, std::string& error) {
+// A section of named numeric parameters (safety.*, route.*): `set` is that section's one table.
+template <typename P>
+bool parse_table(const YAML::Node& node, const std::string& file, const char* section,
+                 bool (*set)(P&, const char*, double) noexcept, P& params, std::string& error) {
   for (const auto& kv : node) {
     const std::string k = kv.first.as<std::string>();
     const YAML::Node& v = kv.second;
-    const std::string key = "safety." + k;
+    const std::string key = std::string(section) + "." + k;
     double value = 0.0;
     if (k == "enabled") {
       bool on = true;
@@ -176,12 +179,20 @@ bool parse_safety(const YAML::Node& node, const std::string& file, Config& c, st
     } else if (!get_double(v, file, key, value, error)) {
       return false;
     }
-    if (!ivpf::set_safety_parameter(c.safety, k.c_str(), value)) {
+    if (!set(params, k.c_str(), value)) {
       error = where(file, kv.first, key) + ": unknown key";
       return false;
     }
   }
   return true;
+}
+
+bool parse_safety(const YAML::Node& node, const std::string& file, Config& c, std::string& error) {
+  return parse_table(node, file, "safety", &ivpf::set_safety_parameter, c.safety, error);
+}
+
+bool parse_route(const YAML::Node& node, const std::string& file, Config& c, std::string& error) {
+  return parse_table(node, file, "route", &ivpf::set_route_parameter, c.route, error);
 }
 
 bool parse_ivpf(const YAML::Node& node, const std::string& file, Config& c, std::string& error) {
@@ -370,6 +381,8 @@ bool parse_config(const std::string& yaml_text, const std::string& file, Config&
         ok = v.IsMap() ? parse_watchdog(v, file, c, error) : (error = where(file, v, k) + ": expected a mapping", false);
       } else if (k == "safety") {
         ok = v.IsMap() ? parse_safety(v, file, c, error) : (error = where(file, v, k) + ": expected a mapping", false);
+      } else if (k == "route") {
+        ok = v.IsMap() ? parse_route(v, file, c, error) : (error = where(file, v, k) + ": expected a mapping", false);
       } else if (k == "envelope") {
         ok = v.IsMap() ? parse_envelope(v, file, c, error) : (error = where(file, v, k) + ": expected a mapping", false);
       } else if (k == "telemetry") {
@@ -445,6 +458,7 @@ const char* validate(const Config& c) noexcept {
   if (!(e.z_r >= 0.0)) return "envelope.z_r: must be >= 0";
   if (c.telemetry.every < 1) return "telemetry.every: must be >= 1";
   if (const char* p = ivpf::validate(c.safety)) return p;
+  if (const char* p = ivpf::validate(c.route)) return p;
   if (const char* p = ivpf::validate(c.params)) return p;
   return nullptr;
 }

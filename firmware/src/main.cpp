@@ -34,6 +34,7 @@
 #endif
 #include "firmware/config.hpp"
 #include "firmware/control_cycle.hpp"
+#include "ivpf/route.hpp"
 #include "firmware/telemetry.hpp"
 
 namespace {
@@ -310,6 +311,30 @@ int main(int argc, char** argv) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   });
+  // The way round a stall (docs/route.md): plans off the hot path, at normal priority.
+  std::atomic<bool> planner_run{true};
+  std::thread planner([&]() {
+    auto rp = std::make_unique<ivpf::RoutePlanner>();
+    auto req = std::make_unique<ivpf::PlanRequest>();
+    auto route = std::make_unique<ivpf::Route>();
+    while (planner_run.load()) {
+      if (!cc->pop_plan_request(*req)) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        continue;
+      }
+      const auto t_plan = std::chrono::steady_clock::now();
+      const ivpf::PlanStats ps = rp->plan(cfg.route, *model, *req, 1U, *route);
+      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_plan).count();
+      if (!cc->deliver_route(*route)) std::fprintf(stderr, "ivpf-fw: route %u: answer dropped (queue full)\n", req->id);
+      if (ps.status == ivpf::RouteStatus::kFound) {
+        std::fprintf(stderr, "ivpf-fw: stall %u: route of %d waypoints (%.2f rad) in %.1f ms, %d samples\n", req->id,
+                     route->count, ps.length, ms, ps.samples);
+      } else {
+        std::fprintf(stderr, "ivpf-fw: stall %u: no route: %s (%.1f ms, %d samples, %d goals)\n", req->id,
+                     ivpf::to_string(ps.status), ms, ps.samples, ps.goals);
+      }
+    }
+  });
   // Operator commands on stdin.
   std::thread operator_input([]() {
     char line[64];
@@ -436,6 +461,8 @@ int main(int argc, char** argv) {
   port->send_commands(firmware::monotonic_us());
   telemetry_run = false;
   telemetry.join();
+  planner_run = false;
+  planner.join();
   if (csv != nullptr) std::fclose(csv);
   if (cc->state() == firmware::State::kStopped || cc->state() == firmware::State::kStopping) exit_code = kExitFaultStop;
 

@@ -60,6 +60,12 @@ void print_metrics(const RunResult& r, double tolerance) {
       if (lc.faults > 0) std::printf("; %d fault(s), first: %s", lc.faults, lc.first_fault.c_str());
     }
     std::printf("\n");
+    if (lc.route_plans > 0) {
+      std::printf("  way round          %d stall(s) planned (%lld samples), %d route(s) followed for %d cycles, %d abandoned",
+                  lc.route_plans, lc.route_samples, lc.routes_found, lc.route_cycles, lc.routes_abandoned);
+      if (!lc.route_failure.empty()) std::printf("; first failure: %s", lc.route_failure.c_str());
+      std::printf("\n");
+    }
   }
   std::printf("  contacts           %zu (static %d, arm approaching > %.0f cm/s %d, arm stopped or retreating %d)\n",
               m.contacts.size(), m.contacts_static, kContactApproachThreshold * 100.0, m.contacts_approaching,
@@ -115,6 +121,10 @@ int run_cmd(const RunCliOptions& o) {
   }
   if (const char* bad = ivpf::validate(s.safety)) {
     std::fprintf(stderr, "ivpf-sim run: invalid safety parameters: %s\n", bad);
+    return kExitUsage;
+  }
+  if (const char* bad = ivpf::validate(s.route)) {
+    std::fprintf(stderr, "ivpf-sim run: invalid route parameters: %s\n", bad);
     return kExitUsage;
   }
   Planner planner{};

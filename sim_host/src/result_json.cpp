@@ -21,7 +21,13 @@ json layer_counts_json(const LayerCounts& c) {
               {"monitor_limited", c.monitor_limited},
               {"min_monitor_scale", number(c.min_monitor_scale)},
               {"faults", c.faults},
-              {"first_fault", c.first_fault}};
+              {"first_fault", c.first_fault},
+              {"route_plans", c.route_plans},
+              {"routes_found", c.routes_found},
+              {"routes_abandoned", c.routes_abandoned},
+              {"route_cycles", c.route_cycles},
+              {"route_samples", c.route_samples},
+              {"route_failure", c.route_failure}};
 }
 
 json contact_json(const Contact& c) {
@@ -197,6 +203,12 @@ bool from_json(const nlohmann::json& j, RunResult& out, std::string& error) {
     c.min_monitor_scale = g.number("min_monitor_scale", std::numeric_limits<double>::quiet_NaN());
     c.faults = g.integer("faults");
     c.first_fault = g.text("first_fault");
+    c.route_plans = g.integer("route_plans");
+    c.routes_found = g.integer("routes_found");
+    c.routes_abandoned = g.integer("routes_abandoned");
+    c.route_cycles = g.integer("route_cycles");
+    c.route_samples = g.integer("route_samples");
+    c.route_failure = g.text("route_failure");
   }
   if (const json* cs = f.field("contacts")) {
     if (!cs->is_array()) {

@@ -257,30 +257,41 @@ ScenarioObstacle parse_obstacle(const Reader& rd, const YAML::Node& n, const std
   return o;
 }
 
+// A mapping of named numeric parameters (safety:, route:) through that section's one table.
+template <typename P>
+void parse_table(const Reader& rd, const YAML::Node& root, const char* section, const char* what,
+                 bool (*set)(P&, const char*, double) noexcept, const char* const* names, P& params) {
+  const YAML::Node sf = root[section];
+  if (!sf) return;
+  const std::string sec(section);
+  if (!sf.IsMap()) rd.fail(sf, sec, std::string("expected a mapping of ") + what + " parameter names to values");
+  // Errors are raised after the loop: throwing out of a yaml-cpp map iteration leaks a node.
+  std::string unknown;
+  P probe = params;
+  for (const auto& kv : sf) {
+    const std::string key = kv.first.as<std::string>();
+    if (!set(probe, key.c_str(), 0.0)) {
+      unknown = key;
+      break;
+    }
+  }
+  if (!unknown.empty()) rd.fail(sf, sec + "." + unknown, std::string("unknown ") + what + " parameter");
+  for (const char* const* n = names; *n != nullptr; ++n) {
+    if (sf[*n]) set(params, *n, rd.number(sf[*n], sec + "." + *n));
+  }
+  if (const char* bad = ivpf::validate(params)) rd.fail(sf, sec, bad);
+}
+
 void parse_root(const Reader& rd, const YAML::Node& root, Scenario& s) {
   if (!root.IsMap()) {
     rd.fail(root, "scenario", "expected a mapping at the top level");
   }
   rd.only_keys(root, "", {"name", "description", "robot", "target", "obstacles", "metrics",
-                          "simulation", "planner", "safety"});
+                          "simulation", "planner", "safety", "route"});
   s.name = rd.text(root["name"], "name");
-  if (const YAML::Node sf = root["safety"]) {
-    if (!sf.IsMap()) rd.fail(sf, "safety", "expected a mapping of safety-layer parameter names to values");
-    // Errors are raised after the loop: throwing out of a yaml-cpp map iteration leaks a node.
-    std::string unknown;
-    for (const auto& kv : sf) {
-      const std::string key = kv.first.as<std::string>();
-      if (!ivpf::set_safety_parameter(s.safety, key.c_str(), 0.0)) {
-        unknown = key;
-        break;
-      }
-    }
-    if (!unknown.empty()) rd.fail(sf, "safety." + unknown, "unknown safety-layer parameter");
-    for (const char* const* n = ivpf::safety_parameter_names(); *n != nullptr; ++n) {
-      if (sf[*n]) ivpf::set_safety_parameter(s.safety, *n, rd.number(sf[*n], std::string("safety.") + *n));
-    }
-    if (const char* bad = ivpf::validate(s.safety)) rd.fail(sf, "safety", bad);
-  }
+  parse_table(rd, root, "safety", "safety-layer", &ivpf::set_safety_parameter, ivpf::safety_parameter_names(), s.safety);
+  parse_table(rd, root, "route", "route (the way round a stall)", &ivpf::set_route_parameter,
+              ivpf::route_parameter_names(), s.route);
   if (root["description"]) {
     s.description = rd.text(root["description"], "description");
   }
@@ -505,10 +516,8 @@ bool set_parameter(ivpf::Parameters& p, const std::string& name, double value) n
 }
 
 bool set_scenario_parameter(Scenario& s, const std::string& name, double value) noexcept {
-  constexpr const char* kPrefix = "safety.";
-  if (name.rfind(kPrefix, 0) == 0) {
-    return ivpf::set_safety_parameter(s.safety, name.c_str() + 7, value);
-  }
+  if (name.rfind("safety.", 0) == 0) return ivpf::set_safety_parameter(s.safety, name.c_str() + 7, value);
+  if (name.rfind("route.", 0) == 0) return ivpf::set_route_parameter(s.route, name.c_str() + 6, value);
   if (!set_parameter(s.params, name, value)) return false;
   set_parameter(s.vpf_params, name, value);
   return true;

@@ -12,6 +12,7 @@
 #include "firmware/control_cycle.hpp"
 #include "hal/memory.hpp"
 #include "run_recorder.hpp"
+#include "ivpf/route.hpp"
 #include "sim/sensor.hpp"
 #include "sim/simulation.hpp"
 
@@ -83,6 +84,7 @@ firmware::Config firmware_config(const Scenario& s, Planner planner, Layers laye
   c.params = planner == Planner::kVpf ? s.vpf_params : s.params;
   c.safety = s.safety;
   c.safety.enabled = layers == Layers::kFull;
+  c.route = s.route;
   return c;
 }
 
@@ -113,6 +115,13 @@ RunResult run_firmware(const Scenario& s, Planner planner, const RunOptions& opt
   auto cycle = std::make_unique<firmware::ControlCycle>(cfg, model, *bus, *feed);
   SimDrives drives;
   cycle->start(1'000'000);
+  // The firmware's planner thread, run between cycles: a request is planned at once and its
+  // answer delivered planner_latency_s later (scene time), so a run is the same on every machine.
+  std::unique_ptr<ivpf::RoutePlanner> planner_obj;
+  auto reply = std::make_unique<ivpf::Route>();
+  auto request = std::make_unique<ivpf::PlanRequest>();
+  bool reply_pending = false;
+  std::uint64_t reply_at_us = 0;
 
   const std::uint64_t period_us = cycle->period_us();
   const std::uint64_t t_base_us = 1'000'000;  // the monotonic clock's reading at the first cycle
@@ -176,8 +185,22 @@ RunResult run_firmware(const Scenario& s, Planner planner, const RunOptions& opt
     }
     bus->feedback.stamp_us = now;
 
+    if (reply_pending && reply_at_us <= now) {
+      cycle->deliver_route(*reply);
+      reply_pending = false;
+    }
     const firmware::CycleRecord& r = cycle->cycle(now);
     const auto state = static_cast<firmware::State>(r.state);
+    if (cycle->pop_plan_request(*request)) {
+      if (!planner_obj) planner_obj = std::make_unique<ivpf::RoutePlanner>();
+      const ivpf::PlanStats ps = planner_obj->plan(cfg.route, model, *request, s.rrt_seed, *reply);
+      LayerCounts& lcr = rec.metrics().layer_counts;
+      ++lcr.route_plans;
+      lcr.route_samples += ps.samples;
+      if (ps.status != ivpf::RouteStatus::kFound && lcr.route_failure.empty()) lcr.route_failure = ivpf::to_string(ps.status);
+      reply_pending = true;
+      reply_at_us = now + static_cast<std::uint64_t>(std::llround(cfg.route.planner_latency_s * 1e6));
+    }
     if (!running_seen) {
       if (state != firmware::State::kRunning) {
         ++startup_cycles;
@@ -205,6 +228,7 @@ RunResult run_firmware(const Scenario& s, Planner planner, const RunOptions& opt
         extra.repulsive_pairs += out.obstacles[static_cast<std::size_t>(j)].pairs_in_range;
       }
       if (out.limits_mask != 0) ++lc.limits;
+      if (r.route == static_cast<std::uint8_t>(ivpf::FollowStatus::kFollowing)) ++lc.route_cycles;
       extra.safety_active = (r.safety & firmware::kSafetyActive) != 0;
       extra.safety_stop = (r.safety & (firmware::kSafetyStop | firmware::kSafetySolverFailure)) != 0;
       if (extra.safety_active) ++lc.safety_active;
@@ -231,6 +255,8 @@ RunResult run_firmware(const Scenario& s, Planner planner, const RunOptions& opt
     res.metrics.note = "firmware stopped: " + res.metrics.layer_counts.first_fault;
   }
   res.metrics.layer_counts.faults = static_cast<int>(cycle->counters().faults);
+  res.metrics.layer_counts.routes_found = static_cast<int>(cycle->counters().routes_found);
+  res.metrics.layer_counts.routes_abandoned = static_cast<int>(cycle->counters().routes_abandoned);
   return res;
 }
 

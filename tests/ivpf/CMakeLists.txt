@@ -11,3 +11,4 @@ if(CMAKE_CROSSCOMPILING)
   target_compile_definitions(test_ivpf_safety PRIVATE IVPF_EMULATED_TARGET=1)  # runs under qemu-user
 endif()
 ivpf_add_test(NAME test_ivpf_qp SOURCES test_qp.cpp LIBS ivpf::ivpf)
+ivpf_add_test(NAME test_ivpf_route SOURCES test_route.cpp LIBS ivpf::ivpf)

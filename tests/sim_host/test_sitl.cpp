@@ -97,9 +97,11 @@ TEST_GROUP(SoftwareInTheLoop){};
 
 TEST(SoftwareInTheLoop, GivenTheWallScene_TheLayersBehaveAsIssue11Measured) {
   const sim::Scenario s = load("regressions/wall_tangent_contact");
-  // Without the safety layer the firmware's separation monitor prevents the contact by holding
-  // the arm: safe, but stuck short of the target.
-  const sim::Metrics fw = simulate(s, sim::Layers::kFirmware);
+  // Without the safety layer (and without the way round, as issue 11 measured it) the firmware's
+  // separation monitor prevents the contact by holding the arm: safe, but stuck short of the target.
+  sim::Scenario no_route = s;
+  no_route.route.enabled = false;
+  const sim::Metrics fw = simulate(no_route, sim::Layers::kFirmware);
   CHECK(fw.layers == sim::Layers::kFirmware);
   CHECK_FALSE(fw.collision);
   CHECK_FALSE(fw.arrived);
@@ -117,6 +119,31 @@ TEST(SoftwareInTheLoop, GivenTheWallScene_TheLayersBehaveAsIssue11Measured) {
   CHECK(full.layer_counts.safety_active > 0);
   LONGS_EQUAL(0, full.layer_counts.monitor_limited);
   LONGS_EQUAL(0, full.layer_counts.faults);
+}
+
+// The way round (docs/route.md): the field stalls 20 cm short of the target, 5 mm from the wall;
+// the firmware plans a route over it, follows it through the safety layer and arrives.
+TEST(SoftwareInTheLoop, GivenAStallBehindAWall_TheWayRoundArrives) {
+  const sim::Scenario s = load("regressions/wall_stall_way_round");
+  sim::Scenario no_route = s;
+  no_route.route.enabled = false;
+  const sim::Metrics stuck = simulate(no_route, sim::Layers::kFull);
+  CHECK_FALSE(stuck.arrived);
+  CHECK(stuck.final_d0_m > 0.15);
+  LONGS_EQUAL(0, stuck.layer_counts.route_plans);
+  const sim::Metrics m = simulate(s, sim::Layers::kFull);
+  CHECK(m.arrived);
+  LONGS_EQUAL(0, static_cast<long>(m.contacts.size()));
+  CHECK(m.min_distance_m > 0.004);
+  LONGS_EQUAL(1, m.layer_counts.route_plans);
+  LONGS_EQUAL(1, m.layer_counts.routes_found);
+  LONGS_EQUAL(0, m.layer_counts.routes_abandoned);
+  CHECK(m.layer_counts.route_cycles > 250);  // the route, not the field, commanded for > 1 s
+  CHECK(m.layer_counts.route_failure.empty());
+  // Deterministic, like every SITL run.
+  const sim::Metrics again = simulate(s, sim::Layers::kFull);
+  DOUBLES_EQUAL(m.time_s, again.time_s, 0.0);
+  LONGS_EQUAL(m.layer_counts.route_cycles, again.layer_counts.route_cycles);
 }
 
 TEST(SoftwareInTheLoop, RunsAreDeterministic) {
@@ -171,4 +198,7 @@ TEST(ScenarioFirstLoad, TheRegressionScenesLoad) {
   const sim::Scenario thrown = load("regressions/sphere_at_stopped_arm");
   LONGS_EQUAL(1, static_cast<long>(thrown.obstacles.size()));
   CHECK(thrown.params.max_joint_speed < 1e-5);
+  const sim::Scenario exported = load("regressions/wall_stall_way_round");
+  LONGS_EQUAL(1, static_cast<long>(exported.obstacles.size()));
+  CHECK(exported.route.enabled);
 }

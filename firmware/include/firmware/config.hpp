@@ -7,6 +7,7 @@
 
 #include "ivpf/fields.hpp"
 #include "ivpf/parameters.hpp"
+#include "ivpf/route.hpp"
 #include "ivpf/safety_filter.hpp"
 #include "kinematics/model.hpp"
 
@@ -66,6 +67,7 @@ struct Config {
   ivpf::Parameters params = ivpf::tuned();
   WatchdogConfig watchdog;
   ivpf::SafetyParameters safety;  // the safety layer under the field (docs/safety.md)
+  ivpf::RouteParameters route;    // the way round a stall (docs/route.md)
   EnvelopeConfig envelope;
   TelemetryConfig telemetry;
 };

@@ -14,6 +14,7 @@
 #include "hal/joint_bus.hpp"
 #include "hal/obstacle_feed.hpp"
 #include "ivpf/controller.hpp"
+#include "ivpf/route.hpp"
 
 namespace firmware {
 
@@ -78,6 +79,13 @@ struct CycleCounters {
   std::uint32_t faults = 0;
   std::uint32_t recoveries = 0;
   std::uint64_t max_gap_us = 0;
+  // The way round (docs/route.md).
+  std::uint32_t route_requests = 0;   // stalls handed to the planner
+  std::uint32_t routes_found = 0;     // routes started
+  std::uint32_t routes_failed = 0;    // the planner found none (or answered too late)
+  std::uint32_t routes_finished = 0;  // followed to their end
+  std::uint32_t routes_abandoned = 0; // pushed off (moving obstacles, the safety layer)
+  std::uint64_t route_cycles = 0;     // cycles a route, not the field, gave the nominal command
 };
 
 class ControlCycle {
@@ -106,6 +114,12 @@ class ControlCycle {
   [[nodiscard]] double arrival_time_s() const noexcept { return arrival_s_; }
   [[nodiscard]] double control_time_s() const noexcept { return record_.t_s; }
   [[nodiscard]] std::uint64_t period_us() const noexcept { return period_us_; }
+  // The planner's side of the way round (another thread, or the simulator between cycles): a
+  // stall's request, and the answer (a Route with count 0: none found). Both lock-free SPSC.
+  bool pop_plan_request(ivpf::PlanRequest& r) noexcept { return plan_requests_.pop(r); }
+  bool deliver_route(const ivpf::Route& r) noexcept { return routes_.push(r); }
+  [[nodiscard]] bool following_route() const noexcept { return follower_.active(); }
+  [[nodiscard]] const ivpf::RouteFollower& follower() const noexcept { return follower_; }
   // Events (faults, recoveries) for the logger, drained off the hot path.
   bool pop_event(FaultEvent& e) noexcept { return events_.pop(e); }
 
@@ -116,6 +130,8 @@ class ControlCycle {
   void write_zero() noexcept;
   void startup(std::uint64_t now_us) noexcept;
   void run(std::uint64_t now_us) noexcept;
+  ivpf::FollowStatus route_update(std::uint64_t now_us, kinematics::JointVector& nominal) noexcept;
+  void route_reset(std::uint64_t now_us) noexcept;
 
   const Config& cfg_;
   const ivpf::Model& model_;
@@ -150,6 +166,18 @@ class ControlCycle {
   FaultEvent last_fault_{};
   CycleCounters counters_{};
   SpscRing<FaultEvent, 32> events_;
+  // The way round.
+  ivpf::RouteFollower follower_;
+  ivpf::PlanRequest request_{};
+  ivpf::Route reply_{};
+  SpscRing<ivpf::PlanRequest, 2> plan_requests_;
+  SpscRing<ivpf::Route, 2> routes_;
+  std::uint32_t request_id_ = 0;
+  bool plan_pending_ = false;
+  std::uint64_t plan_sent_us_ = 0;
+  std::uint64_t retry_at_us_ = 0;
+  double best_d0_ = 0.0;
+  std::uint64_t best_d0_us_ = 0;  // 0: no reference yet
 };
 
 }  // namespace firmware

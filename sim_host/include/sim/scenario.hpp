@@ -6,6 +6,7 @@
 
 #include "ivpf/controller.hpp"
 #include "ivpf/parameters.hpp"
+#include "ivpf/route.hpp"
 #include "ivpf/safety_filter.hpp"
 #include "kinematics/model.hpp"
 
@@ -71,6 +72,8 @@ struct Scenario {
   // The firmware's safety layer in the software-in-the-loop runs (the file's `safety:` mapping;
   // enabled is decided by RunOptions::layers).
   ivpf::SafetyParameters safety;
+  // The firmware's way round a stall (the file's `route:` mapping; docs/route.md).
+  ivpf::RouteParameters route;
 
   // Informed RRT* (OMPL).
   double rrt_time = 1.0;        // planning time limit (s)

@@ -66,6 +66,13 @@ struct LayerCounts {
   double min_monitor_scale = 1.0;
   int faults = 0;                  // firmware faults (watchdogs); the run ends in a stop
   std::string first_fault;         // its cause, empty when none
+  // The way round a stall (docs/route.md).
+  int route_plans = 0;             // stalls planned
+  int routes_found = 0;            // routes the firmware started following
+  int routes_abandoned = 0;
+  int route_cycles = 0;            // cycles a route gave the nominal command
+  long long route_samples = 0;     // planner iterations, over all plans
+  std::string route_failure;       // why the first failed plan failed, empty when none
 };
 
 struct Metrics {

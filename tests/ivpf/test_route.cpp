@@ -1,0 +1,296 @@
+// The way round a stall (ivpf/route.hpp, docs/route.md): the lever-arm bound, the certified
+// motion check against dense sampling, the planner on a wall (every edge densely re-checked by
+// an independent sampler, the goal by forward kinematics), its failure reports, its determinism,
+// the follower in closed loop, and no heap in either.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <string>
+#include <numbers>
+
+#include "alloc_counter.hpp"
+#include "ivpf/route.hpp"
+#include "kinematics/forward_kinematics.hpp"
+
+// CppUTest last: its leak-detector macros redefine new.
+#include <CppUTest/TestHarness.h>
+
+using ivpf::Vec3;
+using kinematics::JointVector;
+namespace geo = ivpf::geometry;
+
+namespace {
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+JointVector home() {
+  JointVector q;
+  q << 275 * kDeg, 167.5 * kDeg, 57 * kDeg, 240 * kDeg, 82.5 * kDeg, 75 * kDeg;
+  return q;
+}
+
+double uniform(std::uint64_t& s, double lo, double hi) {
+  std::uint64_t z = (s += 0x9E3779B97F4A7C15ULL);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  z ^= z >> 31;
+  return lo + (hi - lo) * (static_cast<double>(z >> 11) * 0x1.0p-53);
+}
+
+struct Rig {
+  ivpf::Model model;
+  ivpf::RouteParameters rp;
+  std::unique_ptr<ivpf::PlanRequest> req = std::make_unique<ivpf::PlanRequest>();
+  Rig() {
+    const char* err = nullptr;
+    CHECK(ivpf::make_model(kinematics::j2n6s200(), ivpf::tuned(), model, &err));
+    req->q = home();
+  }
+  void add_box(const Vec3& c, const Vec3& half) {
+    req->obstacles[static_cast<std::size_t>(req->num_obstacles++)].shape =
+        geo::Box{c, ivpf::Mat3::Identity(), half};
+  }
+  void add_sphere(const Vec3& c, double r) {
+    req->obstacles[static_cast<std::size_t>(req->num_obstacles++)].shape = geo::Sphere{c, r};
+  }
+  ivpf::RouteStatus planner_status(ivpf::RoutePlanner& p, ivpf::Route& out) const {
+    return p.plan(rp, model, *req, 1U, out).status;
+  }
+  Vec3 tool(const JointVector& q) const {
+    kinematics::Data kin;
+    kinematics::forward_kinematics(model.robot, q, kin);
+    return kinematics::tool_pose(kin).translation();
+  }
+};
+
+// An independent check of a segment: 400 evenly spaced configurations, each at least `keep`
+// from every obstacle (the world's own distance engine, but not its stepping).
+double dense_min_clearance(ivpf::ArmWorld& w, const JointVector& a, const JointVector& b) {
+  double m = std::numeric_limits<double>::infinity();
+  for (int k = 0; k <= 400; ++k) m = std::min(m, w.clearance(a + (k / 400.0) * (b - a)));
+  return m;
+}
+
+// The wall scene: a 1 cm thick wall, 30 x 30 cm, between the tool at home and a target behind it.
+void wall_scene(Rig& r) {
+  const Vec3 ee = r.tool(home());
+  const Vec3 target = ee + Vec3(0.18, 0.0, -0.12);
+  r.req->target.position = target;
+  r.add_box(0.5 * (ee + target), Vec3(0.005, 0.15, 0.15));
+}
+
+}  // namespace
+
+TEST_GROUP(Route){};
+
+TEST(Route, ParameterTableRoundTripsEveryName) {
+  ivpf::RouteParameters p;
+  int n = 0;
+  for (const char* const* name = ivpf::route_parameter_names(); *name != nullptr; ++name, ++n) {
+    double v = 0.0;
+    CHECK_TRUE(ivpf::get_route_parameter(p, *name, v));
+    CHECK_TRUE(ivpf::set_route_parameter(p, *name, v + 1.0));
+    double back = 0.0;
+    CHECK_TRUE(ivpf::get_route_parameter(p, *name, back));
+    // Flags read back 0/1, counts rounded: both are still v + 1 for the defaults.
+    DOUBLES_EQUAL(std::string(*name) == "enabled" ? 1.0 : v + 1.0, back, 1e-12);
+  }
+  CHECK_EQUAL(16, n);
+  CHECK_FALSE(ivpf::set_route_parameter(p, "no_such", 1.0));
+  CHECK_FALSE(ivpf::set_route_parameter(p, "gain", std::nan("")));
+  ivpf::RouteParameters ok;
+  CHECK(ivpf::validate(ok) == nullptr);
+  ok.clearance = 0.0;
+  STRCMP_CONTAINS("route.clearance", ivpf::validate(ok));
+  ivpf::RouteParameters bad;
+  bad.abandon_deviation = bad.finish_tolerance;
+  STRCMP_CONTAINS("route.abandon_deviation", ivpf::validate(bad));
+}
+
+// No point of any body moves farther than sum_i |dq_i| R_i: checked on the bodies' capsule end
+// points and box corners over random configurations and small random motions.
+TEST(Route, LeverArmsBoundEveryBodyPointsMotion) {
+  Rig r;
+  const std::array<double, kinematics::kDof> lever = ivpf::lever_arms(r.model.robot);
+  std::uint64_t s = 7;
+  ivpf::Data d0;
+  ivpf::Data d1;
+  double worst = 0.0;
+  for (int trial = 0; trial < 300; ++trial) {
+    JointVector q;
+    for (int i = 0; i < 6; ++i) q[i] = uniform(s, 0.0, 2.0 * std::numbers::pi);
+    JointVector dq;
+    for (int i = 0; i < 6; ++i) dq[i] = uniform(s, -0.01, 0.01);
+    double bound = 0.0;
+    for (int i = 0; i < 6; ++i) bound += std::abs(dq[i]) * lever[static_cast<std::size_t>(i)];
+    kinematics::forward_kinematics(r.model.robot, q, d0.kin);
+    kinematics::forward_kinematics(r.model.robot, q + dq, d1.kin);
+    for (int b = 0; b < r.model.robot.num_bodies; ++b) {
+      const kinematics::LinkBody& body = r.model.robot.bodies[static_cast<std::size_t>(b)];
+      const auto& f0 = d0.kin.frames[static_cast<std::size_t>(body.link)];
+      const auto& f1 = d1.kin.frames[static_cast<std::size_t>(body.link)];
+      for (const Vec3& p : {body.a, body.b}) {
+        const double moved = (f1 * p - f0 * p).norm();
+        worst = std::max(worst, moved / bound);
+        CHECK(moved <= bound * (1.0 + 1e-9));
+      }
+    }
+  }
+  CHECK(worst > 0.05);  // the bound is not vacuous (within a factor 20 of the real motion)
+}
+
+// motion_valid accepts only segments whose every configuration keeps required / 2.
+TEST(Route, MotionValidIsCertifiedAgainstDenseSampling) {
+  Rig r;
+  wall_scene(r);
+  r.add_sphere(r.tool(home()) + Vec3(0.0, 0.15, 0.0), 0.05);
+  ivpf::ArmWorld w;
+  CHECK_TRUE(w.set(r.model, r.req->obstacles.data(), r.req->num_obstacles));
+  std::uint64_t s = 11;
+  int accepted = 0;
+  int rejected = 0;
+  for (int trial = 0; trial < 120; ++trial) {
+    JointVector a = home();
+    JointVector b = home();
+    for (int i = 0; i < 6; ++i) {
+      a[i] += uniform(s, -0.4, 0.4);
+      b[i] += uniform(s, -0.4, 0.4);
+    }
+    constexpr double kRequired = 0.02;
+    if (w.motion_valid(a, b, kRequired)) {
+      ++accepted;
+      CHECK(dense_min_clearance(w, a, b) >= 0.5 * kRequired - 1e-12);
+    } else {
+      ++rejected;
+    }
+  }
+  CHECK(accepted > 10);
+  CHECK(rejected > 10);
+}
+
+TEST(Route, PlansOverAWallAndEveryEdgeIsClear) {
+  Rig r;
+  wall_scene(r);
+  ivpf::ArmWorld check;
+  check.set(r.model, r.req->obstacles.data(), r.req->num_obstacles);
+  // The straight joint-space way to an IK solution is blocked, so a route is needed.
+  auto planner = std::make_unique<ivpf::RoutePlanner>();
+  auto route = std::make_unique<ivpf::Route>();
+  r.req->id = 3;
+  const ivpf::PlanStats st = planner->plan(r.rp, r.model, *r.req, 1U, *route);
+  STRCMP_EQUAL("found", ivpf::to_string(st.status));
+  CHECK(route->count >= 2);
+  CHECK_EQUAL(3U, route->request);
+  CHECK(route->waypoints[0] == home());
+  // The goal: the tool on the target, inside the limits.
+  const JointVector& goal = route->waypoints[static_cast<std::size_t>(route->count - 1)];
+  CHECK((r.tool(goal) - r.req->target.position).norm() < 1e-4);
+  CHECK(kinematics::within_limits(r.model.robot, goal));
+  // Every edge, densely: more than half the clearance; the first and the last edge more than
+  // half the relaxed clearance of their root (half the start's / the goal's own clearance).
+  const double start_c = check.clearance(home());
+  const double goal_c = check.clearance(goal);
+  for (int i = 1; i < route->count; ++i) {
+    double need = 0.5 * r.rp.clearance;
+    if (i == 1) need = std::min(need, 0.25 * start_c);
+    if (i == route->count - 1) need = std::min(need, 0.25 * goal_c);
+    CHECK(dense_min_clearance(check, route->waypoints[static_cast<std::size_t>(i - 1)],
+                              route->waypoints[static_cast<std::size_t>(i)]) > need - 1e-12);
+  }
+  DOUBLES_EQUAL(st.length, [&] {
+    double l = 0.0;
+    for (int i = 1; i < route->count; ++i)
+      l += (route->waypoints[static_cast<std::size_t>(i)] - route->waypoints[static_cast<std::size_t>(i - 1)]).norm();
+    return l;
+  }(), 1e-12);
+  // Deterministic: the same request and seed give the same route.
+  auto again = std::make_unique<ivpf::Route>();
+  planner->plan(r.rp, r.model, *r.req, 1U, *again);
+  CHECK_EQUAL(route->count, again->count);
+  for (int i = 0; i < route->count; ++i) CHECK(route->waypoints[static_cast<std::size_t>(i)] == again->waypoints[static_cast<std::size_t>(i)]);
+}
+
+TEST(Route, ReportsWhyItFoundNone) {
+  Rig r;
+  auto planner = std::make_unique<ivpf::RoutePlanner>();
+  auto route = std::make_unique<ivpf::Route>();
+  // Target inside an obstacle: no goal.
+  r.req->target.position = Vec3(0.4, 0.1, 0.3);
+  r.add_sphere(r.req->target.position, 0.05);
+  STRCMP_EQUAL("no collision-free goal configuration", ivpf::to_string(r.planner_status(*planner, *route)));
+  CHECK_EQUAL(0, route->count);
+  // Out of reach.
+  Rig far;
+  far.req->target.position = Vec3(2.0, 0.0, 0.5);
+  STRCMP_EQUAL("no collision-free goal configuration", ivpf::to_string(far.planner_status(*planner, *route)));
+  // The start in contact.
+  Rig blocked;
+  blocked.req->target.position = Vec3(0.4, 0.1, 0.3);
+  blocked.add_sphere(blocked.tool(home()), 0.05);
+  STRCMP_EQUAL("start in contact or outside the joint limits", ivpf::to_string(blocked.planner_status(*planner, *route)));
+  // A NaN joint.
+  Rig nan;
+  nan.req->q[2] = std::nan("");
+  STRCMP_EQUAL("invalid request", ivpf::to_string(nan.planner_status(*planner, *route)));
+}
+
+TEST(Route, FollowerReachesTheEndWithinTheSpeedLimits) {
+  Rig r;
+  ivpf::Route route;
+  route.count = 3;
+  route.waypoints[0] = home();
+  route.waypoints[1] = home() + (JointVector() << 0.3, -0.2, 0.4, 0.0, 0.5, -0.3).finished();
+  route.waypoints[2] = home() + (JointVector() << 0.6, -0.1, 0.2, 0.4, 0.2, 0.1).finished();
+  ivpf::RouteFollower f;
+  CHECK_TRUE(f.start(route));
+  JointVector q = home();
+  constexpr double dt = 0.004;
+  ivpf::FollowStatus st = ivpf::FollowStatus::kFollowing;
+  int k = 0;
+  double max_dev = 0.0;
+  for (; k < 5000 && st == ivpf::FollowStatus::kFollowing; ++k) {
+    JointVector qdot;
+    st = f.command(r.rp, r.model, q, qdot);
+    for (int i = 0; i < 6; ++i) {
+      CHECK(std::abs(qdot[i]) <= r.model.params.speed_scale * r.model.robot.limits[static_cast<std::size_t>(i)].max_speed + 1e-12);
+    }
+    max_dev = std::max(max_dev, f.deviation());
+    q += dt * qdot;
+  }
+  STRCMP_EQUAL("finished", ivpf::to_string(st));
+  CHECK((q - route.waypoints[2]).norm() < r.rp.finish_tolerance);
+  CHECK(max_dev < 0.5 * r.rp.lookahead);  // the carrot cuts corners by less than half its lead
+  CHECK(k * dt < 6.0);  // about 1.3 rad of route at up to 0.63 rad/s
+  CHECK_FALSE(f.active());
+  // Pushed off the route: abandoned, command zero.
+  CHECK_TRUE(f.start(route));
+  JointVector qdot;
+  const JointVector off = home() + JointVector::Constant(0.3);
+  STRCMP_EQUAL("abandoned", ivpf::to_string(f.command(r.rp, r.model, off, qdot)));
+  CHECK(qdot.isZero());
+  ivpf::Route empty;
+  CHECK_FALSE(f.start(empty));
+}
+
+TEST(Route, PlannerAndFollowerAllocateNothing) {
+  Rig r;
+  wall_scene(r);
+  auto planner = std::make_unique<ivpf::RoutePlanner>();
+  auto route = std::make_unique<ivpf::Route>();
+  ivpf::RouteFollower f;
+  ivpf::PlanStats st;
+  JointVector qdot;
+  ivpf::test::AllocStats a;
+  {
+    ivpf::test::AllocScope scope;
+    st = planner->plan(r.rp, r.model, *r.req, 5U, *route);
+    f.start(*route);
+    f.command(r.rp, r.model, home(), qdot);
+    a = scope.stats();
+  }
+  STRCMP_EQUAL("found", ivpf::to_string(st.status));
+  if (ivpf::test::alloc_counting_available()) {
+    CHECK_EQUAL(0U, a.allocations);
+  }
+}
