@@ -24,9 +24,17 @@ target_include_directories(firmware_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/incl
 target_link_libraries(firmware_core PUBLIC ivpf::ivpf ivpf::hal PRIVATE yaml-cpp)
 ivpf_strict(firmware_core)
 
+# What ivpf-fw needs as a systemd service: sd_notify's protocol and the watchdog schedule, the
+# journal's priority prefixes, the CAN interface check (firmware/service.hpp, docs/deploy.md).
+add_library(firmware_service STATIC src/service.cpp)
+target_include_directories(firmware_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+ivpf_strict(firmware_service)
+configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/firmware/version.hpp @ONLY)
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
   add_executable(ivpf-fw src/main.cpp src/can_port.cpp)
-  target_link_libraries(ivpf-fw PRIVATE firmware_core ivpf::can Threads::Threads)
+  target_include_directories(ivpf-fw PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  target_link_libraries(ivpf-fw PRIVATE firmware_core firmware_service ivpf::can Threads::Threads)
   if(TARGET can_config)  # --bus FILE (bus.yml + EDS); needs yaml-cpp and inih
     target_link_libraries(ivpf-fw PRIVATE can_config)
     target_compile_definitions(ivpf-fw PRIVATE IVPF_HAVE_BUS_FILE=1)

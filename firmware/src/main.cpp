@@ -7,9 +7,14 @@
 // feedback; then the cyclic executive: sleep to an absolute CLOCK_MONOTONIC deadline, SYNC,
 // collect the drives' TPDOs and the obstacle frames until the in-cycle deadline, ControlCycle
 // (watchdogs, IVPF step, separation monitor), RPDOs. Telemetry and logging run in a second
-// thread off the hot path. stdin: `recover`, `stop`, `quit`. Exit codes: 0 done, 1 refused to
-// start / I/O failure, 2 usage or configuration error, 3 ended in a latched fault stop.
+// thread off the hot path. Operator commands: stdin `recover`, `stop`, `quit`, or the signals
+// SIGUSR1 (recover), SIGUSR2 (stop), SIGTERM/SIGINT (quit), taken by a thread of their own so
+// that no handler ever interrupts the cycle. Under systemd (docs/deploy.md): READY=1 when the
+// drives are enabled, WATCHDOG=1 from the cyclic executive, "<N>" priorities on the journal's
+// lines. Exit codes: 0 done, 1 refused to start / I/O failure (the CAN interface missing), 2 usage
+// or configuration error, 3 ended in a latched fault stop.
 #include <getopt.h>
+#include <signal.h>
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
@@ -34,9 +39,14 @@
 #endif
 #include "firmware/config.hpp"
 #include "firmware/control_cycle.hpp"
+#include "firmware/service.hpp"
 #include "firmware/telemetry.hpp"
+#include "firmware/version.hpp"
 
 namespace {
+
+using firmware::Priority;
+using firmware::prio;
 
 constexpr int kExitOk = 0;
 constexpr int kExitFailure = 1;
@@ -62,7 +72,9 @@ void usage(std::FILE* f) {
       "  --duration S       stop after S seconds of control\n"
       "  --exit-on-arrival  leave settle_s after the target is reached\n"
       "  --summary FILE     write the exit summary (counters, timing) as JSON\n"
-      "stdin commands: recover | stop | quit\n",
+      "  --version          print the version and exit\n"
+      "operator commands: stdin recover | stop | quit, or signals SIGUSR1 (recover), SIGUSR2 (stop),\n"
+      "                   SIGTERM or SIGINT (quit)\n",
       f);
 }
 
@@ -123,37 +135,61 @@ void go_realtime(int priority) {
   const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
   if (e != 0) {
     char why[128];
-    std::fprintf(stderr, "ivpf-fw: warning: --rt: SCHED_FIFO %d not permitted (%s); normal scheduling\n", priority,
+    std::fprintf(stderr, "%sivpf-fw: warning: --rt: SCHED_FIFO %d not permitted (%s); normal scheduling\n",
+                 prio(Priority::kWarning), priority,
                  strerror_r(e, why, sizeof why));
   }
   if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
     char why[128];
-    std::fprintf(stderr, "ivpf-fw: warning: --rt: mlockall failed (%s); pages may fault in the cycle\n",
-                 strerror_r(errno, why, sizeof why));
+    std::fprintf(stderr, "%sivpf-fw: warning: --rt: mlockall failed (%s); pages may fault in the cycle\n",
+                 prio(Priority::kWarning), strerror_r(errno, why, sizeof why));
   }
   prefault_stack();
   if (e == 0) std::fprintf(stderr, "ivpf-fw: --rt: SCHED_FIFO priority %d, memory locked, stack pre-faulted\n", priority);
 }
 
-void print_event(const firmware::FaultEvent& e, double t0_s, double scale, std::uint64_t period_us, int qs_delay) {
+void print_event(const firmware::FaultEvent& e, double t0_s, double scale, std::uint64_t period_us, int qs_delay,
+                 firmware::Notifier& notifier) {
   if (e.recovery) {
-    std::fprintf(stderr, "ivpf-fw: cycle %llu: recovery requested by the operator (from %s): re-enabling\n",
-                 static_cast<unsigned long long>(e.cycle), firmware::to_string(e.state_before));
+    std::fprintf(stderr, "%sivpf-fw: cycle %llu: recovery requested by the operator (from %s): re-enabling\n",
+                 prio(Priority::kNotice), static_cast<unsigned long long>(e.cycle), firmware::to_string(e.state_before));
+    notifier.sendf("STATUS=recovering from %s", firmware::to_string(e.state_before));
     return;
   }
   char joint[32] = "";
   if (e.joint >= 0) std::snprintf(joint, sizeof joint, ", joint %d", e.joint + 1);
   std::fprintf(stderr,
-               "ivpf-fw: cycle %llu (t=%.3f s): STOP: %s%s, detail 0x%X; zero velocity now, quick stop in %d "
-               "cycles (%.1f ms); recover with `recover` on stdin or restart\n",
-               static_cast<unsigned long long>(e.cycle), (static_cast<double>(e.t_us) * 1e-6 - t0_s) / scale,
+               "%sivpf-fw: cycle %llu (t=%.3f s): STOP: %s%s, detail 0x%X; zero velocity now, quick stop in %d "
+               "cycles (%.1f ms); recover with `recover` on stdin, SIGUSR1 (systemctl kill -s USR1 --kill-whom=main "
+               "ivpf-fw) or a restart\n",
+               prio(Priority::kErr), static_cast<unsigned long long>(e.cycle), (static_cast<double>(e.t_us) * 1e-6 - t0_s) / scale,
                firmware::to_string(e.cause), joint, e.detail, qs_delay,
                static_cast<double>(qs_delay) * static_cast<double>(period_us) * 1e-3);
+  notifier.sendf("STATUS=STOPPED: %s%s, detail 0x%X (latched; SIGUSR1 recovers)", firmware::to_string(e.cause), joint,
+                 e.detail);
+}
+
+// The operator's signals, taken synchronously by one thread (they are blocked in every other).
+void signal_commands(sigset_t set) {
+  for (;;) {
+    siginfo_t info{};
+    const int sig = sigwaitinfo(&set, &info);
+    if (sig == SIGUSR1) {
+      g_recover = 1;
+    } else if (sig == SIGUSR2) {
+      g_stop = 1;
+    } else if (sig == SIGTERM || sig == SIGINT) {
+      g_quit = 1;
+      return;
+    }
+  }
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Under systemd stderr is a journal stream: lines carry "<N>" priorities (journald reads them).
+  firmware::set_journal_prefixes(firmware::journal_stream(std::getenv("JOURNAL_STREAM"), STDERR_FILENO));  // NOLINT(concurrency-mt-unsafe): before any thread starts
   firmware::Config cfg;
   std::string config_path, target_text, csv_path, summary_path;
   double rate = -1.0, duration = -1.0;
@@ -165,7 +201,7 @@ int main(int argc, char** argv) {
       {"rt", no_argument, nullptr, 'R'},             {"csv", required_argument, nullptr, 'o'},
       {"duration", required_argument, nullptr, 'd'}, {"exit-on-arrival", no_argument, nullptr, 'a'},
       {"summary", required_argument, nullptr, 's'},  {"help", no_argument, nullptr, 'h'},
-      {"bus", required_argument, nullptr, 'b'},
+      {"bus", required_argument, nullptr, 'b'},      {"version", no_argument, nullptr, 'V'},
       {nullptr, 0, nullptr, 0}};
   opterr = 0;
   for (;;) {
@@ -176,7 +212,7 @@ int main(int argc, char** argv) {
       char* end = nullptr;
       out = std::strtod(optarg, &end);
       if (end == optarg || *end != '\0') {
-        std::fprintf(stderr, "ivpf-fw: error: %s: '%s' is not a number\n", name, optarg);
+        std::fprintf(stderr, "%sivpf-fw: error: %s: '%s' is not a number\n", prio(Priority::kErr), name, optarg);
         std::exit(kExitUsage);  // NOLINT(concurrency-mt-unsafe): before any thread starts
       }
     };
@@ -192,19 +228,20 @@ int main(int argc, char** argv) {
       case 'a': exit_on_arrival = true; break;
       case 's': summary_path = optarg; break;
       case 'h': usage(stdout); return kExitOk;
+      case 'V': std::printf("ivpf-fw %s\n", IVPF_VERSION); return kExitOk;
       default:
-        std::fprintf(stderr, "ivpf-fw: error: unknown or incomplete option '%s'\n", argv[optind - 1]);
+        std::fprintf(stderr, "%sivpf-fw: error: unknown or incomplete option '%s'\n", prio(Priority::kErr), argv[optind - 1]);
         usage(stderr);
         return kExitUsage;
     }
   }
   if (optind < argc) {
-    std::fprintf(stderr, "ivpf-fw: error: unexpected argument '%s'\n", argv[optind]);
+    std::fprintf(stderr, "%sivpf-fw: error: unexpected argument '%s'\n", prio(Priority::kErr), argv[optind]);
     return kExitUsage;
   }
   std::string err;
   if (!config_path.empty() && !firmware::load_config(config_path, cfg, err)) {
-    std::fprintf(stderr, "ivpf-fw: error: %s\n", err.c_str());
+    std::fprintf(stderr, "%sivpf-fw: error: %s\n", prio(Priority::kErr), err.c_str());
     return kExitUsage;
   }
   if (!can_if.empty()) cfg.can = can_if;
@@ -215,13 +252,13 @@ int main(int argc, char** argv) {
   if (exit_on_arrival) cfg.exit_on_arrival = true;
   if (!target_text.empty()) {
     if (!firmware::parse_target(target_text, cfg.target, err)) {
-      std::fprintf(stderr, "ivpf-fw: error: %s\n", err.c_str());
+      std::fprintf(stderr, "%sivpf-fw: error: %s\n", prio(Priority::kErr), err.c_str());
       return kExitUsage;
     }
     cfg.has_target = true;
   }
   if (const char* bad = firmware::validate(cfg)) {
-    std::fprintf(stderr, "ivpf-fw: error: %s\n", bad);
+    std::fprintf(stderr, "%sivpf-fw: error: %s\n", prio(Priority::kErr), bad);
     return kExitUsage;
   }
 
@@ -229,7 +266,7 @@ int main(int argc, char** argv) {
   auto model = std::make_unique<ivpf::Model>();
   const char* merr = nullptr;
   if (!ivpf::make_model(kinematics::j2n6s200(cfg.hand), cfg.params, *model, &merr)) {
-    std::fprintf(stderr, "ivpf-fw: error: controller parameters: %s\n", merr != nullptr ? merr : "?");
+    std::fprintf(stderr, "%sivpf-fw: error: controller parameters: %s\n", prio(Priority::kErr), merr != nullptr ? merr : "?");
     return kExitUsage;
   }
   // Wall-clock period; the drives integrate the nominal period per SYNC (time_scale, Config).
@@ -240,11 +277,11 @@ int main(int argc, char** argv) {
 #ifdef IVPF_HAVE_BUS_FILE
     can::BusFile bus_file;
     if (!can::load_bus_file(bus_path, bus_file, err)) {
-      std::fprintf(stderr, "ivpf-fw: error: %s\n", err.c_str());
+      std::fprintf(stderr, "%sivpf-fw: error: %s\n", prio(Priority::kErr), err.c_str());
       return kExitUsage;
     }
     if (bus_file.bus.cycle_us != nominal_us) {
-      std::fprintf(stderr, "ivpf-fw: error: %s: master.sync_period is %u us but the control rate gives %u us\n",
+      std::fprintf(stderr, "%sivpf-fw: error: %s: master.sync_period is %u us but the control rate gives %u us\n", prio(Priority::kErr),
                    bus_path.c_str(), bus_file.bus.cycle_us, nominal_us);
       return kExitUsage;
     }
@@ -253,7 +290,7 @@ int main(int argc, char** argv) {
                  bus_cfg.master_node, bus_cfg.drives[0].node, bus_cfg.drives[1].node, bus_cfg.drives[2].node,
                  bus_cfg.drives[3].node, bus_cfg.drives[4].node, bus_cfg.drives[5].node);
 #else
-    std::fprintf(stderr, "ivpf-fw: error: --bus: built without the bus file reader (yaml-cpp and inih)\n");
+    std::fprintf(stderr, "%sivpf-fw: error: --bus: built without the bus file reader (yaml-cpp and inih)\n", prio(Priority::kErr));
     return kExitUsage;
 #endif
   }
@@ -270,16 +307,38 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "ivpf-fw: time_scale %.1f: cycles every %.1f ms of wall time (simulation only)\n",
                  cfg.time_scale, static_cast<double>(period_us) * 1e-3);
   }
+  // The service manager: READY/STATUS/WATCHDOG to $NOTIFY_SOCKET (nothing when not under systemd).
+  firmware::Notifier notifier;
+  // NOLINTBEGIN(concurrency-mt-unsafe): getenv before any thread starts
+  if (!notifier.open(std::getenv("NOTIFY_SOCKET"))) {
+    std::fprintf(stderr, "%sivpf-fw: warning: %s; no notifications to the service manager\n", prio(Priority::kWarning),
+                 notifier.error());
+  }
+  firmware::WatchdogSchedule watchdog{
+      firmware::watchdog_interval_us(std::getenv("WATCHDOG_USEC"), std::getenv("WATCHDOG_PID"), static_cast<long>(getpid()))};
+  // NOLINTEND(concurrency-mt-unsafe)
+  if (watchdog.enabled()) {
+    std::fprintf(stderr, "ivpf-fw: service watchdog: WATCHDOG=1 every %.3f s from the cycle\n",
+                 static_cast<double>(watchdog.every_us()) * 1e-6);
+  }
+  {
+    char why[256];
+    if (!firmware::check_can_interface(cfg.can.c_str(), why, sizeof why)) {
+      std::fprintf(stderr, "%sivpf-fw: error: %s\n", prio(Priority::kErr), why);
+      notifier.sendf("STATUS=error: %s", why);
+      return kExitFailure;
+    }
+  }
   auto port = std::make_unique<firmware::CanPort>(bus_cfg);
   if (!port->open(cfg.can.c_str())) {
-    std::fprintf(stderr, "ivpf-fw: error: %s: %s\n", cfg.can.c_str(), port->error());
+    std::fprintf(stderr, "%sivpf-fw: error: %s: %s\n", prio(Priority::kErr), cfg.can.c_str(), port->error());
     return kExitFailure;
   }
   std::FILE* csv = nullptr;
   if (!cfg.telemetry.csv_path.empty()) {
     csv = std::fopen(cfg.telemetry.csv_path.c_str(), "w");
     if (csv == nullptr) {
-      std::fprintf(stderr, "ivpf-fw: error: cannot write %s\n", cfg.telemetry.csv_path.c_str());
+      std::fprintf(stderr, "%sivpf-fw: error: cannot write %s\n", prio(Priority::kErr), cfg.telemetry.csv_path.c_str());
       return kExitUsage;
     }
     firmware::write_csv_header(csv);
@@ -287,9 +346,14 @@ int main(int argc, char** argv) {
   auto cc = std::make_unique<firmware::ControlCycle>(cfg, *model, port->master(), port->master());
   auto ring = std::make_unique<firmware::TelemetryRing>();
   auto timing = std::make_unique<Timing>();
-  std::signal(SIGINT, [](int) { g_quit = 1; });
-  std::signal(SIGTERM, [](int) { g_quit = 1; });
   std::signal(SIGPIPE, SIG_IGN);
+  // Operator signals: blocked here, before any thread exists, so every thread inherits the mask and
+  // only signal_commands() takes them (with sigwaitinfo): the cycle is never interrupted.
+  sigset_t operator_signals;
+  sigemptyset(&operator_signals);
+  for (const int sig : {SIGINT, SIGTERM, SIGUSR1, SIGUSR2}) sigaddset(&operator_signals, sig);
+  pthread_sigmask(SIG_BLOCK, &operator_signals, nullptr);
+  std::thread(signal_commands, operator_signals).detach();
 
   // Telemetry and logging: off the hot path.
   std::atomic<bool> telemetry_run{true};
@@ -302,7 +366,9 @@ int main(int argc, char** argv) {
     firmware::FaultEvent e;
     for (;;) {
       const bool last = !telemetry_run.load();
-      while (cc->pop_event(e)) print_event(e, static_cast<double>(t0_us.load()) * 1e-6, scale, period_us, qs_delay);
+      while (cc->pop_event(e)) {
+        print_event(e, static_cast<double>(t0_us.load()) * 1e-6, scale, period_us, qs_delay, notifier);
+      }
       while (ring->pop(r)) {
         if (csv != nullptr && r.cycle % static_cast<std::uint64_t>(every) == 0) firmware::write_csv_record(csv, r);
       }
@@ -317,7 +383,7 @@ int main(int argc, char** argv) {
       if (std::strncmp(line, "recover", 7) == 0) g_recover = 1;
       else if (std::strncmp(line, "stop", 4) == 0) g_stop = 1;
       else if (std::strncmp(line, "quit", 4) == 0) g_quit = 1;
-      else std::fprintf(stderr, "ivpf-fw: unknown command (recover | stop | quit)\n");
+      else std::fprintf(stderr, "%sivpf-fw: unknown command (recover | stop | quit)\n", prio(Priority::kWarning));
     }
   });
   operator_input.detach();
@@ -326,6 +392,7 @@ int main(int argc, char** argv) {
   std::fprintf(stderr, "ivpf-fw: %s at %.0f Hz, target (%.3f, %.3f, %.3f)%s; bringing up drives 1-6\n", cfg.can.c_str(),
                cfg.rate_hz, cfg.target.position.x(), cfg.target.position.y(), cfg.target.position.z(),
                cfg.target.has_orientation ? " with orientation" : "");
+  notifier.sendf("STATUS=bringing up drives 1-6 on %s", cfg.can.c_str());
   std::uint64_t now = firmware::monotonic_us();
   port->start(now);
   cc->start(now);
@@ -338,6 +405,7 @@ int main(int argc, char** argv) {
   std::uint64_t arrived_at = 0;
   int exit_code = kExitOk;
   firmware::State announced = firmware::State::kStartup;
+  bool ready_sent = false;
   for (;;) {
     deadline.tv_nsec += static_cast<long>(period_us * 1000U);
     while (deadline.tv_nsec >= 1000000000L) {
@@ -387,26 +455,34 @@ int main(int argc, char** argv) {
       prev_wake = 0;
     }
     ring->push(rec);
+    // The service watchdog: one non-blocking datagram every half interval, from the cycle itself,
+    // so a stuck executive (not a stuck logger) is what systemd kills and restarts.
+    if (watchdog.due(t_cmd)) notifier.send("WATCHDOG=1", 10);
 
     const firmware::State st = cc->state();
     if (st != announced) {
       if (st == firmware::State::kRunning) {
-        std::fprintf(stderr, "ivpf-fw: running: six drives in Operation enabled, feedback inside the limits, %d obstacle tracks\n",
-                     static_cast<int>(cc->record().obstacles));
+        std::fprintf(stderr, "%sivpf-fw: running: six drives in Operation enabled, feedback inside the limits, %d obstacle tracks\n",
+                     prio(Priority::kNotice), static_cast<int>(cc->record().obstacles));
+        // Once (the first time): the service is up. After a recovery only the status changes.
+        notifier.send(ready_sent ? "STATUS=running" : "READY=1\nSTATUS=running");
+        ready_sent = true;
       }
       announced = st;
     }
     if (st == firmware::State::kStartFailed) {
-      std::fprintf(stderr, "ivpf-fw: refusing to start: %s (joint %d, detail 0x%X)\n", firmware::to_string(cc->cause()),
+      std::fprintf(stderr, "%sivpf-fw: refusing to start: %s (joint %d, detail 0x%X)\n", prio(Priority::kErr),
+                   firmware::to_string(cc->cause()),
                    cc->last_fault().joint + 1, cc->last_fault().detail);
       for (int j = 0; j < hal::kJoints; ++j) {
         const can::Cia402Drive& d = port->master().drive(j);
         if (d.phase() == can::DrivePhase::kFailed) {
           char why[200];
           can::format(d.bring_up_error(), why, sizeof why);
-          std::fprintf(stderr, "ivpf-fw:   drive %d: bring-up failed: %s\n", j + 1, why);
+          std::fprintf(stderr, "%sivpf-fw:   drive %d: bring-up failed: %s\n", prio(Priority::kErr), j + 1, why);
         } else if (d.phase() != can::DrivePhase::kRunning || d.link_fault() != can::LinkFault::kNone) {
-          std::fprintf(stderr, "ivpf-fw:   drive %d: phase %s, link: %s\n", j + 1, can::to_string(d.phase()),
+          std::fprintf(stderr, "%sivpf-fw:   drive %d: phase %s, link: %s\n", prio(Priority::kErr), j + 1,
+                       can::to_string(d.phase()),
                        can::to_string(d.link_fault()));
         }
       }
@@ -429,6 +505,7 @@ int main(int argc, char** argv) {
       break;  // unattended run (e2e): a latched stop ends it after half a second
     }
   }
+  notifier.send("STOPPING=1\nSTATUS=leaving: drives to quick stop");
   // Leave the drives standing: zero velocity, quick stop.
   port->master().request(hal::DriveRequest::kQuickStop, -1);
   hal::JointCommand zero{};

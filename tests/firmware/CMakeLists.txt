@@ -3,6 +3,11 @@ if(TARGET firmware_core)
   ivpf_add_test(NAME test_firmware_cycle SOURCES test_control_cycle.cpp LIBS firmware_core)
   ivpf_add_test(NAME test_firmware_parts SOURCES test_parts.cpp LIBS firmware_core)
 endif()
+# The service side of ivpf-fw: sd_notify's protocol against a socket bound in the test, the
+# watchdog schedule, the journal stream test, the CAN interface check (firmware/service.hpp).
+if(TARGET firmware_service)
+  ivpf_add_test(NAME test_firmware_service SOURCES test_service.cpp LIBS firmware_service)
+endif()
 
 # End to end on a live vcan0 (natively or in the qemu VM of tests/can/vcan_runner.sh): drives,
 # sensor and ivpf-fw as separate processes, compared with the in-process simulation.

@@ -1,0 +1,93 @@
+#pragma once
+// What ivpf-fw needs from the service manager and the operating system when it runs as a systemd
+// service (docs/deploy.md):
+//
+// * Notifier: systemd's notification protocol (sd_notify(3)), written here rather than linked
+//   from libsystemd: one AF_UNIX datagram per message, "KEY=VALUE" lines, to the socket named by
+//   $NOTIFY_SOCKET (a path, or '@' for the abstract namespace). The socket is opened and
+//   connected at start-up; send() is then one non-blocking send(2) of a caller's buffer, no
+//   allocation, so the cyclic executive can ping the watchdog.
+// * WatchdogSchedule: when the cycle sends WATCHDOG=1 ($WATCHDOG_USEC / 2, as sd_watchdog_enabled
+//   recommends), as a pure function of the time passed in.
+// * journal_stream: whether stderr is connected to journald ($JOURNAL_STREAM), so that lines can
+//   carry a "<N>" syslog priority prefix, which journald reads and a terminal should not see.
+// * check_can_interface: a clear start-up error when the CAN interface is missing, down or not CAN.
+#include <atomic>
+#include <cstddef>
+#include <cstdint>
+
+namespace firmware {
+
+class Notifier {
+ public:
+  Notifier() noexcept = default;
+  Notifier(const Notifier&) = delete;
+  Notifier& operator=(const Notifier&) = delete;
+  Notifier(Notifier&&) = delete;
+  Notifier& operator=(Notifier&&) = delete;
+  ~Notifier();
+
+  // Opens a datagram socket connected to `address` (a path, or "@name" for the abstract
+  // namespace). nullptr or "" leaves the notifier disabled and is not an error (not under
+  // systemd). Returns false with error() set when the address is invalid or cannot be reached.
+  bool open(const char* address) noexcept;
+  // Sends one message, e.g. "READY=1" or "STATUS=running\nREADY=1". Non-blocking: a full socket
+  // buffer loses the message (counted). Returns true when sent; false when disabled or failed.
+  bool send(const char* message) noexcept;
+  bool send(const char* message, std::size_t length) noexcept;
+  // printf-style message, formatted into a fixed buffer (start-up, the telemetry thread).
+  bool sendf(const char* format, ...) noexcept __attribute__((format(printf, 2, 3)));
+
+  [[nodiscard]] bool enabled() const noexcept { return fd_ >= 0; }
+  [[nodiscard]] const char* error() const noexcept { return error_; }
+  [[nodiscard]] std::uint64_t sent() const noexcept { return sent_.load(std::memory_order_relaxed); }
+  [[nodiscard]] std::uint64_t failed() const noexcept { return failed_.load(std::memory_order_relaxed); }
+
+ private:
+  // The cycle thread (WATCHDOG=1, READY=1) and the telemetry thread (STATUS=) share one socket.
+  int fd_ = -1;
+  std::atomic<std::uint64_t> sent_{0};
+  std::atomic<std::uint64_t> failed_{0};
+  char error_[160] = "";
+};
+
+// The watchdog interval systemd asks for: $WATCHDOG_USEC (microseconds, > 0), only when
+// $WATCHDOG_PID is unset or equals `pid`. 0: no watchdog.
+std::uint64_t watchdog_interval_us(const char* watchdog_usec, const char* watchdog_pid, long pid) noexcept;
+
+// Pings at half the interval (sd_watchdog_enabled(3)). due() is called every cycle with the cycle's
+// time; it returns true when a WATCHDOG=1 should be sent now and then counts it as sent.
+class WatchdogSchedule {
+ public:
+  explicit WatchdogSchedule(std::uint64_t interval_us) noexcept : every_us_{interval_us / 2} {}
+  [[nodiscard]] bool enabled() const noexcept { return every_us_ > 0; }
+  [[nodiscard]] std::uint64_t every_us() const noexcept { return every_us_; }
+  bool due(std::uint64_t now_us) noexcept {
+    if (every_us_ == 0) return false;
+    if (last_us_ != 0 && now_us - last_us_ < every_us_) return false;
+    last_us_ = now_us != 0 ? now_us : 1;
+    return true;
+  }
+
+ private:
+  std::uint64_t every_us_;
+  std::uint64_t last_us_ = 0;
+};
+
+// True when `journal_stream` ("DEVICE:INODE", as systemd sets $JOURNAL_STREAM) names the stream
+// open on `fd` (systemd.exec(5): the test that stderr still goes to the journal).
+bool journal_stream(const char* journal_stream, int fd) noexcept;
+
+// Syslog priorities for journald's "<N>" line prefix (sd-daemon(3)).
+enum class Priority : int { kCrit = 2, kErr = 3, kWarning = 4, kNotice = 5, kInfo = 6 };
+
+// The prefix of a log line: "<N>" when set_journal_prefixes(true), else "". Set once at start-up.
+void set_journal_prefixes(bool on) noexcept;
+const char* prio(Priority p) noexcept;
+
+// Checks, before the socket is opened, that `ifname` exists, is a CAN interface and is up; on
+// failure writes a one-line reason that names the interface into `why`. A name that does not
+// exist is the usual case on a machine whose CAN adapter is unplugged or not configured.
+bool check_can_interface(const char* ifname, char* why, std::size_t why_size) noexcept;
+
+}  // namespace firmware
