@@ -14,7 +14,6 @@
 // lines. Exit codes: 0 done, 1 refused to start / I/O failure (the CAN interface missing), 2 usage
 // or configuration error, 3 ended in a latched fault stop.
 #include <getopt.h>
-#include <signal.h>
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
@@ -153,7 +152,9 @@ void print_event(const firmware::FaultEvent& e, double t0_s, double scale, std::
   if (e.recovery) {
     std::fprintf(stderr, "%sivpf-fw: cycle %llu: recovery requested by the operator (from %s): re-enabling\n",
                  prio(Priority::kNotice), static_cast<unsigned long long>(e.cycle), firmware::to_string(e.state_before));
-    notifier.sendf("STATUS=recovering from %s", firmware::to_string(e.state_before));
+    char status[96];
+    std::snprintf(status, sizeof status, "STATUS=recovering from %s", firmware::to_string(e.state_before));
+    notifier.send(status);
     return;
   }
   char joint[32] = "";
@@ -165,8 +166,10 @@ void print_event(const firmware::FaultEvent& e, double t0_s, double scale, std::
                prio(Priority::kErr), static_cast<unsigned long long>(e.cycle), (static_cast<double>(e.t_us) * 1e-6 - t0_s) / scale,
                firmware::to_string(e.cause), joint, e.detail, qs_delay,
                static_cast<double>(qs_delay) * static_cast<double>(period_us) * 1e-3);
-  notifier.sendf("STATUS=STOPPED: %s%s, detail 0x%X (latched; SIGUSR1 recovers)", firmware::to_string(e.cause), joint,
-                 e.detail);
+  char status[160];
+  std::snprintf(status, sizeof status, "STATUS=STOPPED: %s%s, detail 0x%X (latched; SIGUSR1 recovers)",
+                firmware::to_string(e.cause), joint, e.detail);
+  notifier.send(status);
 }
 
 // The operator's signals, taken synchronously by one thread (they are blocked in every other).
@@ -188,6 +191,13 @@ void signal_commands(sigset_t set) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Operator signals: blocked first, before any thread exists, so every thread inherits the mask and
+  // only signal_commands() takes them (sigwaitinfo), once the cycle is about to start; one sent
+  // during start-up waits for it (SIGUSR1's default action would otherwise end the process).
+  sigset_t operator_signals;
+  sigemptyset(&operator_signals);
+  for (const int sig : {SIGINT, SIGTERM, SIGUSR1, SIGUSR2}) sigaddset(&operator_signals, sig);
+  pthread_sigmask(SIG_BLOCK, &operator_signals, nullptr);
   // Under systemd stderr is a journal stream: lines carry "<N>" priorities (journald reads them).
   firmware::set_journal_prefixes(firmware::journal_stream(std::getenv("JOURNAL_STREAM"), STDERR_FILENO));  // NOLINT(concurrency-mt-unsafe): before any thread starts
   firmware::Config cfg;
@@ -325,7 +335,9 @@ int main(int argc, char** argv) {
     char why[256];
     if (!firmware::check_can_interface(cfg.can.c_str(), why, sizeof why)) {
       std::fprintf(stderr, "%sivpf-fw: error: %s\n", prio(Priority::kErr), why);
-      notifier.sendf("STATUS=error: %s", why);
+      char status[300];
+      std::snprintf(status, sizeof status, "STATUS=error: %s", why);
+      notifier.send(status);
       return kExitFailure;
     }
   }
@@ -347,12 +359,6 @@ int main(int argc, char** argv) {
   auto ring = std::make_unique<firmware::TelemetryRing>();
   auto timing = std::make_unique<Timing>();
   std::signal(SIGPIPE, SIG_IGN);
-  // Operator signals: blocked here, before any thread exists, so every thread inherits the mask and
-  // only signal_commands() takes them (with sigwaitinfo): the cycle is never interrupted.
-  sigset_t operator_signals;
-  sigemptyset(&operator_signals);
-  for (const int sig : {SIGINT, SIGTERM, SIGUSR1, SIGUSR2}) sigaddset(&operator_signals, sig);
-  pthread_sigmask(SIG_BLOCK, &operator_signals, nullptr);
   std::thread(signal_commands, operator_signals).detach();
 
   // Telemetry and logging: off the hot path.
@@ -392,7 +398,11 @@ int main(int argc, char** argv) {
   std::fprintf(stderr, "ivpf-fw: %s at %.0f Hz, target (%.3f, %.3f, %.3f)%s; bringing up drives 1-6\n", cfg.can.c_str(),
                cfg.rate_hz, cfg.target.position.x(), cfg.target.position.y(), cfg.target.position.z(),
                cfg.target.has_orientation ? " with orientation" : "");
-  notifier.sendf("STATUS=bringing up drives 1-6 on %s", cfg.can.c_str());
+  {
+    char status[64];
+    std::snprintf(status, sizeof status, "STATUS=bringing up drives 1-6 on %s", cfg.can.c_str());
+    notifier.send(status);
+  }
   std::uint64_t now = firmware::monotonic_us();
   port->start(now);
   cc->start(now);

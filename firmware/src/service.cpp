@@ -12,7 +12,6 @@
 
 #include <atomic>
 #include <cerrno>
-#include <cstdarg>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -62,11 +61,13 @@ bool Notifier::open(const char* address) noexcept {
   const auto len = static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + n + (address[0] == '@' ? 0 : 1));
   const int fd = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
   if (fd < 0) {
-    std::snprintf(error_, sizeof error_, "NOTIFY_SOCKET: socket: %s", std::strerror(errno));
+    char why[96];
+    std::snprintf(error_, sizeof error_, "NOTIFY_SOCKET: socket: %s", strerror_r(errno, why, sizeof why));
     return false;
   }
   if (::connect(fd, reinterpret_cast<const sockaddr*>(&sa), len) != 0) {  // NOLINT(cppcoreguidelines-pro-type-reinterpret-cast): the sockets API
-    std::snprintf(error_, sizeof error_, "NOTIFY_SOCKET %s: connect: %s", address, std::strerror(errno));
+    char why[96];
+    std::snprintf(error_, sizeof error_, "NOTIFY_SOCKET %s: connect: %s", address, strerror_r(errno, why, sizeof why));
     ::close(fd);
     return false;
   }
@@ -86,18 +87,6 @@ bool Notifier::send(const char* message, std::size_t length) noexcept {
 }
 
 bool Notifier::send(const char* message) noexcept { return send(message, std::strlen(message)); }
-
-bool Notifier::sendf(const char* format, ...) noexcept {
-  if (fd_ < 0) return false;
-  char buf[512];
-  va_list ap;
-  va_start(ap, format);
-  const int n = std::vsnprintf(buf, sizeof buf, format, ap);  // NOLINT(clang-analyzer-valist.Uninitialized)
-  va_end(ap);
-  if (n < 0) return false;
-  const std::size_t len = static_cast<std::size_t>(n) < sizeof buf ? static_cast<std::size_t>(n) : sizeof buf - 1;
-  return send(buf, len);
-}
 
 std::uint64_t watchdog_interval_us(const char* watchdog_usec, const char* watchdog_pid, long pid) noexcept {
   std::uint64_t usec = 0;

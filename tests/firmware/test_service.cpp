@@ -73,7 +73,7 @@ TEST(Notify, GivenAPathSocket_WhenReadyAndStatusSent_ThenTheManagerReceivesThemA
   CHECK(n.open(manager.name()));
   CHECK(n.enabled());
   CHECK(n.send("READY=1\nSTATUS=running"));
-  CHECK(n.sendf("STATUS=STOPPED: %s, detail 0x%X", "feedback missing", 0x2AU));
+  CHECK(n.send("STATUS=STOPPED: feedback missing, detail 0x2A"));
   STRCMP_EQUAL("READY=1\nSTATUS=running", manager.receive().c_str());
   STRCMP_EQUAL("STATUS=STOPPED: feedback missing, detail 0x2A", manager.receive().c_str());
   STRCMP_EQUAL("<none>", manager.receive().c_str());

@@ -35,8 +35,6 @@ class Notifier {
   // buffer loses the message (counted). Returns true when sent; false when disabled or failed.
   bool send(const char* message) noexcept;
   bool send(const char* message, std::size_t length) noexcept;
-  // printf-style message, formatted into a fixed buffer (start-up, the telemetry thread).
-  bool sendf(const char* format, ...) noexcept __attribute__((format(printf, 2, 3)));
 
   [[nodiscard]] bool enabled() const noexcept { return fd_ >= 0; }
   [[nodiscard]] const char* error() const noexcept { return error_; }
