@@ -96,12 +96,12 @@ class ArmWorld {
 
 // R_i: an upper bound of the distance from joint i's axis of any point of a body that joint i
 // moves (the DH offsets from frame i-1 to the body's link plus the body's extent).
-std::array<double, kinematics::kDof> lever_arms(const kinematics::Model& robot) noexcept;
+std::array<double, kinematics::kDof> lever_arms(const kinematics::Model& m) noexcept;
 
 // One damped-least-squares IK descent from q (in place): position, and orientation when
 // `orientation` is not null. Returns the final position error [m]; `orientation_error` the
 // angle left [rad].
-double ik_descent(const kinematics::Model& robot, const Vec3& position, const Quat* orientation,
+double ik_descent(const kinematics::Model& m, const Vec3& position, const Quat* orientation,
                   kinematics::Data& kin, kinematics::JointVector& q, double& orientation_error) noexcept;
 
 enum class RouteStatus : std::uint8_t {
@@ -152,14 +152,14 @@ class RoutePlanner {
   };
   enum class Extend : std::uint8_t { kTrapped, kAdvanced, kReached };
   int nearest(const Tree& t, const kinematics::JointVector& q) const noexcept;
-  Extend extend(Tree& t, const kinematics::JointVector& q, double step) noexcept;
+  Extend extend(Tree& t, const kinematics::JointVector& target, double step) noexcept;
   double next_unit() noexcept;
   kinematics::JointVector sample() noexcept;
 
   ArmWorld world_;
   Tree a_;
   Tree b_;
-  std::array<kinematics::JointVector, 2 * kMaxTreeNodes> path_{};
+  std::array<kinematics::JointVector, static_cast<std::size_t>(kMaxTreeNodes) * 2U> path_{};
   std::array<double, kinematics::kDof> lo_{};
   std::array<double, kinematics::kDof> hi_{};
   std::uint64_t rng_ = 0;
