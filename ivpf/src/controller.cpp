@@ -65,10 +65,57 @@ Bound bound_of(const geometry::Shape& shape) noexcept {
   return {c, r + h.radius};
 }
 
+namespace {
+
+// The same shape, coefficient for coefficient (what makes a recorded distance reusable).
+bool same_shape(const geometry::Shape& x, const geometry::Shape& y) noexcept {
+  if (x.index() != y.index()) {
+    return false;
+  }
+  if (const auto* a = std::get_if<geometry::Sphere>(&x)) {
+    const auto& b = *std::get_if<geometry::Sphere>(&y);
+    return a->center == b.center && a->radius == b.radius;
+  }
+  if (const auto* a = std::get_if<geometry::Capsule>(&x)) {
+    const auto& b = *std::get_if<geometry::Capsule>(&y);
+    return a->a == b.a && a->b == b.b && a->radius == b.radius;
+  }
+  if (const auto* a = std::get_if<geometry::Box>(&x)) {
+    const auto& b = *std::get_if<geometry::Box>(&y);
+    return a->center == b.center && a->rotation == b.rotation && a->half_extents == b.half_extents;
+  }
+  const auto* a = std::get_if<geometry::ConvexHull>(&x);
+  const auto* b = std::get_if<geometry::ConvexHull>(&y);
+  if (a == nullptr || b == nullptr || a->count != b->count || a->radius != b->radius) {
+    return false;
+  }
+  for (int i = 0; i < a->count && i < geometry::kMaxHullVertices; ++i) {
+    if (a->vertices[static_cast<std::size_t>(i)] != b->vertices[static_cast<std::size_t>(i)]) {
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+const geometry::DistanceResult* PairDistances::find(int body, int obstacle,
+                                                    const geometry::Shape& obstacle_shape) const noexcept {
+  if (body < 0 || body >= kinematics::kMaxBodies || obstacle < 0 || obstacle >= kMaxObstacles) {
+    return nullptr;
+  }
+  if ((computed[static_cast<std::size_t>(obstacle)] & (1U << body)) == 0U ||
+      !same_shape(shape[static_cast<std::size_t>(obstacle)], obstacle_shape)) {
+    return nullptr;
+  }
+  return &result[static_cast<std::size_t>(obstacle * kinematics::kMaxBodies + body)];
+}
+
 // Assigning a variant alternative made of fixed-size Eigen members (no allocation, no throwing
 // constructor) cannot throw; clang-tidy's analysis cannot see that.
 // NOLINTNEXTLINE(bugprone-exception-escape)
 void update_link_bodies(const Model& model, Data& data) noexcept {
+  data.pairs.clear();  // the bodies move: no recorded distance holds any more
   for (int i = 0; i < model.robot.num_bodies; ++i) {
     const kinematics::LinkBody& b = model.robot.bodies[static_cast<std::size_t>(i)];
     const kinematics::Iso3& f = data.kin.frames[static_cast<std::size_t>(b.link)];
@@ -251,6 +298,7 @@ void step(const Model& model, Data& data, const StepInput& in, StepOutput& out) 
   out = StepOutput{};
   out.num_obstacles = std::clamp(in.num_obstacles, 0, kMaxObstacles);
   out.min_distance = std::numeric_limits<double>::infinity();
+  data.pairs.clear();
   if (!valid_input(in)) {
     out.status = StepStatus::kInvalidInput;
     data.reset();
@@ -311,6 +359,7 @@ void step(const Model& model, Data& data, const StepInput& in, StepOutput& out) 
     // Broad phase: bounding-sphere lower bounds, visited nearest first. A body whose bound is
     // beyond both the range of action and the closest pair found so far can change nothing, so
     // its exact distance is not computed (the result is the same as computing them all).
+    data.pairs.shape[static_cast<std::size_t>(j)] = ob.shape;
     const Bound ob_bound = bound_of(ob.shape);
     const int nb = model.robot.num_bodies;
     std::array<double, kinematics::kMaxBodies> lower{};
@@ -340,6 +389,7 @@ void step(const Model& model, Data& data, const StepInput& in, StepOutput& out) 
       }
       const geometry::DistanceResult d =
           geometry::distance(data.bodies[static_cast<std::size_t>(bi)], ob.shape);
+      data.pairs.store(bi, j, d);
       if (d.status == geometry::DistanceStatus::kInvalidInput ||
           d.status == geometry::DistanceStatus::kDegenerateInput) {
         diag.distance_status = d.status;

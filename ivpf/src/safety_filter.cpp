@@ -146,7 +146,10 @@ SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model
     for (int b = 0; b < model.robot.num_bodies; ++b) {
       const Bound& bb = data.body_bounds[static_cast<std::size_t>(b)];
       if ((bb.center - ob_bound.center).norm() - bb.radius - ob_bound.radius >= d_in) continue;
-      const geometry::DistanceResult d = geometry::distance(data.bodies[static_cast<std::size_t>(b)], ob.shape);
+      // The field's step computed most of these pairs this cycle (Data::pairs): reused, not redone.
+      const geometry::DistanceResult* known = data.pairs.find(b, j, ob.shape);
+      const geometry::DistanceResult d =
+          known != nullptr ? *known : geometry::distance(data.bodies[static_cast<std::size_t>(b)], ob.shape);
       if (d.status == geometry::DistanceStatus::kInvalidInput || d.status == geometry::DistanceStatus::kDegenerateInput ||
           !std::isfinite(d.distance) || !d.normal.allFinite()) {
         continue;  // the field reports the broken obstacle (StepStatus::kDistanceFailure)
@@ -189,6 +192,8 @@ SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model
   // most limit_gain times what is left), acceleration limits from the previous command.
   std::array<double, kinematics::kDof> lo{};
   std::array<double, kinematics::kDof> hi{};
+  std::array<double, kinematics::kDof> lo_accel{};  // the boxes with the acceleration limits
+  std::array<double, kinematics::kDof> hi_accel{};
   bool accel_fits = true;
   for (int j = 0; j < kinematics::kDof; ++j) {
     const kinematics::JointLimit& lim = model.robot.limits[static_cast<std::size_t>(j)];
@@ -206,6 +211,8 @@ SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model
       const double prev = std::isfinite(previous[j]) ? previous[j] : 0.0;
       const double la = std::max(l, prev - sp.joint_accel * dt);
       const double ha = std::min(h, prev + sp.joint_accel * dt);
+      lo_accel[static_cast<std::size_t>(j)] = la;
+      hi_accel[static_cast<std::size_t>(j)] = ha;
       if (la > ha) accel_fits = false;
     }
   }
@@ -213,13 +220,8 @@ SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model
   auto add_boxes = [&](bool with_accel) {
     problem_.m = pair_rows;
     for (int j = 0; j < kinematics::kDof; ++j) {
-      double l = lo[static_cast<std::size_t>(j)];
-      double h = hi[static_cast<std::size_t>(j)];
-      if (with_accel) {
-        const double prev = std::isfinite(previous[j]) ? previous[j] : 0.0;
-        l = std::max(l, prev - sp.joint_accel * dt);
-        h = std::min(h, prev + sp.joint_accel * dt);
-      }
+      const double l = with_accel ? lo_accel[static_cast<std::size_t>(j)] : lo[static_cast<std::size_t>(j)];
+      const double h = with_accel ? hi_accel[static_cast<std::size_t>(j)] : hi[static_cast<std::size_t>(j)];
       qp::Vec e = qp::Vec::Zero();
       e[j] = 1.0;
       problem_.add(e, h);

@@ -6,8 +6,12 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
+#include <memory>
 #include <numbers>
 #include <string>
+#include <type_traits>
+#include <variant>
 
 #include "alloc_counter.hpp"
 #include "ivpf/controller.hpp"
@@ -317,6 +321,97 @@ TEST(SafetyFilter, PropertyRandomStaticScenesNeverReachContact) {
   CHECK(contacts_unfiltered >= kScenes / 8);  // the scenes are dangerous
   LONGS_EQUAL(0, contacts_filtered);
   CHECK(closest > 0.0);
+}
+
+// The filter reuses the exact distances ivpf::step recorded in Data::pairs. On random scenes (every
+// shape, overlaps included, moving obstacles) its command and its report must be the same, bit
+// for bit, as when it computes every pair itself (the record cleared).
+TEST(SafetyFilter, GivenTheStepsRecordedDistances_ThenTheFilterIsBitIdenticalToComputingThemAll) {
+  constexpr int kScenes = 400;
+  int reused = 0;
+  int recomputed = 0;
+  int projected = 0;
+  auto rig = std::make_unique<Rig>();
+  auto cleared = std::make_unique<ivpf::Data>();
+  ivpf::SafetyFilter& with_record = rig->filter;
+  auto without_record = std::make_unique<ivpf::SafetyFilter>();
+  Rng rng(0x5EED);
+  for (int scene = 0; scene < kScenes; ++scene) {
+    JointVector q = home();
+    for (int j = 0; j < kinematics::kDof; ++j) q[j] += rng.uniform(-0.5, 0.5);
+    rig->kinematics_at(q);
+    rig->in.num_obstacles = 1 + static_cast<int>(rng.next() % ivpf::kMaxObstacles);
+    for (int k = 0; k < rig->in.num_obstacles; ++k) {
+      const int b = static_cast<int>(rng.next() % static_cast<std::uint64_t>(rig->model.robot.num_bodies));
+      const ivpf::Bound& bb = rig->data.body_bounds[static_cast<std::size_t>(b)];
+      const Vec3 c = bb.center + (bb.radius + rng.uniform(-0.08, 0.25)) * rng.unit();
+      ivpf::Obstacle& o = rig->in.obstacles[static_cast<std::size_t>(k)];
+      const double kind = rng.uniform(0.0, 3.0);
+      if (kind < 1.0) {
+        o.shape = geo::Sphere{c, rng.uniform(0.02, 0.07)};
+      } else if (kind < 2.0) {
+        const Vec3 axis = rng.unit();
+        o.shape = geo::Capsule{c - 0.06 * axis, c + 0.06 * axis, rng.uniform(0.02, 0.05)};
+      } else {
+        const Eigen::Matrix3d rot =
+            Eigen::Quaterniond(Eigen::AngleAxisd(rng.uniform(0.0, 3.0), rng.unit())).toRotationMatrix();
+        o.shape = geo::Box{c, rot, Vec3(rng.uniform(0.005, 0.1), rng.uniform(0.02, 0.1), rng.uniform(0.02, 0.1))};
+      }
+      o.velocity = rng.uniform(0.0, 0.3) * rng.unit();
+      o.id = k;
+    }
+    ivpf::StepOutput out;
+    ivpf::step(rig->model, rig->data, rig->in, out);
+    for (int j = 0; j < rig->in.num_obstacles; ++j) {
+      for (int b = 0; b < rig->model.robot.num_bodies; ++b) {
+        const geo::DistanceResult* d = rig->data.pairs.find(b, j, rig->in.obstacles[static_cast<std::size_t>(j)].shape);
+        if (d != nullptr && d->distance < rig->sp.influence_distance) ++reused;
+      }
+    }
+    *cleared = rig->data;
+    cleared->pairs.clear();
+    // Some scenes move an obstacle after the step: its record must not be used.
+    if (scene % 7 == 3) {
+      auto& moved = rig->in.obstacles[0].shape;
+      std::visit([](auto& sh) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(sh)>, geo::Capsule>) {
+          sh.a.x() += 0.01;
+          sh.b.x() += 0.01;
+        } else if constexpr (std::is_same_v<std::decay_t<decltype(sh)>, geo::ConvexHull>) {
+          sh.radius += 0.01;
+        } else {
+          sh.center.x() += 0.01;
+        }
+      }, moved);
+      ++recomputed;
+      for (int b = 0; b < rig->model.robot.num_bodies; ++b) CHECK(rig->data.pairs.find(b, 0, moved) == nullptr);
+    }
+    JointVector nominal = out.qdot;
+    JointVector previous = out.qdot;
+    for (int j = 0; j < kinematics::kDof; ++j) {
+      nominal[j] += rng.uniform(-0.6, 0.6);
+      previous[j] += rng.uniform(-0.05, 0.05);
+    }
+    JointVector qa = JointVector::Zero();
+    JointVector qb = JointVector::Zero();
+    const ivpf::SafetyResult ra =
+        with_record.filter(rig->sp, rig->model, rig->data, rig->in, nominal, previous, 0.004, qa);
+    const ivpf::SafetyResult rb =
+        without_record->filter(rig->sp, rig->model, *cleared, rig->in, nominal, previous, 0.004, qb);
+    CHECK(std::memcmp(qa.data(), qb.data(), sizeof(double) * kinematics::kDof) == 0);
+    CHECK(ra.outcome == rb.outcome);
+    LONGS_EQUAL(rb.pairs, ra.pairs);
+    LONGS_EQUAL(rb.active, ra.active);
+    LONGS_EQUAL(rb.iterations, ra.iterations);
+    LONGS_EQUAL(rb.limiting_obstacle, ra.limiting_obstacle);
+    CHECK(std::memcmp(&ra.min_slack, &rb.min_slack, sizeof(double)) == 0);
+    projected += ra.outcome != ivpf::SafetyOutcome::kPassed ? 1 : 0;
+  }
+  std::printf("\n  pair record: %d pairs within the influence distance reused over %d scenes (%d with a moved "
+              "obstacle), %d filtered commands changed",
+              reused, kScenes, recomputed, projected);
+  CHECK(reused > 10 * kScenes);      // the record is really used...
+  CHECK(projected > kScenes / 10);   // ...on commands the layer really changes
 }
 
 TEST(SafetyFilter, NoAllocationWhileFiltering) {

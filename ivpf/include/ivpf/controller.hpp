@@ -93,6 +93,28 @@ struct Bound {
 };
 Bound bound_of(const geometry::Shape& shape) noexcept;
 
+// The exact (body, obstacle) distances ivpf::step computed this cycle, kept for the layers under
+// the field (the safety filter, docs/safety.md "Cost"), so that no pair is computed twice. A pair's
+// result is valid while `computed` has its bit and the obstacle's shape is the one recorded here;
+// update_link_bodies() (every step) invalidates them all.
+struct PairDistances {
+  static constexpr int kPairs = kinematics::kMaxBodies * kMaxObstacles;
+  std::array<geometry::DistanceResult, kPairs> result{};  // [obstacle * kMaxBodies + body]
+  std::array<std::uint16_t, kMaxObstacles> computed{};      // bit b: body b of that obstacle
+  std::array<geometry::Shape, kMaxObstacles> shape{};       // each obstacle as it was computed
+  void clear() noexcept { computed.fill(0); }
+  // The recorded result of (body, obstacle) when it was computed for exactly `obstacle_shape`;
+  // nullptr otherwise.
+  [[nodiscard]] const geometry::DistanceResult* find(int body, int obstacle,
+                                                     const geometry::Shape& obstacle_shape) const noexcept;
+  void store(int body, int obstacle, const geometry::DistanceResult& r) noexcept {
+    result[static_cast<std::size_t>(obstacle * kinematics::kMaxBodies + body)] = r;
+    computed[static_cast<std::size_t>(obstacle)] =
+        static_cast<std::uint16_t>(computed[static_cast<std::size_t>(obstacle)] | (1U << body));
+  }
+};
+static_assert(kinematics::kMaxBodies <= 16, "PairDistances::computed holds one bit per body");
+
 // Scratch and cross-cycle state; sized at construction, reused every cycle.
 struct Data {
   kinematics::Data kin;
@@ -100,6 +122,7 @@ struct Data {
   kinematics::Jacobian jac_point;
   std::array<geometry::Shape, kinematics::kMaxBodies> bodies{};  // link bodies in world
   std::array<Bound, kinematics::kMaxBodies> body_bounds{};
+  PairDistances pairs;  // this cycle's exact distances (step fills, the safety filter reuses)
   // Tangential mode: started and ended by the rules in docs/ivpf.md.
   bool tangential_active = false;
   int tangential_obstacle = -1;  // index into StepInput::obstacles
