@@ -1,5 +1,5 @@
 # The distance engine's suites.
-ivpf_add_test(NAME test_geometry_distance SOURCES test_distance.cpp LIBS ivpf::geometry)
+ivpf_add_test(NAME test_geometry_distance SOURCES test_distance.cpp test_closed_forms.cpp LIBS ivpf::geometry)
 
 # 100k random pairs per shape pair against the independent oracles and FCL 0.7 (test-only).
 # Not built without IVPF_BUILD_ORACLES (the aarch64 cross build has no arm64 FCL).

@@ -8,6 +8,7 @@
 #include "ivpf/geometry/detail/closed_forms.hpp"
 #include "ivpf/geometry/detail/epa.hpp"
 #include "ivpf/geometry/detail/gjk.hpp"
+#include "ivpf/geometry/detail/segment_box.hpp"
 #include "ivpf/geometry/detail/support.hpp"
 
 namespace ivpf::geometry {
@@ -235,6 +236,45 @@ DistanceResult capsule_box(const Capsule& a, const Box& b) noexcept {
   return core_distance(SegmentCore{a.a, a.b}, a.radius, cb, 0.0, axes, 6);
 }
 
+// Segment-box in closed form (detail/segment_box.hpp), in the box's frame: separated, the closest
+// points and the normal along their difference; core overlap (the segment meets the box), the
+// SAT depth over the same six axes as capsule_box() and the witness points where the segment,
+// moved out by that depth, touches the box. Same conventions as the general path, which stays
+// the reference (distance_gjk) and the path of every other pair.
+DistanceResult capsule_box_closed(const Capsule& a, const Box& b) noexcept {
+  const Mat3& rot = b.rotation;
+  const Vec3& h = b.half_extents;
+  const Vec3 s = a.b - a.a;
+  const Vec3 p0 = rot.transpose() * (a.a - b.center);
+  const Vec3 u = rot.transpose() * s;
+  DistanceResult r;
+  if (!detail::segment_box_intersects(p0, u, h)) {
+    const double t = detail::segment_box_parameter(p0, u, h);
+    const Vec3 q = p0 + t * u;
+    const Vec3 c = q.cwiseMax(-h).cwiseMin(h);
+    const Vec3 d = c - q;
+    const double dc = d.norm();
+    if (dc > 0.0) {
+      r.normal = rot * (d / dc);
+      r.distance = dc - a.radius;
+      r.point_a = a.a + t * s + a.radius * r.normal;
+      r.point_b = b.center + rot * c;
+      return r;
+    }
+  }
+  double depth = 0.0;
+  Vec3 n = Vec3::UnitX();
+  detail::segment_box_sat(p0, u, h, depth, n);
+  const Vec3 p0_out = p0 - depth * n;  // the segment moved out of the box: touching
+  const double t = detail::segment_box_parameter(p0_out, u, h);
+  const Vec3 c = (p0_out + t * u).cwiseMax(-h).cwiseMin(h);
+  r.normal = rot * n;
+  r.distance = -depth - a.radius;
+  r.point_a = a.a + t * s + a.radius * r.normal;
+  r.point_b = b.center + rot * c;
+  return r;
+}
+
 template <class A>
 DistanceResult with_hull(const A& ca, double ra, const ConvexHull& b) noexcept {
   return core_distance(ca, ra, detail::core_of(b), b.radius, nullptr, 0);
@@ -295,7 +335,24 @@ DistanceResult distance(const Capsule& a, const Box& b) noexcept {
   if (st != DistanceStatus::kOk) {
     return rejected(st);
   }
+  return capsule_box_closed(a, b);
+}
+
+DistanceResult distance_gjk(const Capsule& a, const Box& b) noexcept {
+  const DistanceStatus st = worst(check(a), check(b));
+  if (st != DistanceStatus::kOk) {
+    return rejected(st);
+  }
   return capsule_box(a, b);
+}
+
+DistanceResult distance_gjk(const Sphere& a, const Box& b) noexcept {
+  const DistanceStatus st = worst(check(a), check(b));
+  if (st != DistanceStatus::kOk) {
+    return rejected(st);
+  }
+  const Vec3 axes[3] = {b.rotation.col(0), b.rotation.col(1), b.rotation.col(2)};
+  return core_distance(PointCore{a.center}, a.radius, detail::core_of(b), 0.0, axes, 3);
 }
 
 // Point-box in closed form (clamp in the box frame; inside: the nearest face), which is exact and

@@ -44,6 +44,11 @@ DistanceResult distance(const Capsule& a, const ConvexHull& b) noexcept;
 DistanceResult distance(const Box& a, const ConvexHull& b) noexcept;
 DistanceResult distance(const ConvexHull& a, const ConvexHull& b) noexcept;
 
+// The general path (GJK on the cores, SAT penetration) for the pairs that have a closed form:
+// the closed forms' reference in the tests and benchmarks, never used by the controller.
+DistanceResult distance_gjk(const Capsule& a, const Box& b) noexcept;
+DistanceResult distance_gjk(const Sphere& a, const Box& b) noexcept;
+
 // Input checks used by every entry point (exposed for callers that validate scenes up front):
 // kInvalidInput for NaN/Inf anywhere, kDegenerateInput for a negative radius or half extent, a box
 // rotation that is not orthonormal to 1e-6, or a hull with count outside [1, kMaxHullVertices].
