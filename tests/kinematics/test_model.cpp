@@ -1,6 +1,9 @@
 // Model sanity: the DH table, limits and link bodies against the reference, and the bodies'
 // end points against the frames they claim, at random configurations.
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <numbers>
@@ -213,4 +216,55 @@ TEST(Model, BodiesEndWhereTheyClaim) {
     CHECK_TRUE((world(d, hand, hand.a) - joint6_origin).norm() < kUrdf);
     CHECK_TRUE((world(d, hand, hand.b) - (o(6) + 0.04 * z6)).norm() < kExact);
   }
+}
+
+namespace {
+
+// The forward kinematics as it was first written (each A_i as a 4x4 of Rz Tz Tx Rx, sin and cos of
+// alpha every call, one Eigen transform product per frame): the reference of the structured one.
+void reference_fk(const Model& model, const JointVector& q, std::array<Iso3, kNumFrames>& frames) {
+  frames[0] = Iso3::Identity();
+  for (int i = 0; i < kDof; ++i) {
+    const DhRow& row = model.dh[static_cast<std::size_t>(i)];
+    const double theta = row.theta_sign * q[i] + row.theta_offset;
+    const double ct = std::cos(theta);
+    const double st = std::sin(theta);
+    const double ca = std::cos(row.alpha);
+    const double sa = std::sin(row.alpha);
+    Iso3 a_i;
+    a_i.matrix() << ct, -st * ca, st * sa, row.a * ct,  //
+        st, ct * ca, -ct * sa, row.a * st,              //
+        0.0, sa, ca, row.d,                             //
+        0.0, 0.0, 0.0, 1.0;
+    frames[static_cast<std::size_t>(i + 1)] = frames[static_cast<std::size_t>(i)] * a_i;
+  }
+  frames[kToolFrame] = frames[kDof] * model.tool;
+}
+
+}  // namespace
+
+// The DH-structured FK (precomputed alpha, the zero of A_i skipped) forms the same sums in the same
+// order as the product it replaced: equal to 1e-15 (measured 3e-16: rounding), far inside the
+// 1e-12 the KDL oracle suites allow. Also when the model changes between
+// calls (the cached sin/cos of alpha must follow).
+TEST(Model, StructuredFkEqualsTheProductOfTheDhMatrices) {
+  Model m = j2n6s200();
+  RandomConfigs gen(m, 77);
+  Data d;
+  std::array<Iso3, kNumFrames> ref;
+  double worst = 0.0;
+  for (int k = 0; k < 2000; ++k) {
+    if (k == 1000) m.dh[3].alpha += 0.01;  // another model: the cache must notice
+    const JointVector q = gen.next();
+    forward_kinematics(m, q, d);
+    reference_fk(m, q, ref);
+    for (int f = 0; f < kNumFrames; ++f) {
+      const double e = (d.frames[static_cast<std::size_t>(f)].matrix() - ref[static_cast<std::size_t>(f)].matrix())
+                           .cwiseAbs()
+                           .maxCoeff();
+      worst = std::max(worst, e);
+    }
+  }
+  std::printf("\n  structured FK vs the DH product: max |difference| %.2e", worst);
+  CHECK(worst <= 1e-15);
 }

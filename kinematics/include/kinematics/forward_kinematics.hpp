@@ -1,6 +1,7 @@
 #pragma once
 // Forward kinematics and geometric Jacobians on fixed-size types; no heap, no exceptions.
 #include <array>
+#include <limits>
 
 #include "kinematics/model.hpp"
 
@@ -10,6 +11,14 @@ namespace kinematics {
 inline constexpr int kToolFrame = 7;
 inline constexpr int kNumFrames = 8;
 
+namespace detail {
+constexpr std::array<double, kDof> nan_row() noexcept {
+  std::array<double, kDof> r{};
+  r.fill(std::numeric_limits<double>::quiet_NaN());
+  return r;
+}
+}  // namespace detail
+
 // Scratch computed once per cycle by forward_kinematics() (Pinocchio's Model/Data split).
 struct Data {
   std::array<Iso3, kNumFrames> frames;  // pose of every frame in the base frame
@@ -18,6 +27,11 @@ struct Data {
   std::array<Vec3, kDof> axis_world;
   std::array<Vec3, kDof> axis_origin;
   JointVector q;
+  // cos and sin of each row's alpha (constants of the model), computed when alpha changes: the
+  // first call, or another model. NaN never equals an alpha, so the first call fills them.
+  std::array<double, kDof> alpha = detail::nan_row();
+  std::array<double, kDof> cos_alpha = detail::nan_row();
+  std::array<double, kDof> sin_alpha = detail::nan_row();
 };
 
 // All frames in one pass.
