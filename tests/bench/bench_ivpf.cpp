@@ -64,6 +64,23 @@ void BM_IvpfStep(benchmark::State& st) {
 }
 BENCHMARK(BM_IvpfStep)->Arg(0)->Arg(1)->Repetitions(7)->ReportAggregatesOnly(true);
 
+// Scaling (docs/performance.md): the crowded scene's first n obstacles, n = 1..16.
+void BM_StepScaling(benchmark::State& st) {
+  const ivpf::Model m = model(false);
+  ivpf::Data d;
+  ivpf::StepOutput out;
+  ivpf::StepInput in = scene(true);
+  in.num_obstacles = static_cast<int>(st.range(0));
+  int pairs = 0;
+  for (auto _ : st) {
+    ivpf::step(m, d, in, out);
+    benchmark::DoNotOptimize(out.qdot);
+  }
+  for (int j = 0; j < out.num_obstacles; ++j) pairs += out.obstacles[static_cast<std::size_t>(j)].pairs_in_range;
+  st.counters["pairs_in_range"] = pairs;
+}
+BENCHMARK(BM_StepScaling)->DenseRange(1, 16, 1)->Repetitions(5)->ReportAggregatesOnly(true);
+
 void BM_VpfStep(benchmark::State& st) {
   const ivpf::Model m = model(true);
   ivpf::Data d;
