@@ -118,6 +118,29 @@ INIT
   rm -rf "$root"
 }
 
+# The accelerator: IVPF_VM_ACCEL=kvm|tcg, or auto (default): KVM when /dev/kvm is writable and a
+# bare kernel actually boots under it. Some nested hosts expose a /dev/kvm on which the guest
+# hangs before its first message (seen here: kvm-pvm, stuck after "Probing EDD"); the probe boots
+# the kernel without an initrd under KVM for up to 20 s and wants its panic message. The answer
+# is cached per host boot (/proc/sys/kernel/random/boot_id).
+vm_accel() {
+  local want=${IVPF_VM_ACCEL:-auto}
+  if [ "$want" != auto ]; then echo "$want"; return; fi
+  [ -w /dev/kvm ] || { echo tcg; return; }
+  local boot probe="$cache/kvm-probe"
+  boot=$(cat /proc/sys/kernel/random/boot_id 2>/dev/null || echo unknown)
+  if [ -f "$probe" ] && [ "$(head -1 "$probe")" = "$boot" ]; then sed -n 2p "$probe"; return; fi
+  local answer=tcg
+  if timeout 20 qemu-system-x86_64 -enable-kvm -cpu host -m 256 -nographic -no-reboot \
+       -kernel "$cache/vmlinuz" -append "console=ttyS0 panic=-1" </dev/null 2>&1 |
+     grep -q -e 'Kernel panic' -e 'Linux version'; then
+    answer=kvm
+  fi
+  printf '%s\n%s\n' "$boot" "$answer" > "$probe"
+  echo "vcan_runner: KVM probe: $answer" >&2
+  echo "$answer"
+}
+
 run_vm() {
   echo "vcan_runner: mode=vm (kernel $(uname -r) has no SocketCAN: booting Debian's kernel under qemu)"
   command -v qemu-system-x86_64 >/dev/null || { echo "vcan_runner: qemu-system-x86_64 missing (scripts/install-deps --vm)" >&2; return 1; }
@@ -148,7 +171,9 @@ run_vm() {
   rm -rf "$root"
   cat "$cache/base.cpio.gz" "$cache/tests.cpio.gz" > "$cache/initrd.gz"
   local accel=()
-  if [ -w /dev/kvm ]; then accel=(-enable-kvm -cpu host); fi
+  case "$(vm_accel)" in
+    kvm) accel=(-enable-kvm -cpu host) ;;
+  esac
   local out="$cache/console.log"
   local t_boot
   t_boot=$(date +%s.%N)
@@ -161,7 +186,7 @@ run_vm() {
     echo "vcan_runner: the VM did not report an exit status (see $out)" >&2
     rc=1
   fi
-  echo "vcan_runner: mode=vm finished with exit status $rc in $(elapsed) s (VM $(awk -v a="$t_boot" -v b="$(date +%s.%N)" 'BEGIN{printf "%.1f", b-a}') s, kernel $(cat "$cache/kernel-package" 2>/dev/null))"
+  echo "vcan_runner: mode=vm finished with exit status $rc in $(elapsed) s (VM $(awk -v a="$t_boot" -v b="$(date +%s.%N)" 'BEGIN{printf "%.1f", b-a}') s, kernel $(cat "$cache/kernel-package" 2>/dev/null), accel ${accel[0]:-tcg})"
   return "$rc"
 }
 
