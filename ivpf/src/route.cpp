@@ -404,18 +404,57 @@ PlanStats RoutePlanner::plan(const RouteParameters& rp, const Model& model, cons
     return (x.q - req.q).squaredNorm() < (y.q - req.q).squaredNorm();
   });
 
-  // RRT-Connect (Kuffner & LaValle 2000): grow one tree towards a sample, the other towards the
-  // new node; swap; until they meet. The start tree samples a goal with probability goal_bias.
+  // One RRT-Connect search per goal (the goals are far apart in joint space: one tree with all of
+  // them connects to whichever it meets first, often the farthest), the sample budget shared; the
+  // route kept is the one the follower finishes first.
+  const int goals = b_.count;
+  for (int g = 0; g < goals; ++g) goals_[at(g)] = b_.nodes[at(g)];
+  const int budget = std::max(1, rp.max_samples / goals);
+  double best_time = kInf;
+  RouteStatus failure = RouteStatus::kNoPath;
+  for (int g = 0; g < goals; ++g) {
+    a_.count = 1;
+    b_.count = 1;
+    b_.nodes[0] = goals_[at(g)];
+    int meet_a = -1;
+    int meet_b = -1;
+    st.samples += connect(rp, budget, meet_a, meet_b);
+    st.nodes += a_.count + b_.count;
+    if (meet_a < 0) continue;
+    const int n = smooth(rp, meet_a, meet_b);
+    if (n > kMaxRouteWaypoints) {
+      failure = RouteStatus::kTooLong;
+      continue;
+    }
+    const double t = duration(rp, model, n);
+    if (t < best_time) {
+      best_time = t;
+      for (int i = 0; i < n; ++i) out.waypoints[at(i)] = path_[at(i)];
+      out.count = n;
+    }
+  }
+  st.checks = world_.checks() - checks0;
+  if (out.count == 0) {
+    st.status = failure;
+    return st;
+  }
+  for (int i = 1; i < out.count; ++i) st.length += (out.waypoints[at(i)] - out.waypoints[at(i - 1)]).norm();
+  st.duration_s = best_time;
+  st.status = RouteStatus::kFound;
+  return st;
+}
+
+// RRT-Connect (Kuffner & LaValle 2000): grow one tree towards a sample, the other towards the new
+// node; swap; until they meet. The start tree samples the goal with probability goal_bias.
+// Returns the samples drawn; meet_a / meet_b the meeting nodes (-1: none).
+int RoutePlanner::connect(const RouteParameters& rp, int budget, int& meet_a, int& meet_b) noexcept {
   Tree* grow = &a_;
   Tree* other = &b_;
-  int meet_a = -1;
-  int meet_b = -1;
-  for (int s = 0; s < rp.max_samples && meet_a < 0; ++s) {
-    st.samples = s + 1;
+  int s = 0;
+  while (s < budget) {
+    ++s;
     JointVector q_rand = sample();
-    if (grow == &a_ && next_unit() < rp.goal_bias) {
-      q_rand = b_.nodes[at(static_cast<int>(next_unit() * b_.count) % b_.count)].q;
-    }
+    if (grow == &a_ && next_unit() < rp.goal_bias) q_rand = b_.nodes[0].q;
     if (extend(*grow, q_rand, rp.extend_step) == Extend::kTrapped) {
       std::swap(grow, other);
       continue;
@@ -428,27 +467,24 @@ PlanStats RoutePlanner::plan(const RouteParameters& rp, const Model& model, cons
       const int oi = other->count - 1;
       meet_a = grow == &a_ ? gi : oi;
       meet_b = grow == &a_ ? oi : gi;
-      break;
+      return s;
     }
     std::swap(grow, other);
     if (a_.count >= kMaxTreeNodes || b_.count >= kMaxTreeNodes) break;
   }
-  st.nodes = a_.count + b_.count;
-  if (meet_a < 0) {
-    st.status = RouteStatus::kNoPath;
-    st.checks = world_.checks() - checks0;
-    return st;
-  }
+  return s;
+}
 
-  // The path: start tree from its root to the meeting node, then the goal tree to its root.
+// The path into path_ (start tree from its root to the meeting node, then the goal tree to its
+// root), shortened by joining two random waypoints straight wherever the motion is valid. An edge
+// from the start keeps the start's relaxed clearance, an edge into the goal the goal's, the rest the
+// full one. Returns the number of waypoints.
+int RoutePlanner::smooth(const RouteParameters& rp, int meet_a, int meet_b) noexcept {
   int n = 0;
   for (int i = meet_a; i >= 0; i = a_.nodes[at(i)].parent) ++n;
   int k = n;
   for (int i = meet_a; i >= 0; i = a_.nodes[at(i)].parent) path_[at(--k)] = a_.nodes[at(i)].q;
   for (int i = b_.nodes[at(meet_b)].parent; i >= 0; i = b_.nodes[at(i)].parent) path_[at(n++)] = b_.nodes[at(i)].q;
-
-  // Shortcuts: join two random waypoints straight when the motion is valid. The first edge keeps
-  // the start's relaxed clearance, the rest the full one (the root of the goal tree relaxed too).
   const double start_required = a_.nodes[0].required;
   const double goal_required = std::min(rp.clearance, b_.nodes[0].required);
   for (int r = 0; r < rp.shortcut_rounds && n > 2; ++r) {
@@ -456,22 +492,36 @@ PlanStats RoutePlanner::plan(const RouteParameters& rp, const Model& model, cons
     int j = static_cast<int>(next_unit() * n) % n;
     if (i > j) std::swap(i, j);
     if (j - i < 2) continue;
-    const double req_ij = i == 0 ? start_required : (j == n - 1 ? goal_required : rp.clearance);
-    if (!world_.motion_valid(path_[at(i)], path_[at(j)], req_ij)) continue;
+    double need = rp.clearance;
+    if (i == 0) need = std::min(need, start_required);
+    if (j == n - 1) need = std::min(need, goal_required);
+    if (!world_.motion_valid(path_[at(i)], path_[at(j)], need)) continue;
     std::copy(path_.begin() + j, path_.begin() + n, path_.begin() + i + 1);
     n -= j - i - 1;
   }
-  if (n > kMaxRouteWaypoints) {
-    st.status = RouteStatus::kTooLong;
-    st.checks = world_.checks() - checks0;
-    return st;
+  return n;
+}
+
+// What the follower takes for the n waypoints of path_: each segment at the speed of its slowest
+// joint (the follower scales the whole vector to the joint limits).
+double RoutePlanner::duration(const RouteParameters& rp, const Model& model, int n) const noexcept {
+  double t = 0.0;
+  for (int i = 1; i < n; ++i) {
+    double seg = 0.0;
+    for (int j = 0; j < kDof; ++j) {
+      seg = std::max(seg, std::abs(path_[at(i)][j] - path_[at(i - 1)][j]) / joint_speed_limit(rp, model, j));
+    }
+    t += seg;
   }
-  for (int i = 0; i < n; ++i) out.waypoints[at(i)] = path_[at(i)];
-  out.count = n;
-  for (int i = 1; i < n; ++i) st.length += (path_[at(i)] - path_[at(i - 1)]).norm();
-  st.status = RouteStatus::kFound;
-  st.checks = world_.checks() - checks0;
-  return st;
+  return t;
+}
+
+double joint_speed_limit(const RouteParameters& rp, const Model& model, int joint) noexcept {
+  const Parameters& p = model.params;
+  double vmax = p.speed_scale * model.robot.limits[at(joint)].max_speed;
+  if (p.max_joint_speed > 0.0) vmax = std::min(vmax, p.max_joint_speed);
+  if (rp.max_speed > 0.0) vmax = std::min(vmax, rp.max_speed);
+  return vmax;
 }
 
 // --- RouteFollower ----------------------------------------------------------------------------
@@ -536,12 +586,9 @@ FollowStatus RouteFollower::command(const RouteParameters& rp, const Model& mode
   }
   qdot = rp.gain * (carrot - q);
   // The joint speed limits, direction kept.
-  const Parameters& p = model.params;
   double scale = 1.0;
   for (int i = 0; i < kDof; ++i) {
-    double vmax = p.speed_scale * model.robot.limits[at(i)].max_speed;
-    if (p.max_joint_speed > 0.0) vmax = std::min(vmax, p.max_joint_speed);
-    if (rp.max_speed > 0.0) vmax = std::min(vmax, rp.max_speed);
+    const double vmax = joint_speed_limit(rp, model, i);
     const double mag = std::abs(qdot[i]);
     if (mag > vmax) scale = std::min(scale, vmax / mag);
   }

@@ -39,7 +39,7 @@ struct RouteParameters {
   double clearance = 0.02;       // [m] every link body keeps this from every obstacle on the route
   double extend_step = 0.35;     // [rad] (infinity norm) longest tree edge
   double goal_bias = 0.1;        // probability of sampling a goal configuration
-  int max_samples = 6000;        // RRT-Connect iterations (the bound of a plan's cost)
+  int max_samples = 8000;        // RRT-Connect iterations over all goals (the bound of a plan's cost)
   int ik_attempts = 48;          // IK seeds for the goal configurations
   int shortcut_rounds = 80;
   // The follower.
@@ -121,6 +121,7 @@ struct PlanStats {
   int goals = 0;
   std::uint64_t checks = 0;   // distance queries
   double length = 0.0;        // [rad] joint-space length of the route
+  double duration_s = 0.0;    // what the follower takes for it at the joint speed limits
   double start_clearance = 0.0;
 };
 
@@ -153,18 +154,26 @@ class RoutePlanner {
   enum class Extend : std::uint8_t { kTrapped, kAdvanced, kReached };
   int nearest(const Tree& t, const kinematics::JointVector& q) const noexcept;
   Extend extend(Tree& t, const kinematics::JointVector& target, double step) noexcept;
+  int connect(const RouteParameters& rp, int budget, int& meet_a, int& meet_b) noexcept;
+  int smooth(const RouteParameters& rp, int meet_a, int meet_b) noexcept;
+  double duration(const RouteParameters& rp, const Model& model, int n) const noexcept;
   double next_unit() noexcept;
   kinematics::JointVector sample() noexcept;
 
   ArmWorld world_;
   Tree a_;
   Tree b_;
+  std::array<Node, kMaxGoals> goals_{};
   std::array<kinematics::JointVector, static_cast<std::size_t>(kMaxTreeNodes) * 2U> path_{};
   std::array<double, kinematics::kDof> lo_{};
   std::array<double, kinematics::kDof> hi_{};
   std::uint64_t rng_ = 0;
   double required_full_ = 0.0;
 };
+
+// The follower's joint speed limit: the field's (speed_scale x the published speed, max_joint_speed),
+// capped by route.max_speed.
+double joint_speed_limit(const RouteParameters& rp, const Model& model, int joint) noexcept;
 
 enum class FollowStatus : std::uint8_t { kIdle = 0, kFollowing, kFinished, kAbandoned };
 const char* to_string(FollowStatus s) noexcept;
