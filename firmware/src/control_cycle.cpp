@@ -102,7 +102,10 @@ ivpf::FollowStatus ControlCycle::route_update(std::uint64_t now_us, kinematics::
   }
   if (follower_.active()) {
     kinematics::JointVector q_route;
-    const ivpf::FollowStatus st = follower_.command(rp, model_, in_.q, q_route);
+    // The tool already within the tolerance of the target: the route has done its job (its last
+    // waypoint is the goal configuration), the field holds the target from here.
+    const ivpf::FollowStatus st = out_.d0 < cfg_.tolerance ? (follower_.stop(), ivpf::FollowStatus::kFinished)
+                                                            : follower_.command(rp, model_, in_.q, q_route);
     if (st == ivpf::FollowStatus::kFollowing) {
       nominal = q_route;
       ++counters_.route_cycles;

@@ -18,7 +18,7 @@ obstacles:
 metrics:
   obstacle_a: "wall"
 simulation:
-  duration: 10
+  duration: 15
   control_rate: 250
   plant_rate: 1000
   max_accel: 4

@@ -41,7 +41,7 @@ struct RouteParameters {
   double goal_bias = 0.1;        // probability of sampling a goal configuration
   int max_samples = 8000;        // RRT-Connect iterations over all goals (the bound of a plan's cost)
   int ik_attempts = 48;          // IK seeds for the goal configurations
-  int shortcut_rounds = 80;
+  int shortcut_rounds = 200;
   // The follower.
   double gain = 4.0;             // [1/s] joint-space tracking gain
   double lookahead = 0.4;        // [rad] (Euclidean, joint space) carrot ahead of the projection
