@@ -1,7 +1,9 @@
 # The Debian package and the systemd units (cmake/Packaging.cmake, firmware/deploy/, docs/deploy.md).
 # Label `package`. The install test needs root (CI is) and skips (77) elsewhere; each test that
 # runs cpack holds the build's cpack lock (one _CPack_Packages/ per build tree).
-if(NOT TARGET ivpf-fw OR NOT IVPF_DEB_ARCH)
+# Not in a sanitizer build: no package is made from one (it would depend on libasan, and the
+# asan preset builds the firmware without the simulator's yaml-cpp, hence without --bus).
+if(NOT TARGET ivpf-fw OR NOT IVPF_DEB_ARCH OR IVPF_SANITIZE)
   return()
 endif()
 set(_pkg ${CMAKE_CURRENT_SOURCE_DIR})
