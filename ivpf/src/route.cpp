@@ -232,15 +232,14 @@ bool ArmWorld::motion_valid(const JointVector& a, const JointVector& b, double r
 // --- IK ---------------------------------------------------------------------------------------
 
 double ik_descent(const kinematics::Model& m, const Vec3& position, const Quat* orientation, kinematics::Data& kin,
-                  JointVector& q, double& orientation_error) noexcept {
-  constexpr int kIterations = 300;
+                  JointVector& q, double& orientation_error, int iterations) noexcept {
   constexpr double kLambda = 0.02;
   constexpr double kMaxStep = 0.2;  // rad per iteration (infinity norm)
   constexpr double kMargin = 1e-3;  // rad inside the position limits
   kinematics::Jacobian jac;
   double err = kInf;
   orientation_error = 0.0;
-  for (int it = 0; it < kIterations; ++it) {
+  for (int it = 0; it < iterations; ++it) {
     kinematics::forward_kinematics(m, q, kin);
     const kinematics::Iso3& tool = kinematics::tool_pose(kin);
     const Vec3 e = position - tool.translation();

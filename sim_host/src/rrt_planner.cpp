@@ -35,6 +35,7 @@
 
 #include "ivpf/controller.hpp"
 #include "ivpf/geometry/distance.hpp"
+#include "ivpf/route.hpp"
 #include "kinematics/forward_kinematics.hpp"
 
 namespace sim {
@@ -47,6 +48,7 @@ using kinematics::kDof;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kPi = 3.14159265358979323846;
+constexpr int kIkIterations = 400;  // the goal search's IK descents (ivpf::ik_descent)
 
 std::size_t idx(int i) { return static_cast<std::size_t>(i); }
 
@@ -74,7 +76,7 @@ class StaticWorld {
     for (const ScenarioObstacle& o : s.obstacles) {
       obstacles_.push_back(shape_at_start(o));
     }
-    compute_lever_arms();
+    lever_ = ivpf::lever_arms(model_.robot);  // R_i (ivpf/route.hpp)
   }
 
   // Smallest signed link-obstacle distance at q (NaN from the engine counts as a collision).
@@ -136,28 +138,6 @@ class StaticWorld {
   std::size_t checks() const { return checks_; }
 
  private:
-  // R_i: an upper bound of the distance from joint i's axis (through DH origin i-1) of any point
-  // of a body on link l >= i: the DH offsets |(a_k, d_k)| from frame i-1 to frame l, plus the
-  // body's extent in frame l.
-  void compute_lever_arms() {
-    const kinematics::Model& m = model_.robot;
-    lever_.fill(0.0);
-    for (int bi = 0; bi < m.num_bodies; ++bi) {
-      const kinematics::LinkBody& b = m.bodies[idx(bi)];
-      const double extent = b.shape == kinematics::BodyShape::kCapsule
-                                ? std::max(b.a.norm(), b.b.norm()) + b.radius
-                                : b.a.norm() + b.half_extents.norm();
-      for (int i = 1; i <= b.link; ++i) {
-        double reach = extent;
-        for (int k = i; k <= b.link; ++k) {
-          const kinematics::DhRow& row = m.dh[idx(k - 1)];
-          reach += std::hypot(row.a, row.d);
-        }
-        lever_[idx(i - 1)] = std::max(lever_[idx(i - 1)], reach);
-      }
-    }
-  }
-
   ivpf::Model model_;
   ivpf::Data data_;
   std::vector<ivpf::geometry::Shape> obstacles_;
@@ -229,60 +209,6 @@ void joint_window(const kinematics::Model& m, const JointVector& start, int i, d
     lo = lim.lower;
     hi = lim.upper;
   }
-}
-
-// One damped-least-squares IK descent from `q` (in place). Returns the final position error.
-// `orientation` null: position only.
-double ik_descent(const Vec3& position, const Quat* orientation, const kinematics::Model& m,
-                  kinematics::Data& kin, JointVector& q, double& orientation_error) {
-  constexpr int kIterations = 400;
-  constexpr double kLambda = 0.02;
-  constexpr double kMaxStep = 0.2;  // rad per iteration (infinity norm)
-  constexpr double kMargin = 1e-3;  // rad inside the position limits
-  kinematics::Jacobian jac;
-  double err = kInf;
-  orientation_error = 0.0;
-  for (int it = 0; it < kIterations; ++it) {
-    kinematics::forward_kinematics(m, q, kin);
-    const kinematics::Iso3& tool = kinematics::tool_pose(kin);
-    const Vec3 e = position - tool.translation();
-    err = e.norm();
-    Vec3 e_rot = Vec3::Zero();
-    if (orientation != nullptr) {
-      const Eigen::AngleAxisd aa(orientation->normalized().toRotationMatrix() *
-                                 tool.linear().transpose());
-      e_rot = aa.angle() * aa.axis();
-      orientation_error = aa.angle();
-    }
-    if (err < 1e-6 && orientation_error < 1e-5) {
-      break;
-    }
-    kinematics::tool_jacobian(kin, jac);
-    JointVector dq;
-    if (orientation != nullptr) {
-      kinematics::Twist xe;
-      xe << e, e_rot;
-      const Eigen::Matrix<double, 6, 6> a =
-          jac * jac.transpose() + kLambda * kLambda * Eigen::Matrix<double, 6, 6>::Identity();
-      dq = jac.transpose() * a.ldlt().solve(xe);
-    } else {
-      const Eigen::Matrix<double, 3, kDof> jp = jac.topRows<3>();
-      const Eigen::Matrix3d a = jp * jp.transpose() + kLambda * kLambda * Eigen::Matrix3d::Identity();
-      dq = jp.transpose() * a.ldlt().solve(e);
-    }
-    const double biggest = dq.cwiseAbs().maxCoeff();
-    if (biggest > kMaxStep) {
-      dq *= kMaxStep / biggest;
-    }
-    q += dq;
-    for (int i = 0; i < kDof; ++i) {
-      const kinematics::JointLimit& lim = m.limits[idx(i)];
-      if (!lim.continuous) {
-        q[i] = std::clamp(q[i], lim.lower + kMargin, lim.upper - kMargin);
-      }
-    }
-  }
-  return err;
 }
 
 // Null-space clearance refinement of a position-only IK solution: moves the redundant degrees of
@@ -367,7 +293,7 @@ std::vector<JointVector> retreat_chain(StaticWorld& world, const JointVector& go
   for (int k = 1; k <= kMaxSteps; ++k) {
     double rot_err = 0.0;
     const Vec3 p = pose.translation() - (kStep * k) * approach;
-    const double err = ik_descent(p, &orientation, m, kin, q, rot_err);
+    const double err = ivpf::ik_descent(m, p, &orientation, kin, q, rot_err, kIkIterations);
     if (!(err < 1e-4) || rot_err > 1e-3 || !world.motion_valid(chain.back(), q)) {
       break;
     }
@@ -440,7 +366,7 @@ bool solve_goal_ik(const Scenario& s, int attempts, JointVector& goal, double& p
       }
     }
     double rot_err = 0.0;
-    double err = ik_descent(s.target.position, target_orientation, m, kin, q, rot_err);
+    double err = ivpf::ik_descent(m, s.target.position, target_orientation, kin, q, rot_err, kIkIterations);
     best_miss = std::min(best_miss, err);
     if (!(err < kAccept) || rot_err > 1e-3) {
       continue;
@@ -448,7 +374,7 @@ bool solve_goal_ik(const Scenario& s, int attempts, JointVector& goal, double& p
     ++reached;
     if (!s.target.has_orientation && !(world.clearance(q) > s.rrt_clearance)) {
       ik_refine_clearance(s, world, kin, q);
-      err = ik_descent(s.target.position, target_orientation, m, kin, q, rot_err);  // polish: back onto the target exactly
+      err = ivpf::ik_descent(m, s.target.position, target_orientation, kin, q, rot_err, kIkIterations);  // polish: back onto the target exactly
       if (!(err < kAccept)) {
         ++in_collision;
         continue;

@@ -195,7 +195,6 @@ RunResult run_firmware(const Scenario& s, Planner planner, const RunOptions& opt
       if (!planner_obj) planner_obj = std::make_unique<ivpf::RoutePlanner>();
       const ivpf::PlanStats ps = planner_obj->plan(cfg.route, model, *request, s.rrt_seed, *reply);
       LayerCounts& lcr = rec.metrics().layer_counts;
-      ++lcr.route_plans;
       lcr.route_samples += ps.samples;
       if (ps.status != ivpf::RouteStatus::kFound && lcr.route_failure.empty()) lcr.route_failure = ivpf::to_string(ps.status);
       reply_pending = true;
@@ -255,6 +254,7 @@ RunResult run_firmware(const Scenario& s, Planner planner, const RunOptions& opt
     res.metrics.note = "firmware stopped: " + res.metrics.layer_counts.first_fault;
   }
   res.metrics.layer_counts.faults = static_cast<int>(cycle->counters().faults);
+  res.metrics.layer_counts.route_plans = static_cast<int>(cycle->counters().route_requests);  // each is planned
   res.metrics.layer_counts.routes_found = static_cast<int>(cycle->counters().routes_found);
   res.metrics.layer_counts.routes_abandoned = static_cast<int>(cycle->counters().routes_abandoned);
   return res;

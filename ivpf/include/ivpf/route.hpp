@@ -99,10 +99,11 @@ class ArmWorld {
 std::array<double, kinematics::kDof> lever_arms(const kinematics::Model& m) noexcept;
 
 // One damped-least-squares IK descent from q (in place): position, and orientation when
-// `orientation` is not null. Returns the final position error [m]; `orientation_error` the
-// angle left [rad].
+// `orientation` is not null, at most `iterations` steps. Returns the final position error [m];
+// `orientation_error` the angle left [rad]. (Also the RRT* baseline's goal search.)
 double ik_descent(const kinematics::Model& m, const Vec3& position, const Quat* orientation,
-                  kinematics::Data& kin, kinematics::JointVector& q, double& orientation_error) noexcept;
+                  kinematics::Data& kin, kinematics::JointVector& q, double& orientation_error,
+                  int iterations = 300) noexcept;
 
 enum class RouteStatus : std::uint8_t {
   kFound = 0,
