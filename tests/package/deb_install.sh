@@ -84,8 +84,11 @@ echo "ok: ivpf-fw --version = $version"
 
 # Every DT_NEEDED library comes from a package the Depends field names.
 depends=$(dpkg-query -W -f='${Depends}' ivpf-fw)
+# The linker cache read once: `ldconfig -p | awk '... exit'` lets awk close the pipe early, and
+# ldconfig's SIGPIPE then failed the script silently under pipefail (seen in a fresh-clone run).
+ld_cache=$(ldconfig -p)
 while read -r lib; do
-  path=$(ldconfig -p | awk -v l="$lib" '$1 == l && /x86-64/ {print $NF; exit}')
+  path=$(awk -v l="$lib" '$1 == l && /x86-64/ {print $NF; exit}' <<<"$ld_cache")
   [ -n "$path" ] || fail "$lib: not found by ldconfig"
   owner=$(dpkg -S "$(readlink -f "$path")" 2>/dev/null | head -1 | cut -d: -f1) || true
   [ -n "$owner" ] || owner=$(dpkg -S "$path" 2>/dev/null | head -1 | cut -d: -f1) || true
