@@ -420,7 +420,7 @@ PlanStats RoutePlanner::plan(const RouteParameters& rp, const Model& model, cons
     st.samples += connect(rp, budget, meet_a, meet_b);
     st.nodes += a_.count + b_.count;
     if (meet_a < 0) continue;
-    const int n = smooth(rp, meet_a, meet_b);
+    const int n = smooth(rp, model, meet_a, meet_b);
     if (n > kMaxRouteWaypoints) {
       failure = RouteStatus::kTooLong;
       continue;
@@ -478,7 +478,7 @@ int RoutePlanner::connect(const RouteParameters& rp, int budget, int& meet_a, in
 // root), shortened by joining two random waypoints straight wherever the motion is valid. An edge
 // from the start keeps the start's relaxed clearance, an edge into the goal the goal's, the rest the
 // full one. Returns the number of waypoints.
-int RoutePlanner::smooth(const RouteParameters& rp, int meet_a, int meet_b) noexcept {
+int RoutePlanner::smooth(const RouteParameters& rp, const Model& model, int meet_a, int meet_b) noexcept {
   int n = 0;
   for (int i = meet_a; i >= 0; i = a_.nodes[at(i)].parent) ++n;
   int k = n;
@@ -497,6 +497,64 @@ int RoutePlanner::smooth(const RouteParameters& rp, int meet_a, int meet_b) noex
     if (!world_.motion_valid(path_[at(i)], path_[at(j)], need)) continue;
     std::copy(path_.begin() + j, path_.begin() + n, path_.begin() + i + 1);
     n -= j - i - 1;
+  }
+  // Then between two random points of the path, not only its waypoints: that cuts the corners the
+  // waypoints leave (a straight joint-space segment is never slower than the way it replaces). The
+  // points are drawn uniformly in the follower's time along the path.
+  const double speed_inv[kDof] = {
+      1.0 / joint_speed_limit(rp, model, 0), 1.0 / joint_speed_limit(rp, model, 1),
+      1.0 / joint_speed_limit(rp, model, 2), 1.0 / joint_speed_limit(rp, model, 3),
+      1.0 / joint_speed_limit(rp, model, 4), 1.0 / joint_speed_limit(rp, model, 5)};
+  auto seg_time = [&](const JointVector& a, const JointVector& b) {
+    double t = 0.0;
+    for (int c = 0; c < kDof; ++c) t = std::max(t, std::abs(b[c] - a[c]) * speed_inv[c]);
+    return t;
+  };
+  for (int r = 0; r < rp.shortcut_rounds && n >= 2 && n < static_cast<int>(path_.size()); ++r) {
+    double total = 0.0;
+    for (int w = 1; w < n; ++w) total += seg_time(path_[at(w - 1)], path_[at(w)]);
+    if (!(total > 0.0)) break;
+    double s1 = next_unit() * total;
+    double s2 = next_unit() * total;
+    if (s1 > s2) std::swap(s1, s2);
+    // Locate: segment a holds s1 (from path_[a] to path_[a + 1]), segment b holds s2.
+    int a = -1;
+    int b = -1;
+    double ta = 0.0;
+    double tb = 0.0;
+    double acc = 0.0;
+    for (int w = 0; w + 1 < n; ++w) {
+      const double len = seg_time(path_[at(w)], path_[at(w + 1)]);
+      if (a < 0 && s1 <= acc + len) {
+        a = w;
+        ta = len > 0.0 ? (s1 - acc) / len : 0.0;
+      }
+      if (s2 <= acc + len || w + 2 == n) {
+        b = w;
+        tb = len > 0.0 ? std::min(1.0, (s2 - acc) / len) : 0.0;
+        break;
+      }
+      acc += len;
+    }
+    if (a < 0 || b <= a) continue;  // one segment: already straight
+    const JointVector q1 = path_[at(a)] + ta * (path_[at(a + 1)] - path_[at(a)]);
+    const JointVector q2 = path_[at(b)] + tb * (path_[at(b + 1)] - path_[at(b)]);
+    double need = rp.clearance;
+    if (a == 0) need = std::min(need, start_required);
+    if (b == n - 2) need = std::min(need, goal_required);
+    if (!world_.motion_valid(q1, q2, need)) continue;
+    // path_[0..a], q1, q2, path_[b+1..n-1]: at most one waypoint more (b == a + 1).
+    const int tail = n - (b + 1);
+    const int n_new = a + 1 + 2 + tail;
+    if (n_new > static_cast<int>(path_.size())) continue;
+    if (n_new > n) {
+      std::copy_backward(path_.begin() + b + 1, path_.begin() + n, path_.begin() + n_new);
+    } else {
+      std::copy(path_.begin() + b + 1, path_.begin() + n, path_.begin() + a + 3);
+    }
+    path_[at(a + 1)] = q1;
+    path_[at(a + 2)] = q2;
+    n = n_new;
   }
   return n;
 }

@@ -102,14 +102,12 @@ int run_cmd(const RunCliOptions& o) {
     s.parameter_set = o.parameters;
   }
   for (const std::string& kv : o.sets) {
-    const auto eq = kv.find('=');
-    char* end = nullptr;
-    const double v = eq == std::string::npos ? 0.0 : std::strtod(kv.c_str() + eq + 1, &end);
-    if (eq == std::string::npos || end == kv.c_str() + eq + 1 || *end != '\0' || !std::isfinite(v)) {
+    std::string name;
+    double v = 0.0;
+    if (!parse_set_option(kv, name, v)) {
       std::fprintf(stderr, "ivpf-sim run: --set expects NAME=NUMBER, got '%s'\n", kv.c_str());
       return kExitUsage;
     }
-    const std::string name = kv.substr(0, eq);
     if (!set_scenario_parameter(s, name, v)) {
       std::fprintf(stderr, "ivpf-sim run: --set: unknown parameter '%s'\n", name.c_str());
       return kExitUsage;
@@ -170,6 +168,17 @@ int run_cmd(const RunCliOptions& o) {
 }
 
 }  // namespace
+
+bool parse_set_option(const std::string& kv, std::string& name, double& value) {
+  const auto eq = kv.find('=');
+  if (eq == std::string::npos || eq == 0) return false;
+  char* end = nullptr;
+  const char* number = kv.c_str() + eq + 1;
+  value = std::strtod(number, &end);
+  if (end == number || *end != '\0' || !std::isfinite(value)) return false;
+  name = kv.substr(0, eq);
+  return true;
+}
 
 void add_run_command(CLI::App& app, int& exit_code) {
   auto opts = std::make_shared<RunCliOptions>();

@@ -32,6 +32,7 @@ struct SweepCliOptions {
   std::string export_dir;
   bool no_run = false;
   double duration = 0.0;
+  std::vector<std::string> sets;     // NAME=VALUE
   bool prove_blocked = false;
   double prove_time = 10.0;
   std::vector<std::string> merge;
@@ -170,6 +171,15 @@ int sweep_cmd(const SweepCliOptions& o) {
   const unsigned cores = std::thread::hardware_concurrency();
   c.threads = o.threads > 0 ? o.threads : static_cast<int>(cores > 0 ? cores : 1);
   c.duration = o.duration;
+  for (const std::string& kv : o.sets) {
+    std::string name;
+    double value = 0.0;
+    if (!parse_set_option(kv, name, value)) {
+      std::fprintf(stderr, "ivpf-sim sweep: --set expects NAME=NUMBER, got '%s'\n", kv.c_str());
+      return kExitUsage;
+    }
+    c.sets.emplace_back(name, value);
+  }
   c.prove_blocked = o.prove_blocked;
   c.prove_time_s = o.prove_time;
   std::string error;
@@ -242,6 +252,9 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
                   "reproduces exactly)");
   cmd->add_flag("--no-run", opts->no_run, "With --export: write the scenes and stop");
   cmd->add_option("--duration", opts->duration, "Seconds per scene (default: the generator's 10 s)");
+  cmd->add_option("--set", opts->sets,
+                  "Override one controller parameter in every scene, NAME=VALUE (repeatable; names as in `run --set`: "
+                  "the scenario files' planner.overrides, safety.NAME and route.NAME)");
   cmd->add_flag("--prove-blocked", opts->prove_blocked,
                 "Where IVPF or VPF failed on a static family, run informed RRT* with a long budget "
                 "to show whether a collision-free path exists at all");

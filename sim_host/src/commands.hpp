@@ -3,12 +3,17 @@
 // its callback sets the process exit code through `exit_code`.
 #include <CLI/CLI.hpp>
 
+#include <string>
+
 namespace sim::cli {
 
 // Exit codes shared by every subcommand.
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;   // the run itself failed (e.g. a scenario did not arrive)
 inline constexpr int kExitUsage = 2;     // bad command line or malformed input
+
+// `--set NAME=NUMBER` (run, sweep): false unless NAME is non-empty and NUMBER a whole finite number.
+bool parse_set_option(const std::string& kv, std::string& name, double& value);
 
 void add_fk_command(CLI::App& app, int& exit_code);
 void add_run_command(CLI::App& app, int& exit_code);  // in-process simulator (issue 5)

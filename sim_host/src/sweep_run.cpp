@@ -168,9 +168,42 @@ bool get_number(const json& j, const char* key, double& out, std::string& error)
   return true;
 }
 
+// The --set overrides on a generated scene: every name known, every value finite, and the
+// resulting parameter sets valid.
+bool sets_valid(const std::vector<std::pair<std::string, double>>& sets, std::string& error) {
+  Scenario s = make_sweep_scene(1, 0).scenario;
+  for (const auto& [name, value] : sets) {
+    if (!std::isfinite(value)) {
+      error = "--set " + name + ": the value must be a finite number";
+      return false;
+    }
+    if (!set_scenario_parameter(s, name, value)) {
+      error = "--set: unknown parameter '" + name + "' (names as in the scenario files' planner.overrides, "
+              "safety.* and route.*)";
+      return false;
+    }
+  }
+  const char* bad = ivpf::validate(s.params);
+  if (bad == nullptr) bad = ivpf::validate(s.vpf_params);
+  if (bad == nullptr) bad = ivpf::validate(s.safety);
+  if (bad == nullptr) bad = ivpf::validate(s.route);
+  if (bad != nullptr) {
+    error = std::string("--set: invalid parameters: ") + bad;
+    return false;
+  }
+  return true;
+}
+
+json sets_json(const std::vector<std::pair<std::string, double>>& sets) {
+  json out = json::array();
+  for (const auto& [name, value] : sets) out.push_back(json::array({name, value}));
+  return out;
+}
+
 bool same_sweep(const SweepConfig& a, const SweepConfig& b) {
   return a.seed == b.seed && a.n == b.n && a.planners == b.planners && a.layers == b.layers &&
-         a.duration == b.duration && a.prove_blocked == b.prove_blocked && a.prove_time_s == b.prove_time_s;
+         a.duration == b.duration && a.prove_blocked == b.prove_blocked && a.prove_time_s == b.prove_time_s &&
+         a.sets == b.sets;
 }
 
 }  // namespace
@@ -194,6 +227,9 @@ SweepScene sweep_scene(const SweepConfig& c, int index) {
   if (c.duration > 0.0) {
     s.scenario.duration = c.duration;
   }
+  for (const auto& [name, value] : c.sets) {
+    set_scenario_parameter(s.scenario, name, value);  // checked by validate_sweep_config
+  }
   return s;
 }
 
@@ -211,6 +247,7 @@ bool validate_sweep_config(const SweepConfig& c, std::string& error) {
   } else if (!(c.prove_time_s > 0.0)) {
     error = "--prove-time must be > 0";
   } else {
+    if (!sets_valid(c.sets, error)) return false;
     for (std::size_t a = 0; a < c.planners.size(); ++a) {
       for (std::size_t b = a + 1; b < c.planners.size(); ++b) {
         if (c.planners[a] == c.planners[b]) {
@@ -333,6 +370,7 @@ nlohmann::json sweep_to_json(const SweepConfig& c, const std::vector<SweepRecord
               {"duration_s", c.duration > 0.0 ? json(c.duration) : json(nullptr)},
               {"prove_blocked", c.prove_blocked},
               {"prove_time_s", c.prove_time_s},
+              {"sets", sets_json(c.sets)},
               {"shard", json{{"index", c.shard_index}, {"count", c.shard_count}}},
               {"scenes", scenes},
               {"summary", summary}};
@@ -374,6 +412,20 @@ bool sweep_from_json(const nlohmann::json& j, SweepConfig& c, std::vector<SweepR
     return false;
   }
   cfg.duration = dur->is_null() ? 0.0 : dur->get<double>();
+  const auto st = j.find("sets");
+  if (st != j.end()) {  // absent in files written before --set existed
+    if (!st->is_array()) {
+      error = "sets: expected a list of [name, value]";
+      return false;
+    }
+    for (const json& kv : *st) {
+      if (!kv.is_array() || kv.size() != 2 || !kv[0].is_string() || !kv[1].is_number()) {
+        error = "sets: expected a list of [name, value], got " + kv.dump();
+        return false;
+      }
+      cfg.sets.emplace_back(kv[0].get<std::string>(), kv[1].get<double>());
+    }
+  }
   const auto pl = j.find("planners");
   if (pl == j.end() || !pl->is_array()) {
     error = "planners: expected a list";
@@ -513,6 +565,10 @@ std::string sweep_table(const SweepConfig& c, const std::vector<SweepRecord>& re
   }
   if (c.duration > 0.0) {
     std::snprintf(line, sizeof line, ", %.3g s per scene", c.duration);
+    out += line;
+  }
+  for (const auto& [name, value] : c.sets) {
+    std::snprintf(line, sizeof line, ", %s=%.6g", name.c_str(), value);
     out += line;
   }
   out += "\n";

@@ -154,7 +154,7 @@ TEST(PaperExperiments, IvpfArrivesWithoutCollisionEverywhere) {
                            {"paper_static_2", 8.56, 0.0291},
                            {"paper_dynamic_1", 4.38, 0.3078},
                            {"paper_dynamic_2", 5.95, 0.0736},
-                           {"paper_hardware", 15.00, 0.0054}};  // the way round (docs/route.md): 39.03 s without it
+                           {"paper_hardware", 9.42, 0.0084}};  // the way round (docs/route.md): 39.03 s without it
   check_arrivals(refs, 5, sim::Layers::kFull);
 }
 

@@ -247,6 +247,47 @@ TEST(SweepRun, MergedShardsEqualTheUnshardedRun) {
   CHECK_TEXT(contains(err, "another sweep"), err.c_str());
 }
 
+// Given --set overrides, every scene gets them (a field speed cap changes the peak joint speed),
+// the JSON keeps them through a round trip, a merge refuses shards run with other settings, and an
+// unknown name or an invalid value is refused naming it.
+TEST(SweepRun, SetOverridesReachEverySceneAndTheJson) {
+  sim::SweepConfig c = small_sweep(1);
+  c.layers = sim::Layers::kField;
+  c.sets = {{"max_joint_speed_deg", 10.0}, {"route.stall_time_s", 0.7}};
+  std::string err;
+  CHECK_TEXT(sim::validate_sweep_config(c, err), err.c_str());
+  for (int i = 0; i < sim::kSweepFamilies; ++i) {
+    const sim::SweepScene scene = sim::sweep_scene(c, i);
+    DOUBLES_EQUAL(10.0 * 3.14159265358979323846 / 180.0, scene.scenario.params.max_joint_speed, 1e-15);
+    DOUBLES_EQUAL(0.7, scene.scenario.route.stall_time_s, 0.0);
+  }
+  const std::vector<sim::SweepRecord> runs = sim::run_sweep(c, nullptr);
+  for (const sim::SweepRecord& r : runs) {
+    CHECK(r.result.metrics.path_length_m > 0.0);
+    CHECK(r.result.metrics.peak_joint_speed <= 10.0 * 3.14159265358979323846 / 180.0 + 1e-9);
+  }
+  const std::string text = sim::sweep_to_json(c, runs).dump();
+  sim::SweepConfig back;
+  std::vector<sim::SweepRecord> records;
+  CHECK_TEXT(sim::sweep_from_json(nlohmann::json::parse(text), back, records, err), err.c_str());
+  CHECK(back.sets == c.sets);
+  STRCMP_EQUAL(text.c_str(), sim::sweep_to_json(back, records).dump().c_str());
+  CHECK_TEXT(contains(sim::sweep_table(back, records), "route.stall_time_s=0.7"), "the table names the overrides");
+
+  sim::SweepConfig other = back;
+  other.sets.pop_back();
+  sim::SweepConfig merged;
+  CHECK_FALSE(sim::merge_sweeps({back, other}, {records, records}, merged, records, err));
+  CHECK_TEXT(contains(err, "another sweep"), err.c_str());
+
+  c.sets = {{"no_such_gain", 1.0}};
+  CHECK_FALSE(sim::validate_sweep_config(c, err));
+  CHECK_TEXT(contains(err, "no_such_gain"), err.c_str());
+  c.sets = {{"route.stall_time_s", -1.0}};
+  CHECK_FALSE(sim::validate_sweep_config(c, err));
+  CHECK_TEXT(contains(err, "stall_time_s"), err.c_str());
+}
+
 // Given every family's scene exported and loaded back, the runs' metrics are identical.
 TEST(SweepRun, ExportedScenesReproduceTheirRuns) {
   const std::string dir = temp_dir("export");

@@ -32,7 +32,7 @@ inline constexpr int kMaxGoals = 4;
 struct RouteParameters {
   bool enabled = true;
   // When to plan: the tool has not come stall_progress closer to the target for stall_time_s.
-  double stall_time_s = 1.0;
+  double stall_time_s = 0.3;
   double stall_progress = 0.01;  // [m]
   double retry_s = 2.0;          // after a failed or abandoned route, wait this long to plan again
   // The planner.
@@ -156,7 +156,7 @@ class RoutePlanner {
   int nearest(const Tree& t, const kinematics::JointVector& q) const noexcept;
   Extend extend(Tree& t, const kinematics::JointVector& target, double step) noexcept;
   int connect(const RouteParameters& rp, int budget, int& meet_a, int& meet_b) noexcept;
-  int smooth(const RouteParameters& rp, int meet_a, int meet_b) noexcept;
+  int smooth(const RouteParameters& rp, const Model& model, int meet_a, int meet_b) noexcept;
   double duration(const RouteParameters& rp, const Model& model, int n) const noexcept;
   double next_unit() noexcept;
   kinematics::JointVector sample() noexcept;

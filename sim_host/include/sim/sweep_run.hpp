@@ -3,6 +3,7 @@
 // per-family table. `ivpf-sim sweep` is a thin command line over these.
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -22,6 +23,9 @@ struct SweepConfig {
   int shard_count = 1;
   bool prove_blocked = false;       // informed RRT* with a long budget where a controller failed
   double prove_time_s = 10.0;       //   on a static family
+  // --set NAME=VALUE: controller, safety (safety.*) and route (route.*) parameters applied to
+  // every scene after it is generated, in this order (names as in the scenario files).
+  std::vector<std::pair<std::string, double>> sets;
   int threads = 1;                  // not part of the results
 };
 
