@@ -17,6 +17,7 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kLimitMargin = 0.02;  // [rad] the planner keeps this inside the position limits
+constexpr int kMaxRefinedGoals = 4;    // null-space clearance refinements per plan
 
 std::size_t at(int i) { return static_cast<std::size_t>(i); }
 
@@ -361,6 +362,7 @@ PlanStats RoutePlanner::plan(const RouteParameters& rp, const Model& model, cons
   b_.count = 0;
   kinematics::Data kin;
   const Quat* orientation = req.target.has_orientation ? &req.target.orientation : nullptr;
+  int refined = 0;
   for (int k = 0; k < rp.ik_attempts; ++k) {
     JointVector q = req.q;
     if (k > 0) {
@@ -377,7 +379,22 @@ PlanStats RoutePlanner::plan(const RouteParameters& rp, const Model& model, cons
       if (m.limits[at(i)].continuous) q[i] = req.q[i] + kinematics::wrap_angle(q[i] - req.q[i]);
     }
     if (!world_.in_limits(q, kLimitMargin)) continue;
-    const double c = world_.clearance(q);
+    double c = world_.clearance(q);
+    // A position-only target leaves three degrees of freedom: a solution short of the clearance
+    // climbs it in the null space (a bounded number per plan: each costs up to 150 x 13 clearance
+    // queries), then is polished back onto the target.
+    if (orientation == nullptr && c < rp.clearance && refined < kMaxRefinedGoals) {
+      ++refined;
+      ik_refine_clearance(m, req.target.position, rp.clearance,
+                          [this](const JointVector& x) { return world_.clearance(x); }, kin, q);
+      const double err2 = ik_descent(m, req.target.position, nullptr, kin, q, rot_err);
+      if (!(err2 < 1e-4)) continue;
+      for (int i = 0; i < kDof; ++i) {
+        if (m.limits[at(i)].continuous) q[i] = req.q[i] + kinematics::wrap_angle(q[i] - req.q[i]);
+      }
+      if (!world_.in_limits(q, kLimitMargin)) continue;
+      c = world_.clearance(q);
+    }
     if (!(c > 0.25 * rp.clearance)) continue;
     bool distinct = true;
     for (int g = 0; g < b_.count; ++g) distinct = distinct && inf_norm(b_.nodes[at(g)].q - q) > 0.1;

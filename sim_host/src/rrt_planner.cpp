@@ -211,66 +211,6 @@ void joint_window(const kinematics::Model& m, const JointVector& start, int i, d
   }
 }
 
-// Null-space clearance refinement of a position-only IK solution: moves the redundant degrees of
-// freedom (mostly the hand's orientation) up the numerical gradient of the link-obstacle
-// clearance while the primary task holds the tool point on the target. Returns the final
-// position error. Used when a solution reaches the target but touches an obstacle, e.g. the hand
-// between the two spheres of the paper's static experiment I, which it fits only edge-on.
-double ik_refine_clearance(const Scenario& s, StaticWorld& world, kinematics::Data& kin,
-                           JointVector& q) {
-  constexpr int kIterations = 150;
-  constexpr double kLambda = 0.02;
-  constexpr double kH = 1e-4;        // rad, central differences
-  constexpr double kStepDecay = 0.97;  // the gradient step shrinks: min() makes it oscillate
-  constexpr double kMargin = 1e-3;
-  double step = 0.05;                  // rad per iteration along the gradient
-  const kinematics::Model& m = world.robot();
-  const double wanted = s.rrt_clearance + 0.01;
-  const auto capped = [&](const JointVector& x) { return std::min(world.clearance(x), wanted); };
-  kinematics::Jacobian jac;
-  double err = kInf;
-  for (int it = 0; it < kIterations; ++it) {
-    kinematics::forward_kinematics(m, q, kin);
-    const Vec3 e = s.target.position - kinematics::tool_pose(kin).translation();
-    err = e.norm();
-    const double c = world.clearance(q);
-    if (c >= wanted && err < 1e-6) {
-      break;
-    }
-    kinematics::tool_jacobian(kin, jac);
-    const Eigen::Matrix<double, 3, kDof> jp = jac.topRows<3>();
-    const Eigen::Matrix<double, kDof, 3> jp_pinv =
-        jp.transpose() *
-        (jp * jp.transpose() + kLambda * kLambda * Eigen::Matrix3d::Identity()).inverse();
-    JointVector dq = jp_pinv * e;
-    if (c < wanted) {
-      JointVector grad;
-      for (int i = 0; i < kDof; ++i) {
-        JointVector qp = q;
-        JointVector qm = q;
-        qp[i] += kH;
-        qm[i] -= kH;
-        grad[i] = (capped(qp) - capped(qm)) / (2.0 * kH);
-      }
-      const JointVector g =
-          (Eigen::Matrix<double, kDof, kDof>::Identity() - jp_pinv * jp) * grad;
-      const double gn = g.norm();
-      if (gn > 1e-12) {
-        dq += (step / gn) * g;
-      }
-      step *= kStepDecay;
-    }
-    q += dq;
-    for (int i = 0; i < kDof; ++i) {
-      const kinematics::JointLimit& lim = m.limits[idx(i)];
-      if (!lim.continuous) {
-        q[i] = std::clamp(q[i], lim.lower + kMargin, lim.upper - kMargin);
-      }
-    }
-  }
-  return err;
-}
-
 // The approach to a goal in a narrow passage: backs the tool out along its approach axis (-z6),
 // orientation fixed, in 1 cm steps, until the arm has room (clearance >= `room`) or 15 cm.
 // Returns the chain goal, q_1, ..., q_K (each segment certified); RRT* then plans to q_K and
@@ -373,7 +313,8 @@ bool solve_goal_ik(const Scenario& s, int attempts, JointVector& goal, double& p
     }
     ++reached;
     if (!s.target.has_orientation && !(world.clearance(q) > s.rrt_clearance)) {
-      ik_refine_clearance(s, world, kin, q);
+      ivpf::ik_refine_clearance(m, s.target.position, s.rrt_clearance + 0.01,
+                                [&world](const JointVector& x) { return world.clearance(x); }, kin, q);
       err = ivpf::ik_descent(m, s.target.position, target_orientation, kin, q, rot_err, kIkIterations);  // polish: back onto the target exactly
       if (!(err < kAccept)) {
         ++in_collision;

@@ -211,6 +211,47 @@ TEST(Route, PlansOverAWallAndEveryEdgeIsClear) {
   for (int i = 0; i < route->count; ++i) CHECK(route->waypoints[static_cast<std::size_t>(i)] == again->waypoints[static_cast<std::size_t>(i)]);
 }
 
+// Given a position-only IK solution whose wrist touches a sphere (3 mm), the null-space
+// refinement lifts the clearance to what was asked for, moving the arm and not the tool: the
+// tool stays on the target (checked by forward kinematics), within the joint limits.
+TEST(Route, NullSpaceRefinementLiftsClearanceAndKeepsTheTool) {
+  Rig r;
+  const Vec3 target = r.tool(home()) + Vec3(0.05, 0.03, -0.04);
+  kinematics::Data kin;
+  JointVector q = home();
+  double rot_err = 0.0;
+  CHECK(ivpf::ik_descent(r.model.robot, target, nullptr, kin, q, rot_err) < 1e-6);
+  // A sphere beside the wrist (DH frame 4's origin), 8 cm out, sideways from the hand's axis,
+  // its radius chosen so that the arm at q keeps 3 mm.
+  kinematics::forward_kinematics(r.model.robot, q, kin);
+  const Vec3 wrist = kin.frames[4].translation();
+  const Vec3 hand_axis = (target - wrist).normalized();
+  const Vec3 side = hand_axis.cross(Vec3::UnitZ()).normalized();
+  const Vec3 centre = wrist + 0.08 * side;
+  r.add_sphere(centre, 1e-3);
+  ivpf::ArmWorld probe;
+  probe.set(r.model, r.req->obstacles.data(), r.req->num_obstacles);
+  const double radius = probe.clearance(q) + 1e-3 - 0.003;
+  CHECK(radius > 0.02);
+  r.req->num_obstacles = 0;
+  r.add_sphere(centre, radius);
+  ivpf::ArmWorld world;
+  world.set(r.model, r.req->obstacles.data(), r.req->num_obstacles);
+  DOUBLES_EQUAL(0.003, world.clearance(q), 1e-9);
+  CHECK((target - centre).norm() > radius + 0.03);  // the target itself is clear
+
+  const double wanted = 0.02;
+  const JointVector before = q;
+  const double err = ivpf::ik_refine_clearance(r.model.robot, target, wanted,
+                                               [&world](const JointVector& x) { return world.clearance(x); }, kin, q);
+  CHECK(err < 1e-4);
+  CHECK(ivpf::ik_descent(r.model.robot, target, nullptr, kin, q, rot_err) < 1e-6);  // polished
+  CHECK((r.tool(q) - target).norm() < 1e-6);
+  CHECK(world.clearance(q) > 0.9 * wanted);
+  CHECK((q - before).norm() > 0.05);  // the arm moved in the null space
+  CHECK(kinematics::within_limits(r.model.robot, q));
+}
+
 TEST(Route, ReportsWhyItFoundNone) {
   Rig r;
   auto planner = std::make_unique<ivpf::RoutePlanner>();
