@@ -144,7 +144,7 @@ Frame encode_obstacle_end(std::uint8_t seq, std::uint8_t count, std::uint32_t se
 }
 
 bool ObstacleAssembler::on_frame(const Frame& f, std::uint64_t now_us) noexcept {
-  if (f.id < kObstacleEndId || f.id >= kObstacleOrientationBase + hal::kMaxObstacles) {
+  if (f.id < kObstaclePoseBase || f.id > kObstacleEndId) {
     return false;
   }
   if (!plain(f)) {

@@ -17,7 +17,7 @@ SocketOptions master_socket_options() noexcept {
   o.filters[2] = {co::kSdoTxBase, 0x780};             // 0x580-0x5FF: SDO responses
   o.filters[3] = {co::kHeartbeatBase, 0x780};         // 0x700-0x77F: heartbeats
   o.filters[4] = {map::kObstacleEndId, 0x7FF};        // obstacle list end
-  o.filters[5] = {map::kObstaclePoseBase, 0x7C0};     // 0x4C0-0x4FF: obstacle frames
+  o.filters[5] = {map::kObstaclePoseBase, 0x7C0};     // 0x680-0x6BF: obstacle frames
   o.filters[6] = {co::kRpdo1Base, 0x780};             // 0x200-0x27F: RPDO1 of another producer
   o.filters[7] = {co::kNmtId, 0x7FF};                 // NMT from another master
   o.filter_count = 8;

@@ -174,7 +174,7 @@ TEST(BusBudget, GivenAllHeartbeatsAndAFullSensorBurstInOneCycleThenTheBurstSpill
   UT_PRINT(msg);
   DOUBLES_EQUAL(5315.0, all.nominal, 0.5);
   DOUBLES_EQUAL(6445.0, all.worst, 0.5);
-  // The sensor's COB-IDs (0x4BF-0x4FF) lose arbitration to every control frame (0x080-0x206) and
+  // The sensor's COB-IDs (0x680-0x6C0) lose arbitration to every control frame (0x080-0x206) and
   // win it against the heartbeats (0x701-0x77F): the control frames go first and fit the 4 ms even
   // in the worst case; the burst and the heartbeats behind it slip into the next cycle.
   CHECK(control.worst < 4000.0);

@@ -274,9 +274,9 @@ TEST(ObstacleFrames, SphereAndBoxRoundTrip) {
   Frame fs[4];
   Frame fb[4];
   CHECK_EQUAL(3, can::map::encode_obstacle(0, 5, s, fs));
-  STRCMP_EQUAL("4C0#0700F40106FF2003", dump(fs[0]).c_str());
+  STRCMP_EQUAL("680#0700F40106FF2003", dump(fs[0]).c_str());
   CHECK_EQUAL(4, can::map::encode_obstacle(1, 5, b, fb));
-  STRCMP_EQUAL("4F1#000000000000FF7F", dump(fb[3]).c_str());
+  STRCMP_EQUAL("6B1#000000000000FF7F", dump(fb[3]).c_str());
   can::map::ObstacleAssembler a;
   for (int i = 0; i < 3; ++i) CHECK_TRUE(a.on_frame(fs[i], 100));
   for (int i = 0; i < 4; ++i) CHECK_TRUE(a.on_frame(fb[i], 100));
@@ -317,9 +317,9 @@ TEST(ObstacleFrames, IncompleteOrMixedListsAreCountedAndNotPublished) {
   CHECK_EQUAL(0, a.latest().count);
   CHECK_EQUAL(0U, a.latest().stamp_us);
   CHECK_EQUAL(1U, a.errors());
-  a.on_frame(frame(0x4C3, {1, 2}), 3);              // wrong DLC
-  a.on_frame(frame(0x4C3, {1, 9, 0, 0, 0, 0, 0, 0}), 3);  // unknown shape
-  a.on_frame(frame(0x4BF, {1, 17, 0, 0, 0, 0}), 3);  // count > 16
+  a.on_frame(frame(0x683, {1, 2}), 3);              // wrong DLC
+  a.on_frame(frame(0x683, {1, 9, 0, 0, 0, 0, 0, 0}), 3);  // unknown shape
+  a.on_frame(frame(0x6C0, {1, 17, 0, 0, 0, 0}), 3);  // count > 16
   CHECK_EQUAL(4U, a.errors());
   CHECK_FALSE(a.on_frame(frame(0x181, {}), 3));
 }

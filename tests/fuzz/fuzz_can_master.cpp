@@ -28,8 +28,8 @@ can::Frame next_frame(ivpf::fuzz::Input& in) {
   if ((pick & 0x80U) != 0) {
     f.id = in.u16() & 0x7FFU;
   } else {
-    static constexpr std::uint32_t kBases[] = {0x000, 0x080, 0x180, 0x580, 0x700, 0x4B8, 0x4C0, 0x4D0,
-                                               0x4E0, 0x4F0};
+    static constexpr std::uint32_t kBases[] = {0x000, 0x080, 0x180, 0x580, 0x700, 0x680, 0x690, 0x6A0,
+                                               0x6B0, 0x6B8};
     f.id = kBases[(pick >> 3) % 10] + (pick & 7U);
   }
   f.flags = (pick & 0x40U) != 0 ? static_cast<std::uint8_t>(in.u8() & 0x1FU) : 0;

@@ -5,12 +5,14 @@
 //   RPDO1 0x200+n, 6 bytes: controlword 0x6040 (u16) | target velocity 0x60FF (i32, 1 urad/s)
 //   TPDO1 0x180+n, 8 bytes: statusword 0x6041 (u16) | position actual 0x6064 (i32, 1 urad)
 //                           | velocity actual 0x2100 (i16, 0.1 mrad/s), sent on every SYNC
-// Obstacle sensor, slot s = 0..15 (COB-IDs of the otherwise unused TPDO4 range of nodes 0x3F..0x7F):
-//   0x4BF  list end:   seq u8 | count u8 | sensor time u32 (ms)               6 bytes
-//   0x4C0+s pose:      id u8 | shape u8 | x,y,z i16 (mm)                      8 bytes
-//   0x4D0+s velocity:  id u8 | seq u8 | vx,vy,vz i16 (mm/s)                   8 bytes
-//   0x4E0+s size:      id u8 | seq u8 | s0,s1,s2 u16 (0.1 mm)                 8 bytes
-//   0x4F0+s orient.:   qw,qx,qy,qz i16 (1/32767), capsule and box only        8 bytes
+// Obstacle sensor, slot s = 0..15. COB-IDs 0x680-0x6C0: outside every range of CiA 301's
+// predefined connection set (PDOs 0x180-0x57F, SDO 0x580-0x67F, restricted 0x6E0-0x6FF, NMT error
+// control 0x700-0x77F), so no drive's default PDO can collide with them:
+//   0x680+s pose:      id u8 | shape u8 | x,y,z i16 (mm)                      8 bytes
+//   0x690+s velocity:  id u8 | seq u8 | vx,vy,vz i16 (mm/s)                   8 bytes
+//   0x6A0+s size:      id u8 | seq u8 | s0,s1,s2 u16 (0.1 mm)                 8 bytes
+//   0x6B0+s orient.:   qw,qx,qy,qz i16 (1/32767), capsule and box only        8 bytes
+//   0x6C0  list end:   seq u8 | count u8 | sensor time u32 (ms)               6 bytes
 #include <cstdint>
 
 #include "can/canopen.hpp"
@@ -46,11 +48,13 @@ Frame encode_tpdo1(std::uint8_t node, const Tpdo1& p) noexcept;
 co::Status decode_tpdo1(const Frame& f, std::uint8_t& node, Tpdo1& out) noexcept;
 
 // --- obstacle sensor ---------------------------------------------------------------------------
-inline constexpr std::uint32_t kObstacleEndId = 0x4BF;
-inline constexpr std::uint32_t kObstaclePoseBase = 0x4C0;
-inline constexpr std::uint32_t kObstacleVelocityBase = 0x4D0;
-inline constexpr std::uint32_t kObstacleSizeBase = 0x4E0;
-inline constexpr std::uint32_t kObstacleOrientationBase = 0x4F0;
+inline constexpr std::uint32_t kObstaclePoseBase = 0x680;
+inline constexpr std::uint32_t kObstacleVelocityBase = 0x690;
+inline constexpr std::uint32_t kObstacleSizeBase = 0x6A0;
+inline constexpr std::uint32_t kObstacleOrientationBase = 0x6B0;
+inline constexpr std::uint32_t kObstacleEndId = 0x6C0;
+static_assert(kObstacleEndId == kObstacleOrientationBase + 16, "the list end follows the last orientation slot");
+static_assert((kObstaclePoseBase & 0x3FU) == 0, "the slot frames are one 64-ID block (one socket filter)");
 inline constexpr double kObstaclePositionUnitM = 1e-3;
 inline constexpr double kObstacleVelocityUnitMS = 1e-3;
 inline constexpr double kObstacleSizeUnitM = 1e-4;
