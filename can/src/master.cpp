@@ -48,18 +48,6 @@ int format(const BringUpError& e, char* buf, std::size_t n) noexcept {
   }
 }
 
-const char* to_string(LinkFault f) noexcept {
-  switch (f) {
-    case LinkFault::kNone: return "none";
-    case LinkFault::kHeartbeatTimeout: return "heartbeat timeout";
-    case LinkFault::kPreOperational: return "drive dropped to NMT pre-operational";
-    case LinkFault::kStopped: return "drive dropped to NMT stopped";
-    case LinkFault::kNotRemote: return "statusword bit 9 (remote) clear";
-    case LinkFault::kSecondMaster: return "second master on the bus";
-  }
-  return "?";
-}
-
 bool interpolation_period(std::uint32_t us, std::uint8_t& value, std::int8_t& index) noexcept {
   if (us == 0) {
     return false;
@@ -270,6 +258,7 @@ hal::JointFeedback Cia402Drive::feedback(std::uint64_t now_us) const noexcept {
   fb.state = state();
   fb.statusword = statusword_;
   fb.last_emcy = last_emcy_;
+  fb.link = link_fault();
   fb.stamp_us = tpdo_us_;
   fb.fresh = !lost() && !frozen_ && tpdo_us_ != 0 && now_us >= tpdo_us_ &&
              now_us - tpdo_us_ <= cfg_.feedback_timeout_us;
@@ -701,6 +690,7 @@ bool BusMaster::read(hal::JointBusFeedback& out) noexcept {
     fb = drive(j).feedback(now_us_);
     if (status_.second_master) {
       fb.state = hal::DriveState::kLost;  // nobody knows whose commands the drives follow
+      fb.link = hal::LinkLoss::kSecondMaster;
       fb.fresh = false;
     }
     any = any || fb.fresh;

@@ -7,6 +7,19 @@ namespace firmware {
 
 namespace {
 constexpr std::uint64_t kFaultGraceCycles = 10;
+
+// A lost drive's fault cause, from what the bus backend knows of the loss.
+FaultCause lost_cause(hal::LinkLoss l) noexcept {
+  switch (l) {
+    case hal::LinkLoss::kPreOperational: return FaultCause::kDrivePreOperational;
+    case hal::LinkLoss::kStopped: return FaultCause::kDriveNmtStopped;
+    case hal::LinkLoss::kNotRemote: return FaultCause::kDriveNotRemote;
+    case hal::LinkLoss::kSecondMaster: return FaultCause::kSecondMaster;
+    case hal::LinkLoss::kNone:
+    case hal::LinkLoss::kHeartbeatTimeout: break;
+  }
+  return FaultCause::kHeartbeatLost;
+}
 }  // namespace
 
 const char* to_string(State s) noexcept {
@@ -38,6 +51,10 @@ const char* to_string(FaultCause c) noexcept {
     case FaultCause::kStartupTimeout: return "start-up timed out";
     case FaultCause::kStartupLimits: return "joint outside its limits at start-up";
     case FaultCause::kOperatorStop: return "operator stop";
+    case FaultCause::kDrivePreOperational: return "drive dropped to NMT pre-operational";
+    case FaultCause::kDriveNmtStopped: return "drive dropped to NMT stopped";
+    case FaultCause::kDriveNotRemote: return "drive not remote (statusword bit 9 clear)";
+    case FaultCause::kSecondMaster: return "second master on the bus";
   }
   return "?";
 }
@@ -227,7 +244,7 @@ bool ControlCycle::check_drives(std::uint64_t now_us, const BusHealth& health) n
     const auto k = static_cast<std::size_t>(j);
     const hal::JointFeedback& f = fb_.joints[k];
     if (f.state == hal::DriveState::kLost) {
-      fault(now_us, FaultCause::kHeartbeatLost, j, 0);
+      fault(now_us, lost_cause(f.link), j, 0);
       return false;
     }
     if (f.state == hal::DriveState::kFault || f.state == hal::DriveState::kFaultReactionActive) {

@@ -518,7 +518,7 @@ int main(int argc, char** argv) {
         } else if (d.phase() != can::DrivePhase::kRunning || d.link_fault() != can::LinkFault::kNone) {
           std::fprintf(stderr, "%sivpf-fw:   drive %d: phase %s, link: %s\n", prio(Priority::kErr), j + 1,
                        can::to_string(d.phase()),
-                       can::to_string(d.link_fault()));
+                       hal::to_string(d.link_fault()));
         }
       }
       exit_code = kExitFailure;

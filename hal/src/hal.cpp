@@ -27,4 +27,16 @@ const char* to_string(DriveState s) noexcept {
   return "?";
 }
 
+const char* to_string(LinkLoss l) noexcept {
+  switch (l) {
+    case LinkLoss::kNone: return "none";
+    case LinkLoss::kHeartbeatTimeout: return "heartbeat timeout";
+    case LinkLoss::kPreOperational: return "drive dropped to NMT pre-operational";
+    case LinkLoss::kStopped: return "drive dropped to NMT stopped";
+    case LinkLoss::kNotRemote: return "statusword bit 9 (remote) clear";
+    case LinkLoss::kSecondMaster: return "second master on the bus";
+  }
+  return "?";
+}
+
 }  // namespace hal

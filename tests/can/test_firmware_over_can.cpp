@@ -120,21 +120,21 @@ TEST(FirmwareOverCan, GivenDriveFaultThenStopWithEmcy) {
 
 TEST(FirmwareOverCan, GivenDriveDropsToPreOperationalThenStopWithLostDrive) {
   const Outcome o = fault_run("NMT pre-operational", [](Loop& l) { l.bank.inject(2, sim::DriveFault::kPreOperational, l.t, l.to_master); });
-  CHECK_TRUE(o.cause == FaultCause::kHeartbeatLost);
+  CHECK_TRUE(o.cause == FaultCause::kDrivePreOperational);
   CHECK_EQUAL(1, o.joint);
   CHECK_EQUAL(1, o.to_stopping);
 }
 
 TEST(FirmwareOverCan, GivenDriveDropsToStoppedThenStopWithLostDrive) {
   const Outcome o = fault_run("NMT stopped", [](Loop& l) { l.bank.inject(6, sim::DriveFault::kStopped, l.t, l.to_master); });
-  CHECK_TRUE(o.cause == FaultCause::kHeartbeatLost);
+  CHECK_TRUE(o.cause == FaultCause::kDriveNmtStopped);
   CHECK_EQUAL(5, o.joint);
   CHECK_EQUAL(1, o.to_stopping);
 }
 
 TEST(FirmwareOverCan, GivenDriveInLocalModeThenStopWithLostDrive) {
   const Outcome o = fault_run("statusword bit 9 clear", [](Loop& l) { l.bank.inject(1, sim::DriveFault::kLocal, l.t, l.to_master); });
-  CHECK_TRUE(o.cause == FaultCause::kHeartbeatLost);
+  CHECK_TRUE(o.cause == FaultCause::kDriveNotRemote);
   CHECK_EQUAL(0, o.joint);
   CHECK_EQUAL(1, o.to_stopping);
 }
@@ -175,7 +175,7 @@ TEST(FirmwareOverCan, GivenErrorPassiveThenStopAndErrorActiveClearsTheBusState) 
 
 TEST(FirmwareOverCan, GivenSecondMasterSyncThenStopWithLostDrives) {
   const Outcome o = fault_run("second master (SYNC)", [](Loop& l) { l.to_master.q.push_back(can::co::encode_sync()); });
-  CHECK_TRUE(o.cause == FaultCause::kHeartbeatLost);
+  CHECK_TRUE(o.cause == FaultCause::kSecondMaster);
   CHECK_EQUAL(1, o.to_stopping);
 }
 

@@ -95,16 +95,10 @@ const char* to_string(BringUpError::Kind k) noexcept;
 // "node 3: SDO abort on 0x1600:01: 0x06040041 (object cannot be mapped to the PDO)"; returns the length.
 int format(const BringUpError& e, char* buf, std::size_t n) noexcept;
 
-// Why a configured drive is not under the master's control any more (DriveState::kLost).
-enum class LinkFault : std::uint8_t {
-  kNone,
-  kHeartbeatTimeout,   // no heartbeat within heartbeat_timeout_us
-  kPreOperational,     // its heartbeat says pre-operational (PDOs stopped)
-  kStopped,            // its heartbeat says stopped
-  kNotRemote,          // statusword bit 9 clear: the drive does not take commands from the bus
-  kSecondMaster,       // another master on the bus (BusMaster only)
-};
-const char* to_string(LinkFault f) noexcept;
+// Why a configured drive is not under the master's control any more (DriveState::kLost): the HAL's
+// hal::LinkLoss, so the firmware gets the cause with the feedback (JointFeedback::link);
+// kSecondMaster is the BusMaster's, the others the drive's own. to_string: hal::to_string.
+using LinkFault = hal::LinkLoss;
 
 // One EMCY as kept in a drive's history; `repeats` counts identical codes that followed it.
 struct EmcyRecord {

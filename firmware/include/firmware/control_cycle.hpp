@@ -44,6 +44,10 @@ enum class FaultCause : std::uint8_t {
   kStartupTimeout,
   kStartupLimits,     // a joint outside its limits at start-up
   kOperatorStop,
+  kDrivePreOperational,  // a drive's heartbeat says NMT pre-operational (DriveState::kLost)
+  kDriveNmtStopped,      // a drive's heartbeat says NMT stopped
+  kDriveNotRemote,       // a drive's statusword bit 9 is clear: it ignores the bus
+  kSecondMaster,         // another master on the bus (every joint lost)
 };
 const char* to_string(FaultCause c) noexcept;
 

@@ -28,12 +28,24 @@ enum class DriveState : std::uint8_t {
 
 const char* to_string(DriveState s) noexcept;
 
+// Why a drive reads kLost, as far as the backend knows it.
+enum class LinkLoss : std::uint8_t {
+  kNone = 0,
+  kHeartbeatTimeout,  // no heartbeat (or no sign of life) within the backend's window
+  kPreOperational,    // its heartbeat says NMT pre-operational: PDOs stopped
+  kStopped,           // its heartbeat says NMT stopped
+  kNotRemote,         // CiA 402 statusword bit 9 clear: it does not take commands from the bus
+  kSecondMaster,      // another master on the bus: nobody knows whose commands it follows
+};
+const char* to_string(LinkLoss l) noexcept;
+
 struct JointFeedback {
   double position_rad = 0.0;      // actuator angle (Kinova API angle)
   double velocity_rad_s = 0.0;
   DriveState state = DriveState::kUnknown;
   std::uint16_t statusword = 0;   // raw CiA 402 0x6041
   std::uint16_t last_emcy = 0;    // last EMCY error code (0: none since the last fault reset)
+  LinkLoss link = LinkLoss::kNone;  // with state kLost: why (kNone when the backend cannot tell)
   std::uint64_t stamp_us = 0;     // monotonic time the feedback was received (0: never)
   bool fresh = false;             // received within the backend's freshness window
 };
