@@ -2,6 +2,9 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <string>
+
+#include <Eigen/SVD>
 
 #include "alloc_counter.hpp"
 #include "ivpf/controller.hpp"
@@ -196,3 +199,65 @@ TEST(Controller, TangentialModeStartsBehindAWallAndEnds) {
   ivpf::step(model, data, in, out);
   CHECK_FALSE(out.tangential_active);
 }
+
+// Section 2.5: a link's repulsion is mapped through that link's own point Jacobian. One sphere
+// near one link (one pair in range): the repulsive command moves only the joints before that link
+// (joints link+1..6 exactly zero), and the point velocity it produces, J_i(O_j) qdot_rep, points
+// the way the repulsive field says (the damped solve keeps the direction for a full-rank J_i).
+TEST(Controller, OneLinkNearOneObstacleMovesOnlyTheJointsBeforeIt) {
+  ivpf::Parameters p = ivpf::tuned();
+  p.orientation = ivpf::OrientationMode::kNone;
+  p.rho_01 = 0.035;  // a short range of action: the sphere reaches one body, not its neighbours
+  const ivpf::Model model = model_with(p);
+  kinematics::Data kin;
+  kinematics::forward_kinematics(model.robot, home(), kin);
+  int tested = 0;
+  for (int frame = 1; frame <= 6; ++frame) {
+    ivpf::StepInput in;
+    in.q = home();
+    in.target.position = kinematics::tool_pose(kin).translation() + Vec3(0.0, 0.0, 0.05);
+    in.num_obstacles = 1;
+    // Beside the middle of the segment between two frame origins (the middle of a link body, away
+    // from the joints where two links' bodies meet), 2-3 cm from its surface.
+    const Vec3 a = kin.frames[static_cast<std::size_t>(frame - 1)].translation();
+    const Vec3 b = kin.frames[static_cast<std::size_t>(frame)].translation();
+    if ((b - a).norm() < 0.1) continue;  // no body of its own between them
+    const Vec3 mid = 0.5 * (a + b);
+    Vec3 side = (b - a).cross(Vec3::UnitZ());
+    if (side.norm() < 1e-6) side = (b - a).cross(Vec3::UnitX());
+    in.obstacles[0].shape = geo::Sphere{mid + 0.1 * side.normalized(), 0.03};
+    ivpf::Data data;
+    ivpf::StepOutput out;
+    ivpf::step(model, data, in, out);
+    CHECK_TRUE(out.status == ivpf::StepStatus::kOk);
+    const ivpf::ObstacleDiagnostics& dg = out.obstacles[0];
+    if (dg.pairs_in_range != 1) continue;  // only the one-pair case isolates one link
+    ++tested;
+    const int link = dg.link;
+    for (int k = link; k < kinematics::kDof; ++k) DOUBLES_EQUAL(0.0, out.qdot_rep[k], 0.0);
+    CHECK(out.qdot_rep.head(link).norm() > 1e-6);
+    kinematics::Jacobian j;
+    kinematics::point_jacobian(data.kin, link, dg.o_j, j);
+    const Vec3 achieved = j.topRows<3>() * out.qdot_rep;
+    const Vec3 wanted = dg.terms.velocity;
+    CHECK(wanted.norm() > 0.0);
+    CHECK(achieved.dot(wanted) > 0.0);
+    if (link >= 3) {  // three or more columns: the direction is kept
+      CHECK_TEXT(achieved.normalized().dot(wanted.normalized()) > 0.999, ("link " + std::to_string(link)).c_str());
+    }
+    // The value: the damped solve of that link's columns for that velocity, in its SVD form,
+    // with the damping the step reports (one pair: its own).
+    const Eigen::MatrixXd jl = j.topRows<3>().leftCols(link);
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(jl, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    const double lam = out.max_lambda_rep;
+    Eigen::VectorXd expect = Eigen::VectorXd::Zero(link);
+    for (Eigen::Index i = 0; i < svd.singularValues().size(); ++i) {
+      const double sg = svd.singularValues()[i];
+      if (sg > 1e-12) expect += sg / (sg * sg + lam * lam) * svd.matrixV().col(i) * svd.matrixU().col(i).dot(wanted);
+    }
+    CHECK_TEXT((out.qdot_rep.head(link) - expect).norm() <= 1e-9 * std::max(1.0, expect.norm()),
+               ("link " + std::to_string(link)).c_str());
+  }
+  CHECK(tested >= 2);
+}
+

@@ -2,6 +2,9 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <string>
+
+#include <Eigen/SVD>
 
 #include "ivpf/damped_least_squares.hpp"
 #include "kinematics/forward_kinematics.hpp"
@@ -131,6 +134,19 @@ TEST(Dls, PointSolveOnlyMovesTheJointsBeforeTheLink) {
     if (link >= 3 && r.lambda == 0.0) {
       CHECK((achieved - v).norm() < 1e-9);
     }
+    // And the value itself, from an independent form: the SVD of the link's own columns,
+    // qdot = sum_i sigma_i / (sigma_i^2 + lambda^2) v_i u_i^T v (eq. (24) in singular values).
+    const Eigen::MatrixXd jl = j.topRows<3>().leftCols(link);
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(jl, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    Eigen::VectorXd expect = Eigen::VectorXd::Zero(link);
+    for (Eigen::Index i = 0; i < svd.singularValues().size(); ++i) {
+      const double sg = svd.singularValues()[i];
+      if (sg < 1e-12) continue;
+      expect += sg / (sg * sg + r.lambda * r.lambda) * svd.matrixV().col(i) * svd.matrixU().col(i).dot(v);
+    }
+    CHECK_TEXT((r.qdot.head(link) - expect).norm() <= 1e-9 * std::max(1.0, expect.norm()),
+               ("link " + std::to_string(link)).c_str());
+    CHECK(r.qdot.head(link).norm() > 0.0);
   }
 }
 

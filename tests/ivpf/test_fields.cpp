@@ -65,6 +65,63 @@ TEST(AttractiveField, FullOrientationUsesTheErrorRotation) {
   DOUBLES_EQUAL(0.0, w.head<2>().norm(), 1e-12);
 }
 
+namespace {
+Mat3 rxyz(const Vec3& e) {
+  return (Eigen::AngleAxisd(e.x(), Vec3::UnitX()) * Eigen::AngleAxisd(e.y(), Vec3::UnitY()) *
+          Eigen::AngleAxisd(e.z(), Vec3::UnitZ()))
+      .toRotationMatrix();
+}
+}  // namespace
+
+// Eq. (11) away from single-axis cases, where Euler angles and the rotation vector differ and
+// rotations do not commute: a tilted hand, an oblique aim. The rotation Rx(wx/za) Ry(wy/za)
+// Rz(wz/za) rebuilt from the command must be the one that turns the hand's axis A onto the aim B
+// about A x B (Eigen's FromTwoVectors, an independent construction), and it must differ from
+// the rotation vector's reading.
+TEST(AttractiveField, PointAtTargetLawOnATiltedHandAndAnObliqueAim) {
+  ivpf::Parameters p;
+  p.zeta_a = 0.5;
+  p.max_angular_speed = 0.0;
+  p.orientation = ivpf::OrientationMode::kPointAtTarget;
+  const Mat3 r_ee = rxyz(Vec3(0.4, -0.7, 1.1));
+  const Vec3 actuator(0.1, -0.2, 0.3);
+  const Vec3 aim = actuator + Vec3(0.3, 0.25, -0.2);
+  const Vec3 a_dir = r_ee.col(2);
+  const Vec3 b_dir = (aim - actuator).normalized();
+  const Mat3 expect = Eigen::Quaterniond::FromTwoVectors(a_dir, b_dir).toRotationMatrix();
+  CHECK((expect * a_dir - b_dir).norm() < 1e-12);
+
+  p.angular_law = ivpf::AngularLaw::kEulerXyz;
+  const Vec3 w = ivpf::attractive_angular_velocity(p, r_ee, actuator, aim, {});
+  CHECK((rxyz(w / p.zeta_a) - expect).norm() < 1e-12);
+  p.angular_law = ivpf::AngularLaw::kRotationVector;
+  const Vec3 wv = ivpf::attractive_angular_velocity(p, r_ee, actuator, aim, {});
+  const Eigen::AngleAxisd aa(expect);
+  CHECK((wv / p.zeta_a - aa.angle() * aa.axis()).norm() < 1e-12);
+  CHECK((w - wv).norm() > 1e-3);  // the two laws are told apart here
+}
+
+// The full-orientation extension: the error rotation is R_t R_ee^T (base axes), not R_ee^T R_t;
+// with non-commuting rotations the two differ, and the command must rebuild the first.
+TEST(AttractiveField, FullOrientationErrorIsTargetTimesToolTransposeForNonCommutingRotations) {
+  ivpf::Parameters p;
+  p.zeta_a = 2.0;
+  p.max_angular_speed = 0.0;
+  p.orientation = ivpf::OrientationMode::kFullOrientation;
+  p.angular_law = ivpf::AngularLaw::kEulerXyz;
+  const Mat3 r_ee = rxyz(Vec3(0.3, 0.5, -0.2));
+  ivpf::Target t;
+  t.has_orientation = true;
+  const Mat3 r_t = rxyz(Vec3(-0.4, 0.2, 0.6));
+  t.orientation = ivpf::Quat(r_t);
+  const Mat3 base = r_t * r_ee.transpose();
+  const Mat3 body = r_ee.transpose() * r_t;
+  CHECK((base - body).norm() > 0.05);
+  const Vec3 w = ivpf::attractive_angular_velocity(p, r_ee, Vec3::Zero(), Vec3::UnitZ(), t);
+  CHECK((rxyz(w / p.zeta_a) - base).norm() < 1e-12);
+  CHECK((rxyz(w / p.zeta_a) - body).norm() > 0.05);
+}
+
 TEST(AttractiveField, AngularSpeedSaturates) {
   ivpf::Parameters p;
   p.zeta_a = 10.0;
@@ -189,6 +246,20 @@ TEST(RepulsiveTerms, ExponentIsClampedForTable1) {
   CHECK(t.exponent_clamped);
   DOUBLES_EQUAL(p.max_exponent, t.exponent, 0.0);
   CHECK(std::isfinite(t.velocity.norm()));
+  // The velocity that results: with the exponent clamped it no longer depends on the angles, so
+  // only the distance term of eq. (16) is left, w1 = k (1/rho_b - 1/rho_0) / rho_b^2 e^30 (eq. 18),
+  // along n_hat (away from the obstacle), capped at max_repulsive_speed when one is set.
+  DOUBLES_EQUAL(p.rho_01, t.rho_0, 0.0);
+  const double f = 1.0 / 0.05 - 1.0 / p.rho_01;
+  const double w1 = p.k * f / (0.05 * 0.05) * std::exp(p.max_exponent);
+  DOUBLES_EQUAL(w1, t.w1, 1e-12 * w1);
+  DOUBLES_EQUAL(0.0, t.w2, 0.0);
+  DOUBLES_EQUAL(0.0, t.w3, 0.0);
+  const double expect = p.max_repulsive_speed > 0.0 ? std::min(w1, p.max_repulsive_speed) : w1;
+  DOUBLES_EQUAL(-expect, t.velocity.x(), 1e-12 * expect);
+  DOUBLES_EQUAL(0.0, t.velocity.y(), 0.0);
+  DOUBLES_EQUAL(0.0, t.velocity.z(), 0.0);
+  CHECK(expect > 1e9);  // Table 1's k at e^30: no speed an arm could follow (docs/ivpf.md)
 }
 
 TEST(RepulsiveTerms, VpfRepulsionIsEquation4) {
