@@ -1,4 +1,5 @@
 // Damped least squares with the dynamic damping factor, eqs. (24)-(26), on the J2N6S200.
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -162,4 +163,95 @@ TEST(Dls, FixedDampingMatchesTheNormalEquations) {
       j.transpose() * j + lambda * lambda * Eigen::Matrix<double, 6, 6>::Identity();
   const JointVector expected = a.inverse() * j.transpose() * xdot;
   CHECK((r.qdot - expected).norm() < 1e-10);
+}
+
+namespace {
+// The point solve as it was written with Eigen expressions before the scalar form
+// (damped_least_squares.cpp): J J^T (3 x 3) with an LDLT for links 3..6, the 6 x 6 normal
+// equations padded with a unit diagonal for links 1 and 2.
+ivpf::DlsResult point_solve_reference(const Jacobian& jac, int link, const Eigen::Vector3d& v,
+                                      double lambda_fixed, const ivpf::Parameters* p) {
+  const Eigen::Matrix<double, 3, 6> jv = jac.topRows<3>();
+  double c = 0.0;
+  if (link >= 3) {
+    const Eigen::Matrix3d m = jv * jv.transpose();
+    c = std::sqrt(std::max(0.0, m.determinant()));
+  } else if (link == 2) {
+    const Eigen::Matrix2d m = jv.leftCols<2>().transpose() * jv.leftCols<2>();
+    c = std::sqrt(std::max(0.0, m.determinant()));
+  } else if (link == 1) {
+    c = jv.col(0).norm();
+  }
+  ivpf::DlsResult r;
+  r.c = c;
+  r.lambda = p != nullptr ? ivpf::damping_factor(p->k_const, p->d_threshold_point, c) : lambda_fixed;
+  const double lambda = r.lambda;
+  if (link >= 3) {
+    Eigen::Matrix3d m = jv * jv.transpose();
+    m.diagonal().array() += lambda * lambda;
+    r.qdot = jv.transpose() * m.ldlt().solve(v);
+  } else {
+    Eigen::Matrix<double, 6, 6> a = jv.transpose() * jv;
+    a.diagonal().array() += lambda * lambda;
+    JointVector rhs = jv.transpose() * v;
+    for (int k = link; k < 6; ++k) {
+      a.row(k).setZero();
+      a.col(k).setZero();
+      a(k, k) = 1.0;
+      rhs[k] = 0.0;
+    }
+    r.qdot = a.ldlt().solve(rhs);
+  }
+  for (int k = link; k < 6; ++k) {
+    r.qdot[k] = 0.0;
+  }
+  return r;
+}
+}  // namespace
+
+// The scalar point solve computes what the Eigen expressions computed, in the same order: on
+// x86-64 (SSE2, no FMA contraction) to the bit; elsewhere within rounding.
+TEST(Dls, PointSolveIsTheFormerEigenSolve) {
+  const ivpf::Parameters p;
+  const kinematics::Model model = kinematics::j2n6s200();
+  kinematics::Data data;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int damped = 0;
+  for (int t = 0; t < 20000; ++t) {
+    JointVector q;
+    for (int i = 0; i < 6; ++i) {
+      q[i] = 3.2 * u(rng);
+    }
+    if (t % 5 == 0) {
+      q[2] = std::numbers::pi + 1e-3 * u(rng);  // near the elbow singularity
+    }
+    kinematics::forward_kinematics(model, q, data);
+    const int link = 1 + t % 6;
+    const kinematics::Vec3 pt = data.frames[static_cast<std::size_t>(link)].translation() +
+                                0.1 * kinematics::Vec3(u(rng), u(rng), u(rng));
+    Jacobian j;
+    kinematics::point_jacobian(data, link, pt, j);
+    if (t % 3 == 0) {
+      j *= std::exp(3.0 * u(rng));
+    }
+    const Eigen::Vector3d v = std::exp(4.0 * u(rng)) * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    const double lambda = t % 4 == 0 ? 0.0 : 0.1 * std::abs(u(rng));
+    for (int fixed = 0; fixed < 2; ++fixed) {
+      const ivpf::DlsResult got =
+          fixed != 0 ? ivpf::dls_point_fixed(j, link, v, lambda) : ivpf::dls_point(p, j, link, v);
+      const ivpf::DlsResult want = point_solve_reference(j, link, v, lambda, fixed != 0 ? nullptr : &p);
+      damped += got.lambda > 0.0 ? 1 : 0;
+#if defined(__x86_64__) && !defined(__FMA__)
+      CHECK(got.c == want.c);
+      CHECK(got.lambda == want.lambda);
+      CHECK(got.qdot == want.qdot);  // (+0 and -0 compare equal: an on-axis point gives either)
+#else
+      DOUBLES_EQUAL(want.c, got.c, 1e-13 * std::max(1.0, want.c));
+      DOUBLES_EQUAL(want.lambda, got.lambda, 1e-13);
+      CHECK((got.qdot - want.qdot).norm() <= 1e-12 * std::max(1.0, want.qdot.norm()));
+#endif
+    }
+  }
+  CHECK(damped > 1000);
 }
