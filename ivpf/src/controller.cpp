@@ -350,6 +350,9 @@ void step(const Model& model, Data& data, const StepInput& in, StepOutput& out) 
     diag.id = ob.id;
     diag.rho_b = std::numeric_limits<double>::infinity();
     const double rho_0 = p.vpf ? p.rho_01 : range_of_action(p, ob.velocity.norm());
+    // The obstacle's share of eqs. (13) and (19)-(21): computed once, for its first pair in range.
+    ObstacleMotion motion;
+    bool have_motion = false;
     const geometry::DistanceStatus valid = geometry::validate(ob.shape);
     if (valid != geometry::DistanceStatus::kOk) {
       diag.distance_status = valid;  // a broken obstacle is reported and ignored
@@ -426,8 +429,12 @@ void step(const Model& model, Data& data, const StepInput& in, StepOutput& out) 
       if (best.distance < rho_0) {
         g.dn_do = p.vpf ? Mat3::Zero()
                         : obstacle_direction_jacobian(ob.shape, g.p_j, g.n_hat, g.rho_b);
+        if (!p.vpf && !have_motion) {
+          motion = obstacle_motion(p, ob.velocity);
+          have_motion = true;
+        }
         terms = p.vpf ? vpf_repulsive_field(p, g)
-                      : repulsive_field(p, g, in.target.position, ob.velocity);
+                      : repulsive_field(p, g, in.target.position, motion);
       } else {
         terms.rho_b = best.distance;
         terms.rho_0 = rho_0;

@@ -52,11 +52,32 @@ double sigma_d(const Parameters& p, double theta_rob_vobs, double v_obs) noexcep
   return p.b * v_obs * theta_rob_vobs;  // eq. (14)
 }
 
+ObstacleMotion obstacle_motion(const Parameters& p, const Vec3& v_obs) noexcept {
+  ObstacleMotion m;
+  m.velocity = v_obs;
+  m.speed = v_obs.norm();
+  m.rho_0 = range_of_action(p, m.speed);
+  if (m.speed > 0.0) {
+    // As sigma_s() and eq. (19) write them.
+    const double rv = p.r * m.speed;
+    const double inv = 1.0 / (1.0 + rv);
+    m.inv_n = std::pow(inv, p.n);
+    m.rv_n = std::pow(rv * inv, p.n);
+  }
+  return m;
+}
+
 RepulsiveTerms repulsive_field(const Parameters& p, const RepulsiveGeometry& g, const Vec3& target,
                                const Vec3& v_obs) noexcept {
+  return repulsive_field(p, g, target, obstacle_motion(p, v_obs));
+}
+
+RepulsiveTerms repulsive_field(const Parameters& p, const RepulsiveGeometry& g, const Vec3& target,
+                               const ObstacleMotion& motion) noexcept {
   RepulsiveTerms t;
-  const double speed = v_obs.norm();
-  t.rho_0 = range_of_action(p, speed);
+  const Vec3& v_obs = motion.velocity;
+  const double speed = motion.speed;
+  t.rho_0 = motion.rho_0;
   t.rho_b = std::max(g.rho_b, p.rho_min);
   if (!(g.rho_b < t.rho_0)) {
     return t;  // eq. (12): U_rep = 0 outside rho_0
@@ -78,7 +99,7 @@ RepulsiveTerms repulsive_field(const Parameters& p, const RepulsiveGeometry& g, 
         angle_and_gradient(-g.n_hat, -g.dn_do, v_hat, Mat3::Zero(), t.grad_theta_rob_vobs);
   }
 
-  t.sigma_s = sigma_s(p, t.theta_rob_tar, speed);
+  t.sigma_s = p.a * t.theta_rob_tar * motion.inv_n + motion.rv_n;  // sigma_s(), eq. (13)
   t.sigma_d = sigma_d(p, t.theta_rob_vobs, speed);
   double x = p.m * (t.sigma_s + t.sigma_d);
   if (x > p.max_exponent) {
@@ -97,8 +118,7 @@ RepulsiveTerms repulsive_field(const Parameters& p, const RepulsiveGeometry& g, 
   // the paper's "Delta" read as the descent direction of each angle (docs/ivpf.md).
   t.w1 = s1 * e;  // eq. (18)
   if (!t.exponent_clamped) {
-    const double inv_n = speed > 0.0 ? std::pow(1.0 / (1.0 + p.r * speed), p.n) : 1.0;
-    t.w2 = s2 * p.a * p.m * inv_n * e;  // eq. (19)
+    t.w2 = s2 * p.a * p.m * motion.inv_n * e;  // eq. (19)
     t.w3 = s2 * p.m * p.b * speed * e;                                      // eq. (20)
   }
   t.velocity = t.w1 * t.grad_rho - t.w2 * t.grad_theta_rob_tar - t.w3 * t.grad_theta_rob_vobs;

@@ -70,9 +70,24 @@ struct RepulsiveTerms {
   bool in_range = false;                 // rho_b < rho_0
 };
 
+// What eqs. (13), (19)-(21) take from the obstacle's velocity alone: the same for every pair of
+// that obstacle, so the controller computes it once per obstacle (the powers are the costly part).
+struct ObstacleMotion {
+  Vec3 velocity = Vec3::Zero();  // V_obs [m/s]
+  double speed = 0.0;            // |V_obs|
+  double rho_0 = 0.0;            // eq. (21)
+  double inv_n = 1.0;            // (1 / (1 + r |V_obs|))^n (1 when |V_obs| = 0)
+  double rv_n = 0.0;             // (r |V_obs| / (1 + r |V_obs|))^n (0 when |V_obs| = 0)
+};
+ObstacleMotion obstacle_motion(const Parameters& p, const Vec3& v_obs) noexcept;
+
 // Improved repulsive field, eqs. (12)-(21), at one pair. v_obs: obstacle velocity (m/s).
 RepulsiveTerms repulsive_field(const Parameters& p, const RepulsiveGeometry& g, const Vec3& target,
                                const Vec3& v_obs) noexcept;
+// The same with the obstacle's factors computed beforehand (obstacle_motion(p, v_obs)): the
+// same numbers.
+RepulsiveTerms repulsive_field(const Parameters& p, const RepulsiveGeometry& g, const Vec3& target,
+                               const ObstacleMotion& motion) noexcept;
 
 // Plain VPF repulsion, eqs. (2) and (4): k (1/rho - 1/rho_0) / rho^2 along n_hat, rho_0 = rho_01.
 RepulsiveTerms vpf_repulsive_field(const Parameters& p, const RepulsiveGeometry& g) noexcept;
