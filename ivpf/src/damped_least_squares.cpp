@@ -156,6 +156,82 @@ void ldlt_solve(Eigen::Matrix<double, N, N>& a, const Eigen::Matrix<double, N, 1
   }
 }
 
+// D^-1 as Eigen's LDLT solve applies it: a pivot not above DBL_MIN is read as zero.
+double over_pivot(double y, double d) noexcept {
+  return std::abs(d) > std::numeric_limits<double>::min() ? y / d : 0.0;
+}
+
+// The same two solves unrolled, on registers: Eigen compares the diagonal as it was before the
+// elimination (its factorisation updates a diagonal entry only when it reaches it), so the pivot
+// order is fixed up front and the factorisation runs on the symmetrically permuted matrix
+// B(i, j) = A(pos_i, pos_j). A zero pivot (not reached for J J^T + lambda^2 I of a real arm) takes
+// the general loop above, which follows Eigen there too.
+void ldlt_solve3(const Eigen::Matrix3d& a, const Eigen::Vector3d& b, Eigen::Vector3d& x) noexcept {
+  std::array<int, 3> pos{0, 1, 2};
+  int big = std::abs(a(1, 1)) > std::abs(a(0, 0)) ? 1 : 0;
+  if (std::abs(a(2, 2)) > std::abs(a(big, big))) {
+    big = 2;
+  }
+  std::swap(pos[0], pos[static_cast<std::size_t>(big)]);
+  if (std::abs(a(pos[2], pos[2])) > std::abs(a(pos[1], pos[1]))) {
+    std::swap(pos[1], pos[2]);
+  }
+  const auto low = [&](int i, int j) { return i >= j ? a(i, j) : a(j, i); };
+  const double d0 = a(pos[0], pos[0]);
+  if (!(std::abs(d0) > 0.0)) {
+    Eigen::Matrix3d m = a;
+    ldlt_solve<3>(m, b, x);
+    return;
+  }
+  const double l10 = low(pos[1], pos[0]) / d0;
+  const double l20 = low(pos[2], pos[0]) / d0;
+  const double t0 = d0 * l10;
+  const double d1 = a(pos[1], pos[1]) - l10 * t0;
+  if (!(std::abs(d1) > 0.0)) {
+    Eigen::Matrix3d m = a;
+    ldlt_solve<3>(m, b, x);
+    return;
+  }
+  const double l21 = (low(pos[2], pos[1]) - l20 * t0) / d1;
+  const double u0 = d0 * l20;
+  const double u1 = d1 * l21;
+  const double d2 = a(pos[2], pos[2]) - (l20 * u0 + l21 * u1);
+  double y0 = b[pos[0]];
+  double y1 = b[pos[1]];
+  double y2 = b[pos[2]];
+  y1 -= l10 * y0;
+  y2 -= l20 * y0 + l21 * y1;
+  y0 = over_pivot(y0, d0);
+  y1 = over_pivot(y1, d1);
+  y2 = over_pivot(y2, d2);
+  y1 -= l21 * y2;
+  y0 -= l10 * y1 + l20 * y2;
+  x[pos[0]] = y0;
+  x[pos[1]] = y1;
+  x[pos[2]] = y2;
+}
+
+void ldlt_solve2(const Eigen::Matrix2d& a, const Eigen::Vector2d& b, Eigen::Vector2d& x) noexcept {
+  const int p0 = std::abs(a(1, 1)) > std::abs(a(0, 0)) ? 1 : 0;
+  const int p1 = 1 - p0;
+  const double d0 = a(p0, p0);
+  if (!(std::abs(d0) > 0.0)) {
+    Eigen::Matrix2d m = a;
+    ldlt_solve<2>(m, b, x);
+    return;
+  }
+  const double l10 = a(1, 0) / d0;
+  const double d1 = a(p1, p1) - l10 * (d0 * l10);
+  double y0 = b[p0];
+  double y1 = b[p1];
+  y1 -= l10 * y0;
+  y0 = over_pivot(y0, d0);
+  y1 = over_pivot(y1, d1);
+  y0 -= l10 * y1;
+  x[p0] = y0;
+  x[p1] = y1;
+}
+
 // Column j of J, dotted with column i (J^T J), or with v (J^T v): Eigen's 6 x 3 times 3 x n
 // products, summed x, y, z in order.
 double col_dot(const Lin& jv, int i, int j) noexcept {
@@ -219,7 +295,7 @@ DlsResult solve_point(const Lin& jv, int link, const Eigen::Vector3d& v, const P
         sys.g[1][0], sys.g[1][1] + l2, 0.0,  //
         sys.g[2][0], sys.g[2][1], sys.g[2][2] + l2;
     Eigen::Vector3d x;
-    ldlt_solve<3>(a, v, x);
+    ldlt_solve3(a, v, x);
     for (int k = 0; k < link; ++k) {
       r.qdot[k] = col_dot(jv, k, x);
     }
@@ -232,7 +308,7 @@ DlsResult solve_point(const Lin& jv, int link, const Eigen::Vector3d& v, const P
         sys.g[1][0], sys.g[1][1] + l2;
     const Eigen::Vector2d b(col_dot(jv, 0, v), col_dot(jv, 1, v));
     Eigen::Vector2d x;
-    ldlt_solve<2>(a, b, x);
+    ldlt_solve2(a, b, x);
     r.qdot[0] = x[0];
     r.qdot[1] = x[1];
   } else {
