@@ -126,6 +126,7 @@ void update_link_bodies(const Model& model, Data& data) noexcept {
           geometry::Box{f * b.a, f.linear() * b.rotation, b.half_extents};
     }
     data.body_bounds[static_cast<std::size_t>(i)] = bound_of(data.bodies[static_cast<std::size_t>(i)]);
+    data.body_status[static_cast<std::size_t>(i)] = geometry::validate(data.bodies[static_cast<std::size_t>(i)]);
   }
 }
 
@@ -390,8 +391,7 @@ void step(const Model& model, Data& data, const StepInput& in, StepOutput& out) 
       if (lower[static_cast<std::size_t>(k)] >= rho_0 && lower[static_cast<std::size_t>(k)] >= closest) {
         break;  // sorted: every remaining body is at least as far
       }
-      const geometry::DistanceResult d =
-          geometry::distance(data.bodies[static_cast<std::size_t>(bi)], ob.shape);
+      const geometry::DistanceResult d = data.body_distance(bi, ob.shape);  // ob.shape validated above
       data.pairs.store(bi, j, d);
       if (d.status == geometry::DistanceStatus::kInvalidInput ||
           d.status == geometry::DistanceStatus::kDegenerateInput) {

@@ -368,3 +368,51 @@ TEST(NoHeap, BatchOfQueriesAllocatesNothing) {
   CHECK(std::isfinite(sum));
   CHECK(overlapping > 1000);
 }
+
+TEST_GROUP(Prevalidated){};
+
+// distance_prevalidated() is distance() without the input checks: for shapes validate() accepts,
+// the same result to the bit, for every pair of shape types (overlapping pairs included).
+TEST(Prevalidated, SameResultAsTheCheckedEntryPoint) {
+  using namespace ivpf::geometry;
+  std::uint64_t state = 99;
+  const auto u = [&state] {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(state >> 11) * (2.0 / 9007199254740992.0) - 1.0;
+  };
+  const auto v3 = [&] { return Vec3(u(), u(), u()); };
+  const auto shape = [&](int kind) -> Shape {
+    const Vec3 c = 0.3 * v3();
+    switch (kind) {
+      case 0:
+        return Sphere{c, 0.1 * std::abs(u())};
+      case 1:
+        return Capsule{c, c + 0.3 * v3(), 0.05 * std::abs(u())};
+      case 2:
+        return Box{c, Eigen::AngleAxisd(3.0 * u(), v3().normalized()).toRotationMatrix(),
+                   Vec3(0.01 + 0.1 * std::abs(u()), 0.01 + 0.1 * std::abs(u()), 0.01 + 0.1 * std::abs(u()))};
+      default: {
+        ConvexHull h;
+        h.count = 5;
+        for (int k = 0; k < h.count; ++k) {
+          h.vertices[static_cast<std::size_t>(k)] = c + 0.1 * v3();
+        }
+        h.radius = 0.01 * std::abs(u());
+        return h;
+      }
+    }
+  };
+  for (int t = 0; t < 4000; ++t) {
+    const Shape a = shape(t % 4);
+    const Shape b = shape((t / 4) % 4);
+    CHECK(validate(a) == DistanceStatus::kOk && validate(b) == DistanceStatus::kOk);
+    const DistanceResult x = distance(a, b);
+    const DistanceResult y = distance_prevalidated(a, b);
+    CHECK(x.status == y.status);
+    CHECK(x.iterations == y.iterations);
+    CHECK(x.distance == y.distance);
+    CHECK(x.point_a == y.point_a);
+    CHECK(x.point_b == y.point_b);
+    CHECK(x.normal == y.normal);
+  }
+}

@@ -298,28 +298,40 @@ DistanceStatus validate(const Shape& s) noexcept {
   return DistanceStatus::kDegenerateInput;
 }
 
+namespace {
+// The work of distance(const Sphere&, const Sphere&) on inputs already checked.
+DistanceResult unchecked(const Sphere& a, const Sphere& b) noexcept {
+  return swept_points(a.center, a.radius, b.center, b.radius, Vec3::UnitX());
+}
+}  // namespace
+
 DistanceResult distance(const Sphere& a, const Sphere& b) noexcept {
   const DistanceStatus st = worst(check(a), check(b));
   if (st != DistanceStatus::kOk) {
     return rejected(st);
   }
-  return swept_points(a.center, a.radius, b.center, b.radius, Vec3::UnitX());
+  return unchecked(a, b);
 }
+
+namespace {
+// The work of distance(const Capsule&, const Sphere&) on inputs already checked.
+DistanceResult unchecked(const Capsule& a, const Sphere& b) noexcept {
+  const Vec3 q = detail::closest_on_segment(a.a, a.b, b.center);
+  return swept_points(q, a.radius, b.center, b.radius, detail::any_perpendicular(a.b - a.a));
+}
+}  // namespace
 
 DistanceResult distance(const Capsule& a, const Sphere& b) noexcept {
   const DistanceStatus st = worst(check(a), check(b));
   if (st != DistanceStatus::kOk) {
     return rejected(st);
   }
-  const Vec3 q = detail::closest_on_segment(a.a, a.b, b.center);
-  return swept_points(q, a.radius, b.center, b.radius, detail::any_perpendicular(a.b - a.a));
+  return unchecked(a, b);
 }
 
-DistanceResult distance(const Capsule& a, const Capsule& b) noexcept {
-  const DistanceStatus st = worst(check(a), check(b));
-  if (st != DistanceStatus::kOk) {
-    return rejected(st);
-  }
+namespace {
+// The work of distance(const Capsule&, const Capsule&) on inputs already checked.
+DistanceResult unchecked(const Capsule& a, const Capsule& b) noexcept {
   Vec3 p;
   Vec3 q;
   detail::closest_segment_segment(a.a, a.b, b.a, b.b, p, q);
@@ -329,13 +341,29 @@ DistanceResult distance(const Capsule& a, const Capsule& b) noexcept {
   const Vec3 fallback = cl > 0.0 ? Vec3(c / cl) : detail::any_perpendicular(u.squaredNorm() > 0.0 ? u : Vec3(b.b - b.a));
   return swept_points(p, a.radius, q, b.radius, fallback);
 }
+}  // namespace
+
+DistanceResult distance(const Capsule& a, const Capsule& b) noexcept {
+  const DistanceStatus st = worst(check(a), check(b));
+  if (st != DistanceStatus::kOk) {
+    return rejected(st);
+  }
+  return unchecked(a, b);
+}
+
+namespace {
+// The work of distance(const Capsule&, const Box&) on inputs already checked.
+DistanceResult unchecked(const Capsule& a, const Box& b) noexcept {
+  return capsule_box_closed(a, b);
+}
+}  // namespace
 
 DistanceResult distance(const Capsule& a, const Box& b) noexcept {
   const DistanceStatus st = worst(check(a), check(b));
   if (st != DistanceStatus::kOk) {
     return rejected(st);
   }
-  return capsule_box_closed(a, b);
+  return unchecked(a, b);
 }
 
 DistanceResult distance_gjk(const Capsule& a, const Box& b) noexcept {
@@ -357,11 +385,9 @@ DistanceResult distance_gjk(const Sphere& a, const Box& b) noexcept {
 
 // Point-box in closed form (clamp in the box frame; inside: the nearest face), which is exact and
 // several times cheaper than GJK on a point core.
-DistanceResult distance(const Sphere& a, const Box& b) noexcept {
-  const DistanceStatus st = worst(check(a), check(b));
-  if (st != DistanceStatus::kOk) {
-    return rejected(st);
-  }
+namespace {
+// The work of distance(const Sphere&, const Box&) on inputs already checked.
+DistanceResult unchecked(const Sphere& a, const Box& b) noexcept {
   const Vec3 l = b.rotation.transpose() * (a.center - b.center);
   const Vec3& h = b.half_extents;
   if (std::fabs(l.x()) <= h.x() && std::fabs(l.y()) <= h.y() && std::fabs(l.z()) <= h.z()) {
@@ -387,12 +413,19 @@ DistanceResult distance(const Sphere& a, const Box& b) noexcept {
   const Vec3 q = l.cwiseMax(-h).cwiseMin(h);
   return swept_points(a.center, a.radius, Vec3(b.center + b.rotation * q), 0.0, Vec3::UnitX());
 }
+}  // namespace
 
-DistanceResult distance(const Box& a, const Box& b) noexcept {
+DistanceResult distance(const Sphere& a, const Box& b) noexcept {
   const DistanceStatus st = worst(check(a), check(b));
   if (st != DistanceStatus::kOk) {
     return rejected(st);
   }
+  return unchecked(a, b);
+}
+
+namespace {
+// The work of distance(const Box&, const Box&) on inputs already checked.
+DistanceResult unchecked(const Box& a, const Box& b) noexcept {
   Vec3 axes[15];
   for (int i = 0; i < 3; ++i) {
     axes[i] = a.rotation.col(i);
@@ -403,40 +436,90 @@ DistanceResult distance(const Box& a, const Box& b) noexcept {
   }
   return core_distance(detail::core_of(a), 0.0, detail::core_of(b), 0.0, axes, 15);
 }
+}  // namespace
+
+DistanceResult distance(const Box& a, const Box& b) noexcept {
+  const DistanceStatus st = worst(check(a), check(b));
+  if (st != DistanceStatus::kOk) {
+    return rejected(st);
+  }
+  return unchecked(a, b);
+}
+
+namespace {
+// The work of distance(const Sphere&, const ConvexHull&) on inputs already checked.
+DistanceResult unchecked(const Sphere& a, const ConvexHull& b) noexcept {
+  return with_hull(PointCore{a.center}, a.radius, b);
+}
+}  // namespace
 
 DistanceResult distance(const Sphere& a, const ConvexHull& b) noexcept {
   const DistanceStatus st = worst(check(a), check(b));
   if (st != DistanceStatus::kOk) {
     return rejected(st);
   }
-  return with_hull(PointCore{a.center}, a.radius, b);
+  return unchecked(a, b);
 }
+
+namespace {
+// The work of distance(const Capsule&, const ConvexHull&) on inputs already checked.
+DistanceResult unchecked(const Capsule& a, const ConvexHull& b) noexcept {
+  return with_hull(SegmentCore{a.a, a.b}, a.radius, b);
+}
+}  // namespace
 
 DistanceResult distance(const Capsule& a, const ConvexHull& b) noexcept {
   const DistanceStatus st = worst(check(a), check(b));
   if (st != DistanceStatus::kOk) {
     return rejected(st);
   }
-  return with_hull(SegmentCore{a.a, a.b}, a.radius, b);
+  return unchecked(a, b);
 }
+
+namespace {
+// The work of distance(const Box&, const ConvexHull&) on inputs already checked.
+DistanceResult unchecked(const Box& a, const ConvexHull& b) noexcept {
+  return with_hull(detail::core_of(a), 0.0, b);
+}
+}  // namespace
 
 DistanceResult distance(const Box& a, const ConvexHull& b) noexcept {
   const DistanceStatus st = worst(check(a), check(b));
   if (st != DistanceStatus::kOk) {
     return rejected(st);
   }
-  return with_hull(detail::core_of(a), 0.0, b);
+  return unchecked(a, b);
 }
+
+namespace {
+// The work of distance(const ConvexHull&, const ConvexHull&) on inputs already checked.
+DistanceResult unchecked(const ConvexHull& a, const ConvexHull& b) noexcept {
+  return with_hull(detail::core_of(a), a.radius, b);
+}
+}  // namespace
 
 DistanceResult distance(const ConvexHull& a, const ConvexHull& b) noexcept {
   const DistanceStatus st = worst(check(a), check(b));
   if (st != DistanceStatus::kOk) {
     return rejected(st);
   }
-  return with_hull(detail::core_of(a), a.radius, b);
+  return unchecked(a, b);
 }
 
-DistanceResult distance(const Shape& a, const Shape& b) noexcept {
+namespace {
+// The variant dispatch of distance(Shape, Shape); `Checked` selects the typed entry points (which
+// check their inputs) or their unchecked work.
+template <bool Checked, class A, class B>
+DistanceResult typed(const A& a, const B& b) noexcept {
+  if constexpr (Checked) {
+    return distance(a, b);
+  } else {
+    return unchecked(a, b);
+  }
+}
+
+template <bool Checked>
+DistanceResult dispatch(const Shape& a, const Shape& b) noexcept {
   const auto* sa = std::get_if<Sphere>(&a);
   const auto* ca = std::get_if<Capsule>(&a);
   const auto* ba = std::get_if<Box>(&a);
@@ -446,27 +529,34 @@ DistanceResult distance(const Shape& a, const Shape& b) noexcept {
   const auto* bb = std::get_if<Box>(&b);
   const auto* hb = std::get_if<ConvexHull>(&b);
   if (sa != nullptr) {
-    if (sb != nullptr) return distance(*sa, *sb);
-    if (cb != nullptr) return flipped(distance(*cb, *sa));
-    if (bb != nullptr) return distance(*sa, *bb);
-    if (hb != nullptr) return distance(*sa, *hb);
+    if (sb != nullptr) return typed<Checked>(*sa, *sb);
+    if (cb != nullptr) return flipped(typed<Checked>(*cb, *sa));
+    if (bb != nullptr) return typed<Checked>(*sa, *bb);
+    if (hb != nullptr) return typed<Checked>(*sa, *hb);
   } else if (ca != nullptr) {
-    if (sb != nullptr) return distance(*ca, *sb);
-    if (cb != nullptr) return distance(*ca, *cb);
-    if (bb != nullptr) return distance(*ca, *bb);
-    if (hb != nullptr) return distance(*ca, *hb);
+    if (sb != nullptr) return typed<Checked>(*ca, *sb);
+    if (cb != nullptr) return typed<Checked>(*ca, *cb);
+    if (bb != nullptr) return typed<Checked>(*ca, *bb);
+    if (hb != nullptr) return typed<Checked>(*ca, *hb);
   } else if (ba != nullptr) {
-    if (sb != nullptr) return flipped(distance(*sb, *ba));
-    if (cb != nullptr) return flipped(distance(*cb, *ba));
-    if (bb != nullptr) return distance(*ba, *bb);
-    if (hb != nullptr) return distance(*ba, *hb);
+    if (sb != nullptr) return flipped(typed<Checked>(*sb, *ba));
+    if (cb != nullptr) return flipped(typed<Checked>(*cb, *ba));
+    if (bb != nullptr) return typed<Checked>(*ba, *bb);
+    if (hb != nullptr) return typed<Checked>(*ba, *hb);
   } else if (ha != nullptr) {
-    if (sb != nullptr) return flipped(distance(*sb, *ha));
-    if (cb != nullptr) return flipped(distance(*cb, *ha));
-    if (bb != nullptr) return flipped(distance(*bb, *ha));
-    if (hb != nullptr) return distance(*ha, *hb);
+    if (sb != nullptr) return flipped(typed<Checked>(*sb, *ha));
+    if (cb != nullptr) return flipped(typed<Checked>(*cb, *ha));
+    if (bb != nullptr) return flipped(typed<Checked>(*bb, *ha));
+    if (hb != nullptr) return typed<Checked>(*ha, *hb);
   }
   return rejected(DistanceStatus::kDegenerateInput);
+}
+}  // namespace
+
+DistanceResult distance(const Shape& a, const Shape& b) noexcept { return dispatch<true>(a, b); }
+
+DistanceResult distance_prevalidated(const Shape& a, const Shape& b) noexcept {
+  return dispatch<false>(a, b);
 }
 
 }  // namespace ivpf::geometry

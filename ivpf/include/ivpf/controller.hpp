@@ -122,7 +122,18 @@ struct Data {
   kinematics::Jacobian jac_point;
   std::array<geometry::Shape, kinematics::kMaxBodies> bodies{};  // link bodies in world
   std::array<Bound, kinematics::kMaxBodies> body_bounds{};
+  // geometry::validate() of each body, by update_link_bodies(): a body found kOk is measured with
+  // geometry::distance_prevalidated() (the same result, without checking it per obstacle again).
+  std::array<geometry::DistanceStatus, kinematics::kMaxBodies> body_status{};
   PairDistances pairs;  // this cycle's exact distances (step fills, the safety filter reuses)
+  // The distance of body `body` (its shape in `bodies`) to an obstacle shape that
+  // geometry::validate() accepted: geometry::distance() with the checks already made.
+  [[nodiscard]] geometry::DistanceResult body_distance(int body, const geometry::Shape& obstacle) const noexcept {
+    const auto b = static_cast<std::size_t>(body);
+    return body_status[b] == geometry::DistanceStatus::kOk
+               ? geometry::distance_prevalidated(bodies[b], obstacle)
+               : geometry::distance(bodies[b], obstacle);
+  }
   // Tangential mode: started and ended by the rules in docs/ivpf.md.
   bool tangential_active = false;
   int tangential_obstacle = -1;  // index into StepInput::obstacles

@@ -32,6 +32,12 @@ struct DistanceResult {
 // a box or a hull), and to the penetration-depth solver when the pair overlaps.
 DistanceResult distance(const Shape& a, const Shape& b) noexcept;
 
+// The same for two shapes that validate() has already accepted (both kOk): the same result,
+// without checking them again. For a caller that checks each shape once and then measures it
+// against many (the controller's link bodies against every obstacle); any other shape gives an
+// unspecified result.
+DistanceResult distance_prevalidated(const Shape& a, const Shape& b) noexcept;
+
 // Typed entry points (no dispatch), for the hot path.
 DistanceResult distance(const Sphere& a, const Sphere& b) noexcept;
 DistanceResult distance(const Capsule& a, const Sphere& b) noexcept;
