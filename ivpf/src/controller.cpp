@@ -380,8 +380,10 @@ void step(const Model& model, Data& data, const StepInput& in, StepOutput& out) 
       lower[static_cast<std::size_t>(k)] = lb;
       order[static_cast<std::size_t>(k)] = bi;
     }
-    // The closest body of every link (index 1..6) to this obstacle.
-    std::array<geometry::DistanceResult, kinematics::kDof + 1> link_best{};
+    // The closest body of every link (index 1..6) to this obstacle; its result is the one
+    // recorded in data.pairs.
+    const geometry::DistanceResult* const results =
+        &data.pairs.result[static_cast<std::size_t>(j * kinematics::kMaxBodies)];
     std::array<int, kinematics::kDof + 1> link_body{};
     link_body.fill(-1);
     double closest = std::numeric_limits<double>::infinity();
@@ -401,8 +403,7 @@ void step(const Model& model, Data& data, const StepInput& in, StepOutput& out) 
       }
       const int link = model.robot.bodies[static_cast<std::size_t>(bi)].link;
       const auto li = static_cast<std::size_t>(link);
-      if (link_body[li] < 0 || d.distance < link_best[li].distance) {
-        link_best[li] = d;
+      if (link_body[li] < 0 || d.distance < results[link_body[li]].distance) {
         link_body[li] = bi;
       }
       if (d.distance < closest) {
@@ -415,7 +416,7 @@ void step(const Model& model, Data& data, const StepInput& in, StepOutput& out) 
       if (link_body[li] < 0) {
         continue;
       }
-      const geometry::DistanceResult& best = link_best[li];
+      const geometry::DistanceResult& best = results[link_body[li]];
       const bool is_closest = link == closest_link;
       if (!(best.distance < rho_0) && !is_closest) {
         continue;
