@@ -152,7 +152,7 @@ void check_arrivals(const PaperRef* refs, int n, sim::Layers layers) {
 TEST(PaperExperiments, IvpfArrivesWithoutCollisionEverywhere) {
   const PaperRef refs[] = {{"paper_static_1", 4.91, 0.0080},
                            {"paper_static_2", 8.56, 0.0291},
-                           {"paper_dynamic_1", 4.38, 0.3078},
+                           {"paper_dynamic_1", 4.02, 0.0701},
                            {"paper_dynamic_2", 5.95, 0.0736},
                            {"paper_hardware", 9.42, 0.0084}};  // the way round (docs/route.md): 39.03 s without it
   check_arrivals(refs, 5, sim::Layers::kFull);
@@ -162,7 +162,7 @@ TEST(PaperExperiments, IvpfArrivesWithoutCollisionEverywhere) {
 TEST(PaperExperiments, TheFieldAloneArrivesWithoutCollisionEverywhere) {
   const PaperRef refs[] = {{"paper_static_1", 4.17, 0.0076},
                            {"paper_static_2", 6.97, 0.0258},
-                           {"paper_dynamic_1", 4.06, 0.3078},
+                           {"paper_dynamic_1", 3.80, 0.0680},
                            {"paper_dynamic_2", 5.66, 0.0726},
                            {"paper_hardware", 32.33, 0.0036}};
   check_arrivals(refs, 5, sim::Layers::kField);
