@@ -17,6 +17,7 @@ add_library(ivpf STATIC
   src/controller.cpp
   src/qp.cpp
   src/safety_filter.cpp
+  src/ik.cpp
   src/route.cpp)
 add_library(ivpf::ivpf ALIAS ivpf)
 target_include_directories(ivpf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

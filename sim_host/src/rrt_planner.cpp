@@ -35,6 +35,7 @@
 
 #include "ivpf/controller.hpp"
 #include "ivpf/geometry/distance.hpp"
+#include "ivpf/ik.hpp"
 #include "ivpf/route.hpp"
 #include "kinematics/forward_kinematics.hpp"
 
