@@ -442,10 +442,15 @@ void step(const Model& model, Data& data, const StepInput& in, StepOutput& out) 
       }
       if (terms.in_range) {
         ++diag.pairs_in_range;
-        kinematics::point_jacobian(data.kin, link, g.o_j, data.jac_point);
-        const DlsResult rep =
-            p.vpf ? dls_point_fixed(data.jac_point, link, terms.velocity, p.vpf_damping)
-                  : dls_point(p, data.jac_point, link, terms.velocity);
+        // The linear rows of the point Jacobian of O_j (kinematics::point_jacobian's top 3 rows,
+        // the same columns to the bit), without the angular rows the point solve does not use.
+        PointJacobian jv = PointJacobian::Zero();
+        for (int c = 0; c < link; ++c) {
+          const auto cc = static_cast<std::size_t>(c);
+          jv.col(c) = data.kin.axis_world[cc].cross(g.o_j - data.kin.axis_origin[cc]);
+        }
+        const DlsResult rep = p.vpf ? dls_point_linear_fixed(jv, link, terms.velocity, p.vpf_damping)
+                                    : dls_point_linear(p, jv, link, terms.velocity);
         out.qdot_rep += rep.qdot;
         out.max_lambda_rep = std::max(out.max_lambda_rep, rep.lambda);
       }

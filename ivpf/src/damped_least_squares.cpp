@@ -343,4 +343,15 @@ DlsResult dls_point_fixed(const Jacobian& jac, int link, const Eigen::Vector3d& 
   return solve_point(jv, link, v, point_system(jv, link), lambda);
 }
 
+DlsResult dls_point_linear(const Parameters& p, const PointJacobian& jv, int link,
+                           const Eigen::Vector3d& v) noexcept {
+  const PointSystem sys = point_system(jv, link);
+  return solve_point(jv, link, v, sys, damping_factor(p.k_const, p.d_threshold_point, sys.c));
+}
+
+DlsResult dls_point_linear_fixed(const PointJacobian& jv, int link, const Eigen::Vector3d& v,
+                                 double lambda) noexcept {
+  return solve_point(jv, link, v, point_system(jv, link), lambda);
+}
+
 }  // namespace ivpf

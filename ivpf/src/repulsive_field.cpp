@@ -11,20 +11,12 @@ namespace {
 
 constexpr double kSinEpsilon = 1e-9;
 
-// theta = angle(a, b) for unit a, b, and its gradient wrt O given da/dO and db/dO (both 3x3,
-// acting on dO). At sin(theta) ~ 0 the direction of the gradient is undefined: return zero.
-double angle_and_gradient(const Vec3& a, const Mat3& da_do, const Vec3& b, const Mat3& db_do,
-                          Vec3& grad) noexcept {
-  const double s = a.cross(b).norm();
-  const double c = a.dot(b);
-  const double theta = std::atan2(s, c);
-  if (s < kSinEpsilon) {
-    grad.setZero();
-    return theta;
-  }
-  // d cos(theta) / dO = da^T b + db^T a; d theta = -d cos(theta) / sin(theta).
-  grad = -(da_do.transpose() * b + db_do.transpose() * a) / s;
-  return theta;
+// theta = angle(a, b) for unit a, b, from s = |a x b| and c = a . b. At sin(theta) ~ 0 the
+// direction of the angles' gradients is undefined: the callers return zero there.
+double angle_of(const Vec3& a, const Vec3& b, double& s, double& c) noexcept {
+  s = a.cross(b).norm();
+  c = a.dot(b);
+  return std::atan2(s, c);
 }
 
 }  // namespace
@@ -86,17 +78,34 @@ RepulsiveTerms repulsive_field(const Parameters& p, const RepulsiveGeometry& g, 
 
   // Angles (docs/ivpf.md, "angles"): theta_rob_tar between P_j->O_j (= n_hat) and O_j->T;
   // theta_rob_Vobs between O_j->P_j (= -n_hat) and V_obs.
+  // The gradients as vector operations (d theta = -d cos(theta) / sin(theta), d cos(theta) / dO =
+  // da^T b + db^T a); no 3 x 3 matrix is formed: d g_hat / dO = -(I - g g^T) / |T - O| applied to
+  // n_hat is -(n_hat - cos(theta) g_hat) / |T - O|.
   const Vec3 to_target = target - g.o_j;
   const double dist_target = to_target.norm();
   if (dist_target > 1e-12) {
     const Vec3 g_hat = to_target / dist_target;
-    const Mat3 dg_do = -(Mat3::Identity() - g_hat * g_hat.transpose()) / dist_target;
-    t.theta_rob_tar = angle_and_gradient(g.n_hat, g.dn_do, g_hat, dg_do, t.grad_theta_rob_tar);
+    double s = 0.0;
+    double c = 0.0;
+    t.theta_rob_tar = angle_of(g.n_hat, g_hat, s, c);
+    if (s < kSinEpsilon) {
+      t.grad_theta_rob_tar.setZero();
+    } else {
+      t.grad_theta_rob_tar =
+          ((g.n_hat - c * g_hat) / dist_target - g.dn_do.transpose() * g_hat) / s;
+    }
   }
   if (speed > p.v_static_epsilon) {
+    // a = -n_hat, da/dO = -dn/dO, b = v_hat (constant): grad = dn^T v_hat / sin(theta).
     const Vec3 v_hat = v_obs / speed;
-    t.theta_rob_vobs =
-        angle_and_gradient(-g.n_hat, -g.dn_do, v_hat, Mat3::Zero(), t.grad_theta_rob_vobs);
+    double s = 0.0;
+    double c = 0.0;
+    t.theta_rob_vobs = angle_of(-g.n_hat, v_hat, s, c);
+    if (s < kSinEpsilon) {
+      t.grad_theta_rob_vobs.setZero();
+    } else {
+      t.grad_theta_rob_vobs = (g.dn_do.transpose() * v_hat) / s;
+    }
   }
 
   t.sigma_s = p.a * t.theta_rob_tar * motion.inv_n + motion.rv_n;  // sigma_s(), eq. (13)

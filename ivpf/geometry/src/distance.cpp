@@ -109,10 +109,12 @@ DistanceResult rejected(DistanceStatus s) noexcept {
   return r;
 }
 
-// Two swept points: cores pa (radius ra) and pb (radius rb); `fallback` is the normal used when the
-// cores coincide (then any direction is a minimum translation, and the depth ra + rb is exact).
+// Two swept points: cores pa (radius ra) and pb (radius rb); `fallback()` gives the normal used
+// when the cores coincide (then any direction is a minimum translation, and the depth ra + rb is
+// exact). It is called only then: the capsules' fallbacks cost a normalisation each.
+template <class Fallback>
 DistanceResult swept_points(const Vec3& pa, double ra, const Vec3& pb, double rb,
-                            const Vec3& fallback) noexcept {
+                            const Fallback& fallback) noexcept {
   DistanceResult r;
   const Vec3 d = pb - pa;
   // Scaled first, so that a core gap of 1e-158 m (whose squared norm is subnormal) still gives a
@@ -125,7 +127,7 @@ DistanceResult swept_points(const Vec3& pa, double ra, const Vec3& pb, double rb
     len = big * n;
     r.normal = scaled / n;
   } else {
-    r.normal = fallback;
+    r.normal = fallback();
   }
   r.distance = len - ra - rb;
   r.point_a = pa + ra * r.normal;
@@ -301,7 +303,7 @@ DistanceStatus validate(const Shape& s) noexcept {
 namespace {
 // The work of distance(const Sphere&, const Sphere&) on inputs already checked.
 DistanceResult unchecked(const Sphere& a, const Sphere& b) noexcept {
-  return swept_points(a.center, a.radius, b.center, b.radius, Vec3::UnitX());
+  return swept_points(a.center, a.radius, b.center, b.radius, [] { return Vec3(Vec3::UnitX()); });
 }
 }  // namespace
 
@@ -317,7 +319,7 @@ namespace {
 // The work of distance(const Capsule&, const Sphere&) on inputs already checked.
 DistanceResult unchecked(const Capsule& a, const Sphere& b) noexcept {
   const Vec3 q = detail::closest_on_segment(a.a, a.b, b.center);
-  return swept_points(q, a.radius, b.center, b.radius, detail::any_perpendicular(a.b - a.a));
+  return swept_points(q, a.radius, b.center, b.radius, [&a] { return detail::any_perpendicular(a.b - a.a); });
 }
 }  // namespace
 
@@ -335,11 +337,12 @@ DistanceResult unchecked(const Capsule& a, const Capsule& b) noexcept {
   Vec3 p;
   Vec3 q;
   detail::closest_segment_segment(a.a, a.b, b.a, b.b, p, q);
-  const Vec3 u = a.b - a.a;
-  const Vec3 c = u.cross(b.b - b.a);
-  const double cl = c.norm();
-  const Vec3 fallback = cl > 0.0 ? Vec3(c / cl) : detail::any_perpendicular(u.squaredNorm() > 0.0 ? u : Vec3(b.b - b.a));
-  return swept_points(p, a.radius, q, b.radius, fallback);
+  return swept_points(p, a.radius, q, b.radius, [&a, &b] {
+    const Vec3 u = a.b - a.a;
+    const Vec3 c = u.cross(b.b - b.a);
+    const double cl = c.norm();
+    return cl > 0.0 ? Vec3(c / cl) : detail::any_perpendicular(u.squaredNorm() > 0.0 ? u : Vec3(b.b - b.a));
+  });
 }
 }  // namespace
 
@@ -411,7 +414,7 @@ DistanceResult unchecked(const Sphere& a, const Box& b) noexcept {
     return r;
   }
   const Vec3 q = l.cwiseMax(-h).cwiseMin(h);
-  return swept_points(a.center, a.radius, Vec3(b.center + b.rotation * q), 0.0, Vec3::UnitX());
+  return swept_points(a.center, a.radius, Vec3(b.center + b.rotation * q), 0.0, [] { return Vec3(Vec3::UnitX()); });
 }
 }  // namespace
 

@@ -30,4 +30,13 @@ DlsResult dls_twist_fixed(const kinematics::Jacobian& jac, const kinematics::Twi
 DlsResult dls_point_fixed(const kinematics::Jacobian& jac, int link, const Eigen::Vector3d& v,
                           double lambda) noexcept;
 
+// The same two on the linear rows alone (the top 3 rows of the point Jacobian, columns beyond
+// `link` zero), for a caller that forms only those: the same results as dls_point() and
+// dls_point_fixed() given the full Jacobian.
+using PointJacobian = Eigen::Matrix<double, 3, kinematics::kDof>;
+DlsResult dls_point_linear(const Parameters& p, const PointJacobian& jv, int link,
+                           const Eigen::Vector3d& v) noexcept;
+DlsResult dls_point_linear_fixed(const PointJacobian& jv, int link, const Eigen::Vector3d& v,
+                                 double lambda) noexcept;
+
 }  // namespace ivpf
