@@ -182,13 +182,8 @@ SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model
   for (int i = 0; i < np; ++i) {
     const Pair& pr = pairs_[static_cast<std::size_t>(i)];
     const int link = model.robot.bodies[static_cast<std::size_t>(pr.body)].link;
-    // J_v^T n of the point Jacobian, column by column: (z_k x (point - o_k)) . n for the joints
-    // up to the link, zero beyond; the 6 x 6 Jacobian is not formed.
-    qp::Vec row = qp::Vec::Zero();
-    for (int k = 0; k < link && k < kinematics::kDof; ++k) {
-      const auto kk = static_cast<std::size_t>(k);
-      row[k] = data.kin.axis_world[kk].cross(pr.point - data.kin.axis_origin[kk]).dot(pr.normal);
-    }
+    kinematics::point_jacobian(data.kin, link, pr.point, jac_);
+    const qp::Vec row = jac_.topRows<3>().transpose() * pr.normal;
     const Vec3& v_obs = in.obstacles[static_cast<std::size_t>(pr.obstacle)].velocity;
     const double rhs = sp.gain * (pr.distance - d_s) / (d_in - d_s) + pr.normal.dot(v_obs);
     problem_.add(row, rhs);
