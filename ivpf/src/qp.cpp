@@ -224,11 +224,16 @@ Status solve(const Problem& p, Workspace& w, Result& r, int max_iterations) noex
     const double bi = p.b[ui];
     const double mx = ci.cwiseAbs().maxCoeff();
     if (mx > 0.0) {
-      const Vec cs = ci / mx;  // scaled first: |c_i| neither under- nor overflows
+      // Scaled first: |c_i| neither under- nor overflows. Multiplied by the reciprocals (two
+      // divisions per row, not fourteen): 1 / mx is finite for any double mx > 0 but the
+      // subnormals below 2^-1022 / 4, whose reciprocal overflows; those keep the quotients.
+      const double inv_mx = 1.0 / mx;
+      const Vec cs = std::isfinite(inv_mx) ? Vec(ci * inv_mx) : Vec(ci / mx);
       const double ns = cs.norm();
-      const double e = -(bi / mx) / ns;
+      const double inv_ns = 1.0 / ns;  // ns in [1, sqrt(6)]
+      const double e = std::isfinite(inv_mx) ? -(bi * inv_mx) * inv_ns : -(bi / mx) * inv_ns;
       if (std::isfinite(e)) {
-        w.N.col(i) = -cs / ns;
+        w.N.col(i) = -cs * inv_ns;
         w.e[i] = e;
         w.e_tol[i] = kFeasibilityTol * std::abs(e);
         w.skip[i] = 0.0;
