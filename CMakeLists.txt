@@ -26,7 +26,10 @@ include(cmake/Testing.cmake)
 include(cmake/Version.cmake)
 
 if(IVPF_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # -O1, as AddressSanitizer's documentation advises: at -O0 Eigen's expression templates are not
+  # inlined and the planner and QP suites run 100x slower than in the default build (the route
+  # suite exceeded its 300 s); assertions stay on (Debug: no NDEBUG).
+  add_compile_options(-O1 -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(IVPF_FUZZ)
