@@ -247,9 +247,18 @@ TEST(Dls, PointSolveIsTheFormerEigenSolve) {
       CHECK(got.lambda == want.lambda);
       CHECK(got.qdot == want.qdot);  // (+0 and -0 compare equal: an on-axis point gives either)
 #else
+      // With fused multiply-adds (aarch64 contracts by default) the two solves round differently;
+      // the difference grows with the condition number of the system solved (J J^T + lambda^2 I,
+      // or J^T J for links 1-2), which near the elbow singularity with lambda = 0 is large.
       DOUBLES_EQUAL(want.c, got.c, 1e-13 * std::max(1.0, want.c));
       DOUBLES_EQUAL(want.lambda, got.lambda, 1e-13);
-      CHECK((got.qdot - want.qdot).norm() <= 1e-12 * std::max(1.0, want.qdot.norm()));
+      const Eigen::MatrixXd jl = j.topRows<3>().leftCols(link);
+      const Eigen::JacobiSVD<Eigen::MatrixXd> svd(jl);
+      const double smax = svd.singularValues()(0);
+      const double smin = svd.singularValues()(svd.singularValues().size() - 1);
+      const double lam2 = got.lambda * got.lambda;
+      const double kappa = (smax * smax + lam2) / std::max(smin * smin + lam2, 1e-300);
+      CHECK((got.qdot - want.qdot).norm() <= 1e-14 * std::max(1.0, kappa) * std::max(1.0, want.qdot.norm()));
 #endif
     }
   }
