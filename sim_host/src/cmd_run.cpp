@@ -101,13 +101,9 @@ int run_cmd(const RunCliOptions& o) {
     s.params.max_joint_speed = old.max_joint_speed;
     s.parameter_set = o.parameters;
   }
-  for (const std::string& kv : o.sets) {
-    std::string name;
-    double v = 0.0;
-    if (!parse_set_option(kv, name, v)) {
-      std::fprintf(stderr, "ivpf-sim run: --set expects NAME=NUMBER, got '%s'\n", kv.c_str());
-      return kExitUsage;
-    }
+  std::vector<std::pair<std::string, double>> sets;
+  if (!parse_set_options("run", o.sets, sets)) return kExitUsage;
+  for (const auto& [name, v] : sets) {
     if (!set_scenario_parameter(s, name, v)) {
       std::fprintf(stderr, "ivpf-sim run: --set: unknown parameter '%s'\n", name.c_str());
       return kExitUsage;
@@ -169,14 +165,20 @@ int run_cmd(const RunCliOptions& o) {
 
 }  // namespace
 
-bool parse_set_option(const std::string& kv, std::string& name, double& value) {
-  const auto eq = kv.find('=');
-  if (eq == std::string::npos || eq == 0) return false;
-  char* end = nullptr;
-  const char* number = kv.c_str() + eq + 1;
-  value = std::strtod(number, &end);
-  if (end == number || *end != '\0' || !std::isfinite(value)) return false;
-  name = kv.substr(0, eq);
+bool parse_set_options(const char* command, const std::vector<std::string>& options,
+                       std::vector<std::pair<std::string, double>>& out) {
+  out.clear();
+  for (const std::string& kv : options) {
+    const auto eq = kv.find('=');
+    char* end = nullptr;
+    const char* number = kv.c_str() + (eq == std::string::npos ? kv.size() : eq + 1);
+    const double value = std::strtod(number, &end);
+    if (eq == std::string::npos || eq == 0 || end == number || *end != '\0' || !std::isfinite(value)) {
+      std::fprintf(stderr, "ivpf-sim %s: --set expects NAME=NUMBER, got '%s'\n", command, kv.c_str());
+      return false;
+    }
+    out.emplace_back(kv.substr(0, eq), value);
+  }
   return true;
 }
 

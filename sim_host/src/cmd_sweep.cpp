@@ -171,15 +171,7 @@ int sweep_cmd(const SweepCliOptions& o) {
   const unsigned cores = std::thread::hardware_concurrency();
   c.threads = o.threads > 0 ? o.threads : static_cast<int>(cores > 0 ? cores : 1);
   c.duration = o.duration;
-  for (const std::string& kv : o.sets) {
-    std::string name;
-    double value = 0.0;
-    if (!parse_set_option(kv, name, value)) {
-      std::fprintf(stderr, "ivpf-sim sweep: --set expects NAME=NUMBER, got '%s'\n", kv.c_str());
-      return kExitUsage;
-    }
-    c.sets.emplace_back(name, value);
-  }
+  if (!parse_set_options("sweep", o.sets, c.sets)) return kExitUsage;
   c.prove_blocked = o.prove_blocked;
   c.prove_time_s = o.prove_time;
   std::string error;

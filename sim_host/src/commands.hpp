@@ -4,6 +4,8 @@
 #include <CLI/CLI.hpp>
 
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace sim::cli {
 
@@ -12,8 +14,11 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;   // the run itself failed (e.g. a scenario did not arrive)
 inline constexpr int kExitUsage = 2;     // bad command line or malformed input
 
-// `--set NAME=NUMBER` (run, sweep): false unless NAME is non-empty and NUMBER a whole finite number.
-bool parse_set_option(const std::string& kv, std::string& name, double& value);
+// The `--set NAME=NUMBER` options (run, sweep) as (name, value) pairs, in order. False, with a
+// message naming `command` on stderr, unless every NAME is non-empty and every NUMBER a whole
+// finite number. (The names are checked where they are applied.)
+bool parse_set_options(const char* command, const std::vector<std::string>& options,
+                       std::vector<std::pair<std::string, double>>& out);
 
 void add_fk_command(CLI::App& app, int& exit_code);
 void add_run_command(CLI::App& app, int& exit_code);  // in-process simulator (issue 5)
