@@ -434,8 +434,11 @@ void step(const Model& model, Data& data, const StepInput& in, StepOutput& out) 
           motion = obstacle_motion(p, ob.velocity);
           have_motion = true;
         }
-        terms = p.vpf ? vpf_repulsive_field(p, g)
-                      : repulsive_field(p, g, in.target.position, motion);
+        if (p.vpf) {
+          terms = vpf_repulsive_field(p, g);
+        } else {
+          repulsive_field(p, g, in.target.position, motion, terms);
+        }
       } else {
         terms.rho_b = best.distance;
         terms.rho_0 = rho_0;

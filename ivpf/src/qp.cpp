@@ -24,8 +24,14 @@ struct Givens {
 };
 
 Givens givens(double a, double b) noexcept {
-  const double h = std::hypot(a, b);
-  return Givens{a / h, b / h};
+  // sqrt(a^2 + b^2) where the squares can neither overflow nor underflow; std::hypot (several
+  // times slower) only outside that range.
+  const double aa = std::abs(a);
+  const double ab = std::abs(b);
+  const double big = aa > ab ? aa : ab;
+  const double h = big > 1e-150 && big < 1e150 ? std::sqrt(a * a + b * b) : std::hypot(a, b);
+  const double inv = 1.0 / h;
+  return Givens{a * inv, b * inv};
 }
 
 // Columns j and k of J, (J_j, J_k) <- (c J_j + s J_k, -s J_j + c J_k).
@@ -181,7 +187,11 @@ Status solve(const Problem& p, Workspace& w, Result& r, int max_iterations) noex
     return r.status;
   }
   for (int i = 0; i < p.m; ++i) {
-    if (!p.c[static_cast<std::size_t>(i)].allFinite() || !std::isfinite(p.b[static_cast<std::size_t>(i)])) {
+    const Vec& ci = p.c[static_cast<std::size_t>(i)];
+    // A finite sum of squares and b_i: the row is finite (an inf or NaN entry makes the sum inf or
+    // NaN); only a sum that overflows needs the entries looked at one by one.
+    const double n2 = ci.squaredNorm() + std::abs(p.b[static_cast<std::size_t>(i)]);
+    if (!std::isfinite(n2) && (!ci.allFinite() || !std::isfinite(p.b[static_cast<std::size_t>(i)]))) {
       return r.status;
     }
   }
@@ -197,11 +207,14 @@ Status solve(const Problem& p, Workspace& w, Result& r, int max_iterations) noex
   // J = L^-T: column by column back substitution on the upper triangle L^T (plain loops: Eigen's
   // matrix triangular solve goes through its blocked level-3 kernel, whose scratch is a dynamic
   // stack allocation that scripts/size-report refuses on the cycle path).
+  // The pivots' reciprocals once (six divisions, not thirty-six).
+  std::array<double, kN> inv_pivot{};
+  for (int i = 0; i < kN; ++i) inv_pivot[static_cast<std::size_t>(i)] = 1.0 / w.L(i, i);
   for (int c = 0; c < kN; ++c) {
     for (int i = kN - 1; i >= 0; --i) {
       double v = i == c ? 1.0 : 0.0;
       for (int k = i + 1; k < kN; ++k) v -= w.L(k, i) * w.J(k, c);
-      w.J(i, c) = v / w.L(i, i);
+      w.J(i, c) = v * inv_pivot[static_cast<std::size_t>(i)];
     }
   }
   w.x0 = -(w.J * (w.J.transpose() * p.a));
@@ -222,6 +235,22 @@ Status solve(const Problem& p, Workspace& w, Result& r, int max_iterations) noex
     w.norm[ui] = 0.0;
     const Vec& ci = p.c[ui];
     const double bi = p.b[ui];
+    // The common case: |c_i|^2 far from under- and overflow, normalised directly (one square
+    // root, one division).
+    const double n2 = ci.squaredNorm();
+    if (n2 > 1e-280 && n2 < 1e280) {
+      const double nrm = std::sqrt(n2);
+      const double inv = 1.0 / nrm;
+      const double e = -bi * inv;
+      if (std::isfinite(e)) {
+        w.N.col(i) = -ci * inv;
+        w.e[i] = e;
+        w.e_tol[i] = kFeasibilityTol * std::abs(e);
+        w.skip[i] = 0.0;
+        w.norm[ui] = nrm;
+        continue;
+      }
+    }
     const double mx = ci.cwiseAbs().maxCoeff();
     if (mx > 0.0) {
       // Scaled first: |c_i| neither under- nor overflows. Multiplied by the reciprocals (two

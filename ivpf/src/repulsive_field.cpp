@@ -13,10 +13,31 @@ constexpr double kSinEpsilon = 1e-9;
 
 // theta = angle(a, b) for unit a, b, from s = |a x b| and c = a . b. At sin(theta) ~ 0 the
 // direction of the angles' gradients is undefined: the callers return zero there.
-double angle_of(const Vec3& a, const Vec3& b, double& s, double& c) noexcept {
+// Inlined: called out of line, its vectors went through memory as scalars and came back as
+// packed loads, a store-forwarding stall on every call (docs/performance.md).
+[[gnu::always_inline]] inline double angle_of(const Vec3& a, const Vec3& b, double& s, double& c) noexcept {
   s = a.cross(b).norm();
   c = a.dot(b);
   return std::atan2(s, c);
+}
+
+// x^n: by repeated squaring when n is a whole number up to 64 (the parameter sets' n = 10 and 5),
+// std::pow otherwise. Within a few ulp of std::pow, at a tenth of its cost.
+double power(double x, double n) noexcept {
+  if (n >= 0.0 && n <= 64.0 && n == std::floor(n)) {
+    auto k = static_cast<unsigned>(n);
+    double result = 1.0;
+    double base = x;
+    while (k != 0U) {
+      if ((k & 1U) != 0U) {
+        result *= base;
+      }
+      base *= base;
+      k >>= 1U;
+    }
+    return result;
+  }
+  return std::pow(x, n);
 }
 
 }  // namespace
@@ -36,8 +57,8 @@ double sigma_s(const Parameters& p, double theta_rob_tar, double v_obs) noexcept
   // (rV / (1 + rV))^n so that neither power overflows for a fast obstacle.
   const double rv = p.r * v_obs;
   const double inv = 1.0 / (1.0 + rv);
-  const double inv_n = v_obs > 0.0 ? std::pow(inv, p.n) : 1.0;
-  return p.a * theta_rob_tar * inv_n + (v_obs > 0.0 ? std::pow(rv * inv, p.n) : 0.0);
+  const double inv_n = v_obs > 0.0 ? power(inv, p.n) : 1.0;
+  return p.a * theta_rob_tar * inv_n + (v_obs > 0.0 ? power(rv * inv, p.n) : 0.0);
 }
 
 double sigma_d(const Parameters& p, double theta_rob_vobs, double v_obs) noexcept {
@@ -53,8 +74,8 @@ ObstacleMotion obstacle_motion(const Parameters& p, const Vec3& v_obs) noexcept 
     // As sigma_s() and eq. (19) write them.
     const double rv = p.r * m.speed;
     const double inv = 1.0 / (1.0 + rv);
-    m.inv_n = std::pow(inv, p.n);
-    m.rv_n = std::pow(rv * inv, p.n);
+    m.inv_n = power(inv, p.n);
+    m.rv_n = power(rv * inv, p.n);
   }
   return m;
 }
@@ -67,12 +88,19 @@ RepulsiveTerms repulsive_field(const Parameters& p, const RepulsiveGeometry& g, 
 RepulsiveTerms repulsive_field(const Parameters& p, const RepulsiveGeometry& g, const Vec3& target,
                                const ObstacleMotion& motion) noexcept {
   RepulsiveTerms t;
+  repulsive_field(p, g, target, motion, t);
+  return t;
+}
+
+void repulsive_field(const Parameters& p, const RepulsiveGeometry& g, const Vec3& target,
+                     const ObstacleMotion& motion, RepulsiveTerms& t) noexcept {
+  t = RepulsiveTerms{};
   const Vec3& v_obs = motion.velocity;
   const double speed = motion.speed;
   t.rho_0 = motion.rho_0;
   t.rho_b = std::max(g.rho_b, p.rho_min);
   if (!(g.rho_b < t.rho_0)) {
-    return t;  // eq. (12): U_rep = 0 outside rho_0
+    return;  // eq. (12): U_rep = 0 outside rho_0
   }
   t.in_range = true;
 
@@ -81,10 +109,12 @@ RepulsiveTerms repulsive_field(const Parameters& p, const RepulsiveGeometry& g, 
   // The gradients as vector operations (d theta = -d cos(theta) / sin(theta), d cos(theta) / dO =
   // da^T b + db^T a); no 3 x 3 matrix is formed: d g_hat / dO = -(I - g g^T) / |T - O| applied to
   // n_hat is -(n_hat - cos(theta) g_hat) / |T - O|.
+  // Every quotient as a product with one reciprocal (a division costs several multiplications).
   const Vec3 to_target = target - g.o_j;
   const double dist_target = to_target.norm();
   if (dist_target > 1e-12) {
-    const Vec3 g_hat = to_target / dist_target;
+    const double inv_dist = 1.0 / dist_target;
+    const Vec3 g_hat = to_target * inv_dist;
     double s = 0.0;
     double c = 0.0;
     t.theta_rob_tar = angle_of(g.n_hat, g_hat, s, c);
@@ -92,19 +122,19 @@ RepulsiveTerms repulsive_field(const Parameters& p, const RepulsiveGeometry& g, 
       t.grad_theta_rob_tar.setZero();
     } else {
       t.grad_theta_rob_tar =
-          ((g.n_hat - c * g_hat) / dist_target - g.dn_do.transpose() * g_hat) / s;
+          ((g.n_hat - c * g_hat) * inv_dist - g.dn_do.transpose() * g_hat) * (1.0 / s);
     }
   }
   if (speed > p.v_static_epsilon) {
     // a = -n_hat, da/dO = -dn/dO, b = v_hat (constant): grad = dn^T v_hat / sin(theta).
-    const Vec3 v_hat = v_obs / speed;
+    const Vec3 v_hat = v_obs * (1.0 / speed);
     double s = 0.0;
     double c = 0.0;
     t.theta_rob_vobs = angle_of(-g.n_hat, v_hat, s, c);
     if (s < kSinEpsilon) {
       t.grad_theta_rob_vobs.setZero();
     } else {
-      t.grad_theta_rob_vobs = (g.dn_do.transpose() * v_hat) / s;
+      t.grad_theta_rob_vobs = (g.dn_do.transpose() * v_hat) * (1.0 / s);
     }
   }
 
@@ -117,8 +147,9 @@ RepulsiveTerms repulsive_field(const Parameters& p, const RepulsiveGeometry& g, 
   }
   t.exponent = x;
   const double e = std::exp(x);
-  const double f = 1.0 / t.rho_b - 1.0 / t.rho_0;
-  const double s1 = p.k * f / (t.rho_b * t.rho_b);  // s_1 of eqs. (18)-(20)
+  const double inv_b = 1.0 / t.rho_b;
+  const double f = inv_b - 1.0 / t.rho_0;
+  const double s1 = p.k * f * (inv_b * inv_b);  // s_1 of eqs. (18)-(20)
   const double s2 = 0.5 * p.k * f * f;              // s_2
   t.potential = s2 * e;                             // eq. (12)
   t.grad_rho = g.n_hat;
@@ -135,7 +166,6 @@ RepulsiveTerms repulsive_field(const Parameters& p, const RepulsiveGeometry& g, 
   if (p.max_repulsive_speed > 0.0 && vn > p.max_repulsive_speed) {
     t.velocity *= p.max_repulsive_speed / vn;
   }
-  return t;
 }
 
 RepulsiveTerms vpf_repulsive_field(const Parameters& p, const RepulsiveGeometry& g) noexcept {
@@ -158,23 +188,38 @@ RepulsiveTerms vpf_repulsive_field(const Parameters& p, const RepulsiveGeometry&
   return t;
 }
 
+namespace {
+
+// (I - n n^T) * inv and (that - e e^T * inv), built in place (inlined: no stores and reloads of
+// half-built matrices).
+[[gnu::always_inline]] inline Mat3 projector(const Vec3& n_hat, double inv) noexcept {
+  const Vec3 ns = n_hat * inv;
+  return Mat3(Mat3::Identity() * inv - ns * n_hat.transpose());
+}
+[[gnu::always_inline]] inline Mat3 remove_axis(Mat3 m, const Vec3& e, double inv) noexcept {
+  m.noalias() -= (e * inv) * e.transpose();
+  return m;
+}
+
+}  // namespace
+
 Mat3 obstacle_direction_jacobian(const geometry::Shape& obstacle, const Vec3& p_j,
                                  const Vec3& n_hat, double rho_b) noexcept {
+  // (I - n n^T - e e^T) / (rho + r): one reciprocal.
   const double rho = std::max(rho_b, 1e-9);
-  const Mat3 perp = Mat3::Identity() - n_hat * n_hat.transpose();
   if (const auto* sp = std::get_if<geometry::Sphere>(&obstacle)) {
-    return perp / (rho + sp->radius);
+    return projector(n_hat, 1.0 / (rho + sp->radius));
   }
   if (const auto* cap = std::get_if<geometry::Capsule>(&obstacle)) {
+    const double inv = 1.0 / (rho + cap->radius);
     const Vec3 core = p_j - cap->radius * n_hat;
     const Vec3 ab = cap->b - cap->a;
     const double len2 = ab.squaredNorm();
     const double tpar = len2 > 0.0 ? (core - cap->a).dot(ab) / len2 : 0.0;
     if (len2 > 0.0 && tpar > 1e-9 && tpar < 1.0 - 1e-9) {
-      const Vec3 e = ab / std::sqrt(len2);
-      return (perp - e * e.transpose()) / (rho + cap->radius);
+      return remove_axis(projector(n_hat, inv), ab * (1.0 / std::sqrt(len2)), inv);
     }
-    return perp / (rho + cap->radius);
+    return projector(n_hat, inv);
   }
   if (const auto* box = std::get_if<geometry::Box>(&obstacle)) {
     const Vec3 local = box->rotation.transpose() * (p_j - box->center);
@@ -189,11 +234,11 @@ Mat3 obstacle_direction_jacobian(const geometry::Shape& obstacle, const Vec3& p_
       }
     }
     if (clamped >= 3) {
-      return perp / rho;  // vertex: n turns like around a point
+      return projector(n_hat, 1.0 / rho);  // vertex: n turns like around a point
     }
     if (clamped == 2 && free_axis >= 0) {
-      const Vec3 e = box->rotation.col(free_axis);
-      return (perp - e * e.transpose()) / rho;  // edge: like around a line
+      const double inv = 1.0 / rho;
+      return remove_axis(projector(n_hat, inv), box->rotation.col(free_axis), inv);  // edge: like around a line
     }
     return Mat3::Zero();  // face (or inside): n is the constant face normal
   }
@@ -201,7 +246,7 @@ Mat3 obstacle_direction_jacobian(const geometry::Shape& obstacle, const Vec3& p_
     const Vec3 core = p_j - hull->radius * n_hat;
     for (int i = 0; i < hull->count; ++i) {
       if ((hull->vertices[static_cast<std::size_t>(i)] - core).norm() < 1e-9) {
-        return perp / (rho + hull->radius);
+        return projector(n_hat, 1.0 / (rho + hull->radius));
       }
     }
     return Mat3::Zero();  // face or edge: treated as a face (docs/ivpf.md)

@@ -145,7 +145,9 @@ SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model
     const Bound ob_bound = bound_of(ob.shape);
     for (int b = 0; b < model.robot.num_bodies; ++b) {
       const Bound& bb = data.body_bounds[static_cast<std::size_t>(b)];
-      if ((bb.center - ob_bound.center).norm() - bb.radius - ob_bound.radius >= d_in) continue;
+      // |c_b - c_o| - r_b - r_o >= d_in, compared squared (no square root per pair).
+      const double reach = d_in + bb.radius + ob_bound.radius;
+      if ((bb.center - ob_bound.center).squaredNorm() >= reach * reach) continue;
       // The field's step computed most of these pairs this cycle (Data::pairs): reused, not redone.
       const geometry::DistanceResult* known = data.pairs.find(b, j, ob.shape);
       const geometry::DistanceResult d =
@@ -181,9 +183,22 @@ SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model
   problem_.m = 0;
   for (int i = 0; i < np; ++i) {
     const Pair& pr = pairs_[static_cast<std::size_t>(i)];
-    const int link = model.robot.bodies[static_cast<std::size_t>(pr.body)].link;
-    kinematics::point_jacobian(data.kin, link, pr.point, jac_);
-    const qp::Vec row = jac_.topRows<3>().transpose() * pr.normal;
+    const int link = std::clamp(model.robot.bodies[static_cast<std::size_t>(pr.body)].link, 0, kinematics::kDof);
+    // n^T J_v(point): column c of J_v is z_c x (point - o_c) (kinematics::point_jacobian's linear
+    // rows), dotted with n; the joints after the link do not move the point.
+    // Written out as scalars: n . (z x r) without the cross product stored and reloaded.
+    qp::Vec row = qp::Vec::Zero();
+    const double n0 = pr.normal.x();
+    const double n1 = pr.normal.y();
+    const double n2 = pr.normal.z();
+    for (int c = 0; c < link; ++c) {
+      const auto cc = static_cast<std::size_t>(c);
+      const Vec3& z = data.kin.axis_world[cc];
+      const double r0 = pr.point.x() - data.kin.axis_origin[cc].x();
+      const double r1 = pr.point.y() - data.kin.axis_origin[cc].y();
+      const double r2 = pr.point.z() - data.kin.axis_origin[cc].z();
+      row[c] = (z.y() * r2 - z.z() * r1) * n0 + (z.z() * r0 - z.x() * r2) * n1 + (z.x() * r1 - z.y() * r0) * n2;
+    }
     const Vec3& v_obs = in.obstacles[static_cast<std::size_t>(pr.obstacle)].velocity;
     const double rhs = sp.gain * (pr.distance - d_s) / (d_in - d_s) + pr.normal.dot(v_obs);
     problem_.add(row, rhs);

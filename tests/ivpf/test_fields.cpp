@@ -173,7 +173,9 @@ TEST(VelocityDirectionFactors, FastObstacleSigmaSTendsToOne) {
   // V_obs >> V_ref: (rV/(1+rV))^n -> 1 and a theta / (1+rV)^n -> 0.
   const double v = 2.0;  // rV = 400
   const double expected = std::pow(400.0 / 401.0, 10.0) + 2.0 * 3.0 / std::pow(401.0, 10.0);
-  DOUBLES_EQUAL(expected, ivpf::sigma_s(p, 3.0, v), 1e-15);
+  // Within 2e-15: rV / (1 + rV) is rounded once and the tenth power multiplies that rounding by
+  // ten (std::pow of the rounded ratio is itself 1e-15 from this expression).
+  DOUBLES_EQUAL(expected, ivpf::sigma_s(p, 3.0, v), 2e-15);
   DOUBLES_EQUAL(1.0, ivpf::sigma_s(p, 3.0, 1e3), 1e-4);
   // Eq. (13) as printed, evaluated directly where it does not overflow:
   const double vv = 0.01;

@@ -88,6 +88,9 @@ RepulsiveTerms repulsive_field(const Parameters& p, const RepulsiveGeometry& g, 
 // same numbers.
 RepulsiveTerms repulsive_field(const Parameters& p, const RepulsiveGeometry& g, const Vec3& target,
                                const ObstacleMotion& motion) noexcept;
+// The same, written into `out` (the step's form: no 200-byte temporary copied on every pair).
+void repulsive_field(const Parameters& p, const RepulsiveGeometry& g, const Vec3& target,
+                     const ObstacleMotion& motion, RepulsiveTerms& out) noexcept;
 
 // Plain VPF repulsion, eqs. (2) and (4): k (1/rho - 1/rho_0) / rho^2 along n_hat, rho_0 = rho_01.
 RepulsiveTerms vpf_repulsive_field(const Parameters& p, const RepulsiveGeometry& g) noexcept;

@@ -92,7 +92,6 @@ class SafetyFilter {
   static constexpr int kMaxPairRows = qp::kMaxConstraints - kBoxRows;
 
   std::array<Pair, kMaxPairs> pairs_{};
-  kinematics::Jacobian jac_ = kinematics::Jacobian::Zero();
   qp::Problem problem_;
   qp::Workspace work_;
   qp::Result result_;
