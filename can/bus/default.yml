@@ -15,6 +15,12 @@ defaults:
   quick_stop_option: 2           # 0x605A: quick-stop ramp, then switch on disabled
   abort_connection_option: 1     # 0x6007: fault on a lost connection
   error_behaviour: 0             # 0x1029:1: pre-operational on a communication error
+  units: configure               # write the factor group below (read: convert with the drive's own)
+  encoder_increments: 65536      # 0x608F:1 per 0x608F:2 motor revolutions
+  encoder_motor_revolutions: 1
+  gear_motor_revolutions: 100    # 0x6091:1 motor revolutions per 0x6091:2 joint revolutions
+  gear_shaft_revolutions: 1
+  si_unit_velocity: 0xFA100300   # 0x60A9: 10^-6 rad/s (0x2100 in 10^-4 rad/s)
 nodes:
   joint_1: {node_id: 1}
   joint_2: {node_id: 2}

@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cstdio>
 #include <set>
 
 #include "can/eds.hpp"
@@ -64,16 +65,30 @@ struct Reader {
     if (k == "quick_stop_option") return get<std::int16_t>(v, key, -32768, 32767, d.quick_stop_option);
     if (k == "abort_connection_option") return get<std::int16_t>(v, key, -32768, 32767, d.abort_connection_option);
     if (k == "error_behaviour") return get<std::uint8_t>(v, key, 0, 2, d.error_behaviour);
-    if (k == "position_unit" || k == "velocity_unit" || k == "velocity_actual_unit") {
-      double u = 0.0;
+    if (k == "units") {
+      std::string u;
       try {
-        u = v.as<double>();
+        u = v.as<std::string>();
       } catch (const YAML::Exception&) {
-        return fail(key, "not a number");
+        return fail(key, "not a string");
       }
-      if (!(u > 0.0 && u < 1.0)) return fail(key, "rad (per second) per increment, in (0, 1)");
-      (k == "position_unit" ? d.position_unit_rad : k == "velocity_unit" ? d.velocity_unit_rad_s
-                                                                         : d.velocity16_unit_rad_s) = u;
+      if (u == "configure") d.units = UnitsPolicy::kConfigure;
+      else if (u == "read") d.units = UnitsPolicy::kRead;
+      else return fail(key, "'" + u + "': configure (write the factor group) or read (convert with the drive's)");
+      return true;
+    }
+    // The factor group: the values written (units: configure) or expected (units: read).
+    const char* const factor_keys[kFactorObjects] = {"encoder_increments", "encoder_motor_revolutions",
+                                                      "gear_motor_revolutions", "gear_shaft_revolutions",
+                                                      "si_unit_velocity"};
+    std::uint32_t* const factor_values[kFactorObjects] = {
+        &d.factor.encoder_increments, &d.factor.encoder_revolutions, &d.factor.gear_motor_revolutions,
+        &d.factor.gear_shaft_revolutions, &d.factor.si_unit_velocity};
+    for (int i = 0; i < kFactorObjects; ++i) {
+      if (k != factor_keys[i]) continue;
+      const std::uint32_t lo = i == kFactorObjects - 1 ? 0U : 1U;
+      if (!get<std::uint32_t>(v, key, lo, 0xFFFFFFFFU, *factor_values[i])) return false;
+      d.factor_expected = static_cast<std::uint8_t>(d.factor_expected | (1U << i));
       return true;
     }
     return fail(key, "unknown key");
@@ -153,6 +168,19 @@ bool load_bus_file(const std::string& path, BusFile& out, std::string& error) {
     if (!ids.insert(d.node).second) return r.fail("nodes." + name + ".node_id", "used twice: " + std::to_string(d.node));
     if (d.node == bus.master_node) return r.fail("nodes." + name + ".node_id", "is the master's");
     if (dcf.empty()) return r.fail("nodes." + name + ".dcf", "missing (and no defaults.dcf)");
+    if (d.units == UnitsPolicy::kConfigure) {
+      DriveUnits u;
+      std::uint16_t bad = 0;
+      const char* why = nullptr;
+      if (!check_units(d.factor, u, bad, why)) {
+        const char* keys = bad == cia402::obj::kSiUnitVelocity ? "si_unit_velocity"
+                           : bad == cia402::obj::kGearRatio    ? "gear_motor_revolutions/gear_shaft_revolutions"
+                                                               : "encoder_increments/encoder_motor_revolutions";
+        char obj[16];
+        std::snprintf(obj, sizeof obj, "0x%04X", bad);
+        return r.fail("nodes." + name + "." + keys, std::string{"("} + obj + ") " + why);
+      }
+    }
     d.master_node = bus.master_node;
     d.cycle_us = bus.cycle_us;
     bus.drives[static_cast<std::size_t>(j)] = d;

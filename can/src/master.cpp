@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 
 namespace can {
 
@@ -17,6 +18,90 @@ const char* to_string(DrivePhase p) noexcept {
   return "?";
 }
 
+const char* to_string(UnitsPolicy p) noexcept {
+  return p == UnitsPolicy::kRead ? "read" : "configure";
+}
+
+bool si_velocity_unit(std::uint32_t code, double& rad_s) noexcept {
+  const auto prefix = static_cast<std::int8_t>(static_cast<std::uint8_t>(code >> 24));
+  const auto num = static_cast<std::uint8_t>(code >> 16);
+  const auto den = static_cast<std::uint8_t>(code >> 8);
+  if ((code & 0xFFU) != 0 || prefix < -9 || prefix > 3) return false;
+  double n = 0.0;
+  switch (num) {
+    case si::kRadian: n = 1.0; break;
+    case si::kDegree: n = std::numbers::pi / 180.0; break;
+    case si::kRevolution: n = 2.0 * std::numbers::pi; break;
+    default: return false;
+  }
+  double d = 0.0;
+  switch (den) {
+    case si::kSecond: d = 1.0; break;
+    case si::kMinute: d = 60.0; break;
+    default: return false;
+  }
+  rad_s = n / d * std::pow(10.0, prefix);
+  return true;
+}
+
+bool units_of(const FactorGroup& f, DriveUnits& out) noexcept {
+  double v = 0.0;
+  if (f.encoder_increments == 0 || f.encoder_revolutions == 0 || f.gear_motor_revolutions == 0 ||
+      f.gear_shaft_revolutions == 0 || !si_velocity_unit(f.si_unit_velocity, v)) {
+    return false;
+  }
+  // One increment is 1/increments of encoder_revolutions motor turns; the joint turns
+  // shaft/motor as far.
+  out.position_rad = 2.0 * std::numbers::pi * static_cast<double>(f.encoder_revolutions) / static_cast<double>(f.encoder_increments) *
+                     static_cast<double>(f.gear_shaft_revolutions) / static_cast<double>(f.gear_motor_revolutions);
+  out.velocity_rad_s = v;
+  out.velocity16_rad_s = 100.0 * v;
+  return true;
+}
+
+bool check_units(const FactorGroup& f, DriveUnits& out, std::uint16_t& index, const char*& why) noexcept {
+  namespace obj = cia402::obj;
+  if (f.encoder_increments == 0 || f.encoder_revolutions == 0) {
+    index = obj::kEncoderResolution;
+    why = "a zero in the encoder resolution";
+    return false;
+  }
+  if (f.gear_motor_revolutions == 0 || f.gear_shaft_revolutions == 0) {
+    index = obj::kGearRatio;
+    why = "a zero in the gear ratio";
+    return false;
+  }
+  DriveUnits u;
+  if (!units_of(f, u)) {
+    index = obj::kSiUnitVelocity;
+    why = "not a velocity unit this master knows (rad, degree or revolution per s or min, 10^-9..10^3)";
+    return false;
+  }
+  constexpr double kMaxIncrement = 2147483647.0;
+  if (u.position_rad > 1e-4) {
+    index = obj::kEncoderResolution;
+    why = "position coarser than 1e-4 rad per increment";
+    return false;
+  }
+  if (u.position_rad * kMaxIncrement < 64.0) {
+    index = obj::kEncoderResolution;
+    why = "position range of 0x6064 below +-64 rad";
+    return false;
+  }
+  if (u.velocity16_rad_s > 1e-3) {
+    index = obj::kSiUnitVelocity;
+    why = "0x2100 coarser than 1e-3 rad/s per increment";
+    return false;
+  }
+  if (u.velocity16_rad_s * 32767.0 < 1.0) {
+    index = obj::kSiUnitVelocity;
+    why = "0x2100 range below +-1 rad/s";
+    return false;
+  }
+  out = u;
+  return true;
+}
+
 const char* to_string(BringUpError::Kind k) noexcept {
   using K = BringUpError::Kind;
   switch (k) {
@@ -28,6 +113,7 @@ const char* to_string(BringUpError::Kind k) noexcept {
     case K::kCheckFailed: return "unexpected value";
     case K::kNoOperational: return "no heartbeat 'operational' after NMT start";
     case K::kBadConfig: return "configuration not expressible";
+    case K::kUnitsMismatch: return "factor group mismatch";
   }
   return "?";
 }
@@ -41,6 +127,13 @@ int format(const BringUpError& e, char* buf, std::size_t n) noexcept {
       return std::snprintf(buf, n, "node %u: %s on 0x%04X:%02X: abort 0x%08X (%s)", e.node, to_string(e.kind),
                            e.index, e.subindex, e.abort_code, co::abort_text(e.abort_code));
     case K::kCheckFailed:
+      return std::snprintf(buf, n, "node %u: %s in 0x%04X:%02X: read 0x%08X, want 0x%08X", e.node,
+                           to_string(e.kind), e.index, e.subindex, e.got, e.want);
+    case K::kUnitsMismatch:
+      if (e.detail != nullptr) {
+        return std::snprintf(buf, n, "node %u: %s in 0x%04X:%02X: %s", e.node, to_string(e.kind), e.index,
+                             e.subindex, e.detail);
+      }
       return std::snprintf(buf, n, "node %u: %s in 0x%04X:%02X: read 0x%08X, want 0x%08X", e.node,
                            to_string(e.kind), e.index, e.subindex, e.got, e.want);
     default:
@@ -79,10 +172,10 @@ ConfigPlan make_config_plan(const DriveConfig& cfg) noexcept {
     }
   };
   auto write = [&add](std::uint16_t i, std::uint8_t sub, std::uint32_t v, std::uint8_t size) {
-    add({SdoKind::kDownloadRequest, i, sub, v, size, StepCheck::kNone});
+    add({SdoKind::kDownloadRequest, i, sub, v, size, StepCheck::kNone, 0});
   };
-  auto read = [&add](std::uint16_t i, std::uint8_t sub, std::uint32_t want, StepCheck c) {
-    add({SdoKind::kUploadRequest, i, sub, want, 0, c});
+  auto read = [&add](std::uint16_t i, std::uint8_t sub, std::uint32_t want, StepCheck c, std::uint8_t capture = 0) {
+    add({SdoKind::kUploadRequest, i, sub, want, 0, c, capture});
   };
   // Identity first: a wrong device is not configured at all.
   read(obj::kDeviceType, 0, cia402::kProfile, StepCheck::kLow16);
@@ -124,6 +217,33 @@ ConfigPlan make_config_plan(const DriveConfig& cfg) noexcept {
   write(obj::kInterpolationPeriod, 1, ip_value, 1);
   write(obj::kInterpolationPeriod, 2, static_cast<std::uint8_t>(ip_index), 1);
   write(obj::kCyclePeriod, 0, cfg.cycle_us, 4);
+  // Units: the factor group written, or read (and compared where the configuration expects values).
+  const struct {
+    std::uint16_t index;
+    std::uint8_t sub;
+    std::uint32_t value;
+  } factor[kFactorObjects] = {{obj::kEncoderResolution, 1, cfg.factor.encoder_increments},
+                              {obj::kEncoderResolution, 2, cfg.factor.encoder_revolutions},
+                              {obj::kGearRatio, 1, cfg.factor.gear_motor_revolutions},
+                              {obj::kGearRatio, 2, cfg.factor.gear_shaft_revolutions},
+                              {obj::kSiUnitVelocity, 0, cfg.factor.si_unit_velocity}};
+  for (int i = 0; i < kFactorObjects; ++i) {
+    const auto& f = factor[i];
+    if (cfg.units == UnitsPolicy::kConfigure) {
+      write(f.index, f.sub, f.value, 4);
+    } else {
+      const bool expected = (cfg.factor_expected & (1U << i)) != 0;
+      read(f.index, f.sub, f.value, expected ? StepCheck::kEqual : StepCheck::kNone, static_cast<std::uint8_t>(i + 1));
+    }
+  }
+  if (cfg.units == UnitsPolicy::kConfigure) {
+    DriveUnits u;
+    std::uint16_t bad = 0;
+    const char* why = nullptr;
+    if (!check_units(cfg.factor, u, bad, why)) {
+      p.ok = false;  // units the master cannot use: nothing is sent
+    }
+  }
   // Reactions: quick stop, lost connection, communication error.
   write(obj::kQuickStopOption, 0, static_cast<std::uint16_t>(cfg.quick_stop_option), 2);
   write(obj::kAbortConnection, 0, static_cast<std::uint16_t>(cfg.abort_connection_option), 2);
@@ -137,6 +257,35 @@ ConfigPlan make_config_plan(const DriveConfig& cfg) noexcept {
 }
 
 // ---- Cia402Drive -------------------------------------------------------------------------------
+
+Cia402Drive::Cia402Drive(const DriveConfig& cfg) noexcept : cfg_{cfg}, plan_{make_config_plan(cfg)} {
+  // Configured units hold from the start; read ones replace them when the configuration ends.
+  if (!units_of(cfg_.factor, units_)) {
+    units_ = {};
+  }
+}
+
+bool Cia402Drive::finish_units() noexcept {
+  if (cfg_.units != UnitsPolicy::kRead) {
+    return true;
+  }
+  const FactorGroup f{factor_read_[0], factor_read_[1], factor_read_[2], factor_read_[3], factor_read_[4]};
+  std::uint16_t index = 0;
+  const char* why = nullptr;
+  DriveUnits u;
+  if (!check_units(f, u, index, why)) {
+    fail(BringUpError::Kind::kUnitsMismatch, 0);
+    error_.index = index;
+    error_.subindex = index == cia402::obj::kSiUnitVelocity ? 0 : 1;
+    error_.got = index == cia402::obj::kSiUnitVelocity ? f.si_unit_velocity
+                 : index == cia402::obj::kGearRatio    ? f.gear_motor_revolutions
+                                                       : f.encoder_increments;
+    error_.detail = why;
+    return false;
+  }
+  units_ = u;
+  return true;
+}
 
 void Cia402Drive::start(std::uint64_t now_us) noexcept {
   phase_ = DrivePhase::kResetting;
@@ -253,8 +402,8 @@ hal::DriveState Cia402Drive::state() const noexcept {
 
 hal::JointFeedback Cia402Drive::feedback(std::uint64_t now_us) const noexcept {
   hal::JointFeedback fb;
-  fb.position_rad = static_cast<double>(position_) * cfg_.position_unit_rad;
-  fb.velocity_rad_s = static_cast<double>(velocity_) * cfg_.velocity16_unit_rad_s;
+  fb.position_rad = static_cast<double>(position_) * units_.position_rad;
+  fb.velocity_rad_s = static_cast<double>(velocity_) * units_.velocity16_rad_s;
   fb.state = state();
   fb.statusword = statusword_;
   fb.last_emcy = last_emcy_;
@@ -267,7 +416,7 @@ hal::JointFeedback Cia402Drive::feedback(std::uint64_t now_us) const noexcept {
 
 void Cia402Drive::set_target_velocity(double rad_s) noexcept {
   bool ok = true;
-  target_ = map::to_i32(rad_s, cfg_.velocity_unit_rad_s, ok);
+  target_ = units_.velocity_rad_s > 0.0 ? map::to_i32(rad_s, units_.velocity_rad_s, ok) : 0;
   if (!std::isfinite(rad_s)) {
     target_ = 0;
   }
@@ -418,12 +567,19 @@ void Cia402Drive::on_sdo(const co::Sdo& s, std::uint64_t now_us) noexcept {
       case StepCheck::kAllBits: ok = (s.value & st.value) == st.value; break;
     }
     if (!ok) {
-      fail(BringUpError::Kind::kCheckFailed, 0, s.value, st.value);
+      fail(st.capture != 0 ? BringUpError::Kind::kUnitsMismatch : BringUpError::Kind::kCheckFailed, 0, s.value,
+           st.value);
       return;
+    }
+    if (st.capture != 0 && st.capture <= kFactorObjects) {
+      factor_read_[static_cast<std::size_t>(st.capture - 1)] = s.value;
     }
   }
   tries_ = 0;
   if (++sdo_index_ >= plan_.count) {
+    if (!finish_units()) {
+      return;
+    }
     phase_ = DrivePhase::kStarting;
     phase_since_us_ = now_us;
     send_pending_ = true;
@@ -492,7 +648,8 @@ bool Cia402Drive::on_frame(const Frame& f, std::uint64_t now_us) noexcept {
       ++counters_.bad_frames;
       return true;
     }
-    const bool moving_cmd = sent_target_ >= cfg_.frozen_min_target || sent_target_ <= -cfg_.frozen_min_target;
+    const bool moving_cmd =
+        std::fabs(static_cast<double>(sent_target_) * units_.velocity_rad_s) >= cfg_.frozen_min_speed_rad_s;
     if (tpdo_us_ != 0 && moving_cmd && p.position == position_ &&
         cia402::decode_state(p.statusword) == hal::DriveState::kOperationEnabled) {
       if (++frozen_count_ >= cfg_.frozen_cycles && !frozen_) {

@@ -44,6 +44,20 @@ bool parse_fault(const char* s, DriveFault& out) noexcept {
 DriveEmulator::DriveEmulator(std::uint8_t node, const JointPlantLimits& limits, double q0) noexcept
     : node_{node}, plant_{limits, q0} {
   std::snprintf(label_.data(), label_.size(), "joint %u", static_cast<unsigned>(node));
+  set_factor(factor_defaults_);
+}
+
+void DriveEmulator::set_factor(const can::FactorGroup& f) noexcept {
+  can::DriveUnits u;
+  if (can::units_of(f, u)) {
+    factor_ = f;
+    units_ = u;
+  }
+}
+
+void DriveEmulator::set_factor_defaults(const can::FactorGroup& f) noexcept {
+  factor_defaults_ = f;
+  set_factor(f);
 }
 
 bool DriveEmulator::sdo_segmented(const Frame& f, can::FrameSink& out) noexcept {
@@ -186,6 +200,7 @@ void DriveEmulator::reset_communication() noexcept {
 
 void DriveEmulator::power_on(std::uint64_t now_us, can::FrameSink& out) noexcept {
   reset_communication();
+  set_factor(factor_defaults_);
   quick_stop_option_ = 2;
   abort_connection_ = 1;
   ip_value_ = 1;
@@ -219,7 +234,7 @@ std::uint16_t DriveEmulator::statusword() const noexcept {
   if (speed_limited_) {
     s = static_cast<std::uint16_t>(s | can::cia402::sw::kInternalLimit);
   }
-  if (std::abs(plant_.velocity() - static_cast<double>(target_) * can::map::kVelocityUnitRadS) < 1e-3) {
+  if (std::abs(plant_.velocity() - static_cast<double>(target_) * units_.velocity_rad_s) < 1e-3) {
     s = static_cast<std::uint16_t>(s | can::cia402::sw::kTargetReached);
   }
   return s;
@@ -248,7 +263,7 @@ void DriveEmulator::inject(DriveFault f, std::uint64_t now_us, can::FrameSink& o
   }
   if (f == DriveFault::kFreezePosition) {
     bool ok = true;
-    frozen_position_ = can::map::to_i32(plant_.position(), can::map::kPositionUnitRad, ok);
+    frozen_position_ = can::map::to_i32(plant_.position(), units_.position_rad, ok);
   }
   if (f == DriveFault::kPreOperational || f == DriveFault::kStopped) {
     // One-shot, as an operator's local NMT command would be: the drive stays there until the
@@ -385,6 +400,33 @@ void DriveEmulator::on_sdo(const co::Sdo& s, can::FrameSink& out) noexcept {
         return done();
       }
       return abort(co::abort_code::kNoSubindex);
+    case obj::kEncoderResolution:
+    case obj::kGearRatio: {
+      if (s.subindex == 0) return ro(2, 1);
+      if (s.subindex > 2) return abort(co::abort_code::kNoSubindex);
+      const bool enc = s.index == obj::kEncoderResolution;
+      std::uint32_t& v = enc ? (s.subindex == 1 ? factor_.encoder_increments : factor_.encoder_revolutions)
+                             : (s.subindex == 1 ? factor_.gear_motor_revolutions : factor_.gear_shaft_revolutions);
+      if (!write) return upload(v, 4);
+      if (!size_ok(4)) return abort(co::abort_code::kLengthMismatch);
+      if (s.value == 0) return abort(co::abort_code::kValueRange);
+      can::FactorGroup f = factor_;
+      (enc ? (s.subindex == 1 ? f.encoder_increments : f.encoder_revolutions)
+           : (s.subindex == 1 ? f.gear_motor_revolutions : f.gear_shaft_revolutions)) = s.value;
+      set_factor(f);
+      return done();
+    }
+    case obj::kSiUnitVelocity: {
+      if (s.subindex != 0) return abort(co::abort_code::kNoSubindex);
+      if (!write) return upload(factor_.si_unit_velocity, 4);
+      if (!size_ok(4)) return abort(co::abort_code::kLengthMismatch);
+      double unit = 0.0;
+      if (!can::si_velocity_unit(s.value, unit)) return abort(co::abort_code::kValueRange);
+      can::FactorGroup f = factor_;
+      f.si_unit_velocity = s.value;
+      set_factor(f);
+      return done();
+    }
     case obj::kTargetVelocity:
       if (s.subindex != 0) return abort(co::abort_code::kNoSubindex);
       if (!write) return upload(static_cast<std::uint32_t>(target_), 4);
@@ -438,13 +480,13 @@ void DriveEmulator::on_sdo(const co::Sdo& s, can::FrameSink& out) noexcept {
       return done();
     case obj::kPositionActual:
       if (write) return abort(co::abort_code::kReadOnly);
-      return upload(static_cast<std::uint32_t>(can::map::to_i32(plant_.position(), can::map::kPositionUnitRad, ok)), 4);
+      return upload(static_cast<std::uint32_t>(can::map::to_i32(plant_.position(), units_.position_rad, ok)), 4);
     case obj::kVelocityActual:
       if (write) return abort(co::abort_code::kReadOnly);
-      return upload(static_cast<std::uint32_t>(can::map::to_i32(plant_.velocity(), can::map::kVelocityUnitRadS, ok)), 4);
+      return upload(static_cast<std::uint32_t>(can::map::to_i32(plant_.velocity(), units_.velocity_rad_s, ok)), 4);
     case obj::kVelocityActual16:
       if (write) return abort(co::abort_code::kReadOnly);
-      return upload(static_cast<std::uint16_t>(can::map::to_i16(plant_.velocity(), can::map::kVelocity16UnitRadS, ok)), 2);
+      return upload(static_cast<std::uint16_t>(can::map::to_i16(plant_.velocity(), units_.velocity16_rad_s, ok)), 2);
     case obj::kErrorCode:
       if (write) return abort(co::abort_code::kReadOnly);
       return upload(error_code_, 2);
@@ -473,19 +515,19 @@ std::uint32_t DriveEmulator::read_object(std::uint32_t entry, std::uint32_t& val
     case obj::kPositionActual:
       value = static_cast<std::uint32_t>(fault_ == DriveFault::kFreezePosition
                                              ? frozen_position_
-                                             : can::map::to_i32(plant_.position(), can::map::kPositionUnitRad, ok));
+                                             : can::map::to_i32(plant_.position(), units_.position_rad, ok));
       want = 32;
       break;
     case obj::kVelocityActual:
       value = fault_ == DriveFault::kFreezePosition
                   ? 0U
-                  : static_cast<std::uint32_t>(can::map::to_i32(plant_.velocity(), can::map::kVelocityUnitRadS, ok));
+                  : static_cast<std::uint32_t>(can::map::to_i32(plant_.velocity(), units_.velocity_rad_s, ok));
       want = 32;
       break;
     case obj::kVelocityActual16:
       value = fault_ == DriveFault::kFreezePosition
                   ? 0U
-                  : static_cast<std::uint16_t>(can::map::to_i16(plant_.velocity(), can::map::kVelocity16UnitRadS, ok));
+                  : static_cast<std::uint16_t>(can::map::to_i16(plant_.velocity(), units_.velocity16_rad_s, ok));
       want = 16;
       break;
     default: return co::abort_code::kNoObject;
@@ -705,7 +747,7 @@ void DriveEmulator::on_sync(std::uint64_t now_us, can::FrameSink& out) noexcept 
     emcy(co::emcy::kNoError, out);  // error reset (CiA 301): the error is gone
   }
   const bool drive_it = state_ == DriveState::kOperationEnabled && mode_ == can::cia402::kModeCyclicSyncVelocity;
-  const double v_cmd = drive_it ? static_cast<double>(target_) * can::map::kVelocityUnitRadS : 0.0;
+  const double v_cmd = drive_it ? static_cast<double>(target_) * units_.velocity_rad_s : 0.0;
   // Quick stop and fault reaction ramp down at the plant's acceleration limit.
   const PlantStep st = plant_.step(v_cmd, dt);
   if (st.speed_limited != speed_limited_) {

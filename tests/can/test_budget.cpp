@@ -354,6 +354,6 @@ TEST(Dbc, GivenTheGoldenTracesThenTheDbcDecodesPdosSdosAndStatesAsTheCodecsDo) {
   UT_PRINT(msg);
   CHECK(tpdos > 30);
   CHECK(rpdos > 30);
-  CHECK_EQUAL(6 * 35 * 2, sdos);
+  CHECK_EQUAL(6 * 40 * 2, sdos);
   CHECK_EQUAL(6, states);
 }

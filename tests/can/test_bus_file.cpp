@@ -75,6 +75,12 @@ TEST(BusFile, GivenTheShippedDefaultThenItEqualsTheBuiltInConfiguration) {
     CHECK_EQUAL(a.error_behaviour, b.error_behaviour);
     CHECK_EQUAL(a.master_node, b.master_node);
     CHECK_EQUAL(a.cycle_us, b.cycle_us);
+    CHECK_TRUE(a.units == b.units);
+    CHECK_EQUAL(a.factor.encoder_increments, b.factor.encoder_increments);
+    CHECK_EQUAL(a.factor.encoder_revolutions, b.factor.encoder_revolutions);
+    CHECK_EQUAL(a.factor.gear_motor_revolutions, b.factor.gear_motor_revolutions);
+    CHECK_EQUAL(a.factor.gear_shaft_revolutions, b.factor.gear_shaft_revolutions);
+    CHECK_EQUAL(a.factor.si_unit_velocity, b.factor.si_unit_velocity);
   }
   CHECK(bus.eds[5].find("ivpf_cia402_drive.eds") != std::string::npos);
 }
@@ -95,16 +101,47 @@ TEST(BusFile, GivenOverridesThenTheyReachTheDrive) {
 TEST(BusFile, GivenUnitsOfADriveThenTheyReachItsConfiguration) {
   can::BusFile bus;
   std::string err;
-  // A drive counting 2^20 increments per revolution: 2 pi / 2^20 rad per increment.
-  const std::string p = tmp.write("bus.yml", bus_yaml("", "{node_id: 1, position_unit: 5.992112452678286e-06, "
-                                                          "velocity_unit: 1e-5, velocity_actual_unit: 1e-3}"));
+  // joint 1 converts with its drive's factor group and expects 2^20 increments per motor turn;
+  // the others get the factor group of the defaults written.
+  const std::string p = tmp.write("bus.yml", bus_yaml("  gear_motor_revolutions: 160\n  si_unit_velocity: 0xFB100300\n",
+                                                      "{node_id: 1, units: read, encoder_increments: 1048576}"));
   CHECK_TEXT(can::load_bus_file(p, bus, err), err.c_str());
-  DOUBLES_EQUAL(5.992112452678286e-06, bus.bus.drives[0].position_unit_rad, 0.0);
-  DOUBLES_EQUAL(1e-5, bus.bus.drives[0].velocity_unit_rad_s, 0.0);
-  DOUBLES_EQUAL(1e-3, bus.bus.drives[0].velocity16_unit_rad_s, 0.0);
-  DOUBLES_EQUAL(1e-6, bus.bus.drives[1].position_unit_rad, 0.0);  // the default
-  CHECK_FALSE(can::load_bus_file(tmp.write("b2.yml", bus_yaml("  velocity_unit: 0\n")), bus, err));
-  CHECK_TEXT(err.find("defaults.velocity_unit: rad (per second) per increment") != std::string::npos, err.c_str());
+  const can::DriveConfig& j1 = bus.bus.drives[0];
+  CHECK_TRUE(j1.units == can::UnitsPolicy::kRead);
+  CHECK_EQUAL(1048576U, j1.factor.encoder_increments);
+  CHECK_EQUAL(160U, j1.factor.gear_motor_revolutions);
+  CHECK_EQUAL((1U << 0) | (1U << 2) | (1U << 4), j1.factor_expected);  // the keys given, defaults' included
+  const can::DriveConfig& j2 = bus.bus.drives[1];
+  CHECK_TRUE(j2.units == can::UnitsPolicy::kConfigure);
+  CHECK_EQUAL(65536U, j2.factor.encoder_increments);
+  CHECK_EQUAL(0xFB100300U, j2.factor.si_unit_velocity);
+  // read mode: the plan uploads the factor group, comparing only the expected objects
+  const can::ConfigPlan plan = can::make_config_plan(j1);
+  int uploads = 0, compared = 0;
+  for (int i = 0; i < plan.count; ++i) {
+    const can::ConfigStep& st = plan.steps[static_cast<std::size_t>(i)];
+    if (st.capture == 0) continue;
+    CHECK_TRUE(st.kind == co::SdoKind::kUploadRequest);
+    ++uploads;
+    compared += st.check == can::StepCheck::kEqual ? 1 : 0;
+  }
+  CHECK_EQUAL(5, uploads);
+  CHECK_EQUAL(3, compared);
+  // Mistakes name the key.
+  CHECK_FALSE(can::load_bus_file(tmp.write("b2.yml", bus_yaml("  units: guess\n")), bus, err));
+  CHECK_TEXT(err.find("defaults.units: 'guess': configure") != std::string::npos, err.c_str());
+  CHECK_FALSE(can::load_bus_file(tmp.write("b3.yml", bus_yaml("", "{node_id: 1, gear_shaft_revolutions: 0}")), bus, err));
+  CHECK_TEXT(err.find("nodes.joint_1.gear_shaft_revolutions: out of range 1..4294967295: 0") != std::string::npos,
+             err.c_str());
+  CHECK_FALSE(can::load_bus_file(tmp.write("b4.yml", bus_yaml("", "{node_id: 1, si_unit_velocity: 0x00B44700}")), bus, err));
+  CHECK_TEXT(err.find("nodes.joint_1.si_unit_velocity: (0x60A9) 0x2100 coarser than 1e-3 rad/s per increment") !=
+                 std::string::npos,
+             err.c_str());
+  CHECK_FALSE(can::load_bus_file(tmp.write("b5.yml", bus_yaml("", "{node_id: 1, encoder_increments: 4096, "
+                                                                  "gear_motor_revolutions: 1}")), bus, err));
+  CHECK_TEXT(err.find("nodes.joint_1.encoder_increments/encoder_motor_revolutions: (0x608F) position coarser") !=
+                 std::string::npos,
+             err.c_str());
 }
 
 TEST(BusFile, GivenMistakesThenErrorsNameFileAndKey) {

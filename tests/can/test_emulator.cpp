@@ -388,6 +388,34 @@ TEST(DriveEmulator, GivenFaultResetThenEmcyErrorResetIsSent) {
   CHECK_EQUAL(0x00, rec.last(0x081)->data[2]);
 }
 
+TEST(DriveEmulator, GivenItsFactorGroupThenPositionVelocityAndTargetsAreInItsUnits) {
+  auto d = make_drive(1.0);
+  d.power_on(0, rec);
+  // Vendor defaults until written: 4096 increments per turn, no gear, rpm.
+  CHECK_EQUAL(4096U, sdo_reply(d, rec, {co::SdoKind::kUploadRequest, 0x608F, 1, 0, 0}).value);
+  CHECK_EQUAL(0x00B44700U, sdo_reply(d, rec, {co::SdoKind::kUploadRequest, 0x60A9, 0, 0, 0}).value);
+  CHECK_EQUAL(652U, sdo_reply(d, rec, {co::SdoKind::kUploadRequest, 0x6064, 0, 0, 0}).value);  // 1 rad x 4096 / 2 pi
+  configure_like_master(d, rec);  // 65536 x 100 increments per joint turn, 10^-6 rad/s
+  CHECK_EQUAL(1043038U, sdo_reply(d, rec, {co::SdoKind::kUploadRequest, 0x6064, 0, 0, 0}).value);
+  // Another velocity unit: 10^-3 rpm. A target of 1000 is 1 rpm at the joint.
+  CHECK_TRUE(sdo_reply(d, rec, {co::SdoKind::kDownloadRequest, 0x60A9, 0, 0xFDB44700U, 4}).kind ==
+             co::SdoKind::kDownloadResponse);
+  d.on_frame(co::encode_nmt(co::NmtCommand::kStart, 1), 0, rec);
+  for (int cw : {0x06, 0x07, 0x0F}) step(d, rec, static_cast<std::uint16_t>(cw));
+  for (int i = 0; i < 50; ++i) step(d, rec, 0x0F, 1000);
+  DOUBLES_EQUAL(2.0 * M_PI / 60.0, d.plant().velocity(), 1e-9);
+  // 0x606C in 10^-3 rpm, 0x2100 in 10^-1 rpm
+  CHECK_EQUAL(1000U, sdo_reply(d, rec, {co::SdoKind::kUploadRequest, 0x606C, 0, 0, 0}).value);
+  CHECK_EQUAL(10U, sdo_reply(d, rec, {co::SdoKind::kUploadRequest, 0x2100, 0, 0, 0}).value);
+  // Zero ratios and unknown unit codes are refused with 0x06090030.
+  CHECK_EQUAL(co::abort_code::kValueRange, sdo_reply(d, rec, {co::SdoKind::kDownloadRequest, 0x6091, 2, 0, 4}).value);
+  CHECK_EQUAL(co::abort_code::kValueRange,
+              sdo_reply(d, rec, {co::SdoKind::kDownloadRequest, 0x60A9, 0, 0xFD114700U, 4}).value);
+  // Power-on restores the defaults.
+  d.power_on(0, rec);
+  CHECK_EQUAL(4096U, sdo_reply(d, rec, {co::SdoKind::kUploadRequest, 0x608F, 1, 0, 0}).value);
+}
+
 // ---- master + six emulated drives over an in-memory bus ----------------------------------------
 
 namespace {
@@ -405,7 +433,12 @@ struct MemoryLoop {
   cantest::Trace trace;
   std::uint64_t t = 1000000;
 
-  MemoryLoop() { bank.power_on(t, to_master); to_master.q.clear(); }
+  explicit MemoryLoop(const can::BusConfig& c = can::default_bus_config(), const can::FactorGroup* drives = nullptr)
+      : master{c} {
+    for (int j = 0; drives != nullptr && j < 6; ++j) bank.drive(j).set_factor_defaults(*drives);
+    bank.power_on(t, to_master);
+    to_master.q.clear();
+  }
   void deliver() {
     while (!to_bank.q.empty()) {
       const Frame f = to_bank.q.front();
@@ -422,14 +455,18 @@ struct MemoryLoop {
     }
   }
   bool skip_configuration = false;  // PDO configuration never reaches the drives; a stand-in says "done"
+  bool skip_units = false;          // the same for the factor group: a master that assumes its units
   void cycle() {
     master.cycle(t, to_bank);
-    if (skip_configuration) {
+    if (skip_configuration || skip_units) {
       std::deque<Frame> keep;
       for (const Frame& f : to_bank.q) {
         std::uint8_t node = 0;
         co::Sdo s{};
-        if (co::decode_sdo_request(f, node, s) != co::Status::kOk || s.index < 0x1400 || s.index > 0x1BFF) {
+        const bool skipped = co::decode_sdo_request(f, node, s) == co::Status::kOk &&
+                             ((skip_configuration && s.index >= 0x1400 && s.index <= 0x1BFF) ||
+                              (skip_units && (s.index == 0x608F || s.index == 0x6091 || s.index == 0x60A9)));
+        if (!skipped) {
           keep.push_back(f);
           continue;
         }
@@ -456,8 +493,8 @@ TEST(MasterWithEmulatedDrives, EnableSequenceMatchesGoldenTrace) {
     ++cycles;
   }
   CHECK_TRUE(loop.master.all_in(DriveState::kOperationEnabled));
-  // 1 reset + 35 SDO transfers + NMT start + 3 controlwords + the TPDO that reports the state.
-  CHECK_EQUAL(41, cycles);
+  // 1 reset + 40 SDO transfers + NMT start + 3 controlwords + the TPDO that reports the state.
+  CHECK_EQUAL(46, cycles);
   const std::string diff = cantest::check_golden("enable_sequence.log", loop.trace.text());
   CHECK_TEXT(diff.empty(), diff.c_str());
   // One SYNC cycle with targets.
@@ -543,7 +580,7 @@ TEST(MasterWithEmulatedDrives, GivenDriveDropsToPreOperationalThenLostWithCauseA
   CHECK_TRUE(loop.master.all_in(DriveState::kOperationEnabled));
   CHECK_EQUAL(2U, loop.master.drive(3).counters().bring_ups);
   CHECK_EQUAL(1U, loop.master.drive(0).counters().bring_ups);  // the others kept running
-  CHECK_EQUAL(37, cycles);  // reset, 35 SDO transfers, NMT start (the drive kept its power state)
+  CHECK_EQUAL(42, cycles);  // reset, 40 SDO transfers, NMT start (the drive kept its power state)
 }
 
 TEST(MasterWithEmulatedDrives, GivenDriveStoppedOrLocalThenLostWithItsCause) {
@@ -649,7 +686,7 @@ TEST(MasterWithEmulatedDrives, GivenBusOffRestartThenFullBringUpAgainMatchesGold
     ++cycles;
   }
   CHECK_TRUE(loop.master.all_in(DriveState::kOperationEnabled));
-  CHECK_EQUAL(41, cycles);  // reset communication, 35 SDO transfers, NMT start, the enable ladder
+  CHECK_EQUAL(46, cycles);  // reset communication, 40 SDO transfers, NMT start, the enable ladder
   const std::string text = loop.trace.text();
   CHECK(text.find("000#8201") != std::string::npos);
   CHECK(text.find("601#2F001A0003000000") != std::string::npos);  // 0x1A00:0 = 3 again
@@ -676,5 +713,83 @@ TEST(MasterWithEmulatedDrives, GivenSilentMasterThenDrivesFaultAndGoPreOperation
     ++cycles;
   }
   CHECK_TRUE(loop.master.all_in(DriveState::kOperationEnabled));
-  CHECK_EQUAL(42, cycles);  // reset, 35 SDO transfers, NMT start, fault reset, the ladder
+  CHECK_EQUAL(47, cycles);  // reset, 40 SDO transfers, NMT start, fault reset, the ladder
+}
+
+namespace {
+// Six drives of another make: 2^17 increments per motor turn, 160:1, velocity in 10^-4 degree/s.
+const can::FactorGroup kOtherDrive{131072, 1, 160, 1, can::si::velocity(-4, can::si::kDegree, can::si::kSecond)};
+
+can::BusConfig units_config(can::UnitsPolicy p) {
+  can::BusConfig c = can::default_bus_config();
+  for (auto& d : c.drives) d.units = p;
+  return c;
+}
+
+// Enables all six, moves them at 0.2 rad/s for 100 cycles; the master's SI feedback against the plants.
+void moves_in_si(MemoryLoop& loop) {
+  loop.master.start(loop.t);
+  loop.master.request(hal::DriveRequest::kEnable);
+  for (int i = 0; i < 100 && !loop.master.all_in(DriveState::kOperationEnabled); ++i) loop.cycle();
+  CHECK_TRUE(loop.master.all_in(DriveState::kOperationEnabled));
+  hal::JointCommand cmd;
+  cmd.velocity_rad_s = {0.2, -0.2, 0.2, -0.2, 0.2, -0.2};
+  for (int i = 0; i < 100; ++i) {
+    loop.master.write(cmd);
+    loop.cycle();
+  }
+  hal::JointBusFeedback fb;
+  loop.master.read(fb);
+  for (int j = 0; j < 6; ++j) {
+    const auto& a = fb.joints[static_cast<std::size_t>(j)];
+    CHECK_TRUE(a.fresh);
+    DOUBLES_EQUAL(cmd.velocity_rad_s[static_cast<std::size_t>(j)], loop.bank.drive(j).plant().velocity(), 1e-6);  // target in its unit
+    DOUBLES_EQUAL(loop.bank.drive(j).plant().velocity(), a.velocity_rad_s, 2e-4);  // 0x2100: 1.7e-4 rad/s
+    DOUBLES_EQUAL(loop.bank.drive(j).plant().position(), a.position_rad, 1e-6);
+  }
+}
+}  // namespace
+
+TEST(MasterWithEmulatedDrives, GivenDrivesWithAnotherFactorGroupWhenUnitsReadThenFeedbackAndTargetsAreRightInSi) {
+  MemoryLoop other{units_config(can::UnitsPolicy::kRead), &kOtherDrive};
+  moves_in_si(other);
+  DOUBLES_EQUAL(2.0 * M_PI / (131072.0 * 160.0), other.master.drive(0).units().position_rad, 1e-20);
+  CHECK_EQUAL(131072U, other.bank.drive(0).factor_group().encoder_increments);  // nothing written
+}
+
+TEST(MasterWithEmulatedDrives, GivenDrivesWithAnotherFactorGroupWhenUnitsConfiguredThenTheDrivesTakeTheMasters) {
+  MemoryLoop other{units_config(can::UnitsPolicy::kConfigure), &kOtherDrive};
+  moves_in_si(other);
+  CHECK_EQUAL(65536U, other.bank.drive(0).factor_group().encoder_increments);
+  CHECK_EQUAL(0xFA100300U, other.bank.drive(5).factor_group().si_unit_velocity);
+}
+
+TEST(MasterWithEmulatedDrives, GivenAMasterThatAssumesItsUnitsThenTheFeedbackIsWrong) {
+  MemoryLoop other{units_config(can::UnitsPolicy::kConfigure), &kOtherDrive};
+  other.skip_units = true;
+  other.master.start(other.t);
+  other.master.request(hal::DriveRequest::kEnable);
+  for (int i = 0; i < 100 && !other.master.all_in(DriveState::kOperationEnabled); ++i) other.cycle();
+  hal::JointBusFeedback fb;
+  other.master.read(fb);
+  // 2^17 x 160 increments per turn read as 2^16 x 100: positions 3.2 times too large.
+  const double q = other.bank.drive(0).plant().position();
+  DOUBLES_EQUAL(q * (131072.0 * 160.0) / (65536.0 * 100.0), fb.joints[0].position_rad, 1e-5);
+  CHECK(std::fabs(fb.joints[0].position_rad - q) > 0.5);
+}
+
+TEST(MasterWithEmulatedDrives, GivenVendorDefaultUnitsWhenUnitsReadThenEveryDriveFailsWithTheFactorGroupNamed) {
+  MemoryLoop vendor{units_config(can::UnitsPolicy::kRead)};
+  vendor.master.start(vendor.t);
+  for (int i = 0; i < 100 && !vendor.master.any_failed(); ++i) vendor.cycle();
+  for (int j = 0; j < 6; ++j) {
+    const can::BringUpError& e = vendor.master.drive(j).bring_up_error();
+    CHECK_TRUE(e.kind == can::BringUpError::Kind::kUnitsMismatch);
+    char b[200];
+    can::format(e, b, sizeof b);
+    // 4096 increments per turn without a gear: 1.5 mrad per increment.
+    const std::string want = "node " + std::to_string(j + 1) +
+                             ": factor group mismatch in 0x608F:01: position coarser than 1e-4 rad per increment";
+    STRCMP_EQUAL(want.c_str(), b);
+  }
 }

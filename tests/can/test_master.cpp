@@ -49,6 +49,10 @@ std::uint32_t drive_value(std::uint16_t index, std::uint8_t sub) {
     case 0x1018: return sub == 1 ? 0x49565046U : 0x402U;
     case 0x6502: return 0x184;       // pv, csp, csv
     case 0x6061: return 9;
+    // A drive with 2^20 increments per motor turn, 50:1 gear, velocity in 10^-4 degree/s.
+    case 0x608F: return sub == 1 ? 1048576U : 1U;
+    case 0x6091: return sub == 1 ? 50U : 1U;
+    case 0x60A9: return 0xFC410300U;
     default: return 0;
   }
 }
@@ -147,6 +151,9 @@ TEST(DriveMaster, GivenBootUpWhenConfiguredThenIdentityModesPdosReactionsAndHear
       {false, 0x1802, 1, 0x80000381, 4}, {false, 0x1403, 1, 0x80000501, 4}, {false, 0x1803, 1, 0x80000481, 4},
       // mode 9 after the 0x6502 check, 4 ms as 4 x 10^-3 s, cycle period
       {false, 0x6060, 0, 9, 1}, {false, 0x60C2, 1, 4, 1}, {false, 0x60C2, 2, 0xFD, 1}, {false, 0x1006, 0, 4000, 4},
+      // the factor group (units: configure): 65536 increments per motor turn, 100:1, 10^-6 rad/s
+      {false, 0x608F, 1, 65536, 4}, {false, 0x608F, 2, 1, 4}, {false, 0x6091, 1, 100, 4}, {false, 0x6091, 2, 1, 4},
+      {false, 0x60A9, 0, 0xFA100300, 4},
       // reactions: quick stop 2, abort connection 1 (fault), communication error 0 (pre-operational)
       {false, 0x605A, 0, 2, 2}, {false, 0x6007, 0, 1, 2}, {false, 0x1029, 1, 0, 1},
       {false, 0x1017, 0, 100, 2}, {false, 0x1016, 1, (0x7FU << 16) | 150U, 4}, {true, 0x6061, 0, 0, 0},
@@ -352,7 +359,7 @@ TEST(DriveMaster, GivenOperationEnabledThenTargetVelocityIsSentOnlyWhileFresh) {
   d.process(t += 1000, rec);
   CHECK_EQUAL(500000, get_i32(*rec.last(0x201), 2));
   const hal::JointFeedback fb = d.feedback(t);
-  DOUBLES_EQUAL(1.0, fb.position_rad, 1e-12);
+  DOUBLES_EQUAL(1e6 * 2.0 * M_PI / 6553600.0, fb.position_rad, 1e-12);  // 65536 x 100 increments per turn
   DOUBLES_EQUAL(0.5, fb.velocity_rad_s, 1e-12);
   CHECK_TRUE(fb.fresh);
   rec.clear();
@@ -659,19 +666,119 @@ TEST(BusMaster, GivenThePhaseApiThenSyncOnlyWhenRunningAndCommandsCarryRpdosAndH
   CHECK_EQUAL(0x201U, rec.frames[0].id);
 }
 
-TEST(DriveMaster, GivenConfiguredUnitsThenFeedbackAndTargetsAreScaledWithThem) {
+TEST(DriveMaster, GivenConfiguredFactorGroupThenFeedbackAndTargetsAreScaledWithIt) {
   DriveConfig c;
-  c.position_unit_rad = 2.0 * M_PI / 1048576.0;  // 2^20 increments per turn
-  c.velocity_unit_rad_s = 1e-5;
-  c.velocity16_unit_rad_s = 1e-3;
+  c.factor = {1048576, 1, 1, 1, si::velocity(-5, si::kRadian, si::kSecond)};  // 2^20 per turn, 10 urad/s
   Cia402Drive u{c};
   std::uint64_t t = bring_up(u, rec);
   u.request(hal::DriveRequest::kEnable);
   u.set_target_velocity(0.5);
   u.on_frame(tpdo(1, hal::DriveState::kOperationEnabled, 1 << 19, 300), t += 100);
   DOUBLES_EQUAL(M_PI, u.feedback(t).position_rad, 1e-12);  // half a turn
-  DOUBLES_EQUAL(0.3, u.feedback(t).velocity_rad_s, 1e-12);
+  DOUBLES_EQUAL(0.3, u.feedback(t).velocity_rad_s, 1e-12);  // 0x2100: 300 x 1e-3 rad/s
   rec.clear();
   u.process(t += 1000, rec);
   CHECK_EQUAL(50000, get_i32(*rec.last(0x201), 2));  // 0.5 rad/s in 10 urad/s increments
+}
+
+TEST(DriveMaster, GivenUnitsReadThenTheDrivesFactorGroupIsUploadedAndConvertedInSi) {
+  DriveConfig c;
+  c.units = UnitsPolicy::kRead;
+  Cia402Drive u{c};
+  std::uint64_t t = 1000;
+  u.start(t);
+  u.process(t, rec);
+  u.on_frame(bootup(1), t += 100);
+  const std::vector<co::Sdo> got = configure(u, rec, t);
+  int uploads = 0;
+  for (const co::Sdo& s : got) {
+    CHECK_FALSE(s.kind == co::SdoKind::kDownloadRequest && (s.index == 0x608F || s.index == 0x6091 || s.index == 0x60A9));
+    uploads += s.kind == co::SdoKind::kUploadRequest && (s.index == 0x608F || s.index == 0x6091 || s.index == 0x60A9);
+  }
+  CHECK_EQUAL(5, uploads);
+  CHECK_TRUE(u.phase() == DrivePhase::kStarting);
+  // drive_value(): 2^20 increments per motor turn, 50:1, 10^-4 degree/s
+  DOUBLES_EQUAL(2.0 * M_PI / 1048576.0 / 50.0, u.units().position_rad, 1e-20);
+  DOUBLES_EQUAL(M_PI / 180.0 * 1e-4, u.units().velocity_rad_s, 1e-20);
+  rec.clear();
+  u.process(t += 1000, rec);
+  u.on_frame(hb(1), t += 100);
+  u.request(hal::DriveRequest::kEnable);
+  // 50 x 2^20 increments = one joint turn; 0x2100 = 1000 x 10^-2 degree/s = 10 degree/s
+  u.on_frame(tpdo(1, hal::DriveState::kOperationEnabled, 50 * 1048576 / 4, 1000), t += 100);
+  DOUBLES_EQUAL(M_PI / 2.0, u.feedback(t).position_rad, 1e-9);
+  DOUBLES_EQUAL(10.0 * M_PI / 180.0, u.feedback(t).velocity_rad_s, 1e-12);
+  u.set_target_velocity(M_PI / 180.0);  // 1 degree/s = 10^4 increments
+  rec.clear();
+  u.process(t += 1000, rec);
+  CHECK_EQUAL(10000, get_i32(*rec.last(0x201), 2));
+}
+
+TEST(DriveMaster, GivenUnitsReadWhenTheDrivesFactorGroupIsUnusableOrNotTheExpectedThenNamedStartUpError) {
+  DriveConfig c;
+  c.units = UnitsPolicy::kRead;
+  {
+    Cia402Drive u{c};
+    std::uint64_t t = 1000;
+    u.start(t);
+    u.process(t, rec);
+    u.on_frame(bootup(1), t += 100);
+    // A drive in rpm: 0x2100 would count 100 rpm.
+    for (int i = 0; i < 100 && u.phase() == DrivePhase::kConfiguring; ++i) {
+      rec.clear();
+      u.process(t += 1000, rec);
+      u.on_frame(answer(*rec.last(0x601), 0x60A9, 0x00B44700), t += 100);
+    }
+    CHECK_TRUE(u.phase() == DrivePhase::kFailed);
+    CHECK_TRUE(u.bring_up_error().kind == BringUpError::Kind::kUnitsMismatch);
+    char b[200];
+    format(u.bring_up_error(), b, sizeof b);
+    STRCMP_EQUAL("node 1: factor group mismatch in 0x60A9:00: 0x2100 coarser than 1e-3 rad/s per increment", b);
+  }
+  c.factor_expected = 1U << 2;  // the gear must be what the configuration says (100:1)
+  Cia402Drive u{c};
+  std::uint64_t t = 1000;
+  u.start(t);
+  u.process(t, rec);
+  u.on_frame(bootup(1), t += 100);
+  configure(u, rec, t);
+  CHECK_TRUE(u.phase() == DrivePhase::kFailed);
+  char b[200];
+  format(u.bring_up_error(), b, sizeof b);
+  STRCMP_EQUAL("node 1: factor group mismatch in 0x6091:01: read 0x00000032, want 0x00000064", b);
+}
+
+TEST(DriveMaster, GivenAFactorGroupTheMasterCannotUseThenNothingIsSentAndTheUnitsAreNamed) {
+  FactorGroup f{};
+  DriveUnits u;
+  std::uint16_t index = 0;
+  const char* why = nullptr;
+  CHECK_TRUE(check_units(f, u, index, why));
+  DOUBLES_EQUAL(2.0 * M_PI / 6553600.0, u.position_rad, 1e-20);  // the default: 65536 x 100 per joint turn
+  DOUBLES_EQUAL(1e-6, u.velocity_rad_s, 1e-20);
+  DOUBLES_EQUAL(1e-4, u.velocity16_rad_s, 1e-18);
+  f.gear_shaft_revolutions = 0;
+  CHECK_FALSE(check_units(f, u, index, why));
+  CHECK_EQUAL(0x6091, index);
+  f = FactorGroup{};
+  f.encoder_increments = 4096;
+  f.gear_motor_revolutions = 1;  // 1.5 mrad per increment
+  CHECK_FALSE(check_units(f, u, index, why));
+  CHECK_EQUAL(0x608F, index);
+  f = FactorGroup{};
+  f.si_unit_velocity = 0xFA110300;  // steradian per second
+  CHECK_FALSE(check_units(f, u, index, why));
+  CHECK_EQUAL(0x60A9, index);
+  f.si_unit_velocity = si::velocity(-7, si::kRadian, si::kSecond);  // 0x2100 would reach 0.33 rad/s only
+  CHECK_FALSE(check_units(f, u, index, why));
+  STRCMP_EQUAL("0x2100 range below +-1 rad/s", why);
+  DriveConfig c;
+  c.factor = f;
+  CHECK_FALSE(make_config_plan(c).ok);
+  Cia402Drive d2{c};
+  d2.start(0);
+  CHECK_TRUE(d2.bring_up_error().kind == BringUpError::Kind::kBadConfig);
+  rec.clear();
+  d2.process(0, rec);
+  CHECK_EQUAL(0, static_cast<int>(rec.frames.size()));
 }

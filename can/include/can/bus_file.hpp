@@ -12,9 +12,11 @@
 // Per-drive keys: node_id, dcf, heartbeat_producer (ms, 0x1017), heartbeat_consumer (ms, 0x1016:1),
 // heartbeat_timeout (ms, the master's watch), sdo_timeout (ms), vendor_id, product_code (0x1018,
 // 0 = not checked), quick_stop_option (0x605A), abort_connection_option (0x6007),
-// error_behaviour (0x1029:1), position_unit / velocity_unit / velocity_actual_unit (rad or rad/s per
-// increment of 0x6064 / 0x60FF / 0x2100, as the drive's factor group has them; default 1e-6, 1e-6,
-// 1e-4). sync_period is in us, baudrate in kbit/s, other times in ms.
+// error_behaviour (0x1029:1); units: configure | read (default configure) with the factor group
+// encoder_increments / encoder_motor_revolutions (0x608F:1/2), gear_motor_revolutions /
+// gear_shaft_revolutions (0x6091:1/2), si_unit_velocity (0x60A9, CiA 303-2 code, e.g. 0xFA100300 =
+// 10^-6 rad/s): written when configure, compared with the drive's when read (only the keys given).
+// sync_period is in us, baudrate in kbit/s, other times in ms.
 #include <array>
 #include <string>
 

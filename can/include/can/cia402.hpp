@@ -31,7 +31,10 @@ inline constexpr std::uint16_t kModesDisplay = 0x6061;
 inline constexpr std::uint16_t kPositionActual = 0x6064;
 inline constexpr std::uint16_t kVelocityActual = 0x606C;
 inline constexpr std::uint16_t kTargetVelocity = 0x60FF;
-inline constexpr std::uint16_t kVelocityActual16 = 0x2100;  // manufacturer: i16, 0.1 mrad/s
+inline constexpr std::uint16_t kVelocityActual16 = 0x2100;  // manufacturer: i16, 0x606C / 100
+inline constexpr std::uint16_t kEncoderResolution = 0x608F;  // 1 increments, 2 motor revolutions (u32)
+inline constexpr std::uint16_t kGearRatio = 0x6091;          // 1 motor revolutions, 2 shaft revolutions (u32)
+inline constexpr std::uint16_t kSiUnitVelocity = 0x60A9;     // u32, CiA 303-2 unit code
 }  // namespace obj
 
 inline constexpr std::int8_t kModeCyclicSyncVelocity = 9;

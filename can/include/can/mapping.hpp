@@ -21,7 +21,8 @@
 
 namespace can::map {
 
-inline constexpr double kPositionUnitRad = 1e-6;       // 0x6064: 1 urad per increment
+// The units of the default factor group (can::FactorGroup{}; a drive configured otherwise has its own).
+inline constexpr double kPositionUnitRad = 9.587379924285258e-07;  // 0x6064: 2 pi / (65536 x 100) rad
 inline constexpr double kVelocityUnitRadS = 1e-6;      // 0x60FF: 1 urad/s per increment
 inline constexpr double kVelocity16UnitRadS = 1e-4;    // 0x2100: 0.1 mrad/s per increment
 

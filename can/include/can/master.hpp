@@ -15,6 +15,49 @@
 
 namespace can {
 
+// The CiA 402 factor group as this master uses it. Position actual (0x6064) counts encoder
+// increments: 0x608F:1 increments per 0x608F:2 motor revolutions, the motor turning 0x6091:1 times
+// per 0x6091:2 turns of the joint. Target and actual velocity (0x60FF, 0x606C) are in the unit of
+// 0x60A9 at the joint (CiA 303-2 coding: bits 31-24 power of ten (i8), 23-16 numerator unit,
+// 15-8 denominator unit, 7-0 zero); 0x2100, the 16-bit copy of 0x606C, is in 100 of those units.
+struct FactorGroup {
+  std::uint32_t encoder_increments = 65536;    // 0x608F:1
+  std::uint32_t encoder_revolutions = 1;       // 0x608F:2 (motor revolutions)
+  std::uint32_t gear_motor_revolutions = 100;  // 0x6091:1
+  std::uint32_t gear_shaft_revolutions = 1;    // 0x6091:2
+  std::uint32_t si_unit_velocity = 0xFA100300; // 0x60A9: 10^-6 rad/s
+};
+enum class UnitsPolicy : std::uint8_t { kConfigure, kRead };
+const char* to_string(UnitsPolicy p) noexcept;
+// SI units of one increment of each object.
+struct DriveUnits {
+  double position_rad = 0.0;      // 0x6064
+  double velocity_rad_s = 0.0;    // 0x60FF, 0x606C
+  double velocity16_rad_s = 0.0;  // 0x2100
+};
+// CiA 303-2 codes the master understands in 0x60A9: numerators rad (0x10), degree (0x41),
+// revolution (0xB4); denominators s (0x03), min (0x47); prefixes 10^-9..10^3.
+namespace si {
+inline constexpr std::uint8_t kRadian = 0x10;
+inline constexpr std::uint8_t kDegree = 0x41;
+inline constexpr std::uint8_t kRevolution = 0xB4;
+inline constexpr std::uint8_t kSecond = 0x03;
+inline constexpr std::uint8_t kMinute = 0x47;
+constexpr std::uint32_t velocity(std::int8_t prefix, std::uint8_t num, std::uint8_t den) noexcept {
+  return (static_cast<std::uint32_t>(static_cast<std::uint8_t>(prefix)) << 24) |
+         (static_cast<std::uint32_t>(num) << 16) | (static_cast<std::uint32_t>(den) << 8);
+}
+}  // namespace si
+// rad/s per increment of a 0x60A9 code; false for a code outside the list above.
+bool si_velocity_unit(std::uint32_t code, double& rad_s) noexcept;
+// The units of a factor group; false (nothing written) for a zero ratio or an unknown 0x60A9 code.
+bool units_of(const FactorGroup& f, DriveUnits& out) noexcept;
+// What the master needs of those units: position at least 1e-4 rad per increment and a range of
+// +-64 rad; 0x2100 at least 1e-3 rad/s per increment and a range of +-1 rad/s (the J2N6S200's
+// fastest joint is 0.84 rad/s). False with the object at fault (0x608F/0x6091 sub 0 for the
+// position ratio as a whole, 0x60A9) and a static text saying why.
+bool check_units(const FactorGroup& f, DriveUnits& out, std::uint16_t& index, const char*& why) noexcept;
+
 struct DriveConfig {
   std::uint8_t node = 1;
   std::uint8_t master_node = 0x7F;              // the node id the master's heartbeat uses
@@ -28,7 +71,6 @@ struct DriveConfig {
   std::uint32_t boot_timeout_us = 500000;       // wait for boot-up after reset communication
   std::uint8_t boot_retries = 3;
   std::uint16_t frozen_cycles = 25;             // position unchanged while commanded to move
-  std::int32_t frozen_min_target = 10000;       // urad/s: below this a still joint is plausible
   // Identity (0x1000, 0x1018): the device profile must be 402; vendor and product are checked when
   // non-zero.
   std::uint32_t vendor_id = 0;
@@ -37,10 +79,13 @@ struct DriveConfig {
   std::int16_t quick_stop_option = 2;           // 0x605A: 2 = quick-stop ramp, then switch on disabled
   std::int16_t abort_connection_option = 1;     // 0x6007: 1 = fault on a lost connection
   std::uint8_t error_behaviour = 0;             // 0x1029:1: 0 = pre-operational on a communication error
-  // Units of the drive's objects, as its EDS/configuration says (the factor group is not written):
-  double position_unit_rad = 1e-6;              // 0x6064 per increment
-  double velocity_unit_rad_s = 1e-6;            // 0x60FF per increment
-  double velocity16_unit_rad_s = 1e-4;          // 0x2100 per increment
+  // Units (CiA 402 factor group, docs/can.md "Units"): kConfigure writes `factor` to 0x608F, 0x6091
+  // and 0x60A9 before NMT start; kRead uploads them and converts with what the drive has (and
+  // compares the ones whose bit is set in `factor_expected`: bit 0 = 0x608F:1 .. bit 4 = 0x60A9).
+  UnitsPolicy units = UnitsPolicy::kConfigure;
+  FactorGroup factor{};
+  std::uint8_t factor_expected = 0;
+  double frozen_min_speed_rad_s = 0.01;         // commanded speed below which a still joint is plausible
 };
 
 // One step of the configuration a master performs over SDO before NMT start (CiA 301 / 402).
@@ -50,6 +95,9 @@ enum class StepCheck : std::uint8_t {
   kLow16,    // upload's low 16 bits must equal `value` (device profile in 0x1000)
   kAllBits,  // upload must have every bit of `value` set (0x6502 supported modes)
 };
+// Factor-group uploads keep their value (ConfigStep::capture 1..5 = 0x608F:1, 0x608F:2, 0x6091:1,
+// 0x6091:2, 0x60A9); the units are computed from them when the configuration ends.
+inline constexpr int kFactorObjects = 5;
 struct ConfigStep {
   co::SdoKind kind;  // kDownloadRequest or kUploadRequest
   std::uint16_t index;
@@ -57,6 +105,7 @@ struct ConfigStep {
   std::uint32_t value;  // to write, or what the check compares with
   std::uint8_t size;    // bytes written (downloads)
   StepCheck check;
+  std::uint8_t capture;  // 0, or 1..kFactorObjects: keep the uploaded value (factor group)
 };
 inline constexpr int kMaxConfigSteps = 48;
 struct ConfigPlan {
@@ -82,6 +131,7 @@ struct BringUpError {
     kCheckFailed,     // an upload did not hold the expected value (`got` vs `want`)
     kNoOperational,   // no heartbeat "operational" after NMT start (all retries)
     kBadConfig,       // the configuration cannot be expressed for this drive
+    kUnitsMismatch,   // the factor group read is not the expected one, or gives units the master cannot use
   };
   Kind kind = Kind::kNone;
   std::uint8_t node = 0;
@@ -90,6 +140,7 @@ struct BringUpError {
   std::uint32_t abort_code = 0;
   std::uint32_t got = 0;
   std::uint32_t want = 0;
+  const char* detail = nullptr;  // kUnitsMismatch: why (static text)
 };
 const char* to_string(BringUpError::Kind k) noexcept;
 // "node 3: SDO abort on 0x1600:01: 0x06040041 (object cannot be mapped to the PDO)"; returns the length.
@@ -137,7 +188,7 @@ struct DriveCounters {
 
 class Cia402Drive {
  public:
-  explicit Cia402Drive(const DriveConfig& cfg = {}) noexcept : cfg_{cfg}, plan_{make_config_plan(cfg)} {}
+  explicit Cia402Drive(const DriveConfig& cfg = {}) noexcept;
 
   // Begins (or restarts) the bring-up: reset communication, configuration, NMT start.
   void start(std::uint64_t now_us) noexcept;
@@ -163,6 +214,8 @@ class Cia402Drive {
   [[nodiscard]] LinkFault link_fault() const noexcept { return lost_ ? LinkFault::kHeartbeatTimeout : link_; }
   [[nodiscard]] co::NmtState nmt_state() const noexcept { return nmt_state_; }
   [[nodiscard]] const ConfigPlan& plan() const noexcept { return plan_; }
+  // The units in use: the configured factor group's, or (kRead) the drive's once configured.
+  [[nodiscard]] const DriveUnits& units() const noexcept { return units_; }
   [[nodiscard]] int config_step() const noexcept { return sdo_index_; }
   [[nodiscard]] bool lost() const noexcept { return lost_ || link_ != LinkFault::kNone; }
   [[nodiscard]] bool feedback_frozen() const noexcept { return frozen_; }
@@ -179,10 +232,13 @@ class Cia402Drive {
   void on_emcy(const co::Emcy& e, std::uint64_t now_us) noexcept;
   void fail(BringUpError::Kind k, std::uint32_t abort_code, std::uint32_t got = 0, std::uint32_t want = 0) noexcept;
   void set_link(LinkFault f) noexcept;
+  bool finish_units() noexcept;  // kRead: units from the uploaded factor group; false: failed
   std::uint16_t next_controlword() noexcept;
 
   DriveConfig cfg_;
   ConfigPlan plan_{};
+  DriveUnits units_{};
+  std::array<std::uint32_t, kFactorObjects> factor_read_{};
   BringUpError error_{};
   LinkFault link_ = LinkFault::kNone;
   bool rebring_up_ = false;  // a fault reset asked for a new bring-up (link fault, failed)

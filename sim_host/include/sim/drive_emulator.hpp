@@ -21,6 +21,7 @@
 
 #include "can/canopen.hpp"
 #include "can/frame.hpp"
+#include "can/master.hpp"
 #include "hal/joint_bus.hpp"
 #include "sim/joint_plant.hpp"
 
@@ -41,7 +42,7 @@ bool parse_fault(const char* s, DriveFault& out) noexcept;
 
 class DriveEmulator {
  public:
-  DriveEmulator() noexcept = default;
+  DriveEmulator() noexcept { set_factor(factor_defaults_); }
   DriveEmulator(std::uint8_t node, const JointPlantLimits& limits, double q0) noexcept;
 
   // Power-on: boot-up message, pre-operational.
@@ -63,6 +64,15 @@ class DriveEmulator {
   [[nodiscard]] std::uint32_t syncs() const noexcept { return syncs_; }
   [[nodiscard]] bool remote() const noexcept { return remote_; }
   void set_remote(bool on) noexcept { remote_ = on; }
+  // The factor group (0x608F, 0x6091, 0x60A9): 0x6064 is reported in encoder increments through the
+  // gear, 0x60FF is taken and 0x606C reported in the 0x60A9 unit, 0x2100 in 100 of them. Power-on
+  // restores the drive's defaults (a vendor's: 4096 increments per turn, no gear, rpm), which this
+  // sets for the drive's life (a different drive); reset communication leaves the factor group alone.
+  void set_factor_defaults(const can::FactorGroup& f) noexcept;
+  [[nodiscard]] const can::FactorGroup& factor_group() const noexcept { return factor_; }
+  [[nodiscard]] const can::DriveUnits& units() const noexcept { return units_; }
+  static constexpr can::FactorGroup kVendorFactor{
+      4096, 1, 1, 1, can::si::velocity(0, can::si::kRevolution, can::si::kMinute)};
 
   // The PDO configuration as the master left it (index 0..3 = PDO 1..4).
   struct Pdo {
@@ -156,6 +166,10 @@ class DriveEmulator {
   std::uint8_t error_behaviour_ = 0;
   std::uint8_t ip_value_ = 1;
   std::int8_t ip_index_ = -3;
+  can::FactorGroup factor_defaults_ = kVendorFactor;
+  can::FactorGroup factor_ = kVendorFactor;
+  can::DriveUnits units_{};
+  void set_factor(const can::FactorGroup& f) noexcept;
 };
 
 class DriveBank {
