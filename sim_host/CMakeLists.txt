@@ -19,10 +19,18 @@ target_include_directories(sim_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(sim_plant PUBLIC ivpf::kinematics)
 ivpf_strict(sim_plant)
 
-# The CAN stand-ins: CiA 402 drive emulator, obstacle scenario parser (yaml-cpp).
-add_library(sim_can STATIC src/drive_emulator.cpp src/obstacle_scenario.cpp)
+# The CAN stand-ins: CiA 402 drive emulator, obstacle scenario parser (yaml-cpp). The emulator's
+# object dictionary is the shipped EDS, compiled in as text and read with the EDS reader (inih).
+if(NOT TARGET can_eds)
+  message(FATAL_ERROR "the drive emulator reads its dictionary from an EDS: install inih (libinih-dev)")
+endif()
+set(IVPF_SHIPPED_EDS ${PROJECT_SOURCE_DIR}/can/eds/ivpf_cia402_drive.eds)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${IVPF_SHIPPED_EDS})
+file(READ ${IVPF_SHIPPED_EDS} IVPF_SHIPPED_EDS_TEXT)
+configure_file(src/shipped_eds.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/shipped_eds.cpp @ONLY)
+add_library(sim_can STATIC src/drive_emulator.cpp src/obstacle_scenario.cpp ${CMAKE_CURRENT_BINARY_DIR}/shipped_eds.cpp)
 target_include_directories(sim_can PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(sim_can PUBLIC sim_plant ivpf::can_protocol PRIVATE yaml-cpp)
+target_link_libraries(sim_can PUBLIC sim_plant ivpf::can_protocol can_eds PRIVATE yaml-cpp)
 ivpf_strict(sim_can)
 
 # The in-process simulator: scenarios, plant, planners (IVPF, VPF, informed RRT*), metrics.

@@ -132,6 +132,10 @@ std::string section_of(std::uint16_t index, int sub) {
 
 }  // namespace
 
+namespace {
+bool build(Parse& p, Dictionary& out, std::string& error);
+}  // namespace
+
 bool load(const std::string& path, Dictionary& out, std::string& error) {
   Parse p;
   out = {};
@@ -147,6 +151,23 @@ bool load(const std::string& path, Dictionary& out, std::string& error) {
     error = path + ":" + std::to_string(rc) + ": not an INI file (inih stopped at this line)";
     return false;
   }
+  return build(p, out, error);
+}
+
+bool load_text(const std::string& name, const char* text, Dictionary& out, std::string& error) {
+  Parse p;
+  out = {};
+  out.file = name;
+  const int rc = ini_parse_string(text, on_key, &p);
+  if (rc != 0) {
+    error = name + ":" + std::to_string(rc) + ": not an INI file (inih stopped at this line)";
+    return false;
+  }
+  return build(p, out, error);
+}
+
+namespace {
+bool build(Parse& p, Dictionary& out, std::string& error) {
   for (const auto& section : p.sections) {
     const std::string& name = section.first;
     const auto& raw = section.second;  // a plain reference: lambdas may capture it (not a binding)
@@ -186,6 +207,45 @@ bool load(const std::string& path, Dictionary& out, std::string& error) {
     if (const std::string* d = key("DEFAULTVALUE"); d != nullptr) e.default_value = *d;
     out.entries.push_back(e);
   }
+  return true;
+}
+}  // namespace
+
+bool default_number(const Dictionary& d, const Entry& e, std::uint8_t node, std::uint32_t& out, std::string& error) {
+  std::string v = e.default_value;
+  std::uint32_t base = 0;
+  std::string upper_v = upper(v.c_str());
+  if (upper_v.rfind("$NODEID", 0) == 0) {  // "$NODEID+0x180" (CiA 306)
+    base = node;
+    v = v.substr(7);
+    while (!v.empty() && v[0] == ' ') v.erase(0, 1);
+    if (v.empty()) {
+      out = base;
+      return true;
+    }
+    if (v[0] != '+') {
+      error = where(d, e.section, "DefaultValue") + ": '" + e.default_value + "': only $NODEID+n";
+      return false;
+    }
+    v.erase(0, 1);
+  }
+  if (v.empty()) {
+    out = base;
+    return true;
+  }
+  const bool negative = v[0] == '-';
+  char* end = nullptr;
+  const long long n = std::strtoll(v.c_str(), &end, 0);
+  const int size = type_size(e.data_type);
+  const long long lo = negative ? -(1LL << (size * 8 - 1)) : 0;
+  const long long hi = size >= 4 ? 0xFFFFFFFFLL : (1LL << (size * 8)) - 1;
+  if (end == v.c_str() || *end != '\0' || size == 0 || size > 4 || n < lo || n > hi) {
+    error = where(d, e.section, "DefaultValue") + ": '" + e.default_value + "': not a number of " +
+            std::to_string(size) + " bytes";
+    return false;
+  }
+  out = static_cast<std::uint32_t>(n) + base;
+  if (size < 4) out &= (1U << (size * 8)) - 1U;  // two's complement in the object's size
   return true;
 }
 

@@ -21,6 +21,7 @@ struct DrivesOptions {
   std::string log;
   double duration_s = 0.0;          // 0: until SIGINT/SIGTERM or `quit` on stdin
   bool no_stdin = false;
+  std::string eds;                  // the drives' dictionary (default: the shipped EDS, compiled in)
 };
 
 bool parse_fault_spec(const std::string& spec, int& node, DriveFault& f) {
@@ -66,6 +67,17 @@ int run_drives(const DrivesOptions& o) {
     }
     faults.emplace_back(node, f);
   }
+  auto bank = std::make_unique<DriveBank>(1);
+  if (!o.eds.empty()) {
+    can::eds::Dictionary dict;
+    std::string error;
+    bool ok = can::eds::load(o.eds, dict, error);
+    for (int j = 0; ok && j < DriveBank::kDrives; ++j) ok = bank->drive(j).load_dictionary(dict, error);
+    if (!ok) {
+      std::fprintf(stderr, "ivpf-sim drives: --eds: %s\n", error.c_str());
+      return kExitUsage;
+    }
+  }
   can::Socket sock;
   can::SocketOptions opts;
   opts.error_frames = false;
@@ -85,7 +97,6 @@ int run_drives(const DrivesOptions& o) {
   SocketSink sink{sock, log};
   hal::SteadyClock clock;
   install_stop_handlers();
-  auto bank = std::make_unique<DriveBank>(1);
   const std::uint64_t t0 = clock.now_us();
   bank->power_on(t0, sink);
   for (const auto& [node, f] : faults) bank->inject(node, f, t0, sink);
@@ -150,6 +161,7 @@ void add_drives_command(CLI::App& app, int& exit_code) {
   c->add_option("--log", o->log, "Write a candump log of every frame sent and received");
   c->add_option("--duration", o->duration_s, "Stop after this many seconds (default: run until stopped)");
   c->add_flag("--no-stdin", o->no_stdin, "Do not read commands from stdin");
+  c->add_option("--eds", o->eds, "The drives' object dictionary (default: can/eds/ivpf_cia402_drive.eds, built in)");
   c->callback([o, &exit_code]() { exit_code = run_drives(*o); });
 }
 

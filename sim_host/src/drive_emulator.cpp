@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <utility>
 
 #include "can/cia402.hpp"
 #include "can/mapping.hpp"
@@ -41,10 +42,88 @@ bool parse_fault(const char* s, DriveFault& out) noexcept {
   return false;
 }
 
+const can::eds::Dictionary& shipped_eds() noexcept {
+  static const can::eds::Dictionary d = [] {
+    can::eds::Dictionary out;
+    std::string error;
+    if (!can::eds::load_text("ivpf_cia402_drive.eds (compiled in)", shipped_eds_text(), out, error)) {
+      std::fprintf(stderr, "%s\n", error.c_str());  // a build defect: test_can_bus_file checks the file
+    }
+    return out;
+  }();
+  return d;
+}
+
+namespace {
+// Parsed at program start, not inside the first emulator's user (a test's leak count sees only that).
+[[maybe_unused]] const can::eds::Dictionary& kShippedAtStart = shipped_eds();
+}  // namespace
+
+DriveEmulator::DriveEmulator() noexcept : DriveEmulator(1, JointPlantLimits{}, 0.0) {}
+
 DriveEmulator::DriveEmulator(std::uint8_t node, const JointPlantLimits& limits, double q0) noexcept
     : node_{node}, plant_{limits, q0} {
-  std::snprintf(label_.data(), label_.size(), "joint %u", static_cast<unsigned>(node));
-  set_factor(factor_defaults_);
+  std::string error;
+  if (!load_dictionary(shipped_eds(), error)) {
+    std::fprintf(stderr, "%s\n", error.c_str());
+  }
+}
+
+bool DriveEmulator::load_dictionary(const can::eds::Dictionary& eds, std::string& error) {
+  std::vector<OdEntry> od;
+  od.reserve(eds.entries.size());
+  for (const can::eds::Entry& e : eds.entries) {
+    OdEntry o;
+    o.index = e.index;
+    o.subindex = e.subindex;
+    o.data_type = e.data_type;
+    o.access = e.access;
+    o.pdo_mapping = e.pdo_mapping;
+    if (can::eds::type_size(e.data_type) == 0) {
+      o.default_text = e.default_value;  // VISIBLE_STRING and the like
+    } else if (!can::eds::default_number(eds, e, node_, o.default_value, error)) {
+      return false;
+    }
+    o.value = o.default_value;
+    o.text = o.default_text;
+    od.push_back(std::move(o));
+  }
+  od_ = std::move(od);
+  set_factor(factor_defaults());
+  return true;
+}
+
+OdEntry* DriveEmulator::od_find(std::uint16_t index, std::uint8_t sub) noexcept {
+  for (OdEntry& o : od_) {
+    if (o.index == index && o.subindex == sub) return &o;
+  }
+  return nullptr;
+}
+
+const OdEntry* DriveEmulator::od_find(std::uint16_t index, std::uint8_t sub) const noexcept {
+  for (const OdEntry& o : od_) {
+    if (o.index == index && o.subindex == sub) return &o;
+  }
+  return nullptr;
+}
+
+std::uint32_t DriveEmulator::od_default(std::uint16_t index, std::uint8_t sub, std::uint32_t fallback) const noexcept {
+  const OdEntry* o = od_find(index, sub);
+  return o != nullptr ? o->default_value : fallback;
+}
+
+can::FactorGroup DriveEmulator::factor_defaults() const noexcept {
+  const can::FactorGroup& v = kVendorFactor;  // an EDS without the factor group: fixed units
+  return {od_default(obj::kEncoderResolution, 1, v.encoder_increments),
+          od_default(obj::kEncoderResolution, 2, v.encoder_revolutions),
+          od_default(obj::kGearRatio, 1, v.gear_motor_revolutions),
+          od_default(obj::kGearRatio, 2, v.gear_shaft_revolutions),
+          od_default(obj::kSiUnitVelocity, 0, v.si_unit_velocity)};
+}
+
+const char* DriveEmulator::label() const noexcept {
+  const OdEntry* o = od_find(0x2000, 0);
+  return o != nullptr ? o->text.c_str() : "";
 }
 
 void DriveEmulator::set_factor(const can::FactorGroup& f) noexcept {
@@ -56,7 +135,14 @@ void DriveEmulator::set_factor(const can::FactorGroup& f) noexcept {
 }
 
 void DriveEmulator::set_factor_defaults(const can::FactorGroup& f) noexcept {
-  factor_defaults_ = f;
+  const std::pair<std::uint16_t, std::uint8_t> objs[] = {{obj::kEncoderResolution, 1}, {obj::kEncoderResolution, 2},
+                                                         {obj::kGearRatio, 1}, {obj::kGearRatio, 2},
+                                                         {obj::kSiUnitVelocity, 0}};
+  const std::uint32_t values[] = {f.encoder_increments, f.encoder_revolutions, f.gear_motor_revolutions,
+                                  f.gear_shaft_revolutions, f.si_unit_velocity};
+  for (int i = 0; i < 5; ++i) {
+    if (OdEntry* o = od_find(objs[i].first, objs[i].second)) o->default_value = o->value = values[i];
+  }
   set_factor(f);
 }
 
@@ -80,12 +166,16 @@ bool DriveEmulator::sdo_segmented(const Frame& f, can::FrameSink& out) noexcept 
     out.send(co::encode_sdo_frame(a, true));
     return true;
   };
-  const bool string_object = (in.index == 0x1008 || in.index == 0x2000) && in.subindex == 0;
+  OdEntry* const obj_entry = od_find(in.index, in.subindex);
+  const bool string_object = obj_entry != nullptr && obj_entry->data_type == 0x0009;  // VISIBLE_STRING
+  const bool writable = obj_entry != nullptr && obj_entry->access != can::eds::Access::kRo &&
+                        obj_entry->access != can::eds::Access::kConst;
   switch (in.kind) {
     case SdoFrameKind::kInitUpload: {
       if (!string_object) return false;  // the expedited path answers the others
-      const char* text = in.index == 0x1008 ? kDeviceName : label_.data();
-      const std::size_t n = std::strlen(text);
+      if (obj_entry->access == can::eds::Access::kWo) return abort(co::abort_code::kWriteOnly);
+      const std::string& text = obj_entry->text;
+      const std::size_t n = text.size() < seg_.buf.size() ? text.size() : seg_.buf.size();
       if (n <= 4) {
         r.kind = SdoFrameKind::kInitUploadResponse;
         r.expedited = r.size_indicated = true;
@@ -99,7 +189,7 @@ bool DriveEmulator::sdo_segmented(const Frame& f, can::FrameSink& out) noexcept 
       seg_.index = in.index;
       seg_.subindex = in.subindex;
       seg_.size = static_cast<std::uint8_t>(n);
-      std::memcpy(seg_.buf.data(), text, n);
+      std::memcpy(seg_.buf.data(), text.data(), n);
       r.kind = SdoFrameKind::kInitUploadResponse;
       r.size_indicated = true;
       r.value = static_cast<std::uint32_t>(n);
@@ -123,12 +213,13 @@ bool DriveEmulator::sdo_segmented(const Frame& f, can::FrameSink& out) noexcept 
     }
     case SdoFrameKind::kInitDownload: {
       if (in.expedited && !string_object) return false;
-      if (in.index == 0x1008 && in.subindex == 0) return abort(co::abort_code::kReadOnly);
-      if (!string_object) return abort(co::abort_code::kNoObject);  // no other object takes segments
+      if (obj_entry == nullptr) return abort(co::abort_code::kNoObject);
+      if (!string_object) return abort(co::abort_code::kLengthMismatch);  // only strings take segments
+      if (!writable) return abort(co::abort_code::kReadOnly);
       if (in.expedited) {
         const std::size_t n = in.len != 0 ? in.len : 4;
-        label_ = {};
-        for (std::size_t i = 0; i < n; ++i) label_[i] = static_cast<char>((in.value >> (8U * i)) & 0xFFU);
+        obj_entry->text.clear();
+        for (std::size_t i = 0; i < n; ++i) obj_entry->text += static_cast<char>((in.value >> (8U * i)) & 0xFFU);
         r.kind = SdoFrameKind::kInitDownloadResponse;
         out.send(co::encode_sdo_frame(r, true));
         return true;
@@ -151,8 +242,9 @@ bool DriveEmulator::sdo_segmented(const Frame& f, can::FrameSink& out) noexcept 
       seg_.size = static_cast<std::uint8_t>(seg_.size + in.len);
       if (in.last) {
         if (seg_.expect != 0 && seg_.size != seg_.expect) return abort(co::abort_code::kLengthMismatch);
-        label_ = {};
-        std::memcpy(label_.data(), seg_.buf.data(), seg_.size);
+        if (OdEntry* target = od_find(seg_.index, seg_.subindex)) {
+          target->text.assign(reinterpret_cast<const char*>(seg_.buf.data()), seg_.size);
+        }
         seg_.active = false;
       }
       r = {};
@@ -171,41 +263,52 @@ bool DriveEmulator::sdo_segmented(const Frame& f, can::FrameSink& out) noexcept 
   }
 }
 
+void DriveEmulator::load_pdo(Pdo& p, std::uint16_t comm, std::uint16_t mapping) const noexcept {
+  // A PDO the EDS does not have is not valid (and cannot be configured: its objects are not served).
+  p = {};
+  p.cob_id = od_default(comm, 1, can::cia402::kPdoDisabled);
+  p.type = static_cast<std::uint8_t>(od_default(comm, 2, 255));
+  const std::uint32_t n = od_default(mapping, 0, 0);
+  p.count = static_cast<std::uint8_t>(n <= p.map.size() ? n : 0);
+  for (std::size_t i = 0; i < p.map.size(); ++i) {
+    p.map[i] = od_default(mapping, static_cast<std::uint8_t>(i + 1), 0);
+  }
+}
+
 void DriveEmulator::reset_communication() noexcept {
   // CiA 301: reset communication restores the communication area (0x1000-0x1FFF) to its defaults,
-  // the PDOs among it: the vendor-style default mapping until the master writes its own.
-  producer_ms_ = 0;
-  consumer_ = 0;
-  cycle_us_ = 4000;
-  error_behaviour_ = 0;
+  // the PDOs among it: the vendor-style default mapping of the EDS until the master writes its own.
+  for (OdEntry& o : od_) {
+    if (o.index >= 0x1000 && o.index < 0x2000) {
+      o.value = o.default_value;
+      o.text = o.default_text;
+    }
+  }
+  producer_ms_ = static_cast<std::uint16_t>(od_default(obj::kProducerHeartbeat, 0, 0));
+  consumer_ = od_default(obj::kConsumerHeartbeat, 1, 0);
+  cycle_us_ = od_default(obj::kCyclePeriod, 0, 4000);
+  error_behaviour_ = static_cast<std::uint8_t>(od_default(obj::kErrorBehaviour, 1, 0));
   master_seen_ = false;
   master_lost_ = false;
   length_emcy_sent_ = false;
-  using can::cia402::map_entry;
-  using can::cia402::kPdoDisabled;
-  const std::uint32_t n = node_;
-  const std::uint32_t cw = map_entry(obj::kControlword, 0, 16);
-  const std::uint32_t sw = map_entry(obj::kStatusword, 0, 16);
-  rpdo_ = {};
-  tpdo_ = {};
-  rpdo_[0] = {0x200 + n, 255, 1, {cw}, 0, {}, 0, false};
-  rpdo_[1] = {0x300 + n, 255, 2, {cw, map_entry(obj::kModesOfOperation, 0, 8)}, 0, {}, 0, false};
-  rpdo_[2] = {kPdoDisabled | (0x400 + n), 255, 2, {cw, map_entry(obj::kTargetVelocity, 0, 32)}, 0, {}, 0, false};
-  rpdo_[3] = {0x500 + n, 255, 2, {cw, map_entry(obj::kTargetVelocity, 0, 32)}, 0, {}, 0, false};
-  tpdo_[0] = {0x180 + n, 255, 1, {sw}, 0, {}, 0, false};
-  tpdo_[1] = {0x280 + n, 255, 2, {sw, map_entry(obj::kModesDisplay, 0, 8)}, 0, {}, 0, false};
-  tpdo_[2] = {kPdoDisabled | (0x380 + n), 1, 2, {sw, map_entry(obj::kPositionActual, 0, 32)}, 0, {}, 0, false};
-  tpdo_[3] = {kPdoDisabled | (0x480 + n), 1, 2, {sw, map_entry(obj::kVelocityActual, 0, 32)}, 0, {}, 0, false};
+  for (std::uint16_t k = 0; k < 4; ++k) {
+    load_pdo(rpdo_[k], static_cast<std::uint16_t>(obj::kRpdoComm + k), static_cast<std::uint16_t>(obj::kRpdoMap + k));
+    load_pdo(tpdo_[k], static_cast<std::uint16_t>(obj::kTpdoComm + k), static_cast<std::uint16_t>(obj::kTpdoMap + k));
+  }
 }
 
 void DriveEmulator::power_on(std::uint64_t now_us, can::FrameSink& out) noexcept {
+  for (OdEntry& o : od_) {
+    o.value = o.default_value;
+    o.text = o.default_text;
+  }
   reset_communication();
-  set_factor(factor_defaults_);
-  quick_stop_option_ = 2;
-  abort_connection_ = 1;
-  ip_value_ = 1;
-  ip_index_ = -3;
-  mode_ = 0;
+  set_factor(factor_defaults());
+  quick_stop_option_ = static_cast<std::int16_t>(od_default(obj::kQuickStopOption, 0, 2));
+  abort_connection_ = static_cast<std::int16_t>(od_default(obj::kAbortConnection, 0, 1));
+  ip_value_ = static_cast<std::uint8_t>(od_default(obj::kInterpolationPeriod, 1, 1));
+  ip_index_ = static_cast<std::int8_t>(static_cast<std::uint8_t>(od_default(obj::kInterpolationPeriod, 2, 0xFD)));
+  mode_ = static_cast<std::int8_t>(static_cast<std::uint8_t>(od_default(obj::kModesOfOperation, 0, 0)));
   state_ = DriveState::kSwitchOnDisabled;  // not ready to switch on passes at once
   controlword_ = prev_controlword_ = 0;
   target_ = 0;
@@ -336,33 +439,33 @@ void DriveEmulator::on_sdo(const co::Sdo& s, can::FrameSink& out) noexcept {
   }
   auto size_ok = [&](std::uint8_t want) { return s.size == 0 || s.size == want; };
   bool ok = true;
+  // The EDS decides what exists, its access and its size; behaviours below act on what it has.
+  OdEntry* const entry = od_find(s.index, s.subindex);
+  if (entry == nullptr) {
+    bool index_known = false;
+    for (const OdEntry& o : od_) index_known = index_known || o.index == s.index;
+    return abort(index_known ? co::abort_code::kNoSubindex : co::abort_code::kNoObject);
+  }
+  if (write && (entry->access == can::eds::Access::kRo || entry->access == can::eds::Access::kConst)) {
+    return abort(co::abort_code::kReadOnly);
+  }
+  if (!write && entry->access == can::eds::Access::kWo) return abort(co::abort_code::kWriteOnly);
+  const int type_size = can::eds::type_size(entry->data_type);
+  if (type_size == 0 || type_size > 4) return abort(co::abort_code::kUnsupportedAccess);  // strings: segmented path
+  if (write && !size_ok(static_cast<std::uint8_t>(type_size))) return abort(co::abort_code::kLengthMismatch);
+  // An object without a behaviour: its value, as the EDS gave it or as last written.
+  auto plain = [&]() {
+    if (!write) return upload(entry->value, static_cast<std::uint8_t>(type_size));
+    entry->value = type_size == 4 ? s.value : s.value & ((1U << (8 * type_size)) - 1U);
+    return done();
+  };
   if ((s.index >= obj::kRpdoComm && s.index < obj::kRpdoComm + 4) || (s.index >= obj::kRpdoMap && s.index < obj::kRpdoMap + 4) ||
       (s.index >= obj::kTpdoComm && s.index < obj::kTpdoComm + 4) || (s.index >= obj::kTpdoMap && s.index < obj::kTpdoMap + 4)) {
     return sdo_pdo(s, write, out);
   }
-  // A read-only object's value and size: sub-index checked by the caller.
-  auto ro = [&](std::uint32_t v, std::uint8_t size) {
-    if (write) return abort(co::abort_code::kReadOnly);
-    return upload(v, size);
-  };
   switch (s.index) {
-    case obj::kDeviceType:
-      if (s.subindex != 0) return abort(co::abort_code::kNoSubindex);
-      return ro(kDeviceType, 4);
-    case obj::kIdentity:
-      switch (s.subindex) {
-        case 0: return ro(4, 1);
-        case 1: return ro(kVendorId, 4);
-        case 2: return ro(kProductCode, 4);
-        case 3: return ro(0x00010000, 4);
-        case 4: return ro(0x1000U + node_, 4);
-        default: return abort(co::abort_code::kNoSubindex);
-      }
-    case obj::kSupportedModes:
-      if (s.subindex != 0) return abort(co::abort_code::kNoSubindex);
-      return ro(kSupportedModes, 4);
     case obj::kErrorBehaviour:
-      if (s.subindex == 0) return ro(1, 1);
+      if (s.subindex == 0) return plain();
       if (s.subindex != 1) return abort(co::abort_code::kNoSubindex);
       if (!write) return upload(error_behaviour_, 1);
       if (!size_ok(1)) return abort(co::abort_code::kLengthMismatch);
@@ -382,7 +485,7 @@ void DriveEmulator::on_sdo(const co::Sdo& s, can::FrameSink& out) noexcept {
       return done();
     }
     case obj::kInterpolationPeriod:
-      if (s.subindex == 0) return ro(2, 1);
+      if (s.subindex == 0) return plain();
       if (s.subindex == 1) {
         if (!write) return upload(ip_value_, 1);
         if (!size_ok(1)) return abort(co::abort_code::kLengthMismatch);
@@ -402,7 +505,7 @@ void DriveEmulator::on_sdo(const co::Sdo& s, can::FrameSink& out) noexcept {
       return abort(co::abort_code::kNoSubindex);
     case obj::kEncoderResolution:
     case obj::kGearRatio: {
-      if (s.subindex == 0) return ro(2, 1);
+      if (s.subindex == 0) return plain();
       if (s.subindex > 2) return abort(co::abort_code::kNoSubindex);
       const bool enc = s.index == obj::kEncoderResolution;
       std::uint32_t& v = enc ? (s.subindex == 1 ? factor_.encoder_increments : factor_.encoder_revolutions)
@@ -459,10 +562,7 @@ void DriveEmulator::on_sdo(const co::Sdo& s, can::FrameSink& out) noexcept {
       producer_ms_ = static_cast<std::uint16_t>(s.value);
       return done();
     case obj::kConsumerHeartbeat:
-      if (s.subindex == 0) {
-        if (write) return abort(co::abort_code::kReadOnly);
-        return upload(1, 1);
-      }
+      if (s.subindex == 0) return plain();
       if (s.subindex != 1) return abort(co::abort_code::kNoSubindex);
       if (!write) return upload(consumer_, 4);
       if (!size_ok(4)) return abort(co::abort_code::kLengthMismatch);
@@ -494,7 +594,7 @@ void DriveEmulator::on_sdo(const co::Sdo& s, can::FrameSink& out) noexcept {
       if (write) return abort(co::abort_code::kReadOnly);
       return upload(error_code_ != 0 ? 0x81U : 0U, 1);
     default:
-      return abort(co::abort_code::kNoObject);
+      return plain();
   }
 }
 
@@ -502,37 +602,37 @@ std::uint32_t DriveEmulator::read_object(std::uint32_t entry, std::uint32_t& val
   const auto index = static_cast<std::uint16_t>(entry >> 16);
   const auto sub = static_cast<std::uint8_t>((entry >> 8) & 0xFFU);
   const auto bits = static_cast<std::uint8_t>(entry & 0xFFU);
-  if (sub != 0) return co::abort_code::kNotMappable;
+  // The EDS says what may be mapped (PDOMapping=1) and its length.
+  const OdEntry* o = od_find(index, sub);
+  if (o == nullptr) return co::abort_code::kNoObject;
+  if (!o->pdo_mapping || can::eds::type_size(o->data_type) * 8 != bits) return co::abort_code::kNotMappable;
   bool ok = true;
-  std::uint8_t want = 0;
   switch (index) {
-    case obj::kControlword: value = controlword_; want = 16; break;
-    case obj::kStatusword: value = statusword(); want = 16; break;
-    case obj::kModesOfOperation: value = static_cast<std::uint8_t>(mode_); want = 8; break;
-    case obj::kModesDisplay: value = static_cast<std::uint8_t>(mode_); want = 8; break;
-    case obj::kErrorCode: value = error_code_; want = 16; break;
-    case obj::kTargetVelocity: value = static_cast<std::uint32_t>(target_); want = 32; break;
+    case obj::kControlword: value = controlword_; break;
+    case obj::kStatusword: value = statusword(); break;
+    case obj::kModesOfOperation: value = static_cast<std::uint8_t>(mode_); break;
+    case obj::kModesDisplay: value = static_cast<std::uint8_t>(mode_); break;
+    case obj::kErrorCode: value = error_code_; break;
+    case obj::kErrorRegister: value = error_code_ != 0 ? 0x81U : 0U; break;
+    case obj::kTargetVelocity: value = static_cast<std::uint32_t>(target_); break;
     case obj::kPositionActual:
       value = static_cast<std::uint32_t>(fault_ == DriveFault::kFreezePosition
                                              ? frozen_position_
                                              : can::map::to_i32(plant_.position(), units_.position_rad, ok));
-      want = 32;
       break;
     case obj::kVelocityActual:
       value = fault_ == DriveFault::kFreezePosition
                   ? 0U
                   : static_cast<std::uint32_t>(can::map::to_i32(plant_.velocity(), units_.velocity_rad_s, ok));
-      want = 32;
       break;
     case obj::kVelocityActual16:
       value = fault_ == DriveFault::kFreezePosition
                   ? 0U
                   : static_cast<std::uint16_t>(can::map::to_i16(plant_.velocity(), units_.velocity16_rad_s, ok));
-      want = 16;
       break;
-    default: return co::abort_code::kNoObject;
+    default: value = o->value; break;  // no behaviour: the object's value
   }
-  return bits == want ? 0U : co::abort_code::kNotMappable;
+  return 0;
 }
 
 bool DriveEmulator::write_object(std::uint32_t entry, std::uint32_t value) noexcept {
@@ -544,7 +644,12 @@ bool DriveEmulator::write_object(std::uint32_t entry, std::uint32_t value) noexc
         mode_ = can::cia402::kModeCyclicSyncVelocity;
       }
       return true;
-    default: return false;
+    default:
+      if (OdEntry* o = od_find(static_cast<std::uint16_t>(entry >> 16), static_cast<std::uint8_t>((entry >> 8) & 0xFFU))) {
+        o->value = value;
+        return true;
+      }
+      return false;
   }
 }
 
@@ -553,11 +658,12 @@ std::uint32_t DriveEmulator::check_mapping(bool receive, std::uint32_t entry) co
   std::uint32_t v = 0;
   const std::uint32_t r = read_object(entry, v);
   if (r != 0) return r;
-  if (receive) {
-    const std::uint32_t index = entry >> 16;
-    if (index != obj::kControlword && index != obj::kTargetVelocity && index != obj::kModesOfOperation)
-      return co::abort_code::kNotMappable;  // read-only objects cannot be received
+  const OdEntry* o = od_find(static_cast<std::uint16_t>(entry >> 16), static_cast<std::uint8_t>((entry >> 8) & 0xFFU));
+  using can::eds::Access;
+  if (receive && o->access != Access::kRw && o->access != Access::kWo && o->access != Access::kRww) {
+    return co::abort_code::kNotMappable;  // read-only objects cannot be received
   }
+  if (!receive && o->access == Access::kWo) return co::abort_code::kNotMappable;
   return 0;
 }
 

@@ -3,6 +3,7 @@
 // and each kind of mistake is an error naming the file, the section and the key.
 #include <cstdio>
 #include <fstream>
+#include <vector>
 #include <string>
 #include <unistd.h>
 
@@ -260,4 +261,124 @@ TEST(Eds, GivenTheEmulatorThenEveryEdsObjectAnswersAndPdoDefaultsAreTheEdsDefaul
     ++checked;
   }
   CHECK(checked > 100);
+}
+
+namespace {
+struct LastFrame final : can::FrameSink {
+  can::Frame last{};
+  bool send(const can::Frame& f) noexcept override {
+    last = f;
+    return true;
+  }
+};
+
+co::SdoFrame upload(sim::DriveEmulator& drive, LastFrame& rec, std::uint16_t index, std::uint8_t sub) {
+  drive.on_frame(co::encode_sdo_request(drive.node(), {co::SdoKind::kUploadRequest, index, sub, 0, 0}), 0, rec);
+  co::SdoFrame r;
+  CHECK_TRUE(co::decode_sdo_frame(rec.last, true, r) == co::Status::kOk);
+  return r;
+}
+
+// The text of an EDS without the sections whose name starts with one of `drop`.
+std::string without(const std::string& eds, const std::vector<std::string>& drop) {
+  std::string out;
+  bool skip = false;
+  for (std::size_t at = 0; at < eds.size();) {
+    std::size_t end = eds.find('\n', at);
+    if (end == std::string::npos) end = eds.size();
+    const std::string line = eds.substr(at, end - at);
+    at = end + 1;
+    if (!line.empty() && line[0] == '[') {
+      skip = false;
+      for (const auto& d : drop) skip = skip || line.rfind("[" + d, 0) == 0;
+    }
+    if (!skip) out += line + "\n";
+  }
+  return out;
+}
+}  // namespace
+
+TEST(Eds, GivenTheEmulatorBuiltFromTheEdsThenItServesEveryObjectWithItsDefaultValue) {
+  can::eds::Dictionary d;
+  std::string err;
+  CHECK_TRUE(can::eds::load(kEds, d, err));
+  sim::DriveEmulator drive{5, sim::JointPlantLimits{}, 0.0};
+  CHECK_TEXT(drive.load_dictionary(d, err), err.c_str());
+  LastFrame rec;
+  drive.power_on(0, rec);
+  CHECK_EQUAL(d.entries.size(), drive.dictionary().size());
+  int numbers = 0, strings = 0;
+  for (const can::eds::Entry& e : d.entries) {
+    const co::SdoFrame r = upload(drive, rec, e.index, e.subindex);
+    CHECK_TEXT(r.kind == co::SdoFrameKind::kInitUploadResponse, e.section.c_str());
+    if (e.index == 0x6041) continue;  // the statusword reports the power state (Switch on disabled, remote)
+    if (can::eds::type_size(e.data_type) == 0) {
+      // VISIBLE_STRING: expedited up to 4 bytes, else its length (the segments are test_can_sdo's)
+      const std::size_t n = r.expedited ? r.len : r.value;
+      CHECK_EQUAL_TEXT(e.default_value.size(), n, e.section.c_str());
+      ++strings;
+      continue;
+    }
+    std::uint32_t want = 0;
+    CHECK_TEXT(can::eds::default_number(d, e, 5, want, err), err.c_str());
+    CHECK_EQUAL_TEXT(want, r.value, e.section.c_str());
+    ++numbers;
+  }
+  CHECK_EQUAL(2, strings);  // 0x1008, 0x2000
+  CHECK_EQUAL(static_cast<int>(d.entries.size()) - 1, numbers + strings);
+  CHECK_EQUAL(0x00001005U, upload(drive, rec, 0x1018, 4).value);  // $NODEID+0x00001000
+}
+
+TEST(Eds, GivenAnEdsWithoutAnObjectThenTheEmulatorDoesNotServeItAndTheMasterStopsThere) {
+  const std::string text = without(read_file(kEds), {"6502", "2100", "1A03"});
+  const std::string path = tmp.write("lean.eds", text);
+  can::eds::Dictionary d;
+  std::string err;
+  CHECK_TRUE(can::eds::load(path, d, err));
+  sim::DriveEmulator drive{1, sim::JointPlantLimits{}, 0.0};
+  CHECK_TRUE(drive.load_dictionary(d, err));
+  LastFrame rec;
+  drive.power_on(0, rec);
+  co::SdoFrame r = upload(drive, rec, 0x6502, 0);
+  CHECK_TRUE(r.kind == co::SdoFrameKind::kAbort);
+  CHECK_EQUAL(co::abort_code::kNoObject, r.value);
+  CHECK_EQUAL(co::abort_code::kNoObject, upload(drive, rec, 0x1A03, 1).value);
+  CHECK_EQUAL(co::abort_code::kNoSubindex, upload(drive, rec, 0x1018, 9).value);
+  // 0x2100 cannot be mapped any more: the master's TPDO1 entry is refused with "no object".
+  drive.on_frame(co::encode_sdo_request(1, {co::SdoKind::kDownloadRequest, 0x1800, 1, 0x80000181, 4}), 0, rec);
+  drive.on_frame(co::encode_sdo_request(1, {co::SdoKind::kDownloadRequest, 0x1A00, 0, 0, 1}), 0, rec);
+  drive.on_frame(co::encode_sdo_request(1, {co::SdoKind::kDownloadRequest, 0x1A00, 3, 0x21000010, 4}), 0, rec);
+  CHECK_TRUE(co::decode_sdo_frame(rec.last, true, r) == co::Status::kOk);
+  CHECK_EQUAL(co::abort_code::kNoObject, r.value);
+  // The objects still there answer as before.
+  CHECK_EQUAL(0x00020192U, upload(drive, rec, 0x1000, 0).value);
+  // The master's start-up check names what is missing before anything is sent.
+  CHECK_FALSE(can::eds::check_plan(d, can::make_config_plan(can::DriveConfig{}), err));
+  CHECK_TEXT(err.find("no section [6502sub0] or [6502]: the master reads 0x6502:00") != std::string::npos, err.c_str());
+}
+
+TEST(Eds, GivenAnEdsWithOtherDefaultsThenTheEmulatorIsThatDrive) {
+  std::string text = read_file(kEds);
+  const auto at = text.find("[608Fsub1]");
+  const auto dv = text.find("DefaultValue=4096", at);
+  CHECK(dv != std::string::npos);
+  text.replace(dv, 17, "DefaultValue=131072");
+  can::eds::Dictionary d;
+  std::string err;
+  CHECK_TRUE(can::eds::load(tmp.write("other.eds", text), d, err));
+  sim::DriveEmulator drive{2, sim::JointPlantLimits{}, 0.0};
+  CHECK_TRUE(drive.load_dictionary(d, err));
+  LastFrame rec;
+  drive.power_on(0, rec);
+  CHECK_EQUAL(131072U, upload(drive, rec, 0x608F, 1).value);
+  CHECK_EQUAL(131072U, drive.factor_group().encoder_increments);
+  // A DefaultValue that is no number is an error naming the file, the section and the key.
+  const std::string bad = tmp.write("bad_default.eds", "[1017]\nDataType=0x0006\nAccessType=rw\nDefaultValue=often\n");
+  CHECK_TRUE(can::eds::load(bad, d, err));
+  CHECK_FALSE(drive.load_dictionary(d, err));
+  CHECK_TEXT(err.find("bad_default.eds: [1017] DefaultValue: 'often': not a number of 2 bytes") != std::string::npos,
+             err.c_str());
+  const std::string big = tmp.write("big_default.eds", "[1017]\nDataType=0x0006\nAccessType=rw\nDefaultValue=70000\n");
+  CHECK_TRUE(can::eds::load(big, d, err));
+  CHECK_FALSE(drive.load_dictionary(d, err));
 }

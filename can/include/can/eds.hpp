@@ -37,6 +37,13 @@ int type_size(std::uint16_t data_type) noexcept;
 // parse a line) on a malformed file.
 bool load(const std::string& path, Dictionary& out, std::string& error);
 
+// The same from text (e.g. an EDS compiled in); `name` stands for the file in errors.
+bool load_text(const std::string& name, const char* text, Dictionary& out, std::string& error);
+
+// The DefaultValue of a numeric object (decimal, 0x hex, negative, "$NODEID+n" with `node`), in the
+// object's size; false with "FILE: [SECTION] DefaultValue: ..." when it is none.
+bool default_number(const Dictionary& d, const Entry& e, std::uint8_t node, std::uint32_t& out, std::string& error);
+
 // Checks the master's configuration of one drive against its dictionary.
 bool check_plan(const Dictionary& d, const ConfigPlan& plan, std::string& error);
 

@@ -1,7 +1,9 @@
 #pragma once
 // sim::DriveEmulator: one emulated CiA 402 drive on a CANopen bus (node 1..127). NMT slave with
-// boot-up and heartbeat producer, expedited SDO server over the object dictionary of
-// can/eds/ivpf_cia402_drive.eds, the CiA 402 power state machine (one transition per SYNC), cyclic
+// boot-up and heartbeat producer, SDO server over an object dictionary read from an EDS (by default
+// can/eds/ivpf_cia402_drive.eds, compiled in as text): every object of the EDS is served with its
+// DefaultValue, access and size, an object the EDS lacks is not (abort 0x06020000), and the objects
+// with a behaviour (statusword, position, PDO parameters, factor group, ...) act on it; the CiA 402 power state machine (one transition per SYNC), cyclic
 // synchronous velocity (mode 9) through a sim::JointPlant, a consumer of the master's heartbeat with
 // the 0x1029 reaction, EMCY on limit violations and a lost master, EMCY 0x0000 on fault reset.
 //
@@ -18,8 +20,11 @@
 // sim::DriveBank holds the six of the arm.
 #include <array>
 #include <cstdint>
+#include <string>
+#include <vector>
 
 #include "can/canopen.hpp"
+#include "can/eds.hpp"
 #include "can/frame.hpp"
 #include "can/master.hpp"
 #include "hal/joint_bus.hpp"
@@ -40,10 +45,32 @@ enum class DriveFault : std::uint8_t {
 const char* to_string(DriveFault f) noexcept;
 bool parse_fault(const char* s, DriveFault& out) noexcept;
 
+// The shipped EDS (can/eds/ivpf_cia402_drive.eds), compiled in; parsed once.
+const char* shipped_eds_text() noexcept;
+const can::eds::Dictionary& shipped_eds() noexcept;
+
+// One object of an emulated drive's dictionary: what its EDS says, and its value now.
+struct OdEntry {
+  std::uint16_t index = 0;
+  std::uint8_t subindex = 0;
+  std::uint16_t data_type = 0;
+  can::eds::Access access = can::eds::Access::kRo;
+  bool pdo_mapping = false;
+  std::uint32_t default_value = 0;  // numeric objects ($NODEID resolved)
+  std::uint32_t value = 0;
+  std::string default_text;         // VISIBLE_STRING objects
+  std::string text;
+};
+
 class DriveEmulator {
  public:
-  DriveEmulator() noexcept { set_factor(factor_defaults_); }
+  DriveEmulator() noexcept;
+  // With the shipped EDS's dictionary.
   DriveEmulator(std::uint8_t node, const JointPlantLimits& limits, double q0) noexcept;
+  // Replaces the dictionary by the one of `eds` (start-up only: it allocates); power_on() applies
+  // its defaults. False with the file, section and key of a DefaultValue that is no value.
+  bool load_dictionary(const can::eds::Dictionary& eds, std::string& error);
+  [[nodiscard]] const std::vector<OdEntry>& dictionary() const noexcept { return od_; }
 
   // Power-on: boot-up message, pre-operational.
   void power_on(std::uint64_t now_us, can::FrameSink& out) noexcept;
@@ -66,8 +93,9 @@ class DriveEmulator {
   void set_remote(bool on) noexcept { remote_ = on; }
   // The factor group (0x608F, 0x6091, 0x60A9): 0x6064 is reported in encoder increments through the
   // gear, 0x60FF is taken and 0x606C reported in the 0x60A9 unit, 0x2100 in 100 of them. Power-on
-  // restores the drive's defaults (a vendor's: 4096 increments per turn, no gear, rpm), which this
-  // sets for the drive's life (a different drive); reset communication leaves the factor group alone.
+  // restores the drive's defaults (the EDS's; the shipped one has a vendor's: 4096 increments per
+  // turn, no gear, rpm), which this replaces for the drive's life (a different drive); reset
+  // communication leaves the factor group alone.
   void set_factor_defaults(const can::FactorGroup& f) noexcept;
   [[nodiscard]] const can::FactorGroup& factor_group() const noexcept { return factor_; }
   [[nodiscard]] const can::DriveUnits& units() const noexcept { return units_; }
@@ -95,7 +123,8 @@ class DriveEmulator {
   [[nodiscard]] std::int8_t interpolation_index() const noexcept { return ip_index_; }
 
   // 0x2000: the joint's label (VISIBLE_STRING, up to 32 bytes, written by segmented download).
-  [[nodiscard]] const char* label() const noexcept { return label_.data(); }
+  [[nodiscard]] const char* label() const noexcept;
+  // What the shipped EDS holds (the tests compare the served values with these).
   static constexpr const char* kDeviceName = "IVPF CiA 402 drive emulator";  // 0x1008
   static constexpr std::uint32_t kVendorId = 0x49565046;  // 'IVPF' (this project's emulator)
   static constexpr std::uint32_t kProductCode = 0x00000402;
@@ -157,7 +186,6 @@ class DriveEmulator {
     bool toggle = false;
   };
   Segmented seg_{};
-  std::array<char, 33> label_{};
   std::array<Pdo, 4> rpdo_{};
   std::array<Pdo, 4> tpdo_{};
   bool length_emcy_sent_ = false;
@@ -166,10 +194,15 @@ class DriveEmulator {
   std::uint8_t error_behaviour_ = 0;
   std::uint8_t ip_value_ = 1;
   std::int8_t ip_index_ = -3;
-  can::FactorGroup factor_defaults_ = kVendorFactor;
   can::FactorGroup factor_ = kVendorFactor;
   can::DriveUnits units_{};
   void set_factor(const can::FactorGroup& f) noexcept;
+  std::vector<OdEntry> od_;
+  [[nodiscard]] OdEntry* od_find(std::uint16_t index, std::uint8_t sub) noexcept;
+  [[nodiscard]] const OdEntry* od_find(std::uint16_t index, std::uint8_t sub) const noexcept;
+  [[nodiscard]] std::uint32_t od_default(std::uint16_t index, std::uint8_t sub, std::uint32_t fallback) const noexcept;
+  [[nodiscard]] can::FactorGroup factor_defaults() const noexcept;
+  void load_pdo(Pdo& p, std::uint16_t comm, std::uint16_t mapping) const noexcept;
 };
 
 class DriveBank {
