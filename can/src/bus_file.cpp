@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <cstdio>
 #include <set>
 
@@ -38,11 +39,39 @@ struct Reader {
       return fail(key, "not an integer");
     }
   }
+  bool number(const YAML::Node& n, const std::string& key, double lo, double hi, const char* unit, double& out) {
+    double v = 0.0;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      return fail(key, "not a number");
+    }
+    if (!std::isfinite(v) || v < lo || v > hi) {
+      char b[96];
+      std::snprintf(b, sizeof b, "%g %s outside %g..%g %s", v, unit, lo, hi, unit);
+      return fail(key, b);
+    }
+    out = v;
+    return true;
+  }
   // Applies one drive key (from defaults or a node) to d; `dcf` gets the EDS name.
   bool drive_key(const std::string& prefix, const std::string& k, const YAML::Node& v, DriveConfig& d,
-                 std::string& dcf) {
+                 std::string& dcf, DriveLimits& lim, bool& lower_given, bool& upper_given) {
     const std::string key = prefix + "." + k;
     std::uint32_t ms = 0;
+    if (k == "max_speed") {
+      if (!number(v, key, 1e-3, 10.0, "rad/s", lim.max_speed)) return false;
+      lim.has_max_speed = true;
+      return true;
+    }
+    if (k == "position_lower" || k == "position_upper") {
+      if (prefix == "defaults") return fail(key, "a position limit is per joint (nodes.joint_N)");
+      const bool lower = k == "position_lower";
+      constexpr double kTurn = 2.0 * 3.14159265358979323846;
+      if (!number(v, key, -kTurn, kTurn, "rad", lower ? lim.lower : lim.upper)) return false;
+      (lower ? lower_given : upper_given) = true;
+      return true;
+    }
     if (k == "node_id") return get<std::uint8_t>(v, key, 1, 127, d.node);
     if (k == "dcf") {
       dcf = v.as<std::string>();
@@ -110,6 +139,7 @@ bool load_bus_file(const std::string& path, BusFile& out, std::string& error) {
   BusConfig& bus = out.bus;
   std::string dcf_path = folder_of(path);
   DriveConfig defaults = bus.drives[0];
+  DriveLimits default_limits;
   std::string default_dcf;
   if (!root.IsMap()) return r.fail("(top)", "not a mapping");
   for (const auto& top : root) {
@@ -141,7 +171,11 @@ bool load_bus_file(const std::string& path, BusFile& out, std::string& error) {
     } else if (section == "defaults") {
       for (const auto& kv : n) {
         if (kv.first.as<std::string>() == "node_id") return r.fail("defaults.node_id", "a node id is per node");
-        if (!r.drive_key("defaults", kv.first.as<std::string>(), kv.second, defaults, default_dcf)) return false;
+        bool lo = false, hi = false;
+        if (!r.drive_key("defaults", kv.first.as<std::string>(), kv.second, defaults, default_dcf, default_limits, lo,
+                         hi)) {
+          return false;
+        }
       }
     }
   }
@@ -157,13 +191,29 @@ bool load_bus_file(const std::string& path, BusFile& out, std::string& error) {
     if (j < 0) return r.fail("nodes." + name, "not a joint name (joint_1..joint_6)");
     if (!kv.second.IsMap()) return r.fail("nodes." + name, "not a mapping");
     DriveConfig d = defaults;
+    DriveLimits lim = default_limits;
     std::string dcf = default_dcf;
     bool has_id = false;
+    bool lower_given = false, upper_given = false;
     for (const auto& item : kv.second) {
       const std::string k = item.first.as<std::string>();
       has_id = has_id || k == "node_id";
-      if (!r.drive_key("nodes." + name, k, item.second, d, dcf)) return false;
+      if (!r.drive_key("nodes." + name, k, item.second, d, dcf, lim, lower_given, upper_given)) return false;
     }
+    if (lower_given != upper_given) {
+      return r.fail("nodes." + name + (lower_given ? ".position_upper" : ".position_lower"),
+                    std::string{"missing ("} + (lower_given ? "position_lower" : "position_upper") +
+                        " given: a joint's position limits come in pairs)");
+    }
+    if (lower_given) {
+      if (!(lim.lower < lim.upper)) {
+        char b[96];
+        std::snprintf(b, sizeof b, "%g rad is not above position_lower %g rad", lim.upper, lim.lower);
+        return r.fail("nodes." + name + ".position_upper", b);
+      }
+      lim.has_position = true;
+    }
+    out.limits[static_cast<std::size_t>(j)] = lim;
     if (!has_id) return r.fail("nodes." + name + ".node_id", "missing");
     if (!ids.insert(d.node).second) return r.fail("nodes." + name + ".node_id", "used twice: " + std::to_string(d.node));
     if (d.node == bus.master_node) return r.fail("nodes." + name + ".node_id", "is the master's");

@@ -463,4 +463,48 @@ const char* validate(const Config& c) noexcept {
   return nullptr;
 }
 
+bool apply_joint_limits(const std::array<JointLimitOverride, kinematics::kDof>& o, kinematics::Model& robot,
+                        std::string& error) {
+  std::array<kinematics::JointLimit, kinematics::kDof> limits = robot.limits;
+  char b[192];
+  for (int j = 0; j < kinematics::kDof; ++j) {
+    const JointLimitOverride& v = o[static_cast<std::size_t>(j)];
+    kinematics::JointLimit& lim = limits[static_cast<std::size_t>(j)];
+    const std::string key = "nodes.joint_" + std::to_string(j + 1) + ".";
+    if (v.has_max_speed) {
+      if (!(v.max_speed > 0.0) || v.max_speed > lim.max_speed) {
+        std::snprintf(b, sizeof b, "%g rad/s: not in (0, %g], the table's speed limit of joint %d (a limit may only be tightened)",
+                      v.max_speed, lim.max_speed, j + 1);
+        error = key + "max_speed: " + b;
+        return false;
+      }
+      lim.max_speed = v.max_speed;
+    }
+    if (v.has_position) {
+      if (!(v.lower < v.upper)) {
+        std::snprintf(b, sizeof b, "%g rad is not above position_lower %g rad", v.upper, v.lower);
+        error = key + "position_upper: " + b;
+        return false;
+      }
+      if (!lim.continuous && v.lower < lim.lower) {
+        std::snprintf(b, sizeof b, "%g rad is below the table's %g rad for joint %d (a limit may only be tightened)",
+                      v.lower, lim.lower, j + 1);
+        error = key + "position_lower: " + b;
+        return false;
+      }
+      if (!lim.continuous && v.upper > lim.upper) {
+        std::snprintf(b, sizeof b, "%g rad is above the table's %g rad for joint %d (a limit may only be tightened)",
+                      v.upper, lim.upper, j + 1);
+        error = key + "position_upper: " + b;
+        return false;
+      }
+      lim.continuous = false;
+      lim.lower = v.lower;
+      lim.upper = v.upper;
+    }
+  }
+  robot.limits = limits;
+  return true;
+}
+
 }  // namespace firmware

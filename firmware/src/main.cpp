@@ -274,16 +274,11 @@ int main(int argc, char** argv) {
   }
 
   // --- start-up: everything allocated here, nothing after -------------------------------------
-  auto model = std::make_unique<ivpf::Model>();
-  const char* merr = nullptr;
-  if (!ivpf::make_model(kinematics::j2n6s200(cfg.hand), cfg.params, *model, &merr)) {
-    std::fprintf(stderr, "%sivpf-fw: error: controller parameters: %s\n", prio(Priority::kErr), merr != nullptr ? merr : "?");
-    return kExitUsage;
-  }
   // Wall-clock period; the drives integrate the nominal period per SYNC (time_scale, Config).
   const auto period_us = static_cast<std::uint64_t>(std::llround(1e6 * cfg.time_scale / cfg.rate_hz));
   const auto nominal_us = static_cast<std::uint32_t>(std::llround(1e6 / cfg.rate_hz));
   can::BusConfig bus_cfg = can::default_bus_config();
+  kinematics::Model robot = kinematics::j2n6s200(cfg.hand);
   if (!bus_path.empty()) {
 #ifdef IVPF_HAVE_BUS_FILE
     can::BusFile bus_file;
@@ -297,6 +292,16 @@ int main(int argc, char** argv) {
       return kExitUsage;
     }
     bus_cfg = bus_file.bus;
+    // The bus file's joint limits over the J2N6S200 table, before the controller model is made.
+    std::array<firmware::JointLimitOverride, kinematics::kDof> limits{};
+    for (std::size_t j = 0; j < limits.size(); ++j) {
+      const can::DriveLimits& l = bus_file.limits[j];
+      limits[j] = {l.has_max_speed, l.max_speed, l.has_position, l.lower, l.upper};
+    }
+    if (!firmware::apply_joint_limits(limits, robot, err)) {
+      std::fprintf(stderr, "%sivpf-fw: error: %s: %s\n", prio(Priority::kErr), bus_path.c_str(), err.c_str());
+      return kExitUsage;
+    }
     std::fprintf(stderr, "ivpf-fw: bus %s: master 0x%02X, nodes %u %u %u %u %u %u, EDS checked\n", bus_path.c_str(),
                  bus_cfg.master_node, bus_cfg.drives[0].node, bus_cfg.drives[1].node, bus_cfg.drives[2].node,
                  bus_cfg.drives[3].node, bus_cfg.drives[4].node, bus_cfg.drives[5].node);
@@ -304,6 +309,12 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%sivpf-fw: error: --bus: built without the bus file reader (yaml-cpp and inih)\n", prio(Priority::kErr));
     return kExitUsage;
 #endif
+  }
+  auto model = std::make_unique<ivpf::Model>();
+  const char* merr = nullptr;
+  if (!ivpf::make_model(robot, cfg.params, *model, &merr)) {
+    std::fprintf(stderr, "%sivpf-fw: error: controller parameters: %s\n", prio(Priority::kErr), merr != nullptr ? merr : "?");
+    return kExitUsage;
   }
   bus_cfg.cycle_us = nominal_us;
   for (auto& d : bus_cfg.drives) {

@@ -145,6 +145,41 @@ TEST(BusFile, GivenUnitsOfADriveThenTheyReachItsConfiguration) {
              err.c_str());
 }
 
+TEST(BusFile, GivenJointLimitsThenTheyAreReadPerDriveAndMistakesNameTheKey) {
+  can::BusFile bus;
+  std::string err;
+  const std::string p = tmp.write("bus.yml", bus_yaml("  max_speed: 0.5\n",
+                                                      "{node_id: 1, max_speed: 0.2, position_lower: 0.5, position_upper: 5.5}"));
+  CHECK_TEXT(can::load_bus_file(p, bus, err), err.c_str());
+  CHECK_TRUE(bus.limits[0].has_max_speed);
+  DOUBLES_EQUAL(0.2, bus.limits[0].max_speed, 0.0);
+  CHECK_TRUE(bus.limits[0].has_position);
+  DOUBLES_EQUAL(0.5, bus.limits[0].lower, 0.0);
+  DOUBLES_EQUAL(5.5, bus.limits[0].upper, 0.0);
+  DOUBLES_EQUAL(0.5, bus.limits[3].max_speed, 0.0);  // from the defaults
+  CHECK_FALSE(bus.limits[3].has_position);
+  can::BusFile plain;
+  CHECK_TRUE(can::load_bus_file(tmp.write("plain.yml", bus_yaml()), plain, err));
+  CHECK_FALSE(plain.limits[0].has_max_speed);  // without keys: the built-in table
+  struct Row { std::string defaults, node1; const char* want; };
+  const Row rows[] = {
+      {"", "{node_id: 1, max_speed: fast}", "nodes.joint_1.max_speed: not a number"},
+      {"", "{node_id: 1, max_speed: 0}", "nodes.joint_1.max_speed: 0 rad/s outside 0.001..10 rad/s"},
+      {"", "{node_id: 1, max_speed: .nan}", "nodes.joint_1.max_speed: nan rad/s outside"},
+      {"", "{node_id: 1, position_lower: 1.0}", "nodes.joint_1.position_upper: missing (position_lower given"},
+      {"", "{node_id: 1, position_upper: 1.0}", "nodes.joint_1.position_lower: missing (position_upper given"},
+      {"", "{node_id: 1, position_lower: 2.0, position_upper: 1.0}",
+       "nodes.joint_1.position_upper: 1 rad is not above position_lower 2 rad"},
+      {"", "{node_id: 1, position_lower: -7, position_upper: 1.0}", "nodes.joint_1.position_lower: -7 rad outside"},
+      {"  position_lower: 0.1\n", "{node_id: 1}", "defaults.position_lower: a position limit is per joint"},
+  };
+  for (const Row& r : rows) {
+    const std::string f = tmp.write("bad.yml", bus_yaml(r.defaults, r.node1));
+    CHECK_FALSE(can::load_bus_file(f, bus, err));
+    CHECK_TEXT(err.rfind(f + ": " + r.want, 0) == 0, (std::string{"want '"} + r.want + "' in '" + err + "'").c_str());
+  }
+}
+
 TEST(BusFile, GivenMistakesThenErrorsNameFileAndKey) {
   // yaml-cpp keeps node memory across these failed loads that CppUTest's per-test leak count sees
   // (not found in bus_file.cpp itself): this test runs without the new/delete overloads.

@@ -4,7 +4,10 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <algorithm>
+#include <array>
 #include <limits>
+#include <string>
 
 #include "alloc_counter.hpp"
 #include "rig.hpp"
@@ -95,6 +98,50 @@ TEST(ControlCycleStartup, GivenAJointOutsideItsLimits_ThenRefusesToStart) {
   CHECK_EQUAL(static_cast<int>(FaultCause::kStartupLimits), static_cast<int>(rig.cc->cause()));
   CHECK_EQUAL(2, rig.cc->last_fault().joint);
   CHECK(rig.command_zero());
+}
+
+// The bus file's per-drive limits (ivpf-fw --bus) reach the controller through
+// firmware::apply_joint_limits, as main.cpp applies them before the model is made.
+TEST(ControlCycleStartup, GivenBusFileLimits_ThenTheCycleUsesThemForStartAndCommands) {
+  std::array<firmware::JointLimitOverride, kinematics::kDof> o{};
+  o[2].has_position = true;  // joint 3 at 57 deg: outside a 60..300 deg range
+  o[2].lower = 60.0 * fwtest::kDeg;
+  o[2].upper = 300.0 * fwtest::kDeg;
+  {
+    Rig rig;
+    kinematics::Model robot = kinematics::j2n6s200(kinematics::HandModel::kFine);
+    std::string err;
+    CHECK_TEXT(firmware::apply_joint_limits(o, robot, err), err.c_str());
+    const char* merr = nullptr;
+    CHECK_TRUE(ivpf::make_model(robot, rig.cfg.params, rig.model, &merr));
+    rig.make();
+    rig.step();
+    CHECK_EQUAL(static_cast<int>(State::kStartFailed), static_cast<int>(rig.cc->state()));
+    CHECK_EQUAL(static_cast<int>(FaultCause::kStartupLimits), static_cast<int>(rig.cc->cause()));
+    CHECK_EQUAL(2, rig.cc->last_fault().joint);
+  }
+  // Joint 1 slowed to 0.05 rad/s: its command never exceeds it, while without it it does.
+  double fastest[2] = {0.0, 0.0};
+  for (int with = 0; with < 2; ++with) {
+    Rig rig;
+    kinematics::Model robot = kinematics::j2n6s200(kinematics::HandModel::kFine);
+    std::array<firmware::JointLimitOverride, kinematics::kDof> speed{};
+    speed[0].has_max_speed = with == 1;
+    speed[0].max_speed = 0.05;
+    std::string err;
+    CHECK_TRUE(firmware::apply_joint_limits(speed, robot, err));
+    const char* merr = nullptr;
+    CHECK_TRUE(ivpf::make_model(robot, rig.cfg.params, rig.model, &merr));
+    rig.make();
+    for (int i = 0; i < 200; ++i) {
+      rig.step();
+      fastest[with] = std::max(fastest[with], std::abs(rig.bus.command.velocity_rad_s[0]));
+    }
+    CHECK_EQUAL(static_cast<int>(State::kRunning), static_cast<int>(rig.cc->state()));
+  }
+  CHECK(fastest[0] > 0.05);
+  CHECK(fastest[1] <= 0.05 + 1e-12);
+  CHECK(fastest[1] > 0.0);
 }
 
 TEST(ControlCycleStartup, GivenNoSensor_ThenTimesOutAndRefuses) {

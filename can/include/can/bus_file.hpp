@@ -16,6 +16,9 @@
 // encoder_increments / encoder_motor_revolutions (0x608F:1/2), gear_motor_revolutions /
 // gear_shaft_revolutions (0x6091:1/2), si_unit_velocity (0x60A9, CiA 303-2 code, e.g. 0xFA100300 =
 // 10^-6 rad/s): written when configure, compared with the drive's when read (only the keys given).
+// Limits of the drive's joint, over the built-in J2N6S200 table (the firmware applies them and
+// allows only a tightening, firmware/config.hpp): max_speed (rad/s, also in defaults),
+// position_lower / position_upper (rad, per node, both or neither).
 // sync_period is in us, baudrate in kbit/s, other times in ms.
 #include <array>
 #include <string>
@@ -24,8 +27,18 @@
 
 namespace can {
 
+// One joint's limits as the file gives them (unset: the built-in table's).
+struct DriveLimits {
+  bool has_max_speed = false;
+  double max_speed = 0.0;      // rad/s
+  bool has_position = false;
+  double lower = 0.0;          // rad
+  double upper = 0.0;
+};
+
 struct BusFile {
   BusConfig bus = default_bus_config();
+  std::array<DriveLimits, hal::kJoints> limits{};
   std::uint32_t baudrate_kbit = 1000;
   std::array<std::string, hal::kJoints> eds{};  // resolved paths
 };

@@ -2,6 +2,7 @@
 // The firmware's configuration: everything ivpf-fw reads from its config file and flags, validated
 // once at start-up (docs/firmware.md, "Configuration"). Strings and parsing live here, never on
 // the cycle path.
+#include <array>
 #include <cstdint>
 #include <string>
 
@@ -71,6 +72,22 @@ struct Config {
   EnvelopeConfig envelope;
   TelemetryConfig telemetry;
 };
+
+// One joint's limits from the bus file (ivpf-fw --bus; keys max_speed, position_lower,
+// position_upper of nodes.joint_N), over the model's table (the J2N6S200's).
+struct JointLimitOverride {
+  bool has_max_speed = false;
+  double max_speed = 0.0;   // rad/s
+  bool has_position = false;
+  double lower = 0.0;       // rad
+  double upper = 0.0;
+};
+// Applies the overrides to `robot.limits` before the controller model is made, so every layer
+// (field, safety, limits, watchdogs) sees them. They may only tighten a limit: a speed above the
+// table's, or a position range outside it, is refused with "nodes.joint_N.KEY: ..." and nothing is
+// changed; a continuous joint may be given a position range.
+bool apply_joint_limits(const std::array<JointLimitOverride, kinematics::kDof>& o, kinematics::Model& robot,
+                        std::string& error);
 
 // Parses "x,y,z" or "x,y,z,qw,qx,qy,qz" (metres; unit quaternion within 1e-6).
 bool parse_target(const std::string& text, ivpf::Target& out, std::string& error);
