@@ -32,7 +32,7 @@ ivpf_strict(firmware_service)
 configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/firmware/version.hpp @ONLY)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
-  add_executable(ivpf-fw src/main.cpp src/can_port.cpp)
+  add_executable(ivpf-fw src/main.cpp)
   target_include_directories(ivpf-fw PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
   target_link_libraries(ivpf-fw PRIVATE firmware_core firmware_service ivpf::can Threads::Threads)
   if(TARGET can_config)  # --bus FILE (bus.yml + EDS); needs yaml-cpp and inih

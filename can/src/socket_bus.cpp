@@ -1,5 +1,7 @@
 #include "can/socket_bus.hpp"
 
+#include <poll.h>
+
 #include <ctime>
 
 namespace can {
@@ -34,16 +36,59 @@ bool SocketBus::Sink::send(const Frame& f) noexcept {
   return r == SendResult::kSent || r == SendResult::kQueued;
 }
 
-void SocketBus::handle(const Frame& f, std::uint64_t kernel_us) noexcept {
+void SocketBus::handle(const Frame& f, std::uint64_t kernel_us, std::uint64_t now_us) noexcept {
   if (log_ != nullptr) {
     log_->log(f, kernel_us != 0 ? kernel_us : realtime_us());
   }
   if (f.is_error()) {
+    // The master keeps the bus state: passive until CAN_ERR_CRTL_ACTIVE, bus-off until the
+    // restart, which also re-runs every drive's bring-up.
     last_error_ = decode_error_frame(f);
-    apply_error_event(last_error_, master_, clock_.now_us());
+    apply_error_event(last_error_, master_, now_us);
     return;
   }
-  master_.on_frame(f, clock_.now_us());
+  master_.on_frame(f, now_us);
+  if (!f.is_extended() && f.id > co::kTpdo1Base && f.id <= co::kTpdo1Base + 127) {
+    last_tpdo_us_ = now_us;  // any node's TPDO1
+  }
+}
+
+int SocketBus::drain(std::uint64_t now_us) noexcept {
+  int n = 0;
+  Frame f;
+  std::uint64_t stamp = 0;
+  while (socket_.receive(f, stamp, 0) == RecvResult::kFrame) {
+    handle(f, stamp, now_us);
+    ++n;
+  }
+  return n;
+}
+
+bool SocketBus::send_sync(std::uint64_t now_us) noexcept {
+  socket_.flush();
+  return master_.send_sync(now_us, sink_);
+}
+
+bool SocketBus::collect(std::uint64_t deadline_us) noexcept {
+  for (;;) {
+    drain(clock_.now_us());
+    if (!master_.awaiting_feedback()) {
+      return true;
+    }
+    const std::uint64_t now = clock_.now_us();
+    if (now >= deadline_us) {
+      return false;
+    }
+    const std::uint64_t wait = deadline_us - now;
+    pollfd p{socket_.fd(), POLLIN, 0};
+    const timespec ts{static_cast<time_t>(wait / 1000000U), static_cast<long>((wait % 1000000U) * 1000U)};
+    ppoll(&p, 1, &ts, nullptr);
+  }
+}
+
+void SocketBus::send_commands(std::uint64_t now_us) noexcept {
+  master_.send_commands(now_us, sink_);
+  socket_.flush();
 }
 
 int SocketBus::poll(int timeout_ms) noexcept {
@@ -69,7 +114,7 @@ int SocketBus::poll(int timeout_ms) noexcept {
       }
       continue;  // timed out one slice: loop re-checks the deadline
     }
-    handle(f, stamp);
+    handle(f, stamp, clock_.now_us());
     ++n;
   }
 }

@@ -32,10 +32,10 @@
 #include <string>
 #include <thread>
 
-#include "can_port.hpp"
 #ifdef IVPF_HAVE_BUS_FILE
 #include "can/bus_file.hpp"
 #endif
+#include "can/socket_bus.hpp"
 #include "firmware/config.hpp"
 #include "firmware/control_cycle.hpp"
 #include "firmware/service.hpp"
@@ -353,11 +353,22 @@ int main(int argc, char** argv) {
       return kExitFailure;
     }
   }
-  auto port = std::make_unique<firmware::CanPort>(bus_cfg);
-  if (!port->open(cfg.can.c_str())) {
-    std::fprintf(stderr, "%sivpf-fw: error: %s: %s\n", prio(Priority::kErr), cfg.can.c_str(), port->error());
+  // The one SocketCAN binding of the master (can::SocketBus), driven through its phases below.
+  const hal::SteadyClock clock;
+  auto socket = std::make_unique<can::Socket>();
+  auto master = std::make_unique<can::BusMaster>(bus_cfg);
+  if (!socket->open(cfg.can.c_str(), can::master_socket_options())) {
+    std::fprintf(stderr, "%sivpf-fw: error: %s: %s\n", prio(Priority::kErr), cfg.can.c_str(), socket->error());
     return kExitFailure;
   }
+  auto port = std::make_unique<can::SocketBus>(*socket, *master, clock);
+  const auto monotonic_us = [&clock]() { return clock.now_us(); };
+  const auto health = [&master]() {
+    firmware::BusHealth h;
+    h.bus_off = master->bus_status().bus_off;
+    h.error_passive = master->bus_status().error_passive;
+    return h;
+  };
   std::FILE* csv = nullptr;
   if (!cfg.telemetry.csv_path.empty()) {
     csv = std::fopen(cfg.telemetry.csv_path.c_str(), "w");
@@ -439,8 +450,8 @@ int main(int argc, char** argv) {
     std::snprintf(status, sizeof status, "STATUS=bringing up drives 1-6 on %s", cfg.can.c_str());
     notifier.send(status);
   }
-  std::uint64_t now = firmware::monotonic_us();
-  port->start(now);
+  std::uint64_t now = monotonic_us();
+  master->start(now);
   cc->start(now);
 
   // --- the cyclic executive ------------------------------------------------------------------
@@ -462,10 +473,10 @@ int main(int argc, char** argv) {
     }
     const std::uint64_t due = static_cast<std::uint64_t>(deadline.tv_sec) * 1000000U +
                               static_cast<std::uint64_t>(deadline.tv_nsec) / 1000U;
-    const std::uint64_t wake = firmware::monotonic_us();
+    const std::uint64_t wake = monotonic_us();
     port->drain(wake);
     const bool synced = port->send_sync(wake);
-    const std::uint64_t t_sync = firmware::monotonic_us();
+    const std::uint64_t t_sync = monotonic_us();
     bool complete = true;
     std::uint64_t t_fb = t_sync;
     if (synced) {
@@ -478,11 +489,11 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "ivpf-fw: recover: nothing to recover from (state %s)\n", firmware::to_string(cc->state()));
     }
     if (g_stop.exchange(0) != 0) cc->operator_stop(t_sync);
-    const std::uint64_t t_step0 = firmware::monotonic_us();
-    firmware::CycleRecord rec = cc->cycle(t_sync, port->health());
-    const std::uint64_t t_step1 = firmware::monotonic_us();
+    const std::uint64_t t_step0 = monotonic_us();
+    firmware::CycleRecord rec = cc->cycle(t_sync, health());
+    const std::uint64_t t_step1 = monotonic_us();
     port->send_commands(t_step1);
-    const std::uint64_t t_cmd = firmware::monotonic_us();
+    const std::uint64_t t_cmd = monotonic_us();
 
     rec.wake_late_us = static_cast<std::int32_t>(static_cast<std::int64_t>(wake) - static_cast<std::int64_t>(due));
     rec.feedback_us = complete ? static_cast<std::int32_t>(t_fb > t_sync ? t_fb - t_sync : 0) : -1;
@@ -535,7 +546,7 @@ int main(int argc, char** argv) {
       exit_code = kExitFailure;
       break;
     }
-    if (port->any_failed() && st == firmware::State::kStartup) {
+    if (master->any_failed() && st == firmware::State::kStartup) {
       cc->operator_stop(t_sync);
     }
     if (g_quit.load() != 0) break;
@@ -556,7 +567,7 @@ int main(int argc, char** argv) {
   port->master().request(hal::DriveRequest::kQuickStop, -1);
   hal::JointCommand zero{};
   port->master().write(zero);
-  port->send_commands(firmware::monotonic_us());
+  port->send_commands(monotonic_us());
   telemetry_run = false;
   telemetry.join();
   planner_run = false;

@@ -351,3 +351,46 @@ TEST(Vcan, GivenCanFdRequestedThenItOpensOnlyWithMtu72) {
     CHECK(std::string{s.error()}.find("mtu") != std::string::npos);
   }
 }
+
+// ivpf-fw's way through the one binding: drain, SYNC, collect up to a deadline, commands.
+TEST(Vcan, GivenThePhaseApiThenCollectReturnsWhenEveryTpdoIsInOrAtTheDeadline) {
+  Rig rig;
+  rig.drain();
+  rig.master.start(rig.clock.now_us());
+  rig.master.request(hal::DriveRequest::kEnable);
+  int complete = 0, cycles = 0;
+  auto phase_cycle = [&](std::uint64_t collect_us) {
+    const std::uint64_t wake = rig.clock.now_us();
+    rig.bus->drain(wake);
+    bool all = true;
+    if (rig.bus->send_sync(wake)) all = rig.bus->collect(wake + collect_us);
+    rig.bus->send_commands(rig.clock.now_us());
+    rig.next.tv_nsec += 4000000;
+    if (rig.next.tv_nsec >= 1000000000L) {
+      rig.next.tv_nsec -= 1000000000L;
+      ++rig.next.tv_sec;
+    }
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &rig.next, nullptr);
+    return all;
+  };
+  while (!rig.master.all_in(DriveState::kOperationEnabled) && cycles < 200) {
+    phase_cycle(50000);
+    ++cycles;
+  }
+  CHECK_TRUE(rig.master.all_in(DriveState::kOperationEnabled));
+  for (int i = 0; i < 20; ++i) complete += phase_cycle(50000) ? 1 : 0;
+  CHECK_EQUAL(20, complete);  // every drive answered every SYNC before the deadline
+  const std::uint64_t t_fb = rig.bus->last_feedback_us();
+  CHECK(t_fb != 0);
+  // A silent drive: collect gives up at the deadline, not before, and says so.
+  rig.emu.inject(4, sim::DriveFault::kSilent);
+  phase_cycle(20000);  // the SYNC in flight when it fell silent
+  const std::uint64_t t0 = rig.clock.now_us();
+  rig.bus->drain(t0);
+  CHECK_TRUE(rig.bus->send_sync(t0));
+  CHECK_FALSE(rig.bus->collect(t0 + 20000));
+  CHECK(rig.clock.now_us() >= t0 + 20000);
+  CHECK(rig.bus->last_feedback_us() > t_fb);  // the other five kept answering
+  rig.bus->send_commands(rig.clock.now_us());
+  CHECK_EQUAL(0U, rig.sock.counters().kernel_drops);
+}

@@ -1,8 +1,13 @@
 #pragma once
-// can::SocketBus: the CAN-backed implementation of hal::JointBus and hal::ObstacleFeed. read()
-// drains the socket into the BusMaster; write() hands the targets over and runs one master cycle
-// (RPDOs, SYNC, heartbeat) through the socket. Every frame sent and received can be logged in
-// candump format.
+// can::SocketBus: the one SocketCAN binding of the CiA 402 master (ivpf-fw and the vcan suite,
+// and so the simulator's e2e, which runs ivpf-fw). Two ways to drive it:
+//  * the master's phases in the cycle's order, each with its time, as ivpf-fw does: drain,
+//    send_sync, collect (frames until every running drive has answered the SYNC, or a deadline),
+//    send_commands;
+//  * the hal::JointBus / hal::ObstacleFeed view: read() drains the socket into the BusMaster,
+//    write() hands the targets over and runs one master cycle (RPDOs, SYNC, heartbeat).
+// Error frames go to the master (bus-off, error passive, restart). Every frame sent and received
+// can be logged in candump format. Allocation-free; the protocol work is the master's only.
 #include "can/candump.hpp"
 #include "can/master.hpp"
 #include "can/socket.hpp"
@@ -26,6 +31,21 @@ class SocketBus final : public hal::JointBus, public hal::ObstacleFeed {
   int poll(int timeout_ms) noexcept;
   // One master cycle now (RPDOs, SYNC, master heartbeat).
   void cycle() noexcept { master_.cycle(clock_.now_us(), sink_); }
+
+  // The phases (BusMaster::send_sync / on_frame / send_commands over this socket):
+  // Receives every queued frame, at now_us, without waiting. Returns the number received.
+  int drain(std::uint64_t now_us) noexcept;
+  // Retries what the kernel refused last cycle, then SYNC when a drive runs. True when sent.
+  bool send_sync(std::uint64_t now_us) noexcept;
+  // Receives until no running drive owes its TPDO for the last SYNC, or until deadline_us (the
+  // clock's time base), waiting in ppoll. True when all answered.
+  bool collect(std::uint64_t deadline_us) noexcept;
+  // Each drive's bring-up step or RPDO1, the master heartbeat; then flushes the socket.
+  void send_commands(std::uint64_t now_us) noexcept;
+  // When the last TPDO1 of any node arrived (0: none yet).
+  [[nodiscard]] std::uint64_t last_feedback_us() const noexcept { return last_tpdo_us_; }
+  [[nodiscard]] BusMaster& master() noexcept { return master_; }
+  [[nodiscard]] const SocketCounters& socket_counters() const noexcept { return socket_.counters(); }
 
   bool read(hal::JointBusFeedback& out) noexcept override {
     poll(0);
@@ -53,7 +73,7 @@ class SocketBus final : public hal::JointBus, public hal::ObstacleFeed {
    private:
     SocketBus& bus_;
   };
-  void handle(const Frame& f, std::uint64_t kernel_us) noexcept;
+  void handle(const Frame& f, std::uint64_t kernel_us, std::uint64_t now_us) noexcept;
 
   Socket& socket_;
   BusMaster& master_;
@@ -61,6 +81,7 @@ class SocketBus final : public hal::JointBus, public hal::ObstacleFeed {
   CandumpLog* log_;
   Sink sink_;
   ErrorEvent last_error_{};
+  std::uint64_t last_tpdo_us_ = 0;
 };
 
 // Wall-clock microseconds (CLOCK_REALTIME), the time base of candump logs.
