@@ -216,6 +216,10 @@ bool parse_ivpf(const YAML::Node& node, const std::string& file, Config& c, std:
     if ((k == "orientation" || k == "angular_law") && v.IsScalar()) {
       if (parse_enum_param(c.params, k, v.as<std::string>())) continue;
     }
+    if (ivpf::choice_parameter_values(k.c_str()) != nullptr && v.IsScalar()) {
+      // A choice of ivpf's one table, by its spelling (or, below, by its index).
+      if (ivpf::set_choice_parameter(c.params, k.c_str(), v.as<std::string>().c_str())) continue;
+    }
     if (k == "tangential" || k == "vpf") {
       bool b = false;
       if (!get_bool(v, file, key, b, error)) return false;
@@ -248,6 +252,12 @@ bool set_ivpf_parameter(ivpf::Parameters& p, const std::string& name, double val
                                    : ivpf::OrientationMode::kFullOrientation;
   } else if (name == "angular_law" && (value == 0.0 || value == 1.0)) {
     p.angular_law = value == 0.0 ? ivpf::AngularLaw::kEulerXyz : ivpf::AngularLaw::kRotationVector;
+  } else if (const char* const* values = ivpf::choice_parameter_values(name.c_str())) {
+    // A choice of ivpf's one table by its index (0 = the first spelling).
+    int count = 0;
+    while (values[count] != nullptr) ++count;
+    if (!(value >= 0.0 && value < count && value == std::floor(value))) return false;
+    return ivpf::set_choice_parameter(p, name.c_str(), values[static_cast<int>(value)]);
   } else {
     return false;
   }
@@ -270,6 +280,9 @@ std::string ivpf_parameters_yaml(const ivpf::Parameters& p, const std::string& i
                                                                                  : "full";
   o << indent << "orientation: " << orient << "\n";
   o << indent << "angular_law: " << (p.angular_law == ivpf::AngularLaw::kEulerXyz ? "euler" : "rotvec") << "\n";
+  for (const char* const* name = ivpf::choice_parameter_names(); *name != nullptr; ++name) {
+    o << indent << *name << ": " << ivpf::get_choice_parameter(p, *name) << "\n";
+  }
   return o.str();
 }
 

@@ -127,6 +127,68 @@ bool get_parameter(const Parameters& p, const char* name, double& value) noexcep
 const char* const* parameter_names() noexcept { return kNameList.names; }
 
 namespace {
+
+// One choice parameter: its spellings, in the order of the enum's values.
+struct ChoiceParameter {
+  const char* name;
+  const char* const* values;  // nullptr-terminated, index = enum value
+  int (*get)(const Parameters&) noexcept;
+  void (*set)(Parameters&, int) noexcept;
+};
+
+constexpr const char* kOriginValues[] = {"arm_point", "obstacle_point", nullptr};
+
+constexpr ChoiceParameter kChoices[] = {
+    {"theta_rob_tar_origin", kOriginValues,
+     [](const Parameters& p) noexcept { return static_cast<int>(p.theta_rob_tar_origin); },
+     [](Parameters& p, int v) noexcept { p.theta_rob_tar_origin = static_cast<TargetAngleOrigin>(v); }},
+};
+
+constexpr const char* kChoiceNames[] = {"theta_rob_tar_origin", nullptr};
+static_assert(sizeof(kChoiceNames) / sizeof(kChoiceNames[0]) ==
+              sizeof(kChoices) / sizeof(kChoices[0]) + 1);
+
+const ChoiceParameter* find_choice(const char* name) noexcept {
+  if (name == nullptr) {
+    return nullptr;
+  }
+  for (const ChoiceParameter& c : kChoices) {
+    if (std::strcmp(name, c.name) == 0) {
+      return &c;
+    }
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+bool set_choice_parameter(Parameters& p, const char* name, const char* value) noexcept {
+  const ChoiceParameter* c = find_choice(name);
+  if (c == nullptr || value == nullptr) {
+    return false;
+  }
+  for (int i = 0; c->values[i] != nullptr; ++i) {
+    if (std::strcmp(value, c->values[i]) == 0) {
+      c->set(p, i);
+      return true;
+    }
+  }
+  return false;
+}
+
+const char* get_choice_parameter(const Parameters& p, const char* name) noexcept {
+  const ChoiceParameter* c = find_choice(name);
+  return c == nullptr ? nullptr : c->values[c->get(p)];
+}
+
+const char* const* choice_parameter_values(const char* name) noexcept {
+  const ChoiceParameter* c = find_choice(name);
+  return c == nullptr ? nullptr : c->values;
+}
+
+const char* const* choice_parameter_names() noexcept { return kChoiceNames; }
+
+namespace {
 bool finite_nonneg(double v) { return std::isfinite(v) && v >= 0.0; }
 bool finite_pos(double v) { return std::isfinite(v) && v > 0.0; }
 }  // namespace
@@ -138,6 +200,9 @@ const char* validate(const Parameters& p) noexcept {
   if (!finite_nonneg(p.zeta_a)) return "zeta_a must be finite and >= 0";
   if (!finite_nonneg(p.max_angular_speed)) return "max_angular_speed must be >= 0";
   if (!finite_nonneg(p.k)) return "k must be finite and >= 0";
+  if (p.theta_rob_tar_origin != TargetAngleOrigin::kArmPoint &&
+      p.theta_rob_tar_origin != TargetAngleOrigin::kObstaclePoint)
+    return "theta_rob_tar_origin must be arm_point or obstacle_point";
   if (!finite_nonneg(p.m)) return "m must be finite and >= 0";
   if (!finite_nonneg(p.n)) return "n must be finite and >= 0";
   if (!finite_nonneg(p.a)) return "a must be finite and >= 0";

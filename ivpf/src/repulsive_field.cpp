@@ -104,13 +104,15 @@ void repulsive_field(const Parameters& p, const RepulsiveGeometry& g, const Vec3
   }
   t.in_range = true;
 
-  // Angles (docs/ivpf.md, "angles"): theta_rob_tar between P_j->O_j (= n_hat) and O_j->T;
-  // theta_rob_Vobs between O_j->P_j (= -n_hat) and V_obs.
+  // Angles (docs/ivpf.md, "angles"): theta_rob_tar between P_j->O_j (= n_hat) and X->T, X = O_j
+  // (kArmPoint) or P_j (kObstaclePoint); theta_rob_Vobs between O_j->P_j (= -n_hat) and V_obs.
   // The gradients as vector operations (d theta = -d cos(theta) / sin(theta), d cos(theta) / dO =
-  // da^T b + db^T a); no 3 x 3 matrix is formed: d g_hat / dO = -(I - g g^T) / |T - O| applied to
-  // n_hat is -(n_hat - cos(theta) g_hat) / |T - O|.
+  // da^T b + db^T a); no 3 x 3 matrix is formed: d g_hat / dO = -(I - g g^T) / |T - X| dX/dO
+  // applied to n_hat is -dX/dO^T (n_hat - cos(theta) g_hat) / |T - X|, with dX/dO = I for the arm
+  // point and dP/dO = I - n n^T - rho_b dn/dO for the obstacle's point P = O - rho_b n_hat.
   // Every quotient as a product with one reciprocal (a division costs several multiplications).
-  const Vec3 to_target = target - g.o_j;
+  const bool from_obstacle = p.theta_rob_tar_origin == TargetAngleOrigin::kObstaclePoint;
+  const Vec3 to_target = target - (from_obstacle ? g.p_j : g.o_j);
   const double dist_target = to_target.norm();
   if (dist_target > 1e-12) {
     const double inv_dist = 1.0 / dist_target;
@@ -120,9 +122,13 @@ void repulsive_field(const Parameters& p, const RepulsiveGeometry& g, const Vec3
     t.theta_rob_tar = angle_of(g.n_hat, g_hat, s, c);
     if (s < kSinEpsilon) {
       t.grad_theta_rob_tar.setZero();
-    } else {
+    } else if (!from_obstacle) {
       t.grad_theta_rob_tar =
           ((g.n_hat - c * g_hat) * inv_dist - g.dn_do.transpose() * g_hat) * (1.0 / s);
+    } else {
+      const Vec3 w = (g.n_hat - c * g_hat) * inv_dist;
+      const Vec3 u = w - g.n_hat.dot(w) * g.n_hat - g.rho_b * (g.dn_do.transpose() * w);  // dP/dO^T w
+      t.grad_theta_rob_tar = (u - g.dn_do.transpose() * g_hat) * (1.0 / s);
     }
   }
   if (speed > p.v_static_epsilon) {

@@ -98,6 +98,7 @@ int run_cmd(const RunCliOptions& o) {
     const ivpf::Parameters old = s.params;
     s.params = base;
     s.params.orientation = old.orientation;  // the scenario's choices that are not gains
+    s.params.theta_rob_tar_origin = old.theta_rob_tar_origin;
     s.params.max_joint_speed = old.max_joint_speed;
     s.parameter_set = o.parameters;
   }

@@ -183,6 +183,17 @@ void apply_overrides(const Reader& rd, const YAML::Node& node, const std::string
         p.orientation = mode;
       }
       done = true;
+    } else if (const char* const* values = ivpf::choice_parameter_values(key.c_str())) {
+      // The choices of ivpf's one table (e.g. theta_rob_tar_origin).
+      const std::string v = rd.text(kv.second, f);
+      if (!ivpf::set_choice_parameter(p, key.c_str(), v.c_str())) {
+        std::string expected = "expected";
+        for (const char* const* e = values; *e != nullptr; ++e) {
+          expected += std::string(e == values ? " " : e[1] == nullptr ? " or " : ", ") + *e;
+        }
+        rd.fail(kv.second, f, expected);
+      }
+      done = true;
     } else if (key == "angular_law") {
       const std::string v = rd.text(kv.second, f);
       if (v == "euler_xyz") {

@@ -119,6 +119,13 @@ std::string overrides(const ivpf::Parameters& want, ivpf::Parameters& have, bool
     out += std::string("    angular_law: ") + angular_law_name(want.angular_law) + "\n";
     have.angular_law = want.angular_law;
   }
+  for (const char* const* n = ivpf::choice_parameter_names(); *n != nullptr; ++n) {
+    const char* w = ivpf::get_choice_parameter(want, *n);
+    if (std::strcmp(w, ivpf::get_choice_parameter(have, *n)) != 0) {
+      out += std::string("    ") + *n + ": " + w + "\n";
+      ivpf::set_choice_parameter(have, *n, w);
+    }
+  }
   return out;
 }
 
@@ -142,6 +149,12 @@ void apply_shared(const ivpf::Parameters& ivpf_wanted, const ivpf::Parameters& i
   }
   if (ivpf_wanted.angular_law != ivpf_base.angular_law) {
     vpf.angular_law = ivpf_wanted.angular_law;
+  }
+  for (const char* const* n = ivpf::choice_parameter_names(); *n != nullptr; ++n) {
+    const char* w = ivpf::get_choice_parameter(ivpf_wanted, *n);
+    if (std::strcmp(w, ivpf::get_choice_parameter(ivpf_base, *n)) != 0) {
+      ivpf::set_choice_parameter(vpf, *n, w);
+    }
   }
 }
 

@@ -114,6 +114,28 @@ TEST(FirmwareConfig, ParametersRoundTrip) {
   CHECK_FALSE(c.params.tangential);
 }
 
+TEST(FirmwareConfig, ThetaRobTarOriginByItsSpellingOrIndexAndRoundTrips) {
+  firmware::Config c;
+  std::string err;
+  CHECK_TRUE_TEXT(firmware::parse_config("ivpf: {theta_rob_tar_origin: obstacle_point}\n", "o.yaml", c, err),
+                  err.c_str());
+  CHECK(c.params.theta_rob_tar_origin == ivpf::TargetAngleOrigin::kObstaclePoint);
+  const std::string y = "ivpf:\n" + firmware::ivpf_parameters_yaml(c.params, "  ");
+  STRCMP_CONTAINS("  theta_rob_tar_origin: obstacle_point\n", y.c_str());
+  firmware::Config back;
+  CHECK_TRUE_TEXT(firmware::parse_config(y, "p.yaml", back, err), err.c_str());
+  CHECK(back.params.theta_rob_tar_origin == ivpf::TargetAngleOrigin::kObstaclePoint);
+  CHECK_FALSE(firmware::parse_config("ivpf: {theta_rob_tar_origin: obstacle}\n", "o.yaml", c, err));
+  STRCMP_CONTAINS("o.yaml:1", err.c_str());
+  ivpf::Parameters p;
+  CHECK(firmware::set_ivpf_parameter(p, "theta_rob_tar_origin", 1.0));
+  CHECK(p.theta_rob_tar_origin == ivpf::TargetAngleOrigin::kObstaclePoint);
+  CHECK(firmware::set_ivpf_parameter(p, "theta_rob_tar_origin", 0.0));
+  CHECK(p.theta_rob_tar_origin == ivpf::TargetAngleOrigin::kArmPoint);
+  CHECK_FALSE(firmware::set_ivpf_parameter(p, "theta_rob_tar_origin", 2.0));
+  CHECK_FALSE(firmware::set_ivpf_parameter(p, "theta_rob_tar_origin", 0.5));
+}
+
 TEST_GROUP(FirmwareTracker){};
 
 TEST(FirmwareTracker, ExtrapolatesWithVelocityThenHoldsStaleTracks) {

@@ -222,6 +222,64 @@ TEST(RepulsiveTerms, AnglesFollowTheBehaviourTheTextDescribes) {
   DOUBLES_EQUAL(0.0, ta.theta_rob_vobs, 1e-12);
 }
 
+namespace {
+
+// One pair at arm point o beside `obstacle`, whose closest point p_j and outward normal n_hat are
+// given (hand-placed, not from the distance engine).
+ivpf::RepulsiveGeometry pair_at(const geo::Shape& obstacle, const Vec3& o, const Vec3& p_j) {
+  ivpf::RepulsiveGeometry g;
+  g.o_j = o;
+  g.p_j = p_j;
+  g.rho_b = (o - p_j).norm();
+  g.n_hat = (o - p_j) / g.rho_b;
+  g.dn_do = ivpf::obstacle_direction_jacobian(obstacle, g.p_j, g.n_hat, g.rho_b);
+  return g;
+}
+
+// Given a pair where O_j, P_j and T are not collinear, when theta_rob_tar is read both ways,
+// then the arm-point reading is pi/2 + atan(offset / reach) and the obstacle-point reading pi/2
+// (P_j -> T is perpendicular to n_hat by construction), and U_rep carries e^(m a theta) of each.
+void check_readings(const geo::Shape& obstacle, const Vec3& o, const Vec3& p_j, const Vec3& target,
+                    double offset, double reach) {
+  ivpf::Parameters p;
+  p.m = 1.0;
+  p.a = 1.0;
+  p.theta_rob_tar_origin = ivpf::TargetAngleOrigin::kArmPoint;
+  const ivpf::RepulsiveTerms arm = ivpf::repulsive_field(p, pair_at(obstacle, o, p_j), target, Vec3::Zero());
+  p.theta_rob_tar_origin = ivpf::TargetAngleOrigin::kObstaclePoint;
+  const ivpf::RepulsiveTerms obs = ivpf::repulsive_field(p, pair_at(obstacle, o, p_j), target, Vec3::Zero());
+  const double half_pi = std::numbers::pi / 2.0;
+  DOUBLES_EQUAL(half_pi + std::atan(offset / reach), arm.theta_rob_tar, 1e-12);
+  DOUBLES_EQUAL(half_pi, obs.theta_rob_tar, 1e-12);
+  CHECK(arm.in_range && obs.in_range);
+  DOUBLES_EQUAL(std::exp(std::atan(offset / reach)), arm.potential / obs.potential, 1e-9);
+  // The angle gradients differ too (the target direction seen from different points).
+  CHECK((arm.grad_theta_rob_tar - obs.grad_theta_rob_tar).norm() > 0.1);
+}
+
+}  // namespace
+
+TEST(RepulsiveTerms, TheTwoReadingsOfThetaRobTarAroundASphere) {
+  // Sphere at the origin, R = 0.1; O = (0, 0.15, 0), P = (0, 0.1, 0), n_hat = +y;
+  // T = (0.3, 0.1, 0): O -> T = (0.3, -0.05, 0), P -> T = (0.3, 0, 0).
+  check_readings(geo::Sphere{Vec3::Zero(), 0.1}, Vec3(0, 0.15, 0), Vec3(0, 0.1, 0),
+                 Vec3(0.3, 0.1, 0), 0.05, 0.3);
+}
+
+TEST(RepulsiveTerms, TheTwoReadingsOfThetaRobTarBesideACapsule) {
+  // Capsule along z (core from z = -0.2 to 0.2, R = 0.05); O = (0.1, 0, 0.05) beside the core,
+  // P = (0.05, 0, 0.05), n_hat = +x; T = (0.05, 0, 0.35): O -> T = (-0.05, 0, 0.3).
+  check_readings(geo::Capsule{Vec3(0, 0, -0.2), Vec3(0, 0, 0.2), 0.05}, Vec3(0.1, 0, 0.05),
+                 Vec3(0.05, 0, 0.05), Vec3(0.05, 0, 0.35), 0.05, 0.3);
+}
+
+TEST(RepulsiveTerms, TheTwoReadingsOfThetaRobTarInFrontOfABoxFace) {
+  // Cube of half edge 0.1 at the origin; O = (0.2, 0.05, 0) in front of the +x face,
+  // P = (0.1, 0.05, 0); T = (0.1, 0.05, 0.4): O -> T = (-0.1, 0, 0.4), P -> T = (0, 0, 0.4).
+  check_readings(geo::Box{Vec3::Zero(), Mat3::Identity(), Vec3(0.1, 0.1, 0.1)}, Vec3(0.2, 0.05, 0),
+                 Vec3(0.1, 0.05, 0), Vec3(0.1, 0.05, 0.4), 0.1, 0.4);
+}
+
 TEST(RepulsiveTerms, ZeroOutsideRangeOfAction) {
   ivpf::Parameters p;
   ivpf::RepulsiveGeometry g;
@@ -356,6 +414,29 @@ TEST(ParameterTable, EveryNameSetsItsFieldAndUnknownNamesAreRefused) {
   DOUBLES_EQUAL(0.26, p.max_joint_speed, 0.0);
   CHECK_FALSE(ivpf::set_parameter(p, "zetta", 1.0));
   CHECK_FALSE(ivpf::set_parameter(p, nullptr, 1.0));
+}
+
+TEST(ParameterTable, ChoicesAreSetAndReadByTheirSpellings) {
+  ivpf::Parameters p;
+  STRCMP_EQUAL("arm_point", ivpf::get_choice_parameter(p, "theta_rob_tar_origin"));
+  CHECK(ivpf::set_choice_parameter(p, "theta_rob_tar_origin", "obstacle_point"));
+  CHECK(p.theta_rob_tar_origin == ivpf::TargetAngleOrigin::kObstaclePoint);
+  STRCMP_EQUAL("obstacle_point", ivpf::get_choice_parameter(p, "theta_rob_tar_origin"));
+  CHECK(ivpf::validate(p) == nullptr);
+  CHECK_FALSE(ivpf::set_choice_parameter(p, "theta_rob_tar_origin", "obstacle"));
+  CHECK(p.theta_rob_tar_origin == ivpf::TargetAngleOrigin::kObstaclePoint);  // unchanged
+  CHECK_FALSE(ivpf::set_choice_parameter(p, "theta_rob_tar", "arm_point"));
+  CHECK(ivpf::get_choice_parameter(p, "k") == nullptr);
+  CHECK(ivpf::choice_parameter_values("k") == nullptr);
+  STRCMP_EQUAL("obstacle_point", ivpf::choice_parameter_values("theta_rob_tar_origin")[1]);
+  int names = 0;
+  for (const char* const* n = ivpf::choice_parameter_names(); *n != nullptr; ++n) {
+    CHECK_TEXT(ivpf::get_choice_parameter(p, *n) != nullptr, *n);
+    double ignored = 0.0;
+    CHECK_FALSE_TEXT(ivpf::get_parameter(p, *n, ignored), *n);  // one table per kind, no overlap
+    ++names;
+  }
+  CHECK_EQUAL(1, names);
 }
 
 TEST(ParameterTable, Table1IsThePapersTable) {

@@ -64,9 +64,12 @@ ivpf::Parameters params() {
   return p;
 }
 
-// Runs `trials` random arm points around `shape` within its range of action and compares.
-void check_gradient(const geo::Shape& shape, const Vec3& v_obs, unsigned seed, int trials) {
-  const ivpf::Parameters p = params();
+// Runs `trials` random arm points around `shape` within its range of action and compares the
+// velocity with -grad U and theta_rob_tar's gradient with central differences of the angle.
+void check_gradient(const geo::Shape& shape, const Vec3& v_obs, unsigned seed, int trials,
+                    ivpf::TargetAngleOrigin origin = ivpf::TargetAngleOrigin::kArmPoint) {
+  ivpf::Parameters p = params();
+  p.theta_rob_tar_origin = origin;
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   int checked = 0;
@@ -93,7 +96,17 @@ void check_gradient(const geo::Shape& shape, const Vec3& v_obs, unsigned seed, i
       fd[k] = -(potential(p, shape, o + e, target, v_obs) - potential(p, shape, o - e, target, v_obs)) /
               (2.0 * h);
     }
-    const double err = (fd - t.velocity).norm() / std::max(1e-12, t.velocity.norm());
+    Vec3 fd_theta;
+    for (int k = 0; k < 3; ++k) {
+      Vec3 e = Vec3::Zero();
+      e[k] = h;
+      fd_theta[k] = (ivpf::repulsive_field(p, geometry_at(shape, o + e), target, v_obs).theta_rob_tar -
+                     ivpf::repulsive_field(p, geometry_at(shape, o - e), target, v_obs).theta_rob_tar) /
+                    (2.0 * h);
+    }
+    const double err = std::max(
+        (fd - t.velocity).norm() / std::max(1e-12, t.velocity.norm()),
+        (fd_theta - t.grad_theta_rob_tar).norm() / std::max(1e-12, t.grad_theta_rob_tar.norm()));
     if (err > 1e-4) {
       // A box feature boundary within h: not a failure of the derivation.
       const auto* box = std::get_if<geo::Box>(&shape);
@@ -149,6 +162,41 @@ TEST(RepulsiveGradient, MovingBoxMatchesFiniteDifferences) {
   const Mat3 r = Eigen::AngleAxisd(-0.7, Vec3(0, 1, 1).normalized()).toRotationMatrix();
   check_gradient(geo::Box{Vec3(0.36, 0.0, 0.4), r, Vec3(0.05, 0.1, 0.08)}, Vec3(0.1, 0.0, -0.05), 7,
                  300);
+}
+
+// theta_rob_tar read from the obstacle's point P_j (docs/ivpf.md, "The angles"): the target
+// direction P_j -> T turns as P_j slides over the obstacle, dP/dO = I - n n^T - rho_b dn/dO.
+constexpr auto kFromObstacle = ivpf::TargetAngleOrigin::kObstaclePoint;
+
+TEST(RepulsiveGradient, ObstaclePointReadingStaticSphereMatchesFiniteDifferences) {
+  check_gradient(geo::Sphere{Vec3(0.45, 0.1, 0.4), 0.08}, Vec3::Zero(), 11, 300, kFromObstacle);
+}
+
+TEST(RepulsiveGradient, ObstaclePointReadingMovingSphereMatchesFiniteDifferences) {
+  check_gradient(geo::Sphere{Vec3(0.45, 0.1, 0.4), 0.08}, Vec3(-0.05, 0.2, 0.05), 12, 300,
+                 kFromObstacle);
+}
+
+TEST(RepulsiveGradient, ObstaclePointReadingStaticCapsuleMatchesFiniteDifferences) {
+  check_gradient(geo::Capsule{Vec3(0.3, -0.1, 0.3), Vec3(0.5, 0.15, 0.5), 0.05}, Vec3::Zero(), 14,
+                 300, kFromObstacle);
+}
+
+TEST(RepulsiveGradient, ObstaclePointReadingMovingCapsuleMatchesFiniteDifferences) {
+  check_gradient(geo::Capsule{Vec3(0.3, -0.1, 0.3), Vec3(0.5, 0.15, 0.5), 0.05},
+                 Vec3(-0.1, 0.1, 0.0), 15, 300, kFromObstacle);
+}
+
+TEST(RepulsiveGradient, ObstaclePointReadingStaticBoxMatchesFiniteDifferences) {
+  const Mat3 r = Eigen::AngleAxisd(0.4, Vec3(1, 2, 3).normalized()).toRotationMatrix();
+  check_gradient(geo::Box{Vec3(0.36, 0.0, 0.4), r, Vec3(0.005, 0.18, 0.18)}, Vec3::Zero(), 16, 300,
+                 kFromObstacle);
+}
+
+TEST(RepulsiveGradient, ObstaclePointReadingMovingBoxMatchesFiniteDifferences) {
+  const Mat3 r = Eigen::AngleAxisd(-0.7, Vec3(0, 1, 1).normalized()).toRotationMatrix();
+  check_gradient(geo::Box{Vec3(0.36, 0.0, 0.4), r, Vec3(0.05, 0.1, 0.08)}, Vec3(0.1, 0.0, -0.05), 17,
+                 300, kFromObstacle);
 }
 
 TEST(RepulsiveGradient, VelocityPointsAwayFromObstacleWhenAnglesAreNeutral) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "sim/scenario_writer.hpp"
 #include "sim/simulation.hpp"
 
 // CppUTest last: its leak-detector macros redefine new.
@@ -86,12 +87,31 @@ TEST(ScenarioFile, ErrorsNameFileLineAndField) {
                   parse_error(replace(kMinimal, "167.5", "10")).c_str());
   STRCMP_CONTAINS("planner.overrides.zetta: unknown parameter",
                   parse_error(std::string(kMinimal) + "planner:\n  overrides:\n    zetta: 1\n").c_str());
+  STRCMP_CONTAINS("x.yaml:13: planner.overrides.theta_rob_tar_origin: expected arm_point or obstacle_point",
+                  parse_error(std::string(kMinimal) +
+                              "planner:\n  overrides:\n    theta_rob_tar_origin: arm\n").c_str());
   STRCMP_CONTAINS("rho_02 must be >= rho_01",
                   parse_error(std::string(kMinimal) + "planner:\n  overrides:\n    rho_02: 0.01\n").c_str());
   STRCMP_CONTAINS("metrics.obstacle_a: no obstacle named 'Z'",
                   parse_error(std::string(kMinimal) + "metrics:\n  obstacle_a: Z\n").c_str());
   STRCMP_CONTAINS("integer multiple",
                   parse_error(std::string(kMinimal) + "simulation:\n  plant_rate: 333\n").c_str());
+}
+
+TEST(ScenarioFile, ThetaRobTarOriginIsReadFromTheOverridesAndWrittenBack) {
+  sim::Scenario s;
+  std::string err;
+  const std::string text =
+      std::string(kMinimal) + "planner:\n  overrides:\n    theta_rob_tar_origin: obstacle_point\n";
+  CHECK_TEXT(sim::parse_scenario(text, "x.yaml", s, err), err.c_str());
+  CHECK(s.params.theta_rob_tar_origin == ivpf::TargetAngleOrigin::kObstaclePoint);
+  // The writer emits it as the same override line (re-reading the whole written file here would
+  // report yaml-cpp's first-use allocations as leaks; SweepRun.ExportedScenesReproduceTheirRuns
+  // re-reads written files).
+  STRCMP_CONTAINS("    theta_rob_tar_origin: obstacle_point\n", sim::scenario_yaml(s).c_str());
+  sim::Scenario back;
+  CHECK(sim::parse_scenario(kMinimal, "x.yaml", back, err));
+  CHECK(back.params.theta_rob_tar_origin == ivpf::TargetAngleOrigin::kArmPoint);  // the default
 }
 
 TEST(ScenarioFile, MissingFileIsAClearError) {

@@ -100,7 +100,9 @@ bool load_config(const std::string& path, Config& out, std::string& error);
 const char* validate(const Config& c) noexcept;
 
 // Every ivpf::Parameters field by its name (the scenario files' override names): numbers, flags
-// (0/1) and the enums (orientation: 0 none, 1 point, 2 full; angular_law: 0 euler, 1 rotvec).
+// (0/1) and the enums (orientation: 0 none, 1 point, 2 full; angular_law: 0 euler, 1 rotvec;
+// the choices of ivpf::choice_parameter_names() by index, e.g. theta_rob_tar_origin: 0 arm_point,
+// 1 obstacle_point).
 // Returns false for an unknown name.
 bool set_ivpf_parameter(ivpf::Parameters& p, const std::string& name, double value) noexcept;
 // Writes every field as "name: value" lines (YAML), so a Parameters set round-trips.

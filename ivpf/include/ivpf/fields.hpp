@@ -55,7 +55,7 @@ struct RepulsiveGeometry {
 struct RepulsiveTerms {
   double rho_b = 0.0;         // the distance used (>= rho_min)
   double rho_0 = 0.0;         // eq. (21)
-  double theta_rob_tar = 0.0; // angle between P_j->O_j and O_j->T (docs/ivpf.md, "angles")
+  double theta_rob_tar = 0.0; // angle between P_j->O_j and O_j->T or P_j->T (docs/ivpf.md)
   double theta_rob_vobs = 0.0;// angle between O_j->P_j and V_obs
   double sigma_s = 0.0;
   double sigma_d = 0.0;

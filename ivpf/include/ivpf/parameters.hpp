@@ -18,6 +18,15 @@ enum class AngularLaw {
   kRotationVector,  // axis * angle (log map), identical to first order, exact for large errors
 };
 
+// Which point the vector to the target starts from in theta_rob_tar (eq. 13; docs/ivpf.md,
+// "The angles"). Both measure the angle from n_hat (obstacle -> arm); they differ in the second
+// vector. The paper prints "the angle between O_jP_j and O_jT" with O_j on the arm; read with
+// the labels swapped (O_j the obstacle's point), both printed angle definitions agree with the text.
+enum class TargetAngleOrigin {
+  kArmPoint,       // n_hat and O_j -> T (O_j on the arm)
+  kObstaclePoint,  // n_hat and P_j -> T (P_j on the obstacle: the labels swapped)
+};
+
 // The defaults are the "tuned" set: found by a seeded random search over the paper's five
 // experiments in simulation (scenarios/paper_*.yaml), scored on arrival, collisions, clearance
 // and time; docs/ivpf.md ("Parameter sets") gives the search and what each set does.
@@ -36,6 +45,7 @@ struct Parameters {
 
   // --- Repulsion, eqs. (12)-(21) ------------------------------------------------------------
   double k = 5.75e-9;    // k: repulsive gain
+  TargetAngleOrigin theta_rob_tar_origin = TargetAngleOrigin::kArmPoint;  // eq. (13)
   double m = 2.0;     // m: order of the exponential factor
   double n = 10.0;    // n: exponent of eq. (13)
   double a = 0.19;     // a: weight of theta_rob_tar, eq. (13)
@@ -109,6 +119,18 @@ bool set_parameter(Parameters& p, const char* name, double value) noexcept;
 bool get_parameter(const Parameters& p, const char* name, double& value) noexcept;
 // The names set_parameter() accepts, nullptr-terminated.
 const char* const* parameter_names() noexcept;
+
+// The choice (enum) parameters that go through the one table, by name and spelling:
+// "theta_rob_tar_origin": "arm_point" | "obstacle_point". (orientation and angular_law are still
+// read by each reader: their spellings differ between scenario files and the firmware config.)
+// Sets the choice `name` to the spelling `value`; false for an unknown name or spelling.
+bool set_choice_parameter(Parameters& p, const char* name, const char* value) noexcept;
+// The spelling of the choice `name` in p; nullptr for an unknown name.
+const char* get_choice_parameter(const Parameters& p, const char* name) noexcept;
+// The spellings the choice `name` accepts, nullptr-terminated; nullptr for an unknown name.
+const char* const* choice_parameter_values(const char* name) noexcept;
+// The names set_choice_parameter() accepts, nullptr-terminated.
+const char* const* choice_parameter_names() noexcept;
 
 // Returns nullptr when every value is finite and in range, else a message naming the field.
 const char* validate(const Parameters& p) noexcept;
