@@ -202,9 +202,10 @@ bool parse_ivpf(const YAML::Node& node, const std::string& file, Config& c, std:
     if (!get_string(node["parameter_set"], file, "ivpf.parameter_set", set, error)) return false;
     if (set == "tuned") c.params = ivpf::tuned();
     else if (set == "table1") c.params = ivpf::table1();
+    else if (set == "paper") c.params = ivpf::paper();
     else if (set == "vpf") c.params = ivpf::vpf_baseline();
     else {
-      error = where(file, node["parameter_set"], "ivpf.parameter_set") + ": expected tuned, table1 or vpf";
+      error = where(file, node["parameter_set"], "ivpf.parameter_set") + ": expected tuned, table1, paper or vpf";
       return false;
     }
   }

@@ -23,6 +23,32 @@ Parameters tuned() noexcept {
   return p;
 }
 
+Parameters paper() noexcept {
+  Parameters p = table1();  // zeta 0.1, m 5, n 10, b 5, r 200 kept (docs/ivpf.md, "The paper set")
+  // Eq. (10): cruise speed zeta * s = 0.17 m/s, the tuned set's (with s = rho_g0 = 0.049, zeta 0.1
+  // gives 4.9 mm/s). The linear region shrinks to half the 1 cm arrival tolerance, where zeta = 0.1
+  // moves the tool point at 0.5 mm/s at its edge: the last centimetre is covered at cruise speed.
+  p.s = 1.7;
+  p.rho_g0 = 0.005;
+  // m a = 0.38 (the tuned set's) instead of 10: the far/near ratio e^(m a pi) of a static
+  // obstacle's repulsion is 3.3 instead of 4.4e13. a, not m, is changed: m also weights sigma_d,
+  // where Table 1's m b = 25 is already the tuned set's 24.
+  p.a = 0.076;
+  // k [m^4/s]: the tuned set's value; Table 1's 0.01 read in m, cm or mm is 0.01, 1e-10 or 1e-14.
+  p.k = 5.75e-9;
+  return p;
+}
+
+bool parameter_set(const char* name, Parameters& out) noexcept {
+  if (name == nullptr) return false;
+  if (std::strcmp(name, "tuned") == 0) out = tuned();
+  else if (std::strcmp(name, "table1") == 0) out = table1();
+  else if (std::strcmp(name, "paper") == 0) out = paper();
+  else if (std::strcmp(name, "vpf") == 0) out = vpf_baseline();
+  else return false;
+  return true;
+}
+
 Parameters vpf_baseline() noexcept {
   Parameters p = tuned();
   // Eqs. (1)-(8) have no direction factor to strengthen the repulsion, so the VPF gets its own

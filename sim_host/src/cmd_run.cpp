@@ -18,7 +18,7 @@ struct RunCliOptions {
   std::string scenario;
   std::string planner = "ivpf";
   std::string out;
-  std::string parameters;            // tuned | table1: replaces the scenario's parameter set
+  std::string parameters;            // tuned | table1 | paper: replaces the scenario's parameter set
   std::vector<std::string> sets;     // name=value overrides, applied last
   bool json = false;
   bool no_replay = false;            // skip SCENARIO_PLANNER.html
@@ -94,13 +94,7 @@ int run_cmd(const RunCliOptions& o) {
     std::fprintf(stderr, "ivpf-sim run: warning: %s\n", w.c_str());
   }
   if (!o.parameters.empty()) {
-    const ivpf::Parameters base = o.parameters == "table1" ? ivpf::table1() : ivpf::tuned();
-    const ivpf::Parameters old = s.params;
-    s.params = base;
-    s.params.orientation = old.orientation;  // the scenario's choices that are not gains
-    s.params.theta_rob_tar_origin = old.theta_rob_tar_origin;
-    s.params.max_joint_speed = old.max_joint_speed;
-    s.parameter_set = o.parameters;
+    use_parameter_set(s, o.parameters);
   }
   std::vector<std::pair<std::string, double>> sets;
   if (!parse_set_options("run", o.sets, sets)) return kExitUsage;
@@ -195,8 +189,9 @@ void add_run_command(CLI::App& app, int& exit_code) {
       ->check(CLI::IsMember({"ivpf", "vpf", "rrt"}));
   cmd->add_option("--out", opts->out, "Directory for the time series CSV (SCENARIO_PLANNER.csv) and the replay (SCENARIO_PLANNER.html)");
   cmd->add_option("--parameters", opts->parameters,
-                  "Controller parameter set replacing the scenario's: tuned or table1 (the paper's Table 1)")
-      ->check(CLI::IsMember({"tuned", "table1"}));
+                  "Controller parameter set replacing the scenario's: tuned, table1 (the paper's Table 1 "
+                  "taken literally) or paper (Table 1 with s, rho_g0, a and k changed; docs/ivpf.md)")
+      ->check(CLI::IsMember({"tuned", "table1", "paper"}));
   cmd->add_option("--set", opts->sets,
                   "Override one controller parameter, NAME=VALUE (repeatable; names as in the scenario "
                   "files' planner.overrides, e.g. --set k=1e-8 --set rho_01=0.12)");

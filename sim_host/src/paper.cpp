@@ -97,36 +97,73 @@ const PaperTable* find_paper_table(const std::string& scenario) {
   return nullptr;
 }
 
-std::string format_paper_table(const std::string& scenario, const std::vector<RunResult>& runs) {
+namespace {
+
+std::string table(const std::string& scenario, const std::vector<RunResult>& runs,
+                  const RunResult* second, const std::string& label) {
   const PaperTable* t = find_paper_table(scenario);
   std::string out;
   out += scenario + (t != nullptr ? std::string(": ") + t->title : std::string(" (not in the paper)")) + "\n";
   const Ours r = ours(find_run(runs, Planner::kRrt));
   const Ours v = ours(find_run(runs, Planner::kVpf));
   const Ours i = ours(find_run(runs, Planner::kIvpf));
+  const Ours x = ours(second);
   const PaperColumn none{"-", "-", "-", "-"};
   const PaperColumn& pr = t != nullptr ? t->rrt : none;
   const PaperColumn& pv = t != nullptr ? t->vpf : none;
   const PaperColumn& pi = t != nullptr ? t->ivpf : none;
+  // The fourth column (IVPF with the second set), when there is one.
+  auto more = [&](const std::string& value) {
+    if (second != nullptr) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, " | %-12s", value.c_str());
+      out.insert(out.size() - 1, buf);
+    }
+  };
   row(out, "", "Informed", "RRT*", "VPF", "", "IVPF", "");
+  more("IVPF");
   row(out, "", "paper", "ours", "paper", "ours", "paper", "ours");
-  out += "  -----------------------+-----------------------+-----------------------+----------------------\n";
+  more(label);
+  out += "  -----------------------+-----------------------+-----------------------+----------------------";
+  out += second != nullptr ? "+-------------\n" : "\n";
   row(out, "arrived goal", pr.arrived, r.arrived, pv.arrived, v.arrived, pi.arrived, i.arrived);
+  more(x.arrived);
   row(out, "collision", pr.collision, r.collision, pv.collision, v.collision, pi.collision,
       i.collision);
+  more(x.collision);
   row(out, "time (s)", pr.time_s, r.time_s, pv.time_s, v.time_s, pi.time_s, i.time_s);
+  more(x.time_s);
   row(out, "minimum d1 (cm)", pr.min_d1_cm, r.min_d1_cm, pv.min_d1_cm, v.min_d1_cm, pi.min_d1_cm,
       i.min_d1_cm);
+  more(x.min_d1_cm);
   row(out, "RRT* planning (s)", "", r.planning_s, "", "", "", "");
+  more("");
   row(out, "minimum d2 (cm)", "", r.min_d2_cm, "", v.min_d2_cm, "", i.min_d2_cm);
+  more(x.min_d2_cm);
   row(out, "final d0 (cm)", "", r.final_d0_cm, "", v.final_d0_cm, "", i.final_d0_cm);
+  more(x.final_d0_cm);
   row(out, "path length (m)", "", r.path_m, "", v.path_m, "", i.path_m);
+  more(x.path_m);
   for (const RunResult& run : runs) {
     if (!run.metrics.note.empty()) {
       out += std::string("  note (") + to_string(run.planner) + "): " + run.metrics.note + "\n";
     }
   }
+  if (second != nullptr && !second->metrics.note.empty()) {
+    out += "  note (ivpf, " + label + "): " + second->metrics.note + "\n";
+  }
   return out;
+}
+
+}  // namespace
+
+std::string format_paper_table(const std::string& scenario, const std::vector<RunResult>& runs) {
+  return table(scenario, runs, nullptr, "");
+}
+
+std::string format_paper_table(const std::string& scenario, const std::vector<RunResult>& runs,
+                               const RunResult& second_ivpf, const std::string& label) {
+  return table(scenario, runs, &second_ivpf, label);
 }
 
 }  // namespace sim

@@ -412,8 +412,10 @@ void parse_root(const Reader& rd, const YAML::Node& root, Scenario& s) {
         s.params = ivpf::tuned();
       } else if (s.parameter_set == "table1") {
         s.params = ivpf::table1();
+      } else if (s.parameter_set == "paper") {
+        s.params = ivpf::paper();
       } else {
-        rd.fail(pl["parameters"], "planner.parameters", "expected tuned or table1");
+        rd.fail(pl["parameters"], "planner.parameters", "expected tuned, table1 or paper");
       }
     }
     s.vpf_params = ivpf::vpf_baseline();
@@ -524,6 +526,19 @@ bool set_parameter(ivpf::Parameters& p, const std::string& name, double value) n
     return true;
   }
   return name != "max_joint_speed" && ivpf::set_parameter(p, name.c_str(), value);
+}
+
+bool use_parameter_set(Scenario& s, const std::string& name) {
+  ivpf::Parameters p;
+  if (name == "vpf" || !ivpf::parameter_set(name.c_str(), p)) {
+    return false;
+  }
+  p.orientation = s.params.orientation;
+  p.theta_rob_tar_origin = s.params.theta_rob_tar_origin;
+  p.max_joint_speed = s.params.max_joint_speed;
+  s.params = p;
+  s.parameter_set = name;
+  return true;
 }
 
 bool set_scenario_parameter(Scenario& s, const std::string& name, double value) noexcept {

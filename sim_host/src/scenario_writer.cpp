@@ -239,7 +239,8 @@ std::string scenario_yaml(const Scenario& s) {
   // The reader starts from the named set (and the VPF baseline with, for table1, its zeta and
   // k), applies planner.overrides to both and planner.vpf_overrides to the VPF set.
   const bool table1 = s.parameter_set == "table1";
-  const ivpf::Parameters base = table1 ? ivpf::table1() : ivpf::tuned();
+  const bool paper = s.parameter_set == "paper";
+  const ivpf::Parameters base = table1 ? ivpf::table1() : paper ? ivpf::paper() : ivpf::tuned();
   ivpf::Parameters have = base;
   const std::string ivpf_lines = overrides(s.params, have, false);
   ivpf::Parameters vpf_have = ivpf::vpf_baseline();
@@ -250,7 +251,7 @@ std::string scenario_yaml(const Scenario& s) {
   apply_shared(s.params, base, vpf_have);
   const std::string vpf_lines = overrides(s.vpf_params, vpf_have, true);
   y += "planner:\n";
-  y += std::string("  parameters: ") + (table1 ? "table1" : "tuned") + "\n";
+  y += std::string("  parameters: ") + (table1 ? "table1" : paper ? "paper" : "tuned") + "\n";
   if (!ivpf_lines.empty()) y += "  overrides:\n" + ivpf_lines;
   if (!vpf_lines.empty()) y += "  vpf_overrides:\n" + vpf_lines;
   y += "  rrt_time: " + num(s.rrt_time) + "\n";

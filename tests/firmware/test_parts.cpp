@@ -114,6 +114,17 @@ TEST(FirmwareConfig, ParametersRoundTrip) {
   CHECK_FALSE(c.params.tangential);
 }
 
+TEST(FirmwareConfig, ThePaperParameterSet) {
+  firmware::Config c;
+  std::string err;
+  CHECK_TRUE_TEXT(firmware::parse_config("ivpf: {parameter_set: paper}\n", "p.yaml", c, err), err.c_str());
+  DOUBLES_EQUAL(ivpf::paper().a, c.params.a, 0);
+  DOUBLES_EQUAL(1.7, c.params.s, 0);
+  DOUBLES_EQUAL(0.1, c.params.zeta, 0);
+  CHECK_FALSE(firmware::parse_config("ivpf: {parameter_set: papers}\n", "p.yaml", c, err));
+  STRCMP_CONTAINS("expected tuned, table1, paper or vpf", err.c_str());
+}
+
 TEST(FirmwareConfig, ThetaRobTarOriginByItsSpellingOrIndexAndRoundTrips) {
   firmware::Config c;
   std::string err;

@@ -1,6 +1,7 @@
 // Each field term alone against hand-computed values.
 #include <cmath>
 #include <numbers>
+#include <string>
 
 #include "ivpf/fields.hpp"
 #include "kinematics/orientation.hpp"
@@ -437,6 +438,41 @@ TEST(ParameterTable, ChoicesAreSetAndReadByTheirSpellings) {
     ++names;
   }
   CHECK_EQUAL(1, names);
+}
+
+TEST(ParameterTable, ThePaperSetIsTable1ExceptSRhoG0AAndK) {
+  const ivpf::Parameters t = ivpf::table1();
+  const ivpf::Parameters p = ivpf::paper();
+  CHECK(ivpf::validate(p) == nullptr);
+  // Changed, each for its reason in docs/ivpf.md ("The paper set").
+  DOUBLES_EQUAL(1.7, p.s, 0.0);
+  DOUBLES_EQUAL(0.005, p.rho_g0, 0.0);
+  DOUBLES_EQUAL(0.076, p.a, 0.0);
+  DOUBLES_EQUAL(5.75e-9, p.k, 0.0);
+  DOUBLES_EQUAL(0.17, p.zeta * p.s, 1e-12);            // cruise speed, eq. (10)
+  DOUBLES_EQUAL(0.38, p.m * p.a, 1e-12);               // the tuned set's m a
+  DOUBLES_EQUAL(ivpf::tuned().m * ivpf::tuned().a, p.m * p.a, 1e-12);
+  // Every other field is Table 1's (which is the defaults' outside Table 1).
+  for (const char* const* n = ivpf::parameter_names(); *n != nullptr; ++n) {
+    const std::string name = *n;
+    if (name == "s" || name == "rho_g0" || name == "a" || name == "k") continue;
+    double vp = 0.0;
+    double vt = 0.0;
+    ivpf::get_parameter(p, *n, vp);
+    ivpf::get_parameter(t, *n, vt);
+    DOUBLES_EQUAL_TEXT(vt, vp, 0.0, *n);
+  }
+  ivpf::Parameters named;
+  CHECK(ivpf::parameter_set("paper", named));
+  DOUBLES_EQUAL(p.a, named.a, 0.0);
+  CHECK(ivpf::parameter_set("table1", named));
+  DOUBLES_EQUAL(2.0, named.a, 0.0);
+  CHECK(ivpf::parameter_set("vpf", named));
+  CHECK(named.vpf);
+  CHECK(ivpf::parameter_set("tuned", named));
+  CHECK_FALSE(named.vpf);
+  CHECK_FALSE(ivpf::parameter_set("papers", named));
+  CHECK_FALSE(ivpf::parameter_set(nullptr, named));
 }
 
 TEST(ParameterTable, Table1IsThePapersTable) {

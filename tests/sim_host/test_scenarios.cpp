@@ -153,13 +153,17 @@ struct PaperRef {
   double min_d1_m;
 };
 
-void check_arrivals(const PaperRef* refs, int n, sim::Layers layers) {
+void check_arrivals(const PaperRef* refs, int n, sim::Layers layers, const char* set = nullptr) {
   for (int i = 0; i < n; ++i) {
     const PaperRef& r = refs[i];
     sim::RunOptions o;
     o.record = false;
     o.layers = layers;
-    const sim::Metrics m = sim::run(load(r.name), sim::Planner::kIvpf, o).metrics;
+    sim::Scenario s = load(r.name);
+    if (set != nullptr) {
+      CHECK_TEXT(sim::use_parameter_set(s, set), set);
+    }
+    const sim::Metrics m = sim::run(s, sim::Planner::kIvpf, o).metrics;
     CHECK_TEXT(m.arrived, r.name);
     CHECK_FALSE_TEXT(m.collision, r.name);
     LONGS_EQUAL_TEXT(0, static_cast<long>(m.contacts.size()), r.name);
@@ -186,6 +190,42 @@ TEST(PaperExperiments, TheFieldAloneArrivesWithoutCollisionEverywhere) {
                            {"paper_dynamic_2", 5.66, 0.0726},
                            {"paper_hardware", 32.33, 0.0036}};
   check_arrivals(refs, 5, sim::Layers::kField);
+}
+
+// The paper set (Table 1 with s, rho_g0, a and k changed; docs/ivpf.md, "The paper set") arrives
+// without collision in the five experiments, through every layer and with the field alone, where
+// Table 1 taken literally stalls in all five.
+TEST(PaperExperiments, ThePaperSetArrivesWithoutCollisionEverywhere) {
+  const PaperRef refs[] = {{"paper_static_1", 4.88, 0.0083},
+                           {"paper_static_2", 8.41, 0.0322},
+                           {"paper_dynamic_1", 4.58, 0.0702},
+                           {"paper_dynamic_2", 7.26, 0.0736},
+                           {"paper_hardware", 9.39, 0.0085}};
+  check_arrivals(refs, 5, sim::Layers::kFull, "paper");
+}
+
+TEST(PaperExperiments, ThePaperSetArrivesWithTheFieldAlone) {
+  const PaperRef refs[] = {{"paper_static_1", 3.82, 0.0075},
+                           {"paper_static_2", 6.28, 0.0270},
+                           {"paper_dynamic_1", 3.92, 0.0681},
+                           {"paper_dynamic_2", 7.21, 0.0741},
+                           {"paper_hardware", 31.60, 0.0036}};
+  check_arrivals(refs, 5, sim::Layers::kField, "paper");
+}
+
+TEST(PaperExperiments, Table1TakenLiterallyStallsEverywhere) {
+  for (const char* name : {"paper_static_1", "paper_static_2", "paper_dynamic_1", "paper_dynamic_2",
+                           "paper_hardware"}) {
+    sim::Scenario s = load(name);
+    CHECK(sim::use_parameter_set(s, "table1"));
+    sim::RunOptions o;
+    o.record = false;
+    o.layers = sim::Layers::kField;
+    const sim::Metrics m = sim::run(s, sim::Planner::kIvpf, o).metrics;
+    CHECK_FALSE_TEXT(m.arrived, name);
+    CHECK_FALSE_TEXT(m.collision, name);
+    CHECK_TEXT(m.final_d0_m > 0.2, name);  // 27-59 cm short (docs/ivpf.md)
+  }
 }
 
 TEST(PaperExperiments, VpfStallsInFrontOfStaticObstacles) {

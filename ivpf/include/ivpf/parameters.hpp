@@ -108,6 +108,11 @@ struct Parameters {
 Parameters table1() noexcept;
 // The set this project runs the paper's experiments with (docs/ivpf.md says why).
 Parameters tuned() noexcept;
+// Table 1 with only what must change for the J2N6S200 in metres (docs/ivpf.md, "The paper set"):
+// s and rho_g0 (the cruise speed; neither is in Table 1), a (the scale of m * a) and k.
+Parameters paper() noexcept;
+// The named sets by name: "tuned", "table1", "paper", "vpf"; false for another name.
+bool parameter_set(const char* name, Parameters& out) noexcept;
 // Plain VPF with the same gains as tuned() (eqs. 1-8).
 Parameters vpf_baseline() noexcept;
 

@@ -33,5 +33,9 @@ const PaperTable* find_paper_table(const std::string& scenario);
 // arrived / collision / time / minimum d1, then ours only: RRT* planning time, minimum d2,
 // final d0, path length.
 std::string format_paper_table(const std::string& scenario, const std::vector<RunResult>& runs);
+// The same with a fourth column: IVPF with a second parameter set (`label`, e.g. "paper set"),
+// ours only (the paper's IVPF numbers are in the IVPF column).
+std::string format_paper_table(const std::string& scenario, const std::vector<RunResult>& runs,
+                               const RunResult& second_ivpf, const std::string& label);
 
 }  // namespace sim

@@ -97,6 +97,11 @@ Vec3 obstacle_velocity_at(const ScenarioObstacle& o, double t) noexcept;
 // planner.overrides, e.g. "k", "rho_01", "max_joint_speed_deg"). False for an unknown name.
 bool set_parameter(ivpf::Parameters& p, const std::string& name, double value) noexcept;
 
+// Replaces the IVPF parameters by the named set ("tuned", "table1", "paper"), keeping the scenario's
+// choices that are not gains (orientation mode, theta_rob_tar_origin, the joint speed cap); false
+// (nothing changed) for another name. The VPF baseline is left as it is.
+bool use_parameter_set(Scenario& s, const std::string& name);
+
 // Sets a parameter of the scenario's controller by the name --set and the files use: "safety.X"
 // for the safety layer, anything else as set_parameter() (IVPF and, where it applies, VPF).
 bool set_scenario_parameter(Scenario& s, const std::string& name, double value) noexcept;
