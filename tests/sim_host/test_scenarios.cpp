@@ -2,6 +2,7 @@
 // the line and the field; runs are deterministic; the qualitative outcomes of tables 2-5 hold and
 // the metrics stay within stated tolerances of the committed reference values.
 #include <cmath>
+#include <numbers>
 #include <string>
 
 #include "sim/scenario_writer.hpp"
@@ -112,6 +113,25 @@ TEST(ScenarioFile, ThetaRobTarOriginIsReadFromTheOverridesAndWrittenBack) {
   sim::Scenario back;
   CHECK(sim::parse_scenario(kMinimal, "x.yaml", back, err));
   CHECK(back.params.theta_rob_tar_origin == ivpf::TargetAngleOrigin::kArmPoint);  // the default
+}
+
+TEST(ScenarioFile, ANamedSetReplacesTheGainsAndKeepsTheScenariosChoices) {
+  sim::Scenario s = load("paper_hardware");  // max_joint_speed_deg: 15
+  s.params.orientation = ivpf::OrientationMode::kFullOrientation;
+  s.params.theta_rob_tar_origin = ivpf::TargetAngleOrigin::kObstaclePoint;
+  s.params.rho_01 = 0.2;  // a gain: replaced
+  const double vpf_k = s.vpf_params.k;
+  CHECK(sim::use_parameter_set(s, "paper"));
+  STRCMP_EQUAL("paper", s.parameter_set.c_str());
+  DOUBLES_EQUAL(ivpf::paper().a, s.params.a, 0.0);
+  DOUBLES_EQUAL(ivpf::paper().rho_01, s.params.rho_01, 0.0);
+  DOUBLES_EQUAL(15.0 * std::numbers::pi / 180.0, s.params.max_joint_speed, 1e-12);
+  CHECK(s.params.orientation == ivpf::OrientationMode::kFullOrientation);
+  CHECK(s.params.theta_rob_tar_origin == ivpf::TargetAngleOrigin::kObstaclePoint);
+  DOUBLES_EQUAL(vpf_k, s.vpf_params.k, 0.0);  // the VPF baseline is not touched
+  CHECK_FALSE(sim::use_parameter_set(s, "vpf"));
+  CHECK_FALSE(sim::use_parameter_set(s, "tuned2"));
+  STRCMP_EQUAL("paper", s.parameter_set.c_str());
 }
 
 TEST(ScenarioFile, MissingFileIsAClearError) {
