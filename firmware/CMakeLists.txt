@@ -23,6 +23,7 @@ add_library(ivpf::firmware ALIAS firmware_core)
 target_include_directories(firmware_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(firmware_core PUBLIC ivpf::ivpf ivpf::hal PRIVATE yaml-cpp)
 ivpf_strict(firmware_core)
+ivpf_cycle_path(firmware_core)
 
 # What ivpf-fw needs as a systemd service: sd_notify's protocol and the watchdog schedule, the
 # journal's priority prefixes, the CAN interface check (firmware/service.hpp, docs/deploy.md).

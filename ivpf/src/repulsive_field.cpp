@@ -94,7 +94,6 @@ RepulsiveTerms repulsive_field(const Parameters& p, const RepulsiveGeometry& g, 
 
 void repulsive_field(const Parameters& p, const RepulsiveGeometry& g, const Vec3& target,
                      const ObstacleMotion& motion, RepulsiveTerms& t) noexcept {
-  t = RepulsiveTerms{};
   const Vec3& v_obs = motion.velocity;
   const double speed = motion.speed;
   t.rho_0 = motion.rho_0;

@@ -88,7 +88,8 @@ RepulsiveTerms repulsive_field(const Parameters& p, const RepulsiveGeometry& g, 
 // same numbers.
 RepulsiveTerms repulsive_field(const Parameters& p, const RepulsiveGeometry& g, const Vec3& target,
                                const ObstacleMotion& motion) noexcept;
-// The same, written into `out` (the step's form: no 200-byte temporary copied on every pair).
+// The same, written into `out`, which must come in default-constructed (RepulsiveTerms{}): the
+// step's form, with no 200-byte temporary zeroed and copied on every pair.
 void repulsive_field(const Parameters& p, const RepulsiveGeometry& g, const Vec3& target,
                      const ObstacleMotion& motion, RepulsiveTerms& out) noexcept;
 
