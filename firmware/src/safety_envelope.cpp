@@ -38,9 +38,24 @@ EnvelopeResult SeparationMonitor::evaluate(const EnvelopeConfig& e, const ivpf::
     if (!(n.norm() > 1e-9)) continue;
     n.normalize();
     if (dg.rho_b < 0.0) n = -n;  // overlapping: the witness points swap sides
-    kinematics::point_jacobian(data.kin, dg.link, dg.o_j, jac_);
-    const ivpf::Vec3 v_point = jac_.topRows<3>() * qdot;
-    const double v_r = n.dot(v_point);
+    // The point's velocity J_v(o_j) qdot, column by column (z_c x (o_j - o_c)) qdot_c, over the
+    // joints before the link: no 6 x 6 Jacobian is formed.
+    // Scalars throughout (Eigen's cross products here went through memory and back).
+    double vx = 0.0;
+    double vy = 0.0;
+    double vz = 0.0;
+    for (int c = 0; c < dg.link; ++c) {
+      const auto cc = static_cast<std::size_t>(c);
+      const ivpf::Vec3& z = data.kin.axis_world[cc];
+      const double r0 = dg.o_j.x() - data.kin.axis_origin[cc].x();
+      const double r1 = dg.o_j.y() - data.kin.axis_origin[cc].y();
+      const double r2 = dg.o_j.z() - data.kin.axis_origin[cc].z();
+      const double w = qdot[c];
+      vx += (z.y() * r2 - z.z() * r1) * w;
+      vy += (z.z() * r0 - z.x() * r2) * w;
+      vz += (z.x() * r1 - z.y() * r0) * w;
+    }
+    const double v_r = n.x() * vx + n.y() * vy + n.z() * vz;
     // The obstacle this diagnostic belongs to: same index in the step's input.
     const ivpf::Vec3& v_obs = in.obstacles[static_cast<std::size_t>(i)].velocity;
     const double v_h = -n.dot(v_obs) > 0.0 ? -n.dot(v_obs) : 0.0;

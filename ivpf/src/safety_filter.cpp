@@ -149,9 +149,13 @@ SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model
       const double reach = d_in + bb.radius + ob_bound.radius;
       if ((bb.center - ob_bound.center).squaredNorm() >= reach * reach) continue;
       // The field's step computed most of these pairs this cycle (Data::pairs): reused, not redone.
+      // (read in place when known: no copy of the result)
       const geometry::DistanceResult* known = data.pairs.find(b, j, ob.shape);
-      const geometry::DistanceResult d =
-          known != nullptr ? *known : geometry::distance(data.bodies[static_cast<std::size_t>(b)], ob.shape);
+      geometry::DistanceResult fresh;
+      if (known == nullptr) {
+        fresh = geometry::distance(data.bodies[static_cast<std::size_t>(b)], ob.shape);
+      }
+      const geometry::DistanceResult& d = known != nullptr ? *known : fresh;
       if (d.status == geometry::DistanceStatus::kInvalidInput || d.status == geometry::DistanceStatus::kDegenerateInput ||
           !std::isfinite(d.distance) || !d.normal.allFinite()) {
         continue;  // the field reports the broken obstacle (StepStatus::kDistanceFailure)
@@ -180,29 +184,6 @@ SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model
   w.diagonal().array() += sp.joint_weight;
   problem_.G = w;
   problem_.a = -(w * nominal);
-  problem_.m = 0;
-  for (int i = 0; i < np; ++i) {
-    const Pair& pr = pairs_[static_cast<std::size_t>(i)];
-    const int link = std::clamp(model.robot.bodies[static_cast<std::size_t>(pr.body)].link, 0, kinematics::kDof);
-    // n^T J_v(point): column c of J_v is z_c x (point - o_c) (kinematics::point_jacobian's linear
-    // rows), dotted with n; the joints after the link do not move the point.
-    // Written out as scalars: n . (z x r) without the cross product stored and reloaded.
-    qp::Vec row = qp::Vec::Zero();
-    const double n0 = pr.normal.x();
-    const double n1 = pr.normal.y();
-    const double n2 = pr.normal.z();
-    for (int c = 0; c < link; ++c) {
-      const auto cc = static_cast<std::size_t>(c);
-      const Vec3& z = data.kin.axis_world[cc];
-      const double r0 = pr.point.x() - data.kin.axis_origin[cc].x();
-      const double r1 = pr.point.y() - data.kin.axis_origin[cc].y();
-      const double r2 = pr.point.z() - data.kin.axis_origin[cc].z();
-      row[c] = (z.y() * r2 - z.z() * r1) * n0 + (z.z() * r0 - z.x() * r2) * n1 + (z.x() * r1 - z.y() * r0) * n2;
-    }
-    const Vec3& v_obs = in.obstacles[static_cast<std::size_t>(pr.obstacle)].velocity;
-    const double rhs = sp.gain * (pr.distance - d_s) / (d_in - d_s) + pr.normal.dot(v_obs);
-    problem_.add(row, rhs);
-  }
   // Joint boxes: speed limits, position limits (as the field's: approach speed to a limit at
   // most limit_gain times what is left), acceleration limits from the previous command.
   std::array<double, kinematics::kDof> lo{};
@@ -231,6 +212,41 @@ SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model
       if (la > ha) accel_fits = false;
     }
   }
+  problem_.m = 0;
+  for (int i = 0; i < np; ++i) {
+    const Pair& pr = pairs_[static_cast<std::size_t>(i)];
+    const int link = std::clamp(model.robot.bodies[static_cast<std::size_t>(pr.body)].link, 0, kinematics::kDof);
+    // n^T J_v(point): column c of J_v is z_c x (point - o_c) (kinematics::point_jacobian's linear
+    // rows), dotted with n; the joints after the link do not move the point.
+    // Written out as scalars: n . (z x r) without the cross product stored and reloaded.
+    qp::Vec row = qp::Vec::Zero();
+    const double n0 = pr.normal.x();
+    const double n1 = pr.normal.y();
+    const double n2 = pr.normal.z();
+    for (int c = 0; c < link; ++c) {
+      const auto cc = static_cast<std::size_t>(c);
+      const Vec3& z = data.kin.axis_world[cc];
+      const double r0 = pr.point.x() - data.kin.axis_origin[cc].x();
+      const double r1 = pr.point.y() - data.kin.axis_origin[cc].y();
+      const double r2 = pr.point.z() - data.kin.axis_origin[cc].z();
+      row[c] = (z.y() * r2 - z.z() * r1) * n0 + (z.z() * r0 - z.x() * r2) * n1 + (z.x() * r1 - z.y() * r0) * n2;
+    }
+    const Vec3& v_obs = in.obstacles[static_cast<std::size_t>(pr.obstacle)].velocity;
+    const double rhs = sp.gain * (pr.distance - d_s) / (d_in - d_s) + pr.normal.dot(v_obs);
+    rows_[static_cast<std::size_t>(i)] = row;
+    rhs_[static_cast<std::size_t>(i)] = rhs;
+    // A row that no command inside the joint boxes can violate (sum |c_k| max(|lo_k|, |hi_k|) <= b)
+    // is redundant: the QP's solution lies in the boxes, so leaving it out changes nothing but the
+    // work. It still counts for the slack reported below.
+    double reach = 0.0;
+    for (int k = 0; k < link; ++k) {
+      const auto kk = static_cast<std::size_t>(k);
+      reach += std::abs(row[k]) * std::max(std::abs(lo[kk]), std::abs(hi[kk]));
+    }
+    if (!(reach <= rhs)) {
+      problem_.add(row, rhs);
+    }
+  }
   const int pair_rows = problem_.m;
   auto add_boxes = [&](bool with_accel) {
     problem_.m = pair_rows;
@@ -249,8 +265,8 @@ SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model
   auto slack_of = [&](const JointVector& x) {
     double s = std::numeric_limits<double>::infinity();
     int arg = -1;
-    for (int i = 0; i < pair_rows; ++i) {
-      const double si = problem_.b[static_cast<std::size_t>(i)] - problem_.c[static_cast<std::size_t>(i)].dot(x);
+    for (int i = 0; i < np; ++i) {
+      const double si = rhs_[static_cast<std::size_t>(i)] - rows_[static_cast<std::size_t>(i)].dot(x);
       if (si < s) {
         s = si;
         arg = i;

@@ -35,7 +35,6 @@ class SeparationMonitor {
                           const ivpf::StepOutput& out, const kinematics::JointVector& qdot) noexcept;
 
  private:
-  kinematics::Jacobian jac_ = kinematics::Jacobian::Zero();
 };
 
 }  // namespace firmware

@@ -92,6 +92,8 @@ class SafetyFilter {
   static constexpr int kMaxPairRows = qp::kMaxConstraints - kBoxRows;
 
   std::array<Pair, kMaxPairs> pairs_{};
+  std::array<qp::Vec, kMaxPairRows> rows_{};  // every pair's damper row, redundant ones included
+  std::array<double, kMaxPairRows> rhs_{};
   qp::Problem problem_;
   qp::Workspace work_;
   qp::Result result_;
