@@ -6,7 +6,8 @@ add_library(can_protocol STATIC
   src/mapping.cpp
   src/master.cpp
   src/sdo_client.cpp
-  src/candump.cpp)
+  src/candump.cpp
+  src/bus_load.cpp)
 add_library(ivpf::can_protocol ALIAS can_protocol)
 target_include_directories(can_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(can_protocol PUBLIC ivpf::hal)
@@ -14,7 +15,8 @@ ivpf_strict(can_protocol)
 
 add_library(can_socket STATIC
   src/socket.cpp
-  src/socket_bus.cpp)
+  src/socket_bus.cpp
+  src/netlink.cpp)
 add_library(ivpf::can ALIAS can_socket)
 target_link_libraries(can_socket PUBLIC can_protocol)
 ivpf_strict(can_socket)

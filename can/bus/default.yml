@@ -3,7 +3,9 @@ options:
   dcf_path: ../eds
 master:
   node_id: 127            # 0x7F: the master's heartbeat is 0x77F
-  baudrate: 1000          # kbit/s (the interface's; used for the bus budget)
+  bitrate: 1000000        # bit/s, CiA 301 rates only; must be the interface's (checked over netlink)
+  sensor_rate: 30         # Hz, obstacle lists on this bus (0: the sensor is elsewhere)
+  sensor_obstacles: 16    # the most obstacles per list (counted as boxes in the load check)
   sync_period: 4000       # us: 250 Hz
   heartbeat_producer: 50  # ms
 defaults:

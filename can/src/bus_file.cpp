@@ -141,6 +141,7 @@ bool load_bus_file(const std::string& path, BusFile& out, std::string& error) {
   DriveConfig defaults = bus.drives[0];
   DriveLimits default_limits;
   std::string default_dcf;
+  const char* bitrate_key = nullptr;  // the first of master.bitrate / master.baudrate given
   if (!root.IsMap()) return r.fail("(top)", "not a mapping");
   for (const auto& top : root) {
     const std::string section = top.first.as<std::string>();
@@ -162,7 +163,29 @@ bool load_bus_file(const std::string& path, BusFile& out, std::string& error) {
         const std::string key = "master." + k;
         bool ok = true;
         if (k == "node_id") ok = r.get<std::uint8_t>(kv.second, key, 1, 127, bus.master_node);
-        else if (k == "baudrate") ok = r.get<std::uint32_t>(kv.second, key, 10, 1000, out.baudrate_kbit);
+        else if (k == "bitrate" || k == "baudrate") {
+          // bit/s, or ros2_canopen's kbit/s
+          const std::uint32_t scale = k == "bitrate" ? 1U : 1000U;
+          std::uint32_t v = 0;
+          ok = r.get<std::uint32_t>(kv.second, key, 1, 1000000U / scale, v);
+          if (ok && !load::is_standard_bitrate(v * scale)) {
+            ok = r.fail(key, std::to_string(v) + (scale == 1U ? " bit/s" : " kbit/s") +
+                                 ": not a CiA 301 bit rate (10000, 20000, 50000, 125000, 250000, 500000, 800000, "
+                                 "1000000 bit/s)");
+          }
+          if (ok && bitrate_key != nullptr && v * scale != out.bitrate) {
+            ok = r.fail(key, std::to_string(v * scale) + " bit/s disagrees with master." + bitrate_key + " (" +
+                                 std::to_string(out.bitrate) + " bit/s)");
+          }
+          if (ok) {
+            out.bitrate = v * scale;
+            bitrate_key = k == "bitrate" ? "bitrate" : "baudrate";
+          }
+        } else if (k == "sensor_rate") {
+          ok = r.number(kv.second, key, 0.0, 1000.0, "Hz", out.sensor.rate_hz);
+        } else if (k == "sensor_obstacles") {
+          ok = r.get<int>(kv.second, key, 1, hal::kMaxObstacles, out.sensor.obstacles);
+        }
         else if (k == "sync_period") ok = r.get<std::uint32_t>(kv.second, key, 250, 100000, bus.cycle_us);
         else if (k == "heartbeat_producer") ok = r.get<std::uint16_t>(kv.second, key, 1, 65535, bus.master_heartbeat_ms);
         else return r.fail(key, "unknown key");

@@ -35,6 +35,8 @@
 #ifdef IVPF_HAVE_BUS_FILE
 #include "can/bus_file.hpp"
 #endif
+#include "can/bus_load.hpp"
+#include "can/netlink.hpp"
 #include "can/socket_bus.hpp"
 #include "firmware/config.hpp"
 #include "firmware/control_cycle.hpp"
@@ -278,6 +280,9 @@ int main(int argc, char** argv) {
   const auto period_us = static_cast<std::uint64_t>(std::llround(1e6 * cfg.time_scale / cfg.rate_hz));
   const auto nominal_us = static_cast<std::uint32_t>(std::llround(1e6 / cfg.rate_hz));
   can::BusConfig bus_cfg = can::default_bus_config();
+  std::uint32_t bitrate = can::load::kDefaultBitrate;  // bit/s; master.bitrate of the bus file
+  can::load::SensorTraffic sensor_traffic{};
+  const std::string bus_name = bus_path.empty() ? std::string{"built-in bus configuration"} : bus_path;
   kinematics::Model robot = kinematics::j2n6s200(cfg.hand);
   if (!bus_path.empty()) {
 #ifdef IVPF_HAVE_BUS_FILE
@@ -292,6 +297,8 @@ int main(int argc, char** argv) {
       return kExitUsage;
     }
     bus_cfg = bus_file.bus;
+    bitrate = bus_file.bitrate;
+    sensor_traffic = bus_file.sensor;
     // The bus file's joint limits over the J2N6S200 table, before the controller model is made.
     std::array<firmware::JointLimitOverride, kinematics::kDof> limits{};
     for (std::size_t j = 0; j < limits.size(); ++j) {
@@ -325,6 +332,24 @@ int main(int argc, char** argv) {
     d.consumer_heartbeat_ms = static_cast<std::uint16_t>(std::min(65535.0, d.consumer_heartbeat_ms * cfg.time_scale));
     d.heartbeat_timeout_us = static_cast<std::uint32_t>(static_cast<double>(d.heartbeat_timeout_us) * cfg.time_scale);
   }
+  {
+    // The busiest single cycle (every heartbeat in it, the sensor's share) at the bus's bit rate.
+    const can::load::CycleLoad l = can::load::worst_cycle(bus_cfg, bitrate, sensor_traffic);
+    std::fprintf(stderr,
+                 "ivpf-fw: bus load at %u bit/s: worst cycle %.0f us of %u us (%.0f us nominal): 6 RPDO1 + SYNC + 6 TPDO1 "
+                 "%u bits, %d heartbeats %u bits, %d sensor frames %u bits (worst-case stuffing; a whole sensor list "
+                 "at once: %u bits)\n",
+                 bitrate, l.worst_us, l.cycle_us, l.nominal_us, l.control.worst, l.heartbeat_frames, l.heartbeats.worst,
+                 l.sensor_frames, l.sensor.worst, l.sensor_burst.worst);
+    if (!l.fits()) {
+      std::fprintf(stderr,
+                   "%sivpf-fw: error: bus overload: %s: the worst cycle needs %.0f us at %u bit/s (master.bitrate), more "
+                   "than the %u us cycle: raise the bit rate, lower the control rate, stagger or drop heartbeats, or "
+                   "move the sensor to another interface (master.sensor_rate: 0)\n",
+                   prio(Priority::kErr), bus_name.c_str(), l.worst_us, bitrate, l.cycle_us);
+      return kExitUsage;
+    }
+  }
   if (cfg.time_scale != 1.0) {
     std::fprintf(stderr, "ivpf-fw: time_scale %.1f: cycles every %.1f ms of wall time (simulation only)\n",
                  cfg.time_scale, static_cast<double>(period_us) * 1e-3);
@@ -351,6 +376,21 @@ int main(int argc, char** argv) {
       std::snprintf(status, sizeof status, "STATUS=error: %s", why);
       notifier.send(status);
       return kExitFailure;
+    }
+    // The interface's bit rate (rtnetlink) against the bus configuration's; vcan has none.
+    can::netlink::LinkInfo link;
+    if (!can::netlink::read_link(cfg.can.c_str(), link, why, sizeof why)) {
+      std::fprintf(stderr, "%sivpf-fw: warning: %s: bit rate not checked: %s\n", prio(Priority::kWarning), cfg.can.c_str(), why);
+    } else {
+      const can::netlink::BitrateCheck c = can::netlink::check_bitrate(cfg.can.c_str(), link, bitrate, why, sizeof why);
+      if (c == can::netlink::BitrateCheck::kMismatch) {
+        std::fprintf(stderr, "%sivpf-fw: error: %s (%s: master.bitrate)\n", prio(Priority::kErr), why, bus_name.c_str());
+        char status[300];
+        std::snprintf(status, sizeof status, "STATUS=error: %s", why);
+        notifier.send(status);
+        return kExitFailure;
+      }
+      std::fprintf(stderr, "ivpf-fw: %s\n", why);
     }
   }
   // The one SocketCAN binding of the master (can::SocketBus), driven through its phases below.

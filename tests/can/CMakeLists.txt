@@ -2,6 +2,7 @@
 ivpf_add_test(NAME test_can_codecs SOURCES test_codecs.cpp LIBS ivpf::can_protocol)
 ivpf_add_test(NAME test_can_master SOURCES test_master.cpp LIBS ivpf::can_protocol)
 ivpf_add_test(NAME test_can_socket SOURCES test_socket.cpp LIBS ivpf::can)
+ivpf_add_test(NAME test_can_netlink SOURCES test_netlink.cpp LIBS ivpf::can)
 ivpf_add_test(NAME test_can_budget SOURCES test_budget.cpp LIBS ivpf::can_protocol)
 target_compile_definitions(test_can_budget PRIVATE IVPF_DBC_PATH="${PROJECT_SOURCE_DIR}/can/ivpf.dbc"
                           IVPF_GOLDEN_DEFAULT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")

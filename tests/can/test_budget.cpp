@@ -357,3 +357,61 @@ TEST(Dbc, GivenTheGoldenTracesThenTheDbcDecodesPdosSdosAndStatesAsTheCodecsDo) {
   CHECK_EQUAL(6 * 40 * 2, sdos);
   CHECK_EQUAL(6, states);
 }
+
+// ---- the start-up load check of ivpf-fw: the worst cycle of the configured bus (issue 13) ---------
+
+TEST(BusBudget, GivenTheDefaultBusAt1MbitThenTheWorstCycleFitsAndAgreesWithTheEncodedFrames) {
+  const can::BusConfig bus = can::default_bus_config();
+  const load::CycleLoad c = load::worst_cycle(bus, load::kDefaultBitrate, load::SensorTraffic{});
+  const Bits encoded = one_cycle(0);  // the real frames: control + seven heartbeats
+  DOUBLES_EQUAL(encoded.worst, c.control.worst + c.heartbeats.worst, 0.0);
+  DOUBLES_EQUAL(encoded.nominal, c.control.nominal + c.heartbeats.nominal, 0.0);
+  CHECK_EQUAL(7, c.heartbeat_frames);
+  // 16 boxes + list end = 65 frames per 33.3 ms list: 7.8 of them in a 4 ms cycle, counted as 8.
+  CHECK_EQUAL(8, c.sensor_frames);
+  CHECK_EQUAL(8U * 135U, c.sensor.worst);
+  CHECK_EQUAL(65U * 135U, c.sensor_burst.worst);
+  CHECK_EQUAL(3090U, c.total.worst);
+  DOUBLES_EQUAL(3090.0, c.worst_us, 1e-9);
+  DOUBLES_EQUAL(2556.0, c.nominal_us, 1e-9);
+  CHECK_TRUE(c.fits());
+}
+
+TEST(BusBudget, GivenSixDrivesAt500HzAt125kbitThenTheWorstCycleIsRefused) {
+  can::BusConfig bus = can::default_bus_config();
+  bus.cycle_us = 2000;
+  const load::CycleLoad c = load::worst_cycle(bus, 125000, load::SensorTraffic{});
+  CHECK_EQUAL(4, c.sensor_frames);  // 65 x 2 ms / 33.3 ms = 3.9
+  CHECK_EQUAL(2010U + 4U * 135U, c.total.worst);
+  DOUBLES_EQUAL(8.0 * 2550.0, c.worst_us, 1e-9);  // 8 us per bit
+  CHECK_FALSE(c.fits());
+  // Without the sensor still 16,080 us, eight cycles' worth.
+  const load::CycleLoad lean = load::worst_cycle(bus, 125000, load::SensorTraffic{0.0, 16});
+  CHECK_EQUAL(0, lean.sensor_frames);
+  DOUBLES_EQUAL(16080.0, lean.worst_us, 1e-9);
+  CHECK_FALSE(lean.fits());
+}
+
+TEST(BusBudget, GivenSixDrivesAt500HzAt1MbitThenAlignedHeartbeatsOverrunAndNoDriveHeartbeatsFit) {
+  can::BusConfig bus = can::default_bus_config();
+  bus.cycle_us = 2000;
+  const load::SensorTraffic none{0.0, 16};
+  const load::CycleLoad aligned = load::worst_cycle(bus, 1000000, none);
+  DOUBLES_EQUAL(2010.0, aligned.worst_us, 1e-9);  // the overrun of docs/can.md
+  CHECK_FALSE(aligned.fits());
+  for (auto& d : bus.drives) d.producer_heartbeat_ms = 0;  // only the master's heartbeat left
+  const load::CycleLoad lean = load::worst_cycle(bus, 1000000, none);
+  CHECK_EQUAL(1, lean.heartbeat_frames);
+  DOUBLES_EQUAL(1555.0 + 65.0, lean.worst_us, 1e-9);
+  CHECK_TRUE(lean.fits());
+}
+
+TEST(BusBudget, GivenOnlyCia301RatesThenTheyAreStandardAndOthersAreNot) {
+  CHECK_EQUAL(8U, sizeof load::kStandardBitrates / sizeof load::kStandardBitrates[0]);
+  CHECK_TRUE(load::is_standard_bitrate(10000));
+  CHECK_TRUE(load::is_standard_bitrate(800000));
+  CHECK_TRUE(load::is_standard_bitrate(1000000));
+  CHECK_FALSE(load::is_standard_bitrate(100000));
+  CHECK_FALSE(load::is_standard_bitrate(0));
+  CHECK_FALSE(load::is_standard_bitrate(1000001));
+}

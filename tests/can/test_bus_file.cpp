@@ -62,7 +62,9 @@ TEST(BusFile, GivenTheShippedDefaultThenItEqualsTheBuiltInConfiguration) {
   CHECK_EQUAL(want.cycle_us, bus.bus.cycle_us);
   CHECK_EQUAL(want.master_node, bus.bus.master_node);
   CHECK_EQUAL(want.master_heartbeat_ms, bus.bus.master_heartbeat_ms);
-  CHECK_EQUAL(1000U, bus.baudrate_kbit);
+  CHECK_EQUAL(1000000U, bus.bitrate);
+  DOUBLES_EQUAL(30.0, bus.sensor.rate_hz, 0.0);
+  CHECK_EQUAL(16, bus.sensor.obstacles);
   for (int j = 0; j < 6; ++j) {
     const can::DriveConfig& a = want.drives[static_cast<std::size_t>(j)];
     const can::DriveConfig& b = bus.bus.drives[static_cast<std::size_t>(j)];
@@ -178,6 +180,62 @@ TEST(BusFile, GivenJointLimitsThenTheyAreReadPerDriveAndMistakesNameTheKey) {
     CHECK_FALSE(can::load_bus_file(f, bus, err));
     CHECK_TEXT(err.rfind(f + ": " + r.want, 0) == 0, (std::string{"want '"} + r.want + "' in '" + err + "'").c_str());
   }
+}
+
+TEST(BusFile, GivenNoBitrateThenItIsOneMegabitAndAStandardRateIsReadInBitsOrKilobits) {
+  can::BusFile bus;
+  std::string err;
+  CHECK_TEXT(can::load_bus_file(tmp.write("bus.yml", bus_yaml()), bus, err), err.c_str());
+  CHECK_EQUAL(1000000U, bus.bitrate);  // today's behaviour
+  const std::string rest = bus_yaml().substr(bus_yaml().find("defaults"));
+  CHECK_TEXT(can::load_bus_file(tmp.write("bus.yml", "master: {sync_period: 4000, bitrate: 125000}\n" + rest), bus, err),
+             err.c_str());
+  CHECK_EQUAL(125000U, bus.bitrate);
+  CHECK_TEXT(can::load_bus_file(tmp.write("bus.yml", "master: {sync_period: 4000, bitrate: 800000}\n" + rest), bus, err),
+             err.c_str());
+  CHECK_EQUAL(800000U, bus.bitrate);
+  // ros2_canopen's spelling, kbit/s
+  CHECK_TEXT(can::load_bus_file(tmp.write("bus.yml", "master: {sync_period: 4000, baudrate: 500}\n" + rest), bus, err),
+             err.c_str());
+  CHECK_EQUAL(500000U, bus.bitrate);
+  CHECK_TEXT(can::load_bus_file(tmp.write("bus.yml", "master: {sync_period: 4000, baudrate: 250, bitrate: 250000, "
+                                                     "sensor_rate: 0, sensor_obstacles: 4}\n" + rest),
+                                bus, err),
+             err.c_str());
+  CHECK_EQUAL(250000U, bus.bitrate);
+  DOUBLES_EQUAL(0.0, bus.sensor.rate_hz, 0.0);
+  CHECK_EQUAL(4, bus.sensor.obstacles);
+}
+
+namespace {
+void run_bitrate_mistakes(const TempDir& tmp) {
+  can::BusFile bus;
+  std::string err;
+  const std::string rest = bus_yaml().substr(bus_yaml().find("defaults"));
+  struct Row { const char* master; const char* want; };
+  const Row rows[] = {
+      {"bitrate: 100000", "master.bitrate: 100000 bit/s: not a CiA 301 bit rate"},
+      {"bitrate: 1000", "master.bitrate: 1000 bit/s: not a CiA 301 bit rate"},
+      {"bitrate: 2000000", "master.bitrate: out of range 1..1000000: 2000000"},
+      {"bitrate: fast", "master.bitrate: not an integer"},
+      {"baudrate: 100", "master.baudrate: 100 kbit/s: not a CiA 301 bit rate"},
+      {"bitrate: 500000, baudrate: 1000", "master.baudrate: 1000000 bit/s disagrees with master.bitrate (500000 bit/s)"},
+      {"sensor_obstacles: 17", "master.sensor_obstacles: out of range 1..16: 17"},
+      {"sensor_rate: -1", "master.sensor_rate: -1 Hz outside 0..1000 Hz"},
+  };
+  for (const Row& r : rows) {
+    const std::string p = tmp.write("bus.yml", std::string{"master: {sync_period: 4000, "} + r.master + "}\n" + rest);
+    CHECK_FALSE(can::load_bus_file(p, bus, err));
+    CHECK_TEXT(err.rfind(p + ": " + r.want, 0) == 0, (std::string{"want '"} + r.want + "' in '" + err + "'").c_str());
+  }
+}
+
+}  // namespace
+
+TEST(BusFile, GivenABitrateThatIsNotCia301ThenTheErrorNamesFileAndKey) {
+  MemoryLeakWarningPlugin::saveAndDisableNewDeleteOverloads();  // yaml-cpp, as in the mistakes below
+  run_bitrate_mistakes(tmp);
+  MemoryLeakWarningPlugin::restoreNewDeleteOverloads();
 }
 
 TEST(BusFile, GivenMistakesThenErrorsNameFileAndKey) {

@@ -4,7 +4,8 @@
 // (or DCF) is read and checked against the configuration the master will write (can/eds.hpp).
 //
 //   options:  {dcf_path: .}                    # EDS paths are relative to this (default: the file's folder)
-//   master:   {node_id: 127, baudrate: 1000, sync_period: 4000, heartbeat_producer: 50}
+//   master:   {node_id: 127, bitrate: 1000000, sync_period: 4000, heartbeat_producer: 50,
+//              sensor_rate: 30, sensor_obstacles: 16}
 //   defaults: {dcf: ivpf_cia402_drive.eds, heartbeat_producer: 100, heartbeat_consumer: 150, ...}
 //   nodes:
 //     joint_1: {node_id: 1}                    # joint_1..joint_6, each with the defaults' keys as overrides
@@ -19,10 +20,16 @@
 // Limits of the drive's joint, over the built-in J2N6S200 table (the firmware applies them and
 // allows only a tightening, firmware/config.hpp): max_speed (rad/s, also in defaults),
 // position_lower / position_upper (rad, per node, both or neither).
-// sync_period is in us, baudrate in kbit/s, other times in ms.
+// bitrate is in bit/s, one of CiA 301's (10k, 20k, 50k, 125k, 250k, 500k, 800k, 1M; default 1M);
+// ros2_canopen's baudrate (kbit/s) is accepted as its other spelling (both given: they must agree).
+// ivpf-fw computes the worst cycle's load at it and compares it with the interface's (can/netlink.hpp).
+// sensor_rate (Hz, 0: the obstacle sensor is not on this bus) and sensor_obstacles (1..16, the most
+// per list) are the sensor's traffic in that load (can/bus_load.hpp).
+// sync_period is in us, other times in ms.
 #include <array>
 #include <string>
 
+#include "can/bus_load.hpp"
 #include "can/master.hpp"
 
 namespace can {
@@ -39,7 +46,8 @@ struct DriveLimits {
 struct BusFile {
   BusConfig bus = default_bus_config();
   std::array<DriveLimits, hal::kJoints> limits{};
-  std::uint32_t baudrate_kbit = 1000;
+  std::uint32_t bitrate = load::kDefaultBitrate;  // bit/s
+  load::SensorTraffic sensor{};
   std::array<std::string, hal::kJoints> eds{};  // resolved paths
 };
 
