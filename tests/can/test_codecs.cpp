@@ -293,6 +293,29 @@ TEST(ObstacleFrames, SphereAndBoxRoundTrip) {
   CHECK_EQUAL(0U, a.errors());
 }
 
+TEST(ObstacleFrames, GivenEverySlotAndShapeThenTheCobIdsAreOutsideEveryPredefinedCia301Range) {
+  // CiA 301's predefined connection set and restricted ids: NMT 0x000, SYNC/EMCY 0x080-0x0FF, TIME
+  // 0x100, PDOs 0x181-0x57F, SDO 0x581-0x67F, restricted 0x6E0-0x6FF, NMT error control 0x701-0x77F,
+  // restricted 0x780-0x7FF; restricted 0x001-0x07F and 0x101-0x180 too. Only 0x680-0x6DF is free.
+  int seen = 0;
+  for (const auto shape : {hal::ObstacleShape::kSphere, hal::ObstacleShape::kCapsule, hal::ObstacleShape::kBox}) {
+    hal::Obstacle o;
+    o.shape = shape;
+    o.size_m = {0.1, 0.1, 0.1};
+    for (int slot = 0; slot < hal::kMaxObstacles; ++slot) {
+      Frame f[4];
+      const int n = can::map::encode_obstacle(slot, 0, o, f);
+      for (int k = 0; k < n; ++k) {
+        CHECK_TEXT(f[k].id >= 0x680 && f[k].id <= 0x6DF, dump(f[k]).c_str());
+        ++seen;
+      }
+    }
+  }
+  CHECK_EQUAL(16 * (3 + 4 + 4), seen);
+  const Frame end = can::map::encode_obstacle_end(0, 0, 0);
+  CHECK_EQUAL(0x6C0U, end.id);
+}
+
 TEST(ObstacleFrames, NonFiniteIsNeverEncoded) {
   hal::Obstacle s;
   s.position_m[0] = std::numeric_limits<double>::quiet_NaN();

@@ -95,6 +95,7 @@ Outcome fault_run(const char* name, Inject inject) {
   o.to_stopped = loop.run_until(State::kStopped, 50);
   std::printf("\n  %-22s -> %-18s joint %d after %d cycles, stopped %d cycles later", name, firmware::to_string(o.cause),
               o.joint + 1, o.to_stopping, o.to_stopped);
+  CHECK_EQUAL(2, o.to_stopped);  // docs/can.md: quick stop, then 2 more cycles to kStopped in every case
   return o;
 }
 
@@ -106,8 +107,8 @@ TEST(FirmwareOverCan, GivenSixEmulatedDrivesThenTheFirmwareStartsThroughTheFullB
   Loop loop;
   const int n = loop.run_until(State::kRunning, 200);
   std::printf("\n  start-up: running after %d cycles", n);
-  CHECK(n > 40);   // the configuration takes its cycles
-  CHECK(n <= 50);
+  // docs/can.md: 1 reset, 40 SDO transfers, NMT start, 3 controlwords, the TPDO that reports the state
+  CHECK_EQUAL(46, n);
   CHECK_EQUAL(1U, loop.master.drive(0).counters().bring_ups);
 }
 
@@ -170,7 +171,7 @@ TEST(FirmwareOverCan, GivenErrorPassiveThenStopAndErrorActiveClearsTheBusState) 
   CHECK_TRUE(loop.cc->request_recovery(loop.t));
   const int n = loop.run_until(State::kRunning, 200);
   std::printf("\n  error passive -> active: running again %d cycles after the recovery", n);
-  CHECK(n > 0);
+  CHECK_EQUAL(1, n);
 }
 
 TEST(FirmwareOverCan, GivenSecondMasterSyncThenStopWithLostDrives) {
@@ -187,7 +188,7 @@ TEST(FirmwareOverCan, GivenPreOperationalDriveWhenRecoveredThenFullReBringUpAndR
   CHECK_TRUE(loop.cc->request_recovery(loop.t));
   const int n = loop.run_until(State::kRunning, 200);
   std::printf("\n  pre-operational drive recovered: running again after %d cycles (re-bring-up)", n);
-  CHECK(n > 30);
+  CHECK_EQUAL(42, n);  // docs/can.md
   CHECK_EQUAL(2U, loop.master.drive(1).counters().bring_ups);
 }
 
@@ -201,5 +202,5 @@ TEST(FirmwareOverCan, GivenBusOffRestartThenEveryDriveIsBroughtUpAgainAndRecover
   CHECK_TRUE(loop.cc->request_recovery(loop.t));
   const int n = loop.run_until(State::kRunning, 200);
   std::printf("\n  bus-off restart: running again after %d cycles (six drives brought up again)", n);
-  CHECK(n > 30);
+  CHECK_EQUAL(46, n);  // docs/can.md
 }
