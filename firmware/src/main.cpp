@@ -344,8 +344,9 @@ int main(int argc, char** argv) {
     if (!l.fits()) {
       std::fprintf(stderr,
                    "%sivpf-fw: error: bus overload: %s: the worst cycle needs %.0f us at %u bit/s (master.bitrate), more "
-                   "than the %u us cycle: raise the bit rate, lower the control rate, stagger or drop heartbeats, or "
-                   "move the sensor to another interface (master.sensor_rate: 0)\n",
+                   "than the %u us cycle: raise the bit rate, lower the control rate, or move the sensor to another "
+                   "interface (master.sensor_rate: 0); every heartbeat counts in one cycle, as staggered times still "
+                   "meet\n",
                    prio(Priority::kErr), bus_name.c_str(), l.worst_us, bitrate, l.cycle_us);
       return kExitUsage;
     }
