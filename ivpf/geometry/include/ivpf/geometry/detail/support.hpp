@@ -25,11 +25,22 @@ struct BoxCore {
   Vec3 c;
   Mat3 r;  // columns: the box axes in world coordinates
   Vec3 h;  // half extents
-  [[nodiscard]] Vec3 support(const Vec3& d) const noexcept {
-    const Vec3 l = r.transpose() * d;
-    const Vec3 s(l.x() >= 0.0 ? h.x() : -h.x(), l.y() >= 0.0 ? h.y() : -h.y(),
-                 l.z() >= 0.0 ? h.z() : -h.z());
-    return c + r * s;
+  // The corner furthest along d: c + R s, s_k = +-h_k by the sign of (R^T d)_k. Written out in
+  // scalars and inlined: as Eigen expressions R^T d and s went through memory and back as packed
+  // loads (a store-forwarding stall on every GJK iteration).
+  [[nodiscard, gnu::always_inline]] Vec3 support(const Vec3& d) const noexcept {
+    const double d0 = d.x();
+    const double d1 = d.y();
+    const double d2 = d.z();
+    const double l0 = (r(0, 0) * d0 + r(1, 0) * d1) + r(2, 0) * d2;
+    const double l1 = (r(0, 1) * d0 + r(1, 1) * d1) + r(2, 1) * d2;
+    const double l2 = (r(0, 2) * d0 + r(1, 2) * d1) + r(2, 2) * d2;
+    const double s0 = l0 >= 0.0 ? h.x() : -h.x();
+    const double s1 = l1 >= 0.0 ? h.y() : -h.y();
+    const double s2 = l2 >= 0.0 ? h.z() : -h.z();
+    return Vec3(c.x() + ((r(0, 0) * s0 + r(0, 1) * s1) + r(0, 2) * s2),
+                c.y() + ((r(1, 0) * s0 + r(1, 1) * s1) + r(1, 2) * s2),
+                c.z() + ((r(2, 0) * s0 + r(2, 1) * s1) + r(2, 2) * s2));
   }
   [[nodiscard]] Vec3 centre() const noexcept { return c; }
 };
