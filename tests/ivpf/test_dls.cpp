@@ -1,5 +1,6 @@
 // Damped least squares with the dynamic damping factor, eqs. (24)-(26), on the J2N6S200.
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -250,15 +251,38 @@ TEST(Dls, PointSolveIsTheFormerEigenSolve) {
       // With fused multiply-adds (aarch64 contracts by default) the two solves round differently;
       // the difference grows with the condition number of the system solved (J J^T + lambda^2 I,
       // or J^T J for links 1-2), which near the elbow singularity with lambda = 0 is large.
-      DOUBLES_EQUAL(want.c, got.c, 1e-13 * std::max(1.0, want.c));
-      DOUBLES_EQUAL(want.lambda, got.lambda, 1e-13);
+      // c = sqrt(det G), G the Gram matrix: the determinant's cofactor products are as large as
+      // the product of G's diagonal while det G can be far smaller (near a singularity, or with J
+      // scaled by e^3), so its rounding is bounded by a few ulp of that product, and c's by that
+      // over 2c (or its square root when c is as small).
+      double gdiag = 1.0;
+      for (int k = 0; k < std::min(link, 3); ++k) {
+        gdiag *= link >= 3 ? j.row(k).head(link).squaredNorm() : j.topRows<3>().col(k).squaredNorm();
+      }
+      const double det_tol = 64.0 * std::numeric_limits<double>::epsilon() * gdiag;
+      const double c_tol = 1e-13 * std::max(1.0, want.c) + det_tol / (want.c + std::sqrt(det_tol));
+      DOUBLES_EQUAL(want.c, got.c, c_tol);
+      // lambda of eq. (25) amplifies a rounding of c by |d lambda / dc| = k sec^2(x) / (tan(x) +
+      // k)^2, x = d_threshold + c, which near x = pi/2 (d_threshold_point = 1.5628) is about 10.
+      double lambda_tol = 1e-13;
+      if (fixed == 0) {
+        const double x = p.d_threshold_point + std::max(0.0, std::min(want.c, got.c));
+        if (x < std::numbers::pi / 2.0) {
+          const double tx = std::tan(x);
+          lambda_tol += p.k_const * (1.0 + tx * tx) / ((tx + p.k_const) * (tx + p.k_const)) * c_tol;
+        }
+      }
+      DOUBLES_EQUAL(want.lambda, got.lambda, lambda_tol);
+      // The solve itself, against the reference with the same lambda (so that the lambda's own
+      // rounding above does not count twice).
+      const ivpf::DlsResult same = point_solve_reference(j, link, v, got.lambda, nullptr);
       const Eigen::MatrixXd jl = j.topRows<3>().leftCols(link);
       const Eigen::JacobiSVD<Eigen::MatrixXd> svd(jl);
       const double smax = svd.singularValues()(0);
       const double smin = svd.singularValues()(svd.singularValues().size() - 1);
       const double lam2 = got.lambda * got.lambda;
       const double kappa = (smax * smax + lam2) / std::max(smin * smin + lam2, 1e-300);
-      CHECK((got.qdot - want.qdot).norm() <= 1e-14 * std::max(1.0, kappa) * std::max(1.0, want.qdot.norm()));
+      CHECK((got.qdot - same.qdot).norm() <= 1e-14 * std::max(1.0, kappa) * std::max(1.0, same.qdot.norm()));
 #endif
     }
   }
