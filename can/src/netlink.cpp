@@ -54,7 +54,8 @@ bool parse_link_message(const std::uint8_t* msg, std::size_t len, LinkInfo& out,
   if (h.nlmsg_type == NLMSG_ERROR) {
     nlmsgerr e{};
     if (h.nlmsg_len >= NLMSG_LENGTH(sizeof e)) std::memcpy(&e, msg + NLMSG_HDRLEN, sizeof e);
-    std::snprintf(why, why_size, "netlink: RTM_GETLINK: %s", std::strerror(-e.error));
+    char ebuf[128];
+    std::snprintf(why, why_size, "netlink: RTM_GETLINK: %s", strerror_r(-e.error, ebuf, sizeof ebuf));
     return false;
   }
   if (h.nlmsg_type != RTM_NEWLINK) {
@@ -106,7 +107,8 @@ bool read_link(const char* ifname, LinkInfo& out, char* why, std::size_t why_siz
   }
   const int fd = ::socket(AF_NETLINK, SOCK_RAW | SOCK_CLOEXEC, NETLINK_ROUTE);
   if (fd < 0) {
-    std::snprintf(why, why_size, "socket(AF_NETLINK, NETLINK_ROUTE): %s", std::strerror(errno));
+    char ebuf[128];
+    std::snprintf(why, why_size, "socket(AF_NETLINK, NETLINK_ROUTE): %s", strerror_r(errno, ebuf, sizeof ebuf));
     return false;
   }
   struct Request {
@@ -125,15 +127,16 @@ bool read_link(const char* ifname, LinkInfo& out, char* why, std::size_t why_siz
   std::memcpy(req.attr + RTA_LENGTH(0), ifname, name_len + 1);
   req.h.nlmsg_len = static_cast<std::uint32_t>(NLMSG_LENGTH(sizeof(ifinfomsg)) + RTA_SPACE(name_len + 1));
   bool ok = false;
+  char ebuf[128];
   if (::send(fd, &req, req.h.nlmsg_len, 0) < 0) {
-    std::snprintf(why, why_size, "netlink: send RTM_GETLINK %s: %s", ifname, std::strerror(errno));
+    std::snprintf(why, why_size, "netlink: send RTM_GETLINK %s: %s", ifname, strerror_r(errno, ebuf, sizeof ebuf));
   } else {
     static std::uint8_t buf[16384];  // start-up only
     pollfd p{fd, POLLIN, 0};
     const int r = ::poll(&p, 1, 1000);
     const ssize_t n = r > 0 ? ::recv(fd, buf, sizeof buf, 0) : -1;
     if (n < 0) {
-      std::snprintf(why, why_size, "netlink: no answer to RTM_GETLINK %s: %s", ifname, r == 0 ? "timeout" : std::strerror(errno));
+      std::snprintf(why, why_size, "netlink: no answer to RTM_GETLINK %s: %s", ifname, r == 0 ? "timeout" : strerror_r(errno, ebuf, sizeof ebuf));
     } else {
       ok = parse_link_message(buf, static_cast<std::size_t>(n), out, why, why_size);
     }

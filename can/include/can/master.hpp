@@ -235,47 +235,44 @@ class Cia402Drive {
   bool finish_units() noexcept;  // kRead: units from the uploaded factor group; false: failed
   std::uint16_t next_controlword() noexcept;
 
-  DriveConfig cfg_;
-  ConfigPlan plan_{};
+  // Ordered by size (clang-analyzer's optimal order: 7 padding bytes instead of 39).
+  std::uint64_t phase_since_us_ = 0;
+  std::uint64_t sdo_sent_us_ = 0;
+  std::uint64_t tpdo_us_ = 0;
+  std::uint64_t heartbeat_us_ = 0;
   DriveUnits units_{};
-  std::array<std::uint32_t, kFactorObjects> factor_read_{};
   BringUpError error_{};
-  LinkFault link_ = LinkFault::kNone;
-  bool rebring_up_ = false;  // a fault reset asked for a new bring-up (link fault, failed)
+  DriveConfig cfg_;
   std::array<EmcyRecord, kEmcyHistory> emcy_hist_{};
   int emcy_head_ = 0;   // index of the newest record
   int emcy_n_ = 0;
+  int tries_ = 0;
+  int sdo_index_ = 0;
+  std::uint32_t last_abort_ = 0;
+  std::int32_t position_ = 0;
+  int frozen_count_ = 0;
+  std::int32_t sent_target_ = 0;
+  std::int32_t target_ = 0;
+  std::array<std::uint32_t, kFactorObjects> factor_read_{};
+  DriveCounters counters_{};
+  ConfigPlan plan_{};
+  std::uint16_t statusword_ = 0;
+  std::int16_t velocity_ = 0;
+  std::uint16_t last_emcy_ = 0;
+  std::uint16_t controlword_ = 0;
+  LinkFault link_ = LinkFault::kNone;
+  bool rebring_up_ = false;  // a fault reset asked for a new bring-up (link fault, failed)
   DrivePhase phase_ = DrivePhase::kIdle;
   Goal goal_ = Goal::kDisabled;
   bool fault_reset_pending_ = false;
-  std::uint64_t phase_since_us_ = 0;
-  int tries_ = 0;
   bool send_pending_ = false;  // a frame of the current phase still has to go out
-
-  int sdo_index_ = 0;
   bool sdo_outstanding_ = false;
-  std::uint64_t sdo_sent_us_ = 0;
-  std::uint32_t last_abort_ = 0;
-
-  std::uint16_t statusword_ = 0;
-  std::int32_t position_ = 0;
-  std::int16_t velocity_ = 0;
-  std::uint64_t tpdo_us_ = 0;
   bool was_fresh_ = false;
   bool tpdo_due_ = false;
-  int frozen_count_ = 0;
   bool frozen_ = false;
-  std::int32_t sent_target_ = 0;
-
-  std::uint64_t heartbeat_us_ = 0;
   bool heartbeat_seen_ = false;
   co::NmtState nmt_state_ = co::NmtState::kBootUp;
   bool lost_ = false;
-
-  std::uint16_t last_emcy_ = 0;
-  std::int32_t target_ = 0;
-  std::uint16_t controlword_ = 0;
-  DriveCounters counters_{};
 };
 
 // What the CAN controller reports (SocketCAN error frames), as the master acts on it.

@@ -137,51 +137,49 @@ class ControlCycle {
   ivpf::FollowStatus route_update(std::uint64_t now_us, kinematics::JointVector& nominal) noexcept;
   void route_reset(std::uint64_t now_us) noexcept;
 
+  // Ordered by size and alignment (clang-analyzer's optimal order: no excess padding).
+  ivpf::Route reply_{};
+  // The way round (route follower).
+  ivpf::RouteFollower follower_;
+  ivpf::StepOutput out_;
+  SpscRing<ivpf::Route, 2> routes_;
+  ivpf::StepInput in_;
+  ivpf::PlanRequest request_{};
+  SpscRing<ivpf::PlanRequest, 2> plan_requests_;
+  ivpf::Data data_;
+  ivpf::SafetyFilter safety_;
   const Config& cfg_;
   const ivpf::Model& model_;
   hal::JointBus& bus_;
   hal::ObstacleFeed& feed_;
   std::uint64_t period_us_;
-
-  State state_ = State::kStartup;
   std::uint64_t startup_since_us_ = 0;
   std::uint64_t t0_us_ = 0;        // control start (first running cycle)
   std::uint64_t prev_now_us_ = 0;
-  int consecutive_overruns_ = 0;
-  int stop_cycles_ = 0;
-  bool arrived_ = false;
   double arrival_s_ = -1.0;
-
-  hal::JointBusFeedback fb_{};
-  hal::ObstacleList list_{};
-  std::array<std::uint64_t, hal::kJoints> last_stamp_{};
-  std::array<int, hal::kJoints> missing_{};
-  std::array<std::uint16_t, hal::kJoints> emcy_baseline_{};
-
-  ObstacleTracker tracker_;
-  ivpf::SafetyFilter safety_;
-  SeparationMonitor monitor_;
-  ivpf::Data data_;
-  ivpf::StepInput in_;
-  ivpf::StepOutput out_;
-  hal::JointCommand cmd_{};
-  ivpf::SafetyResult safety_result_{};
-  CycleRecord record_{};
-  FaultEvent last_fault_{};
-  CycleCounters counters_{};
-  SpscRing<FaultEvent, 32> events_;
-  // The way round.
-  ivpf::RouteFollower follower_;
-  ivpf::PlanRequest request_{};
-  ivpf::Route reply_{};
-  SpscRing<ivpf::PlanRequest, 2> plan_requests_;
-  SpscRing<ivpf::Route, 2> routes_;
-  std::uint32_t request_id_ = 0;
-  bool plan_pending_ = false;
   std::uint64_t plan_sent_us_ = 0;
   std::uint64_t retry_at_us_ = 0;
   double best_d0_ = 0.0;
   std::uint64_t best_d0_us_ = 0;  // 0: no reference yet
+  ivpf::SafetyResult safety_result_{};
+  FaultEvent last_fault_{};
+  std::array<std::uint64_t, hal::kJoints> last_stamp_{};
+  hal::JointCommand cmd_{};
+  CycleCounters counters_{};
+  hal::JointBusFeedback fb_{};
+  CycleRecord record_{};
+  SpscRing<FaultEvent, 32> events_;
+  hal::ObstacleList list_{};
+  ObstacleTracker tracker_;
+  int consecutive_overruns_ = 0;
+  int stop_cycles_ = 0;
+  std::uint32_t request_id_ = 0;
+  std::array<int, hal::kJoints> missing_{};
+  std::array<std::uint16_t, hal::kJoints> emcy_baseline_{};
+  State state_ = State::kStartup;
+  bool arrived_ = false;
+  SeparationMonitor monitor_;
+  bool plan_pending_ = false;
 };
 
 }  // namespace firmware
