@@ -363,6 +363,10 @@ void ControlCycle::run(std::uint64_t now_us) noexcept {
         record_.safety = kSafetyActive | kSafetyAccelRelaxed;
         ++counters_.safety_relaxed_cycles;
         break;
+      case ivpf::SafetyOutcome::kEvade:
+        record_.safety = kSafetyActive | kSafetyEvade;
+        ++counters_.safety_evade_cycles;
+        break;
       case ivpf::SafetyOutcome::kStop:
         record_.safety = kSafetyActive | kSafetyStop;
         ++counters_.safety_stop_cycles;

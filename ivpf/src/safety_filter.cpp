@@ -14,7 +14,8 @@ using kinematics::JointVector;
 namespace {
 constexpr const char* kSafetyNames[] = {"enabled",        "influence_distance", "gain",           "stopping_distance",
                                         "reaction_time_s", "point_decel",        "joint_accel",    "brake_decel",
-                                        "angular_length",  "joint_weight",       "max_iterations", nullptr};
+                                        "angular_length",  "joint_weight",       "max_iterations", "evade",
+                                        nullptr};
 }  // namespace
 
 const char* const* safety_parameter_names() noexcept { return kSafetyNames; }
@@ -24,6 +25,8 @@ bool set_safety_parameter(SafetyParameters& p, const char* name, double value) n
   const std::string_view n(name);
   if (n == "enabled") {
     p.enabled = value != 0.0;
+  } else if (n == "evade") {
+    p.evade = value != 0.0;
   } else if (n == "influence_distance") {
     p.influence_distance = value;
   } else if (n == "gain") {
@@ -55,6 +58,7 @@ bool get_safety_parameter(const SafetyParameters& p, const char* name, double& v
   if (name == nullptr) return false;
   const std::string_view n(name);
   if (n == "enabled") value = p.enabled ? 1.0 : 0.0;
+  else if (n == "evade") value = p.evade ? 1.0 : 0.0;
   else if (n == "influence_distance") value = p.influence_distance;
   else if (n == "stopping_distance") value = p.stopping_distance;
   else if (n == "gain") value = p.gain;
@@ -101,6 +105,8 @@ const char* to_string(SafetyOutcome o) noexcept {
       return "projected";
     case SafetyOutcome::kAccelRelaxed:
       return "projected without acceleration limits";
+    case SafetyOutcome::kEvade:
+      return "evading (movers faster than the arm: static rows kept, movers matched in part)";
     case SafetyOutcome::kStop:
       return "controlled stop (no safe command)";
     case SafetyOutcome::kSolverFailure:
@@ -232,9 +238,12 @@ SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model
       row[c] = (z.y() * r2 - z.z() * r1) * n0 + (z.z() * r0 - z.x() * r2) * n1 + (z.x() * r1 - z.y() * r0) * n2;
     }
     const Vec3& v_obs = in.obstacles[static_cast<std::size_t>(pr.obstacle)].velocity;
-    const double rhs = sp.gain * (pr.distance - d_s) / (d_in - d_s) + pr.normal.dot(v_obs);
-    rows_[static_cast<std::size_t>(i)] = row;
-    rhs_[static_cast<std::size_t>(i)] = rhs;
+    const auto ii = static_cast<std::size_t>(i);
+    damper_[ii] = sp.gain * (pr.distance - d_s) / (d_in - d_s);
+    closing_[ii] = pr.normal.dot(v_obs);
+    const double rhs = damper_[ii] + closing_[ii];
+    rows_[ii] = row;
+    rhs_[ii] = rhs;
     // A row that no command inside the joint boxes can violate (sum |c_k| max(|lo_k|, |hi_k|) <= b)
     // is redundant: the QP's solution lies in the boxes, so leaving it out changes nothing but the
     // work. It still counts for the slack reported below.
@@ -243,11 +252,12 @@ SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model
       const auto kk = static_cast<std::size_t>(k);
       reach += std::abs(row[k]) * std::max(std::abs(lo[kk]), std::abs(hi[kk]));
     }
+    reach_[ii] = reach;
     if (!(reach <= rhs)) {
       problem_.add(row, rhs);
     }
   }
-  const int pair_rows = problem_.m;
+  int pair_rows = problem_.m;
   auto add_boxes = [&](bool with_accel) {
     problem_.m = pair_rows;
     for (int j = 0; j < kinematics::kDof; ++j) {
@@ -299,6 +309,69 @@ SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model
     add_boxes(false);
     st = qp::solve(problem_, work_, result_, sp.max_iterations);
     r.outcome = SafetyOutcome::kAccelRelaxed;
+  }
+  if (st == qp::Status::kInfeasible && sp.evade) {
+    // No command meets every row (docs/safety.md, "When no command is safe"). Each row's bound is
+    // its damper part g = xi (d - d_s) / (d_in - d_s) plus the obstacle's closing speed v = n^T v_obs.
+    // The rows are weakened by two shares, found by bisection, instead of giving up the command:
+    //   b(alpha, beta) = (g >= 0 ? g : beta g) + (v < 0 ? alpha v : v)
+    // 1. Movers faster than the arm can retreat: beta = 1 (every static part whole), the largest
+    //    common share alpha of the movers' approach speeds that the speed boxes can still match.
+    //    alpha = 0 is the static problem, which the arm at rest meets while every pair is beyond d_s.
+    // 2. If even that is empty (a pair already inside d_s, the arm unable to leave it fast enough):
+    //    alpha = 0 and the largest share beta of the retreat the pairs inside d_s ask for. beta = 0
+    //    asks only that no such pair comes closer, which the arm at rest always meets; every other
+    //    pair keeps its damper. So the layer never commands an approach a damper forbids; the
+    //    controlled stop remains for a solver failure, or with evade off.
+    auto solve_shares = [&](double alpha, double beta) {
+      problem_.m = 0;
+      for (int i = 0; i < np; ++i) {
+        const auto ii = static_cast<std::size_t>(i);
+        const double g = damper_[ii];
+        const double v = closing_[ii];
+        const double rhs = (g >= 0.0 ? g : beta * g) + (v < 0.0 ? alpha * v : v);
+        if (!(reach_[ii] <= rhs)) problem_.add(rows_[ii], rhs);
+      }
+      pair_rows = problem_.m;
+      add_boxes(false);
+      return qp::solve(problem_, work_, result_, sp.max_iterations) == qp::Status::kOptimal && result_.x.allFinite();
+    };
+    // The largest share in [0, 1] for which solve(share) succeeds, given that it fails at 1;
+    // false if it fails at 0 too. qdot and the counts are those of the last success.
+    auto largest_share = [&](auto&& solve, double& share) {
+      if (!solve(0.0)) return false;
+      qdot = result_.x;
+      r.iterations = result_.iterations;
+      r.active = result_.active_count;
+      double lo_share = 0.0;
+      double hi_share = 1.0;
+      for (int k = 0; k < kEvadeBisections; ++k) {
+        const double mid = 0.5 * (lo_share + hi_share);
+        if (solve(mid)) {
+          lo_share = mid;
+          qdot = result_.x;
+          r.iterations = result_.iterations;
+          r.active = result_.active_count;
+        } else {
+          hi_share = mid;
+        }
+      }
+      share = lo_share;
+      return true;
+    };
+    bool found = largest_share([&](double a) { return solve_shares(a, 1.0); }, r.evade_share);
+    if (!found) {
+      r.evade_share = 0.0;
+      found = largest_share([&](double b) { return solve_shares(0.0, b); }, r.retreat_share);
+    }
+    if (found) {
+      r.outcome = SafetyOutcome::kEvade;
+      const auto [s, arg] = slack_of(qdot);
+      r.min_slack = s;
+      r.limiting_obstacle = arg >= 0 ? pairs_[static_cast<std::size_t>(arg)].obstacle : -1;
+      return r;
+    }
+    st = qp::Status::kInfeasible;
   }
   r.iterations = result_.iterations;
   r.active = result_.active_count;

@@ -54,8 +54,8 @@ void print_metrics(const RunResult& r, double tolerance) {
     const LayerCounts& lc = m.layer_counts;
     std::printf("  layers             %s", to_string(m.layers));
     if (m.layers != Layers::kField) {
-      std::printf(": %d cycles; limited by the field's limits %d, safety layer %d (stops %d), monitor %d",
-                  lc.cycles, lc.limits, lc.safety_active, lc.safety_stop, lc.monitor_limited);
+      std::printf(": %d cycles; limited by the field's limits %d, safety layer %d (evading %d, stops %d), monitor %d",
+                  lc.cycles, lc.limits, lc.safety_active, lc.safety_evade, lc.safety_stop, lc.monitor_limited);
       if (lc.monitor_limited > 0) std::printf(" (min scale %.3f)", lc.min_monitor_scale);
       if (lc.faults > 0) std::printf("; %d fault(s), first: %s", lc.faults, lc.first_fault.c_str());
     }

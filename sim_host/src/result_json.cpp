@@ -17,6 +17,7 @@ json layer_counts_json(const LayerCounts& c) {
   return json{{"cycles", c.cycles},
               {"limits", c.limits},
               {"safety_active", c.safety_active},
+              {"safety_evade", c.safety_evade},
               {"safety_stop", c.safety_stop},
               {"monitor_limited", c.monitor_limited},
               {"min_monitor_scale", number(c.min_monitor_scale)},
@@ -198,6 +199,7 @@ bool from_json(const nlohmann::json& j, RunResult& out, std::string& error) {
     c.cycles = g.integer("cycles");
     c.limits = g.integer("limits");
     c.safety_active = g.integer("safety_active");
+    c.safety_evade = g.integer("safety_evade");
     c.safety_stop = g.integer("safety_stop");
     c.monitor_limited = g.integer("monitor_limited");
     c.min_monitor_scale = g.number("min_monitor_scale", std::numeric_limits<double>::quiet_NaN());

@@ -232,6 +232,7 @@ RunResult run_firmware(const Scenario& s, Planner planner, const RunOptions& opt
       extra.safety_stop = (r.safety & (firmware::kSafetyStop | firmware::kSafetySolverFailure)) != 0;
       if (extra.safety_active) ++lc.safety_active;
       if (extra.safety_stop) ++lc.safety_stop;
+      if ((r.safety & firmware::kSafetyEvade) != 0) ++lc.safety_evade;
       extra.monitor_limited = r.envelope_scale < 1.0;
       if (extra.monitor_limited) {
         ++lc.monitor_limited;

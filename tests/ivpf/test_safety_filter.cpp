@@ -87,8 +87,10 @@ struct Rig {
     }
     return best;
   }
-  // The largest violation of any velocity damper by qdot, checked independently of the filter.
-  [[nodiscard]] double worst_damper_violation(const JointVector& qdot) const {
+  // The largest violation of any velocity damper by qdot, checked independently of the filter;
+  // with share < 1 the approaching obstacles' closing speeds are counted at that share, with
+  // retreat < 1 the retreat asked by pairs inside d_s at that share (kEvade's two shares).
+  [[nodiscard]] double worst_damper_violation(const JointVector& qdot, double share = 1.0, double retreat = 1.0) const {
     double worst = -1e9;
     kinematics::Jacobian jac;
     for (int j = 0; j < in.num_obstacles; ++j) {
@@ -97,9 +99,11 @@ struct Rig {
         const geo::DistanceResult d = geo::distance(data.bodies[static_cast<std::size_t>(b)], ob.shape);
         if (d.distance >= sp.influence_distance) continue;
         kinematics::point_jacobian(data.kin, model.robot.bodies[static_cast<std::size_t>(b)].link, d.point_a, jac);
-        const double approach = d.normal.dot(jac.topRows<3>() * qdot) - d.normal.dot(ob.velocity);
-        const double allowed = sp.gain * (d.distance - sp.stopping_distance) /
-                               (sp.influence_distance - sp.stopping_distance);
+        const double closing = d.normal.dot(ob.velocity);
+        const double approach = d.normal.dot(jac.topRows<3>() * qdot) - (closing < 0.0 ? share : 1.0) * closing;
+        const double damper = sp.gain * (d.distance - sp.stopping_distance) /
+                              (sp.influence_distance - sp.stopping_distance);
+        const double allowed = damper < 0.0 ? retreat * damper : damper;
         worst = std::max(worst, approach - allowed);
       }
     }
@@ -178,9 +182,10 @@ TEST(SafetyFilter, GivenAnObstacleComingAtTheArm_ThenTheArmMustRetreatFasterThan
   CHECK(v_tool.z() < -0.01);  // the tool moves away, downwards
 }
 
-TEST(SafetyFilter, GivenNoSafeCommandExists_ThenAControlledStopAtTheBrakingLimit) {
+TEST(SafetyFilter, GivenNoSafeCommandExistsAndEvasionOff_ThenAControlledStopAtTheBrakingLimit) {
   Rig rig;
   rig.sp.joint_accel = 0.0;
+  rig.sp.evade = false;
   rig.model.params.max_joint_speed = 0.01;  // far too slow to get out of the way
   rig.kinematics_at(home());
   const Vec3 ee = kinematics::tool_pose(rig.data.kin).translation();
@@ -199,6 +204,128 @@ TEST(SafetyFilter, GivenNoSafeCommandExists_ThenAControlledStopAtTheBrakingLimit
     const double expect = std::abs(previous[j]) <= step ? 0.0 : previous[j] - std::copysign(step, previous[j]);
     DOUBLES_EQUAL(expect, out[j], 1e-15);
   }
+}
+
+namespace {
+// A sphere 5 cm above the tool coming down at 1 m/s, on an arm capped at 0.01 rad/s per joint:
+// no command matches its approach.
+void mover_faster_than_the_arm(Rig& rig) {
+  rig.sp.joint_accel = 0.0;
+  rig.model.params.max_joint_speed = 0.01;
+  rig.kinematics_at(home());
+  const Vec3 ee = kinematics::tool_pose(rig.data.kin).translation();
+  rig.in.num_obstacles = 1;
+  rig.in.obstacles[0].shape = geo::Sphere{ee + Vec3(0.0, 0.0, 0.05), 0.03};
+  rig.in.obstacles[0].velocity = Vec3(0.0, 0.0, -1.0);
+}
+}  // namespace
+
+TEST(SafetyFilter, GivenAMoverFasterThanTheArmCanRetreat_ThenTheArmRetreatsWithinItsSpeedBoxesInsteadOfStopping) {
+  Rig rig;
+  mover_faster_than_the_arm(rig);
+  JointVector previous;
+  previous << 0.2, -0.1, 0.005, 0.0, 0.3, -0.3;
+  JointVector out = JointVector::Zero();
+  const ivpf::SafetyResult r =
+      rig.filter.filter(rig.sp, rig.model, rig.data, rig.in, JointVector::Zero(), previous, 0.004, out);
+  CHECK_TEXT(r.outcome == ivpf::SafetyOutcome::kEvade, ivpf::to_string(r.outcome));
+  CHECK(r.evade_share >= 0.0 && r.evade_share < 1.0);
+  // Not safe against the whole approach (else no evasion), safe against the share it reports.
+  CHECK(rig.worst_damper_violation(out, 1.0) > 1e-6);
+  CHECK(rig.worst_damper_violation(out, r.evade_share) <= 1e-9);
+  // The share is the largest one (to the bisection's 1/1024): the same mover slowed to the share is
+  // matched in full (projected), slowed to the share + 1/64 it is still too fast (evaded).
+  {
+    Rig slower;
+    mover_faster_than_the_arm(slower);
+    slower.in.obstacles[0].velocity *= r.evade_share;
+    JointVector x = JointVector::Zero();
+    const ivpf::SafetyResult rs =
+        slower.filter.filter(slower.sp, slower.model, slower.data, slower.in, JointVector::Zero(), previous, 0.004, x);
+    CHECK_TEXT(rs.outcome == ivpf::SafetyOutcome::kProjected || rs.outcome == ivpf::SafetyOutcome::kPassed,
+               ivpf::to_string(rs.outcome));
+    slower.in.obstacles[0].velocity *= (r.evade_share + 1.0 / 64.0) / std::max(r.evade_share, 1e-9);
+    if (r.evade_share > 0.0 && r.evade_share + 1.0 / 64.0 < 1.0) {
+      const ivpf::SafetyResult rf =
+          slower.filter.filter(slower.sp, slower.model, slower.data, slower.in, JointVector::Zero(), previous, 0.004, x);
+      CHECK_TEXT(rf.outcome == ivpf::SafetyOutcome::kEvade, ivpf::to_string(rf.outcome));
+    }
+  }
+  for (int j = 0; j < kinematics::kDof; ++j) CHECK(std::abs(out[j]) <= 0.01 + 1e-12);
+  CHECK(out.cwiseAbs().maxCoeff() > 0.009);  // at least one joint at its limit
+  // The arm moves away: with the sphere held where it is, the clearance grows along the command.
+  const double before = rig.min_distance();
+  rig.kinematics_at(home() + 0.5 * out);
+  CHECK(rig.min_distance() > before + 1e-4);
+}
+
+TEST(SafetyFilter, GivenAMoverAndAStaticObstacle_WhenEvading_ThenEveryStaticDamperHoldsInFull) {
+  Rig rig;
+  mover_faster_than_the_arm(rig);
+  const Vec3 ee = kinematics::tool_pose(rig.data.kin).translation();
+  rig.in.num_obstacles = 2;
+  rig.in.obstacles[1].shape = geo::Sphere{ee + Vec3(0.0, -0.09, -0.02), 0.03};  // beside the tool, static
+  rig.in.obstacles[1].velocity = Vec3::Zero();
+  JointVector out = JointVector::Zero();
+  const ivpf::SafetyResult r = rig.filter.filter(rig.sp, rig.model, rig.data, rig.in, JointVector::Zero(),
+                                                 JointVector::Zero(), 0.004, out);
+  CHECK_TEXT(r.outcome == ivpf::SafetyOutcome::kEvade, ivpf::to_string(r.outcome));
+  // The static sphere's rows have no closing speed to share: only the mover's are scaled, so the
+  // check at the reported share is the static damper in full.
+  CHECK(rig.worst_damper_violation(out, r.evade_share) <= 1e-9);
+  ivpf::StepInput only_static = rig.in;
+  rig.in.num_obstacles = 1;
+  rig.in.obstacles[0] = only_static.obstacles[1];
+  CHECK(rig.worst_damper_violation(out, 1.0) <= 1e-9);
+}
+
+namespace {
+// A static sphere 1 mm from the tool (inside d_s = 5 mm) on an arm too slow to leave it as fast
+// as the damper asks (about 1 cm/s).
+void inside_the_stopping_distance(Rig& rig) {
+  rig.sp.joint_accel = 0.0;
+  rig.model.params.max_joint_speed = 1e-4;  // the damper asks for about 1 cm/s of retreat
+  rig.kinematics_at(home());
+  const Vec3 ee = kinematics::tool_pose(rig.data.kin).translation();
+  rig.in.num_obstacles = 1;
+  rig.in.obstacles[0].shape = geo::Sphere{ee + Vec3(0.0, 0.0, 0.08), 0.03};
+  const double d = rig.min_distance();
+  // Grown until the clearance is 1 mm, inside d_s = 5 mm.
+  rig.in.obstacles[0].shape = geo::Sphere{ee + Vec3(0.0, 0.0, 0.08), 0.03 + d - 0.001};
+  DOUBLES_EQUAL(0.001, rig.min_distance(), 1e-9);
+}
+}  // namespace
+
+TEST(SafetyFilter, GivenAPairInsideTheStoppingDistanceAndNoRetreatFastEnough_ThenTheArmLeavesItAsFastAsItCan) {
+  Rig rig;
+  inside_the_stopping_distance(rig);
+  JointVector previous = JointVector::Constant(0.05);  // moving: a stop would keep it moving a while
+  JointVector out = JointVector::Zero();
+  const ivpf::SafetyResult r =
+      rig.filter.filter(rig.sp, rig.model, rig.data, rig.in, JointVector::Zero(), previous, 0.004, out);
+  CHECK_TEXT(r.outcome == ivpf::SafetyOutcome::kEvade, ivpf::to_string(r.outcome));
+  DOUBLES_EQUAL(0.0, r.evade_share, 0.0);  // no mover here: the first stage finds nothing
+  CHECK(r.retreat_share >= 0.0 && r.retreat_share < 1.0);
+  for (int j = 0; j < kinematics::kDof; ++j) CHECK(std::abs(out[j]) <= 1e-4 + 1e-15);
+  // The retreat it reports is met (the pair's damper at that share), not the whole one, and the
+  // arm does come away.
+  CHECK(rig.worst_damper_violation(out, 1.0, 1.0) > 0.0);
+  CHECK(rig.worst_damper_violation(out, 1.0, r.retreat_share) <= 1e-12);
+  const double before = rig.min_distance();
+  rig.kinematics_at(home() + 10.0 * out);
+  CHECK(rig.min_distance() > before);
+}
+
+TEST(SafetyFilter, GivenAPairInsideTheStoppingDistanceAndEvasionOff_ThenAControlledStop) {
+  Rig rig;
+  inside_the_stopping_distance(rig);
+  rig.sp.evade = false;
+  JointVector previous = JointVector::Constant(0.05);
+  JointVector out = JointVector::Zero();
+  const ivpf::SafetyResult r =
+      rig.filter.filter(rig.sp, rig.model, rig.data, rig.in, JointVector::Zero(), previous, 0.004, out);
+  CHECK_TEXT(r.outcome == ivpf::SafetyOutcome::kStop, ivpf::to_string(r.outcome));
+  for (int j = 0; j < kinematics::kDof; ++j) DOUBLES_EQUAL(0.05 - rig.sp.brake_decel * 0.004, out[j], 1e-15);
 }
 
 TEST(SafetyFilter, GivenANonFiniteCommand_ThenBrakesInsteadOfPassingGarbage) {
@@ -452,12 +579,12 @@ TEST(SafetyParameters, DefaultsAreValidAndEveryNameInTheTableSetsItsField) {
     CHECK_TEXT(ivpf::set_safety_parameter(q, *n, 0.5), *n);
     double back = -1.0;
     CHECK_TEXT(ivpf::get_safety_parameter(q, *n, back), *n);
-    CHECK_TEXT(back == 0.5 || (back == 1.0 && std::string(*n) == "enabled") ||
-                   (back == 1.0 && std::string(*n) == "max_iterations"),
+    const std::string name(*n);
+    CHECK_TEXT(back == 0.5 || (back == 1.0 && (name == "enabled" || name == "evade" || name == "max_iterations")),
                *n);
     ++names;
   }
-  LONGS_EQUAL(11, names);
+  LONGS_EQUAL(12, names);
   CHECK(ivpf::set_safety_parameter(p, "gain", 0.2));
   DOUBLES_EQUAL(0.2, p.gain, 0.0);
   CHECK_FALSE(ivpf::set_safety_parameter(p, "gian", 0.2));

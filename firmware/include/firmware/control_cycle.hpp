@@ -74,6 +74,7 @@ struct CycleCounters {
   std::uint64_t stale_obstacle_cycles = 0;   // cycles with at least one stale track
   std::uint64_t safety_active_cycles = 0;    // cycles the safety layer changed the field's command
   std::uint64_t safety_relaxed_cycles = 0;   // ... solved without the acceleration limits
+  std::uint64_t safety_evade_cycles = 0;     // ... movers faster than the arm: retreat, static rows kept
   std::uint64_t safety_stop_cycles = 0;      // ... found no safe command: controlled stop
   std::uint64_t safety_solver_failures = 0;  // ... the QP failed: controlled stop
   std::uint64_t envelope_limited_cycles = 0; // cycles the separation monitor scaled down

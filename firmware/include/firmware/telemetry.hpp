@@ -18,6 +18,7 @@ enum SafetyFlag : std::uint8_t {
   kSafetyAccelRelaxed = 1U << 1,  // no command met the acceleration limits: solved without them
   kSafetyStop = 1U << 2,          // no safe command existed: controlled stop at the braking limit
   kSafetySolverFailure = 1U << 3, // the QP solver failed (iterations, bad input): controlled stop
+  kSafetyEvade = 1U << 4,         // movers faster than the arm: retreat at the speed limits
 };
 
 struct CycleRecord {

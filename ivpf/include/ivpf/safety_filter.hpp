@@ -38,6 +38,7 @@ struct SafetyParameters {
   double joint_weight = 0.01;        // mu [m^2] in W
   int max_iterations = 256;          // QP iteration bound
   bool enabled = true;               // (last: the struct packs without padding holes)
+  bool evade = true;                 // no command meets every row: weakened rows (true) or stop (false)
 };
 
 // The one table of the safety layer's parameter names (as config and scenario files spell them,
@@ -56,7 +57,10 @@ enum class SafetyOutcome : std::uint8_t {
   kPassed = 0,     // the field's command was already safe
   kProjected,      // the command was changed to the nearest safe one
   kAccelRelaxed,   // ... found only without the acceleration limits
-  kStop,           // no safe command: controlled stop
+  kEvade,          // no command meets every row: the rows weakened by the largest shares of the
+                   // movers' approach (alpha) and of the retreat from pairs inside d_s (beta)
+                   // that leave one (docs/safety.md)
+  kStop,           // no safe command and evade off: controlled stop
   kSolverFailure,  // the solver failed (iteration bound, bad numbers): controlled stop
 };
 const char* to_string(SafetyOutcome o) noexcept;
@@ -67,6 +71,8 @@ struct SafetyResult {
   int active = 0;            // constraints active at the solution
   int iterations = 0;
   double min_slack = 0.0;    // smallest b_i - c_i^T qdot over the pair rows (m/s), after filtering
+  double evade_share = 1.0;   // kEvade: the share alpha of the movers' approach speeds matched (else 1)
+  double retreat_share = 1.0; // kEvade: the share beta of the retreat asked by pairs inside d_s (else 1)
   int limiting_obstacle = -1;  // index into StepInput::obstacles of the most active pair (-1: none)
 };
 
@@ -90,10 +96,14 @@ class SafetyFilter {
   static constexpr int kMaxPairs = kinematics::kMaxBodies * kMaxObstacles;
   static constexpr int kBoxRows = 2 * kinematics::kDof;
   static constexpr int kMaxPairRows = qp::kMaxConstraints - kBoxRows;
+  static constexpr int kEvadeBisections = 10;  // the movers' share alpha to 1/1024
 
   std::array<Pair, kMaxPairs> pairs_{};
   std::array<qp::Vec, kMaxPairRows> rows_{};  // every pair's damper row, redundant ones included
   std::array<double, kMaxPairRows> rhs_{};
+  std::array<double, kMaxPairRows> damper_{};    // xi (d - d_s) / (d_in - d_s): the row's static part
+  std::array<double, kMaxPairRows> closing_{};   // n^T v_obs: the obstacle's own part (< 0: it approaches)
+  std::array<double, kMaxPairRows> reach_{};     // sum |c_k| max(|lo_k|, |hi_k|) over the speed boxes
   qp::Problem problem_;
   qp::Workspace work_;
   qp::Result result_;

@@ -61,6 +61,7 @@ struct LayerCounts {
   int cycles = 0;                  // control cycles run (running state)
   int limits = 0;                  // the field's own speed / position limits cut the command
   int safety_active = 0;           // the safety layer changed the command
+  int safety_evade = 0;            // ... and of those, movers faster than the arm: it retreated
   int safety_stop = 0;             // ... and of those, no safe command existed: braking
   int monitor_limited = 0;         // the separation monitor scaled the command down
   double min_monitor_scale = 1.0;
