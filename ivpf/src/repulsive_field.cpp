@@ -18,7 +18,7 @@ constexpr double kSinEpsilon = 1e-9;
 [[gnu::always_inline]] inline double angle_of(const Vec3& a, const Vec3& b, double& s, double& c) noexcept {
   s = a.cross(b).norm();
   c = a.dot(b);
-  return std::atan2(s, c);
+  return angle_from_sin_cos(s, c);
 }
 
 // x^n: by repeated squaring when n is a whole number up to 64 (the parameter sets' n = 10 and 5),

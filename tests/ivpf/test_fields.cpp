@@ -1,5 +1,8 @@
 // Each field term alone against hand-computed values.
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <numbers>
 #include <string>
 
@@ -488,4 +491,68 @@ TEST(ParameterTable, Table1IsThePapersTable) {
   CHECK(ivpf::validate(ivpf::tuned()) == nullptr);
   CHECK(ivpf::validate(ivpf::vpf_baseline()) == nullptr);
   CHECK(ivpf::vpf_baseline().vpf);
+}
+
+TEST_GROUP(AngleFromSinCos){};
+
+// ivpf::angle_from_sin_cos against std::atan2 over the whole half circle: random directions,
+// nearly parallel and antiparallel pairs (the repulsion's theta near 0 and pi), octant borders,
+// and the zeros. Within 3 ulp of max(angle, 1) (absolute), within 4 ulp
+// relative below 0.25 rad (no reduction there: x + x^3 P(x^2) directly).
+TEST(AngleFromSinCos, MatchesAtan2WithinAFewUlpOnTheHalfCircle) {
+  std::uint64_t state = 0x5EED;
+  auto uniform = [&state](double lo, double hi) {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return lo + (hi - lo) * (static_cast<double>(state >> 11) * 0x1.0p-53);
+  };
+  double worst_abs = 0.0;
+  double worst_rel = 0.0;
+  for (int i = 0; i < 200000; ++i) {
+    double s = 0.0;
+    double c = 0.0;
+    switch (i % 4) {
+      case 0: {  // an angle drawn uniformly, scaled
+        const double th = uniform(0.0, std::numbers::pi);
+        const double scale = std::pow(10.0, uniform(-6.0, 3.0));
+        s = scale * std::sin(th);
+        c = scale * std::cos(th);
+        break;
+      }
+      case 1: {  // nearly parallel or antiparallel
+        s = std::pow(10.0, uniform(-12.0, -1.0));
+        c = (i % 8 == 1) ? 1.0 : -1.0;
+        break;
+      }
+      case 2: {  // near the octant and reduction borders (pi/4, pi/12, 3 pi/4, ...)
+        const double borders[] = {std::numbers::pi / 4, std::numbers::pi / 12, 3 * std::numbers::pi / 4,
+                                  std::numbers::pi / 2, 5 * std::numbers::pi / 12, 11 * std::numbers::pi / 12};
+        const double th = borders[(i / 4) % 6] + uniform(-1e-9, 1e-9);
+        s = std::sin(th);
+        c = std::cos(th);
+        break;
+      }
+      default:
+        s = std::abs(uniform(-1.0, 1.0));
+        c = uniform(-1.0, 1.0);
+    }
+    const double ref = std::atan2(s, c);
+    const double got = ivpf::angle_from_sin_cos(s, c);
+    const double err = std::abs(got - ref);
+    worst_abs = std::max(worst_abs, err / std::ldexp(1.0, -52));  // in ulp of 1
+    if (ref < 0.25) worst_rel = std::max(worst_rel, err / (ref * std::ldexp(1.0, -52)));
+    if (!(err <= 3.0 * std::ldexp(1.0, -52) * std::max(ref, 1.0))) {
+      FAIL(("s " + std::to_string(s) + " c " + std::to_string(c) + ": " + std::to_string(got) + " against " +
+            std::to_string(ref)).c_str());
+    }
+  }
+  std::printf("\n  angle_from_sin_cos: worst %.2f ulp of 1 (absolute), %.2f ulp relative below 0.25 rad\n", worst_abs,
+              worst_rel);
+  CHECK(worst_rel <= 4.0);
+  // The zeros and the axes, exactly as atan2.
+  DOUBLES_EQUAL(0.0, ivpf::angle_from_sin_cos(0.0, 1.0), 0.0);
+  DOUBLES_EQUAL(std::numbers::pi, ivpf::angle_from_sin_cos(0.0, -1.0), 0.0);
+  DOUBLES_EQUAL(std::numbers::pi / 2, ivpf::angle_from_sin_cos(1.0, 0.0), 0.0);
+  DOUBLES_EQUAL(std::numbers::pi / 2, ivpf::angle_from_sin_cos(1.0, -0.0), 0.0);
+  DOUBLES_EQUAL(0.0, ivpf::angle_from_sin_cos(0.0, 0.0), 0.0);
+  DOUBLES_EQUAL(std::numbers::pi, ivpf::angle_from_sin_cos(0.0, -0.0), 0.0);
 }

@@ -2,6 +2,7 @@
 // The velocity fields of the IVPF (section 2 of the paper), one function per equation group.
 // Pure functions on fixed-size types: no heap, no exceptions.
 #include <array>
+#include <cmath>
 
 #include "ivpf/geometry/shapes.hpp"
 #include "ivpf/parameters.hpp"
@@ -12,6 +13,42 @@ namespace ivpf {
 using kinematics::Mat3;
 using kinematics::Quat;
 using kinematics::Vec3;
+
+// The angle in [0, pi] between two vectors from s = |a x b| >= 0 and c = a . b: std::atan2(s, c)
+// within 3 ulp of max(angle, 1) (tests/ivpf/test_fields.cpp checks it against std::atan2), at about two thirds of
+// its cost, and inlined so that the angles of a pair overlap with the work around them (two per
+// repulsive pair: the largest single libm cost of the crowded cycle, docs/performance.md).
+// Reduced to x = min/max of (s, |c|) in [0, 1], then by atan(x) = pi/6 + atan((x sqrt3 - 1) /
+// (x + sqrt3)) above tan(pi/12), both in one division; atan(x) = x + x^3 P(x^2) on
+// [0, tan(pi/12)] with P the degree-7 Chebyshev fit of (atan(sqrt t) - sqrt t) / t^1.5 (relative
+// error 6e-17 of atan; coefficients computed for this project with mpmath's chebyfit).
+[[gnu::always_inline]] inline double angle_from_sin_cos(double s, double c) noexcept {
+  constexpr double kSqrt3 = 1.7320508075688772935;
+  constexpr double kTan15Deg = 0.26794919243112270647;
+  constexpr double kPi = 3.14159265358979323846;
+  const double ac = std::abs(c);
+  const bool swap = s > ac;  // above pi/4 from the nearer axis: atan of the inverse ratio
+  const double num = swap ? ac : s;
+  const double den = swap ? s : ac;
+  const bool shift = num > kTan15Deg * den;
+  const double n2 = shift ? num * kSqrt3 - den : num;
+  const double d2 = shift ? num + kSqrt3 * den : den;
+  if (!(d2 > 0.0)) return std::signbit(c) ? kPi : 0.0;  // s = c = 0 (or NaN): atan2's zeros
+  const double x = n2 / d2;
+  const double t = x * x;
+  double poly = 0.04578559472830506;
+  poly = poly * t - 0.06522051309586488;
+  poly = poly * t + 0.07683735512306385;
+  poly = poly * t - 0.09090624586290096;
+  poly = poly * t + 0.11111105955136967;
+  poly = poly * t - 0.1428571423967277;
+  poly = poly * t + 0.19999999999842993;
+  poly = poly * t - 0.3333333333333324;
+  double r = x + x * t * poly;
+  r += shift ? kPi / 6.0 : 0.0;
+  r = swap ? kPi / 2.0 - r : r;
+  return std::signbit(c) ? kPi - r : r;
+}
 
 // The goal of the end effector: a position and, optionally, an orientation.
 struct Target {
