@@ -32,10 +32,18 @@ target_include_directories(firmware_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
 ivpf_strict(firmware_service)
 configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/firmware/version.hpp @ONLY)
 
+# The cyclic executive over hal::MonotonicClock and its port (the bus phases), the exit policy,
+# the report (docs/firmware.md, "The cycle"): no CAN, so the tests run it on a hal::ManualClock.
+add_library(firmware_executive STATIC src/executive.cpp src/report.cpp)
+target_link_libraries(firmware_executive PUBLIC firmware_core firmware_service)
+ivpf_strict(firmware_executive)
+ivpf_cycle_path(firmware_executive)
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
-  add_executable(ivpf-fw src/main.cpp)
-  target_include_directories(ivpf-fw PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-  target_link_libraries(ivpf-fw PRIVATE firmware_core firmware_service ivpf::can Threads::Threads)
+  # main() wires; fw/: the command line, start-up, the CAN port, the threads.
+  add_executable(ivpf-fw src/main.cpp src/fw/cli.cpp src/fw/startup.cpp src/fw/can_port.cpp src/fw/workers.cpp)
+  target_include_directories(ivpf-fw PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(ivpf-fw PRIVATE firmware_executive ivpf::can Threads::Threads)
   if(TARGET can_config)  # --bus FILE (bus.yml + EDS); needs yaml-cpp and inih
     target_link_libraries(ivpf-fw PRIVATE can_config)
     target_compile_definitions(ivpf-fw PRIVATE IVPF_HAVE_BUS_FILE=1)

@@ -19,10 +19,10 @@ std::string folder_of(const std::string& p) {
 
 struct Reader {
   const std::string& file;
-  std::string& error;
+  hal::Error& error;
 
   bool fail(const std::string& key, const std::string& what) {
-    error = file + ": " + key + ": " + what;
+    error = hal::Error{file, key, what};
     return false;
   }
   template <typename T>
@@ -124,14 +124,12 @@ struct Reader {
   }
 };
 
-}  // namespace
-
-bool load_bus_file(const std::string& path, BusFile& out, std::string& error) {
+bool read_bus_file(const std::string& path, BusFile& out, hal::Error& error) {
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);
   } catch (const YAML::Exception& e) {
-    error = path + ": " + e.what();
+    error = hal::Error{path, "", e.what()};
     return false;
   }
   Reader r{path, error};
@@ -272,20 +270,24 @@ bool load_bus_file(const std::string& path, BusFile& out, std::string& error) {
   // Every drive's dictionary must hold what the master will write.
   for (int j = 0; j < hal::kJoints; ++j) {
     eds::Dictionary dict;
-    if (!eds::load(out.eds[static_cast<std::size_t>(j)], dict, error)) return false;
-    const ConfigPlan plan = make_config_plan(bus.drives[static_cast<std::size_t>(j)]);
-    if (!plan.ok) return r.fail("master.sync_period", "no 0x60C2 interpolation period for it");
-    if (!eds::check_plan(dict, plan, error)) {
-      std::string prefixed = path;
-      prefixed += ": nodes.joint_";
-      prefixed += std::to_string(j + 1);
-      prefixed += ": ";
-      prefixed += error;
-      error = prefixed;
+    std::string why;
+    if (!eds::load(out.eds[static_cast<std::size_t>(j)], dict, why)) {
+      error = hal::Error{"", "", why};  // names the EDS file itself
       return false;
     }
+    const ConfigPlan plan = make_config_plan(bus.drives[static_cast<std::size_t>(j)]);
+    if (!plan.ok) return r.fail("master.sync_period", "no 0x60C2 interpolation period for it");
+    if (!eds::check_plan(dict, plan, why)) return r.fail("nodes.joint_" + std::to_string(j + 1), why);
   }
   return true;
+}
+
+}  // namespace
+
+hal::Result<> load_bus_file(const std::string& path, BusFile& out) {
+  hal::Error error;
+  if (!read_bus_file(path, out, error)) return error;
+  return {};
 }
 
 }  // namespace can

@@ -12,53 +12,69 @@
 namespace firmware {
 namespace {
 
-std::string where(const std::string& file, const YAML::Node& n, const std::string& key) {
-  std::ostringstream o;
-  o << file;
-  if (n.Mark().line >= 0) o << ":" << (n.Mark().line + 1);
-  o << ": " << key;
-  return o.str();
+// The error at node `n` (its line) of `file`, field `key`.
+hal::Error at(const std::string& file, const YAML::Node& n, const std::string& key, const std::string& reason) {
+  hal::Error e;
+  e.file = file;
+  e.line = n.Mark().line >= 0 ? n.Mark().line + 1 : 0;
+  e.field = key;
+  e.reason = reason;
+  return e;
+}
+
+// "field: reason" (a validation message of this file or of ivpf's) as an Error.
+hal::Error field_error(const char* message) {
+  const std::string m = message;
+  const std::size_t colon = m.find(": ");
+  hal::Error e;
+  if (colon == std::string::npos) {
+    e.reason = m;
+  } else {
+    e.field = m.substr(0, colon);
+    e.reason = m.substr(colon + 2);
+  }
+  return e;
 }
 
 bool get_double(const YAML::Node& n, const std::string& file, const std::string& key, double& out,
-                std::string& error) {
+                hal::Error& error) {
   try {
     out = n.as<double>();
   } catch (const YAML::Exception&) {
-    error = where(file, n, key) + ": expected a number";
+    error = at(file, n, key, "expected a number");
     return false;
   }
   if (!std::isfinite(out)) {
-    error = where(file, n, key) + ": must be finite";
+    error = at(file, n, key, "must be finite");
     return false;
   }
   return true;
 }
 
-bool get_int(const YAML::Node& n, const std::string& file, const std::string& key, int& out, std::string& error) {
+bool get_int(const YAML::Node& n, const std::string& file, const std::string& key, int& out, hal::Error& error) {
   try {
     out = n.as<int>();
   } catch (const YAML::Exception&) {
-    error = where(file, n, key) + ": expected an integer";
+    error = at(file, n, key, "expected an integer");
     return false;
   }
   return true;
 }
 
-bool get_bool(const YAML::Node& n, const std::string& file, const std::string& key, bool& out, std::string& error) {
+bool get_bool(const YAML::Node& n, const std::string& file, const std::string& key, bool& out, hal::Error& error) {
   try {
     out = n.as<bool>();
   } catch (const YAML::Exception&) {
-    error = where(file, n, key) + ": expected true or false";
+    error = at(file, n, key, "expected true or false");
     return false;
   }
   return true;
 }
 
 bool get_string(const YAML::Node& n, const std::string& file, const std::string& key, std::string& out,
-                std::string& error) {
+                hal::Error& error) {
   if (!n.IsScalar()) {
-    error = where(file, n, key) + ": expected a string";
+    error = at(file, n, key, "expected a string");
     return false;
   }
   out = n.as<std::string>();
@@ -66,9 +82,9 @@ bool get_string(const YAML::Node& n, const std::string& file, const std::string&
 }
 
 bool get_vector(const YAML::Node& n, const std::string& file, const std::string& key, std::size_t size,
-                std::vector<double>& out, std::string& error) {
+                std::vector<double>& out, hal::Error& error) {
   if (!n.IsSequence() || n.size() != size) {
-    error = where(file, n, key) + ": expected a list of " + std::to_string(size) + " numbers";
+    error = at(file, n, key, "expected a list of " + std::to_string(size) + " numbers");
     return false;
   }
   out.assign(size, 0.0);
@@ -108,9 +124,7 @@ bool parse_enum_param(ivpf::Parameters& p, const std::string& name, const std::s
   return false;
 }
 
-using Handler = bool (*)(const YAML::Node&, const std::string&, const std::string&, Config&, std::string&);
-
-bool parse_watchdog(const YAML::Node& node, const std::string& file, Config& c, std::string& error) {
+bool parse_watchdog(const YAML::Node& node, const std::string& file, Config& c, hal::Error& error) {
   WatchdogConfig& w = c.watchdog;
   for (const auto& kv : node) {
     const std::string k = kv.first.as<std::string>();
@@ -132,7 +146,7 @@ bool parse_watchdog(const YAML::Node& node, const std::string& file, Config& c, 
     else if (k == "max_obstacle_speed") ok = get_double(v, file, key, w.max_obstacle_speed, error);
     else if (k == "max_obstacle_size") ok = get_double(v, file, key, w.max_obstacle_size, error);
     else {
-      error = where(file, kv.first, key) + ": unknown key";
+      error = at(file, kv.first, key, "unknown key");
       return false;
     }
     if (!ok) return false;
@@ -140,7 +154,7 @@ bool parse_watchdog(const YAML::Node& node, const std::string& file, Config& c, 
   return true;
 }
 
-bool parse_envelope(const YAML::Node& node, const std::string& file, Config& c, std::string& error) {
+bool parse_envelope(const YAML::Node& node, const std::string& file, Config& c, hal::Error& error) {
   EnvelopeConfig& e = c.envelope;
   for (const auto& kv : node) {
     const std::string k = kv.first.as<std::string>();
@@ -155,7 +169,7 @@ bool parse_envelope(const YAML::Node& node, const std::string& file, Config& c, 
     else if (k == "z_d") ok = get_double(v, file, key, e.z_d, error);
     else if (k == "z_r") ok = get_double(v, file, key, e.z_r, error);
     else {
-      error = where(file, kv.first, key) + ": unknown key";
+      error = at(file, kv.first, key, "unknown key");
       return false;
     }
     if (!ok) return false;
@@ -166,7 +180,7 @@ bool parse_envelope(const YAML::Node& node, const std::string& file, Config& c, 
 // A section of named numeric parameters (safety.*, route.*): `set` is that section's one table.
 template <typename P>
 bool parse_table(const YAML::Node& node, const std::string& file, const char* section,
-                 bool (*set)(P&, const char*, double) noexcept, P& params, std::string& error) {
+                 bool (*set)(P&, const char*, double) noexcept, P& params, hal::Error& error) {
   for (const auto& kv : node) {
     const std::string k = kv.first.as<std::string>();
     const YAML::Node& v = kv.second;
@@ -180,22 +194,22 @@ bool parse_table(const YAML::Node& node, const std::string& file, const char* se
       return false;
     }
     if (!set(params, k.c_str(), value)) {
-      error = where(file, kv.first, key) + ": unknown key";
+      error = at(file, kv.first, key, "unknown key");
       return false;
     }
   }
   return true;
 }
 
-bool parse_safety(const YAML::Node& node, const std::string& file, Config& c, std::string& error) {
+bool parse_safety(const YAML::Node& node, const std::string& file, Config& c, hal::Error& error) {
   return parse_table(node, file, "safety", &ivpf::set_safety_parameter, c.safety, error);
 }
 
-bool parse_route(const YAML::Node& node, const std::string& file, Config& c, std::string& error) {
+bool parse_route(const YAML::Node& node, const std::string& file, Config& c, hal::Error& error) {
   return parse_table(node, file, "route", &ivpf::set_route_parameter, c.route, error);
 }
 
-bool parse_ivpf(const YAML::Node& node, const std::string& file, Config& c, std::string& error) {
+bool parse_ivpf(const YAML::Node& node, const std::string& file, Config& c, hal::Error& error) {
   // parameter_set first, so overrides apply on top of it whatever their order in the file.
   if (node["parameter_set"]) {
     std::string set;
@@ -205,7 +219,7 @@ bool parse_ivpf(const YAML::Node& node, const std::string& file, Config& c, std:
     else if (set == "paper") c.params = ivpf::paper();
     else if (set == "vpf") c.params = ivpf::vpf_baseline();
     else {
-      error = where(file, node["parameter_set"], "ivpf.parameter_set") + ": expected tuned, table1, paper or vpf";
+      error = at(file, node["parameter_set"], "ivpf.parameter_set", "expected tuned, table1, paper or vpf");
       return false;
     }
   }
@@ -230,7 +244,7 @@ bool parse_ivpf(const YAML::Node& node, const std::string& file, Config& c, std:
     double x = 0.0;
     if (!get_double(v, file, key, x, error)) return false;
     if (!set_ivpf_parameter(c.params, k, x)) {
-      error = where(file, kv.first, key) + ": unknown controller parameter";
+      error = at(file, kv.first, key, "unknown controller parameter");
       return false;
     }
   }
@@ -287,7 +301,8 @@ std::string ivpf_parameters_yaml(const ivpf::Parameters& p, const std::string& i
   return o.str();
 }
 
-bool parse_target(const std::string& text, ivpf::Target& out, std::string& error) {
+hal::Result<ivpf::Target> parse_target(const std::string& text) {
+  const auto bad = [](const std::string& reason) { return hal::Error{"--target", "", reason}; };
   std::vector<double> v;
   std::size_t pos = 0;
   while (pos <= text.size()) {
@@ -296,44 +311,38 @@ bool parse_target(const std::string& text, ivpf::Target& out, std::string& error
     char* end = nullptr;
     const double x = std::strtod(item.c_str(), &end);
     if (item.empty() || end == item.c_str() || *end != '\0' || !std::isfinite(x)) {
-      error = "--target: '" + item + "' is not a number (expected x,y,z[,qw,qx,qy,qz])";
-      return false;
+      return bad("'" + item + "' is not a number (expected x,y,z[,qw,qx,qy,qz])");
     }
     v.push_back(x);
     if (comma == std::string::npos) break;
     pos = comma + 1;
   }
   if (v.size() != 3 && v.size() != 7) {
-    error = "--target: expected 3 or 7 numbers (x,y,z[,qw,qx,qy,qz]), got " + std::to_string(v.size());
-    return false;
+    return bad("expected 3 or 7 numbers (x,y,z[,qw,qx,qy,qz]), got " + std::to_string(v.size()));
   }
   ivpf::Target t;
   t.position = ivpf::Vec3(v[0], v[1], v[2]);
   if (v.size() == 7) {
     std::string e;
-    if (!set_orientation_target({v[3], v[4], v[5], v[6]}, t, e)) {
-      error = "--target: " + e;
-      return false;
-    }
+    if (!set_orientation_target({v[3], v[4], v[5], v[6]}, t, e)) return bad(e);
   }
-  out = t;
-  return true;
+  return t;
 }
 
-bool parse_config(const std::string& yaml_text, const std::string& file, Config& c, std::string& error) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    error = file + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg;
-    return false;
-  }
-  if (root.IsNull()) return true;
-  if (!root.IsMap()) {
-    error = file + ": expected a mapping at the top level";
-    return false;
-  }
-  try {
+namespace {
+
+// yaml-cpp's own errors (syntax, conversions) at their line.
+hal::Error yaml_error(const std::string& file, const YAML::Exception& e) {
+  hal::Error err;
+  err.file = file;
+  err.line = e.mark.line + 1;
+  err.reason = e.msg;
+  return err;
+}
+
+// The top-level keys; parse_config catches yaml-cpp's exceptions around it.
+bool parse_root(const YAML::Node& root, const std::string& file, Config& c, hal::Error& error) {
+  {
     for (const auto& kv : root) {
       const std::string k = kv.first.as<std::string>();
       const YAML::Node& v = kv.second;
@@ -353,12 +362,12 @@ bool parse_config(const std::string& yaml_text, const std::string& file, Config&
         if (ok && h == "fine") c.hand = kinematics::HandModel::kFine;
         else if (ok && h == "coarse") c.hand = kinematics::HandModel::kCoarse;
         else if (ok) {
-          error = where(file, v, k) + ": expected fine or coarse";
+          error = at(file, v, k, "expected fine or coarse");
           ok = false;
         }
       } else if (k == "target") {
         if (!v.IsMap()) {
-          error = where(file, v, k) + ": expected a mapping (position, orientation, tolerance)";
+          error = at(file, v, k, "expected a mapping (position, orientation, tolerance)");
           return false;
         }
         ivpf::Target t;
@@ -372,36 +381,36 @@ bool parse_config(const std::string& yaml_text, const std::string& file, Config&
             ok = get_vector(tk.second, file, "target.orientation", 4, xs, error);
             std::string e;
             if (ok && !set_orientation_target(xs, t, e)) {
-              error = where(file, tk.second, "target.orientation") + ": " + e;
+              error = at(file, tk.second, "target.orientation", e);
               ok = false;
             }
           } else if (n == "tolerance") {
             ok = get_double(tk.second, file, "target.tolerance", c.tolerance, error);
           } else {
-            error = where(file, tk.first, "target." + n) + ": unknown key";
+            error = at(file, tk.first, "target." + n, "unknown key");
             ok = false;
           }
           if (!ok) return false;
         }
         if (!v["position"]) {
-          error = where(file, v, "target.position") + ": missing";
+          error = at(file, v, "target.position", "missing");
           return false;
         }
         c.target = t;
         c.has_target = true;
       } else if (k == "ivpf") {
-        ok = v.IsMap() ? parse_ivpf(v, file, c, error) : (error = where(file, v, k) + ": expected a mapping", false);
+        ok = v.IsMap() ? parse_ivpf(v, file, c, error) : (error = at(file, v, k, "expected a mapping"), false);
       } else if (k == "watchdog") {
-        ok = v.IsMap() ? parse_watchdog(v, file, c, error) : (error = where(file, v, k) + ": expected a mapping", false);
+        ok = v.IsMap() ? parse_watchdog(v, file, c, error) : (error = at(file, v, k, "expected a mapping"), false);
       } else if (k == "safety") {
-        ok = v.IsMap() ? parse_safety(v, file, c, error) : (error = where(file, v, k) + ": expected a mapping", false);
+        ok = v.IsMap() ? parse_safety(v, file, c, error) : (error = at(file, v, k, "expected a mapping"), false);
       } else if (k == "route") {
-        ok = v.IsMap() ? parse_route(v, file, c, error) : (error = where(file, v, k) + ": expected a mapping", false);
+        ok = v.IsMap() ? parse_route(v, file, c, error) : (error = at(file, v, k, "expected a mapping"), false);
       } else if (k == "envelope") {
-        ok = v.IsMap() ? parse_envelope(v, file, c, error) : (error = where(file, v, k) + ": expected a mapping", false);
+        ok = v.IsMap() ? parse_envelope(v, file, c, error) : (error = at(file, v, k, "expected a mapping"), false);
       } else if (k == "telemetry") {
         if (!v.IsMap()) {
-          error = where(file, v, k) + ": expected a mapping (csv, every)";
+          error = at(file, v, k, "expected a mapping (csv, every)");
           return false;
         }
         for (const auto& tk : v) {
@@ -409,36 +418,23 @@ bool parse_config(const std::string& yaml_text, const std::string& file, Config&
           if (n == "csv") ok = get_string(tk.second, file, "telemetry.csv", c.telemetry.csv_path, error);
           else if (n == "every") ok = get_int(tk.second, file, "telemetry.every", c.telemetry.every, error);
           else {
-            error = where(file, tk.first, "telemetry." + n) + ": unknown key";
+            error = at(file, tk.first, "telemetry." + n, "unknown key");
             ok = false;
           }
           if (!ok) return false;
         }
       } else {
-        error = where(file, kv.first, k) + ": unknown key";
+        error = at(file, kv.first, k, "unknown key");
         return false;
       }
       if (!ok) return false;
     }
-  } catch (const YAML::Exception& e) {
-    error = file + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg;
-    return false;
   }
   return true;
 }
 
-bool load_config(const std::string& path, Config& out, std::string& error) {
-  std::ifstream f(path);
-  if (!f) {
-    error = path + ": cannot read";
-    return false;
-  }
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return parse_config(ss.str(), path, out, error);
-}
-
-const char* validate(const Config& c) noexcept {
+// nullptr when the configuration is usable, else "field: what is wrong".
+const char* invalid(const Config& c) noexcept {
   if (c.can.empty() || c.can.size() >= 16) return "can: interface name must have 1-15 characters";
   if (!(c.rate_hz >= 10.0 && c.rate_hz <= 1000.0)) return "rate_hz: must be in [10, 1000]";
   if (!(c.time_scale >= 1.0 && c.time_scale <= 100.0)) return "time_scale: must be in [1, 100]";
@@ -477,40 +473,68 @@ const char* validate(const Config& c) noexcept {
   return nullptr;
 }
 
-bool apply_joint_limits(const std::array<JointLimitOverride, kinematics::kDof>& o, kinematics::Model& robot,
-                        std::string& error) {
+}  // namespace
+
+hal::Result<> parse_config(const std::string& yaml_text, const std::string& file, Config& c) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    return yaml_error(file, e);
+  }
+  if (root.IsNull()) return {};
+  if (!root.IsMap()) return hal::Error{file, "", "expected a mapping at the top level"};
+  hal::Error error;
+  try {
+    if (!parse_root(root, file, c, error)) return error;
+  } catch (const YAML::Exception& e) {
+    return yaml_error(file, e);
+  }
+  return {};
+}
+
+hal::Result<> load_config(const std::string& path, Config& out) {
+  std::ifstream f(path);
+  if (!f) return hal::Error{path, "", "cannot read"};
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return parse_config(ss.str(), path, out);
+}
+
+hal::Result<> validate(const Config& c) {
+  if (const char* why = invalid(c)) return field_error(why);
+  return {};
+}
+
+hal::Result<> apply_joint_limits(const std::array<hal::DriveLimits, kinematics::kDof>& o, kinematics::Model& robot) {
   std::array<kinematics::JointLimit, kinematics::kDof> limits = robot.limits;
   char b[192];
   for (int j = 0; j < kinematics::kDof; ++j) {
-    const JointLimitOverride& v = o[static_cast<std::size_t>(j)];
+    const hal::DriveLimits& v = o[static_cast<std::size_t>(j)];
     kinematics::JointLimit& lim = limits[static_cast<std::size_t>(j)];
     const std::string key = "nodes.joint_" + std::to_string(j + 1) + ".";
     if (v.has_max_speed) {
       if (!(v.max_speed > 0.0) || v.max_speed > lim.max_speed) {
         std::snprintf(b, sizeof b, "%g rad/s: not in (0, %g], the table's speed limit of joint %d (a limit may only be tightened)",
                       v.max_speed, lim.max_speed, j + 1);
-        error = key + "max_speed: " + b;
-        return false;
+        return hal::Error{"", key + "max_speed", b};
       }
       lim.max_speed = v.max_speed;
     }
     if (v.has_position) {
       if (!(v.lower < v.upper)) {
         std::snprintf(b, sizeof b, "%g rad is not above position_lower %g rad", v.upper, v.lower);
-        error = key + "position_upper: " + b;
-        return false;
+        return hal::Error{"", key + "position_upper", b};
       }
       if (!lim.continuous && v.lower < lim.lower) {
         std::snprintf(b, sizeof b, "%g rad is below the table's %g rad for joint %d (a limit may only be tightened)",
                       v.lower, lim.lower, j + 1);
-        error = key + "position_lower: " + b;
-        return false;
+        return hal::Error{"", key + "position_lower", b};
       }
       if (!lim.continuous && v.upper > lim.upper) {
         std::snprintf(b, sizeof b, "%g rad is above the table's %g rad for joint %d (a limit may only be tightened)",
                       v.upper, lim.upper, j + 1);
-        error = key + "position_upper: " + b;
-        return false;
+        return hal::Error{"", key + "position_upper", b};
       }
       lim.continuous = false;
       lim.lower = v.lower;
@@ -518,7 +542,7 @@ bool apply_joint_limits(const std::array<JointLimitOverride, kinematics::kDof>& 
     }
   }
   robot.limits = limits;
-  return true;
+  return {};
 }
 
 }  // namespace firmware

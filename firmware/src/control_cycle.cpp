@@ -55,6 +55,7 @@ const char* to_string(FaultCause c) noexcept {
     case FaultCause::kDriveNmtStopped: return "drive dropped to NMT stopped";
     case FaultCause::kDriveNotRemote: return "drive not remote (statusword bit 9 clear)";
     case FaultCause::kSecondMaster: return "second master on the bus";
+    case FaultCause::kBringUpFailed: return "drive bring-up failed";
   }
   return "?";
 }
@@ -65,7 +66,7 @@ ControlCycle::ControlCycle(const Config& cfg, const ivpf::Model& model, hal::Joi
       model_{model},
       bus_{bus},
       feed_{feed},
-      period_us_{static_cast<std::uint64_t>(std::llround(1e6 * cfg.time_scale / cfg.rate_hz))} {
+      period_us_{static_cast<std::uint64_t>(std::llround(1e6 / cfg.rate_hz))} {
   in_.target = cfg.target;
 }
 
@@ -94,7 +95,7 @@ void ControlCycle::route_reset(std::uint64_t now_us) noexcept {
 ivpf::FollowStatus ControlCycle::route_update(std::uint64_t now_us, kinematics::JointVector& nominal) noexcept {
   const ivpf::RouteParameters& rp = cfg_.route;
   if (!rp.enabled) return ivpf::FollowStatus::kIdle;
-  const double us = cfg_.time_scale * 1e6;  // scene seconds to bus microseconds
+  const double us = 1e6;  // seconds to the clock's microseconds
   const auto later = [&](double s) { return now_us + static_cast<std::uint64_t>(s * us); };
   while (routes_.pop(reply_)) {
     if (!plan_pending_ || reply_.request != request_id_) continue;  // an answer to an older request
@@ -182,6 +183,10 @@ bool ControlCycle::request_recovery(std::uint64_t now_us) noexcept {
   return true;
 }
 
+void ControlCycle::refuse_start(std::uint64_t now_us, int joint) noexcept {
+  if (state_ == State::kStartup) fault(now_us, FaultCause::kBringUpFailed, joint, 0);
+}
+
 void ControlCycle::operator_stop(std::uint64_t now_us) noexcept {
   if (state_ == State::kRunning || state_ == State::kStartup) fault(now_us, FaultCause::kOperatorStop, -1, 0);
 }
@@ -198,7 +203,7 @@ void ControlCycle::fault(std::uint64_t now_us, FaultCause c, int joint, std::uin
   events_.push(e);
   ++counters_.faults;
   if (state_ == State::kStartup && (c == FaultCause::kStartupTimeout || c == FaultCause::kStartupLimits ||
-                                    c == FaultCause::kDriveFault)) {
+                                    c == FaultCause::kDriveFault || c == FaultCause::kBringUpFailed)) {
     state_ = State::kStartFailed;
     bus_.request(hal::DriveRequest::kQuickStop, -1);
     return;
@@ -307,7 +312,7 @@ void ControlCycle::startup(std::uint64_t now_us) noexcept {
     consecutive_overruns_ = 0;
     return;
   }
-  if (now_us - startup_since_us_ > static_cast<std::uint64_t>(cfg_.watchdog.startup_timeout_s * cfg_.time_scale * 1e6)) {
+  if (now_us - startup_since_us_ > static_cast<std::uint64_t>(cfg_.watchdog.startup_timeout_s * 1e6)) {
     std::uint32_t not_enabled = 0;
     for (int j = 0; j < hal::kJoints; ++j) {
       const hal::JointFeedback& f = fb_.joints[static_cast<std::size_t>(j)];
@@ -325,14 +330,13 @@ void ControlCycle::run(std::uint64_t now_us) noexcept {
   const std::uint64_t silent_us = now_us > last_list ? now_us - last_list : 0;
   if (cfg_.watchdog.require_sensor &&
       (last_list == 0 ||
-       silent_us > static_cast<std::uint64_t>(cfg_.watchdog.sensor_timeout_s * cfg_.time_scale * 1e6))) {
+       silent_us > static_cast<std::uint64_t>(cfg_.watchdog.sensor_timeout_s * 1e6))) {
     fault(now_us, FaultCause::kSensorSilent, -1, static_cast<std::uint32_t>(silent_us / 1000U));
     write_zero();
     return;
   }
   for (int j = 0; j < hal::kJoints; ++j) in_.q[j] = fb_.joints[static_cast<std::size_t>(j)].position_rad;
-  const int stale = tracker_.build(now_us, static_cast<std::uint64_t>(cfg_.watchdog.obstacle_stale_s * cfg_.time_scale * 1e6), in_,
-                                   cfg_.time_scale);
+  const int stale = tracker_.build(now_us, static_cast<std::uint64_t>(cfg_.watchdog.obstacle_stale_s * 1e6), in_);
   if (stale > 0) ++counters_.stale_obstacle_cycles;
   record_.stale = static_cast<std::uint8_t>(stale);
   ivpf::step(model_, data_, in_, out_);
@@ -395,7 +399,7 @@ void ControlCycle::run(std::uint64_t now_us) noexcept {
   record_.obstacles = static_cast<std::uint8_t>(in_.num_obstacles);
   if (!arrived_ && out_.d0 < cfg_.tolerance) {
     arrived_ = true;
-    arrival_s_ = static_cast<double>(now_us - t0_us_) * 1e-6 / cfg_.time_scale;
+    arrival_s_ = static_cast<double>(now_us - t0_us_) * 1e-6;
   }
 }
 
@@ -463,7 +467,7 @@ const CycleRecord& ControlCycle::cycle(std::uint64_t now_us, const BusHealth& he
   }
   record_.state = static_cast<std::uint8_t>(state_);
   record_.cause = static_cast<std::uint8_t>(last_fault_.cause);
-  record_.t_s = t0_us_ != 0 && now_us >= t0_us_ ? static_cast<double>(now_us - t0_us_) * 1e-6 / cfg_.time_scale : 0.0;
+  record_.t_s = t0_us_ != 0 && now_us >= t0_us_ ? static_cast<double>(now_us - t0_us_) * 1e-6 : 0.0;
   for (int j = 0; j < hal::kJoints; ++j) {
     const auto k = static_cast<std::size_t>(j);
     record_.q[k] = fb_.joints[k].position_rad;

@@ -86,8 +86,7 @@ int ObstacleTracker::tracks() const noexcept {
   return n;
 }
 
-int ObstacleTracker::build(std::uint64_t now_us, std::uint64_t stale_age_us, ivpf::StepInput& in,
-                           double time_scale) const noexcept {
+int ObstacleTracker::build(std::uint64_t now_us, std::uint64_t stale_age_us, ivpf::StepInput& in) const noexcept {
   int n = 0;
   int stale = 0;
   for (const Track& t : tracks_) {
@@ -103,7 +102,7 @@ int ObstacleTracker::build(std::uint64_t now_us, std::uint64_t stale_age_us, ivp
       out.velocity = ivpf::Vec3::Zero();
       ++stale;
     } else {
-      out.shape = to_shape(o, p0 + v * (static_cast<double>(age_us) * 1e-6 / time_scale));
+      out.shape = to_shape(o, p0 + v * (static_cast<double>(age_us) * 1e-6));
       out.velocity = v;
     }
     ++n;

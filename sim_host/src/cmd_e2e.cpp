@@ -102,7 +102,7 @@ bool load(const std::string& path, Scenario& s) {
 }
 
 // --- e2e-drives ------------------------------------------------------------------------------
-int run_drives(const std::string& path, const std::string& ifname, double duration) {
+int run_drives(const std::string& path, const std::string& ifname, double duration, double scale) {
   Scenario s;
   if (!load(path, s)) return kExitUsage;
   can::Socket sock;
@@ -121,12 +121,12 @@ int run_drives(const std::string& path, const std::string& ifname, double durati
     (*drives)[static_cast<std::size_t>(j)] =
         DriveEmulator(static_cast<std::uint8_t>(j + 1), limits[static_cast<std::size_t>(j)], s.start_q[j]);
   }
-  hal::SteadyClock clock;
-  const std::uint64_t t0 = clock.now_us();
-  for (auto& d : *drives) d.power_on(t0, sink);
+  hal::SteadyClock wall;
+  const hal::ScaledClock clock{wall, scale};  // the drives in scene time, as the firmware
+  const std::uint64_t t0 = wall.now_us();
+  for (auto& d : *drives) d.power_on(clock.now_us(), sink);
   while (g_stop == 0) {
-    const std::uint64_t now = clock.now_us();
-    if (duration > 0.0 && static_cast<double>(now - t0) * 1e-6 >= duration) break;
+    if (duration > 0.0 && static_cast<double>(wall.now_us() - t0) * 1e-6 >= duration) break;
     pollfd p{sock.fd(), POLLIN, 0};
     ::poll(&p, 1, 2);
     can::Frame f;
@@ -160,9 +160,11 @@ int run_sensor(const std::string& path, const std::string& ifname, double rate, 
   can::CandumpLog log{nullptr, ifname.c_str()};
   SocketSink sink{sock, log};
   install_stop_handlers();
-  hal::SteadyClock clock;
+  hal::SteadyClock wall;
+  const hal::ScaledClock clock{wall, scale};  // scene time, as the firmware's
   std::uint64_t t_start = 0;
-  const auto period_us = static_cast<std::uint64_t>(1e6 * scale / rate);
+  std::uint64_t wall_start = 0;
+  const auto period_us = static_cast<std::uint64_t>(1e6 / rate);
   std::uint64_t next_us = clock.now_us();
   std::uint8_t seq = 0;
   while (g_stop == 0) {
@@ -173,19 +175,19 @@ int run_sensor(const std::string& path, const std::string& ifname, double rate, 
       can::map::Rpdo1 r{};
       if (can::map::decode_rpdo1(f, node, r) == can::co::Status::kOk && r.target_velocity != 0) {
         t_start = clock.now_us();
+        wall_start = wall.now_us();
         std::fprintf(stderr, "ivpf-sim e2e-sensor: first motion command seen: obstacles start moving\n");
       }
     }
     const std::uint64_t now = clock.now_us();
-    const double t = t_start == 0 ? 0.0 : static_cast<double>(now - t_start) * 1e-6 / scale;
-    if (duration > 0.0 && t * scale > duration) break;
+    const double t = t_start == 0 ? 0.0 : static_cast<double>(now - t_start) * 1e-6;
+    if (duration > 0.0 && t_start != 0 && static_cast<double>(wall.now_us() - wall_start) * 1e-6 > duration) break;
     if (now >= next_us) {
       int count = 0;
       for (const auto& o : s.obstacles) {
         can::Frame frames[4];
         // Velocities in scene time (m per scene second), as the controller uses them: the
-        // firmware's tracker extrapolates over wall-clock ages divided by time_scale. (Dividing
-        // them by the scale here made the firmware see movers time_scale times slower.)
+        // firmware's tracker extrapolates over ages in its clock's scene time.
         const hal::Obstacle h = sensor_obstacle(o, t);
         const int n = can::map::encode_obstacle(count, seq, h, frames);
         if (n == 0) continue;
@@ -202,8 +204,7 @@ int run_sensor(const std::string& path, const std::string& ifname, double rate, 
       pollfd p{sock.fd(), POLLIN, 0};
       ::poll(&p, 1, 1);  // notice the first command within a millisecond
     } else {
-      const timespec ts{static_cast<time_t>(next_us / 1000000U), static_cast<long>((next_us % 1000000U) * 1000U)};
-      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+      clock.sleep_until_us(next_us);
     }
   }
   return kExitOk;
@@ -385,7 +386,9 @@ int run_e2e(const E2eOptions& o) {
   const std::string limit = std::to_string(s.duration * o.time_scale + 60.0);
   std::fprintf(stderr, "ivpf-sim e2e: %s on %s: drives, sensor and firmware as separate processes (work dir %s)\n",
                s.name.c_str(), o.can.c_str(), dir.c_str());
-  const pid_t drives = spawn({me, "e2e-drives", o.scenario, "--can", o.can, "--duration", limit}, true);
+  const pid_t drives = spawn({me, "e2e-drives", o.scenario, "--can", o.can, "--duration", limit, "--time-scale",
+                              std::to_string(o.time_scale)},
+                             true);
   const pid_t sensor =
       spawn({me, "e2e-sensor", o.scenario, "--can", o.can, "--rate", std::to_string(o.sensor_rate), "--duration", limit,
              "--time-scale", std::to_string(o.time_scale)},
@@ -493,13 +496,14 @@ void add_e2e_command(CLI::App& app, int& exit_code) {
   c->callback([o, &exit_code]() { exit_code = run_e2e(*o); });
 
   auto d = std::make_shared<std::pair<std::string, std::string>>("", "vcan0");
-  auto dd = std::make_shared<double>(0.0);
+  auto dd = std::make_shared<std::array<double, 2>>(std::array<double, 2>{0.0, 1.0});
   CLI::App* dc = app.add_subcommand("e2e-drives", "(for e2e) six drives at the scenario's start pose");
   dc->group("");
   dc->add_option("scenario", d->first)->required();
   dc->add_option("--can", d->second);
-  dc->add_option("--duration", *dd);
-  dc->callback([d, dd, &exit_code]() { exit_code = run_drives(d->first, d->second, *dd); });
+  dc->add_option("--duration", (*dd)[0]);
+  dc->add_option("--time-scale", (*dd)[1]);
+  dc->callback([d, dd, &exit_code]() { exit_code = run_drives(d->first, d->second, (*dd)[0], (*dd)[1]); });
 
   auto sn = std::make_shared<std::pair<std::string, std::string>>("", "vcan0");
   auto sr = std::make_shared<std::array<double, 3>>(std::array<double, 3>{30.0, 0.0, 1.0});

@@ -76,7 +76,6 @@ struct SimDrives {
 firmware::Config firmware_config(const Scenario& s, Planner planner, Layers layers) {
   firmware::Config c;
   c.rate_hz = s.control_rate;
-  c.time_scale = 1.0;
   c.tolerance = s.tolerance;
   c.has_target = true;
   c.target = s.target;
@@ -93,9 +92,9 @@ firmware::Config firmware_config(const Scenario& s, Planner planner, Layers laye
 RunResult run_firmware(const Scenario& s, Planner planner, const RunOptions& opt) {
   RunRecorder rec(s, opt, planner);
   const firmware::Config cfg = firmware_config(s, planner, opt.layers);
-  if (const char* why = firmware::validate(cfg)) {
+  if (const hal::Result<> valid = firmware::validate(cfg); !valid) {
     RunResult r = rec.take();
-    r.metrics.note = std::string("firmware configuration rejected: ") + why;
+    r.metrics.note = "firmware configuration rejected: " + valid.message();
     return r;
   }
   ivpf::Model model;

@@ -9,6 +9,7 @@
 
 #include "can/bus_file.hpp"
 #include "can/eds.hpp"
+#include "result_text.hpp"
 #include "sim/drive_emulator.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -57,7 +58,7 @@ TEST_GROUP(BusFile){
 TEST(BusFile, GivenTheShippedDefaultThenItEqualsTheBuiltInConfiguration) {
   can::BusFile bus;
   std::string err;
-  CHECK_TEXT(can::load_bus_file(kDefault, bus, err), err.c_str());
+  CHECK_TEXT(passed(can::load_bus_file(kDefault, bus), err), err.c_str());
   const can::BusConfig want = can::default_bus_config();
   CHECK_EQUAL(want.cycle_us, bus.bus.cycle_us);
   CHECK_EQUAL(want.master_node, bus.bus.master_node);
@@ -93,7 +94,7 @@ TEST(BusFile, GivenOverridesThenTheyReachTheDrive) {
   std::string err;
   const std::string p = tmp.write("bus.yml", bus_yaml("  error_behaviour: 2\n",
                                                        "{node_id: 11, vendor_id: 0x49565046, quick_stop_option: 6}"));
-  CHECK_TEXT(can::load_bus_file(p, bus, err), err.c_str());
+  CHECK_TEXT(passed(can::load_bus_file(p, bus), err), err.c_str());
   CHECK_EQUAL(11, bus.bus.drives[0].node);
   CHECK_EQUAL(0x49565046U, bus.bus.drives[0].vendor_id);
   CHECK_EQUAL(6, bus.bus.drives[0].quick_stop_option);
@@ -108,7 +109,7 @@ TEST(BusFile, GivenUnitsOfADriveThenTheyReachItsConfiguration) {
   // the others get the factor group of the defaults written.
   const std::string p = tmp.write("bus.yml", bus_yaml("  gear_motor_revolutions: 160\n  si_unit_velocity: 0xFB100300\n",
                                                       "{node_id: 1, units: read, encoder_increments: 1048576}"));
-  CHECK_TEXT(can::load_bus_file(p, bus, err), err.c_str());
+  CHECK_TEXT(passed(can::load_bus_file(p, bus), err), err.c_str());
   const can::DriveConfig& j1 = bus.bus.drives[0];
   CHECK_TRUE(j1.units == can::UnitsPolicy::kRead);
   CHECK_EQUAL(1048576U, j1.factor.encoder_increments);
@@ -131,17 +132,17 @@ TEST(BusFile, GivenUnitsOfADriveThenTheyReachItsConfiguration) {
   CHECK_EQUAL(5, uploads);
   CHECK_EQUAL(3, compared);
   // Mistakes name the key.
-  CHECK_FALSE(can::load_bus_file(tmp.write("b2.yml", bus_yaml("  units: guess\n")), bus, err));
+  CHECK_FALSE(passed(can::load_bus_file(tmp.write("b2.yml", bus_yaml("  units: guess\n")), bus), err));
   CHECK_TEXT(err.find("defaults.units: 'guess': configure") != std::string::npos, err.c_str());
-  CHECK_FALSE(can::load_bus_file(tmp.write("b3.yml", bus_yaml("", "{node_id: 1, gear_shaft_revolutions: 0}")), bus, err));
+  CHECK_FALSE(passed(can::load_bus_file(tmp.write("b3.yml", bus_yaml("", "{node_id: 1, gear_shaft_revolutions: 0}")), bus), err));
   CHECK_TEXT(err.find("nodes.joint_1.gear_shaft_revolutions: out of range 1..4294967295: 0") != std::string::npos,
              err.c_str());
-  CHECK_FALSE(can::load_bus_file(tmp.write("b4.yml", bus_yaml("", "{node_id: 1, si_unit_velocity: 0x00B44700}")), bus, err));
+  CHECK_FALSE(passed(can::load_bus_file(tmp.write("b4.yml", bus_yaml("", "{node_id: 1, si_unit_velocity: 0x00B44700}")), bus), err));
   CHECK_TEXT(err.find("nodes.joint_1.si_unit_velocity: (0x60A9) 0x2100 coarser than 1e-3 rad/s per increment") !=
                  std::string::npos,
              err.c_str());
-  CHECK_FALSE(can::load_bus_file(tmp.write("b5.yml", bus_yaml("", "{node_id: 1, encoder_increments: 4096, "
-                                                                  "gear_motor_revolutions: 1}")), bus, err));
+  CHECK_FALSE(passed(can::load_bus_file(tmp.write("b5.yml", bus_yaml("", "{node_id: 1, encoder_increments: 4096, "
+                                                                  "gear_motor_revolutions: 1}")), bus), err));
   CHECK_TEXT(err.find("nodes.joint_1.encoder_increments/encoder_motor_revolutions: (0x608F) position coarser") !=
                  std::string::npos,
              err.c_str());
@@ -152,7 +153,7 @@ TEST(BusFile, GivenJointLimitsThenTheyAreReadPerDriveAndMistakesNameTheKey) {
   std::string err;
   const std::string p = tmp.write("bus.yml", bus_yaml("  max_speed: 0.5\n",
                                                       "{node_id: 1, max_speed: 0.2, position_lower: 0.5, position_upper: 5.5}"));
-  CHECK_TEXT(can::load_bus_file(p, bus, err), err.c_str());
+  CHECK_TEXT(passed(can::load_bus_file(p, bus), err), err.c_str());
   CHECK_TRUE(bus.limits[0].has_max_speed);
   DOUBLES_EQUAL(0.2, bus.limits[0].max_speed, 0.0);
   CHECK_TRUE(bus.limits[0].has_position);
@@ -161,7 +162,7 @@ TEST(BusFile, GivenJointLimitsThenTheyAreReadPerDriveAndMistakesNameTheKey) {
   DOUBLES_EQUAL(0.5, bus.limits[3].max_speed, 0.0);  // from the defaults
   CHECK_FALSE(bus.limits[3].has_position);
   can::BusFile plain;
-  CHECK_TRUE(can::load_bus_file(tmp.write("plain.yml", bus_yaml()), plain, err));
+  CHECK_TRUE(passed(can::load_bus_file(tmp.write("plain.yml", bus_yaml()), plain), err));
   CHECK_FALSE(plain.limits[0].has_max_speed);  // without keys: the built-in table
   struct Row { std::string defaults, node1; const char* want; };
   const Row rows[] = {
@@ -177,7 +178,7 @@ TEST(BusFile, GivenJointLimitsThenTheyAreReadPerDriveAndMistakesNameTheKey) {
   };
   for (const Row& r : rows) {
     const std::string f = tmp.write("bad.yml", bus_yaml(r.defaults, r.node1));
-    CHECK_FALSE(can::load_bus_file(f, bus, err));
+    CHECK_FALSE(passed(can::load_bus_file(f, bus), err));
     CHECK_TEXT(err.rfind(f + ": " + r.want, 0) == 0, (std::string{"want '"} + r.want + "' in '" + err + "'").c_str());
   }
 }
@@ -185,22 +186,22 @@ TEST(BusFile, GivenJointLimitsThenTheyAreReadPerDriveAndMistakesNameTheKey) {
 TEST(BusFile, GivenNoBitrateThenItIsOneMegabitAndAStandardRateIsReadInBitsOrKilobits) {
   can::BusFile bus;
   std::string err;
-  CHECK_TEXT(can::load_bus_file(tmp.write("bus.yml", bus_yaml()), bus, err), err.c_str());
+  CHECK_TEXT(passed(can::load_bus_file(tmp.write("bus.yml", bus_yaml()), bus), err), err.c_str());
   CHECK_EQUAL(1000000U, bus.bitrate);  // today's behaviour
   const std::string rest = bus_yaml().substr(bus_yaml().find("defaults"));
-  CHECK_TEXT(can::load_bus_file(tmp.write("bus.yml", "master: {sync_period: 4000, bitrate: 125000}\n" + rest), bus, err),
+  CHECK_TEXT(passed(can::load_bus_file(tmp.write("bus.yml", "master: {sync_period: 4000, bitrate: 125000}\n" + rest), bus), err),
              err.c_str());
   CHECK_EQUAL(125000U, bus.bitrate);
-  CHECK_TEXT(can::load_bus_file(tmp.write("bus.yml", "master: {sync_period: 4000, bitrate: 800000}\n" + rest), bus, err),
+  CHECK_TEXT(passed(can::load_bus_file(tmp.write("bus.yml", "master: {sync_period: 4000, bitrate: 800000}\n" + rest), bus), err),
              err.c_str());
   CHECK_EQUAL(800000U, bus.bitrate);
   // ros2_canopen's spelling, kbit/s
-  CHECK_TEXT(can::load_bus_file(tmp.write("bus.yml", "master: {sync_period: 4000, baudrate: 500}\n" + rest), bus, err),
+  CHECK_TEXT(passed(can::load_bus_file(tmp.write("bus.yml", "master: {sync_period: 4000, baudrate: 500}\n" + rest), bus), err),
              err.c_str());
   CHECK_EQUAL(500000U, bus.bitrate);
-  CHECK_TEXT(can::load_bus_file(tmp.write("bus.yml", "master: {sync_period: 4000, baudrate: 250, bitrate: 250000, "
+  CHECK_TEXT(passed(can::load_bus_file(tmp.write("bus.yml", "master: {sync_period: 4000, baudrate: 250, bitrate: 250000, "
                                                      "sensor_rate: 0, sensor_obstacles: 4}\n" + rest),
-                                bus, err),
+                                bus), err),
              err.c_str());
   CHECK_EQUAL(250000U, bus.bitrate);
   DOUBLES_EQUAL(0.0, bus.sensor.rate_hz, 0.0);
@@ -225,7 +226,7 @@ void run_bitrate_mistakes(const TempDir& tmp) {
   };
   for (const Row& r : rows) {
     const std::string p = tmp.write("bus.yml", std::string{"master: {sync_period: 4000, "} + r.master + "}\n" + rest);
-    CHECK_FALSE(can::load_bus_file(p, bus, err));
+    CHECK_FALSE(passed(can::load_bus_file(p, bus), err));
     CHECK_TEXT(err.rfind(p + ": " + r.want, 0) == 0, (std::string{"want '"} + r.want + "' in '" + err + "'").c_str());
   }
 }
@@ -262,7 +263,7 @@ void run_mistakes(const TempDir& tmp) {
   };
   for (const Row& r : rows) {
     const std::string p = tmp.write("bus.yml", r.yaml);
-    CHECK_FALSE(can::load_bus_file(p, bus, err));
+    CHECK_FALSE(passed(can::load_bus_file(p, bus), err));
     CHECK_TEXT(err.find(r.want) != std::string::npos, (std::string{"want '"} + r.want + "' in '" + err + "'").c_str());
     CHECK_TEXT(err.rfind(p, 0) == 0, err.c_str());  // starts with the file
   }

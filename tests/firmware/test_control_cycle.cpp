@@ -10,6 +10,7 @@
 #include <string>
 
 #include "alloc_counter.hpp"
+#include "result_text.hpp"
 #include "rig.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -103,7 +104,7 @@ TEST(ControlCycleStartup, GivenAJointOutsideItsLimits_ThenRefusesToStart) {
 // The bus file's per-drive limits (ivpf-fw --bus) reach the controller through
 // firmware::apply_joint_limits, as main.cpp applies them before the model is made.
 TEST(ControlCycleStartup, GivenBusFileLimits_ThenTheCycleUsesThemForStartAndCommands) {
-  std::array<firmware::JointLimitOverride, kinematics::kDof> o{};
+  std::array<hal::DriveLimits, kinematics::kDof> o{};
   o[2].has_position = true;  // joint 3 at 57 deg: outside a 60..300 deg range
   o[2].lower = 60.0 * fwtest::kDeg;
   o[2].upper = 300.0 * fwtest::kDeg;
@@ -111,7 +112,7 @@ TEST(ControlCycleStartup, GivenBusFileLimits_ThenTheCycleUsesThemForStartAndComm
     Rig rig;
     kinematics::Model robot = kinematics::j2n6s200(kinematics::HandModel::kFine);
     std::string err;
-    CHECK_TEXT(firmware::apply_joint_limits(o, robot, err), err.c_str());
+    CHECK_TEXT(passed(firmware::apply_joint_limits(o, robot), err), err.c_str());
     const char* merr = nullptr;
     CHECK_TRUE(ivpf::make_model(robot, rig.cfg.params, rig.model, &merr));
     rig.make();
@@ -125,11 +126,11 @@ TEST(ControlCycleStartup, GivenBusFileLimits_ThenTheCycleUsesThemForStartAndComm
   for (int with = 0; with < 2; ++with) {
     Rig rig;
     kinematics::Model robot = kinematics::j2n6s200(kinematics::HandModel::kFine);
-    std::array<firmware::JointLimitOverride, kinematics::kDof> speed{};
+    std::array<hal::DriveLimits, kinematics::kDof> speed{};
     speed[0].has_max_speed = with == 1;
     speed[0].max_speed = 0.05;
     std::string err;
-    CHECK_TRUE(firmware::apply_joint_limits(speed, robot, err));
+    CHECK_TRUE(passed(firmware::apply_joint_limits(speed, robot), err));
     const char* merr = nullptr;
     CHECK_TRUE(ivpf::make_model(robot, rig.cfg.params, rig.model, &merr));
     rig.make();

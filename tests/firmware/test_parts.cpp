@@ -8,6 +8,7 @@
 #include "firmware/obstacle_tracker.hpp"
 #include "firmware/safety_envelope.hpp"
 #include "firmware/telemetry.hpp"
+#include "result_text.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -20,7 +21,7 @@ const bool g_warm = [] {
                         "target: {position: [0.4, 0.1, 0.3], orientation: [1, 0, 0, 0], tolerance: 0.02}\n"}) {
     firmware::Config c;
     std::string err;
-    firmware::parse_config(y, "w.yaml", c, err);
+    (void)passed(firmware::parse_config(y, "w.yaml", c), err);
   }
   return true;
 }();
@@ -31,16 +32,16 @@ TEST_GROUP(FirmwareConfig){};
 TEST(FirmwareConfig, TargetFlag) {
   ivpf::Target t;
   std::string err;
-  CHECK(firmware::parse_target("0.45,0,0.4", t, err));
+  CHECK(assign(firmware::parse_target("0.45,0,0.4"), t, err));
   DOUBLES_EQUAL(0.45, t.position.x(), 0);
   CHECK_FALSE(t.has_orientation);
-  CHECK(firmware::parse_target("0.45,0,0.4,0.7071067811865476,0,0.7071067811865476,0", t, err));
+  CHECK(assign(firmware::parse_target("0.45,0,0.4,0.7071067811865476,0,0.7071067811865476,0"), t, err));
   CHECK(t.has_orientation);
-  CHECK_FALSE(firmware::parse_target("0.45,0", t, err));
+  CHECK_FALSE(assign(firmware::parse_target("0.45,0"), t, err));
   STRCMP_CONTAINS("expected 3 or 7 numbers", err.c_str());
-  CHECK_FALSE(firmware::parse_target("0.45,x,0.4", t, err));
+  CHECK_FALSE(assign(firmware::parse_target("0.45,x,0.4"), t, err));
   STRCMP_CONTAINS("'x' is not a number", err.c_str());
-  CHECK_FALSE(firmware::parse_target("0.45,0,0.4,1,1,0,0", t, err));
+  CHECK_FALSE(assign(firmware::parse_target("0.45,0,0.4,1,1,0,0"), t, err));
   STRCMP_CONTAINS("unit", err.c_str());
 }
 
@@ -56,7 +57,7 @@ TEST(FirmwareConfig, FileWithEverySection) {
       "telemetry: {csv: /tmp/x.csv, every: 2}\n";
   firmware::Config c;
   std::string err;
-  CHECK_TRUE_TEXT(firmware::parse_config(yaml, "t.yaml", c, err), err.c_str());
+  CHECK_TRUE_TEXT(passed(firmware::parse_config(yaml, "t.yaml", c), err), err.c_str());
   STRCMP_EQUAL("vcan1", c.can.c_str());
   DOUBLES_EQUAL(500, c.rate_hz, 0);
   CHECK(c.hand == kinematics::HandModel::kCoarse);
@@ -69,34 +70,60 @@ TEST(FirmwareConfig, FileWithEverySection) {
   CHECK_EQUAL(5, c.watchdog.feedback_missing_cycles);
   DOUBLES_EQUAL(0.01, c.envelope.z_d, 0);
   STRCMP_EQUAL("/tmp/x.csv", c.telemetry.csv_path.c_str());
-  POINTERS_EQUAL(nullptr, firmware::validate(c));
+  CHECK_TRUE_TEXT(passed(firmware::validate(c), err), err.c_str());
 }
 
 TEST(FirmwareConfig, ErrorsNameFileLineAndKey) {
   firmware::Config c;
   std::string err;
-  CHECK_FALSE(firmware::parse_config("rate_hz: 250\nwatchdog:\n  bogus: 1\n", "f.yaml", c, err));
+  CHECK_FALSE(passed(firmware::parse_config("rate_hz: 250\nwatchdog:\n  bogus: 1\n", "f.yaml", c), err));
   STRCMP_EQUAL("f.yaml:3: watchdog.bogus: unknown key", err.c_str());
-  CHECK_FALSE(firmware::parse_config("rate_hz: fast\n", "f.yaml", c, err));
+  CHECK_FALSE(passed(firmware::parse_config("rate_hz: fast\n", "f.yaml", c), err));
   STRCMP_EQUAL("f.yaml:1: rate_hz: expected a number", err.c_str());
-  CHECK_FALSE(firmware::parse_config("ivpf: {kk: 1}\n", "f.yaml", c, err));
+  CHECK_FALSE(passed(firmware::parse_config("ivpf: {kk: 1}\n", "f.yaml", c), err));
   STRCMP_CONTAINS("ivpf.kk: unknown controller parameter", err.c_str());
-  CHECK_FALSE(firmware::parse_config("target: {position: [1, 2]}\n", "f.yaml", c, err));
+  CHECK_FALSE(passed(firmware::parse_config("target: {position: [1, 2]}\n", "f.yaml", c), err));
   STRCMP_CONTAINS("target.position: expected a list of 3 numbers", err.c_str());
-  CHECK_FALSE(firmware::parse_config("a: [\n", "f.yaml", c, err));
+  CHECK_FALSE(passed(firmware::parse_config("a: [\n", "f.yaml", c), err));
 }
 
 TEST(FirmwareConfig, Validation) {
   firmware::Config c;
-  STRCMP_CONTAINS("no target", firmware::validate(c));
+  std::string err;
+  CHECK_FALSE(passed(firmware::validate(c), err));
+  STRCMP_CONTAINS("no target", err.c_str());
   c.has_target = true;
   c.target.position = ivpf::Vec3(0.4, 0, 0.4);
-  POINTERS_EQUAL(nullptr, firmware::validate(c));
+  CHECK_TRUE_TEXT(passed(firmware::validate(c), err), err.c_str());
   c.rate_hz = 5000;
-  STRCMP_CONTAINS("rate_hz", firmware::validate(c));
+  const hal::Result<> rate = firmware::validate(c);
+  CHECK_FALSE(rate.ok());
+  STRCMP_EQUAL("rate_hz", rate.error().field.c_str());  // the field, apart from the reason
+  STRCMP_EQUAL("must be in [10, 1000]", rate.error().reason.c_str());
+  STRCMP_EQUAL("rate_hz: must be in [10, 1000]", rate.message().c_str());
   c.rate_hz = 250;
   c.params.k = -1;
-  CHECK(firmware::validate(c) != nullptr);
+  CHECK_FALSE(passed(firmware::validate(c), err));
+}
+
+// The error carries where and why apart; message() is the line ivpf-fw prints.
+TEST(FirmwareConfig, ErrorsCarryFileLineFieldAndReason) {
+  firmware::Config c;
+  const hal::Result<> r = firmware::parse_config("rate_hz: 250\nwatchdog:\n  bogus: 1\n", "f.yaml", c);
+  CHECK_FALSE(r.ok());
+  STRCMP_EQUAL("f.yaml", r.error().file.c_str());
+  CHECK_EQUAL(3, r.error().line);
+  STRCMP_EQUAL("watchdog.bogus", r.error().field.c_str());
+  STRCMP_EQUAL("unknown key", r.error().reason.c_str());
+  const hal::Result<ivpf::Target> t = firmware::parse_target("1,2");
+  CHECK_FALSE(t.ok());
+  STRCMP_EQUAL("--target", t.error().file.c_str());
+  CHECK_EQUAL(0, t.error().line);
+  const hal::Result<> missing = firmware::load_config("/nonexistent/ivpf-fw.yaml", c);
+  STRCMP_EQUAL("/nonexistent/ivpf-fw.yaml: cannot read", missing.message().c_str());
+  // An error from a file read inside another (the bus file's limits) keeps both.
+  hal::Error inner{"", "nodes.joint_2.max_speed", "too fast"};
+  STRCMP_EQUAL("bus.yml: nodes.joint_2.max_speed: too fast", inner.within("bus.yml").message().c_str());
 }
 
 TEST(FirmwareConfig, ParametersRoundTrip) {
@@ -107,7 +134,7 @@ TEST(FirmwareConfig, ParametersRoundTrip) {
   const std::string y = "ivpf:\n" + firmware::ivpf_parameters_yaml(p, "  ");
   firmware::Config c;
   std::string err;
-  CHECK_TRUE_TEXT(firmware::parse_config(y, "p.yaml", c, err), err.c_str());
+  CHECK_TRUE_TEXT(passed(firmware::parse_config(y, "p.yaml", c), err), err.c_str());
   DOUBLES_EQUAL(p.k, c.params.k, 0);
   DOUBLES_EQUAL(p.d_threshold, c.params.d_threshold, 0);
   CHECK(c.params.orientation == ivpf::OrientationMode::kFullOrientation);
@@ -117,26 +144,26 @@ TEST(FirmwareConfig, ParametersRoundTrip) {
 TEST(FirmwareConfig, ThePaperParameterSet) {
   firmware::Config c;
   std::string err;
-  CHECK_TRUE_TEXT(firmware::parse_config("ivpf: {parameter_set: paper}\n", "p.yaml", c, err), err.c_str());
+  CHECK_TRUE_TEXT(passed(firmware::parse_config("ivpf: {parameter_set: paper}\n", "p.yaml", c), err), err.c_str());
   DOUBLES_EQUAL(ivpf::paper().a, c.params.a, 0);
   DOUBLES_EQUAL(1.7, c.params.s, 0);
   DOUBLES_EQUAL(0.1, c.params.zeta, 0);
-  CHECK_FALSE(firmware::parse_config("ivpf: {parameter_set: papers}\n", "p.yaml", c, err));
+  CHECK_FALSE(passed(firmware::parse_config("ivpf: {parameter_set: papers}\n", "p.yaml", c), err));
   STRCMP_CONTAINS("expected tuned, table1, paper or vpf", err.c_str());
 }
 
 TEST(FirmwareConfig, ThetaRobTarOriginByItsSpellingOrIndexAndRoundTrips) {
   firmware::Config c;
   std::string err;
-  CHECK_TRUE_TEXT(firmware::parse_config("ivpf: {theta_rob_tar_origin: obstacle_point}\n", "o.yaml", c, err),
+  CHECK_TRUE_TEXT(passed(firmware::parse_config("ivpf: {theta_rob_tar_origin: obstacle_point}\n", "o.yaml", c), err),
                   err.c_str());
   CHECK(c.params.theta_rob_tar_origin == ivpf::TargetAngleOrigin::kObstaclePoint);
   const std::string y = "ivpf:\n" + firmware::ivpf_parameters_yaml(c.params, "  ");
   STRCMP_CONTAINS("  theta_rob_tar_origin: obstacle_point\n", y.c_str());
   firmware::Config back;
-  CHECK_TRUE_TEXT(firmware::parse_config(y, "p.yaml", back, err), err.c_str());
+  CHECK_TRUE_TEXT(passed(firmware::parse_config(y, "p.yaml", back), err), err.c_str());
   CHECK(back.params.theta_rob_tar_origin == ivpf::TargetAngleOrigin::kObstaclePoint);
-  CHECK_FALSE(firmware::parse_config("ivpf: {theta_rob_tar_origin: obstacle}\n", "o.yaml", c, err));
+  CHECK_FALSE(passed(firmware::parse_config("ivpf: {theta_rob_tar_origin: obstacle}\n", "o.yaml", c), err));
   STRCMP_CONTAINS("o.yaml:1", err.c_str());
   ivpf::Parameters p;
   CHECK(firmware::set_ivpf_parameter(p, "theta_rob_tar_origin", 1.0));
@@ -238,14 +265,14 @@ TEST_GROUP(JointLimitOverrides){};
 TEST(JointLimitOverrides, GivenTighterLimitsThenTheyReplaceTheTablesAndLooserOnesAreRefusedByKey) {
   const kinematics::Model table = kinematics::j2n6s200();
   kinematics::Model robot = table;
-  std::array<firmware::JointLimitOverride, kinematics::kDof> o{};
+  std::array<hal::DriveLimits, kinematics::kDof> o{};
   o[1].has_max_speed = true;
   o[1].max_speed = 0.3;
   o[0].has_position = true;  // joint 1 is continuous: it may be given a range
   o[0].lower = 1.0;
   o[0].upper = 5.0;
   std::string err;
-  CHECK_TEXT(firmware::apply_joint_limits(o, robot, err), err.c_str());
+  CHECK_TEXT(passed(firmware::apply_joint_limits(o, robot), err), err.c_str());
   DOUBLES_EQUAL(0.3, robot.limits[1].max_speed, 0.0);
   CHECK_FALSE(robot.limits[0].continuous);
   DOUBLES_EQUAL(1.0, robot.limits[0].lower, 0.0);
@@ -253,10 +280,10 @@ TEST(JointLimitOverrides, GivenTighterLimitsThenTheyReplaceTheTablesAndLooserOne
   DOUBLES_EQUAL(table.limits[2].lower, robot.limits[2].lower, 0.0);  // the others as the table has them
   // Loosening is refused, naming the key, and nothing changes.
   kinematics::Model again = table;
-  std::array<firmware::JointLimitOverride, kinematics::kDof> bad{};
+  std::array<hal::DriveLimits, kinematics::kDof> bad{};
   bad[3].has_max_speed = true;
   bad[3].max_speed = table.limits[3].max_speed + 0.1;
-  CHECK_FALSE(firmware::apply_joint_limits(bad, again, err));
+  CHECK_FALSE(passed(firmware::apply_joint_limits(bad, again), err));
   CHECK_TEXT(err.rfind("nodes.joint_4.max_speed: ", 0) == 0, err.c_str());
   CHECK_TEXT(err.find("may only be tightened") != std::string::npos, err.c_str());
   DOUBLES_EQUAL(table.limits[3].max_speed, again.limits[3].max_speed, 0.0);
@@ -264,11 +291,11 @@ TEST(JointLimitOverrides, GivenTighterLimitsThenTheyReplaceTheTablesAndLooserOne
   bad[2].has_position = true;  // joint 3: 19..341 deg in the table
   bad[2].lower = 0.1;
   bad[2].upper = 3.0;
-  CHECK_FALSE(firmware::apply_joint_limits(bad, again, err));
+  CHECK_FALSE(passed(firmware::apply_joint_limits(bad, again), err));
   CHECK_TEXT(err.rfind("nodes.joint_3.position_lower: 0.1 rad is below the table's", 0) == 0, err.c_str());
   bad[2].lower = 1.0;
   bad[2].upper = 6.2;
-  CHECK_FALSE(firmware::apply_joint_limits(bad, again, err));
+  CHECK_FALSE(passed(firmware::apply_joint_limits(bad, again), err));
   CHECK_TEXT(err.rfind("nodes.joint_3.position_upper: 6.2 rad is above the table's", 0) == 0, err.c_str());
   DOUBLES_EQUAL(table.limits[2].upper, again.limits[2].upper, 0.0);
 }

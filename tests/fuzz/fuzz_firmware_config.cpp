@@ -1,5 +1,5 @@
 // The firmware's configuration parser (firmware::parse_config, YAML) fed arbitrary text: it
-// accepts the text or returns false with an error naming the file, never throws or crashes.
+// accepts the text or returns an error naming the file, never throws or crashes.
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -10,9 +10,9 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   firmware::Config c;
-  std::string error;
-  if (!firmware::parse_config(text, "fuzz.yaml", c, error)) {
-    ivpf::fuzz::check(error.rfind("fuzz.yaml", 0) == 0, "error names the file");
+  if (const hal::Result<> r = firmware::parse_config(text, "fuzz.yaml", c); !r) {
+    ivpf::fuzz::check(r.error().file == "fuzz.yaml", "error names the file");
+    ivpf::fuzz::check(r.message().rfind("fuzz.yaml", 0) == 0, "its message starts with the file");
   }
   return 0;
 }

@@ -31,17 +31,13 @@
 
 #include "can/bus_load.hpp"
 #include "can/master.hpp"
+#include "hal/joint_limits.hpp"
+#include "hal/result.hpp"
 
 namespace can {
 
-// One joint's limits as the file gives them (unset: the built-in table's).
-struct DriveLimits {
-  bool has_max_speed = false;
-  double max_speed = 0.0;      // rad/s
-  bool has_position = false;
-  double lower = 0.0;          // rad
-  double upper = 0.0;
-};
+// One joint's limits as the file gives them (unset: the built-in table's); the firmware's type.
+using DriveLimits = hal::DriveLimits;
 
 struct BusFile {
   BusConfig bus = default_bus_config();
@@ -51,7 +47,7 @@ struct BusFile {
   std::array<std::string, hal::kJoints> eds{};  // resolved paths
 };
 
-// False with `error` naming the file and the key. Unknown keys are errors.
-bool load_bus_file(const std::string& path, BusFile& out, std::string& error);
+// The error names the file and the key. Unknown keys are errors.
+hal::Result<> load_bus_file(const std::string& path, BusFile& out);
 
 }  // namespace can

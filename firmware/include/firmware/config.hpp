@@ -10,6 +10,8 @@
 #include "ivpf/parameters.hpp"
 #include "ivpf/route.hpp"
 #include "ivpf/safety_filter.hpp"
+#include "hal/joint_limits.hpp"
+#include "hal/result.hpp"
 #include "kinematics/model.hpp"
 
 namespace firmware {
@@ -51,9 +53,9 @@ struct TelemetryConfig {
 struct Config {
   std::string can = "vcan0";
   double rate_hz = 250.0;
-  // Simulation under emulation only (the e2e runs in a VM): every wall-clock period and timeout
-  // is this many times longer while the drives integrate the nominal period per SYNC, so the arm
-  // moves as at time_scale 1 in "scenario time". The arm itself always runs at 1.
+  // Simulation under emulation only (the e2e runs in a VM): ivpf-fw's clock is a hal::ScaledClock
+  // with this scale, so scene time runs this many times slower than the wall clock; nothing else
+  // reads it. The arm itself always runs at 1.
   double time_scale = 1.0;
   bool rt = false;
   bool exit_on_arrival = false;   // leave the loop settle_s after d0 < tolerance
@@ -73,31 +75,22 @@ struct Config {
   TelemetryConfig telemetry;
 };
 
-// One joint's limits from the bus file (ivpf-fw --bus; keys max_speed, position_lower,
-// position_upper of nodes.joint_N), over the model's table (the J2N6S200's).
-struct JointLimitOverride {
-  bool has_max_speed = false;
-  double max_speed = 0.0;   // rad/s
-  bool has_position = false;
-  double lower = 0.0;       // rad
-  double upper = 0.0;
-};
-// Applies the overrides to `robot.limits` before the controller model is made, so every layer
-// (field, safety, limits, watchdogs) sees them. They may only tighten a limit: a speed above the
-// table's, or a position range outside it, is refused with "nodes.joint_N.KEY: ..." and nothing is
-// changed; a continuous joint may be given a position range.
-bool apply_joint_limits(const std::array<JointLimitOverride, kinematics::kDof>& o, kinematics::Model& robot,
-                        std::string& error);
+// Applies the bus file's per-drive limits (ivpf-fw --bus; keys max_speed, position_lower,
+// position_upper of nodes.joint_N, can::BusFile::limits) to `robot.limits` before the controller
+// model is made, so every layer (field, safety, limits, watchdogs) sees them. They may only
+// tighten a limit: a speed above the table's, or a position range outside it, is refused (field
+// "nodes.joint_N.KEY") and nothing is changed; a continuous joint may be given a position range.
+hal::Result<> apply_joint_limits(const std::array<hal::DriveLimits, kinematics::kDof>& limits, kinematics::Model& robot);
 
-// Parses "x,y,z" or "x,y,z,qw,qx,qy,qz" (metres; unit quaternion within 1e-6).
-bool parse_target(const std::string& text, ivpf::Target& out, std::string& error);
+// Parses "x,y,z" or "x,y,z,qw,qx,qy,qz" (metres; unit quaternion within 1e-6). Errors name "--target".
+hal::Result<ivpf::Target> parse_target(const std::string& text);
 
-// Applies a YAML document to `out` (unknown keys are errors, naming the file, line and key).
-bool parse_config(const std::string& yaml_text, const std::string& file, Config& c, std::string& error);
-bool load_config(const std::string& path, Config& out, std::string& error);
+// Applies a YAML document to `c` (unknown keys are errors, naming the file, line and key).
+hal::Result<> parse_config(const std::string& yaml_text, const std::string& file, Config& c);
+hal::Result<> load_config(const std::string& path, Config& out);
 
-// nullptr when the configuration is usable, else what is wrong.
-const char* validate(const Config& c) noexcept;
+// Whether the configuration is usable; the error names the field.
+hal::Result<> validate(const Config& c);
 
 // Every ivpf::Parameters field by its name (the scenario files' override names): numbers, flags
 // (0/1) and the enums (orientation: 0 none, 1 point, 2 full; angular_law: 0 euler, 1 rotvec;

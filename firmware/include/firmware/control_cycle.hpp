@@ -1,6 +1,6 @@
 #pragma once
 // firmware::ControlCycle: the firmware's cycle logic over the hal interfaces. Time comes in as an
-// argument (the cycle's SYNC time), so every watchdog and fault reaction is tested with hal's
+// argument (the cycle's SYNC time, in the executive's clock: scene time), so every watchdog and fault reaction is tested with hal's
 // in-memory bus and feed without sleeping. One call per cycle: read feedback and obstacles, run
 // the watchdogs, build the step input (tracks extrapolated), ivpf::step (the field), the safety
 // layer (ivpf::SafetyFilter), the separation monitor, write the command. No heap, no exceptions, no I/O (docs/firmware.md).
@@ -48,6 +48,7 @@ enum class FaultCause : std::uint8_t {
   kDriveNmtStopped,      // a drive's heartbeat says NMT stopped
   kDriveNotRemote,       // a drive's statusword bit 9 is clear: it ignores the bus
   kSecondMaster,         // another master on the bus (every joint lost)
+  kBringUpFailed,        // the bus master could not bring a drive up (refuse_start)
 };
 const char* to_string(FaultCause c) noexcept;
 
@@ -104,6 +105,9 @@ class ControlCycle {
   // The explicit recovery: from kStopped (or kStartFailed) back to start-up, with a fault reset
   // and an enable request to every drive. Returns false in any other state.
   bool request_recovery(std::uint64_t now_us) noexcept;
+  // In start-up: the bus master could not bring `joint` up (no boot-up, an SDO abort): the start
+  // is refused (kStartFailed, cause kBringUpFailed). Nothing in any other state.
+  void refuse_start(std::uint64_t now_us, int joint) noexcept;
   // Operator stop: the same controlled stop as a fault.
   void operator_stop(std::uint64_t now_us) noexcept;
 

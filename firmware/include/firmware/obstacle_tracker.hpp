@@ -27,9 +27,8 @@ class ObstacleTracker {
   // failed (kOk when every obstacle is plausible); an implausible list is not taken.
   ObstacleCheck update(const hal::ObstacleList& list, const WatchdogConfig& w) noexcept;
   // Fills in.obstacles with every track at time now_us; returns the number of stale tracks.
-  // Ages are wall-clock microseconds; velocities are per time_scale wall seconds (Config).
-  int build(std::uint64_t now_us, std::uint64_t stale_age_us, ivpf::StepInput& in,
-            double time_scale = 1.0) const noexcept;
+  // Ages and velocities are in the clock's time (scene time, hal/clock.hpp).
+  int build(std::uint64_t now_us, std::uint64_t stale_age_us, ivpf::StepInput& in) const noexcept;
 
   [[nodiscard]] std::uint64_t last_list_us() const noexcept { return last_list_us_; }
   [[nodiscard]] std::uint32_t lists() const noexcept { return lists_; }

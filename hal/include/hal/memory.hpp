@@ -13,11 +13,15 @@ class ManualClock final : public MonotonicClock {
  public:
   explicit ManualClock(std::uint64_t t0_us = 0) noexcept : now_{t0_us} {}
   std::uint64_t now_us() const noexcept override { return now_; }
+  // Sleeping is jumping there: a test's executive runs without waiting.
+  void sleep_until_us(std::uint64_t t_us) const noexcept override {
+    if (t_us > now_) now_ = t_us;
+  }
   void set(std::uint64_t t_us) noexcept { now_ = t_us; }
   void advance(std::uint64_t dt_us) noexcept { now_ += dt_us; }
 
  private:
-  std::uint64_t now_;
+  mutable std::uint64_t now_;
 };
 
 class MemoryJointBus final : public JointBus {
