@@ -3,6 +3,10 @@ if(TARGET firmware_core)
   ivpf_add_test(NAME test_firmware_cycle SOURCES test_control_cycle.cpp LIBS firmware_core)
   ivpf_add_test(NAME test_firmware_parts SOURCES test_parts.cpp LIBS firmware_core)
 endif()
+# The cyclic executive and its exit policy on a manual clock and the in-memory bus.
+if(TARGET firmware_executive)
+  ivpf_add_test(NAME test_firmware_executive SOURCES test_executive.cpp LIBS firmware_executive)
+endif()
 # The service side of ivpf-fw: sd_notify's protocol against a socket bound in the test, the
 # watchdog schedule, the journal stream test, the CAN interface check (firmware/service.hpp).
 if(TARGET firmware_service)

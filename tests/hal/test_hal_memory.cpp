@@ -67,3 +67,35 @@ TEST(HalMemory, SteadyClockIsMonotonic) {
   CHECK(b >= a);
   CHECK(a > 0U);
 }
+
+TEST(HalMemory, SteadyClockSleepsToAnAbsoluteTime) {
+  hal::SteadyClock c;
+  const auto t = c.now_us() + 2000;
+  c.sleep_until_us(t);
+  CHECK(c.now_us() >= t);
+  const auto before = c.now_us();
+  c.sleep_until_us(before - 1000);  // past: at once
+  CHECK(c.now_us() - before < 100000);
+}
+
+// The clock adapter: scene time runs `scale` times slower than the wall from its construction;
+// a scene deadline is slept to in wall time; scale 1 is the wall clock unchanged.
+TEST(HalMemory, ScaledClockRunsSceneTimeScaleTimesSlower) {
+  hal::ManualClock wall{5000000};
+  const hal::ScaledClock scene{wall, 10.0};
+  CHECK_EQUAL(5000000U, scene.now_us());  // both read the same at construction
+  wall.advance(40000);                    // 40 ms of wall time ...
+  CHECK_EQUAL(5004000U, scene.now_us());  // ... are 4 ms of scene time
+  scene.sleep_until_us(5008000);          // the next 4 ms period's deadline
+  CHECK_EQUAL(5080000U, wall.now_us());   // 40 ms more of wall time
+  CHECK_EQUAL(5008000U, scene.now_us());
+  DOUBLES_EQUAL(6.0, scene.scene_s(60.0), 1e-12);
+  DOUBLES_EQUAL(0.04, scene.wall_s(0.004), 1e-12);
+  CHECK_TRUE(scene.scaled());
+  const hal::ScaledClock same{wall, 1.0};
+  wall.advance(1234);
+  CHECK_EQUAL(wall.now_us(), same.now_us());
+  CHECK_FALSE(same.scaled());
+  const hal::ScaledClock bad{wall, 0.0};  // not a scale: the wall's
+  DOUBLES_EQUAL(1.0, bad.scale(), 0.0);
+}
