@@ -18,7 +18,8 @@ add_library(firmware_core STATIC
   src/obstacle_tracker.cpp
   src/safety_envelope.cpp
   src/telemetry.cpp
-  src/control_cycle.cpp)
+  src/control_cycle.cpp
+  src/control_cycle_route.cpp)
 add_library(ivpf::firmware ALIAS firmware_core)
 target_include_directories(firmware_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(firmware_core PUBLIC ivpf::ivpf ivpf::hal PRIVATE yaml-cpp)
