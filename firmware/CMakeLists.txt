@@ -30,6 +30,7 @@ ivpf_cycle_path(firmware_core)
 # journal's priority prefixes, the CAN interface check (firmware/service.hpp, docs/deploy.md).
 add_library(firmware_service STATIC src/service.cpp)
 target_include_directories(firmware_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(firmware_service PUBLIC ivpf::hal)  # hal::Result
 ivpf_strict(firmware_service)
 configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/firmware/version.hpp @ONLY)
 

@@ -37,9 +37,7 @@ bool each_attr(const std::uint8_t* p, std::size_t len, F&& f) noexcept {
   return true;  // fewer bytes than an attribute header left: padding
 }
 
-}  // namespace
-
-bool parse_link_message(const std::uint8_t* msg, std::size_t len, LinkInfo& out, char* why, std::size_t why_size) noexcept {
+bool parse_link(const std::uint8_t* msg, std::size_t len, LinkInfo& out, char* why, std::size_t why_size) noexcept {
   out = LinkInfo{};
   nlmsghdr h{};
   if (msg == nullptr || len < sizeof h) {
@@ -98,7 +96,7 @@ bool parse_link_message(const std::uint8_t* msg, std::size_t len, LinkInfo& out,
   return true;
 }
 
-bool read_link(const char* ifname, LinkInfo& out, char* why, std::size_t why_size) noexcept {
+bool ask_link(const char* ifname, LinkInfo& out, char* why, std::size_t why_size) noexcept {
   out = LinkInfo{};
   const std::size_t name_len = ifname != nullptr ? std::strlen(ifname) : 0;
   if (name_len == 0 || name_len >= 16) {
@@ -138,11 +136,27 @@ bool read_link(const char* ifname, LinkInfo& out, char* why, std::size_t why_siz
     if (n < 0) {
       std::snprintf(why, why_size, "netlink: no answer to RTM_GETLINK %s: %s", ifname, r == 0 ? "timeout" : strerror_r(errno, ebuf, sizeof ebuf));
     } else {
-      ok = parse_link_message(buf, static_cast<std::size_t>(n), out, why, why_size);
+      ok = parse_link(buf, static_cast<std::size_t>(n), out, why, why_size);
     }
   }
   ::close(fd);
   return ok;
+}
+
+}  // namespace
+
+hal::Result<LinkInfo> parse_link_message(const std::uint8_t* msg, std::size_t len) {
+  LinkInfo info;
+  char why[160] = "";
+  if (!parse_link(msg, len, info, why, sizeof why)) return hal::Error{"", "", why};
+  return info;
+}
+
+hal::Result<LinkInfo> read_link(const char* ifname) {
+  LinkInfo info;
+  char why[256] = "";
+  if (!ask_link(ifname, info, why, sizeof why)) return hal::Error{"", "", why};
+  return info;
 }
 
 BitrateCheck check_bitrate(const char* ifname, const LinkInfo& link, std::uint32_t configured, char* msg,

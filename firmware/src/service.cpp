@@ -129,7 +129,9 @@ const char* prio(Priority p) noexcept {
   return "";
 }
 
-bool check_can_interface(const char* ifname, char* why, std::size_t why_size) noexcept {
+namespace {
+
+bool can_interface_ok(const char* ifname, char* why, std::size_t why_size) noexcept {
   if (ifname == nullptr || ifname[0] == '\0' || std::strlen(ifname) >= IFNAMSIZ) {
     std::snprintf(why, why_size, "'%s': not a valid interface name (1-%d characters)", ifname != nullptr ? ifname : "",
                   IFNAMSIZ - 1);
@@ -160,6 +162,14 @@ bool check_can_interface(const char* ifname, char* why, std::size_t why_size) no
   }
   ::close(fd);
   return ok;
+}
+
+}  // namespace
+
+hal::Result<> check_can_interface(const char* ifname) {
+  char why[256] = "";
+  if (!can_interface_ok(ifname, why, sizeof why)) return hal::Error{"", "", why};
+  return {};
 }
 
 }  // namespace firmware

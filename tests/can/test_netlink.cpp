@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "can/netlink.hpp"
+#include "result_text.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -103,8 +104,8 @@ TEST(Netlink, GivenACanLinkWithBitTimingThenTheBitrateAndSamplePointAreRead) {
   Message m = link_message("can", &bt);
   const std::uint8_t* p = m.finish();
   nl::LinkInfo info;
-  char why[160] = {};
-  CHECK_TEXT(nl::parse_link_message(p, m.b.size(), info, why, sizeof why), why);
+  std::string why;
+  CHECK_TEXT(assign(nl::parse_link_message(p, m.b.size()), info, why), why.c_str());
   STRCMP_EQUAL("can", info.kind);
   CHECK_TRUE(info.has_bittiming);
   CHECK_EQUAL(500000U, info.bitrate);
@@ -120,9 +121,9 @@ TEST(Netlink, GivenAVcanLinkThenThereIsNoBitTimingAndTheCheckIsSkipped) {
   Message m = link_message("vcan", nullptr);
   const std::uint8_t* p = m.finish();
   nl::LinkInfo info;
-  info.bitrate = 99;  // reset by the parser
-  char why[160] = {};
-  CHECK_TEXT(nl::parse_link_message(p, m.b.size(), info, why, sizeof why), why);
+  info.bitrate = 99;  // replaced by the parser's answer
+  std::string why;
+  CHECK_TEXT(assign(nl::parse_link_message(p, m.b.size()), info, why), why.c_str());
   STRCMP_EQUAL("vcan", info.kind);
   CHECK_FALSE(info.has_bittiming);
   CHECK_EQUAL(0U, info.bitrate);
@@ -137,18 +138,18 @@ TEST(Netlink, GivenDamagedOrErrorAnswersThenTheParserRefusesThem) {
   Message m = link_message("can", &bt);
   m.finish();
   nl::LinkInfo info;
-  char why[160] = {};
+  std::string why;
   // Cut inside the bit timing: the nested attributes run past the message.
   std::vector<std::uint8_t> cut(m.b.begin(), m.b.end() - 20);
   nlmsghdr h{};
   std::memcpy(&h, cut.data(), sizeof h);
   h.nlmsg_len = static_cast<std::uint32_t>(cut.size());
   std::memcpy(cut.data(), &h, sizeof h);
-  CHECK_FALSE(nl::parse_link_message(cut.data(), cut.size(), info, why, sizeof why));
-  STRCMP_EQUAL("netlink: RTM_NEWLINK with an attribute running past its end", why);
+  CHECK_FALSE(assign(nl::parse_link_message(cut.data(), cut.size()), info, why));
+  STRCMP_EQUAL("netlink: RTM_NEWLINK with an attribute running past its end", why.c_str());
   // A header claiming more than was received.
-  CHECK_FALSE(nl::parse_link_message(m.b.data(), m.b.size() - 4, info, why, sizeof why));
-  CHECK(std::string{why}.find("outside the") != std::string::npos);
+  CHECK_FALSE(assign(nl::parse_link_message(m.b.data(), m.b.size() - 4), info, why));
+  CHECK(why.find("outside the") != std::string::npos);
   // The kernel's answer for an unknown interface: NLMSG_ERROR with -ENODEV.
   std::vector<std::uint8_t> e(NLMSG_LENGTH(sizeof(nlmsgerr)), 0);
   nlmsghdr eh{};
@@ -158,15 +159,15 @@ TEST(Netlink, GivenDamagedOrErrorAnswersThenTheParserRefusesThem) {
   nlmsgerr err{};
   err.error = -ENODEV;
   std::memcpy(e.data() + NLMSG_HDRLEN, &err, sizeof err);
-  CHECK_FALSE(nl::parse_link_message(e.data(), e.size(), info, why, sizeof why));
-  STRCMP_EQUAL("netlink: RTM_GETLINK: No such device", why);
+  CHECK_FALSE(assign(nl::parse_link_message(e.data(), e.size()), info, why));
+  STRCMP_EQUAL("netlink: RTM_GETLINK: No such device", why.c_str());
 }
 
 TEST(Netlink, GivenTheLoopbackThenTheKernelAnswersWithNoCanBitTiming) {
   nl::LinkInfo info;
-  char why[160] = {};
-  CHECK_TEXT(nl::read_link("lo", info, why, sizeof why), why);
+  std::string why;
+  CHECK_TEXT(assign(nl::read_link("lo"), info, why), why.c_str());
   CHECK_FALSE(info.has_bittiming);
-  CHECK_FALSE(nl::read_link("no-such-if0", info, why, sizeof why));
-  STRCMP_EQUAL("netlink: RTM_GETLINK: No such device", why);
+  CHECK_FALSE(assign(nl::read_link("no-such-if0"), info, why));
+  STRCMP_EQUAL("netlink: RTM_GETLINK: No such device", why.c_str());
 }

@@ -206,9 +206,9 @@ TEST(Journal, PrefixesOnlyWhenSwitchedOn) {
 TEST_GROUP(CanInterface){};
 
 TEST(CanInterface, GivenAMissingInterface_ThenTheReasonNamesIt) {
-  char why[256];
-  CHECK_FALSE(firmware::check_can_interface("ivpfnone7", why, sizeof why));
-  STRCMP_CONTAINS("CAN interface ivpfnone7 does not exist", why);
+  const hal::Result<> r = firmware::check_can_interface("ivpfnone7");
+  CHECK_FALSE(r.ok());
+  STRCMP_CONTAINS("CAN interface ivpfnone7 does not exist", r.message().c_str());
 }
 
 TEST(CanInterface, GivenLoopback_ThenNotACanInterface) {
@@ -216,17 +216,18 @@ TEST(CanInterface, GivenLoopback_ThenNotACanInterface) {
     UT_PRINT("no loopback interface in this network namespace: not checked");
     return;
   }
-  char why[256];
-  CHECK_FALSE(firmware::check_can_interface("lo", why, sizeof why));
-  STRCMP_CONTAINS("interface lo is not a CAN interface", why);
+  const hal::Result<> r = firmware::check_can_interface("lo");
+  CHECK_FALSE(r.ok());
+  STRCMP_CONTAINS("interface lo is not a CAN interface", r.message().c_str());
 }
 
 TEST(CanInterface, GivenBadNames_ThenRefused) {
-  char why[256];
-  CHECK_FALSE(firmware::check_can_interface("", why, sizeof why));
-  STRCMP_CONTAINS("not a valid interface name", why);
-  CHECK_FALSE(firmware::check_can_interface("a-name-that-is-too-long", why, sizeof why));
-  STRCMP_CONTAINS("not a valid interface name", why);
+  const hal::Result<> empty = firmware::check_can_interface("");
+  CHECK_FALSE(empty.ok());
+  STRCMP_CONTAINS("not a valid interface name", empty.message().c_str());
+  const hal::Result<> long_name = firmware::check_can_interface("a-name-that-is-too-long");
+  CHECK_FALSE(long_name.ok());
+  STRCMP_CONTAINS("not a valid interface name", long_name.message().c_str());
 }
 
 TEST(CanInterface, GivenAnUpCanInterface_ThenAccepted) {
@@ -235,7 +236,6 @@ TEST(CanInterface, GivenAnUpCanInterface_ThenAccepted) {
     UT_PRINT("no vcan0 here: the positive case runs where SocketCAN is available");
     return;
   }
-  char why[256] = "";
-  const bool ok = firmware::check_can_interface("vcan0", why, sizeof why);
-  if (!ok) STRCMP_CONTAINS("is down", why);  // present but down is the only other answer
+  const hal::Result<> r = firmware::check_can_interface("vcan0");
+  if (!r) STRCMP_CONTAINS("is down", r.message().c_str());  // present but down is the only other answer
 }

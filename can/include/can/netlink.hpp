@@ -6,6 +6,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "hal/result.hpp"
+
 namespace can::netlink {
 
 struct LinkInfo {
@@ -15,19 +17,20 @@ struct LinkInfo {
   std::uint32_t sample_point = 0;  // tenths of a percent (875 = 87.5 %)
 };
 
-// Parses one RTM_NEWLINK message (nlmsghdr first) into `out`. False with `why` on a message that is
-// not RTM_NEWLINK, is an NLMSG_ERROR (its errno in the text), or whose lengths run past `len`.
-bool parse_link_message(const std::uint8_t* msg, std::size_t len, LinkInfo& out, char* why, std::size_t why_size) noexcept;
+// Parses one RTM_NEWLINK message (nlmsghdr first). An error for a message that is not
+// RTM_NEWLINK, is an NLMSG_ERROR (its errno in the text), or whose lengths run past `len`.
+hal::Result<LinkInfo> parse_link_message(const std::uint8_t* msg, std::size_t len);
 
-// Asks the kernel about `ifname` (NETLINK_ROUTE socket, RTM_GETLINK by name). False with `why`.
-bool read_link(const char* ifname, LinkInfo& out, char* why, std::size_t why_size) noexcept;
+// Asks the kernel about `ifname` (NETLINK_ROUTE socket, RTM_GETLINK by name).
+hal::Result<LinkInfo> read_link(const char* ifname);
 
 enum class BitrateCheck : std::uint8_t {
   kMatch,      // the interface runs at the configured rate
   kSkipped,    // no bit timing (vcan, or not a CAN controller): nothing to compare
   kMismatch,   // "CAN bitrate mismatch"
 };
-// Compares `link` with the configured bit rate; `msg` says what was found in either case, e.g.
+// Compares `link` with the configured bit rate: a three-way answer, not an error report (a
+// mismatch is the caller's error to raise); `msg` says what was found in every case, e.g.
 // "CAN bitrate mismatch: can0 runs at 500000 bit/s, the bus configuration says 1000000 bit/s".
 BitrateCheck check_bitrate(const char* ifname, const LinkInfo& link, std::uint32_t configured, char* msg,
                            std::size_t msg_size) noexcept;

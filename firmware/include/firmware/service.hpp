@@ -16,6 +16,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "hal/result.hpp"
+
 namespace firmware {
 
 class Notifier {
@@ -83,9 +85,9 @@ enum class Priority : int { kCrit = 2, kErr = 3, kWarning = 4, kNotice = 5, kInf
 void set_journal_prefixes(bool on) noexcept;
 const char* prio(Priority p) noexcept;
 
-// Checks, before the socket is opened, that `ifname` exists, is a CAN interface and is up; on
-// failure writes a one-line reason that names the interface into `why`. A name that does not
-// exist is the usual case on a machine whose CAN adapter is unplugged or not configured.
-bool check_can_interface(const char* ifname, char* why, std::size_t why_size) noexcept;
+// Checks, before the socket is opened, that `ifname` exists, is a CAN interface and is up; the
+// error's reason is one line that names the interface. A name that does not exist is the usual
+// case on a machine whose CAN adapter is unplugged or not configured.
+hal::Result<> check_can_interface(const char* ifname);
 
 }  // namespace firmware

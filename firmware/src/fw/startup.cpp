@@ -94,27 +94,26 @@ void open_service(Rig& rig) {
 // The interface exists, is CAN and up; its bit rate (rtnetlink) against the bus configuration's.
 int check_interface(const firmware::Config& cfg, std::uint32_t bitrate, const std::string& bus_name,
                     firmware::Notifier& notifier) {
-  char why[256];
-  const auto refuse = [&](bool bitrate_mismatch) {
-    if (bitrate_mismatch) {
-      std::fprintf(stderr, "%sivpf-fw: error: %s (%s: master.bitrate)\n", prio(Priority::kErr), why, bus_name.c_str());
-    } else {
-      std::fprintf(stderr, "%sivpf-fw: error: %s\n", prio(Priority::kErr), why);
-    }
-    char status[300];
-    std::snprintf(status, sizeof status, "STATUS=error: %s", why);
-    notifier.send(status);
+  // The error line; the service manager's status says `why` alone.
+  const auto refuse = [&notifier](const hal::Error& e, const std::string& why) {
+    fail(kExitFailure, e);
+    const std::string status = "STATUS=error: " + why;
+    notifier.send(status.c_str());
     return kExitFailure;
   };
-  if (!firmware::check_can_interface(cfg.can.c_str(), why, sizeof why)) return refuse(false);
-  can::netlink::LinkInfo link;
-  if (!can::netlink::read_link(cfg.can.c_str(), link, why, sizeof why)) {
-    std::fprintf(stderr, "%sivpf-fw: warning: %s: bit rate not checked: %s\n", prio(Priority::kWarning), cfg.can.c_str(), why);
+  if (const hal::Result<> r = firmware::check_can_interface(cfg.can.c_str()); !r) return refuse(r.error(), r.error().reason);
+  const hal::Result<can::netlink::LinkInfo> link = can::netlink::read_link(cfg.can.c_str());
+  if (!link) {
+    std::fprintf(stderr, "%sivpf-fw: warning: %s: bit rate not checked: %s\n", prio(Priority::kWarning), cfg.can.c_str(),
+                 link.message().c_str());
     return kGoOn;
   }
-  const can::netlink::BitrateCheck c = can::netlink::check_bitrate(cfg.can.c_str(), link, bitrate, why, sizeof why);
-  if (c == can::netlink::BitrateCheck::kMismatch) return refuse(true);
-  std::fprintf(stderr, "ivpf-fw: %s\n", why);
+  char msg[256];
+  const can::netlink::BitrateCheck c = can::netlink::check_bitrate(cfg.can.c_str(), link.value(), bitrate, msg, sizeof msg);
+  if (c == can::netlink::BitrateCheck::kMismatch) {
+    return refuse({"", "", std::string(msg) + " (" + bus_name + ": master.bitrate)"}, msg);
+  }
+  std::fprintf(stderr, "ivpf-fw: %s\n", msg);
   return kGoOn;
 }
 
