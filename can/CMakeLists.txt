@@ -3,8 +3,11 @@
 # anywhere; can_socket adds SocketCAN.
 add_library(can_protocol STATIC
   src/canopen.cpp
+  src/sdo_frame.cpp
   src/mapping.cpp
   src/master.cpp
+  src/cia402_drive.cpp
+  src/drive_config.cpp
   src/sdo_client.cpp
   src/candump.cpp
   src/bus_load.cpp)

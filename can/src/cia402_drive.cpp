@@ -1,0 +1,331 @@
+// can::Cia402Drive's cyclic part: feedback, EMCY, the power state machine, the per-cycle
+// process() and on_frame() (docs/can.md). Its bring-up steps are in drive_config.cpp.
+#include "can/master.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+namespace can {
+
+// ---- Cia402Drive -------------------------------------------------------------------------------
+
+Cia402Drive::Cia402Drive(const DriveConfig& cfg) noexcept : cfg_{cfg}, plan_{make_config_plan(cfg)} {
+  // Configured units hold from the start; read ones replace them when the configuration ends.
+  if (!units_of(cfg_.factor, units_)) {
+    units_ = {};
+  }
+}
+
+void Cia402Drive::set_link(LinkFault f) noexcept {
+  if (f != LinkFault::kNone && link_ != f) {
+    ++counters_.link_faults;
+  }
+  link_ = f;
+}
+
+int Cia402Drive::emcy_count() const noexcept { return emcy_n_; }
+
+const EmcyRecord& Cia402Drive::emcy(int i) const noexcept {
+  const int k = ((emcy_head_ - i) % kEmcyHistory + kEmcyHistory) % kEmcyHistory;
+  return emcy_hist_[static_cast<std::size_t>(k)];
+}
+
+void Cia402Drive::on_emcy(const co::Emcy& e, std::uint64_t now_us) noexcept {
+  const bool reset = e.code == co::emcy::kNoError;  // "error reset or no error" (CiA 301)
+  if (reset) {
+    ++counters_.emcy_resets;
+  } else {
+    ++counters_.emcy;
+  }
+  if (emcy_n_ > 0) {
+    EmcyRecord& newest = emcy_hist_[static_cast<std::size_t>(emcy_head_)];
+    if (newest.code == e.code && newest.error_register == e.error_register) {
+      ++newest.repeats;  // the same condition again: one record, counted
+      newest.t_us = now_us;
+      return;
+    }
+  }
+  emcy_head_ = (emcy_head_ + 1) % kEmcyHistory;
+  emcy_hist_[static_cast<std::size_t>(emcy_head_)] = {e.code, e.error_register, 0, now_us};
+  if (emcy_n_ < kEmcyHistory) {
+    ++emcy_n_;
+  }
+  last_emcy_ = e.code;  // 0 after a reset: no active error
+}
+
+bool Cia402Drive::send(FrameSink& out, const Frame& f) noexcept {
+  if (out.send(f)) {
+    return true;
+  }
+  ++counters_.send_failures;
+  return false;
+}
+
+void Cia402Drive::note_sync(std::uint64_t /*now_us*/) noexcept {
+  if (phase_ == DrivePhase::kRunning) {
+    tpdo_due_ = true;
+  }
+}
+
+bool Cia402Drive::awaiting_reply() const noexcept {
+  switch (phase_) {
+    case DrivePhase::kResetting:
+    case DrivePhase::kStarting: return true;
+    case DrivePhase::kConfiguring: return sdo_outstanding_;
+    case DrivePhase::kRunning: return tpdo_due_ && !lost();
+    default: return false;
+  }
+}
+
+hal::DriveState Cia402Drive::state() const noexcept {
+  if (lost()) {
+    return hal::DriveState::kLost;
+  }
+  if (phase_ != DrivePhase::kRunning || tpdo_us_ == 0) {
+    return hal::DriveState::kUnknown;
+  }
+  return cia402::decode_state(statusword_);
+}
+
+hal::JointFeedback Cia402Drive::feedback(std::uint64_t now_us) const noexcept {
+  hal::JointFeedback fb;
+  fb.position_rad = static_cast<double>(position_) * units_.position_rad;
+  fb.velocity_rad_s = static_cast<double>(velocity_) * units_.velocity16_rad_s;
+  fb.state = state();
+  fb.statusword = statusword_;
+  fb.last_emcy = last_emcy_;
+  fb.link = link_fault();
+  fb.stamp_us = tpdo_us_;
+  fb.fresh = !lost() && !frozen_ && tpdo_us_ != 0 && now_us >= tpdo_us_ &&
+             now_us - tpdo_us_ <= cfg_.feedback_timeout_us;
+  return fb;
+}
+
+void Cia402Drive::set_target_velocity(double rad_s) noexcept {
+  bool ok = true;
+  target_ = units_.velocity_rad_s > 0.0 ? map::to_i32(rad_s, units_.velocity_rad_s, ok) : 0;
+  if (!std::isfinite(rad_s)) {
+    target_ = 0;
+  }
+  if (!ok) {
+    ++counters_.rejected_commands;
+  }
+}
+
+void Cia402Drive::request(hal::DriveRequest r) noexcept {
+  switch (r) {
+    case hal::DriveRequest::kEnable: goal_ = Goal::kEnabled; break;
+    case hal::DriveRequest::kQuickStop: goal_ = Goal::kQuickStop; break;
+    case hal::DriveRequest::kDisable: goal_ = Goal::kDisabled; break;
+    case hal::DriveRequest::kFaultReset:
+      fault_reset_pending_ = true;
+      // The explicit recovery of a drive that left the master's control (NMT state, bit 9) or
+      // whose bring-up failed is a new bring-up, from reset communication.
+      if (link_ != LinkFault::kNone || phase_ == DrivePhase::kFailed) {
+        rebring_up_ = true;
+      }
+      break;
+  }
+}
+
+std::uint16_t Cia402Drive::next_controlword() noexcept {
+  const hal::DriveState s = cia402::decode_state(statusword_);
+  if (s == hal::DriveState::kFault || s == hal::DriveState::kFaultReactionActive) {
+    if (fault_reset_pending_ && s == hal::DriveState::kFault) {
+      // Fault reset is the rising edge of bit 7: alternate until the drive leaves Fault.
+      return (controlword_ & cia402::cw::kFaultReset) != 0 ? cia402::cw::kDisableVoltage
+                                                            : cia402::cw::kFaultReset;
+    }
+    return cia402::cw::kDisableVoltage;
+  }
+  if (tpdo_us_ != 0) {
+    fault_reset_pending_ = false;  // a reported state that is no Fault: the reset is done (or moot)
+  }
+  switch (goal_) {
+    case Goal::kEnabled: return cia402::next_enable_command(s);
+    case Goal::kQuickStop: return cia402::cw::kQuickStop;
+    case Goal::kDisabled: break;
+  }
+  return cia402::cw::kDisableVoltage;
+}
+
+void Cia402Drive::process(std::uint64_t now_us, FrameSink& out) noexcept {
+  if (rebring_up_) {
+    const bool reset_pending = fault_reset_pending_;
+    start(now_us);
+    fault_reset_pending_ = reset_pending;
+  }
+  // Monitoring first: heartbeat consumer and feedback freshness.
+  if (heartbeat_seen_ && !lost_ && now_us > heartbeat_us_ && now_us - heartbeat_us_ > cfg_.heartbeat_timeout_us) {
+    lost_ = true;
+    ++counters_.heartbeat_timeouts;
+  }
+  const bool fresh = !lost() && !frozen_ && tpdo_us_ != 0 && now_us >= tpdo_us_ &&
+                     now_us - tpdo_us_ <= cfg_.feedback_timeout_us;
+  if (was_fresh_ && !fresh) {
+    ++counters_.feedback_timeouts;
+  }
+  was_fresh_ = fresh;
+
+  switch (phase_) {
+    case DrivePhase::kIdle:
+    case DrivePhase::kFailed:
+      return;
+    case DrivePhase::kResetting:
+    case DrivePhase::kStarting: {
+      const bool resetting = phase_ == DrivePhase::kResetting;
+      const std::uint32_t timeout = resetting ? cfg_.boot_timeout_us : cfg_.heartbeat_timeout_us;
+      if (!send_pending_ && now_us - phase_since_us_ > timeout) {
+        if (++tries_ > cfg_.boot_retries) {
+          fail(resetting ? BringUpError::Kind::kNoBootUp : BringUpError::Kind::kNoOperational, 0);
+          return;
+        }
+        send_pending_ = true;
+      }
+      if (send_pending_) {
+        const co::NmtCommand cmd = resetting ? co::NmtCommand::kResetCommunication : co::NmtCommand::kStart;
+        if (send(out, co::encode_nmt(cmd, cfg_.node))) {
+          send_pending_ = false;
+          phase_since_us_ = now_us;
+        }
+      }
+      return;
+    }
+    case DrivePhase::kConfiguring: {
+      const ConfigStep& st = plan_.steps[static_cast<std::size_t>(sdo_index_)];
+      if (sdo_outstanding_ && now_us - sdo_sent_us_ > cfg_.sdo_timeout_us) {
+        ++counters_.sdo_timeouts;
+        sdo_outstanding_ = false;
+        if (++tries_ > cfg_.sdo_retries) {
+          send(out, co::encode_sdo_request(cfg_.node, {co::SdoKind::kAbort, st.index, st.subindex,
+                                                       co::abort_code::kTimeout, 0}));
+          fail(BringUpError::Kind::kSdoTimeout, co::abort_code::kTimeout);
+          return;
+        }
+      }
+      if (!sdo_outstanding_) {
+        const bool upload = st.kind == co::SdoKind::kUploadRequest;
+        const co::Sdo req{st.kind, st.index, st.subindex, upload ? 0 : st.value, upload ? std::uint8_t{0} : st.size};
+        if (send(out, co::encode_sdo_request(cfg_.node, req))) {
+          sdo_outstanding_ = true;
+          sdo_sent_us_ = now_us;
+        }
+      }
+      return;
+    }
+    case DrivePhase::kRunning: {
+      controlword_ = next_controlword();
+      const bool drive_it = goal_ == Goal::kEnabled && state() == hal::DriveState::kOperationEnabled && fresh;
+      sent_target_ = drive_it ? target_ : 0;
+      send(out, map::encode_rpdo1(cfg_.node, {controlword_, sent_target_}));
+      return;
+    }
+  }
+}
+
+bool Cia402Drive::on_frame(const Frame& f, std::uint64_t now_us) noexcept {
+  const std::uint32_t n = cfg_.node;
+  if (f.is_error() || f.is_extended()) {
+    return false;
+  }
+  if (f.id == co::kHeartbeatBase + n) {
+    co::Heartbeat hb{};
+    if (co::decode_heartbeat(f, hb) != co::Status::kOk) {
+      ++counters_.bad_frames;
+      return true;
+    }
+    if (hb.state == co::NmtState::kBootUp) {
+      if (phase_ == DrivePhase::kResetting) {
+        phase_ = DrivePhase::kConfiguring;
+        sdo_index_ = 0;
+        sdo_outstanding_ = false;
+        tries_ = 0;
+      } else if (phase_ == DrivePhase::kConfiguring || phase_ == DrivePhase::kStarting ||
+                 phase_ == DrivePhase::kRunning) {
+        ++counters_.unexpected_bootups;
+        start(now_us);
+        phase_ = DrivePhase::kConfiguring;
+        send_pending_ = false;
+      }
+      nmt_state_ = hb.state;
+      heartbeat_seen_ = false;
+      return true;
+    }
+    heartbeat_us_ = now_us;
+    heartbeat_seen_ = true;
+    lost_ = false;
+    nmt_state_ = hb.state;
+    if (phase_ == DrivePhase::kStarting && hb.state == co::NmtState::kOperational) {
+      phase_ = DrivePhase::kRunning;
+    } else if (phase_ == DrivePhase::kRunning && hb.state != co::NmtState::kOperational) {
+      // The drive left Operational on its own (its 0x1029 reaction, a local NMT command, another
+      // master): no PDOs flow any more; it stays lost until an explicit recovery re-brings it up.
+      set_link(hb.state == co::NmtState::kStopped ? LinkFault::kStopped : LinkFault::kPreOperational);
+    }
+    return true;
+  }
+  if (f.id == co::kSdoTxBase + n) {
+    std::uint8_t node = 0;
+    co::Sdo s{};
+    if (co::decode_sdo_response(f, node, s) != co::Status::kOk) {
+      ++counters_.bad_frames;
+      if (phase_ == DrivePhase::kConfiguring && sdo_outstanding_) {
+        sdo_outstanding_ = false;
+        fail(BringUpError::Kind::kBadResponse, co::abort_code::kBadCommand);
+      }
+      return true;
+    }
+    on_sdo(s, now_us);
+    return true;
+  }
+  if (f.id == co::kTpdo1Base + n) {
+    std::uint8_t node = 0;
+    map::Tpdo1 p{};
+    if (map::decode_tpdo1(f, node, p) != co::Status::kOk) {
+      ++counters_.bad_frames;
+      return true;
+    }
+    const bool moving_cmd =
+        std::fabs(static_cast<double>(sent_target_) * units_.velocity_rad_s) >= cfg_.frozen_min_speed_rad_s;
+    if (tpdo_us_ != 0 && moving_cmd && p.position == position_ &&
+        cia402::decode_state(p.statusword) == hal::DriveState::kOperationEnabled) {
+      if (++frozen_count_ >= cfg_.frozen_cycles && !frozen_) {
+        frozen_ = true;
+        ++counters_.frozen_feedback;
+      }
+    } else if (p.position != position_) {
+      frozen_count_ = 0;
+      frozen_ = false;
+    }
+    statusword_ = p.statusword;
+    position_ = p.position;
+    velocity_ = p.velocity;
+    tpdo_us_ = now_us;
+    tpdo_due_ = false;
+    if (phase_ == DrivePhase::kStarting) {
+      phase_ = DrivePhase::kRunning;  // PDOs flow only in Operational
+    }
+    // Statusword bit 9 (remote): 0 means the drive takes no commands from the bus.
+    if (phase_ == DrivePhase::kRunning) {
+      if ((p.statusword & cia402::sw::kRemote) == 0) {
+        set_link(LinkFault::kNotRemote);
+      } else if (link_ == LinkFault::kNotRemote) {
+        set_link(LinkFault::kNone);  // back under bus control: nothing else was lost
+      }
+    }
+    return true;
+  }
+  if (f.id == co::kEmcyBase + n) {
+    co::Emcy e{};
+    if (co::decode_emcy(f, e) != co::Status::kOk) {
+      ++counters_.bad_frames;
+      return true;
+    }
+    on_emcy(e, now_us);
+    return true;
+  }
+  return false;
+}
+
+}  // namespace can

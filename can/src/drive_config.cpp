@@ -1,0 +1,379 @@
+// The drive's configuration at start-up (docs/can.md): units and the factor group, the
+// bring-up errors, the SDO plan make_config_plan writes, and Cia402Drive's bring-up steps
+// (reset, the SDO configuration and its answers). master.cpp holds the master, cia402_drive.cpp
+// the drive's cyclic part.
+#include "can/master.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+namespace can {
+
+const char* to_string(DrivePhase p) noexcept {
+  switch (p) {
+    case DrivePhase::kIdle: return "idle";
+    case DrivePhase::kResetting: return "resetting";
+    case DrivePhase::kConfiguring: return "configuring";
+    case DrivePhase::kStarting: return "starting";
+    case DrivePhase::kRunning: return "running";
+    case DrivePhase::kFailed: return "failed";
+  }
+  return "?";
+}
+
+const char* to_string(UnitsPolicy p) noexcept {
+  return p == UnitsPolicy::kRead ? "read" : "configure";
+}
+
+bool si_velocity_unit(std::uint32_t code, double& rad_s) noexcept {
+  const auto prefix = static_cast<std::int8_t>(static_cast<std::uint8_t>(code >> 24));
+  const auto num = static_cast<std::uint8_t>(code >> 16);
+  const auto den = static_cast<std::uint8_t>(code >> 8);
+  if ((code & 0xFFU) != 0 || prefix < -9 || prefix > 3) return false;
+  double n = 0.0;
+  switch (num) {
+    case si::kRadian: n = 1.0; break;
+    case si::kDegree: n = std::numbers::pi / 180.0; break;
+    case si::kRevolution: n = 2.0 * std::numbers::pi; break;
+    default: return false;
+  }
+  double d = 0.0;
+  switch (den) {
+    case si::kSecond: d = 1.0; break;
+    case si::kMinute: d = 60.0; break;
+    default: return false;
+  }
+  rad_s = n / d * std::pow(10.0, prefix);
+  return true;
+}
+
+bool units_of(const FactorGroup& f, DriveUnits& out) noexcept {
+  double v = 0.0;
+  if (f.encoder_increments == 0 || f.encoder_revolutions == 0 || f.gear_motor_revolutions == 0 ||
+      f.gear_shaft_revolutions == 0 || !si_velocity_unit(f.si_unit_velocity, v)) {
+    return false;
+  }
+  // One increment is 1/increments of encoder_revolutions motor turns; the joint turns
+  // shaft/motor as far.
+  out.position_rad = 2.0 * std::numbers::pi * static_cast<double>(f.encoder_revolutions) / static_cast<double>(f.encoder_increments) *
+                     static_cast<double>(f.gear_shaft_revolutions) / static_cast<double>(f.gear_motor_revolutions);
+  out.velocity_rad_s = v;
+  out.velocity16_rad_s = 100.0 * v;
+  return true;
+}
+
+bool check_units(const FactorGroup& f, DriveUnits& out, std::uint16_t& index, const char*& why) noexcept {
+  namespace obj = cia402::obj;
+  if (f.encoder_increments == 0 || f.encoder_revolutions == 0) {
+    index = obj::kEncoderResolution;
+    why = "a zero in the encoder resolution";
+    return false;
+  }
+  if (f.gear_motor_revolutions == 0 || f.gear_shaft_revolutions == 0) {
+    index = obj::kGearRatio;
+    why = "a zero in the gear ratio";
+    return false;
+  }
+  DriveUnits u;
+  if (!units_of(f, u)) {
+    index = obj::kSiUnitVelocity;
+    why = "not a velocity unit this master knows (rad, degree or revolution per s or min, 10^-9..10^3)";
+    return false;
+  }
+  constexpr double kMaxIncrement = 2147483647.0;
+  if (u.position_rad > 1e-4) {
+    index = obj::kEncoderResolution;
+    why = "position coarser than 1e-4 rad per increment";
+    return false;
+  }
+  if (u.position_rad * kMaxIncrement < 64.0) {
+    index = obj::kEncoderResolution;
+    why = "position range of 0x6064 below +-64 rad";
+    return false;
+  }
+  if (u.velocity16_rad_s > 1e-3) {
+    index = obj::kSiUnitVelocity;
+    why = "0x2100 coarser than 1e-3 rad/s per increment";
+    return false;
+  }
+  if (u.velocity16_rad_s * 32767.0 < 1.0) {
+    index = obj::kSiUnitVelocity;
+    why = "0x2100 range below +-1 rad/s";
+    return false;
+  }
+  out = u;
+  return true;
+}
+
+const char* to_string(BringUpError::Kind k) noexcept {
+  using K = BringUpError::Kind;
+  switch (k) {
+    case K::kNone: return "none";
+    case K::kNoBootUp: return "no boot-up after reset communication";
+    case K::kSdoTimeout: return "SDO timeout";
+    case K::kSdoAbort: return "SDO abort";
+    case K::kBadResponse: return "bad SDO response";
+    case K::kCheckFailed: return "unexpected value";
+    case K::kNoOperational: return "no heartbeat 'operational' after NMT start";
+    case K::kBadConfig: return "configuration not expressible";
+    case K::kUnitsMismatch: return "factor group mismatch";
+  }
+  return "?";
+}
+
+int format(const BringUpError& e, char* buf, std::size_t n) noexcept {
+  using K = BringUpError::Kind;
+  switch (e.kind) {
+    case K::kSdoTimeout:
+    case K::kSdoAbort:
+    case K::kBadResponse:
+      return std::snprintf(buf, n, "node %u: %s on 0x%04X:%02X: abort 0x%08X (%s)", e.node, to_string(e.kind),
+                           e.index, e.subindex, e.abort_code, co::abort_text(e.abort_code));
+    case K::kCheckFailed:
+      return std::snprintf(buf, n, "node %u: %s in 0x%04X:%02X: read 0x%08X, want 0x%08X", e.node,
+                           to_string(e.kind), e.index, e.subindex, e.got, e.want);
+    case K::kUnitsMismatch:
+      if (e.detail != nullptr) {
+        return std::snprintf(buf, n, "node %u: %s in 0x%04X:%02X: %s", e.node, to_string(e.kind), e.index,
+                             e.subindex, e.detail);
+      }
+      return std::snprintf(buf, n, "node %u: %s in 0x%04X:%02X: read 0x%08X, want 0x%08X", e.node,
+                           to_string(e.kind), e.index, e.subindex, e.got, e.want);
+    default:
+      return std::snprintf(buf, n, "node %u: %s", e.node, to_string(e.kind));
+  }
+}
+
+bool interpolation_period(std::uint32_t us, std::uint8_t& value, std::int8_t& index) noexcept {
+  if (us == 0) {
+    return false;
+  }
+  std::uint32_t v = us;
+  int e = -6;
+  while (v % 10 == 0 && e < 0) {  // smallest mantissa: 4000 us = 4 x 10^-3 s
+    v /= 10;
+    ++e;
+  }
+  if (v > 255) {
+    return false;
+  }
+  value = static_cast<std::uint8_t>(v);
+  index = static_cast<std::int8_t>(e);
+  return true;
+}
+
+ConfigPlan make_config_plan(const DriveConfig& cfg) noexcept {
+  using co::SdoKind;
+  namespace obj = cia402::obj;
+  ConfigPlan p;
+  const std::uint32_t n = cfg.node;
+  auto add = [&p](const ConfigStep& st) {
+    if (p.count < kMaxConfigSteps) {
+      p.steps[static_cast<std::size_t>(p.count++)] = st;
+    } else {
+      p.ok = false;
+    }
+  };
+  auto write = [&add](std::uint16_t i, std::uint8_t sub, std::uint32_t v, std::uint8_t size) {
+    add({SdoKind::kDownloadRequest, i, sub, v, size, StepCheck::kNone, 0});
+  };
+  auto read = [&add](std::uint16_t i, std::uint8_t sub, std::uint32_t want, StepCheck c, std::uint8_t capture = 0) {
+    add({SdoKind::kUploadRequest, i, sub, want, 0, c, capture});
+  };
+  // Identity first: a wrong device is not configured at all.
+  read(obj::kDeviceType, 0, cia402::kProfile, StepCheck::kLow16);
+  read(obj::kIdentity, 1, cfg.vendor_id, cfg.vendor_id != 0 ? StepCheck::kEqual : StepCheck::kNone);
+  read(obj::kIdentity, 2, cfg.product_code, cfg.product_code != 0 ? StepCheck::kEqual : StepCheck::kNone);
+  read(obj::kSupportedModes, 0, cia402::kSupportsCsv, StepCheck::kAllBits);
+  // PDOs (CiA 301): disable (COB-ID bit 31), count 0, entries, count, transmission type, enable.
+  auto pdo = [&](std::uint16_t comm, std::uint16_t mapping, std::uint32_t cob, const std::uint32_t* entries,
+                 int count) {
+    write(comm, 1, cia402::kPdoDisabled | cob, 4);
+    write(mapping, 0, 0, 1);
+    for (int i = 0; i < count; ++i) {
+      write(mapping, static_cast<std::uint8_t>(i + 1), entries[i], 4);
+    }
+    write(mapping, 0, static_cast<std::uint32_t>(count), 1);
+    write(comm, 2, 1, 1);  // RPDO: applied at the next SYNC; TPDO: sent on every SYNC
+    write(comm, 1, cob, 4);
+  };
+  const std::uint32_t rpdo1[] = {cia402::map_entry(obj::kControlword, 0, 16),
+                                 cia402::map_entry(obj::kTargetVelocity, 0, 32)};
+  const std::uint32_t tpdo1[] = {cia402::map_entry(obj::kStatusword, 0, 16),
+                                 cia402::map_entry(obj::kPositionActual, 0, 32),
+                                 cia402::map_entry(obj::kVelocityActual16, 0, 16)};
+  pdo(obj::kRpdoComm, obj::kRpdoMap, co::kRpdo1Base + n, rpdo1, 2);
+  pdo(obj::kTpdoComm, obj::kTpdoMap, co::kTpdo1Base + n, tpdo1, 3);
+  for (std::uint16_t k = 1; k < 4; ++k) {  // RPDO2-4 and TPDO2-4 unused: disabled
+    write(static_cast<std::uint16_t>(obj::kRpdoComm + k), 1,
+          cia402::kPdoDisabled | (co::kRpdo1Base + 0x100U * k + n), 4);
+    write(static_cast<std::uint16_t>(obj::kTpdoComm + k), 1,
+          cia402::kPdoDisabled | (co::kTpdo1Base + 0x100U * k + n), 4);
+  }
+  // Mode 9 (0x6502 said the drive has it), its interpolation period, the SYNC period.
+  write(obj::kModesOfOperation, 0, static_cast<std::uint8_t>(cia402::kModeCyclicSyncVelocity), 1);
+  std::uint8_t ip_value = 0;
+  std::int8_t ip_index = 0;
+  if (!interpolation_period(cfg.cycle_us, ip_value, ip_index)) {
+    p.ok = false;
+  }
+  write(obj::kInterpolationPeriod, 1, ip_value, 1);
+  write(obj::kInterpolationPeriod, 2, static_cast<std::uint8_t>(ip_index), 1);
+  write(obj::kCyclePeriod, 0, cfg.cycle_us, 4);
+  // Units: the factor group written, or read (and compared where the configuration expects values).
+  const struct {
+    std::uint16_t index;
+    std::uint8_t sub;
+    std::uint32_t value;
+  } factor[kFactorObjects] = {{obj::kEncoderResolution, 1, cfg.factor.encoder_increments},
+                              {obj::kEncoderResolution, 2, cfg.factor.encoder_revolutions},
+                              {obj::kGearRatio, 1, cfg.factor.gear_motor_revolutions},
+                              {obj::kGearRatio, 2, cfg.factor.gear_shaft_revolutions},
+                              {obj::kSiUnitVelocity, 0, cfg.factor.si_unit_velocity}};
+  for (int i = 0; i < kFactorObjects; ++i) {
+    const auto& f = factor[i];
+    if (cfg.units == UnitsPolicy::kConfigure) {
+      write(f.index, f.sub, f.value, 4);
+    } else {
+      const bool expected = (cfg.factor_expected & (1U << i)) != 0;
+      read(f.index, f.sub, f.value, expected ? StepCheck::kEqual : StepCheck::kNone, static_cast<std::uint8_t>(i + 1));
+    }
+  }
+  if (cfg.units == UnitsPolicy::kConfigure) {
+    DriveUnits u;
+    std::uint16_t bad = 0;
+    const char* why = nullptr;
+    if (!check_units(cfg.factor, u, bad, why)) {
+      p.ok = false;  // units the master cannot use: nothing is sent
+    }
+  }
+  // Reactions: quick stop, lost connection, communication error.
+  write(obj::kQuickStopOption, 0, static_cast<std::uint16_t>(cfg.quick_stop_option), 2);
+  write(obj::kAbortConnection, 0, static_cast<std::uint16_t>(cfg.abort_connection_option), 2);
+  write(obj::kErrorBehaviour, 1, cfg.error_behaviour, 1);
+  // Heartbeats: the drive produces, and consumes the master's.
+  write(obj::kProducerHeartbeat, 0, cfg.producer_heartbeat_ms, 2);
+  write(obj::kConsumerHeartbeat, 1,
+        (static_cast<std::uint32_t>(cfg.master_node) << 16) | cfg.consumer_heartbeat_ms, 4);
+  read(obj::kModesDisplay, 0, static_cast<std::uint8_t>(cia402::kModeCyclicSyncVelocity), StepCheck::kEqual);
+  return p;
+}
+
+// ---- Cia402Drive: bring-up ---------------------------------------------------------------------
+
+bool Cia402Drive::finish_units() noexcept {
+  if (cfg_.units != UnitsPolicy::kRead) {
+    return true;
+  }
+  const FactorGroup f{factor_read_[0], factor_read_[1], factor_read_[2], factor_read_[3], factor_read_[4]};
+  std::uint16_t index = 0;
+  const char* why = nullptr;
+  DriveUnits u;
+  if (!check_units(f, u, index, why)) {
+    fail(BringUpError::Kind::kUnitsMismatch, 0);
+    error_.index = index;
+    error_.subindex = index == cia402::obj::kSiUnitVelocity ? 0 : 1;
+    error_.got = index == cia402::obj::kSiUnitVelocity ? f.si_unit_velocity
+                 : index == cia402::obj::kGearRatio    ? f.gear_motor_revolutions
+                                                       : f.encoder_increments;
+    error_.detail = why;
+    return false;
+  }
+  units_ = u;
+  return true;
+}
+
+void Cia402Drive::start(std::uint64_t now_us) noexcept {
+  phase_ = DrivePhase::kResetting;
+  phase_since_us_ = now_us;
+  tries_ = 0;
+  send_pending_ = true;
+  sdo_outstanding_ = false;
+  sdo_index_ = 0;
+  last_abort_ = 0;
+  error_ = {};
+  error_.node = cfg_.node;
+  statusword_ = 0;
+  tpdo_us_ = 0;
+  tpdo_due_ = false;
+  was_fresh_ = false;
+  frozen_ = false;
+  frozen_count_ = 0;
+  heartbeat_seen_ = false;
+  lost_ = false;
+  link_ = LinkFault::kNone;
+  rebring_up_ = false;
+  fault_reset_pending_ = false;
+  ++counters_.bring_ups;
+  if (!plan_.ok) {
+    fail(BringUpError::Kind::kBadConfig, 0);
+  }
+}
+
+void Cia402Drive::fail(BringUpError::Kind k, std::uint32_t abort_code, std::uint32_t got, std::uint32_t want) noexcept {
+  error_.kind = k;
+  error_.node = cfg_.node;
+  if (phase_ == DrivePhase::kConfiguring && sdo_index_ < plan_.count) {
+    const ConfigStep& st = plan_.steps[static_cast<std::size_t>(sdo_index_)];
+    error_.index = st.index;
+    error_.subindex = st.subindex;
+  }
+  error_.abort_code = abort_code;
+  error_.got = got;
+  error_.want = want;
+  last_abort_ = abort_code;
+  phase_ = DrivePhase::kFailed;
+}
+
+void Cia402Drive::on_sdo(const co::Sdo& s, std::uint64_t now_us) noexcept {
+  if (phase_ != DrivePhase::kConfiguring || !sdo_outstanding_) {
+    ++counters_.unexpected_sdo;
+    return;
+  }
+  const ConfigStep& st = plan_.steps[static_cast<std::size_t>(sdo_index_)];
+  if (s.index != st.index || s.subindex != st.subindex) {
+    ++counters_.unexpected_sdo;
+    return;
+  }
+  sdo_outstanding_ = false;
+  if (s.kind == co::SdoKind::kAbort) {
+    fail(BringUpError::Kind::kSdoAbort, s.value);
+    return;
+  }
+  const bool want_upload = st.kind == co::SdoKind::kUploadRequest;
+  if ((want_upload && s.kind != co::SdoKind::kUploadResponse) ||
+      (!want_upload && s.kind != co::SdoKind::kDownloadResponse)) {
+    ++counters_.bad_frames;
+    fail(BringUpError::Kind::kBadResponse, co::abort_code::kBadCommand);
+    return;
+  }
+  if (want_upload) {
+    bool ok = true;
+    switch (st.check) {
+      case StepCheck::kNone: break;
+      case StepCheck::kEqual: ok = s.value == st.value; break;
+      case StepCheck::kLow16: ok = (s.value & 0xFFFFU) == st.value; break;
+      case StepCheck::kAllBits: ok = (s.value & st.value) == st.value; break;
+    }
+    if (!ok) {
+      fail(st.capture != 0 ? BringUpError::Kind::kUnitsMismatch : BringUpError::Kind::kCheckFailed, 0, s.value,
+           st.value);
+      return;
+    }
+    if (st.capture != 0 && st.capture <= kFactorObjects) {
+      factor_read_[static_cast<std::size_t>(st.capture - 1)] = s.value;
+    }
+  }
+  tries_ = 0;
+  if (++sdo_index_ >= plan_.count) {
+    if (!finish_units()) {
+      return;
+    }
+    phase_ = DrivePhase::kStarting;
+    phase_since_us_ = now_us;
+    send_pending_ = true;
+  }
+}
+
+}  // namespace can
