@@ -506,11 +506,12 @@ hal::Result<> validate(const Config& c) {
   return {};
 }
 
-hal::Result<> apply_joint_limits(const std::array<hal::DriveLimits, kinematics::kDof>& o, kinematics::Model& robot) {
+hal::Result<> apply_joint_limits(const std::array<hal::DriveLimits, kinematics::kDof>& drive_limits,
+                                 kinematics::Model& robot) {
   std::array<kinematics::JointLimit, kinematics::kDof> limits = robot.limits;
   char b[192];
   for (int j = 0; j < kinematics::kDof; ++j) {
-    const hal::DriveLimits& v = o[static_cast<std::size_t>(j)];
+    const hal::DriveLimits& v = drive_limits[static_cast<std::size_t>(j)];
     kinematics::JointLimit& lim = limits[static_cast<std::size_t>(j)];
     const std::string key = "nodes.joint_" + std::to_string(j + 1) + ".";
     if (v.has_max_speed) {

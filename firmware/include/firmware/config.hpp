@@ -80,7 +80,8 @@ struct Config {
 // model is made, so every layer (field, safety, limits, watchdogs) sees them. They may only
 // tighten a limit: a speed above the table's, or a position range outside it, is refused (field
 // "nodes.joint_N.KEY") and nothing is changed; a continuous joint may be given a position range.
-hal::Result<> apply_joint_limits(const std::array<hal::DriveLimits, kinematics::kDof>& limits, kinematics::Model& robot);
+hal::Result<> apply_joint_limits(const std::array<hal::DriveLimits, kinematics::kDof>& drive_limits,
+                                 kinematics::Model& robot);
 
 // Parses "x,y,z" or "x,y,z,qw,qx,qy,qz" (metres; unit quaternion within 1e-6). Errors name "--target".
 hal::Result<ivpf::Target> parse_target(const std::string& text);

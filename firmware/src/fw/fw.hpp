@@ -2,6 +2,7 @@
 // ivpf-fw's own parts (firmware/src/main.cpp wires them): the command line, the start-up that
 // makes everything the run needs (allocated here, nothing after), the CAN binding of the
 // executive's port, and the threads off the hot path. docs/firmware.md.
+#include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <memory>
