@@ -55,6 +55,7 @@ const char* to_string(FaultCause c) noexcept {
     case FaultCause::kDriveNmtStopped: return "drive dropped to NMT stopped";
     case FaultCause::kDriveNotRemote: return "drive not remote (statusword bit 9 clear)";
     case FaultCause::kSecondMaster: return "second master on the bus";
+    case FaultCause::kBringUpFailed: return "drive bring-up failed";
   }
   return "?";
 }
@@ -65,7 +66,7 @@ ControlCycle::ControlCycle(const Config& cfg, const ivpf::Model& model, hal::Joi
       model_{model},
       bus_{bus},
       feed_{feed},
-      period_us_{static_cast<std::uint64_t>(std::llround(1e6 * cfg.time_scale / cfg.rate_hz))} {
+      period_us_{static_cast<std::uint64_t>(std::llround(1e6 / cfg.rate_hz))} {
   in_.target = cfg.target;
 }
 
@@ -82,92 +83,6 @@ void ControlCycle::start(std::uint64_t now_us) noexcept {
   bus_.request(hal::DriveRequest::kEnable, -1);
 }
 
-void ControlCycle::route_reset(std::uint64_t now_us) noexcept {
-  follower_.stop();
-  best_d0_ = 0.0;
-  best_d0_us_ = 0;
-  retry_at_us_ = now_us;
-}
-
-// The way round (docs/route.md): stall detection, the planner's answers, the follower. Returns
-// what the follower did this cycle; `nominal` becomes the route's command while one is followed.
-ivpf::FollowStatus ControlCycle::route_update(std::uint64_t now_us, kinematics::JointVector& nominal) noexcept {
-  const ivpf::RouteParameters& rp = cfg_.route;
-  if (!rp.enabled) return ivpf::FollowStatus::kIdle;
-  const double us = cfg_.time_scale * 1e6;  // scene seconds to bus microseconds
-  const auto later = [&](double s) { return now_us + static_cast<std::uint64_t>(s * us); };
-  while (routes_.pop(reply_)) {
-    if (!plan_pending_ || reply_.request != request_id_) continue;  // an answer to an older request
-    plan_pending_ = false;
-    const bool fits = reply_.count > 0 &&
-                      (reply_.waypoints[0] - in_.q).cwiseAbs().maxCoeff() < rp.abandon_deviation &&
-                      follower_.start(reply_);
-    if (fits) {
-      ++counters_.routes_found;
-    } else {
-      ++counters_.routes_failed;
-      retry_at_us_ = later(rp.retry_s);
-    }
-    best_d0_ = out_.d0;
-    best_d0_us_ = now_us;
-  }
-  // A planner that does not answer within 10 stall times is given up on (and asked again later).
-  if (plan_pending_ && now_us > plan_sent_us_ + static_cast<std::uint64_t>(10.0 * rp.stall_time_s * us)) {
-    plan_pending_ = false;
-    ++counters_.routes_failed;
-    retry_at_us_ = later(rp.retry_s);
-  }
-  if (follower_.active()) {
-    kinematics::JointVector q_route;
-    // The tool already within the tolerance of the target: the route has done its job (its last
-    // waypoint is the goal configuration), the field holds the target from here.
-    const ivpf::FollowStatus st = out_.d0 < cfg_.tolerance ? (follower_.stop(), ivpf::FollowStatus::kFinished)
-                                                            : follower_.command(rp, model_, in_.q, q_route);
-    if (st == ivpf::FollowStatus::kFollowing) {
-      nominal = q_route;
-      ++counters_.route_cycles;
-      return st;
-    }
-    if (st == ivpf::FollowStatus::kAbandoned) {
-      ++counters_.routes_abandoned;
-      retry_at_us_ = later(rp.retry_s);
-    } else {
-      ++counters_.routes_finished;
-    }
-    best_d0_ = out_.d0;
-    best_d0_us_ = now_us;
-    return st;
-  }
-  // The field commands: a stall is no progress of stall_progress towards the target for
-  // stall_time_s, short of the target. Held up by an obstacle that moves (one within the safety
-  // layer's influence distance and faster than 2 cm/s) is waiting, not a stall: it passes.
-  bool mover_near = false;
-  for (int j = 0; j < out_.num_obstacles && j < in_.num_obstacles; ++j) {
-    const auto jj = static_cast<std::size_t>(j);
-    mover_near = mover_near || (out_.obstacles[jj].rho_b < cfg_.safety.influence_distance &&
-                                in_.obstacles[jj].velocity.norm() > 0.02);
-  }
-  if (best_d0_us_ == 0 || mover_near || out_.d0 < best_d0_ - rp.stall_progress) {
-    best_d0_ = out_.d0;
-    best_d0_us_ = now_us;
-  }
-  if (out_.d0 >= cfg_.tolerance && !plan_pending_ && now_us >= retry_at_us_ &&
-      now_us > best_d0_us_ + static_cast<std::uint64_t>(rp.stall_time_s * us)) {
-    request_.id = ++request_id_;
-    request_.q = in_.q;
-    request_.target = in_.target;
-    request_.num_obstacles = in_.num_obstacles;
-    for (int j = 0; j < in_.num_obstacles; ++j) request_.obstacles[static_cast<std::size_t>(j)] = in_.obstacles[static_cast<std::size_t>(j)];
-    if (plan_requests_.push(request_)) {
-      plan_pending_ = true;
-      plan_sent_us_ = now_us;
-      ++counters_.route_requests;
-    }
-    best_d0_us_ = now_us;  // the stall clock starts again
-  }
-  return ivpf::FollowStatus::kIdle;
-}
-
 bool ControlCycle::request_recovery(std::uint64_t now_us) noexcept {
   if (state_ != State::kStopped && state_ != State::kStartFailed) return false;
   bus_.request(hal::DriveRequest::kFaultReset, -1);
@@ -180,6 +95,10 @@ bool ControlCycle::request_recovery(std::uint64_t now_us) noexcept {
   ++counters_.recoveries;
   start(now_us);
   return true;
+}
+
+void ControlCycle::refuse_start(std::uint64_t now_us, int joint) noexcept {
+  if (state_ == State::kStartup) fault(now_us, FaultCause::kBringUpFailed, joint, 0);
 }
 
 void ControlCycle::operator_stop(std::uint64_t now_us) noexcept {
@@ -198,7 +117,7 @@ void ControlCycle::fault(std::uint64_t now_us, FaultCause c, int joint, std::uin
   events_.push(e);
   ++counters_.faults;
   if (state_ == State::kStartup && (c == FaultCause::kStartupTimeout || c == FaultCause::kStartupLimits ||
-                                    c == FaultCause::kDriveFault)) {
+                                    c == FaultCause::kDriveFault || c == FaultCause::kBringUpFailed)) {
     state_ = State::kStartFailed;
     bus_.request(hal::DriveRequest::kQuickStop, -1);
     return;
@@ -307,7 +226,7 @@ void ControlCycle::startup(std::uint64_t now_us) noexcept {
     consecutive_overruns_ = 0;
     return;
   }
-  if (now_us - startup_since_us_ > static_cast<std::uint64_t>(cfg_.watchdog.startup_timeout_s * cfg_.time_scale * 1e6)) {
+  if (now_us - startup_since_us_ > static_cast<std::uint64_t>(cfg_.watchdog.startup_timeout_s * 1e6)) {
     std::uint32_t not_enabled = 0;
     for (int j = 0; j < hal::kJoints; ++j) {
       const hal::JointFeedback& f = fb_.joints[static_cast<std::size_t>(j)];
@@ -325,14 +244,13 @@ void ControlCycle::run(std::uint64_t now_us) noexcept {
   const std::uint64_t silent_us = now_us > last_list ? now_us - last_list : 0;
   if (cfg_.watchdog.require_sensor &&
       (last_list == 0 ||
-       silent_us > static_cast<std::uint64_t>(cfg_.watchdog.sensor_timeout_s * cfg_.time_scale * 1e6))) {
+       silent_us > static_cast<std::uint64_t>(cfg_.watchdog.sensor_timeout_s * 1e6))) {
     fault(now_us, FaultCause::kSensorSilent, -1, static_cast<std::uint32_t>(silent_us / 1000U));
     write_zero();
     return;
   }
   for (int j = 0; j < hal::kJoints; ++j) in_.q[j] = fb_.joints[static_cast<std::size_t>(j)].position_rad;
-  const int stale = tracker_.build(now_us, static_cast<std::uint64_t>(cfg_.watchdog.obstacle_stale_s * cfg_.time_scale * 1e6), in_,
-                                   cfg_.time_scale);
+  const int stale = tracker_.build(now_us, static_cast<std::uint64_t>(cfg_.watchdog.obstacle_stale_s * 1e6), in_);
   if (stale > 0) ++counters_.stale_obstacle_cycles;
   record_.stale = static_cast<std::uint8_t>(stale);
   ivpf::step(model_, data_, in_, out_);
@@ -399,7 +317,7 @@ void ControlCycle::run(std::uint64_t now_us) noexcept {
   record_.obstacles = static_cast<std::uint8_t>(in_.num_obstacles);
   if (!arrived_ && out_.d0 < cfg_.tolerance) {
     arrived_ = true;
-    arrival_s_ = static_cast<double>(now_us - t0_us_) * 1e-6 / cfg_.time_scale;
+    arrival_s_ = static_cast<double>(now_us - t0_us_) * 1e-6;
   }
 }
 
@@ -467,7 +385,7 @@ const CycleRecord& ControlCycle::cycle(std::uint64_t now_us, const BusHealth& he
   }
   record_.state = static_cast<std::uint8_t>(state_);
   record_.cause = static_cast<std::uint8_t>(last_fault_.cause);
-  record_.t_s = t0_us_ != 0 && now_us >= t0_us_ ? static_cast<double>(now_us - t0_us_) * 1e-6 / cfg_.time_scale : 0.0;
+  record_.t_s = t0_us_ != 0 && now_us >= t0_us_ ? static_cast<double>(now_us - t0_us_) * 1e-6 : 0.0;
   for (int j = 0; j < hal::kJoints; ++j) {
     const auto k = static_cast<std::size_t>(j);
     record_.q[k] = fb_.joints[k].position_rad;
