@@ -1,15 +1,11 @@
 // ivpf-sim drives: six emulated CiA 402 drives (node ids 1-6) on a SocketCAN interface.
-#include <poll.h>
-#include <unistd.h>
-
 #include <cstdio>
-#include <cstring>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "can_io.hpp"
 #include "commands.hpp"
+#include "drive_loop.hpp"
 #include "sim/drive_emulator.hpp"
 
 namespace sim::cli {
@@ -24,37 +20,8 @@ struct DrivesOptions {
   std::string eds;                  // the drives' dictionary (default: the shipped EDS, compiled in)
 };
 
-bool parse_fault_spec(const std::string& spec, int& node, DriveFault& f) {
-  const auto colon = spec.find(':');
-  if (colon == std::string::npos) return false;
-  try {
-    node = std::stoi(spec.substr(0, colon));
-  } catch (...) {
-    return false;
-  }
-  return node >= 0 && node <= DriveBank::kDrives && parse_fault(spec.substr(colon + 1).c_str(), f);
-}
-
-// stdin command: "fault NODE KIND" | "clear NODE" | "quit". Returns false on quit.
-bool handle_command(const char* line, DriveBank& bank, std::uint64_t now, can::FrameSink& out) {
-  char verb[16] = {};
-  char kind[32] = {};
-  int node = -1;
-  const int n = std::sscanf(line, "%15s %d %31s", verb, &node, kind);
-  if (n >= 1 && std::strcmp(verb, "quit") == 0) return false;
-  DriveFault f = DriveFault::kNone;
-  if (n == 3 && std::strcmp(verb, "fault") == 0 && parse_fault(kind, f) && bank.inject(node, f, now, out)) {
-    std::fprintf(stderr, "ivpf-sim drives: node %d: fault %s\n", node, kind);
-  } else if (n == 2 && std::strcmp(verb, "clear") == 0 && bank.inject(node, DriveFault::kNone, now, out)) {
-    std::fprintf(stderr, "ivpf-sim drives: node %d: fault cleared\n", node);
-  } else {
-    std::fprintf(stderr, "ivpf-sim drives: unknown command '%s' (fault N KIND | clear N | quit)\n", line);
-  }
-  return true;
-}
-
 int run_drives(const DrivesOptions& o) {
-  std::vector<std::pair<int, DriveFault>> faults;
+  DriveLoopOptions loop;
   for (const auto& s : o.faults) {
     int node = 0;
     DriveFault f{};
@@ -65,7 +32,7 @@ int run_drives(const DrivesOptions& o) {
                    s.c_str());
       return kExitUsage;
     }
-    faults.emplace_back(node, f);
+    loop.faults.emplace_back(node, f);
   }
   auto bank = std::make_unique<DriveBank>(1);
   if (!o.eds.empty()) {
@@ -78,72 +45,11 @@ int run_drives(const DrivesOptions& o) {
       return kExitUsage;
     }
   }
-  can::Socket sock;
-  can::SocketOptions opts;
-  opts.error_frames = false;
-  if (!sock.open(o.can.c_str(), opts)) {
-    std::fprintf(stderr, "ivpf-sim drives: %s: %s\n", o.can.c_str(), sock.error());
-    return kExitFailure;
-  }
-  std::FILE* logf = nullptr;
-  if (!o.log.empty()) {
-    logf = std::fopen(o.log.c_str(), "w");
-    if (logf == nullptr) {
-      std::fprintf(stderr, "ivpf-sim drives: cannot write %s\n", o.log.c_str());
-      return kExitFailure;
-    }
-  }
-  can::CandumpLog log{logf, o.can.c_str()};
-  SocketSink sink{sock, log};
-  hal::SteadyClock clock;
-  install_stop_handlers();
-  const std::uint64_t t0 = clock.now_us();
-  bank->power_on(t0, sink);
-  for (const auto& [node, f] : faults) bank->inject(node, f, t0, sink);
-  std::fprintf(stderr, "ivpf-sim drives: nodes 1-6 on %s (commands on stdin: fault N KIND | clear N | quit)\n",
-               o.can.c_str());
-  bool use_stdin = !o.no_stdin;
-  std::string pending;
-  for (;;) {
-    if (g_stop != 0) break;
-    const std::uint64_t now = clock.now_us();
-    if (o.duration_s > 0.0 && static_cast<double>(now - t0) * 1e-6 >= o.duration_s) break;
-    pollfd fds[2] = {{sock.fd(), POLLIN, 0}, {0, POLLIN, 0}};
-    const int nfds = use_stdin ? 2 : 1;
-    const int r = ::poll(fds, static_cast<nfds_t>(nfds), 5);
-    const std::uint64_t t = clock.now_us();
-    if (r > 0 && (fds[0].revents & POLLIN) != 0) {
-      can::Frame f;
-      std::uint64_t stamp = 0;
-      while (sock.receive(f, stamp, 0) == can::RecvResult::kFrame) {
-        log.log(f, stamp);
-        bank->on_frame(f, t, sink);
-      }
-    }
-    if (use_stdin && r > 0 && (fds[1].revents & (POLLIN | POLLHUP)) != 0) {
-      char buf[256];
-      const ssize_t n = ::read(0, buf, sizeof buf);
-      if (n <= 0) {
-        use_stdin = false;  // EOF: keep running
-      } else {
-        pending.append(buf, static_cast<std::size_t>(n));
-        std::size_t nl;
-        while ((nl = pending.find('\n')) != std::string::npos) {
-          const std::string line = pending.substr(0, nl);
-          pending.erase(0, nl + 1);
-          if (!line.empty() && !handle_command(line.c_str(), *bank, t, sink)) {
-            g_stop = 1;
-          }
-        }
-      }
-    }
-    bank->process(clock.now_us(), sink);
-    sock.flush();
-  }
-  if (logf != nullptr) std::fclose(logf);
-  std::fprintf(stderr, "ivpf-sim drives: stopped (%u SYNCs seen by node 1, %lu send failures)\n",
-               bank->drive(0).syncs(), sink.failures);
-  return kExitOk;
+  loop.can = o.can;
+  loop.log = o.log;
+  loop.duration_s = o.duration_s;
+  loop.commands_on_stdin = !o.no_stdin;
+  return run_drive_loop(*bank, loop);
 }
 
 }  // namespace

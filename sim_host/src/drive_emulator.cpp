@@ -960,9 +960,11 @@ void DriveEmulator::process(std::uint64_t now_us, can::FrameSink& out) noexcept 
   }
 }
 
-DriveBank::DriveBank(std::uint8_t first_node) noexcept {
-  const auto lim = j2n6s200_plant_limits();
-  const auto q0 = default_start_pose();
+DriveBank::DriveBank(std::uint8_t first_node) noexcept
+    : DriveBank(first_node, j2n6s200_plant_limits(), default_start_pose()) {}
+
+DriveBank::DriveBank(std::uint8_t first_node, const std::array<JointPlantLimits, kDrives>& lim,
+                     const std::array<double, kDrives>& q0) noexcept {
   for (std::size_t j = 0; j < drives_.size(); ++j) {
     drives_[j] = DriveEmulator{static_cast<std::uint8_t>(first_node + j), lim[j], q0[j]};
   }

@@ -293,10 +293,33 @@ void parse_table(const Reader& rd, const YAML::Node& root, const char* section, 
   if (const char* bad = ivpf::validate(params)) rd.fail(sf, sec, bad);
 }
 
+// The obstacle files `ivpf-sim sensor` read before they were scenario files: their spellings are
+// errors that name the scenario format's (a box's size, full edge lengths here, was half of them).
+void reject_old_obstacle_file(const Reader& rd, const YAML::Node& root) {
+  if (root["rate_hz"]) {
+    rd.fail(root["rate_hz"], "rate_hz", "the old obstacle file's spelling: the sensor's rate is simulation.sensor_rate");
+  }
+  const YAML::Node obs = root["obstacles"];
+  if (!obs || !obs.IsSequence()) return;
+  for (std::size_t i = 0; i < obs.size(); ++i) {
+    const YAML::Node o = obs[i];
+    if (!o.IsMap() || !o["size"] || !o["type"] || !o["type"].IsScalar()) continue;
+    const std::string type = o["type"].Scalar();
+    const std::string field = "obstacles[" + std::to_string(i) + "].size";
+    if (type == "sphere") {
+      rd.fail(o["size"], field, "the old obstacle file's spelling: a sphere takes radius (m)");
+    }
+    if (type == "capsule") {
+      rd.fail(o["size"], field, "the old obstacle file's spelling: a capsule takes radius and half_length (m)");
+    }
+  }
+}
+
 void parse_root(const Reader& rd, const YAML::Node& root, Scenario& s) {
   if (!root.IsMap()) {
     rd.fail(root, "scenario", "expected a mapping at the top level");
   }
+  reject_old_obstacle_file(rd, root);
   rd.only_keys(root, "", {"name", "description", "robot", "target", "obstacles", "metrics",
                           "simulation", "planner", "safety", "route"});
   s.name = rd.text(root["name"], "name");

@@ -8,7 +8,6 @@ target_compile_definitions(test_can_budget PRIVATE IVPF_DBC_PATH="${PROJECT_SOUR
                           IVPF_GOLDEN_DEFAULT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
 if(TARGET sim_can)
   ivpf_add_test(NAME test_can_emulator SOURCES test_emulator.cpp LIBS sim_can ivpf::can_protocol)
-  ivpf_add_test(NAME test_sim_obstacle_scenario SOURCES test_scenario.cpp LIBS sim_can)
   target_compile_definitions(test_can_emulator PRIVATE IVPF_GOLDEN_DEFAULT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
   ivpf_add_test(NAME test_can_sdo SOURCES test_sdo.cpp LIBS sim_can ivpf::can_protocol)
   target_compile_definitions(test_can_sdo PRIVATE IVPF_GOLDEN_DEFAULT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")

@@ -6,6 +6,8 @@ ivpf_add_test(NAME sim_rrt_test SOURCES test_rrt_planner.cpp LIBS sim_core)
 if(TARGET sim_experiments)
   ivpf_add_test(NAME sim_experiments_test SOURCES test_experiments.cpp LIBS sim_experiments)
 endif()
+# The obstacle sensor's scenarios (ivpf-sim sensor, e2e) and the old obstacle file's spellings.
+ivpf_add_test(NAME sim_sensor_scenario_test SOURCES test_sensor_scenario.cpp LIBS sim_core ivpf::hal)
 ivpf_add_test(NAME sim_scenarios_test SOURCES test_scenarios.cpp LIBS sim_core LABELS scenario)
 target_compile_definitions(sim_scenarios_test PRIVATE IVPF_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 # Software in the loop (the firmware's cycle in the simulator) and contact accounting (issue 11).

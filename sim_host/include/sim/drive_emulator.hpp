@@ -210,6 +210,9 @@ class DriveBank {
   static constexpr int kDrives = hal::kJoints;
   // Nodes first_node..first_node+5 with the J2N6S200's limits, starting at the default pose.
   explicit DriveBank(std::uint8_t first_node = 1) noexcept;
+  // The same with the given plant limits and start pose (e2e: the scenario's).
+  DriveBank(std::uint8_t first_node, const std::array<JointPlantLimits, kDrives>& limits,
+            const std::array<double, kDrives>& q0) noexcept;
   void power_on(std::uint64_t now_us, can::FrameSink& out) noexcept;
   void on_frame(const can::Frame& f, std::uint64_t now_us, can::FrameSink& out) noexcept;
   void process(std::uint64_t now_us, can::FrameSink& out) noexcept;

@@ -1,0 +1,31 @@
+#pragma once
+// The one drive loop of the CAN stand-ins: six emulated CiA 402 drives (sim::DriveBank) on a
+// SocketCAN interface, answering the bus until stopped (SIGINT/SIGTERM, `quit` on stdin) or for a
+// duration. `ivpf-sim drives` runs it with the default pose and the fault commands on stdin;
+// `ivpf-sim e2e` (its e2e-drives process) with the scenario's start pose and acceleration limit.
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "sim/drive_emulator.hpp"
+
+namespace sim::cli {
+
+struct DriveLoopOptions {
+  const char* who = "ivpf-sim drives";  // the messages' prefix
+  std::string can = "vcan0";
+  std::string log;                      // candump log of every frame sent and received (empty: none)
+  std::vector<std::pair<int, DriveFault>> faults;  // (node, fault) injected at power-on
+  double duration_s = 0.0;              // 0: until stopped
+  int poll_ms = 5;                      // longest wait for a frame between the drives' timers
+  bool commands_on_stdin = false;       // fault N KIND | clear N | quit
+};
+
+// "NODE:KIND" (NODE 0-6, 0 = all) as given to --fault.
+bool parse_fault_spec(const std::string& spec, int& node, DriveFault& f);
+
+// Runs the bank on the bus; returns an exit code (kExitFailure when the bus or the log cannot be
+// opened).
+int run_drive_loop(DriveBank& bank, const DriveLoopOptions& o);
+
+}  // namespace sim::cli

@@ -1,0 +1,31 @@
+#pragma once
+// The one sensor loop of the CAN stand-ins: a scenario's obstacles (sim::sensor_obstacle at scene
+// time t) published in the sensor frames of docs/can.md at a fixed rate until stopped or for a
+// duration. `ivpf-sim sensor` starts the scene at once; `ivpf-sim e2e` (its e2e-sensor process)
+// holds it at t = 0 until the firmware's first motion command.
+#include <string>
+#include <vector>
+
+#include "sim/scenario.hpp"
+
+namespace sim::cli {
+
+struct SensorLoopOptions {
+  const char* who = "ivpf-sim sensor";  // the messages' prefix
+  std::string can = "vcan0";
+  std::string log;                      // candump log of every frame sent (empty: none)
+  double rate_hz = 30.0;
+  double duration_s = 0.0;              // wall-clock seconds of the moving scene; 0: until stopped
+  double time_scale = 1.0;              // scene time runs this many times slower than the clock
+  bool wait_for_motion = false;         // scene time starts at the first non-zero RPDO1 velocity
+  bool once = false;                    // publish one list and stop
+};
+
+// Loads the scenario at `path` for the sensor: false, with the message prefixed by `who` on
+// stderr, when it does not load or has more obstacles than the sensor frames carry.
+bool load_sensor_scenario(const char* who, const std::string& path, Scenario& s);
+
+// Runs the sensor on the bus; returns an exit code (kExitFailure when the bus cannot be opened).
+int run_sensor_loop(const std::vector<ScenarioObstacle>& obstacles, const SensorLoopOptions& o);
+
+}  // namespace sim::cli
