@@ -31,13 +31,14 @@ set(IVPF_SHIPPED_EDS ${PROJECT_SOURCE_DIR}/can/eds/ivpf_cia402_drive.eds)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${IVPF_SHIPPED_EDS})
 file(READ ${IVPF_SHIPPED_EDS} IVPF_SHIPPED_EDS_TEXT)
 configure_file(src/shipped_eds.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/shipped_eds.cpp @ONLY)
-add_library(sim_can STATIC src/drive_emulator.cpp ${CMAKE_CURRENT_BINARY_DIR}/shipped_eds.cpp)
+add_library(sim_can STATIC src/drive_emulator.cpp src/drive_objects.cpp src/drive_sdo.cpp
+            ${CMAKE_CURRENT_BINARY_DIR}/shipped_eds.cpp)
 target_include_directories(sim_can PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(sim_can PUBLIC sim_plant ivpf::can_protocol can_eds)
 ivpf_strict(sim_can)
 
 # The in-process simulator: scenarios, plant, planners (IVPF, VPF, informed RRT*), metrics.
-set(SIM_CORE_SOURCES src/scenario.cpp src/simulation.cpp src/run_metrics.cpp src/run_recorder.cpp src/sitl.cpp)
+set(SIM_CORE_SOURCES src/scenario.cpp src/obstacles.cpp src/simulation.cpp src/run_metrics.cpp src/run_recorder.cpp src/sitl.cpp)
 # The files and the metrics of `ivpf-sim e2e` (the firmware's config and telemetry).
 list(APPEND SIM_CORE_SOURCES src/e2e.cpp)
 # Results as JSON (nlohmann-json), scene checks before a run, scenario files written back (issue 11).

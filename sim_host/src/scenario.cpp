@@ -495,54 +495,6 @@ bool load_scenario(const std::string& path, Scenario& out, std::string& error) {
   return parse_scenario(ss.str(), path, out, error);
 }
 
-Vec3 obstacle_position_at(const ScenarioObstacle& o, double t) noexcept {
-  if (o.waypoints.empty()) {
-    return o.position + t * o.velocity;
-  }
-  if (t <= o.waypoints.front().t) {
-    return o.waypoints.front().position;
-  }
-  for (std::size_t i = 1; i < o.waypoints.size(); ++i) {
-    const Waypoint& a = o.waypoints[i - 1];
-    const Waypoint& b = o.waypoints[i];
-    if (t <= b.t) {
-      const double u = (t - a.t) / (b.t - a.t);
-      return a.position + u * (b.position - a.position);
-    }
-  }
-  return o.waypoints.back().position;
-}
-
-Vec3 obstacle_velocity_at(const ScenarioObstacle& o, double t) noexcept {
-  if (o.waypoints.empty()) {
-    return o.velocity;
-  }
-  for (std::size_t i = 1; i < o.waypoints.size(); ++i) {
-    const Waypoint& a = o.waypoints[i - 1];
-    const Waypoint& b = o.waypoints[i];
-    if (t >= a.t && t < b.t) {
-      return (b.position - a.position) / (b.t - a.t);
-    }
-  }
-  return Vec3::Zero();
-}
-
-ivpf::geometry::Shape obstacle_shape_at(const ScenarioObstacle& o, double t) noexcept {
-  const Vec3 c = obstacle_position_at(o, t);
-  const Eigen::Matrix3d r = o.orientation.toRotationMatrix();
-  switch (o.type) {
-    case ObstacleType::kSphere:
-      return ivpf::geometry::Sphere{c, o.radius};
-    case ObstacleType::kCapsule: {
-      const Vec3 axis = r.col(2) * o.half_length;
-      return ivpf::geometry::Capsule{c - axis, c + axis, o.radius};
-    }
-    case ObstacleType::kBox:
-      return ivpf::geometry::Box{c, r, 0.5 * o.size};
-  }
-  return ivpf::geometry::Sphere{c, o.radius};
-}
-
 bool set_parameter(ivpf::Parameters& p, const std::string& name, double value) noexcept {
   if (name == "max_joint_speed_deg") {
     p.max_joint_speed = value * kDeg;

@@ -17,32 +17,6 @@
 #include "sim/simulation.hpp"
 
 namespace sim {
-
-hal::Obstacle sensor_obstacle(const ScenarioObstacle& o, double t) {
-  hal::Obstacle h;
-  h.id = static_cast<std::uint8_t>(o.id);
-  const Vec3 p = obstacle_position_at(o, t);
-  const Vec3 v = obstacle_velocity_at(o, t);
-  h.position_m = {p.x(), p.y(), p.z()};
-  h.velocity_m_s = {v.x(), v.y(), v.z()};
-  h.orientation_wxyz = {o.orientation.w(), o.orientation.x(), o.orientation.y(), o.orientation.z()};
-  switch (o.type) {
-    case ObstacleType::kSphere:
-      h.shape = hal::ObstacleShape::kSphere;
-      h.size_m = {o.radius, 0.0, 0.0};
-      break;
-    case ObstacleType::kCapsule:
-      h.shape = hal::ObstacleShape::kCapsule;
-      h.size_m = {o.radius, o.half_length, 0.0};
-      break;
-    case ObstacleType::kBox:
-      h.shape = hal::ObstacleShape::kBox;
-      h.size_m = {0.5 * o.size.x(), 0.5 * o.size.y(), 0.5 * o.size.z()};
-      break;
-  }
-  return h;
-}
-
 namespace {
 
 using kinematics::JointVector;
