@@ -42,7 +42,7 @@ set(SIM_CORE_SOURCES src/scenario.cpp src/obstacles.cpp src/simulation.cpp src/r
 # The files and the metrics of `ivpf-sim e2e` (the firmware's config and telemetry).
 list(APPEND SIM_CORE_SOURCES src/e2e.cpp)
 # Results as JSON (nlohmann-json), scene checks before a run, scenario files written back (issue 11).
-list(APPEND SIM_CORE_SOURCES src/result_json.cpp src/scene_checks.cpp src/scenario_writer.cpp)
+list(APPEND SIM_CORE_SOURCES src/result_json.cpp src/scene_checks.cpp src/scenario_writer.cpp src/text_file.cpp)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/rrt_planner.cpp)
   list(APPEND SIM_CORE_SOURCES src/rrt_planner.cpp src/rrt_world.cpp src/goal_ik.cpp)
 endif()

@@ -11,11 +11,13 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <sstream>
 #include <utility>
 #include <variant>
 
 #include "ivpf/controller.hpp"
 #include "kinematics/forward_kinematics.hpp"
+#include "sim/text_file.hpp"
 
 namespace sim {
 
@@ -509,11 +511,7 @@ bool write_replay(const Scenario& s, const RunResult& r, const std::string& path
       return false;
     }
   }
-  std::ofstream f(path, std::ios::binary);
-  if (!f) {
-    error = path + ": cannot write";
-    return false;
-  }
+  std::ostringstream f;
   const std::string title = r.scenario + " / " + to_string(r.planner) + ": ivpf-sim replay";
   f << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
     << "<meta name=\"generator\" content=\"ivpf-sim (sim_host/src/replay.cpp)\">\n"
@@ -526,21 +524,12 @@ bool write_replay(const Scenario& s, const RunResult& r, const std::string& path
     << "<script type=\"application/json\" id=\"replay-data\">"
     << replay_json(s, r, opt) << "</script>\n<script>\n"
     << replay_page_script() << "</script>\n</body>\n</html>\n";
-  f.close();
-  if (!f) {
-    error = path + ": write failed";
-    return false;
-  }
-  return true;
+  return write_text_file(path, f.str(), error);
 }
 
 bool write_replay_index(const std::string& path, const std::vector<ReplayIndexEntry>& entries,
                         std::string& error) {
-  std::ofstream f(path, std::ios::binary);
-  if (!f) {
-    error = path + ": cannot write";
-    return false;
-  }
+  std::ostringstream f;
   f << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
     << "<title>ivpf-sim paper: replays and tables</title>\n<style>\n"
     << "body { font: 14px/1.4 sans-serif; margin: 1.5em auto; max-width: 1100px; color: #222; }\n"
@@ -565,12 +554,7 @@ bool write_replay_index(const std::string& path, const std::vector<ReplayIndexEn
     }
   }
   f << "</body>\n</html>\n";
-  f.close();
-  if (!f) {
-    error = path + ": write failed";
-    return false;
-  }
-  return true;
+  return write_text_file(path, f.str(), error);
 }
 
 }  // namespace sim

@@ -4,10 +4,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <numbers>
 
 #include "ivpf/parameters.hpp"
+#include "sim/text_file.hpp"
 
 namespace sim {
 namespace {
@@ -261,18 +261,7 @@ std::string scenario_yaml(const Scenario& s) {
 }
 
 bool write_scenario(const Scenario& s, const std::string& path, std::string& error) {
-  std::ofstream f(path);
-  if (!f) {
-    error = path + ": cannot write";
-    return false;
-  }
-  f << scenario_yaml(s);
-  f.close();
-  if (!f) {
-    error = path + ": write failed";
-    return false;
-  }
-  return true;
+  return write_text_file(path, scenario_yaml(s), error);
 }
 
 }  // namespace sim

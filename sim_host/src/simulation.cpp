@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <limits>
 #include <numbers>
 #include <sstream>
@@ -12,6 +11,7 @@
 #include "run_recorder.hpp"
 #include "sim/joint_plant.hpp"
 #include "sim/result_json.hpp"
+#include "sim/text_file.hpp"
 
 namespace sim {
 
@@ -226,11 +226,7 @@ RunResult run(const Scenario& s, Planner planner, const RunOptions& opt) {
 }
 
 bool write_csv(const RunResult& r, const std::string& path, std::string& error) {
-  std::ofstream f(path);
-  if (!f) {
-    error = path + ": cannot write";
-    return false;
-  }
+  std::ostringstream f;
   f << "t,q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6,ee_x,ee_y,ee_z,d0,d1,d2,d_min,tangential,lambda,v_att,"
        "repulsive_pairs\n";
   char buf[64];
@@ -250,11 +246,7 @@ bool write_csv(const RunResult& r, const std::string& path, std::string& error) 
       << num(s.d1) << "," << num(s.d2) << "," << num(s.d_min) << "," << (s.tangential ? 1 : 0) << ","
       << num(s.lambda) << "," << num(s.v_att) << "," << s.repulsive_pairs << "\n";
   }
-  if (!f) {
-    error = path + ": write failed";
-    return false;
-  }
-  return true;
+  return write_text_file(path, f.str(), error);
 }
 
 std::string metrics_json(const RunResult& r) {
