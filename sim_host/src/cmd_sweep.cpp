@@ -17,6 +17,7 @@
 #include "sim/simulation.hpp"
 #include "sim/sweep.hpp"
 #include "sim/sweep_run.hpp"
+#include "sim/text_file.hpp"
 
 namespace sim::cli {
 namespace {
@@ -71,14 +72,7 @@ bool write_text(const std::string& path, const std::string& text, std::string& e
     std::fwrite(text.data(), 1, text.size(), stdout);
     return true;
   }
-  std::ofstream f(path);
-  f << text;
-  f.close();
-  if (!f) {
-    error = path + ": cannot write";
-    return false;
-  }
-  return true;
+  return sim::write_text_file(path, text, error);
 }
 
 bool read_sweep_file(const std::string& path, SweepConfig& c, std::vector<SweepRecord>& records,
