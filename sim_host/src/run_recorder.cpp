@@ -31,7 +31,7 @@ JointVector RunRecorder::v() const {
   return v;
 }
 
-bool RunRecorder::record(double t, const JointVector& qdot, Sample extra) {
+bool RunRecorder::record(double t, const JointVector& qdot, const Sample& extra) {
   metrics_.add(t, q(), v(), qdot, extra);
   const Metrics& m = metrics_.metrics();
   return !(opt_.stop_on_arrival && m.arrived && t >= m.time_s + s_.settle_time);

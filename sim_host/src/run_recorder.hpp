@@ -25,7 +25,7 @@ class RunRecorder {
 
   // Records the sample at scene time t with the command about to be applied (contacts, metrics,
   // series); returns false when the run should end (arrived and settled).
-  bool record(double t, const kinematics::JointVector& qdot, Sample extra);
+  bool record(double t, const kinematics::JointVector& qdot, const Sample& extra);
   // Advances the plant by one control period towards the commanded velocities.
   void apply(const kinematics::JointVector& qdot);
 
