@@ -15,7 +15,6 @@ namespace sim {
 using can::Frame;
 namespace co = can::co;
 namespace obj = can::cia402::obj;
-using hal::DriveState;
 
 bool DriveEmulator::load_dictionary(const can::eds::Dictionary& eds, std::string& error) {
   std::vector<OdEntry> od;

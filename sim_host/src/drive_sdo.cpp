@@ -14,7 +14,6 @@ namespace sim {
 using can::Frame;
 namespace co = can::co;
 namespace obj = can::cia402::obj;
-using hal::DriveState;
 
 bool DriveEmulator::sdo_segmented(const Frame& f, can::FrameSink& out) noexcept {
   using co::SdoFrame;

@@ -98,7 +98,9 @@ RunResult metrics_from_telemetry(const Scenario& s, const std::vector<TelemetryR
   return metrics.take();
 }
 
-bool compare_with_in_process(const Metrics& a, const Metrics& b, std::FILE* out) {
+bool compare_with_in_process(const Metrics& e2e, const Metrics& in_process, std::FILE* out) {
+  const Metrics& a = e2e;
+  const Metrics& b = in_process;
   // Tolerances (docs/firmware.md): 5 mm on distances, 0.1 s / 3 % on times and path lengths.
   // The firmware's separation monitor may scale commands down where the in-process run has
   // none; its effect stays inside these.
