@@ -3,7 +3,7 @@
 # world src/rrt_world.cpp, its goal by IK src/goal_ik.cpp) is part of sim_core. Included from
 # sim_host/CMakeLists.txt after sim_core and ivpf-sim.
 
-add_library(sim_experiments STATIC src/paper.cpp src/plots.cpp src/sweep.cpp src/sweep_run.cpp)
+add_library(sim_experiments STATIC src/paper.cpp src/plots.cpp src/sweep.cpp src/sweep_run.cpp src/sweep_json.cpp)
 target_include_directories(sim_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(sim_experiments PUBLIC sim_core)
 ivpf_strict(sim_experiments)

@@ -1,4 +1,4 @@
-// Running, recording, merging and tabulating sweeps (see sim/sweep_run.hpp).
+// Running and tabulating sweeps (see sim/sweep_run.hpp); their JSON and merging: sweep_json.cpp.
 #include "sim/sweep_run.hpp"
 
 #include <algorithm>
@@ -11,161 +11,16 @@
 #include <stdexcept>
 #include <thread>
 
-#include "sim/result_json.hpp"
+#include "sweep_stats.hpp"
 
 namespace sim {
 namespace {
-
-using nlohmann::json;
-
-constexpr const char* kFormat = "ivpf-sim sweep 1";
 
 int planner_rank(const SweepConfig& c, Planner p) {
   for (std::size_t k = 0; k < c.planners.size(); ++k) {
     if (c.planners[k] == p) return static_cast<int>(k);
   }
   return static_cast<int>(c.planners.size());
-}
-
-void sort_records(const SweepConfig& c, std::vector<SweepRecord>& records) {
-  std::stable_sort(records.begin(), records.end(), [&](const SweepRecord& a, const SweepRecord& b) {
-    if (a.index != b.index) return a.index < b.index;
-    return planner_rank(c, a.planner) < planner_rank(c, b.planner);
-  });
-}
-
-// What one table row (and one summary entry) counts.
-struct Stats {
-  int scenes = 0;
-  int success = 0;
-  int arrived = 0;
-  int contact_scenes = 0;
-  int contacts_static = 0;
-  int contacts_approaching = 0;
-  int contacts_stopped = 0;
-  int planning_failures = 0;
-  int invalid = 0;
-  int no_path = 0;      // --prove-blocked: RRT* found no path
-  int path_exists = 0;  //                  RRT* found one
-  std::vector<double> clearance;
-  std::vector<double> time;
-
-  void add(const SweepRecord& r) {
-    const Metrics& m = r.result.metrics;
-    ++scenes;
-    success += sweep_success(m) ? 1 : 0;
-    arrived += m.arrived ? 1 : 0;
-    contact_scenes += (m.collision || !m.contacts.empty()) ? 1 : 0;
-    contacts_static += m.contacts_static;
-    contacts_approaching += m.contacts_approaching;
-    contacts_stopped += m.contacts_stopped;
-    planning_failures += m.planning_failed ? 1 : 0;
-    invalid += r.valid ? 0 : 1;
-    no_path += r.blocked == 1 ? 1 : 0;
-    path_exists += r.blocked == 0 ? 1 : 0;
-    if (!m.planning_failed) {
-      clearance.push_back(m.min_distance_m);
-    }
-    if (m.arrived) {
-      time.push_back(m.time_s);
-    }
-  }
-};
-
-json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-
-json distribution_json(const Distribution& d) {
-  return json{{"count", d.count}, {"min", number(d.min)}, {"median", number(d.median)},
-              {"p90", number(d.p90)}, {"max", number(d.max)}};
-}
-
-json stats_json(const Stats& s) {
-  const double n = s.scenes > 0 ? s.scenes : 1;
-  return json{{"scenes", s.scenes},
-              {"success", s.success},
-              {"success_rate", s.success / n},
-              {"arrived", s.arrived},
-              {"arrival_rate", s.arrived / n},
-              {"contact_scenes", s.contact_scenes},
-              {"contacts_static", s.contacts_static},
-              {"contacts_approaching", s.contacts_approaching},
-              {"contacts_stopped", s.contacts_stopped},
-              {"planning_failures", s.planning_failures},
-              {"invalid_scenes", s.invalid},
-              {"proved_no_path", s.no_path},
-              {"proved_path_exists", s.path_exists},
-              {"min_distance_m", distribution_json(distribution(s.clearance))},
-              {"time_s", distribution_json(distribution(s.time))}};
-}
-
-// Rows of one planner: every family present, then the static and moving totals and all.
-std::vector<std::pair<std::string, Stats>> rows_of(Planner p, const std::vector<SweepRecord>& records) {
-  std::vector<Stats> fam(kSweepFamilies);
-  Stats stat;
-  Stats moving;
-  Stats all;
-  for (const SweepRecord& r : records) {
-    if (r.planner != p) continue;
-    fam[static_cast<std::size_t>(r.family)].add(r);
-    (sweep_family_moving(r.family) ? moving : stat).add(r);
-    all.add(r);
-  }
-  std::vector<std::pair<std::string, Stats>> rows;
-  for (int f = 0; f < kSweepFamilies; ++f) {
-    if (fam[static_cast<std::size_t>(f)].scenes > 0) {
-      rows.emplace_back(to_string(static_cast<SweepFamily>(f)), fam[static_cast<std::size_t>(f)]);
-    }
-  }
-  rows.emplace_back("all static", stat);
-  rows.emplace_back("all moving", moving);
-  rows.emplace_back("all", all);
-  return rows;
-}
-
-// Strict readers for sweep_from_json.
-bool get_int(const json& j, const char* key, int& out, std::string& error) {
-  const auto it = j.find(key);
-  if (it == j.end() || !it->is_number_integer()) {
-    error = std::string(key) + ": expected an integer";
-    return false;
-  }
-  const auto v = it->get<long long>();
-  if (v < -2147483647LL || v > 2147483647LL) {
-    error = std::string(key) + ": out of range";
-    return false;
-  }
-  out = static_cast<int>(v);
-  return true;
-}
-
-bool get_string(const json& j, const char* key, std::string& out, std::string& error) {
-  const auto it = j.find(key);
-  if (it == j.end() || !it->is_string()) {
-    error = std::string(key) + ": expected a string";
-    return false;
-  }
-  out = it->get<std::string>();
-  return true;
-}
-
-bool get_bool(const json& j, const char* key, bool& out, std::string& error) {
-  const auto it = j.find(key);
-  if (it == j.end() || !it->is_boolean()) {
-    error = std::string(key) + ": expected true or false";
-    return false;
-  }
-  out = it->get<bool>();
-  return true;
-}
-
-bool get_number(const json& j, const char* key, double& out, std::string& error) {
-  const auto it = j.find(key);
-  if (it == j.end() || !it->is_number()) {
-    error = std::string(key) + ": expected a number";
-    return false;
-  }
-  out = it->get<double>();
-  return true;
 }
 
 // The --set overrides on a generated scene: every name known, every value finite, and the
@@ -194,19 +49,46 @@ bool sets_valid(const std::vector<std::pair<std::string, double>>& sets, std::st
   return true;
 }
 
-json sets_json(const std::vector<std::pair<std::string, double>>& sets) {
-  json out = json::array();
-  for (const auto& [name, value] : sets) out.push_back(json::array({name, value}));
-  return out;
-}
-
-bool same_sweep(const SweepConfig& a, const SweepConfig& b) {
-  return a.seed == b.seed && a.n == b.n && a.planners == b.planners && a.layers == b.layers &&
-         a.duration == b.duration && a.prove_blocked == b.prove_blocked && a.prove_time_s == b.prove_time_s &&
-         a.sets == b.sets;
-}
-
 }  // namespace
+
+namespace sweep_detail {
+
+void sort_records(const SweepConfig& c, std::vector<SweepRecord>& records) {
+  std::stable_sort(records.begin(), records.end(), [&](const SweepRecord& a, const SweepRecord& b) {
+    if (a.index != b.index) return a.index < b.index;
+    return planner_rank(c, a.planner) < planner_rank(c, b.planner);
+  });
+}
+
+// Rows of one planner: every family present, then the static and moving totals and all.
+std::vector<std::pair<std::string, Stats>> rows_of(Planner p, const std::vector<SweepRecord>& records) {
+  std::vector<Stats> fam(kSweepFamilies);
+  Stats stat;
+  Stats moving;
+  Stats all;
+  for (const SweepRecord& r : records) {
+    if (r.planner != p) continue;
+    fam[static_cast<std::size_t>(r.family)].add(r);
+    (sweep_family_moving(r.family) ? moving : stat).add(r);
+    all.add(r);
+  }
+  std::vector<std::pair<std::string, Stats>> rows;
+  for (int f = 0; f < kSweepFamilies; ++f) {
+    if (fam[static_cast<std::size_t>(f)].scenes > 0) {
+      rows.emplace_back(to_string(static_cast<SweepFamily>(f)), fam[static_cast<std::size_t>(f)]);
+    }
+  }
+  rows.emplace_back("all static", stat);
+  rows.emplace_back("all moving", moving);
+  rows.emplace_back("all", all);
+  return rows;
+}
+
+}  // namespace sweep_detail
+
+using sweep_detail::rows_of;
+using sweep_detail::sort_records;
+using sweep_detail::Stats;
 
 bool sweep_success(const Metrics& m) noexcept {
   return m.arrived && !m.collision && m.contacts.empty() && !m.planning_failed;
@@ -338,219 +220,6 @@ std::vector<SweepRecord> run_sweep(const SweepConfig& c, const std::function<voi
   }
   sort_records(c, records);
   return records;
-}
-
-nlohmann::json sweep_to_json(const SweepConfig& c, const std::vector<SweepRecord>& records) {
-  json planners = json::array();
-  for (Planner p : c.planners) planners.push_back(to_string(p));
-  json scenes = json::array();
-  for (const SweepRecord& r : records) {
-    scenes.push_back(json{{"index", r.index},
-                          {"family", to_string(r.family)},
-                          {"attempts", r.attempts},
-                          {"valid", r.valid},
-                          {"planner", to_string(r.planner)},
-                          {"blocked", r.blocked < 0 ? json(nullptr) : json(r.blocked == 1)},
-                          {"result", to_json(r.result)}});
-  }
-  json summary = json::array();
-  for (Planner p : c.planners) {
-    for (const auto& [name, stats] : rows_of(p, records)) {
-      json row = stats_json(stats);
-      row["planner"] = to_string(p);
-      row["family"] = name;
-      summary.push_back(row);
-    }
-  }
-  return json{{"format", kFormat},
-              {"seed", c.seed},
-              {"n", c.n},
-              {"planners", planners},
-              {"layers", to_string(c.layers)},
-              {"duration_s", c.duration > 0.0 ? json(c.duration) : json(nullptr)},
-              {"prove_blocked", c.prove_blocked},
-              {"prove_time_s", c.prove_time_s},
-              {"sets", sets_json(c.sets)},
-              {"shard", json{{"index", c.shard_index}, {"count", c.shard_count}}},
-              {"scenes", scenes},
-              {"summary", summary}};
-}
-
-bool sweep_from_json(const nlohmann::json& j, SweepConfig& c, std::vector<SweepRecord>& records,
-                     std::string& error) {
-  if (!j.is_object()) {
-    error = "expected a JSON object (an `ivpf-sim sweep --json` file)";
-    return false;
-  }
-  std::string format;
-  if (!get_string(j, "format", format, error)) return false;
-  if (format != kFormat) {
-    error = "format: '" + format + "' is not '" + kFormat + "'";
-    return false;
-  }
-  SweepConfig cfg;
-  std::string layers;
-  const auto sd = j.find("seed");
-  if (sd == j.end() || !sd->is_number_integer() || sd->get<long long>() < 0 ||
-      sd->get<long long>() > 4294967295LL) {
-    error = "seed: expected an unsigned 32-bit integer";
-    return false;
-  }
-  cfg.seed = static_cast<unsigned>(sd->get<long long>());
-  if (!get_int(j, "n", cfg.n, error) || !get_string(j, "layers", layers, error) ||
-      !get_bool(j, "prove_blocked", cfg.prove_blocked, error) ||
-      !get_number(j, "prove_time_s", cfg.prove_time_s, error)) {
-    return false;
-  }
-  if (!parse_layers(layers, cfg.layers)) {
-    error = "layers: unknown '" + layers + "'";
-    return false;
-  }
-  const auto dur = j.find("duration_s");
-  if (dur == j.end() || !(dur->is_null() || dur->is_number())) {
-    error = "duration_s: expected a number or null";
-    return false;
-  }
-  cfg.duration = dur->is_null() ? 0.0 : dur->get<double>();
-  const auto st = j.find("sets");
-  if (st != j.end()) {  // absent in files written before --set existed
-    if (!st->is_array()) {
-      error = "sets: expected a list of [name, value]";
-      return false;
-    }
-    for (const json& kv : *st) {
-      if (!kv.is_array() || kv.size() != 2 || !kv[0].is_string() || !kv[1].is_number()) {
-        error = "sets: expected a list of [name, value], got " + kv.dump();
-        return false;
-      }
-      cfg.sets.emplace_back(kv[0].get<std::string>(), kv[1].get<double>());
-    }
-  }
-  const auto pl = j.find("planners");
-  if (pl == j.end() || !pl->is_array()) {
-    error = "planners: expected a list";
-    return false;
-  }
-  cfg.planners.clear();
-  for (const json& p : *pl) {
-    Planner planner{};
-    if (!p.is_string() || !parse_planner(p.get<std::string>(), planner)) {
-      error = "planners: unknown planner " + p.dump();
-      return false;
-    }
-    cfg.planners.push_back(planner);
-  }
-  const auto sh = j.find("shard");
-  if (sh == j.end() || !sh->is_object() || !get_int(*sh, "index", cfg.shard_index, error) ||
-      !get_int(*sh, "count", cfg.shard_count, error)) {
-    error = "shard: expected {index, count}" + (error.empty() ? "" : " (" + error + ")");
-    return false;
-  }
-  if (!validate_sweep_config(cfg, error)) return false;
-  const auto sc = j.find("scenes");
-  if (sc == j.end() || !sc->is_array()) {
-    error = "scenes: expected a list";
-    return false;
-  }
-  std::vector<SweepRecord> out;
-  for (std::size_t i = 0; i < sc->size(); ++i) {
-    const json& e = (*sc)[i];
-    const std::string where = "scenes[" + std::to_string(i) + "]";
-    SweepRecord r;
-    std::string family;
-    std::string planner;
-    if (!e.is_object() || !get_int(e, "index", r.index, error) || !get_string(e, "family", family, error) ||
-        !get_int(e, "attempts", r.attempts, error) || !get_bool(e, "valid", r.valid, error) ||
-        !get_string(e, "planner", planner, error)) {
-      error = where + ": " + (error.empty() ? "expected an object" : error);
-      return false;
-    }
-    if (!parse_sweep_family(family, r.family) || !parse_planner(planner, r.planner)) {
-      error = where + ": unknown family '" + family + "' or planner '" + planner + "'";
-      return false;
-    }
-    if (r.index < 0 || r.index >= cfg.n || sweep_family(r.index) != r.family) {
-      error = where + ": index " + std::to_string(r.index) + " does not belong to family '" + family +
-              "' of a sweep of " + std::to_string(cfg.n);
-      return false;
-    }
-    const auto bl = e.find("blocked");
-    if (bl == e.end() || !(bl->is_null() || bl->is_boolean())) {
-      error = where + ".blocked: expected true, false or null";
-      return false;
-    }
-    r.blocked = bl->is_null() ? -1 : (bl->get<bool>() ? 1 : 0);
-    const auto res = e.find("result");
-    if (res == e.end()) {
-      error = where + ".result: missing";
-      return false;
-    }
-    if (!from_json(*res, r.result, error)) {
-      error = where + ".result." + error;
-      return false;
-    }
-    out.push_back(std::move(r));
-  }
-  c = cfg;
-  records = std::move(out);
-  return true;
-}
-
-bool merge_sweeps(const std::vector<SweepConfig>& configs, const std::vector<std::vector<SweepRecord>>& parts,
-                  SweepConfig& merged, std::vector<SweepRecord>& records, std::string& error) {
-  if (configs.empty() || configs.size() != parts.size()) {
-    error = "nothing to merge";
-    return false;
-  }
-  const SweepConfig& first = configs.front();
-  for (std::size_t k = 1; k < configs.size(); ++k) {
-    if (!same_sweep(first, configs[k])) {
-      error = "file " + std::to_string(k + 1) +
-              " is from another sweep (seed, n, planners, layers, duration and prove settings must match)";
-      return false;
-    }
-  }
-  std::vector<int> owner(static_cast<std::size_t>(first.n), -1);
-  std::vector<SweepRecord> all;
-  for (std::size_t k = 0; k < parts.size(); ++k) {
-    std::map<int, int> per_scene;
-    for (const SweepRecord& r : parts[k]) {
-      const auto i = static_cast<std::size_t>(r.index);
-      if (owner[i] >= 0 && owner[i] != static_cast<int>(k)) {
-        error = "scene " + std::to_string(r.index) + " is in files " + std::to_string(owner[i] + 1) + " and " +
-                std::to_string(k + 1);
-        return false;
-      }
-      owner[i] = static_cast<int>(k);
-      ++per_scene[r.index];
-      all.push_back(r);
-    }
-    for (const auto& [index, count] : per_scene) {
-      if (count != static_cast<int>(first.planners.size())) {
-        error = "scene " + std::to_string(index) + " has " + std::to_string(count) + " runs in file " +
-                std::to_string(k + 1) + ", expected one per planner";
-        return false;
-      }
-    }
-  }
-  int missing = 0;
-  int first_missing = -1;
-  for (int i = 0; i < first.n; ++i) {
-    if (owner[static_cast<std::size_t>(i)] < 0) {
-      if (missing++ == 0) first_missing = i;
-    }
-  }
-  if (missing > 0) {
-    error = std::to_string(missing) + " of " + std::to_string(first.n) + " scenes missing (first: scene " +
-            std::to_string(first_missing) + "); give every shard's file";
-    return false;
-  }
-  merged = first;
-  merged.shard_index = 0;
-  merged.shard_count = 1;
-  sort_records(merged, all);
-  records = std::move(all);
-  return true;
 }
 
 std::string sweep_table(const SweepConfig& c, const std::vector<SweepRecord>& records) {
