@@ -88,7 +88,6 @@ std::vector<std::pair<std::string, Stats>> rows_of(Planner p, const std::vector<
 
 using sweep_detail::rows_of;
 using sweep_detail::sort_records;
-using sweep_detail::Stats;
 
 bool sweep_success(const Metrics& m) noexcept {
   return m.arrived && !m.collision && m.contacts.empty() && !m.planning_failed;
