@@ -44,14 +44,23 @@ json stats_json(const Stats& s) {
               {"time_s", distribution_json(distribution(s.time))}};
 }
 
-// Strict readers for sweep_from_json.
-bool get_int(const json& j, const char* key, int& out, std::string& error) {
+// Strict readers for sweep_from_json: j[key] when it is of the JSON type `is` tests, else an
+// error naming the key and what was expected.
+template <typename T>
+bool get_typed(const json& j, const char* key, bool (json::*is)() const noexcept, const char* expected, T& out,
+               std::string& error) {
   const auto it = j.find(key);
-  if (it == j.end() || !it->is_number_integer()) {
-    error = std::string(key) + ": expected an integer";
+  if (it == j.end() || !((*it).*is)()) {
+    error = std::string(key) + ": expected " + expected;
     return false;
   }
-  const auto v = it->get<long long>();
+  out = it->get<T>();
+  return true;
+}
+
+bool get_int(const json& j, const char* key, int& out, std::string& error) {
+  long long v = 0;
+  if (!get_typed(j, key, &json::is_number_integer, "an integer", v, error)) return false;
   if (v < -2147483647LL || v > 2147483647LL) {
     error = std::string(key) + ": out of range";
     return false;
@@ -61,33 +70,15 @@ bool get_int(const json& j, const char* key, int& out, std::string& error) {
 }
 
 bool get_string(const json& j, const char* key, std::string& out, std::string& error) {
-  const auto it = j.find(key);
-  if (it == j.end() || !it->is_string()) {
-    error = std::string(key) + ": expected a string";
-    return false;
-  }
-  out = it->get<std::string>();
-  return true;
+  return get_typed(j, key, &json::is_string, "a string", out, error);
 }
 
 bool get_bool(const json& j, const char* key, bool& out, std::string& error) {
-  const auto it = j.find(key);
-  if (it == j.end() || !it->is_boolean()) {
-    error = std::string(key) + ": expected true or false";
-    return false;
-  }
-  out = it->get<bool>();
-  return true;
+  return get_typed(j, key, &json::is_boolean, "true or false", out, error);
 }
 
 bool get_number(const json& j, const char* key, double& out, std::string& error) {
-  const auto it = j.find(key);
-  if (it == j.end() || !it->is_number()) {
-    error = std::string(key) + ": expected a number";
-    return false;
-  }
-  out = it->get<double>();
-  return true;
+  return get_typed(j, key, &json::is_number, "a number", out, error);
 }
 
 json sets_json(const std::vector<std::pair<std::string, double>>& sets) {
