@@ -293,10 +293,33 @@ void parse_table(const Reader& rd, const YAML::Node& root, const char* section, 
   if (const char* bad = ivpf::validate(params)) rd.fail(sf, sec, bad);
 }
 
+// The obstacle files `ivpf-sim sensor` read before they were scenario files: their spellings are
+// errors that name the scenario format's (a box's size, full edge lengths here, was half of them).
+void reject_old_obstacle_file(const Reader& rd, const YAML::Node& root) {
+  if (root["rate_hz"]) {
+    rd.fail(root["rate_hz"], "rate_hz", "the old obstacle file's spelling: the sensor's rate is simulation.sensor_rate");
+  }
+  const YAML::Node obs = root["obstacles"];
+  if (!obs || !obs.IsSequence()) return;
+  for (std::size_t i = 0; i < obs.size(); ++i) {
+    const YAML::Node o = obs[i];
+    if (!o.IsMap() || !o["size"] || !o["type"] || !o["type"].IsScalar()) continue;
+    const std::string type = o["type"].Scalar();
+    const std::string field = "obstacles[" + std::to_string(i) + "].size";
+    if (type == "sphere") {
+      rd.fail(o["size"], field, "the old obstacle file's spelling: a sphere takes radius (m)");
+    }
+    if (type == "capsule") {
+      rd.fail(o["size"], field, "the old obstacle file's spelling: a capsule takes radius and half_length (m)");
+    }
+  }
+}
+
 void parse_root(const Reader& rd, const YAML::Node& root, Scenario& s) {
   if (!root.IsMap()) {
     rd.fail(root, "scenario", "expected a mapping at the top level");
   }
+  reject_old_obstacle_file(rd, root);
   rd.only_keys(root, "", {"name", "description", "robot", "target", "obstacles", "metrics",
                           "simulation", "planner", "safety", "route"});
   s.name = rd.text(root["name"], "name");
@@ -470,54 +493,6 @@ bool load_scenario(const std::string& path, Scenario& out, std::string& error) {
   std::stringstream ss;
   ss << f.rdbuf();
   return parse_scenario(ss.str(), path, out, error);
-}
-
-Vec3 obstacle_position_at(const ScenarioObstacle& o, double t) noexcept {
-  if (o.waypoints.empty()) {
-    return o.position + t * o.velocity;
-  }
-  if (t <= o.waypoints.front().t) {
-    return o.waypoints.front().position;
-  }
-  for (std::size_t i = 1; i < o.waypoints.size(); ++i) {
-    const Waypoint& a = o.waypoints[i - 1];
-    const Waypoint& b = o.waypoints[i];
-    if (t <= b.t) {
-      const double u = (t - a.t) / (b.t - a.t);
-      return a.position + u * (b.position - a.position);
-    }
-  }
-  return o.waypoints.back().position;
-}
-
-Vec3 obstacle_velocity_at(const ScenarioObstacle& o, double t) noexcept {
-  if (o.waypoints.empty()) {
-    return o.velocity;
-  }
-  for (std::size_t i = 1; i < o.waypoints.size(); ++i) {
-    const Waypoint& a = o.waypoints[i - 1];
-    const Waypoint& b = o.waypoints[i];
-    if (t >= a.t && t < b.t) {
-      return (b.position - a.position) / (b.t - a.t);
-    }
-  }
-  return Vec3::Zero();
-}
-
-ivpf::geometry::Shape obstacle_shape_at(const ScenarioObstacle& o, double t) noexcept {
-  const Vec3 c = obstacle_position_at(o, t);
-  const Eigen::Matrix3d r = o.orientation.toRotationMatrix();
-  switch (o.type) {
-    case ObstacleType::kSphere:
-      return ivpf::geometry::Sphere{c, o.radius};
-    case ObstacleType::kCapsule: {
-      const Vec3 axis = r.col(2) * o.half_length;
-      return ivpf::geometry::Capsule{c - axis, c + axis, o.radius};
-    }
-    case ObstacleType::kBox:
-      return ivpf::geometry::Box{c, r, 0.5 * o.size};
-  }
-  return ivpf::geometry::Sphere{c, o.radius};
 }
 
 bool set_parameter(ivpf::Parameters& p, const std::string& name, double value) noexcept {
