@@ -12,6 +12,11 @@
 
 namespace firmware {
 
+// The tracker copies every obstacle of a sensor list into ivpf::StepInput: the two rooms' bounds
+// must agree (hal's is the wire's, ivpf's the step's fixed arrays), and this is where they meet.
+static_assert(hal::kMaxObstacles == ivpf::kMaxObstacles,
+              "hal::kMaxObstacles (sensor lists) and ivpf::kMaxObstacles (the step's arrays) must agree");
+
 enum class ObstacleCheck : std::uint8_t { kOk, kNonFinite, kOutOfRange };
 
 // Checks one obstacle's numbers against the watchdog's plausibility limits.
