@@ -218,7 +218,6 @@ SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model
       if (la > ha) accel_fits = false;
     }
   }
-  problem_.m = 0;
   for (int i = 0; i < np; ++i) {
     const Pair& pr = pairs_[static_cast<std::size_t>(i)];
     const int link = std::clamp(model.robot.bodies[static_cast<std::size_t>(pr.body)].link, 0, kinematics::kDof);
@@ -241,22 +240,32 @@ SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model
     const auto ii = static_cast<std::size_t>(i);
     damper_[ii] = sp.gain * (pr.distance - d_s) / (d_in - d_s);
     closing_[ii] = pr.normal.dot(v_obs);
-    const double rhs = damper_[ii] + closing_[ii];
     rows_[ii] = row;
-    rhs_[ii] = rhs;
-    // A row that no command inside the joint boxes can violate (sum |c_k| max(|lo_k|, |hi_k|) <= b)
-    // is redundant: the QP's solution lies in the boxes, so leaving it out changes nothing but the
-    // work. It still counts for the slack reported below.
+    // sum |c_k| max(|lo_k|, |hi_k|): what any command inside the speed boxes can give the row.
     double reach = 0.0;
     for (int k = 0; k < link; ++k) {
       const auto kk = static_cast<std::size_t>(k);
       reach += std::abs(row[k]) * std::max(std::abs(lo[kk]), std::abs(hi[kk]));
     }
     reach_[ii] = reach;
-    if (!(reach <= rhs)) {
-      problem_.add(row, rhs);
-    }
   }
+  // The pair rows into the QP, each bound weakened by the shares alpha (the movers' approach) and
+  // beta (the retreat from pairs inside d_s); alpha = beta = 1 is the damper itself, g + v:
+  //   b(alpha, beta) = (g >= 0 ? g : beta g) + (v < 0 ? alpha v : v)
+  // A row that no command inside the joint boxes can violate (reach <= b) is redundant: the QP's
+  // solution lies in the boxes, so leaving it out changes nothing but the work. It still counts
+  // for the slack reported below.
+  auto add_pair_rows = [&](double alpha, double beta) {
+    problem_.m = 0;
+    for (int i = 0; i < np; ++i) {
+      const auto ii = static_cast<std::size_t>(i);
+      const double g = damper_[ii];
+      const double v = closing_[ii];
+      const double rhs = (g >= 0.0 ? g : beta * g) + (v < 0.0 ? alpha * v : v);
+      if (!(reach_[ii] <= rhs)) problem_.add(rows_[ii], rhs);
+    }
+  };
+  add_pair_rows(1.0, 1.0);
   int pair_rows = problem_.m;
   auto add_boxes = [&](bool with_accel) {
     problem_.m = pair_rows;
@@ -276,7 +285,8 @@ SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model
     double s = std::numeric_limits<double>::infinity();
     int arg = -1;
     for (int i = 0; i < np; ++i) {
-      const double si = rhs_[static_cast<std::size_t>(i)] - rows_[static_cast<std::size_t>(i)].dot(x);
+      const auto ii = static_cast<std::size_t>(i);
+      const double si = damper_[ii] + closing_[ii] - rows_[ii].dot(x);
       if (si < s) {
         s = si;
         arg = i;
@@ -311,10 +321,9 @@ SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model
     r.outcome = SafetyOutcome::kAccelRelaxed;
   }
   if (st == qp::Status::kInfeasible && sp.evade) {
-    // No command meets every row (docs/safety.md, "When no command is safe"). Each row's bound is
-    // its damper part g = xi (d - d_s) / (d_in - d_s) plus the obstacle's closing speed v = n^T v_obs.
-    // The rows are weakened by two shares, found by bisection, instead of giving up the command:
-    //   b(alpha, beta) = (g >= 0 ? g : beta g) + (v < 0 ? alpha v : v)
+    // No command meets every row (docs/safety.md, "When no command is safe"): the rows are
+    // weakened by the two shares of add_pair_rows, found by bisection, instead of giving up the
+    // command:
     // 1. Movers faster than the arm can retreat: beta = 1 (every static part whole), the largest
     //    common share alpha of the movers' approach speeds that the speed boxes can still match.
     //    alpha = 0 is the static problem, which the arm at rest meets while every pair is beyond d_s.
@@ -324,14 +333,7 @@ SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model
     //    pair keeps its damper. So the layer never commands an approach a damper forbids; the
     //    controlled stop remains for a solver failure, or with evade off.
     auto solve_shares = [&](double alpha, double beta) {
-      problem_.m = 0;
-      for (int i = 0; i < np; ++i) {
-        const auto ii = static_cast<std::size_t>(i);
-        const double g = damper_[ii];
-        const double v = closing_[ii];
-        const double rhs = (g >= 0.0 ? g : beta * g) + (v < 0.0 ? alpha * v : v);
-        if (!(reach_[ii] <= rhs)) problem_.add(rows_[ii], rhs);
-      }
+      add_pair_rows(alpha, beta);
       pair_rows = problem_.m;
       add_boxes(false);
       return qp::solve(problem_, work_, result_, sp.max_iterations) == qp::Status::kOptimal && result_.x.allFinite();

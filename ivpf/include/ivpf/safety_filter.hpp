@@ -99,8 +99,8 @@ class SafetyFilter {
   static constexpr int kEvadeBisections = 10;  // the movers' share alpha to 1/1024
 
   std::array<Pair, kMaxPairs> pairs_{};
-  std::array<qp::Vec, kMaxPairRows> rows_{};  // every pair's damper row, redundant ones included
-  std::array<double, kMaxPairRows> rhs_{};
+  std::array<qp::Vec, kMaxPairRows> rows_{};  // every pair's damper row, redundant ones included;
+                                              // its bound is damper_ + closing_
   std::array<double, kMaxPairRows> damper_{};    // xi (d - d_s) / (d_in - d_s): the row's static part
   std::array<double, kMaxPairRows> closing_{};   // n^T v_obs: the obstacle's own part (< 0: it approaches)
   std::array<double, kMaxPairRows> reach_{};     // sum |c_k| max(|lo_k|, |hi_k|) over the speed boxes
