@@ -237,7 +237,7 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
                   "Write each scene of the run as DIR/NAME.yaml (a scenario file `ivpf-sim run` "
                   "reproduces exactly)");
   cmd->add_flag("--no-run", opts->no_run, "With --export: write the scenes and stop");
-  cmd->add_option("--duration", opts->duration, "Seconds per scene (default: the generator's 10 s)");
+  cmd->add_option("--duration", opts->duration, "Seconds per scene (default: the generator's 20 s)");
   cmd->add_option("--set", opts->sets,
                   "Override one controller parameter in every scene, NAME=VALUE (repeatable; names as in `run --set`: "
                   "the scenario files' planner.overrides, safety.NAME and route.NAME)");

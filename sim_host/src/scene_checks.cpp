@@ -1,11 +1,15 @@
 // Scene checks before a run (see sim/scene_checks.hpp).
 #include "sim/scene_checks.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <variant>
 
 #include "ivpf/controller.hpp"
 #include "ivpf/geometry/distance.hpp"
 #include "kinematics/forward_kinematics.hpp"
+#include "sim/run_metrics.hpp"
 
 namespace sim {
 
@@ -28,6 +32,70 @@ std::vector<StartOverlap> start_overlaps(const Scenario& s, double margin_m) {
     }
   }
   return out;
+}
+
+std::vector<int> fixed_bodies(const kinematics::Model& robot) {
+  ivpf::Model model;
+  model.robot = robot;
+  ivpf::Data at_zero;
+  kinematics::forward_kinematics(robot, kinematics::JointVector::Zero(), at_zero.kin);
+  ivpf::update_link_bodies(model, at_zero);
+  std::vector<int> out;
+  for (int b = 0; b < robot.num_bodies; ++b) {
+    const auto ub = static_cast<std::size_t>(b);
+    bool fixed = true;
+    for (int j = 0; j < robot.bodies[ub].link && fixed; ++j) {
+      // Two turns of joint j (not multiples of each other's symmetry): any body off the axis moves.
+      for (const double turn : {0.7, 2.1}) {
+        kinematics::JointVector q = kinematics::JointVector::Zero();
+        q[j] = turn;
+        ivpf::Data turned;
+        kinematics::forward_kinematics(robot, q, turned.kin);
+        ivpf::update_link_bodies(model, turned);
+        // The same shape: zero distance both ways is not enough (overlapping shapes), so compare
+        // the defining points of the capsule (the only fixed kind a model uses) to 1e-9 m.
+        const auto* a = std::get_if<ivpf::geometry::Capsule>(&at_zero.bodies[ub]);
+        const auto* c = std::get_if<ivpf::geometry::Capsule>(&turned.bodies[ub]);
+        if (a == nullptr || c == nullptr || (a->a - c->a).norm() > 1e-9 || (a->b - c->b).norm() > 1e-9) {
+          fixed = false;
+          break;
+        }
+      }
+    }
+    if (fixed) out.push_back(b);
+  }
+  return out;
+}
+
+bool mover_hits_fixed_body(const Scenario& s, double margin_m, double step_s, std::string& why) {
+  const kinematics::Model robot = kinematics::j2n6s200(s.hand);
+  const std::vector<int> fixed = fixed_bodies(robot);
+  if (fixed.empty()) return false;
+  ivpf::Model model;
+  model.robot = robot;
+  ivpf::Data data;
+  kinematics::forward_kinematics(robot, s.start_q, data.kin);  // fixed bodies: any q will do
+  ivpf::update_link_bodies(model, data);
+  const int steps = static_cast<int>(std::ceil(s.duration / step_s));
+  for (const ScenarioObstacle& o : s.obstacles) {
+    if (obstacle_is_static(o)) continue;
+    for (int k = 0; k <= steps; ++k) {
+      const double t = std::min(s.duration, k * step_s);
+      const ivpf::geometry::Shape shape = obstacle_shape_at(o, t);
+      for (const int b : fixed) {
+        const auto ub = static_cast<std::size_t>(b);
+        const double d = ivpf::geometry::distance(data.bodies[ub], shape).distance;
+        if (d <= margin_m) {
+          char buf[200];
+          std::snprintf(buf, sizeof buf, "obstacle '%s' passes within %.3f m of the fixed %s (link %d) at t = %.2f s",
+                        o.name.c_str(), margin_m, robot.bodies[ub].name, robot.bodies[ub].link, t);
+          why = buf;
+          return true;
+        }
+      }
+    }
+  }
+  return false;
 }
 
 bool check_start(const Scenario& s, std::string& error) {

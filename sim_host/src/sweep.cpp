@@ -155,7 +155,7 @@ Scenario draw(unsigned seed, int index, int attempt, SweepFamily family) {
   s.hand = kinematics::HandModel::kFine;
   s.params = ivpf::tuned();
   s.vpf_params = ivpf::vpf_baseline();
-  s.duration = 10.0;
+  s.duration = 20.0;  // movers can hold the arm back for seconds: arrivals after 10 s are arrivals (docs/results.md)
   s.tolerance = 0.01;
   s.rrt_time = 0.3;
   s.rrt_seed = seed == 0 ? 1U : seed;
@@ -408,6 +408,9 @@ bool sweep_scene_valid(const Scenario& s, std::string& why) {
           " m of link " + std::to_string(near.front().link) + " at the start";
     return false;
   }
+  // A mover that runs into a part of the arm no joint can move (the shoulder column): no motion
+  // avoids it, so the scene tests nothing but the generator (docs/results.md).
+  if (mover_hits_fixed_body(s, 0.0, 0.005, why)) return false;
   const ivpf::geometry::Shape point = ivpf::geometry::Sphere{s.target.position, 0.0};
   for (const ScenarioObstacle& o : s.obstacles) {
     if (ivpf::geometry::distance(point, obstacle_shape_at(o, 0.0)).distance < kSweepTargetClearance) {

@@ -380,6 +380,46 @@ TEST(SceneChecks, RunRefusesABadStartWithExitCode2) {
   std::filesystem::remove_all(dir);
 }
 
+// The shoulder capsule (on the joint-1 axis) is the one body no joint moves, for both hands; a
+// sphere sent through it is found (naming it and the time), one passing 10 cm beside it is not,
+// and the sweep never keeps such a scene.
+TEST(SceneChecks, MoverThroughTheFixedShoulderIsFound) {
+  for (const kinematics::HandModel hand : {kinematics::HandModel::kFine, kinematics::HandModel::kCoarse}) {
+    const kinematics::Model robot = kinematics::j2n6s200(hand);
+    const std::vector<int> fixed = sim::fixed_bodies(robot);
+    LONGS_EQUAL(1, static_cast<long>(fixed.size()));
+    STRCMP_EQUAL("shoulder", robot.bodies[static_cast<std::size_t>(fixed[0])].name);
+  }
+  sim::Scenario s = parse(kHomeScene);
+  s.duration = 4.0;
+  // From 0.6 m out along -y at 0.2 m/s: the axis (x = y = 0) at t = 3 s, at z = 0.2 m (the column
+  // runs from the base's top to the shoulder point at D1 = 0.2755 m).
+  s.obstacles[0].name = "ball";
+  s.obstacles[0].radius = 0.03;
+  s.obstacles[0].position = sim::Vec3(0.0, 0.6, 0.2);
+  s.obstacles[0].waypoints = {sim::Waypoint{0.0, sim::Vec3(0.0, 0.6, 0.2)}, sim::Waypoint{6.0, sim::Vec3(0.0, -0.6, 0.2)}};
+  std::string why;
+  CHECK_TEXT(sim::mover_hits_fixed_body(s, 0.0, 0.005, why), "a sphere through the column");
+  CHECK_TEXT(contains(why, "obstacle 'ball'") && contains(why, "shoulder (link 1)"), why.c_str());
+  // First touch when |y| = 0.045 + 0.03: t = (0.6 - 0.075) / 0.2 = 2.625 s.
+  CHECK_TEXT(contains(why, "t = 2.6"), why.c_str());
+  for (sim::Waypoint& w : s.obstacles[0].waypoints) w.position.x() = 0.1;
+  s.obstacles[0].position.x() = 0.1;
+  why.clear();
+  CHECK_FALSE_TEXT(sim::mover_hits_fixed_body(s, 0.0, 0.005, why), why.c_str());
+  // The same sphere held still on the axis is a static obstacle (and a bad start), not a mover.
+  s.obstacles[0].waypoints.clear();
+  s.obstacles[0].position = sim::Vec3(0.0, 0.0, 0.2);
+  CHECK_FALSE(sim::mover_hits_fixed_body(s, 0.0, 0.005, why));
+  // No sweep scene keeps a mover through the column.
+  for (int index = 0; index < 60; ++index) {
+    const sim::SweepScene scene = sim::make_sweep_scene(11, index);
+    if (!scene.valid) continue;
+    why.clear();
+    CHECK_FALSE_TEXT(sim::mover_hits_fixed_body(scene.scenario, 0.0, 0.005, why), why.c_str());
+  }
+}
+
 // Given a target beyond the arm's reach, or inside an obstacle, `run` warns; a normal one does not.
 TEST(SceneChecks, WarningsOnTargetOutOfReachAndInsideAnObstacle) {
   sim::Scenario s = parse(kHomeScene);

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "kinematics/model.hpp"
 #include "sim/scenario.hpp"
 
 namespace sim {
@@ -20,6 +21,16 @@ struct StartOverlap {
 // Every (obstacle, body) pair whose distance at t = 0 with the arm at s.start_q is <= margin_m
 // (margin 0: overlapping or touching), in obstacle then body order.
 std::vector<StartOverlap> start_overlaps(const Scenario& s, double margin_m = 0.0);
+
+// The arm's bodies that no joint can move: a body is fixed when turning each joint before it
+// leaves its shape where it was (the shoulder capsule, on the joint-1 axis, is one). Indices into
+// the model's bodies.
+std::vector<int> fixed_bodies(const kinematics::Model& robot);
+
+// The first moving obstacle whose path during the scene (sampled every `step_s`) comes within
+// margin_m of a fixed body: such a scene has no collision-free motion at all, whatever the arm
+// does. False when there is none; else `why` names the obstacle, the body and the time.
+bool mover_hits_fixed_body(const Scenario& s, double margin_m, double step_s, std::string& why);
 
 // False when some obstacle overlaps the arm at t = 0; `error` names the first such pair
 // ("obstacle 'A' overlaps link 3 (forearm) at the start: distance -0.0120 m") and how many more.
