@@ -15,6 +15,8 @@ endif()
 
 add_library(firmware_core STATIC
   src/config.cpp
+  src/parameter_yaml.cpp
+  src/drive_limits.cpp
   src/obstacle_tracker.cpp
   src/safety_envelope.cpp
   src/telemetry.cpp

@@ -1,4 +1,5 @@
-// ivpf-fw configuration: YAML file, target flag, validation, the ivpf parameter table.
+// ivpf-fw configuration: YAML file, target flag, validation. The controller, safety and route
+// sections go through the reader scenario files share (parameter_yaml.cpp).
 #include "firmware/config.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -34,6 +35,12 @@ hal::Error field_error(const char* message) {
     e.reason = m.substr(colon + 2);
   }
   return e;
+}
+
+// A reader's Result as this file's (ok, error).
+bool passed(const hal::Result<>& r, hal::Error& error) {
+  if (!r.ok()) error = r.error();
+  return r.ok();
 }
 
 bool get_double(const YAML::Node& n, const std::string& file, const std::string& key, double& out,
@@ -107,23 +114,6 @@ bool set_orientation_target(const std::vector<double>& q, ivpf::Target& t, std::
   return true;
 }
 
-bool parse_enum_param(ivpf::Parameters& p, const std::string& name, const std::string& v) {
-  if (name == "orientation") {
-    if (v == "none") p.orientation = ivpf::OrientationMode::kNone;
-    else if (v == "point") p.orientation = ivpf::OrientationMode::kPointAtTarget;
-    else if (v == "full") p.orientation = ivpf::OrientationMode::kFullOrientation;
-    else return false;
-    return true;
-  }
-  if (name == "angular_law") {
-    if (v == "euler") p.angular_law = ivpf::AngularLaw::kEulerXyz;
-    else if (v == "rotvec") p.angular_law = ivpf::AngularLaw::kRotationVector;
-    else return false;
-    return true;
-  }
-  return false;
-}
-
 bool parse_watchdog(const YAML::Node& node, const std::string& file, Config& c, hal::Error& error) {
   WatchdogConfig& w = c.watchdog;
   for (const auto& kv : node) {
@@ -177,129 +167,21 @@ bool parse_envelope(const YAML::Node& node, const std::string& file, Config& c, 
   return true;
 }
 
-// A section of named numeric parameters (safety.*, route.*): `set` is that section's one table.
-template <typename P>
-bool parse_table(const YAML::Node& node, const std::string& file, const char* section,
-                 bool (*set)(P&, const char*, double) noexcept, P& params, hal::Error& error) {
-  for (const auto& kv : node) {
-    const std::string k = kv.first.as<std::string>();
-    const YAML::Node& v = kv.second;
-    const std::string key = std::string(section) + "." + k;
-    double value = 0.0;
-    if (k == "enabled") {
-      bool on = true;
-      if (!get_bool(v, file, key, on, error)) return false;
-      value = on ? 1.0 : 0.0;
-    } else if (!get_double(v, file, key, value, error)) {
-      return false;
-    }
-    if (!set(params, k.c_str(), value)) {
-      error = at(file, kv.first, key, "unknown key");
-      return false;
-    }
-  }
-  return true;
-}
-
-bool parse_safety(const YAML::Node& node, const std::string& file, Config& c, hal::Error& error) {
-  return parse_table(node, file, "safety", &ivpf::set_safety_parameter, c.safety, error);
-}
-
-bool parse_route(const YAML::Node& node, const std::string& file, Config& c, hal::Error& error) {
-  return parse_table(node, file, "route", &ivpf::set_route_parameter, c.route, error);
-}
-
+// ivpf: parameter_set first, so the other keys apply on top of it whatever their order in the
+// file; those are the controller parameters of the reader scenario files share.
 bool parse_ivpf(const YAML::Node& node, const std::string& file, Config& c, hal::Error& error) {
-  // parameter_set first, so overrides apply on top of it whatever their order in the file.
   if (node["parameter_set"]) {
     std::string set;
     if (!get_string(node["parameter_set"], file, "ivpf.parameter_set", set, error)) return false;
-    if (set == "tuned") c.params = ivpf::tuned();
-    else if (set == "table1") c.params = ivpf::table1();
-    else if (set == "paper") c.params = ivpf::paper();
-    else if (set == "vpf") c.params = ivpf::vpf_baseline();
-    else {
+    if (!ivpf::parameter_set(set.c_str(), c.params)) {
       error = at(file, node["parameter_set"], "ivpf.parameter_set", "expected tuned, table1, paper or vpf");
       return false;
     }
   }
-  for (const auto& kv : node) {
-    const std::string k = kv.first.as<std::string>();
-    if (k == "parameter_set") continue;
-    const std::string key = "ivpf." + k;
-    const YAML::Node& v = kv.second;
-    if ((k == "orientation" || k == "angular_law") && v.IsScalar()) {
-      if (parse_enum_param(c.params, k, v.as<std::string>())) continue;
-    }
-    if (ivpf::choice_parameter_values(k.c_str()) != nullptr && v.IsScalar()) {
-      // A choice of ivpf's one table, by its spelling (or, below, by its index).
-      if (ivpf::set_choice_parameter(c.params, k.c_str(), v.as<std::string>().c_str())) continue;
-    }
-    if (k == "tangential" || k == "vpf") {
-      bool b = false;
-      if (!get_bool(v, file, key, b, error)) return false;
-      (k == "tangential" ? c.params.tangential : c.params.vpf) = b;
-      continue;
-    }
-    double x = 0.0;
-    if (!get_double(v, file, key, x, error)) return false;
-    if (!set_ivpf_parameter(c.params, k, x)) {
-      error = at(file, kv.first, key, "unknown controller parameter");
-      return false;
-    }
-  }
-  return true;
+  return passed(read_parameters(node, file, "ivpf", c.params, "parameter_set"), error);
 }
 
 }  // namespace
-
-bool set_ivpf_parameter(ivpf::Parameters& p, const std::string& name, double value) noexcept {
-  if (ivpf::set_parameter(p, name.c_str(), value)) {  // the shared table of numeric fields
-    return true;
-  }
-  if (name == "tangential") {
-    p.tangential = value != 0.0;
-  } else if (name == "vpf") {
-    p.vpf = value != 0.0;
-  } else if (name == "orientation" && (value == 0.0 || value == 1.0 || value == 2.0)) {
-    p.orientation = value == 0.0 ? ivpf::OrientationMode::kNone
-                    : value == 1.0 ? ivpf::OrientationMode::kPointAtTarget
-                                   : ivpf::OrientationMode::kFullOrientation;
-  } else if (name == "angular_law" && (value == 0.0 || value == 1.0)) {
-    p.angular_law = value == 0.0 ? ivpf::AngularLaw::kEulerXyz : ivpf::AngularLaw::kRotationVector;
-  } else if (const char* const* values = ivpf::choice_parameter_values(name.c_str())) {
-    // A choice of ivpf's one table by its index (0 = the first spelling).
-    int count = 0;
-    while (values[count] != nullptr) ++count;
-    if (!(value >= 0.0 && value < count && value == std::floor(value))) return false;
-    return ivpf::set_choice_parameter(p, name.c_str(), values[static_cast<int>(value)]);
-  } else {
-    return false;
-  }
-  return true;
-}
-
-std::string ivpf_parameters_yaml(const ivpf::Parameters& p, const std::string& indent) {
-  std::ostringstream o;
-  char buf[64];
-  for (const char* const* name = ivpf::parameter_names(); *name != nullptr; ++name) {
-    double v = 0.0;
-    ivpf::get_parameter(p, *name, v);
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    o << indent << *name << ": " << buf << "\n";
-  }
-  o << indent << "tangential: " << (p.tangential ? "true" : "false") << "\n";
-  o << indent << "vpf: " << (p.vpf ? "true" : "false") << "\n";
-  const char* orient = p.orientation == ivpf::OrientationMode::kNone            ? "none"
-                       : p.orientation == ivpf::OrientationMode::kPointAtTarget ? "point"
-                                                                                 : "full";
-  o << indent << "orientation: " << orient << "\n";
-  o << indent << "angular_law: " << (p.angular_law == ivpf::AngularLaw::kEulerXyz ? "euler" : "rotvec") << "\n";
-  for (const char* const* name = ivpf::choice_parameter_names(); *name != nullptr; ++name) {
-    o << indent << *name << ": " << ivpf::get_choice_parameter(p, *name) << "\n";
-  }
-  return o.str();
-}
 
 hal::Result<ivpf::Target> parse_target(const std::string& text) {
   const auto bad = [](const std::string& reason) { return hal::Error{"--target", "", reason}; };
@@ -403,9 +285,9 @@ bool parse_root(const YAML::Node& root, const std::string& file, Config& c, hal:
       } else if (k == "watchdog") {
         ok = v.IsMap() ? parse_watchdog(v, file, c, error) : (error = at(file, v, k, "expected a mapping"), false);
       } else if (k == "safety") {
-        ok = v.IsMap() ? parse_safety(v, file, c, error) : (error = at(file, v, k, "expected a mapping"), false);
+        ok = passed(read_safety_parameters(v, file, k, c.safety), error);
       } else if (k == "route") {
-        ok = v.IsMap() ? parse_route(v, file, c, error) : (error = at(file, v, k, "expected a mapping"), false);
+        ok = passed(read_route_parameters(v, file, k, c.route), error);
       } else if (k == "envelope") {
         ok = v.IsMap() ? parse_envelope(v, file, c, error) : (error = at(file, v, k, "expected a mapping"), false);
       } else if (k == "telemetry") {
@@ -503,46 +385,6 @@ hal::Result<> load_config(const std::string& path, Config& out) {
 
 hal::Result<> validate(const Config& c) {
   if (const char* why = invalid(c)) return field_error(why);
-  return {};
-}
-
-hal::Result<> apply_joint_limits(const std::array<hal::DriveLimits, kinematics::kDof>& drive_limits,
-                                 kinematics::Model& robot) {
-  std::array<kinematics::JointLimit, kinematics::kDof> limits = robot.limits;
-  char b[192];
-  for (int j = 0; j < kinematics::kDof; ++j) {
-    const hal::DriveLimits& v = drive_limits[static_cast<std::size_t>(j)];
-    kinematics::JointLimit& lim = limits[static_cast<std::size_t>(j)];
-    const std::string key = "nodes.joint_" + std::to_string(j + 1) + ".";
-    if (v.has_max_speed) {
-      if (!(v.max_speed > 0.0) || v.max_speed > lim.max_speed) {
-        std::snprintf(b, sizeof b, "%g rad/s: not in (0, %g], the table's speed limit of joint %d (a limit may only be tightened)",
-                      v.max_speed, lim.max_speed, j + 1);
-        return hal::Error{"", key + "max_speed", b};
-      }
-      lim.max_speed = v.max_speed;
-    }
-    if (v.has_position) {
-      if (!(v.lower < v.upper)) {
-        std::snprintf(b, sizeof b, "%g rad is not above position_lower %g rad", v.upper, v.lower);
-        return hal::Error{"", key + "position_upper", b};
-      }
-      if (!lim.continuous && v.lower < lim.lower) {
-        std::snprintf(b, sizeof b, "%g rad is below the table's %g rad for joint %d (a limit may only be tightened)",
-                      v.lower, lim.lower, j + 1);
-        return hal::Error{"", key + "position_lower", b};
-      }
-      if (!lim.continuous && v.upper > lim.upper) {
-        std::snprintf(b, sizeof b, "%g rad is above the table's %g rad for joint %d (a limit may only be tightened)",
-                      v.upper, lim.upper, j + 1);
-        return hal::Error{"", key + "position_upper", b};
-      }
-      lim.continuous = false;
-      lim.lower = v.lower;
-      lim.upper = v.upper;
-    }
-  }
-  robot.limits = limits;
   return {};
 }
 

@@ -162,15 +162,30 @@ struct ChoiceParameter {
   void (*set)(Parameters&, int) noexcept;
 };
 
+// The one spelling of each value (parameters.hpp lists them); the readers and writers of scenario
+// files and of the firmware's configuration all go through these.
+constexpr const char* kOrientationValues[] = {"none", "point_at_target", "full", nullptr};
+constexpr const char* kAngularLawValues[] = {"euler_xyz", "rotation_vector", nullptr};
 constexpr const char* kOriginValues[] = {"arm_point", "obstacle_point", nullptr};
 
 constexpr ChoiceParameter kChoices[] = {
+    {"orientation", kOrientationValues,
+     [](const Parameters& p) noexcept { return static_cast<int>(p.orientation); },
+     [](Parameters& p, int v) noexcept { p.orientation = static_cast<OrientationMode>(v); }},
+    {"angular_law", kAngularLawValues,
+     [](const Parameters& p) noexcept { return static_cast<int>(p.angular_law); },
+     [](Parameters& p, int v) noexcept { p.angular_law = static_cast<AngularLaw>(v); }},
     {"theta_rob_tar_origin", kOriginValues,
      [](const Parameters& p) noexcept { return static_cast<int>(p.theta_rob_tar_origin); },
      [](Parameters& p, int v) noexcept { p.theta_rob_tar_origin = static_cast<TargetAngleOrigin>(v); }},
 };
 
-constexpr const char* kChoiceNames[] = {"theta_rob_tar_origin", nullptr};
+constexpr const char* kChoiceNames[] = {"orientation", "angular_law", "theta_rob_tar_origin", nullptr};
+// A spelling's index is its enum value.
+static_assert(static_cast<int>(OrientationMode::kPointAtTarget) == 1 &&
+              static_cast<int>(OrientationMode::kFullOrientation) == 2 &&
+              static_cast<int>(AngularLaw::kRotationVector) == 1 &&
+              static_cast<int>(TargetAngleOrigin::kObstaclePoint) == 1);
 static_assert(sizeof(kChoiceNames) / sizeof(kChoiceNames[0]) ==
               sizeof(kChoices) / sizeof(kChoices[0]) + 1);
 

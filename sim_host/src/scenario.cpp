@@ -3,212 +3,27 @@
 
 #include <cmath>
 #include <fstream>
-#include <numbers>
 #include <sstream>
-#include <stdexcept>
 #include <utility>
 
+#include "firmware/parameter_yaml.hpp"
+#include "scenario_reader.hpp"
 #include "sim/scenario.hpp"
 
 namespace sim {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+using scenario_file::kDeg;
+using scenario_file::ParseError;
+using scenario_file::Reader;
 
-struct ParseError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
-class Reader {
- public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
-
-  [[noreturn]] void fail(const YAML::Node& n, const std::string& field, const std::string& msg) const {
-    std::ostringstream s;
-    s << file_;
-    if (n.IsDefined() && n.Mark().line >= 0) {
-      s << ":" << n.Mark().line + 1;
-    }
-    s << ": " << field << ": " << msg;
-    throw ParseError(s.str());
-  }
-
-  double number(const YAML::Node& n, const std::string& field) const {
-    if (!n.IsDefined() || !n.IsScalar()) {
-      fail(n, field, "expected a number");
-    }
-    double v = 0.0;
-    if (!YAML::convert<double>::decode(n, v) || !std::isfinite(v)) {
-      fail(n, field, "expected a finite number, got '" + n.Scalar() + "'");
-    }
-    return v;
-  }
-
-  double number_or(const YAML::Node& parent, const char* key, double def, const std::string& field) const {
-    const YAML::Node n = parent[key];
-    return n.IsDefined() ? number(n, field) : def;
-  }
-
-  double positive(const YAML::Node& n, const std::string& field) const {
-    const double v = number(n, field);
-    if (!(v > 0.0)) {
-      fail(n, field, "must be > 0");
-    }
-    return v;
-  }
-
-  std::string text(const YAML::Node& n, const std::string& field) const {
-    if (!n.IsDefined() || !n.IsScalar()) {
-      fail(n, field, "expected a string");
-    }
-    return n.Scalar();
-  }
-
-  bool boolean(const YAML::Node& n, const std::string& field) const {
-    bool v = false;
-    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v)) {
-      fail(n, field, "expected true or false");
-    }
-    return v;
-  }
-
-  template <int N>
-  Eigen::Matrix<double, N, 1> vec(const YAML::Node& n, const std::string& field) const {
-    if (!n.IsDefined() || !n.IsSequence() || n.size() != static_cast<std::size_t>(N)) {
-      fail(n, field, "expected a list of " + std::to_string(N) + " numbers");
-    }
-    Eigen::Matrix<double, N, 1> v;
-    for (int i = 0; i < N; ++i) {
-      v[i] = number(n[static_cast<std::size_t>(i)], field + "[" + std::to_string(i) + "]");
-    }
-    return v;
-  }
-
-  Quat quaternion(const YAML::Node& n, const std::string& field) const {
-    const Eigen::Vector4d q = vec<4>(n, field);
-    const double norm = q.norm();
-    if (std::abs(norm - 1.0) > 1e-3) {
-      fail(n, field, "expected a unit quaternion [w, x, y, z] (norm is " + std::to_string(norm) + ")");
-    }
-    return Quat(q[0], q[1], q[2], q[3]).normalized();
-  }
-
-  // orientation: [w, x, y, z]  or  rpy_deg: [roll, pitch, yaw] (fixed axes, R = Rz Ry Rx)
-  Quat orientation(const YAML::Node& parent, const std::string& field) const {
-    if (parent["orientation"] && parent["rpy_deg"]) {
-      fail(parent["rpy_deg"], field, "give either orientation or rpy_deg, not both");
-    }
-    if (parent["orientation"]) {
-      return quaternion(parent["orientation"], field + ".orientation");
-    }
-    if (parent["rpy_deg"]) {
-      const Vec3 rpy = vec<3>(parent["rpy_deg"], field + ".rpy_deg") * kDeg;
-      return Quat(Eigen::AngleAxisd(rpy.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Vec3::UnitY()) *
-                  Eigen::AngleAxisd(rpy.x(), Vec3::UnitX()));
-    }
-    return Quat::Identity();
-  }
-
-  void only_keys(const YAML::Node& n, const std::string& field,
-                 std::initializer_list<const char*> keys) const {
-    if (!n.IsMap()) {
-      fail(n, field, "expected a mapping");
-    }
-    for (const auto& kv : n) {
-      const std::string k = kv.first.Scalar();
-      bool ok = false;
-      for (const char* allowed : keys) {
-        ok = ok || k == allowed;
-      }
-      if (!ok) {
-        std::string list;
-        for (const char* allowed : keys) {
-          list += list.empty() ? allowed : std::string(", ") + allowed;
-        }
-        fail(kv.first, field.empty() ? k : field + "." + k, "unknown key (expected one of: " + list + ")");
-      }
-    }
-  }
-
- private:
-  std::string file_;
-};
-
-// Scenario files give the joint speed cap in degrees (max_joint_speed_deg), not in rad/s.
-bool is_numeric_parameter(const std::string& key) {
-  for (const char* const* n = ivpf::parameter_names(); *n != nullptr; ++n) {
-    if (key == *n) {
-      return true;
-    }
-  }
-  return false;
-}
-
-void apply_overrides(const Reader& rd, const YAML::Node& node, const std::string& field,
-                     ivpf::Parameters& p, bool vpf) {
+// planner.overrides and planner.vpf_overrides: the controller parameters through the reader the
+// firmware's configuration shares (firmware/parameter_yaml.hpp), then the whole set validated.
+void apply_overrides(const Reader& rd, const YAML::Node& node, const std::string& field, ivpf::Parameters& p) {
   if (!node.IsDefined()) {
     return;
   }
-  if (!node.IsMap()) {
-    rd.fail(node, field, "expected a mapping of parameter names to values");
-  }
-  for (const auto& kv : node) {
-    const std::string key = kv.first.Scalar();
-    const std::string f = field + "." + key;
-    bool done = false;
-    if (key != "max_joint_speed" && is_numeric_parameter(key)) {
-      ivpf::set_parameter(p, key.c_str(), rd.number(kv.second, f));
-      done = true;
-    } else if (key == "max_joint_speed_deg") {
-      p.max_joint_speed = rd.number(kv.second, f) * kDeg;
-      done = true;
-    } else if (key == "tangential") {
-      if (!vpf) {
-        p.tangential = rd.boolean(kv.second, f);
-      }
-      done = true;
-    } else if (key == "orientation") {
-      const std::string v = rd.text(kv.second, f);
-      ivpf::OrientationMode mode{};
-      if (v == "none") {
-        mode = ivpf::OrientationMode::kNone;
-      } else if (v == "point_at_target") {
-        mode = ivpf::OrientationMode::kPointAtTarget;
-      } else if (v == "full") {
-        mode = ivpf::OrientationMode::kFullOrientation;
-      } else {
-        rd.fail(kv.second, f, "expected none, point_at_target or full");
-      }
-      if (!vpf) {
-        p.orientation = mode;
-      }
-      done = true;
-    } else if (const char* const* values = ivpf::choice_parameter_values(key.c_str())) {
-      // The choices of ivpf's one table (e.g. theta_rob_tar_origin).
-      const std::string v = rd.text(kv.second, f);
-      if (!ivpf::set_choice_parameter(p, key.c_str(), v.c_str())) {
-        std::string expected = "expected";
-        for (const char* const* e = values; *e != nullptr; ++e) {
-          expected += std::string(e == values ? " " : e[1] == nullptr ? " or " : ", ") + *e;
-        }
-        rd.fail(kv.second, f, expected);
-      }
-      done = true;
-    } else if (key == "angular_law") {
-      const std::string v = rd.text(kv.second, f);
-      if (v == "euler_xyz") {
-        p.angular_law = ivpf::AngularLaw::kEulerXyz;
-      } else if (v == "rotation_vector") {
-        p.angular_law = ivpf::AngularLaw::kRotationVector;
-      } else {
-        rd.fail(kv.second, f, "expected euler_xyz or rotation_vector");
-      }
-      done = true;
-    }
-    if (!done) {
-      rd.fail(kv.first, f, "unknown parameter");
-    }
-  }
+  rd.check(firmware::read_parameters(node, rd.file(), field, p));
   if (const char* err = ivpf::validate(p)) {
     rd.fail(node, field, err);
   }
@@ -268,29 +83,14 @@ ScenarioObstacle parse_obstacle(const Reader& rd, const YAML::Node& n, const std
   return o;
 }
 
-// A mapping of named numeric parameters (safety:, route:) through that section's one table.
+// safety: and route: through the shared reader and that section's one table, then validated.
 template <typename P>
-void parse_table(const Reader& rd, const YAML::Node& root, const char* section, const char* what,
-                 bool (*set)(P&, const char*, double) noexcept, const char* const* names, P& params) {
+void parse_table(const Reader& rd, const YAML::Node& root, const char* section,
+                 hal::Result<> (*read)(const YAML::Node&, const std::string&, const std::string&, P&), P& params) {
   const YAML::Node sf = root[section];
   if (!sf) return;
-  const std::string sec(section);
-  if (!sf.IsMap()) rd.fail(sf, sec, std::string("expected a mapping of ") + what + " parameter names to values");
-  // Errors are raised after the loop: throwing out of a yaml-cpp map iteration leaks a node.
-  std::string unknown;
-  P probe = params;
-  for (const auto& kv : sf) {
-    const std::string key = kv.first.as<std::string>();
-    if (!set(probe, key.c_str(), 0.0)) {
-      unknown = key;
-      break;
-    }
-  }
-  if (!unknown.empty()) rd.fail(sf, sec + "." + unknown, std::string("unknown ") + what + " parameter");
-  for (const char* const* n = names; *n != nullptr; ++n) {
-    if (sf[*n]) set(params, *n, rd.number(sf[*n], sec + "." + *n));
-  }
-  if (const char* bad = ivpf::validate(params)) rd.fail(sf, sec, bad);
+  rd.check(read(sf, rd.file(), section, params));
+  if (const char* bad = ivpf::validate(params)) rd.fail(sf, section, bad);
 }
 
 // The obstacle files `ivpf-sim sensor` read before they were scenario files: their spellings are
@@ -323,9 +123,8 @@ void parse_root(const Reader& rd, const YAML::Node& root, Scenario& s) {
   rd.only_keys(root, "", {"name", "description", "robot", "target", "obstacles", "metrics",
                           "simulation", "planner", "safety", "route"});
   s.name = rd.text(root["name"], "name");
-  parse_table(rd, root, "safety", "safety-layer", &ivpf::set_safety_parameter, ivpf::safety_parameter_names(), s.safety);
-  parse_table(rd, root, "route", "route (the way round a stall)", &ivpf::set_route_parameter,
-              ivpf::route_parameter_names(), s.route);
+  parse_table(rd, root, "safety", &firmware::read_safety_parameters, s.safety);
+  parse_table(rd, root, "route", &firmware::read_route_parameters, s.route);
   if (root["description"]) {
     s.description = rd.text(root["description"], "description");
   }
@@ -447,9 +246,9 @@ void parse_root(const Reader& rd, const YAML::Node& root, Scenario& s) {
       s.vpf_params.zeta = t1.zeta;
       s.vpf_params.k = t1.k;
     }
-    apply_overrides(rd, pl["overrides"], "planner.overrides", s.params, false);
-    apply_overrides(rd, pl["overrides"], "planner.overrides", s.vpf_params, true);
-    apply_overrides(rd, pl["vpf_overrides"], "planner.vpf_overrides", s.vpf_params, true);
+    apply_overrides(rd, pl["overrides"], "planner.overrides", s.params);
+    apply_overrides(rd, pl["overrides"], "planner.overrides", s.vpf_params);  // set below: vpf,
+    apply_overrides(rd, pl["vpf_overrides"], "planner.vpf_overrides", s.vpf_params);  // no w_att or P_tan
     if (pl["rrt_time"]) s.rrt_time = rd.positive(pl["rrt_time"], "planner.rrt_time");
     if (pl["rrt_seed"]) s.rrt_seed = static_cast<unsigned>(rd.number(pl["rrt_seed"], "planner.rrt_seed"));
     if (pl["rrt_clearance"]) s.rrt_clearance = rd.number(pl["rrt_clearance"], "planner.rrt_clearance");

@@ -51,21 +51,9 @@ std::string quoted(const std::string& v) {
   return s + "\"";
 }
 
-const char* orientation_name(ivpf::OrientationMode m) {
-  switch (m) {
-    case ivpf::OrientationMode::kNone:
-      return "none";
-    case ivpf::OrientationMode::kPointAtTarget:
-      return "point_at_target";
-    case ivpf::OrientationMode::kFullOrientation:
-      break;
-  }
-  return "full";
-}
-
-const char* angular_law_name(ivpf::AngularLaw l) {
-  return l == ivpf::AngularLaw::kEulerXyz ? "euler_xyz" : "rotation_vector";
-}
+// The VPF baseline's orientation is none whatever the file says (the reader sets it after the
+// overrides), so its lines leave it out.
+bool read_for(const char* choice, bool vpf) { return !vpf || std::strcmp(choice, "orientation") != 0; }
 
 bool same(double a, double b) {
   return a == b || (std::isnan(a) && std::isnan(b));
@@ -87,7 +75,7 @@ double degrees_reading_back_as(double rad) {
 }
 
 // The numeric parameters of `want` that differ from `have`, as override lines, applied to `have`
-// as the reader would (vpf: tangential and orientation are not read for the VPF baseline).
+// as the reader would (vpf: the reader sets tangential and orientation of the VPF baseline).
 std::string overrides(const ivpf::Parameters& want, ivpf::Parameters& have, bool vpf) {
   std::string out;
   for (const char* const* n = ivpf::parameter_names(); *n != nullptr; ++n) {
@@ -111,17 +99,10 @@ std::string overrides(const ivpf::Parameters& want, ivpf::Parameters& have, bool
     out += std::string("    tangential: ") + (want.tangential ? "true" : "false") + "\n";
     have.tangential = want.tangential;
   }
-  if (!vpf && want.orientation != have.orientation) {
-    out += std::string("    orientation: ") + orientation_name(want.orientation) + "\n";
-    have.orientation = want.orientation;
-  }
-  if (want.angular_law != have.angular_law) {
-    out += std::string("    angular_law: ") + angular_law_name(want.angular_law) + "\n";
-    have.angular_law = want.angular_law;
-  }
+  // The choices (orientation, angular_law, theta_rob_tar_origin) in ivpf's one spelling.
   for (const char* const* n = ivpf::choice_parameter_names(); *n != nullptr; ++n) {
     const char* w = ivpf::get_choice_parameter(want, *n);
-    if (std::strcmp(w, ivpf::get_choice_parameter(have, *n)) != 0) {
+    if (read_for(*n, vpf) && std::strcmp(w, ivpf::get_choice_parameter(have, *n)) != 0) {
       out += std::string("    ") + *n + ": " + w + "\n";
       ivpf::set_choice_parameter(have, *n, w);
     }
@@ -130,7 +111,7 @@ std::string overrides(const ivpf::Parameters& want, ivpf::Parameters& have, bool
 }
 
 // Applies the override lines written for the IVPF set to the VPF set the way the reader does
-// (planner.overrides go to both): the numeric ones, the speed cap and the angular law.
+// (planner.overrides go to both): the numeric ones, the speed cap and the choices but the orientation.
 void apply_shared(const ivpf::Parameters& ivpf_wanted, const ivpf::Parameters& ivpf_base,
                   ivpf::Parameters& vpf) {
   for (const char* const* n = ivpf::parameter_names(); *n != nullptr; ++n) {
@@ -147,12 +128,9 @@ void apply_shared(const ivpf::Parameters& ivpf_wanted, const ivpf::Parameters& i
       ivpf::set_parameter(vpf, *n, w);
     }
   }
-  if (ivpf_wanted.angular_law != ivpf_base.angular_law) {
-    vpf.angular_law = ivpf_wanted.angular_law;
-  }
   for (const char* const* n = ivpf::choice_parameter_names(); *n != nullptr; ++n) {
     const char* w = ivpf::get_choice_parameter(ivpf_wanted, *n);
-    if (std::strcmp(w, ivpf::get_choice_parameter(ivpf_base, *n)) != 0) {
+    if (read_for(*n, true) && std::strcmp(w, ivpf::get_choice_parameter(ivpf_base, *n)) != 0) {
       ivpf::set_choice_parameter(vpf, *n, w);
     }
   }

@@ -440,7 +440,16 @@ TEST(ParameterTable, ChoicesAreSetAndReadByTheirSpellings) {
     CHECK_FALSE_TEXT(ivpf::get_parameter(p, *n, ignored), *n);  // one table per kind, no overlap
     ++names;
   }
-  CHECK_EQUAL(1, names);
+  CHECK_EQUAL(3, names);  // orientation, angular_law, theta_rob_tar_origin
+  // The enums' spellings, one each, by their values.
+  STRCMP_EQUAL("point_at_target", ivpf::get_choice_parameter(p, "orientation"));
+  STRCMP_EQUAL("euler_xyz", ivpf::get_choice_parameter(p, "angular_law"));
+  CHECK(ivpf::set_choice_parameter(p, "orientation", "full"));
+  CHECK(p.orientation == ivpf::OrientationMode::kFullOrientation);
+  CHECK(ivpf::set_choice_parameter(p, "angular_law", "rotation_vector"));
+  CHECK(p.angular_law == ivpf::AngularLaw::kRotationVector);
+  CHECK_FALSE(ivpf::set_choice_parameter(p, "orientation", "point"));
+  CHECK_FALSE(ivpf::set_choice_parameter(p, "angular_law", "rotvec"));
 }
 
 TEST(ParameterTable, ThePaperSetIsTable1ExceptSRhoG0AAndK) {

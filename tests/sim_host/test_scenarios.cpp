@@ -86,7 +86,7 @@ TEST(ScenarioFile, ErrorsNameFileLineAndField) {
   STRCMP_CONTAINS("YAML syntax error", parse_error("name: [unclosed").c_str());
   STRCMP_CONTAINS("start configuration outside the joint limits",
                   parse_error(replace(kMinimal, "167.5", "10")).c_str());
-  STRCMP_CONTAINS("planner.overrides.zetta: unknown parameter",
+  STRCMP_CONTAINS("planner.overrides.zetta: unknown controller parameter",
                   parse_error(std::string(kMinimal) + "planner:\n  overrides:\n    zetta: 1\n").c_str());
   STRCMP_CONTAINS("x.yaml:13: planner.overrides.theta_rob_tar_origin: expected arm_point or obstacle_point",
                   parse_error(std::string(kMinimal) +

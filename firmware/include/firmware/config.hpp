@@ -10,6 +10,7 @@
 #include "ivpf/parameters.hpp"
 #include "ivpf/route.hpp"
 #include "ivpf/safety_filter.hpp"
+#include "firmware/parameter_yaml.hpp"  // set_ivpf_parameter, ivpf_parameters_yaml
 #include "hal/joint_limits.hpp"
 #include "hal/result.hpp"
 #include "kinematics/model.hpp"
@@ -92,14 +93,5 @@ hal::Result<> load_config(const std::string& path, Config& out);
 
 // Whether the configuration is usable; the error names the field.
 hal::Result<> validate(const Config& c);
-
-// Every ivpf::Parameters field by its name (the scenario files' override names): numbers, flags
-// (0/1) and the enums (orientation: 0 none, 1 point, 2 full; angular_law: 0 euler, 1 rotvec;
-// the choices of ivpf::choice_parameter_names() by index, e.g. theta_rob_tar_origin: 0 arm_point,
-// 1 obstacle_point).
-// Returns false for an unknown name.
-bool set_ivpf_parameter(ivpf::Parameters& p, const std::string& name, double value) noexcept;
-// Writes every field as "name: value" lines (YAML), so a Parameters set round-trips.
-std::string ivpf_parameters_yaml(const ivpf::Parameters& p, const std::string& indent);
 
 }  // namespace firmware

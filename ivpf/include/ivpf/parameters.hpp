@@ -125,9 +125,12 @@ bool get_parameter(const Parameters& p, const char* name, double& value) noexcep
 // The names set_parameter() accepts, nullptr-terminated.
 const char* const* parameter_names() noexcept;
 
-// The choice (enum) parameters that go through the one table, by name and spelling:
-// "theta_rob_tar_origin": "arm_point" | "obstacle_point". (orientation and angular_law are still
-// read by each reader: their spellings differ between scenario files and the firmware config.)
+// The choice (enum) parameters, by name and their one spelling each (index = enum value):
+//   "orientation":          "none" | "point_at_target" | "full"        (OrientationMode)
+//   "angular_law":          "euler_xyz" | "rotation_vector"            (AngularLaw)
+//   "theta_rob_tar_origin": "arm_point" | "obstacle_point"             (TargetAngleOrigin)
+// The one table that scenario files, the firmware's configuration and their writers share
+// (firmware/parameter_yaml.hpp reads and writes them; docs/scenarios.md, docs/firmware.md).
 // Sets the choice `name` to the spelling `value`; false for an unknown name or spelling.
 bool set_choice_parameter(Parameters& p, const char* name, const char* value) noexcept;
 // The spelling of the choice `name` in p; nullptr for an unknown name.
