@@ -270,14 +270,16 @@ bool read_bus_file(const std::string& path, BusFile& out, hal::Error& error) {
   // Every drive's dictionary must hold what the master will write.
   for (int j = 0; j < hal::kJoints; ++j) {
     eds::Dictionary dict;
-    std::string why;
-    if (!eds::load(out.eds[static_cast<std::size_t>(j)], dict, why)) {
-      error = hal::Error{"", "", why};  // names the EDS file itself
+    if (const hal::Result<> loaded = eds::load(out.eds[static_cast<std::size_t>(j)], dict); !loaded) {
+      error = loaded.error();  // names the EDS file itself
       return false;
     }
     const ConfigPlan plan = make_config_plan(bus.drives[static_cast<std::size_t>(j)]);
     if (!plan.ok) return r.fail("master.sync_period", "no 0x60C2 interpolation period for it");
-    if (!eds::check_plan(dict, plan, why)) return r.fail("nodes.joint_" + std::to_string(j + 1), why);
+    if (const hal::Result<> checked = eds::check_plan(dict, plan); !checked) {
+      error = checked.error().within(path + ": nodes.joint_" + std::to_string(j + 1));
+      return false;
+    }
   }
   return true;
 }

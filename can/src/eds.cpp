@@ -108,10 +108,11 @@ bool access_of(std::string v, Access& out) {
   return false;
 }
 
-std::string where(const Dictionary& d, const std::string& section, const char* key) {
-  std::string s = d.file + ": [" + section + "]";
-  if (key != nullptr) s += std::string{" "} + key;
-  return s;
+// An error at `[section] key` of the dictionary's file.
+hal::Error at(const Dictionary& d, const std::string& section, const char* key, std::string reason) {
+  std::string field = "[" + section + "]";
+  if (key != nullptr) field += std::string{" "} + key;
+  return {d.file, std::move(field), std::move(reason)};
 }
 
 std::string obj_name(std::uint16_t index, std::uint8_t sub) {
@@ -133,41 +134,35 @@ std::string section_of(std::uint16_t index, int sub) {
 }  // namespace
 
 namespace {
-bool build(Parse& p, Dictionary& out, std::string& error);
+hal::Result<> build(Parse& p, Dictionary& out);
+
+// inih's answer: 0, or the first line it could not parse.
+hal::Result<> parsed(int rc, Parse& p, Dictionary& out) {
+  if (rc != 0) return hal::Error{out.file, "", "not an INI file (inih stopped at this line)", rc};
+  return build(p, out);
+}
 }  // namespace
 
-bool load(const std::string& path, Dictionary& out, std::string& error) {
+hal::Result<> load(const std::string& path, Dictionary& out) {
   Parse p;
   out = {};
   out.file = path;
   std::FILE* f = std::fopen(path.c_str(), "r");
-  if (f == nullptr) {
-    error = path + ": cannot open";
-    return false;
-  }
+  if (f == nullptr) return hal::Error{path, "", "cannot open"};
   const int rc = ini_parse_file(f, on_key, &p);  // inih: one call per key; > 0: first bad line
   std::fclose(f);
-  if (rc != 0) {
-    error = path + ":" + std::to_string(rc) + ": not an INI file (inih stopped at this line)";
-    return false;
-  }
-  return build(p, out, error);
+  return parsed(rc, p, out);
 }
 
-bool load_text(const std::string& name, const char* text, Dictionary& out, std::string& error) {
+hal::Result<> load_text(const std::string& name, const char* text, Dictionary& out) {
   Parse p;
   out = {};
   out.file = name;
-  const int rc = ini_parse_string(text, on_key, &p);
-  if (rc != 0) {
-    error = name + ":" + std::to_string(rc) + ": not an INI file (inih stopped at this line)";
-    return false;
-  }
-  return build(p, out, error);
+  return parsed(ini_parse_string(text, on_key, &p), p, out);
 }
 
 namespace {
-bool build(Parse& p, Dictionary& out, std::string& error) {
+hal::Result<> build(Parse& p, Dictionary& out) {
   for (const auto& section : p.sections) {
     const std::string& name = section.first;
     const auto& raw = section.second;  // a plain reference: lambdas may capture it (not a binding)
@@ -181,8 +176,7 @@ bool build(Parse& p, Dictionary& out, std::string& error) {
     const std::string sec = section_of(index, sub);
     unsigned long object_type = 0x7;
     if (const std::string* v = key("OBJECTTYPE"); v != nullptr && !number(*v, object_type)) {
-      error = where(out, sec, "ObjectType") + ": not a number: '" + *v + "'";
-      return false;
+      return at(out, sec, "ObjectType", "not a number: '" + *v + "'");
     }
     if (sub < 0 && (object_type == 0x8 || object_type == 0x9)) continue;  // ARRAY/RECORD: its subs follow
     Entry e;
@@ -192,14 +186,12 @@ bool build(Parse& p, Dictionary& out, std::string& error) {
     const std::string* dt = key("DATATYPE");
     unsigned long t = 0;
     if (dt == nullptr || !number(*dt, t) || t > 0xFFFF) {
-      error = where(out, sec, "DataType") + (dt == nullptr ? ": missing" : ": not a type index: '" + *dt + "'");
-      return false;
+      return at(out, sec, "DataType", dt == nullptr ? "missing" : "not a type index: '" + *dt + "'");
     }
     e.data_type = static_cast<std::uint16_t>(t);
     const std::string* ac = key("ACCESSTYPE");
     if (ac == nullptr || !access_of(*ac, e.access)) {
-      error = where(out, sec, "AccessType") + (ac == nullptr ? ": missing" : ": unknown: '" + *ac + "'");
-      return false;
+      return at(out, sec, "AccessType", ac == nullptr ? "missing" : "unknown: '" + *ac + "'");
     }
     if (const std::string* m = key("PDOMAPPING"); m != nullptr) {
       e.pdo_mapping = *m == "1";
@@ -207,11 +199,11 @@ bool build(Parse& p, Dictionary& out, std::string& error) {
     if (const std::string* d = key("DEFAULTVALUE"); d != nullptr) e.default_value = *d;
     out.entries.push_back(e);
   }
-  return true;
+  return {};
 }
 }  // namespace
 
-bool default_number(const Dictionary& d, const Entry& e, std::uint8_t node, std::uint32_t& out, std::string& error) {
+hal::Result<std::uint32_t> default_number(const Dictionary& d, const Entry& e, std::uint8_t node) {
   std::string v = e.default_value;
   std::uint32_t base = 0;
   std::string upper_v = upper(v.c_str());
@@ -219,20 +211,11 @@ bool default_number(const Dictionary& d, const Entry& e, std::uint8_t node, std:
     base = node;
     v = v.substr(7);
     while (!v.empty() && v[0] == ' ') v.erase(0, 1);
-    if (v.empty()) {
-      out = base;
-      return true;
-    }
-    if (v[0] != '+') {
-      error = where(d, e.section, "DefaultValue") + ": '" + e.default_value + "': only $NODEID+n";
-      return false;
-    }
+    if (v.empty()) return base;
+    if (v[0] != '+') return at(d, e.section, "DefaultValue", "'" + e.default_value + "': only $NODEID+n");
     v.erase(0, 1);
   }
-  if (v.empty()) {
-    out = base;
-    return true;
-  }
+  if (v.empty()) return base;
   const bool negative = v[0] == '-';
   char* end = nullptr;
   const long long n = std::strtoll(v.c_str(), &end, 0);
@@ -240,41 +223,37 @@ bool default_number(const Dictionary& d, const Entry& e, std::uint8_t node, std:
   const long long lo = negative ? -(1LL << (size * 8 - 1)) : 0;
   const long long hi = size >= 4 ? 0xFFFFFFFFLL : (1LL << (size * 8)) - 1;
   if (end == v.c_str() || *end != '\0' || size == 0 || size > 4 || n < lo || n > hi) {
-    error = where(d, e.section, "DefaultValue") + ": '" + e.default_value + "': not a number of " +
-            std::to_string(size) + " bytes";
-    return false;
+    return at(d, e.section, "DefaultValue",
+              "'" + e.default_value + "': not a number of " + std::to_string(size) + " bytes");
   }
-  out = static_cast<std::uint32_t>(n) + base;
+  std::uint32_t out = static_cast<std::uint32_t>(n) + base;
   if (size < 4) out &= (1U << (size * 8)) - 1U;  // two's complement in the object's size
-  return true;
+  return out;
 }
 
-bool check_plan(const Dictionary& d, const ConfigPlan& plan, std::string& error) {
+hal::Result<> check_plan(const Dictionary& d, const ConfigPlan& plan) {
   for (int i = 0; i < plan.count; ++i) {
     const ConfigStep& st = plan.steps[static_cast<std::size_t>(i)];
     const Entry* e = d.find(st.index, st.subindex);
     const std::string obj = obj_name(st.index, st.subindex);
     if (e == nullptr) {
       // Sub-index 0 of a plain variable is the section without "sub".
-      error = d.file + ": no section [" + section_of(st.index, st.subindex) + "] or [" + section_of(st.index, -1) +
-              "]: the master " + (st.kind == co::SdoKind::kUploadRequest ? "reads " : "writes ") + obj;
-      return false;
+      return hal::Error{d.file, "[" + section_of(st.index, st.subindex) + "] or [" + section_of(st.index, -1) + "]",
+                        std::string{"no such section: the master "} +
+                            (st.kind == co::SdoKind::kUploadRequest ? "reads " : "writes ") + obj};
     }
     const bool write = st.kind == co::SdoKind::kDownloadRequest;
     if (write && (e->access == Access::kRo || e->access == Access::kConst)) {
-      error = where(d, e->section, "AccessType") + "=" + to_string(e->access) + ": the master writes " + obj;
-      return false;
+      return at(d, e->section, "AccessType", std::string{"is "} + to_string(e->access) + ": the master writes " + obj);
     }
     if (!write && e->access == Access::kWo) {
-      error = where(d, e->section, "AccessType") + "=wo: the master reads " + obj;
-      return false;
+      return at(d, e->section, "AccessType", "is wo: the master reads " + obj);
     }
     const int size = type_size(e->data_type);
     if (write && size != 0 && size != st.size) {
       char b[96];
-      std::snprintf(b, sizeof b, "=0x%04X (%d bytes): the master writes %d bytes to ", e->data_type, size, st.size);
-      error = where(d, e->section, "DataType") + b + obj;
-      return false;
+      std::snprintf(b, sizeof b, "is 0x%04X (%d bytes): the master writes %d bytes to ", e->data_type, size, st.size);
+      return at(d, e->section, "DataType", b + obj);
     }
     // A mapping entry: the mapped object must exist, be mappable, and have the mapped length.
     const bool mapping = (st.index >= 0x1600 && st.index < 0x1800) || (st.index >= 0x1A00 && st.index < 0x1C00);
@@ -283,33 +262,19 @@ bool check_plan(const Dictionary& d, const ConfigPlan& plan, std::string& error)
       const auto ms = static_cast<std::uint8_t>((st.value >> 8) & 0xFFU);
       const int bits = static_cast<int>(st.value & 0xFFU);
       const Entry* m = d.find(mi, ms);
-      const std::string mobj = obj_name(mi, ms);
-      if (m == nullptr) {
-        error = d.file;
-        error += ": no section [";
-        error += section_of(mi, -1);
-        error += "]: the master maps ";
-        error += mobj;
-        error += " into ";
-        error += obj;
-        return false;
-      }
-      if (!m->pdo_mapping) {
-        error = where(d, m->section, "PDOMapping");
-        error += "=0: the master maps ";
-        error += mobj;
-        error += " into ";
-        error += obj;
-        return false;
-      }
+      std::string maps = "the master maps " + obj_name(mi, ms);
+      maps += " into ";
+      maps += obj;
+      if (m == nullptr) return at(d, section_of(mi, -1), nullptr, "no such section: " + maps);
+      if (!m->pdo_mapping) return at(d, m->section, "PDOMapping", "is 0: " + maps);
       if (type_size(m->data_type) * 8 != bits) {
-        error = where(d, m->section, "DataType") + ": " + std::to_string(type_size(m->data_type) * 8) +
-                " bits, the master maps " + std::to_string(bits) + " bits of " + mobj;
-        return false;
+        return at(d, m->section, "DataType",
+                  "is " + std::to_string(type_size(m->data_type) * 8) + " bits: the master maps " +
+                      std::to_string(bits) + " bits of " + obj_name(mi, ms));
       }
     }
   }
-  return true;
+  return {};
 }
 
 }  // namespace can::eds

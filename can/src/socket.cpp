@@ -55,7 +55,6 @@ Socket& Socket::operator=(Socket&& o) noexcept {
     close();
     fd_ = o.fd_;
     fd_mode_ = o.fd_mode_;
-    error_ = o.error_;
     ifname_ = o.ifname_;
     queue_ = o.queue_;
     queue_head_ = o.queue_head_;
@@ -76,7 +75,7 @@ void Socket::close() noexcept {
   queue_head_ = 0;
 }
 
-void Socket::fail(const char* what, int err) noexcept {
+hal::Error Socket::fail(const char* step, int err) {
   const char* hint = "";
   if (err == EAFNOSUPPORT) {
     hint = " (this kernel has no SocketCAN: load can and can-raw, or use the qemu vcan runner)";
@@ -84,36 +83,33 @@ void Socket::fail(const char* what, int err) noexcept {
     hint = " (no such CAN interface: `ip link add dev vcan0 type vcan && ip link set vcan0 up`)";
   }
   char why[128];
-  std::snprintf(error_.data(), error_.size(), "%s: %s%s", what,
-                err != 0 ? strerror_r(err, why, sizeof why) : "failed", hint);
   if (fd_ >= 0) {
     ::close(fd_);
     fd_ = -1;
   }
+  return {ifname_.data(), step, std::string{err != 0 ? strerror_r(err, why, sizeof why) : "failed"} + hint};
 }
 
-bool Socket::open(const char* ifname, const SocketOptions& opts) noexcept {
+hal::Result<> Socket::open(const char* ifname, const SocketOptions& opts) {
   close();
-  error_[0] = '\0';
-  if (ifname == nullptr || ifname[0] == '\0' || std::strlen(ifname) >= IFNAMSIZ) {
-    fail("invalid interface name (empty or longer than 15 characters)", EINVAL);
-    return false;
+  ifname_[0] = '\0';
+  if (ifname == nullptr || ifname[0] == '\0') return hal::Error{"", "interface name", "empty"};
+  if (std::strlen(ifname) >= IFNAMSIZ) {
+    return hal::Error{ifname, "interface name", "longer than " + std::to_string(IFNAMSIZ - 1) + " characters"};
   }
   if (opts.filter_count > SocketOptions::kMaxFilters) {
-    fail("too many CAN filters", EINVAL);
-    return false;
+    return hal::Error{ifname, "filters",
+                      std::to_string(opts.filter_count) + ": more than " + std::to_string(SocketOptions::kMaxFilters)};
   }
   std::snprintf(ifname_.data(), ifname_.size(), "%s", ifname);
   fd_ = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
   if (fd_ < 0) {
-    fail("socket(PF_CAN, SOCK_RAW, CAN_RAW)", errno);
-    return false;
+    return fail("socket(PF_CAN, SOCK_RAW, CAN_RAW)", errno);
   }
   ifreq ifr{};
   std::snprintf(ifr.ifr_name, IFNAMSIZ, "%s", ifname);
   if (::ioctl(fd_, SIOCGIFINDEX, &ifr) < 0) {
-    fail("interface lookup (SIOCGIFINDEX)", errno == ENODEV ? ENODEV : errno);
-    return false;
+    return fail("interface lookup (SIOCGIFINDEX)", errno == ENODEV ? ENODEV : errno);
   }
   const int ifindex = ifr.ifr_ifindex;
   if (opts.filter_count >= 0) {
@@ -124,58 +120,50 @@ bool Socket::open(const char* ifname, const SocketOptions& opts) noexcept {
     }
     const auto bytes = static_cast<socklen_t>(sizeof(can_filter) * static_cast<std::size_t>(opts.filter_count));
     if (::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, opts.filter_count > 0 ? f : nullptr, bytes) < 0) {
-      fail("setsockopt(CAN_RAW_FILTER)", errno);
-      return false;
+      return fail("setsockopt(CAN_RAW_FILTER)", errno);
     }
   }
   if (opts.error_frames) {
     const can_err_mask_t mask = CAN_ERR_TX_TIMEOUT | CAN_ERR_LOSTARB | CAN_ERR_CRTL | CAN_ERR_PROT |
                                 CAN_ERR_ACK | CAN_ERR_BUSOFF | CAN_ERR_BUSERROR | CAN_ERR_RESTARTED;
     if (::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &mask, sizeof mask) < 0) {
-      fail("setsockopt(CAN_RAW_ERR_FILTER)", errno);
-      return false;
+      return fail("setsockopt(CAN_RAW_ERR_FILTER)", errno);
     }
   }
   if (opts.receive_own) {
     const int on = 1;
     if (::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, &on, sizeof on) < 0) {
-      fail("setsockopt(CAN_RAW_RECV_OWN_MSGS)", errno);
-      return false;
+      return fail("setsockopt(CAN_RAW_RECV_OWN_MSGS)", errno);
     }
   }
   if (opts.fd) {
     if (::ioctl(fd_, SIOCGIFMTU, &ifr) < 0) {
-      fail("SIOCGIFMTU", errno);
-      return false;
+      return fail("SIOCGIFMTU", errno);
     }
     if (ifr.ifr_mtu != CANFD_MTU) {
-      fail("CAN FD requested but the interface mtu is not 72 (`ip link set vcan0 mtu 72`)", EINVAL);
-      return false;
+      close();
+      return hal::Error{ifname, "mtu", "CAN FD requested but the interface mtu is not 72 (`ip link set vcan0 mtu 72`)"};
     }
     const int on = 1;
     if (::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FD_FRAMES, &on, sizeof on) < 0) {
-      fail("setsockopt(CAN_RAW_FD_FRAMES)", errno);
-      return false;
+      return fail("setsockopt(CAN_RAW_FD_FRAMES)", errno);
     }
     fd_mode_ = true;
   }
   const int on = 1;
   if (::setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMP, &on, sizeof on) < 0) {
-    fail("setsockopt(SO_TIMESTAMP)", errno);
-    return false;
+    return fail("setsockopt(SO_TIMESTAMP)", errno);
   }
   if (::setsockopt(fd_, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on) < 0) {
-    fail("setsockopt(SO_RXQ_OVFL)", errno);
-    return false;
+    return fail("setsockopt(SO_RXQ_OVFL)", errno);
   }
   sockaddr_can addr{};
   addr.can_family = AF_CAN;
   addr.can_ifindex = ifindex;
   if (::bind(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) < 0) {
-    fail("bind", errno);
-    return false;
+    return fail("bind", errno);
   }
-  return true;
+  return {};
 }
 
 int Socket::raw_send(const Frame& f) noexcept {

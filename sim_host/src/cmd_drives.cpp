@@ -37,11 +37,10 @@ int run_drives(const DrivesOptions& o) {
   auto bank = std::make_unique<DriveBank>(1);
   if (!o.eds.empty()) {
     can::eds::Dictionary dict;
-    std::string error;
-    bool ok = can::eds::load(o.eds, dict, error);
-    for (int j = 0; ok && j < DriveBank::kDrives; ++j) ok = bank->drive(j).load_dictionary(dict, error);
-    if (!ok) {
-      std::fprintf(stderr, "ivpf-sim drives: --eds: %s\n", error.c_str());
+    hal::Result<> r = can::eds::load(o.eds, dict);
+    for (int j = 0; r && j < DriveBank::kDrives; ++j) r = bank->drive(j).load_dictionary(dict);
+    if (!r) {
+      std::fprintf(stderr, "ivpf-sim drives: %s\n", r.error().within("--eds").message().c_str());
       return kExitUsage;
     }
   }

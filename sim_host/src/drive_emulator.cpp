@@ -48,9 +48,9 @@ bool parse_fault(const char* s, DriveFault& out) noexcept {
 const can::eds::Dictionary& shipped_eds() noexcept {
   static const can::eds::Dictionary d = [] {
     can::eds::Dictionary out;
-    std::string error;
-    if (!can::eds::load_text("ivpf_cia402_drive.eds (compiled in)", shipped_eds_text(), out, error)) {
-      std::fprintf(stderr, "%s\n", error.c_str());  // a build defect: test_can_bus_file checks the file
+    if (const hal::Result<> r = can::eds::load_text("ivpf_cia402_drive.eds (compiled in)", shipped_eds_text(), out);
+        !r) {
+      std::fprintf(stderr, "%s\n", r.message().c_str());  // a build defect: test_can_bus_file checks the file
     }
     return out;
   }();
@@ -66,9 +66,8 @@ DriveEmulator::DriveEmulator() noexcept : DriveEmulator(1, JointPlantLimits{}, 0
 
 DriveEmulator::DriveEmulator(std::uint8_t node, const JointPlantLimits& limits, double q0) noexcept
     : node_{node}, plant_{limits, q0} {
-  std::string error;
-  if (!load_dictionary(shipped_eds(), error)) {
-    std::fprintf(stderr, "%s\n", error.c_str());
+  if (const hal::Result<> r = load_dictionary(shipped_eds()); !r) {
+    std::fprintf(stderr, "%s\n", r.message().c_str());
   }
 }
 

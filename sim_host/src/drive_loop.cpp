@@ -65,8 +65,8 @@ int run_drive_loop(DriveBank& bank, const DriveLoopOptions& o) {
   can::Socket sock;
   can::SocketOptions opts;
   opts.error_frames = false;
-  if (!sock.open(o.can.c_str(), opts)) {
-    std::fprintf(stderr, "%s: %s: %s\n", o.who, o.can.c_str(), sock.error());
+  if (const hal::Result<> r = sock.open(o.can.c_str(), opts); !r) {
+    std::fprintf(stderr, "%s: %s\n", o.who, r.message().c_str());
     return kExitFailure;
   }
   std::FILE* logf = nullptr;

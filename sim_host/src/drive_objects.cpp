@@ -16,7 +16,7 @@ using can::Frame;
 namespace co = can::co;
 namespace obj = can::cia402::obj;
 
-bool DriveEmulator::load_dictionary(const can::eds::Dictionary& eds, std::string& error) {
+hal::Result<> DriveEmulator::load_dictionary(const can::eds::Dictionary& eds) {
   std::vector<OdEntry> od;
   od.reserve(eds.entries.size());
   for (const can::eds::Entry& e : eds.entries) {
@@ -28,8 +28,10 @@ bool DriveEmulator::load_dictionary(const can::eds::Dictionary& eds, std::string
     o.pdo_mapping = e.pdo_mapping;
     if (can::eds::type_size(e.data_type) == 0) {
       o.default_text = e.default_value;  // VISIBLE_STRING and the like
-    } else if (!can::eds::default_number(eds, e, node_, o.default_value, error)) {
-      return false;
+    } else if (const hal::Result<std::uint32_t> v = can::eds::default_number(eds, e, node_); v) {
+      o.default_value = v.value();
+    } else {
+      return v.error();
     }
     o.value = o.default_value;
     o.text = o.default_text;
@@ -37,7 +39,7 @@ bool DriveEmulator::load_dictionary(const can::eds::Dictionary& eds, std::string
   }
   od_ = std::move(od);
   set_factor(factor_defaults());
-  return true;
+  return {};
 }
 
 OdEntry* DriveEmulator::od_find(std::uint16_t index, std::uint8_t sub) noexcept {

@@ -68,8 +68,8 @@ int run_sensor_loop(const std::vector<ScenarioObstacle>& obstacles, const Sensor
     opts.filter_count = 0;  // send only
   }
   opts.error_frames = false;
-  if (!sock.open(o.can.c_str(), opts)) {
-    std::fprintf(stderr, "%s: %s: %s\n", o.who, o.can.c_str(), sock.error());
+  if (const hal::Result<> r = sock.open(o.can.c_str(), opts); !r) {
+    std::fprintf(stderr, "%s: %s\n", o.who, r.message().c_str());
     return kExitFailure;
   }
   std::FILE* logf = o.log.empty() ? nullptr : std::fopen(o.log.c_str(), "w");

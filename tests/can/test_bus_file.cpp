@@ -239,6 +239,29 @@ TEST(BusFile, GivenABitrateThatIsNotCia301ThenTheErrorNamesFileAndKey) {
   MemoryLeakWarningPlugin::restoreNewDeleteOverloads();
 }
 
+namespace {
+void run_eds_mismatch(const TempDir& tmp) {
+  std::string eds = read_file(kEds);
+  eds.replace(eds.find("[60C2sub2]"), 10, "[60C2subX]");
+  const std::string eds_path = tmp.write("drive.eds", eds);
+  std::string yaml = bus_yaml();
+  yaml.replace(yaml.find(kEds), kEds.size(), eds_path);
+  const std::string bus_path = tmp.write("bus.yml", yaml);
+  can::BusFile bus;
+  const hal::Result<> r = can::load_bus_file(bus_path, bus);
+  CHECK_FALSE(r.ok());
+  STRCMP_EQUAL((bus_path + ": nodes.joint_1: " + eds_path).c_str(), r.error().file.c_str());
+  STRCMP_EQUAL("[60C2sub2] or [60C2]", r.error().field.c_str());
+  STRCMP_EQUAL("no such section: the master writes 0x60C2:02", r.error().reason.c_str());
+}
+}  // namespace
+
+TEST(BusFile, GivenAnEdsThatDisagreesThenTheErrorNamesBusFileJointAndEdsSection) {
+  MemoryLeakWarningPlugin::saveAndDisableNewDeleteOverloads();  // yaml-cpp, as in the mistakes below
+  run_eds_mismatch(tmp);
+  MemoryLeakWarningPlugin::restoreNewDeleteOverloads();
+}
+
 TEST(BusFile, GivenMistakesThenErrorsNameFileAndKey) {
   // yaml-cpp keeps node memory across these failed loads that CppUTest's per-test leak count sees
   // (not found in bus_file.cpp itself): this test runs without the new/delete overloads.
@@ -276,32 +299,32 @@ TEST_GROUP(Eds){
 
 TEST(Eds, GivenTheShippedEdsThenEveryObjectTheMasterWritesIsThereWithItsSizeAndAccess) {
   can::eds::Dictionary d;
-  std::string err;
-  CHECK_TEXT(can::eds::load(kEds, d, err), err.c_str());
+  const hal::Result<> loaded = can::eds::load(kEds, d);
+  CHECK_TEXT(loaded.ok(), loaded.message().c_str());
   CHECK(d.entries.size() > 100);
   const can::eds::Entry* e = d.find(0x1A00, 3);
   CHECK(e != nullptr);
   CHECK_EQUAL(0x0007, e->data_type);
   STRCMP_EQUAL("1A00sub3", e->section.c_str());
   CHECK_TRUE(d.find(0x6041, 0)->pdo_mapping);
-  CHECK_TRUE(can::eds::check_plan(d, can::make_config_plan(can::DriveConfig{}), err));
+  const hal::Result<> checked = can::eds::check_plan(d, can::make_config_plan(can::DriveConfig{}));
+  CHECK_TEXT(checked.ok(), checked.message().c_str());
 }
 
 TEST(Eds, GivenAnEdsThatDisagreesThenTheCheckNamesSectionAndKey) {
   can::eds::Dictionary d;
-  std::string err;
   const std::string text = read_file(kEds);
-  struct Row { std::string from, to; const char* want; };
+  struct Row { std::string from, to; const char* field; const char* reason; };
   const Row rows[] = {
       {"[6060]\nParameterName=Modes of operation\nObjectType=0x7\nDataType=0x0002\nAccessType=rww",
        "[6060]\nParameterName=Modes of operation\nObjectType=0x7\nDataType=0x0002\nAccessType=ro",
-       "[6060] AccessType=ro: the master writes 0x6060:00"},
+       "[6060] AccessType", "is ro: the master writes 0x6060:00"},
       {"[1017]\nParameterName=Producer heartbeat time\nObjectType=0x7\nDataType=0x0006",
        "[1017]\nParameterName=Producer heartbeat time\nObjectType=0x7\nDataType=0x0007",
-       "[1017] DataType=0x0007 (4 bytes): the master writes 2 bytes to 0x1017:00"},
+       "[1017] DataType", "is 0x0007 (4 bytes): the master writes 2 bytes to 0x1017:00"},
       {"DataType=0x0003\nAccessType=ro\nDefaultValue=0\nPDOMapping=1", "DataType=0x0003\nAccessType=ro\nDefaultValue=0\nPDOMapping=0",
-       "[2100] PDOMapping=0: the master maps 0x2100:00 into 0x1A00:03"},
-      {"[60C2sub2]", "[60C2subX]", "no section [60C2sub2] or [60C2]: the master writes 0x60C2:02"},
+       "[2100] PDOMapping", "is 0: the master maps 0x2100:00 into 0x1A00:03"},
+      {"[60C2sub2]", "[60C2subX]", "[60C2sub2] or [60C2]", "no such section: the master writes 0x60C2:02"},
   };
   for (const Row& r : rows) {
     std::string t = text;
@@ -309,23 +332,46 @@ TEST(Eds, GivenAnEdsThatDisagreesThenTheCheckNamesSectionAndKey) {
     CHECK_TEXT(at != std::string::npos, r.from.c_str());
     t.replace(at, r.from.size(), r.to);
     const std::string p = tmp.write("drive.eds", t);
-    CHECK_TEXT(can::eds::load(p, d, err), err.c_str());
-    CHECK_FALSE(can::eds::check_plan(d, can::make_config_plan(can::DriveConfig{}), err));
-    CHECK_TEXT(err.find(r.want) != std::string::npos, (std::string{"want '"} + r.want + "' in '" + err + "'").c_str());
-    CHECK_TEXT(err.rfind(p, 0) == 0, err.c_str());
+    const hal::Result<> loaded = can::eds::load(p, d);
+    CHECK_TEXT(loaded.ok(), loaded.message().c_str());
+    const hal::Result<> checked = can::eds::check_plan(d, can::make_config_plan(can::DriveConfig{}));
+    CHECK_FALSE(checked.ok());
+    STRCMP_EQUAL(p.c_str(), checked.error().file.c_str());
+    STRCMP_EQUAL(r.field, checked.error().field.c_str());
+    STRCMP_EQUAL(r.reason, checked.error().reason.c_str());
+    STRCMP_EQUAL((p + ": " + r.field + ": " + r.reason).c_str(), checked.message().c_str());
   }
+}
+
+TEST(Eds, GivenABrokenEdsThenTheErrorNamesFileFieldAndReason) {
+  can::eds::Dictionary d;
   const std::string bad = tmp.write("bad.eds", "[1000]\nDataType=0x0007\nAccessType=rx\n");
-  CHECK_FALSE(can::eds::load(bad, d, err));
-  CHECK_TEXT(err.find("[1000] AccessType: unknown: 'rx'") != std::string::npos, err.c_str());
+  hal::Result<> r = can::eds::load(bad, d);
+  CHECK_FALSE(r.ok());
+  STRCMP_EQUAL(bad.c_str(), r.error().file.c_str());
+  STRCMP_EQUAL("[1000] AccessType", r.error().field.c_str());
+  STRCMP_EQUAL("unknown: 'rx'", r.error().reason.c_str());
+  const std::string untyped = tmp.write("untyped.eds", "[1000]\nAccessType=ro\n");
+  r = can::eds::load(untyped, d);
+  CHECK_FALSE(r.ok());
+  STRCMP_EQUAL("[1000] DataType", r.error().field.c_str());
+  STRCMP_EQUAL("missing", r.error().reason.c_str());
+  // A line inih cannot parse: the file and the line, no field.
   const std::string broken = tmp.write("broken.eds", "[1000]\nDataType=0x0007\nthis line is no key\n");
-  CHECK_FALSE(can::eds::load(broken, d, err));
-  CHECK_TEXT(err.find("broken.eds:3") != std::string::npos, err.c_str());
+  r = can::eds::load(broken, d);
+  CHECK_FALSE(r.ok());
+  STRCMP_EQUAL(broken.c_str(), r.error().file.c_str());
+  CHECK_EQUAL(3, r.error().line);
+  STRCMP_EQUAL("", r.error().field.c_str());
+  STRCMP_EQUAL((broken + ":3: not an INI file (inih stopped at this line)").c_str(), r.message().c_str());
+  r = can::eds::load(tmp.dir + "/absent.eds", d);
+  CHECK_FALSE(r.ok());
+  STRCMP_EQUAL("cannot open", r.error().reason.c_str());
 }
 
 TEST(Eds, GivenTheEmulatorThenEveryEdsObjectAnswersAndPdoDefaultsAreTheEdsDefaults) {
   can::eds::Dictionary d;
-  std::string err;
-  CHECK_TRUE(can::eds::load(kEds, d, err));
+  CHECK_TRUE(can::eds::load(kEds, d).ok());
   sim::DriveEmulator drive{3, sim::JointPlantLimits{}, 0.0};
   struct Rec final : can::FrameSink {
     can::Frame last{};
@@ -394,10 +440,10 @@ std::string without(const std::string& eds, const std::vector<std::string>& drop
 
 TEST(Eds, GivenTheEmulatorBuiltFromTheEdsThenItServesEveryObjectWithItsDefaultValue) {
   can::eds::Dictionary d;
-  std::string err;
-  CHECK_TRUE(can::eds::load(kEds, d, err));
+  CHECK_TRUE(can::eds::load(kEds, d).ok());
   sim::DriveEmulator drive{5, sim::JointPlantLimits{}, 0.0};
-  CHECK_TEXT(drive.load_dictionary(d, err), err.c_str());
+  const hal::Result<> loaded = drive.load_dictionary(d);
+  CHECK_TEXT(loaded.ok(), loaded.message().c_str());
   LastFrame rec;
   drive.power_on(0, rec);
   CHECK_EQUAL(d.entries.size(), drive.dictionary().size());
@@ -413,9 +459,9 @@ TEST(Eds, GivenTheEmulatorBuiltFromTheEdsThenItServesEveryObjectWithItsDefaultVa
       ++strings;
       continue;
     }
-    std::uint32_t want = 0;
-    CHECK_TEXT(can::eds::default_number(d, e, 5, want, err), err.c_str());
-    CHECK_EQUAL_TEXT(want, r.value, e.section.c_str());
+    const hal::Result<std::uint32_t> want = can::eds::default_number(d, e, 5);
+    CHECK_TEXT(want.ok(), want.message().c_str());
+    CHECK_EQUAL_TEXT(want.value(), r.value, e.section.c_str());
     ++numbers;
   }
   CHECK_EQUAL(2, strings);  // 0x1008, 0x2000
@@ -427,10 +473,9 @@ TEST(Eds, GivenAnEdsWithoutAnObjectThenTheEmulatorDoesNotServeItAndTheMasterStop
   const std::string text = without(read_file(kEds), {"6502", "2100", "1A03"});
   const std::string path = tmp.write("lean.eds", text);
   can::eds::Dictionary d;
-  std::string err;
-  CHECK_TRUE(can::eds::load(path, d, err));
+  CHECK_TRUE(can::eds::load(path, d).ok());
   sim::DriveEmulator drive{1, sim::JointPlantLimits{}, 0.0};
-  CHECK_TRUE(drive.load_dictionary(d, err));
+  CHECK_TRUE(drive.load_dictionary(d).ok());
   LastFrame rec;
   drive.power_on(0, rec);
   co::SdoFrame r = upload(drive, rec, 0x6502, 0);
@@ -447,8 +492,10 @@ TEST(Eds, GivenAnEdsWithoutAnObjectThenTheEmulatorDoesNotServeItAndTheMasterStop
   // The objects still there answer as before.
   CHECK_EQUAL(0x00020192U, upload(drive, rec, 0x1000, 0).value);
   // The master's start-up check names what is missing before anything is sent.
-  CHECK_FALSE(can::eds::check_plan(d, can::make_config_plan(can::DriveConfig{}), err));
-  CHECK_TEXT(err.find("no section [6502sub0] or [6502]: the master reads 0x6502:00") != std::string::npos, err.c_str());
+  const hal::Result<> checked = can::eds::check_plan(d, can::make_config_plan(can::DriveConfig{}));
+  CHECK_FALSE(checked.ok());
+  STRCMP_EQUAL("[6502sub0] or [6502]", checked.error().field.c_str());
+  STRCMP_EQUAL("no such section: the master reads 0x6502:00", checked.error().reason.c_str());
 }
 
 TEST(Eds, GivenAnEdsWithOtherDefaultsThenTheEmulatorIsThatDrive) {
@@ -458,21 +505,22 @@ TEST(Eds, GivenAnEdsWithOtherDefaultsThenTheEmulatorIsThatDrive) {
   CHECK(dv != std::string::npos);
   text.replace(dv, 17, "DefaultValue=131072");
   can::eds::Dictionary d;
-  std::string err;
-  CHECK_TRUE(can::eds::load(tmp.write("other.eds", text), d, err));
+  CHECK_TRUE(can::eds::load(tmp.write("other.eds", text), d).ok());
   sim::DriveEmulator drive{2, sim::JointPlantLimits{}, 0.0};
-  CHECK_TRUE(drive.load_dictionary(d, err));
+  CHECK_TRUE(drive.load_dictionary(d).ok());
   LastFrame rec;
   drive.power_on(0, rec);
   CHECK_EQUAL(131072U, upload(drive, rec, 0x608F, 1).value);
   CHECK_EQUAL(131072U, drive.factor_group().encoder_increments);
   // A DefaultValue that is no number is an error naming the file, the section and the key.
   const std::string bad = tmp.write("bad_default.eds", "[1017]\nDataType=0x0006\nAccessType=rw\nDefaultValue=often\n");
-  CHECK_TRUE(can::eds::load(bad, d, err));
-  CHECK_FALSE(drive.load_dictionary(d, err));
-  CHECK_TEXT(err.find("bad_default.eds: [1017] DefaultValue: 'often': not a number of 2 bytes") != std::string::npos,
-             err.c_str());
+  CHECK_TRUE(can::eds::load(bad, d).ok());
+  const hal::Result<> refused = drive.load_dictionary(d);
+  CHECK_FALSE(refused.ok());
+  STRCMP_EQUAL(bad.c_str(), refused.error().file.c_str());
+  STRCMP_EQUAL("[1017] DefaultValue", refused.error().field.c_str());
+  STRCMP_EQUAL("'often': not a number of 2 bytes", refused.error().reason.c_str());
   const std::string big = tmp.write("big_default.eds", "[1017]\nDataType=0x0006\nAccessType=rw\nDefaultValue=70000\n");
-  CHECK_TRUE(can::eds::load(big, d, err));
-  CHECK_FALSE(drive.load_dictionary(d, err));
+  CHECK_TRUE(can::eds::load(big, d).ok());
+  CHECK_FALSE(drive.load_dictionary(d).ok());
 }

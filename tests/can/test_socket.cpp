@@ -13,23 +13,35 @@ TEST_GROUP(SocketErrors){};
 
 TEST(SocketErrors, BadInterfaceNameIsAClearError) {
   can::Socket s;
-  CHECK_FALSE(s.open(""));
+  hal::Result<> r = s.open("");
+  CHECK_FALSE(r.ok());
   CHECK_FALSE(s.is_open());
-  CHECK(std::string{s.error()}.find("invalid interface name") != std::string::npos);
-  CHECK_FALSE(s.open("a-name-that-is-far-too-long"));
-  CHECK(std::strlen(s.error()) > 0);
+  STRCMP_EQUAL("", r.error().file.c_str());
+  STRCMP_EQUAL("interface name", r.error().field.c_str());
+  STRCMP_EQUAL("empty", r.error().reason.c_str());
+  r = s.open(nullptr);
+  STRCMP_EQUAL("interface name: empty", r.message().c_str());
+  r = s.open("a-name-that-is-far-too-long");
+  CHECK_FALSE(r.ok());
+  CHECK_FALSE(s.is_open());
+  STRCMP_EQUAL("a-name-that-is-far-too-long", r.error().file.c_str());
+  STRCMP_EQUAL("interface name", r.error().field.c_str());
+  STRCMP_EQUAL("longer than 15 characters", r.error().reason.c_str());
+  STRCMP_EQUAL("a-name-that-is-far-too-long: interface name: longer than 15 characters", r.message().c_str());
 }
 
 TEST(SocketErrors, MissingKernelSupportOrInterfaceIsAClearError) {
   can::Socket s;
   // Either this kernel has no AF_CAN (EAFNOSUPPORT) or it has no interface of that name: both
-  // must leave the socket closed with a message that says which.
-  CHECK_FALSE(s.open("nosuchcan0"));
+  // must leave the socket closed with an error that names the interface and says which step.
+  const hal::Result<> r = s.open("nosuchcan0");
+  CHECK_FALSE(r.ok());
   CHECK_FALSE(s.is_open());
-  const std::string e = s.error();
-  CHECK_TEXT(e.find("socket(PF_CAN") != std::string::npos || e.find("interface lookup") != std::string::npos,
-             e.c_str());
-  UT_PRINT(e.c_str());
+  STRCMP_EQUAL("nosuchcan0", r.error().file.c_str());
+  const std::string& step = r.error().field;
+  CHECK_TEXT(step == "socket(PF_CAN, SOCK_RAW, CAN_RAW)" || step == "interface lookup (SIOCGIFINDEX)", step.c_str());
+  CHECK_FALSE(r.error().reason.empty());
+  UT_PRINT(r.message().c_str());
 }
 
 TEST(SocketErrors, ClosedSocketRefusesIo) {
@@ -47,8 +59,11 @@ TEST(SocketErrors, TooManyFiltersIsRejected) {
   can::SocketOptions o;
   o.filter_count = can::SocketOptions::kMaxFilters + 1;
   can::Socket s;
-  CHECK_FALSE(s.open("vcan0", o));
-  CHECK(std::string{s.error()}.find("filters") != std::string::npos);
+  const hal::Result<> r = s.open("vcan0", o);
+  CHECK_FALSE(r.ok());
+  STRCMP_EQUAL("vcan0", r.error().file.c_str());
+  STRCMP_EQUAL("filters", r.error().field.c_str());
+  STRCMP_EQUAL("17: more than 16", r.error().reason.c_str());
 }
 
 TEST_GROUP(ErrorFrames){};

@@ -48,8 +48,8 @@ class EmulatorThread {
   EmulatorThread() {
     can::SocketOptions o;
     o.error_frames = false;
-    if (!sock_.open(ifname(), o)) {
-      FAIL(sock_.error());
+    if (const hal::Result<> r = sock_.open(ifname(), o); !r) {
+      FAIL(r.message().c_str());
     }
     PlainSink sink{sock_};
     bank_.power_on(clock_.now_us(), sink);
@@ -107,8 +107,8 @@ struct Rig {
   timespec next{};
 
   Rig() {
-    if (!sock.open(ifname(), can::master_socket_options())) {
-      FAIL(sock.error());
+    if (const hal::Result<> r = sock.open(ifname(), can::master_socket_options()); !r) {
+      FAIL(r.message().c_str());
     }
     log_file = open_memstream(&log_buf, &log_len);
     log = can::CandumpLog{log_file, ifname()};
@@ -307,7 +307,7 @@ TEST(Vcan, GivenObstacleSensorFramesThenMasterAssemblesTheList) {
   can::Socket s;
   can::SocketOptions o;
   o.filter_count = 0;
-  CHECK_TRUE(s.open(ifname(), o));
+  CHECK_TRUE(s.open(ifname(), o).ok());
   hal::Obstacle a;
   a.id = 3;
   a.position_m = {0.4, 0.1, 0.5};
@@ -340,15 +340,15 @@ TEST(Vcan, GivenCanFdRequestedThenItOpensOnlyWithMtu72) {
   can::SocketOptions o;
   o.fd = true;
   can::Socket s;
-  const bool ok = s.open(ifname(), o);
-  if (ok) {
+  const hal::Result<> r = s.open(ifname(), o);
+  if (r.ok()) {
     Frame f;
     f.id = 0x123;
     f.flags = Frame::kFd;
     f.len = 12;
     CHECK_TRUE(s.send(f) == can::SendResult::kSent);
   } else {
-    CHECK(std::string{s.error()}.find("mtu") != std::string::npos);
+    STRCMP_EQUAL("mtu", r.error().field.c_str());
   }
 }
 

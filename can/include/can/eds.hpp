@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "can/master.hpp"
+#include "hal/result.hpp"
 
 namespace can::eds {
 
@@ -33,18 +34,19 @@ struct Dictionary {
 // Size in bytes of a basic CiA 301 data type (0: not a fixed-size basic type).
 int type_size(std::uint16_t data_type) noexcept;
 
-// Reads `path`. False with `error` ("FILE: [SECTION] KEY: what", or "FILE:LINE" when inih cannot
-// parse a line) on a malformed file.
-bool load(const std::string& path, Dictionary& out, std::string& error);
+// Reads `path`. On a malformed file the error names the file, the field "[SECTION] KEY" and what
+// is wrong, or the file and the line when inih cannot parse one.
+hal::Result<> load(const std::string& path, Dictionary& out);
 
 // The same from text (e.g. an EDS compiled in); `name` stands for the file in errors.
-bool load_text(const std::string& name, const char* text, Dictionary& out, std::string& error);
+hal::Result<> load_text(const std::string& name, const char* text, Dictionary& out);
 
 // The DefaultValue of a numeric object (decimal, 0x hex, negative, "$NODEID+n" with `node`), in the
-// object's size; false with "FILE: [SECTION] DefaultValue: ..." when it is none.
-bool default_number(const Dictionary& d, const Entry& e, std::uint8_t node, std::uint32_t& out, std::string& error);
+// object's size; an error at "[SECTION] DefaultValue" when it is none.
+hal::Result<std::uint32_t> default_number(const Dictionary& d, const Entry& e, std::uint8_t node);
 
-// Checks the master's configuration of one drive against its dictionary.
-bool check_plan(const Dictionary& d, const ConfigPlan& plan, std::string& error);
+// Checks the master's configuration of one drive against its dictionary: the error names the
+// section and key that disagree and what the master does with the object.
+hal::Result<> check_plan(const Dictionary& d, const ConfigPlan& plan);
 
 }  // namespace can::eds

@@ -8,6 +8,7 @@
 #include <cstdint>
 
 #include "can/frame.hpp"
+#include "hal/result.hpp"
 
 namespace can {
 
@@ -68,11 +69,12 @@ class Socket {
   Socket(Socket&& o) noexcept;
   Socket& operator=(Socket&& o) noexcept;
 
-  // Opens and binds to `ifname`. Returns false and fills error() on any failure.
-  bool open(const char* ifname, const SocketOptions& opts = {}) noexcept;
+  // Opens and binds to `ifname` (start-up: an error allocates). The error names the interface,
+  // the step that failed (the field: "interface lookup (SIOCGIFINDEX)") and why, with a hint
+  // where the kernel or the interface is missing.
+  hal::Result<> open(const char* ifname, const SocketOptions& opts = {});
   void close() noexcept;
   [[nodiscard]] bool is_open() const noexcept { return fd_ >= 0; }
-  [[nodiscard]] const char* error() const noexcept { return error_.data(); }
   [[nodiscard]] int fd() const noexcept { return fd_; }
   [[nodiscard]] const char* ifname() const noexcept { return ifname_.data(); }
 
@@ -89,12 +91,11 @@ class Socket {
   [[nodiscard]] const SocketCounters& counters() const noexcept { return counters_; }
 
  private:
-  void fail(const char* what, int err) noexcept;
+  hal::Error fail(const char* step, int err);  // closes the socket
   int raw_send(const Frame& f) noexcept;  // 0 ok, else errno
 
   int fd_ = -1;
   bool fd_mode_ = false;
-  std::array<char, 160> error_{};
   std::array<char, 16> ifname_{};
   std::array<Frame, kRetryQueue> queue_{};
   int queue_head_ = 0;

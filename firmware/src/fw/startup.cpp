@@ -151,8 +151,8 @@ int start_up(const Options& o, Rig& rig) {
   // The one SocketCAN binding of the master (can::SocketBus), driven by the executive's phases.
   rig.socket = std::make_unique<can::Socket>();
   rig.master = std::make_unique<can::BusMaster>(bus.cfg);
-  if (!rig.socket->open(cfg.can.c_str(), can::master_socket_options())) {
-    return fail(kExitFailure, {cfg.can, "", rig.socket->error()});
+  if (const hal::Result<> r = rig.socket->open(cfg.can.c_str(), can::master_socket_options()); !r) {
+    return fail(kExitFailure, r.error());
   }
   rig.bus = std::make_unique<can::SocketBus>(*rig.socket, *rig.master, *rig.clock);
   rig.port = std::make_unique<CanPort>(*rig.bus);

@@ -28,6 +28,7 @@
 #include "can/frame.hpp"
 #include "can/master.hpp"
 #include "hal/joint_bus.hpp"
+#include "hal/result.hpp"
 #include "sim/joint_plant.hpp"
 
 namespace sim {
@@ -68,8 +69,8 @@ class DriveEmulator {
   // With the shipped EDS's dictionary.
   DriveEmulator(std::uint8_t node, const JointPlantLimits& limits, double q0) noexcept;
   // Replaces the dictionary by the one of `eds` (start-up only: it allocates); power_on() applies
-  // its defaults. False with the file, section and key of a DefaultValue that is no value.
-  bool load_dictionary(const can::eds::Dictionary& eds, std::string& error);
+  // its defaults. The error names the file, section and key of a DefaultValue that is no value.
+  hal::Result<> load_dictionary(const can::eds::Dictionary& eds);
   [[nodiscard]] const std::vector<OdEntry>& dictionary() const noexcept { return od_; }
 
   // Power-on: boot-up message, pre-operational.
