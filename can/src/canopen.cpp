@@ -76,18 +76,16 @@ Frame encode_heartbeat(std::uint8_t node, NmtState state) noexcept {
 }
 
 Status decode_heartbeat(const Frame& f, Heartbeat& out) noexcept {
-  if (!plain(f) || f.id <= kHeartbeatBase || f.id > kHeartbeatBase + 127) {
-    return Status::kWrongId;
-  }
-  if (f.len != 1) {
-    return Status::kWrongLength;
+  std::uint8_t node = 0;
+  if (const Status st = detail::node_of(f, kHeartbeatBase, 1, node); st != Status::kOk) {
+    return st;
   }
   const std::uint8_t s = f.data[0] & 0x7FU;  // bit 7: node-guarding toggle
   switch (s) {
     case 0x00: case 0x04: case 0x05: case 0x7F: break;
     default: return Status::kBadValue;
   }
-  out = {static_cast<std::uint8_t>(f.id - kHeartbeatBase), static_cast<NmtState>(s)};
+  out = {node, static_cast<NmtState>(s)};
   return Status::kOk;
 }
 
@@ -102,13 +100,9 @@ Frame encode_emcy(const Emcy& e) noexcept {
 }
 
 Status decode_emcy(const Frame& f, Emcy& out) noexcept {
-  if (!plain(f) || f.id <= kEmcyBase || f.id > kEmcyBase + 127) {
-    return Status::kWrongId;
+  if (const Status st = detail::node_of(f, kEmcyBase, 8, out.node); st != Status::kOk) {
+    return st;
   }
-  if (f.len != 8) {
-    return Status::kWrongLength;
-  }
-  out.node = static_cast<std::uint8_t>(f.id - kEmcyBase);
   out.code = get_u16(f, 0);
   out.error_register = f.data[2];
   for (std::size_t i = 0; i < 5; ++i) {

@@ -224,6 +224,15 @@ void Cia402Drive::process(std::uint64_t now_us, FrameSink& out) noexcept {
   }
 }
 
+namespace {
+// A decoder's answer on a frame of this node: true (and counted) when the frame is malformed.
+bool malformed(co::Status decoded, std::uint32_t& bad_frames) noexcept {
+  if (decoded == co::Status::kOk) return false;
+  ++bad_frames;
+  return true;
+}
+}  // namespace
+
 bool Cia402Drive::on_frame(const Frame& f, std::uint64_t now_us) noexcept {
   const std::uint32_t n = cfg_.node;
   if (f.is_error() || f.is_extended()) {
@@ -231,10 +240,7 @@ bool Cia402Drive::on_frame(const Frame& f, std::uint64_t now_us) noexcept {
   }
   if (f.id == co::kHeartbeatBase + n) {
     co::Heartbeat hb{};
-    if (co::decode_heartbeat(f, hb) != co::Status::kOk) {
-      ++counters_.bad_frames;
-      return true;
-    }
+    if (malformed(co::decode_heartbeat(f, hb), counters_.bad_frames)) return true;
     if (hb.state == co::NmtState::kBootUp) {
       if (phase_ == DrivePhase::kResetting) {
         phase_ = DrivePhase::kConfiguring;
@@ -268,8 +274,7 @@ bool Cia402Drive::on_frame(const Frame& f, std::uint64_t now_us) noexcept {
   if (f.id == co::kSdoTxBase + n) {
     std::uint8_t node = 0;
     co::Sdo s{};
-    if (co::decode_sdo_response(f, node, s) != co::Status::kOk) {
-      ++counters_.bad_frames;
+    if (malformed(co::decode_sdo_response(f, node, s), counters_.bad_frames)) {
       if (phase_ == DrivePhase::kConfiguring && sdo_outstanding_) {
         sdo_outstanding_ = false;
         fail(BringUpError::Kind::kBadResponse, co::abort_code::kBadCommand);
@@ -282,10 +287,7 @@ bool Cia402Drive::on_frame(const Frame& f, std::uint64_t now_us) noexcept {
   if (f.id == co::kTpdo1Base + n) {
     std::uint8_t node = 0;
     map::Tpdo1 p{};
-    if (map::decode_tpdo1(f, node, p) != co::Status::kOk) {
-      ++counters_.bad_frames;
-      return true;
-    }
+    if (malformed(map::decode_tpdo1(f, node, p), counters_.bad_frames)) return true;
     const bool moving_cmd =
         std::fabs(static_cast<double>(sent_target_) * units_.velocity_rad_s) >= cfg_.frozen_min_speed_rad_s;
     if (tpdo_us_ != 0 && moving_cmd && p.position == position_ &&
@@ -318,10 +320,7 @@ bool Cia402Drive::on_frame(const Frame& f, std::uint64_t now_us) noexcept {
   }
   if (f.id == co::kEmcyBase + n) {
     co::Emcy e{};
-    if (co::decode_emcy(f, e) != co::Status::kOk) {
-      ++counters_.bad_frames;
-      return true;
-    }
+    if (malformed(co::decode_emcy(f, e), counters_.bad_frames)) return true;
     on_emcy(e, now_us);
     return true;
   }

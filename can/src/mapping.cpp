@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include "codec.hpp"
+
 namespace can::map {
 
 namespace {
@@ -25,46 +27,31 @@ T scale(double v, double unit, bool& ok) noexcept {
   }
   return static_cast<T>(x);
 }
-bool plain(const Frame& f) noexcept {
-  return (f.flags & (Frame::kExtended | Frame::kRtr | Frame::kError | Frame::kFd)) == 0;
-}
-co::Status node_of(const Frame& f, std::uint32_t base, std::uint8_t len, std::uint8_t& node) noexcept {
-  if (!plain(f) || f.id <= base || f.id > base + 127) {
-    return co::Status::kWrongId;
-  }
-  if (f.len != len) {
-    return co::Status::kWrongLength;
-  }
-  node = static_cast<std::uint8_t>(f.id - base);
-  return co::Status::kOk;
-}
 }  // namespace
+
+using co::detail::make;
+using co::detail::node_of;
+using co::detail::plain;
 
 std::int32_t to_i32(double v, double unit, bool& ok) noexcept { return scale<std::int32_t>(v, unit, ok); }
 std::int16_t to_i16(double v, double unit, bool& ok) noexcept { return scale<std::int16_t>(v, unit, ok); }
 std::uint16_t to_u16(double v, double unit, bool& ok) noexcept { return scale<std::uint16_t>(v, unit, ok); }
 
 Frame encode_rpdo1(std::uint8_t node, const Rpdo1& p) noexcept {
-  Frame f;
-  f.id = co::kRpdo1Base + node;
-  f.len = kRpdo1Len;
+  Frame f = make(co::kRpdo1Base + node, kRpdo1Len);
   put_u16(f, 0, p.controlword);
   put_i32(f, 2, p.target_velocity);
   return f;
 }
 
 co::Status decode_rpdo1(const Frame& f, std::uint8_t& node, Rpdo1& out) noexcept {
-  if (const auto st = node_of(f, co::kRpdo1Base, kRpdo1Len, node); st != co::Status::kOk) {
-    return st;
-  }
-  out = {get_u16(f, 0), get_i32(f, 2)};
-  return co::Status::kOk;
+  const co::Status st = node_of(f, co::kRpdo1Base, kRpdo1Len, node);
+  if (st == co::Status::kOk) out = {get_u16(f, 0), get_i32(f, 2)};
+  return st;
 }
 
 Frame encode_tpdo1(std::uint8_t node, const Tpdo1& p) noexcept {
-  Frame f;
-  f.id = co::kTpdo1Base + node;
-  f.len = kTpdo1Len;
+  Frame f = make(co::kTpdo1Base + node, kTpdo1Len);
   put_u16(f, 0, p.statusword);
   put_i32(f, 2, p.position);
   put_i16(f, 6, p.velocity);
@@ -72,11 +59,9 @@ Frame encode_tpdo1(std::uint8_t node, const Tpdo1& p) noexcept {
 }
 
 co::Status decode_tpdo1(const Frame& f, std::uint8_t& node, Tpdo1& out) noexcept {
-  if (const auto st = node_of(f, co::kTpdo1Base, kTpdo1Len, node); st != co::Status::kOk) {
-    return st;
-  }
-  out = {get_u16(f, 0), get_i32(f, 2), get_i16(f, 6)};
-  return co::Status::kOk;
+  const co::Status st = node_of(f, co::kTpdo1Base, kTpdo1Len, node);
+  if (st == co::Status::kOk) out = {get_u16(f, 0), get_i32(f, 2), get_i16(f, 6)};
+  return st;
 }
 
 int encode_obstacle(int slot, std::uint8_t seq, const hal::Obstacle& o, Frame (&out)[4]) noexcept {

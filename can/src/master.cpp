@@ -102,11 +102,7 @@ bool BusMaster::send_sync(std::uint64_t now_us, FrameSink& out) noexcept {
   return true;
 }
 
-void BusMaster::send_commands(std::uint64_t now_us, FrameSink& out) noexcept {
-  now_us_ = now_us;
-  for (auto& d : drives_) {
-    d.process(now_us, out);
-  }
+void BusMaster::send_heartbeat_when_due(std::uint64_t now_us, FrameSink& out) noexcept {
   if (!heartbeat_sent_ || now_us - last_heartbeat_us_ >= cfg_.master_heartbeat_ms * 1000ULL) {
     if (out.send(co::encode_heartbeat(cfg_.master_node, co::NmtState::kOperational))) {
       heartbeat_sent_ = true;
@@ -117,6 +113,14 @@ void BusMaster::send_commands(std::uint64_t now_us, FrameSink& out) noexcept {
   }
 }
 
+void BusMaster::send_commands(std::uint64_t now_us, FrameSink& out) noexcept {
+  now_us_ = now_us;
+  for (auto& d : drives_) {
+    d.process(now_us, out);
+  }
+  send_heartbeat_when_due(now_us, out);
+}
+
 void BusMaster::cycle(std::uint64_t now_us, FrameSink& out) noexcept {
   // RPDOs first, then SYNC (the drives apply the RPDO at SYNC), then the heartbeat: the order of the
   // golden traces.
@@ -125,14 +129,7 @@ void BusMaster::cycle(std::uint64_t now_us, FrameSink& out) noexcept {
     d.process(now_us, out);
   }
   send_sync(now_us, out);
-  if (!heartbeat_sent_ || now_us - last_heartbeat_us_ >= cfg_.master_heartbeat_ms * 1000ULL) {
-    if (out.send(co::encode_heartbeat(cfg_.master_node, co::NmtState::kOperational))) {
-      heartbeat_sent_ = true;
-      last_heartbeat_us_ = now_us;
-    } else {
-      ++send_failures_;
-    }
-  }
+  send_heartbeat_when_due(now_us, out);
 }
 
 bool BusMaster::any_running() const noexcept {

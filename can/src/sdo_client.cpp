@@ -138,13 +138,8 @@ bool SdoClient::on_frame(const Frame& f, std::uint64_t now_us) noexcept {
       size_ += s.len;
       ++segments_;
       toggle_ = !toggle_;
-      if (s.last) {
-        if (expect_ != 0 && size_ != expect_) return fail(co::abort_code::kLengthMismatch, false), true;
-        finish();
-      } else {
-        pending_ = Step::kSegment;
-      }
-      return true;
+      if (s.last && expect_ != 0 && size_ != expect_) return fail(co::abort_code::kLengthMismatch, false), true;
+      return done_or_next_segment(s.last);
     }
     fail(co::abort_code::kBadCommand, false);
     return true;
@@ -153,22 +148,12 @@ bool SdoClient::on_frame(const Frame& f, std::uint64_t now_us) noexcept {
   if (initiate && s.kind == SdoFrameKind::kInitDownloadResponse) {
     if (s.index != index_ || s.subindex != subindex_) return fail(co::abort_code::kBadCommand, false), true;
     started_ = true;
-    if (expedited_ || size_ == 0) {
-      finish();
-    } else {
-      pending_ = Step::kSegment;
-    }
-    return true;
+    return done_or_next_segment(expedited_ || size_ == 0);
   }
   if (!initiate && s.kind == SdoFrameKind::kDownloadSegmentResponse) {
     if (s.toggle != toggle_) return fail(co::abort_code::kToggleBit, false), true;
     toggle_ = !toggle_;
-    if (pos_ >= size_) {
-      finish();
-    } else {
-      pending_ = Step::kSegment;
-    }
-    return true;
+    return done_or_next_segment(pos_ >= size_);
   }
   fail(co::abort_code::kBadCommand, false);
   return true;

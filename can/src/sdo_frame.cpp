@@ -8,7 +8,6 @@
 namespace can::co {
 
 using detail::make;
-using detail::plain;
 
 namespace {
 void put_mux(Frame& f, const Sdo& s) noexcept {
@@ -40,45 +39,40 @@ Frame plain_cmd(std::uint32_t id, std::uint8_t cmd, const Sdo& s) noexcept {
   }
   return f;
 }
-Status decode_common(const Frame& f, std::uint32_t base, std::uint8_t& node) noexcept {
-  if (!plain(f) || f.id <= base || f.id > base + 127) {
-    return Status::kWrongId;
-  }
-  if (f.len != 8) {
-    return Status::kWrongLength;
-  }
-  node = static_cast<std::uint8_t>(f.id - base);
-  return Status::kOk;
-}
+// One direction of the expedited protocol: its COB-ID base, the command specifier whose frame
+// carries data (download request / upload response) and the one that carries none (upload
+// request / download response). Abort (4) either way; the segment and block specifiers are not
+// this protocol's.
+struct ExpeditedSide {
+  std::uint32_t base;
+  std::uint8_t data_ccs;
+  SdoKind data_kind;
+  std::uint8_t plain_ccs;
+  SdoKind plain_kind;
+};
+constexpr ExpeditedSide kRequest{kSdoRxBase, 1, SdoKind::kDownloadRequest, 2, SdoKind::kUploadRequest};
+constexpr ExpeditedSide kResponse{kSdoTxBase, 2, SdoKind::kUploadResponse, 3, SdoKind::kDownloadResponse};
 void read_expedited(const Frame& f, Sdo& out) noexcept {
   const std::uint8_t cmd = f.data[0];
   out.size = (cmd & 0x01U) != 0 ? static_cast<std::uint8_t>(4U - ((cmd >> 2) & 0x03U)) : 0;
   out.value = masked(get_u32(f, 4), out.size);
 }
+Frame encode_expedited(std::uint8_t node, const ExpeditedSide& side, const Sdo& s) noexcept {
+  const std::uint32_t id = side.base + node;
+  if (s.kind == side.data_kind) return expedited(id, side.data_ccs, s);
+  if (s.kind == side.plain_kind) return plain_cmd(id, static_cast<std::uint8_t>(side.plain_ccs << 5U), s);
+  if (s.kind == SdoKind::kAbort) return plain_cmd(id, 0x80, s);
+  return plain_cmd(id, 0x80, Sdo{SdoKind::kAbort, s.index, s.subindex, abort_code::kGeneral, 0});
+}
 }  // namespace
 
-Frame encode_sdo_request(std::uint8_t node, const Sdo& s) noexcept {
-  const std::uint32_t id = kSdoRxBase + node;
-  switch (s.kind) {
-    case SdoKind::kDownloadRequest: return expedited(id, 1, s);
-    case SdoKind::kUploadRequest: return plain_cmd(id, 0x40, s);
-    case SdoKind::kAbort: return plain_cmd(id, 0x80, s);
-    default: return plain_cmd(id, 0x80, Sdo{SdoKind::kAbort, s.index, s.subindex, abort_code::kGeneral, 0});
-  }
-}
+Frame encode_sdo_request(std::uint8_t node, const Sdo& s) noexcept { return encode_expedited(node, kRequest, s); }
 
-Frame encode_sdo_response(std::uint8_t node, const Sdo& s) noexcept {
-  const std::uint32_t id = kSdoTxBase + node;
-  switch (s.kind) {
-    case SdoKind::kDownloadResponse: return plain_cmd(id, 0x60, s);
-    case SdoKind::kUploadResponse: return expedited(id, 2, s);
-    case SdoKind::kAbort: return plain_cmd(id, 0x80, s);
-    default: return plain_cmd(id, 0x80, Sdo{SdoKind::kAbort, s.index, s.subindex, abort_code::kGeneral, 0});
-  }
-}
+Frame encode_sdo_response(std::uint8_t node, const Sdo& s) noexcept { return encode_expedited(node, kResponse, s); }
 
-Status decode_sdo_request(const Frame& f, std::uint8_t& node, Sdo& out) noexcept {
-  if (const Status st = decode_common(f, kSdoRxBase, node); st != Status::kOk) {
+namespace {
+Status decode_expedited(const Frame& f, const ExpeditedSide& side, std::uint8_t& node, Sdo& out) noexcept {
+  if (const Status st = detail::node_of(f, side.base, 8, node); st != Status::kOk) {
     return st;
   }
   out.index = get_u16(f, 1);
@@ -86,57 +80,34 @@ Status decode_sdo_request(const Frame& f, std::uint8_t& node, Sdo& out) noexcept
   out.value = 0;
   out.size = 0;
   const std::uint8_t cmd = f.data[0];
-  switch (cmd >> 5) {
-    case 1:  // initiate download
-      if ((cmd & 0x02U) == 0) {
-        return Status::kUnsupported;  // segmented
-      }
-      out.kind = SdoKind::kDownloadRequest;
-      read_expedited(f, out);
-      return Status::kOk;
-    case 2:
-      out.kind = SdoKind::kUploadRequest;
-      return Status::kOk;
-    case 4:
-      out.kind = SdoKind::kAbort;
-      out.value = get_u32(f, 4);
-      return Status::kOk;
-    case 0: case 3: case 5: case 6:
-      return Status::kUnsupported;  // segment / block transfers
-    default:
-      return Status::kBadValue;
+  const auto ccs = static_cast<std::uint8_t>(cmd >> 5U);
+  if (ccs == side.data_ccs) {
+    if ((cmd & 0x02U) == 0) {
+      return Status::kUnsupported;  // segmented
+    }
+    out.kind = side.data_kind;
+    read_expedited(f, out);
+    return Status::kOk;
   }
+  if (ccs == side.plain_ccs) {
+    out.kind = side.plain_kind;
+    return Status::kOk;
+  }
+  if (ccs == 4) {
+    out.kind = SdoKind::kAbort;
+    out.value = get_u32(f, 4);
+    return Status::kOk;
+  }
+  return ccs == 7 ? Status::kBadValue : Status::kUnsupported;  // 0, 5, 6 and the other side's: segment / block
+}
+}  // namespace
+
+Status decode_sdo_request(const Frame& f, std::uint8_t& node, Sdo& out) noexcept {
+  return decode_expedited(f, kRequest, node, out);
 }
 
 Status decode_sdo_response(const Frame& f, std::uint8_t& node, Sdo& out) noexcept {
-  if (const Status st = decode_common(f, kSdoTxBase, node); st != Status::kOk) {
-    return st;
-  }
-  out.index = get_u16(f, 1);
-  out.subindex = f.data[3];
-  out.value = 0;
-  out.size = 0;
-  const std::uint8_t cmd = f.data[0];
-  switch (cmd >> 5) {
-    case 3:
-      out.kind = SdoKind::kDownloadResponse;
-      return Status::kOk;
-    case 2:  // initiate upload response
-      if ((cmd & 0x02U) == 0) {
-        return Status::kUnsupported;  // segmented
-      }
-      out.kind = SdoKind::kUploadResponse;
-      read_expedited(f, out);
-      return Status::kOk;
-    case 4:
-      out.kind = SdoKind::kAbort;
-      out.value = get_u32(f, 4);
-      return Status::kOk;
-    case 0: case 1: case 5: case 6:
-      return Status::kUnsupported;
-    default:
-      return Status::kBadValue;
-  }
+  return decode_expedited(f, kResponse, node, out);
 }
 
 namespace {
@@ -202,7 +173,7 @@ Frame encode_sdo_frame(const SdoFrame& s, bool from_server) noexcept {
 }
 
 Status decode_sdo_frame(const Frame& f, bool from_server, SdoFrame& out) noexcept {
-  if (const Status st = decode_common(f, from_server ? kSdoTxBase : kSdoRxBase, out.node); st != Status::kOk) {
+  if (const Status st = detail::node_of(f, from_server ? kSdoTxBase : kSdoRxBase, 8, out.node); st != Status::kOk) {
     return st;
   }
   const std::uint8_t c = f.data[0];

@@ -336,6 +336,8 @@ class BusMaster final : public hal::JointBus, public hal::ObstacleFeed {
   [[nodiscard]] const BusConfig& config() const noexcept { return cfg_; }
 
  private:
+  void send_heartbeat_when_due(std::uint64_t now_us, FrameSink& out) noexcept;  // master_heartbeat_ms
+
   BusConfig cfg_;
   std::array<Cia402Drive, hal::kJoints> drives_;
   map::ObstacleAssembler obstacles_;

@@ -42,6 +42,15 @@ class SdoClient {
   enum class Step : std::uint8_t { kNone, kInit, kSegment, kAbort };
   void fail(std::uint32_t code, bool by_server) noexcept;
   void finish() noexcept { state_ = State::kDone; pending_ = Step::kNone; }
+  // After an accepted reply: done, or the next segment is due. True (the frame was the transfer's).
+  bool done_or_next_segment(bool done) noexcept {
+    if (done) {
+      finish();
+    } else {
+      pending_ = Step::kSegment;
+    }
+    return true;
+  }
 
   std::uint32_t timeout_us_;
   State state_ = State::kIdle;
