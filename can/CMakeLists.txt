@@ -1,28 +1,13 @@
 # can: SocketCAN, the CANopen codecs, the CiA 402 master and the CAN-backed hal (docs/can.md).
 # can_protocol is pure (no kernel, no I/O) so the firmware's tests and the emulators can use it
 # anywhere; can_socket adds SocketCAN.
-add_library(can_protocol STATIC
-  src/canopen.cpp
-  src/sdo_frame.cpp
-  src/mapping.cpp
-  src/master.cpp
-  src/cia402_drive.cpp
-  src/drive_config.cpp
-  src/sdo_client.cpp
-  src/candump.cpp
-  src/bus_load.cpp)
-add_library(ivpf::can_protocol ALIAS can_protocol)
-target_include_directories(can_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(can_protocol PUBLIC ivpf::hal)
-ivpf_strict(can_protocol)
-
-add_library(can_socket STATIC
-  src/socket.cpp
-  src/socket_bus.cpp
-  src/netlink.cpp)
-add_library(ivpf::can ALIAS can_socket)
-target_link_libraries(can_socket PUBLIC can_protocol)
-ivpf_strict(can_socket)
+ivpf_library(can_protocol ALIAS ivpf::can_protocol
+  SOURCES src/canopen.cpp src/sdo_frame.cpp src/mapping.cpp src/master.cpp src/cia402_drive.cpp
+          src/drive_config.cpp src/sdo_client.cpp src/candump.cpp src/bus_load.cpp
+  PUBLIC ivpf::hal)
+ivpf_library(can_socket ALIAS ivpf::can
+  SOURCES src/socket.cpp src/socket_bus.cpp src/netlink.cpp
+  PUBLIC can_protocol)
 
 # The bus configuration file (YAML, ros2_canopen's bus.yml convention) and the EDS reader (inih):
 # start-up only, so outside can_protocol. Built where yaml-cpp and inih are found.

@@ -13,25 +13,15 @@ if(NOT TARGET yaml-cpp)
   return()
 endif()
 
-add_library(firmware_core STATIC
-  src/config.cpp
-  src/obstacle_tracker.cpp
-  src/safety_envelope.cpp
-  src/telemetry.cpp
-  src/control_cycle.cpp
-  src/control_cycle_route.cpp)
-add_library(ivpf::firmware ALIAS firmware_core)
-target_include_directories(firmware_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(firmware_core PUBLIC ivpf::ivpf ivpf::hal PRIVATE yaml-cpp)
-ivpf_strict(firmware_core)
-ivpf_cycle_path(firmware_core)
+ivpf_library(firmware_core ALIAS ivpf::firmware CYCLE_PATH
+  SOURCES src/config.cpp src/obstacle_tracker.cpp src/safety_envelope.cpp src/telemetry.cpp
+          src/control_cycle.cpp src/control_cycle_route.cpp
+  PUBLIC ivpf::ivpf ivpf::hal
+  PRIVATE yaml-cpp)
 
 # What ivpf-fw needs as a systemd service: sd_notify's protocol and the watchdog schedule, the
 # journal's priority prefixes, the CAN interface check (firmware/service.hpp, docs/deploy.md).
-add_library(firmware_service STATIC src/service.cpp)
-target_include_directories(firmware_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(firmware_service PUBLIC ivpf::hal)  # hal::Result
-ivpf_strict(firmware_service)
+ivpf_library(firmware_service SOURCES src/service.cpp PUBLIC ivpf::hal)  # hal::Result
 configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/firmware/version.hpp @ONLY)
 
 # The cyclic executive over hal::MonotonicClock and its port (the bus phases), the exit policy,

@@ -8,19 +8,8 @@ if(NOT TARGET ivpf::geometry)
   return()
 endif()
 
-add_library(ivpf STATIC
-  src/parameters.cpp
-  src/attractive_field.cpp
-  src/repulsive_field.cpp
-  src/tangential.cpp
-  src/damped_least_squares.cpp
-  src/controller.cpp
-  src/qp.cpp
-  src/safety_filter.cpp
-  src/ik.cpp
-  src/route.cpp)
-add_library(ivpf::ivpf ALIAS ivpf)
-target_include_directories(ivpf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ivpf PUBLIC ivpf::kinematics ivpf::geometry)
-ivpf_strict(ivpf)
-ivpf_cycle_path(ivpf)
+ivpf_library(ivpf ALIAS ivpf::ivpf CYCLE_PATH
+  SOURCES src/parameters.cpp src/attractive_field.cpp src/repulsive_field.cpp src/tangential.cpp
+          src/damped_least_squares.cpp src/controller.cpp src/qp.cpp src/safety_filter.cpp src/ik.cpp
+          src/route.cpp
+  PUBLIC ivpf::kinematics ivpf::geometry)

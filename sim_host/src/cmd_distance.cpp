@@ -166,9 +166,8 @@ int run_distance(const DistanceOptions& o) {
 }  // namespace
 
 void add_distance_command(CLI::App& app, int& exit_code) {
-  auto opts = std::make_shared<DistanceOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "distance",
+  const auto [cmd, opts] = add_command<DistanceOptions>(
+      app, exit_code, "distance", run_distance,
       std::string("Signed distance between two shapes (negative when overlapping), the witness\n"
                   "points on each and the unit normal from A to B. Shapes:\n") +
           kShapeHelp);
@@ -177,7 +176,6 @@ void add_distance_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--json", opts->json,
                 "Print {\"distance\":d,\"point_a\":[...],\"point_b\":[...],\"normal\":[...],"
                 "\"status\":\"ok\"}");
-  cmd->callback([opts, &exit_code]() { exit_code = run_distance(*opts); });
 }
 
 }  // namespace sim::cli

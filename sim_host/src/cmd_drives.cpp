@@ -54,9 +54,8 @@ int run_drives(const DrivesOptions& o) {
 }  // namespace
 
 void add_drives_command(CLI::App& app, int& exit_code) {
-  auto o = std::make_shared<DrivesOptions>();
-  CLI::App* c = app.add_subcommand(
-      "drives",
+  const auto [c, o] = add_command<DrivesOptions>(
+      app, exit_code, "drives", run_drives,
       "Six emulated CiA 402 drives (node ids 1-6) on a SocketCAN interface: NMT, SDO, heartbeat,\n"
       "CSV mode 9 with the J2N6S200's speed/acceleration/position limits, TPDO1 on SYNC, EMCY.\n"
       "Fault injection with --fault or on stdin: `fault N KIND`, `clear N`, `quit`.");
@@ -67,7 +66,6 @@ void add_drives_command(CLI::App& app, int& exit_code) {
   c->add_option("--duration", o->duration_s, "Stop after this many seconds (default: run until stopped)");
   c->add_flag("--no-stdin", o->no_stdin, "Do not read commands from stdin");
   c->add_option("--eds", o->eds, "The drives' object dictionary (default: can/eds/ivpf_cia402_drive.eds, built in)");
-  c->callback([o, &exit_code]() { exit_code = run_drives(*o); });
 }
 
 }  // namespace sim::cli

@@ -81,18 +81,40 @@ pid_t spawn(const std::vector<std::string>& args, bool null_stdin) {
   return pid;
 }
 
+// The stand-ins e2e starts (hidden subcommands): the scenario, the interface, how long and how
+// much slower than real time; the sensor's rate.
+struct StandInOptions {
+  std::string scenario;
+  std::string can = "vcan0";
+  double duration = 0.0;
+  double time_scale = 1.0;
+  double rate = 30.0;  // e2e-sensor
+};
+using StandIn = Command<StandInOptions>;
+
+StandIn add_stand_in(CLI::App& app, int& exit_code, const std::string& name, int (*run)(const StandInOptions&),
+                     const std::string& description) {
+  const StandIn c = add_command<StandInOptions>(app, exit_code, name, run, description);
+  c.app->group("");
+  c.app->add_option("scenario", c.options->scenario)->required();
+  c.app->add_option("--can", c.options->can);
+  c.app->add_option("--duration", c.options->duration);
+  c.app->add_option("--time-scale", c.options->time_scale);
+  return c;
+}
+
 // --- e2e-drives: the drive loop with the scenario's start pose and acceleration limit ---------
-int run_drives(const std::string& path, const std::string& ifname, double duration, double scale) {
+int run_drives(const StandInOptions& in) {
   Scenario s;
-  if (!load_sensor_scenario("ivpf-sim e2e-drives", path, s)) return kExitUsage;
+  if (!load_sensor_scenario("ivpf-sim e2e-drives", in.scenario, s)) return kExitUsage;
   std::array<double, DriveBank::kDrives> q0{};
   for (int j = 0; j < DriveBank::kDrives; ++j) q0[static_cast<std::size_t>(j)] = s.start_q[j];
   auto bank = std::make_unique<DriveBank>(1, j2n6s200_plant_limits(s.max_accel), q0);
   DriveLoopOptions o;
   o.who = "ivpf-sim e2e-drives";
-  o.can = ifname;
-  o.duration_s = duration;
-  o.time_scale = scale;  // the drives in scene time, as the firmware
+  o.can = in.can;
+  o.duration_s = in.duration;
+  o.time_scale = in.time_scale;  // the drives in scene time, as the firmware
   o.poll_ms = 2;
   return run_drive_loop(*bank, o);
 }
@@ -100,15 +122,15 @@ int run_drives(const std::string& path, const std::string& ifname, double durati
 // --- e2e-sensor: the sensor loop, the obstacles held at t = 0 until the first motion command --
 // (the firmware's first running cycle): the sensor's clock and the firmware's control time agree
 // to within one step.
-int run_sensor(const std::string& path, const std::string& ifname, double rate, double duration, double scale) {
+int run_sensor(const StandInOptions& in) {
   Scenario s;
-  if (!load_sensor_scenario("ivpf-sim e2e-sensor", path, s)) return kExitUsage;
+  if (!load_sensor_scenario("ivpf-sim e2e-sensor", in.scenario, s)) return kExitUsage;
   SensorLoopOptions o;
   o.who = "ivpf-sim e2e-sensor";
-  o.can = ifname;
-  o.rate_hz = rate;
-  o.duration_s = duration;
-  o.time_scale = scale;
+  o.can = in.can;
+  o.rate_hz = in.rate;
+  o.duration_s = in.duration;
+  o.time_scale = in.time_scale;
   o.wait_for_motion = true;
   return run_sensor_loop(s.obstacles, o);
 }
@@ -208,9 +230,8 @@ int run_e2e(const E2eOptions& o) {
 }  // namespace
 
 void add_e2e_command(CLI::App& app, int& exit_code) {
-  auto o = std::make_shared<E2eOptions>();
-  CLI::App* c = app.add_subcommand(
-      "e2e",
+  const auto [c, o] = add_command<E2eOptions>(
+      app, exit_code, "e2e", run_e2e,
       "End to end on a CAN bus: starts the drive emulator, the sensor and ivpf-fw as separate\n"
       "processes, runs the scenario, reports the metrics of `ivpf-sim run` from the firmware's\n"
       "telemetry and its cycle timing (docs/firmware.md).");
@@ -228,28 +249,11 @@ void add_e2e_command(CLI::App& app, int& exit_code) {
   c->add_option("--time-scale", o->firmware.time_scale, "Run every process this many times slower (slow VMs)")
       ->capture_default_str();
   c->add_option("--duration", o->duration, "Override the scenario's duration (s, both runs)");
-  c->callback([o, &exit_code]() { exit_code = run_e2e(*o); });
 
-  auto d = std::make_shared<std::pair<std::string, std::string>>("", "vcan0");
-  auto dd = std::make_shared<std::array<double, 2>>(std::array<double, 2>{0.0, 1.0});
-  CLI::App* dc = app.add_subcommand("e2e-drives", "(for e2e) six drives at the scenario's start pose");
-  dc->group("");
-  dc->add_option("scenario", d->first)->required();
-  dc->add_option("--can", d->second);
-  dc->add_option("--duration", (*dd)[0]);
-  dc->add_option("--time-scale", (*dd)[1]);
-  dc->callback([d, dd, &exit_code]() { exit_code = run_drives(d->first, d->second, (*dd)[0], (*dd)[1]); });
-
-  auto sn = std::make_shared<std::pair<std::string, std::string>>("", "vcan0");
-  auto sr = std::make_shared<std::array<double, 3>>(std::array<double, 3>{30.0, 0.0, 1.0});
-  CLI::App* sc = app.add_subcommand("e2e-sensor", "(for e2e) the scenario's obstacles from the first motion command");
-  sc->group("");
-  sc->add_option("scenario", sn->first)->required();
-  sc->add_option("--can", sn->second);
-  sc->add_option("--rate", (*sr)[0]);
-  sc->add_option("--duration", (*sr)[1]);
-  sc->add_option("--time-scale", (*sr)[2]);
-  sc->callback([sn, sr, &exit_code]() { exit_code = run_sensor(sn->first, sn->second, (*sr)[0], (*sr)[1], (*sr)[2]); });
+  add_stand_in(app, exit_code, "e2e-drives", run_drives, "(for e2e) six drives at the scenario's start pose");
+  const StandIn sensor = add_stand_in(app, exit_code, "e2e-sensor", run_sensor,
+                                      "(for e2e) the scenario's obstacles from the first motion command");
+  sensor.app->add_option("--rate", sensor.options->rate);
 }
 
 }  // namespace sim::cli

@@ -69,9 +69,14 @@ int run_fk(const FkOptions& o) {
 }  // namespace
 
 void add_fk_command(CLI::App& app, int& exit_code) {
-  auto opts = std::make_shared<FkOptions>();
-  CLI::App* fk = app.add_subcommand(
-      "fk",
+  const auto run = [](const FkOptions& o) {
+    if (o.deg.empty() && o.rad.empty()) {
+      throw CLI::RequiredError("--deg or --rad (six joint angles)");
+    }
+    return run_fk(o);
+  };
+  const auto [fk, opts] = add_command<FkOptions>(
+      app, exit_code, "fk", run,
       "Forward kinematics: print the end-effector pose (position in m, Euler XYZ in rad,\n"
       "Kinova's convention R = Rx(a) Ry(b) Rz(c)) for six joint angles (Kinova API angles).");
   auto* deg = fk->add_option("--deg", opts->deg, "Six joint angles in degrees")->expected(6);
@@ -80,13 +85,6 @@ void add_fk_command(CLI::App& app, int& exit_code) {
   fk->add_flag("--json", opts->json,
                "Print {\"position\":[x,y,z],\"euler_xyz\":[a,b,c],\"frames\":[...]} where frames "
                "are the origins of DH frames 0..6");
-  fk->callback([opts, fk, &exit_code]() {
-    if (opts->deg.empty() && opts->rad.empty()) {
-      throw CLI::RequiredError("--deg or --rad (six joint angles)");
-    }
-    (void)fk;
-    exit_code = run_fk(*opts);
-  });
 }
 
 }  // namespace sim::cli

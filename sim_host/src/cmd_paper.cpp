@@ -185,9 +185,8 @@ int paper_cmd(const PaperCliOptions& o) {
 }  // namespace
 
 void add_paper_command(CLI::App& app, int& exit_code) {
-  auto opts = std::make_shared<PaperCliOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "paper",
+  const auto [cmd, opts] = add_command<PaperCliOptions>(
+      app, exit_code, "paper", paper_cmd,
       "Run the paper's experiments (static I and II, dynamic I and II, hardware) with informed\n"
       "RRT*, VPF and IVPF; print the paper's tables 2-5 beside ours; write CSVs, gnuplot figures\n"
       "and results.md into --out.");
@@ -205,7 +204,6 @@ void add_paper_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--no-plots", opts->no_plots, "Skip the gnuplot figures");
   cmd->add_flag("--no-replay", opts->no_replay,
                 "Skip the HTML replays (SCENARIO_PLANNER.html) and index.html");
-  cmd->callback([opts, &exit_code]() { exit_code = paper_cmd(*opts); });
 }
 
 }  // namespace sim::cli

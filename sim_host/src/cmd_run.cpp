@@ -178,9 +178,8 @@ bool parse_set_options(const char* command, const std::vector<std::string>& opti
 }
 
 void add_run_command(CLI::App& app, int& exit_code) {
-  auto opts = std::make_shared<RunCliOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "run",
+  const auto [cmd, opts] = add_command<RunCliOptions>(
+      app, exit_code, "run", run_cmd,
       "Simulate one scenario with one planner and print the paper's metrics (arrival, collision,\n"
       "time, minimum distances to obstacles A and B, final distance to target, path length).");
   cmd->add_option("scenario", opts->scenario, "Scenario file (YAML), e.g. scenarios/paper_static_1.yaml")
@@ -203,7 +202,6 @@ void add_run_command(CLI::App& app, int& exit_code) {
                   "(default), firmware = the firmware's cycle without the safety layer, field = ivpf::step "
                   "alone (the paper's method, no firmware)")
       ->check(CLI::IsMember({"field", "firmware", "full"}));
-  cmd->callback([opts, &exit_code]() { exit_code = run_cmd(*opts); });
 }
 
 }  // namespace sim::cli

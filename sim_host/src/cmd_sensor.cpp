@@ -32,9 +32,8 @@ int run_sensor(const SensorOptions& o) {
 }  // namespace
 
 void add_sensor_command(CLI::App& app, int& exit_code) {
-  auto o = std::make_shared<SensorOptions>();
-  CLI::App* c = app.add_subcommand(
-      "sensor",
+  const auto [c, o] = add_command<SensorOptions>(
+      app, exit_code, "sensor", run_sensor,
       "The obstacle-tracking sensor: publishes the scenario's obstacles (moving as the scenario\n"
       "says: constant velocity or waypoints) in the frames of docs/can.md at the sensor's rate\n"
       "(the scenario's simulation.sensor_rate, default 30 Hz).");
@@ -44,7 +43,6 @@ void add_sensor_command(CLI::App& app, int& exit_code) {
   c->add_option("--duration", o->duration_s, "Stop after this many seconds of scenario time");
   c->add_option("--log", o->log, "Write a candump log of every frame sent");
   c->add_flag("--once", o->once, "Publish one list and exit");
-  c->callback([o, &exit_code]() { exit_code = run_sensor(*o); });
 }
 
 }  // namespace sim::cli

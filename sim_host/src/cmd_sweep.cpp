@@ -210,9 +210,8 @@ int sweep_cmd(const SweepCliOptions& o) {
 }  // namespace
 
 void add_sweep_command(CLI::App& app, int& exit_code) {
-  auto opts = std::make_shared<SweepCliOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "sweep",
+  const auto [cmd, opts] = add_command<SweepCliOptions>(
+      app, exit_code, "sweep", sweep_cmd,
       "Run N randomized scenes in eleven families (approaching sphere, wall, clutter, wall with\n"
       "obstacles behind, target between obstacles, rotated boxes, moving box or capsule, several\n"
       "movers, obstacle faster than the arm, target near the table, random start pose) with the\n"
@@ -249,7 +248,6 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
                   "Combine the --json files of a sharded sweep: print the same table (and with "
                   "--json, the same JSON) as the unsharded run; other options are ignored")
       ->expected(1, -1);
-  cmd->callback([opts, &exit_code]() { exit_code = sweep_cmd(*opts); });
 }
 
 }  // namespace sim::cli

@@ -3,6 +3,7 @@
 // its callback sets the process exit code through `exit_code`.
 #include <CLI/CLI.hpp>
 
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -19,6 +20,22 @@ inline constexpr int kExitUsage = 2;     // bad command line or malformed input
 // finite number. (The names are checked where they are applied.)
 bool parse_set_options(const char* command, const std::vector<std::string>& options,
                        std::vector<std::pair<std::string, double>>& out);
+
+// A subcommand `name` over one Options (shared with its callback): the callback sets `exit_code`
+// to run(options). The caller adds the options and flags to `app`.
+template <typename Options>
+struct Command {
+  CLI::App* app;
+  std::shared_ptr<Options> options;
+};
+template <typename Options, typename Run>
+Command<Options> add_command(CLI::App& parent, int& exit_code, const std::string& name, Run run,
+                             const std::string& description) {
+  auto options = std::make_shared<Options>();
+  CLI::App* app = parent.add_subcommand(name, description);
+  app->callback([options, run, &exit_code]() { exit_code = run(*options); });
+  return {app, options};
+}
 
 void add_fk_command(CLI::App& app, int& exit_code);
 void add_run_command(CLI::App& app, int& exit_code);  // in-process simulator (issue 5)
