@@ -86,27 +86,42 @@ double degrees_reading_back_as(double rad) {
   return d;
 }
 
-// The numeric parameters of `want` that differ from `have`, as override lines, applied to `have`
-// as the reader would (vpf: tangential and orientation are not read for the VPF baseline).
-std::string overrides(const ivpf::Parameters& want, ivpf::Parameters& have, bool vpf) {
-  std::string out;
+// f(name, value in `want`) for each numeric parameter whose value in `want` differs from the one
+// in `have` (read name by name, so f may change `have`).
+template <typename F>
+void for_each_changed_number(const ivpf::Parameters& want, const ivpf::Parameters& have, F f) {
   for (const char* const* n = ivpf::parameter_names(); *n != nullptr; ++n) {
     double w = 0.0;
     double h = 0.0;
     ivpf::get_parameter(want, *n, w);
     ivpf::get_parameter(have, *n, h);
-    if (same(w, h)) {
-      continue;
-    }
-    if (std::strcmp(*n, "max_joint_speed") == 0) {
+    if (!same(w, h)) f(*n, w);
+  }
+}
+
+// The same for the choice parameters (their names in `want`).
+template <typename F>
+void for_each_changed_choice(const ivpf::Parameters& want, const ivpf::Parameters& have, F f) {
+  for (const char* const* n = ivpf::choice_parameter_names(); *n != nullptr; ++n) {
+    const char* w = ivpf::get_choice_parameter(want, *n);
+    if (std::strcmp(w, ivpf::get_choice_parameter(have, *n)) != 0) f(*n, w);
+  }
+}
+
+// The numeric parameters of `want` that differ from `have`, as override lines, applied to `have`
+// as the reader would (vpf: tangential and orientation are not read for the VPF baseline).
+std::string overrides(const ivpf::Parameters& want, ivpf::Parameters& have, bool vpf) {
+  std::string out;
+  for_each_changed_number(want, have, [&](const char* n, double w) {
+    if (std::strcmp(n, "max_joint_speed") == 0) {
       const double deg = degrees_reading_back_as(w);
       out += "    max_joint_speed_deg: " + num(deg) + "\n";
       have.max_joint_speed = deg * kDeg;
     } else {
-      out += std::string("    ") + *n + ": " + num(w) + "\n";
-      ivpf::set_parameter(have, *n, w);
+      out += std::string("    ") + n + ": " + num(w) + "\n";
+      ivpf::set_parameter(have, n, w);
     }
-  }
+  });
   if (!vpf && want.tangential != have.tangential) {
     out += std::string("    tangential: ") + (want.tangential ? "true" : "false") + "\n";
     have.tangential = want.tangential;
@@ -119,13 +134,10 @@ std::string overrides(const ivpf::Parameters& want, ivpf::Parameters& have, bool
     out += std::string("    angular_law: ") + angular_law_name(want.angular_law) + "\n";
     have.angular_law = want.angular_law;
   }
-  for (const char* const* n = ivpf::choice_parameter_names(); *n != nullptr; ++n) {
-    const char* w = ivpf::get_choice_parameter(want, *n);
-    if (std::strcmp(w, ivpf::get_choice_parameter(have, *n)) != 0) {
-      out += std::string("    ") + *n + ": " + w + "\n";
-      ivpf::set_choice_parameter(have, *n, w);
-    }
-  }
+  for_each_changed_choice(want, have, [&](const char* n, const char* w) {
+    out += std::string("    ") + n + ": " + w + "\n";
+    ivpf::set_choice_parameter(have, n, w);
+  });
   return out;
 }
 
@@ -133,29 +145,18 @@ std::string overrides(const ivpf::Parameters& want, ivpf::Parameters& have, bool
 // (planner.overrides go to both): the numeric ones, the speed cap and the angular law.
 void apply_shared(const ivpf::Parameters& ivpf_wanted, const ivpf::Parameters& ivpf_base,
                   ivpf::Parameters& vpf) {
-  for (const char* const* n = ivpf::parameter_names(); *n != nullptr; ++n) {
-    double w = 0.0;
-    double b = 0.0;
-    ivpf::get_parameter(ivpf_wanted, *n, w);
-    ivpf::get_parameter(ivpf_base, *n, b);
-    if (same(w, b)) {
-      continue;
-    }
-    if (std::strcmp(*n, "max_joint_speed") == 0) {
+  for_each_changed_number(ivpf_wanted, ivpf_base, [&vpf](const char* n, double w) {
+    if (std::strcmp(n, "max_joint_speed") == 0) {
       vpf.max_joint_speed = degrees_reading_back_as(w) * kDeg;
     } else {
-      ivpf::set_parameter(vpf, *n, w);
+      ivpf::set_parameter(vpf, n, w);
     }
-  }
+  });
   if (ivpf_wanted.angular_law != ivpf_base.angular_law) {
     vpf.angular_law = ivpf_wanted.angular_law;
   }
-  for (const char* const* n = ivpf::choice_parameter_names(); *n != nullptr; ++n) {
-    const char* w = ivpf::get_choice_parameter(ivpf_wanted, *n);
-    if (std::strcmp(w, ivpf::get_choice_parameter(ivpf_base, *n)) != 0) {
-      ivpf::set_choice_parameter(vpf, *n, w);
-    }
-  }
+  for_each_changed_choice(ivpf_wanted, ivpf_base,
+                          [&vpf](const char* n, const char* w) { ivpf::set_choice_parameter(vpf, n, w); });
 }
 
 const char* type_name(ObstacleType t) {

@@ -17,55 +17,45 @@ namespace sim {
 
 using kinematics::JointVector;
 
-const char* to_string(Planner p) noexcept {
-  switch (p) {
-    case Planner::kIvpf:
-      return "ivpf";
-    case Planner::kVpf:
-      return "vpf";
-    case Planner::kRrt:
-      return "rrt";
+namespace {
+// An enum's names on the command line and in the result files: the first entry of a value is the
+// one printed, the others are accepted too.
+template <typename E>
+struct Name {
+  E value;
+  const char* name;
+};
+constexpr Name<Planner> kPlannerNames[] = {{Planner::kIvpf, "ivpf"},
+                                           {Planner::kVpf, "vpf"},
+                                           {Planner::kRrt, "rrt"},
+                                           {Planner::kRrt, "rrtstar"},
+                                           {Planner::kRrt, "informed_rrt"}};
+constexpr Name<Layers> kLayerNames[] = {{Layers::kField, "field"}, {Layers::kFirmware, "firmware"}, {Layers::kFull, "full"}};
+
+template <typename E, std::size_t N>
+const char* name_of(const Name<E> (&names)[N], E value) noexcept {
+  for (const Name<E>& n : names) {
+    if (n.value == value) return n.name;
   }
   return "?";
 }
 
-bool parse_planner(const std::string& s, Planner& out) noexcept {
-  if (s == "ivpf") {
-    out = Planner::kIvpf;
-  } else if (s == "vpf") {
-    out = Planner::kVpf;
-  } else if (s == "rrt" || s == "rrtstar" || s == "informed_rrt") {
-    out = Planner::kRrt;
-  } else {
-    return false;
+template <typename E, std::size_t N>
+bool value_of(const Name<E> (&names)[N], const std::string& s, E& out) noexcept {
+  for (const Name<E>& n : names) {
+    if (s == n.name) {
+      out = n.value;
+      return true;
+    }
   }
-  return true;
+  return false;
 }
+}  // namespace
 
-const char* to_string(Layers l) noexcept {
-  switch (l) {
-    case Layers::kField:
-      return "field";
-    case Layers::kFirmware:
-      return "firmware";
-    case Layers::kFull:
-      return "full";
-  }
-  return "?";
-}
-
-bool parse_layers(const std::string& s, Layers& out) noexcept {
-  if (s == "field") {
-    out = Layers::kField;
-  } else if (s == "firmware") {
-    out = Layers::kFirmware;
-  } else if (s == "full") {
-    out = Layers::kFull;
-  } else {
-    return false;
-  }
-  return true;
-}
+const char* to_string(Planner p) noexcept { return name_of(kPlannerNames, p); }
+bool parse_planner(const std::string& s, Planner& out) noexcept { return value_of(kPlannerNames, s, out); }
+const char* to_string(Layers l) noexcept { return name_of(kLayerNames, l); }
+bool parse_layers(const std::string& s, Layers& out) noexcept { return value_of(kLayerNames, s, out); }
 
 double arm_obstacle_distance(const Scenario& s, const kinematics::Model& robot, const JointVector& q,
                              double t, std::vector<double>* per_obstacle) {
