@@ -81,22 +81,23 @@ std::optional<geo::Shape> parse_shape(const std::string& text, std::string& erro
     }
     return true;
   };
-  if (kind == "sphere") {
-    if (!expect(4)) {
-      return std::nullopt;
-    }
-    if (v[3] < 0.0) {
+  // n numbers, the last a radius.
+  auto expect_radius = [&](std::size_t n) {
+    if (!expect(n)) return false;
+    if (v[n - 1] < 0.0) {
       error = "negative radius";
+      return false;
+    }
+    return true;
+  };
+  if (kind == "sphere") {
+    if (!expect_radius(4)) {
       return std::nullopt;
     }
     return geo::Shape{geo::Sphere{geo::Vec3(v[0], v[1], v[2]), v[3]}};
   }
   if (kind == "capsule") {
-    if (!expect(7)) {
-      return std::nullopt;
-    }
-    if (v[6] < 0.0) {
-      error = "negative radius";
+    if (!expect_radius(7)) {
       return std::nullopt;
     }
     return geo::Shape{geo::Capsule{geo::Vec3(v[0], v[1], v[2]), geo::Vec3(v[3], v[4], v[5]), v[6]}};
