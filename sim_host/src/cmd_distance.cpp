@@ -81,22 +81,23 @@ std::optional<geo::Shape> parse_shape(const std::string& text, std::string& erro
     }
     return true;
   };
-  if (kind == "sphere") {
-    if (!expect(4)) {
-      return std::nullopt;
-    }
-    if (v[3] < 0.0) {
+  // n numbers, the last a radius.
+  auto expect_radius = [&](std::size_t n) {
+    if (!expect(n)) return false;
+    if (v[n - 1] < 0.0) {
       error = "negative radius";
+      return false;
+    }
+    return true;
+  };
+  if (kind == "sphere") {
+    if (!expect_radius(4)) {
       return std::nullopt;
     }
     return geo::Shape{geo::Sphere{geo::Vec3(v[0], v[1], v[2]), v[3]}};
   }
   if (kind == "capsule") {
-    if (!expect(7)) {
-      return std::nullopt;
-    }
-    if (v[6] < 0.0) {
-      error = "negative radius";
+    if (!expect_radius(7)) {
       return std::nullopt;
     }
     return geo::Shape{geo::Capsule{geo::Vec3(v[0], v[1], v[2]), geo::Vec3(v[3], v[4], v[5]), v[6]}};
@@ -166,9 +167,8 @@ int run_distance(const DistanceOptions& o) {
 }  // namespace
 
 void add_distance_command(CLI::App& app, int& exit_code) {
-  auto opts = std::make_shared<DistanceOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "distance",
+  const auto [cmd, opts] = add_command<DistanceOptions>(
+      app, exit_code, "distance", run_distance,
       std::string("Signed distance between two shapes (negative when overlapping), the witness\n"
                   "points on each and the unit normal from A to B. Shapes:\n") +
           kShapeHelp);
@@ -177,7 +177,6 @@ void add_distance_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--json", opts->json,
                 "Print {\"distance\":d,\"point_a\":[...],\"point_b\":[...],\"normal\":[...],"
                 "\"status\":\"ok\"}");
-  cmd->callback([opts, &exit_code]() { exit_code = run_distance(*opts); });
 }
 
 }  // namespace sim::cli

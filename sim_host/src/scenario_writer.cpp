@@ -74,39 +74,51 @@ double degrees_reading_back_as(double rad) {
   return d;
 }
 
-// The numeric parameters of `want` that differ from `have`, as override lines, applied to `have`
-// as the reader would (vpf: the reader sets tangential and orientation of the VPF baseline).
-std::string overrides(const ivpf::Parameters& want, ivpf::Parameters& have, bool vpf) {
-  std::string out;
+// f(name, value in `want`) for each numeric parameter whose value in `want` differs from the one
+// in `have` (read name by name, so f may change `have`).
+template <typename F>
+void for_each_changed_number(const ivpf::Parameters& want, const ivpf::Parameters& have, F f) {
   for (const char* const* n = ivpf::parameter_names(); *n != nullptr; ++n) {
     double w = 0.0;
     double h = 0.0;
     ivpf::get_parameter(want, *n, w);
     ivpf::get_parameter(have, *n, h);
-    if (same(w, h)) {
-      continue;
-    }
-    if (std::strcmp(*n, "max_joint_speed") == 0) {
+    if (!same(w, h)) f(*n, w);
+  }
+}
+
+// The same for the choice parameters (their names in `want`).
+template <typename F>
+void for_each_changed_choice(const ivpf::Parameters& want, const ivpf::Parameters& have, F f) {
+  for (const char* const* n = ivpf::choice_parameter_names(); *n != nullptr; ++n) {
+    const char* w = ivpf::get_choice_parameter(want, *n);
+    if (std::strcmp(w, ivpf::get_choice_parameter(have, *n)) != 0) f(*n, w);
+  }
+}
+
+// The numeric parameters of `want` that differ from `have`, as override lines, applied to `have`
+// as the reader would (vpf: tangential and orientation are not read for the VPF baseline).
+std::string overrides(const ivpf::Parameters& want, ivpf::Parameters& have, bool vpf) {
+  std::string out;
+  for_each_changed_number(want, have, [&](const char* n, double w) {
+    if (std::strcmp(n, "max_joint_speed") == 0) {
       const double deg = degrees_reading_back_as(w);
       out += "    max_joint_speed_deg: " + num(deg) + "\n";
       have.max_joint_speed = deg * kDeg;
     } else {
-      out += std::string("    ") + *n + ": " + num(w) + "\n";
-      ivpf::set_parameter(have, *n, w);
+      out += std::string("    ") + n + ": " + num(w) + "\n";
+      ivpf::set_parameter(have, n, w);
     }
-  }
+  });
   if (!vpf && want.tangential != have.tangential) {
     out += std::string("    tangential: ") + (want.tangential ? "true" : "false") + "\n";
     have.tangential = want.tangential;
   }
-  // The choices (orientation, angular_law, theta_rob_tar_origin) in ivpf's one spelling.
-  for (const char* const* n = ivpf::choice_parameter_names(); *n != nullptr; ++n) {
-    const char* w = ivpf::get_choice_parameter(want, *n);
-    if (read_for(*n, vpf) && std::strcmp(w, ivpf::get_choice_parameter(have, *n)) != 0) {
-      out += std::string("    ") + *n + ": " + w + "\n";
-      ivpf::set_choice_parameter(have, *n, w);
-    }
-  }
+  for_each_changed_choice(want, have, [&](const char* n, const char* w) {
+    if (!read_for(n, vpf)) return;
+    out += std::string("    ") + n + ": " + w + "\n";
+    ivpf::set_choice_parameter(have, n, w);
+  });
   return out;
 }
 
@@ -114,26 +126,17 @@ std::string overrides(const ivpf::Parameters& want, ivpf::Parameters& have, bool
 // (planner.overrides go to both): the numeric ones, the speed cap and the choices but the orientation.
 void apply_shared(const ivpf::Parameters& ivpf_wanted, const ivpf::Parameters& ivpf_base,
                   ivpf::Parameters& vpf) {
-  for (const char* const* n = ivpf::parameter_names(); *n != nullptr; ++n) {
-    double w = 0.0;
-    double b = 0.0;
-    ivpf::get_parameter(ivpf_wanted, *n, w);
-    ivpf::get_parameter(ivpf_base, *n, b);
-    if (same(w, b)) {
-      continue;
-    }
-    if (std::strcmp(*n, "max_joint_speed") == 0) {
+  for_each_changed_number(ivpf_wanted, ivpf_base, [&vpf](const char* n, double w) {
+    if (std::strcmp(n, "max_joint_speed") == 0) {
       vpf.max_joint_speed = degrees_reading_back_as(w) * kDeg;
     } else {
-      ivpf::set_parameter(vpf, *n, w);
+      ivpf::set_parameter(vpf, n, w);
     }
-  }
-  for (const char* const* n = ivpf::choice_parameter_names(); *n != nullptr; ++n) {
-    const char* w = ivpf::get_choice_parameter(ivpf_wanted, *n);
-    if (read_for(*n, true) && std::strcmp(w, ivpf::get_choice_parameter(ivpf_base, *n)) != 0) {
-      ivpf::set_choice_parameter(vpf, *n, w);
-    }
-  }
+  });
+  for_each_changed_choice(ivpf_wanted, ivpf_base, [&vpf](const char* n, const char* w) {
+    if (!read_for(n, true)) return;
+    ivpf::set_choice_parameter(vpf, n, w);
+  });
 }
 
 const char* type_name(ObstacleType t) {
