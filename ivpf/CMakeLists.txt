@@ -18,7 +18,10 @@ add_library(ivpf STATIC
   src/qp.cpp
   src/safety_filter.cpp
   src/ik.cpp
-  src/route.cpp)
+  src/route.cpp
+  src/arm_world.cpp
+  src/route_planner.cpp
+  src/route_follower.cpp)
 add_library(ivpf::ivpf ALIAS ivpf)
 target_include_directories(ivpf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ivpf PUBLIC ivpf::kinematics ivpf::geometry)
