@@ -14,6 +14,10 @@ add_library(ivpf STATIC
   src/repulsive_field.cpp
   src/tangential.cpp
   src/damped_least_squares.cpp
+  src/broad_phase.cpp
+  src/attraction.cpp
+  src/repulsion.cpp
+  src/limits.cpp
   src/controller.cpp
   src/qp.cpp
   src/safety_filter.cpp

@@ -67,6 +67,10 @@ Model j2n6s200(HandModel hand) noexcept {
       {true, 0.0, 0.0, deg(48.0)},
   }};
   m.tool = Iso3::Identity();  // the URDF end_effector frame is DH frame 6
+  // Frame 1 is Rz(theta_1) Tz(d_1) Tx(0) Rx(alpha_1): its origin is (0, 0, d_1) for every q1.
+  m.shoulder = Vec3(0.0, 0.0, m.dh[0].d);
+  // The hand: the joint-6 actuator is D6 behind the tool point, on the approach axis.
+  m.hand_length = kD6;
 
   // Collision geometry (radii from the kinova_description meshes, docs/kinematics.md).
   int n = 0;

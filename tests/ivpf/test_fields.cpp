@@ -7,6 +7,7 @@
 #include <string>
 
 #include "ivpf/fields.hpp"
+#include "kinematics/model.hpp"
 #include "kinematics/orientation.hpp"
 
 // CppUTest last: its leak-detector macros redefine new.
@@ -372,14 +373,15 @@ TEST(Tangential, TangentPointIsTheBackApexOfTheNearestExpandedEdge) {
   p.tangent_advance = 0.02;
   // Wall normal along x, spanning y and z; EE in front near the top edge.
   const geo::Box wall{Vec3(0.36, 0, 0.4), Mat3::Identity(), Vec3(0.005, 0.18, 0.18)};
+  const Vec3 shoulder = kinematics::j2n6s200().shoulder;
   Vec3 pt;
-  CHECK(ivpf::tangent_point(p, wall, Vec3(0.25, 0.0, 0.55), Vec3(0.45, 0.0, 0.5), pt));
+  CHECK(ivpf::tangent_point(p, shoulder, wall, Vec3(0.25, 0.0, 0.55), Vec3(0.45, 0.0, 0.5), pt));
   DOUBLES_EQUAL(0.4 + 0.18 + 0.05, pt.z(), 1e-12);           // over the top
   DOUBLES_EQUAL(0.36 + 0.055 + 0.02, pt.x(), 1e-12);         // back side, 2 cm further
   DOUBLES_EQUAL(0.0, pt.y(), 1e-12);
   // All four edges are candidates, cheapest first.
   std::array<Vec3, 4> c;
-  CHECK_EQUAL(4, ivpf::tangent_candidates(p, wall, Vec3(0.25, 0.0, 0.55), Vec3(0.45, 0.0, 0.5), c));
+  CHECK_EQUAL(4, ivpf::tangent_candidates(p, shoulder, wall, Vec3(0.25, 0.0, 0.55), Vec3(0.45, 0.0, 0.5), c));
   CHECK((c[0] - pt).norm() < 1e-12);
   for (int i = 1; i < 4; ++i) {
     const Vec3 ee(0.25, 0.0, 0.55);
@@ -389,7 +391,7 @@ TEST(Tangential, TangentPointIsTheBackApexOfTheNearestExpandedEdge) {
   }
   // Candidates under the table are dropped.
   p.min_tangent_height = 0.3;
-  CHECK_EQUAL(3, ivpf::tangent_candidates(p, wall, Vec3(0.25, 0.0, 0.55), Vec3(0.45, 0.0, 0.5), c));
+  CHECK_EQUAL(3, ivpf::tangent_candidates(p, shoulder, wall, Vec3(0.25, 0.0, 0.55), Vec3(0.45, 0.0, 0.5), c));
 }
 
 TEST(Tangential, VelocityIsMuRhoPlusDeltaTowardsTheTangentPoint) {

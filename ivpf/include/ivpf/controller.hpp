@@ -79,11 +79,11 @@ struct StepOutput {
   StepStatus status = StepStatus::kOk;
 };
 
-// Constants: the robot and the parameters (validated once, by make_model()).
+// Constants: the robot (its limits, shoulder point and hand length included) and the parameters
+// (validated once, by make_model()).
 struct Model {
   kinematics::Model robot;
   Parameters params;
-  double hand_length = 0.160;  // tool point to joint-6 actuator along -z6 (J2N6S200 D6)
 };
 
 // A bounding sphere (the controller's broad phase).
@@ -153,6 +153,10 @@ bool make_model(const kinematics::Model& robot, const Parameters& params, Model&
 // One control cycle (IVPF, or the plain VPF baseline when params.vpf is set).
 // NOLINTNEXTLINE(bugprone-exception-escape): nothing on this path throws (controller.cpp).
 void step(const Model& model, Data& data, const StepInput& in, StepOutput& out) noexcept;
+// One control cycle of the plain VPF baseline, whatever params.vpf says (what step() runs when
+// it is set): the same kinematics, broad phase and limits, with eqs. (1)-(8) for the fields.
+// NOLINTNEXTLINE(bugprone-exception-escape): see step().
+void step_vpf(const Model& model, Data& data, const StepInput& in, StepOutput& out) noexcept;
 
 // The link bodies of the arm at the configuration already in data.kin (world coordinates).
 // NOLINTNEXTLINE(bugprone-exception-escape): see controller.cpp.

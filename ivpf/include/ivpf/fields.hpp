@@ -144,13 +144,14 @@ Mat3 obstacle_direction_jacobian(const geometry::Shape& obstacle, const Vec3& p_
 bool wall_separates(const Vec3& ee, const Vec3& target, const geometry::Box& box,
                     double lateral_margin) noexcept;
 // The tangent point P_tan for an end effector at ee going to target past the box (docs/ivpf.md,
-// "tangential velocity"). Returns false when no candidate is usable.
-bool tangent_point(const Parameters& p, const geometry::Box& box, const Vec3& ee,
-                   const Vec3& target, Vec3& p_tan) noexcept;
+// "tangential velocity"); candidates farther than p.tangent_max_reach from `shoulder` (the
+// robot's, kinematics::Model::shoulder) are dropped. Returns false when no candidate is usable.
+bool tangent_point(const Parameters& p, const Vec3& shoulder, const geometry::Box& box,
+                   const Vec3& ee, const Vec3& target, Vec3& p_tan) noexcept;
 // All usable tangent points (at most 4, one per edge of the expanded boundary), cheapest path
 // first. Returns how many were written.
-int tangent_candidates(const Parameters& p, const geometry::Box& box, const Vec3& ee,
-                       const Vec3& target, std::array<Vec3, 4>& out) noexcept;
+int tangent_candidates(const Parameters& p, const Vec3& shoulder, const geometry::Box& box,
+                       const Vec3& ee, const Vec3& target, std::array<Vec3, 4>& out) noexcept;
 // v_tan = (mu * rho_t + delta) along ee -> P_tan, eq. (22).
 Vec3 tangential_velocity(const Parameters& p, const Vec3& ee, const Vec3& p_tan) noexcept;
 

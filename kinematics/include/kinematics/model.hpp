@@ -49,6 +49,11 @@ struct Model {
   Iso3 tool;  // tool (end-effector) frame relative to DH frame 6
   std::array<LinkBody, kMaxBodies> bodies;
   int num_bodies;
+  // Points and lengths the controller takes from the arm (docs/kinematics.md):
+  Vec3 shoulder;       // the shoulder point, origin of DH frame 1 on joint 2's axis: (0, 0, D1) in
+                       // the base frame whatever q1 (the tangent points' reach is measured from it)
+  double hand_length;  // tool point to the joint-6 actuator along -z6 (D6): where the angular
+                       // attraction's direction B starts (docs/ivpf.md, eq. 11)
 };
 
 // The J2N6S200 as published (see docs/kinematics.md for every number and its source).

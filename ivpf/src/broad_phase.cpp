@@ -1,0 +1,161 @@
+// The broad phase of the step: the link bodies in world, their bounding spheres, and which
+// (link body, obstacle) pairs are measured exactly, nearest first; the exact distances are kept
+// for the layers under the field (PairDistances).
+#include <algorithm>
+#include <limits>
+#include <variant>
+
+#include "ivpf/controller.hpp"
+#include "stages.hpp"
+
+namespace ivpf {
+
+Bound bound_of(const geometry::Shape& shape) noexcept {
+  if (const auto* sp = std::get_if<geometry::Sphere>(&shape)) {
+    return {sp->center, sp->radius};
+  }
+  if (const auto* c = std::get_if<geometry::Capsule>(&shape)) {
+    return {0.5 * (c->a + c->b), 0.5 * (c->b - c->a).norm() + c->radius};
+  }
+  if (const auto* b = std::get_if<geometry::Box>(&shape)) {
+    return {b->center, b->half_extents.norm()};
+  }
+  const auto* hp = std::get_if<geometry::ConvexHull>(&shape);
+  if (hp == nullptr) {
+    return {};
+  }
+  const geometry::ConvexHull& h = *hp;
+  Vec3 c = Vec3::Zero();
+  for (int i = 0; i < h.count; ++i) {
+    c += h.vertices[static_cast<std::size_t>(i)];
+  }
+  c /= std::max(1, h.count);
+  double r = 0.0;
+  for (int i = 0; i < h.count; ++i) {
+    r = std::max(r, (h.vertices[static_cast<std::size_t>(i)] - c).norm());
+  }
+  return {c, r + h.radius};
+}
+
+namespace {
+
+// The same shape, coefficient for coefficient (what makes a recorded distance reusable).
+bool same_shape(const geometry::Shape& x, const geometry::Shape& y) noexcept {
+  if (x.index() != y.index()) {
+    return false;
+  }
+  if (const auto* a = std::get_if<geometry::Sphere>(&x)) {
+    const auto& b = *std::get_if<geometry::Sphere>(&y);
+    return a->center == b.center && a->radius == b.radius;
+  }
+  if (const auto* a = std::get_if<geometry::Capsule>(&x)) {
+    const auto& b = *std::get_if<geometry::Capsule>(&y);
+    return a->a == b.a && a->b == b.b && a->radius == b.radius;
+  }
+  if (const auto* a = std::get_if<geometry::Box>(&x)) {
+    const auto& b = *std::get_if<geometry::Box>(&y);
+    return a->center == b.center && a->rotation == b.rotation && a->half_extents == b.half_extents;
+  }
+  const auto* a = std::get_if<geometry::ConvexHull>(&x);
+  const auto* b = std::get_if<geometry::ConvexHull>(&y);
+  if (a == nullptr || b == nullptr || a->count != b->count || a->radius != b->radius) {
+    return false;
+  }
+  for (int i = 0; i < a->count && i < geometry::kMaxHullVertices; ++i) {
+    if (a->vertices[static_cast<std::size_t>(i)] != b->vertices[static_cast<std::size_t>(i)]) {
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+const geometry::DistanceResult* PairDistances::find(int body, int obstacle,
+                                                    const geometry::Shape& obstacle_shape) const noexcept {
+  if (body < 0 || body >= kinematics::kMaxBodies || obstacle < 0 || obstacle >= kMaxObstacles) {
+    return nullptr;
+  }
+  if ((computed[static_cast<std::size_t>(obstacle)] & (1U << body)) == 0U ||
+      !same_shape(shape[static_cast<std::size_t>(obstacle)], obstacle_shape)) {
+    return nullptr;
+  }
+  return &result[static_cast<std::size_t>(obstacle * kinematics::kMaxBodies + body)];
+}
+
+// Assigning a variant alternative made of fixed-size Eigen members (no allocation, no throwing
+// constructor) cannot throw; clang-tidy's analysis cannot see that.
+// NOLINTNEXTLINE(bugprone-exception-escape)
+void update_link_bodies(const Model& model, Data& data) noexcept {
+  data.pairs.clear();  // the bodies move: no recorded distance holds any more
+  for (int i = 0; i < model.robot.num_bodies; ++i) {
+    const kinematics::LinkBody& b = model.robot.bodies[static_cast<std::size_t>(i)];
+    const kinematics::Iso3& f = data.kin.frames[static_cast<std::size_t>(b.link)];
+    if (b.shape == kinematics::BodyShape::kCapsule) {
+      data.bodies[static_cast<std::size_t>(i)] = geometry::Capsule{f * b.a, f * b.b, b.radius};
+    } else {
+      data.bodies[static_cast<std::size_t>(i)] =
+          geometry::Box{f * b.a, f.linear() * b.rotation, b.half_extents};
+    }
+    data.body_bounds[static_cast<std::size_t>(i)] = bound_of(data.bodies[static_cast<std::size_t>(i)]);
+    data.body_status[static_cast<std::size_t>(i)] = geometry::validate(data.bodies[static_cast<std::size_t>(i)]);
+  }
+}
+
+namespace stages {
+
+void nearest_links(const Model& model, Data& data, int j, const geometry::Shape& shape,
+                   double rho_0, ObstacleDiagnostics& diag, StepStatus& status,
+                   NearestLinks& out) noexcept {
+  data.pairs.shape[static_cast<std::size_t>(j)] = shape;
+  const Bound ob_bound = bound_of(shape);
+  const int nb = model.robot.num_bodies;
+  // Bounding-sphere lower bounds of the distances, sorted (insertion: at most kMaxBodies).
+  std::array<double, kinematics::kMaxBodies> lower{};
+  std::array<int, kinematics::kMaxBodies> order{};
+  for (int bi = 0; bi < nb; ++bi) {
+    const Bound& bb = data.body_bounds[static_cast<std::size_t>(bi)];
+    const double lb = (bb.center - ob_bound.center).norm() - bb.radius - ob_bound.radius;
+    int k = bi;
+    while (k > 0 && lower[static_cast<std::size_t>(k - 1)] > lb) {
+      lower[static_cast<std::size_t>(k)] = lower[static_cast<std::size_t>(k - 1)];
+      order[static_cast<std::size_t>(k)] = order[static_cast<std::size_t>(k - 1)];
+      --k;
+    }
+    lower[static_cast<std::size_t>(k)] = lb;
+    order[static_cast<std::size_t>(k)] = bi;
+  }
+  // The closest body of every link; its result is the one recorded in data.pairs.
+  const geometry::DistanceResult* const results =
+      &data.pairs.result[static_cast<std::size_t>(j * kinematics::kMaxBodies)];
+  out.body.fill(-1);
+  out.closest_link = -1;
+  double closest = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < nb; ++k) {
+    const int bi = order[static_cast<std::size_t>(k)];
+    if (lower[static_cast<std::size_t>(k)] >= rho_0 && lower[static_cast<std::size_t>(k)] >= closest) {
+      break;  // sorted: every remaining body is at least as far
+    }
+    const geometry::DistanceResult d = data.body_distance(bi, shape);  // shape validated by the caller
+    data.pairs.store(bi, j, d);
+    if (d.status == geometry::DistanceStatus::kInvalidInput ||
+        d.status == geometry::DistanceStatus::kDegenerateInput) {
+      diag.distance_status = d.status;
+      status = StepStatus::kDistanceFailure;
+      continue;
+    }
+    const int link = model.robot.bodies[static_cast<std::size_t>(bi)].link;
+    const auto li = static_cast<std::size_t>(link);
+    if (out.body[li] < 0 || d.distance < results[out.body[li]].distance) {
+      out.body[li] = bi;
+    }
+    if (d.distance < closest) {
+      closest = d.distance;
+      out.closest_link = link;
+    }
+  }
+}
+
+}  // namespace stages
+
+}  // namespace ivpf
