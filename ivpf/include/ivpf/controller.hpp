@@ -159,7 +159,7 @@ void step(const Model& model, Data& data, const StepInput& in, StepOutput& out) 
 void step_vpf(const Model& model, Data& data, const StepInput& in, StepOutput& out) noexcept;
 
 // The link bodies of the arm at the configuration already in data.kin (world coordinates).
-// NOLINTNEXTLINE(bugprone-exception-escape): see controller.cpp.
+// NOLINTNEXTLINE(bugprone-exception-escape): see broad_phase.cpp.
 void update_link_bodies(const Model& model, Data& data) noexcept;
 
 }  // namespace ivpf
