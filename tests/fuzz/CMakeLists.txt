@@ -13,10 +13,11 @@ endif()
 # sim_core is not built.
 if(TARGET sim_core)
   set(IVPF_FUZZ_SCENARIO_LIB sim_core)
-elseif(TARGET yaml-cpp AND TARGET ivpf::ivpf AND EXISTS ${PROJECT_SOURCE_DIR}/sim_host/src/scenario.cpp)
+elseif(TARGET yaml-cpp AND TARGET ivpf::ivpf AND TARGET firmware_core AND EXISTS ${PROJECT_SOURCE_DIR}/sim_host/src/scenario.cpp)
+  # The parameter sections go through the firmware's reader (firmware/parameter_yaml.hpp).
   add_library(fuzz_scenario_parser STATIC ${PROJECT_SOURCE_DIR}/sim_host/src/scenario.cpp)
   target_include_directories(fuzz_scenario_parser PUBLIC ${PROJECT_SOURCE_DIR}/sim_host/include)
-  target_link_libraries(fuzz_scenario_parser PUBLIC ivpf::ivpf PRIVATE yaml-cpp)
+  target_link_libraries(fuzz_scenario_parser PUBLIC ivpf::ivpf PRIVATE firmware_core yaml-cpp)
   ivpf_strict(fuzz_scenario_parser)
   set(IVPF_FUZZ_SCENARIO_LIB fuzz_scenario_parser)
 endif()
