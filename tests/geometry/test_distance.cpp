@@ -416,3 +416,25 @@ TEST(Prevalidated, SameResultAsTheCheckedEntryPoint) {
     CHECK(x.normal == y.normal);
   }
 }
+
+TEST_GROUP(TinyGaps){};
+
+// Gaps whose squared norm is subnormal (1e-159 m): the normal must still be a unit vector and the
+// distance the exact penetration (minus the radii), on the closed forms and on the general path.
+// The first pair is the fuzzer's: a capsule whose end sits 1e-159 m from a point-sized box.
+TEST(TinyGaps, NormalStaysUnitWhenTheSquaredGapUnderflows) {
+  const double tiny = 1e-159;
+  const Capsule cap{Vec3::Zero(), Vec3(2.5078, 0.0015, -1.0225), 0.0608};
+  const Box point_box{Vec3(tiny, 0.0, 0.0), Mat3::Identity(), Vec3::Zero()};
+  const Sphere point_sphere{Vec3(0.0, tiny, tiny), 0.0};
+  const Capsule crossing{Vec3(-tiny, -1.0, tiny), Vec3(-tiny, 1.0, tiny), 0.01};
+  const DistanceResult results[] = {distance(cap, point_box),         distance_gjk(cap, point_box),
+                                    distance(cap, point_sphere),      distance(cap, crossing),
+                                    distance(point_sphere, point_box), distance_gjk(point_sphere, point_box)};
+  const double depth[] = {cap.radius, cap.radius, cap.radius, cap.radius + crossing.radius, 0.0, 0.0};
+  for (int i = 0; i < 6; ++i) {
+    CHECK(results[i].status == DistanceStatus::kOk);
+    DOUBLES_EQUAL(1.0, results[i].normal.norm(), 1e-12);
+    DOUBLES_EQUAL(-depth[i], results[i].distance, 1e-12);
+  }
+}

@@ -116,17 +116,8 @@ template <class Fallback>
 DistanceResult swept_points(const Vec3& pa, double ra, const Vec3& pb, double rb,
                             const Fallback& fallback) noexcept {
   DistanceResult r;
-  const Vec3 d = pb - pa;
-  // Scaled first, so that a core gap of 1e-158 m (whose squared norm is subnormal) still gives a
-  // unit normal (a fuzzer found one that did not).
-  const double big = d.cwiseAbs().maxCoeff();
   double len = 0.0;
-  if (big > 0.0) {
-    const Vec3 scaled = d / big;
-    const double n = scaled.norm();
-    len = big * n;
-    r.normal = scaled / n;
-  } else {
+  if (!detail::unit_direction(pb - pa, r.normal, len)) {
     r.normal = fallback();
   }
   r.distance = len - ra - rb;
@@ -193,10 +184,8 @@ DistanceResult core_distance(const A& ca, double ra, const B& cb, double rb, con
     r.status = DistanceStatus::kIterationCap;
   }
   if (!g.overlap) {
-    const Vec3 d = g.pb - g.pa;
-    const double dc = d.norm();
-    if (dc > 0.0) {
-      r.normal = d / dc;
+    double dc = 0.0;
+    if (detail::unit_direction(g.pb - g.pa, r.normal, dc)) {
       r.distance = dc - ra - rb;
       r.point_a = g.pa + ra * r.normal;
       r.point_b = g.pb - rb * r.normal;
@@ -254,10 +243,10 @@ DistanceResult capsule_box_closed(const Capsule& a, const Box& b) noexcept {
     const double t = detail::segment_box_parameter(p0, u, h);
     const Vec3 q = p0 + t * u;
     const Vec3 c = q.cwiseMax(-h).cwiseMin(h);
-    const Vec3 d = c - q;
-    const double dc = d.norm();
-    if (dc > 0.0) {
-      r.normal = rot * (d / dc);
+    Vec3 n_box;
+    double dc = 0.0;
+    if (detail::unit_direction(c - q, n_box, dc)) {
+      r.normal = rot * n_box;
       r.distance = dc - a.radius;
       r.point_a = a.a + t * s + a.radius * r.normal;
       r.point_b = b.center + rot * c;
@@ -339,9 +328,11 @@ DistanceResult unchecked(const Capsule& a, const Capsule& b) noexcept {
   detail::closest_segment_segment(a.a, a.b, b.a, b.b, p, q);
   return swept_points(p, a.radius, q, b.radius, [&a, &b] {
     const Vec3 u = a.b - a.a;
-    const Vec3 c = u.cross(b.b - b.a);
-    const double cl = c.norm();
-    return cl > 0.0 ? Vec3(c / cl) : detail::any_perpendicular(u.squaredNorm() > 0.0 ? u : Vec3(b.b - b.a));
+    Vec3 n;
+    double cl = 0.0;
+    return detail::unit_direction(u.cross(b.b - b.a), n, cl)
+               ? n
+               : detail::any_perpendicular(u.squaredNorm() > 0.0 ? u : Vec3(b.b - b.a));
   });
 }
 }  // namespace

@@ -25,6 +25,22 @@ inline Vec3 closest_on_segment(const Vec3& a, const Vec3& b, const Vec3& p) noex
   return a + t * u;
 }
 
+// The unit vector along d and d's length, scaled first so that a gap of 1e-158 m (whose squared
+// norm is subnormal) still gives a unit vector (the fuzzer found two that did not). False, and
+// nothing written to n, when d is zero.
+inline bool unit_direction(const Vec3& d, Vec3& n, double& len) noexcept {
+  const double big = d.cwiseAbs().maxCoeff();
+  if (!(big > 0.0)) {
+    len = 0.0;
+    return false;
+  }
+  const Vec3 scaled = d / big;
+  const double norm = scaled.norm();
+  len = big * norm;
+  n = scaled / norm;
+  return true;
+}
+
 // A unit vector perpendicular to u (any one; UnitX when u is zero).
 inline Vec3 any_perpendicular(const Vec3& u) noexcept {
   const Vec3 au = u.cwiseAbs();
@@ -34,9 +50,9 @@ inline Vec3 any_perpendicular(const Vec3& u) noexcept {
   } else if (au.z() < au.x() && au.z() < au.y()) {
     axis = Vec3::UnitZ();
   }
-  const Vec3 n = u.cross(axis);
-  const double len = n.norm();
-  return len > 0.0 ? Vec3(n / len) : Vec3(Vec3::UnitX());
+  Vec3 n;
+  double len = 0.0;
+  return unit_direction(u.cross(axis), n, len) ? n : Vec3(Vec3::UnitX());
 }
 
 // Closest points cp on p0-p1 and cq on q0-q1.
