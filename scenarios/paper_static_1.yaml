@@ -4,18 +4,25 @@
 # radius 8 cm; target (0.45, 0, 0.4) between them (2 cm from each surface).
 # Choices the paper leaves open, and why:
 # - start: Kinova's home pose (275, 167.5, 57, 240, 82.5, 75) deg, the pose every JACO2 session
-#   starts from; its tool point is at (0.214, -0.256, 0.508), about 0.36 m from the target.
+#   starts from, with the wrist rolled a quarter turn (q6 75 -> 165 deg); its tool point is at
+#   (0.214, -0.256, 0.508), about 0.36 m from the target. Why the roll: eq. (11) as printed
+#   turns the approach axis onto the target and leaves the roll about it where the start put it.
+#   From the home pose's roll the palm's wide side (10.86 cm) lies across the 4 cm gap and the
+#   hand stalls 4.7 cm short (field alone; docs/results.md, "Eq. (11) as printed"); rolled a
+#   quarter turn its narrow side (6.3 cm) faces the gap and it arrives.
 # - hand: the fine model (palm box + two finger capsules): the 6 cm single capsule cannot reach a
 #   point 2 cm from two spheres without touching them (docs/kinematics.md).
-# - target orientation: the paper gives a point; the hand must face the gap with its narrow side,
-#   so the target carries an orientation (the IVPF's full-orientation mode of eq. 11).
+# - law: eq. (11) as printed (orientation: point_at_target). The target also carries an
+#   orientation (the hand's narrow side across the gap), used only by the project's
+#   full-orientation extension of eq. (11) (ivpf-sim paper's column "full orient.") and by RRT*'s
+#   goal configuration.
 # - arrival tolerance 1 cm: with the tool point 1 cm short of the target the palm, 4.5 cm behind
 #   the tool point, clears the spheres by about 1 cm, the paper's reported minimum d1.
 # - run time 15 s (the paper's runs end within 8 s).
 name: paper_static_1
 description: Two static spheres, target between them (paper experiment A)
 robot:
-  start_deg: [275, 167.5, 57, 240, 82.5, 75]
+  start_deg: [275, 167.5, 57, 240, 82.5, 165]
   hand: fine
 target:
   position: [0.45, 0.0, 0.4]
@@ -42,6 +49,6 @@ simulation:
 planner:
   parameters: tuned
   overrides:
-    orientation: full
+    orientation: point_at_target
   rrt_time: 1.0
   rrt_seed: 1

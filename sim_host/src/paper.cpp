@@ -97,73 +97,76 @@ const PaperTable* find_paper_table(const std::string& scenario) {
   return nullptr;
 }
 
-namespace {
-
-std::string table(const std::string& scenario, const std::vector<RunResult>& runs,
-                  const RunResult* second, const std::string& label) {
+std::string format_paper_table(const std::string& scenario, const std::vector<RunResult>& runs,
+                               const std::vector<ExtraColumn>& extra) {
   const PaperTable* t = find_paper_table(scenario);
   std::string out;
   out += scenario + (t != nullptr ? std::string(": ") + t->title : std::string(" (not in the paper)")) + "\n";
   const Ours r = ours(find_run(runs, Planner::kRrt));
   const Ours v = ours(find_run(runs, Planner::kVpf));
   const Ours i = ours(find_run(runs, Planner::kIvpf));
-  const Ours x = ours(second);
+  std::vector<Ours> x;
+  for (const ExtraColumn& c : extra) {
+    Ours o = ours(c.run);
+    if (c.run == nullptr) {
+      o.arrived = o.collision = o.time_s = o.min_d1_cm = o.min_d2_cm = o.final_d0_cm = o.path_m = "n/a";
+      o.planning_s = "";
+    }
+    x.push_back(o);
+  }
   const PaperColumn none{"-", "-", "-", "-"};
   const PaperColumn& pr = t != nullptr ? t->rrt : none;
   const PaperColumn& pv = t != nullptr ? t->vpf : none;
   const PaperColumn& pi = t != nullptr ? t->ivpf : none;
-  // The fourth column (IVPF with the second set), when there is one.
-  auto more = [&](const std::string& value) {
-    if (second != nullptr) {
+  // The extra columns of the line just written: one value of each (`field` picks it).
+  auto more = [&](const auto& field) {
+    for (std::size_t k = 0; k < extra.size(); ++k) {
       char buf[64];
-      std::snprintf(buf, sizeof buf, " | %-12s", value.c_str());
+      std::snprintf(buf, sizeof buf, " | %-12s", field(k).c_str());
       out.insert(out.size() - 1, buf);
     }
   };
+  auto each = [&](std::string Ours::*member) {
+    more([&](std::size_t k) { return x[k].*member; });
+  };
   row(out, "", "Informed", "RRT*", "VPF", "", "IVPF", "");
-  more("IVPF");
+  more([](std::size_t) { return std::string("IVPF"); });
   row(out, "", "paper", "ours", "paper", "ours", "paper", "ours");
-  more(label);
+  more([&](std::size_t k) { return extra[k].label.substr(0, 12); });
   out += "  -----------------------+-----------------------+-----------------------+----------------------";
-  out += second != nullptr ? "+-------------\n" : "\n";
+  for (std::size_t k = 0; k < extra.size(); ++k) {
+    out += k + 1 < extra.size() ? "+--------------" : "+-------------";  // " %-12s " wide; the last without its space
+  }
+  out += "\n";
   row(out, "arrived goal", pr.arrived, r.arrived, pv.arrived, v.arrived, pi.arrived, i.arrived);
-  more(x.arrived);
+  each(&Ours::arrived);
   row(out, "collision", pr.collision, r.collision, pv.collision, v.collision, pi.collision,
       i.collision);
-  more(x.collision);
+  each(&Ours::collision);
   row(out, "time (s)", pr.time_s, r.time_s, pv.time_s, v.time_s, pi.time_s, i.time_s);
-  more(x.time_s);
+  each(&Ours::time_s);
   row(out, "minimum d1 (cm)", pr.min_d1_cm, r.min_d1_cm, pv.min_d1_cm, v.min_d1_cm, pi.min_d1_cm,
       i.min_d1_cm);
-  more(x.min_d1_cm);
+  each(&Ours::min_d1_cm);
   row(out, "RRT* planning (s)", "", r.planning_s, "", "", "", "");
-  more("");
+  more([](std::size_t) { return std::string(); });
   row(out, "minimum d2 (cm)", "", r.min_d2_cm, "", v.min_d2_cm, "", i.min_d2_cm);
-  more(x.min_d2_cm);
+  each(&Ours::min_d2_cm);
   row(out, "final d0 (cm)", "", r.final_d0_cm, "", v.final_d0_cm, "", i.final_d0_cm);
-  more(x.final_d0_cm);
+  each(&Ours::final_d0_cm);
   row(out, "path length (m)", "", r.path_m, "", v.path_m, "", i.path_m);
-  more(x.path_m);
+  each(&Ours::path_m);
   for (const RunResult& run : runs) {
     if (!run.metrics.note.empty()) {
       out += std::string("  note (") + to_string(run.planner) + "): " + run.metrics.note + "\n";
     }
   }
-  if (second != nullptr && !second->metrics.note.empty()) {
-    out += "  note (ivpf, " + label + "): " + second->metrics.note + "\n";
+  for (const ExtraColumn& c : extra) {
+    if (c.run != nullptr && !c.run->metrics.note.empty()) {
+      out += "  note (ivpf, " + c.label + "): " + c.run->metrics.note + "\n";
+    }
   }
   return out;
-}
-
-}  // namespace
-
-std::string format_paper_table(const std::string& scenario, const std::vector<RunResult>& runs) {
-  return table(scenario, runs, nullptr, "");
-}
-
-std::string format_paper_table(const std::string& scenario, const std::vector<RunResult>& runs,
-                               const RunResult& second_ivpf, const std::string& label) {
-  return table(scenario, runs, &second_ivpf, label);
 }
 
 }  // namespace sim

@@ -1,4 +1,5 @@
 // The paper table formatter and the sweep generator behind `ivpf-sim paper` and `ivpf-sim sweep`.
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -63,24 +64,33 @@ TEST(PaperTables, FormatterPrintsThePapersNumbersBesideOurs) {
   CHECK_TEXT(contains(text, "minimum d1 (cm)"), text.c_str());
 }
 
-TEST(PaperTables, ASecondIvpfSetGetsAFourthColumnOnEveryRow) {
+TEST(PaperTables, EachVariantGetsAColumnOnEveryRow) {
   const std::vector<sim::RunResult> runs = {fake(sim::Planner::kIvpf, true, 3.25, 0.0123),
                                             fake(sim::Planner::kVpf, false, -1.0, 0.05),
                                             fake(sim::Planner::kRrt, true, 4.5, 0.02)};
   const sim::RunResult second = fake(sim::Planner::kIvpf, true, 2.75, 0.0456);
-  const std::string text = sim::format_paper_table("paper_static_1", runs, second, "paper set");
+  const std::string text =
+      sim::format_paper_table("paper_static_1", runs, {{"paper set", &second}, {"full orient.", nullptr}});
   const std::string plain = sim::format_paper_table("paper_static_1", runs);
-  CHECK_TEXT(contains(text, "paper set"), text.c_str());
-  // Row by row: the three-column table's line, then " | " and the second set's value.
-  CHECK_TEXT(contains(text, "| 2.75"), text.c_str());  // its time
-  CHECK_TEXT(contains(text, "| 4.56"), text.c_str());  // its minimum d1 in cm
-  CHECK_TEXT(contains(text, "3.25"), text.c_str());    // the first IVPF is still there
-  CHECK_TEXT(contains(text, "+-------------\n"), text.c_str());
+  CHECK_TEXT(contains(text, "| paper set    | full orient."), text.c_str());
+  // Row by row: the three-column table's line, then " | " and each variant's value in order.
+  CHECK_TEXT(contains(text, "| 2.75         | n/a"), text.c_str());  // its time; n/a: not run
+  CHECK_TEXT(contains(text, "| 4.56         | n/a"), text.c_str());  // its minimum d1 in cm
+  CHECK_TEXT(contains(text, "3.25"), text.c_str());                  // the first IVPF is still there
+  CHECK_TEXT(contains(text, "+--------------+-------------\n"), text.c_str());
   int lines = 0;
   int plain_lines = 0;
   for (char c : text) lines += c == '\n';
   for (char c : plain) plain_lines += c == '\n';
   CHECK_EQUAL(plain_lines, lines);
+  // Every line but the title ends in the two columns.
+  std::size_t pos = text.find('\n') + 1;
+  int with_two = 0;
+  for (std::size_t next; (next = text.find('\n', pos)) != std::string::npos; pos = next + 1) {
+    const std::string line = text.substr(pos, next - pos);
+    with_two += std::count(line.begin(), line.end(), '|') == 5 || line.find("+--------------+") != std::string::npos;
+  }
+  CHECK_EQUAL(lines - 1, with_two);
   CHECK_FALSE(contains(plain, "paper set"));
 }
 

@@ -173,7 +173,8 @@ struct PaperRef {
   double min_d1_m;
 };
 
-void check_arrivals(const PaperRef* refs, int n, sim::Layers layers, const char* set = nullptr) {
+void check_arrivals(const PaperRef* refs, int n, sim::Layers layers, const char* set = nullptr,
+                    bool full_orientation = false) {
   for (int i = 0; i < n; ++i) {
     const PaperRef& r = refs[i];
     sim::RunOptions o;
@@ -182,6 +183,10 @@ void check_arrivals(const PaperRef* refs, int n, sim::Layers layers, const char*
     sim::Scenario s = load(r.name);
     if (set != nullptr) {
       CHECK_TEXT(sim::use_parameter_set(s, set), set);
+    }
+    if (full_orientation) {
+      CHECK_TEXT(s.target.has_orientation, r.name);
+      s.params.orientation = ivpf::OrientationMode::kFullOrientation;
     }
     const sim::Metrics m = sim::run(s, sim::Planner::kIvpf, o).metrics;
     CHECK_TEXT(m.arrived, r.name);
@@ -192,11 +197,16 @@ void check_arrivals(const PaperRef* refs, int n, sim::Layers layers, const char*
   }
 }
 
-// What runs on the arm: the firmware's cycle with every layer (the simulator's default).
+// Eq. (11) as printed (the scenario files' orientation: point_at_target), through what runs on the
+// arm: the firmware's cycle with every layer (the simulator's default).
 TEST(PaperExperiments, IvpfArrivesWithoutCollisionEverywhere) {
-  const PaperRef refs[] = {{"paper_static_1", 4.91, 0.0080},
-                           {"paper_static_2", 8.56, 0.0291},
-                           {"paper_dynamic_1", 4.02, 0.0701},
+  for (const char* name : {"paper_static_1", "paper_static_2", "paper_dynamic_1", "paper_dynamic_2",
+                           "paper_hardware"}) {
+    CHECK_TEXT(load(name).params.orientation == ivpf::OrientationMode::kPointAtTarget, name);
+  }
+  const PaperRef refs[] = {{"paper_static_1", 4.41, 0.0067},
+                           {"paper_static_2", 10.19, 0.0336},
+                           {"paper_dynamic_1", 4.48, 0.0550},
                            {"paper_dynamic_2", 5.95, 0.0736},
                            {"paper_hardware", 9.42, 0.0084}};  // the way round (docs/route.md): 39.03 s without it
   check_arrivals(refs, 5, sim::Layers::kFull);
@@ -204,9 +214,9 @@ TEST(PaperExperiments, IvpfArrivesWithoutCollisionEverywhere) {
 
 // The paper's method alone (ivpf::step, --layers field): the outcomes of the first round.
 TEST(PaperExperiments, TheFieldAloneArrivesWithoutCollisionEverywhere) {
-  const PaperRef refs[] = {{"paper_static_1", 4.17, 0.0076},
-                           {"paper_static_2", 6.97, 0.0258},
-                           {"paper_dynamic_1", 3.80, 0.0680},
+  const PaperRef refs[] = {{"paper_static_1", 5.02, 0.0042},
+                           {"paper_static_2", 11.70, 0.0315},
+                           {"paper_dynamic_1", 4.19, 0.0555},
                            {"paper_dynamic_2", 5.66, 0.0726},
                            {"paper_hardware", 32.33, 0.0036}};
   check_arrivals(refs, 5, sim::Layers::kField);
@@ -216,21 +226,38 @@ TEST(PaperExperiments, TheFieldAloneArrivesWithoutCollisionEverywhere) {
 // without collision in the five experiments, through every layer and with the field alone, where
 // Table 1 taken literally stalls in all five.
 TEST(PaperExperiments, ThePaperSetArrivesWithoutCollisionEverywhere) {
-  const PaperRef refs[] = {{"paper_static_1", 4.88, 0.0083},
-                           {"paper_static_2", 8.41, 0.0322},
-                           {"paper_dynamic_1", 4.58, 0.0702},
+  const PaperRef refs[] = {{"paper_static_1", 4.09, 0.0079},
+                           {"paper_static_2", 10.07, 0.0328},
+                           {"paper_dynamic_1", 4.46, 0.0549},
                            {"paper_dynamic_2", 7.26, 0.0736},
                            {"paper_hardware", 9.39, 0.0085}};
   check_arrivals(refs, 5, sim::Layers::kFull, "paper");
 }
 
 TEST(PaperExperiments, ThePaperSetArrivesWithTheFieldAlone) {
-  const PaperRef refs[] = {{"paper_static_1", 3.82, 0.0075},
-                           {"paper_static_2", 6.28, 0.0270},
-                           {"paper_dynamic_1", 3.92, 0.0681},
+  const PaperRef refs[] = {{"paper_static_1", 5.15, 0.0036},
+                           {"paper_static_2", 9.86, 0.0337},
+                           {"paper_dynamic_1", 4.20, 0.0554},
                            {"paper_dynamic_2", 7.21, 0.0741},
                            {"paper_hardware", 31.60, 0.0036}};
   check_arrivals(refs, 5, sim::Layers::kField, "paper");
+}
+
+// The project's extension of eq. (11) to the target's whole orientation (ivpf-sim paper's column
+// "full orient."), from the same starts: it arrives in static I and dynamic I, and stalls in static
+// II, whose start was chosen for eq. (11) as printed (the file's header; from Kinova's home pose
+// the extension arrives there).
+TEST(PaperExperiments, TheFullOrientationExtensionArrivesInStaticIAndDynamicI) {
+  const PaperRef refs[] = {{"paper_static_1", 4.14, 0.0080}, {"paper_dynamic_1", 5.16, 0.0552}};
+  check_arrivals(refs, 2, sim::Layers::kFull, nullptr, true);
+  sim::Scenario s = load("paper_static_2");
+  s.params.orientation = ivpf::OrientationMode::kFullOrientation;
+  sim::RunOptions o;
+  o.record = false;
+  const sim::Metrics m = sim::run(s, sim::Planner::kIvpf, o).metrics;
+  CHECK_FALSE(m.arrived);
+  CHECK_FALSE(m.collision);
+  CHECK(m.final_d0_m > 0.1);  // 21 cm short, in front of the wall
 }
 
 TEST(PaperExperiments, Table1TakenLiterallyStallsEverywhere) {
@@ -265,4 +292,13 @@ TEST(PaperExperiments, OpenLoopRrtHitsTheObstacleMovingAtJoint3) {
   CHECK_FALSE(m.planning_failed);
   CHECK(m.collision);
   CHECK(m.collision_time_s < 1.5);  // the paper: at 1.02 s
+}
+
+TEST(PaperExperiments, OpenLoopRrtHitsTheMovingSphereOfDynamicI) {
+  IGNORE_ALL_LEAKS_IN_TEST();  // OMPL's singletons, as above
+  const sim::Metrics m = simulate("paper_dynamic_1", sim::Planner::kRrt);
+  CHECK_FALSE(m.planning_failed);
+  CHECK(m.collision);
+  STRCMP_EQUAL("A", m.collision_with.c_str());
+  CHECK(m.collision_time_s < 1.5);  // the paper: at 1.5 s; this start: 0.40-0.45 s for seeds 1-10
 }

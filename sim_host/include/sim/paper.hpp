@@ -29,13 +29,19 @@ struct PaperTable {
 const std::array<PaperTable, 5>& paper_tables();  // static, no heap
 const PaperTable* find_paper_table(const std::string& scenario);
 
+// A column of ours beside the paper's IVPF: IVPF again, run with a variant of the scenario (a
+// second parameter set, the full-orientation extension of eq. 11). `label` heads it (at most 12
+// characters show); a null `run` prints "n/a" (the variant does not apply to the scenario).
+struct ExtraColumn {
+  std::string label;
+  const RunResult* run = nullptr;
+};
+
 // The paper's table for `scenario` with our runs beside it (runs in any order, by planner):
 // arrived / collision / time / minimum d1, then ours only: RRT* planning time, minimum d2,
-// final d0, path length.
-std::string format_paper_table(const std::string& scenario, const std::vector<RunResult>& runs);
-// The same with a fourth column: IVPF with a second parameter set (`label`, e.g. "paper set"),
-// ours only (the paper's IVPF numbers are in the IVPF column).
+// final d0, path length; then one column per `extra`, ours only (the paper's IVPF numbers are in
+// the IVPF column), on every row.
 std::string format_paper_table(const std::string& scenario, const std::vector<RunResult>& runs,
-                               const RunResult& second_ivpf, const std::string& label);
+                               const std::vector<ExtraColumn>& extra = {});
 
 }  // namespace sim
