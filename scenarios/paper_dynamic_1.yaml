@@ -6,22 +6,22 @@
 # From the paper: base at the origin; spheres A at (0.45, 0.1, 0.4) and B at (0.45, -0.1, 0.4),
 # radius 8 cm; target (0.45, 0, 0.4) between them (2 cm from each surface).
 # Choices the paper leaves open, and why:
-# - start: (171.1, 189.6, 59.2, 236.3, 72.1, -12.8) deg, tool point on A's side at
-#   (0.314, 0.276, 0.412), 0.31 m from the target. The paper's Figure 8 and Table 4 have RRT* (planned on the obstacles at
-#   t = 0, executed blind) hit A at 1.5 s and IVPF keep 11.8 cm from it, so A's path (+y at
-#   0.2 m/s) must cross the arm's way; from Kinova's home pose (tool at y = -0.26) A moves away
-#   and nothing interacts (min d1 30.8 cm for every planner: the first version of this file).
-#   Found as dynamic II's start was, by a search (scripts/search-start-pose; its docstring has the
-#   commands): random poses on the +y side, each run with the three planners under eq. (11) as
-#   printed, kept where RRT* hits A and IVPF arrives without contact; ranked by how many RRT*
-#   seeds hit A (OMPL's random numbers are process-wide, so `ivpf-sim paper` gives each plan
-#   another part of the stream), then by IVPF's min d1 near 11.8 cm. This pose: RRT* hits A at 0.40-0.45 s
-#   for each of seeds 1-10, IVPF arrives with min d1 5.5 cm. Poses with IVPF nearer 11.8 cm (9-10 cm)
-#   were hit by RRT* for only 3-4 of 6 seeds. None of the 120 poses drawn (nor of the 230 of the
-#   previous search) made plain VPF arrive (the paper's VPF arrives at 7.5 s): it stalls in front of B, as in
-#   static I. (The pose of the previous version, found under the full-orientation extension,
-#   (166.3, 188.7, 61.1, 232.7, 76.8, 82.4), stalls 3 cm short under eq. (11) as printed: the
-#   hand's wide side across the gap, docs/results.md.)
+# - start: (161.7, 183.3, 65.2, 230.6, 63.4, -1.3) deg, tool point on A's side at
+#   (0.304, 0.321, 0.495), 0.37 m from the target. The paper's Figure 8 and Table 4 have RRT*
+#   (planned on the obstacles at t = 0, executed blind) hit A at 1.5 s and IVPF keep 11.8 cm from
+#   it, so A's path (+y at 0.2 m/s) must cross the arm's way; from Kinova's home pose (tool at
+#   y = -0.26) A moves away and nothing interacts (min d1 30.8 cm for every planner: the first
+#   version of this file). Found as dynamic II's start was, by a search (scripts/search-start-pose;
+#   its docstring has the commands): random poses on the +y side, each run with the three planners
+#   under eq. (11) as printed, kept where RRT* hits A and IVPF arrives without contact; ranked by
+#   how many RRT* seeds hit A (OMPL's random numbers are process-wide, so `ivpf-sim paper` gives
+#   each plan another part of the stream), then by IVPF's min d1 near 11.8 cm. This pose, the
+#   second search's first: RRT* hits A at 0.78-0.94 s for 9 of seeds 1-10 (seed 7 passes), IVPF
+#   arrives with min d1 9.7 cm (11.9 cm with the paper set). None of the 240 poses drawn (nor of
+#   the 230 of the search under the full-orientation extension) made plain VPF arrive (the paper's
+#   VPF arrives at 7.5 s): it stalls in front of B, as in static I. (The pose of the previous
+#   version, found under the extension, (166.3, 188.7, 61.1, 232.7, 76.8, 82.4), stalls 3 cm
+#   short under eq. (11) as printed: the hand's wide side across the gap, docs/results.md.)
 # - hand: the fine model (palm box + two finger capsules): the 6 cm single capsule cannot reach a
 #   point 2 cm from two spheres without touching them (docs/kinematics.md).
 # - law: eq. (11) as printed (orientation: point_at_target). The target also carries an
@@ -34,7 +34,7 @@
 name: paper_dynamic_1
 description: Obstacle A of experiment A moving at (-0.05, 0.2, 0.05) m/s (paper experiment C)
 robot:
-  start_deg: [171.1, 189.6, 59.2, 236.3, 72.1, -12.8]
+  start_deg: [161.7, 183.3, 65.2, 230.6, 63.4, -1.3]
   hand: fine
 target:
   position: [0.45, 0.0, 0.4]

@@ -206,7 +206,7 @@ TEST(PaperExperiments, IvpfArrivesWithoutCollisionEverywhere) {
   }
   const PaperRef refs[] = {{"paper_static_1", 4.41, 0.0067},
                            {"paper_static_2", 10.19, 0.0336},
-                           {"paper_dynamic_1", 4.48, 0.0550},
+                           {"paper_dynamic_1", 5.07, 0.0972},
                            {"paper_dynamic_2", 5.95, 0.0736},
                            {"paper_hardware", 9.42, 0.0084}};  // the way round (docs/route.md): 39.03 s without it
   check_arrivals(refs, 5, sim::Layers::kFull);
@@ -216,7 +216,7 @@ TEST(PaperExperiments, IvpfArrivesWithoutCollisionEverywhere) {
 TEST(PaperExperiments, TheFieldAloneArrivesWithoutCollisionEverywhere) {
   const PaperRef refs[] = {{"paper_static_1", 5.02, 0.0042},
                            {"paper_static_2", 11.70, 0.0315},
-                           {"paper_dynamic_1", 4.19, 0.0555},
+                           {"paper_dynamic_1", 4.71, 0.0968},
                            {"paper_dynamic_2", 5.66, 0.0726},
                            {"paper_hardware", 32.33, 0.0036}};
   check_arrivals(refs, 5, sim::Layers::kField);
@@ -228,7 +228,7 @@ TEST(PaperExperiments, TheFieldAloneArrivesWithoutCollisionEverywhere) {
 TEST(PaperExperiments, ThePaperSetArrivesWithoutCollisionEverywhere) {
   const PaperRef refs[] = {{"paper_static_1", 4.09, 0.0079},
                            {"paper_static_2", 10.07, 0.0328},
-                           {"paper_dynamic_1", 4.46, 0.0549},
+                           {"paper_dynamic_1", 4.77, 0.1193},
                            {"paper_dynamic_2", 7.26, 0.0736},
                            {"paper_hardware", 9.39, 0.0085}};
   check_arrivals(refs, 5, sim::Layers::kFull, "paper");
@@ -237,7 +237,7 @@ TEST(PaperExperiments, ThePaperSetArrivesWithoutCollisionEverywhere) {
 TEST(PaperExperiments, ThePaperSetArrivesWithTheFieldAlone) {
   const PaperRef refs[] = {{"paper_static_1", 5.15, 0.0036},
                            {"paper_static_2", 9.86, 0.0337},
-                           {"paper_dynamic_1", 4.20, 0.0554},
+                           {"paper_dynamic_1", 4.42, 0.1168},
                            {"paper_dynamic_2", 7.21, 0.0741},
                            {"paper_hardware", 31.60, 0.0036}};
   check_arrivals(refs, 5, sim::Layers::kField, "paper");
@@ -248,7 +248,7 @@ TEST(PaperExperiments, ThePaperSetArrivesWithTheFieldAlone) {
 // II, whose start was chosen for eq. (11) as printed (the file's header; from Kinova's home pose
 // the extension arrives there).
 TEST(PaperExperiments, TheFullOrientationExtensionArrivesInStaticIAndDynamicI) {
-  const PaperRef refs[] = {{"paper_static_1", 4.14, 0.0080}, {"paper_dynamic_1", 5.16, 0.0552}};
+  const PaperRef refs[] = {{"paper_static_1", 4.14, 0.0080}, {"paper_dynamic_1", 5.68, 0.0984}};
   check_arrivals(refs, 2, sim::Layers::kFull, nullptr, true);
   sim::Scenario s = load("paper_static_2");
   s.params.orientation = ivpf::OrientationMode::kFullOrientation;
@@ -300,5 +300,5 @@ TEST(PaperExperiments, OpenLoopRrtHitsTheMovingSphereOfDynamicI) {
   CHECK_FALSE(m.planning_failed);
   CHECK(m.collision);
   STRCMP_EQUAL("A", m.collision_with.c_str());
-  CHECK(m.collision_time_s < 1.5);  // the paper: at 1.5 s; this start: 0.40-0.45 s for seeds 1-10
+  CHECK(m.collision_time_s < 1.5);  // the paper: at 1.5 s; this start: 0.78-0.94 s for 9 of seeds 1-10
 }
