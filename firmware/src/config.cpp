@@ -4,10 +4,14 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <initializer_list>
 #include <sstream>
+#include <type_traits>
+#include <variant>
 #include <vector>
 
 namespace firmware {
@@ -101,70 +105,81 @@ bool get_vector(const YAML::Node& n, const std::string& file, const std::string&
   return true;
 }
 
-bool set_orientation_target(const std::vector<double>& q, ivpf::Target& t, std::string& error) {
+// The error's reason only: the callers say where.
+hal::Result<> set_orientation_target(const std::vector<double>& q, ivpf::Target& t) {
   const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
   if (std::abs(norm - 1.0) > 1e-6) {
     char buf[96];
     std::snprintf(buf, sizeof buf, "orientation quaternion must be unit (norm %.9g)", norm);
-    error = buf;
-    return false;
+    return hal::Error{"", "", buf};
   }
   t.orientation = ivpf::Quat(q[0], q[1], q[2], q[3]);
   t.has_orientation = true;
+  return {};
+}
+
+// One key of a flat section and the field its value goes to.
+struct Key {
+  const char* name;
+  std::variant<double*, int*, bool*> out;
+};
+
+// A section of scalars, `section`.KEY each; a key not in `keys` is an error.
+bool parse_keys(const YAML::Node& node, const std::string& file, const std::string& section,
+                std::initializer_list<Key> keys, hal::Error& error) {
+  for (const auto& kv : node) {
+    const std::string k = kv.first.as<std::string>();
+    const std::string key = section + "." + k;
+    const auto* found = std::find_if(keys.begin(), keys.end(), [&](const Key& e) { return k == e.name; });
+    if (found == keys.end()) {
+      error = at(file, kv.first, key, "unknown key");
+      return false;
+    }
+    const YAML::Node& v = kv.second;
+    const bool ok = std::visit(
+        [&](auto* out) {
+          using T = std::remove_pointer_t<decltype(out)>;
+          if constexpr (std::is_same_v<T, double>) return get_double(v, file, key, *out, error);
+          else if constexpr (std::is_same_v<T, int>) return get_int(v, file, key, *out, error);
+          else return get_bool(v, file, key, *out, error);
+        },
+        found->out);
+    if (!ok) return false;
+  }
   return true;
 }
 
 bool parse_watchdog(const YAML::Node& node, const std::string& file, Config& c, hal::Error& error) {
   WatchdogConfig& w = c.watchdog;
-  for (const auto& kv : node) {
-    const std::string k = kv.first.as<std::string>();
-    const YAML::Node& v = kv.second;
-    const std::string key = "watchdog." + k;
-    bool ok = true;
-    if (k == "feedback_missing_cycles") ok = get_int(v, file, key, w.feedback_missing_cycles, error);
-    else if (k == "sensor_timeout_s") ok = get_double(v, file, key, w.sensor_timeout_s, error);
-    else if (k == "obstacle_stale_s") ok = get_double(v, file, key, w.obstacle_stale_s, error);
-    else if (k == "overrun_tolerance") ok = get_double(v, file, key, w.overrun_tolerance, error);
-    else if (k == "overrun_fault_cycles") ok = get_int(v, file, key, w.overrun_fault_cycles, error);
-    else if (k == "overrun_max_gap_periods") ok = get_double(v, file, key, w.overrun_max_gap_periods, error);
-    else if (k == "quick_stop_delay_cycles") ok = get_int(v, file, key, w.quick_stop_delay_cycles, error);
-    else if (k == "startup_timeout_s") ok = get_double(v, file, key, w.startup_timeout_s, error);
-    else if (k == "require_sensor") ok = get_bool(v, file, key, w.require_sensor, error);
-    else if (k == "joint_limit_tolerance") ok = get_double(v, file, key, w.joint_limit_tolerance, error);
-    else if (k == "velocity_tolerance") ok = get_double(v, file, key, w.velocity_tolerance, error);
-    else if (k == "workspace_radius") ok = get_double(v, file, key, w.workspace_radius, error);
-    else if (k == "max_obstacle_speed") ok = get_double(v, file, key, w.max_obstacle_speed, error);
-    else if (k == "max_obstacle_size") ok = get_double(v, file, key, w.max_obstacle_size, error);
-    else {
-      error = at(file, kv.first, key, "unknown key");
-      return false;
-    }
-    if (!ok) return false;
-  }
-  return true;
+  return parse_keys(node, file, "watchdog",
+                    {{"feedback_missing_cycles", &w.feedback_missing_cycles},
+                     {"sensor_timeout_s", &w.sensor_timeout_s},
+                     {"obstacle_stale_s", &w.obstacle_stale_s},
+                     {"overrun_tolerance", &w.overrun_tolerance},
+                     {"overrun_fault_cycles", &w.overrun_fault_cycles},
+                     {"overrun_max_gap_periods", &w.overrun_max_gap_periods},
+                     {"quick_stop_delay_cycles", &w.quick_stop_delay_cycles},
+                     {"startup_timeout_s", &w.startup_timeout_s},
+                     {"require_sensor", &w.require_sensor},
+                     {"joint_limit_tolerance", &w.joint_limit_tolerance},
+                     {"velocity_tolerance", &w.velocity_tolerance},
+                     {"workspace_radius", &w.workspace_radius},
+                     {"max_obstacle_speed", &w.max_obstacle_speed},
+                     {"max_obstacle_size", &w.max_obstacle_size}},
+                    error);
 }
 
 bool parse_envelope(const YAML::Node& node, const std::string& file, Config& c, hal::Error& error) {
   EnvelopeConfig& e = c.envelope;
-  for (const auto& kv : node) {
-    const std::string k = kv.first.as<std::string>();
-    const YAML::Node& v = kv.second;
-    const std::string key = "envelope." + k;
-    bool ok = true;
-    if (k == "enabled") ok = get_bool(v, file, key, e.enabled, error);
-    else if (k == "reaction_time_s") ok = get_double(v, file, key, e.reaction_time_s, error);
-    else if (k == "stop_decel") ok = get_double(v, file, key, e.stop_decel, error);
-    else if (k == "v_h_min") ok = get_double(v, file, key, e.v_h_min, error);
-    else if (k == "intrusion") ok = get_double(v, file, key, e.intrusion, error);
-    else if (k == "z_d") ok = get_double(v, file, key, e.z_d, error);
-    else if (k == "z_r") ok = get_double(v, file, key, e.z_r, error);
-    else {
-      error = at(file, kv.first, key, "unknown key");
-      return false;
-    }
-    if (!ok) return false;
-  }
-  return true;
+  return parse_keys(node, file, "envelope",
+                    {{"enabled", &e.enabled},
+                     {"reaction_time_s", &e.reaction_time_s},
+                     {"stop_decel", &e.stop_decel},
+                     {"v_h_min", &e.v_h_min},
+                     {"intrusion", &e.intrusion},
+                     {"z_d", &e.z_d},
+                     {"z_r", &e.z_r}},
+                    error);
 }
 
 // ivpf: parameter_set first, so the other keys apply on top of it whatever their order in the
@@ -205,8 +220,8 @@ hal::Result<ivpf::Target> parse_target(const std::string& text) {
   ivpf::Target t;
   t.position = ivpf::Vec3(v[0], v[1], v[2]);
   if (v.size() == 7) {
-    std::string e;
-    if (!set_orientation_target({v[3], v[4], v[5], v[6]}, t, e)) return bad(e);
+    const hal::Result<> r = set_orientation_target({v[3], v[4], v[5], v[6]}, t);
+    if (!r) return bad(r.error().reason);
   }
   return t;
 }
@@ -261,10 +276,10 @@ bool parse_root(const YAML::Node& root, const std::string& file, Config& c, hal:
             if (ok) t.position = ivpf::Vec3(xs[0], xs[1], xs[2]);
           } else if (n == "orientation") {
             ok = get_vector(tk.second, file, "target.orientation", 4, xs, error);
-            std::string e;
-            if (ok && !set_orientation_target(xs, t, e)) {
-              error = at(file, tk.second, "target.orientation", e);
-              ok = false;
+            if (ok) {
+              const hal::Result<> r = set_orientation_target(xs, t);
+              if (!r) error = at(file, tk.second, "target.orientation", r.error().reason);
+              ok = r.ok();
             }
           } else if (n == "tolerance") {
             ok = get_double(tk.second, file, "target.tolerance", c.tolerance, error);

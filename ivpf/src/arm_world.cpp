@@ -2,23 +2,12 @@
 // configuration and the certified straight-line motion check (see route.hpp, docs/route.md).
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <variant>
 
 #include "ivpf/route.hpp"
+#include "joint_space.hpp"
 
 namespace ivpf {
-
-using kinematics::JointVector;
-using kinematics::kDof;
-
-namespace {
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-std::size_t at(int i) { return static_cast<std::size_t>(i); }
-
-}  // namespace
 
 std::array<double, kDof> lever_arms(const kinematics::Model& m) noexcept {
   std::array<double, kDof> lever{};

@@ -23,18 +23,13 @@ const char* to_string(StepStatus s) noexcept {
   return "unknown";
 }
 
-bool make_model(const kinematics::Model& robot, const Parameters& params, Model& out,
-                const char** error) noexcept {
-  const char* msg = validate(params);
-  if (error != nullptr) {
-    *error = msg;
-  }
-  if (msg != nullptr) {
-    return false;
+hal::Result<> make_model(const kinematics::Model& robot, const Parameters& params, Model& out) {
+  if (const char* msg = validate(params); msg != nullptr) {
+    return hal::Error{"", "", msg};
   }
   out.robot = robot;
   out.params = params;
-  return true;
+  return {};
 }
 
 namespace {

@@ -3,16 +3,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
+
+#include "joint_space.hpp"
 
 namespace ivpf {
 
-using kinematics::JointVector;
-using kinematics::kDof;
-
 namespace {
-constexpr double kInf = std::numeric_limits<double>::infinity();
-std::size_t at(int i) { return static_cast<std::size_t>(i); }
 double inf_norm(const JointVector& v) noexcept { return v.cwiseAbs().maxCoeff(); }
 }  // namespace
 

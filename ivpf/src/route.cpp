@@ -2,72 +2,42 @@
 // in arm_world.cpp, the planner in route_planner.cpp, the follower in route_follower.cpp.
 #include "ivpf/route.hpp"
 
-#include <cmath>
-#include <string_view>
+#include "named_fields.hpp"
 
 namespace ivpf {
 
 namespace {
 
-constexpr const char* kRouteNames[] = {
-    "enabled",    "stall_time_s", "stall_progress",   "retry_s",           "clearance",
-    "extend_step", "goal_bias",   "max_samples",      "ik_attempts",       "shortcut_rounds",
-    "gain",       "lookahead",    "finish_tolerance", "abandon_deviation", "max_speed",
-    "planner_latency_s", nullptr};
+constexpr NamedField<RouteParameters> kRouteFields[] = {
+    {"enabled", &RouteParameters::enabled},
+    {"stall_time_s", &RouteParameters::stall_time_s},
+    {"stall_progress", &RouteParameters::stall_progress},
+    {"retry_s", &RouteParameters::retry_s},
+    {"clearance", &RouteParameters::clearance},
+    {"extend_step", &RouteParameters::extend_step},
+    {"goal_bias", &RouteParameters::goal_bias},
+    {"max_samples", &RouteParameters::max_samples},
+    {"ik_attempts", &RouteParameters::ik_attempts},
+    {"shortcut_rounds", &RouteParameters::shortcut_rounds},
+    {"gain", &RouteParameters::gain},
+    {"lookahead", &RouteParameters::lookahead},
+    {"finish_tolerance", &RouteParameters::finish_tolerance},
+    {"abandon_deviation", &RouteParameters::abandon_deviation},
+    {"max_speed", &RouteParameters::max_speed},
+    {"planner_latency_s", &RouteParameters::planner_latency_s},
+};
+constexpr FieldNames kRouteNames{kRouteFields};
 
 }  // namespace
 
-const char* const* route_parameter_names() noexcept { return kRouteNames; }
+const char* const* route_parameter_names() noexcept { return kRouteNames.names; }
 
 bool set_route_parameter(RouteParameters& p, const char* name, double value) noexcept {
-  if (name == nullptr || !std::isfinite(value)) return false;
-  const std::string_view n(name);
-  auto as_int = [&](int& field) {
-    if (!(std::abs(value) < 1e9)) return false;
-    field = static_cast<int>(std::lround(value));
-    return true;
-  };
-  if (n == "enabled") p.enabled = value != 0.0;
-  else if (n == "stall_time_s") p.stall_time_s = value;
-  else if (n == "stall_progress") p.stall_progress = value;
-  else if (n == "retry_s") p.retry_s = value;
-  else if (n == "clearance") p.clearance = value;
-  else if (n == "extend_step") p.extend_step = value;
-  else if (n == "goal_bias") p.goal_bias = value;
-  else if (n == "max_samples") return as_int(p.max_samples);
-  else if (n == "ik_attempts") return as_int(p.ik_attempts);
-  else if (n == "shortcut_rounds") return as_int(p.shortcut_rounds);
-  else if (n == "gain") p.gain = value;
-  else if (n == "lookahead") p.lookahead = value;
-  else if (n == "finish_tolerance") p.finish_tolerance = value;
-  else if (n == "abandon_deviation") p.abandon_deviation = value;
-  else if (n == "max_speed") p.max_speed = value;
-  else if (n == "planner_latency_s") p.planner_latency_s = value;
-  else return false;
-  return true;
+  return set_named(kRouteFields, p, name, value, 1e9);
 }
 
 bool get_route_parameter(const RouteParameters& p, const char* name, double& value) noexcept {
-  if (name == nullptr) return false;
-  const std::string_view n(name);
-  if (n == "enabled") value = p.enabled ? 1.0 : 0.0;
-  else if (n == "stall_time_s") value = p.stall_time_s;
-  else if (n == "stall_progress") value = p.stall_progress;
-  else if (n == "retry_s") value = p.retry_s;
-  else if (n == "clearance") value = p.clearance;
-  else if (n == "extend_step") value = p.extend_step;
-  else if (n == "goal_bias") value = p.goal_bias;
-  else if (n == "max_samples") value = p.max_samples;
-  else if (n == "ik_attempts") value = p.ik_attempts;
-  else if (n == "shortcut_rounds") value = p.shortcut_rounds;
-  else if (n == "gain") value = p.gain;
-  else if (n == "lookahead") value = p.lookahead;
-  else if (n == "finish_tolerance") value = p.finish_tolerance;
-  else if (n == "abandon_deviation") value = p.abandon_deviation;
-  else if (n == "max_speed") value = p.max_speed;
-  else if (n == "planner_latency_s") value = p.planner_latency_s;
-  else return false;
-  return true;
+  return get_named(kRouteFields, p, name, value);
 }
 
 const char* validate(const RouteParameters& p) noexcept {

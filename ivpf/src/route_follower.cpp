@@ -2,22 +2,11 @@
 // at the joint speed limits (see route.hpp, docs/route.md).
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include "ivpf/route.hpp"
+#include "joint_space.hpp"
 
 namespace ivpf {
-
-using kinematics::JointVector;
-using kinematics::kDof;
-
-namespace {
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-std::size_t at(int i) { return static_cast<std::size_t>(i); }
-
-}  // namespace
 
 double joint_speed_limit(const RouteParameters& rp, const Model& model, int joint) noexcept {
   const Parameters& p = model.params;

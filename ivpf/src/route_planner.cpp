@@ -2,23 +2,17 @@
 // shortcut smoothing (see route.hpp, docs/route.md).
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include "ivpf/route.hpp"
+#include "joint_space.hpp"
 
 namespace ivpf {
 
-using kinematics::JointVector;
-using kinematics::kDof;
-
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kLimitMargin = 0.02;  // [rad] the planner keeps this inside the position limits
 constexpr int kMaxRefinedGoals = 4;    // null-space clearance refinements per plan
-
-std::size_t at(int i) { return static_cast<std::size_t>(i); }
 
 // splitmix64: small, fast, and the same sequence on every platform.
 std::uint64_t splitmix(std::uint64_t& s) noexcept {

@@ -4,73 +4,42 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <string_view>
 #include <utility>
+
+#include "named_fields.hpp"
 
 namespace ivpf {
 
 using kinematics::JointVector;
 
 namespace {
-constexpr const char* kSafetyNames[] = {"enabled",        "influence_distance", "gain",           "stopping_distance",
-                                        "reaction_time_s", "point_decel",        "joint_accel",    "brake_decel",
-                                        "angular_length",  "joint_weight",       "max_iterations", "evade",
-                                        nullptr};
+
+constexpr NamedField<SafetyParameters> kSafetyFields[] = {
+    {"enabled", &SafetyParameters::enabled},
+    {"influence_distance", &SafetyParameters::influence_distance},
+    {"gain", &SafetyParameters::gain},
+    {"stopping_distance", &SafetyParameters::stopping_distance},
+    {"reaction_time_s", &SafetyParameters::reaction_time_s},
+    {"point_decel", &SafetyParameters::point_decel},
+    {"joint_accel", &SafetyParameters::joint_accel},
+    {"brake_decel", &SafetyParameters::brake_decel},
+    {"angular_length", &SafetyParameters::angular_length},
+    {"joint_weight", &SafetyParameters::joint_weight},
+    {"max_iterations", &SafetyParameters::max_iterations},
+    {"evade", &SafetyParameters::evade},
+};
+constexpr FieldNames kSafetyNames{kSafetyFields};
+
 }  // namespace
 
-const char* const* safety_parameter_names() noexcept { return kSafetyNames; }
+const char* const* safety_parameter_names() noexcept { return kSafetyNames.names; }
 
 bool set_safety_parameter(SafetyParameters& p, const char* name, double value) noexcept {
-  if (name == nullptr || !std::isfinite(value)) return false;
-  const std::string_view n(name);
-  if (n == "enabled") {
-    p.enabled = value != 0.0;
-  } else if (n == "evade") {
-    p.evade = value != 0.0;
-  } else if (n == "influence_distance") {
-    p.influence_distance = value;
-  } else if (n == "gain") {
-    p.gain = value;
-  } else if (n == "stopping_distance") {
-    p.stopping_distance = value;
-  } else if (n == "reaction_time_s") {
-    p.reaction_time_s = value;
-  } else if (n == "point_decel") {
-    p.point_decel = value;
-  } else if (n == "joint_accel") {
-    p.joint_accel = value;
-  } else if (n == "brake_decel") {
-    p.brake_decel = value;
-  } else if (n == "angular_length") {
-    p.angular_length = value;
-  } else if (n == "joint_weight") {
-    p.joint_weight = value;
-  } else if (n == "max_iterations") {
-    if (!(std::abs(value) < 1e6)) return false;
-    p.max_iterations = static_cast<int>(std::lround(value));
-  } else {
-    return false;
-  }
-  return true;
+  return set_named(kSafetyFields, p, name, value, 1e6);
 }
 
 bool get_safety_parameter(const SafetyParameters& p, const char* name, double& value) noexcept {
-  if (name == nullptr) return false;
-  const std::string_view n(name);
-  if (n == "enabled") value = p.enabled ? 1.0 : 0.0;
-  else if (n == "evade") value = p.evade ? 1.0 : 0.0;
-  else if (n == "influence_distance") value = p.influence_distance;
-  else if (n == "stopping_distance") value = p.stopping_distance;
-  else if (n == "gain") value = p.gain;
-  else if (n == "reaction_time_s") value = p.reaction_time_s;
-  else if (n == "point_decel") value = p.point_decel;
-  else if (n == "joint_accel") value = p.joint_accel;
-  else if (n == "brake_decel") value = p.brake_decel;
-  else if (n == "angular_length") value = p.angular_length;
-  else if (n == "joint_weight") value = p.joint_weight;
-  else if (n == "max_iterations") value = p.max_iterations;
-  else return false;
-  return true;
+  return get_named(kSafetyFields, p, name, value);
 }
 
 const char* validate(const SafetyParameters& p) noexcept {

@@ -93,7 +93,7 @@ int run_cmd(const RunCliOptions& o) {
   for (const std::string& w : target_warnings(s)) {
     std::fprintf(stderr, "ivpf-sim run: warning: %s\n", w.c_str());
   }
-  if (std::string why; mover_hits_fixed_body(s, 0.0, 0.005, why)) {
+  if (std::string why; mover_hits_fixed_body(s, 0.0, kMoverSampleStep, why)) {
     std::fprintf(stderr, "ivpf-sim run: warning: %s: no motion of the arm avoids that contact\n", why.c_str());
   }
   if (!o.parameters.empty()) {

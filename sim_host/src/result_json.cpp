@@ -3,6 +3,9 @@
 
 #include <cmath>
 #include <limits>
+#include <type_traits>
+#include <utility>
+#include <variant>
 
 namespace sim {
 namespace {
@@ -13,22 +16,41 @@ json number(double v) {
   return std::isfinite(v) ? json(v) : json(nullptr);
 }
 
+// The fields of LayerCounts by their JSON names, in the order they are read back.
+using LayerField = std::variant<int LayerCounts::*, long long LayerCounts::*, double LayerCounts::*,
+                                std::string LayerCounts::*>;
+const std::pair<const char*, LayerField> kLayerFields[] = {
+    {"cycles", &LayerCounts::cycles},
+    {"limits", &LayerCounts::limits},
+    {"safety_active", &LayerCounts::safety_active},
+    {"safety_evade", &LayerCounts::safety_evade},
+    {"safety_stop", &LayerCounts::safety_stop},
+    {"monitor_limited", &LayerCounts::monitor_limited},
+    {"min_monitor_scale", &LayerCounts::min_monitor_scale},
+    {"faults", &LayerCounts::faults},
+    {"first_fault", &LayerCounts::first_fault},
+    {"route_plans", &LayerCounts::route_plans},
+    {"routes_found", &LayerCounts::routes_found},
+    {"routes_abandoned", &LayerCounts::routes_abandoned},
+    {"route_cycles", &LayerCounts::route_cycles},
+    {"route_samples", &LayerCounts::route_samples},
+    {"route_failure", &LayerCounts::route_failure},
+};
+
 json layer_counts_json(const LayerCounts& c) {
-  return json{{"cycles", c.cycles},
-              {"limits", c.limits},
-              {"safety_active", c.safety_active},
-              {"safety_evade", c.safety_evade},
-              {"safety_stop", c.safety_stop},
-              {"monitor_limited", c.monitor_limited},
-              {"min_monitor_scale", number(c.min_monitor_scale)},
-              {"faults", c.faults},
-              {"first_fault", c.first_fault},
-              {"route_plans", c.route_plans},
-              {"routes_found", c.routes_found},
-              {"routes_abandoned", c.routes_abandoned},
-              {"route_cycles", c.route_cycles},
-              {"route_samples", c.route_samples},
-              {"route_failure", c.route_failure}};
+  json out = json::object();
+  for (const auto& [key, field] : kLayerFields) {
+    std::visit(
+        [&](auto member) {
+          if constexpr (std::is_same_v<decltype(member), double LayerCounts::*>) {
+            out[key] = number(c.*member);
+          } else {
+            out[key] = c.*member;
+          }
+        },
+        field);
+  }
+  return out;
 }
 
 json contact_json(const Contact& c) {
@@ -196,21 +218,21 @@ bool from_json(const nlohmann::json& j, RunResult& out, std::string& error) {
   if (const json* lc = f.field("layer_counts")) {
     Fields g(*lc, "layer_counts", error);
     LayerCounts& c = m.layer_counts;
-    c.cycles = g.integer("cycles");
-    c.limits = g.integer("limits");
-    c.safety_active = g.integer("safety_active");
-    c.safety_evade = g.integer("safety_evade");
-    c.safety_stop = g.integer("safety_stop");
-    c.monitor_limited = g.integer("monitor_limited");
-    c.min_monitor_scale = g.number("min_monitor_scale", std::numeric_limits<double>::quiet_NaN());
-    c.faults = g.integer("faults");
-    c.first_fault = g.text("first_fault");
-    c.route_plans = g.integer("route_plans");
-    c.routes_found = g.integer("routes_found");
-    c.routes_abandoned = g.integer("routes_abandoned");
-    c.route_cycles = g.integer("route_cycles");
-    c.route_samples = g.integer("route_samples");
-    c.route_failure = g.text("route_failure");
+    for (const auto& [key, field] : kLayerFields) {
+      std::visit(
+          [&](auto member) {
+            using Member = decltype(member);
+            if constexpr (std::is_same_v<Member, int LayerCounts::*> ||
+                          std::is_same_v<Member, long long LayerCounts::*>) {
+              c.*member = g.integer(key);
+            } else if constexpr (std::is_same_v<Member, double LayerCounts::*>) {
+              c.*member = g.number(key, std::numeric_limits<double>::quiet_NaN());
+            } else {
+              c.*member = g.text(key);
+            }
+          },
+          field);
+    }
   }
   if (const json* cs = f.field("contacts")) {
     if (!cs->is_array()) {

@@ -2,6 +2,7 @@
 #include "sim/scene_checks.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <variant>
@@ -67,9 +68,21 @@ std::vector<int> fixed_bodies(const kinematics::Model& robot) {
   return out;
 }
 
+namespace {
+
+// fixed_bodies of the model with each hand, computed once (the sweep asks for every scene it draws).
+const std::vector<int>& fixed_bodies_with(kinematics::HandModel hand) {
+  using kinematics::HandModel;
+  static const std::array<std::vector<int>, 2> fixed = {fixed_bodies(kinematics::j2n6s200(HandModel::kFine)),
+                                                        fixed_bodies(kinematics::j2n6s200(HandModel::kCoarse))};
+  return fixed[hand == HandModel::kFine ? 0 : 1];
+}
+
+}  // namespace
+
 bool mover_hits_fixed_body(const Scenario& s, double margin_m, double step_s, std::string& why) {
   const kinematics::Model robot = kinematics::j2n6s200(s.hand);
-  const std::vector<int> fixed = fixed_bodies(robot);
+  const std::vector<int>& fixed = fixed_bodies_with(s.hand);
   if (fixed.empty()) return false;
   ivpf::Model model;
   model.robot = robot;

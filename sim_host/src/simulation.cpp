@@ -73,11 +73,10 @@ RunResult run_field(const Scenario& s, Planner planner, const RunOptions& opt) {
   field.layers = Layers::kField;
   RunRecorder runner(s, field, planner);
   ivpf::Model model;
-  const char* err = nullptr;
   const ivpf::Parameters& params = planner == Planner::kVpf ? s.vpf_params : s.params;
-  if (!ivpf::make_model(runner.robot(), params, model, &err)) {
+  if (const hal::Result<> made = ivpf::make_model(runner.robot(), params, model); !made) {
     RunResult r = runner.take();
-    r.metrics.note = std::string("invalid parameters: ") + (err ? err : "?");
+    r.metrics.note = "invalid parameters: " + made.message();
     return r;
   }
   ivpf::Data data;

@@ -72,10 +72,9 @@ RunResult run_firmware(const Scenario& s, Planner planner, const RunOptions& opt
     return r;
   }
   ivpf::Model model;
-  const char* err = nullptr;
-  if (!ivpf::make_model(rec.robot(), cfg.params, model, &err)) {
+  if (const hal::Result<> made = ivpf::make_model(rec.robot(), cfg.params, model); !made) {
     RunResult r = rec.take();
-    r.metrics.note = std::string("invalid parameters: ") + (err != nullptr ? err : "?");
+    r.metrics.note = "invalid parameters: " + made.message();
     return r;
   }
   if (s.obstacles.size() > static_cast<std::size_t>(hal::kMaxObstacles)) {

@@ -64,22 +64,24 @@ kinematics::JointVector home() {
 
 std::string letter_name(int k) { return std::string(1, static_cast<char>('A' + k)); }
 
-ScenarioObstacle sphere(const std::string& name, int id, const Vec3& c, double r) {
+// An obstacle of `type` centred at c, its size and orientation still to set.
+ScenarioObstacle obstacle(const std::string& name, int id, ObstacleType type, const Vec3& c) {
   ScenarioObstacle o;
   o.name = name;
   o.id = id;
-  o.type = ObstacleType::kSphere;
+  o.type = type;
   o.position = c;
+  return o;
+}
+
+ScenarioObstacle sphere(const std::string& name, int id, const Vec3& c, double r) {
+  ScenarioObstacle o = obstacle(name, id, ObstacleType::kSphere, c);
   o.radius = r;
   return o;
 }
 
 ScenarioObstacle box(const std::string& name, int id, const Vec3& c, const Vec3& size, const Quat& q) {
-  ScenarioObstacle o;
-  o.name = name;
-  o.id = id;
-  o.type = ObstacleType::kBox;
-  o.position = c;
+  ScenarioObstacle o = obstacle(name, id, ObstacleType::kBox, c);
   o.size = size;
   o.orientation = canonical_orientation(q);
   return o;
@@ -87,11 +89,7 @@ ScenarioObstacle box(const std::string& name, int id, const Vec3& c, const Vec3&
 
 ScenarioObstacle capsule(const std::string& name, int id, const Vec3& c, double r, double half_length,
                          const Quat& q) {
-  ScenarioObstacle o;
-  o.name = name;
-  o.id = id;
-  o.type = ObstacleType::kCapsule;
-  o.position = c;
+  ScenarioObstacle o = obstacle(name, id, ObstacleType::kCapsule, c);
   o.radius = r;
   o.half_length = half_length;
   o.orientation = canonical_orientation(q);
@@ -410,7 +408,7 @@ bool sweep_scene_valid(const Scenario& s, std::string& why) {
   }
   // A mover that runs into a part of the arm no joint can move (the shoulder column): no motion
   // avoids it, so the scene tests nothing but the generator (docs/results.md).
-  if (mover_hits_fixed_body(s, 0.0, 0.005, why)) return false;
+  if (mover_hits_fixed_body(s, 0.0, kMoverSampleStep, why)) return false;
   const ivpf::geometry::Shape point = ivpf::geometry::Sphere{s.target.position, 0.0};
   for (const ScenarioObstacle& o : s.obstacles) {
     if (ivpf::geometry::distance(point, obstacle_shape_at(o, 0.0)).distance < kSweepTargetClearance) {

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -81,8 +82,7 @@ ivpf::StepInput step_input(bool crowded) {
 
 ivpf::Model model() {
   ivpf::Model m;
-  const char* err = nullptr;
-  ivpf::make_model(kinematics::j2n6s200(), ivpf::tuned(), m, &err);
+  if (!ivpf::make_model(kinematics::j2n6s200(), ivpf::tuned(), m)) std::abort();
   return m;
 }
 

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <map>
 #include <numbers>
@@ -44,8 +45,7 @@ ivpf::StepInput scene(bool crowded = true) {
 
 ivpf::Model model(bool vpf) {
   ivpf::Model m;
-  const char* err = nullptr;
-  ivpf::make_model(kinematics::j2n6s200(), vpf ? ivpf::vpf_baseline() : ivpf::tuned(), m, &err);
+  if (!ivpf::make_model(kinematics::j2n6s200(), vpf ? ivpf::vpf_baseline() : ivpf::tuned(), m)) std::abort();
   return m;
 }
 

@@ -40,8 +40,7 @@ struct Loop {
     cfg.has_target = true;
     cfg.target.position = ivpf::Vec3(0.45, 0.0, 0.4);
     cfg.watchdog.require_sensor = false;
-    const char* err = nullptr;
-    ivpf::make_model(kinematics::j2n6s200(kinematics::HandModel::kFine), cfg.params, model, &err);
+    CHECK_TRUE(ivpf::make_model(kinematics::j2n6s200(kinematics::HandModel::kFine), cfg.params, model).ok());
     cc = std::make_unique<firmware::ControlCycle>(cfg, model, master, master);
     bank.power_on(t, to_master);
     to_master.q.clear();

@@ -2,6 +2,7 @@
 // A ControlCycle on hal's in-memory bus and feed, with time passed in: six drives in Operation
 // enabled at Kinova's home pose, one sphere obstacle published at 30 Hz.
 #include <cmath>
+#include <cstdlib>
 
 #include "firmware/control_cycle.hpp"
 #include "hal/memory.hpp"
@@ -28,8 +29,7 @@ struct Rig {
   Rig() {
     cfg.has_target = true;
     cfg.target.position = ivpf::Vec3(0.45, 0.0, 0.4);
-    const char* err = nullptr;
-    ivpf::make_model(kinematics::j2n6s200(kinematics::HandModel::kFine), cfg.params, model, &err);
+    if (!ivpf::make_model(kinematics::j2n6s200(kinematics::HandModel::kFine), cfg.params, model)) std::abort();
     const double home[6] = {275, 167.5, 57, 240, 82.5, 75};
     for (int j = 0; j < 6; ++j) {
       hal::JointFeedback& f = bus.feedback.joints[static_cast<std::size_t>(j)];

@@ -113,8 +113,7 @@ TEST(ControlCycleStartup, GivenBusFileLimits_ThenTheCycleUsesThemForStartAndComm
     kinematics::Model robot = kinematics::j2n6s200(kinematics::HandModel::kFine);
     std::string err;
     CHECK_TEXT(passed(firmware::apply_joint_limits(o, robot), err), err.c_str());
-    const char* merr = nullptr;
-    CHECK_TRUE(ivpf::make_model(robot, rig.cfg.params, rig.model, &merr));
+    CHECK_TRUE(ivpf::make_model(robot, rig.cfg.params, rig.model).ok());
     rig.make();
     rig.step();
     CHECK_EQUAL(static_cast<int>(State::kStartFailed), static_cast<int>(rig.cc->state()));
@@ -131,8 +130,7 @@ TEST(ControlCycleStartup, GivenBusFileLimits_ThenTheCycleUsesThemForStartAndComm
     speed[0].max_speed = 0.05;
     std::string err;
     CHECK_TRUE(passed(firmware::apply_joint_limits(speed, robot), err));
-    const char* merr = nullptr;
-    CHECK_TRUE(ivpf::make_model(robot, rig.cfg.params, rig.model, &merr));
+    CHECK_TRUE(ivpf::make_model(robot, rig.cfg.params, rig.model).ok());
     rig.make();
     for (int i = 0; i < 200; ++i) {
       rig.step();

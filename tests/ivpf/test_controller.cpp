@@ -27,8 +27,8 @@ JointVector home() {
 
 ivpf::Model model_with(const ivpf::Parameters& p) {
   ivpf::Model m;
-  const char* err = nullptr;
-  CHECK_TEXT(ivpf::make_model(kinematics::j2n6s200(), p, m, &err), err ? err : "");
+  const hal::Result<> made = ivpf::make_model(kinematics::j2n6s200(), p, m);
+  CHECK_TEXT(made.ok(), made.message().c_str());
   return m;
 }
 
@@ -118,13 +118,14 @@ TEST(Controller, BadParametersAreRefusedByName) {
   ivpf::Parameters p = ivpf::tuned();
   p.rho_02 = 0.01;  // below rho_01
   ivpf::Model m;
-  const char* err = nullptr;
-  CHECK_FALSE(ivpf::make_model(kinematics::j2n6s200(), p, m, &err));
-  STRCMP_CONTAINS("rho_02", err);
+  const hal::Result<> bad_rho = ivpf::make_model(kinematics::j2n6s200(), p, m);
+  CHECK_FALSE(bad_rho.ok());
+  STRCMP_CONTAINS("rho_02", bad_rho.message().c_str());
   p = ivpf::tuned();
   p.zeta = std::numeric_limits<double>::quiet_NaN();
-  CHECK_FALSE(ivpf::make_model(kinematics::j2n6s200(), p, m, &err));
-  STRCMP_CONTAINS("zeta", err);
+  const hal::Result<> bad_zeta = ivpf::make_model(kinematics::j2n6s200(), p, m);
+  CHECK_FALSE(bad_zeta.ok());
+  STRCMP_CONTAINS("zeta", bad_zeta.message().c_str());
 }
 
 TEST(Controller, SpeedLimitScalesTheWholeVector) {

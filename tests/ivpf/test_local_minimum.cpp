@@ -26,8 +26,8 @@ struct Outcome {
 // Explicit Euler at 250 Hz: q += qdot dt, the command already inside the speed limits.
 Outcome integrate(const ivpf::Parameters& params, double duration) {
   ivpf::Model model;
-  const char* err = nullptr;
-  CHECK_TEXT(ivpf::make_model(kinematics::j2n6s200(), params, model, &err), err ? err : "");
+  const hal::Result<> made = ivpf::make_model(kinematics::j2n6s200(), params, model);
+  CHECK_TEXT(made.ok(), made.message().c_str());
   ivpf::Data data;
   ivpf::StepInput in;
   ivpf::StepOutput out;

@@ -43,8 +43,7 @@ struct Rig {
   ivpf::RouteParameters rp;
   std::unique_ptr<ivpf::PlanRequest> req = std::make_unique<ivpf::PlanRequest>();
   Rig() {
-    const char* err = nullptr;
-    CHECK(ivpf::make_model(kinematics::j2n6s200(), ivpf::tuned(), model, &err));
+    CHECK(ivpf::make_model(kinematics::j2n6s200(), ivpf::tuned(), model).ok());
     req->q = home();
   }
   void add_box(const Vec3& c, const Vec3& half) {

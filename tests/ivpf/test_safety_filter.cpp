@@ -63,8 +63,8 @@ struct Rig {
   ivpf::SafetyParameters sp;
 
   Rig() {
-    const char* err = nullptr;
-    CHECK_TEXT(ivpf::make_model(kinematics::j2n6s200(), ivpf::tuned(), model, &err), err != nullptr ? err : "");
+    const hal::Result<> made = ivpf::make_model(kinematics::j2n6s200(), ivpf::tuned(), model);
+    CHECK_TEXT(made.ok(), made.message().c_str());
     in.q = home();
     in.target.position = Vec3(0.45, 0.0, 0.4);
   }

@@ -47,9 +47,8 @@ int main(int argc, char** argv) {
   constexpr std::uint64_t kDtUs = 4000;
 
   ivpf::Model model;
-  const char* error = nullptr;
-  if (!ivpf::make_model(kinematics::j2n6s200(), ivpf::tuned(), model, &error)) {
-    std::fprintf(stderr, "make_model: %s\n", error != nullptr ? error : "?");
+  if (const hal::Result<> made = ivpf::make_model(kinematics::j2n6s200(), ivpf::tuned(), model); !made) {
+    std::fprintf(stderr, "make_model: %s\n", made.message().c_str());
     return 1;
   }
   ivpf::Data data;

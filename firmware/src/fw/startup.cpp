@@ -135,9 +135,8 @@ int start_up(const Options& o, Rig& rig) {
     if (const int rc = read_bus_file(o.bus_path, nominal_us, bus, robot); rc != kGoOn) return rc;
   }
   rig.model = std::make_unique<ivpf::Model>();
-  const char* merr = nullptr;
-  if (!ivpf::make_model(robot, cfg.params, *rig.model, &merr)) {
-    return fail(kExitUsage, {"", "controller parameters", merr != nullptr ? merr : "?"});
+  if (const hal::Result<> made = ivpf::make_model(robot, cfg.params, *rig.model); !made) {
+    return fail(kExitUsage, {"", "controller parameters", made.error().reason});
   }
   bus.cfg.cycle_us = nominal_us;
   for (auto& d : bus.cfg.drives) d.cycle_us = nominal_us;

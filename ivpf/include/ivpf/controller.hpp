@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 
+#include "hal/result.hpp"
 #include "ivpf/damped_least_squares.hpp"
 #include "ivpf/fields.hpp"
 #include "ivpf/geometry/distance.hpp"
@@ -146,9 +147,9 @@ struct Data {
   }
 };
 
-// Builds the model; returns false (and leaves `error` naming the field) for bad parameters.
-bool make_model(const kinematics::Model& robot, const Parameters& params, Model& out,
-                const char** error) noexcept;
+// Builds the model; for bad parameters, an error whose reason is validate()'s message (naming the
+// field). Start-up only: the error allocates.
+hal::Result<> make_model(const kinematics::Model& robot, const Parameters& params, Model& out);
 
 // One control cycle (IVPF, or the plain VPF baseline when params.vpf is set).
 // NOLINTNEXTLINE(bugprone-exception-escape): nothing on this path throws (controller.cpp).

@@ -31,6 +31,8 @@ std::vector<int> fixed_bodies(const kinematics::Model& robot);
 // margin_m of a fixed body: such a scene has no collision-free motion at all, whatever the arm
 // does. False when there is none; else `why` names the obstacle, the body and the time.
 bool mover_hits_fixed_body(const Scenario& s, double margin_m, double step_s, std::string& why);
+// The step at which `run` and the sweep sample the movers' paths for mover_hits_fixed_body.
+inline constexpr double kMoverSampleStep = 0.005;  // s
 
 // False when some obstacle overlaps the arm at t = 0; `error` names the first such pair
 // ("obstacle 'A' overlaps link 3 (forearm) at the start: distance -0.0120 m") and how many more.
