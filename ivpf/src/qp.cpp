@@ -1,7 +1,7 @@
 // Dual active-set QP of Goldfarb & Idnani (1983), written from the paper's algorithm
 // (section 3, "the basic algorithm", and section 4, the J = L^-T Q, R factorisation updated by
-// Givens rotations). Internally every row is normalised and turned round into the paper's
-// form n_i^T x >= e_i, with n_i = -c_i / |c_i|, e_i = -b_i / |c_i|, so that the slack
+// Givens rotations, in qp_factor.cpp). Internally every row is normalised and turned round into
+// the paper's form n_i^T x >= e_i, with n_i = -c_i / |c_i|, e_i = -b_i / |c_i|, so that the slack
 // s_i(x) = n_i^T x - e_i is the Euclidean distance of x to the i-th half-space (negative when
 // violated) and the multipliers u_i of the normalised rows relate to the caller's by
 // lambda_i = u_i / |c_i|.
@@ -11,38 +11,13 @@
 #include <cmath>
 #include <limits>
 
+#include "qp_factor.hpp"
+
 namespace ivpf::qp {
 
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// Plane rotation [c s; -s c] that maps (a, b) to (h, 0), h = hypot(a, b) >= 0.
-struct Givens {
-  double c = 1.0;
-  double s = 0.0;
-};
-
-Givens givens(double a, double b) noexcept {
-  // sqrt(a^2 + b^2) where the squares can neither overflow nor underflow; std::hypot (several
-  // times slower) only outside that range.
-  const double aa = std::abs(a);
-  const double ab = std::abs(b);
-  const double big = aa > ab ? aa : ab;
-  const double h = big > 1e-150 && big < 1e150 ? std::sqrt(a * a + b * b) : std::hypot(a, b);
-  const double inv = 1.0 / h;
-  return Givens{a * inv, b * inv};
-}
-
-// Columns j and k of J, (J_j, J_k) <- (c J_j + s J_k, -s J_j + c J_k).
-void rotate_columns(Mat& m, int j, int k, const Givens& g) noexcept {
-  for (int i = 0; i < kN; ++i) {
-    const double mj = m(i, j);
-    const double mk = m(i, k);
-    m(i, j) = g.c * mj + g.s * mk;
-    m(i, k) = -g.s * mj + g.c * mk;
-  }
-}
 
 double objective_at(const Problem& p, const Vec& x) noexcept {
   return 0.5 * x.dot(p.G * x) + p.a.dot(x);
@@ -59,88 +34,6 @@ void finish(const Problem& p, const Workspace& w, int q, Status s, Result& r) no
     r.lambda[static_cast<std::size_t>(i)] = (norm > 0.0 && u > 0.0) ? u / norm : 0.0;
   }
   r.objective = objective_at(p, r.x);
-}
-
-// Cholesky factor of the lower triangle of G, with the pivot test of kPositiveDefiniteTol.
-bool cholesky(const Mat& G, Mat& L) noexcept {
-  L.setZero();
-  const double dmax = G.diagonal().maxCoeff();
-  if (!(dmax > 0.0)) {
-    return false;
-  }
-  for (int j = 0; j < kN; ++j) {
-    double s = G(j, j);
-    for (int k = 0; k < j; ++k) {
-      s -= L(j, k) * L(j, k);
-    }
-    if (!(s > kPositiveDefiniteTol * dmax) || !std::isfinite(s)) {
-      return false;
-    }
-    L(j, j) = std::sqrt(s);
-    for (int i = j + 1; i < kN; ++i) {
-      double t = G(i, j);
-      for (int k = 0; k < j; ++k) {
-        t -= L(i, k) * L(j, k);
-      }
-      L(i, j) = t / L(j, j);
-    }
-  }
-  return L.allFinite();
-}
-
-// Adds n_p, whose d = J^T n_p is in w.d, as active constraint number q: rotations in the
-// columns q..kN-1 of J zero d below position q (J+ = J Q^T), then d's
-// first q+1 entries are R's new column.
-void add_constraint(Workspace& w, int q) noexcept {
-  for (int j = kN - 1; j > q; --j) {
-    if (w.d[j] == 0.0) {
-      continue;
-    }
-    const Givens g = givens(w.d[j - 1], w.d[j]);
-    w.d[j - 1] = g.c * w.d[j - 1] + g.s * w.d[j];
-    w.d[j] = 0.0;
-    rotate_columns(w.J, j - 1, j, g);
-  }
-  for (int k = 0; k <= q; ++k) {
-    w.R(k, q) = w.d[k];
-  }
-}
-
-// Drops active constraint number k of q: R loses column k and turns upper Hessenberg in the
-// columns k..q-2; rotations of rows (j, j+1) restore it, and the same rotations of J's columns
-// (j, j+1) keep J^T N_A = [R; 0]. The multipliers (the pending one at q included) and the
-// index list shift down by one.
-void drop_constraint(Workspace& w, int k, int q) noexcept {
-  for (int j = k; j < q - 1; ++j) {
-    for (int i = 0; i <= j + 1; ++i) {
-      w.R(i, j) = w.R(i, j + 1);
-    }
-  }
-  for (int i = 0; i < kN; ++i) {
-    w.R(i, q - 1) = 0.0;
-  }
-  for (int j = k; j < q - 1; ++j) {
-    const double b = w.R(j + 1, j);
-    if (b != 0.0) {
-      const Givens g = givens(w.R(j, j), b);
-      for (int l = j; l < q - 1; ++l) {
-        const double rj = w.R(j, l);
-        const double rk = w.R(j + 1, l);
-        w.R(j, l) = g.c * rj + g.s * rk;
-        w.R(j + 1, l) = -g.s * rj + g.c * rk;
-      }
-      w.R(j + 1, j) = 0.0;
-      rotate_columns(w.J, j, j + 1, g);
-    }
-  }
-  for (int j = k; j < q - 1; ++j) {
-    w.active[static_cast<std::size_t>(j)] = w.active[static_cast<std::size_t>(j + 1)];
-  }
-  w.active[static_cast<std::size_t>(q - 1)] = -1;
-  for (int j = k; j < q; ++j) {
-    w.u[static_cast<std::size_t>(j)] = w.u[static_cast<std::size_t>(j + 1)];
-  }
-  w.u[static_cast<std::size_t>(q)] = 0.0;
 }
 
 }  // namespace
@@ -199,7 +92,7 @@ Status solve(const Problem& p, Workspace& w, Result& r, int max_iterations) noex
   if (!(gmax > 0.0) || (p.G - p.G.transpose()).cwiseAbs().maxCoeff() > kSymmetryTol * gmax) {
     return r.status;
   }
-  if (!cholesky(p.G, w.L)) {
+  if (!factor::cholesky(p.G, w.L)) {
     return r.status;
   }
 
@@ -376,7 +269,7 @@ Status solve(const Problem& p, Workspace& w, Result& r, int max_iterations) noex
       }
       w.u[static_cast<std::size_t>(q)] += t;
       if (t2 <= t1) {
-        add_constraint(w, q);  // full step
+        factor::add_constraint(w, q);  // full step
         w.active[static_cast<std::size_t>(q)] = pick;
         w.skip[pick] = kInf;
         ++q;
@@ -384,7 +277,7 @@ Status solve(const Problem& p, Workspace& w, Result& r, int max_iterations) noex
       } else {
         w.u[static_cast<std::size_t>(drop)] = 0.0;  // partial step
         w.skip[w.active[static_cast<std::size_t>(drop)]] = 0.0;
-        drop_constraint(w, drop, q);
+        factor::drop_constraint(w, drop, q);
         --q;
       }
     }
