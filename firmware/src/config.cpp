@@ -10,7 +10,6 @@
 #include <fstream>
 #include <initializer_list>
 #include <sstream>
-#include <type_traits>
 #include <variant>
 #include <vector>
 
@@ -47,14 +46,22 @@ bool passed(const hal::Result<>& r, hal::Error& error) {
   return r.ok();
 }
 
-bool get_double(const YAML::Node& n, const std::string& file, const std::string& key, double& out,
-                hal::Error& error) {
+// n as a T; else the error `expected` at n.
+template <typename T>
+bool get_as(const YAML::Node& n, const std::string& file, const std::string& key, const char* expected, T& out,
+            hal::Error& error) {
   try {
-    out = n.as<double>();
+    out = n.as<T>();
   } catch (const YAML::Exception&) {
-    error = at(file, n, key, "expected a number");
+    error = at(file, n, key, expected);
     return false;
   }
+  return true;
+}
+
+bool read_value(const YAML::Node& n, const std::string& file, const std::string& key, double& out,
+                hal::Error& error) {
+  if (!get_as(n, file, key, "expected a number", out, error)) return false;
   if (!std::isfinite(out)) {
     error = at(file, n, key, "must be finite");
     return false;
@@ -62,24 +69,12 @@ bool get_double(const YAML::Node& n, const std::string& file, const std::string&
   return true;
 }
 
-bool get_int(const YAML::Node& n, const std::string& file, const std::string& key, int& out, hal::Error& error) {
-  try {
-    out = n.as<int>();
-  } catch (const YAML::Exception&) {
-    error = at(file, n, key, "expected an integer");
-    return false;
-  }
-  return true;
+bool read_value(const YAML::Node& n, const std::string& file, const std::string& key, int& out, hal::Error& error) {
+  return get_as(n, file, key, "expected an integer", out, error);
 }
 
-bool get_bool(const YAML::Node& n, const std::string& file, const std::string& key, bool& out, hal::Error& error) {
-  try {
-    out = n.as<bool>();
-  } catch (const YAML::Exception&) {
-    error = at(file, n, key, "expected true or false");
-    return false;
-  }
-  return true;
+bool read_value(const YAML::Node& n, const std::string& file, const std::string& key, bool& out, hal::Error& error) {
+  return get_as(n, file, key, "expected true or false", out, error);
 }
 
 bool get_string(const YAML::Node& n, const std::string& file, const std::string& key, std::string& out,
@@ -100,7 +95,7 @@ bool get_vector(const YAML::Node& n, const std::string& file, const std::string&
   }
   out.assign(size, 0.0);
   for (std::size_t i = 0; i < size; ++i) {
-    if (!get_double(n[i], file, key + "[" + std::to_string(i) + "]", out[i], error)) return false;
+    if (!read_value(n[i], file, key + "[" + std::to_string(i) + "]", out[i], error)) return false;
   }
   return true;
 }
@@ -136,15 +131,7 @@ bool parse_keys(const YAML::Node& node, const std::string& file, const std::stri
       return false;
     }
     const YAML::Node& v = kv.second;
-    const bool ok = std::visit(
-        [&](auto* out) {
-          using T = std::remove_pointer_t<decltype(out)>;
-          if constexpr (std::is_same_v<T, double>) return get_double(v, file, key, *out, error);
-          else if constexpr (std::is_same_v<T, int>) return get_int(v, file, key, *out, error);
-          else return get_bool(v, file, key, *out, error);
-        },
-        found->out);
-    if (!ok) return false;
+    if (!std::visit([&](auto* out) { return read_value(v, file, key, *out, error); }, found->out)) return false;
   }
   return true;
 }
@@ -245,14 +232,14 @@ bool parse_root(const YAML::Node& root, const std::string& file, Config& c, hal:
       const YAML::Node& v = kv.second;
       bool ok = true;
       if (k == "can") ok = get_string(v, file, k, c.can, error);
-      else if (k == "rate_hz") ok = get_double(v, file, k, c.rate_hz, error);
-      else if (k == "time_scale") ok = get_double(v, file, k, c.time_scale, error);
-      else if (k == "rt") ok = get_bool(v, file, k, c.rt, error);
-      else if (k == "rt_priority") ok = get_int(v, file, k, c.rt_priority, error);
-      else if (k == "collect_fraction") ok = get_double(v, file, k, c.collect_fraction, error);
-      else if (k == "duration_s") ok = get_double(v, file, k, c.duration_s, error);
-      else if (k == "exit_on_arrival") ok = get_bool(v, file, k, c.exit_on_arrival, error);
-      else if (k == "settle_s") ok = get_double(v, file, k, c.settle_s, error);
+      else if (k == "rate_hz") ok = read_value(v, file, k, c.rate_hz, error);
+      else if (k == "time_scale") ok = read_value(v, file, k, c.time_scale, error);
+      else if (k == "rt") ok = read_value(v, file, k, c.rt, error);
+      else if (k == "rt_priority") ok = read_value(v, file, k, c.rt_priority, error);
+      else if (k == "collect_fraction") ok = read_value(v, file, k, c.collect_fraction, error);
+      else if (k == "duration_s") ok = read_value(v, file, k, c.duration_s, error);
+      else if (k == "exit_on_arrival") ok = read_value(v, file, k, c.exit_on_arrival, error);
+      else if (k == "settle_s") ok = read_value(v, file, k, c.settle_s, error);
       else if (k == "hand") {
         std::string h;
         ok = get_string(v, file, k, h, error);
@@ -282,7 +269,7 @@ bool parse_root(const YAML::Node& root, const std::string& file, Config& c, hal:
               ok = r.ok();
             }
           } else if (n == "tolerance") {
-            ok = get_double(tk.second, file, "target.tolerance", c.tolerance, error);
+            ok = read_value(tk.second, file, "target.tolerance", c.tolerance, error);
           } else {
             error = at(file, tk.first, "target." + n, "unknown key");
             ok = false;
@@ -313,7 +300,7 @@ bool parse_root(const YAML::Node& root, const std::string& file, Config& c, hal:
         for (const auto& tk : v) {
           const std::string n = tk.first.as<std::string>();
           if (n == "csv") ok = get_string(tk.second, file, "telemetry.csv", c.telemetry.csv_path, error);
-          else if (n == "every") ok = get_int(tk.second, file, "telemetry.every", c.telemetry.every, error);
+          else if (n == "every") ok = read_value(tk.second, file, "telemetry.every", c.telemetry.every, error);
           else {
             error = at(file, tk.first, "telemetry." + n, "unknown key");
             ok = false;

@@ -5,13 +5,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
-#include <optional>
+#include <utility>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "hal/result.hpp"
 #include "ivpf/geometry/distance.hpp"
 
 namespace sim::cli {
@@ -34,91 +35,70 @@ struct DistanceOptions {
 };
 
 // Parses "kind:v1,v2,...": every value a finite number, nothing else in the string.
-bool parse_numbers(const std::string& body, std::vector<double>& out, std::string& error) {
-  out.clear();
+hal::Result<std::vector<double>> parse_numbers(const std::string& body) {
+  std::vector<double> out;
   std::size_t pos = 0;
   while (true) {
     const std::size_t comma = body.find(',', pos);
     const std::string item = body.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
     if (item.empty()) {
-      error = "empty value";
-      return false;
+      return hal::failure("empty value");
     }
     errno = 0;
     char* end = nullptr;
     const double v = std::strtod(item.c_str(), &end);
     if (end == item.c_str() || *end != '\0' || errno == ERANGE) {
-      error = "'" + item + "' is not a number";
-      return false;
+      return hal::failure("'" + item + "' is not a number");
     }
     if (!std::isfinite(v)) {
-      error = "'" + item + "' is not finite";
-      return false;
+      return hal::failure("'" + item + "' is not finite");
     }
     out.push_back(v);
     if (comma == std::string::npos) {
-      return true;
+      return out;
     }
     pos = comma + 1;
   }
 }
 
-std::optional<geo::Shape> parse_shape(const std::string& text, std::string& error) {
+hal::Result<geo::Shape> parse_shape(const std::string& text) {
   const std::size_t colon = text.find(':');
   if (colon == std::string::npos) {
-    error = "missing 'kind:' prefix";
-    return std::nullopt;
+    return hal::failure("missing 'kind:' prefix");
   }
   const std::string kind = text.substr(0, colon);
-  std::vector<double> v;
-  if (!parse_numbers(text.substr(colon + 1), v, error)) {
-    return std::nullopt;
+  hal::Result<std::vector<double>> numbers = parse_numbers(text.substr(colon + 1));
+  if (!numbers) {
+    return numbers.error();
   }
-  auto expect = [&](std::size_t n) {
-    if (v.size() != n) {
-      error = kind + " takes " + std::to_string(n) + " numbers, got " + std::to_string(v.size());
-      return false;
-    }
-    return true;
-  };
-  // n numbers, the last a radius.
-  auto expect_radius = [&](std::size_t n) {
-    if (!expect(n)) return false;
-    if (v[n - 1] < 0.0) {
-      error = "negative radius";
-      return false;
-    }
-    return true;
+  const std::vector<double> v = std::move(numbers).value();
+  // Empty when v has n numbers (the last a radius >= 0 when `radius`), else why not.
+  auto wrong = [&](std::size_t n, bool radius) -> std::string {
+    if (v.size() != n) return kind + " takes " + std::to_string(n) + " numbers, got " + std::to_string(v.size());
+    if (radius && v[n - 1] < 0.0) return "negative radius";
+    return "";
   };
   if (kind == "sphere") {
-    if (!expect_radius(4)) {
-      return std::nullopt;
-    }
+    if (const std::string why = wrong(4, true); !why.empty()) return hal::failure(why);
     return geo::Shape{geo::Sphere{geo::Vec3(v[0], v[1], v[2]), v[3]}};
   }
   if (kind == "capsule") {
-    if (!expect_radius(7)) {
-      return std::nullopt;
-    }
+    if (const std::string why = wrong(7, true); !why.empty()) return hal::failure(why);
     return geo::Shape{geo::Capsule{geo::Vec3(v[0], v[1], v[2]), geo::Vec3(v[3], v[4], v[5]), v[6]}};
   }
   if (kind == "box") {
-    if (!expect(10)) {
-      return std::nullopt;
-    }
+    if (const std::string why = wrong(10, false); !why.empty()) return hal::failure(why);
     Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
     const double n = q.norm();
     if (std::fabs(n - 1.0) > kQuaternionNormTolerance) {
       char buf[96];
       std::snprintf(buf, sizeof buf, "quaternion norm %.9g is not 1 (tolerance %g)", n,
                     kQuaternionNormTolerance);
-      error = buf;
-      return std::nullopt;
+      return hal::failure(buf);
     }
     q.normalize();
     if (v[7] < 0.0 || v[8] < 0.0 || v[9] < 0.0) {
-      error = "negative half extent";
-      return std::nullopt;
+      return hal::failure("negative half extent");
     }
     geo::Box b;
     b.center = geo::Vec3(v[0], v[1], v[2]);
@@ -126,25 +106,23 @@ std::optional<geo::Shape> parse_shape(const std::string& text, std::string& erro
     b.half_extents = geo::Vec3(v[7], v[8], v[9]);
     return geo::Shape{b};
   }
-  error = "unknown shape kind '" + kind + "' (sphere, capsule or box)";
-  return std::nullopt;
+  return hal::failure("unknown shape kind '" + kind + "' (sphere, capsule or box)");
 }
 
 int run_distance(const DistanceOptions& o) {
-  std::string error;
-  const std::optional<geo::Shape> a = parse_shape(o.a, error);
+  const hal::Result<geo::Shape> a = parse_shape(o.a);
   if (!a) {
     std::fprintf(stderr, "ivpf-sim distance: SHAPE_A '%s': %s\n  expected %s\n", o.a.c_str(),
-                 error.c_str(), kShapeHelp);
+                 a.message().c_str(), kShapeHelp);
     return kExitUsage;
   }
-  const std::optional<geo::Shape> b = parse_shape(o.b, error);
+  const hal::Result<geo::Shape> b = parse_shape(o.b);
   if (!b) {
     std::fprintf(stderr, "ivpf-sim distance: SHAPE_B '%s': %s\n  expected %s\n", o.b.c_str(),
-                 error.c_str(), kShapeHelp);
+                 b.message().c_str(), kShapeHelp);
     return kExitUsage;
   }
-  const geo::DistanceResult r = geo::distance(*a, *b);
+  const geo::DistanceResult r = geo::distance(a.value(), b.value());
   if (o.json) {
     auto vec = [](const geo::Vec3& v) { return nlohmann::ordered_json::array({v.x(), v.y(), v.z()}); };
     const nlohmann::ordered_json j = {{"distance", r.distance},

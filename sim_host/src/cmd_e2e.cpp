@@ -196,9 +196,8 @@ int run_e2e(const E2eOptions& o) {
     std::fprintf(stderr, "ivpf-sim e2e: the firmware ended with exit status %d\n", fw_status);
   }
   std::vector<TelemetryRow> rows;
-  std::string err;
-  if (!read_telemetry(dir + "/telemetry.csv", rows, err)) {
-    std::fprintf(stderr, "ivpf-sim e2e: %s\n", err.c_str());
+  if (const hal::Result<> read = read_telemetry(dir + "/telemetry.csv", rows); !read) {
+    std::fprintf(stderr, "ivpf-sim e2e: %s\n", read.message().c_str());
     return kExitFailure;
   }
   RunResult r = metrics_from_telemetry(s, rows);

@@ -86,8 +86,8 @@ int run_cmd(const RunCliOptions& o) {
     std::fprintf(stderr, "ivpf-sim run: %s\n", error.c_str());
     return kExitUsage;
   }
-  if (!check_start(s, error)) {  // a bad start (sim/scene_checks.hpp)
-    std::fprintf(stderr, "ivpf-sim run: %s\n", error.c_str());
+  if (const hal::Result<> start = check_start(s); !start) {  // a bad start (sim/scene_checks.hpp)
+    std::fprintf(stderr, "ivpf-sim run: %s\n", start.message().c_str());
     return kExitUsage;
   }
   for (const std::string& w : target_warnings(s)) {

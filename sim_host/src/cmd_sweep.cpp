@@ -67,33 +67,29 @@ bool parse_shard(const std::string& text, int& index, int& count) {
   }
 }
 
-bool write_text(const std::string& path, const std::string& text, std::string& error) {
+hal::Result<> write_text(const std::string& path, const std::string& text) {
   if (path == "-") {
     std::fwrite(text.data(), 1, text.size(), stdout);
-    return true;
+    return {};
   }
-  return sim::write_text_file(path, text, error);
+  return sim::write_text_file(path, text);
 }
 
-bool read_sweep_file(const std::string& path, SweepConfig& c, std::vector<SweepRecord>& records,
-                     std::string& error) {
+hal::Result<> read_sweep_file(const std::string& path, SweepConfig& c, std::vector<SweepRecord>& records) {
   std::ifstream f(path);
   if (!f) {
-    error = path + ": cannot open";
-    return false;
+    return hal::Error{path, "", "cannot open"};
   }
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(f);
   } catch (const nlohmann::json::parse_error& e) {
-    error = path + ": not JSON: " + e.what();
-    return false;
+    return hal::Error{path, "", std::string("not JSON: ") + e.what()};
   }
-  if (!sweep_from_json(j, c, records, error)) {
-    error = path + ": " + error;
-    return false;
+  if (const hal::Result<> read = sweep_from_json(j, c, records); !read) {
+    return read.error().within(path);
   }
-  return true;
+  return {};
 }
 
 // The table on stdout (unless the JSON goes there), the JSON file when asked for.
@@ -102,9 +98,8 @@ int report(const SweepConfig& c, const std::vector<SweepRecord>& records, const 
     std::printf("%s", sweep_table(c, records).c_str());
   }
   if (!json_file.empty()) {
-    std::string error;
-    if (!write_text(json_file, sweep_to_json(c, records).dump() + "\n", error)) {
-      std::fprintf(stderr, "ivpf-sim sweep: %s\n", error.c_str());
+    if (const hal::Result<> written = write_text(json_file, sweep_to_json(c, records).dump() + "\n"); !written) {
+      std::fprintf(stderr, "ivpf-sim sweep: %s\n", written.message().c_str());
       return kExitFailure;
     }
   }
@@ -117,9 +112,8 @@ int merge_cmd(const SweepCliOptions& o) {
   for (const std::string& path : o.merge) {
     SweepConfig c;
     std::vector<SweepRecord> r;
-    std::string error;
-    if (!read_sweep_file(path, c, r, error)) {
-      std::fprintf(stderr, "ivpf-sim sweep --merge: %s\n", error.c_str());
+    if (const hal::Result<> read = read_sweep_file(path, c, r); !read) {
+      std::fprintf(stderr, "ivpf-sim sweep --merge: %s\n", read.message().c_str());
       return kExitUsage;
     }
     configs.push_back(c);
@@ -127,9 +121,8 @@ int merge_cmd(const SweepCliOptions& o) {
   }
   SweepConfig merged;
   std::vector<SweepRecord> records;
-  std::string error;
-  if (!merge_sweeps(configs, parts, merged, records, error)) {
-    std::fprintf(stderr, "ivpf-sim sweep --merge: %s\n", error.c_str());
+  if (const hal::Result<> merged_ok = merge_sweeps(configs, parts, merged, records); !merged_ok) {
+    std::fprintf(stderr, "ivpf-sim sweep --merge: %s\n", merged_ok.message().c_str());
     return kExitUsage;
   }
   return report(merged, records, o.json_file);
@@ -168,12 +161,10 @@ int sweep_cmd(const SweepCliOptions& o) {
   if (!parse_set_options("sweep", o.sets, c.sets)) return kExitUsage;
   c.prove_blocked = o.prove_blocked;
   c.prove_time_s = o.prove_time;
-  std::string error;
-  if (o.threads < 0) {
-    error = "--threads must be >= 1 (0: every core)";
-  }
-  if (!error.empty() || !validate_sweep_config(c, error)) {
-    std::fprintf(stderr, "ivpf-sim sweep: %s\n", error.c_str());
+  const hal::Result<> valid =
+      o.threads < 0 ? hal::Result<>{hal::failure("--threads must be >= 1 (0: every core)")} : validate_sweep_config(c);
+  if (!valid) {
+    std::fprintf(stderr, "ivpf-sim sweep: %s\n", valid.message().c_str());
     return kExitUsage;
   }
   if (!o.export_dir.empty()) {
@@ -186,8 +177,8 @@ int sweep_cmd(const SweepCliOptions& o) {
     for (int i : shard_indices(c)) {
       const SweepScene scene = sweep_scene(c, i);
       const std::string path = o.export_dir + "/" + scene.scenario.name + ".yaml";
-      if (!write_scenario(scene.scenario, path, error)) {
-        std::fprintf(stderr, "ivpf-sim sweep: %s\n", error.c_str());
+      if (const hal::Result<> written = write_scenario(scene.scenario, path); !written) {
+        std::fprintf(stderr, "ivpf-sim sweep: %s\n", written.message().c_str());
         return kExitFailure;
       }
     }

@@ -60,11 +60,10 @@ std::string write_firmware_config(const Scenario& s, const FirmwareRunOptions& o
   return f ? path : std::string();
 }
 
-bool read_telemetry(const std::string& path, std::vector<TelemetryRow>& rows, std::string& err) {
+hal::Result<> read_telemetry(const std::string& path, std::vector<TelemetryRow>& rows) {
   std::ifstream f(path);
   if (!f) {
-    err = path + ": cannot read";
-    return false;
+    return hal::Error{path, "", "cannot read"};
   }
   std::string line;
   std::getline(f, line);  // header
@@ -84,7 +83,7 @@ bool read_telemetry(const std::string& path, std::vector<TelemetryRow>& rows, st
     }
     rows.push_back(r);
   }
-  return true;
+  return {};
 }
 
 RunResult metrics_from_telemetry(const Scenario& s, const std::vector<TelemetryRow>& rows) {

@@ -53,8 +53,7 @@ std::vector<JointVector> retreat_chain(StaticWorld& world, const JointVector& go
 
 }  // namespace rrt
 
-bool solve_goal_ik(const Scenario& s, int attempts, JointVector& goal, double& position_error_m,
-                   std::string& error) {
+hal::Result<> solve_goal_ik(const Scenario& s, int attempts, JointVector& goal, double& position_error_m) {
   using rrt::kIkIterations;
   constexpr double kInf = std::numeric_limits<double>::infinity();
   rrt::StaticWorld world(s);
@@ -130,9 +129,9 @@ bool solve_goal_ik(const Scenario& s, int attempts, JointVector& goal, double& p
       o << reached << " reached it, " << out_of_limits << " outside the joint limits, "
         << in_collision << " with clearance <= " << s.rrt_clearance << " m";
     }
-    error = o.str();
+    return hal::failure(o.str());
   }
-  return found;
+  return {};
 }
 
 }  // namespace sim

@@ -524,7 +524,9 @@ bool write_replay(const Scenario& s, const RunResult& r, const std::string& path
     << "<script type=\"application/json\" id=\"replay-data\">"
     << replay_json(s, r, opt) << "</script>\n<script>\n"
     << replay_page_script() << "</script>\n</body>\n</html>\n";
-  return write_text_file(path, f.str(), error);
+  const hal::Result<> written = write_text_file(path, f.str());
+  if (!written) error = written.message();
+  return written.ok();
 }
 
 bool write_replay_index(const std::string& path, const std::vector<ReplayIndexEntry>& entries,
@@ -554,7 +556,9 @@ bool write_replay_index(const std::string& path, const std::vector<ReplayIndexEn
     }
   }
   f << "</body>\n</html>\n";
-  return write_text_file(path, f.str(), error);
+  const hal::Result<> written = write_text_file(path, f.str());
+  if (!written) error = written.message();
+  return written.ok();
 }
 
 }  // namespace sim

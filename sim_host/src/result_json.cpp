@@ -62,16 +62,17 @@ json contact_json(const Contact& c) {
               {"depth_m", number(c.depth_m)}};
 }
 
-// Reads the fields of one JSON object, remembering the first problem (with the field's path).
+// Reads the fields of one JSON object, remembering the first problem (the field's path, what is
+// wrong with it).
 class Fields {
  public:
-  Fields(const json& j, std::string path, std::string& error) : j_(j), path_(std::move(path)), error_(error) {
+  Fields(const json& j, std::string path, hal::Error& error) : j_(j), path_(std::move(path)), error_(error) {
     if (!j_.is_object()) {
       fail(path_.empty() ? "result" : path_, "expected an object");
     }
   }
 
-  [[nodiscard]] bool ok() const { return error_.empty(); }
+  [[nodiscard]] bool ok() const { return error_.reason.empty(); }
 
   const json* field(const char* key) {
     if (!ok()) {
@@ -135,7 +136,8 @@ class Fields {
 
   void fail(const std::string& where, const std::string& what) {
     if (ok()) {
-      error_ = where + ": " + what;
+      error_.field = where;
+      error_.reason = what;
     }
   }
 
@@ -144,7 +146,7 @@ class Fields {
  private:
   const json& j_;
   std::string path_;
-  std::string& error_;
+  hal::Error& error_;
 };
 
 }  // namespace
@@ -180,8 +182,8 @@ nlohmann::json to_json(const RunResult& r) {
               {"layer_counts", layer_counts_json(m.layer_counts)}};
 }
 
-bool from_json(const nlohmann::json& j, RunResult& out, std::string& error) {
-  error.clear();
+hal::Result<> from_json(const nlohmann::json& j, RunResult& out) {
+  hal::Error error;
   RunResult r;
   Metrics& m = r.metrics;
   Fields f(j, "", error);
@@ -238,7 +240,7 @@ bool from_json(const nlohmann::json& j, RunResult& out, std::string& error) {
     if (!cs->is_array()) {
       f.fail("contacts", "expected a list");
     } else {
-      for (std::size_t i = 0; i < cs->size() && error.empty(); ++i) {
+      for (std::size_t i = 0; i < cs->size() && f.ok(); ++i) {
         Fields g((*cs)[i], "contacts[" + std::to_string(i) + "]", error);
         Contact c;
         c.t = g.number("t", std::numeric_limits<double>::quiet_NaN());
@@ -251,11 +253,11 @@ bool from_json(const nlohmann::json& j, RunResult& out, std::string& error) {
       }
     }
   }
-  if (!error.empty()) {
-    return false;
+  if (!f.ok()) {
+    return error;
   }
   out = std::move(r);
-  return true;
+  return {};
 }
 
 }  // namespace sim

@@ -118,8 +118,7 @@ bool rrt_state_valid(const Scenario& s, const JointVector& q) {
   return world.valid(q);
 }
 
-bool plan_rrt(const Scenario& s, const RrtOptions& opt, JointPath& path, RrtReport& report,
-              std::string& error) {
+hal::Result<> plan_rrt(const Scenario& s, const RrtOptions& opt, JointPath& path, RrtReport& report) {
   path.waypoints.clear();
   report = RrtReport{};
   report.process_seed = ensure_process_seed(s.rrt_seed);
@@ -128,19 +127,18 @@ bool plan_rrt(const Scenario& s, const RrtOptions& opt, JointPath& path, RrtRepo
   StaticWorld world(s);
   const kinematics::Model& m = world.robot();
   if (!world.in_limits(s.start_q)) {
-    error = "RRT*: the start configuration is outside the joint limits";
-    return false;
+    return hal::failure("RRT*: the start configuration is outside the joint limits");
   }
   const double start_clearance = world.clearance(s.start_q);
   if (!(start_clearance > s.rrt_clearance)) {
-    error = "RRT*: the start configuration is in collision (clearance " + fmt(start_clearance, 4) +
-            " m <= rrt_clearance " + fmt(s.rrt_clearance, 4) + " m)";
-    return false;
+    return hal::failure("RRT*: the start configuration is in collision (clearance " + fmt(start_clearance, 4) +
+            " m <= rrt_clearance " + fmt(s.rrt_clearance, 4) + " m)");
   }
 
   const auto t_ik = std::chrono::steady_clock::now();
   JointVector goal;
-  bool have_goal = solve_goal_ik(s, opt.ik_attempts, goal, report.goal_error_m, error);
+  const hal::Result<> ik = solve_goal_ik(s, opt.ik_attempts, goal, report.goal_error_m);
+  bool have_goal = ik.ok();
   // With an oriented target, "arrived" is d0 < tolerance: when the exact target leaves less than
   // rrt_clearance (the hand in a narrow gap), aim short of it along the approach axis, inside the
   // arrival tolerance.
@@ -148,8 +146,7 @@ bool plan_rrt(const Scenario& s, const RrtOptions& opt, JointPath& path, RrtRepo
     Scenario shifted = s;
     const Vec3 approach = s.target.orientation.normalized().toRotationMatrix().col(2);
     shifted.target.position -= (0.25 * k * s.tolerance) * approach;
-    std::string ignored;
-    have_goal = solve_goal_ik(shifted, opt.ik_attempts, goal, report.goal_error_m, ignored);
+    have_goal = solve_goal_ik(shifted, opt.ik_attempts, goal, report.goal_error_m).ok();
     if (have_goal) {
       report.goal_error_m = (0.25 * k * s.tolerance);
     }
@@ -159,15 +156,12 @@ bool plan_rrt(const Scenario& s, const RrtOptions& opt, JointPath& path, RrtRepo
     // clearance refinement free to turn the hand.
     Scenario position_only = s;
     position_only.target.has_orientation = false;
-    std::string ignored;
-    have_goal = solve_goal_ik(position_only, opt.ik_attempts, goal, report.goal_error_m, ignored);
+    have_goal = solve_goal_ik(position_only, opt.ik_attempts, goal, report.goal_error_m).ok();
   }
   if (!have_goal) {
-    error = "RRT*: " + error;
     report.ik_time_s = seconds_since(t_ik);
-    return false;
+    return hal::failure("RRT*: " + ik.message());
   }
-  error.clear();
   report.goal = goal;
   // Narrow passage at the goal: plan to a backed-out configuration, approach along the tool axis.
   const std::vector<JointVector> approach =
@@ -217,9 +211,8 @@ bool plan_rrt(const Scenario& s, const RrtOptions& opt, JointPath& path, RrtRepo
   report.iterations = planner->numIterations();
   if (status != ob::PlannerStatus::EXACT_SOLUTION || !pdef->hasExactSolution()) {
     report.planning_time_s = seconds_since(t0);
-    error = "RRT*: no path to the IK goal within " + fmt(time_limit, 2) + " s (" +
-            std::to_string(report.iterations) + " iterations, status: " + status.asString() + ")";
-    return false;
+    return hal::failure("RRT*: no path to the IK goal within " + fmt(time_limit, 2) + " s (" +
+            std::to_string(report.iterations) + " iterations, status: " + status.asString() + ")");
   }
   og::PathGeometric solution(*pdef->getSolutionPath()->as<og::PathGeometric>());
   if (opt.simplify) {
@@ -253,23 +246,22 @@ bool plan_rrt(const Scenario& s, const RrtOptions& opt, JointPath& path, RrtRepo
     report.path_cost += len;
     if (!world.motion_valid(a, b)) {
       path.waypoints.clear();
-      error = "RRT*: internal error: segment " + std::to_string(i) +
-              " of the planned path failed the certified motion check";
-      return false;
+      return hal::failure("RRT*: internal error: segment " + std::to_string(i) +
+              " of the planned path failed the certified motion check");
     }
     const int n = std::isfinite(step) ? std::max(1, static_cast<int>(std::ceil(len / step))) : 1;
     for (int k = 1; k <= n; ++k) {
       path.waypoints.push_back(a + (static_cast<double>(k) / n) * (b - a));
     }
   }
-  return true;
+  return {};
 }
 
-bool plan_rrt(const Scenario& s, JointPath& path, double& planning_time_s, std::string& error) {
+hal::Result<> plan_rrt(const Scenario& s, JointPath& path, double& planning_time_s) {
   RrtReport report;
-  const bool ok = plan_rrt(s, RrtOptions{}, path, report, error);
+  hal::Result<> planned = plan_rrt(s, RrtOptions{}, path, report);
   planning_time_s = report.planning_time_s;
-  return ok;
+  return planned;
 }
 
 }  // namespace sim

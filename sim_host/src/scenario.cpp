@@ -262,8 +262,7 @@ void parse_root(const Reader& rd, const YAML::Node& root, Scenario& s) {
 
 }  // namespace
 
-bool parse_scenario(const std::string& yaml_text, const std::string& file_label, Scenario& out,
-                    std::string& error) {
+hal::Result<> parse_scenario(const std::string& yaml_text, const std::string& file_label, Scenario& out) {
   const Reader rd(file_label);
   Scenario s;
   s.file = file_label;
@@ -271,16 +270,15 @@ bool parse_scenario(const std::string& yaml_text, const std::string& file_label,
     const YAML::Node root = YAML::Load(yaml_text);
     parse_root(rd, root, s);
   } catch (const ParseError& e) {
-    error = e.what();
-    return false;
+    return hal::failure(e.what());
   } catch (const YAML::Exception& e) {
-    std::ostringstream m;
-    m << file_label << ":" << e.mark.line + 1 << ": YAML syntax error: " << e.msg;
-    error = m.str();
-    return false;
+    // yaml-cpp's lines count from 0, and -1 stands for none: that one has always read "FILE:0".
+    const int line = e.mark.line + 1;
+    if (line > 0) return hal::Error{file_label, "", "YAML syntax error: " + e.msg, line};
+    return hal::Error{file_label + ":0", "", "YAML syntax error: " + e.msg};
   }
   out = std::move(s);
-  return true;
+  return {};
 }
 
 bool load_scenario(const std::string& path, Scenario& out, std::string& error) {
@@ -291,7 +289,9 @@ bool load_scenario(const std::string& path, Scenario& out, std::string& error) {
   }
   std::stringstream ss;
   ss << f.rdbuf();
-  return parse_scenario(ss.str(), path, out, error);
+  const hal::Result<> parsed = parse_scenario(ss.str(), path, out);
+  if (!parsed) error = parsed.message();
+  return parsed.ok();
 }
 
 bool set_parameter(ivpf::Parameters& p, const std::string& name, double value) noexcept {

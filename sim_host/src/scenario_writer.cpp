@@ -241,8 +241,8 @@ std::string scenario_yaml(const Scenario& s) {
   return y;
 }
 
-bool write_scenario(const Scenario& s, const std::string& path, std::string& error) {
-  return write_text_file(path, scenario_yaml(s), error);
+hal::Result<> write_scenario(const Scenario& s, const std::string& path) {
+  return write_text_file(path, scenario_yaml(s));
 }
 
 }  // namespace sim

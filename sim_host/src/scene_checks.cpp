@@ -111,25 +111,22 @@ bool mover_hits_fixed_body(const Scenario& s, double margin_m, double step_s, st
   return false;
 }
 
-bool check_start(const Scenario& s, std::string& error) {
+hal::Result<> check_start(const Scenario& s) {
   const std::vector<StartOverlap> bad = start_overlaps(s, 0.0);
   if (bad.empty()) {
-    return true;
+    return {};
   }
   const StartOverlap& f = bad.front();
   char buf[256];
   std::snprintf(buf, sizeof buf, "obstacle '%s' overlaps link %d (%s) at the start: distance %.4f m",
                 f.obstacle.c_str(), f.link, f.body.c_str(), f.distance_m);
-  error = buf;
+  hal::Error error{s.file, "", buf};
   if (bad.size() > 1) {
-    error += " (and " + std::to_string(bad.size() - 1) + " more obstacle-link pair" +
-             (bad.size() > 2 ? "s" : "") + ")";
+    error.reason += " (and " + std::to_string(bad.size() - 1) + " more obstacle-link pair" +
+                    (bad.size() > 2 ? "s" : "") + ")";
   }
-  error += "; move the obstacle or change robot.start";
-  if (!s.file.empty()) {
-    error = s.file + ": " + error;
-  }
-  return false;
+  error.reason += "; move the obstacle or change robot.start";
+  return error;
 }
 
 double arm_reach_m(const kinematics::Model& robot) {

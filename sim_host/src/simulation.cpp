@@ -196,14 +196,13 @@ RunResult run(const Scenario& s, Planner planner, const RunOptions& opt) {
   }
   JointPath path;
   double planning = 0.0;
-  std::string error;
-  if (!plan_rrt(s, path, planning, error)) {
+  if (const hal::Result<> planned = plan_rrt(s, path, planning); !planned) {
     RunResult r;
     r.scenario = s.name;
     r.planner = planner;
     r.metrics.planning_failed = true;
     r.metrics.planning_time_s = planning;
-    r.metrics.note = error;
+    r.metrics.note = planned.message();
     r.metrics.final_d0_m = std::numeric_limits<double>::quiet_NaN();
     r.metrics.min_d1_m = r.metrics.min_d2_m = r.metrics.min_distance_m =
         std::numeric_limits<double>::quiet_NaN();
@@ -235,7 +234,9 @@ bool write_csv(const RunResult& r, const std::string& path, std::string& error) 
       << num(s.d1) << "," << num(s.d2) << "," << num(s.d_min) << "," << (s.tangential ? 1 : 0) << ","
       << num(s.lambda) << "," << num(s.v_att) << "," << s.repulsive_pairs << "\n";
   }
-  return write_text_file(path, f.str(), error);
+  const hal::Result<> written = write_text_file(path, f.str());
+  if (!written) error = written.message();
+  return written.ok();
 }
 
 std::string metrics_json(const RunResult& r) {

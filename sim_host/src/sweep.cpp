@@ -422,11 +422,10 @@ bool sweep_scene_valid(const Scenario& s, std::string& why) {
   }
   kinematics::JointVector goal;
   double error_m = 0.0;
-  std::string ik_error;
   // Few IK seeds first (most targets are found from the start pose or the next two), more
   // only when those fail.
-  const bool found = (solve_goal_ik(s, 3, goal, error_m, ik_error) && error_m <= 0.5 * s.tolerance) ||
-                     (solve_goal_ik(s, 16, goal, error_m, ik_error) && error_m <= 0.5 * s.tolerance);
+  const bool found = (solve_goal_ik(s, 3, goal, error_m).ok() && error_m <= 0.5 * s.tolerance) ||
+                     (solve_goal_ik(s, 16, goal, error_m).ok() && error_m <= 0.5 * s.tolerance);
   if (!found) {
     why = "no collision-free goal configuration";
     return false;

@@ -45,39 +45,39 @@ json stats_json(const Stats& s) {
 }
 
 // Strict readers for sweep_from_json: j[key] when it is of the JSON type `is` tests, else an
-// error naming the key and what was expected.
+// error naming the key (the field) and what was expected.
 template <typename T>
 bool get_typed(const json& j, const char* key, bool (json::*is)() const noexcept, const char* expected, T& out,
-               std::string& error) {
+               hal::Error& error) {
   const auto it = j.find(key);
   if (it == j.end() || !((*it).*is)()) {
-    error = std::string(key) + ": expected " + expected;
+    error = hal::Error{"", key, std::string("expected ") + expected};
     return false;
   }
   out = it->get<T>();
   return true;
 }
 
-bool get_int(const json& j, const char* key, int& out, std::string& error) {
+bool get_int(const json& j, const char* key, int& out, hal::Error& error) {
   long long v = 0;
   if (!get_typed(j, key, &json::is_number_integer, "an integer", v, error)) return false;
   if (v < -2147483647LL || v > 2147483647LL) {
-    error = std::string(key) + ": out of range";
+    error = hal::Error{"", key, "out of range"};
     return false;
   }
   out = static_cast<int>(v);
   return true;
 }
 
-bool get_string(const json& j, const char* key, std::string& out, std::string& error) {
+bool get_string(const json& j, const char* key, std::string& out, hal::Error& error) {
   return get_typed(j, key, &json::is_string, "a string", out, error);
 }
 
-bool get_bool(const json& j, const char* key, bool& out, std::string& error) {
+bool get_bool(const json& j, const char* key, bool& out, hal::Error& error) {
   return get_typed(j, key, &json::is_boolean, "true or false", out, error);
 }
 
-bool get_number(const json& j, const char* key, double& out, std::string& error) {
+bool get_number(const json& j, const char* key, double& out, hal::Error& error) {
   return get_typed(j, key, &json::is_number, "a number", out, error);
 }
 
@@ -131,81 +131,71 @@ nlohmann::json sweep_to_json(const SweepConfig& c, const std::vector<SweepRecord
               {"summary", summary}};
 }
 
-bool sweep_from_json(const nlohmann::json& j, SweepConfig& c, std::vector<SweepRecord>& records,
-                     std::string& error) {
+hal::Result<> sweep_from_json(const nlohmann::json& j, SweepConfig& c, std::vector<SweepRecord>& records) {
+  hal::Error error;
   if (!j.is_object()) {
-    error = "expected a JSON object (an `ivpf-sim sweep --json` file)";
-    return false;
+    return hal::failure("expected a JSON object (an `ivpf-sim sweep --json` file)");
   }
   std::string format;
-  if (!get_string(j, "format", format, error)) return false;
+  if (!get_string(j, "format", format, error)) return error;
   if (format != kFormat) {
-    error = "format: '" + format + "' is not '" + kFormat + "'";
-    return false;
+    return hal::failure("format: '" + format + "' is not '" + kFormat + "'");
   }
   SweepConfig cfg;
   std::string layers;
   const auto sd = j.find("seed");
   if (sd == j.end() || !sd->is_number_integer() || sd->get<long long>() < 0 ||
       sd->get<long long>() > 4294967295LL) {
-    error = "seed: expected an unsigned 32-bit integer";
-    return false;
+    return hal::failure("seed: expected an unsigned 32-bit integer");
   }
   cfg.seed = static_cast<unsigned>(sd->get<long long>());
   if (!get_int(j, "n", cfg.n, error) || !get_string(j, "layers", layers, error) ||
       !get_bool(j, "prove_blocked", cfg.prove_blocked, error) ||
       !get_number(j, "prove_time_s", cfg.prove_time_s, error)) {
-    return false;
+    return error;
   }
   if (!parse_layers(layers, cfg.layers)) {
-    error = "layers: unknown '" + layers + "'";
-    return false;
+    return hal::failure("layers: unknown '" + layers + "'");
   }
   const auto dur = j.find("duration_s");
   if (dur == j.end() || !(dur->is_null() || dur->is_number())) {
-    error = "duration_s: expected a number or null";
-    return false;
+    return hal::failure("duration_s: expected a number or null");
   }
   cfg.duration = dur->is_null() ? 0.0 : dur->get<double>();
   const auto st = j.find("sets");
   if (st != j.end()) {  // absent in files written before --set existed
     if (!st->is_array()) {
-      error = "sets: expected a list of [name, value]";
-      return false;
+      return hal::failure("sets: expected a list of [name, value]");
     }
     for (const json& kv : *st) {
       if (!kv.is_array() || kv.size() != 2 || !kv[0].is_string() || !kv[1].is_number()) {
-        error = "sets: expected a list of [name, value], got " + kv.dump();
-        return false;
+        return hal::failure("sets: expected a list of [name, value], got " + kv.dump());
       }
       cfg.sets.emplace_back(kv[0].get<std::string>(), kv[1].get<double>());
     }
   }
   const auto pl = j.find("planners");
   if (pl == j.end() || !pl->is_array()) {
-    error = "planners: expected a list";
-    return false;
+    return hal::failure("planners: expected a list");
   }
   cfg.planners.clear();
   for (const json& p : *pl) {
     Planner planner{};
     if (!p.is_string() || !parse_planner(p.get<std::string>(), planner)) {
-      error = "planners: unknown planner " + p.dump();
-      return false;
+      return hal::failure("planners: unknown planner " + p.dump());
     }
     cfg.planners.push_back(planner);
   }
   const auto sh = j.find("shard");
   if (sh == j.end() || !sh->is_object() || !get_int(*sh, "index", cfg.shard_index, error) ||
       !get_int(*sh, "count", cfg.shard_count, error)) {
-    error = "shard: expected {index, count}" + (error.empty() ? "" : " (" + error + ")");
-    return false;
+    return hal::failure("shard: expected {index, count}" +
+                        (error.reason.empty() ? "" : " (" + error.message() + ")"));
   }
-  if (!validate_sweep_config(cfg, error)) return false;
+  if (hal::Result<> valid = validate_sweep_config(cfg); !valid) return valid;
   const auto sc = j.find("scenes");
   if (sc == j.end() || !sc->is_array()) {
-    error = "scenes: expected a list";
-    return false;
+    return hal::failure("scenes: expected a list");
   }
   std::vector<SweepRecord> out;
   for (std::size_t i = 0; i < sc->size(); ++i) {
@@ -217,52 +207,45 @@ bool sweep_from_json(const nlohmann::json& j, SweepConfig& c, std::vector<SweepR
     if (!e.is_object() || !get_int(e, "index", r.index, error) || !get_string(e, "family", family, error) ||
         !get_int(e, "attempts", r.attempts, error) || !get_bool(e, "valid", r.valid, error) ||
         !get_string(e, "planner", planner, error)) {
-      error = where + ": " + (error.empty() ? "expected an object" : error);
-      return false;
+      return hal::failure(where + ": " + (error.reason.empty() ? "expected an object" : error.message()));
     }
     if (!parse_sweep_family(family, r.family) || !parse_planner(planner, r.planner)) {
-      error = where + ": unknown family '" + family + "' or planner '" + planner + "'";
-      return false;
+      return hal::failure(where + ": unknown family '" + family + "' or planner '" + planner + "'");
     }
     if (r.index < 0 || r.index >= cfg.n || sweep_family(r.index) != r.family) {
-      error = where + ": index " + std::to_string(r.index) + " does not belong to family '" + family +
-              "' of a sweep of " + std::to_string(cfg.n);
-      return false;
+      return hal::failure(where + ": index " + std::to_string(r.index) + " does not belong to family '" + family +
+                          "' of a sweep of " + std::to_string(cfg.n));
     }
     const auto bl = e.find("blocked");
     if (bl == e.end() || !(bl->is_null() || bl->is_boolean())) {
-      error = where + ".blocked: expected true, false or null";
-      return false;
+      return hal::failure(where + ".blocked: expected true, false or null");
     }
     r.blocked = bl->is_null() ? -1 : (bl->get<bool>() ? 1 : 0);
     const auto res = e.find("result");
     if (res == e.end()) {
-      error = where + ".result: missing";
-      return false;
+      return hal::failure(where + ".result: missing");
     }
-    if (!from_json(*res, r.result, error)) {
-      error = where + ".result." + error;
-      return false;
+    if (const hal::Result<> read = from_json(*res, r.result); !read) {
+      return hal::failure(where + ".result." + read.message());
     }
     out.push_back(std::move(r));
   }
   c = cfg;
   records = std::move(out);
-  return true;
+  return {};
 }
 
-bool merge_sweeps(const std::vector<SweepConfig>& configs, const std::vector<std::vector<SweepRecord>>& parts,
-                  SweepConfig& merged, std::vector<SweepRecord>& records, std::string& error) {
+hal::Result<> merge_sweeps(const std::vector<SweepConfig>& configs,
+                           const std::vector<std::vector<SweepRecord>>& parts, SweepConfig& merged,
+                           std::vector<SweepRecord>& records) {
   if (configs.empty() || configs.size() != parts.size()) {
-    error = "nothing to merge";
-    return false;
+    return hal::failure("nothing to merge");
   }
   const SweepConfig& first = configs.front();
   for (std::size_t k = 1; k < configs.size(); ++k) {
     if (!same_sweep(first, configs[k])) {
-      error = "file " + std::to_string(k + 1) +
-              " is from another sweep (seed, n, planners, layers, duration and prove settings must match)";
-      return false;
+      return hal::failure("file " + std::to_string(k + 1) +
+                          " is from another sweep (seed, n, planners, layers, duration and prove settings must match)");
     }
   }
   std::vector<int> owner(static_cast<std::size_t>(first.n), -1);
@@ -272,9 +255,8 @@ bool merge_sweeps(const std::vector<SweepConfig>& configs, const std::vector<std
     for (const SweepRecord& r : parts[k]) {
       const auto i = static_cast<std::size_t>(r.index);
       if (owner[i] >= 0 && owner[i] != static_cast<int>(k)) {
-        error = "scene " + std::to_string(r.index) + " is in files " + std::to_string(owner[i] + 1) + " and " +
-                std::to_string(k + 1);
-        return false;
+        return hal::failure("scene " + std::to_string(r.index) + " is in files " + std::to_string(owner[i] + 1) +
+                            " and " + std::to_string(k + 1));
       }
       owner[i] = static_cast<int>(k);
       ++per_scene[r.index];
@@ -282,9 +264,8 @@ bool merge_sweeps(const std::vector<SweepConfig>& configs, const std::vector<std
     }
     for (const auto& [index, count] : per_scene) {
       if (count != static_cast<int>(first.planners.size())) {
-        error = "scene " + std::to_string(index) + " has " + std::to_string(count) + " runs in file " +
-                std::to_string(k + 1) + ", expected one per planner";
-        return false;
+        return hal::failure("scene " + std::to_string(index) + " has " + std::to_string(count) + " runs in file " +
+                            std::to_string(k + 1) + ", expected one per planner");
       }
     }
   }
@@ -296,16 +277,15 @@ bool merge_sweeps(const std::vector<SweepConfig>& configs, const std::vector<std
     }
   }
   if (missing > 0) {
-    error = std::to_string(missing) + " of " + std::to_string(first.n) + " scenes missing (first: scene " +
-            std::to_string(first_missing) + "); give every shard's file";
-    return false;
+    return hal::failure(std::to_string(missing) + " of " + std::to_string(first.n) + " scenes missing (first: scene " +
+                        std::to_string(first_missing) + "); give every shard's file");
   }
   merged = first;
   merged.shard_index = 0;
   merged.shard_count = 1;
   sort_records(merged, all);
   records = std::move(all);
-  return true;
+  return {};
 }
 
 }  // namespace sim

@@ -25,17 +25,15 @@ int planner_rank(const SweepConfig& c, Planner p) {
 
 // The --set overrides on a generated scene: every name known, every value finite, and the
 // resulting parameter sets valid.
-bool sets_valid(const std::vector<std::pair<std::string, double>>& sets, std::string& error) {
+hal::Result<> sets_valid(const std::vector<std::pair<std::string, double>>& sets) {
   Scenario s = make_sweep_scene(1, 0).scenario;
   for (const auto& [name, value] : sets) {
     if (!std::isfinite(value)) {
-      error = "--set " + name + ": the value must be a finite number";
-      return false;
+      return hal::failure("--set " + name + ": the value must be a finite number");
     }
     if (!set_scenario_parameter(s, name, value)) {
-      error = "--set: unknown parameter '" + name + "' (names as in the scenario files' planner.overrides, "
-              "safety.* and route.*)";
-      return false;
+      return hal::failure("--set: unknown parameter '" + name +
+                          "' (names as in the scenario files' planner.overrides, safety.* and route.*)");
     }
   }
   const char* bad = ivpf::validate(s.params);
@@ -43,10 +41,9 @@ bool sets_valid(const std::vector<std::pair<std::string, double>>& sets, std::st
   if (bad == nullptr) bad = ivpf::validate(s.safety);
   if (bad == nullptr) bad = ivpf::validate(s.route);
   if (bad != nullptr) {
-    error = std::string("--set: invalid parameters: ") + bad;
-    return false;
+    return hal::failure(std::string("--set: invalid parameters: ") + bad);
   }
-  return true;
+  return {};
 }
 
 }  // namespace
@@ -114,32 +111,26 @@ SweepScene sweep_scene(const SweepConfig& c, int index) {
   return s;
 }
 
-bool validate_sweep_config(const SweepConfig& c, std::string& error) {
-  if (c.n < 1) {
-    error = "--n must be >= 1";
-  } else if (c.planners.empty()) {
-    error = "need at least one planner";
-  } else if (c.shard_count < 1 || c.shard_index < 0 || c.shard_index >= c.shard_count) {
-    error = "--shard i/n needs n >= 1 and 0 <= i < n";
-  } else if (c.threads < 1) {
-    error = "--threads must be >= 1";
-  } else if (!(c.duration >= 0.0) || c.duration > 3600.0) {
-    error = "--duration must be between 0 (the generator's) and 3600 s";
-  } else if (!(c.prove_time_s > 0.0)) {
-    error = "--prove-time must be > 0";
-  } else {
-    if (!sets_valid(c.sets, error)) return false;
-    for (std::size_t a = 0; a < c.planners.size(); ++a) {
-      for (std::size_t b = a + 1; b < c.planners.size(); ++b) {
-        if (c.planners[a] == c.planners[b]) {
-          error = std::string("planner '") + to_string(c.planners[a]) + "' given twice";
-          return false;
-        }
+hal::Result<> validate_sweep_config(const SweepConfig& c) {
+  if (c.n < 1) return hal::failure("--n must be >= 1");
+  if (c.planners.empty()) return hal::failure("need at least one planner");
+  if (c.shard_count < 1 || c.shard_index < 0 || c.shard_index >= c.shard_count) {
+    return hal::failure("--shard i/n needs n >= 1 and 0 <= i < n");
+  }
+  if (c.threads < 1) return hal::failure("--threads must be >= 1");
+  if (!(c.duration >= 0.0) || c.duration > 3600.0) {
+    return hal::failure("--duration must be between 0 (the generator's) and 3600 s");
+  }
+  if (!(c.prove_time_s > 0.0)) return hal::failure("--prove-time must be > 0");
+  if (hal::Result<> sets = sets_valid(c.sets); !sets) return sets;
+  for (std::size_t a = 0; a < c.planners.size(); ++a) {
+    for (std::size_t b = a + 1; b < c.planners.size(); ++b) {
+      if (c.planners[a] == c.planners[b]) {
+        return hal::failure(std::string("planner '") + to_string(c.planners[a]) + "' given twice");
       }
     }
-    return true;
   }
-  return false;
+  return {};
 }
 
 std::vector<SweepRecord> run_sweep(const SweepConfig& c, const std::function<void(int, int)>& progress) {
@@ -183,11 +174,10 @@ std::vector<SweepRecord> run_sweep(const SweepConfig& c, const std::function<voi
           s.rrt_time = c.prove_time_s;
           JointPath path;
           double planning = 0.0;
-          std::string error;
           bool found = false;
           {
             const std::lock_guard<std::mutex> lock(rrt_mutex);
-            found = plan_rrt(s, path, planning, error);
+            found = plan_rrt(s, path, planning).ok();
           }
           for (SweepRecord& r : out) r.blocked = found ? 0 : 1;
         }

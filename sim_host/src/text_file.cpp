@@ -5,19 +5,17 @@
 
 namespace sim {
 
-bool write_text_file(const std::string& path, const std::string& text, std::string& error) {
+hal::Result<> write_text_file(const std::string& path, const std::string& text) {
   std::ofstream f(path, std::ios::binary);
   if (!f) {
-    error = path + ": cannot write";
-    return false;
+    return hal::Error{path, "", "cannot write"};
   }
   f << text;
   f.close();
   if (!f) {
-    error = path + ": write failed";
-    return false;
+    return hal::Error{path, "", "write failed"};
   }
-  return true;
+  return {};
 }
 
 }  // namespace sim

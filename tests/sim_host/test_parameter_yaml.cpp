@@ -42,7 +42,8 @@ bool scenario_reads(const std::string& section, ivpf::Parameters& out, std::stri
     start = end == std::string::npos ? section.size() : end + 1;
   }
   sim::Scenario s;
-  const bool ok = sim::parse_scenario(std::string(kScene) + "planner:\n  overrides:\n" + indented, "sc.yaml", s, err);
+  const bool ok =
+      passed(sim::parse_scenario(std::string(kScene) + "planner:\n  overrides:\n" + indented, "sc.yaml", s), err);
   out = s.params;
   return ok;
 }
@@ -110,7 +111,7 @@ TEST(ParameterYaml, EverySpellingRoundTripsThroughTheWriterAndBothReaders) {
 TEST(ParameterYaml, TheScenarioWriterUsesTheSameSpellings) {
   sim::Scenario s;
   std::string err;
-  CHECK_TEXT(sim::parse_scenario(kScene, "sc.yaml", s, err), err.c_str());
+  CHECK_TEXT(passed(sim::parse_scenario(kScene, "sc.yaml", s), err), err.c_str());
   s.params.orientation = ivpf::OrientationMode::kNone;
   s.params.angular_law = ivpf::AngularLaw::kRotationVector;
   const std::string y = sim::scenario_yaml(s);

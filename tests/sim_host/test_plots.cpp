@@ -11,6 +11,7 @@
 
 #include "sim/plots.hpp"
 #include "sim/replay.hpp"
+#include "result_text.hpp"
 
 // CppUTest last: its leak-detector macros redefine new.
 #include <CppUTest/TestHarness.h>
@@ -37,7 +38,7 @@ obstacles:
 )";
 
 struct Parsed {  // parsed before the tests: yaml-cpp's first use allocates statics
-  Parsed() { ok = sim::parse_scenario(kScenario, "plots_test.yaml", s, err); }
+  Parsed() { ok = passed(sim::parse_scenario(kScenario, "plots_test.yaml", s), err); }
   sim::Scenario s;
   std::string err;
   bool ok = false;

@@ -13,6 +13,7 @@
 
 #include "sim/replay.hpp"
 #include "sim/simulation.hpp"
+#include "result_text.hpp"
 
 // CppUTest last: its leak-detector macros redefine new.
 #include <CppUTest/TestHarness.h>
@@ -43,7 +44,7 @@ obstacles:
 // Parsed once before the tests run: yaml-cpp keeps static allocations from its first use, which
 // CppUTest's leak detector would charge to whichever test came first.
 struct Parsed {
-  Parsed() { ok = sim::parse_scenario(kScenario, "replay_test.yaml", s, err); }
+  Parsed() { ok = passed(sim::parse_scenario(kScenario, "replay_test.yaml", s), err); }
   sim::Scenario s;
   std::string err;
   bool ok = false;

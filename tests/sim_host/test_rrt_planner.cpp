@@ -9,6 +9,7 @@
 #include "ivpf/geometry/distance.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "sim/rrt_planner.hpp"
+#include "result_text.hpp"
 
 // CppUTest last: its leak-detector macros redefine new.
 #include <CppUTest/TestHarness.h>
@@ -94,7 +95,7 @@ TEST(RrtPlanner, IkGoalReachesTheTargetWithinOneMillimetreAndIsValid) {
   JointVector goal;
   double err = 1.0;
   std::string error;
-  const bool ok = sim::solve_goal_ik(s, 48, goal, err, error);
+  const bool ok = passed(sim::solve_goal_ik(s, 48, goal, err), error);
   CHECK_TEXT(ok, error.c_str());
   CHECK((tool_point(goal) - s.target.position).norm() < 1e-3);
   CHECK(err < 1e-3);
@@ -109,7 +110,7 @@ TEST(RrtPlanner, PathIsCollisionFreeWhenCheckedDenselyAndEndsAtTheTarget) {
   sim::JointPath path;
   sim::RrtReport report;
   std::string error;
-  const bool ok = sim::plan_rrt(s, quick(), path, report, error);
+  const bool ok = passed(sim::plan_rrt(s, quick(), path, report), error);
   CHECK_TEXT(ok, error.c_str());
   CHECK(path.waypoints.size() >= 2);
   CHECK((path.waypoints.front() - s.start_q).norm() < 1e-12);
@@ -140,11 +141,11 @@ TEST(RrtPlanner, UnreachableTargetIsAClearErrorNotACrash) {
   sim::JointPath path;
   sim::RrtReport report;
   std::string error;
-  CHECK_FALSE(sim::plan_rrt(s, quick(), path, report, error));
+  CHECK_FALSE(passed(sim::plan_rrt(s, quick(), path, report), error));
   CHECK(path.waypoints.empty());
   CHECK_TEXT(error.find("out of reach") != std::string::npos, error.c_str());
   double t = -1.0;
-  CHECK_FALSE(sim::plan_rrt(s, path, t, error));
+  CHECK_FALSE(passed(sim::plan_rrt(s, path, t), error));
 }
 
 TEST(RrtPlanner, StartInCollisionIsAClearError) {
@@ -154,7 +155,7 @@ TEST(RrtPlanner, StartInCollisionIsAClearError) {
   sim::JointPath path;
   sim::RrtReport report;
   std::string error;
-  CHECK_FALSE(sim::plan_rrt(s, quick(), path, report, error));
+  CHECK_FALSE(passed(sim::plan_rrt(s, quick(), path, report), error));
   CHECK_TEXT(error.find("start configuration is in collision") != std::string::npos, error.c_str());
 }
 
@@ -165,7 +166,7 @@ TEST(RrtPlanner, NoObstaclesPlansStraightToTheGoal) {
   sim::JointPath path;
   sim::RrtReport report;
   std::string error;
-  const bool ok = sim::plan_rrt(s, quick(), path, report, error);
+  const bool ok = passed(sim::plan_rrt(s, quick(), path, report), error);
   CHECK_TEXT(ok, error.c_str());
   DOUBLES_EQUAL((report.goal - s.start_q).norm(), report.path_cost, 1e-6);
 }

@@ -7,6 +7,7 @@
 
 #include "sim/scenario_writer.hpp"
 #include "sim/simulation.hpp"
+#include "result_text.hpp"
 
 // CppUTest last: its leak-detector macros redefine new.
 #include <CppUTest/TestHarness.h>
@@ -32,7 +33,7 @@ obstacles:
 std::string parse_error(const std::string& text) {
   sim::Scenario s;
   std::string err;
-  CHECK_FALSE_TEXT(sim::parse_scenario(text, "x.yaml", s, err), "a broken file was accepted");
+  CHECK_FALSE_TEXT(passed(sim::parse_scenario(text, "x.yaml", s), err), "a broken file was accepted");
   return err;
 }
 
@@ -63,7 +64,7 @@ TEST_GROUP(ScenarioFile){};
 TEST(ScenarioFile, MinimalFileLoadsWithDefaults) {
   sim::Scenario s;
   std::string err;
-  CHECK_TEXT(sim::parse_scenario(kMinimal, "x.yaml", s, err), err.c_str());
+  CHECK_TEXT(passed(sim::parse_scenario(kMinimal, "x.yaml", s), err), err.c_str());
   STRCMP_EQUAL("t", s.name.c_str());
   CHECK_EQUAL(1U, s.obstacles.size());
   DOUBLES_EQUAL(0.08, s.obstacles[0].radius, 0.0);
@@ -104,14 +105,14 @@ TEST(ScenarioFile, ThetaRobTarOriginIsReadFromTheOverridesAndWrittenBack) {
   std::string err;
   const std::string text =
       std::string(kMinimal) + "planner:\n  overrides:\n    theta_rob_tar_origin: obstacle_point\n";
-  CHECK_TEXT(sim::parse_scenario(text, "x.yaml", s, err), err.c_str());
+  CHECK_TEXT(passed(sim::parse_scenario(text, "x.yaml", s), err), err.c_str());
   CHECK(s.params.theta_rob_tar_origin == ivpf::TargetAngleOrigin::kObstaclePoint);
   // The writer emits it as the same override line (re-reading the whole written file here would
   // report yaml-cpp's first-use allocations as leaks; SweepRun.ExportedScenesReproduceTheirRuns
   // re-reads written files).
   STRCMP_CONTAINS("    theta_rob_tar_origin: obstacle_point\n", sim::scenario_yaml(s).c_str());
   sim::Scenario back;
-  CHECK(sim::parse_scenario(kMinimal, "x.yaml", back, err));
+  CHECK(passed(sim::parse_scenario(kMinimal, "x.yaml", back), err));
   CHECK(back.params.theta_rob_tar_origin == ivpf::TargetAngleOrigin::kArmPoint);  // the default
 }
 
@@ -147,7 +148,7 @@ TEST(ScenarioFile, WaypointMotionIsPiecewiseLinear) {
   const std::string text = replace(kMinimal, "    radius: 0.08\n",
                                    "    radius: 0.08\n    waypoints:\n      - {t: 0, position: [0, 0, 0]}\n"
                                    "      - {t: 2, position: [0.2, 0, 0]}\n");
-  CHECK_TEXT(sim::parse_scenario(text, "x.yaml", s, err), err.c_str());
+  CHECK_TEXT(passed(sim::parse_scenario(text, "x.yaml", s), err), err.c_str());
   DOUBLES_EQUAL(0.05, sim::obstacle_position_at(s.obstacles[0], 0.5).x(), 1e-15);
   DOUBLES_EQUAL(0.1, sim::obstacle_velocity_at(s.obstacles[0], 1.0).x(), 1e-15);
   DOUBLES_EQUAL(0.2, sim::obstacle_position_at(s.obstacles[0], 9.0).x(), 1e-15);  // held

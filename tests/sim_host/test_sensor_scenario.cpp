@@ -6,6 +6,7 @@
 
 #include "sim/scenario.hpp"
 #include "sim/sensor.hpp"
+#include "result_text.hpp"
 
 // CppUTest last: its leak-detector macros redefine new.
 #include <CppUTest/TestHarness.h>
@@ -22,14 +23,14 @@ const char* const kHead =
 const bool g_warm = [] {
   sim::Scenario s;
   std::string err;
-  return !sim::parse_scenario("rate_hz: 1\nobstacles:\n  - {type: sphere, position: [0, 0, 0], size: [1]}\n",
-                              "warm.yaml", s, err);
+  return !passed(sim::parse_scenario("rate_hz: 1\nobstacles:\n  - {type: sphere, position: [0, 0, 0], size: [1]}\n",
+                              "warm.yaml", s), err);
 }();
 
 std::string parse_error(const std::string& text) {
   sim::Scenario s;
   std::string err;
-  CHECK_FALSE_TEXT(sim::parse_scenario(text, "x.yaml", s, err), ("accepted: " + text).c_str());
+  CHECK_FALSE_TEXT(passed(sim::parse_scenario(text, "x.yaml", s), err), ("accepted: " + text).c_str());
   return err;
 }
 
@@ -47,7 +48,7 @@ TEST(SensorScenario, EveryShapeReachesTheSensorFrames) {
                         "  - {type: box, position: [0, 0.5, 0.1], size: [0.1, 0.2, 0.3]}\n";
   sim::Scenario s;
   std::string err;
-  CHECK_TEXT(sim::parse_scenario(y, "x.yaml", s, err), err.c_str());
+  CHECK_TEXT(passed(sim::parse_scenario(y, "x.yaml", s), err), err.c_str());
   DOUBLES_EQUAL(25.0, s.sensor_rate, 0.0);
   CHECK_EQUAL(3U, s.obstacles.size());
   const hal::Obstacle sphere = sim::sensor_obstacle(s.obstacles[0], 2.0);

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "sim/simulation.hpp"
+#include "result_text.hpp"
 
 // CppUTest last: its leak-detector macros redefine new.
 #include <CppUTest/TestHarness.h>
@@ -46,7 +47,7 @@ target:
 safety:
   gian: 0.2
 )";
-  CHECK_FALSE(sim::parse_scenario(text, "x.yaml", s, err));
+  CHECK_FALSE(passed(sim::parse_scenario(text, "x.yaml", s), err));
   STRCMP_CONTAINS("safety.gian", err.c_str());
   const char* bad = R"(name: t
 robot:
@@ -56,7 +57,7 @@ target:
 safety:
   stopping_distance: 0.5
 )";
-  CHECK_FALSE(sim::parse_scenario(bad, "x.yaml", s, err));
+  CHECK_FALSE(passed(sim::parse_scenario(bad, "x.yaml", s), err));
   STRCMP_CONTAINS("stopping_distance", err.c_str());
 }
 

@@ -19,6 +19,7 @@
 #include "sim/simulation.hpp"
 #include "sim/sweep.hpp"
 #include "sim/sweep_run.hpp"
+#include "result_text.hpp"
 
 // CppUTest last: its leak-detector macros redefine new.
 #include <CppUTest/TestHarness.h>
@@ -47,7 +48,7 @@ obstacles:
 sim::Scenario parse(const std::string& text) {
   sim::Scenario s;
   std::string err;
-  CHECK_TEXT(sim::parse_scenario(text, "t.yaml", s, err), err.c_str());
+  CHECK_TEXT(passed(sim::parse_scenario(text, "t.yaml", s), err), err.c_str());
   return s;
 }
 
@@ -99,10 +100,10 @@ sim::SweepConfig small_sweep(int threads) {
 const bool g_warm = [] {
   sim::Scenario s;
   std::string err;
-  sim::parse_scenario(kHomeScene, "t.yaml", s, err);
-  sim::parse_scenario("name: [", "t.yaml", s, err);
+  passed(sim::parse_scenario(kHomeScene, "t.yaml", s), err);
+  passed(sim::parse_scenario("name: [", "t.yaml", s), err);
   for (int i = 0; i < sim::kSweepFamilies; ++i) {
-    sim::parse_scenario(sim::scenario_yaml(sim::make_sweep_scene(1, i).scenario), "t.yaml", s, err);
+    passed(sim::parse_scenario(sim::scenario_yaml(sim::make_sweep_scene(1, i).scenario), "t.yaml", s), err);
   }
   (void)std::filesystem::temp_directory_path();
   return true;
@@ -220,7 +221,7 @@ TEST(SweepRun, MergedShardsEqualTheUnshardedRun) {
     sim::SweepConfig back;
     std::vector<sim::SweepRecord> records;
     std::string err;
-    CHECK_TEXT(sim::sweep_from_json(nlohmann::json::parse(text), back, records, err), err.c_str());
+    CHECK_TEXT(passed(sim::sweep_from_json(nlohmann::json::parse(text), back, records), err), err.c_str());
     LONGS_EQUAL(3, back.shard_count);
     configs.push_back(back);
     parts.push_back(records);
@@ -231,19 +232,20 @@ TEST(SweepRun, MergedShardsEqualTheUnshardedRun) {
   // Shards in any order.
   std::swap(configs[0], configs[2]);
   std::swap(parts[0], parts[2]);
-  CHECK_TEXT(sim::merge_sweeps(configs, parts, merged, records, err), err.c_str());
+  CHECK_TEXT(passed(sim::merge_sweeps(configs, parts, merged, records), err), err.c_str());
   STRCMP_EQUAL(sim::sweep_to_json(whole, all).dump().c_str(), sim::sweep_to_json(merged, records).dump().c_str());
   STRCMP_EQUAL(sim::sweep_table(whole, all).c_str(), sim::sweep_table(merged, records).c_str());
   CHECK(contains(sim::sweep_table(merged, records), "rotated_boxes"));
 
-  CHECK_FALSE(sim::merge_sweeps({configs[0], configs[1]}, {parts[0], parts[1]}, merged, records, err));
+  CHECK_FALSE(passed(sim::merge_sweeps({configs[0], configs[1]}, {parts[0], parts[1]}, merged, records), err));
   CHECK_TEXT(contains(err, "missing"), err.c_str());
-  CHECK_FALSE(sim::merge_sweeps({configs[0], configs[0], configs[1], configs[2]},
-                                {parts[0], parts[0], parts[1], parts[2]}, merged, records, err));
+  CHECK_FALSE(passed(sim::merge_sweeps({configs[0], configs[0], configs[1], configs[2]},
+                                {parts[0], parts[0], parts[1], parts[2]}, merged, records), err));
   CHECK_TEXT(contains(err, "is in files"), err.c_str());
   sim::SweepConfig other = configs[1];
   other.seed = 6;
-  CHECK_FALSE(sim::merge_sweeps({configs[0], other, configs[2]}, {parts[0], parts[1], parts[2]}, merged, records, err));
+  CHECK_FALSE(
+      passed(sim::merge_sweeps({configs[0], other, configs[2]}, {parts[0], parts[1], parts[2]}, merged, records), err));
   CHECK_TEXT(contains(err, "another sweep"), err.c_str());
 }
 
@@ -255,7 +257,7 @@ TEST(SweepRun, SetOverridesReachEverySceneAndTheJson) {
   c.layers = sim::Layers::kField;
   c.sets = {{"max_joint_speed_deg", 10.0}, {"route.stall_time_s", 0.7}};
   std::string err;
-  CHECK_TEXT(sim::validate_sweep_config(c, err), err.c_str());
+  CHECK_TEXT(passed(sim::validate_sweep_config(c), err), err.c_str());
   for (int i = 0; i < sim::kSweepFamilies; ++i) {
     const sim::SweepScene scene = sim::sweep_scene(c, i);
     DOUBLES_EQUAL(10.0 * 3.14159265358979323846 / 180.0, scene.scenario.params.max_joint_speed, 1e-15);
@@ -269,7 +271,7 @@ TEST(SweepRun, SetOverridesReachEverySceneAndTheJson) {
   const std::string text = sim::sweep_to_json(c, runs).dump();
   sim::SweepConfig back;
   std::vector<sim::SweepRecord> records;
-  CHECK_TEXT(sim::sweep_from_json(nlohmann::json::parse(text), back, records, err), err.c_str());
+  CHECK_TEXT(passed(sim::sweep_from_json(nlohmann::json::parse(text), back, records), err), err.c_str());
   CHECK(back.sets == c.sets);
   STRCMP_EQUAL(text.c_str(), sim::sweep_to_json(back, records).dump().c_str());
   CHECK_TEXT(contains(sim::sweep_table(back, records), "route.stall_time_s=0.7"), "the table names the overrides");
@@ -277,14 +279,14 @@ TEST(SweepRun, SetOverridesReachEverySceneAndTheJson) {
   sim::SweepConfig other = back;
   other.sets.pop_back();
   sim::SweepConfig merged;
-  CHECK_FALSE(sim::merge_sweeps({back, other}, {records, records}, merged, records, err));
+  CHECK_FALSE(passed(sim::merge_sweeps({back, other}, {records, records}, merged, records), err));
   CHECK_TEXT(contains(err, "another sweep"), err.c_str());
 
   c.sets = {{"no_such_gain", 1.0}};
-  CHECK_FALSE(sim::validate_sweep_config(c, err));
+  CHECK_FALSE(passed(sim::validate_sweep_config(c), err));
   CHECK_TEXT(contains(err, "no_such_gain"), err.c_str());
   c.sets = {{"route.stall_time_s", -1.0}};
-  CHECK_FALSE(sim::validate_sweep_config(c, err));
+  CHECK_FALSE(passed(sim::validate_sweep_config(c), err));
   CHECK_TEXT(contains(err, "stall_time_s"), err.c_str());
 }
 
@@ -296,7 +298,7 @@ TEST(SweepRun, ExportedScenesReproduceTheirRuns) {
     const sim::Scenario s = sim::sweep_scene(c, i).scenario;
     const std::string path = dir + "/" + s.name + ".yaml";
     std::string err;
-    CHECK_TEXT(sim::write_scenario(s, path, err), err.c_str());
+    CHECK_TEXT(passed(sim::write_scenario(s, path), err), err.c_str());
     sim::Scenario back;
     CHECK_TEXT(sim::load_scenario(path, back, err), err.c_str());
     CHECK(back.start_q == s.start_q);
@@ -323,7 +325,7 @@ TEST(SweepRun, ExportedScenesReproduceTheirRuns) {
   s.vpf_params.k = 3e-6;
   sim::Scenario back;
   std::string err;
-  CHECK_TEXT(sim::parse_scenario(sim::scenario_yaml(s), "x.yaml", back, err), err.c_str());
+  CHECK_TEXT(passed(sim::parse_scenario(sim::scenario_yaml(s), "x.yaml", back), err), err.c_str());
   DOUBLES_EQUAL(1.25e-8, back.params.k, 0.0);
   DOUBLES_EQUAL(0.3, back.params.max_joint_speed, 0.0);
   CHECK_FALSE(back.params.tangential);
@@ -348,11 +350,11 @@ TEST_GROUP(SceneChecks){};
 TEST(SceneChecks, BadStartIsRejectedNamingObstacleAndLink) {
   sim::Scenario s = parse(kHomeScene);
   std::string err;
-  CHECK_TEXT(sim::check_start(s, err), err.c_str());
+  CHECK_TEXT(passed(sim::check_start(s), err), err.c_str());
   s.obstacles[0].name = "crate";
   s.obstacles[0].position = upper_arm_midpoint(s);
   s.obstacles[0].radius = 0.01;
-  CHECK_FALSE(sim::check_start(s, err));
+  CHECK_FALSE(passed(sim::check_start(s), err));
   CHECK_TEXT(contains(err, "obstacle 'crate'"), err.c_str());
   CHECK_TEXT(contains(err, "link 2 (upper_arm)"), err.c_str());
   const std::vector<sim::StartOverlap> o = sim::start_overlaps(s);
@@ -496,7 +498,7 @@ TEST(ResultJson, RoundTripKeepsEveryMetric) {
   STRCMP_EQUAL("firmware", j["layers"].get<std::string>().c_str());
   sim::RunResult back;
   std::string err;
-  CHECK_TEXT(sim::from_json(nlohmann::json::parse(j.dump()), back, err), err.c_str());
+  CHECK_TEXT(passed(sim::from_json(nlohmann::json::parse(j.dump()), back), err), err.c_str());
   STRCMP_EQUAL(r.scenario.c_str(), back.scenario.c_str());
   CHECK(back.planner == sim::Planner::kVpf);
   DOUBLES_EQUAL(m.time_s, back.metrics.time_s, 0.0);
@@ -518,7 +520,7 @@ TEST(ResultJson, RoundTripKeepsEveryMetric) {
   const nlohmann::json k = sim::to_json(r);
   CHECK(k["time_s"].is_null());
   CHECK(k["collision_with"].is_null());
-  CHECK_TEXT(sim::from_json(k, back, err), err.c_str());
+  CHECK_TEXT(passed(sim::from_json(k, back), err), err.c_str());
   DOUBLES_EQUAL(-1.0, back.metrics.time_s, 0.0);
   DOUBLES_EQUAL(-1.0, back.metrics.collision_time_s, 0.0);
 }
@@ -528,11 +530,11 @@ TEST(ResultJson, BrokenInputNamesTheField) {
   nlohmann::json j = sim::to_json(r);
   j["layer_counts"]["cycles"] = "many";
   std::string err;
-  CHECK_FALSE(sim::from_json(j, r, err));
+  CHECK_FALSE(passed(sim::from_json(j, r), err));
   STRCMP_EQUAL("layer_counts.cycles: expected an integer", err.c_str());
   j = sim::to_json(r);
   j.erase("arrived");
-  CHECK_FALSE(sim::from_json(j, r, err));
+  CHECK_FALSE(passed(sim::from_json(j, r), err));
   STRCMP_EQUAL("arrived: missing", err.c_str());
-  CHECK_FALSE(sim::from_json(nlohmann::json::array(), r, err));
+  CHECK_FALSE(passed(sim::from_json(nlohmann::json::array(), r), err));
 }

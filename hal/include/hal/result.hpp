@@ -1,7 +1,8 @@
 #pragma once
 // hal::Error and hal::Result: the one error idiom of start-up code (configuration, bus file, EDS,
-// command line) in firmware/ and can/, both of which sit over hal. An error says where (the file
-// or flag, the line when known, the field) and why; message() is the one line ivpf-fw prints.
+// command line, scenario files) in firmware/, can/ and sim_host/, and of ivpf::make_model. An error
+// says where (the file or flag, the line when known, the field) and why; message() is the one line
+// ivpf-fw (or ivpf-sim) prints.
 // Start-up only: it allocates. The cycle path keeps its noexcept status enums.
 #include <optional>
 #include <string>
@@ -37,6 +38,14 @@ struct Error {
     return e;
   }
 };
+
+// An Error that is its reason alone: where is already in the text, or the caller adds it
+// (Error::within).
+inline Error failure(std::string reason) {
+  Error e;
+  e.reason = std::move(reason);
+  return e;
+}
 
 // A value or an Error. Result<> (void) is the usual return of a start-up step that fills an
 // out-parameter or has an effect.

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "hal/result.hpp"
 #include "sim/simulation.hpp"
 
 namespace sim {
@@ -34,7 +35,7 @@ struct TelemetryRow {
   kinematics::JointVector qd = kinematics::JointVector::Zero();
 };
 
-bool read_telemetry(const std::string& path, std::vector<TelemetryRow>& rows, std::string& error);
+hal::Result<> read_telemetry(const std::string& path, std::vector<TelemetryRow>& rows);
 
 // The run's metrics from the telemetry's rows from the first running cycle on, measured against
 // the scenario's true obstacles.

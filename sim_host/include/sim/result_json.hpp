@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "hal/result.hpp"
 #include "sim/simulation.hpp"
 
 namespace sim {
@@ -16,8 +17,8 @@ namespace sim {
 // Scenario, planner, every metric (contacts, the three contact counts, layers, layer counts).
 nlohmann::json to_json(const RunResult& r);
 
-// The inverse of to_json (series left empty). False with `error` naming the field when `j` is
-// not such an object.
-bool from_json(const nlohmann::json& j, RunResult& r, std::string& error);
+// The inverse of to_json (series left empty). The error names the field when `j` is not such an
+// object.
+hal::Result<> from_json(const nlohmann::json& j, RunResult& r);
 
 }  // namespace sim

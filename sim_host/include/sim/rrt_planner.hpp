@@ -37,15 +37,14 @@ struct RrtReport {
 };
 
 // Informed RRT* with explicit options (sim::plan_rrt uses the defaults).
-bool plan_rrt(const Scenario& s, const RrtOptions& opt, JointPath& path, RrtReport& report,
-              std::string& error);
+hal::Result<> plan_rrt(const Scenario& s, const RrtOptions& opt, JointPath& path, RrtReport& report);
 
 // A goal configuration for s.target (position, and orientation when the target has one):
 // damped-least-squares IK from s.start_q and from deterministic random seeds; solutions outside
 // the joint limits or with clearance <= s.rrt_clearance are rejected, and the valid solution
 // nearest to s.start_q wins. Continuous joints are returned within +-pi of their start value.
-bool solve_goal_ik(const Scenario& s, int attempts, kinematics::JointVector& goal,
-                   double& position_error_m, std::string& error);
+hal::Result<> solve_goal_ik(const Scenario& s, int attempts, kinematics::JointVector& goal,
+                            double& position_error_m);
 
 // The planner's world: the smallest signed distance between the arm's bodies at q and every
 // obstacle where it is at t = 0 (+inf with no obstacles).

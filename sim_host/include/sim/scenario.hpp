@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "hal/result.hpp"
 #include "ivpf/controller.hpp"
 #include "ivpf/parameters.hpp"
 #include "ivpf/route.hpp"
@@ -84,8 +85,8 @@ struct Scenario {
 // Loads and validates a scenario. On failure returns false; `error` names the file, the line and
 // the field ("scenarios/x.yaml:12: obstacles[1].radius: must be > 0").
 bool load_scenario(const std::string& path, Scenario& out, std::string& error);
-bool parse_scenario(const std::string& yaml_text, const std::string& file_label, Scenario& out,
-                    std::string& error);
+// The same from text; `file_label` stands for the file in the error.
+hal::Result<> parse_scenario(const std::string& yaml_text, const std::string& file_label, Scenario& out);
 
 // Where obstacle `o` is at time t, as the controller's shape (world coordinates), and its
 // velocity at t.

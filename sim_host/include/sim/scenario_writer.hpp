@@ -4,6 +4,7 @@
 // reproduce the sweep's run exactly.
 #include <string>
 
+#include "hal/result.hpp"
 #include "sim/scenario.hpp"
 
 namespace sim {
@@ -16,8 +17,8 @@ namespace sim {
 // (the joint speed cap is written in degrees, the nearest double that reads back exactly).
 std::string scenario_yaml(const Scenario& s);
 
-// Writes scenario_yaml(s) to `path`; false with `error` when the file cannot be written.
-bool write_scenario(const Scenario& s, const std::string& path, std::string& error);
+// Writes scenario_yaml(s) to `path` (the errors of write_text_file).
+hal::Result<> write_scenario(const Scenario& s, const std::string& path);
 
 // The reader normalises every quaternion; this returns q normalised until normalising it again
 // changes nothing, so that a scenario built in code carries the orientation its file will.

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "hal/result.hpp"
 #include "kinematics/model.hpp"
 #include "sim/scenario.hpp"
 
@@ -34,9 +35,9 @@ bool mover_hits_fixed_body(const Scenario& s, double margin_m, double step_s, st
 // The step at which `run` and the sweep sample the movers' paths for mover_hits_fixed_body.
 inline constexpr double kMoverSampleStep = 0.005;  // s
 
-// False when some obstacle overlaps the arm at t = 0; `error` names the first such pair
-// ("obstacle 'A' overlaps link 3 (forearm) at the start: distance -0.0120 m") and how many more.
-bool check_start(const Scenario& s, std::string& error);
+// An error when some obstacle overlaps the arm at t = 0: the scenario's file, and the first such
+// pair ("obstacle 'A' overlaps link 3 (forearm) at the start: distance -0.0120 m") and how many more.
+hal::Result<> check_start(const Scenario& s);
 
 // The farthest the tool point can be from the shoulder (the joint-2 axis point (0, 0, D1)): the
 // sum of the distances between consecutive DH frame origins from frame 1 to the tool.

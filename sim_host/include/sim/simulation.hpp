@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "hal/result.hpp"
 #include "sim/scenario.hpp"
 
 namespace sim {
@@ -136,8 +137,8 @@ RunResult execute_path(const Scenario& s, const JointPath& path, const RunOption
 RunResult run(const Scenario& s, Planner planner, const RunOptions& opt);
 
 // Informed RRT* (OMPL) from s.start_q to a goal configuration for s.target found by IK, with the
-// obstacles where they are at t = 0. Returns false with `error` when no path was found.
-bool plan_rrt(const Scenario& s, JointPath& path, double& planning_time_s, std::string& error);
+// obstacles where they are at t = 0. An error when no path was found.
+hal::Result<> plan_rrt(const Scenario& s, JointPath& path, double& planning_time_s);
 
 // Minimum distance between the arm's bodies at q and every obstacle at time t; per obstacle in
 // `per_obstacle` (same order as s.obstacles) when given.

@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "hal/result.hpp"
 #include "sim/simulation.hpp"
 #include "sim/sweep.hpp"
 
@@ -58,19 +59,19 @@ SweepScene sweep_scene(const SweepConfig& c, int index);
 // time limit (their outcome depends on the machine) and run one at a time.
 std::vector<SweepRecord> run_sweep(const SweepConfig& c, const std::function<void(int, int)>& progress);
 
-// Checks a configuration; false with a message for the command line.
-bool validate_sweep_config(const SweepConfig& c, std::string& error);
+// Checks a configuration; the error is a message for the command line.
+hal::Result<> validate_sweep_config(const SweepConfig& c);
 
 // Every record and the per-family summary as one JSON document (the `--json FILE` format).
 nlohmann::json sweep_to_json(const SweepConfig& c, const std::vector<SweepRecord>& records);
 // Reads such a document back (the summary is not read: it follows from the records).
-bool sweep_from_json(const nlohmann::json& j, SweepConfig& c, std::vector<SweepRecord>& records,
-                     std::string& error);
+hal::Result<> sweep_from_json(const nlohmann::json& j, SweepConfig& c, std::vector<SweepRecord>& records);
 
 // Combines shard files of one sweep (same seed, n, planners, layers, duration, prove settings)
 // into the records of the unsharded run: every scene exactly once. The result's shard is 0/1.
-bool merge_sweeps(const std::vector<SweepConfig>& configs, const std::vector<std::vector<SweepRecord>>& parts,
-                  SweepConfig& merged, std::vector<SweepRecord>& records, std::string& error);
+hal::Result<> merge_sweeps(const std::vector<SweepConfig>& configs,
+                           const std::vector<std::vector<SweepRecord>>& parts, SweepConfig& merged,
+                           std::vector<SweepRecord>& records);
 
 // The per-family table of every planner, with totals over static and moving families and over
 // all scenes.

@@ -3,10 +3,12 @@
 // them and to say what went wrong.
 #include <string>
 
+#include "hal/result.hpp"
+
 namespace sim {
 
-// Writes `text` to `path`, replacing it. False with "PATH: cannot write" when the file cannot be
+// Writes `text` to `path`, replacing it. The error is "PATH: cannot write" when the file cannot be
 // created, "PATH: write failed" when writing it fails.
-bool write_text_file(const std::string& path, const std::string& text, std::string& error);
+hal::Result<> write_text_file(const std::string& path, const std::string& text);
 
 }  // namespace sim
