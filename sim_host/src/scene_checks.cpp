@@ -70,11 +70,20 @@ std::vector<int> fixed_bodies(const kinematics::Model& robot) {
 
 namespace {
 
-// fixed_bodies of the model with each hand, computed once (the sweep asks for every scene it draws).
-const std::vector<int>& fixed_bodies_with(kinematics::HandModel hand) {
+using BodyMask = std::array<bool, kinematics::kMaxBodies>;
+
+BodyMask fixed_mask(const kinematics::Model& robot) {
+  BodyMask mask{};
+  for (const int b : fixed_bodies(robot)) mask[static_cast<std::size_t>(b)] = true;
+  return mask;
+}
+
+// fixed_bodies of the model with each hand, computed once (the sweep asks for every scene it
+// draws), as masks: the cache holds nothing on the heap.
+const BodyMask& fixed_bodies_with(kinematics::HandModel hand) {
   using kinematics::HandModel;
-  static const std::array<std::vector<int>, 2> fixed = {fixed_bodies(kinematics::j2n6s200(HandModel::kFine)),
-                                                        fixed_bodies(kinematics::j2n6s200(HandModel::kCoarse))};
+  static const std::array<BodyMask, 2> fixed = {fixed_mask(kinematics::j2n6s200(HandModel::kFine)),
+                                                fixed_mask(kinematics::j2n6s200(HandModel::kCoarse))};
   return fixed[hand == HandModel::kFine ? 0 : 1];
 }
 
@@ -82,8 +91,8 @@ const std::vector<int>& fixed_bodies_with(kinematics::HandModel hand) {
 
 bool mover_hits_fixed_body(const Scenario& s, double margin_m, double step_s, std::string& why) {
   const kinematics::Model robot = kinematics::j2n6s200(s.hand);
-  const std::vector<int>& fixed = fixed_bodies_with(s.hand);
-  if (fixed.empty()) return false;
+  const BodyMask& fixed = fixed_bodies_with(s.hand);
+  if (std::none_of(fixed.begin(), fixed.end(), [](bool f) { return f; })) return false;
   ivpf::Model model;
   model.robot = robot;
   ivpf::Data data;
@@ -95,8 +104,9 @@ bool mover_hits_fixed_body(const Scenario& s, double margin_m, double step_s, st
     for (int k = 0; k <= steps; ++k) {
       const double t = std::min(s.duration, k * step_s);
       const ivpf::geometry::Shape shape = obstacle_shape_at(o, t);
-      for (const int b : fixed) {
+      for (int b = 0; b < robot.num_bodies; ++b) {
         const auto ub = static_cast<std::size_t>(b);
+        if (!fixed[ub]) continue;
         const double d = ivpf::geometry::distance(data.bodies[ub], shape).distance;
         if (d <= margin_m) {
           char buf[200];
