@@ -86,14 +86,14 @@ int run_cmd(const RunCliOptions& o) {
     std::fprintf(stderr, "ivpf-sim run: %s\n", error.c_str());
     return kExitUsage;
   }
-  if (!check_start(s, error)) {  // a bad start (sim/scene_checks.hpp)
-    std::fprintf(stderr, "ivpf-sim run: %s\n", error.c_str());
+  if (const hal::Result<> start = check_start(s); !start) {  // a bad start (sim/scene_checks.hpp)
+    std::fprintf(stderr, "ivpf-sim run: %s\n", start.message().c_str());
     return kExitUsage;
   }
   for (const std::string& w : target_warnings(s)) {
     std::fprintf(stderr, "ivpf-sim run: warning: %s\n", w.c_str());
   }
-  if (std::string why; mover_hits_fixed_body(s, 0.0, 0.005, why)) {
+  if (std::string why; mover_hits_fixed_body(s, 0.0, kMoverSampleStep, why)) {
     std::fprintf(stderr, "ivpf-sim run: warning: %s: no motion of the arm avoids that contact\n", why.c_str());
   }
   if (!o.parameters.empty()) {

@@ -2,6 +2,7 @@
 #include "sim/scene_checks.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <variant>
@@ -67,10 +68,31 @@ std::vector<int> fixed_bodies(const kinematics::Model& robot) {
   return out;
 }
 
+namespace {
+
+using BodyMask = std::array<bool, kinematics::kMaxBodies>;
+
+BodyMask fixed_mask(const kinematics::Model& robot) {
+  BodyMask mask{};
+  for (const int b : fixed_bodies(robot)) mask[static_cast<std::size_t>(b)] = true;
+  return mask;
+}
+
+// fixed_bodies of the model with each hand, computed once (the sweep asks for every scene it
+// draws), as masks: the cache holds nothing on the heap.
+const BodyMask& fixed_bodies_with(kinematics::HandModel hand) {
+  using kinematics::HandModel;
+  static const std::array<BodyMask, 2> fixed = {fixed_mask(kinematics::j2n6s200(HandModel::kFine)),
+                                                fixed_mask(kinematics::j2n6s200(HandModel::kCoarse))};
+  return fixed[hand == HandModel::kFine ? 0 : 1];
+}
+
+}  // namespace
+
 bool mover_hits_fixed_body(const Scenario& s, double margin_m, double step_s, std::string& why) {
   const kinematics::Model robot = kinematics::j2n6s200(s.hand);
-  const std::vector<int> fixed = fixed_bodies(robot);
-  if (fixed.empty()) return false;
+  const BodyMask& fixed = fixed_bodies_with(s.hand);
+  if (std::none_of(fixed.begin(), fixed.end(), [](bool f) { return f; })) return false;
   ivpf::Model model;
   model.robot = robot;
   ivpf::Data data;
@@ -82,8 +104,9 @@ bool mover_hits_fixed_body(const Scenario& s, double margin_m, double step_s, st
     for (int k = 0; k <= steps; ++k) {
       const double t = std::min(s.duration, k * step_s);
       const ivpf::geometry::Shape shape = obstacle_shape_at(o, t);
-      for (const int b : fixed) {
+      for (int b = 0; b < robot.num_bodies; ++b) {
         const auto ub = static_cast<std::size_t>(b);
+        if (!fixed[ub]) continue;
         const double d = ivpf::geometry::distance(data.bodies[ub], shape).distance;
         if (d <= margin_m) {
           char buf[200];
@@ -98,25 +121,22 @@ bool mover_hits_fixed_body(const Scenario& s, double margin_m, double step_s, st
   return false;
 }
 
-bool check_start(const Scenario& s, std::string& error) {
+hal::Result<> check_start(const Scenario& s) {
   const std::vector<StartOverlap> bad = start_overlaps(s, 0.0);
   if (bad.empty()) {
-    return true;
+    return {};
   }
   const StartOverlap& f = bad.front();
   char buf[256];
   std::snprintf(buf, sizeof buf, "obstacle '%s' overlaps link %d (%s) at the start: distance %.4f m",
                 f.obstacle.c_str(), f.link, f.body.c_str(), f.distance_m);
-  error = buf;
+  hal::Error error{s.file, "", buf};
   if (bad.size() > 1) {
-    error += " (and " + std::to_string(bad.size() - 1) + " more obstacle-link pair" +
-             (bad.size() > 2 ? "s" : "") + ")";
+    error.reason += " (and " + std::to_string(bad.size() - 1) + " more obstacle-link pair" +
+                    (bad.size() > 2 ? "s" : "") + ")";
   }
-  error += "; move the obstacle or change robot.start";
-  if (!s.file.empty()) {
-    error = s.file + ": " + error;
-  }
-  return false;
+  error.reason += "; move the obstacle or change robot.start";
+  return error;
 }
 
 double arm_reach_m(const kinematics::Model& robot) {
