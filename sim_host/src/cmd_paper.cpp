@@ -83,9 +83,8 @@ int paper_cmd(const PaperCliOptions& o) {
   for (const char* name : kScenarios) {
     const std::string path = dir + "/" + name + ".yaml";
     Scenario s;
-    std::string error;
-    if (!load_scenario(path, s, error)) {
-      std::fprintf(stderr, "ivpf-sim paper: %s\n", error.c_str());
+    if (const hal::Result<> loaded = load_scenario(path, s); !loaded) {
+      std::fprintf(stderr, "ivpf-sim paper: %s\n", loaded.message().c_str());
       return kExitUsage;
     }
     if (o.params == "paper") {
@@ -97,8 +96,8 @@ int paper_cmd(const PaperCliOptions& o) {
       opt.record = true;
       runs.push_back(run(s, p, opt));
       const std::string csv = o.out + "/" + s.name + "_" + to_string(p) + ".csv";
-      if (!write_csv(runs.back(), csv, error)) {
-        std::fprintf(stderr, "ivpf-sim paper: %s\n", error.c_str());
+      if (const hal::Result<> written = write_csv(runs.back(), csv); !written) {
+        std::fprintf(stderr, "ivpf-sim paper: %s\n", written.message().c_str());
         return kExitFailure;
       }
       if (o.json) {
@@ -135,8 +134,8 @@ int paper_cmd(const PaperCliOptions& o) {
       opt.record = true;
       extra_runs.push_back(run(v.scenario, Planner::kIvpf, opt));
       const std::string csv = o.out + "/" + s.name + "_ivpf_" + v.suffix + ".csv";
-      if (!write_csv(extra_runs.back(), csv, error)) {
-        std::fprintf(stderr, "ivpf-sim paper: %s\n", error.c_str());
+      if (const hal::Result<> written = write_csv(extra_runs.back(), csv); !written) {
+        std::fprintf(stderr, "ivpf-sim paper: %s\n", written.message().c_str());
         return kExitFailure;
       }
       if (o.json) {
@@ -154,8 +153,9 @@ int paper_cmd(const PaperCliOptions& o) {
     if (!o.no_replay) {
       index.push_back({s.name, s.description, table, {}, {}, {}});
       for (const RunResult& r : runs) {
-        if (!write_replay(s, r, o.out + "/" + replay_file_name(r), ReplayOptions{}, error)) {
-          std::fprintf(stderr, "ivpf-sim paper: replay: %s\n", error.c_str());
+        if (const hal::Result<> written = write_replay(s, r, o.out + "/" + replay_file_name(r), ReplayOptions{});
+            !written) {
+          std::fprintf(stderr, "ivpf-sim paper: replay: %s\n", written.message().c_str());
           return kExitFailure;
         }
         index.back().replays.push_back(replay_file_name(r));
@@ -168,8 +168,8 @@ int paper_cmd(const PaperCliOptions& o) {
     if (!o.no_plots) {
       PlotFiles files;
       std::string warning;
-      if (!write_plots(s, runs, o.out, files, warning, error)) {
-        std::fprintf(stderr, "ivpf-sim paper: warning: %s\n", error.c_str());
+      if (const hal::Result<> plotted = write_plots(s, runs, o.out, files, warning); !plotted) {
+        std::fprintf(stderr, "ivpf-sim paper: warning: %s\n", plotted.message().c_str());
       } else if (!warning.empty() && !plot_warning_shown) {
         std::fprintf(stderr, "ivpf-sim paper: warning: %s\n", warning.c_str());
         plot_warning_shown = true;
@@ -195,9 +195,8 @@ int paper_cmd(const PaperCliOptions& o) {
     f << summary;
   }
   if (!o.no_replay) {
-    std::string error;
-    if (!write_replay_index(o.out + "/index.html", index, error)) {
-      std::fprintf(stderr, "ivpf-sim paper: %s\n", error.c_str());
+    if (const hal::Result<> written = write_replay_index(o.out + "/index.html", index); !written) {
+      std::fprintf(stderr, "ivpf-sim paper: %s\n", written.message().c_str());
       return kExitFailure;
     }
   }

@@ -81,9 +81,8 @@ void print_metrics(const RunResult& r, double tolerance) {
 
 int run_cmd(const RunCliOptions& o) {
   Scenario s;
-  std::string error;
-  if (!load_scenario(o.scenario, s, error)) {
-    std::fprintf(stderr, "ivpf-sim run: %s\n", error.c_str());
+  if (const hal::Result<> loaded = load_scenario(o.scenario, s); !loaded) {
+    std::fprintf(stderr, "ivpf-sim run: %s\n", loaded.message().c_str());
     return kExitUsage;
   }
   if (const hal::Result<> start = check_start(s); !start) {  // a bad start (sim/scene_checks.hpp)
@@ -135,8 +134,12 @@ int run_cmd(const RunCliOptions& o) {
     std::error_code ec;
     std::filesystem::create_directories(o.out, ec);
     const std::string csv = o.out + "/" + s.name + "_" + to_string(planner) + ".csv";
-    if (ec || !write_csv(r, csv, error)) {
-      std::fprintf(stderr, "ivpf-sim run: %s\n", ec ? (o.out + ": " + ec.message()).c_str() : error.c_str());
+    if (ec) {
+      std::fprintf(stderr, "ivpf-sim run: %s: %s\n", o.out.c_str(), ec.message().c_str());
+      return kExitFailure;
+    }
+    if (const hal::Result<> written = write_csv(r, csv); !written) {
+      std::fprintf(stderr, "ivpf-sim run: %s\n", written.message().c_str());
       return kExitFailure;
     }
     if (!o.json) {
@@ -144,8 +147,8 @@ int run_cmd(const RunCliOptions& o) {
     }
     if (!o.no_replay) {
       const std::string html = o.out + "/" + replay_file_name(r);
-      if (!write_replay(s, r, html, ReplayOptions{}, error)) {
-        std::fprintf(stderr, "ivpf-sim run: replay: %s\n", error.c_str());
+      if (const hal::Result<> written = write_replay(s, r, html, ReplayOptions{}); !written) {
+        std::fprintf(stderr, "ivpf-sim run: replay: %s\n", written.message().c_str());
         return kExitFailure;
       }
       if (!o.json) {

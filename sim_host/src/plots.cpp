@@ -210,8 +210,8 @@ const std::string& gnuplot_terminal() {
   return terminal;
 }
 
-bool write_plots(const Scenario& s, const std::vector<RunResult>& runs, const std::string& dir,
-                 PlotFiles& files, std::string& warning, std::string& error) {
+hal::Result<> write_plots(const Scenario& s, const std::vector<RunResult>& runs, const std::string& dir,
+                          PlotFiles& files, std::string& warning) {
   files = PlotFiles{};
   warning.clear();
   const std::string base = dir + "/" + s.name;
@@ -221,8 +221,7 @@ bool write_plots(const Scenario& s, const std::vector<RunResult>& runs, const st
     const std::string name = s.name + "_" + to_string(r.planner) + ".dat";
     std::ofstream f(dir + "/" + name);
     if (!f) {
-      error = dir + "/" + name + ": cannot write";
-      return false;
+      return hal::failure(dir + "/" + name + ": cannot write");
     }
     f << "# " << s.name << ", " << to_string(r.planner) << ": t[s] d0[m] d1[m] d2[m] ee_x ee_y ee_z\n";
     for (const Sample& x : r.series) {
@@ -252,8 +251,7 @@ bool write_plots(const Scenario& s, const std::vector<RunResult>& runs, const st
   {
     std::ofstream f(dir + "/" + snapshots);
     if (!f) {
-      error = dir + "/" + snapshots + ": cannot write";
-      return false;
+      return hal::failure(dir + "/" + snapshots + ": cannot write");
     }
     f << "# " << s.name << ": arm bodies and obstacles at the snapshot instants: x y z colour "
          "(0-5: links 1-6, 6: static obstacle, 7: moving obstacle); one data set per surface\n";
@@ -326,8 +324,7 @@ bool write_plots(const Scenario& s, const std::vector<RunResult>& runs, const st
   {
     std::ofstream g(dir + "/" + script);
     if (!g) {
-      error = dir + "/" + script + ": cannot write";
-      return false;
+      return hal::failure(dir + "/" + script + ": cannot write");
     }
     g << "# " << s.name << ": re-render with `gnuplot " << script << "` in this directory.\n"
       << "# Written by ivpf-sim paper; terminal " << (term.empty() ? "pngcairo" : term) << ".\n"
@@ -398,17 +395,16 @@ bool write_plots(const Scenario& s, const std::vector<RunResult>& runs, const st
   if (term.empty()) {
     warning = "gnuplot not found (Debian package gnuplot-nox, scripts/install-deps): figures "
               "skipped; data and " + script + " written to " + dir;
-    return true;
+    return {};
   }
   const std::string cmd =
       "cd " + shell_quote(dir) + " && gnuplot " + shell_quote(script) + " > /dev/null 2>&1";
   if (std::system(cmd.c_str()) != 0) {
-    error = "gnuplot failed on " + dir + "/" + script;
-    return false;
+    return hal::failure("gnuplot failed on " + dir + "/" + script);
   }
   files.images.push_back(base + "_distances.png");
   files.images.push_back(base + "_snapshots.png");
-  return true;
+  return {};
 }
 
 }  // namespace sim

@@ -487,28 +487,25 @@ std::string replay_json(const Scenario& s, const RunResult& r, const ReplayOptio
   return out;
 }
 
-bool write_replay(const Scenario& s, const RunResult& r, const std::string& path,
-                  const ReplayOptions& opt, std::string& error) {
+hal::Result<> write_replay(const Scenario& s, const RunResult& r, const std::string& path,
+                           const ReplayOptions& opt) {
   const std::string dir = opt.three_dir.empty() ? three_js_dir() : opt.three_dir;
   bool ok = false;
   const std::string three = read_file(dir + "/three.min.js", ok);
   if (!ok) {
-    error = dir + "/three.min.js not found: the replay needs three.js from Debian's libjs-three "
-            "(scripts/install-deps installs it; IVPF_THREE_JS_DIR points elsewhere)";
-    return false;
+    return hal::failure(dir + "/three.min.js not found: the replay needs three.js from Debian's libjs-three "
+                        "(scripts/install-deps installs it; IVPF_THREE_JS_DIR points elsewhere)");
   }
   const std::string orbit = read_file(dir + "/examples/js/controls/OrbitControls.js", ok);
   if (!ok) {
-    error = dir + "/examples/js/controls/OrbitControls.js not found (libjs-three)";
-    return false;
+    return hal::failure(dir + "/examples/js/controls/OrbitControls.js not found (libjs-three)");
   }
   for (const std::string* js : {&three, &orbit}) {
     std::string lower = *js;
     std::transform(lower.begin(), lower.end(), lower.begin(),
                    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     if (lower.find("</script") != std::string::npos) {
-      error = dir + ": a three.js file contains '</script' and cannot be inlined";
-      return false;
+      return hal::failure(dir + ": a three.js file contains '</script' and cannot be inlined");
     }
   }
   std::ostringstream f;
@@ -524,13 +521,10 @@ bool write_replay(const Scenario& s, const RunResult& r, const std::string& path
     << "<script type=\"application/json\" id=\"replay-data\">"
     << replay_json(s, r, opt) << "</script>\n<script>\n"
     << replay_page_script() << "</script>\n</body>\n</html>\n";
-  const hal::Result<> written = write_text_file(path, f.str());
-  if (!written) error = written.message();
-  return written.ok();
+  return write_text_file(path, f.str());
 }
 
-bool write_replay_index(const std::string& path, const std::vector<ReplayIndexEntry>& entries,
-                        std::string& error) {
+hal::Result<> write_replay_index(const std::string& path, const std::vector<ReplayIndexEntry>& entries) {
   std::ostringstream f;
   f << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
     << "<title>ivpf-sim paper: replays and tables</title>\n<style>\n"
@@ -556,9 +550,7 @@ bool write_replay_index(const std::string& path, const std::vector<ReplayIndexEn
     }
   }
   f << "</body>\n</html>\n";
-  const hal::Result<> written = write_text_file(path, f.str());
-  if (!written) error = written.message();
-  return written.ok();
+  return write_text_file(path, f.str());
 }
 
 }  // namespace sim

@@ -281,17 +281,14 @@ hal::Result<> parse_scenario(const std::string& yaml_text, const std::string& fi
   return {};
 }
 
-bool load_scenario(const std::string& path, Scenario& out, std::string& error) {
+hal::Result<> load_scenario(const std::string& path, Scenario& out) {
   std::ifstream f(path);
   if (!f) {
-    error = path + ": cannot open the scenario file";
-    return false;
+    return hal::failure(path + ": cannot open the scenario file");
   }
   std::stringstream ss;
   ss << f.rdbuf();
-  const hal::Result<> parsed = parse_scenario(ss.str(), path, out);
-  if (!parsed) error = parsed.message();
-  return parsed.ok();
+  return parse_scenario(ss.str(), path, out);
 }
 
 bool set_parameter(ivpf::Parameters& p, const std::string& name, double value) noexcept {

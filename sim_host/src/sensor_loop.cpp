@@ -46,9 +46,8 @@ void publish(const std::vector<ScenarioObstacle>& obstacles, double t, std::uint
 }  // namespace
 
 bool load_sensor_scenario(const char* who, const std::string& path, Scenario& s) {
-  std::string err;
-  if (!load_scenario(path, s, err)) {
-    std::fprintf(stderr, "%s: %s\n", who, err.c_str());
+  if (const hal::Result<> loaded = load_scenario(path, s); !loaded) {
+    std::fprintf(stderr, "%s: %s\n", who, loaded.message().c_str());
     return false;
   }
   if (s.obstacles.size() > static_cast<std::size_t>(hal::kMaxObstacles)) {

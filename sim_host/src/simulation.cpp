@@ -213,7 +213,7 @@ RunResult run(const Scenario& s, Planner planner, const RunOptions& opt) {
   return r;
 }
 
-bool write_csv(const RunResult& r, const std::string& path, std::string& error) {
+hal::Result<> write_csv(const RunResult& r, const std::string& path) {
   std::ostringstream f;
   f << "t,q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6,ee_x,ee_y,ee_z,d0,d1,d2,d_min,tangential,lambda,v_att,"
        "repulsive_pairs\n";
@@ -234,9 +234,7 @@ bool write_csv(const RunResult& r, const std::string& path, std::string& error) 
       << num(s.d1) << "," << num(s.d2) << "," << num(s.d_min) << "," << (s.tangential ? 1 : 0) << ","
       << num(s.lambda) << "," << num(s.v_att) << "," << s.repulsive_pairs << "\n";
   }
-  const hal::Result<> written = write_text_file(path, f.str());
-  if (!written) error = written.message();
-  return written.ok();
+  return write_text_file(path, f.str());
 }
 
 std::string metrics_json(const RunResult& r) {

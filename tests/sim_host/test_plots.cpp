@@ -81,7 +81,7 @@ TEST(SnapshotFigure, DrawsEveryBodyAndObstacleAtFiveInstantsIncludingTheClosest)
   sim::PlotFiles files;
   std::string warning;
   std::string err;
-  const bool ok = sim::write_plots(s, {r}, dir.string(), files, warning, err);
+  const bool ok = passed(sim::write_plots(s, {r}, dir.string(), files, warning), err);
   const std::string gp = read(dir / "plots_test.gp");
   const std::string dat = read(dir / "plots_test_snapshots.dat");
   const bool png = fs::exists(dir / "plots_test_snapshots.png") && fs::file_size(dir / "plots_test_snapshots.png") > 1000;

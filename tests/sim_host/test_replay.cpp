@@ -250,7 +250,7 @@ TEST(ReplayPage, InlinesThreeJsAndEmbedsTheData) {
   opt.three_dir = (three.dir / "three").string();
   const fs::path out = three.dir / "page.html";
   std::string err;
-  CHECK_TEXT(sim::write_replay(s, r, out.string(), opt, err), err.c_str());
+  CHECK_TEXT(passed(sim::write_replay(s, r, out.string(), opt), err), err.c_str());
   const std::string html = read(out);
   CHECK_EQUAL(1U, count(html, "/*FAKE_THREE_r111*/var THREE={};"));
   CHECK_EQUAL(1U, count(html, "/*FAKE_ORBIT*/"));
@@ -272,7 +272,7 @@ TEST(ReplayPage, FailsClearlyWithoutThreeJs) {
   sim::ReplayOptions opt;
   opt.three_dir = (three.dir / "missing").string();
   std::string err;
-  CHECK_FALSE(sim::write_replay(s, series(s, 3, 0.004), (three.dir / "p.html").string(), opt, err));
+  CHECK_FALSE(passed(sim::write_replay(s, series(s, 3, 0.004), (three.dir / "p.html").string(), opt), err));
   CHECK_TEXT(err.find("libjs-three") != std::string::npos, err.c_str());
   CHECK_TEXT(err.find("scripts/install-deps") != std::string::npos, err.c_str());
   CHECK_FALSE(fs::exists(three.dir / "p.html"));
@@ -285,7 +285,7 @@ TEST(ReplayPage, RefusesAThreeJsThatWouldEndItsScriptElement) {
   sim::ReplayOptions opt;
   opt.three_dir = (three.dir / "three").string();
   std::string err;
-  CHECK_FALSE(sim::write_replay(s, series(s, 3, 0.004), (three.dir / "p.html").string(), opt, err));
+  CHECK_FALSE(passed(sim::write_replay(s, series(s, 3, 0.004), (three.dir / "p.html").string(), opt), err));
   CHECK_TEXT(err.find("</script") != std::string::npos, err.c_str());
 }
 
@@ -300,7 +300,7 @@ TEST(ReplayPage, IndexLinksEveryReplayAndEscapesTheTables) {
   e.images = {"paper_static_2_distances.png"};
   std::string err;
   const fs::path out = three.dir / "index.html";
-  CHECK_TEXT(sim::write_replay_index(out.string(), {e}, err), err.c_str());
+  CHECK_TEXT(passed(sim::write_replay_index(out.string(), {e}), err), err.c_str());
   const std::string html = read(out);
   CHECK(html.find("<a class=\"replay\" href=\"paper_static_2_rrt.html\">replay: rrt</a>") != std::string::npos);
   CHECK(html.find("href=\"paper_static_2_ivpf.html\"") != std::string::npos);
@@ -319,7 +319,7 @@ TEST(ReplayPage, ARunWithoutSamplesStillGetsAPage) {
   sim::ReplayOptions opt;
   opt.three_dir = (three.dir / "three").string();
   std::string err;
-  CHECK_TEXT(sim::write_replay(s, r, (three.dir / "e.html").string(), opt, err), err.c_str());
+  CHECK_TEXT(passed(sim::write_replay(s, r, (three.dir / "e.html").string(), opt), err), err.c_str());
   const std::string j = sim::replay_json(s, r, opt);
   CHECK(j.find("\"source_samples\":0,\"frames\":0") != std::string::npos);
   CHECK_EQUAL(0U, array_of(j, "t").size());

@@ -47,7 +47,7 @@ sim::Scenario load(const char* name) {
   sim::Scenario s;
   std::string err;
   const std::string path = std::string(IVPF_SCENARIO_DIR) + "/" + name + ".yaml";
-  CHECK_TEXT(sim::load_scenario(path, s, err), err.c_str());
+  CHECK_TEXT(passed(sim::load_scenario(path, s), err), err.c_str());
   return s;
 }
 
@@ -138,7 +138,7 @@ TEST(ScenarioFile, ANamedSetReplacesTheGainsAndKeepsTheScenariosChoices) {
 TEST(ScenarioFile, MissingFileIsAClearError) {
   sim::Scenario s;
   std::string err;
-  CHECK_FALSE(sim::load_scenario("/nonexistent/x.yaml", s, err));
+  CHECK_FALSE(passed(sim::load_scenario("/nonexistent/x.yaml", s), err));
   STRCMP_CONTAINS("cannot open", err.c_str());
 }
 

@@ -19,7 +19,7 @@ sim::Scenario load(const std::string& name) {
   sim::Scenario s;
   std::string err;
   const std::string path = std::string(IVPF_SCENARIO_DIR) + "/" + name + ".yaml";
-  CHECK_TEXT(sim::load_scenario(path, s, err), err.c_str());
+  CHECK_TEXT(passed(sim::load_scenario(path, s), err), err.c_str());
   return s;
 }
 

@@ -300,7 +300,7 @@ TEST(SweepRun, ExportedScenesReproduceTheirRuns) {
     std::string err;
     CHECK_TEXT(passed(sim::write_scenario(s, path), err), err.c_str());
     sim::Scenario back;
-    CHECK_TEXT(sim::load_scenario(path, back, err), err.c_str());
+    CHECK_TEXT(passed(sim::load_scenario(path, back), err), err.c_str());
     CHECK(back.start_q == s.start_q);
     CHECK(back.target.position == s.target.position);
     LONGS_EQUAL(static_cast<long>(s.obstacles.size()), static_cast<long>(back.obstacles.size()));

@@ -24,7 +24,7 @@ struct PlotFiles {
 // Writes the data and the script, then runs gnuplot when it is there. Returns false only when a
 // file could not be written or gnuplot failed; a missing gnuplot leaves `warning` set and
 // returns true (the figures are optional).
-bool write_plots(const Scenario& s, const std::vector<RunResult>& runs, const std::string& dir,
-                 PlotFiles& files, std::string& warning, std::string& error);
+hal::Result<> write_plots(const Scenario& s, const std::vector<RunResult>& runs, const std::string& dir,
+                          PlotFiles& files, std::string& warning);
 
 }  // namespace sim

@@ -33,8 +33,8 @@ std::string replay_json(const Scenario& s, const RunResult& r, const ReplayOptio
 
 // The whole page. False with `error` when three.js is not found (names libjs-three and
 // scripts/install-deps) or the file cannot be written.
-bool write_replay(const Scenario& s, const RunResult& r, const std::string& path,
-                  const ReplayOptions& opt, std::string& error);
+hal::Result<> write_replay(const Scenario& s, const RunResult& r, const std::string& path,
+                           const ReplayOptions& opt);
 
 // One experiment of `ivpf-sim paper` on the index page: its table (preformatted text), the replays
 // and the figures (file names relative to the index).
@@ -48,8 +48,7 @@ struct ReplayIndexEntry {
 };
 
 // index.html: every experiment's table, links to its replays, its figures.
-bool write_replay_index(const std::string& path, const std::vector<ReplayIndexEntry>& entries,
-                        std::string& error);
+hal::Result<> write_replay_index(const std::string& path, const std::vector<ReplayIndexEntry>& entries);
 
 // The arm's collision bodies in world coordinates at q (forward kinematics, then
 // ivpf::update_link_bodies): what the controller and the metrics measure distances to.

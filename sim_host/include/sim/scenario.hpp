@@ -84,7 +84,7 @@ struct Scenario {
 
 // Loads and validates a scenario. On failure returns false; `error` names the file, the line and
 // the field ("scenarios/x.yaml:12: obstacles[1].radius: must be > 0").
-bool load_scenario(const std::string& path, Scenario& out, std::string& error);
+hal::Result<> load_scenario(const std::string& path, Scenario& out);
 // The same from text; `file_label` stands for the file in the error.
 hal::Result<> parse_scenario(const std::string& yaml_text, const std::string& file_label, Scenario& out);
 

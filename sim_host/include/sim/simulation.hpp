@@ -148,7 +148,7 @@ double arm_obstacle_distance(const Scenario& s, const kinematics::Model& robot,
 
 // Writes the series as CSV (header: t, q1..q6, qd1..qd6, ee_x, ee_y, ee_z, d0, d1, d2, d_min,
 // tangential, lambda, v_att, repulsive_pairs).
-bool write_csv(const RunResult& r, const std::string& path, std::string& error);
+hal::Result<> write_csv(const RunResult& r, const std::string& path);
 
 // The metrics as one JSON object (the `run --json` format).
 std::string metrics_json(const RunResult& r);
