@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "ivpf/controller.hpp"
+#include "point_solve.hpp"
 #include "stages.hpp"
 
 namespace ivpf::stages {
@@ -29,7 +30,7 @@ class IvpfField {
     repulsive_field(p_, g, target_, motion_, out);
   }
   [[nodiscard]] DlsResult solve(const PointJacobian& jv, int link, const Vec3& v) const noexcept {
-    return dls_point_linear(p_, jv, link, v);
+    return point_solve::adaptive(p_, jv, link, v);
   }
 
  private:
@@ -49,7 +50,7 @@ class VpfField {
     out = vpf_repulsive_field(p_, g);
   }
   [[nodiscard]] DlsResult solve(const PointJacobian& jv, int link, const Vec3& v) const noexcept {
-    return dls_point_linear_fixed(jv, link, v, p_.vpf_damping);
+    return point_solve::fixed(jv, link, v, p_.vpf_damping);
   }
 
  private:
