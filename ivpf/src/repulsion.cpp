@@ -7,6 +7,7 @@
 
 #include "ivpf/controller.hpp"
 #include "point_solve.hpp"
+#include "repulsive_field_kernel.hpp"
 #include "stages.hpp"
 
 namespace ivpf::stages {
@@ -21,13 +22,13 @@ class IvpfField {
     return range_of_action(p_, ob.velocity.norm());
   }
   void terms(const Obstacle& ob, RepulsiveGeometry& g, RepulsiveTerms& out) noexcept {
-    g.dn_do = obstacle_direction_jacobian(ob.shape, g.p_j, g.n_hat, g.rho_b);
+    g.dn_do = field_kernel::direction_jacobian(ob.shape, g.p_j, g.n_hat, g.rho_b);
     // The obstacle's share of eqs. (13) and (19)-(21): computed once, for its first pair in range.
     if (!have_motion_) {
       motion_ = obstacle_motion(p_, ob.velocity);
       have_motion_ = true;
     }
-    repulsive_field(p_, g, target_, motion_, out);
+    field_kernel::repulsive_terms(p_, g, target_, motion_, out);
   }
   [[nodiscard]] DlsResult solve(const PointJacobian& jv, int link, const Vec3& v) const noexcept {
     return point_solve::adaptive(p_, jv, link, v);
