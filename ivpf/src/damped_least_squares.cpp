@@ -25,12 +25,15 @@ double damping_factor(double k_const, double d_threshold, double c) noexcept {
 
 namespace {
 
-DlsResult solve_twist(const Jacobian& jac, const Twist& xdot, double lambda, double c) noexcept {
+// lu: the partial-pivoting LU of jac, which jac.determinant() computes for a 6 x 6 matrix anyway
+// (Eigen 3.4), so c of eq. (26) and the undamped solve of eq. (23) share one factorisation.
+DlsResult solve_twist(const Jacobian& jac, const Eigen::PartialPivLU<Jacobian>& lu, const Twist& xdot,
+                      double lambda, double c) noexcept {
   DlsResult r;
   r.c = c;
   r.lambda = lambda;
   if (lambda == 0.0) {
-    r.qdot = jac.partialPivLu().solve(xdot);  // eq. (23)
+    r.qdot = lu.solve(xdot);  // eq. (23)
   } else {
     Eigen::Matrix<double, 6, 6> a = jac.transpose() * jac;
     a.diagonal().array() += lambda * lambda;
@@ -42,12 +45,14 @@ DlsResult solve_twist(const Jacobian& jac, const Twist& xdot, double lambda, dou
 }  // namespace
 
 DlsResult dls_twist(const Parameters& p, const Jacobian& jac, const Twist& xdot) noexcept {
-  const double c = std::abs(jac.determinant());  // eq. (26): sqrt(det(J J^T)) = |det J|
-  return solve_twist(jac, xdot, damping_factor(p.k_const, p.d_threshold, c), c);
+  const Eigen::PartialPivLU<Jacobian> lu(jac);
+  const double c = std::abs(lu.determinant());  // eq. (26): sqrt(det(J J^T)) = |det J|
+  return solve_twist(jac, lu, xdot, damping_factor(p.k_const, p.d_threshold, c), c);
 }
 
 DlsResult dls_twist_fixed(const Jacobian& jac, const Twist& xdot, double lambda) noexcept {
-  return solve_twist(jac, xdot, lambda, std::abs(jac.determinant()));
+  const Eigen::PartialPivLU<Jacobian> lu(jac);
+  return solve_twist(jac, lu, xdot, lambda, std::abs(lu.determinant()));
 }
 
 DlsResult dls_point(const Parameters& p, const Jacobian& jac, int link,
