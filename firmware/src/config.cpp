@@ -124,7 +124,9 @@ bool parse_keys(const YAML::Node& node, const std::string& file, const std::stri
                 std::initializer_list<Key> keys, hal::Error& error) {
   for (const auto& kv : node) {
     const std::string k = kv.first.as<std::string>();
-    const std::string key = section + "." + k;
+    std::string key = section;
+    key += '.';
+    key += k;
     const auto* found = std::find_if(keys.begin(), keys.end(), [&](const Key& e) { return k == e.name; });
     if (found == keys.end()) {
       error = at(file, kv.first, key, "unknown key");
