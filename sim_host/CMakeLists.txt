@@ -2,6 +2,7 @@
 add_executable(ivpf-sim
   src/main.cpp
   src/cmd_fk.cpp
+  src/cmd_ik.cpp
   src/cmd_run.cpp
   src/cmd_distance.cpp
   src/cmd_drives.cpp

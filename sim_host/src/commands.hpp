@@ -38,6 +38,7 @@ Command<Options> add_command(CLI::App& parent, int& exit_code, const std::string
 }
 
 void add_fk_command(CLI::App& app, int& exit_code);
+void add_ik_command(CLI::App& app, int& exit_code);
 void add_run_command(CLI::App& app, int& exit_code);  // in-process simulator (issue 5)
 void add_paper_command(CLI::App& app, int& exit_code);  // the paper's experiments (issue 5)
 void add_sweep_command(CLI::App& app, int& exit_code);  // randomized sweep (issue 5)

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   app.set_help_all_flag("--help-all", "Print help for every command");
   int exit_code = sim::cli::kExitOk;
   sim::cli::add_fk_command(app, exit_code);
+  sim::cli::add_ik_command(app, exit_code);
   sim::cli::add_run_command(app, exit_code);
   sim::cli::add_paper_command(app, exit_code);
   sim::cli::add_sweep_command(app, exit_code);

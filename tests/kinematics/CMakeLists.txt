@@ -25,7 +25,7 @@ ivpf_add_test(NAME kinematics_alloc_test
   LIBS ivpf::kinematics)
 target_include_directories(kinematics_alloc_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
-# `ivpf-sim fk` as a user runs it (output values, exit codes, help).
+# `ivpf-sim fk` and `ik` as a user runs them (output values, exit codes, help; KDL as the oracle).
 if(TARGET ivpf-sim)
   ivpf_add_test(NAME sim_fk_cli_test
     SOURCES test_cli_fk.cpp

@@ -1,4 +1,4 @@
-// `ivpf-sim fk` as a user runs it: output values, exit codes, help. The binary's path comes in
+// `ivpf-sim fk` and `ivpf-sim ik` as a user runs them: output values, exit codes, help. The binary's path comes in
 // as IVPF_SIM_BINARY (CMake's $<TARGET_FILE:ivpf-sim>).
 #include <sys/wait.h>
 
@@ -168,4 +168,89 @@ TEST(FkCli, HelpExitsWithZero) {
   CHECK_TRUE(contains(fk.output, "--deg"));
   CHECK_TRUE(contains(fk.output, "--rad"));
   CHECK_TRUE(contains(fk.output, "--json"));
+}
+
+TEST_GROUP(IkCli){};
+
+// Given a pose (the paper's dynamic I target with the hand level, narrow side across the gap),
+// when `ik --json` runs, then the joint angles it prints put the tool there: checked by the URDF
+// chain (KDL), an independent FK, to 0.1 mm (the URDF's rounding) and 1e-6 in the rotation.
+TEST(IkCli, SolutionReachesThePoseInTheUrdfChain) {
+  const Run r = run_sim("ik --position 0.45 0 0.4 --quat 0.7071067811865476 0 0.7071067811865476 0 "
+                        "--seed-deg 161.7 183.3 65.2 230.6 63.4 -1.3 --json",
+                        true);
+  CHECK_EQUAL(0, r.exit_code);
+  const std::vector<double> deg = json_numbers(r.output, "q_deg");
+  CHECK_EQUAL(6U, deg.size());
+  if (deg.size() != 6) {
+    return;
+  }
+  JointVector q;
+  for (int i = 0; i < kDof; ++i) q[i] = deg[static_cast<std::size_t>(i)] * std::numbers::pi / 180.0;
+  CHECK_TRUE(within_limits(j2n6s200(), q));
+  const KDL::Chain chain = test::make_urdf_chain();
+  KDL::ChainFkSolverPos_recursive fk(chain);
+  KDL::Frame ee;
+  CHECK_EQUAL(0, fk.JntToCart(test::to_kdl(q), ee));
+  CHECK_TRUE((Vec3(0.45, 0.0, 0.4) - test::to_eigen(ee.p)).norm() < 1e-4);
+  const Mat3 want = Quat(std::sqrt(0.5), 0.0, std::sqrt(0.5), 0.0).toRotationMatrix();
+  CHECK_TRUE((want - test::to_eigen(ee.M)).cwiseAbs().maxCoeff() < 1e-6);
+  // Our own FK: the descent's tolerance (1e-6 m).
+  Data data;
+  forward_kinematics(j2n6s200(), q, data);
+  CHECK_TRUE((Vec3(0.45, 0.0, 0.4) - tool_pose(data).translation()).norm() < 1e-6);
+}
+
+// Given Euler angles as `fk` prints them, `ik` finds a configuration with that pose: the FK of
+// home, fed back, comes out as a configuration whose FK is home's pose (not necessarily home).
+TEST(IkCli, EulerRoundTripsThroughFk) {
+  const Run f = run_sim("fk --deg 275 167.5 57 240 82.5 75 --json", true);
+  const std::vector<double> pos = json_numbers(f.output, "position");
+  const std::vector<double> eul = json_numbers(f.output, "euler_xyz");
+  CHECK_EQUAL(3U, pos.size());
+  CHECK_EQUAL(3U, eul.size());
+  if (pos.size() != 3 || eul.size() != 3) {
+    return;
+  }
+  char args[512];
+  std::snprintf(args, sizeof args, "ik --position %.17g %.17g %.17g --euler %.17g %.17g %.17g --json", pos[0],
+                pos[1], pos[2], eul[0], eul[1], eul[2]);
+  const Run r = run_sim(args, true);
+  CHECK_EQUAL(0, r.exit_code);
+  const std::vector<double> deg = json_numbers(r.output, "q_deg");
+  CHECK_EQUAL(6U, deg.size());
+  if (deg.size() != 6) {
+    return;
+  }
+  JointVector q;
+  for (int i = 0; i < kDof; ++i) q[i] = deg[static_cast<std::size_t>(i)] * std::numbers::pi / 180.0;
+  Data data;
+  forward_kinematics(j2n6s200(), q, data);
+  CHECK_TRUE((Vec3(pos[0], pos[1], pos[2]) - tool_pose(data).translation()).norm() < 1e-6);
+  CHECK_TRUE((matrix_from_euler_xyz(Vec3(eul[0], eul[1], eul[2])) - tool_pose(data).linear()).cwiseAbs().maxCoeff() <
+             1e-5);
+  // From home as the seed, the nearest solution is home itself.
+  DOUBLES_EQUAL(275.0, deg[0], 1e-3);
+  DOUBLES_EQUAL(167.5, deg[1], 1e-3);
+}
+
+// Given a point out of reach, `ik` says so with the closest approach and exits with 1; given bad
+// numbers, exits with 2.
+TEST(IkCli, UnreachableAndBadInput) {
+  const Run far = run_sim("ik --position 2 0 0.4");
+  CHECK_EQUAL(1, far.exit_code);
+  CHECK_TRUE(contains(far.output, "no solution"));
+  CHECK_TRUE(contains(far.output, "closest tool point"));
+  const Run far_json = run_sim("ik --position 2 0 0.4 --json", true);
+  CHECK_EQUAL(1, far_json.exit_code);
+  CHECK_TRUE(contains(far_json.output, "\"found\":false"));
+  const char* bad[] = {"ik", "ik --position 0.3 0.3", "ik --position 0.3 0.3 nan",
+                       "ik --position 0.3 0.3 0.4 --quat 0 0 0 0", "ik --position 0.3 0.3 0.4 --attempts 0",
+                       "ik --position 0.3 0.3 0.4 --euler 0 0 0 --quat 1 0 0 0"};
+  for (const char* args : bad) {
+    const Run r = run_sim(args);
+    if (r.exit_code != 2) std::printf("\n  `ivpf-sim %s` exited %d:\n%s\n", args, r.exit_code, r.output.c_str());
+    CHECK_EQUAL(2, r.exit_code);
+    CHECK_FALSE(r.output.empty());
+  }
 }
