@@ -1,18 +1,14 @@
 #include "can/canopen.hpp"
 
 #include "codec.hpp"
+#include "hal/enum_names.hpp"
 
 namespace can::co {
 
 const char* to_string(Status s) noexcept {
-  switch (s) {
-    case Status::kOk: return "ok";
-    case Status::kWrongId: return "wrong identifier";
-    case Status::kWrongLength: return "wrong length";
-    case Status::kBadValue: return "bad value";
-    case Status::kUnsupported: return "unsupported";
-  }
-  return "?";
+  static constexpr hal::EnumNames<Status::kUnsupported> kNames{"ok", "wrong identifier", "wrong length", "bad value",
+                                                               "unsupported"};
+  return kNames.name(s);
 }
 
 using detail::make;

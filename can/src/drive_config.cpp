@@ -8,18 +8,14 @@
 #include <cstdio>
 #include <numbers>
 
+#include "hal/enum_names.hpp"
+
 namespace can {
 
 const char* to_string(DrivePhase p) noexcept {
-  switch (p) {
-    case DrivePhase::kIdle: return "idle";
-    case DrivePhase::kResetting: return "resetting";
-    case DrivePhase::kConfiguring: return "configuring";
-    case DrivePhase::kStarting: return "starting";
-    case DrivePhase::kRunning: return "running";
-    case DrivePhase::kFailed: return "failed";
-  }
-  return "?";
+  static constexpr hal::EnumNames<DrivePhase::kFailed> kNames{"idle",     "resetting", "configuring",
+                                                              "starting", "running",   "failed"};
+  return kNames.name(p);
 }
 
 const char* to_string(UnitsPolicy p) noexcept {
@@ -107,19 +103,17 @@ bool check_units(const FactorGroup& f, DriveUnits& out, std::uint16_t& index, co
 }
 
 const char* to_string(BringUpError::Kind k) noexcept {
-  using K = BringUpError::Kind;
-  switch (k) {
-    case K::kNone: return "none";
-    case K::kNoBootUp: return "no boot-up after reset communication";
-    case K::kSdoTimeout: return "SDO timeout";
-    case K::kSdoAbort: return "SDO abort";
-    case K::kBadResponse: return "bad SDO response";
-    case K::kCheckFailed: return "unexpected value";
-    case K::kNoOperational: return "no heartbeat 'operational' after NMT start";
-    case K::kBadConfig: return "configuration not expressible";
-    case K::kUnitsMismatch: return "factor group mismatch";
-  }
-  return "?";
+  static constexpr hal::EnumNames<BringUpError::Kind::kUnitsMismatch> kNames{
+      "none",                                        // kNone
+      "no boot-up after reset communication",        // kNoBootUp
+      "SDO timeout",                                 // kSdoTimeout
+      "SDO abort",                                   // kSdoAbort
+      "bad SDO response",                            // kBadResponse
+      "unexpected value",                            // kCheckFailed
+      "no heartbeat 'operational' after NMT start",  // kNoOperational
+      "configuration not expressible",               // kBadConfig
+      "factor group mismatch"};                      // kUnitsMismatch
+  return kNames.name(k);
 }
 
 int format(const BringUpError& e, char* buf, std::size_t n) noexcept {

@@ -8,18 +8,13 @@
 #include <map>
 #include <utility>
 
+#include "hal/enum_names.hpp"
+
 namespace can::eds {
 
 const char* to_string(Access a) noexcept {
-  switch (a) {
-    case Access::kRo: return "ro";
-    case Access::kWo: return "wo";
-    case Access::kRw: return "rw";
-    case Access::kRwr: return "rwr";
-    case Access::kRww: return "rww";
-    case Access::kConst: return "const";
-  }
-  return "?";
+  static constexpr hal::EnumNames<Access::kConst> kNames{"ro", "wo", "rw", "rwr", "rww", "const"};
+  return kNames.name(a);
 }
 
 int type_size(std::uint16_t data_type) noexcept {

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include "hal/enum_names.hpp"
+
 namespace firmware {
 
 namespace {
@@ -23,41 +25,35 @@ FaultCause lost_cause(hal::LinkLoss l) noexcept {
 }  // namespace
 
 const char* to_string(State s) noexcept {
-  switch (s) {
-    case State::kStartup: return "startup";
-    case State::kRunning: return "running";
-    case State::kStopping: return "stopping";
-    case State::kStopped: return "stopped";
-    case State::kStartFailed: return "start-failed";
-  }
-  return "?";
+  static constexpr hal::EnumNames<State::kStartFailed> kNames{"startup", "running", "stopping", "stopped",
+                                                              "start-failed"};
+  return kNames.name(s);
 }
 
 const char* to_string(FaultCause c) noexcept {
-  switch (c) {
-    case FaultCause::kNone: return "none";
-    case FaultCause::kFeedbackMissing: return "drive feedback missing";
-    case FaultCause::kHeartbeatLost: return "drive heartbeat lost";
-    case FaultCause::kEmcy: return "EMCY received";
-    case FaultCause::kDriveFault: return "drive in Fault";
-    case FaultCause::kDriveNotEnabled: return "drive left Operation enabled";
-    case FaultCause::kBusOff: return "CAN bus-off";
-    case FaultCause::kErrorPassive: return "CAN error-passive";
-    case FaultCause::kInvalidFeedback: return "invalid joint feedback (NaN or out of range)";
-    case FaultCause::kInvalidObstacle: return "invalid obstacle data (NaN or out of range)";
-    case FaultCause::kSensorSilent: return "obstacle sensor silent";
-    case FaultCause::kCycleOverrun: return "cycle overrun";
-    case FaultCause::kStepFailure: return "IVPF step rejected its input";
-    case FaultCause::kStartupTimeout: return "start-up timed out";
-    case FaultCause::kStartupLimits: return "joint outside its limits at start-up";
-    case FaultCause::kOperatorStop: return "operator stop";
-    case FaultCause::kDrivePreOperational: return "drive dropped to NMT pre-operational";
-    case FaultCause::kDriveNmtStopped: return "drive dropped to NMT stopped";
-    case FaultCause::kDriveNotRemote: return "drive not remote (statusword bit 9 clear)";
-    case FaultCause::kSecondMaster: return "second master on the bus";
-    case FaultCause::kBringUpFailed: return "drive bring-up failed";
-  }
-  return "?";
+  static constexpr hal::EnumNames<FaultCause::kBringUpFailed> kNames{
+      "none",                                          // kNone
+      "drive feedback missing",                        // kFeedbackMissing
+      "drive heartbeat lost",                          // kHeartbeatLost
+      "EMCY received",                                 // kEmcy
+      "drive in Fault",                                // kDriveFault
+      "drive left Operation enabled",                  // kDriveNotEnabled
+      "CAN bus-off",                                   // kBusOff
+      "CAN error-passive",                             // kErrorPassive
+      "invalid joint feedback (NaN or out of range)",  // kInvalidFeedback
+      "invalid obstacle data (NaN or out of range)",   // kInvalidObstacle
+      "obstacle sensor silent",                        // kSensorSilent
+      "cycle overrun",                                 // kCycleOverrun
+      "IVPF step rejected its input",                  // kStepFailure
+      "start-up timed out",                            // kStartupTimeout
+      "joint outside its limits at start-up",          // kStartupLimits
+      "operator stop",                                 // kOperatorStop
+      "drive dropped to NMT pre-operational",          // kDrivePreOperational
+      "drive dropped to NMT stopped",                  // kDriveNmtStopped
+      "drive not remote (statusword bit 9 clear)",     // kDriveNotRemote
+      "second master on the bus",                      // kSecondMaster
+      "drive bring-up failed"};                        // kBringUpFailed
+  return kNames.name(c);
 }
 
 ControlCycle::ControlCycle(const Config& cfg, const ivpf::Model& model, hal::JointBus& bus,

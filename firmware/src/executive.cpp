@@ -1,19 +1,15 @@
 // The cyclic executive of ivpf-fw (firmware/executive.hpp, docs/firmware.md "The cycle").
 #include "firmware/executive.hpp"
 
+#include "hal/enum_names.hpp"
+
 namespace firmware {
 
 const char* to_string(ExitReason r) noexcept {
-  switch (r) {
-    case ExitReason::kNone: return "running";
-    case ExitReason::kStartFailed: return "start refused";
-    case ExitReason::kOperatorQuit: return "operator quit";
-    case ExitReason::kDuration: return "duration reached";
-    case ExitReason::kStartupLimit: return "start-up limit reached";
-    case ExitReason::kArrived: return "arrived and settled";
-    case ExitReason::kFaultStop: return "latched fault stop";
-  }
-  return "?";
+  static constexpr hal::EnumNames<ExitReason::kFaultStop> kNames{
+      "running", "start refused", "operator quit", "duration reached", "start-up limit reached",
+      "arrived and settled", "latched fault stop"};
+  return kNames.name(r);
 }
 
 ExitReason ExitWatch::check(const ExitInputs& in) noexcept {

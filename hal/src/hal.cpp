@@ -3,6 +3,7 @@
 #include <ctime>
 
 #include "hal/clock.hpp"
+#include "hal/enum_names.hpp"
 #include "hal/joint_bus.hpp"
 
 namespace hal {
@@ -38,31 +39,17 @@ void ScaledClock::sleep_until_us(std::uint64_t t_us) const noexcept {
 }
 
 const char* to_string(DriveState s) noexcept {
-  switch (s) {
-    case DriveState::kUnknown: return "unknown";
-    case DriveState::kNotReadyToSwitchOn: return "not ready to switch on";
-    case DriveState::kSwitchOnDisabled: return "switch on disabled";
-    case DriveState::kReadyToSwitchOn: return "ready to switch on";
-    case DriveState::kSwitchedOn: return "switched on";
-    case DriveState::kOperationEnabled: return "operation enabled";
-    case DriveState::kQuickStopActive: return "quick stop active";
-    case DriveState::kFaultReactionActive: return "fault reaction active";
-    case DriveState::kFault: return "fault";
-    case DriveState::kLost: return "lost";
-  }
-  return "?";
+  static constexpr EnumNames<DriveState::kLost> kNames{
+      "unknown",           "not ready to switch on", "switch on disabled",    "ready to switch on", "switched on",
+      "operation enabled", "quick stop active",      "fault reaction active", "fault",              "lost"};
+  return kNames.name(s);
 }
 
 const char* to_string(LinkLoss l) noexcept {
-  switch (l) {
-    case LinkLoss::kNone: return "none";
-    case LinkLoss::kHeartbeatTimeout: return "heartbeat timeout";
-    case LinkLoss::kPreOperational: return "drive dropped to NMT pre-operational";
-    case LinkLoss::kStopped: return "drive dropped to NMT stopped";
-    case LinkLoss::kNotRemote: return "statusword bit 9 (remote) clear";
-    case LinkLoss::kSecondMaster: return "second master on the bus";
-  }
-  return "?";
+  static constexpr EnumNames<LinkLoss::kSecondMaster> kNames{
+      "none", "heartbeat timeout", "drive dropped to NMT pre-operational", "drive dropped to NMT stopped",
+      "statusword bit 9 (remote) clear", "second master on the bus"};
+  return kNames.name(l);
 }
 
 }  // namespace hal

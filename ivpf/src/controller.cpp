@@ -5,22 +5,15 @@
 #include <algorithm>
 #include <limits>
 
+#include "hal/enum_names.hpp"
 #include "stages.hpp"
 
 namespace ivpf {
 
 const char* to_string(StepStatus s) noexcept {
-  switch (s) {
-    case StepStatus::kOk:
-      return "ok";
-    case StepStatus::kInvalidInput:
-      return "invalid input";
-    case StepStatus::kInvalidParameters:
-      return "invalid parameters";
-    case StepStatus::kDistanceFailure:
-      return "distance failure";
-  }
-  return "unknown";
+  static constexpr hal::EnumNames<StepStatus::kDistanceFailure> kNames{"ok", "invalid input", "invalid parameters",
+                                                                       "distance failure"};
+  return kNames.name(s, "unknown");
 }
 
 hal::Result<> make_model(const kinematics::Model& robot, const Parameters& params, Model& out) {

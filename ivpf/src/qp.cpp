@@ -11,6 +11,7 @@
 #include <cmath>
 #include <limits>
 
+#include "hal/enum_names.hpp"
 #include "qp_factor.hpp"
 
 namespace ivpf::qp {
@@ -49,17 +50,9 @@ bool Problem::add(const Vec& ci, double bi) noexcept {
 }
 
 const char* to_string(Status s) noexcept {
-  switch (s) {
-    case Status::kOptimal:
-      return "optimal";
-    case Status::kInfeasible:
-      return "infeasible";
-    case Status::kMaxIterations:
-      return "max_iterations";
-    case Status::kInvalidInput:
-      return "invalid_input";
-  }
-  return "unknown";
+  static constexpr hal::EnumNames<Status::kInvalidInput> kNames{"optimal", "infeasible", "max_iterations",
+                                                                "invalid_input"};
+  return kNames.name(s, "unknown");
 }
 
 Status solve(const Problem& p, Workspace& w, Result& r, int max_iterations) noexcept {

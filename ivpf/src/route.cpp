@@ -2,6 +2,7 @@
 // in arm_world.cpp, the planner in route_planner.cpp, the follower in route_follower.cpp.
 #include "ivpf/route.hpp"
 
+#include "hal/enum_names.hpp"
 #include "named_fields.hpp"
 
 namespace ivpf {
@@ -60,35 +61,15 @@ const char* validate(const RouteParameters& p) noexcept {
 }
 
 const char* to_string(RouteStatus s) noexcept {
-  switch (s) {
-    case RouteStatus::kFound:
-      return "found";
-    case RouteStatus::kNoGoal:
-      return "no collision-free goal configuration";
-    case RouteStatus::kStartBlocked:
-      return "start in contact or outside the joint limits";
-    case RouteStatus::kNoPath:
-      return "no path within the sample budget";
-    case RouteStatus::kTooLong:
-      return "route longer than the waypoint table";
-    case RouteStatus::kInvalidInput:
-      return "invalid request";
-  }
-  return "?";
+  static constexpr hal::EnumNames<RouteStatus::kInvalidInput> kNames{
+      "found", "no collision-free goal configuration", "start in contact or outside the joint limits",
+      "no path within the sample budget", "route longer than the waypoint table", "invalid request"};
+  return kNames.name(s);
 }
 
 const char* to_string(FollowStatus s) noexcept {
-  switch (s) {
-    case FollowStatus::kIdle:
-      return "idle";
-    case FollowStatus::kFollowing:
-      return "following";
-    case FollowStatus::kFinished:
-      return "finished";
-    case FollowStatus::kAbandoned:
-      return "abandoned";
-  }
-  return "?";
+  static constexpr hal::EnumNames<FollowStatus::kAbandoned> kNames{"idle", "following", "finished", "abandoned"};
+  return kNames.name(s);
 }
 
 }  // namespace ivpf

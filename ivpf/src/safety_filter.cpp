@@ -6,6 +6,7 @@
 #include <limits>
 #include <utility>
 
+#include "hal/enum_names.hpp"
 #include "named_fields.hpp"
 
 namespace ivpf {
@@ -67,21 +68,11 @@ const char* validate(const SafetyParameters& p) noexcept {
 }
 
 const char* to_string(SafetyOutcome o) noexcept {
-  switch (o) {
-    case SafetyOutcome::kPassed:
-      return "passed";
-    case SafetyOutcome::kProjected:
-      return "projected";
-    case SafetyOutcome::kAccelRelaxed:
-      return "projected without acceleration limits";
-    case SafetyOutcome::kEvade:
-      return "evading (movers faster than the arm: static rows kept, movers matched in part)";
-    case SafetyOutcome::kStop:
-      return "controlled stop (no safe command)";
-    case SafetyOutcome::kSolverFailure:
-      return "controlled stop (solver failure)";
-  }
-  return "?";
+  static constexpr hal::EnumNames<SafetyOutcome::kSolverFailure> kNames{
+      "passed", "projected", "projected without acceleration limits",
+      "evading (movers faster than the arm: static rows kept, movers matched in part)",
+      "controlled stop (no safe command)", "controlled stop (solver failure)"};
+  return kNames.name(o);
 }
 
 namespace {

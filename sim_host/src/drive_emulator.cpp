@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "can/cia402.hpp"
+#include "hal/enum_names.hpp"
 #include "can/mapping.hpp"
 
 namespace sim {
@@ -18,32 +19,14 @@ namespace co = can::co;
 namespace obj = can::cia402::obj;
 using hal::DriveState;
 
-const char* to_string(DriveFault f) noexcept {
-  switch (f) {
-    case DriveFault::kNone: return "none";
-    case DriveFault::kSilent: return "silent";
-    case DriveFault::kFault: return "fault";
-    case DriveFault::kCorruptPdo: return "corrupt-pdo";
-    case DriveFault::kFreezePosition: return "freeze-position";
-    case DriveFault::kPreOperational: return "pre-operational";
-    case DriveFault::kStopped: return "stopped";
-    case DriveFault::kLocal: return "local";
-  }
-  return "?";
-}
+namespace {
+constexpr hal::EnumNames<DriveFault::kLocal> kFaultNames{
+    "none", "silent", "fault", "corrupt-pdo", "freeze-position", "pre-operational", "stopped", "local"};
+}  // namespace
 
-bool parse_fault(const char* s, DriveFault& out) noexcept {
-  const DriveFault all[] = {DriveFault::kNone,           DriveFault::kSilent,         DriveFault::kFault,
-                            DriveFault::kCorruptPdo,     DriveFault::kFreezePosition, DriveFault::kPreOperational,
-                            DriveFault::kStopped,        DriveFault::kLocal};
-  for (DriveFault f : all) {
-    if (s != nullptr && std::strcmp(s, to_string(f)) == 0) {
-      out = f;
-      return true;
-    }
-  }
-  return false;
-}
+const char* to_string(DriveFault f) noexcept { return kFaultNames.name(f); }
+
+bool parse_fault(const char* s, DriveFault& out) noexcept { return s != nullptr && kFaultNames.parse(s, out); }
 
 const can::eds::Dictionary& shipped_eds() noexcept {
   static const can::eds::Dictionary d = [] {

@@ -11,6 +11,7 @@
 #include <numbers>
 #include <variant>
 
+#include "hal/enum_names.hpp"
 #include "sim/replay.hpp"
 
 namespace sim {
@@ -38,15 +39,8 @@ std::string value(double v) {
 }
 
 const char* title_of(Planner p) {
-  switch (p) {
-    case Planner::kRrt:
-      return "informed RRT*";
-    case Planner::kVpf:
-      return "VPF";
-    case Planner::kIvpf:
-      break;
-  }
-  return "IVPF";
+  static constexpr hal::EnumNames<Planner::kRrt> kTitles{"IVPF", "VPF", "informed RRT*"};
+  return kTitles.name(p, "IVPF");
 }
 
 // ---- arm snapshots: shapes as gnuplot surfaces (grid blocks, one data set per surface) ----

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <numbers>
 
+#include "hal/enum_names.hpp"
 #include "ivpf/parameters.hpp"
 #include "sim/text_file.hpp"
 
@@ -140,15 +141,8 @@ void apply_shared(const ivpf::Parameters& ivpf_wanted, const ivpf::Parameters& i
 }
 
 const char* type_name(ObstacleType t) {
-  switch (t) {
-    case ObstacleType::kSphere:
-      return "sphere";
-    case ObstacleType::kCapsule:
-      return "capsule";
-    case ObstacleType::kBox:
-      break;
-  }
-  return "box";
+  static constexpr hal::EnumNames<ObstacleType::kBox> kNames{"sphere", "capsule", "box"};
+  return kNames.name(t, "box");
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <numbers>
 
+#include "hal/enum_names.hpp"
 #include "ivpf/geometry/distance.hpp"
 #include "ivpf/parameters.hpp"
 #include "kinematics/forward_kinematics.hpp"
@@ -335,43 +336,17 @@ Scenario draw(unsigned seed, int index, int attempt, SweepFamily family) {
 
 }  // namespace
 
-const char* to_string(SweepFamily f) noexcept {
-  switch (f) {
-    case SweepFamily::kApproachingSphere:
-      return "approaching_sphere";
-    case SweepFamily::kWall:
-      return "wall";
-    case SweepFamily::kClutter:
-      return "clutter";
-    case SweepFamily::kWallBehind:
-      return "wall_behind";
-    case SweepFamily::kBetween:
-      return "between";
-    case SweepFamily::kRotatedBoxes:
-      return "rotated_boxes";
-    case SweepFamily::kMovingBoxCapsule:
-      return "moving_box_capsule";
-    case SweepFamily::kSeveralMovers:
-      return "several_movers";
-    case SweepFamily::kFastObstacle:
-      return "fast_obstacle";
-    case SweepFamily::kTableTarget:
-      return "table_target";
-    case SweepFamily::kRandomStart:
-      break;
-  }
-  return "random_start";
-}
+namespace {
+constexpr hal::EnumNames<SweepFamily::kRandomStart> kFamilyNames{
+    "approaching_sphere", "wall",          "clutter",      "wall_behind",        "between",       "rotated_boxes",
+    "moving_box_capsule", "several_movers", "fast_obstacle", "table_target", "random_start"};
+static_assert(decltype(kFamilyNames)::kCount == kSweepFamilies);
+}  // namespace
 
-bool parse_sweep_family(const std::string& s, SweepFamily& out) noexcept {
-  for (int i = 0; i < kSweepFamilies; ++i) {
-    if (s == to_string(static_cast<SweepFamily>(i))) {
-      out = static_cast<SweepFamily>(i);
-      return true;
-    }
-  }
-  return false;
-}
+// Every value past kTableTarget reads "random_start".
+const char* to_string(SweepFamily f) noexcept { return kFamilyNames.name(f, "random_start"); }
+
+bool parse_sweep_family(const std::string& s, SweepFamily& out) noexcept { return kFamilyNames.parse(s, out); }
 
 bool sweep_family_moving(SweepFamily f) noexcept {
   return f == SweepFamily::kApproachingSphere || f == SweepFamily::kMovingBoxCapsule ||

@@ -7,23 +7,16 @@
 #include <limits>
 
 #include "checks.hpp"
+#include "hal/enum_names.hpp"
 #include "ivpf/geometry/detail/closed_forms.hpp"
 #include "ivpf/geometry/detail/segment_box.hpp"
 
 namespace ivpf::geometry {
 
 const char* to_string(DistanceStatus s) noexcept {
-  switch (s) {
-    case DistanceStatus::kOk:
-      return "ok";
-    case DistanceStatus::kDegenerateInput:
-      return "degenerate_input";
-    case DistanceStatus::kInvalidInput:
-      return "invalid_input";
-    case DistanceStatus::kIterationCap:
-      return "iteration_cap";
-  }
-  return "unknown";
+  static constexpr hal::EnumNames<DistanceStatus::kIterationCap> kNames{"ok", "degenerate_input", "invalid_input",
+                                                                        "iteration_cap"};
+  return kNames.name(s, "unknown");
 }
 
 DistanceStatus validate(const Shape& s) noexcept {
