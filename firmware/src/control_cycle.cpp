@@ -22,6 +22,24 @@ FaultCause lost_cause(hal::LinkLoss l) noexcept {
   }
   return FaultCause::kHeartbeatLost;
 }
+// What a safety outcome other than kPassed adds to kSafetyActive in the cycle's record, and the
+// counter it adds one to (none for kProjected).
+struct SafetyMark {
+  std::uint8_t flag;
+  std::uint64_t CycleCounters::*counter;
+};
+SafetyMark safety_mark(ivpf::SafetyOutcome o) noexcept {
+  using O = ivpf::SafetyOutcome;
+  switch (o) {
+    case O::kAccelRelaxed: return {kSafetyAccelRelaxed, &CycleCounters::safety_relaxed_cycles};
+    case O::kEvade: return {kSafetyEvade, &CycleCounters::safety_evade_cycles};
+    case O::kStop: return {kSafetyStop, &CycleCounters::safety_stop_cycles};
+    case O::kSolverFailure: return {kSafetySolverFailure, &CycleCounters::safety_solver_failures};
+    case O::kPassed:
+    case O::kProjected: break;
+  }
+  return {0, nullptr};
+}
 }  // namespace
 
 const char* to_string(State s) noexcept {
@@ -267,28 +285,10 @@ void ControlCycle::run(std::uint64_t now_us) noexcept {
     for (int j = 0; j < hal::kJoints; ++j) previous[j] = cmd_.velocity_rad_s[static_cast<std::size_t>(j)];
     safety_result_ = safety_.filter(cfg_.safety, model_, data_, in_, nominal, previous, 1.0 / cfg_.rate_hz, qdot);
     record_.safety_constraints = static_cast<std::uint8_t>(safety_result_.pairs > 255 ? 255 : safety_result_.pairs);
-    switch (safety_result_.outcome) {
-      case ivpf::SafetyOutcome::kPassed:
-        break;
-      case ivpf::SafetyOutcome::kProjected:
-        record_.safety = kSafetyActive;
-        break;
-      case ivpf::SafetyOutcome::kAccelRelaxed:
-        record_.safety = kSafetyActive | kSafetyAccelRelaxed;
-        ++counters_.safety_relaxed_cycles;
-        break;
-      case ivpf::SafetyOutcome::kEvade:
-        record_.safety = kSafetyActive | kSafetyEvade;
-        ++counters_.safety_evade_cycles;
-        break;
-      case ivpf::SafetyOutcome::kStop:
-        record_.safety = kSafetyActive | kSafetyStop;
-        ++counters_.safety_stop_cycles;
-        break;
-      case ivpf::SafetyOutcome::kSolverFailure:
-        record_.safety = kSafetyActive | kSafetySolverFailure;
-        ++counters_.safety_solver_failures;
-        break;
+    if (safety_result_.outcome != ivpf::SafetyOutcome::kPassed) {
+      const SafetyMark mark = safety_mark(safety_result_.outcome);
+      record_.safety = static_cast<std::uint8_t>(kSafetyActive | mark.flag);
+      if (mark.counter != nullptr) ++(counters_.*mark.counter);
     }
     if (record_.safety != 0) ++counters_.safety_active_cycles;
   } else {
