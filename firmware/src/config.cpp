@@ -120,25 +120,23 @@ struct Key {
 };
 
 // A section of scalars, `section`.KEY each; a key not in `keys` is an error.
-bool parse_keys(const YAML::Node& node, const std::string& file, const std::string& section,
-                std::initializer_list<Key> keys, hal::Error& error) {
+hal::Result<> parse_keys(const YAML::Node& node, const std::string& file, const std::string& section,
+                         std::initializer_list<Key> keys) {
   for (const auto& kv : node) {
     const std::string k = kv.first.as<std::string>();
     std::string key = section;
     key += '.';
     key += k;
     const auto* found = std::find_if(keys.begin(), keys.end(), [&](const Key& e) { return k == e.name; });
-    if (found == keys.end()) {
-      error = at(file, kv.first, key, "unknown key");
-      return false;
-    }
+    if (found == keys.end()) return at(file, kv.first, key, "unknown key");
     const YAML::Node& v = kv.second;
-    if (!std::visit([&](auto* out) { return read_value(v, file, key, *out, error); }, found->out)) return false;
+    hal::Error error;
+    if (!std::visit([&](auto* out) { return read_value(v, file, key, *out, error); }, found->out)) return error;
   }
-  return true;
+  return {};
 }
 
-bool parse_watchdog(const YAML::Node& node, const std::string& file, Config& c, hal::Error& error) {
+hal::Result<> parse_watchdog(const YAML::Node& node, const std::string& file, Config& c) {
   WatchdogConfig& w = c.watchdog;
   return parse_keys(node, file, "watchdog",
                     {{"feedback_missing_cycles", &w.feedback_missing_cycles},
@@ -154,11 +152,10 @@ bool parse_watchdog(const YAML::Node& node, const std::string& file, Config& c, 
                      {"velocity_tolerance", &w.velocity_tolerance},
                      {"workspace_radius", &w.workspace_radius},
                      {"max_obstacle_speed", &w.max_obstacle_speed},
-                     {"max_obstacle_size", &w.max_obstacle_size}},
-                    error);
+                     {"max_obstacle_size", &w.max_obstacle_size}});
 }
 
-bool parse_envelope(const YAML::Node& node, const std::string& file, Config& c, hal::Error& error) {
+hal::Result<> parse_envelope(const YAML::Node& node, const std::string& file, Config& c) {
   EnvelopeConfig& e = c.envelope;
   return parse_keys(node, file, "envelope",
                     {{"enabled", &e.enabled},
@@ -167,22 +164,21 @@ bool parse_envelope(const YAML::Node& node, const std::string& file, Config& c, 
                      {"v_h_min", &e.v_h_min},
                      {"intrusion", &e.intrusion},
                      {"z_d", &e.z_d},
-                     {"z_r", &e.z_r}},
-                    error);
+                     {"z_r", &e.z_r}});
 }
 
 // ivpf: parameter_set first, so the other keys apply on top of it whatever their order in the
 // file; those are the controller parameters of the reader scenario files share.
-bool parse_ivpf(const YAML::Node& node, const std::string& file, Config& c, hal::Error& error) {
+hal::Result<> parse_ivpf(const YAML::Node& node, const std::string& file, Config& c) {
   if (node["parameter_set"]) {
     std::string set;
-    if (!get_string(node["parameter_set"], file, "ivpf.parameter_set", set, error)) return false;
+    hal::Error error;
+    if (!get_string(node["parameter_set"], file, "ivpf.parameter_set", set, error)) return error;
     if (!ivpf::parameter_set(set.c_str(), c.params)) {
-      error = at(file, node["parameter_set"], "ivpf.parameter_set", "expected tuned, table1, paper or vpf");
-      return false;
+      return at(file, node["parameter_set"], "ivpf.parameter_set", "expected tuned, table1, paper or vpf");
     }
   }
-  return passed(read_parameters(node, file, "ivpf", c.params, "parameter_set"), error);
+  return read_parameters(node, file, "ivpf", c.params, "parameter_set");
 }
 
 }  // namespace
@@ -228,6 +224,12 @@ hal::Error yaml_error(const std::string& file, const YAML::Exception& e) {
 
 // The top-level keys; parse_config catches yaml-cpp's exceptions around it.
 bool parse_root(const YAML::Node& root, const std::string& file, Config& c, hal::Error& error) {
+  // A section that must be a mapping, read by parse(node, file, c).
+  const auto mapping = [&](const YAML::Node& v, const std::string& k, auto parse) {
+    if (v.IsMap()) return passed(parse(v, file, c), error);
+    error = at(file, v, k, "expected a mapping");
+    return false;
+  };
   {
     for (const auto& kv : root) {
       const std::string k = kv.first.as<std::string>();
@@ -285,15 +287,15 @@ bool parse_root(const YAML::Node& root, const std::string& file, Config& c, hal:
         c.target = t;
         c.has_target = true;
       } else if (k == "ivpf") {
-        ok = v.IsMap() ? parse_ivpf(v, file, c, error) : (error = at(file, v, k, "expected a mapping"), false);
+        ok = mapping(v, k, parse_ivpf);
       } else if (k == "watchdog") {
-        ok = v.IsMap() ? parse_watchdog(v, file, c, error) : (error = at(file, v, k, "expected a mapping"), false);
+        ok = mapping(v, k, parse_watchdog);
       } else if (k == "safety") {
         ok = passed(read_safety_parameters(v, file, k, c.safety), error);
       } else if (k == "route") {
         ok = passed(read_route_parameters(v, file, k, c.route), error);
       } else if (k == "envelope") {
-        ok = v.IsMap() ? parse_envelope(v, file, c, error) : (error = at(file, v, k, "expected a mapping"), false);
+        ok = mapping(v, k, parse_envelope);
       } else if (k == "telemetry") {
         if (!v.IsMap()) {
           error = at(file, v, k, "expected a mapping (csv, every)");
