@@ -41,3 +41,13 @@ if(CMAKE_CROSSCOMPILING AND NOT TARGET yaml-cpp)
       INTERFACE_INCLUDE_DIRECTORIES ${IVPF_YAML_CPP_INCLUDE_DIR})
   endif()
 endif()
+
+# In a directory's CMakeLists.txt: unless `target` exists, say `text` at `level` (STATUS, WARNING)
+# and skip the rest of the directory. A macro, so that its return() leaves the calling directory.
+#   ivpf_require_target(target level text)
+macro(ivpf_require_target target level text)
+  if(NOT TARGET ${target})
+    message(${level} "${text}")
+    return()
+  endif()
+endmacro()

@@ -1,17 +1,11 @@
 # firmware: the control program for the onboard computer (docs/firmware.md).
 # firmware_core is the cycle logic over the hal interfaces (no CAN, no clock, no I/O on the cycle
 # path) plus configuration; ivpf-fw binds it to the CAN master and the Linux clock.
-if(NOT TARGET ivpf::ivpf)
-  message(STATUS "firmware: the controller is not built, firmware skipped")
-  return()
-endif()
+ivpf_require_target(ivpf::ivpf STATUS "firmware: the controller is not built, firmware skipped")
 if(NOT TARGET yaml-cpp)
   find_package(yaml-cpp QUIET)
 endif()
-if(NOT TARGET yaml-cpp)
-  message(WARNING "firmware: yaml-cpp not found, ivpf-fw not built")
-  return()
-endif()
+ivpf_require_target(yaml-cpp WARNING "firmware: yaml-cpp not found, ivpf-fw not built")
 
 ivpf_library(firmware_core ALIAS ivpf::firmware CYCLE_PATH
   SOURCES src/config.cpp src/parameter_yaml.cpp src/drive_limits.cpp src/obstacle_tracker.cpp

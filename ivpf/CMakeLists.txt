@@ -3,10 +3,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/geometry/CMakeLists.txt)
   add_subdirectory(geometry)
 endif()
 
-if(NOT TARGET ivpf::geometry)
-  message(STATUS "ivpf: distance engine not present yet, controller not built")
-  return()
-endif()
+ivpf_require_target(ivpf::geometry STATUS "ivpf: distance engine not present yet, controller not built")
 
 ivpf_library(ivpf ALIAS ivpf::ivpf CYCLE_PATH
   SOURCES src/parameters.cpp src/attractive_field.cpp src/repulsive_field.cpp src/tangential.cpp
