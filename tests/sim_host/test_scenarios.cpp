@@ -2,6 +2,7 @@
 // the line and the field; runs are deterministic; the qualitative outcomes of tables 2-5 hold and
 // the metrics stay within stated tolerances of the committed reference values.
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <string>
 
@@ -174,8 +175,12 @@ struct PaperRef {
   double min_d1_m;
 };
 
+// The target orientation of check_arrivals' runs: the scenario file's, or the project's extension
+// to the target's whole orientation.
+enum class Orientation : std::uint8_t { kAsInFile, kFull };
+
 void check_arrivals(const PaperRef* refs, int n, sim::Layers layers, const char* set = nullptr,
-                    bool full_orientation = false) {
+                    Orientation orientation = Orientation::kAsInFile) {
   for (int i = 0; i < n; ++i) {
     const PaperRef& r = refs[i];
     sim::RunOptions o;
@@ -185,7 +190,7 @@ void check_arrivals(const PaperRef* refs, int n, sim::Layers layers, const char*
     if (set != nullptr) {
       CHECK_TEXT(sim::use_parameter_set(s, set), set);
     }
-    if (full_orientation) {
+    if (orientation == Orientation::kFull) {
       CHECK_TEXT(s.target.has_orientation, r.name);
       s.params.orientation = ivpf::OrientationMode::kFullOrientation;
     }
@@ -250,7 +255,7 @@ TEST(PaperExperiments, ThePaperSetArrivesWithTheFieldAlone) {
 // the extension arrives there).
 TEST(PaperExperiments, TheFullOrientationExtensionArrivesInStaticIAndDynamicI) {
   const PaperRef refs[] = {{"paper_static_1", 4.14, 0.0080}, {"paper_dynamic_1", 5.68, 0.0984}};
-  check_arrivals(refs, 2, sim::Layers::kFull, nullptr, true);
+  check_arrivals(refs, 2, sim::Layers::kFull, nullptr, Orientation::kFull);
   sim::Scenario s = load("paper_static_2");
   s.params.orientation = ivpf::OrientationMode::kFullOrientation;
   sim::RunOptions o;
