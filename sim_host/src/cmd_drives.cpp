@@ -59,7 +59,7 @@ void add_drives_command(CLI::App& app, int& exit_code) {
       "Six emulated CiA 402 drives (node ids 1-6) on a SocketCAN interface: NMT, SDO, heartbeat,\n"
       "CSV mode 9 with the J2N6S200's speed/acceleration/position limits, TPDO1 on SYNC, EMCY.\n"
       "Fault injection with --fault or on stdin: `fault N KIND`, `clear N`, `quit`.");
-  c->add_option("--can", o->can, "CAN interface")->capture_default_str();
+  add_can_option(*c, o->can);
   c->add_option("--fault", o->faults,
                 "NODE:KIND from the start (NODE 1-6, 0 = all; KIND none|silent|fault|corrupt-pdo|freeze-position|pre-operational|stopped|local)");
   c->add_option("--log", o->log, "Write a candump log of every frame sent and received");

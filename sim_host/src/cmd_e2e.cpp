@@ -235,7 +235,7 @@ void add_e2e_command(CLI::App& app, int& exit_code) {
       "processes, runs the scenario, reports the metrics of `ivpf-sim run` from the firmware's\n"
       "telemetry and its cycle timing (docs/firmware.md).");
   c->add_option("scenario", o->scenario, "Scenario YAML")->required();
-  c->add_option("--can", o->firmware.can, "CAN interface")->capture_default_str();
+  add_can_option(*c, o->firmware.can);
   c->add_option("--fw", o->fw, "ivpf-fw executable (default: next to ivpf-sim)");
   c->add_option("--workdir", o->workdir, "Directory for the firmware config, telemetry and summary");
   c->add_flag("--compare", o->compare, "Also run the in-process simulation and check the tolerances");

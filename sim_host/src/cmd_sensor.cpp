@@ -38,7 +38,7 @@ void add_sensor_command(CLI::App& app, int& exit_code) {
       "says: constant velocity or waypoints) in the frames of docs/can.md at the sensor's rate\n"
       "(the scenario's simulation.sensor_rate, default 30 Hz).");
   c->add_option("scenario", o->scenario, "Scenario YAML (the format of docs/scenarios.md; its obstacles)")->required();
-  c->add_option("--can", o->can, "CAN interface")->capture_default_str();
+  add_can_option(*c, o->can);
   c->add_option("--rate", o->rate_hz, "Publication rate in Hz (default: the scenario's simulation.sensor_rate, else 30)");
   c->add_option("--duration", o->duration_s, "Stop after this many seconds of scenario time");
   c->add_option("--log", o->log, "Write a candump log of every frame sent");

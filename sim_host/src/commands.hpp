@@ -37,6 +37,12 @@ Command<Options> add_command(CLI::App& parent, int& exit_code, const std::string
   return {app, options};
 }
 
+// --can IFACE of the subcommands on a CAN bus (drives, sensor, e2e): the SocketCAN interface,
+// its default shown in --help.
+inline CLI::Option* add_can_option(CLI::App& app, std::string& can) {
+  return app.add_option("--can", can, "CAN interface")->capture_default_str();
+}
+
 void add_fk_command(CLI::App& app, int& exit_code);
 void add_run_command(CLI::App& app, int& exit_code);  // in-process simulator (issue 5)
 void add_paper_command(CLI::App& app, int& exit_code);  // the paper's experiments (issue 5)
