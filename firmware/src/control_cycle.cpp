@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include "hal/enum_names.hpp"
+
 namespace firmware {
 
 namespace {
@@ -20,44 +22,56 @@ FaultCause lost_cause(hal::LinkLoss l) noexcept {
   }
   return FaultCause::kHeartbeatLost;
 }
+// What a safety outcome other than kPassed adds to kSafetyActive in the cycle's record, and the
+// counter it adds one to (none for kProjected).
+struct SafetyMark {
+  std::uint8_t flag;
+  std::uint64_t CycleCounters::*counter;
+};
+SafetyMark safety_mark(ivpf::SafetyOutcome o) noexcept {
+  using O = ivpf::SafetyOutcome;
+  switch (o) {
+    case O::kAccelRelaxed: return {kSafetyAccelRelaxed, &CycleCounters::safety_relaxed_cycles};
+    case O::kEvade: return {kSafetyEvade, &CycleCounters::safety_evade_cycles};
+    case O::kStop: return {kSafetyStop, &CycleCounters::safety_stop_cycles};
+    case O::kSolverFailure: return {kSafetySolverFailure, &CycleCounters::safety_solver_failures};
+    case O::kPassed:
+    case O::kProjected: break;
+  }
+  return {0, nullptr};
+}
 }  // namespace
 
 const char* to_string(State s) noexcept {
-  switch (s) {
-    case State::kStartup: return "startup";
-    case State::kRunning: return "running";
-    case State::kStopping: return "stopping";
-    case State::kStopped: return "stopped";
-    case State::kStartFailed: return "start-failed";
-  }
-  return "?";
+  static constexpr hal::EnumNames<State::kStartFailed> kNames{"startup", "running", "stopping", "stopped",
+                                                              "start-failed"};
+  return kNames.name(s);
 }
 
 const char* to_string(FaultCause c) noexcept {
-  switch (c) {
-    case FaultCause::kNone: return "none";
-    case FaultCause::kFeedbackMissing: return "drive feedback missing";
-    case FaultCause::kHeartbeatLost: return "drive heartbeat lost";
-    case FaultCause::kEmcy: return "EMCY received";
-    case FaultCause::kDriveFault: return "drive in Fault";
-    case FaultCause::kDriveNotEnabled: return "drive left Operation enabled";
-    case FaultCause::kBusOff: return "CAN bus-off";
-    case FaultCause::kErrorPassive: return "CAN error-passive";
-    case FaultCause::kInvalidFeedback: return "invalid joint feedback (NaN or out of range)";
-    case FaultCause::kInvalidObstacle: return "invalid obstacle data (NaN or out of range)";
-    case FaultCause::kSensorSilent: return "obstacle sensor silent";
-    case FaultCause::kCycleOverrun: return "cycle overrun";
-    case FaultCause::kStepFailure: return "IVPF step rejected its input";
-    case FaultCause::kStartupTimeout: return "start-up timed out";
-    case FaultCause::kStartupLimits: return "joint outside its limits at start-up";
-    case FaultCause::kOperatorStop: return "operator stop";
-    case FaultCause::kDrivePreOperational: return "drive dropped to NMT pre-operational";
-    case FaultCause::kDriveNmtStopped: return "drive dropped to NMT stopped";
-    case FaultCause::kDriveNotRemote: return "drive not remote (statusword bit 9 clear)";
-    case FaultCause::kSecondMaster: return "second master on the bus";
-    case FaultCause::kBringUpFailed: return "drive bring-up failed";
-  }
-  return "?";
+  static constexpr hal::EnumNames<FaultCause::kBringUpFailed> kNames{
+      "none",                                          // kNone
+      "drive feedback missing",                        // kFeedbackMissing
+      "drive heartbeat lost",                          // kHeartbeatLost
+      "EMCY received",                                 // kEmcy
+      "drive in Fault",                                // kDriveFault
+      "drive left Operation enabled",                  // kDriveNotEnabled
+      "CAN bus-off",                                   // kBusOff
+      "CAN error-passive",                             // kErrorPassive
+      "invalid joint feedback (NaN or out of range)",  // kInvalidFeedback
+      "invalid obstacle data (NaN or out of range)",   // kInvalidObstacle
+      "obstacle sensor silent",                        // kSensorSilent
+      "cycle overrun",                                 // kCycleOverrun
+      "IVPF step rejected its input",                  // kStepFailure
+      "start-up timed out",                            // kStartupTimeout
+      "joint outside its limits at start-up",          // kStartupLimits
+      "operator stop",                                 // kOperatorStop
+      "drive dropped to NMT pre-operational",          // kDrivePreOperational
+      "drive dropped to NMT stopped",                  // kDriveNmtStopped
+      "drive not remote (statusword bit 9 clear)",     // kDriveNotRemote
+      "second master on the bus",                      // kSecondMaster
+      "drive bring-up failed"};                        // kBringUpFailed
+  return kNames.name(c);
 }
 
 ControlCycle::ControlCycle(const Config& cfg, const ivpf::Model& model, hal::JointBus& bus,
@@ -271,28 +285,10 @@ void ControlCycle::run(std::uint64_t now_us) noexcept {
     for (int j = 0; j < hal::kJoints; ++j) previous[j] = cmd_.velocity_rad_s[static_cast<std::size_t>(j)];
     safety_result_ = safety_.filter(cfg_.safety, model_, data_, in_, nominal, previous, 1.0 / cfg_.rate_hz, qdot);
     record_.safety_constraints = static_cast<std::uint8_t>(safety_result_.pairs > 255 ? 255 : safety_result_.pairs);
-    switch (safety_result_.outcome) {
-      case ivpf::SafetyOutcome::kPassed:
-        break;
-      case ivpf::SafetyOutcome::kProjected:
-        record_.safety = kSafetyActive;
-        break;
-      case ivpf::SafetyOutcome::kAccelRelaxed:
-        record_.safety = kSafetyActive | kSafetyAccelRelaxed;
-        ++counters_.safety_relaxed_cycles;
-        break;
-      case ivpf::SafetyOutcome::kEvade:
-        record_.safety = kSafetyActive | kSafetyEvade;
-        ++counters_.safety_evade_cycles;
-        break;
-      case ivpf::SafetyOutcome::kStop:
-        record_.safety = kSafetyActive | kSafetyStop;
-        ++counters_.safety_stop_cycles;
-        break;
-      case ivpf::SafetyOutcome::kSolverFailure:
-        record_.safety = kSafetyActive | kSafetySolverFailure;
-        ++counters_.safety_solver_failures;
-        break;
+    if (safety_result_.outcome != ivpf::SafetyOutcome::kPassed) {
+      const SafetyMark mark = safety_mark(safety_result_.outcome);
+      record_.safety = static_cast<std::uint8_t>(kSafetyActive | mark.flag);
+      if (mark.counter != nullptr) ++(counters_.*mark.counter);
     }
     if (record_.safety != 0) ++counters_.safety_active_cycles;
   } else {
