@@ -140,14 +140,15 @@ int run_ik(const IkOptions& o) {
   return kExitOk;
 }
 
+constexpr const char* kIkDescription =
+    "Inverse kinematics: six joint angles (Kinova API angles, degrees) that put the tool point\n"
+    "at --position (m) and, with --euler or --quat, the hand in that orientation; the nearest\n"
+    "solution to --seed-deg inside the joint limits. Exit 1 when none is found.";
+
 }  // namespace
 
 void add_ik_command(CLI::App& app, int& exit_code) {
-  const auto [ik, opts] = add_command<IkOptions>(
-      app, exit_code, "ik", run_ik,
-      "Inverse kinematics: six joint angles (Kinova API angles, degrees) that put the tool point\n"
-      "at --position (m) and, with --euler or --quat, the hand in that orientation; the nearest\n"
-      "solution to --seed-deg inside the joint limits. Exit 1 when none is found.");
+  const auto [ik, opts] = add_command<IkOptions>(app, exit_code, "ik", run_ik, kIkDescription);
   ik->add_option("--position", opts->position, "Tool point x y z (m)")->expected(3)->required();
   auto* euler = ik->add_option("--euler", opts->euler,
                                "Orientation as Euler XYZ (rad, R = Rx(a) Ry(b) Rz(c), as `fk` prints it)")
