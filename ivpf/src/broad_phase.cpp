@@ -3,6 +3,7 @@
 // for the layers under the field (PairDistances).
 #include <algorithm>
 #include <limits>
+#include <new>
 #include <variant>
 
 #include "ivpf/controller.hpp"
@@ -126,28 +127,42 @@ void nearest_links(const Model& model, Data& data, int j, const geometry::Shape&
     order[static_cast<std::size_t>(k)] = bi;
   }
   // The closest body of every link; its result is the one recorded in data.pairs.
-  const geometry::DistanceResult* const results =
-      &data.pairs.result[static_cast<std::size_t>(j * kinematics::kMaxBodies)];
   out.body.fill(-1);
   out.closest_link = -1;
   double closest = std::numeric_limits<double>::infinity();
+  // The distance of each link's closest body so far (valid where out.body has one).
+  std::array<double, kinematics::kDof + 1> link_best{};
   for (int k = 0; k < nb; ++k) {
     const int bi = order[static_cast<std::size_t>(k)];
-    if (lower[static_cast<std::size_t>(k)] >= rho_0 && lower[static_cast<std::size_t>(k)] >= closest) {
+    const double lb = lower[static_cast<std::size_t>(k)];
+    if (lb >= rho_0 && lb >= closest) {
       break;  // sorted: every remaining body is at least as far
     }
-    const geometry::DistanceResult d = data.body_distance(bi, shape);  // shape validated by the caller
-    data.pairs.store(bi, j, d);
+    const int link = model.robot.bodies[static_cast<std::size_t>(bi)].link;
+    const auto li = static_cast<std::size_t>(link);
+    // A body no nearer than its link's closest body so far cannot replace it (the comparison
+    // below is strict), nor be the obstacle's closest (closest <= that distance): not measured.
+    // The result is the one of measuring it. Only a body that validated: one that did not is
+    // measured and reported as before. (The safety filter measures a skipped pair itself when
+    // it needs it: PairDistances::find gives nullptr for it.)
+    if (out.body[li] >= 0 && lb >= link_best[li] &&
+        data.body_status[static_cast<std::size_t>(bi)] == geometry::DistanceStatus::kOk) {
+      continue;
+    }
+    // Measured straight into its record in data.pairs (the result is constructed there by the
+    // distance engine, no 88-byte copy per pair; the slot holds a trivially destructible value).
+    geometry::DistanceResult& d = data.pairs.result[static_cast<std::size_t>(j * kinematics::kMaxBodies + bi)];
+    ::new (static_cast<void*>(&d)) geometry::DistanceResult(data.body_distance(bi, shape));  // shape validated by the caller
+    data.pairs.mark(bi, j);
     if (d.status == geometry::DistanceStatus::kInvalidInput ||
         d.status == geometry::DistanceStatus::kDegenerateInput) {
       diag.distance_status = d.status;
       status = StepStatus::kDistanceFailure;
       continue;
     }
-    const int link = model.robot.bodies[static_cast<std::size_t>(bi)].link;
-    const auto li = static_cast<std::size_t>(link);
-    if (out.body[li] < 0 || d.distance < results[out.body[li]].distance) {
+    if (out.body[li] < 0 || d.distance < link_best[li]) {
       out.body[li] = bi;
+      link_best[li] = d.distance;
     }
     if (d.distance < closest) {
       closest = d.distance;

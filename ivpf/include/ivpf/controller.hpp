@@ -110,6 +110,10 @@ struct PairDistances {
                                                      const geometry::Shape& obstacle_shape) const noexcept;
   void store(int body, int obstacle, const geometry::DistanceResult& r) noexcept {
     result[static_cast<std::size_t>(obstacle * kinematics::kMaxBodies + body)] = r;
+    mark(body, obstacle);
+  }
+  // Marks (body, obstacle) as computed, for a caller that wrote its result in place.
+  void mark(int body, int obstacle) noexcept {
     computed[static_cast<std::size_t>(obstacle)] =
         static_cast<std::uint16_t>(computed[static_cast<std::size_t>(obstacle)] | (1U << body));
   }
