@@ -22,7 +22,7 @@ class IvpfField {
     return range_of_action(p_, ob.velocity.norm());
   }
   void terms(const Obstacle& ob, RepulsiveGeometry& g, RepulsiveTerms& out) noexcept {
-    g.dn_do = field_kernel::direction_jacobian(ob.shape, g.p_j, g.n_hat, g.rho_b);
+    field_kernel::direction_jacobian(ob.shape, g.p_j, g.n_hat, g.rho_b, g.dn_do);  // built in place
     // The obstacle's share of eqs. (13) and (19)-(21): computed once, for its first pair in range.
     if (!have_motion_) {
       motion_ = obstacle_motion(p_, ob.velocity);

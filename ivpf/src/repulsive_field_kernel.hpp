@@ -4,6 +4,7 @@
 // function boundary (repulsion.cpp); the public functions of fields.hpp wrap them
 // (repulsive_field.cpp). Internal to the library.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <variant>
 
@@ -111,24 +112,38 @@ constexpr double kSinEpsilon = 1e-9;
   }
 }
 
-// (I - n n^T) * inv and (that - e e^T * inv), built in place (inlined: no stores and reloads of
-// half-built matrices).
-[[gnu::always_inline]] inline Mat3 projector(const Vec3& n_hat, double inv) noexcept {
+// (I - n n^T) * inv and (that - e e^T * inv), written column by column into `m` (inlined).
+// Every coefficient is the one Eigen's expressions formed, (I inv)_ij - (n_i inv) n_j and
+// m_ij - (e_i inv) e_j; what changed is the traversal. The whole-matrix expressions were evaluated
+// in linear packets (coefficients 0-1, 2-3, ...) on a stack temporary while the outer product went
+// column by column (0-1 and 2, 3-4 and 5, ...), and the result was then copied to
+// RepulsiveGeometry::dn_do in linear packets again: loads straddling two stores, a store-forwarding
+// stall on every pair in range (perf annotate, docs/performance.md). Built in place, one column at a
+// time (a packet and a scalar), it is read back the same way by the transposed products of
+// repulsive_terms(). The identity comes from a constant (packet loads) rather than Eigen's
+// nullary expression.
+inline constexpr std::array<double, 9> kIdentity3{1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0};
+[[gnu::always_inline]] inline void projector(const Vec3& n_hat, double inv, Mat3& m) noexcept {
   const Vec3 ns = n_hat * inv;
-  return Mat3(Mat3::Identity() * inv - ns * n_hat.transpose());
+  for (int j = 0; j < 3; ++j) {
+    m.col(j) = Eigen::Map<const Vec3>(&kIdentity3[static_cast<std::size_t>(3 * j)]) * inv - ns * n_hat[j];
+  }
 }
-[[gnu::always_inline]] inline Mat3 remove_axis(Mat3 m, const Vec3& e, double inv) noexcept {
-  m.noalias() -= (e * inv) * e.transpose();
-  return m;
+[[gnu::always_inline]] inline void remove_axis(const Vec3& e, double inv, Mat3& m) noexcept {
+  const Vec3 es = e * inv;
+  for (int j = 0; j < 3; ++j) {
+    m.col(j) -= es * e[j];
+  }
 }
 
-// obstacle_direction_jacobian().
-[[gnu::always_inline]] inline Mat3 direction_jacobian(const geometry::Shape& obstacle, const Vec3& p_j,
-                                                      const Vec3& n_hat, double rho_b) noexcept {
+// obstacle_direction_jacobian(), into `out`.
+[[gnu::always_inline]] inline void direction_jacobian(const geometry::Shape& obstacle, const Vec3& p_j,
+                                                      const Vec3& n_hat, double rho_b, Mat3& out) noexcept {
   // (I - n n^T - e e^T) / (rho + r): one reciprocal.
   const double rho = std::max(rho_b, 1e-9);
   if (const auto* sp = std::get_if<geometry::Sphere>(&obstacle)) {
-    return projector(n_hat, 1.0 / (rho + sp->radius));
+    projector(n_hat, 1.0 / (rho + sp->radius), out);
+    return;
   }
   if (const auto* cap = std::get_if<geometry::Capsule>(&obstacle)) {
     const double inv = 1.0 / (rho + cap->radius);
@@ -136,10 +151,11 @@ constexpr double kSinEpsilon = 1e-9;
     const Vec3 ab = cap->b - cap->a;
     const double len2 = ab.squaredNorm();
     const double tpar = len2 > 0.0 ? (core - cap->a).dot(ab) / len2 : 0.0;
+    projector(n_hat, inv, out);
     if (len2 > 0.0 && tpar > 1e-9 && tpar < 1.0 - 1e-9) {
-      return remove_axis(projector(n_hat, inv), ab * (1.0 / std::sqrt(len2)), inv);
+      remove_axis(ab * (1.0 / std::sqrt(len2)), inv, out);
     }
-    return projector(n_hat, inv);
+    return;
   }
   if (const auto* box = std::get_if<geometry::Box>(&obstacle)) {
     const Vec3 local = box->rotation.transpose() * (p_j - box->center);
@@ -154,24 +170,38 @@ constexpr double kSinEpsilon = 1e-9;
       }
     }
     if (clamped >= 3) {
-      return projector(n_hat, 1.0 / rho);  // vertex: n turns like around a point
+      projector(n_hat, 1.0 / rho, out);  // vertex: n turns like around a point
+      return;
     }
     if (clamped == 2 && free_axis >= 0) {
       const double inv = 1.0 / rho;
-      return remove_axis(projector(n_hat, inv), box->rotation.col(free_axis), inv);  // edge: like around a line
+      projector(n_hat, inv, out);  // edge: like around a line
+      remove_axis(box->rotation.col(free_axis), inv, out);
+      return;
     }
-    return Mat3::Zero();  // face (or inside): n is the constant face normal
+    out.setZero();  // face (or inside): n is the constant face normal
+    return;
   }
   if (const auto* hull = std::get_if<geometry::ConvexHull>(&obstacle)) {
     const Vec3 core = p_j - hull->radius * n_hat;
     for (int i = 0; i < hull->count; ++i) {
       if ((hull->vertices[static_cast<std::size_t>(i)] - core).norm() < 1e-9) {
-        return projector(n_hat, 1.0 / (rho + hull->radius));
+        projector(n_hat, 1.0 / (rho + hull->radius), out);
+        return;
       }
     }
-    return Mat3::Zero();  // face or edge: treated as a face (docs/ivpf.md)
+    out.setZero();  // face or edge: treated as a face (docs/ivpf.md)
+    return;
   }
-  return Mat3::Zero();
+  out.setZero();
+}
+
+// obstacle_direction_jacobian().
+[[gnu::always_inline]] inline Mat3 direction_jacobian(const geometry::Shape& obstacle, const Vec3& p_j,
+                                                      const Vec3& n_hat, double rho_b) noexcept {
+  Mat3 m;
+  direction_jacobian(obstacle, p_j, n_hat, rho_b, m);
+  return m;
 }
 
 }  // namespace ivpf::field_kernel
