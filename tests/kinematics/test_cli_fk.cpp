@@ -72,6 +72,20 @@ std::vector<double> json_numbers(const std::string& json, const std::string& key
 
 bool contains(const std::string& s, const char* what) { return s.find(what) != std::string::npos; }
 
+// Runs `ivpf-sim ik ARGS --json` and reads its q_deg into q (radians) and deg; false (after a failed
+// check) when it did not exit 0 with six angles.
+bool ik_solution(const std::string& args, JointVector& q, std::vector<double>& deg) {
+  const Run r = run_sim("ik " + args + " --json", true);
+  CHECK_EQUAL(0, r.exit_code);
+  deg = json_numbers(r.output, "q_deg");
+  CHECK_EQUAL(6U, deg.size());
+  if (r.exit_code != 0 || deg.size() != 6) {
+    return false;
+  }
+  for (int i = 0; i < kDof; ++i) q[i] = deg[static_cast<std::size_t>(i)] * std::numbers::pi / 180.0;
+  return true;
+}
+
 }  // namespace
 
 TEST_GROUP(FkCli){};
@@ -176,17 +190,13 @@ TEST_GROUP(IkCli){};
 // when `ik --json` runs, then the joint angles it prints put the tool there: checked by the URDF
 // chain (KDL), an independent FK, to 0.1 mm (the URDF's rounding) and 1e-6 in the rotation.
 TEST(IkCli, SolutionReachesThePoseInTheUrdfChain) {
-  const Run r = run_sim("ik --position 0.45 0 0.4 --quat 0.7071067811865476 0 0.7071067811865476 0 "
-                        "--seed-deg 161.7 183.3 65.2 230.6 63.4 -1.3 --json",
-                        true);
-  CHECK_EQUAL(0, r.exit_code);
-  const std::vector<double> deg = json_numbers(r.output, "q_deg");
-  CHECK_EQUAL(6U, deg.size());
-  if (deg.size() != 6) {
+  JointVector q;
+  std::vector<double> deg;
+  if (!ik_solution("--position 0.45 0 0.4 --quat 0.7071067811865476 0 0.7071067811865476 0 "
+                   "--seed-deg 161.7 183.3 65.2 230.6 63.4 -1.3",
+                   q, deg)) {
     return;
   }
-  JointVector q;
-  for (int i = 0; i < kDof; ++i) q[i] = deg[static_cast<std::size_t>(i)] * std::numbers::pi / 180.0;
   CHECK_TRUE(within_limits(j2n6s200(), q));
   const KDL::Chain chain = test::make_urdf_chain();
   KDL::ChainFkSolverPos_recursive fk(chain);
@@ -213,17 +223,13 @@ TEST(IkCli, EulerRoundTripsThroughFk) {
     return;
   }
   char args[512];
-  std::snprintf(args, sizeof args, "ik --position %.17g %.17g %.17g --euler %.17g %.17g %.17g --json", pos[0],
-                pos[1], pos[2], eul[0], eul[1], eul[2]);
-  const Run r = run_sim(args, true);
-  CHECK_EQUAL(0, r.exit_code);
-  const std::vector<double> deg = json_numbers(r.output, "q_deg");
-  CHECK_EQUAL(6U, deg.size());
-  if (deg.size() != 6) {
+  std::snprintf(args, sizeof args, "--position %.17g %.17g %.17g --euler %.17g %.17g %.17g", pos[0], pos[1], pos[2],
+                eul[0], eul[1], eul[2]);
+  JointVector q;
+  std::vector<double> deg;
+  if (!ik_solution(args, q, deg)) {
     return;
   }
-  JointVector q;
-  for (int i = 0; i < kDof; ++i) q[i] = deg[static_cast<std::size_t>(i)] * std::numbers::pi / 180.0;
   Data data;
   forward_kinematics(j2n6s200(), q, data);
   CHECK_TRUE((Vec3(pos[0], pos[1], pos[2]) - tool_pose(data).translation()).norm() < 1e-6);
