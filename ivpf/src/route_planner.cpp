@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "hal/splitmix.hpp"
 #include "ivpf/route.hpp"
 #include "joint_space.hpp"
 
@@ -14,21 +15,12 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kLimitMargin = 0.02;  // [rad] the planner keeps this inside the position limits
 constexpr int kMaxRefinedGoals = 4;    // null-space clearance refinements per plan
 
-// splitmix64: small, fast, and the same sequence on every platform.
-std::uint64_t splitmix(std::uint64_t& s) noexcept {
-  s += 0x9E3779B97F4A7C15ULL;
-  std::uint64_t z = s;
-  z = (z ^ (z >> 30U)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27U)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31U);
-}
-
 double inf_norm(const JointVector& v) noexcept { return v.cwiseAbs().maxCoeff(); }
 
 }  // namespace
 
 double RoutePlanner::next_unit() noexcept {
-  return static_cast<double>(splitmix(rng_) >> 11U) * (1.0 / 9007199254740992.0);
+  return hal::unit_interval(hal::splitmix64(rng_));
 }
 
 JointVector RoutePlanner::sample() noexcept {

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "hal/enum_names.hpp"
+#include "hal/splitmix.hpp"
 #include "ivpf/geometry/distance.hpp"
 #include "ivpf/parameters.hpp"
 #include "kinematics/forward_kinematics.hpp"
@@ -20,20 +21,11 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr double kDeg = kPi / 180.0;
 
-// A small portable generator (splitmix64): the same numbers on every platform and standard
-// library, unlike std::uniform_real_distribution.
-class Rng {
+// The scenes' draws: hal's portable generator (the same numbers on every platform and standard
+// library, unlike std::uniform_real_distribution) and what the scenes draw from it.
+class Rng : public hal::SplitMix64 {
  public:
-  explicit Rng(std::uint64_t seed) : state_(seed) {}
-  std::uint64_t next() {
-    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
-  }
-  double uniform(double lo, double hi) {
-    return lo + (hi - lo) * (static_cast<double>(next() >> 11) * 0x1.0p-53);
-  }
+  using SplitMix64::SplitMix64;
   int integer(int lo, int hi) {  // inclusive
     return lo + static_cast<int>(next() % static_cast<std::uint64_t>(hi - lo + 1));
   }
@@ -52,9 +44,6 @@ class Rng {
     const double b = std::sqrt(u1);
     return canonical_orientation(Quat(a * std::cos(u2), a * std::sin(u2), b * std::cos(u3), b * std::sin(u3)));
   }
-
- private:
-  std::uint64_t state_;
 };
 
 kinematics::JointVector home() {

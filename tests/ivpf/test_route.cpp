@@ -11,6 +11,7 @@
 #include <numbers>
 
 #include "alloc_counter.hpp"
+#include "hal/splitmix.hpp"
 #include "ivpf/route.hpp"
 #include "kinematics/forward_kinematics.hpp"
 
@@ -28,14 +29,6 @@ JointVector home() {
   JointVector q;
   q << 275 * kDeg, 167.5 * kDeg, 57 * kDeg, 240 * kDeg, 82.5 * kDeg, 75 * kDeg;
   return q;
-}
-
-double uniform(std::uint64_t& s, double lo, double hi) {
-  std::uint64_t z = (s += 0x9E3779B97F4A7C15ULL);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  z ^= z >> 31;
-  return lo + (hi - lo) * (static_cast<double>(z >> 11) * 0x1.0p-53);
 }
 
 struct Rig {
@@ -112,15 +105,15 @@ TEST(Route, ParameterTableRoundTripsEveryName) {
 TEST(Route, LeverArmsBoundEveryBodyPointsMotion) {
   Rig r;
   const std::array<double, kinematics::kDof> lever = ivpf::lever_arms(r.model.robot);
-  std::uint64_t s = 7;
+  hal::SplitMix64 rng(7);
   ivpf::Data d0;
   ivpf::Data d1;
   double worst = 0.0;
   for (int trial = 0; trial < 300; ++trial) {
     JointVector q;
-    for (int i = 0; i < 6; ++i) q[i] = uniform(s, 0.0, 2.0 * std::numbers::pi);
+    for (int i = 0; i < 6; ++i) q[i] = rng.uniform(0.0, 2.0 * std::numbers::pi);
     JointVector dq;
-    for (int i = 0; i < 6; ++i) dq[i] = uniform(s, -0.01, 0.01);
+    for (int i = 0; i < 6; ++i) dq[i] = rng.uniform(-0.01, 0.01);
     double bound = 0.0;
     for (int i = 0; i < 6; ++i) bound += std::abs(dq[i]) * lever[static_cast<std::size_t>(i)];
     kinematics::forward_kinematics(r.model.robot, q, d0.kin);
@@ -146,15 +139,15 @@ TEST(Route, MotionValidIsCertifiedAgainstDenseSampling) {
   r.add_sphere(r.tool(home()) + Vec3(0.0, 0.15, 0.0), 0.05);
   ivpf::ArmWorld w;
   CHECK_TRUE(w.set(r.model, r.req->obstacles.data(), r.req->num_obstacles));
-  std::uint64_t s = 11;
+  hal::SplitMix64 rng(11);
   int accepted = 0;
   int rejected = 0;
   for (int trial = 0; trial < 120; ++trial) {
     JointVector a = home();
     JointVector b = home();
     for (int i = 0; i < 6; ++i) {
-      a[i] += uniform(s, -0.4, 0.4);
-      b[i] += uniform(s, -0.4, 0.4);
+      a[i] += rng.uniform(-0.4, 0.4);
+      b[i] += rng.uniform(-0.4, 0.4);
     }
     constexpr double kRequired = 0.02;
     if (w.motion_valid(a, b, kRequired)) {

@@ -14,6 +14,7 @@
 #include <variant>
 
 #include "alloc_counter.hpp"
+#include "hal/splitmix.hpp"
 #include "ivpf/controller.hpp"
 #include "ivpf/safety_filter.hpp"
 
@@ -33,26 +34,16 @@ JointVector home() {
   return q;
 }
 
-// splitmix64: the same numbers everywhere.
-class Rng {
+// hal's splitmix64 (the same numbers everywhere) and random unit vectors.
+class Rng : public hal::SplitMix64 {
  public:
-  explicit Rng(std::uint64_t s) : s_(s) {}
-  std::uint64_t next() {
-    std::uint64_t z = (s_ += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
-  }
-  double uniform(double lo, double hi) { return lo + (hi - lo) * (static_cast<double>(next() >> 11) * 0x1.0p-53); }
+  using SplitMix64::SplitMix64;
   Vec3 unit() {
     const double z = uniform(-1.0, 1.0);
     const double phi = uniform(0.0, 2.0 * std::numbers::pi);
     const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
     return {r * std::cos(phi), r * std::sin(phi), z};
   }
-
- private:
-  std::uint64_t s_;
 };
 
 struct Rig {
