@@ -129,6 +129,28 @@ void put_pose(std::string& out, const Pose& p) {
   }
 }
 
+// A flat JSON array of numbers that writes its own commas: the replay's per-frame series (a pose
+// is seven numbers in a row).
+class FlatArray {
+ public:
+  void add(double v, int decimals) { put(next(), v, decimals); }
+  void add(int v) { next() += std::to_string(v); }
+  void add(const Pose& p) { put_pose(next(), p); }
+  // ,"key":[...]
+  void write(std::string& out, const char* key) const {
+    out += ",\"";
+    out += key;
+    out += "\":[" + text_ + ']';
+  }
+
+ private:
+  std::string& next() {
+    if (!text_.empty()) text_ += ',';
+    return text_;
+  }
+  std::string text_;
+};
+
 // A shape's drawing parameters: kind, radius, core length (capsule), half extents (box).
 std::string shape_fields(const Shape& shape) {
   std::string out;
@@ -399,69 +421,60 @@ std::string replay_json(const Scenario& s, const RunResult& r, const ReplayOptio
   }
   out += ']';
 
-  // The replayed frames.
-  std::string t_s = "[";
-  std::string ee_s = "[";
-  std::string body_s = "[";
-  std::string obst_s = "[";
-  std::string close_s = "[";
-  std::string d0_s = "[";
-  std::string d1_s = "[";
-  std::string d2_s = "[";
-  std::string dmin_s = "[";
-  std::string flags_s = "[";
+  // The replayed frames, one flat array per series.
+  FlatArray t;
+  FlatArray ee;
+  FlatArray body_pose;
+  FlatArray obstacle_pose;
+  FlatArray closest;
+  FlatArray d0;
+  FlatArray d1;
+  FlatArray d2;
+  FlatArray d_min;
+  FlatArray flags;
   std::size_t prev = 0;
   for (std::size_t f = 0; f < idx.size(); ++f) {
     const Sample& x = r.series[idx[f]];
-    const char* sep = f == 0 ? "" : ",";
-    t_s += sep;
-    put(t_s, x.t, 4);
-    ee_s += sep;
-    put(ee_s, x.ee.x(), 4);
-    ee_s += ',';
-    put(ee_s, x.ee.y(), 4);
-    ee_s += ',';
-    put(ee_s, x.ee.z(), 4);
-    for (auto [str, v] : {std::pair<std::string*, double>{&d0_s, x.d0}, {&d1_s, x.d1}, {&d2_s, x.d2},
-                          {&dmin_s, x.d_min}}) {
-      *str += sep;
-      put(*str, v, 5);
-    }
+    t.add(x.t, 4);
+    for (double v : {x.ee.x(), x.ee.y(), x.ee.z()}) ee.add(v, 4);
+    d0.add(x.d0, 5);
+    d1.add(x.d1, 5);
+    d2.add(x.d2, 5);
+    d_min.add(x.d_min, 5);
     // Flags: any sample since the previous frame (a short event is not lost by the decimation).
-    int flags = 0;
+    int bits = 0;
     for (std::size_t i = f == 0 ? 0 : prev + 1; i <= idx[f]; ++i) {
       const Sample& y = r.series[i];
-      flags |= (y.tangential ? 1 : 0) | (y.safety_active ? 2 : 0) | (y.safety_stop ? 4 : 0) |
-               (y.monitor_limited ? 8 : 0) | (y.contact ? 16 : 0);
+      bits |= (y.tangential ? 1 : 0) | (y.safety_active ? 2 : 0) | (y.safety_stop ? 4 : 0) |
+              (y.monitor_limited ? 8 : 0) | (y.contact ? 16 : 0);
     }
     prev = idx[f];
-    flags_s += sep;
-    flags_s += std::to_string(flags);
+    flags.add(bits);
 
     arm = arm_bodies_at(robot, x.q);
-    for (int b = 0; b < nb; ++b) {
-      body_s += (f == 0 && b == 0) ? "" : ",";
-      put_pose(body_s, pose_of(arm[static_cast<std::size_t>(b)]));
-    }
+    for (int b = 0; b < nb; ++b) body_pose.add(pose_of(arm[static_cast<std::size_t>(b)]));
     for (std::size_t j = 0; j < no; ++j) {
       const Shape shape = obstacle_shape_at(s.obstacles[j], x.t);
-      obst_s += (f == 0 && j == 0) ? "" : ",";
-      put_pose(obst_s, pose_of(shape));
+      obstacle_pose.add(pose_of(shape));
       const ClosestPair c = closest_pair(arm, shape);
-      close_s += (f == 0 && j == 0) ? "" : ",";
       for (double v : {c.on_arm.x(), c.on_arm.y(), c.on_arm.z(), c.on_obstacle.x(), c.on_obstacle.y(),
                        c.on_obstacle.z()}) {
-        put(close_s, v, 4);
-        close_s += ',';
+        closest.add(v, 4);
       }
-      put(close_s, c.distance, 5);
-      close_s += ',' + std::to_string(c.body);
+      closest.add(c.distance, 5);
+      closest.add(c.body);
     }
   }
-  out += ",\"t\":" + t_s + "],\"ee\":" + ee_s + "],\"body_pose\":" + body_s +
-         "],\"obstacle_pose\":" + obst_s + "],\"closest\":" + close_s + "],\"d0\":" + d0_s +
-         "],\"d1\":" + d1_s + "],\"d2\":" + d2_s + "],\"d_min\":" + dmin_s + "],\"flags\":" +
-         flags_s + "]";
+  t.write(out, "t");
+  ee.write(out, "ee");
+  body_pose.write(out, "body_pose");
+  obstacle_pose.write(out, "obstacle_pose");
+  closest.write(out, "closest");
+  d0.write(out, "d0");
+  d1.write(out, "d1");
+  d2.write(out, "d2");
+  d_min.write(out, "d_min");
+  flags.write(out, "flags");
 
   // What the layers did, as intervals over every sample, and the contacts.
   out += ",\"intervals\":{\"tangential\":" +
