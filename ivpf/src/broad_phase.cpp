@@ -2,6 +2,7 @@
 // (link body, obstacle) pairs are measured exactly, nearest first; the exact distances are kept
 // for the layers under the field (PairDistances).
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <new>
 #include <variant>
@@ -68,6 +69,30 @@ bool same_shape(const geometry::Shape& x, const geometry::Shape& y) noexcept {
     }
   }
   return true;
+}
+
+// A lower bound of the distance between a capsule and a box, tighter than the bounding spheres'
+// for a long capsule beside a thin box: along each box axis u (a unit vector), the gap between
+// the two shapes' projections, |u . (m - c)| - h - |u . (b - a)| / 2 - r (m the segment's middle).
+// Projection on a unit axis shortens no distance, so the largest gap is a lower bound.
+double capsule_box_gap(const geometry::Capsule& cap, const geometry::Box& box) noexcept {
+  const Vec3 mid = 0.5 * (cap.a + cap.b) - box.center;
+  const Vec3 half = 0.5 * (cap.b - cap.a);
+  double gap = -std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 3; ++k) {
+    const Vec3 u = box.rotation.col(k);
+    gap = std::max(gap, std::abs(u.dot(mid)) - box.half_extents[k] - std::abs(u.dot(half)) - cap.radius);
+  }
+  return gap;
+}
+
+// Whether body bi cannot come nearer than `best` (its link's closest distance so far) to an
+// obstacle box: its capsule's slab gap is beyond best by a margin far above the rounding of
+// either value, so the exact distance, no smaller than the gap, cannot be below best.
+bool capsule_beyond(const Data& data, int bi, const geometry::Shape& shape, double best) noexcept {
+  const auto* box = std::get_if<geometry::Box>(&shape);
+  const auto* cap = std::get_if<geometry::Capsule>(&data.bodies[static_cast<std::size_t>(bi)]);
+  return box != nullptr && cap != nullptr && capsule_box_gap(*cap, *box) - 1e-9 >= best;
 }
 
 }  // namespace
@@ -145,8 +170,10 @@ void nearest_links(const Model& model, Data& data, int j, const geometry::Shape&
     // The result is the one of measuring it. Only a body that validated: one that did not is
     // measured and reported as before. (The safety filter measures a skipped pair itself when
     // it needs it: PairDistances::find gives nullptr for it.)
-    if (out.body[li] >= 0 && lb >= link_best[li] &&
-        data.body_status[static_cast<std::size_t>(bi)] == geometry::DistanceStatus::kOk) {
+    // The same for a capsule beside an obstacle box with the tighter bound of their slabs (the
+    // hand's finger capsules against a wall, once the hand's box is measured).
+    if (out.body[li] >= 0 && data.body_status[static_cast<std::size_t>(bi)] == geometry::DistanceStatus::kOk &&
+        (lb >= link_best[li] || capsule_beyond(data, bi, shape, link_best[li]))) {
       continue;
     }
     // Measured straight into its record in data.pairs (the result is constructed there by the

@@ -16,11 +16,7 @@ using kinematics::JointVector;
 using kinematics::Twist;
 
 double damping_factor(double k_const, double d_threshold, double c) noexcept {
-  const double x = d_threshold + (c > 0.0 ? c : 0.0);
-  if (!(x < std::numbers::pi / 2.0)) {
-    return 0.0;  // tan(d + c) has reached +infinity: no damping (eq. 24 becomes eq. 23)
-  }
-  return k_const / (std::tan(x) + k_const);  // eq. (25)
+  return point_solve::damping(k_const, d_threshold, c);
 }
 
 namespace {

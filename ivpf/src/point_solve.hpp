@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <utility>
 
 #include "ivpf/damped_least_squares.hpp"
@@ -291,11 +292,20 @@ struct PointSystem {
   return r;
 }
 
+// damping_factor(), eq. (25), inline: out of line it was a call per pair in range.
+[[gnu::always_inline]] inline double damping(double k_const, double d_threshold, double c) noexcept {
+  const double x = d_threshold + (c > 0.0 ? c : 0.0);
+  if (!(x < std::numbers::pi / 2.0)) {
+    return 0.0;  // tan(d + c) has reached +infinity: no damping (eq. 24 becomes eq. 23)
+  }
+  return k_const / (std::tan(x) + k_const);  // eq. (25)
+}
+
 // dls_point_linear() and dls_point_linear_fixed().
 [[gnu::always_inline]] inline DlsResult adaptive(const Parameters& p, const PointJacobian& jv, int link,
                                                  const Eigen::Vector3d& v) noexcept {
   const PointSystem sys = point_system(jv, link);
-  return solve_point(jv, link, v, sys, damping_factor(p.k_const, p.d_threshold_point, sys.c));
+  return solve_point(jv, link, v, sys, damping(p.k_const, p.d_threshold_point, sys.c));
 }
 [[gnu::always_inline]] inline DlsResult fixed(const PointJacobian& jv, int link, const Eigen::Vector3d& v,
                                               double lambda) noexcept {

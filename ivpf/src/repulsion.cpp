@@ -103,10 +103,15 @@ void repulse(const Model& model, Data& data, const StepInput& in, StepOutput& ou
         ++diag.pairs_in_range;
         // The linear rows of the point Jacobian of O_j (kinematics::point_jacobian's top 3 rows,
         // the same columns to the bit), without the angular rows the point solve does not use.
-        PointJacobian jv = PointJacobian::Zero();
+        // The columns beyond the link are zeroed one by one: PointJacobian::Zero() became a
+        // `rep stos` of 144 bytes per pair, whose start-up cost showed in the profile.
+        PointJacobian jv;
         for (int c = 0; c < link; ++c) {
           const auto cc = static_cast<std::size_t>(c);
           jv.col(c) = data.kin.axis_world[cc].cross(g.o_j - data.kin.axis_origin[cc]);
+        }
+        for (int c = link; c < kinematics::kDof; ++c) {
+          jv.col(c).setZero();
         }
         const DlsResult rep = field.solve(jv, link, terms.velocity);
         out.qdot_rep += rep.qdot;

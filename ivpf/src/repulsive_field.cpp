@@ -9,21 +9,35 @@
 namespace ivpf {
 namespace {
 
-// x^n: by repeated squaring when n is a whole number up to 64 (the parameter sets' n = 10 and 5),
-// std::pow otherwise. Within a few ulp of std::pow, at a tenth of its cost.
-double power(double x, double n) noexcept {
-  if (n >= 0.0 && n <= 64.0 && n == std::floor(n)) {
-    auto k = static_cast<unsigned>(n);
-    double result = 1.0;
-    double base = x;
-    while (k != 0U) {
-      if ((k & 1U) != 0U) {
-        result *= base;
-      }
-      base *= base;
-      k >>= 1U;
+// Whether n is a whole number in [0, 64] (the parameter sets' n = 10 and 5): the test of
+// std::floor(n) == n without the libm call (the x86-64 baseline has no roundsd).
+bool whole_exponent(double n) noexcept {
+  return n >= 0.0 && n <= 64.0 && static_cast<double>(static_cast<unsigned>(n)) == n;
+}
+
+// x^k and y^k by repeated squaring, side by side: each the same products in the same order as
+// squaring it alone. Within a few ulp of std::pow, at a tenth of its cost.
+void powers(double x, double y, unsigned k, double& xk, double& yk) noexcept {
+  xk = 1.0;
+  yk = 1.0;
+  while (k != 0U) {
+    if ((k & 1U) != 0U) {
+      xk *= x;
+      yk *= y;
     }
-    return result;
+    x *= x;
+    y *= y;
+    k >>= 1U;
+  }
+}
+
+// x^n: by repeated squaring when n is a whole number up to 64, std::pow otherwise.
+double power(double x, double n) noexcept {
+  if (whole_exponent(n)) {
+    double xk = 0.0;
+    double unused = 0.0;
+    powers(x, x, static_cast<unsigned>(n), xk, unused);
+    return xk;
   }
   return std::pow(x, n);
 }
@@ -62,8 +76,15 @@ ObstacleMotion obstacle_motion(const Parameters& p, const Vec3& v_obs) noexcept 
     // As sigma_s() and eq. (19) write them.
     const double rv = p.r * m.speed;
     const double inv = 1.0 / (1.0 + rv);
-    m.inv_n = power(inv, p.n);
-    m.rv_n = power(rv * inv, p.n);
+    if (whole_exponent(p.n)) {
+      powers(inv, rv * inv, static_cast<unsigned>(p.n), m.inv_n, m.rv_n);  // both in one loop
+    } else {
+      m.inv_n = std::pow(inv, p.n);
+      m.rv_n = std::pow(rv * inv, p.n);
+    }
+  }
+  if (m.speed > p.v_static_epsilon) {
+    m.v_hat = v_obs * (1.0 / m.speed);  // as the field wrote it for every pair
   }
   return m;
 }

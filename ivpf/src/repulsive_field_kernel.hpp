@@ -33,7 +33,6 @@ constexpr double kSinEpsilon = 1e-9;
 [[gnu::always_inline]] inline void repulsive_terms(const Parameters& p, const RepulsiveGeometry& g,
                                                    const Vec3& target, const ObstacleMotion& motion,
                                                    RepulsiveTerms& t) noexcept {
-  const Vec3& v_obs = motion.velocity;
   const double speed = motion.speed;
   t.rho_0 = motion.rho_0;
   t.rho_b = std::max(g.rho_b, p.rho_min);
@@ -71,7 +70,8 @@ constexpr double kSinEpsilon = 1e-9;
   }
   if (speed > p.v_static_epsilon) {
     // a = -n_hat, da/dO = -dn/dO, b = v_hat (constant): grad = dn^T v_hat / sin(theta).
-    const Vec3 v_hat = v_obs * (1.0 / speed);
+    // v_hat is the obstacle's (obstacle_motion()), not recomputed per pair.
+    const Vec3& v_hat = motion.v_hat;
     double s = 0.0;
     double c = 0.0;
     t.theta_rob_vobs = angle_of(-g.n_hat, v_hat, s, c);

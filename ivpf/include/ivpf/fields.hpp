@@ -115,6 +115,7 @@ struct ObstacleMotion {
   double rho_0 = 0.0;            // eq. (21)
   double inv_n = 1.0;            // (1 / (1 + r |V_obs|))^n (1 when |V_obs| = 0)
   double rv_n = 0.0;             // (r |V_obs| / (1 + r |V_obs|))^n (0 when |V_obs| = 0)
+  Vec3 v_hat = Vec3::Zero();     // V_obs / |V_obs| when |V_obs| > v_static_epsilon (else zero)
 };
 ObstacleMotion obstacle_motion(const Parameters& p, const Vec3& v_obs) noexcept;
 
