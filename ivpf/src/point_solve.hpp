@@ -139,16 +139,21 @@ inline void ldlt_solve(Eigen::Matrix<double, N, N>& a, const Eigen::Matrix<doubl
 // order is fixed up front and the factorisation runs on the symmetrically permuted matrix
 // B(i, j) = A(pos_i, pos_j). A zero pivot (not reached for J J^T + lambda^2 I of a real arm) takes
 // the general loop above, which follows Eigen there too.
+// The pivot order is kept in three ints, not an array swapped by index: the array went through
+// memory, and reading an element back after the indexed store stalled (perf annotate).
 [[gnu::always_inline]] inline void ldlt_solve3(const Eigen::Matrix3d& a, const Eigen::Vector3d& b, Eigen::Vector3d& x) noexcept {
-  std::array<int, 3> pos{0, 1, 2};
   int big = std::abs(a(1, 1)) > std::abs(a(0, 0)) ? 1 : 0;
   if (std::abs(a(2, 2)) > std::abs(a(big, big))) {
     big = 2;
   }
-  std::swap(pos[0], pos[static_cast<std::size_t>(big)]);
-  if (std::abs(a(pos[2], pos[2])) > std::abs(a(pos[1], pos[1]))) {
-    std::swap(pos[1], pos[2]);
+  // pos = {0, 1, 2} with pos[0] and pos[big] swapped, then pos[1] and pos[2] if the latter is larger.
+  const int q0 = big;
+  int q1 = big == 1 ? 0 : 1;
+  int q2 = big == 2 ? 0 : 2;
+  if (std::abs(a(q2, q2)) > std::abs(a(q1, q1))) {
+    std::swap(q1, q2);
   }
+  const std::array<int, 3> pos{q0, q1, q2};
   const auto low = [&](int i, int j) { return i >= j ? a(i, j) : a(j, i); };
   const double d0 = a(pos[0], pos[0]);
   if (!(std::abs(d0) > 0.0)) {

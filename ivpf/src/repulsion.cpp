@@ -58,6 +58,37 @@ class VpfField {
   const Parameters& p_;
 };
 
+// acc += q for the first `link` joints, one scalar each. The point solve writes q one joint at a
+// time; the whole vector read back in packets waited for those stores (a store-forwarding stall
+// per pair), and so did a loop, which GCC vectorised. The cases fall through, so no two additions
+// share a block to be paired. The rest of q is +0, and acc (from +0, never -0) is unchanged by
+// adding it: the sum is the one of acc += q.
+[[gnu::always_inline]] inline void add_link_joints(int link, const kinematics::JointVector& q,
+                                                   kinematics::JointVector& acc) noexcept {
+  switch (link) {
+    case 6:
+      acc[5] += q[5];
+      [[fallthrough]];
+    case 5:
+      acc[4] += q[4];
+      [[fallthrough]];
+    case 4:
+      acc[3] += q[3];
+      [[fallthrough]];
+    case 3:
+      acc[2] += q[2];
+      [[fallthrough]];
+    case 2:
+      acc[1] += q[1];
+      [[fallthrough]];
+    case 1:
+      acc[0] += q[0];
+      break;
+    default:
+      break;
+  }
+}
+
 template <class Field>
 void repulse(const Model& model, Data& data, const StepInput& in, StepOutput& out, Field& field) noexcept {
   out.qdot_rep.setZero();
@@ -114,7 +145,7 @@ void repulse(const Model& model, Data& data, const StepInput& in, StepOutput& ou
           jv.col(c).setZero();
         }
         const DlsResult rep = field.solve(jv, link, terms.velocity);
-        out.qdot_rep += rep.qdot;
+        add_link_joints(link, rep.qdot, out.qdot_rep);
         out.max_lambda_rep = std::max(out.max_lambda_rep, rep.lambda);
       }
       if (is_closest) {

@@ -17,18 +17,22 @@ bool whole_exponent(double n) noexcept {
 
 // x^k and y^k by repeated squaring, side by side: each the same products in the same order as
 // squaring it alone. Within a few ulp of std::pow, at a tenth of its cost.
+// (On locals, written out once: accumulated in the references, GCC kept them in memory, and
+// its packed load of the two stored one by one stalled on every iteration.)
 void powers(double x, double y, unsigned k, double& xk, double& yk) noexcept {
-  xk = 1.0;
-  yk = 1.0;
+  double px = 1.0;
+  double py = 1.0;
   while (k != 0U) {
     if ((k & 1U) != 0U) {
-      xk *= x;
-      yk *= y;
+      px *= x;
+      py *= y;
     }
     x *= x;
     y *= y;
     k >>= 1U;
   }
+  xk = px;
+  yk = py;
 }
 
 // x^n: by repeated squaring when n is a whole number up to 64, std::pow otherwise.
