@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <utility>
 
 #include "ivpf/damped_least_squares.hpp"
@@ -138,16 +139,21 @@ inline void ldlt_solve(Eigen::Matrix<double, N, N>& a, const Eigen::Matrix<doubl
 // order is fixed up front and the factorisation runs on the symmetrically permuted matrix
 // B(i, j) = A(pos_i, pos_j). A zero pivot (not reached for J J^T + lambda^2 I of a real arm) takes
 // the general loop above, which follows Eigen there too.
+// The pivot order is kept in three ints, not an array swapped by index: the array went through
+// memory, and reading an element back after the indexed store stalled (perf annotate).
 [[gnu::always_inline]] inline void ldlt_solve3(const Eigen::Matrix3d& a, const Eigen::Vector3d& b, Eigen::Vector3d& x) noexcept {
-  std::array<int, 3> pos{0, 1, 2};
   int big = std::abs(a(1, 1)) > std::abs(a(0, 0)) ? 1 : 0;
   if (std::abs(a(2, 2)) > std::abs(a(big, big))) {
     big = 2;
   }
-  std::swap(pos[0], pos[static_cast<std::size_t>(big)]);
-  if (std::abs(a(pos[2], pos[2])) > std::abs(a(pos[1], pos[1]))) {
-    std::swap(pos[1], pos[2]);
+  // pos = {0, 1, 2} with pos[0] and pos[big] swapped, then pos[1] and pos[2] if the latter is larger.
+  const int q0 = big;
+  int q1 = big == 1 ? 0 : 1;
+  int q2 = big == 2 ? 0 : 2;
+  if (std::abs(a(q2, q2)) > std::abs(a(q1, q1))) {
+    std::swap(q1, q2);
   }
+  const std::array<int, 3> pos{q0, q1, q2};
   const auto low = [&](int i, int j) { return i >= j ? a(i, j) : a(j, i); };
   const double d0 = a(pos[0], pos[0]);
   if (!(std::abs(d0) > 0.0)) {
@@ -291,11 +297,20 @@ struct PointSystem {
   return r;
 }
 
+// damping_factor(), eq. (25), inline: out of line it was a call per pair in range.
+[[gnu::always_inline]] inline double damping(double k_const, double d_threshold, double c) noexcept {
+  const double x = d_threshold + (c > 0.0 ? c : 0.0);
+  if (!(x < std::numbers::pi / 2.0)) {
+    return 0.0;  // tan(d + c) has reached +infinity: no damping (eq. 24 becomes eq. 23)
+  }
+  return k_const / (std::tan(x) + k_const);  // eq. (25)
+}
+
 // dls_point_linear() and dls_point_linear_fixed().
 [[gnu::always_inline]] inline DlsResult adaptive(const Parameters& p, const PointJacobian& jv, int link,
                                                  const Eigen::Vector3d& v) noexcept {
   const PointSystem sys = point_system(jv, link);
-  return solve_point(jv, link, v, sys, damping_factor(p.k_const, p.d_threshold_point, sys.c));
+  return solve_point(jv, link, v, sys, damping(p.k_const, p.d_threshold_point, sys.c));
 }
 [[gnu::always_inline]] inline DlsResult fixed(const PointJacobian& jv, int link, const Eigen::Vector3d& v,
                                               double lambda) noexcept {
