@@ -6,6 +6,8 @@
 // field step measured beside it (docs/safety.md, "Cost").
 #include <benchmark/benchmark.h>
 
+#include "bench_args.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -97,7 +99,7 @@ void BM_FieldStep(benchmark::State& st) {
     benchmark::DoNotOptimize(out.qdot);
   }
 }
-BENCHMARK(BM_FieldStep)->Arg(0)->Arg(1)->Repetitions(9)->ReportAggregatesOnly(true);
+BENCHMARK(BM_FieldStep)->Arg(0)->Arg(1)->ReportAggregatesOnly(true);
 
 // The safety layer alone, after the field's step (kinematics and bodies in place).
 void BM_SafetyLayer(benchmark::State& st) {
@@ -118,7 +120,7 @@ void BM_SafetyLayer(benchmark::State& st) {
   st.counters["active"] = r.active;
   st.counters["qp_iterations"] = r.iterations;
 }
-BENCHMARK(BM_SafetyLayer)->Arg(0)->Arg(1)->Repetitions(9)->ReportAggregatesOnly(true);
+BENCHMARK(BM_SafetyLayer)->Arg(0)->Arg(1)->ReportAggregatesOnly(true);
 
 void BM_SeparationMonitor(benchmark::State& st) {
   const ivpf::Model m = model();
@@ -133,7 +135,7 @@ void BM_SeparationMonitor(benchmark::State& st) {
     benchmark::DoNotOptimize(r.scale);
   }
 }
-BENCHMARK(BM_SeparationMonitor)->Arg(0)->Arg(1)->Repetitions(9)->ReportAggregatesOnly(true);
+BENCHMARK(BM_SeparationMonitor)->Arg(0)->Arg(1)->ReportAggregatesOnly(true);
 
 // The whole cycle as ivpf-fw runs it, every layer on (Layers::kFull of the simulator).
 void BM_ControlCycle(benchmark::State& st) {
@@ -185,7 +187,6 @@ BENCHMARK(BM_ControlCycle)
     ->Args({1, 1})
     ->Args({0, 0})
     ->Args({1, 0})
-    ->Repetitions(9)
     ->ReportAggregatesOnly(true);
 
 struct Spread {
@@ -213,7 +214,10 @@ class Collect : public benchmark::ConsoleReporter {
 }  // namespace
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
+  bench::Args args(argc, argv, 9);
+  if (!args.initialize()) {
+    return 1;
+  }
   Collect rep;
   benchmark::RunSpecifiedBenchmarks(&rep);
   const auto get = [&](const std::string& n) { return rep.ns.count(n) != 0 ? rep.ns[n] : Spread{}; };

@@ -3,6 +3,8 @@
 // our support mappings), side by side. Prints fcl/ours ratios at the end.
 #include <benchmark/benchmark.h>
 
+#include "bench_args.hpp"
+
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -203,8 +205,8 @@ int main(int argc, char** argv) {
   register_pair<Capsule, Sphere>("capsule-sphere");
   register_pair<Sphere, Box>("sphere-box");
   register_pair<Box, Box>("box-box");
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) {
+  bench::Args args(argc, argv, 7);
+  if (!args.initialize()) {
     return 1;
   }
   RatioReporter reporter;

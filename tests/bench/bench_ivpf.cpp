@@ -3,6 +3,8 @@
 // side by side as the anchor. Prints the share of a 1 kHz cycle the IVPF step costs.
 #include <benchmark/benchmark.h>
 
+#include "bench_args.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -62,7 +64,7 @@ void BM_IvpfStep(benchmark::State& st) {
   for (int j = 0; j < out.num_obstacles; ++j) pairs += out.obstacles[static_cast<std::size_t>(j)].pairs_in_range;
   st.counters["pairs_in_range"] = pairs;
 }
-BENCHMARK(BM_IvpfStep)->Arg(0)->Arg(1)->Repetitions(7)->ReportAggregatesOnly(true);
+BENCHMARK(BM_IvpfStep)->Arg(0)->Arg(1)->ReportAggregatesOnly(true);
 
 // Scaling (docs/performance.md): the crowded scene's first n obstacles, n = 1..16.
 void BM_StepScaling(benchmark::State& st) {
@@ -79,7 +81,7 @@ void BM_StepScaling(benchmark::State& st) {
   for (int j = 0; j < out.num_obstacles; ++j) pairs += out.obstacles[static_cast<std::size_t>(j)].pairs_in_range;
   st.counters["pairs_in_range"] = pairs;
 }
-BENCHMARK(BM_StepScaling)->DenseRange(1, 16, 1)->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(BM_StepScaling)->DenseRange(1, 16, 1)->ReportAggregatesOnly(true);
 
 void BM_VpfStep(benchmark::State& st) {
   const ivpf::Model m = model(true);
@@ -91,7 +93,7 @@ void BM_VpfStep(benchmark::State& st) {
     benchmark::DoNotOptimize(out.qdot);
   }
 }
-BENCHMARK(BM_VpfStep)->Arg(0)->Arg(1)->Repetitions(7)->ReportAggregatesOnly(true);
+BENCHMARK(BM_VpfStep)->Arg(0)->Arg(1)->ReportAggregatesOnly(true);
 
 // Breakdown 1: forward kinematics, link bodies in world, tool Jacobian.
 void BM_PartKinematics(benchmark::State& st) {
@@ -105,7 +107,7 @@ void BM_PartKinematics(benchmark::State& st) {
     benchmark::DoNotOptimize(d.jac_tool);
   }
 }
-BENCHMARK(BM_PartKinematics)->Repetitions(7)->ReportAggregatesOnly(true);
+BENCHMARK(BM_PartKinematics)->ReportAggregatesOnly(true);
 
 // Breakdown 2: every body against every obstacle.
 void BM_PartDistances(benchmark::State& st) {
@@ -124,7 +126,7 @@ void BM_PartDistances(benchmark::State& st) {
     benchmark::DoNotOptimize(s);
   }
 }
-BENCHMARK(BM_PartDistances)->Repetitions(7)->ReportAggregatesOnly(true);
+BENCHMARK(BM_PartDistances)->ReportAggregatesOnly(true);
 
 // Breakdown 3: the fields of one cycle (attraction, angular attraction, 16 repulsive pairs).
 void BM_PartFields(benchmark::State& st) {
@@ -146,7 +148,7 @@ void BM_PartFields(benchmark::State& st) {
     benchmark::DoNotOptimize(acc);
   }
 }
-BENCHMARK(BM_PartFields)->Repetitions(7)->ReportAggregatesOnly(true);
+BENCHMARK(BM_PartFields)->ReportAggregatesOnly(true);
 
 // Breakdown 4: the tool solve and 16 link-point solves.
 void BM_PartDls(benchmark::State& st) {
@@ -167,7 +169,7 @@ void BM_PartDls(benchmark::State& st) {
     benchmark::DoNotOptimize(acc);
   }
 }
-BENCHMARK(BM_PartDls)->Repetitions(7)->ReportAggregatesOnly(true);
+BENCHMARK(BM_PartDls)->ReportAggregatesOnly(true);
 
 // Collects the medians to print the summary after the run.
 class Collect : public benchmark::ConsoleReporter {
@@ -190,7 +192,10 @@ class Collect : public benchmark::ConsoleReporter {
 }  // namespace
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
+  bench::Args args(argc, argv, 7);
+  if (!args.initialize()) {
+    return 1;
+  }
   Collect rep;
   benchmark::RunSpecifiedBenchmarks(&rep);
   const auto get = [&](const char* n) { return rep.median_ns.count(n) ? rep.median_ns[n] : 0.0; };

@@ -5,6 +5,8 @@
 // with its range (min/max against max/min).
 #include <benchmark/benchmark.h>
 
+#include "bench_args.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -119,13 +121,10 @@ class Collect : public benchmark::ConsoleReporter {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // Defaults that a later command-line flag overrides.
-  std::vector<char*> args(argv, argv + argc);
-  std::string reps = "--benchmark_repetitions=9";
-  std::string aggregates = "--benchmark_report_aggregates_only=true";
-  args.insert(args.begin() + 1, {reps.data(), aggregates.data()});
-  int n = static_cast<int>(args.size());
-  benchmark::Initialize(&n, args.data());
+  bench::Args args(argc, argv, 9);
+  if (!args.initialize()) {
+    return 1;
+  }
   Collect rep;
   benchmark::RunSpecifiedBenchmarks(&rep);
   std::printf("\nQP solve vs unconstrained LLT solve of the same %d problems, CPU ns min / median / max:\n",
