@@ -35,15 +35,22 @@ void powers(double x, double y, unsigned k, double& xk, double& yk) noexcept {
   yk = py;
 }
 
-// x^n: by repeated squaring when n is a whole number up to 64, std::pow otherwise.
-double power(double x, double n) noexcept {
-  if (whole_exponent(n)) {
-    double xk = 0.0;
-    double unused = 0.0;
-    powers(x, x, static_cast<unsigned>(n), xk, unused);
-    return xk;
+// The two powers of eq. (13), (1 / (1 + r V))^n and (r V / (1 + r V))^n, for a speed V > 0 (1 and
+// 0 otherwise): by repeated squaring when n is a whole number up to 64, std::pow otherwise.
+void speed_powers(const Parameters& p, double v, double& inv_n, double& rv_n) noexcept {
+  inv_n = 1.0;
+  rv_n = 0.0;
+  if (!(v > 0.0)) {
+    return;
   }
-  return std::pow(x, n);
+  const double rv = p.r * v;
+  const double inv = 1.0 / (1.0 + rv);
+  if (whole_exponent(p.n)) {
+    powers(inv, rv * inv, static_cast<unsigned>(p.n), inv_n, rv_n);  // both in one loop
+  } else {
+    inv_n = std::pow(inv, p.n);
+    rv_n = std::pow(rv * inv, p.n);
+  }
 }
 
 }  // namespace
@@ -61,10 +68,10 @@ double range_of_action(const Parameters& p, double v_obs) noexcept {
 double sigma_s(const Parameters& p, double theta_rob_tar, double v_obs) noexcept {
   // Eq. (13): (a theta + (r V)^n) / (1 + r V)^n, written as a theta / (1 + rV)^n +
   // (rV / (1 + rV))^n so that neither power overflows for a fast obstacle.
-  const double rv = p.r * v_obs;
-  const double inv = 1.0 / (1.0 + rv);
-  const double inv_n = v_obs > 0.0 ? power(inv, p.n) : 1.0;
-  return p.a * theta_rob_tar * inv_n + (v_obs > 0.0 ? power(rv * inv, p.n) : 0.0);
+  double inv_n = 1.0;
+  double rv_n = 0.0;
+  speed_powers(p, v_obs, inv_n, rv_n);
+  return p.a * theta_rob_tar * inv_n + rv_n;
 }
 
 double sigma_d(const Parameters& p, double theta_rob_vobs, double v_obs) noexcept {
@@ -76,17 +83,7 @@ ObstacleMotion obstacle_motion(const Parameters& p, const Vec3& v_obs) noexcept 
   m.velocity = v_obs;
   m.speed = v_obs.norm();
   m.rho_0 = range_of_action(p, m.speed);
-  if (m.speed > 0.0) {
-    // As sigma_s() and eq. (19) write them.
-    const double rv = p.r * m.speed;
-    const double inv = 1.0 / (1.0 + rv);
-    if (whole_exponent(p.n)) {
-      powers(inv, rv * inv, static_cast<unsigned>(p.n), m.inv_n, m.rv_n);  // both in one loop
-    } else {
-      m.inv_n = std::pow(inv, p.n);
-      m.rv_n = std::pow(rv * inv, p.n);
-    }
-  }
+  speed_powers(p, m.speed, m.inv_n, m.rv_n);  // as sigma_s() and eq. (19) take them
   if (m.speed > p.v_static_epsilon) {
     m.v_hat = v_obs * (1.0 / m.speed);  // as the field wrote it for every pair
   }

@@ -31,8 +31,9 @@ struct NearestLinks {
 // Obstacle j (its shape validated) against the link bodies, nearest bounding sphere first: a body
 // whose bound is beyond both rho_0 and the closest pair found so far, or (a validated body) not
 // nearer than its own link's closest body so far (by its bounding sphere, or for a capsule beside
-// an obstacle box by their slabs), is not measured (the result is the same as measuring them all). Every exact distance it does compute is recorded in data.pairs; a failed
-// one is reported in diag.distance_status and `status` and left out.
+// an obstacle box by their slabs), is not measured (the result is the same as measuring them
+// all). Every exact distance it does compute is recorded in data.pairs; a failed one is reported
+// in diag.distance_status and `status` and left out.
 void nearest_links(const Model& model, Data& data, int j, const geometry::Shape& shape,
                    double rho_0, ObstacleDiagnostics& diag, StepStatus& status,
                    NearestLinks& out) noexcept;
