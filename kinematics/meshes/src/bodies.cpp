@@ -139,8 +139,11 @@ double polytope_signed_distance(const Facets& f, const std::vector<Vec3>& vertic
   double worst = -std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < f.normal.size(); ++i) worst = std::max(worst, f.normal[i].dot(p) - f.offset[i]);
   if (worst <= 0.0) return worst;  // inside: minus the distance to the nearest face plane
+  // Outside, the closest point lies on a facet that faces p (n . p > offset): only those count.
   double best = std::numeric_limits<double>::infinity();
-  for (const auto& t : f.triangle) {
+  for (std::size_t i = 0; i < f.triangle.size(); ++i) {
+    if (f.normal[i].dot(p) - f.offset[i] <= 0.0) continue;
+    const auto& t = f.triangle[i];
     best = std::min(best, point_triangle_distance(p, vertices[static_cast<std::size_t>(t[0])],
                                                   vertices[static_cast<std::size_t>(t[1])],
                                                   vertices[static_cast<std::size_t>(t[2])]));
@@ -173,6 +176,19 @@ Solid::Solid(Body body) : body_(std::move(body)) {
       upper_ += r;
       break;
   }
+}
+
+bool Solid::contains(const Vec3& p) const {
+  if ((p.array() < lower_.array()).any() || (p.array() > upper_.array()).any()) return false;
+  if (body_.kind == Kind::kHull) {
+    double worst = -std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < facets_.normal.size(); ++i) {
+      worst = std::max(worst, facets_.normal[i].dot(p) - facets_.offset[i]);
+      if (worst > body_.radius) return false;  // a plane's value is a lower bound of the distance
+    }
+    if (worst <= 0.0) return true;
+  }
+  return signed_distance(p) <= 0.0;
 }
 
 double Solid::signed_distance(const Vec3& p) const {

@@ -145,7 +145,7 @@ double union_volume(const std::vector<Solid>& solids, double cell) {
         const Vec3 p = lo + cell * Vec3(static_cast<double>(i) + 0.5, static_cast<double>(j) + 0.5,
                                         static_cast<double>(k) + 0.5);
         for (const Solid& s : solids) {
-          if (s.signed_distance(p) <= 0.0) {
+          if (s.contains(p)) {
             ++inside;
             break;
           }

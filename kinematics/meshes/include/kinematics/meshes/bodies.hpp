@@ -62,6 +62,8 @@ class Solid {
   // exact for all three kinds (a hull: Euclidean distance to the polytope outside, minus the
   // depth inside, minus the sweep radius). Convex in p for every kind.
   double signed_distance(const Vec3& p) const;
+  // signed_distance(p) <= 0, faster for a hull (the face planes decide most points).
+  bool contains(const Vec3& p) const;
   // Axis-aligned bounds in the body's frame.
   Vec3 lower() const { return lower_; }
   Vec3 upper() const { return upper_; }
