@@ -29,7 +29,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
   # main() wires; fw/: the command line, start-up, the CAN port, the threads.
   add_executable(ivpf-fw src/main.cpp src/fw/cli.cpp src/fw/startup.cpp src/fw/can_port.cpp src/fw/workers.cpp)
   target_include_directories(ivpf-fw PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated ${CMAKE_CURRENT_SOURCE_DIR}/src)
-  target_link_libraries(ivpf-fw PRIVATE firmware_executive ivpf::can Threads::Threads)
+  target_link_libraries(ivpf-fw PRIVATE firmware_executive ivpf::can_linux Threads::Threads)
   if(TARGET can_config)  # --bus FILE (bus.yml + EDS); needs yaml-cpp and inih
     target_link_libraries(ivpf-fw PRIVATE can_config)
     target_compile_definitions(ivpf-fw PRIVATE IVPF_HAVE_BUS_FILE=1)

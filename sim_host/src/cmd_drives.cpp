@@ -5,8 +5,8 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "drive_loop.hpp"
-#include "sim/drive_emulator.hpp"
+#include "sim/standins/drive_emulator.hpp"
+#include "sim/standins/drive_loop.hpp"
 
 namespace sim::cli {
 namespace {
@@ -21,11 +21,11 @@ struct DrivesOptions {
 };
 
 int run_drives(const DrivesOptions& o) {
-  DriveLoopOptions loop;
+  standins::DriveLoopOptions loop;
   for (const auto& s : o.faults) {
     int node = 0;
-    DriveFault f{};
-    if (!parse_fault_spec(s, node, f)) {
+    can::device::DriveFault f{};
+    if (!standins::parse_fault_spec(s, node, f)) {
       std::fprintf(stderr,
                    "ivpf-sim drives: bad --fault '%s' (NODE:KIND, NODE 0-6, KIND none|silent|fault|corrupt-pdo|"
                    "freeze-position|pre-operational|stopped|local)\n",
@@ -34,11 +34,11 @@ int run_drives(const DrivesOptions& o) {
     }
     loop.faults.emplace_back(node, f);
   }
-  auto bank = std::make_unique<DriveBank>(1);
+  auto bank = std::make_unique<standins::DriveBank>(1);
   if (!o.eds.empty()) {
-    can::eds::Dictionary dict;
-    hal::Result<> r = can::eds::load(o.eds, dict);
-    for (int j = 0; r && j < DriveBank::kDrives; ++j) r = bank->drive(j).load_dictionary(dict);
+    can::config::EdsDictionary dict;
+    hal::Result<> r = can::config::load_eds(o.eds, dict);
+    for (int j = 0; r && j < standins::DriveBank::kDrives; ++j) r = bank->drive(j).load_dictionary(dict);
     if (!r) {
       std::fprintf(stderr, "ivpf-sim drives: %s\n", r.error().within("--eds").message().c_str());
       return kExitUsage;
@@ -48,7 +48,7 @@ int run_drives(const DrivesOptions& o) {
   loop.log = o.log;
   loop.duration_s = o.duration_s;
   loop.commands_on_stdin = !o.no_stdin;
-  return run_drive_loop(*bank, loop);
+  return standins::run_drive_loop(*bank, loop);
 }
 
 }  // namespace

@@ -22,9 +22,9 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "drive_loop.hpp"
-#include "sensor_loop.hpp"
-#include "sim/drive_emulator.hpp"
+#include "sim/standins/drive_emulator.hpp"
+#include "sim/standins/drive_loop.hpp"
+#include "sim/standins/sensor_loop.hpp"
 #include "sim/e2e.hpp"
 #include "sim/scenario.hpp"
 #include "sim/simulation.hpp"
@@ -106,17 +106,17 @@ StandIn add_stand_in(CLI::App& app, int& exit_code, const std::string& name, int
 // --- e2e-drives: the drive loop with the scenario's start pose and acceleration limit ---------
 int run_drives(const StandInOptions& in) {
   Scenario s;
-  if (!load_sensor_scenario("ivpf-sim e2e-drives", in.scenario, s)) return kExitUsage;
-  std::array<double, DriveBank::kDrives> q0{};
-  for (int j = 0; j < DriveBank::kDrives; ++j) q0[static_cast<std::size_t>(j)] = s.start_q[j];
-  auto bank = std::make_unique<DriveBank>(1, j2n6s200_plant_limits(s.max_accel), q0);
-  DriveLoopOptions o;
+  if (!standins::load_sensor_scenario("ivpf-sim e2e-drives", in.scenario, s)) return kExitUsage;
+  std::array<double, standins::DriveBank::kDrives> q0{};
+  for (int j = 0; j < standins::DriveBank::kDrives; ++j) q0[static_cast<std::size_t>(j)] = s.start_q[j];
+  auto bank = std::make_unique<standins::DriveBank>(1, j2n6s200_plant_limits(s.max_accel), q0);
+  standins::DriveLoopOptions o;
   o.who = "ivpf-sim e2e-drives";
   o.can = in.can;
   o.duration_s = in.duration;
   o.time_scale = in.time_scale;  // the drives in scene time, as the firmware
   o.poll_ms = 2;
-  return run_drive_loop(*bank, o);
+  return standins::run_drive_loop(*bank, o);
 }
 
 // --- e2e-sensor: the sensor loop, the obstacles held at t = 0 until the first motion command --
@@ -124,15 +124,15 @@ int run_drives(const StandInOptions& in) {
 // to within one step.
 int run_sensor(const StandInOptions& in) {
   Scenario s;
-  if (!load_sensor_scenario("ivpf-sim e2e-sensor", in.scenario, s)) return kExitUsage;
-  SensorLoopOptions o;
+  if (!standins::load_sensor_scenario("ivpf-sim e2e-sensor", in.scenario, s)) return kExitUsage;
+  standins::SensorLoopOptions o;
   o.who = "ivpf-sim e2e-sensor";
   o.can = in.can;
   o.rate_hz = in.rate;
   o.duration_s = in.duration;
   o.time_scale = in.time_scale;
   o.wait_for_motion = true;
-  return run_sensor_loop(s.obstacles, o);
+  return standins::run_sensor_loop(s.obstacles, o);
 }
 
 // The firmware's exit status (-1: it did not start) after the stand-ins were stopped.
@@ -167,7 +167,7 @@ int run_processes(const E2eOptions& o, const Scenario& s, const std::string& cfg
 
 int run_e2e(const E2eOptions& o) {
   Scenario s;
-  if (!load_sensor_scenario("ivpf-sim e2e", o.scenario, s)) return kExitUsage;
+  if (!standins::load_sensor_scenario("ivpf-sim e2e", o.scenario, s)) return kExitUsage;
   if (o.duration > 0.0) s.duration = o.duration;
   std::string dir = o.workdir;
   if (dir.empty()) {

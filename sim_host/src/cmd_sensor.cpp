@@ -3,7 +3,7 @@
 #include <string>
 
 #include "commands.hpp"
-#include "sensor_loop.hpp"
+#include "sim/standins/sensor_loop.hpp"
 
 namespace sim::cli {
 namespace {
@@ -19,14 +19,14 @@ struct SensorOptions {
 
 int run_sensor(const SensorOptions& o) {
   Scenario s;
-  if (!load_sensor_scenario("ivpf-sim sensor", o.scenario, s)) return kExitUsage;
-  SensorLoopOptions loop;
+  if (!standins::load_sensor_scenario("ivpf-sim sensor", o.scenario, s)) return kExitUsage;
+  standins::SensorLoopOptions loop;
   loop.can = o.can;
   loop.log = o.log;
   loop.rate_hz = o.rate_hz > 0.0 ? o.rate_hz : s.sensor_rate;
   loop.duration_s = o.duration_s;
   loop.once = o.once;
-  return run_sensor_loop(s.obstacles, loop);
+  return standins::run_sensor_loop(s.obstacles, loop);
 }
 
 }  // namespace

@@ -1,36 +1,10 @@
-# can: unit suites (no kernel needed) and the vcan integration suite (docs/can.md).
-ivpf_add_test(NAME test_can_codecs SOURCES test_codecs.cpp LIBS ivpf::can_protocol)
-ivpf_add_test(NAME test_can_master SOURCES test_master.cpp LIBS ivpf::can_protocol)
-ivpf_add_test(NAME test_can_socket SOURCES test_socket.cpp LIBS ivpf::can)
-ivpf_add_test(NAME test_can_netlink SOURCES test_netlink.cpp LIBS ivpf::can)
-ivpf_add_test(NAME test_can_budget SOURCES test_budget.cpp LIBS ivpf::can_protocol)
-target_compile_definitions(test_can_budget PRIVATE IVPF_DBC_PATH="${PROJECT_SOURCE_DIR}/can/ivpf.dbc"
-                          IVPF_GOLDEN_DEFAULT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
-if(TARGET sim_can)
-  ivpf_add_test(NAME test_can_emulator SOURCES test_emulator.cpp LIBS sim_can ivpf::can_protocol)
-  target_compile_definitions(test_can_emulator PRIVATE IVPF_GOLDEN_DEFAULT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
-  ivpf_add_test(NAME test_can_sdo SOURCES test_sdo.cpp LIBS sim_can ivpf::can_protocol)
-  target_compile_definitions(test_can_sdo PRIVATE IVPF_GOLDEN_DEFAULT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
-  if(TARGET can_config)
-    ivpf_add_test(NAME test_can_bus_file SOURCES test_bus_file.cpp LIBS can_config sim_can)
-    target_compile_definitions(test_can_bus_file PRIVATE IVPF_CAN_DIR="${PROJECT_SOURCE_DIR}/can")
-  endif()
-  if(TARGET firmware_core)
-    ivpf_add_test(NAME test_can_firmware_over_can SOURCES test_firmware_over_can.cpp
-                  LIBS firmware_core sim_can ivpf::can_protocol)
-  endif()
-endif()
-if(TARGET sim_can)
-  # vcan integration: the binary needs a live vcan0; vcan_runner.sh provides one natively or in qemu.
-  add_executable(test_can_vcan test_vcan.cpp)
-  target_link_libraries(test_can_vcan PRIVATE ivpf_test_support sim_can ivpf::can Threads::Threads)
-  target_compile_definitions(test_can_vcan PRIVATE IVPF_GOLDEN_DEFAULT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
-  ivpf_strict(test_can_vcan)
-  add_test(NAME vcan_suite
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vcan_runner.sh --cache ${CMAKE_BINARY_DIR}/vcan-vm
-            --golden ${CMAKE_CURRENT_SOURCE_DIR}/golden -- $<TARGET_FILE:test_can_vcan>)
-  set_tests_properties(vcan_suite PROPERTIES LABELS vcan TIMEOUT 300)
-endif()
+# can: one folder per library of can/ (docs/can.md), each registering its suites; what they share
+# stays here: the golden candump traces (golden/), their helpers (trace.hpp), the device rig
+# (device_rig.hpp), the vcan runner and the tshark check of the traces.
+set(IVPF_CAN_GOLDEN_DIR ${CMAKE_CURRENT_SOURCE_DIR}/golden)
+foreach(lib protocol master device linux config)
+  add_subdirectory(${lib})
+endforeach()
 
 # Golden traces decoded by an independent dissector: tshark's CANopen (Debian's tshark).
 add_executable(candump_to_pcap candump_to_pcap.cpp)

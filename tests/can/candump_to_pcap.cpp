@@ -7,7 +7,7 @@
 #include <fstream>
 #include <string>
 
-#include "can/candump.hpp"
+#include "can/protocol/candump.hpp"
 
 namespace {
 void le32(std::FILE* f, std::uint32_t v) {
@@ -45,9 +45,9 @@ int main(int argc, char** argv) {
   while (std::getline(in, line)) {
     ++lineno;
     if (line.empty()) continue;
-    can::Frame f;
+    can::co::Frame f;
     std::uint64_t stamp = 0;
-    if (!can::parse_candump(line.c_str(), f, stamp)) {
+    if (!can::co::parse_candump(line.c_str(), f, stamp)) {
       std::fprintf(stderr, "candump_to_pcap: %s:%d: not a candump line\n", argv[1], lineno);
       std::fclose(out);
       return 1;
@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
     const unsigned char idb[4] = {static_cast<unsigned char>(id >> 24), static_cast<unsigned char>(id >> 16),
                                   static_cast<unsigned char>(id >> 8), static_cast<unsigned char>(id)};
     std::fwrite(idb, 1, 4, out);
-    const unsigned char hdr[4] = {f.len, static_cast<unsigned char>(f.is_fd() && (f.flags & can::Frame::kBrs) != 0 ? 1 : 0), 0, 0};
+    const unsigned char hdr[4] = {f.len, static_cast<unsigned char>(f.is_fd() && (f.flags & can::co::Frame::kBrs) != 0 ? 1 : 0), 0, 0};
     std::fwrite(hdr, 1, 4, out);
     std::fwrite(f.data.data(), 1, len - 8U, out);
     ++n;

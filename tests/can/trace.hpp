@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "can/candump.hpp"
+#include "can/protocol/candump.hpp"
 
 namespace cantest {
 
-inline bool golden_relevant(const can::Frame& f) {
+inline bool golden_relevant(const can::co::Frame& f) {
   const bool heartbeat = f.id > 0x700 && f.id <= 0x77F && !f.is_extended();
   return !heartbeat || (f.len == 1 && f.data[0] == 0x00);
 }
@@ -19,10 +19,10 @@ inline bool golden_relevant(const can::Frame& f) {
 struct Trace {
   std::vector<std::string> lines;
   bool on = true;
-  void add(const can::Frame& f) {
+  void add(const can::co::Frame& f) {
     if (!on || !golden_relevant(f)) return;
     char buf[200];
-    if (can::format_candump(f, 0, "vcan0", buf, sizeof buf) != 0) lines.emplace_back(buf);
+    if (can::co::format_candump(f, 0, "vcan0", buf, sizeof buf) != 0) lines.emplace_back(buf);
   }
   std::string text() const {
     std::string s;

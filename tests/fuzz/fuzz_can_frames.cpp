@@ -5,18 +5,18 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "can/canopen.hpp"
-#include "can/frame.hpp"
-#include "can/mapping.hpp"
+#include "can/protocol/canopen.hpp"
+#include "can/protocol/frame.hpp"
+#include "can/protocol/mapping.hpp"
 #include "fuzz_input.hpp"
 
 namespace {
 
-can::Frame next_frame(ivpf::fuzz::Input& in) {
-  can::Frame f;
+can::co::Frame next_frame(ivpf::fuzz::Input& in) {
+  can::co::Frame f;
   const std::uint8_t shape = in.u8();
   f.flags = (shape & 0x80U) != 0 ? in.u8() : 0;
-  f.id = (f.flags & can::Frame::kExtended) != 0 ? (in.u32() & 0x1FFFFFFFU) : (in.u16() & 0x7FFU);
+  f.id = (f.flags & can::co::Frame::kExtended) != 0 ? (in.u32() & 0x1FFFFFFFU) : (in.u16() & 0x7FFU);
   const std::uint8_t max_len = f.is_fd() ? 64 : 8;
   f.len = static_cast<std::uint8_t>(in.u8() % (max_len + 1U));
   for (std::size_t i = 0; i < f.len; ++i) {
@@ -25,7 +25,7 @@ can::Frame next_frame(ivpf::fuzz::Input& in) {
   return f;
 }
 
-void decode_all(const can::Frame& f, can::map::ObstacleAssembler& obstacles, std::uint64_t now_us) {
+void decode_all(const can::co::Frame& f, can::co::ObstacleAssembler& obstacles, std::uint64_t now_us) {
   using can::co::Status;
   can::co::Nmt nmt{};
   if (can::co::decode_nmt(f, nmt) == Status::kOk) {
@@ -70,20 +70,20 @@ void decode_all(const can::Frame& f, can::map::ObstacleAssembler& obstacles, std
                           n2 == node && again.kind == sdo.kind && again.index == sdo.index,
                       "SDO response round trip");
   }
-  can::map::Rpdo1 rpdo{};
-  if (can::map::decode_rpdo1(f, node, rpdo) == Status::kOk) {
+  can::co::Rpdo1 rpdo{};
+  if (can::co::decode_rpdo1(f, node, rpdo) == Status::kOk) {
     std::uint8_t n2 = 0;
-    can::map::Rpdo1 again{};
-    ivpf::fuzz::check(can::map::decode_rpdo1(can::map::encode_rpdo1(node, rpdo), n2, again) == Status::kOk &&
+    can::co::Rpdo1 again{};
+    ivpf::fuzz::check(can::co::decode_rpdo1(can::co::encode_rpdo1(node, rpdo), n2, again) == Status::kOk &&
                           again.controlword == rpdo.controlword &&
                           again.target_velocity == rpdo.target_velocity,
                       "RPDO1 round trip");
   }
-  can::map::Tpdo1 tpdo{};
-  if (can::map::decode_tpdo1(f, node, tpdo) == Status::kOk) {
+  can::co::Tpdo1 tpdo{};
+  if (can::co::decode_tpdo1(f, node, tpdo) == Status::kOk) {
     std::uint8_t n2 = 0;
-    can::map::Tpdo1 again{};
-    ivpf::fuzz::check(can::map::decode_tpdo1(can::map::encode_tpdo1(node, tpdo), n2, again) == Status::kOk &&
+    can::co::Tpdo1 again{};
+    ivpf::fuzz::check(can::co::decode_tpdo1(can::co::encode_tpdo1(node, tpdo), n2, again) == Status::kOk &&
                           again.statusword == tpdo.statusword && again.position == tpdo.position &&
                           again.velocity == tpdo.velocity,
                       "TPDO1 round trip");
@@ -97,7 +97,7 @@ void decode_all(const can::Frame& f, can::map::ObstacleAssembler& obstacles, std
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   ivpf::fuzz::Input in(data, size);
-  can::map::ObstacleAssembler obstacles;
+  can::co::ObstacleAssembler obstacles;
   std::uint64_t now_us = 0;
   while (!in.empty()) {
     now_us += in.u8() * 100U;

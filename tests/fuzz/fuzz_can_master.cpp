@@ -6,23 +6,23 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "can/frame.hpp"
-#include "can/master.hpp"
+#include "can/protocol/frame.hpp"
+#include "can/master/master.hpp"
 #include "fuzz_input.hpp"
 
 namespace {
 
-class CheckingSink final : public can::FrameSink {
+class CheckingSink final : public can::co::FrameSink {
  public:
   bool refuse = false;
-  bool send(const can::Frame& f) noexcept override {
+  bool send(const can::co::Frame& f) noexcept override {
     ivpf::fuzz::check(f.len <= 8 && !f.is_fd() && f.id <= 0x7FFU, "master sends classic 11-bit frames");
     return !refuse;
   }
 };
 
-can::Frame next_frame(ivpf::fuzz::Input& in) {
-  can::Frame f;
+can::co::Frame next_frame(ivpf::fuzz::Input& in) {
+  can::co::Frame f;
   // Mostly the ids the master listens to: node 1..6 (and a few others) of every function code.
   const std::uint8_t pick = in.u8();
   if ((pick & 0x80U) != 0) {
@@ -41,7 +41,7 @@ can::Frame next_frame(ivpf::fuzz::Input& in) {
   return f;
 }
 
-void check_feedback(can::BusMaster& m) {
+void check_feedback(can::master::BusMaster& m) {
   hal::JointBusFeedback fb;
   (void)m.read(fb);
   for (const auto& j : fb.joints) {
@@ -58,7 +58,7 @@ void check_feedback(can::BusMaster& m) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   ivpf::fuzz::Input in(data, size);
-  can::BusMaster master;
+  can::master::BusMaster master;
   CheckingSink sink;
   std::uint64_t now_us = in.u32();
   master.start(now_us);

@@ -2,6 +2,7 @@
 if(NOT TARGET sim_core)
   return()
 endif()
+add_subdirectory(standins)
 ivpf_add_test(NAME sim_rrt_test SOURCES test_rrt_planner.cpp LIBS sim_core)
 if(TARGET sim_experiments)
   ivpf_add_test(NAME sim_experiments_test SOURCES test_experiments.cpp LIBS sim_experiments)

@@ -1,4 +1,4 @@
-#include "can/bus_file.hpp"
+#include "can/config/bus_file.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -6,9 +6,9 @@
 #include <cstdio>
 #include <set>
 
-#include "can/eds.hpp"
+#include "can/config/eds.hpp"
 
-namespace can {
+namespace can::config {
 
 namespace {
 
@@ -55,7 +55,7 @@ struct Reader {
     return true;
   }
   // Applies one drive key (from defaults or a node) to d; `dcf` gets the EDS name.
-  bool drive_key(const std::string& prefix, const std::string& k, const YAML::Node& v, DriveConfig& d,
+  bool drive_key(const std::string& prefix, const std::string& k, const YAML::Node& v, master::DriveConfig& d,
                  std::string& dcf, DriveLimits& lim, bool& lower_given, bool& upper_given) {
     const std::string key = prefix + "." + k;
     std::uint32_t ms = 0;
@@ -101,21 +101,21 @@ struct Reader {
       } catch (const YAML::Exception&) {
         return fail(key, "not a string");
       }
-      if (u == "configure") d.units = UnitsPolicy::kConfigure;
-      else if (u == "read") d.units = UnitsPolicy::kRead;
+      if (u == "configure") d.units = master::UnitsPolicy::kConfigure;
+      else if (u == "read") d.units = master::UnitsPolicy::kRead;
       else return fail(key, "'" + u + "': configure (write the factor group) or read (convert with the drive's)");
       return true;
     }
     // The factor group: the values written (units: configure) or expected (units: read).
-    const char* const factor_keys[kFactorObjects] = {"encoder_increments", "encoder_motor_revolutions",
+    const char* const factor_keys[master::kFactorObjects] = {"encoder_increments", "encoder_motor_revolutions",
                                                       "gear_motor_revolutions", "gear_shaft_revolutions",
                                                       "si_unit_velocity"};
-    std::uint32_t* const factor_values[kFactorObjects] = {
+    std::uint32_t* const factor_values[master::kFactorObjects] = {
         &d.factor.encoder_increments, &d.factor.encoder_revolutions, &d.factor.gear_motor_revolutions,
         &d.factor.gear_shaft_revolutions, &d.factor.si_unit_velocity};
-    for (int i = 0; i < kFactorObjects; ++i) {
+    for (int i = 0; i < master::kFactorObjects; ++i) {
       if (k != factor_keys[i]) continue;
-      const std::uint32_t lo = i == kFactorObjects - 1 ? 0U : 1U;
+      const std::uint32_t lo = i == master::kFactorObjects - 1 ? 0U : 1U;
       if (!get<std::uint32_t>(v, key, lo, 0xFFFFFFFFU, *factor_values[i])) return false;
       d.factor_expected = static_cast<std::uint8_t>(d.factor_expected | (1U << i));
       return true;
@@ -134,9 +134,9 @@ bool read_bus_file(const std::string& path, BusFile& out, hal::Error& error) {
   }
   Reader r{path, error};
   out = BusFile{};
-  BusConfig& bus = out.bus;
+  master::BusConfig& bus = out.bus;
   std::string dcf_path = folder_of(path);
-  DriveConfig defaults = bus.drives[0];
+  master::DriveConfig defaults = bus.drives[0];
   DriveLimits default_limits;
   std::string default_dcf;
   const char* bitrate_key = nullptr;  // the first of master.bitrate / master.baudrate given
@@ -166,7 +166,7 @@ bool read_bus_file(const std::string& path, BusFile& out, hal::Error& error) {
           const std::uint32_t scale = k == "bitrate" ? 1U : 1000U;
           std::uint32_t v = 0;
           ok = r.get<std::uint32_t>(kv.second, key, 1, 1000000U / scale, v);
-          if (ok && !load::is_standard_bitrate(v * scale)) {
+          if (ok && !master::is_standard_bitrate(v * scale)) {
             ok = r.fail(key, std::to_string(v) + (scale == 1U ? " bit/s" : " kbit/s") +
                                  ": not a CiA 301 bit rate (10000, 20000, 50000, 125000, 250000, 500000, 800000, "
                                  "1000000 bit/s)");
@@ -211,7 +211,7 @@ bool read_bus_file(const std::string& path, BusFile& out, hal::Error& error) {
     if (name.size() == 7 && name.compare(0, 6, "joint_") == 0 && name[6] >= '1' && name[6] <= '6') j = name[6] - '1';
     if (j < 0) return r.fail("nodes." + name, "not a joint name (joint_1..joint_6)");
     if (!kv.second.IsMap()) return r.fail("nodes." + name, "not a mapping");
-    DriveConfig d = defaults;
+    master::DriveConfig d = defaults;
     DriveLimits lim = default_limits;
     std::string dcf = default_dcf;
     bool has_id = false;
@@ -239,13 +239,13 @@ bool read_bus_file(const std::string& path, BusFile& out, hal::Error& error) {
     if (!ids.insert(d.node).second) return r.fail("nodes." + name + ".node_id", "used twice: " + std::to_string(d.node));
     if (d.node == bus.master_node) return r.fail("nodes." + name + ".node_id", "is the master's");
     if (dcf.empty()) return r.fail("nodes." + name + ".dcf", "missing (and no defaults.dcf)");
-    if (d.units == UnitsPolicy::kConfigure) {
-      DriveUnits u;
+    if (d.units == master::UnitsPolicy::kConfigure) {
+      co::DriveUnits u;
       std::uint16_t bad = 0;
       const char* why = nullptr;
-      if (!check_units(d.factor, u, bad, why)) {
-        const char* keys = bad == cia402::obj::kSiUnitVelocity ? "si_unit_velocity"
-                           : bad == cia402::obj::kGearRatio    ? "gear_motor_revolutions/gear_shaft_revolutions"
+      if (!master::check_units(d.factor, u, bad, why)) {
+        const char* keys = bad == co::obj::kSiUnitVelocity ? "si_unit_velocity"
+                           : bad == co::obj::kGearRatio    ? "gear_motor_revolutions/gear_shaft_revolutions"
                                                                : "encoder_increments/encoder_motor_revolutions";
         char obj[16];
         std::snprintf(obj, sizeof obj, "0x%04X", bad);
@@ -269,14 +269,14 @@ bool read_bus_file(const std::string& path, BusFile& out, hal::Error& error) {
   }
   // Every drive's dictionary must hold what the master will write.
   for (int j = 0; j < hal::kJoints; ++j) {
-    eds::Dictionary dict;
-    if (const hal::Result<> loaded = eds::load(out.eds[static_cast<std::size_t>(j)], dict); !loaded) {
+    config::EdsDictionary dict;
+    if (const hal::Result<> loaded = config::load_eds(out.eds[static_cast<std::size_t>(j)], dict); !loaded) {
       error = loaded.error();  // names the EDS file itself
       return false;
     }
-    const ConfigPlan plan = make_config_plan(bus.drives[static_cast<std::size_t>(j)]);
+    const master::ConfigPlan plan = master::make_config_plan(bus.drives[static_cast<std::size_t>(j)]);
     if (!plan.ok) return r.fail("master.sync_period", "no 0x60C2 interpolation period for it");
-    if (const hal::Result<> checked = eds::check_plan(dict, plan); !checked) {
+    if (const hal::Result<> checked = config::check_plan(dict, plan); !checked) {
       error = checked.error().within(path + ": nodes.joint_" + std::to_string(j + 1));
       return false;
     }
@@ -292,4 +292,4 @@ hal::Result<> load_bus_file(const std::string& path, BusFile& out) {
   return {};
 }
 
-}  // namespace can
+}  // namespace can::config

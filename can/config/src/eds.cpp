@@ -1,4 +1,4 @@
-#include "can/eds.hpp"
+#include "can/config/eds.hpp"
 
 #include <ini.h>
 
@@ -10,27 +10,10 @@
 
 #include "hal/enum_names.hpp"
 
-namespace can::eds {
+namespace can::config {
 
-const char* to_string(Access a) noexcept {
-  static constexpr hal::EnumNames<Access::kConst> kNames{"ro", "wo", "rw", "rwr", "rww", "const"};
-  return kNames.name(a);
-}
-
-int type_size(std::uint16_t data_type) noexcept {
-  const std::uint16_t t = data_type;
-  switch (t) {
-    case 0x0001: case 0x0002: case 0x0005: return 1;  // BOOLEAN, INTEGER8, UNSIGNED8
-    case 0x0003: case 0x0006: return 2;               // INTEGER16, UNSIGNED16
-    case 0x0010: case 0x0016: return 3;               // INTEGER24, UNSIGNED24
-    case 0x0004: case 0x0007: case 0x0008: return 4;  // INTEGER32, UNSIGNED32, REAL32
-    case 0x0015: case 0x001B: case 0x0011: return 8;  // INTEGER64, UNSIGNED64, REAL64
-    default: return 0;
-  }
-}
-
-const Entry* Dictionary::find(std::uint16_t index, std::uint8_t subindex) const noexcept {
-  for (const Entry& e : entries) {
+const EdsEntry* EdsDictionary::find(std::uint16_t index, std::uint8_t subindex) const noexcept {
+  for (const EdsEntry& e : entries) {
     if (e.index == index && e.subindex == subindex) return &e;
   }
   return nullptr;
@@ -88,12 +71,12 @@ bool number(const std::string& v, unsigned long& out) {
   return *end == '\0';
 }
 
-bool access_of(std::string v, Access& out) {
+bool access_of(std::string v, co::Access& out) {
   for (char& c : v) {
     if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
   }
-  const std::pair<const char*, Access> table[] = {{"ro", Access::kRo},   {"wo", Access::kWo},   {"rw", Access::kRw},
-                                                  {"rwr", Access::kRwr}, {"rww", Access::kRww}, {"const", Access::kConst}};
+  const std::pair<const char*, co::Access> table[] = {{"ro", co::Access::kRo},   {"wo", co::Access::kWo},   {"rw", co::Access::kRw},
+                                                  {"rwr", co::Access::kRwr}, {"rww", co::Access::kRww}, {"const", co::Access::kConst}};
   for (const auto& [name, a] : table) {
     if (v == name) {
       out = a;
@@ -104,7 +87,7 @@ bool access_of(std::string v, Access& out) {
 }
 
 // An error at `[section] key` of the dictionary's file.
-hal::Error at(const Dictionary& d, const std::string& section, const char* key, std::string reason) {
+hal::Error at(const EdsDictionary& d, const std::string& section, const char* key, std::string reason) {
   std::string field = "[" + section + "]";
   if (key != nullptr) field += std::string{" "} + key;
   return {d.file, std::move(field), std::move(reason)};
@@ -129,16 +112,16 @@ std::string section_of(std::uint16_t index, int sub) {
 }  // namespace
 
 namespace {
-hal::Result<> build(Parse& p, Dictionary& out);
+hal::Result<> build(Parse& p, EdsDictionary& out);
 
 // inih's answer: 0, or the first line it could not parse.
-hal::Result<> parsed(int rc, Parse& p, Dictionary& out) {
+hal::Result<> parsed(int rc, Parse& p, EdsDictionary& out) {
   if (rc != 0) return hal::Error{out.file, "", "not an INI file (inih stopped at this line)", rc};
   return build(p, out);
 }
 }  // namespace
 
-hal::Result<> load(const std::string& path, Dictionary& out) {
+hal::Result<> load_eds(const std::string& path, EdsDictionary& out) {
   Parse p;
   out = {};
   out.file = path;
@@ -149,7 +132,7 @@ hal::Result<> load(const std::string& path, Dictionary& out) {
   return parsed(rc, p, out);
 }
 
-hal::Result<> load_text(const std::string& name, const char* text, Dictionary& out) {
+hal::Result<> load_eds_text(const std::string& name, const char* text, EdsDictionary& out) {
   Parse p;
   out = {};
   out.file = name;
@@ -157,7 +140,7 @@ hal::Result<> load_text(const std::string& name, const char* text, Dictionary& o
 }
 
 namespace {
-hal::Result<> build(Parse& p, Dictionary& out) {
+hal::Result<> build(Parse& p, EdsDictionary& out) {
   for (const auto& section : p.sections) {
     const std::string& name = section.first;
     const auto& raw = section.second;  // a plain reference: lambdas may capture it (not a binding)
@@ -174,7 +157,7 @@ hal::Result<> build(Parse& p, Dictionary& out) {
       return at(out, sec, "ObjectType", "not a number: '" + *v + "'");
     }
     if (sub < 0 && (object_type == 0x8 || object_type == 0x9)) continue;  // ARRAY/RECORD: its subs follow
-    Entry e;
+    EdsEntry e;
     e.index = index;
     e.subindex = static_cast<std::uint8_t>(sub < 0 ? 0 : sub);
     e.section = sec;
@@ -198,7 +181,7 @@ hal::Result<> build(Parse& p, Dictionary& out) {
 }
 }  // namespace
 
-hal::Result<std::uint32_t> default_number(const Dictionary& d, const Entry& e, std::uint8_t node) {
+hal::Result<std::uint32_t> default_number(const EdsDictionary& d, const EdsEntry& e, std::uint8_t node) {
   std::string v = e.default_value;
   std::uint32_t base = 0;
   std::string upper_v = upper(v.c_str());
@@ -214,7 +197,7 @@ hal::Result<std::uint32_t> default_number(const Dictionary& d, const Entry& e, s
   const bool negative = v[0] == '-';
   char* end = nullptr;
   const long long n = std::strtoll(v.c_str(), &end, 0);
-  const int size = type_size(e.data_type);
+  const int size = co::type_size(e.data_type);
   const long long lo = negative ? -(1LL << (size * 8 - 1)) : 0;
   const long long hi = size >= 4 ? 0xFFFFFFFFLL : (1LL << (size * 8)) - 1;
   if (end == v.c_str() || *end != '\0' || size == 0 || size > 4 || n < lo || n > hi) {
@@ -226,10 +209,10 @@ hal::Result<std::uint32_t> default_number(const Dictionary& d, const Entry& e, s
   return out;
 }
 
-hal::Result<> check_plan(const Dictionary& d, const ConfigPlan& plan) {
+hal::Result<> check_plan(const EdsDictionary& d, const master::ConfigPlan& plan) {
   for (int i = 0; i < plan.count; ++i) {
-    const ConfigStep& st = plan.steps[static_cast<std::size_t>(i)];
-    const Entry* e = d.find(st.index, st.subindex);
+    const master::ConfigStep& st = plan.steps[static_cast<std::size_t>(i)];
+    const EdsEntry* e = d.find(st.index, st.subindex);
     const std::string obj = obj_name(st.index, st.subindex);
     if (e == nullptr) {
       // Sub-index 0 of a plain variable is the section without "sub".
@@ -238,13 +221,13 @@ hal::Result<> check_plan(const Dictionary& d, const ConfigPlan& plan) {
                             (st.kind == co::SdoKind::kUploadRequest ? "reads " : "writes ") + obj};
     }
     const bool write = st.kind == co::SdoKind::kDownloadRequest;
-    if (write && (e->access == Access::kRo || e->access == Access::kConst)) {
-      return at(d, e->section, "AccessType", std::string{"is "} + to_string(e->access) + ": the master writes " + obj);
+    if (write && (e->access == co::Access::kRo || e->access == co::Access::kConst)) {
+      return at(d, e->section, "AccessType", std::string{"is "} + co::to_string(e->access) + ": the master writes " + obj);
     }
-    if (!write && e->access == Access::kWo) {
+    if (!write && e->access == co::Access::kWo) {
       return at(d, e->section, "AccessType", "is wo: the master reads " + obj);
     }
-    const int size = type_size(e->data_type);
+    const int size = co::type_size(e->data_type);
     if (write && size != 0 && size != st.size) {
       char b[96];
       std::snprintf(b, sizeof b, "is 0x%04X (%d bytes): the master writes %d bytes to ", e->data_type, size, st.size);
@@ -256,15 +239,15 @@ hal::Result<> check_plan(const Dictionary& d, const ConfigPlan& plan) {
       const auto mi = static_cast<std::uint16_t>(st.value >> 16);
       const auto ms = static_cast<std::uint8_t>((st.value >> 8) & 0xFFU);
       const int bits = static_cast<int>(st.value & 0xFFU);
-      const Entry* m = d.find(mi, ms);
+      const EdsEntry* m = d.find(mi, ms);
       std::string maps = "the master maps " + obj_name(mi, ms);
       maps += " into ";
       maps += obj;
       if (m == nullptr) return at(d, section_of(mi, -1), nullptr, "no such section: " + maps);
       if (!m->pdo_mapping) return at(d, m->section, "PDOMapping", "is 0: " + maps);
-      if (type_size(m->data_type) * 8 != bits) {
+      if (co::type_size(m->data_type) * 8 != bits) {
         return at(d, m->section, "DataType",
-                  "is " + std::to_string(type_size(m->data_type) * 8) + " bits: the master maps " +
+                  "is " + std::to_string(co::type_size(m->data_type) * 8) + " bits: the master maps " +
                       std::to_string(bits) + " bits of " + obj_name(mi, ms));
       }
     }
@@ -272,4 +255,4 @@ hal::Result<> check_plan(const Dictionary& d, const ConfigPlan& plan) {
   return {};
 }
 
-}  // namespace can::eds
+}  // namespace can::config

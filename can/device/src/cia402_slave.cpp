@@ -1,22 +1,21 @@
-// sim::DriveEmulator (see sim/drive_emulator.hpp): NMT, the CiA 402 power state machine, faults, SYNC
-// and the frames' dispatch, and sim::DriveBank. The dictionary and the PDOs: drive_objects.cpp; the
-// SDO server: drive_sdo.cpp.
-#include "sim/drive_emulator.hpp"
+// can::device::Cia402Slave (see can/device/cia402_slave.hpp): NMT, the CiA 402 power state machine,
+// faults, SYNC and the frames' dispatch. The dictionary and the PDOs: objects.cpp; the SDO server:
+// sdo_server.cpp.
+#include "can/device/cia402_slave.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <utility>
 
-#include "can/cia402.hpp"
+#include "can/protocol/cia402.hpp"
+#include "can/protocol/mapping.hpp"
 #include "hal/enum_names.hpp"
-#include "can/mapping.hpp"
 
-namespace sim {
+namespace can::device {
 
-using can::Frame;
-namespace co = can::co;
-namespace obj = can::cia402::obj;
+using co::Frame;
+namespace obj = co::obj;
 using hal::DriveState;
 
 namespace {
@@ -28,33 +27,9 @@ const char* to_string(DriveFault f) noexcept { return kFaultNames.name(f); }
 
 bool parse_fault(const char* s, DriveFault& out) noexcept { return s != nullptr && kFaultNames.parse(s, out); }
 
-const can::eds::Dictionary& shipped_eds() noexcept {
-  static const can::eds::Dictionary d = [] {
-    can::eds::Dictionary out;
-    if (const hal::Result<> r = can::eds::load_text("ivpf_cia402_drive.eds (compiled in)", shipped_eds_text(), out);
-        !r) {
-      std::fprintf(stderr, "%s\n", r.message().c_str());  // a build defect: test_can_bus_file checks the file
-    }
-    return out;
-  }();
-  return d;
-}
+Cia402Slave::Cia402Slave(std::uint8_t node, Axis& axis) noexcept : node_{node}, axis_{&axis} {}
 
-namespace {
-// Parsed at program start, not inside the first emulator's user (a test's leak count sees only that).
-[[maybe_unused]] const can::eds::Dictionary& kShippedAtStart = shipped_eds();
-}  // namespace
-
-DriveEmulator::DriveEmulator() noexcept : DriveEmulator(1, JointPlantLimits{}, 0.0) {}
-
-DriveEmulator::DriveEmulator(std::uint8_t node, const JointPlantLimits& limits, double q0) noexcept
-    : node_{node}, plant_{limits, q0} {
-  if (const hal::Result<> r = load_dictionary(shipped_eds()); !r) {
-    std::fprintf(stderr, "%s\n", r.message().c_str());
-  }
-}
-
-void DriveEmulator::reset_communication() noexcept {
+void Cia402Slave::reset_communication() noexcept {
   // CiA 301: reset communication restores the communication area (0x1000-0x1FFF) to its defaults,
   // the PDOs among it: the vendor-style default mapping of the EDS until the master writes its own.
   for (OdEntry& o : od_) {
@@ -76,7 +51,7 @@ void DriveEmulator::reset_communication() noexcept {
   }
 }
 
-void DriveEmulator::power_on(std::uint64_t now_us, can::FrameSink& out) noexcept {
+void Cia402Slave::power_on(std::uint64_t now_us, co::FrameSink& out) noexcept {
   for (OdEntry& o : od_) {
     o.value = o.default_value;
     o.text = o.default_text;
@@ -100,35 +75,35 @@ void DriveEmulator::power_on(std::uint64_t now_us, can::FrameSink& out) noexcept
   last_sync_us_ = 0;
 }
 
-std::uint16_t DriveEmulator::statusword() const noexcept {
-  std::uint16_t s = can::cia402::encode_state(state_);
+std::uint16_t Cia402Slave::statusword() const noexcept {
+  std::uint16_t s = co::encode_state(state_);
   if (state_ != DriveState::kSwitchOnDisabled && state_ != DriveState::kNotReadyToSwitchOn &&
       state_ != DriveState::kQuickStopActive && state_ != DriveState::kFault &&
       state_ != DriveState::kFaultReactionActive) {
-    s = static_cast<std::uint16_t>(s | can::cia402::sw::kQuickStop);
+    s = static_cast<std::uint16_t>(s | co::sw::kQuickStop);
   }
   if (remote_) {
-    s = static_cast<std::uint16_t>(s | can::cia402::sw::kRemote);
+    s = static_cast<std::uint16_t>(s | co::sw::kRemote);
   }
   if (state_ == DriveState::kOperationEnabled || state_ == DriveState::kSwitchedOn) {
-    s = static_cast<std::uint16_t>(s | can::cia402::sw::kVoltageEnabled);
+    s = static_cast<std::uint16_t>(s | co::sw::kVoltageEnabled);
   }
   if (speed_limited_) {
-    s = static_cast<std::uint16_t>(s | can::cia402::sw::kInternalLimit);
+    s = static_cast<std::uint16_t>(s | co::sw::kInternalLimit);
   }
-  if (std::abs(plant_.velocity() - static_cast<double>(target_) * units_.velocity_rad_s) < 1e-3) {
-    s = static_cast<std::uint16_t>(s | can::cia402::sw::kTargetReached);
+  if (std::abs(axis_->velocity() - static_cast<double>(target_) * units_.velocity_rad_s) < 1e-3) {
+    s = static_cast<std::uint16_t>(s | co::sw::kTargetReached);
   }
   return s;
 }
 
-void DriveEmulator::emcy(std::uint16_t code, can::FrameSink& out) noexcept {
+void Cia402Slave::emcy(std::uint16_t code, co::FrameSink& out) noexcept {
   out.send(co::encode_emcy({node_, code, static_cast<std::uint8_t>(code == 0 ? 0x00 : 0x81), {}}));
 }
 
-void DriveEmulator::heartbeat(can::FrameSink& out) noexcept { out.send(co::encode_heartbeat(node_, nmt_)); }
+void Cia402Slave::heartbeat(co::FrameSink& out) noexcept { out.send(co::encode_heartbeat(node_, nmt_)); }
 
-void DriveEmulator::enter_fault(std::uint16_t code, std::uint64_t /*now_us*/, can::FrameSink& out) noexcept {
+void Cia402Slave::enter_fault(std::uint16_t code, std::uint64_t /*now_us*/, co::FrameSink& out) noexcept {
   if (state_ == DriveState::kFault || state_ == DriveState::kFaultReactionActive) {
     return;
   }
@@ -137,7 +112,7 @@ void DriveEmulator::enter_fault(std::uint16_t code, std::uint64_t /*now_us*/, ca
   emcy(code, out);
 }
 
-void DriveEmulator::inject(DriveFault f, std::uint64_t now_us, can::FrameSink& out) noexcept {
+void Cia402Slave::inject(DriveFault f, std::uint64_t now_us, co::FrameSink& out) noexcept {
   if (f == DriveFault::kFault) {
     enter_fault(co::emcy::kTemperature, now_us, out);
     fault_ = DriveFault::kNone;  // one-shot: the cause is gone, a fault reset recovers
@@ -145,7 +120,7 @@ void DriveEmulator::inject(DriveFault f, std::uint64_t now_us, can::FrameSink& o
   }
   if (f == DriveFault::kFreezePosition) {
     bool ok = true;
-    frozen_position_ = can::map::to_i32(plant_.position(), units_.position_rad, ok);
+    frozen_position_ = co::to_i32(axis_->position(), units_.position_rad, ok);
   }
   if (f == DriveFault::kPreOperational || f == DriveFault::kStopped) {
     // One-shot, as an operator's local NMT command would be: the drive stays there until the
@@ -162,7 +137,7 @@ void DriveEmulator::inject(DriveFault f, std::uint64_t now_us, can::FrameSink& o
   fault_ = f;
 }
 
-void DriveEmulator::enter_nmt(co::NmtState st, std::uint64_t now_us, can::FrameSink& out) noexcept {
+void Cia402Slave::enter_nmt(co::NmtState st, std::uint64_t now_us, co::FrameSink& out) noexcept {
   if (nmt_ == st) {
     return;
   }
@@ -173,7 +148,7 @@ void DriveEmulator::enter_nmt(co::NmtState st, std::uint64_t now_us, can::FrameS
   }
 }
 
-void DriveEmulator::on_nmt(co::NmtCommand c, std::uint64_t now_us, can::FrameSink& out) noexcept {
+void Cia402Slave::on_nmt(co::NmtCommand c, std::uint64_t now_us, co::FrameSink& out) noexcept {
   switch (c) {
     case co::NmtCommand::kStart:
       if (nmt_ != co::NmtState::kOperational) {
@@ -185,7 +160,7 @@ void DriveEmulator::on_nmt(co::NmtCommand c, std::uint64_t now_us, can::FrameSin
     case co::NmtCommand::kEnterPreOperational: nmt_ = co::NmtState::kPreOperational; break;
     case co::NmtCommand::kResetNode:
       error_code_ = 0;
-      plant_.reset(plant_.position());
+      axis_->stop();
       power_on(now_us, out);
       return;
     case co::NmtCommand::kResetCommunication:
@@ -201,7 +176,7 @@ void DriveEmulator::on_nmt(co::NmtCommand c, std::uint64_t now_us, can::FrameSin
   }
 }
 
-void DriveEmulator::apply_controlword() noexcept {
+void Cia402Slave::apply_controlword() noexcept {
   if (!remote_) {
     return;  // local control: the controlword from the bus is not acted on
   }
@@ -234,10 +209,10 @@ void DriveEmulator::apply_controlword() noexcept {
       else if (switch_on) state_ = DriveState::kSwitchedOn;
       break;
     case DriveState::kQuickStopActive:
-      if (disable_voltage || std::abs(plant_.velocity()) < 1e-9) state_ = DriveState::kSwitchOnDisabled;
+      if (disable_voltage || std::abs(axis_->velocity()) < 1e-9) state_ = DriveState::kSwitchOnDisabled;
       break;
     case DriveState::kFaultReactionActive:
-      if (std::abs(plant_.velocity()) < 1e-9) state_ = DriveState::kFault;
+      if (std::abs(axis_->velocity()) < 1e-9) state_ = DriveState::kFault;
       break;
     case DriveState::kFault:
       if (reset_edge && !master_lost_) {
@@ -249,7 +224,7 @@ void DriveEmulator::apply_controlword() noexcept {
   }
 }
 
-void DriveEmulator::on_sync(std::uint64_t now_us, can::FrameSink& out) noexcept {
+void Cia402Slave::on_sync(std::uint64_t now_us, co::FrameSink& out) noexcept {
   ++syncs_;
   // Cyclic synchronous mode: each SYNC is one communication cycle period (0x1006), whatever the
   // jitter of its arrival, so the motion (and the golden traces) do not depend on scheduling.
@@ -260,10 +235,10 @@ void DriveEmulator::on_sync(std::uint64_t now_us, can::FrameSink& out) noexcept 
   if (was_fault && state_ != DriveState::kFault) {
     emcy(co::emcy::kNoError, out);  // error reset (CiA 301): the error is gone
   }
-  const bool drive_it = state_ == DriveState::kOperationEnabled && mode_ == can::cia402::kModeCyclicSyncVelocity;
+  const bool drive_it = state_ == DriveState::kOperationEnabled && mode_ == co::kModeCyclicSyncVelocity;
   const double v_cmd = drive_it ? static_cast<double>(target_) * units_.velocity_rad_s : 0.0;
   // Quick stop and fault reaction ramp down at the plant's acceleration limit.
-  const PlantStep st = plant_.step(v_cmd, dt);
+  const AxisStep st = axis_->step(v_cmd, dt);
   if (st.speed_limited != speed_limited_) {
     speed_limited_ = st.speed_limited;
   }
@@ -273,7 +248,7 @@ void DriveEmulator::on_sync(std::uint64_t now_us, can::FrameSink& out) noexcept 
   send_tpdos(true, out);
 }
 
-void DriveEmulator::on_frame(const Frame& f, std::uint64_t now_us, can::FrameSink& out) noexcept {
+void Cia402Slave::on_frame(const co::Frame& f, std::uint64_t now_us, co::FrameSink& out) noexcept {
   if (fault_ == DriveFault::kSilent || f.is_error() || f.is_extended() || f.is_fd()) {
     return;
   }
@@ -312,7 +287,7 @@ void DriveEmulator::on_frame(const Frame& f, std::uint64_t now_us, can::FrameSin
     if (st != co::Status::kOk) {
       ++bad_frames_;
       if (st != co::Status::kWrongLength) {
-        out.send(co::encode_sdo_response(node_, {co::SdoKind::kAbort, get_u16(f, 1), f.data[3], co::abort_code::kBadCommand, 0}));
+        out.send(co::encode_sdo_response(node_, {co::SdoKind::kAbort, co::get_u16(f, 1), f.data[3], co::abort_code::kBadCommand, 0}));
       }
       return;
     }
@@ -320,7 +295,7 @@ void DriveEmulator::on_frame(const Frame& f, std::uint64_t now_us, can::FrameSin
     return;
   }
   for (Pdo& p : rpdo_) {
-    if ((p.cob_id & can::cia402::kPdoDisabled) == 0 && f.id == (p.cob_id & 0x7FFU)) {
+    if ((p.cob_id & co::kPdoDisabled) == 0 && f.id == (p.cob_id & 0x7FFU)) {
       if (nmt_ == co::NmtState::kOperational) on_rpdo(p, f, out);
       return;
     }
@@ -336,7 +311,7 @@ void DriveEmulator::on_frame(const Frame& f, std::uint64_t now_us, can::FrameSin
   }
 }
 
-void DriveEmulator::process(std::uint64_t now_us, can::FrameSink& out) noexcept {
+void Cia402Slave::process(std::uint64_t now_us, co::FrameSink& out) noexcept {
   if (fault_ == DriveFault::kSilent) {
     return;
   }
@@ -360,44 +335,12 @@ void DriveEmulator::process(std::uint64_t now_us, can::FrameSink& out) noexcept 
   // Without SYNC (the master is gone) a fault reaction still has to bring the joint to rest.
   if ((state_ == DriveState::kFaultReactionActive || master_lost_) && last_sync_us_ != 0 &&
       now_us > last_sync_us_ + 20000) {
-    plant_.step(0.0, static_cast<double>(now_us - last_sync_us_) * 1e-6);
+    axis_->step(0.0, static_cast<double>(now_us - last_sync_us_) * 1e-6);
     last_sync_us_ = now_us;
-    if (state_ == DriveState::kFaultReactionActive && std::abs(plant_.velocity()) < 1e-9) {
+    if (state_ == DriveState::kFaultReactionActive && std::abs(axis_->velocity()) < 1e-9) {
       state_ = DriveState::kFault;
     }
   }
 }
 
-DriveBank::DriveBank(std::uint8_t first_node) noexcept
-    : DriveBank(first_node, j2n6s200_plant_limits(), default_start_pose()) {}
-
-DriveBank::DriveBank(std::uint8_t first_node, const std::array<JointPlantLimits, kDrives>& lim,
-                     const std::array<double, kDrives>& q0) noexcept {
-  for (std::size_t j = 0; j < drives_.size(); ++j) {
-    drives_[j] = DriveEmulator{static_cast<std::uint8_t>(first_node + j), lim[j], q0[j]};
-  }
-}
-
-void DriveBank::power_on(std::uint64_t now_us, can::FrameSink& out) noexcept {
-  for (auto& d : drives_) d.power_on(now_us, out);
-}
-
-void DriveBank::on_frame(const Frame& f, std::uint64_t now_us, can::FrameSink& out) noexcept {
-  for (auto& d : drives_) d.on_frame(f, now_us, out);
-}
-
-void DriveBank::process(std::uint64_t now_us, can::FrameSink& out) noexcept {
-  for (auto& d : drives_) d.process(now_us, out);
-}
-
-bool DriveBank::inject(int node, DriveFault f, std::uint64_t now_us, can::FrameSink& out) noexcept {
-  if (node < 0 || node > kDrives) {
-    return false;
-  }
-  for (int j = 0; j < kDrives; ++j) {
-    if (node == 0 || node == j + 1) drive(j).inject(f, now_us, out);
-  }
-  return true;
-}
-
-}  // namespace sim
+}  // namespace can::device

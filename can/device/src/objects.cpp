@@ -1,4 +1,4 @@
-// sim::DriveEmulator's object dictionary (see sim/drive_emulator.hpp): the EDS's objects, the factor
+// can::device::Cia402Slave's object dictionary (see can/device/cia402_slave.hpp): its objects, the factor
 // group, and the PDOs: their configuration (defaults, SDO writes to 0x1400-0x1A03, mapping checks),
 // the RPDOs taken and the TPDOs sent.
 #include <cmath>
@@ -6,63 +6,42 @@
 #include <cstring>
 #include <utility>
 
-#include "can/cia402.hpp"
-#include "can/mapping.hpp"
-#include "sim/drive_emulator.hpp"
+#include "can/device/cia402_slave.hpp"
 
-namespace sim {
+#include "can/protocol/cia402.hpp"
+#include "can/protocol/mapping.hpp"
 
-using can::Frame;
-namespace co = can::co;
-namespace obj = can::cia402::obj;
+namespace can::device {
 
-hal::Result<> DriveEmulator::load_dictionary(const can::eds::Dictionary& eds) {
-  std::vector<OdEntry> od;
-  od.reserve(eds.entries.size());
-  for (const can::eds::Entry& e : eds.entries) {
-    OdEntry o;
-    o.index = e.index;
-    o.subindex = e.subindex;
-    o.data_type = e.data_type;
-    o.access = e.access;
-    o.pdo_mapping = e.pdo_mapping;
-    if (can::eds::type_size(e.data_type) == 0) {
-      o.default_text = e.default_value;  // VISIBLE_STRING and the like
-    } else if (const hal::Result<std::uint32_t> v = can::eds::default_number(eds, e, node_); v) {
-      o.default_value = v.value();
-    } else {
-      return v.error();
-    }
-    o.value = o.default_value;
-    o.text = o.default_text;
-    od.push_back(std::move(o));
-  }
+using co::Frame;
+namespace obj = co::obj;
+
+void Cia402Slave::set_dictionary(std::vector<OdEntry> od) noexcept {
   od_ = std::move(od);
   set_factor(factor_defaults());
-  return {};
 }
 
-OdEntry* DriveEmulator::od_find(std::uint16_t index, std::uint8_t sub) noexcept {
+OdEntry* Cia402Slave::od_find(std::uint16_t index, std::uint8_t sub) noexcept {
   for (OdEntry& o : od_) {
     if (o.index == index && o.subindex == sub) return &o;
   }
   return nullptr;
 }
 
-const OdEntry* DriveEmulator::od_find(std::uint16_t index, std::uint8_t sub) const noexcept {
+const OdEntry* Cia402Slave::od_find(std::uint16_t index, std::uint8_t sub) const noexcept {
   for (const OdEntry& o : od_) {
     if (o.index == index && o.subindex == sub) return &o;
   }
   return nullptr;
 }
 
-std::uint32_t DriveEmulator::od_default(std::uint16_t index, std::uint8_t sub, std::uint32_t fallback) const noexcept {
+std::uint32_t Cia402Slave::od_default(std::uint16_t index, std::uint8_t sub, std::uint32_t fallback) const noexcept {
   const OdEntry* o = od_find(index, sub);
   return o != nullptr ? o->default_value : fallback;
 }
 
-can::FactorGroup DriveEmulator::factor_defaults() const noexcept {
-  const can::FactorGroup& v = kVendorFactor;  // an EDS without the factor group: fixed units
+co::FactorGroup Cia402Slave::factor_defaults() const noexcept {
+  const co::FactorGroup& v = kVendorFactor;  // an EDS without the factor group: fixed units
   return {od_default(obj::kEncoderResolution, 1, v.encoder_increments),
           od_default(obj::kEncoderResolution, 2, v.encoder_revolutions),
           od_default(obj::kGearRatio, 1, v.gear_motor_revolutions),
@@ -70,20 +49,20 @@ can::FactorGroup DriveEmulator::factor_defaults() const noexcept {
           od_default(obj::kSiUnitVelocity, 0, v.si_unit_velocity)};
 }
 
-const char* DriveEmulator::label() const noexcept {
+const char* Cia402Slave::label() const noexcept {
   const OdEntry* o = od_find(0x2000, 0);
   return o != nullptr ? o->text.c_str() : "";
 }
 
-void DriveEmulator::set_factor(const can::FactorGroup& f) noexcept {
-  can::DriveUnits u;
-  if (can::units_of(f, u)) {
+void Cia402Slave::set_factor(const co::FactorGroup& f) noexcept {
+  co::DriveUnits u;
+  if (co::units_of(f, u)) {
     factor_ = f;
     units_ = u;
   }
 }
 
-void DriveEmulator::set_factor_defaults(const can::FactorGroup& f) noexcept {
+void Cia402Slave::set_factor_defaults(const co::FactorGroup& f) noexcept {
   const std::pair<std::uint16_t, std::uint8_t> objs[] = {{obj::kEncoderResolution, 1}, {obj::kEncoderResolution, 2},
                                                          {obj::kGearRatio, 1}, {obj::kGearRatio, 2},
                                                          {obj::kSiUnitVelocity, 0}};
@@ -95,10 +74,10 @@ void DriveEmulator::set_factor_defaults(const can::FactorGroup& f) noexcept {
   set_factor(f);
 }
 
-void DriveEmulator::load_pdo(Pdo& p, std::uint16_t comm, std::uint16_t mapping) const noexcept {
+void Cia402Slave::load_pdo(Pdo& p, std::uint16_t comm, std::uint16_t mapping) const noexcept {
   // A PDO the EDS does not have is not valid (and cannot be configured: its objects are not served).
   p = {};
-  p.cob_id = od_default(comm, 1, can::cia402::kPdoDisabled);
+  p.cob_id = od_default(comm, 1, co::kPdoDisabled);
   p.type = static_cast<std::uint8_t>(od_default(comm, 2, 255));
   const std::uint32_t n = od_default(mapping, 0, 0);
   p.count = static_cast<std::uint8_t>(n <= p.map.size() ? n : 0);
@@ -108,12 +87,12 @@ void DriveEmulator::load_pdo(Pdo& p, std::uint16_t comm, std::uint16_t mapping) 
 }
 
 // 0 when `entry` may be mapped into a receive (or transmit) PDO, else the abort code.
-std::uint32_t DriveEmulator::check_mapping(bool receive, std::uint32_t entry) const noexcept {
+std::uint32_t Cia402Slave::check_mapping(bool receive, std::uint32_t entry) const noexcept {
   std::uint32_t v = 0;
   const std::uint32_t r = read_object(entry, v);
   if (r != 0) return r;
   const OdEntry* o = od_find(static_cast<std::uint16_t>(entry >> 16), static_cast<std::uint8_t>((entry >> 8) & 0xFFU));
-  using can::eds::Access;
+  using co::Access;
   if (receive && o->access != Access::kRw && o->access != Access::kWo && o->access != Access::kRww) {
     return co::abort_code::kNotMappable;  // read-only objects cannot be received
   }
@@ -121,7 +100,7 @@ std::uint32_t DriveEmulator::check_mapping(bool receive, std::uint32_t entry) co
   return 0;
 }
 
-void DriveEmulator::sdo_pdo(const co::Sdo& s, bool write, can::FrameSink& out) noexcept {
+void Cia402Slave::sdo_pdo(const co::Sdo& s, bool write, co::FrameSink& out) noexcept {
   using co::SdoKind;
   auto reply = [&](SdoKind k, std::uint32_t v, std::uint8_t size) {
     out.send(co::encode_sdo_response(node_, {k, s.index, s.subindex, v, size}));
@@ -132,7 +111,7 @@ void DriveEmulator::sdo_pdo(const co::Sdo& s, bool write, can::FrameSink& out) n
   const bool receive = base == obj::kRpdoComm || base == obj::kRpdoMap;
   const bool comm = base == obj::kRpdoComm || base == obj::kTpdoComm;
   Pdo& p = (receive ? rpdo_ : tpdo_)[static_cast<std::size_t>(s.index & 0x3U)];
-  const bool valid = (p.cob_id & can::cia402::kPdoDisabled) == 0;
+  const bool valid = (p.cob_id & co::kPdoDisabled) == 0;
   auto size_ok = [&](std::uint8_t want) { return s.size == 0 || s.size == want; };
   if (comm) {
     switch (s.subindex) {
@@ -140,7 +119,7 @@ void DriveEmulator::sdo_pdo(const co::Sdo& s, bool write, can::FrameSink& out) n
       case 1: {
         if (!write) return reply(SdoKind::kUploadResponse, p.cob_id, 4);
         if (!size_ok(4)) return abort(co::abort_code::kLengthMismatch);
-        const bool new_valid = (s.value & can::cia402::kPdoDisabled) == 0;
+        const bool new_valid = (s.value & co::kPdoDisabled) == 0;
         const std::uint32_t id = s.value & 0x1FFFFFFFU;
         // No extended frames; a valid PDO's identifier changes only through disabling it (CiA 301).
         if ((s.value & 0x20000000U) != 0 || id > 0x7FF) return abort(co::abort_code::kValueRange);
@@ -192,7 +171,7 @@ void DriveEmulator::sdo_pdo(const co::Sdo& s, bool write, can::FrameSink& out) n
   return done();
 }
 
-void DriveEmulator::on_rpdo(Pdo& p, const Frame& f, can::FrameSink& out) noexcept {
+void Cia402Slave::on_rpdo(Pdo& p, const co::Frame& f, co::FrameSink& out) noexcept {
   std::uint32_t bytes = 0;
   for (std::uint8_t i = 0; i < p.count; ++i) bytes += (p.map[i] & 0xFFU) / 8U;
   if (f.len < bytes) {
@@ -215,10 +194,10 @@ void DriveEmulator::on_rpdo(Pdo& p, const Frame& f, can::FrameSink& out) noexcep
   }
 }
 
-void DriveEmulator::send_tpdos(bool sync, can::FrameSink& out) noexcept {
+void Cia402Slave::send_tpdos(bool sync, co::FrameSink& out) noexcept {
   for (Pdo& p : tpdo_) {
-    if ((p.cob_id & can::cia402::kPdoDisabled) != 0) continue;
-    Frame f;
+    if ((p.cob_id & co::kPdoDisabled) != 0) continue;
+    co::Frame f;
     f.id = p.cob_id & 0x7FFU;
     std::uint32_t at = 0;
     for (std::uint8_t i = 0; i < p.count; ++i) {
@@ -247,4 +226,4 @@ void DriveEmulator::send_tpdos(bool sync, can::FrameSink& out) noexcept {
   }
 }
 
-}  // namespace sim
+}  // namespace can::device

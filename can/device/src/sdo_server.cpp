@@ -1,21 +1,21 @@
-// sim::DriveEmulator's SDO server (see sim/drive_emulator.hpp): expedited and segmented transfers,
+// can::device::Cia402Slave's SDO server (see can/device/cia402_slave.hpp): expedited and segmented transfers,
 // and the reads and writes of its object dictionary's objects.
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <utility>
 
-#include "can/cia402.hpp"
-#include "can/mapping.hpp"
-#include "sim/drive_emulator.hpp"
+#include "can/device/cia402_slave.hpp"
 
-namespace sim {
+#include "can/protocol/cia402.hpp"
+#include "can/protocol/mapping.hpp"
 
-using can::Frame;
-namespace co = can::co;
-namespace obj = can::cia402::obj;
+namespace can::device {
 
-bool DriveEmulator::sdo_segmented(const Frame& f, can::FrameSink& out) noexcept {
+using co::Frame;
+namespace obj = co::obj;
+
+bool Cia402Slave::sdo_segmented(const co::Frame& f, co::FrameSink& out) noexcept {
   using co::SdoFrame;
   using co::SdoFrameKind;
   SdoFrame in;
@@ -37,12 +37,12 @@ bool DriveEmulator::sdo_segmented(const Frame& f, can::FrameSink& out) noexcept 
   };
   OdEntry* const obj_entry = od_find(in.index, in.subindex);
   const bool string_object = obj_entry != nullptr && obj_entry->data_type == 0x0009;  // VISIBLE_STRING
-  const bool writable = obj_entry != nullptr && obj_entry->access != can::eds::Access::kRo &&
-                        obj_entry->access != can::eds::Access::kConst;
+  const bool writable = obj_entry != nullptr && obj_entry->access != co::Access::kRo &&
+                        obj_entry->access != co::Access::kConst;
   switch (in.kind) {
     case SdoFrameKind::kInitUpload: {
       if (!string_object) return false;  // the expedited path answers the others
-      if (obj_entry->access == can::eds::Access::kWo) return abort(co::abort_code::kWriteOnly);
+      if (obj_entry->access == co::Access::kWo) return abort(co::abort_code::kWriteOnly);
       const std::string& text = obj_entry->text;
       const std::size_t n = text.size() < seg_.buf.size() ? text.size() : seg_.buf.size();
       if (n <= 4) {
@@ -132,7 +132,7 @@ bool DriveEmulator::sdo_segmented(const Frame& f, can::FrameSink& out) noexcept 
   }
 }
 
-void DriveEmulator::on_sdo(const co::Sdo& s, can::FrameSink& out) noexcept {
+void Cia402Slave::on_sdo(const co::Sdo& s, co::FrameSink& out) noexcept {
   using co::SdoKind;
   auto abort = [&](std::uint32_t code) { out.send(co::encode_sdo_response(node_, {SdoKind::kAbort, s.index, s.subindex, code, 0})); };
   auto upload = [&](std::uint32_t v, std::uint8_t size) {
@@ -156,11 +156,11 @@ void DriveEmulator::on_sdo(const co::Sdo& s, can::FrameSink& out) noexcept {
     for (const OdEntry& o : od_) index_known = index_known || o.index == s.index;
     return abort(index_known ? co::abort_code::kNoSubindex : co::abort_code::kNoObject);
   }
-  if (write && (entry->access == can::eds::Access::kRo || entry->access == can::eds::Access::kConst)) {
+  if (write && (entry->access == co::Access::kRo || entry->access == co::Access::kConst)) {
     return abort(co::abort_code::kReadOnly);
   }
-  if (!write && entry->access == can::eds::Access::kWo) return abort(co::abort_code::kWriteOnly);
-  const int type_size = can::eds::type_size(entry->data_type);
+  if (!write && entry->access == co::Access::kWo) return abort(co::abort_code::kWriteOnly);
+  const int type_size = co::type_size(entry->data_type);
   if (type_size == 0 || type_size > 4) return abort(co::abort_code::kUnsupportedAccess);  // strings: segmented path
   if (write && !size_ok(static_cast<std::uint8_t>(type_size))) return abort(co::abort_code::kLengthMismatch);
   // An object without a behaviour: its value, as the EDS gave it or as last written.
@@ -223,7 +223,7 @@ void DriveEmulator::on_sdo(const co::Sdo& s, can::FrameSink& out) noexcept {
       if (!write) return upload(v, 4);
       if (!size_ok(4)) return abort(co::abort_code::kLengthMismatch);
       if (s.value == 0) return abort(co::abort_code::kValueRange);
-      can::FactorGroup f = factor_;
+      co::FactorGroup f = factor_;
       (enc ? (s.subindex == 1 ? f.encoder_increments : f.encoder_revolutions)
            : (s.subindex == 1 ? f.gear_motor_revolutions : f.gear_shaft_revolutions)) = s.value;
       set_factor(f);
@@ -234,8 +234,8 @@ void DriveEmulator::on_sdo(const co::Sdo& s, can::FrameSink& out) noexcept {
       if (!write) return upload(factor_.si_unit_velocity, 4);
       if (!size_ok(4)) return abort(co::abort_code::kLengthMismatch);
       double unit = 0.0;
-      if (!can::si_velocity_unit(s.value, unit)) return abort(co::abort_code::kValueRange);
-      can::FactorGroup f = factor_;
+      if (!co::si_velocity_unit(s.value, unit)) return abort(co::abort_code::kValueRange);
+      co::FactorGroup f = factor_;
       f.si_unit_velocity = s.value;
       set_factor(f);
       return done();
@@ -250,9 +250,9 @@ void DriveEmulator::on_sdo(const co::Sdo& s, can::FrameSink& out) noexcept {
       if (s.subindex != 0) return abort(co::abort_code::kNoSubindex);
       if (!write) return upload(static_cast<std::uint8_t>(mode_), 1);
       if (!size_ok(1)) return abort(co::abort_code::kLengthMismatch);
-      if (static_cast<std::int8_t>(s.value & 0xFF) != can::cia402::kModeCyclicSyncVelocity)
+      if (static_cast<std::int8_t>(s.value & 0xFF) != co::kModeCyclicSyncVelocity)
         return abort(co::abort_code::kValueRange);
-      mode_ = can::cia402::kModeCyclicSyncVelocity;
+      mode_ = co::kModeCyclicSyncVelocity;
       return done();
     case obj::kCyclePeriod:
       if (s.subindex != 0) return abort(co::abort_code::kNoSubindex);
@@ -290,13 +290,13 @@ void DriveEmulator::on_sdo(const co::Sdo& s, can::FrameSink& out) noexcept {
       return done();
     case obj::kPositionActual:
       if (write) return abort(co::abort_code::kReadOnly);
-      return upload(static_cast<std::uint32_t>(can::map::to_i32(plant_.position(), units_.position_rad, ok)), 4);
+      return upload(static_cast<std::uint32_t>(co::to_i32(axis_->position(), units_.position_rad, ok)), 4);
     case obj::kVelocityActual:
       if (write) return abort(co::abort_code::kReadOnly);
-      return upload(static_cast<std::uint32_t>(can::map::to_i32(plant_.velocity(), units_.velocity_rad_s, ok)), 4);
+      return upload(static_cast<std::uint32_t>(co::to_i32(axis_->velocity(), units_.velocity_rad_s, ok)), 4);
     case obj::kVelocityActual16:
       if (write) return abort(co::abort_code::kReadOnly);
-      return upload(static_cast<std::uint16_t>(can::map::to_i16(plant_.velocity(), units_.velocity16_rad_s, ok)), 2);
+      return upload(static_cast<std::uint16_t>(co::to_i16(axis_->velocity(), units_.velocity16_rad_s, ok)), 2);
     case obj::kErrorCode:
       if (write) return abort(co::abort_code::kReadOnly);
       return upload(error_code_, 2);
@@ -308,14 +308,14 @@ void DriveEmulator::on_sdo(const co::Sdo& s, can::FrameSink& out) noexcept {
   }
 }
 
-std::uint32_t DriveEmulator::read_object(std::uint32_t entry, std::uint32_t& value) const noexcept {
+std::uint32_t Cia402Slave::read_object(std::uint32_t entry, std::uint32_t& value) const noexcept {
   const auto index = static_cast<std::uint16_t>(entry >> 16);
   const auto sub = static_cast<std::uint8_t>((entry >> 8) & 0xFFU);
   const auto bits = static_cast<std::uint8_t>(entry & 0xFFU);
   // The EDS says what may be mapped (PDOMapping=1) and its length.
   const OdEntry* o = od_find(index, sub);
   if (o == nullptr) return co::abort_code::kNoObject;
-  if (!o->pdo_mapping || can::eds::type_size(o->data_type) * 8 != bits) return co::abort_code::kNotMappable;
+  if (!o->pdo_mapping || co::type_size(o->data_type) * 8 != bits) return co::abort_code::kNotMappable;
   bool ok = true;
   switch (index) {
     case obj::kControlword: value = controlword_; break;
@@ -328,30 +328,30 @@ std::uint32_t DriveEmulator::read_object(std::uint32_t entry, std::uint32_t& val
     case obj::kPositionActual:
       value = static_cast<std::uint32_t>(fault_ == DriveFault::kFreezePosition
                                              ? frozen_position_
-                                             : can::map::to_i32(plant_.position(), units_.position_rad, ok));
+                                             : co::to_i32(axis_->position(), units_.position_rad, ok));
       break;
     case obj::kVelocityActual:
       value = fault_ == DriveFault::kFreezePosition
                   ? 0U
-                  : static_cast<std::uint32_t>(can::map::to_i32(plant_.velocity(), units_.velocity_rad_s, ok));
+                  : static_cast<std::uint32_t>(co::to_i32(axis_->velocity(), units_.velocity_rad_s, ok));
       break;
     case obj::kVelocityActual16:
       value = fault_ == DriveFault::kFreezePosition
                   ? 0U
-                  : static_cast<std::uint16_t>(can::map::to_i16(plant_.velocity(), units_.velocity16_rad_s, ok));
+                  : static_cast<std::uint16_t>(co::to_i16(axis_->velocity(), units_.velocity16_rad_s, ok));
       break;
     default: value = o->value; break;  // no behaviour: the object's value
   }
   return 0;
 }
 
-bool DriveEmulator::write_object(std::uint32_t entry, std::uint32_t value) noexcept {
+bool Cia402Slave::write_object(std::uint32_t entry, std::uint32_t value) noexcept {
   switch (entry >> 16) {
     case obj::kControlword: controlword_ = static_cast<std::uint16_t>(value); return true;
     case obj::kTargetVelocity: target_ = static_cast<std::int32_t>(value); return true;
     case obj::kModesOfOperation:
-      if (static_cast<std::int8_t>(value & 0xFFU) == can::cia402::kModeCyclicSyncVelocity) {
-        mode_ = can::cia402::kModeCyclicSyncVelocity;
+      if (static_cast<std::int8_t>(value & 0xFFU) == co::kModeCyclicSyncVelocity) {
+        mode_ = co::kModeCyclicSyncVelocity;
       }
       return true;
     default:
@@ -363,4 +363,4 @@ bool DriveEmulator::write_object(std::uint32_t entry, std::uint32_t value) noexc
   }
 }
 
-}  // namespace sim
+}  // namespace can::device

@@ -1,4 +1,4 @@
-#include "can/netlink.hpp"
+#include "can/linux/netlink.hpp"
 
 #include <linux/can/netlink.h>
 #include <linux/if_link.h>
@@ -12,7 +12,7 @@
 #include <cstdio>
 #include <cstring>
 
-namespace can::netlink {
+namespace can::socketcan {
 
 namespace {
 
@@ -176,4 +176,4 @@ BitrateCheck check_bitrate(const char* ifname, const LinkInfo& link, std::uint32
   return BitrateCheck::kMatch;
 }
 
-}  // namespace can::netlink
+}  // namespace can::socketcan

@@ -1,6 +1,6 @@
-#include "can/socket.hpp"
+#include "can/linux/socket.hpp"
 
-#include "can/master.hpp"
+#include "can/master/master.hpp"
 
 #include <linux/can.h>
 #include <linux/can/error.h>
@@ -16,9 +16,9 @@
 #include <cstdio>
 #include <cstring>
 
-namespace can {
+namespace can::socketcan {
 
-ErrorEvent decode_error_frame(const Frame& f) noexcept {
+ErrorEvent decode_error_frame(const co::Frame& f) noexcept {
   ErrorEvent e;
   if (!f.is_error()) {
     return e;
@@ -39,11 +39,11 @@ ErrorEvent decode_error_frame(const Frame& f) noexcept {
   return e;
 }
 
-void apply_error_event(const ErrorEvent& e, BusMaster& master, std::uint64_t now_us) noexcept {
-  if (e.bus_off) master.on_bus_event(BusEvent::kBusOff, now_us);
-  if (e.controller_passive) master.on_bus_event(BusEvent::kErrorPassive, now_us);
-  if (e.controller_active) master.on_bus_event(BusEvent::kErrorActive, now_us);
-  if (e.restarted) master.on_bus_event(BusEvent::kRestarted, now_us);
+void apply_error_event(const ErrorEvent& e, can::master::BusMaster& master, std::uint64_t now_us) noexcept {
+  if (e.bus_off) master.on_bus_event(can::master::BusEvent::kBusOff, now_us);
+  if (e.controller_passive) master.on_bus_event(can::master::BusEvent::kErrorPassive, now_us);
+  if (e.controller_active) master.on_bus_event(can::master::BusEvent::kErrorActive, now_us);
+  if (e.restarted) master.on_bus_event(can::master::BusEvent::kRestarted, now_us);
 }
 
 Socket::~Socket() { close(); }
@@ -166,7 +166,7 @@ hal::Result<> Socket::open(const char* ifname, const SocketOptions& opts) {
   return {};
 }
 
-int Socket::raw_send(const Frame& f) noexcept {
+int Socket::raw_send(const co::Frame& f) noexcept {
   if (f.is_fd()) {
     if (!fd_mode_ || f.len > CANFD_MAX_DLEN) {
       return EINVAL;
@@ -174,7 +174,7 @@ int Socket::raw_send(const Frame& f) noexcept {
     canfd_frame cf{};
     cf.can_id = f.id | (f.is_extended() ? CAN_EFF_FLAG : 0U);
     cf.len = f.len;
-    cf.flags = (f.flags & Frame::kBrs) != 0 ? CANFD_BRS : 0;
+    cf.flags = (f.flags & co::Frame::kBrs) != 0 ? CANFD_BRS : 0;
     std::memcpy(cf.data, f.data.data(), f.len);
     const ssize_t n = ::send(fd_, &cf, sizeof cf, MSG_DONTWAIT);
     return n == static_cast<ssize_t>(sizeof cf) ? 0 : (n < 0 ? errno : EIO);
@@ -205,7 +205,7 @@ int Socket::flush() noexcept {
   return queued_;
 }
 
-SendResult Socket::send(const Frame& f) noexcept {
+SendResult Socket::send(const co::Frame& f) noexcept {
   if (fd_ < 0) {
     return SendResult::kError;
   }
@@ -230,7 +230,7 @@ SendResult Socket::send(const Frame& f) noexcept {
   return SendResult::kQueued;
 }
 
-RecvResult Socket::receive(Frame& out, std::uint64_t& stamp_us, int timeout_ms) noexcept {
+RecvResult Socket::receive(co::Frame& out, std::uint64_t& stamp_us, int timeout_ms) noexcept {
   if (fd_ < 0) {
     return RecvResult::kError;
   }
@@ -266,10 +266,10 @@ RecvResult Socket::receive(Frame& out, std::uint64_t& stamp_us, int timeout_ms) 
       std::memcpy(&counters_.kernel_drops, CMSG_DATA(c), sizeof counters_.kernel_drops);
     }
   }
-  Frame f;
+  co::Frame f;
   if (n == static_cast<ssize_t>(CANFD_MTU)) {
-    f.flags |= Frame::kFd;
-    if ((cf.flags & CANFD_BRS) != 0) f.flags |= Frame::kBrs;
+    f.flags |= co::Frame::kFd;
+    if ((cf.flags & CANFD_BRS) != 0) f.flags |= co::Frame::kBrs;
     f.len = cf.len > CANFD_MAX_DLEN ? CANFD_MAX_DLEN : cf.len;
   } else if (n == static_cast<ssize_t>(CAN_MTU)) {
     f.len = cf.len > CAN_MAX_DLEN ? CAN_MAX_DLEN : cf.len;
@@ -278,21 +278,21 @@ RecvResult Socket::receive(Frame& out, std::uint64_t& stamp_us, int timeout_ms) 
     return RecvResult::kTimeout;
   }
   if ((cf.can_id & CAN_ERR_FLAG) != 0) {
-    f.flags |= Frame::kError;
+    f.flags |= co::Frame::kError;
     f.id = cf.can_id & CAN_ERR_MASK;
     ++counters_.error_frames;
     if ((f.id & CAN_ERR_BUSOFF) != 0) ++counters_.bus_off;
   } else if ((cf.can_id & CAN_EFF_FLAG) != 0) {
-    f.flags |= Frame::kExtended;
+    f.flags |= co::Frame::kExtended;
     f.id = cf.can_id & CAN_EFF_MASK;
   } else {
     f.id = cf.can_id & CAN_SFF_MASK;
   }
-  if ((cf.can_id & CAN_RTR_FLAG) != 0) f.flags |= Frame::kRtr;
+  if ((cf.can_id & CAN_RTR_FLAG) != 0) f.flags |= co::Frame::kRtr;
   std::memcpy(f.data.data(), cf.data, f.len);
   out = f;
   ++counters_.received;
   return RecvResult::kFrame;
 }
 
-}  // namespace can
+}  // namespace can::socketcan

@@ -1,10 +1,10 @@
-#include "can/socket_bus.hpp"
+#include "can/linux/socket_bus.hpp"
 
 #include <poll.h>
 
 #include <ctime>
 
-namespace can {
+namespace can::socketcan {
 
 std::uint64_t realtime_us() noexcept {
   timespec ts{};
@@ -18,8 +18,8 @@ SocketOptions master_socket_options() noexcept {
   o.filters[1] = {co::kTpdo1Base, 0x780};             // 0x180-0x1FF: TPDO1
   o.filters[2] = {co::kSdoTxBase, 0x780};             // 0x580-0x5FF: SDO responses
   o.filters[3] = {co::kHeartbeatBase, 0x780};         // 0x700-0x77F: heartbeats
-  o.filters[4] = {map::kObstacleEndId, 0x7FF};        // obstacle list end
-  o.filters[5] = {map::kObstaclePoseBase, 0x7C0};     // 0x680-0x6BF: obstacle frames
+  o.filters[4] = {co::kObstacleEndId, 0x7FF};        // obstacle list end
+  o.filters[5] = {co::kObstaclePoseBase, 0x7C0};     // 0x680-0x6BF: obstacle frames
   o.filters[6] = {co::kRpdo1Base, 0x780};             // 0x200-0x27F: RPDO1 of another producer
   o.filters[7] = {co::kNmtId, 0x7FF};                 // NMT from another master
   o.filter_count = 8;
@@ -27,7 +27,7 @@ SocketOptions master_socket_options() noexcept {
   return o;
 }
 
-bool SocketBus::Sink::send(const Frame& f) noexcept {
+bool SocketBus::Sink::send(const co::Frame& f) noexcept {
   const SendResult r = bus_.socket_.send(f);
   if (bus_.log_ != nullptr && (r == SendResult::kSent || r == SendResult::kQueued)) {
     bus_.log_->log(f, realtime_us());
@@ -36,7 +36,7 @@ bool SocketBus::Sink::send(const Frame& f) noexcept {
   return r == SendResult::kSent || r == SendResult::kQueued;
 }
 
-void SocketBus::handle(const Frame& f, std::uint64_t kernel_us, std::uint64_t now_us) noexcept {
+void SocketBus::handle(const co::Frame& f, std::uint64_t kernel_us, std::uint64_t now_us) noexcept {
   if (log_ != nullptr) {
     log_->log(f, kernel_us != 0 ? kernel_us : realtime_us());
   }
@@ -55,7 +55,7 @@ void SocketBus::handle(const Frame& f, std::uint64_t kernel_us, std::uint64_t no
 
 int SocketBus::drain(std::uint64_t now_us) noexcept {
   int n = 0;
-  Frame f;
+  co::Frame f;
   std::uint64_t stamp = 0;
   while (socket_.receive(f, stamp, 0) == RecvResult::kFrame) {
     handle(f, stamp, now_us);
@@ -96,7 +96,7 @@ int SocketBus::poll(int timeout_ms) noexcept {
   socket_.flush();
   const std::uint64_t deadline = clock_.now_us() + static_cast<std::uint64_t>(timeout_ms > 0 ? timeout_ms : 0) * 1000U;
   for (;;) {
-    Frame f;
+    co::Frame f;
     std::uint64_t stamp = 0;
     int wait_ms = 0;
     if (timeout_ms > 0 && master_.awaiting_reply()) {
@@ -119,4 +119,4 @@ int SocketBus::poll(int timeout_ms) noexcept {
   }
 }
 
-}  // namespace can
+}  // namespace can::socketcan

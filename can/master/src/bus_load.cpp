@@ -1,8 +1,8 @@
-#include "can/bus_load.hpp"
+#include "can/master/bus_load.hpp"
 
 #include <cmath>
 
-namespace can::load {
+namespace can::master {
 
 namespace {
 constexpr int kRpdo1Bytes = 6;     // controlword + target velocity
@@ -42,4 +42,4 @@ CycleLoad worst_cycle(const BusConfig& bus, std::uint32_t bitrate, const SensorT
   return c;
 }
 
-}  // namespace can::load
+}  // namespace can::master

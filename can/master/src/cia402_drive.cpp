@@ -1,18 +1,18 @@
 // can::Cia402Drive's cyclic part: feedback, EMCY, the power state machine, the per-cycle
 // process() and on_frame() (docs/can.md). Its bring-up steps are in drive_config.cpp.
-#include "can/master.hpp"
+#include "can/master/master.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <numbers>
 
-namespace can {
+namespace can::master {
 
 // ---- Cia402Drive -------------------------------------------------------------------------------
 
 Cia402Drive::Cia402Drive(const DriveConfig& cfg) noexcept : cfg_{cfg}, plan_{make_config_plan(cfg)} {
   // Configured units hold from the start; read ones replace them when the configuration ends.
-  if (!units_of(cfg_.factor, units_)) {
+  if (!co::units_of(cfg_.factor, units_)) {
     units_ = {};
   }
 }
@@ -54,7 +54,7 @@ void Cia402Drive::on_emcy(const co::Emcy& e, std::uint64_t now_us) noexcept {
   last_emcy_ = e.code;  // 0 after a reset: no active error
 }
 
-bool Cia402Drive::send(FrameSink& out, const Frame& f) noexcept {
+bool Cia402Drive::send(co::FrameSink& out, const co::Frame& f) noexcept {
   if (out.send(f)) {
     return true;
   }
@@ -85,7 +85,7 @@ hal::DriveState Cia402Drive::state() const noexcept {
   if (phase_ != DrivePhase::kRunning || tpdo_us_ == 0) {
     return hal::DriveState::kUnknown;
   }
-  return cia402::decode_state(statusword_);
+  return co::decode_state(statusword_);
 }
 
 hal::JointFeedback Cia402Drive::feedback(std::uint64_t now_us) const noexcept {
@@ -104,7 +104,7 @@ hal::JointFeedback Cia402Drive::feedback(std::uint64_t now_us) const noexcept {
 
 void Cia402Drive::set_target_velocity(double rad_s) noexcept {
   bool ok = true;
-  target_ = units_.velocity_rad_s > 0.0 ? map::to_i32(rad_s, units_.velocity_rad_s, ok) : 0;
+  target_ = units_.velocity_rad_s > 0.0 ? co::to_i32(rad_s, units_.velocity_rad_s, ok) : 0;
   if (!std::isfinite(rad_s)) {
     target_ = 0;
   }
@@ -130,27 +130,27 @@ void Cia402Drive::request(hal::DriveRequest r) noexcept {
 }
 
 std::uint16_t Cia402Drive::next_controlword() noexcept {
-  const hal::DriveState s = cia402::decode_state(statusword_);
+  const hal::DriveState s = co::decode_state(statusword_);
   if (s == hal::DriveState::kFault || s == hal::DriveState::kFaultReactionActive) {
     if (fault_reset_pending_ && s == hal::DriveState::kFault) {
       // Fault reset is the rising edge of bit 7: alternate until the drive leaves Fault.
-      return (controlword_ & cia402::cw::kFaultReset) != 0 ? cia402::cw::kDisableVoltage
-                                                            : cia402::cw::kFaultReset;
+      return (controlword_ & co::cw::kFaultReset) != 0 ? co::cw::kDisableVoltage
+                                                            : co::cw::kFaultReset;
     }
-    return cia402::cw::kDisableVoltage;
+    return co::cw::kDisableVoltage;
   }
   if (tpdo_us_ != 0) {
     fault_reset_pending_ = false;  // a reported state that is no Fault: the reset is done (or moot)
   }
   switch (goal_) {
-    case Goal::kEnabled: return cia402::next_enable_command(s);
-    case Goal::kQuickStop: return cia402::cw::kQuickStop;
+    case Goal::kEnabled: return co::next_enable_command(s);
+    case Goal::kQuickStop: return co::cw::kQuickStop;
     case Goal::kDisabled: break;
   }
-  return cia402::cw::kDisableVoltage;
+  return co::cw::kDisableVoltage;
 }
 
-void Cia402Drive::process(std::uint64_t now_us, FrameSink& out) noexcept {
+void Cia402Drive::process(std::uint64_t now_us, co::FrameSink& out) noexcept {
   if (rebring_up_) {
     const bool reset_pending = fault_reset_pending_;
     start(now_us);
@@ -218,7 +218,7 @@ void Cia402Drive::process(std::uint64_t now_us, FrameSink& out) noexcept {
       controlword_ = next_controlword();
       const bool drive_it = goal_ == Goal::kEnabled && state() == hal::DriveState::kOperationEnabled && fresh;
       sent_target_ = drive_it ? target_ : 0;
-      send(out, map::encode_rpdo1(cfg_.node, {controlword_, sent_target_}));
+      send(out, co::encode_rpdo1(cfg_.node, {controlword_, sent_target_}));
       return;
     }
   }
@@ -233,7 +233,7 @@ bool malformed(co::Status decoded, std::uint32_t& bad_frames) noexcept {
 }
 }  // namespace
 
-bool Cia402Drive::on_frame(const Frame& f, std::uint64_t now_us) noexcept {
+bool Cia402Drive::on_frame(const co::Frame& f, std::uint64_t now_us) noexcept {
   const std::uint32_t n = cfg_.node;
   if (f.is_error() || f.is_extended()) {
     return false;
@@ -286,12 +286,12 @@ bool Cia402Drive::on_frame(const Frame& f, std::uint64_t now_us) noexcept {
   }
   if (f.id == co::kTpdo1Base + n) {
     std::uint8_t node = 0;
-    map::Tpdo1 p{};
-    if (malformed(map::decode_tpdo1(f, node, p), counters_.bad_frames)) return true;
+    co::Tpdo1 p{};
+    if (malformed(co::decode_tpdo1(f, node, p), counters_.bad_frames)) return true;
     const bool moving_cmd =
         std::fabs(static_cast<double>(sent_target_) * units_.velocity_rad_s) >= cfg_.frozen_min_speed_rad_s;
     if (tpdo_us_ != 0 && moving_cmd && p.position == position_ &&
-        cia402::decode_state(p.statusword) == hal::DriveState::kOperationEnabled) {
+        co::decode_state(p.statusword) == hal::DriveState::kOperationEnabled) {
       if (++frozen_count_ >= cfg_.frozen_cycles && !frozen_) {
         frozen_ = true;
         ++counters_.frozen_feedback;
@@ -310,7 +310,7 @@ bool Cia402Drive::on_frame(const Frame& f, std::uint64_t now_us) noexcept {
     }
     // Statusword bit 9 (remote): 0 means the drive takes no commands from the bus.
     if (phase_ == DrivePhase::kRunning) {
-      if ((p.statusword & cia402::sw::kRemote) == 0) {
+      if ((p.statusword & co::sw::kRemote) == 0) {
         set_link(LinkFault::kNotRemote);
       } else if (link_ == LinkFault::kNotRemote) {
         set_link(LinkFault::kNone);  // back under bus control: nothing else was lost
@@ -327,4 +327,4 @@ bool Cia402Drive::on_frame(const Frame& f, std::uint64_t now_us) noexcept {
   return false;
 }
 
-}  // namespace can
+}  // namespace can::master

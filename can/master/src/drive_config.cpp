@@ -1,8 +1,7 @@
-// The drive's configuration at start-up (docs/can.md): units and the factor group, the
-// bring-up errors, the SDO plan make_config_plan writes, and Cia402Drive's bring-up steps
+// The drive's configuration at start-up (docs/can.md): the units check, the bring-up errors, the SDO plan make_config_plan writes, and Cia402Drive's bring-up steps
 // (reset, the SDO configuration and its answers). master.cpp holds the master, cia402_drive.cpp
 // the drive's cyclic part.
-#include "can/master.hpp"
+#include "can/master/master.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -10,7 +9,7 @@
 
 #include "hal/enum_names.hpp"
 
-namespace can {
+namespace can::master {
 
 const char* to_string(DrivePhase p) noexcept {
   static constexpr hal::EnumNames<DrivePhase::kFailed> kNames{"idle",     "resetting", "configuring",
@@ -22,45 +21,8 @@ const char* to_string(UnitsPolicy p) noexcept {
   return p == UnitsPolicy::kRead ? "read" : "configure";
 }
 
-bool si_velocity_unit(std::uint32_t code, double& rad_s) noexcept {
-  const auto prefix = static_cast<std::int8_t>(static_cast<std::uint8_t>(code >> 24));
-  const auto num = static_cast<std::uint8_t>(code >> 16);
-  const auto den = static_cast<std::uint8_t>(code >> 8);
-  if ((code & 0xFFU) != 0 || prefix < -9 || prefix > 3) return false;
-  double n = 0.0;
-  switch (num) {
-    case si::kRadian: n = 1.0; break;
-    case si::kDegree: n = std::numbers::pi / 180.0; break;
-    case si::kRevolution: n = 2.0 * std::numbers::pi; break;
-    default: return false;
-  }
-  double d = 0.0;
-  switch (den) {
-    case si::kSecond: d = 1.0; break;
-    case si::kMinute: d = 60.0; break;
-    default: return false;
-  }
-  rad_s = n / d * std::pow(10.0, prefix);
-  return true;
-}
-
-bool units_of(const FactorGroup& f, DriveUnits& out) noexcept {
-  double v = 0.0;
-  if (f.encoder_increments == 0 || f.encoder_revolutions == 0 || f.gear_motor_revolutions == 0 ||
-      f.gear_shaft_revolutions == 0 || !si_velocity_unit(f.si_unit_velocity, v)) {
-    return false;
-  }
-  // One increment is 1/increments of encoder_revolutions motor turns; the joint turns
-  // shaft/motor as far.
-  out.position_rad = 2.0 * std::numbers::pi * static_cast<double>(f.encoder_revolutions) / static_cast<double>(f.encoder_increments) *
-                     static_cast<double>(f.gear_shaft_revolutions) / static_cast<double>(f.gear_motor_revolutions);
-  out.velocity_rad_s = v;
-  out.velocity16_rad_s = 100.0 * v;
-  return true;
-}
-
-bool check_units(const FactorGroup& f, DriveUnits& out, std::uint16_t& index, const char*& why) noexcept {
-  namespace obj = cia402::obj;
+bool check_units(const co::FactorGroup& f, co::DriveUnits& out, std::uint16_t& index, const char*& why) noexcept {
+  namespace obj = co::obj;
   if (f.encoder_increments == 0 || f.encoder_revolutions == 0) {
     index = obj::kEncoderResolution;
     why = "a zero in the encoder resolution";
@@ -71,8 +33,8 @@ bool check_units(const FactorGroup& f, DriveUnits& out, std::uint16_t& index, co
     why = "a zero in the gear ratio";
     return false;
   }
-  DriveUnits u;
-  if (!units_of(f, u)) {
+  co::DriveUnits u;
+  if (!co::units_of(f, u)) {
     index = obj::kSiUnitVelocity;
     why = "not a velocity unit this master knows (rad, degree or revolution per s or min, 10^-9..10^3)";
     return false;
@@ -159,7 +121,7 @@ bool interpolation_period(std::uint32_t us, std::uint8_t& value, std::int8_t& in
 
 ConfigPlan make_config_plan(const DriveConfig& cfg) noexcept {
   using co::SdoKind;
-  namespace obj = cia402::obj;
+  namespace obj = co::obj;
   ConfigPlan p;
   const std::uint32_t n = cfg.node;
   auto add = [&p](const ConfigStep& st) {
@@ -176,14 +138,14 @@ ConfigPlan make_config_plan(const DriveConfig& cfg) noexcept {
     add({SdoKind::kUploadRequest, i, sub, want, 0, c, capture});
   };
   // Identity first: a wrong device is not configured at all.
-  read(obj::kDeviceType, 0, cia402::kProfile, StepCheck::kLow16);
+  read(obj::kDeviceType, 0, co::kProfile, StepCheck::kLow16);
   read(obj::kIdentity, 1, cfg.vendor_id, cfg.vendor_id != 0 ? StepCheck::kEqual : StepCheck::kNone);
   read(obj::kIdentity, 2, cfg.product_code, cfg.product_code != 0 ? StepCheck::kEqual : StepCheck::kNone);
-  read(obj::kSupportedModes, 0, cia402::kSupportsCsv, StepCheck::kAllBits);
+  read(obj::kSupportedModes, 0, co::kSupportsCsv, StepCheck::kAllBits);
   // PDOs (CiA 301): disable (COB-ID bit 31), count 0, entries, count, transmission type, enable.
   auto pdo = [&](std::uint16_t comm, std::uint16_t mapping, std::uint32_t cob, const std::uint32_t* entries,
                  int count) {
-    write(comm, 1, cia402::kPdoDisabled | cob, 4);
+    write(comm, 1, co::kPdoDisabled | cob, 4);
     write(mapping, 0, 0, 1);
     for (int i = 0; i < count; ++i) {
       write(mapping, static_cast<std::uint8_t>(i + 1), entries[i], 4);
@@ -192,21 +154,21 @@ ConfigPlan make_config_plan(const DriveConfig& cfg) noexcept {
     write(comm, 2, 1, 1);  // RPDO: applied at the next SYNC; TPDO: sent on every SYNC
     write(comm, 1, cob, 4);
   };
-  const std::uint32_t rpdo1[] = {cia402::map_entry(obj::kControlword, 0, 16),
-                                 cia402::map_entry(obj::kTargetVelocity, 0, 32)};
-  const std::uint32_t tpdo1[] = {cia402::map_entry(obj::kStatusword, 0, 16),
-                                 cia402::map_entry(obj::kPositionActual, 0, 32),
-                                 cia402::map_entry(obj::kVelocityActual16, 0, 16)};
+  const std::uint32_t rpdo1[] = {co::map_entry(obj::kControlword, 0, 16),
+                                 co::map_entry(obj::kTargetVelocity, 0, 32)};
+  const std::uint32_t tpdo1[] = {co::map_entry(obj::kStatusword, 0, 16),
+                                 co::map_entry(obj::kPositionActual, 0, 32),
+                                 co::map_entry(obj::kVelocityActual16, 0, 16)};
   pdo(obj::kRpdoComm, obj::kRpdoMap, co::kRpdo1Base + n, rpdo1, 2);
   pdo(obj::kTpdoComm, obj::kTpdoMap, co::kTpdo1Base + n, tpdo1, 3);
   for (std::uint16_t k = 1; k < 4; ++k) {  // RPDO2-4 and TPDO2-4 unused: disabled
     write(static_cast<std::uint16_t>(obj::kRpdoComm + k), 1,
-          cia402::kPdoDisabled | (co::kRpdo1Base + 0x100U * k + n), 4);
+          co::kPdoDisabled | (co::kRpdo1Base + 0x100U * k + n), 4);
     write(static_cast<std::uint16_t>(obj::kTpdoComm + k), 1,
-          cia402::kPdoDisabled | (co::kTpdo1Base + 0x100U * k + n), 4);
+          co::kPdoDisabled | (co::kTpdo1Base + 0x100U * k + n), 4);
   }
   // Mode 9 (0x6502 said the drive has it), its interpolation period, the SYNC period.
-  write(obj::kModesOfOperation, 0, static_cast<std::uint8_t>(cia402::kModeCyclicSyncVelocity), 1);
+  write(obj::kModesOfOperation, 0, static_cast<std::uint8_t>(co::kModeCyclicSyncVelocity), 1);
   std::uint8_t ip_value = 0;
   std::int8_t ip_index = 0;
   if (!interpolation_period(cfg.cycle_us, ip_value, ip_index)) {
@@ -235,7 +197,7 @@ ConfigPlan make_config_plan(const DriveConfig& cfg) noexcept {
     }
   }
   if (cfg.units == UnitsPolicy::kConfigure) {
-    DriveUnits u;
+    co::DriveUnits u;
     std::uint16_t bad = 0;
     const char* why = nullptr;
     if (!check_units(cfg.factor, u, bad, why)) {
@@ -250,7 +212,7 @@ ConfigPlan make_config_plan(const DriveConfig& cfg) noexcept {
   write(obj::kProducerHeartbeat, 0, cfg.producer_heartbeat_ms, 2);
   write(obj::kConsumerHeartbeat, 1,
         (static_cast<std::uint32_t>(cfg.master_node) << 16) | cfg.consumer_heartbeat_ms, 4);
-  read(obj::kModesDisplay, 0, static_cast<std::uint8_t>(cia402::kModeCyclicSyncVelocity), StepCheck::kEqual);
+  read(obj::kModesDisplay, 0, static_cast<std::uint8_t>(co::kModeCyclicSyncVelocity), StepCheck::kEqual);
   return p;
 }
 
@@ -260,16 +222,16 @@ bool Cia402Drive::finish_units() noexcept {
   if (cfg_.units != UnitsPolicy::kRead) {
     return true;
   }
-  const FactorGroup f{factor_read_[0], factor_read_[1], factor_read_[2], factor_read_[3], factor_read_[4]};
+  const co::FactorGroup f{factor_read_[0], factor_read_[1], factor_read_[2], factor_read_[3], factor_read_[4]};
   std::uint16_t index = 0;
   const char* why = nullptr;
-  DriveUnits u;
+  co::DriveUnits u;
   if (!check_units(f, u, index, why)) {
     fail(BringUpError::Kind::kUnitsMismatch, 0);
     error_.index = index;
-    error_.subindex = index == cia402::obj::kSiUnitVelocity ? 0 : 1;
-    error_.got = index == cia402::obj::kSiUnitVelocity ? f.si_unit_velocity
-                 : index == cia402::obj::kGearRatio    ? f.gear_motor_revolutions
+    error_.subindex = index == co::obj::kSiUnitVelocity ? 0 : 1;
+    error_.got = index == co::obj::kSiUnitVelocity ? f.si_unit_velocity
+                 : index == co::obj::kGearRatio    ? f.gear_motor_revolutions
                                                        : f.encoder_increments;
     error_.detail = why;
     return false;
@@ -370,4 +332,4 @@ void Cia402Drive::on_sdo(const co::Sdo& s, std::uint64_t now_us) noexcept {
   }
 }
 
-}  // namespace can
+}  // namespace can::master

@@ -1,10 +1,10 @@
-#include "can/master.hpp"
+#include "can/master/master.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <numbers>
 
-namespace can {
+namespace can::master {
 
 // ---- BusMaster ---------------------------------------------------------------------------------
 
@@ -57,7 +57,7 @@ void BusMaster::on_bus_event(BusEvent e, std::uint64_t now_us) noexcept {
   }
 }
 
-void BusMaster::on_frame(const Frame& f, std::uint64_t now_us) noexcept {
+void BusMaster::on_frame(const co::Frame& f, std::uint64_t now_us) noexcept {
   now_us_ = now_us;
   if (!f.is_error() && !f.is_extended()) {
     // Frames only a master sends, which this master never receives from itself: another master.
@@ -87,7 +87,7 @@ void BusMaster::on_frame(const Frame& f, std::uint64_t now_us) noexcept {
   ++unknown_frames_;
 }
 
-bool BusMaster::send_sync(std::uint64_t now_us, FrameSink& out) noexcept {
+bool BusMaster::send_sync(std::uint64_t now_us, co::FrameSink& out) noexcept {
   now_us_ = now_us;
   if (!any_running()) {
     return false;
@@ -102,7 +102,7 @@ bool BusMaster::send_sync(std::uint64_t now_us, FrameSink& out) noexcept {
   return true;
 }
 
-void BusMaster::send_heartbeat_when_due(std::uint64_t now_us, FrameSink& out) noexcept {
+void BusMaster::send_heartbeat_when_due(std::uint64_t now_us, co::FrameSink& out) noexcept {
   if (!heartbeat_sent_ || now_us - last_heartbeat_us_ >= cfg_.master_heartbeat_ms * 1000ULL) {
     if (out.send(co::encode_heartbeat(cfg_.master_node, co::NmtState::kOperational))) {
       heartbeat_sent_ = true;
@@ -113,7 +113,7 @@ void BusMaster::send_heartbeat_when_due(std::uint64_t now_us, FrameSink& out) no
   }
 }
 
-void BusMaster::send_commands(std::uint64_t now_us, FrameSink& out) noexcept {
+void BusMaster::send_commands(std::uint64_t now_us, co::FrameSink& out) noexcept {
   now_us_ = now_us;
   for (auto& d : drives_) {
     d.process(now_us, out);
@@ -121,7 +121,7 @@ void BusMaster::send_commands(std::uint64_t now_us, FrameSink& out) noexcept {
   send_heartbeat_when_due(now_us, out);
 }
 
-void BusMaster::cycle(std::uint64_t now_us, FrameSink& out) noexcept {
+void BusMaster::cycle(std::uint64_t now_us, co::FrameSink& out) noexcept {
   // RPDOs first, then SYNC (the drives apply the RPDO at SYNC), then the heartbeat: the order of the
   // golden traces.
   now_us_ = now_us;
@@ -223,4 +223,4 @@ std::uint32_t BusMaster::error_count() const noexcept {
   return n;
 }
 
-}  // namespace can
+}  // namespace can::master

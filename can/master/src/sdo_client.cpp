@@ -1,8 +1,8 @@
-#include "can/sdo_client.hpp"
+#include "can/master/sdo_client.hpp"
 
 #include <cstring>
 
-namespace can {
+namespace can::master {
 
 using co::SdoFrame;
 using co::SdoFrameKind;
@@ -45,7 +45,7 @@ void SdoClient::fail(std::uint32_t code, bool by_server) noexcept {
   pending_ = by_server ? Step::kNone : Step::kAbort;  // tell the server why we gave up
 }
 
-void SdoClient::process(std::uint64_t now_us, FrameSink& out) noexcept {
+void SdoClient::process(std::uint64_t now_us, co::FrameSink& out) noexcept {
   if (state_ == State::kBusy && waiting_ && now_us - sent_us_ > timeout_us_) {
     fail(co::abort_code::kTimeout, false);
   }
@@ -99,7 +99,7 @@ void SdoClient::process(std::uint64_t now_us, FrameSink& out) noexcept {
   sent_us_ = now_us;
 }
 
-bool SdoClient::on_frame(const Frame& f, std::uint64_t now_us) noexcept {
+bool SdoClient::on_frame(const co::Frame& f, std::uint64_t now_us) noexcept {
   if (f.id != co::kSdoTxBase + node_ || state_ != State::kBusy) return false;
   SdoFrame s;
   const co::Status st = co::decode_sdo_frame(f, true, s);
@@ -159,4 +159,4 @@ bool SdoClient::on_frame(const Frame& f, std::uint64_t now_us) noexcept {
   return true;
 }
 
-}  // namespace can
+}  // namespace can::master

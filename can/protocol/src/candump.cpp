@@ -1,9 +1,9 @@
-#include "can/candump.hpp"
+#include "can/protocol/candump.hpp"
 
 #include <cctype>
 #include <cstring>
 
-namespace can {
+namespace can::co {
 
 namespace {
 constexpr char kHex[] = "0123456789ABCDEF";
@@ -143,4 +143,4 @@ void CandumpLog::log(const Frame& f, std::uint64_t stamp_us) noexcept {
   }
 }
 
-}  // namespace can
+}  // namespace can::co

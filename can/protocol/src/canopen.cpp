@@ -1,4 +1,4 @@
-#include "can/canopen.hpp"
+#include "can/protocol/canopen.hpp"
 
 #include "codec.hpp"
 #include "hal/enum_names.hpp"
@@ -141,6 +141,23 @@ const char* abort_text(std::uint32_t code) noexcept {
     case abort_code::kNoDictionary: return "object dictionary dynamic generation failed or no dictionary";
     case abort_code::kNoData: return "no data available";
     default: return "unknown abort code";
+  }
+}
+
+const char* to_string(Access a) noexcept {
+  static constexpr hal::EnumNames<Access::kConst> kNames{"ro", "wo", "rw", "rwr", "rww", "const"};
+  return kNames.name(a);
+}
+
+int type_size(std::uint16_t data_type) noexcept {
+  const std::uint16_t t = data_type;
+  switch (t) {
+    case 0x0001: case 0x0002: case 0x0005: return 1;  // BOOLEAN, INTEGER8, UNSIGNED8
+    case 0x0003: case 0x0006: return 2;               // INTEGER16, UNSIGNED16
+    case 0x0010: case 0x0016: return 3;               // INTEGER24, UNSIGNED24
+    case 0x0004: case 0x0007: case 0x0008: return 4;  // INTEGER32, UNSIGNED32, REAL32
+    case 0x0015: case 0x001B: case 0x0011: return 8;  // INTEGER64, UNSIGNED64, REAL64
+    default: return 0;
   }
 }
 

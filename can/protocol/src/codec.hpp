@@ -2,8 +2,8 @@
 // What canopen.cpp, sdo_frame.cpp and mapping.cpp share (private to can/src): an empty classic
 // frame, whether a received one is plain (11-bit data frame, no RTR, no error, not FD), and the
 // node of a per-node frame.
-#include "can/canopen.hpp"
-#include "can/frame.hpp"
+#include "can/protocol/canopen.hpp"
+#include "can/protocol/frame.hpp"
 
 namespace can::co::detail {
 

@@ -1,11 +1,11 @@
-#include "can/mapping.hpp"
+#include "can/protocol/mapping.hpp"
 
 #include <cmath>
 #include <limits>
 
 #include "codec.hpp"
 
-namespace can::map {
+namespace can::co {
 
 namespace {
 template <typename T>
@@ -229,4 +229,4 @@ bool ObstacleAssembler::on_frame(const Frame& f, std::uint64_t now_us) noexcept 
   }
 }
 
-}  // namespace can::map
+}  // namespace can::co

@@ -1,7 +1,7 @@
 // The SDO's frames (CiA 301 7.2.4.3): the expedited requests and responses of the configuration's
-// fast path and every other kind, segmented transfer included (can/canopen.hpp). Apart from
+// fast path and every other kind, segmented transfer included (can/protocol/canopen.hpp). Apart from
 // canopen.cpp's NMT, SYNC, heartbeat and EMCY for size.
-#include "can/canopen.hpp"
+#include "can/protocol/canopen.hpp"
 
 #include "codec.hpp"
 

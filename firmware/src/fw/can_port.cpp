@@ -7,7 +7,7 @@ using firmware::Priority;
 using firmware::prio;
 
 firmware::BusHealth CanPort::health() const noexcept {
-  const can::BusStatus& s = bus_.master().bus_status();
+  const can::master::BusStatus& s = bus_.master().bus_status();
   firmware::BusHealth h;
   h.bus_off = s.bus_off;
   h.error_passive = s.error_passive;
@@ -16,7 +16,7 @@ firmware::BusHealth CanPort::health() const noexcept {
 
 int CanPort::failed_bring_up() const noexcept {
   for (int j = 0; j < hal::kJoints; ++j) {
-    if (bus_.master().drive(j).phase() == can::DrivePhase::kFailed) return j;
+    if (bus_.master().drive(j).phase() == can::master::DrivePhase::kFailed) return j;
   }
   return -1;
 }
@@ -31,26 +31,26 @@ void CanPort::leave(std::uint64_t now_us) noexcept {
 
 void CanPort::print_start_failure(std::FILE* out) const {
   for (int j = 0; j < hal::kJoints; ++j) {
-    const can::Cia402Drive& d = bus_.master().drive(j);
-    if (d.phase() == can::DrivePhase::kFailed) {
+    const can::master::Cia402Drive& d = bus_.master().drive(j);
+    if (d.phase() == can::master::DrivePhase::kFailed) {
       char why[200];
-      can::format(d.bring_up_error(), why, sizeof why);
+      can::master::format(d.bring_up_error(), why, sizeof why);
       std::fprintf(out, "%sivpf-fw:   drive %d: bring-up failed: %s\n", prio(Priority::kErr), j + 1, why);
-    } else if (d.phase() != can::DrivePhase::kRunning || d.link_fault() != can::LinkFault::kNone) {
-      std::fprintf(out, "%sivpf-fw:   drive %d: phase %s, link: %s\n", prio(Priority::kErr), j + 1, can::to_string(d.phase()),
+    } else if (d.phase() != can::master::DrivePhase::kRunning || d.link_fault() != can::master::LinkFault::kNone) {
+      std::fprintf(out, "%sivpf-fw:   drive %d: phase %s, link: %s\n", prio(Priority::kErr), j + 1, can::master::to_string(d.phase()),
                    hal::to_string(d.link_fault()));
     }
   }
 }
 
 void CanPort::print_counters(std::FILE* out) const {
-  const can::SocketCounters& sc = bus_.socket_counters();
+  const can::socketcan::SocketCounters& sc = bus_.socket_counters();
   std::fprintf(out, "ivpf-fw:   CAN: sent %llu, received %llu, error frames %llu, tx retries %llu, tx dropped %llu\n",
                static_cast<unsigned long long>(sc.sent), static_cast<unsigned long long>(sc.received),
                static_cast<unsigned long long>(sc.error_frames), static_cast<unsigned long long>(sc.retries),
                static_cast<unsigned long long>(sc.dropped_tx));
   for (int j = 0; j < hal::kJoints; ++j) {
-    const can::DriveCounters& d = bus_.master().drive(j).counters();
+    const can::master::DriveCounters& d = bus_.master().drive(j).counters();
     std::fprintf(out, "ivpf-fw:   drive %d: emcy %u, heartbeat timeouts %u, feedback timeouts %u, bad frames %u\n", j + 1,
                  d.emcy, d.heartbeat_timeouts, d.feedback_timeouts, d.bad_frames);
   }

@@ -9,9 +9,9 @@
 #include <string>
 #include <thread>
 
-#include "can/master.hpp"
-#include "can/socket.hpp"
-#include "can/socket_bus.hpp"
+#include "can/master/master.hpp"
+#include "can/linux/socket.hpp"
+#include "can/linux/socket_bus.hpp"
 #include "firmware/config.hpp"
 #include "firmware/control_cycle.hpp"
 #include "firmware/executive.hpp"
@@ -43,7 +43,7 @@ int parse_command_line(int argc, char** argv, Options& out);
 // The executive's port over the CiA 402 master on SocketCAN.
 class CanPort final : public firmware::CyclePort {
  public:
-  explicit CanPort(can::SocketBus& bus) noexcept : bus_{bus} {}
+  explicit CanPort(can::socketcan::SocketBus& bus) noexcept : bus_{bus} {}
   void start(std::uint64_t now_us) noexcept override { bus_.master().start(now_us); }
   void drain(std::uint64_t now_us) noexcept override { bus_.drain(now_us); }
   bool send_sync(std::uint64_t now_us) noexcept override { return bus_.send_sync(now_us); }
@@ -57,7 +57,7 @@ class CanPort final : public firmware::CyclePort {
   void print_counters(std::FILE* out) const override;
 
  private:
-  can::SocketBus& bus_;
+  can::socketcan::SocketBus& bus_;
 };
 
 // Everything the run uses, made by start_up(). Members in the order they are made.
@@ -67,9 +67,9 @@ struct Rig {
   std::unique_ptr<ivpf::Model> model;
   firmware::Notifier notifier;
   std::unique_ptr<firmware::WatchdogSchedule> watchdog;
-  std::unique_ptr<can::Socket> socket;
-  std::unique_ptr<can::BusMaster> master;
-  std::unique_ptr<can::SocketBus> bus;
+  std::unique_ptr<can::socketcan::Socket> socket;
+  std::unique_ptr<can::master::BusMaster> master;
+  std::unique_ptr<can::socketcan::SocketBus> bus;
   std::unique_ptr<CanPort> port;
   std::unique_ptr<firmware::ControlCycle> cc;
   std::unique_ptr<firmware::TelemetryRing> ring;

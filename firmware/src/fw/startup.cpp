@@ -7,10 +7,10 @@
 #include <cstdlib>
 
 #ifdef IVPF_HAVE_BUS_FILE
-#include "can/bus_file.hpp"
+#include "can/config/bus_file.hpp"
 #endif
-#include "can/bus_load.hpp"
-#include "can/netlink.hpp"
+#include "can/master/bus_load.hpp"
+#include "can/linux/netlink.hpp"
 #include "fw/fw.hpp"
 
 namespace fw {
@@ -21,16 +21,16 @@ using firmware::prio;
 
 // What the bus file (or the built-in configuration) gives.
 struct Bus {
-  can::BusConfig cfg = can::default_bus_config();
-  std::uint32_t bitrate = can::load::kDefaultBitrate;  // bit/s; master.bitrate of the bus file
-  can::load::SensorTraffic sensor{};
+  can::master::BusConfig cfg = can::master::default_bus_config();
+  std::uint32_t bitrate = can::master::kDefaultBitrate;  // bit/s; master.bitrate of the bus file
+  can::master::SensorTraffic sensor{};
 };
 
 // --bus FILE: the bus configuration and the drives' limits over the robot's table.
 int read_bus_file(const std::string& path, std::uint32_t nominal_us, Bus& bus, kinematics::Model& robot) {
 #ifdef IVPF_HAVE_BUS_FILE
-  can::BusFile file;
-  if (const hal::Result<> r = can::load_bus_file(path, file); !r) return fail(kExitUsage, r.error());
+  can::config::BusFile file;
+  if (const hal::Result<> r = can::config::load_bus_file(path, file); !r) return fail(kExitUsage, r.error());
   if (file.bus.cycle_us != nominal_us) {
     return fail(kExitUsage, {path, "", "master.sync_period is " + std::to_string(file.bus.cycle_us) +
                                            " us but the control rate gives " + std::to_string(nominal_us) + " us"});
@@ -42,7 +42,7 @@ int read_bus_file(const std::string& path, std::uint32_t nominal_us, Bus& bus, k
   if (const hal::Result<> r = firmware::apply_joint_limits(file.limits, robot); !r) {
     return fail(kExitUsage, r.error().within(path));
   }
-  const can::BusConfig& c = bus.cfg;
+  const can::master::BusConfig& c = bus.cfg;
   std::fprintf(stderr, "ivpf-fw: bus %s: master 0x%02X, nodes %u %u %u %u %u %u, EDS checked\n", path.c_str(),
                c.master_node, c.drives[0].node, c.drives[1].node, c.drives[2].node, c.drives[3].node,
                c.drives[4].node, c.drives[5].node);
@@ -55,7 +55,7 @@ int read_bus_file(const std::string& path, std::uint32_t nominal_us, Bus& bus, k
 
 // The busiest single cycle (every heartbeat in it, the sensor's share) at the bus's bit rate.
 int check_bus_load(const Bus& bus, const std::string& bus_name) {
-  const can::load::CycleLoad l = can::load::worst_cycle(bus.cfg, bus.bitrate, bus.sensor);
+  const can::master::CycleLoad l = can::master::worst_cycle(bus.cfg, bus.bitrate, bus.sensor);
   std::fprintf(stderr,
                "ivpf-fw: bus load at %u bit/s: worst cycle %.0f us of %u us (%.0f us nominal): 6 RPDO1 + SYNC + 6 TPDO1 "
                "%u bits, %d heartbeats %u bits, %d sensor frames %u bits (worst-case stuffing; a whole sensor list "
@@ -102,15 +102,15 @@ int check_interface(const firmware::Config& cfg, std::uint32_t bitrate, const st
     return kExitFailure;
   };
   if (const hal::Result<> r = firmware::check_can_interface(cfg.can.c_str()); !r) return refuse(r.error(), r.error().reason);
-  const hal::Result<can::netlink::LinkInfo> link = can::netlink::read_link(cfg.can.c_str());
+  const hal::Result<can::socketcan::LinkInfo> link = can::socketcan::read_link(cfg.can.c_str());
   if (!link) {
     std::fprintf(stderr, "%sivpf-fw: warning: %s: bit rate not checked: %s\n", prio(Priority::kWarning), cfg.can.c_str(),
                  link.message().c_str());
     return kGoOn;
   }
   char msg[256];
-  const can::netlink::BitrateCheck c = can::netlink::check_bitrate(cfg.can.c_str(), link.value(), bitrate, msg, sizeof msg);
-  if (c == can::netlink::BitrateCheck::kMismatch) {
+  const can::socketcan::BitrateCheck c = can::socketcan::check_bitrate(cfg.can.c_str(), link.value(), bitrate, msg, sizeof msg);
+  if (c == can::socketcan::BitrateCheck::kMismatch) {
     return refuse({"", "", std::string(msg) + " (" + bus_name + ": master.bitrate)"}, msg);
   }
   std::fprintf(stderr, "ivpf-fw: %s\n", msg);
@@ -148,12 +148,12 @@ int start_up(const Options& o, Rig& rig) {
   open_service(rig);
   if (const int rc = check_interface(cfg, bus.bitrate, bus_name, rig.notifier); rc != kGoOn) return rc;
   // The one SocketCAN binding of the master (can::SocketBus), driven by the executive's phases.
-  rig.socket = std::make_unique<can::Socket>();
-  rig.master = std::make_unique<can::BusMaster>(bus.cfg);
-  if (const hal::Result<> r = rig.socket->open(cfg.can.c_str(), can::master_socket_options()); !r) {
+  rig.socket = std::make_unique<can::socketcan::Socket>();
+  rig.master = std::make_unique<can::master::BusMaster>(bus.cfg);
+  if (const hal::Result<> r = rig.socket->open(cfg.can.c_str(), can::socketcan::master_socket_options()); !r) {
     return fail(kExitFailure, r.error());
   }
-  rig.bus = std::make_unique<can::SocketBus>(*rig.socket, *rig.master, *rig.clock);
+  rig.bus = std::make_unique<can::socketcan::SocketBus>(*rig.socket, *rig.master, *rig.clock);
   rig.port = std::make_unique<CanPort>(*rig.bus);
   if (!cfg.telemetry.csv_path.empty()) {
     rig.csv = std::fopen(cfg.telemetry.csv_path.c_str(), "w");

@@ -1,29 +1,29 @@
 // The drive loop of `ivpf-sim drives` and `ivpf-sim e2e` (see drive_loop.hpp).
-#include "drive_loop.hpp"
+#include "sim/standins/drive_loop.hpp"
 
 #include <poll.h>
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
-#include "can_io.hpp"
-#include "commands.hpp"
+#include "sim/standins/can_io.hpp"
 
-namespace sim::cli {
+namespace sim::standins {
 namespace {
 
 // stdin command: "fault NODE KIND" | "clear NODE" | "quit". Returns false on quit.
-bool handle_command(const char* who, const char* line, DriveBank& bank, std::uint64_t now, can::FrameSink& out) {
+bool handle_command(const char* who, const char* line, DriveBank& bank, std::uint64_t now, can::co::FrameSink& out) {
   char verb[16] = {};
   char kind[32] = {};
   int node = -1;
   const int n = std::sscanf(line, "%15s %d %31s", verb, &node, kind);
   if (n >= 1 && std::strcmp(verb, "quit") == 0) return false;
-  DriveFault f = DriveFault::kNone;
-  if (n == 3 && std::strcmp(verb, "fault") == 0 && parse_fault(kind, f) && bank.inject(node, f, now, out)) {
+  can::device::DriveFault f = can::device::DriveFault::kNone;
+  if (n == 3 && std::strcmp(verb, "fault") == 0 && can::device::parse_fault(kind, f) && bank.inject(node, f, now, out)) {
     std::fprintf(stderr, "%s: node %d: fault %s\n", who, node, kind);
-  } else if (n == 2 && std::strcmp(verb, "clear") == 0 && bank.inject(node, DriveFault::kNone, now, out)) {
+  } else if (n == 2 && std::strcmp(verb, "clear") == 0 && bank.inject(node, can::device::DriveFault::kNone, now, out)) {
     std::fprintf(stderr, "%s: node %d: fault cleared\n", who, node);
   } else {
     std::fprintf(stderr, "%s: unknown command '%s' (fault N KIND | clear N | quit)\n", who, line);
@@ -32,7 +32,7 @@ bool handle_command(const char* who, const char* line, DriveBank& bank, std::uin
 }
 
 // Reads what stdin has; runs every complete line. False at end of file (stdin is then left alone).
-bool read_commands(const char* who, std::string& pending, DriveBank& bank, std::uint64_t now, can::FrameSink& out) {
+bool read_commands(const char* who, std::string& pending, DriveBank& bank, std::uint64_t now, can::co::FrameSink& out) {
   char buf[256];
   const ssize_t n = ::read(0, buf, sizeof buf);
   if (n <= 0) return false;
@@ -50,7 +50,7 @@ bool read_commands(const char* who, std::string& pending, DriveBank& bank, std::
 
 }  // namespace
 
-bool parse_fault_spec(const std::string& spec, int& node, DriveFault& f) {
+bool parse_fault_spec(const std::string& spec, int& node, can::device::DriveFault& f) {
   const auto colon = spec.find(':');
   if (colon == std::string::npos) return false;
   try {
@@ -58,26 +58,26 @@ bool parse_fault_spec(const std::string& spec, int& node, DriveFault& f) {
   } catch (...) {
     return false;
   }
-  return node >= 0 && node <= DriveBank::kDrives && parse_fault(spec.substr(colon + 1).c_str(), f);
+  return node >= 0 && node <= DriveBank::kDrives && can::device::parse_fault(spec.substr(colon + 1).c_str(), f);
 }
 
 int run_drive_loop(DriveBank& bank, const DriveLoopOptions& o) {
-  can::Socket sock;
-  can::SocketOptions opts;
+  can::socketcan::Socket sock;
+  can::socketcan::SocketOptions opts;
   opts.error_frames = false;
   if (const hal::Result<> r = sock.open(o.can.c_str(), opts); !r) {
     std::fprintf(stderr, "%s: %s\n", o.who, r.message().c_str());
-    return kExitFailure;
+    return EXIT_FAILURE;
   }
   std::FILE* logf = nullptr;
   if (!o.log.empty()) {
     logf = std::fopen(o.log.c_str(), "w");
     if (logf == nullptr) {
       std::fprintf(stderr, "%s: cannot write %s\n", o.who, o.log.c_str());
-      return kExitFailure;
+      return EXIT_FAILURE;
     }
   }
-  can::CandumpLog log{logf, o.can.c_str()};
+  can::co::CandumpLog log{logf, o.can.c_str()};
   SocketSink sink{sock, log};
   hal::SteadyClock wall;
   const hal::ScaledClock clock{wall, o.time_scale};  // scene time, as the firmware's
@@ -101,9 +101,9 @@ int run_drive_loop(DriveBank& bank, const DriveLoopOptions& o) {
     const int r = ::poll(fds, static_cast<nfds_t>(nfds), o.poll_ms);
     const std::uint64_t t = clock.now_us();
     if (r > 0 && (fds[0].revents & POLLIN) != 0) {
-      can::Frame f;
+      can::co::Frame f;
       std::uint64_t stamp = 0;
-      while (sock.receive(f, stamp, 0) == can::RecvResult::kFrame) {
+      while (sock.receive(f, stamp, 0) == can::socketcan::RecvResult::kFrame) {
         log.log(f, stamp);
         bank.on_frame(f, t, sink);
       }
@@ -117,7 +117,7 @@ int run_drive_loop(DriveBank& bank, const DriveLoopOptions& o) {
   if (logf != nullptr) std::fclose(logf);
   std::fprintf(stderr, "%s: stopped (%u SYNCs seen by node 1, %lu send failures)\n", o.who, bank.drive(0).syncs(),
                sink.failures);
-  return kExitOk;
+  return EXIT_SUCCESS;
 }
 
-}  // namespace sim::cli
+}  // namespace sim::standins

@@ -1,46 +1,46 @@
 // The sensor loop of `ivpf-sim sensor` and `ivpf-sim e2e` (see sensor_loop.hpp).
-#include "sensor_loop.hpp"
+#include "sim/standins/sensor_loop.hpp"
 
 #include <poll.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 
-#include "can/mapping.hpp"
-#include "can_io.hpp"
-#include "commands.hpp"
+#include "can/protocol/mapping.hpp"
+#include "sim/standins/can_io.hpp"
 #include "sim/sensor.hpp"
 
-namespace sim::cli {
+namespace sim::standins {
 namespace {
 
 // True when a received frame is a non-zero RPDO1 velocity command (the firmware's first running
 // cycle).
-bool motion_command_seen(can::Socket& sock) {
-  can::Frame f;
+bool motion_command_seen(can::socketcan::Socket& sock) {
+  can::co::Frame f;
   std::uint64_t stamp = 0;
-  while (sock.receive(f, stamp, 0) == can::RecvResult::kFrame) {
+  while (sock.receive(f, stamp, 0) == can::socketcan::RecvResult::kFrame) {
     std::uint8_t node = 0;
-    can::map::Rpdo1 r{};
-    if (can::map::decode_rpdo1(f, node, r) == can::co::Status::kOk && r.target_velocity != 0) return true;
+    can::co::Rpdo1 r{};
+    if (can::co::decode_rpdo1(f, node, r) == can::co::Status::kOk && r.target_velocity != 0) return true;
   }
   return false;
 }
 
 // One obstacle list at scene time t: the obstacles the frames can carry, then the list's end.
-void publish(const std::vector<ScenarioObstacle>& obstacles, double t, std::uint8_t seq, can::FrameSink& sink) {
+void publish(const std::vector<ScenarioObstacle>& obstacles, double t, std::uint8_t seq, can::co::FrameSink& sink) {
   int count = 0;
   for (const ScenarioObstacle& o : obstacles) {
-    can::Frame frames[4];
+    can::co::Frame frames[4];
     // Velocities in scene time (m per scene second), as the controller uses them: the
     // firmware's tracker extrapolates over ages in its clock's scene time.
     const hal::Obstacle h = sensor_obstacle(o, t);
-    const int n = can::map::encode_obstacle(count, seq, h, frames);
+    const int n = can::co::encode_obstacle(count, seq, h, frames);
     if (n == 0) continue;  // out of the frame's range at this time: not published
     for (int k = 0; k < n; ++k) sink.send(frames[k]);
     ++count;
   }
-  sink.send(can::map::encode_obstacle_end(seq, static_cast<std::uint8_t>(count), static_cast<std::uint32_t>(t * 1000.0)));
+  sink.send(can::co::encode_obstacle_end(seq, static_cast<std::uint8_t>(count), static_cast<std::uint32_t>(t * 1000.0)));
 }
 
 }  // namespace
@@ -58,8 +58,8 @@ bool load_sensor_scenario(const char* who, const std::string& path, Scenario& s)
 }
 
 int run_sensor_loop(const std::vector<ScenarioObstacle>& obstacles, const SensorLoopOptions& o) {
-  can::Socket sock;
-  can::SocketOptions opts;
+  can::socketcan::Socket sock;
+  can::socketcan::SocketOptions opts;
   if (o.wait_for_motion) {
     opts.filters[0] = {can::co::kRpdo1Base, 0x7F8};  // 0x200-0x207: the drives' RPDO1
     opts.filter_count = 1;
@@ -69,10 +69,10 @@ int run_sensor_loop(const std::vector<ScenarioObstacle>& obstacles, const Sensor
   opts.error_frames = false;
   if (const hal::Result<> r = sock.open(o.can.c_str(), opts); !r) {
     std::fprintf(stderr, "%s: %s\n", o.who, r.message().c_str());
-    return kExitFailure;
+    return EXIT_FAILURE;
   }
   std::FILE* logf = o.log.empty() ? nullptr : std::fopen(o.log.c_str(), "w");
-  can::CandumpLog log{logf, o.can.c_str()};
+  can::co::CandumpLog log{logf, o.can.c_str()};
   SocketSink sink{sock, log};
   install_stop_handlers();
   std::fprintf(stderr, "%s: %zu obstacles on %s at %.1f Hz\n", o.who, obstacles.size(), o.can.c_str(), o.rate_hz);
@@ -109,7 +109,7 @@ int run_sensor_loop(const std::vector<ScenarioObstacle>& obstacles, const Sensor
   }
   if (logf != nullptr) std::fclose(logf);
   std::fprintf(stderr, "%s: %lu lists published, %lu send failures\n", o.who, published, sink.failures);
-  return kExitOk;
+  return EXIT_SUCCESS;
 }
 
-}  // namespace sim::cli
+}  // namespace sim::standins

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "can/netlink.hpp"
+#include "can/linux/netlink.hpp"
 #include "result_text.hpp"
 
 #include <CppUTest/TestHarness.h>

@@ -6,13 +6,13 @@
 #include <cstring>
 #include <string>
 
-#include "can/master.hpp"
-#include "can/socket.hpp"
+#include "can/master/master.hpp"
+#include "can/linux/socket.hpp"
 
 TEST_GROUP(SocketErrors){};
 
 TEST(SocketErrors, BadInterfaceNameIsAClearError) {
-  can::Socket s;
+  can::socketcan::Socket s;
   hal::Result<> r = s.open("");
   CHECK_FALSE(r.ok());
   CHECK_FALSE(s.is_open());
@@ -31,7 +31,7 @@ TEST(SocketErrors, BadInterfaceNameIsAClearError) {
 }
 
 TEST(SocketErrors, MissingKernelSupportOrInterfaceIsAClearError) {
-  can::Socket s;
+  can::socketcan::Socket s;
   // Either this kernel has no AF_CAN (EAFNOSUPPORT) or it has no interface of that name: both
   // must leave the socket closed with an error that names the interface and says which step.
   const hal::Result<> r = s.open("nosuchcan0");
@@ -45,20 +45,20 @@ TEST(SocketErrors, MissingKernelSupportOrInterfaceIsAClearError) {
 }
 
 TEST(SocketErrors, ClosedSocketRefusesIo) {
-  can::Socket s;
-  can::Frame f;
+  can::socketcan::Socket s;
+  can::co::Frame f;
   std::uint64_t t = 0;
-  CHECK_TRUE(s.send(f) == can::SendResult::kError);
-  CHECK_TRUE(s.receive(f, t, 0) == can::RecvResult::kError);
+  CHECK_TRUE(s.send(f) == can::socketcan::SendResult::kError);
+  CHECK_TRUE(s.receive(f, t, 0) == can::socketcan::RecvResult::kError);
   CHECK_EQUAL(0, s.flush());
-  can::Socket moved{static_cast<can::Socket&&>(s)};
+  can::socketcan::Socket moved{static_cast<can::socketcan::Socket&&>(s)};
   CHECK_FALSE(moved.is_open());
 }
 
 TEST(SocketErrors, TooManyFiltersIsRejected) {
-  can::SocketOptions o;
-  o.filter_count = can::SocketOptions::kMaxFilters + 1;
-  can::Socket s;
+  can::socketcan::SocketOptions o;
+  o.filter_count = can::socketcan::SocketOptions::kMaxFilters + 1;
+  can::socketcan::Socket s;
   const hal::Result<> r = s.open("vcan0", o);
   CHECK_FALSE(r.ok());
   STRCMP_EQUAL("vcan0", r.error().file.c_str());
@@ -69,40 +69,40 @@ TEST(SocketErrors, TooManyFiltersIsRejected) {
 TEST_GROUP(ErrorFrames){};
 
 TEST(ErrorFrames, DecodeClasses) {
-  can::Frame f;
-  f.flags = can::Frame::kError;
+  can::co::Frame f;
+  f.flags = can::co::Frame::kError;
   f.id = CAN_ERR_BUSOFF | CAN_ERR_CRTL;
   f.len = 8;
   f.data[1] = CAN_ERR_CRTL_TX_PASSIVE;
-  const can::ErrorEvent e = can::decode_error_frame(f);
+  const can::socketcan::ErrorEvent e = can::socketcan::decode_error_frame(f);
   CHECK_TRUE(e.bus_off);
   CHECK_TRUE(e.controller);
   CHECK_TRUE(e.controller_passive);
   CHECK_FALSE(e.ack);
   f.flags = 0;
-  CHECK_FALSE(can::decode_error_frame(f).bus_off);  // not an error frame
+  CHECK_FALSE(can::socketcan::decode_error_frame(f).bus_off);  // not an error frame
 }
 
 TEST(ErrorFrames, GivenPassiveThenActiveThenRestartedFramesThenMasterRecoversAndReBringsUp) {
-  can::BusMaster m;
+  can::master::BusMaster m;
   m.start(0);
-  can::Frame f;
-  f.flags = can::Frame::kError;
+  can::co::Frame f;
+  f.flags = can::co::Frame::kError;
   f.len = 8;
   f.id = CAN_ERR_CRTL;
   f.data[1] = CAN_ERR_CRTL_RX_PASSIVE;
-  can::apply_error_event(can::decode_error_frame(f), m, 10);
+  can::socketcan::apply_error_event(can::socketcan::decode_error_frame(f), m, 10);
   CHECK_TRUE(m.bus_status().error_passive);
   f.data[1] = CAN_ERR_CRTL_ACTIVE;
-  CHECK_TRUE(can::decode_error_frame(f).controller_active);
-  can::apply_error_event(can::decode_error_frame(f), m, 20);
+  CHECK_TRUE(can::socketcan::decode_error_frame(f).controller_active);
+  can::socketcan::apply_error_event(can::socketcan::decode_error_frame(f), m, 20);
   CHECK_FALSE(m.bus_status().error_passive);
   f.id = CAN_ERR_BUSOFF;
   f.data[1] = 0;
-  can::apply_error_event(can::decode_error_frame(f), m, 30);
+  can::socketcan::apply_error_event(can::socketcan::decode_error_frame(f), m, 30);
   CHECK_TRUE(m.bus_status().bus_off);
   f.id = CAN_ERR_RESTARTED;
-  can::apply_error_event(can::decode_error_frame(f), m, 40);
+  can::socketcan::apply_error_event(can::socketcan::decode_error_frame(f), m, 40);
   CHECK_FALSE(m.bus_status().bus_off);
   CHECK_EQUAL(2U, m.drive(0).counters().bring_ups);
 }

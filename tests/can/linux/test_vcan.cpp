@@ -1,5 +1,5 @@
 // Integration on a real SocketCAN interface (vcan0, or $IVPF_VCAN): the CiA 402 master over can::Socket
-// against six emulated drives (sim::DriveBank on its own socket and thread) and an obstacle sensor.
+// against six emulated drives (sim::standins::DriveBank on its own socket and thread) and an obstacle sensor.
 // Run by tests/can/vcan_runner.sh: natively where the kernel has CAN, else inside a qemu VM.
 #include <ctime>
 
@@ -13,16 +13,16 @@
 #include <thread>
 #include <vector>
 
-#include "can/candump.hpp"
-#include "can/socket.hpp"
-#include "can/socket_bus.hpp"
+#include "can/protocol/candump.hpp"
+#include "can/linux/socket.hpp"
+#include "can/linux/socket_bus.hpp"
 #include "hal/clock.hpp"
-#include "sim/drive_emulator.hpp"
+#include "sim/standins/drive_emulator.hpp"
 #include "trace.hpp"
 
 #include <CppUTest/TestHarness.h>
 
-using can::Frame;
+using can::co::Frame;
 using hal::DriveState;
 namespace co = can::co;
 
@@ -33,20 +33,20 @@ const char* ifname() {
   return n != nullptr ? n : "vcan0";
 }
 
-struct PlainSink final : can::FrameSink {
-  explicit PlainSink(can::Socket& s) : sock{s} {}
+struct PlainSink final : can::co::FrameSink {
+  explicit PlainSink(can::socketcan::Socket& s) : sock{s} {}
   bool send(const Frame& f) noexcept override {
     const auto r = sock.send(f);
-    return r == can::SendResult::kSent || r == can::SendResult::kQueued;
+    return r == can::socketcan::SendResult::kSent || r == can::socketcan::SendResult::kQueued;
   }
-  can::Socket& sock;
+  can::socketcan::Socket& sock;
 };
 
 // Six emulated drives on their own socket and thread.
 class EmulatorThread {
  public:
   EmulatorThread() {
-    can::SocketOptions o;
+    can::socketcan::SocketOptions o;
     o.error_frames = false;
     if (const hal::Result<> r = sock_.open(ifname(), o); !r) {
       FAIL(r.message().c_str());
@@ -59,7 +59,7 @@ class EmulatorThread {
     stop_ = true;
     thread_.join();
   }
-  void inject(int node, sim::DriveFault f) {
+  void inject(int node, can::device::DriveFault f) {
     std::lock_guard<std::mutex> lk(mu_);
     PlainSink sink{sock_};
     bank_.inject(node, f, clock_.now_us(), sink);
@@ -73,21 +73,21 @@ class EmulatorThread {
       std::uint64_t stamp = 0;
       const auto r = sock_.receive(f, stamp, 1);
       std::lock_guard<std::mutex> lk(mu_);
-      if (r == can::RecvResult::kFrame) bank_.on_frame(f, clock_.now_us(), sink);
+      if (r == can::socketcan::RecvResult::kFrame) bank_.on_frame(f, clock_.now_us(), sink);
       bank_.process(clock_.now_us(), sink);
       sock_.flush();
     }
   }
-  can::Socket sock_;
+  can::socketcan::Socket sock_;
   hal::SteadyClock clock_;
-  sim::DriveBank bank_;
+  sim::standins::DriveBank bank_;
   std::mutex mu_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };
 
-can::BusConfig test_config() {
-  can::BusConfig c = can::default_bus_config();
+can::master::BusConfig test_config() {
+  can::master::BusConfig c = can::master::default_bus_config();
   for (auto& d : c.drives) {
     d.feedback_timeout_us = 100000;  // generous: the VM runs on an emulated CPU
   }
@@ -96,23 +96,23 @@ can::BusConfig test_config() {
 
 struct Rig {
   EmulatorThread emu;
-  can::Socket sock;
-  can::BusMaster master{test_config()};
+  can::socketcan::Socket sock;
+  can::master::BusMaster master{test_config()};
   hal::SteadyClock clock;
   char* log_buf = nullptr;
   std::size_t log_len = 0;
   std::FILE* log_file = nullptr;
-  can::CandumpLog log{nullptr, ifname()};
-  can::SocketBus* bus = nullptr;
+  can::co::CandumpLog log{nullptr, ifname()};
+  can::socketcan::SocketBus* bus = nullptr;
   timespec next{};
 
   Rig() {
-    if (const hal::Result<> r = sock.open(ifname(), can::master_socket_options()); !r) {
+    if (const hal::Result<> r = sock.open(ifname(), can::socketcan::master_socket_options()); !r) {
       FAIL(r.message().c_str());
     }
     log_file = open_memstream(&log_buf, &log_len);
-    log = can::CandumpLog{log_file, ifname()};
-    bus = new can::SocketBus(sock, master, clock, &log);
+    log = can::co::CandumpLog{log_file, ifname()};
+    bus = new can::socketcan::SocketBus(sock, master, clock, &log);
     clock_gettime(CLOCK_MONOTONIC, &next);
   }
   ~Rig() {
@@ -132,7 +132,7 @@ struct Rig {
       pos = nl == std::string::npos ? all.size() : nl + 1;
       Frame f;
       std::uint64_t ts = 0;
-      if (can::parse_candump(line.c_str(), f, ts)) t.add(f);
+      if (can::co::parse_candump(line.c_str(), f, ts)) t.add(f);
     }
     std::fseek(log_file, 0, SEEK_SET);  // restart the memstream
     log_len = 0;
@@ -214,7 +214,7 @@ TEST(Vcan, GivenOperationEnabledWhenCommandedThenFeedbackFollows) {
 TEST(Vcan, GivenInjectedFaultThenMasterSeesFaultAndEmcyAndResetRecovers) {
   Rig rig;
   rig.bring_up();
-  rig.emu.inject(2, sim::DriveFault::kFault);
+  rig.emu.inject(2, can::device::DriveFault::kFault);
   CHECK_TRUE(rig.cycle_until([&] { return rig.master.drive(1).state() == DriveState::kFault; }, 100));
   CHECK_EQUAL(co::emcy::kTemperature, rig.master.drive(1).last_emcy());
   CHECK_TRUE(rig.master.drive(0).state() == DriveState::kOperationEnabled);  // the others carry on
@@ -225,26 +225,26 @@ TEST(Vcan, GivenInjectedFaultThenMasterSeesFaultAndEmcyAndResetRecovers) {
 TEST(Vcan, GivenSilentDriveThenHeartbeatTimeoutMarksItLostUntilItAnswersAgain) {
   Rig rig;
   rig.bring_up();
-  rig.emu.inject(4, sim::DriveFault::kSilent);
+  rig.emu.inject(4, can::device::DriveFault::kSilent);
   CHECK_TRUE(rig.cycle_until([&] { return rig.master.drive(3).lost(); }, 250));
   CHECK_TRUE(rig.master.drive(3).state() == DriveState::kLost);
   hal::JointBusFeedback fb;
   rig.bus->read(fb);
   CHECK_FALSE(fb.joints[3].fresh);
   CHECK_EQUAL(1U, rig.master.drive(3).counters().heartbeat_timeouts);
-  rig.emu.inject(4, sim::DriveFault::kNone);
+  rig.emu.inject(4, can::device::DriveFault::kNone);
   CHECK_TRUE(rig.cycle_until([&] { return !rig.master.drive(3).lost() && rig.master.drive(3).feedback(rig.clock.now_us()).fresh; }, 100));
 }
 
 TEST(Vcan, GivenCorruptPdoThenCountedAndFeedbackGoesStale) {
   Rig rig;
   rig.bring_up();
-  rig.emu.inject(5, sim::DriveFault::kCorruptPdo);
+  rig.emu.inject(5, can::device::DriveFault::kCorruptPdo);
   CHECK_TRUE(rig.cycle_until([&] { return !rig.master.drive(4).feedback(rig.clock.now_us()).fresh; }, 100));
   rig.cycle();  // the master's own monitor counts the fresh -> stale transition in its cycle
   CHECK(rig.master.drive(4).counters().bad_frames > 0U);
   CHECK(rig.master.drive(4).counters().feedback_timeouts > 0U);
-  rig.emu.inject(5, sim::DriveFault::kNone);
+  rig.emu.inject(5, can::device::DriveFault::kNone);
   CHECK_TRUE(rig.cycle_until([&] { return rig.master.drive(4).feedback(rig.clock.now_us()).fresh; }, 50));
 }
 
@@ -254,13 +254,13 @@ TEST(Vcan, GivenFrozenPositionWhileMovingThenFeedbackIsFlaggedFrozen) {
   hal::JointCommand cmd;
   cmd.velocity_rad_s = {0, 0, 0, 0, 0, 0.2};
   rig.master.write(cmd);
-  rig.emu.inject(6, sim::DriveFault::kFreezePosition);
+  rig.emu.inject(6, can::device::DriveFault::kFreezePosition);
   CHECK_TRUE(rig.cycle_until([&] { return rig.master.drive(5).feedback_frozen(); }, 150));
   hal::JointBusFeedback fb;
   rig.bus->read(fb);
   CHECK_FALSE(fb.joints[5].fresh);
   CHECK_EQUAL(1U, rig.master.drive(5).counters().frozen_feedback);
-  rig.emu.inject(6, sim::DriveFault::kNone);
+  rig.emu.inject(6, can::device::DriveFault::kNone);
   CHECK_TRUE(rig.cycle_until([&] { return !rig.master.drive(5).feedback_frozen(); }, 50));
 }
 
@@ -278,7 +278,7 @@ TEST(Vcan, GivenSilentMasterThenDrivesSendHeartbeatEmcyAndFault) {
   // The master wrote 0x6007 = 1 (fault) and 0x1029:1 = 0 (pre-operational): each drive faults and
   // announces pre-operational, so the master marks it lost with that cause.
   for (int j = 0; j < 6; ++j) {
-    CHECK_TRUE(rig.master.drive(j).link_fault() == can::LinkFault::kPreOperational);
+    CHECK_TRUE(rig.master.drive(j).link_fault() == can::master::LinkFault::kPreOperational);
     CHECK_TRUE(rig.master.drive(j).state() == DriveState::kLost);
   }
   // The explicit recovery is a new bring-up: reset communication, configuration, start, fault reset.
@@ -304,8 +304,8 @@ TEST(Vcan, GivenJointDrivenIntoItsLimitThenEmcyAndFault) {
 
 TEST(Vcan, GivenObstacleSensorFramesThenMasterAssemblesTheList) {
   Rig rig;
-  can::Socket s;
-  can::SocketOptions o;
+  can::socketcan::Socket s;
+  can::socketcan::SocketOptions o;
   o.filter_count = 0;
   CHECK_TRUE(s.open(ifname(), o).ok());
   hal::Obstacle a;
@@ -319,11 +319,11 @@ TEST(Vcan, GivenObstacleSensorFramesThenMasterAssemblesTheList) {
   b.orientation_wxyz = {0.7071068, 0.7071068, 0, 0};
   for (std::uint8_t seq = 0; seq < 3; ++seq) {
     Frame f[4];
-    int n = can::map::encode_obstacle(0, seq, a, f);
+    int n = can::co::encode_obstacle(0, seq, a, f);
     for (int k = 0; k < n; ++k) s.send(f[k]);
-    n = can::map::encode_obstacle(1, seq, b, f);
+    n = can::co::encode_obstacle(1, seq, b, f);
     for (int k = 0; k < n; ++k) s.send(f[k]);
-    s.send(can::map::encode_obstacle_end(seq, 2, seq * 33U));
+    s.send(can::co::encode_obstacle_end(seq, 2, seq * 33U));
   }
   hal::ObstacleList list;
   for (int i = 0; i < 50 && !(rig.bus->read(list) && list.sequence == 3); ++i) {
@@ -337,16 +337,16 @@ TEST(Vcan, GivenObstacleSensorFramesThenMasterAssemblesTheList) {
 }
 
 TEST(Vcan, GivenCanFdRequestedThenItOpensOnlyWithMtu72) {
-  can::SocketOptions o;
+  can::socketcan::SocketOptions o;
   o.fd = true;
-  can::Socket s;
+  can::socketcan::Socket s;
   const hal::Result<> r = s.open(ifname(), o);
   if (r.ok()) {
     Frame f;
     f.id = 0x123;
     f.flags = Frame::kFd;
     f.len = 12;
-    CHECK_TRUE(s.send(f) == can::SendResult::kSent);
+    CHECK_TRUE(s.send(f) == can::socketcan::SendResult::kSent);
   } else {
     STRCMP_EQUAL("mtu", r.error().field.c_str());
   }
@@ -383,7 +383,7 @@ TEST(Vcan, GivenThePhaseApiThenCollectReturnsWhenEveryTpdoIsInOrAtTheDeadline) {
   const std::uint64_t t_fb = rig.bus->last_feedback_us();
   CHECK(t_fb != 0);
   // A silent drive: collect gives up at the deadline, not before, and says so.
-  rig.emu.inject(4, sim::DriveFault::kSilent);
+  rig.emu.inject(4, can::device::DriveFault::kSilent);
   phase_cycle(20000);  // the SYNC in flight when it fell silent
   const std::uint64_t t0 = rig.clock.now_us();
   rig.bus->drain(t0);

@@ -6,10 +6,10 @@
 #include <string>
 #include <vector>
 
-#include "can/bus_load.hpp"
-#include "can/candump.hpp"
-#include "can/canopen.hpp"
-#include "can/mapping.hpp"
+#include "can/master/bus_load.hpp"
+#include "can/protocol/candump.hpp"
+#include "can/protocol/canopen.hpp"
+#include "can/protocol/mapping.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -20,16 +20,16 @@ struct Bits {
   double nominal = 0;
   double worst = 0;
   void add(const Frame& f, double per_second) {
-    nominal += load::frame_bits(f.len) * per_second;
-    worst += load::frame_bits_worst(f.len) * per_second;
+    nominal += master::frame_bits(f.len) * per_second;
+    worst += master::frame_bits_worst(f.len) * per_second;
   }
 };
 
 // One control cycle of six drives: RPDO1 x6, SYNC, TPDO1 x6.
 void add_cycle(Bits& b, double hz) {
   for (std::uint8_t n = 1; n <= 6; ++n) {
-    b.add(map::encode_rpdo1(n, {0x0F, 0}), hz);
-    b.add(map::encode_tpdo1(n, {0x0237, 0, 0}), hz);
+    b.add(co::encode_rpdo1(n, {0x0F, 0}), hz);
+    b.add(co::encode_tpdo1(n, {0x0237, 0, 0}), hz);
   }
   b.add(co::encode_sync(), hz);
 }
@@ -45,10 +45,10 @@ void add_obstacles(Bits& b, int count, double hz) {
   box.size_m = {0.1, 0.1, 0.1};
   for (int i = 0; i < count; ++i) {
     Frame f[4];
-    const int n = map::encode_obstacle(i, 0, box, f);
+    const int n = co::encode_obstacle(i, 0, box, f);
     for (int k = 0; k < n; ++k) b.add(f[k], hz);
   }
-  b.add(map::encode_obstacle_end(0, static_cast<std::uint8_t>(count), 0), hz);
+  b.add(co::encode_obstacle_end(0, static_cast<std::uint8_t>(count), 0), hz);
 }
 }  // namespace
 
@@ -60,11 +60,11 @@ TEST(BusBudget, SixDrivesAt500HzFitIn80PercentWorstCase) {
   add_heartbeats(b);
   char msg[160];
   std::snprintf(msg, sizeof msg, "6 drives @ 500 Hz + heartbeats: %.2f %% nominal, %.2f %% worst-case stuffing",
-                load::percent(b.nominal), load::percent(b.worst));
+                master::percent(b.nominal), master::percent(b.worst));
   UT_PRINT(msg);
-  DOUBLES_EQUAL(64.59, load::percent(b.nominal), 0.01);
-  DOUBLES_EQUAL(78.27, load::percent(b.worst), 0.01);
-  CHECK(load::percent(b.worst) < 80.0);
+  DOUBLES_EQUAL(64.59, master::percent(b.nominal), 0.01);
+  DOUBLES_EQUAL(78.27, master::percent(b.worst), 0.01);
+  CHECK(master::percent(b.worst) < 80.0);
 }
 
 TEST(BusBudget, DefaultBudgetBelow60Percent) {
@@ -74,11 +74,11 @@ TEST(BusBudget, DefaultBudgetBelow60Percent) {
   add_obstacles(b, 8, 30.0);
   char msg[160];
   std::snprintf(msg, sizeof msg, "6 drives @ 250 Hz + 8 boxes @ 30 Hz + heartbeats: %.2f %% nominal, %.2f %% worst",
-                load::percent(b.nominal), load::percent(b.worst));
+                master::percent(b.nominal), master::percent(b.worst));
   UT_PRINT(msg);
-  DOUBLES_EQUAL(43.46, load::percent(b.nominal), 0.01);
-  DOUBLES_EQUAL(52.70, load::percent(b.worst), 0.01);
-  CHECK(load::percent(b.worst) < 60.0);
+  DOUBLES_EQUAL(43.46, master::percent(b.nominal), 0.01);
+  DOUBLES_EQUAL(52.70, master::percent(b.worst), 0.01);
+  CHECK(master::percent(b.worst) < 60.0);
 }
 
 TEST(BusBudget, At500HzTheSensorNeedsItsOwnInterface) {
@@ -86,7 +86,7 @@ TEST(BusBudget, At500HzTheSensorNeedsItsOwnInterface) {
   add_cycle(b, 500.0);
   add_heartbeats(b);
   add_obstacles(b, 8, 30.0);
-  CHECK(load::percent(b.worst) > 80.0);  // docs/can.md: put the sensor on can1 at 500 Hz
+  CHECK(master::percent(b.worst) > 80.0);  // docs/can.md: put the sensor on can1 at 500 Hz
 }
 
 // ---- can/ivpf.dbc describes every frame the code builds ----------------------------------------
@@ -116,10 +116,10 @@ TEST(Dbc, EveryFrameOfTheBusIsDescribedWithItsLength) {
   CHECK(m.size() > 100U);
   std::vector<Frame> frames = {co::encode_nmt(co::NmtCommand::kStart, 1), co::encode_sync(),
                                co::encode_heartbeat(0x7F, co::NmtState::kOperational),
-                               map::encode_obstacle_end(0, 0, 0)};
+                               co::encode_obstacle_end(0, 0, 0)};
   for (std::uint8_t n = 1; n <= 6; ++n) {
-    frames.push_back(map::encode_rpdo1(n, {}));
-    frames.push_back(map::encode_tpdo1(n, {}));
+    frames.push_back(co::encode_rpdo1(n, {}));
+    frames.push_back(co::encode_tpdo1(n, {}));
     frames.push_back(co::encode_emcy({n, 0, 0, {}}));
     frames.push_back(co::encode_heartbeat(n, co::NmtState::kOperational));
     frames.push_back(co::encode_sdo_request(n, {co::SdoKind::kUploadRequest, 0x6061, 0, 0, 0}));
@@ -129,7 +129,7 @@ TEST(Dbc, EveryFrameOfTheBusIsDescribedWithItsLength) {
   box.shape = hal::ObstacleShape::kBox;
   for (int s = 0; s < hal::kMaxObstacles; ++s) {
     Frame f[4];
-    const int n = map::encode_obstacle(s, 0, box, f);
+    const int n = co::encode_obstacle(s, 0, box, f);
     for (int k = 0; k < n; ++k) frames.push_back(f[k]);
   }
   for (const Frame& f : frames) {
@@ -314,21 +314,21 @@ TEST(Dbc, GivenTheGoldenTracesThenTheDbcDecodesPdosSdosAndStatesAsTheCodecsDo) {
       const auto sig = decode(d, f);
       std::uint8_t node = 0;
       const std::string n = std::to_string(f.id & 0x7FU);
-      map::Tpdo1 t{};
-      map::Rpdo1 r{};
+      co::Tpdo1 t{};
+      co::Rpdo1 r{};
       co::Sdo s{};
-      if (map::decode_tpdo1(f, node, t) == co::Status::kOk) {
+      if (co::decode_tpdo1(f, node, t) == co::Status::kOk) {
         DOUBLES_EQUAL(t.statusword, sig.at("Statusword_N" + n), 0.0);
-        DOUBLES_EQUAL(t.position * map::kPositionUnitRad, sig.at("PositionActual_N" + n), 1e-12);
-        DOUBLES_EQUAL(t.velocity * map::kVelocity16UnitRadS, sig.at("VelocityActual_N" + n), 1e-12);
+        DOUBLES_EQUAL(t.position * co::kPositionUnitRad, sig.at("PositionActual_N" + n), 1e-12);
+        DOUBLES_EQUAL(t.velocity * co::kVelocity16UnitRadS, sig.at("VelocityActual_N" + n), 1e-12);
         // The state bits through the value table, as the codec decodes them (bit 4 set: + 16).
         const long st = static_cast<long>(sig.at("StatusState_N" + n)) & ~16L;
         const auto& table = d.values.at(std::to_string(f.id) + ":StatusState_N" + n);
         CHECK_TEXT(table.count(st & 0x6F) == 1 || table.count(st & 0x4F) == 1, ("state " + std::to_string(st)).c_str());
         ++tpdos;
-      } else if (map::decode_rpdo1(f, node, r) == co::Status::kOk) {
+      } else if (co::decode_rpdo1(f, node, r) == co::Status::kOk) {
         DOUBLES_EQUAL(r.controlword, sig.at("Controlword_N" + n), 0.0);
-        DOUBLES_EQUAL(r.target_velocity * map::kVelocityUnitRadS, sig.at("TargetVelocity_N" + n), 1e-12);
+        DOUBLES_EQUAL(r.target_velocity * co::kVelocityUnitRadS, sig.at("TargetVelocity_N" + n), 1e-12);
         CHECK_EQUAL(1U, d.values.at(std::to_string(f.id) + ":Controlword_N" + n).count(r.controlword));
         ++rpdos;
       } else if (co::decode_sdo_request(f, node, s) == co::Status::kOk ||
@@ -361,8 +361,8 @@ TEST(Dbc, GivenTheGoldenTracesThenTheDbcDecodesPdosSdosAndStatesAsTheCodecsDo) {
 // ---- the start-up load check of ivpf-fw: the worst cycle of the configured bus (issue 13) ---------
 
 TEST(BusBudget, GivenTheDefaultBusAt1MbitThenTheWorstCycleFitsAndAgreesWithTheEncodedFrames) {
-  const can::BusConfig bus = can::default_bus_config();
-  const load::CycleLoad c = load::worst_cycle(bus, load::kDefaultBitrate, load::SensorTraffic{});
+  const can::master::BusConfig bus = can::master::default_bus_config();
+  const master::CycleLoad c = master::worst_cycle(bus, master::kDefaultBitrate, master::SensorTraffic{});
   const Bits encoded = one_cycle(0);  // the real frames: control + seven heartbeats
   DOUBLES_EQUAL(encoded.worst, c.control.worst + c.heartbeats.worst, 0.0);
   DOUBLES_EQUAL(encoded.nominal, c.control.nominal + c.heartbeats.nominal, 0.0);
@@ -378,40 +378,40 @@ TEST(BusBudget, GivenTheDefaultBusAt1MbitThenTheWorstCycleFitsAndAgreesWithTheEn
 }
 
 TEST(BusBudget, GivenSixDrivesAt500HzAt125kbitThenTheWorstCycleIsRefused) {
-  can::BusConfig bus = can::default_bus_config();
+  can::master::BusConfig bus = can::master::default_bus_config();
   bus.cycle_us = 2000;
-  const load::CycleLoad c = load::worst_cycle(bus, 125000, load::SensorTraffic{});
+  const master::CycleLoad c = master::worst_cycle(bus, 125000, master::SensorTraffic{});
   CHECK_EQUAL(4, c.sensor_frames);  // 65 x 2 ms / 33.3 ms = 3.9
   CHECK_EQUAL(2010U + 4U * 135U, c.total.worst);
   DOUBLES_EQUAL(8.0 * 2550.0, c.worst_us, 1e-9);  // 8 us per bit
   CHECK_FALSE(c.fits());
   // Without the sensor still 16,080 us, eight cycles' worth.
-  const load::CycleLoad lean = load::worst_cycle(bus, 125000, load::SensorTraffic{0.0, 16});
+  const master::CycleLoad lean = master::worst_cycle(bus, 125000, master::SensorTraffic{0.0, 16});
   CHECK_EQUAL(0, lean.sensor_frames);
   DOUBLES_EQUAL(16080.0, lean.worst_us, 1e-9);
   CHECK_FALSE(lean.fits());
 }
 
 TEST(BusBudget, GivenSixDrivesAt500HzAt1MbitThenAlignedHeartbeatsOverrunAndNoDriveHeartbeatsFit) {
-  can::BusConfig bus = can::default_bus_config();
+  can::master::BusConfig bus = can::master::default_bus_config();
   bus.cycle_us = 2000;
-  const load::SensorTraffic none{0.0, 16};
-  const load::CycleLoad aligned = load::worst_cycle(bus, 1000000, none);
+  const master::SensorTraffic none{0.0, 16};
+  const master::CycleLoad aligned = master::worst_cycle(bus, 1000000, none);
   DOUBLES_EQUAL(2010.0, aligned.worst_us, 1e-9);  // the overrun of docs/can.md
   CHECK_FALSE(aligned.fits());
   for (auto& d : bus.drives) d.producer_heartbeat_ms = 0;  // only the master's heartbeat left
-  const load::CycleLoad lean = load::worst_cycle(bus, 1000000, none);
+  const master::CycleLoad lean = master::worst_cycle(bus, 1000000, none);
   CHECK_EQUAL(1, lean.heartbeat_frames);
   DOUBLES_EQUAL(1555.0 + 65.0, lean.worst_us, 1e-9);
   CHECK_TRUE(lean.fits());
 }
 
 TEST(BusBudget, GivenOnlyCia301RatesThenTheyAreStandardAndOthersAreNot) {
-  CHECK_EQUAL(8U, sizeof load::kStandardBitrates / sizeof load::kStandardBitrates[0]);
-  CHECK_TRUE(load::is_standard_bitrate(10000));
-  CHECK_TRUE(load::is_standard_bitrate(800000));
-  CHECK_TRUE(load::is_standard_bitrate(1000000));
-  CHECK_FALSE(load::is_standard_bitrate(100000));
-  CHECK_FALSE(load::is_standard_bitrate(0));
-  CHECK_FALSE(load::is_standard_bitrate(1000001));
+  CHECK_EQUAL(8U, sizeof master::kStandardBitrates / sizeof master::kStandardBitrates[0]);
+  CHECK_TRUE(master::is_standard_bitrate(10000));
+  CHECK_TRUE(master::is_standard_bitrate(800000));
+  CHECK_TRUE(master::is_standard_bitrate(1000000));
+  CHECK_FALSE(master::is_standard_bitrate(100000));
+  CHECK_FALSE(master::is_standard_bitrate(0));
+  CHECK_FALSE(master::is_standard_bitrate(1000001));
 }

@@ -5,20 +5,20 @@
 #include <deque>
 #include <memory>
 
-#include "can/master.hpp"
+#include "can/master/master.hpp"
 #include "firmware/control_cycle.hpp"
 #include "kinematics/model.hpp"
-#include "sim/drive_emulator.hpp"
+#include "sim/standins/drive_emulator.hpp"
 
 #include <CppUTest/TestHarness.h>
 
-using can::Frame;
+using can::co::Frame;
 using firmware::FaultCause;
 using firmware::State;
 
 namespace {
 
-struct Queue final : can::FrameSink {
+struct Queue final : can::co::FrameSink {
   std::deque<Frame> q;
   bool send(const Frame& f) noexcept override {
     q.push_back(f);
@@ -29,8 +29,8 @@ struct Queue final : can::FrameSink {
 struct Loop {
   firmware::Config cfg;
   ivpf::Model model;
-  can::BusMaster master;
-  sim::DriveBank bank;
+  can::master::BusMaster master;
+  sim::standins::DriveBank bank;
   Queue to_bank, to_master;
   std::unique_ptr<firmware::ControlCycle> cc;
   std::uint64_t t = 1000000;
@@ -63,7 +63,7 @@ struct Loop {
   void cycle() {
     master.cycle(t, to_bank);
     deliver();
-    const can::BusStatus& s = master.bus_status();
+    const can::master::BusStatus& s = master.bus_status();
     cc->cycle(t, firmware::BusHealth{s.bus_off, s.error_passive});
     t += 4000;
   }
@@ -112,49 +112,49 @@ TEST(FirmwareOverCan, GivenSixEmulatedDrivesThenTheFirmwareStartsThroughTheFullB
 }
 
 TEST(FirmwareOverCan, GivenDriveFaultThenStopWithEmcy) {
-  const Outcome o = fault_run("drive fault (EMCY)", [](Loop& l) { l.bank.inject(3, sim::DriveFault::kFault, l.t, l.to_master); });
+  const Outcome o = fault_run("drive fault (EMCY)", [](Loop& l) { l.bank.inject(3, can::device::DriveFault::kFault, l.t, l.to_master); });
   CHECK_TRUE(o.cause == FaultCause::kDriveFault);  // the TPDO with Fault and the EMCY arrive in one cycle
   CHECK_EQUAL(2, o.joint);
   CHECK_EQUAL(1, o.to_stopping);
 }
 
 TEST(FirmwareOverCan, GivenDriveDropsToPreOperationalThenStopWithLostDrive) {
-  const Outcome o = fault_run("NMT pre-operational", [](Loop& l) { l.bank.inject(2, sim::DriveFault::kPreOperational, l.t, l.to_master); });
+  const Outcome o = fault_run("NMT pre-operational", [](Loop& l) { l.bank.inject(2, can::device::DriveFault::kPreOperational, l.t, l.to_master); });
   CHECK_TRUE(o.cause == FaultCause::kDrivePreOperational);
   CHECK_EQUAL(1, o.joint);
   CHECK_EQUAL(1, o.to_stopping);
 }
 
 TEST(FirmwareOverCan, GivenDriveDropsToStoppedThenStopWithLostDrive) {
-  const Outcome o = fault_run("NMT stopped", [](Loop& l) { l.bank.inject(6, sim::DriveFault::kStopped, l.t, l.to_master); });
+  const Outcome o = fault_run("NMT stopped", [](Loop& l) { l.bank.inject(6, can::device::DriveFault::kStopped, l.t, l.to_master); });
   CHECK_TRUE(o.cause == FaultCause::kDriveNmtStopped);
   CHECK_EQUAL(5, o.joint);
   CHECK_EQUAL(1, o.to_stopping);
 }
 
 TEST(FirmwareOverCan, GivenDriveInLocalModeThenStopWithLostDrive) {
-  const Outcome o = fault_run("statusword bit 9 clear", [](Loop& l) { l.bank.inject(1, sim::DriveFault::kLocal, l.t, l.to_master); });
+  const Outcome o = fault_run("statusword bit 9 clear", [](Loop& l) { l.bank.inject(1, can::device::DriveFault::kLocal, l.t, l.to_master); });
   CHECK_TRUE(o.cause == FaultCause::kDriveNotRemote);
   CHECK_EQUAL(0, o.joint);
   CHECK_EQUAL(1, o.to_stopping);
 }
 
 TEST(FirmwareOverCan, GivenSilentDriveThenStopWithMissingFeedback) {
-  const Outcome o = fault_run("silent drive", [](Loop& l) { l.bank.inject(4, sim::DriveFault::kSilent, l.t, l.to_master); });
+  const Outcome o = fault_run("silent drive", [](Loop& l) { l.bank.inject(4, can::device::DriveFault::kSilent, l.t, l.to_master); });
   CHECK_TRUE(o.cause == FaultCause::kFeedbackMissing);
   CHECK_EQUAL(3, o.joint);
   CHECK_EQUAL(3, o.to_stopping);  // feedback_missing_cycles
 }
 
 TEST(FirmwareOverCan, GivenCorruptPdoThenStopWithMissingFeedback) {
-  const Outcome o = fault_run("corrupt TPDO1", [](Loop& l) { l.bank.inject(5, sim::DriveFault::kCorruptPdo, l.t, l.to_master); });
+  const Outcome o = fault_run("corrupt TPDO1", [](Loop& l) { l.bank.inject(5, can::device::DriveFault::kCorruptPdo, l.t, l.to_master); });
   CHECK_TRUE(o.cause == FaultCause::kFeedbackMissing);
   CHECK_EQUAL(4, o.joint);
   CHECK_EQUAL(3, o.to_stopping);
 }
 
 TEST(FirmwareOverCan, GivenBusOffThenStopWithBusOff) {
-  const Outcome o = fault_run("bus-off", [](Loop& l) { l.master.on_bus_event(can::BusEvent::kBusOff, l.t); });
+  const Outcome o = fault_run("bus-off", [](Loop& l) { l.master.on_bus_event(can::master::BusEvent::kBusOff, l.t); });
   CHECK_TRUE(o.cause == FaultCause::kBusOff);
   CHECK_EQUAL(1, o.to_stopping);
 }
@@ -162,10 +162,10 @@ TEST(FirmwareOverCan, GivenBusOffThenStopWithBusOff) {
 TEST(FirmwareOverCan, GivenErrorPassiveThenStopAndErrorActiveClearsTheBusState) {
   Loop loop;
   loop.running();
-  loop.master.on_bus_event(can::BusEvent::kErrorPassive, loop.t);
+  loop.master.on_bus_event(can::master::BusEvent::kErrorPassive, loop.t);
   CHECK_EQUAL(1, loop.run_until(State::kStopping, 10));
   CHECK_TRUE(loop.cc->cause() == FaultCause::kErrorPassive);
-  loop.master.on_bus_event(can::BusEvent::kErrorActive, loop.t);
+  loop.master.on_bus_event(can::master::BusEvent::kErrorActive, loop.t);
   CHECK_TRUE(loop.run_until(State::kStopped, 50) > 0);
   CHECK_TRUE(loop.cc->request_recovery(loop.t));
   const int n = loop.run_until(State::kRunning, 200);
@@ -182,7 +182,7 @@ TEST(FirmwareOverCan, GivenSecondMasterSyncThenStopWithLostDrives) {
 TEST(FirmwareOverCan, GivenPreOperationalDriveWhenRecoveredThenFullReBringUpAndRunningAgain) {
   Loop loop;
   loop.running();
-  loop.bank.inject(2, sim::DriveFault::kPreOperational, loop.t, loop.to_master);
+  loop.bank.inject(2, can::device::DriveFault::kPreOperational, loop.t, loop.to_master);
   CHECK_TRUE(loop.run_until(State::kStopped, 50) > 0);
   CHECK_TRUE(loop.cc->request_recovery(loop.t));
   const int n = loop.run_until(State::kRunning, 200);
@@ -194,9 +194,9 @@ TEST(FirmwareOverCan, GivenPreOperationalDriveWhenRecoveredThenFullReBringUpAndR
 TEST(FirmwareOverCan, GivenBusOffRestartThenEveryDriveIsBroughtUpAgainAndRecoveryRuns) {
   Loop loop;
   loop.running();
-  loop.master.on_bus_event(can::BusEvent::kBusOff, loop.t);
+  loop.master.on_bus_event(can::master::BusEvent::kBusOff, loop.t);
   CHECK_TRUE(loop.run_until(State::kStopped, 50) > 0);
-  loop.master.on_bus_event(can::BusEvent::kRestarted, loop.t);
+  loop.master.on_bus_event(can::master::BusEvent::kRestarted, loop.t);
   for (int j = 0; j < 6; ++j) CHECK_EQUAL(2U, loop.master.drive(j).counters().bring_ups);
   CHECK_TRUE(loop.cc->request_recovery(loop.t));
   const int n = loop.run_until(State::kRunning, 200);

@@ -8,9 +8,9 @@
 #include <vector>
 
 #include "alloc_counter.hpp"
-#include "can/master.hpp"
+#include "can/master/master.hpp"
 
-using can::Frame;
+using can::co::Frame;
 using namespace can;
 
 namespace {
@@ -39,7 +39,7 @@ struct Recorder final : FrameSink {
 Frame bootup(std::uint8_t n) { return co::encode_heartbeat(n, co::NmtState::kBootUp); }
 Frame hb(std::uint8_t n, co::NmtState s = co::NmtState::kOperational) { return co::encode_heartbeat(n, s); }
 Frame tpdo(std::uint8_t n, hal::DriveState s, std::int32_t pos = 0, std::int16_t vel = 0) {
-  return map::encode_tpdo1(n, {static_cast<std::uint16_t>(can::cia402::encode_state(s) | 0x0200), pos, vel});
+  return co::encode_tpdo1(n, {static_cast<std::uint16_t>(can::co::encode_state(s) | 0x0200), pos, vel});
 }
 
 // What a well-behaved CiA 402 drive holds in the objects the master reads.
@@ -513,7 +513,7 @@ TEST(BusMaster, GivenSixDrivesRunningThenCycleIsRpdosThenSyncAndNoHeap) {
 }
 
 TEST(BusMaster, GivenUnknownFramesAndBadRequestsThenCounted) {
-  bus.on_frame(map::encode_rpdo1(9, {0, 0}), 1);  // not one of our drives' RPDO1
+  bus.on_frame(co::encode_rpdo1(9, {0, 0}), 1);  // not one of our drives' RPDO1
   bus.request(hal::DriveRequest::kEnable, 7);
   CHECK_EQUAL(1U, bus.unknown_frames());
   CHECK_EQUAL(2U, bus.error_count());
@@ -528,7 +528,7 @@ TEST(DriveMaster, GivenStatuswordWithoutRemoteBitThenLostAtThatTpdoAndBackWhenSe
   d.request(hal::DriveRequest::kEnable);
   d.on_frame(tpdo(1, hal::DriveState::kOperationEnabled), t += 100);
   CHECK_TRUE(d.state() == hal::DriveState::kOperationEnabled);
-  Frame local = map::encode_tpdo1(1, {cia402::encode_state(hal::DriveState::kOperationEnabled), 0, 0});
+  Frame local = co::encode_tpdo1(1, {co::encode_state(hal::DriveState::kOperationEnabled), 0, 0});
   d.on_frame(local, t += 100);  // the same state, bit 9 clear
   CHECK_TRUE(d.state() == hal::DriveState::kLost);
   CHECK_TRUE(d.link_fault() == LinkFault::kNotRemote);
@@ -619,7 +619,7 @@ TEST(BusMaster, GivenBusOffThenRestartReRunsEveryBringUp) {
 
 TEST(BusMaster, GivenAForeignSyncNmtOrMasterHeartbeatThenSecondMasterStopsEveryJoint) {
   const Frame foreign[] = {co::encode_sync(), co::encode_nmt(co::NmtCommand::kStart, 0), hb(0x7F),
-                           map::encode_rpdo1(4, {0x0F, 1000})};
+                           co::encode_rpdo1(4, {0x0F, 1000})};
   for (const Frame& f : foreign) {
     BusMaster m;
     hal::JointBusFeedback fb;
@@ -631,7 +631,7 @@ TEST(BusMaster, GivenAForeignSyncNmtOrMasterHeartbeatThenSecondMasterStopsEveryJ
   }
   hal::JointBusFeedback fb;
   bus.on_frame(hb(0x05), 100);  // a drive's heartbeat is not a master's
-  bus.on_frame(map::encode_rpdo1(9, {0x0F, 0}), 100);  // an RPDO1 of a node not ours
+  bus.on_frame(co::encode_rpdo1(9, {0x0F, 0}), 100);  // an RPDO1 of a node not ours
   CHECK_FALSE(bus.bus_status().second_master);
 }
 

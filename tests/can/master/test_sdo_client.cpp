@@ -1,24 +1,24 @@
-// Segmented SDO (CiA 301): the frame codec byte by byte, then can::SdoClient against the drive
-// emulator's server and against scripted misbehaving servers. Time is an argument: the timeout is
-// tested without sleeping.
+// can::master::SdoClient (CiA 301, segmented and expedited) against a can::device slave's SDO
+// server and against scripted misbehaving servers. Time is an argument: the timeout is tested
+// without sleeping.
 #include <cstring>
 #include <string>
 #include <vector>
 
-#include "can/sdo_client.hpp"
-#include "sim/drive_emulator.hpp"
+#include "can/master/sdo_client.hpp"
+#include "device_rig.hpp"
 #include "trace.hpp"
 
 #include <CppUTest/TestHarness.h>
 
-using can::Frame;
-using can::SdoClient;
+using can::co::Frame;
+using can::master::SdoClient;
 namespace co = can::co;
 using co::SdoFrame;
 using co::SdoFrameKind;
 
 namespace {
-struct Rec final : can::FrameSink {
+struct Rec final : can::co::FrameSink {
   std::vector<Frame> frames;
   bool send(const Frame& f) noexcept override {
     frames.push_back(f);
@@ -27,7 +27,7 @@ struct Rec final : can::FrameSink {
 };
 
 struct Pair {
-  sim::DriveEmulator drive{1, sim::JointPlantLimits{}, 0.0};
+  cantest::TestDrive drive{1};
   SdoClient client;
   Rec to_drive, to_client;
   std::uint64_t t = 1000;
@@ -60,71 +60,6 @@ struct Pair {
 };
 }  // namespace
 
-TEST_GROUP(SdoCodec){};
-
-TEST(SdoCodec, GivenEachSegmentedFrameThenCommandBytesAreCia301s) {
-  SdoFrame s;
-  s.node = 5;
-  s.index = 0x1008;
-  s.kind = SdoFrameKind::kInitDownload;
-  s.size_indicated = true;
-  s.value = 27;
-  Frame f = co::encode_sdo_frame(s, false);
-  CHECK_EQUAL(0x605U, f.id);
-  CHECK_EQUAL(0x21, f.data[0]);  // ccs 1, e 0, s 1
-  CHECK_EQUAL(27U, get_u32(f, 4));
-  s = {};
-  s.node = 5;
-  s.kind = SdoFrameKind::kDownloadSegment;
-  s.toggle = true;
-  s.last = true;
-  s.len = 3;
-  s.data = {'a', 'b', 'c'};
-  f = co::encode_sdo_frame(s, false);
-  CHECK_EQUAL(0x19, f.data[0]);  // t 1, n 4, c 1
-  CHECK_EQUAL('c', f.data[3]);
-  CHECK_EQUAL(0, f.data[4]);
-  s = {};
-  s.node = 5;
-  s.kind = SdoFrameKind::kUploadSegmentRequest;
-  s.toggle = true;
-  CHECK_EQUAL(0x70, co::encode_sdo_frame(s, false).data[0]);
-  s.kind = SdoFrameKind::kDownloadSegmentResponse;
-  CHECK_EQUAL(0x30, co::encode_sdo_frame(s, true).data[0]);
-  s = {};
-  s.node = 5;
-  s.kind = SdoFrameKind::kInitUploadResponse;
-  s.size_indicated = true;
-  s.value = 27;
-  f = co::encode_sdo_frame(s, true);
-  CHECK_EQUAL(0x585U, f.id);
-  CHECK_EQUAL(0x41, f.data[0]);
-  SdoFrame back;
-  CHECK_TRUE(co::decode_sdo_frame(f, true, back) == co::Status::kOk);
-  CHECK_TRUE(back.kind == SdoFrameKind::kInitUploadResponse);
-  CHECK_FALSE(back.expedited);
-  CHECK_EQUAL(27U, back.value);
-  Frame seg = f;
-  seg.data[0] = 0x0B;  // upload segment: t 0, n 5 (2 bytes), c 1
-  CHECK_TRUE(co::decode_sdo_frame(seg, true, back) == co::Status::kOk);
-  CHECK_TRUE(back.kind == SdoFrameKind::kUploadSegment);
-  CHECK_EQUAL(2, back.len);
-  CHECK_TRUE(back.last);
-  seg.data[0] = 0xC0;  // block upload: not supported, said so
-  CHECK_TRUE(co::decode_sdo_frame(seg, true, back) == co::Status::kUnsupported);
-  seg.len = 7;
-  CHECK_TRUE(co::decode_sdo_frame(seg, true, back) == co::Status::kWrongLength);
-}
-
-TEST(SdoCodec, GivenAbortCodesThenCia301Meanings) {
-  STRCMP_EQUAL("toggle bit not alternated", co::abort_text(co::abort_code::kToggleBit));
-  STRCMP_EQUAL("object cannot be mapped to the PDO", co::abort_text(co::abort_code::kNotMappable));
-  STRCMP_EQUAL("data type does not match, length of service parameter too high",
-               co::abort_text(co::abort_code::kTooLong));
-  STRCMP_EQUAL("data cannot be transferred or stored in the present device state",
-               co::abort_text(co::abort_code::kDeviceState));
-}
-
 TEST_GROUP(SdoClient){
   Pair p;
 };
@@ -135,7 +70,7 @@ TEST(SdoClient, GivenDeviceNameThenSegmentedUploadOfFourSegments) {
   CHECK_TRUE(p.client.state() == SdoClient::State::kDone);
   CHECK_FALSE(p.client.expedited());
   CHECK_EQUAL(4, p.client.segments());  // 27 bytes: 7 + 7 + 7 + 6
-  STRCMP_EQUAL(sim::DriveEmulator::kDeviceName,
+  STRCMP_EQUAL(cantest::kDeviceName,
                std::string(reinterpret_cast<const char*>(p.client.data()), p.client.size()).c_str());
   CHECK_EQUAL(10, p.frames);  // initiate + response, 4 x (request + segment)
 }
@@ -227,7 +162,7 @@ TEST(SdoClient, GivenServerThatRepeatsTheToggleThenClientAbortsWithToggleError) 
   CHECK_EQUAL(co::abort_code::kToggleBit, get_u32(out.frames.back(), 4));
 }
 
-TEST(SdoClient, GivenClientThatRepeatsTheToggleThenEmulatorAbortsWithToggleError) {
+TEST(SdoClient, GivenClientThatRepeatsTheToggleThenTheServerAbortsWithToggleError) {
   Rec out;
   SdoFrame s;
   s.node = 1;

@@ -5,12 +5,12 @@
 #include <cstring>
 #include <limits>
 
-#include "can/candump.hpp"
-#include "can/canopen.hpp"
-#include "can/cia402.hpp"
-#include "can/mapping.hpp"
+#include "can/protocol/candump.hpp"
+#include "can/protocol/canopen.hpp"
+#include "can/protocol/cia402.hpp"
+#include "can/protocol/mapping.hpp"
 
-using can::Frame;
+using can::co::Frame;
 using namespace can::co;
 
 namespace {
@@ -26,7 +26,7 @@ Frame frame(std::uint32_t id, std::initializer_list<int> bytes) {
 }
 std::string dump(const Frame& f) {
   char buf[200];
-  can::format_candump(f, 0, "vcan0", buf, sizeof buf);
+  can::co::format_candump(f, 0, "vcan0", buf, sizeof buf);
   std::string s{buf};
   return s.substr(s.find("vcan0 ") + 6, s.size() - s.find("vcan0 ") - 7);
 }
@@ -197,13 +197,13 @@ TEST(Cia402, StatuswordDecodeTable) {
       {0x0218, hal::DriveState::kFault},              {0x0208, hal::DriveState::kFault},
   };
   for (const Row& r : rows) {
-    CHECK_TRUE(can::cia402::decode_state(r.sw) == r.s);
-    CHECK_TRUE(can::cia402::decode_state(can::cia402::encode_state(r.s)) == r.s);
+    CHECK_TRUE(can::co::decode_state(r.sw) == r.s);
+    CHECK_TRUE(can::co::decode_state(can::co::encode_state(r.s)) == r.s);
   }
 }
 
 TEST(Cia402, EnableSequenceIsOneTransitionPerCommand) {
-  using can::cia402::next_enable_command;
+  using can::co::next_enable_command;
   CHECK_EQUAL(0x06, next_enable_command(hal::DriveState::kSwitchOnDisabled));
   CHECK_EQUAL(0x07, next_enable_command(hal::DriveState::kReadyToSwitchOn));
   CHECK_EQUAL(0x0F, next_enable_command(hal::DriveState::kSwitchedOn));
@@ -214,30 +214,30 @@ TEST(Cia402, EnableSequenceIsOneTransitionPerCommand) {
 TEST_GROUP(Pdo){};
 
 TEST(Pdo, RpdoTpdoLayout) {
-  const Frame r = can::map::encode_rpdo1(4, {0x000F, -1234567});
+  const Frame r = can::co::encode_rpdo1(4, {0x000F, -1234567});
   STRCMP_EQUAL("204#0F007929EDFF", dump(r).c_str());
-  const Frame t = can::map::encode_tpdo1(6, {0x0237, 4800000, -1500});
+  const Frame t = can::co::encode_tpdo1(6, {0x0237, 4800000, -1500});
   STRCMP_EQUAL("186#3702003E490024FA", dump(t).c_str());
   std::uint8_t node = 0;
-  can::map::Tpdo1 back{};
-  CHECK_TRUE(can::map::decode_tpdo1(t, node, back) == Status::kOk);
+  can::co::Tpdo1 back{};
+  CHECK_TRUE(can::co::decode_tpdo1(t, node, back) == Status::kOk);
   CHECK_EQUAL(6, node);
   CHECK_EQUAL(4800000, back.position);
   CHECK_EQUAL(-1500, back.velocity);
-  can::map::Rpdo1 rb{};
-  CHECK_TRUE(can::map::decode_rpdo1(r, node, rb) == Status::kOk);
+  can::co::Rpdo1 rb{};
+  CHECK_TRUE(can::co::decode_rpdo1(r, node, rb) == Status::kOk);
   CHECK_EQUAL(-1234567, rb.target_velocity);
 }
 
 TEST(Pdo, WrongDlcIsAnError) {
   std::uint8_t node = 0;
-  can::map::Tpdo1 t{};
-  CHECK_TRUE(can::map::decode_tpdo1(frame(0x181, {0x37, 0x02, 0, 0, 0, 0}), node, t) == Status::kWrongLength);
-  can::map::Rpdo1 r{};
-  CHECK_TRUE(can::map::decode_rpdo1(frame(0x201, {0x0F, 0, 0, 0, 0, 0, 0, 0}), node, r) == Status::kWrongLength);
+  can::co::Tpdo1 t{};
+  CHECK_TRUE(can::co::decode_tpdo1(frame(0x181, {0x37, 0x02, 0, 0, 0, 0}), node, t) == Status::kWrongLength);
+  can::co::Rpdo1 r{};
+  CHECK_TRUE(can::co::decode_rpdo1(frame(0x201, {0x0F, 0, 0, 0, 0, 0, 0, 0}), node, r) == Status::kWrongLength);
   Frame rtr = frame(0x181, {0, 0, 0, 0, 0, 0, 0, 0});
   rtr.flags = Frame::kRtr;
-  CHECK_TRUE(can::map::decode_tpdo1(rtr, node, t) == Status::kWrongId);
+  CHECK_TRUE(can::co::decode_tpdo1(rtr, node, t) == Status::kWrongId);
 }
 
 TEST(Pdo, ScalingSaturatesAndFlagsNonFinite) {
@@ -249,11 +249,11 @@ TEST(Pdo, ScalingSaturatesAndFlagsNonFinite) {
   };
   for (const Row& r : rows) {
     bool ok = true;
-    CHECK_EQUAL(r.want, can::map::to_i32(r.v, r.unit, ok));
+    CHECK_EQUAL(r.want, can::co::to_i32(r.v, r.unit, ok));
     CHECK_EQUAL(r.ok, ok);
   }
   bool ok = true;
-  CHECK_EQUAL(32767, can::map::to_i16(10.0, 1e-4, ok));
+  CHECK_EQUAL(32767, can::co::to_i16(10.0, 1e-4, ok));
   CHECK_FALSE(ok);
 }
 
@@ -273,14 +273,14 @@ TEST(ObstacleFrames, SphereAndBoxRoundTrip) {
   b.orientation_wxyz = {0.0, 0.0, 0.0, 2.0};  // normalised on encode
   Frame fs[4];
   Frame fb[4];
-  CHECK_EQUAL(3, can::map::encode_obstacle(0, 5, s, fs));
+  CHECK_EQUAL(3, can::co::encode_obstacle(0, 5, s, fs));
   STRCMP_EQUAL("680#0700F40106FF2003", dump(fs[0]).c_str());
-  CHECK_EQUAL(4, can::map::encode_obstacle(1, 5, b, fb));
+  CHECK_EQUAL(4, can::co::encode_obstacle(1, 5, b, fb));
   STRCMP_EQUAL("6B1#000000000000FF7F", dump(fb[3]).c_str());
-  can::map::ObstacleAssembler a;
+  can::co::ObstacleAssembler a;
   for (int i = 0; i < 3; ++i) CHECK_TRUE(a.on_frame(fs[i], 100));
   for (int i = 0; i < 4; ++i) CHECK_TRUE(a.on_frame(fb[i], 100));
-  CHECK_TRUE(a.on_frame(can::map::encode_obstacle_end(5, 2, 1234), 110));
+  CHECK_TRUE(a.on_frame(can::co::encode_obstacle_end(5, 2, 1234), 110));
   const auto& l = a.latest();
   CHECK_EQUAL(2, l.count);
   CHECK_EQUAL(110U, l.stamp_us);
@@ -304,7 +304,7 @@ TEST(ObstacleFrames, GivenEverySlotAndShapeThenTheCobIdsAreOutsideEveryPredefine
     o.size_m = {0.1, 0.1, 0.1};
     for (int slot = 0; slot < hal::kMaxObstacles; ++slot) {
       Frame f[4];
-      const int n = can::map::encode_obstacle(slot, 0, o, f);
+      const int n = can::co::encode_obstacle(slot, 0, o, f);
       for (int k = 0; k < n; ++k) {
         CHECK_TEXT(f[k].id >= 0x680 && f[k].id <= 0x6DF, dump(f[k]).c_str());
         ++seen;
@@ -312,7 +312,7 @@ TEST(ObstacleFrames, GivenEverySlotAndShapeThenTheCobIdsAreOutsideEveryPredefine
     }
   }
   CHECK_EQUAL(16 * (3 + 4 + 4), seen);
-  const Frame end = can::map::encode_obstacle_end(0, 0, 0);
+  const Frame end = can::co::encode_obstacle_end(0, 0, 0);
   CHECK_EQUAL(0x6C0U, end.id);
 }
 
@@ -320,23 +320,23 @@ TEST(ObstacleFrames, NonFiniteIsNeverEncoded) {
   hal::Obstacle s;
   s.position_m[0] = std::numeric_limits<double>::quiet_NaN();
   Frame f[4];
-  CHECK_EQUAL(0, can::map::encode_obstacle(0, 0, s, f));
+  CHECK_EQUAL(0, can::co::encode_obstacle(0, 0, s, f));
   s.position_m[0] = 0.0;
   s.size_m[0] = -1.0;
-  CHECK_EQUAL(0, can::map::encode_obstacle(0, 0, s, f));
+  CHECK_EQUAL(0, can::co::encode_obstacle(0, 0, s, f));
   s.size_m[0] = 0.1;
-  CHECK_EQUAL(0, can::map::encode_obstacle(16, 0, s, f));
+  CHECK_EQUAL(0, can::co::encode_obstacle(16, 0, s, f));
 }
 
 TEST(ObstacleFrames, IncompleteOrMixedListsAreCountedAndNotPublished) {
-  can::map::ObstacleAssembler a;
+  can::co::ObstacleAssembler a;
   hal::Obstacle s;
   s.size_m = {0.05, 0, 0};
   Frame f[4];
-  can::map::encode_obstacle(0, 1, s, f);
+  can::co::encode_obstacle(0, 1, s, f);
   a.on_frame(f[0], 1);
   a.on_frame(f[1], 1);  // size missing
-  a.on_frame(can::map::encode_obstacle_end(1, 1, 0), 2);
+  a.on_frame(can::co::encode_obstacle_end(1, 1, 0), 2);
   CHECK_EQUAL(0, a.latest().count);
   CHECK_EQUAL(0U, a.latest().stamp_us);
   CHECK_EQUAL(1U, a.errors());
@@ -366,11 +366,11 @@ TEST(Candump, FormatAndParseTable) {
   };
   for (const Row& r : rows) {
     char buf[200];
-    CHECK(can::format_candump(r.f, 1700000000123456ULL, "vcan0", buf, sizeof buf) > 0);
+    CHECK(can::co::format_candump(r.f, 1700000000123456ULL, "vcan0", buf, sizeof buf) > 0);
     STRCMP_EQUAL(r.line, buf);
     Frame back;
     std::uint64_t t = 0;
-    CHECK_TRUE(can::parse_candump(buf, back, t));
+    CHECK_TRUE(can::co::parse_candump(buf, back, t));
     CHECK_EQUAL(1700000000123456ULL, t);
     CHECK_TRUE(back == r.f);
   }
@@ -383,8 +383,8 @@ TEST(Candump, GarbageIsRejected) {
   for (const char* l : bad) {
     Frame f;
     std::uint64_t t = 0;
-    CHECK_FALSE(can::parse_candump(l, f, t));
+    CHECK_FALSE(can::co::parse_candump(l, f, t));
   }
   char tiny[8];
-  CHECK_EQUAL(0U, can::format_candump(encode_sync(), 0, "vcan0", tiny, sizeof tiny));
+  CHECK_EQUAL(0U, can::co::format_candump(encode_sync(), 0, "vcan0", tiny, sizeof tiny));
 }

@@ -1,7 +1,8 @@
 #pragma once
 // The bus configuration file: YAML after ros2_canopen's bus.yml convention (options / master /
-// defaults / nodes), read into a can::BusConfig before start-up (it allocates). Every drive's EDS
-// (or DCF) is read and checked against the configuration the master will write (can/eds.hpp).
+// defaults / nodes), read into a can::master::BusConfig before start-up (it allocates). Every
+// drive's EDS (or DCF) is read and checked against the configuration the master will write
+// (can/config/eds.hpp).
 //
 //   options:  {dcf_path: .}                    # EDS paths are relative to this (default: the file's folder)
 //   master:   {node_id: 127, bitrate: 1000000, sync_period: 4000, heartbeat_producer: 50,
@@ -22,32 +23,32 @@
 // position_lower / position_upper (rad, per node, both or neither).
 // bitrate is in bit/s, one of CiA 301's (10k, 20k, 50k, 125k, 250k, 500k, 800k, 1M; default 1M);
 // ros2_canopen's baudrate (kbit/s) is accepted as its other spelling (both given: they must agree).
-// ivpf-fw computes the worst cycle's load at it and compares it with the interface's (can/netlink.hpp).
+// ivpf-fw computes the worst cycle's load at it and compares it with the interface's (can/linux/netlink.hpp).
 // sensor_rate (Hz, 0: the obstacle sensor is not on this bus) and sensor_obstacles (1..16, the most
-// per list) are the sensor's traffic in that load (can/bus_load.hpp).
+// per list) are the sensor's traffic in that load (can/master/bus_load.hpp).
 // sync_period is in us, other times in ms.
 #include <array>
 #include <string>
 
-#include "can/bus_load.hpp"
-#include "can/master.hpp"
+#include "can/master/bus_load.hpp"
+#include "can/master/master.hpp"
 #include "hal/joint_limits.hpp"
 #include "hal/result.hpp"
 
-namespace can {
+namespace can::config {
 
 // One joint's limits as the file gives them (unset: the built-in table's); the firmware's type.
 using DriveLimits = hal::DriveLimits;
 
 struct BusFile {
-  BusConfig bus = default_bus_config();
+  master::BusConfig bus = master::default_bus_config();
   std::array<DriveLimits, hal::kJoints> limits{};
-  std::uint32_t bitrate = load::kDefaultBitrate;  // bit/s
-  load::SensorTraffic sensor{};
+  std::uint32_t bitrate = master::kDefaultBitrate;  // bit/s
+  master::SensorTraffic sensor{};
   std::array<std::string, hal::kJoints> eds{};  // resolved paths
 };
 
 // The error names the file and the key. Unknown keys are errors.
 hal::Result<> load_bus_file(const std::string& path, BusFile& out);
 
-}  // namespace can
+}  // namespace can::config

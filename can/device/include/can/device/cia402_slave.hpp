@@ -1,37 +1,41 @@
 #pragma once
-// sim::DriveEmulator: one emulated CiA 402 drive on a CANopen bus (node 1..127). NMT slave with
-// boot-up and heartbeat producer, SDO server over an object dictionary read from an EDS (by default
-// can/eds/ivpf_cia402_drive.eds, compiled in as text): every object of the EDS is served with its
-// DefaultValue, access and size, an object the EDS lacks is not (abort 0x06020000), and the objects
-// with a behaviour (statusword, position, PDO parameters, factor group, ...) act on it; the CiA 402 power state machine (one transition per SYNC), cyclic
-// synchronous velocity (mode 9) through a sim::JointPlant, a consumer of the master's heartbeat with
-// the 0x1029 reaction, EMCY on limit violations and a lost master, EMCY 0x0000 on fault reset.
+// can::device::Cia402Slave: the device side of CANopen for one CiA 402 drive (node 1..127) over an
+// abstract can::device::Axis. NMT slave with boot-up and heartbeat producer; SDO server (expedited
+// and segmented) over its object dictionary: every object is served with its default value, access
+// and size, an object the dictionary lacks is not (abort 0x06020000), and the objects with a
+// behaviour (statusword, position, PDO parameters, factor group, ...) act on the axis; the CiA 402
+// power state machine (one transition per SYNC), cyclic synchronous velocity (mode 9), a consumer
+// of the master's heartbeat with the 0x1029 reaction, EMCY on limit violations and a lost master,
+// EMCY 0x0000 on fault reset. Position and velocity are reported in the factor group's units.
 //
 // PDOs behave as on a real drive: after power-on and after every reset communication the mapping is
-// the vendor-style default below, and only what the master writes to 0x1400-0x1403, 0x1600-0x1603,
+// the dictionary's default, and only what the master writes to 0x1400-0x1403, 0x1600-0x1603,
 // 0x1800-0x1803 and 0x1A00-0x1A03 changes it (CiA 301 rules: the COB-ID's bit 31 must be set and the
-// mapping count 0 while entries are written). A master that skips the configuration gets a 2-byte
-// TPDO1 and its 6-byte RPDO1 is answered with EMCY 0x8220 (PDO length exceeded).
+// mapping count 0 while entries are written). With the project's EDS a master that skips the
+// configuration gets a 2-byte TPDO1 and its 6-byte RPDO1 is answered with EMCY 0x8220 (PDO length
+// exceeded):
 //   default RPDO1 0x200+n {0x6040}           event    RPDO2 0x300+n {0x6040, 0x6060}  event
 //           RPDO3 disabled {0x6040, 0x60FF}           RPDO4 0x500+n {0x6040, 0x60FF}  event
 //           TPDO1 0x180+n {0x6041}           event    TPDO2 0x280+n {0x6041, 0x6061}  event
 //           TPDO3 disabled {0x6041, 0x6064}  SYNC     TPDO4 disabled {0x6041, 0x606C}  SYNC
-// Fault injection per drive. Time is an argument; frames go out through a can::FrameSink.
-// sim::DriveBank holds the six of the arm.
+// Faults can be injected (DriveFault): what a faulty drive does on the bus.
+//
+// Contract: time is an argument, frames go out through a can::co::FrameSink; every call is noexcept.
+// The dictionary is built at start-up (set_dictionary takes it); afterwards only the texts of
+// string objects (written by SDO, restored at power-on and reset) may touch the heap. The slave
+// drives the axis it was given and never owns it (rebind() when the owner is copied or moved).
 #include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
 
-#include "can/canopen.hpp"
-#include "can/eds.hpp"
-#include "can/frame.hpp"
-#include "can/master.hpp"
+#include "can/device/axis.hpp"
+#include "can/protocol/canopen.hpp"
+#include "can/protocol/cia402.hpp"
+#include "can/protocol/frame.hpp"
 #include "hal/joint_bus.hpp"
-#include "hal/result.hpp"
-#include "sim/joint_plant.hpp"
 
-namespace sim {
+namespace can::device {
 
 enum class DriveFault : std::uint8_t {
   kNone = 0,
@@ -46,16 +50,13 @@ enum class DriveFault : std::uint8_t {
 const char* to_string(DriveFault f) noexcept;
 bool parse_fault(const char* s, DriveFault& out) noexcept;
 
-// The shipped EDS (can/eds/ivpf_cia402_drive.eds), compiled in; parsed once.
-const char* shipped_eds_text() noexcept;
-const can::eds::Dictionary& shipped_eds() noexcept;
-
-// One object of an emulated drive's dictionary: what its EDS says, and its value now.
+// One object of a device's dictionary: what its EDS says (can::config::device_dictionary), and its
+// value now.
 struct OdEntry {
   std::uint16_t index = 0;
   std::uint8_t subindex = 0;
   std::uint16_t data_type = 0;
-  can::eds::Access access = can::eds::Access::kRo;
+  co::Access access = co::Access::kRo;
   bool pdo_mapping = false;
   std::uint32_t default_value = 0;  // numeric objects ($NODEID resolved)
   std::uint32_t value = 0;
@@ -63,28 +64,28 @@ struct OdEntry {
   std::string text;
 };
 
-class DriveEmulator {
+class Cia402Slave {
  public:
-  DriveEmulator() noexcept;
-  // With the shipped EDS's dictionary.
-  DriveEmulator(std::uint8_t node, const JointPlantLimits& limits, double q0) noexcept;
-  // Replaces the dictionary by the one of `eds` (start-up only: it allocates); power_on() applies
-  // its defaults. The error names the file, section and key of a DefaultValue that is no value.
-  hal::Result<> load_dictionary(const can::eds::Dictionary& eds);
+  // Node `node` driving `axis`, with an empty dictionary until set_dictionary().
+  Cia402Slave(std::uint8_t node, Axis& axis) noexcept;
+  // Replaces the dictionary (start-up); power_on() applies its defaults.
+  void set_dictionary(std::vector<OdEntry> od) noexcept;
   [[nodiscard]] const std::vector<OdEntry>& dictionary() const noexcept { return od_; }
+  // The axis to drive from now on (the owner of slave and axis was copied or moved).
+  void rebind(Axis& axis) noexcept { axis_ = &axis; }
+  [[nodiscard]] const Axis& axis() const noexcept { return *axis_; }
 
   // Power-on: boot-up message, pre-operational.
-  void power_on(std::uint64_t now_us, can::FrameSink& out) noexcept;
-  void on_frame(const can::Frame& f, std::uint64_t now_us, can::FrameSink& out) noexcept;
+  void power_on(std::uint64_t now_us, co::FrameSink& out) noexcept;
+  void on_frame(const co::Frame& f, std::uint64_t now_us, co::FrameSink& out) noexcept;
   // Timers: heartbeat producer, master-heartbeat consumer.
-  void process(std::uint64_t now_us, can::FrameSink& out) noexcept;
-  void inject(DriveFault f, std::uint64_t now_us, can::FrameSink& out) noexcept;
+  void process(std::uint64_t now_us, co::FrameSink& out) noexcept;
+  void inject(DriveFault f, std::uint64_t now_us, co::FrameSink& out) noexcept;
 
   [[nodiscard]] std::uint8_t node() const noexcept { return node_; }
-  [[nodiscard]] can::co::NmtState nmt() const noexcept { return nmt_; }
+  [[nodiscard]] co::NmtState nmt() const noexcept { return nmt_; }
   [[nodiscard]] hal::DriveState state() const noexcept { return state_; }
   [[nodiscard]] std::uint16_t statusword() const noexcept;
-  [[nodiscard]] const JointPlant& plant() const noexcept { return plant_; }
   [[nodiscard]] DriveFault fault() const noexcept { return fault_; }
   [[nodiscard]] std::int8_t mode() const noexcept { return mode_; }
   [[nodiscard]] std::uint16_t error_code() const noexcept { return error_code_; }
@@ -97,11 +98,11 @@ class DriveEmulator {
   // restores the drive's defaults (the EDS's; the shipped one has a vendor's: 4096 increments per
   // turn, no gear, rpm), which this replaces for the drive's life (a different drive); reset
   // communication leaves the factor group alone.
-  void set_factor_defaults(const can::FactorGroup& f) noexcept;
-  [[nodiscard]] const can::FactorGroup& factor_group() const noexcept { return factor_; }
-  [[nodiscard]] const can::DriveUnits& units() const noexcept { return units_; }
-  static constexpr can::FactorGroup kVendorFactor{
-      4096, 1, 1, 1, can::si::velocity(0, can::si::kRevolution, can::si::kMinute)};
+  void set_factor_defaults(const co::FactorGroup& f) noexcept;
+  [[nodiscard]] const co::FactorGroup& factor_group() const noexcept { return factor_; }
+  [[nodiscard]] const co::DriveUnits& units() const noexcept { return units_; }
+  static constexpr co::FactorGroup kVendorFactor{
+      4096, 1, 1, 1, co::si::velocity(0, co::si::kRevolution, co::si::kMinute)};
 
   // The PDO configuration as the master left it (index 0..3 = PDO 1..4).
   struct Pdo {
@@ -125,36 +126,30 @@ class DriveEmulator {
 
   // 0x2000: the joint's label (VISIBLE_STRING, up to 32 bytes, written by segmented download).
   [[nodiscard]] const char* label() const noexcept;
-  // What the shipped EDS holds (the tests compare the served values with these).
-  static constexpr const char* kDeviceName = "IVPF CiA 402 drive emulator";  // 0x1008
-  static constexpr std::uint32_t kVendorId = 0x49565046;  // 'IVPF' (this project's emulator)
-  static constexpr std::uint32_t kProductCode = 0x00000402;
-  static constexpr std::uint32_t kDeviceType = 0x00020192;  // CiA 402, servo drive
-  static constexpr std::uint32_t kSupportedModes = 0x00000184;  // pv, csp, csv
 
  private:
-  void on_sync(std::uint64_t now_us, can::FrameSink& out) noexcept;
-  void on_sdo(const can::co::Sdo& s, can::FrameSink& out) noexcept;
-  void on_nmt(can::co::NmtCommand c, std::uint64_t now_us, can::FrameSink& out) noexcept;
+  void on_sync(std::uint64_t now_us, co::FrameSink& out) noexcept;
+  void on_sdo(const co::Sdo& s, co::FrameSink& out) noexcept;
+  void on_nmt(co::NmtCommand c, std::uint64_t now_us, co::FrameSink& out) noexcept;
   void apply_controlword() noexcept;
-  void enter_fault(std::uint16_t code, std::uint64_t now_us, can::FrameSink& out) noexcept;
-  void emcy(std::uint16_t code, can::FrameSink& out) noexcept;
-  void heartbeat(can::FrameSink& out) noexcept;
+  void enter_fault(std::uint16_t code, std::uint64_t now_us, co::FrameSink& out) noexcept;
+  void emcy(std::uint16_t code, co::FrameSink& out) noexcept;
+  void heartbeat(co::FrameSink& out) noexcept;
   void reset_communication() noexcept;
-  void sdo_pdo(const can::co::Sdo& s, bool write, can::FrameSink& out) noexcept;
+  void sdo_pdo(const co::Sdo& s, bool write, co::FrameSink& out) noexcept;
   // Segmented transfers (and expedited ones of string objects); false: not such a frame.
-  bool sdo_segmented(const can::Frame& f, can::FrameSink& out) noexcept;
+  bool sdo_segmented(const co::Frame& f, co::FrameSink& out) noexcept;
   // Object value for PDOs: 0 when mappable (value, bits set), else the abort code.
   std::uint32_t read_object(std::uint32_t entry, std::uint32_t& value) const noexcept;
   bool write_object(std::uint32_t entry, std::uint32_t value) noexcept;
   std::uint32_t check_mapping(bool receive, std::uint32_t entry) const noexcept;
-  void on_rpdo(Pdo& p, const can::Frame& f, can::FrameSink& out) noexcept;
-  void send_tpdos(bool sync, can::FrameSink& out) noexcept;
-  void enter_nmt(can::co::NmtState s, std::uint64_t now_us, can::FrameSink& out) noexcept;
+  void on_rpdo(Pdo& p, const co::Frame& f, co::FrameSink& out) noexcept;
+  void send_tpdos(bool sync, co::FrameSink& out) noexcept;
+  void enter_nmt(co::NmtState s, std::uint64_t now_us, co::FrameSink& out) noexcept;
 
   std::uint8_t node_ = 1;
-  JointPlant plant_{};
-  can::co::NmtState nmt_ = can::co::NmtState::kBootUp;
+  Axis* axis_;
+  co::NmtState nmt_ = co::NmtState::kBootUp;
   hal::DriveState state_ = hal::DriveState::kNotReadyToSwitchOn;
   std::uint16_t controlword_ = 0;
   std::uint16_t prev_controlword_ = 0;
@@ -167,7 +162,7 @@ class DriveEmulator {
   bool master_seen_ = false;
   bool master_lost_ = false;
   std::uint64_t last_sync_us_ = 0;
-  std::uint32_t cycle_us_ = 4000;  // 0x1006: the plant integrates over this per SYNC (CSV)
+  std::uint32_t cycle_us_ = 4000;  // 0x1006: the axis advances this far per SYNC (CSV)
   std::uint16_t error_code_ = 0;
   bool speed_limited_ = false;
   DriveFault fault_ = DriveFault::kNone;
@@ -195,35 +190,15 @@ class DriveEmulator {
   std::uint8_t error_behaviour_ = 0;
   std::uint8_t ip_value_ = 1;
   std::int8_t ip_index_ = -3;
-  can::FactorGroup factor_ = kVendorFactor;
-  can::DriveUnits units_{};
-  void set_factor(const can::FactorGroup& f) noexcept;
+  co::FactorGroup factor_ = kVendorFactor;
+  co::DriveUnits units_{};
+  void set_factor(const co::FactorGroup& f) noexcept;
   std::vector<OdEntry> od_;
   [[nodiscard]] OdEntry* od_find(std::uint16_t index, std::uint8_t sub) noexcept;
   [[nodiscard]] const OdEntry* od_find(std::uint16_t index, std::uint8_t sub) const noexcept;
   [[nodiscard]] std::uint32_t od_default(std::uint16_t index, std::uint8_t sub, std::uint32_t fallback) const noexcept;
-  [[nodiscard]] can::FactorGroup factor_defaults() const noexcept;
+  [[nodiscard]] co::FactorGroup factor_defaults() const noexcept;
   void load_pdo(Pdo& p, std::uint16_t comm, std::uint16_t mapping) const noexcept;
 };
 
-class DriveBank {
- public:
-  static constexpr int kDrives = hal::kJoints;
-  // Nodes first_node..first_node+5 with the J2N6S200's limits, starting at the default pose.
-  explicit DriveBank(std::uint8_t first_node = 1) noexcept;
-  // The same with the given plant limits and start pose (e2e: the scenario's).
-  DriveBank(std::uint8_t first_node, const std::array<JointPlantLimits, kDrives>& limits,
-            const std::array<double, kDrives>& q0) noexcept;
-  void power_on(std::uint64_t now_us, can::FrameSink& out) noexcept;
-  void on_frame(const can::Frame& f, std::uint64_t now_us, can::FrameSink& out) noexcept;
-  void process(std::uint64_t now_us, can::FrameSink& out) noexcept;
-  // node 1..6 (relative to first_node), or 0 for all.
-  bool inject(int node, DriveFault f, std::uint64_t now_us, can::FrameSink& out) noexcept;
-  DriveEmulator& drive(int j) noexcept { return drives_[static_cast<std::size_t>(j)]; }
-  const DriveEmulator& drive(int j) const noexcept { return drives_[static_cast<std::size_t>(j)]; }
-
- private:
-  std::array<DriveEmulator, kDrives> drives_{};
-};
-
-}  // namespace sim
+}  // namespace can::device

@@ -1,5 +1,5 @@
 #pragma once
-// The bit rate a CAN interface runs at, from the kernel over rtnetlink (issue 13): RTM_GETLINK,
+// The bit rate a CAN interface runs at, from the kernel over rtnetlink: RTM_GETLINK,
 // whose answer carries IFLA_LINKINFO { IFLA_INFO_KIND "can" | "vcan" ..., IFLA_INFO_DATA
 // { IFLA_CAN_BITTIMING (struct can_bittiming) } } (linux/can/netlink.h). vcan has no bit timing.
 // Start-up only; the parser is pure so that it can be tested on canned bytes.
@@ -8,7 +8,7 @@
 
 #include "hal/result.hpp"
 
-namespace can::netlink {
+namespace can::socketcan {
 
 struct LinkInfo {
   char kind[16] = {};         // IFLA_INFO_KIND ("can", "vcan", ...; empty when the link has none)
@@ -35,4 +35,4 @@ enum class BitrateCheck : std::uint8_t {
 BitrateCheck check_bitrate(const char* ifname, const LinkInfo& link, std::uint32_t configured, char* msg,
                            std::size_t msg_size) noexcept;
 
-}  // namespace can::netlink
+}  // namespace can::socketcan

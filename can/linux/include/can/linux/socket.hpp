@@ -1,16 +1,24 @@
 #pragma once
-// can::Socket: RAII over a SocketCAN CAN_RAW socket. Filters, error frames as events, a non-blocking
+// can::socketcan::Socket: RAII over a SocketCAN CAN_RAW socket. Filters, error frames as events, a non-blocking
 // send that parks frames refused with ENOBUFS/EAGAIN in a fixed queue (retried on the next send or
 // flush, counted), recvmsg with the kernel's receive timestamp (SO_TIMESTAMP) and drop count
 // (SO_RXQ_OVFL), optional CAN FD. Opening never throws or aborts: failure leaves the socket closed
 // with a human-readable reason in error().
+//
+// The folder is can/linux, its namespace can::socketcan: `linux` is a macro (defined to 1) in the
+// GNU modes of GCC and Clang (-std=gnu++20, CMake's default), so a namespace can::linux would not
+// survive the preprocessor.
 #include <array>
 #include <cstdint>
 
-#include "can/frame.hpp"
+#include "can/protocol/frame.hpp"
 #include "hal/result.hpp"
 
-namespace can {
+namespace can::master {
+class BusMaster;
+}  // namespace can::master
+
+namespace can::socketcan {
 
 struct CanFilter {
   std::uint32_t id;
@@ -42,10 +50,9 @@ struct ErrorEvent {
   bool restarted = false;
   bool tx_timeout = false;
 };
-ErrorEvent decode_error_frame(const Frame& f) noexcept;
+ErrorEvent decode_error_frame(const co::Frame& f) noexcept;
 // Hands an error frame's conditions to the master (bus-off, passive, active, restarted).
-class BusMaster;
-void apply_error_event(const ErrorEvent& e, BusMaster& master, std::uint64_t now_us) noexcept;
+void apply_error_event(const ErrorEvent& e, can::master::BusMaster& master, std::uint64_t now_us) noexcept;
 
 struct SocketCounters {
   std::uint64_t sent = 0;
@@ -79,28 +86,28 @@ class Socket {
   [[nodiscard]] const char* ifname() const noexcept { return ifname_.data(); }
 
   // Non-blocking send; frames the kernel refuses for lack of buffer space are queued in order.
-  SendResult send(const Frame& f) noexcept;
+  SendResult send(const co::Frame& f) noexcept;
   // Retries queued frames; returns how many are still queued.
   int flush() noexcept;
   [[nodiscard]] int queued() const noexcept { return queued_; }
 
   // Waits up to timeout_ms (0: poll, -1: forever) for one frame. stamp_us: kernel receive time
   // (CLOCK_REALTIME, SO_TIMESTAMP). Error frames come back with Frame::kError set.
-  RecvResult receive(Frame& out, std::uint64_t& stamp_us, int timeout_ms) noexcept;
+  RecvResult receive(co::Frame& out, std::uint64_t& stamp_us, int timeout_ms) noexcept;
 
   [[nodiscard]] const SocketCounters& counters() const noexcept { return counters_; }
 
  private:
   hal::Error fail(const char* step, int err);  // closes the socket
-  int raw_send(const Frame& f) noexcept;  // 0 ok, else errno
+  int raw_send(const co::Frame& f) noexcept;  // 0 ok, else errno
 
   int fd_ = -1;
   bool fd_mode_ = false;
   std::array<char, 16> ifname_{};
-  std::array<Frame, kRetryQueue> queue_{};
+  std::array<co::Frame, kRetryQueue> queue_{};
   int queue_head_ = 0;
   int queued_ = 0;
   SocketCounters counters_{};
 };
 
-}  // namespace can
+}  // namespace can::socketcan

@@ -1,6 +1,6 @@
 #pragma once
-// can::SocketBus: the one SocketCAN binding of the CiA 402 master (ivpf-fw and the vcan suite,
-// and so the simulator's e2e, which runs ivpf-fw). Two ways to drive it:
+// can::socketcan::SocketBus: the one SocketCAN binding of the CiA 402 master (ivpf-fw and the vcan
+// suite, and so the simulator's e2e, which runs ivpf-fw). Two ways to drive it:
 //  * the master's phases in the cycle's order, each with its time, as ivpf-fw does: drain,
 //    send_sync, collect (frames until every running drive has answered the SYNC, or a deadline),
 //    send_commands;
@@ -8,12 +8,12 @@
 //    write() hands the targets over and runs one master cycle (RPDOs, SYNC, heartbeat).
 // Error frames go to the master (bus-off, error passive, restart). Every frame sent and received
 // can be logged in candump format. Allocation-free; the protocol work is the master's only.
-#include "can/candump.hpp"
-#include "can/master.hpp"
-#include "can/socket.hpp"
+#include "can/protocol/candump.hpp"
+#include "can/master/master.hpp"
+#include "can/linux/socket.hpp"
 #include "hal/clock.hpp"
 
-namespace can {
+namespace can::socketcan {
 
 // The filters the master needs: SYNC/EMCY (0x080-0x0FF), TPDO1, SDO responses, heartbeats, the
 // obstacle sensor's frames, and what only another master would send (NMT, RPDO1: a socket never
@@ -22,7 +22,7 @@ SocketOptions master_socket_options() noexcept;
 
 class SocketBus final : public hal::JointBus, public hal::ObstacleFeed {
  public:
-  SocketBus(Socket& socket, BusMaster& master, const hal::MonotonicClock& clock, CandumpLog* log = nullptr) noexcept
+  SocketBus(Socket& socket, can::master::BusMaster& master, const hal::MonotonicClock& clock, co::CandumpLog* log = nullptr) noexcept
       : socket_{socket}, master_{master}, clock_{clock}, log_{log}, sink_{*this} {}
 
   void start() noexcept { master_.start(clock_.now_us()); }
@@ -32,7 +32,7 @@ class SocketBus final : public hal::JointBus, public hal::ObstacleFeed {
   // One master cycle now (RPDOs, SYNC, master heartbeat).
   void cycle() noexcept { master_.cycle(clock_.now_us(), sink_); }
 
-  // The phases (BusMaster::send_sync / on_frame / send_commands over this socket):
+  // The phases (can::master::BusMaster::send_sync / on_frame / send_commands over this socket):
   // Receives every queued frame, at now_us, without waiting. Returns the number received.
   int drain(std::uint64_t now_us) noexcept;
   // Retries what the kernel refused last cycle, then SYNC when a drive runs. True when sent.
@@ -44,7 +44,7 @@ class SocketBus final : public hal::JointBus, public hal::ObstacleFeed {
   void send_commands(std::uint64_t now_us) noexcept;
   // When the last TPDO1 of any node arrived (0: none yet).
   [[nodiscard]] std::uint64_t last_feedback_us() const noexcept { return last_tpdo_us_; }
-  [[nodiscard]] BusMaster& master() noexcept { return master_; }
+  [[nodiscard]] can::master::BusMaster& master() noexcept { return master_; }
   [[nodiscard]] const SocketCounters& socket_counters() const noexcept { return socket_.counters(); }
 
   bool read(hal::JointBusFeedback& out) noexcept override {
@@ -65,20 +65,20 @@ class SocketBus final : public hal::JointBus, public hal::ObstacleFeed {
   [[nodiscard]] const ErrorEvent& last_error() const noexcept { return last_error_; }
 
  private:
-  class Sink final : public FrameSink {
+  class Sink final : public co::FrameSink {
    public:
     explicit Sink(SocketBus& bus) noexcept : bus_{bus} {}
-    bool send(const Frame& f) noexcept override;
+    bool send(const co::Frame& f) noexcept override;
 
    private:
     SocketBus& bus_;
   };
-  void handle(const Frame& f, std::uint64_t kernel_us, std::uint64_t now_us) noexcept;
+  void handle(const co::Frame& f, std::uint64_t kernel_us, std::uint64_t now_us) noexcept;
 
   Socket& socket_;
-  BusMaster& master_;
+  can::master::BusMaster& master_;
   const hal::MonotonicClock& clock_;
-  CandumpLog* log_;
+  co::CandumpLog* log_;
   Sink sink_;
   ErrorEvent last_error_{};
   std::uint64_t last_tpdo_us_ = 0;
@@ -87,4 +87,4 @@ class SocketBus final : public hal::JointBus, public hal::ObstacleFeed {
 // Wall-clock microseconds (CLOCK_REALTIME), the time base of candump logs.
 std::uint64_t realtime_us() noexcept;
 
-}  // namespace can
+}  // namespace can::socketcan

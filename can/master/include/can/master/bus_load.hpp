@@ -3,13 +3,13 @@
 // 47 + 8n bits on the wire including the 3-bit inter-frame space; bit stuffing adds at most one bit
 // per four of the 34 + 8n stuffable bits (SOF to CRC) after the first: floor((34 + 8n - 1) / 4).
 //
-// worst_cycle() is the start-up check of ivpf-fw (issue 13): the bits of the busiest single cycle
+// worst_cycle() is the start-up check of ivpf-fw: the bits of the busiest single cycle
 // of the configured bus at its bit rate, against the cycle period.
 #include <cstdint>
 
-#include "can/master.hpp"
+#include "can/master/master.hpp"
 
-namespace can::load {
+namespace can::master {
 
 constexpr int frame_bits(int n_bytes) noexcept { return 47 + 8 * n_bytes; }
 constexpr int frame_bits_worst(int n_bytes) noexcept { return frame_bits(n_bytes) + (34 + 8 * n_bytes - 1) / 4; }
@@ -63,4 +63,4 @@ struct CycleLoad {
 // The busiest cycle of `bus` (its cycle_us, its heartbeat producers) at `bitrate` bit/s.
 CycleLoad worst_cycle(const BusConfig& bus, std::uint32_t bitrate, const SensorTraffic& sensor) noexcept;
 
-}  // namespace can::load
+}  // namespace can::master

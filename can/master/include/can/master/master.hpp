@@ -6,57 +6,23 @@
 #include <array>
 #include <cstdint>
 
-#include "can/canopen.hpp"
-#include "can/cia402.hpp"
-#include "can/frame.hpp"
-#include "can/mapping.hpp"
+#include "can/protocol/canopen.hpp"
+#include "can/protocol/cia402.hpp"
+#include "can/protocol/frame.hpp"
+#include "can/protocol/mapping.hpp"
 #include "hal/joint_bus.hpp"
 #include "hal/obstacle_feed.hpp"
 
-namespace can {
+namespace can::master {
 
-// The CiA 402 factor group as this master uses it. Position actual (0x6064) counts encoder
-// increments: 0x608F:1 increments per 0x608F:2 motor revolutions, the motor turning 0x6091:1 times
-// per 0x6091:2 turns of the joint. Target and actual velocity (0x60FF, 0x606C) are in the unit of
-// 0x60A9 at the joint (CiA 303-2 coding: bits 31-24 power of ten (i8), 23-16 numerator unit,
-// 15-8 denominator unit, 7-0 zero); 0x2100, the 16-bit copy of 0x606C, is in 100 of those units.
-struct FactorGroup {
-  std::uint32_t encoder_increments = 65536;    // 0x608F:1
-  std::uint32_t encoder_revolutions = 1;       // 0x608F:2 (motor revolutions)
-  std::uint32_t gear_motor_revolutions = 100;  // 0x6091:1
-  std::uint32_t gear_shaft_revolutions = 1;    // 0x6091:2
-  std::uint32_t si_unit_velocity = 0xFA100300; // 0x60A9: 10^-6 rad/s
-};
+// How a drive's units are set at bring-up: written by the master, or read from the drive.
 enum class UnitsPolicy : std::uint8_t { kConfigure, kRead };
 const char* to_string(UnitsPolicy p) noexcept;
-// SI units of one increment of each object.
-struct DriveUnits {
-  double position_rad = 0.0;      // 0x6064
-  double velocity_rad_s = 0.0;    // 0x60FF, 0x606C
-  double velocity16_rad_s = 0.0;  // 0x2100
-};
-// CiA 303-2 codes the master understands in 0x60A9: numerators rad (0x10), degree (0x41),
-// revolution (0xB4); denominators s (0x03), min (0x47); prefixes 10^-9..10^3.
-namespace si {
-inline constexpr std::uint8_t kRadian = 0x10;
-inline constexpr std::uint8_t kDegree = 0x41;
-inline constexpr std::uint8_t kRevolution = 0xB4;
-inline constexpr std::uint8_t kSecond = 0x03;
-inline constexpr std::uint8_t kMinute = 0x47;
-constexpr std::uint32_t velocity(std::int8_t prefix, std::uint8_t num, std::uint8_t den) noexcept {
-  return (static_cast<std::uint32_t>(static_cast<std::uint8_t>(prefix)) << 24) |
-         (static_cast<std::uint32_t>(num) << 16) | (static_cast<std::uint32_t>(den) << 8);
-}
-}  // namespace si
-// rad/s per increment of a 0x60A9 code; false for a code outside the list above.
-bool si_velocity_unit(std::uint32_t code, double& rad_s) noexcept;
-// The units of a factor group; false (nothing written) for a zero ratio or an unknown 0x60A9 code.
-bool units_of(const FactorGroup& f, DriveUnits& out) noexcept;
 // What the master needs of those units: position at least 1e-4 rad per increment and a range of
 // +-64 rad; 0x2100 at least 1e-3 rad/s per increment and a range of +-1 rad/s (the J2N6S200's
 // fastest joint is 0.84 rad/s). False with the object at fault (0x608F/0x6091 sub 0 for the
 // position ratio as a whole, 0x60A9) and a static text saying why.
-bool check_units(const FactorGroup& f, DriveUnits& out, std::uint16_t& index, const char*& why) noexcept;
+bool check_units(const co::FactorGroup& f, co::DriveUnits& out, std::uint16_t& index, const char*& why) noexcept;
 
 struct DriveConfig {
   std::uint8_t node = 1;
@@ -83,7 +49,7 @@ struct DriveConfig {
   // and 0x60A9 before NMT start; kRead uploads them and converts with what the drive has (and
   // compares the ones whose bit is set in `factor_expected`: bit 0 = 0x608F:1 .. bit 4 = 0x60A9).
   UnitsPolicy units = UnitsPolicy::kConfigure;
-  FactorGroup factor{};
+  co::FactorGroup factor{};
   std::uint8_t factor_expected = 0;
   double frozen_min_speed_rad_s = 0.01;         // commanded speed below which a still joint is plausible
 };
@@ -193,9 +159,9 @@ class Cia402Drive {
   // Begins (or restarts) the bring-up: reset communication, configuration, NMT start.
   void start(std::uint64_t now_us) noexcept;
   // Feeds a received frame; returns true when it was this drive's.
-  bool on_frame(const Frame& f, std::uint64_t now_us) noexcept;
+  bool on_frame(const co::Frame& f, std::uint64_t now_us) noexcept;
   // One cycle: timeouts, the SDO client, NMT, and the RPDO1 (when running).
-  void process(std::uint64_t now_us, FrameSink& out) noexcept;
+  void process(std::uint64_t now_us, co::FrameSink& out) noexcept;
 
   void set_target_velocity(double rad_s) noexcept;  // non-finite: 0 and counted
   void request(hal::DriveRequest r) noexcept;
@@ -215,7 +181,7 @@ class Cia402Drive {
   [[nodiscard]] co::NmtState nmt_state() const noexcept { return nmt_state_; }
   [[nodiscard]] const ConfigPlan& plan() const noexcept { return plan_; }
   // The units in use: the configured factor group's, or (kRead) the drive's once configured.
-  [[nodiscard]] const DriveUnits& units() const noexcept { return units_; }
+  [[nodiscard]] const co::DriveUnits& units() const noexcept { return units_; }
   [[nodiscard]] int config_step() const noexcept { return sdo_index_; }
   [[nodiscard]] bool lost() const noexcept { return lost_ || link_ != LinkFault::kNone; }
   [[nodiscard]] bool feedback_frozen() const noexcept { return frozen_; }
@@ -227,7 +193,7 @@ class Cia402Drive {
 
  private:
   enum class Goal : std::uint8_t { kDisabled, kEnabled, kQuickStop };
-  bool send(FrameSink& out, const Frame& f) noexcept;
+  bool send(co::FrameSink& out, const co::Frame& f) noexcept;
   void on_sdo(const co::Sdo& s, std::uint64_t now_us) noexcept;
   void on_emcy(const co::Emcy& e, std::uint64_t now_us) noexcept;
   void fail(BringUpError::Kind k, std::uint32_t abort_code, std::uint32_t got = 0, std::uint32_t want = 0) noexcept;
@@ -240,7 +206,7 @@ class Cia402Drive {
   std::uint64_t sdo_sent_us_ = 0;
   std::uint64_t tpdo_us_ = 0;
   std::uint64_t heartbeat_us_ = 0;
-  DriveUnits units_{};
+  co::DriveUnits units_{};
   BringUpError error_{};
   DriveConfig cfg_;
   std::array<EmcyRecord, kEmcyHistory> emcy_hist_{};
@@ -304,7 +270,7 @@ class BusMaster final : public hal::JointBus, public hal::ObstacleFeed {
   explicit BusMaster(const BusConfig& cfg = default_bus_config()) noexcept;
 
   void start(std::uint64_t now_us) noexcept;
-  void on_frame(const Frame& f, std::uint64_t now_us) noexcept;
+  void on_frame(const co::Frame& f, std::uint64_t now_us) noexcept;
   void on_bus_event(BusEvent e, std::uint64_t now_us) noexcept;
   [[nodiscard]] const BusStatus& bus_status() const noexcept { return status_; }
   // The cycle's phases (CANopenNode's CO_process_SYNC / _RPDO / _TPDO), over one injected sink:
@@ -312,10 +278,10 @@ class BusMaster final : public hal::JointBus, public hal::ObstacleFeed {
   //   on_frame       every received frame, with its time (above)
   //   send_commands  each drive's process() (bring-up steps, RPDO1 with the targets of write()),
   //                  then the master's heartbeat when due
-  bool send_sync(std::uint64_t now_us, FrameSink& out) noexcept;
-  void send_commands(std::uint64_t now_us, FrameSink& out) noexcept;
+  bool send_sync(std::uint64_t now_us, co::FrameSink& out) noexcept;
+  void send_commands(std::uint64_t now_us, co::FrameSink& out) noexcept;
   // One cycle in the order of the tests and the in-memory runs: send_commands, then send_sync.
-  void cycle(std::uint64_t now_us, FrameSink& out) noexcept;
+  void cycle(std::uint64_t now_us, co::FrameSink& out) noexcept;
   [[nodiscard]] bool any_running() const noexcept;
   [[nodiscard]] bool any_failed() const noexcept;
   // True while a running drive still owes its TPDO for the last SYNC.
@@ -336,11 +302,11 @@ class BusMaster final : public hal::JointBus, public hal::ObstacleFeed {
   [[nodiscard]] const BusConfig& config() const noexcept { return cfg_; }
 
  private:
-  void send_heartbeat_when_due(std::uint64_t now_us, FrameSink& out) noexcept;  // master_heartbeat_ms
+  void send_heartbeat_when_due(std::uint64_t now_us, co::FrameSink& out) noexcept;  // master_heartbeat_ms
 
   BusConfig cfg_;
   std::array<Cia402Drive, hal::kJoints> drives_;
-  map::ObstacleAssembler obstacles_;
+  co::ObstacleAssembler obstacles_;
   std::uint64_t now_us_ = 0;
   std::uint64_t last_heartbeat_us_ = 0;
   bool heartbeat_sent_ = false;
@@ -350,4 +316,4 @@ class BusMaster final : public hal::JointBus, public hal::ObstacleFeed {
   BusStatus status_{};
 };
 
-}  // namespace can
+}  // namespace can::master

@@ -1,5 +1,5 @@
 #pragma once
-// can::SdoClient: one SDO client channel (CiA 301) for transfers of any length up to kMaxData bytes:
+// can::master::SdoClient: one SDO client channel (CiA 301) for transfers of any length up to kMaxData bytes:
 // expedited when the data fit in 4 bytes, segmented otherwise (7 bytes per segment, alternating
 // toggle bit). Protocol logic only: time comes in as an argument, frames go out through a FrameSink,
 // so timeouts and protocol errors are tested without sleeping. Failures end in an abort code with
@@ -9,10 +9,10 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "can/canopen.hpp"
-#include "can/frame.hpp"
+#include "can/protocol/canopen.hpp"
+#include "can/protocol/frame.hpp"
 
-namespace can {
+namespace can::master {
 
 class SdoClient {
  public:
@@ -26,9 +26,9 @@ class SdoClient {
   bool download(std::uint8_t node, std::uint16_t index, std::uint8_t subindex, const std::uint8_t* data,
                 std::size_t n, std::uint64_t now_us) noexcept;
   // Feeds a received frame; true when it was this transfer's.
-  bool on_frame(const Frame& f, std::uint64_t now_us) noexcept;
+  bool on_frame(const co::Frame& f, std::uint64_t now_us) noexcept;
   // Sends what is due (the request, the next segment, an abort) and checks the timeout.
-  void process(std::uint64_t now_us, FrameSink& out) noexcept;
+  void process(std::uint64_t now_us, co::FrameSink& out) noexcept;
 
   [[nodiscard]] State state() const noexcept { return state_; }
   [[nodiscard]] std::uint32_t abort_code() const noexcept { return abort_; }
@@ -73,4 +73,4 @@ class SdoClient {
   bool by_server_ = false;
 };
 
-}  // namespace can
+}  // namespace can::master

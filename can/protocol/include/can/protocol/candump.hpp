@@ -4,9 +4,9 @@
 #include <cstdint>
 #include <cstdio>
 
-#include "can/frame.hpp"
+#include "can/protocol/frame.hpp"
 
-namespace can {
+namespace can::co {
 
 // Writes one line (with '\n') into buf; returns the length, or 0 when buf is too small.
 std::size_t format_candump(const Frame& f, std::uint64_t stamp_us, const char* ifname, char* buf,
@@ -26,4 +26,4 @@ class CandumpLog {
   const char* ifname_;
 };
 
-}  // namespace can
+}  // namespace can::co

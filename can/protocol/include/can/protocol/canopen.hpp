@@ -4,7 +4,7 @@
 // trusting the input (a wrong DLC or an unknown command is an error code, not a crash).
 #include <cstdint>
 
-#include "can/frame.hpp"
+#include "can/protocol/frame.hpp"
 
 namespace can::co {
 
@@ -179,5 +179,11 @@ struct SdoFrame {
 // from_server: the frame is on 0x580+node (server -> client), else on 0x600+node.
 Frame encode_sdo_frame(const SdoFrame& s, bool from_server) noexcept;
 Status decode_sdo_frame(const Frame& f, bool from_server, SdoFrame& out) noexcept;
+
+// --- Object dictionary entries (CiA 301 7.4, CiA 306 AccessType) ------------------------------
+enum class Access : std::uint8_t { kRo, kWo, kRw, kRwr, kRww, kConst };
+const char* to_string(Access a) noexcept;
+// Size in bytes of a basic CiA 301 data type (0: not a fixed-size basic type).
+int type_size(std::uint16_t data_type) noexcept;
 
 }  // namespace can::co

@@ -1,11 +1,12 @@
 #pragma once
-// CiA 402 drive profile: statusword decoding, controlword commands, and the objects this project
-// uses. Shared by the master (can/) and the drive emulator (sim_host/).
+// The CiA 402 drive profile, both ends of it: the objects this project uses, statusword decoding,
+// controlword commands, and the factor group that gives the objects' units (the master converts
+// with it, a device reports in it). Pure and constexpr where it can be; no heap, no exceptions.
 #include <cstdint>
 
 #include "hal/joint_bus.hpp"
 
-namespace can::cia402 {
+namespace can::co {
 
 namespace obj {
 inline constexpr std::uint16_t kDeviceType = 0x1000;        // u32: profile in bits 0-15 (402)
@@ -111,4 +112,40 @@ constexpr std::uint16_t next_enable_command(hal::DriveState s) noexcept {
   }
 }
 
-}  // namespace can::cia402
+// The CiA 402 factor group. Position actual (0x6064) counts encoder
+// increments: 0x608F:1 increments per 0x608F:2 motor revolutions, the motor turning 0x6091:1 times
+// per 0x6091:2 turns of the joint. Target and actual velocity (0x60FF, 0x606C) are in the unit of
+// 0x60A9 at the joint (CiA 303-2 coding: bits 31-24 power of ten (i8), 23-16 numerator unit,
+// 15-8 denominator unit, 7-0 zero); 0x2100, the 16-bit copy of 0x606C, is in 100 of those units.
+struct FactorGroup {
+  std::uint32_t encoder_increments = 65536;    // 0x608F:1
+  std::uint32_t encoder_revolutions = 1;       // 0x608F:2 (motor revolutions)
+  std::uint32_t gear_motor_revolutions = 100;  // 0x6091:1
+  std::uint32_t gear_shaft_revolutions = 1;    // 0x6091:2
+  std::uint32_t si_unit_velocity = 0xFA100300; // 0x60A9: 10^-6 rad/s
+};
+// SI units of one increment of each object.
+struct DriveUnits {
+  double position_rad = 0.0;      // 0x6064
+  double velocity_rad_s = 0.0;    // 0x60FF, 0x606C
+  double velocity16_rad_s = 0.0;  // 0x2100
+};
+// The CiA 303-2 codes of 0x60A9 known here: numerators rad (0x10), degree (0x41),
+// revolution (0xB4); denominators s (0x03), min (0x47); prefixes 10^-9..10^3.
+namespace si {
+inline constexpr std::uint8_t kRadian = 0x10;
+inline constexpr std::uint8_t kDegree = 0x41;
+inline constexpr std::uint8_t kRevolution = 0xB4;
+inline constexpr std::uint8_t kSecond = 0x03;
+inline constexpr std::uint8_t kMinute = 0x47;
+constexpr std::uint32_t velocity(std::int8_t prefix, std::uint8_t num, std::uint8_t den) noexcept {
+  return (static_cast<std::uint32_t>(static_cast<std::uint8_t>(prefix)) << 24) |
+         (static_cast<std::uint32_t>(num) << 16) | (static_cast<std::uint32_t>(den) << 8);
+}
+}  // namespace si
+// rad/s per increment of a 0x60A9 code; false for a code outside the list above.
+bool si_velocity_unit(std::uint32_t code, double& rad_s) noexcept;
+// The units of a factor group; false (nothing written) for a zero ratio or an unknown 0x60A9 code.
+bool units_of(const FactorGroup& f, DriveUnits& out) noexcept;
+
+}  // namespace can::co

@@ -1,11 +1,11 @@
 #pragma once
-// can::Frame: one classic CAN or CAN FD frame, independent of SocketCAN's structs so the codecs and
+// can::co::Frame: one classic CAN or CAN FD frame, independent of SocketCAN's structs so the codecs and
 // the protocol logic are testable without a kernel.
 #include <array>
 #include <cstdint>
 #include <cstring>
 
-namespace can {
+namespace can::co {
 
 struct Frame {
   static constexpr std::uint8_t kExtended = 0x01;  // 29-bit identifier
@@ -64,4 +64,4 @@ inline void put_i32(Frame& f, int at, std::int32_t v) noexcept { put_u32(f, at, 
 inline std::int16_t get_i16(const Frame& f, int at) noexcept { return static_cast<std::int16_t>(get_u16(f, at)); }
 inline std::int32_t get_i32(const Frame& f, int at) noexcept { return static_cast<std::int32_t>(get_u32(f, at)); }
 
-}  // namespace can
+}  // namespace can::co

@@ -15,13 +15,13 @@
 //   0x6C0  list end:   seq u8 | count u8 | sensor time u32 (ms)               6 bytes
 #include <cstdint>
 
-#include "can/canopen.hpp"
-#include "can/frame.hpp"
+#include "can/protocol/canopen.hpp"
+#include "can/protocol/frame.hpp"
 #include "hal/obstacle_feed.hpp"
 
-namespace can::map {
+namespace can::co {
 
-// The units of the default factor group (can::FactorGroup{}; a drive configured otherwise has its own).
+// The units of the default factor group (can::co::FactorGroup{}; a drive configured otherwise has its own).
 inline constexpr double kPositionUnitRad = 9.587379924285258e-07;  // 0x6064: 2 pi / (65536 x 100) rad
 inline constexpr double kVelocityUnitRadS = 1e-6;      // 0x60FF: 1 urad/s per increment
 inline constexpr double kVelocity16UnitRadS = 1e-4;    // 0x2100: 0.1 mrad/s per increment
@@ -88,4 +88,4 @@ class ObstacleAssembler {
   std::uint32_t errors_ = 0;
 };
 
-}  // namespace can::map
+}  // namespace can::co

@@ -1,24 +1,24 @@
 #pragma once
-// Glue for the CAN stand-ins: a FrameSink over a can::Socket that also writes a candump log, the
-// monotonic clock, and a stop flag set by SIGINT/SIGTERM.
+// Glue for the CAN stand-ins: a can::co::FrameSink over a can::socketcan::Socket that also writes
+// a candump log, the monotonic clock, and a stop flag set by SIGINT/SIGTERM.
 #include <csignal>
 #include <cstdio>
 
-#include "can/candump.hpp"
-#include "can/socket.hpp"
-#include "can/socket_bus.hpp"
+#include "can/protocol/candump.hpp"
+#include "can/linux/socket.hpp"
+#include "can/linux/socket_bus.hpp"
 #include "hal/clock.hpp"
 
-namespace sim::cli {
+namespace sim::standins {
 
-class SocketSink final : public can::FrameSink {
+class SocketSink final : public can::co::FrameSink {
  public:
-  SocketSink(can::Socket& s, can::CandumpLog& log) noexcept : socket_{s}, log_{log} {}
-  bool send(const can::Frame& f) noexcept override {
-    const can::SendResult r = socket_.send(f);
-    const bool ok = r == can::SendResult::kSent || r == can::SendResult::kQueued;
+  SocketSink(can::socketcan::Socket& s, can::co::CandumpLog& log) noexcept : socket_{s}, log_{log} {}
+  bool send(const can::co::Frame& f) noexcept override {
+    const can::socketcan::SendResult r = socket_.send(f);
+    const bool ok = r == can::socketcan::SendResult::kSent || r == can::socketcan::SendResult::kQueued;
     if (ok) {
-      log_.log(f, can::realtime_us());
+      log_.log(f, can::socketcan::realtime_us());
     } else {
       ++failures;
     }
@@ -27,8 +27,8 @@ class SocketSink final : public can::FrameSink {
   unsigned long failures = 0;
 
  private:
-  can::Socket& socket_;
-  can::CandumpLog& log_;
+  can::socketcan::Socket& socket_;
+  can::co::CandumpLog& log_;
 };
 
 inline volatile std::sig_atomic_t g_stop = 0;
@@ -37,4 +37,4 @@ inline void install_stop_handlers() {
   std::signal(SIGTERM, [](int) { g_stop = 1; });
 }
 
-}  // namespace sim::cli
+}  // namespace sim::standins

@@ -8,7 +8,7 @@
 
 #include "sim/scenario.hpp"
 
-namespace sim::cli {
+namespace sim::standins {
 
 struct SensorLoopOptions {
   const char* who = "ivpf-sim sensor";  // the messages' prefix
@@ -25,7 +25,7 @@ struct SensorLoopOptions {
 // stderr, when it does not load or has more obstacles than the sensor frames carry.
 bool load_sensor_scenario(const char* who, const std::string& path, Scenario& s);
 
-// Runs the sensor on the bus; returns an exit code (kExitFailure when the bus cannot be opened).
+// Runs the sensor on the bus; returns EXIT_SUCCESS, or EXIT_FAILURE when the bus cannot be opened.
 int run_sensor_loop(const std::vector<ScenarioObstacle>& obstacles, const SensorLoopOptions& o);
 
-}  // namespace sim::cli
+}  // namespace sim::standins

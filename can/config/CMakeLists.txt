@@ -1,0 +1,13 @@
+# can::config (ivpf::can_config): the start-up readers: the bus configuration file (YAML,
+# yaml-cpp) and the EDS reader (inih) with its check of the master's plan and the dictionary a
+# device serves. Outside the cycle path; built where both yaml-cpp and inih are found.
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(INIH QUIET IMPORTED_TARGET inih)
+endif()
+if(INIH_FOUND AND TARGET yaml-cpp)
+  ivpf_library(can_config ALIAS ivpf::can_config
+    SOURCES src/bus_file.cpp src/eds.cpp src/device_dictionary.cpp
+    PUBLIC ivpf::can_master ivpf::can_device
+    PRIVATE PkgConfig::INIH yaml-cpp)
+endif()
