@@ -17,7 +17,7 @@
 
 #include <CppUTest/TestHarness.h>
 
-namespace nl = can::netlink;
+namespace nl = can::socketcan;
 
 namespace {
 // An RTM_NEWLINK message built field by field, attributes appended with their 4-byte padding.

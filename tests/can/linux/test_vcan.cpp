@@ -1,5 +1,6 @@
-// Integration on a real SocketCAN interface (vcan0, or $IVPF_VCAN): the CiA 402 master over can::Socket
-// against six emulated drives (sim::standins::DriveBank on its own socket and thread) and an obstacle sensor.
+// Integration on a real SocketCAN interface (vcan0, or $IVPF_VCAN): the CiA 402 master over
+// can::socketcan::Socket against six emulated drives (sim::standins::DriveBank on its own socket and
+// thread) and an obstacle sensor.
 // Run by tests/can/vcan_runner.sh: natively where the kernel has CAN, else inside a qemu VM.
 #include <ctime>
 

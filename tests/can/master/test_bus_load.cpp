@@ -13,7 +13,9 @@
 
 #include <CppUTest/TestHarness.h>
 
-using namespace can;
+namespace co = can::co;
+namespace master = can::master;
+using namespace can::co;
 
 namespace {
 struct Bits {
@@ -140,7 +142,7 @@ TEST(Dbc, EveryFrameOfTheBusIsDescribedWithItsLength) {
   }
 }
 
-// ---- the worst single cycle: every heartbeat in the same cycle (issue 13) -------------------------
+// ---- the worst single cycle: every heartbeat in the same cycle ------------------------------------
 
 namespace {
 // Bits on the wire in one cycle: the control frames, every node's heartbeat, and `boxes` obstacles.
@@ -358,7 +360,7 @@ TEST(Dbc, GivenTheGoldenTracesThenTheDbcDecodesPdosSdosAndStatesAsTheCodecsDo) {
   CHECK_EQUAL(6, states);
 }
 
-// ---- the start-up load check of ivpf-fw: the worst cycle of the configured bus (issue 13) ---------
+// ---- the start-up load check of ivpf-fw: the worst cycle of the configured bus --------------------
 
 TEST(BusBudget, GivenTheDefaultBusAt1MbitThenTheWorstCycleFitsAndAgreesWithTheEncodedFrames) {
   const can::master::BusConfig bus = can::master::default_bus_config();

@@ -11,7 +11,10 @@
 #include "can/master/master.hpp"
 
 using can::co::Frame;
-using namespace can;
+namespace co = can::co;
+namespace master = can::master;
+using namespace can::co;
+using namespace can::master;
 
 namespace {
 
