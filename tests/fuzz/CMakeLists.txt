@@ -46,7 +46,7 @@ endfunction()
 
 ivpf_fuzz_target(can_frames ivpf::can_protocol)
 ivpf_fuzz_target(candump ivpf::can_protocol)
-ivpf_fuzz_target(can_master ivpf::can_protocol)
+ivpf_fuzz_target(can_master ivpf::can_master)
 if(TARGET ivpf::geometry)
   ivpf_fuzz_target(distance ivpf::geometry)
 endif()

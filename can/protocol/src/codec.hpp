@@ -1,7 +1,7 @@
 #pragma once
-// What canopen.cpp, sdo_frame.cpp and mapping.cpp share (private to can/src): an empty classic
-// frame, whether a received one is plain (11-bit data frame, no RTR, no error, not FD), and the
-// node of a per-node frame.
+// What canopen.cpp, sdo_frame.cpp and mapping.cpp share (private to can/protocol/src): an empty
+// classic frame, whether a received one is plain (11-bit data frame, no RTR, no error, not FD),
+// and the node of a per-node frame.
 #include "can/protocol/canopen.hpp"
 #include "can/protocol/frame.hpp"
 
