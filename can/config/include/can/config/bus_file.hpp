@@ -1,0 +1,54 @@
+#pragma once
+// The bus configuration file: YAML after ros2_canopen's bus.yml convention (options / master /
+// defaults / nodes), read into a can::master::BusConfig before start-up (it allocates). Every
+// drive's EDS (or DCF) is read and checked against the configuration the master will write
+// (can/config/eds.hpp).
+//
+//   options:  {dcf_path: .}                    # EDS paths are relative to this (default: the file's folder)
+//   master:   {node_id: 127, bitrate: 1000000, sync_period: 4000, heartbeat_producer: 50,
+//              sensor_rate: 30, sensor_obstacles: 16}
+//   defaults: {dcf: ivpf_cia402_drive.eds, heartbeat_producer: 100, heartbeat_consumer: 150, ...}
+//   nodes:
+//     joint_1: {node_id: 1}                    # joint_1..joint_6, each with the defaults' keys as overrides
+//
+// Per-drive keys: node_id, dcf, heartbeat_producer (ms, 0x1017), heartbeat_consumer (ms, 0x1016:1),
+// heartbeat_timeout (ms, the master's watch), sdo_timeout (ms), vendor_id, product_code (0x1018,
+// 0 = not checked), quick_stop_option (0x605A), abort_connection_option (0x6007),
+// error_behaviour (0x1029:1); units: configure | read (default configure) with the factor group
+// encoder_increments / encoder_motor_revolutions (0x608F:1/2), gear_motor_revolutions /
+// gear_shaft_revolutions (0x6091:1/2), si_unit_velocity (0x60A9, CiA 303-2 code, e.g. 0xFA100300 =
+// 10^-6 rad/s): written when configure, compared with the drive's when read (only the keys given).
+// Limits of the drive's joint, over the built-in J2N6S200 table (the firmware applies them and
+// allows only a tightening, firmware/config.hpp): max_speed (rad/s, also in defaults),
+// position_lower / position_upper (rad, per node, both or neither).
+// bitrate is in bit/s, one of CiA 301's (10k, 20k, 50k, 125k, 250k, 500k, 800k, 1M; default 1M);
+// ros2_canopen's baudrate (kbit/s) is accepted as its other spelling (both given: they must agree).
+// ivpf-fw computes the worst cycle's load at it and compares it with the interface's (can/linux/netlink.hpp).
+// sensor_rate (Hz, 0: the obstacle sensor is not on this bus) and sensor_obstacles (1..16, the most
+// per list) are the sensor's traffic in that load (can/master/bus_load.hpp).
+// sync_period is in us, other times in ms.
+#include <array>
+#include <string>
+
+#include "can/master/bus_load.hpp"
+#include "can/master/master.hpp"
+#include "hal/joint_limits.hpp"
+#include "hal/result.hpp"
+
+namespace can::config {
+
+// One joint's limits as the file gives them (unset: the built-in table's); the firmware's type.
+using DriveLimits = hal::DriveLimits;
+
+struct BusFile {
+  master::BusConfig bus = master::default_bus_config();
+  std::array<DriveLimits, hal::kJoints> limits{};
+  std::uint32_t bitrate = master::kDefaultBitrate;  // bit/s
+  master::SensorTraffic sensor{};
+  std::array<std::string, hal::kJoints> eds{};  // resolved paths
+};
+
+// The error names the file and the key. Unknown keys are errors.
+hal::Result<> load_bus_file(const std::string& path, BusFile& out);
+
+}  // namespace can::config

@@ -1,0 +1,295 @@
+#include "can/config/bus_file.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <cstdio>
+#include <set>
+
+#include "can/config/eds.hpp"
+
+namespace can::config {
+
+namespace {
+
+std::string folder_of(const std::string& p) {
+  const auto slash = p.find_last_of('/');
+  return slash == std::string::npos ? std::string{"."} : p.substr(0, slash);
+}
+
+struct Reader {
+  const std::string& file;
+  hal::Error& error;
+
+  bool fail(const std::string& key, const std::string& what) {
+    error = hal::Error{file, key, what};
+    return false;
+  }
+  template <typename T>
+  bool get(const YAML::Node& n, const std::string& key, T lo, T hi, T& out) {
+    try {
+      const long long v = n.as<long long>();
+      if (v < static_cast<long long>(lo) || v > static_cast<long long>(hi)) {
+        return fail(key, "out of range " + std::to_string(static_cast<long long>(lo)) + ".." +
+                             std::to_string(static_cast<long long>(hi)) + ": " + std::to_string(v));
+      }
+      out = static_cast<T>(v);
+      return true;
+    } catch (const YAML::Exception&) {
+      return fail(key, "not an integer");
+    }
+  }
+  bool number(const YAML::Node& n, const std::string& key, double lo, double hi, const char* unit, double& out) {
+    double v = 0.0;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      return fail(key, "not a number");
+    }
+    if (!std::isfinite(v) || v < lo || v > hi) {
+      char b[96];
+      std::snprintf(b, sizeof b, "%g %s outside %g..%g %s", v, unit, lo, hi, unit);
+      return fail(key, b);
+    }
+    out = v;
+    return true;
+  }
+  // Applies one drive key (from defaults or a node) to d; `dcf` gets the EDS name.
+  bool drive_key(const std::string& prefix, const std::string& k, const YAML::Node& v, master::DriveConfig& d,
+                 std::string& dcf, DriveLimits& lim, bool& lower_given, bool& upper_given) {
+    const std::string key = prefix + "." + k;
+    std::uint32_t ms = 0;
+    if (k == "max_speed") {
+      if (!number(v, key, 1e-3, 10.0, "rad/s", lim.max_speed)) return false;
+      lim.has_max_speed = true;
+      return true;
+    }
+    if (k == "position_lower" || k == "position_upper") {
+      if (prefix == "defaults") return fail(key, "a position limit is per joint (nodes.joint_N)");
+      const bool lower = k == "position_lower";
+      constexpr double kTurn = 2.0 * 3.14159265358979323846;
+      if (!number(v, key, -kTurn, kTurn, "rad", lower ? lim.lower : lim.upper)) return false;
+      (lower ? lower_given : upper_given) = true;
+      return true;
+    }
+    if (k == "node_id") return get<std::uint8_t>(v, key, 1, 127, d.node);
+    if (k == "dcf") {
+      dcf = v.as<std::string>();
+      return true;
+    }
+    if (k == "heartbeat_producer") return get<std::uint16_t>(v, key, 0, 65535, d.producer_heartbeat_ms);
+    if (k == "heartbeat_consumer") return get<std::uint16_t>(v, key, 0, 65535, d.consumer_heartbeat_ms);
+    if (k == "heartbeat_timeout") {
+      if (!get<std::uint32_t>(v, key, 1, 60000, ms)) return false;
+      d.heartbeat_timeout_us = ms * 1000U;
+      return true;
+    }
+    if (k == "sdo_timeout") {
+      if (!get<std::uint32_t>(v, key, 1, 10000, ms)) return false;
+      d.sdo_timeout_us = ms * 1000U;
+      return true;
+    }
+    if (k == "vendor_id") return get<std::uint32_t>(v, key, 0, 0xFFFFFFFFU, d.vendor_id);
+    if (k == "product_code") return get<std::uint32_t>(v, key, 0, 0xFFFFFFFFU, d.product_code);
+    if (k == "quick_stop_option") return get<std::int16_t>(v, key, -32768, 32767, d.quick_stop_option);
+    if (k == "abort_connection_option") return get<std::int16_t>(v, key, -32768, 32767, d.abort_connection_option);
+    if (k == "error_behaviour") return get<std::uint8_t>(v, key, 0, 2, d.error_behaviour);
+    if (k == "units") {
+      std::string u;
+      try {
+        u = v.as<std::string>();
+      } catch (const YAML::Exception&) {
+        return fail(key, "not a string");
+      }
+      if (u == "configure") d.units = master::UnitsPolicy::kConfigure;
+      else if (u == "read") d.units = master::UnitsPolicy::kRead;
+      else return fail(key, "'" + u + "': configure (write the factor group) or read (convert with the drive's)");
+      return true;
+    }
+    // The factor group: the values written (units: configure) or expected (units: read).
+    const char* const factor_keys[master::kFactorObjects] = {"encoder_increments", "encoder_motor_revolutions",
+                                                      "gear_motor_revolutions", "gear_shaft_revolutions",
+                                                      "si_unit_velocity"};
+    std::uint32_t* const factor_values[master::kFactorObjects] = {
+        &d.factor.encoder_increments, &d.factor.encoder_revolutions, &d.factor.gear_motor_revolutions,
+        &d.factor.gear_shaft_revolutions, &d.factor.si_unit_velocity};
+    for (int i = 0; i < master::kFactorObjects; ++i) {
+      if (k != factor_keys[i]) continue;
+      const std::uint32_t lo = i == master::kFactorObjects - 1 ? 0U : 1U;
+      if (!get<std::uint32_t>(v, key, lo, 0xFFFFFFFFU, *factor_values[i])) return false;
+      d.factor_expected = static_cast<std::uint8_t>(d.factor_expected | (1U << i));
+      return true;
+    }
+    return fail(key, "unknown key");
+  }
+};
+
+bool read_bus_file(const std::string& path, BusFile& out, hal::Error& error) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    error = hal::Error{path, "", e.what()};
+    return false;
+  }
+  Reader r{path, error};
+  out = BusFile{};
+  master::BusConfig& bus = out.bus;
+  std::string dcf_path = folder_of(path);
+  master::DriveConfig defaults = bus.drives[0];
+  DriveLimits default_limits;
+  std::string default_dcf;
+  const char* bitrate_key = nullptr;  // the first of master.bitrate / master.baudrate given
+  if (!root.IsMap()) return r.fail("(top)", "not a mapping");
+  for (const auto& top : root) {
+    const std::string section = top.first.as<std::string>();
+    const YAML::Node& n = top.second;
+    if (section != "options" && section != "master" && section != "defaults" && section != "nodes") {
+      return r.fail(section, "unknown section (options, master, defaults, nodes)");
+    }
+    if (!n.IsMap()) return r.fail(section, "not a mapping");
+    if (section == "options") {
+      for (const auto& kv : n) {
+        const std::string k = kv.first.as<std::string>();
+        if (k != "dcf_path") return r.fail("options." + k, "unknown key");
+        const std::string p = kv.second.as<std::string>();
+        dcf_path = !p.empty() && p[0] == '/' ? p : folder_of(path) + "/" + p;
+      }
+    } else if (section == "master") {
+      for (const auto& kv : n) {
+        const std::string k = kv.first.as<std::string>();
+        const std::string key = "master." + k;
+        bool ok = true;
+        if (k == "node_id") ok = r.get<std::uint8_t>(kv.second, key, 1, 127, bus.master_node);
+        else if (k == "bitrate" || k == "baudrate") {
+          // bit/s, or ros2_canopen's kbit/s
+          const std::uint32_t scale = k == "bitrate" ? 1U : 1000U;
+          std::uint32_t v = 0;
+          ok = r.get<std::uint32_t>(kv.second, key, 1, 1000000U / scale, v);
+          if (ok && !master::is_standard_bitrate(v * scale)) {
+            ok = r.fail(key, std::to_string(v) + (scale == 1U ? " bit/s" : " kbit/s") +
+                                 ": not a CiA 301 bit rate (10000, 20000, 50000, 125000, 250000, 500000, 800000, "
+                                 "1000000 bit/s)");
+          }
+          if (ok && bitrate_key != nullptr && v * scale != out.bitrate) {
+            ok = r.fail(key, std::to_string(v * scale) + " bit/s disagrees with master." + bitrate_key + " (" +
+                                 std::to_string(out.bitrate) + " bit/s)");
+          }
+          if (ok) {
+            out.bitrate = v * scale;
+            bitrate_key = k == "bitrate" ? "bitrate" : "baudrate";
+          }
+        } else if (k == "sensor_rate") {
+          ok = r.number(kv.second, key, 0.0, 1000.0, "Hz", out.sensor.rate_hz);
+        } else if (k == "sensor_obstacles") {
+          ok = r.get<int>(kv.second, key, 1, hal::kMaxObstacles, out.sensor.obstacles);
+        }
+        else if (k == "sync_period") ok = r.get<std::uint32_t>(kv.second, key, 250, 100000, bus.cycle_us);
+        else if (k == "heartbeat_producer") ok = r.get<std::uint16_t>(kv.second, key, 1, 65535, bus.master_heartbeat_ms);
+        else return r.fail(key, "unknown key");
+        if (!ok) return false;
+      }
+    } else if (section == "defaults") {
+      for (const auto& kv : n) {
+        if (kv.first.as<std::string>() == "node_id") return r.fail("defaults.node_id", "a node id is per node");
+        bool lo = false, hi = false;
+        if (!r.drive_key("defaults", kv.first.as<std::string>(), kv.second, defaults, default_dcf, default_limits, lo,
+                         hi)) {
+          return false;
+        }
+      }
+    }
+  }
+  // Nodes after the defaults, whatever the order in the file.
+  const YAML::Node nodes = root["nodes"];
+  if (!nodes || !nodes.IsMap()) return r.fail("nodes", "missing: one entry per joint, joint_1..joint_6");
+  std::array<bool, hal::kJoints> seen{};
+  std::set<int> ids;
+  for (const auto& kv : nodes) {
+    const std::string name = kv.first.as<std::string>();
+    int j = -1;
+    if (name.size() == 7 && name.compare(0, 6, "joint_") == 0 && name[6] >= '1' && name[6] <= '6') j = name[6] - '1';
+    if (j < 0) return r.fail("nodes." + name, "not a joint name (joint_1..joint_6)");
+    if (!kv.second.IsMap()) return r.fail("nodes." + name, "not a mapping");
+    master::DriveConfig d = defaults;
+    DriveLimits lim = default_limits;
+    std::string dcf = default_dcf;
+    bool has_id = false;
+    bool lower_given = false, upper_given = false;
+    for (const auto& item : kv.second) {
+      const std::string k = item.first.as<std::string>();
+      has_id = has_id || k == "node_id";
+      if (!r.drive_key("nodes." + name, k, item.second, d, dcf, lim, lower_given, upper_given)) return false;
+    }
+    if (lower_given != upper_given) {
+      return r.fail("nodes." + name + (lower_given ? ".position_upper" : ".position_lower"),
+                    std::string{"missing ("} + (lower_given ? "position_lower" : "position_upper") +
+                        " given: a joint's position limits come in pairs)");
+    }
+    if (lower_given) {
+      if (!(lim.lower < lim.upper)) {
+        char b[96];
+        std::snprintf(b, sizeof b, "%g rad is not above position_lower %g rad", lim.upper, lim.lower);
+        return r.fail("nodes." + name + ".position_upper", b);
+      }
+      lim.has_position = true;
+    }
+    out.limits[static_cast<std::size_t>(j)] = lim;
+    if (!has_id) return r.fail("nodes." + name + ".node_id", "missing");
+    if (!ids.insert(d.node).second) return r.fail("nodes." + name + ".node_id", "used twice: " + std::to_string(d.node));
+    if (d.node == bus.master_node) return r.fail("nodes." + name + ".node_id", "is the master's");
+    if (dcf.empty()) return r.fail("nodes." + name + ".dcf", "missing (and no defaults.dcf)");
+    if (d.units == master::UnitsPolicy::kConfigure) {
+      co::DriveUnits u;
+      std::uint16_t bad = 0;
+      const char* why = nullptr;
+      if (!master::check_units(d.factor, u, bad, why)) {
+        const char* keys = bad == co::obj::kSiUnitVelocity ? "si_unit_velocity"
+                           : bad == co::obj::kGearRatio    ? "gear_motor_revolutions/gear_shaft_revolutions"
+                                                               : "encoder_increments/encoder_motor_revolutions";
+        char obj[16];
+        std::snprintf(obj, sizeof obj, "0x%04X", bad);
+        return r.fail("nodes." + name + "." + keys, std::string{"("} + obj + ") " + why);
+      }
+    }
+    d.master_node = bus.master_node;
+    d.cycle_us = bus.cycle_us;
+    bus.drives[static_cast<std::size_t>(j)] = d;
+    std::string file = dcf;
+    if (dcf[0] != '/') {
+      file = dcf_path;
+      file += '/';
+      file += dcf;
+    }
+    out.eds[static_cast<std::size_t>(j)] = file;
+    seen[static_cast<std::size_t>(j)] = true;
+  }
+  for (int j = 0; j < hal::kJoints; ++j) {
+    if (!seen[static_cast<std::size_t>(j)]) return r.fail("nodes.joint_" + std::to_string(j + 1), "missing");
+  }
+  // Every drive's dictionary must hold what the master will write.
+  for (int j = 0; j < hal::kJoints; ++j) {
+    config::EdsDictionary dict;
+    if (const hal::Result<> loaded = config::load_eds(out.eds[static_cast<std::size_t>(j)], dict); !loaded) {
+      error = loaded.error();  // names the EDS file itself
+      return false;
+    }
+    const master::ConfigPlan plan = master::make_config_plan(bus.drives[static_cast<std::size_t>(j)]);
+    if (!plan.ok) return r.fail("master.sync_period", "no 0x60C2 interpolation period for it");
+    if (const hal::Result<> checked = config::check_plan(dict, plan); !checked) {
+      error = checked.error().within(path + ": nodes.joint_" + std::to_string(j + 1));
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+hal::Result<> load_bus_file(const std::string& path, BusFile& out) {
+  hal::Error error;
+  if (!read_bus_file(path, out, error)) return error;
+  return {};
+}
+
+}  // namespace can::config
