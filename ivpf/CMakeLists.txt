@@ -1,13 +1,19 @@
-# ivpf/: the algorithm. geometry/ is the distance engine; the rest is the controller.
+# ivpf/: the algorithm, one library per folder (docs/architecture.md):
+#   geometry/  shapes and distances            world/  the arm's bodies, clearance, motion, IK
+#   field/     the paper's method (ivpf::step) safety/ the safety layer and its QP
+#   route/     the way round a stall
+# ivpf::ivpf links them all, for the firmware and the simulator.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/geometry/CMakeLists.txt)
   add_subdirectory(geometry)
 endif()
 
 ivpf_require_target(ivpf::geometry STATUS "ivpf: distance engine not present yet, controller not built")
 
-ivpf_library(ivpf ALIAS ivpf::ivpf CYCLE_PATH
-  SOURCES src/parameters.cpp src/attractive_field.cpp src/repulsive_field.cpp src/tangential.cpp
-          src/damped_least_squares.cpp src/broad_phase.cpp src/attraction.cpp src/repulsion.cpp
-          src/limits.cpp src/controller.cpp src/qp.cpp src/qp_factor.cpp src/safety_filter.cpp src/ik.cpp
-          src/route.cpp src/arm_world.cpp src/route_planner.cpp src/route_follower.cpp
-  PUBLIC ivpf::kinematics ivpf::geometry ivpf::hal)
+add_subdirectory(world)
+add_subdirectory(field)
+add_subdirectory(safety)
+add_subdirectory(route)
+
+add_library(ivpf INTERFACE)
+add_library(ivpf::ivpf ALIAS ivpf)
+target_link_libraries(ivpf INTERFACE ivpf::world ivpf::field ivpf::safety ivpf::route)

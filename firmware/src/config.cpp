@@ -355,8 +355,8 @@ const char* invalid(const Config& c) noexcept {
   if (!(e.z_d >= 0.0)) return "envelope.z_d: must be >= 0";
   if (!(e.z_r >= 0.0)) return "envelope.z_r: must be >= 0";
   if (c.telemetry.every < 1) return "telemetry.every: must be >= 1";
-  if (const char* p = ivpf::validate(c.safety)) return p;
-  if (const char* p = ivpf::validate(c.route)) return p;
+  if (const char* p = ivpf::safety::validate(c.safety)) return p;
+  if (const char* p = ivpf::route::validate(c.route)) return p;
   if (const char* p = ivpf::validate(c.params)) return p;
   return nullptr;
 }

@@ -28,8 +28,8 @@ struct SafetyMark {
   std::uint8_t flag;
   std::uint64_t CycleCounters::*counter;
 };
-SafetyMark safety_mark(ivpf::SafetyOutcome o) noexcept {
-  using O = ivpf::SafetyOutcome;
+SafetyMark safety_mark(ivpf::safety::SafetyOutcome o) noexcept {
+  using O = ivpf::safety::SafetyOutcome;
   switch (o) {
     case O::kAccelRelaxed: return {kSafetyAccelRelaxed, &CycleCounters::safety_relaxed_cycles};
     case O::kEvade: return {kSafetyEvade, &CycleCounters::safety_evade_cycles};
@@ -285,14 +285,14 @@ void ControlCycle::run(std::uint64_t now_us) noexcept {
     for (int j = 0; j < hal::kJoints; ++j) previous[j] = cmd_.velocity_rad_s[static_cast<std::size_t>(j)];
     safety_result_ = safety_.filter(cfg_.safety, model_, data_, in_, nominal, previous, 1.0 / cfg_.rate_hz, qdot);
     record_.safety_constraints = static_cast<std::uint8_t>(safety_result_.pairs > 255 ? 255 : safety_result_.pairs);
-    if (safety_result_.outcome != ivpf::SafetyOutcome::kPassed) {
+    if (safety_result_.outcome != ivpf::safety::SafetyOutcome::kPassed) {
       const SafetyMark mark = safety_mark(safety_result_.outcome);
       record_.safety = static_cast<std::uint8_t>(kSafetyActive | mark.flag);
       if (mark.counter != nullptr) ++(counters_.*mark.counter);
     }
     if (record_.safety != 0) ++counters_.safety_active_cycles;
   } else {
-    safety_result_ = ivpf::SafetyResult{};
+    safety_result_ = ivpf::safety::SafetyResult{};
   }
   // The separation monitor, last line: scales what the layers above let through.
   const EnvelopeResult env = monitor_.evaluate(cfg_.envelope, data_, in_, out_, qdot);

@@ -14,9 +14,9 @@ void ControlCycle::route_reset(std::uint64_t now_us) noexcept {
 
 // The way round (docs/route.md): stall detection, the planner's answers, the follower. Returns
 // what the follower did this cycle; `nominal` becomes the route's command while one is followed.
-ivpf::FollowStatus ControlCycle::route_update(std::uint64_t now_us, kinematics::JointVector& nominal) noexcept {
-  const ivpf::RouteParameters& rp = cfg_.route;
-  if (!rp.enabled) return ivpf::FollowStatus::kIdle;
+ivpf::route::FollowStatus ControlCycle::route_update(std::uint64_t now_us, kinematics::JointVector& nominal) noexcept {
+  const ivpf::route::RouteParameters& rp = cfg_.route;
+  if (!rp.enabled) return ivpf::route::FollowStatus::kIdle;
   const double us = 1e6;  // seconds to the clock's microseconds
   const auto later = [&](double s) { return now_us + static_cast<std::uint64_t>(s * us); };
   while (routes_.pop(reply_)) {
@@ -44,14 +44,14 @@ ivpf::FollowStatus ControlCycle::route_update(std::uint64_t now_us, kinematics::
     kinematics::JointVector q_route;
     // The tool already within the tolerance of the target: the route has done its job (its last
     // waypoint is the goal configuration), the field holds the target from here.
-    const ivpf::FollowStatus st = out_.d0 < cfg_.tolerance ? (follower_.stop(), ivpf::FollowStatus::kFinished)
+    const ivpf::route::FollowStatus st = out_.d0 < cfg_.tolerance ? (follower_.stop(), ivpf::route::FollowStatus::kFinished)
                                                             : follower_.command(rp, model_, in_.q, q_route);
-    if (st == ivpf::FollowStatus::kFollowing) {
+    if (st == ivpf::route::FollowStatus::kFollowing) {
       nominal = q_route;
       ++counters_.route_cycles;
       return st;
     }
-    if (st == ivpf::FollowStatus::kAbandoned) {
+    if (st == ivpf::route::FollowStatus::kAbandoned) {
       ++counters_.routes_abandoned;
       retry_at_us_ = later(rp.retry_s);
     } else {
@@ -88,7 +88,7 @@ ivpf::FollowStatus ControlCycle::route_update(std::uint64_t now_us, kinematics::
     }
     best_d0_us_ = now_us;  // the stall clock starts again
   }
-  return ivpf::FollowStatus::kIdle;
+  return ivpf::route::FollowStatus::kIdle;
 }
 
 }  // namespace firmware

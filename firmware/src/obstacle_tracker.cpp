@@ -36,18 +36,7 @@ ObstacleCheck check_obstacle(const hal::Obstacle& o, const WatchdogConfig& w) no
 
 ivpf::geometry::Shape to_shape(const hal::Obstacle& o, const ivpf::Vec3& p) noexcept {
   const ivpf::Quat q(o.orientation_wxyz[0], o.orientation_wxyz[1], o.orientation_wxyz[2], o.orientation_wxyz[3]);
-  switch (o.shape) {
-    case hal::ObstacleShape::kCapsule: {
-      const ivpf::Vec3 axis = q.normalized() * ivpf::Vec3::UnitZ();
-      return ivpf::geometry::Capsule{p - o.size_m[1] * axis, p + o.size_m[1] * axis, o.size_m[0]};
-    }
-    case hal::ObstacleShape::kBox:
-      return ivpf::geometry::Box{p, q.normalized().toRotationMatrix(),
-                                 ivpf::Vec3(o.size_m[0], o.size_m[1], o.size_m[2])};
-    case hal::ObstacleShape::kSphere:
-    default:
-      return ivpf::geometry::Sphere{p, o.size_m[0]};
-  }
+  return ivpf::geometry::shape_of(o.shape, p, q.normalized(), ivpf::Vec3(o.size_m[0], o.size_m[1], o.size_m[2]));
 }
 
 ObstacleCheck ObstacleTracker::update(const hal::ObstacleList& list, const WatchdogConfig& w) noexcept {

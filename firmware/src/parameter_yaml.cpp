@@ -159,13 +159,13 @@ hal::Result<> read_parameters(const YAML::Node& map, const std::string& file, co
 }
 
 hal::Result<> read_safety_parameters(const YAML::Node& map, const std::string& file, const std::string& section,
-                                     ivpf::SafetyParameters& p) {
-  return read_table(map, file, section, "safety-layer", &ivpf::set_safety_parameter, p);
+                                     ivpf::safety::SafetyParameters& p) {
+  return read_table(map, file, section, "safety-layer", &ivpf::safety::set_safety_parameter, p);
 }
 
 hal::Result<> read_route_parameters(const YAML::Node& map, const std::string& file, const std::string& section,
-                                    ivpf::RouteParameters& p) {
-  return read_table(map, file, section, "route", &ivpf::set_route_parameter, p);
+                                    ivpf::route::RouteParameters& p) {
+  return read_table(map, file, section, "route", &ivpf::route::set_route_parameter, p);
 }
 
 const char* replacement_spelling(const char* name, const char* value) noexcept {

@@ -1,6 +1,6 @@
 // ivpf-sim ik: inverse kinematics of the J2N6S200 for a tool pose (position, optionally the
-// orientation), by the controller's own damped-least-squares descent (ivpf::ik_descent) from a
-// seed configuration and from seeds drawn around it.
+// orientation), by ivpf::world's goal search (damped-least-squares descents) from a seed
+// configuration and from seeds drawn around it.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "ivpf/ik.hpp"
+#include "ivpf/world/goal_search.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "kinematics/orientation.hpp"
 
@@ -72,42 +72,26 @@ int run_ik(const IkOptions& o) {
   // Every attempt descends from the seed (the first) or from a seed drawn around it; of the
   // solutions inside the joint limits the nearest to the seed is kept (the continuous joints
   // wrapped to the seed's turn).
-  std::mt19937 rng(o.rng_seed);
-  std::uniform_real_distribution<double> unit(-0.5, 0.5);
-  kinematics::Data kin;
-  kinematics::JointVector best = seed;
-  double best_cost = std::numeric_limits<double>::infinity();
-  double best_position_error = std::numeric_limits<double>::infinity();
-  double best_orientation_error = 0.0;
-  double closest = std::numeric_limits<double>::infinity();
-  int converged = 0;
-  int outside_limits = 0;
-  for (int k = 0; k < o.attempts; ++k) {
-    kinematics::JointVector q = seed;
-    if (k > 0) {
-      for (int i = 0; i < kinematics::kDof; ++i) q[i] += kSeedSpread * unit(rng);
-    }
-    double rot_err = 0.0;
-    const double err = ivpf::ik_descent(model, target, oriented ? &orientation : nullptr, kin, q, rot_err, kIterations);
-    closest = std::min(closest, err);
-    if (!(err < kPositionTolerance) || !(rot_err < kOrientationTolerance)) continue;
-    ++converged;
-    for (int i = 0; i < kinematics::kDof; ++i) {
-      if (model.limits[static_cast<std::size_t>(i)].continuous) q[i] = seed[i] + kinematics::wrap_angle(q[i] - seed[i]);
-    }
-    if (!kinematics::within_limits(model, q)) {
-      ++outside_limits;
-      continue;
-    }
-    const double cost = (q - seed).norm();
-    if (cost < best_cost) {
-      best_cost = cost;
-      best = q;
-      best_position_error = err;
-      best_orientation_error = rot_err;
-    }
-  }
-  const bool found = best_cost < std::numeric_limits<double>::infinity();
+  ivpf::world::GoalSearchOptions search;
+  search.attempts = o.attempts;
+  search.iterations = kIterations;
+  search.spread = kSeedSpread;
+  search.uniform_every = 0;  // every drawn seed near --seed-deg
+  search.lo.fill(-std::numeric_limits<double>::infinity());
+  search.hi.fill(std::numeric_limits<double>::infinity());
+  search.position_tolerance = kPositionTolerance;
+  search.orientation_tolerance = std::nextafter(kOrientationTolerance, 0.0);  // strictly below it
+  search.max_goals = 1;
+  ivpf::world::EngineUnit<std::mt19937> unit(o.rng_seed);
+  const ivpf::world::GoalSearchResult r =
+      ivpf::world::search_goals(model, seed, target, oriented ? &orientation : nullptr, search, unit, nullptr);
+  const bool found = r.count > 0;
+  const kinematics::JointVector best = found ? r.goals[0].q : seed;
+  const double best_position_error = found ? r.goals[0].position_error : std::numeric_limits<double>::infinity();
+  const double best_orientation_error = found ? r.goals[0].orientation_error : 0.0;
+  const double closest = r.closest;
+  const int converged = r.converged;
+  const int outside_limits = r.outside_limits;
   if (o.json) {
     nlohmann::ordered_json j;
     j["found"] = found;

@@ -110,11 +110,11 @@ int run_cmd(const RunCliOptions& o) {
     std::fprintf(stderr, "ivpf-sim run: invalid parameters: %s\n", bad);
     return kExitUsage;
   }
-  if (const char* bad = ivpf::validate(s.safety)) {
+  if (const char* bad = ivpf::safety::validate(s.safety)) {
     std::fprintf(stderr, "ivpf-sim run: invalid safety parameters: %s\n", bad);
     return kExitUsage;
   }
-  if (const char* bad = ivpf::validate(s.route)) {
+  if (const char* bad = ivpf::route::validate(s.route)) {
     std::fprintf(stderr, "ivpf-sim run: invalid route parameters: %s\n", bad);
     return kExitUsage;
   }

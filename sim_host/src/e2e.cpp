@@ -42,9 +42,9 @@ std::string write_firmware_config(const Scenario& s, const FirmwareRunOptions& o
   y << "  tolerance: " << num(s.tolerance) << "\n";
   y << "ivpf:\n" << firmware::ivpf_parameters_yaml(s.params, "  ");
   y << "safety:\n";
-  for (const char* const* n = ivpf::safety_parameter_names(); *n != nullptr; ++n) {
+  for (const char* const* n = ivpf::safety::safety_parameter_names(); *n != nullptr; ++n) {
     double v = 0.0;
-    ivpf::get_safety_parameter(s.safety, *n, v);
+    ivpf::safety::get_safety_parameter(s.safety, *n, v);
     if (std::string(*n) == "enabled") {
       y << "  enabled: " << (v != 0.0 ? "true" : "false") << "\n";
     } else {

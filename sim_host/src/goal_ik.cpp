@@ -1,12 +1,13 @@
 // Inverse kinematics for the informed RRT* baseline: the goal configuration for a scenario's
 // target (sim::solve_goal_ik, sim/rrt_planner.hpp) and the approach chain out of a narrow passage
-// at the goal (rrt_world.hpp), by ivpf's damped-least-squares descents in the planner's world.
+// at the goal (rrt_world.hpp): ivpf::world's goal search and IK descents in the planner's world.
 #include <algorithm>
+#include <cmath>
 #include <limits>
-#include <random>
 #include <sstream>
 
-#include "ivpf/ik.hpp"
+#include "ivpf/world/goal_search.hpp"
+#include "ivpf/world/ik.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "rrt_world.hpp"
 #include "sim/rrt_planner.hpp"
@@ -17,8 +18,6 @@ using kinematics::JointVector;
 
 namespace rrt {
 namespace {
-
-constexpr int kIkIterations = 400;  // the goal search's IK descents (ivpf::ik_descent)
 
 }  // namespace
 
@@ -39,7 +38,7 @@ std::vector<JointVector> retreat_chain(StaticWorld& world, const JointVector& go
   for (int k = 1; k <= kMaxSteps; ++k) {
     double rot_err = 0.0;
     const Vec3 p = pose.translation() - (kStep * k) * approach;
-    const double err = ivpf::ik_descent(m, p, &orientation, kin, q, rot_err, kIkIterations);
+    const double err = ivpf::world::ik_descent(m, p, &orientation, kin, q, rot_err, kIkIterations);
     if (!(err < 1e-4) || rot_err > 1e-3 || !world.motion_valid(chain.back(), q)) {
       break;
     }
@@ -54,70 +53,37 @@ std::vector<JointVector> retreat_chain(StaticWorld& world, const JointVector& go
 }  // namespace rrt
 
 hal::Result<> solve_goal_ik(const Scenario& s, int attempts, JointVector& goal, double& position_error_m) {
-  using rrt::kIkIterations;
-  constexpr double kInf = std::numeric_limits<double>::infinity();
   rrt::StaticWorld world(s);
   const kinematics::Model& m = world.robot();
-  kinematics::Data kin;
   const Quat* target_orientation = s.target.has_orientation ? &s.target.orientation : nullptr;
-  std::mt19937 rng(s.rrt_seed);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  constexpr double kAccept = 1e-4;  // m
-  bool found = false;
-  double best_cost = kInf;
-  int reached = 0;
-  int out_of_limits = 0;
-  int in_collision = 0;
-  double best_miss = kInf;
-  for (int k = 0; k < std::max(1, attempts); ++k) {
-    JointVector q = s.start_q;
-    if (k > 0) {
-      // Half the seeds near the start (+-0.8 rad), half anywhere in the planner's window.
-      for (int i = 0; i < kinematics::kDof; ++i) {
-        double lo = 0.0;
-        double hi = 0.0;
-        rrt::joint_window(m, s.start_q, i, lo, hi);
-        q[i] = (k % 2 == 1) ? std::clamp(s.start_q[i] + 1.6 * (unit(rng) - 0.5), lo, hi)
-                            : lo + (hi - lo) * unit(rng);
-      }
-    }
-    double rot_err = 0.0;
-    double err = ivpf::ik_descent(m, s.target.position, target_orientation, kin, q, rot_err, kIkIterations);
-    best_miss = std::min(best_miss, err);
-    if (!(err < kAccept) || rot_err > 1e-3) {
-      continue;
-    }
-    ++reached;
-    if (!s.target.has_orientation && !(world.clearance(q) > s.rrt_clearance)) {
-      ivpf::ik_refine_clearance(m, s.target.position, s.rrt_clearance + 0.01,
-                                [&world](const JointVector& x) { return world.clearance(x); }, kin, q);
-      err = ivpf::ik_descent(m, s.target.position, target_orientation, kin, q, rot_err, kIkIterations);  // polish: back onto the target exactly
-      if (!(err < kAccept)) {
-        ++in_collision;
-        continue;
-      }
-    }
-    for (int i = 0; i < kinematics::kDof; ++i) {
-      if (m.limits[static_cast<std::size_t>(i)].continuous) {
-        q[i] = s.start_q[i] + kinematics::wrap_angle(q[i] - s.start_q[i]);
-      }
-    }
-    if (!world.in_limits(q)) {
-      ++out_of_limits;
-      continue;
-    }
-    if (!world.valid(q)) {
-      ++in_collision;
-      continue;
-    }
-    const double cost = (q - s.start_q).norm();
-    if (cost < best_cost) {
-      best_cost = cost;
-      goal = q;
-      position_error_m = err;
-      found = true;
-    }
+  // Half the seeds near the start (+-0.8 rad), half anywhere in the planner's window; a position-
+  // only solution within rrt_clearance climbs to rrt_clearance + 1 cm in the null space.
+  ivpf::world::GoalSearchOptions opt;
+  opt.attempts = std::max(1, attempts);
+  opt.iterations = rrt::kIkIterations;
+  opt.spread = 1.6;
+  opt.uniform_every = 2;
+  ivpf::world::seed_window(m, s.start_q, 0.0, opt);
+  opt.position_tolerance = 1e-4;
+  opt.orientation_tolerance = 1e-3;
+  opt.limit_margin = 0.0;
+  opt.refine = ivpf::world::Refine::kConverged;
+  opt.refine_below = std::nextafter(s.rrt_clearance, std::numeric_limits<double>::infinity());  // clearance <= rrt_clearance
+  opt.refine_to = s.rrt_clearance + 0.01;
+  opt.min_clearance = s.rrt_clearance;
+  opt.max_goals = 1;
+  ivpf::world::EngineUnit<std::mt19937> unit(s.rrt_seed);
+  const ivpf::world::GoalSearchResult r =
+      ivpf::world::search_goals(m, s.start_q, s.target.position, target_orientation, opt, unit, world.arm());
+  const bool found = r.count > 0;
+  if (found) {
+    goal = r.goals[0].q;
+    position_error_m = r.goals[0].position_error;
   }
+  const int reached = r.converged;
+  const int out_of_limits = r.outside_limits;
+  const int in_collision = r.in_collision;
+  const double best_miss = r.closest;
   if (!found) {
     std::ostringstream o;
     o << "IK: no collision-free goal configuration for target (" << s.target.position.x() << ", "

@@ -41,19 +41,8 @@ Vec3 obstacle_velocity_at(const ScenarioObstacle& o, double t) noexcept {
 }
 
 ivpf::geometry::Shape obstacle_shape_at(const ScenarioObstacle& o, double t) noexcept {
-  const Vec3 c = obstacle_position_at(o, t);
-  const Eigen::Matrix3d r = o.orientation.toRotationMatrix();
-  switch (o.type) {
-    case ObstacleType::kSphere:
-      return ivpf::geometry::Sphere{c, o.radius};
-    case ObstacleType::kCapsule: {
-      const Vec3 axis = r.col(2) * o.half_length;
-      return ivpf::geometry::Capsule{c - axis, c + axis, o.radius};
-    }
-    case ObstacleType::kBox:
-      return ivpf::geometry::Box{c, r, 0.5 * o.size};
-  }
-  return ivpf::geometry::Sphere{c, o.radius};
+  const Vec3 size = o.type == hal::ObstacleShape::kBox ? Vec3(0.5 * o.size) : Vec3(o.radius, o.half_length, 0.0);
+  return ivpf::geometry::shape_of(o.type, obstacle_position_at(o, t), o.orientation, size);
 }
 
 hal::Obstacle sensor_obstacle(const ScenarioObstacle& o, double t) {
@@ -65,15 +54,16 @@ hal::Obstacle sensor_obstacle(const ScenarioObstacle& o, double t) {
   h.velocity_m_s = {v.x(), v.y(), v.z()};
   h.orientation_wxyz = {o.orientation.w(), o.orientation.x(), o.orientation.y(), o.orientation.z()};
   switch (o.type) {
-    case ObstacleType::kSphere:
+    case hal::ObstacleShape::kSphere:
+    case hal::ObstacleShape::kHull:  // not in a scenario: the sensor publishes it as a sphere
       h.shape = hal::ObstacleShape::kSphere;
       h.size_m = {o.radius, 0.0, 0.0};
       break;
-    case ObstacleType::kCapsule:
+    case hal::ObstacleShape::kCapsule:
       h.shape = hal::ObstacleShape::kCapsule;
       h.size_m = {o.radius, o.half_length, 0.0};
       break;
-    case ObstacleType::kBox:
+    case hal::ObstacleShape::kBox:
       h.shape = hal::ObstacleShape::kBox;
       h.size_m = {0.5 * o.size.x(), 0.5 * o.size.y(), 0.5 * o.size.z()};
       break;

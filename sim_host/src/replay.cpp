@@ -15,8 +15,7 @@
 #include <utility>
 #include <variant>
 
-#include "ivpf/controller.hpp"
-#include "kinematics/forward_kinematics.hpp"
+#include "ivpf/world/bodies.hpp"
 #include "sim/text_file.hpp"
 
 namespace sim {
@@ -241,25 +240,19 @@ std::string read_file(const std::string& path, bool& ok) {
 }  // namespace
 
 std::vector<Shape> arm_bodies_at(const kinematics::Model& robot, const kinematics::JointVector& q) {
-  ivpf::Model model;
-  model.robot = robot;
-  ivpf::Data data;
-  kinematics::forward_kinematics(robot, q, data.kin);
-  ivpf::update_link_bodies(model, data);
-  return std::vector<Shape>(data.bodies.begin(), data.bodies.begin() + robot.num_bodies);
+  const ivpf::world::ArmBodies bodies = ivpf::world::bodies_at(robot, q);
+  return std::vector<Shape>(bodies.shape.begin(), bodies.shape.begin() + bodies.count);
 }
 
 ClosestPair closest_pair(const std::vector<Shape>& bodies, const Shape& obstacle) {
+  const ivpf::world::Nearest n = ivpf::world::nearest_body(bodies.data(), static_cast<int>(bodies.size()), obstacle);
   ClosestPair best;
   best.distance = kInf;
-  for (std::size_t b = 0; b < bodies.size(); ++b) {
-    const ivpf::geometry::DistanceResult d = ivpf::geometry::distance(bodies[b], obstacle);
-    if (std::isfinite(d.distance) && d.distance < best.distance) {
-      best.distance = d.distance;
-      best.body = static_cast<int>(b);
-      best.on_arm = d.point_a;
-      best.on_obstacle = d.point_b;
-    }
+  if (n.body >= 0) {
+    best.distance = n.result.distance;
+    best.body = n.body;
+    best.on_arm = n.result.point_a;
+    best.on_obstacle = n.result.point_b;
   }
   return best;
 }

@@ -3,18 +3,14 @@
 // and the obstacles where they are at t = 0, with the validity tests the planner and the goal
 // search share.
 //
-// Motion validity is certified, not sampled: along a straight joint-space segment no point of
-// the arm moves faster than sum_i |dq_i| * R_i, where R_i bounds the distance of every body
-// point beyond joint i from joint i's axis (from the model's constants, configuration
-// independent). Stepping by (clearance - keep) / L (conservative advancement) therefore keeps
-// every link-obstacle distance above `keep` = rrt_clearance / 2 on the whole segment, not just at
-// the checked states.
+// Clearance and certified motion are ivpf::world::ArmWorld's (every link-obstacle distance
+// stays above `keep` = rrt_clearance / 2 on a whole checked segment).
 #include <array>
 #include <cstddef>
 #include <string>
 #include <vector>
 
-#include "ivpf/controller.hpp"
+#include "ivpf/world/goal_search.hpp"
 #include "sim/scenario.hpp"
 
 namespace sim::rrt {
@@ -24,26 +20,27 @@ class StaticWorld {
  public:
   explicit StaticWorld(const Scenario& s);
 
-  // Smallest signed link-obstacle distance at q (NaN from the engine counts as a collision).
+  // Smallest signed link-obstacle distance at q (a failed query counts as a collision).
   double clearance(const kinematics::JointVector& q);
-  bool in_limits(const kinematics::JointVector& q) const { return kinematics::within_limits(model_.robot, q); }
+  bool in_limits(const kinematics::JointVector& q) const { return world_.in_limits(q, 0.0); }
   bool valid(const kinematics::JointVector& q) { return in_limits(q) && clearance(q) > clearance_required_; }
 
   // Certified straight-line motion a -> b (see the file comment). On failure, `last_valid` is
   // the fraction of the segment known to be safe.
   bool motion_valid(const kinematics::JointVector& a, const kinematics::JointVector& b, double* last_valid = nullptr);
 
-  const kinematics::Model& robot() const { return model_.robot; }
+  const kinematics::Model& robot() const { return world_.robot(); }
+  ivpf::world::ArmWorld* arm() { return &world_; }
   std::size_t checks() const { return checks_; }
 
  private:
-  ivpf::Model model_;
-  ivpf::Data data_;
-  std::vector<ivpf::geometry::Shape> obstacles_;
-  std::array<double, kinematics::kDof> lever_{};
+  ivpf::world::ArmWorld world_;
   double clearance_required_;
   std::size_t checks_ = 0;
 };
+
+// The goal search's and the approach chain's IK descents (ivpf::world::ik_descent).
+inline constexpr int kIkIterations = 400;
 
 // Window of joint i for the planner: the position limits, or +-pi around the start value for a
 // continuous joint.

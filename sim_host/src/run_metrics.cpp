@@ -5,7 +5,7 @@
 #include <cmath>
 #include <limits>
 
-#include "ivpf/controller.hpp"
+#include "ivpf/world/bodies.hpp"
 
 namespace sim {
 
@@ -13,26 +13,18 @@ using kinematics::JointVector;
 
 double arm_obstacle_proximity(const Scenario& s, const kinematics::Model& robot, const JointVector& q, double t,
                               std::vector<ObstacleProximity>& per) {
-  ivpf::Model model;
-  model.robot = robot;
-  ivpf::Data data;
-  kinematics::forward_kinematics(robot, q, data.kin);
-  ivpf::update_link_bodies(model, data);
+  const ivpf::world::ArmBodies bodies = ivpf::world::bodies_at(robot, q);
   const double inf = std::numeric_limits<double>::infinity();
   per.assign(s.obstacles.size(), ObstacleProximity{inf, 0, Vec3::Zero(), Vec3::UnitX()});
   double best = inf;
   for (std::size_t j = 0; j < s.obstacles.size(); ++j) {
-    const ivpf::geometry::Shape shape = obstacle_shape_at(s.obstacles[j], t);
+    const ivpf::world::Nearest n = ivpf::world::nearest_body(bodies, obstacle_shape_at(s.obstacles[j], t));
     ObstacleProximity& p = per[j];
-    for (int b = 0; b < robot.num_bodies; ++b) {
-      const ivpf::geometry::DistanceResult d =
-          ivpf::geometry::distance(data.bodies[static_cast<std::size_t>(b)], shape);
-      if (d.distance < p.distance) {
-        p.distance = d.distance;
-        p.link = robot.bodies[static_cast<std::size_t>(b)].link;
-        p.point_arm = d.point_a;
-        p.normal = d.normal;
-      }
+    if (n.body >= 0) {
+      p.distance = n.result.distance;
+      p.link = robot.bodies[static_cast<std::size_t>(n.body)].link;
+      p.point_arm = n.result.point_a;
+      p.normal = n.result.normal;
     }
     best = std::min(best, p.distance);
   }

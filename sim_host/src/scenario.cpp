@@ -39,17 +39,17 @@ ScenarioObstacle parse_obstacle(const Reader& rd, const YAML::Node& n, const std
   o.position = rd.vec<3>(n["position"], field + ".position");
   o.orientation = rd.orientation(n, field);
   if (type == "sphere") {
-    o.type = ObstacleType::kSphere;
+    o.type = hal::ObstacleShape::kSphere;
     o.radius = rd.positive(n["radius"], field + ".radius");
   } else if (type == "capsule") {
-    o.type = ObstacleType::kCapsule;
+    o.type = hal::ObstacleShape::kCapsule;
     o.radius = rd.positive(n["radius"], field + ".radius");
     o.half_length = rd.number(n["half_length"], field + ".half_length");
     if (o.half_length < 0.0) {
       rd.fail(n["half_length"], field + ".half_length", "must be >= 0");
     }
   } else if (type == "box") {
-    o.type = ObstacleType::kBox;
+    o.type = hal::ObstacleShape::kBox;
     o.size = rd.vec<3>(n["size"], field + ".size");
     if (!(o.size.minCoeff() > 0.0)) {
       rd.fail(n["size"], field + ".size", "every edge length must be > 0");
@@ -90,7 +90,7 @@ void parse_table(const Reader& rd, const YAML::Node& root, const char* section,
   const YAML::Node sf = root[section];
   if (!sf) return;
   rd.check(read(sf, rd.file(), section, params));
-  if (const char* bad = ivpf::validate(params)) rd.fail(sf, section, bad);
+  if (const char* bad = validate(params)) rd.fail(sf, section, bad);
 }
 
 // The obstacle files `ivpf-sim sensor` read before they were scenario files: their spellings are
@@ -313,8 +313,8 @@ bool use_parameter_set(Scenario& s, const std::string& name) {
 }
 
 bool set_scenario_parameter(Scenario& s, const std::string& name, double value) noexcept {
-  if (name.rfind("safety.", 0) == 0) return ivpf::set_safety_parameter(s.safety, name.c_str() + 7, value);
-  if (name.rfind("route.", 0) == 0) return ivpf::set_route_parameter(s.route, name.c_str() + 6, value);
+  if (name.rfind("safety.", 0) == 0) return ivpf::safety::set_safety_parameter(s.safety, name.c_str() + 7, value);
+  if (name.rfind("route.", 0) == 0) return ivpf::route::set_route_parameter(s.route, name.c_str() + 6, value);
   if (!set_parameter(s.params, name, value)) return false;
   set_parameter(s.vpf_params, name, value);
   return true;

@@ -140,10 +140,7 @@ void apply_shared(const ivpf::Parameters& ivpf_wanted, const ivpf::Parameters& i
   });
 }
 
-const char* type_name(ObstacleType t) {
-  static constexpr hal::EnumNames<ObstacleType::kBox> kNames{"sphere", "capsule", "box"};
-  return kNames.name(t, "box");
-}
+const char* type_name(hal::ObstacleShape t) { return hal::to_string(t); }
 
 }  // namespace
 
@@ -181,13 +178,13 @@ std::string scenario_yaml(const Scenario& s) {
     y += std::string("    type: ") + type_name(o.type) + "\n";
     y += "    position: " + list(o.position) + "\n";
     y += "    orientation: " + quat(o.orientation) + "\n";
-    if (o.type != ObstacleType::kBox) {
+    if (o.type != hal::ObstacleShape::kBox) {
       y += "    radius: " + num(o.radius) + "\n";
     }
-    if (o.type == ObstacleType::kCapsule) {
+    if (o.type == hal::ObstacleShape::kCapsule) {
       y += "    half_length: " + num(o.half_length) + "\n";
     }
-    if (o.type == ObstacleType::kBox) {
+    if (o.type == hal::ObstacleShape::kBox) {
       y += "    size: " + list(o.size) + "\n";
     }
     if (o.waypoints.empty()) {

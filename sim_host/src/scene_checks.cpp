@@ -7,8 +7,8 @@
 #include <cstdio>
 #include <variant>
 
-#include "ivpf/controller.hpp"
 #include "ivpf/geometry/distance.hpp"
+#include "ivpf/world/bodies.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "sim/run_metrics.hpp"
 
@@ -16,17 +16,13 @@ namespace sim {
 
 std::vector<StartOverlap> start_overlaps(const Scenario& s, double margin_m) {
   const kinematics::Model robot = kinematics::j2n6s200(s.hand);
-  ivpf::Model model;
-  model.robot = robot;
-  ivpf::Data data;
-  kinematics::forward_kinematics(robot, s.start_q, data.kin);
-  ivpf::update_link_bodies(model, data);
+  const ivpf::world::ArmBodies arm = ivpf::world::bodies_at(robot, s.start_q);
   std::vector<StartOverlap> out;
   for (const ScenarioObstacle& o : s.obstacles) {
     const ivpf::geometry::Shape shape = obstacle_shape_at(o, 0.0);
     for (int b = 0; b < robot.num_bodies; ++b) {
       const auto ub = static_cast<std::size_t>(b);
-      const double d = ivpf::geometry::distance(data.bodies[ub], shape).distance;
+      const double d = ivpf::geometry::distance(arm.shape[ub], shape).distance;
       if (d <= margin_m) {
         out.push_back(StartOverlap{o.name, robot.bodies[ub].link, robot.bodies[ub].name, d});
       }
@@ -36,11 +32,7 @@ std::vector<StartOverlap> start_overlaps(const Scenario& s, double margin_m) {
 }
 
 std::vector<int> fixed_bodies(const kinematics::Model& robot) {
-  ivpf::Model model;
-  model.robot = robot;
-  ivpf::Data at_zero;
-  kinematics::forward_kinematics(robot, kinematics::JointVector::Zero(), at_zero.kin);
-  ivpf::update_link_bodies(model, at_zero);
+  const ivpf::world::ArmBodies at_zero = ivpf::world::bodies_at(robot, kinematics::JointVector::Zero());
   std::vector<int> out;
   for (int b = 0; b < robot.num_bodies; ++b) {
     const auto ub = static_cast<std::size_t>(b);
@@ -50,13 +42,11 @@ std::vector<int> fixed_bodies(const kinematics::Model& robot) {
       for (const double turn : {0.7, 2.1}) {
         kinematics::JointVector q = kinematics::JointVector::Zero();
         q[j] = turn;
-        ivpf::Data turned;
-        kinematics::forward_kinematics(robot, q, turned.kin);
-        ivpf::update_link_bodies(model, turned);
+        const ivpf::world::ArmBodies turned = ivpf::world::bodies_at(robot, q);
         // The same shape: zero distance both ways is not enough (overlapping shapes), so compare
         // the defining points of the capsule (the only fixed kind a model uses) to 1e-9 m.
-        const auto* a = std::get_if<ivpf::geometry::Capsule>(&at_zero.bodies[ub]);
-        const auto* c = std::get_if<ivpf::geometry::Capsule>(&turned.bodies[ub]);
+        const auto* a = std::get_if<ivpf::geometry::Capsule>(&at_zero.shape[ub]);
+        const auto* c = std::get_if<ivpf::geometry::Capsule>(&turned.shape[ub]);
         if (a == nullptr || c == nullptr || (a->a - c->a).norm() > 1e-9 || (a->b - c->b).norm() > 1e-9) {
           fixed = false;
           break;
@@ -93,11 +83,7 @@ bool mover_hits_fixed_body(const Scenario& s, double margin_m, double step_s, st
   const kinematics::Model robot = kinematics::j2n6s200(s.hand);
   const BodyMask& fixed = fixed_bodies_with(s.hand);
   if (std::none_of(fixed.begin(), fixed.end(), [](bool f) { return f; })) return false;
-  ivpf::Model model;
-  model.robot = robot;
-  ivpf::Data data;
-  kinematics::forward_kinematics(robot, s.start_q, data.kin);  // fixed bodies: any q will do
-  ivpf::update_link_bodies(model, data);
+  const ivpf::world::ArmBodies arm = ivpf::world::bodies_at(robot, s.start_q);  // fixed bodies: any q will do
   const int steps = static_cast<int>(std::ceil(s.duration / step_s));
   for (const ScenarioObstacle& o : s.obstacles) {
     if (obstacle_is_static(o)) continue;
@@ -107,7 +93,7 @@ bool mover_hits_fixed_body(const Scenario& s, double margin_m, double step_s, st
       for (int b = 0; b < robot.num_bodies; ++b) {
         const auto ub = static_cast<std::size_t>(b);
         if (!fixed[ub]) continue;
-        const double d = ivpf::geometry::distance(data.bodies[ub], shape).distance;
+        const double d = ivpf::geometry::distance(arm.shape[ub], shape).distance;
         if (d <= margin_m) {
           char buf[200];
           std::snprintf(buf, sizeof buf, "obstacle '%s' passes within %.3f m of the fixed %s (link %d) at t = %.2f s",

@@ -12,7 +12,7 @@
 #include "firmware/control_cycle.hpp"
 #include "hal/memory.hpp"
 #include "run_recorder.hpp"
-#include "ivpf/route.hpp"
+#include "ivpf/route/route.hpp"
 #include "sim/sensor.hpp"
 #include "sim/simulation.hpp"
 
@@ -89,9 +89,9 @@ RunResult run_firmware(const Scenario& s, Planner planner, const RunOptions& opt
   cycle->start(1'000'000);
   // The firmware's planner thread, run between cycles: a request is planned at once and its
   // answer delivered planner_latency_s later (scene time), so a run is the same on every machine.
-  std::unique_ptr<ivpf::RoutePlanner> planner_obj;
-  auto reply = std::make_unique<ivpf::Route>();
-  auto request = std::make_unique<ivpf::PlanRequest>();
+  std::unique_ptr<ivpf::route::RoutePlanner> planner_obj;
+  auto reply = std::make_unique<ivpf::route::Route>();
+  auto request = std::make_unique<ivpf::route::PlanRequest>();
   bool reply_pending = false;
   std::uint64_t reply_at_us = 0;
 
@@ -164,11 +164,11 @@ RunResult run_firmware(const Scenario& s, Planner planner, const RunOptions& opt
     const firmware::CycleRecord& r = cycle->cycle(now);
     const auto state = static_cast<firmware::State>(r.state);
     if (cycle->pop_plan_request(*request)) {
-      if (!planner_obj) planner_obj = std::make_unique<ivpf::RoutePlanner>();
-      const ivpf::PlanStats ps = planner_obj->plan(cfg.route, model, *request, s.rrt_seed, *reply);
+      if (!planner_obj) planner_obj = std::make_unique<ivpf::route::RoutePlanner>();
+      const ivpf::route::PlanStats ps = planner_obj->plan(cfg.route, model, *request, s.rrt_seed, *reply);
       LayerCounts& lcr = rec.metrics().layer_counts;
       lcr.route_samples += ps.samples;
-      if (ps.status != ivpf::RouteStatus::kFound && lcr.route_failure.empty()) lcr.route_failure = ivpf::to_string(ps.status);
+      if (ps.status != ivpf::route::RouteStatus::kFound && lcr.route_failure.empty()) lcr.route_failure = ivpf::route::to_string(ps.status);
       reply_pending = true;
       reply_at_us = now + static_cast<std::uint64_t>(std::llround(cfg.route.planner_latency_s * 1e6));
     }
@@ -199,7 +199,7 @@ RunResult run_firmware(const Scenario& s, Planner planner, const RunOptions& opt
         extra.repulsive_pairs += out.obstacles[static_cast<std::size_t>(j)].pairs_in_range;
       }
       if (out.limits_mask != 0) ++lc.limits;
-      if (r.route == static_cast<std::uint8_t>(ivpf::FollowStatus::kFollowing)) ++lc.route_cycles;
+      if (r.route == static_cast<std::uint8_t>(ivpf::route::FollowStatus::kFollowing)) ++lc.route_cycles;
       extra.safety_active = (r.safety & firmware::kSafetyActive) != 0;
       extra.safety_stop = (r.safety & (firmware::kSafetyStop | firmware::kSafetySolverFailure)) != 0;
       if (extra.safety_active) ++lc.safety_active;

@@ -55,7 +55,7 @@ kinematics::JointVector home() {
 std::string letter_name(int k) { return std::string(1, static_cast<char>('A' + k)); }
 
 // An obstacle of `type` centred at c, its size and orientation still to set.
-ScenarioObstacle obstacle(const std::string& name, int id, ObstacleType type, const Vec3& c) {
+ScenarioObstacle obstacle(const std::string& name, int id, hal::ObstacleShape type, const Vec3& c) {
   ScenarioObstacle o;
   o.name = name;
   o.id = id;
@@ -65,13 +65,13 @@ ScenarioObstacle obstacle(const std::string& name, int id, ObstacleType type, co
 }
 
 ScenarioObstacle sphere(const std::string& name, int id, const Vec3& c, double r) {
-  ScenarioObstacle o = obstacle(name, id, ObstacleType::kSphere, c);
+  ScenarioObstacle o = obstacle(name, id, hal::ObstacleShape::kSphere, c);
   o.radius = r;
   return o;
 }
 
 ScenarioObstacle box(const std::string& name, int id, const Vec3& c, const Vec3& size, const Quat& q) {
-  ScenarioObstacle o = obstacle(name, id, ObstacleType::kBox, c);
+  ScenarioObstacle o = obstacle(name, id, hal::ObstacleShape::kBox, c);
   o.size = size;
   o.orientation = canonical_orientation(q);
   return o;
@@ -79,7 +79,7 @@ ScenarioObstacle box(const std::string& name, int id, const Vec3& c, const Vec3&
 
 ScenarioObstacle capsule(const std::string& name, int id, const Vec3& c, double r, double half_length,
                          const Quat& q) {
-  ScenarioObstacle o = obstacle(name, id, ObstacleType::kCapsule, c);
+  ScenarioObstacle o = obstacle(name, id, hal::ObstacleShape::kCapsule, c);
   o.radius = r;
   o.half_length = half_length;
   o.orientation = canonical_orientation(q);

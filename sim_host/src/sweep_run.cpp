@@ -38,8 +38,8 @@ hal::Result<> sets_valid(const std::vector<std::pair<std::string, double>>& sets
   }
   const char* bad = ivpf::validate(s.params);
   if (bad == nullptr) bad = ivpf::validate(s.vpf_params);
-  if (bad == nullptr) bad = ivpf::validate(s.safety);
-  if (bad == nullptr) bad = ivpf::validate(s.route);
+  if (bad == nullptr) bad = ivpf::safety::validate(s.safety);
+  if (bad == nullptr) bad = ivpf::route::validate(s.route);
   if (bad != nullptr) {
     return hal::failure(std::string("--set: invalid parameters: ") + bad);
   }

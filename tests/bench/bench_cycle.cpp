@@ -21,7 +21,7 @@
 #include "firmware/control_cycle.hpp"
 #include "hal/memory.hpp"
 #include "ivpf/controller.hpp"
-#include "ivpf/safety_filter.hpp"
+#include "ivpf/safety/safety_filter.hpp"
 
 namespace {
 
@@ -108,10 +108,10 @@ void BM_SafetyLayer(benchmark::State& st) {
   ivpf::StepOutput out;
   const ivpf::StepInput in = step_input(st.range(0) != 0);
   ivpf::step(m, d, in, out);
-  const ivpf::SafetyParameters sp;
-  auto filter = std::make_unique<ivpf::SafetyFilter>();
+  const ivpf::safety::SafetyParameters sp;
+  auto filter = std::make_unique<ivpf::safety::SafetyFilter>();
   kinematics::JointVector qdot = kinematics::JointVector::Zero();
-  ivpf::SafetyResult r;
+  ivpf::safety::SafetyResult r;
   for (auto _ : st) {
     r = filter->filter(sp, m, d, in, out.qdot, out.qdot, 0.004, qdot);
     benchmark::DoNotOptimize(qdot);

@@ -120,7 +120,7 @@ void BM_PartDistances(benchmark::State& st) {
     double s = 0.0;
     for (int j = 0; j < in.num_obstacles; ++j) {
       for (int b = 0; b < m.robot.num_bodies; ++b) {
-        s += geo::distance(d.bodies[static_cast<std::size_t>(b)], in.obstacles[static_cast<std::size_t>(j)].shape).distance;
+        s += geo::distance(d.arm.shape[static_cast<std::size_t>(b)], in.obstacles[static_cast<std::size_t>(j)].shape).distance;
       }
     }
     benchmark::DoNotOptimize(s);

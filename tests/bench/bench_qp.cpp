@@ -18,11 +18,11 @@
 #include <Eigen/Cholesky>
 #include <Eigen/QR>
 
-#include "ivpf/qp.hpp"
+#include "ivpf/safety/qp.hpp"
 
 namespace {
 
-namespace qp = ivpf::qp;
+namespace qp = ivpf::safety::qp;
 constexpr int kProblems = 64;
 
 // Random feasible problems like the KKT test's: G with condition up to 1e4, a known feasible

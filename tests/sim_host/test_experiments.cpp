@@ -136,13 +136,13 @@ TEST(Sweep, FamiliesMatchTheSpecification) {
       }
       case sim::SweepFamily::kWall:
         LONGS_EQUAL(1, static_cast<long>(s.obstacles.size()));
-        CHECK(s.obstacles[0].type == sim::ObstacleType::kBox);
+        CHECK(s.obstacles[0].type == hal::ObstacleShape::kBox);
         break;
       case sim::SweepFamily::kClutter:
         CHECK(s.obstacles.size() >= 1 && s.obstacles.size() <= 8);
         for (const sim::ScenarioObstacle& o : s.obstacles) {
           CHECK(o.velocity.isZero());
-          CHECK(o.type == sim::ObstacleType::kSphere);
+          CHECK(o.type == hal::ObstacleShape::kSphere);
         }
         break;
       case sim::SweepFamily::kWallBehind:

@@ -29,7 +29,7 @@ JointVector home() {
 sim::ScenarioObstacle sphere(const char* name, const Vec3& c, double r) {
   sim::ScenarioObstacle o;
   o.name = name;
-  o.type = sim::ObstacleType::kSphere;
+  o.type = hal::ObstacleShape::kSphere;
   o.position = c;
   o.radius = r;
   return o;
@@ -63,7 +63,7 @@ double clearance(const sim::Scenario& s, const JointVector& q) {
     for (const sim::ScenarioObstacle& o : s.obstacles) {
       const ivpf::geometry::Sphere sph{o.position, o.radius};
       best = std::fmin(best,
-                       ivpf::geometry::distance(d.bodies[static_cast<std::size_t>(b)], sph).distance);
+                       ivpf::geometry::distance(d.arm.shape[static_cast<std::size_t>(b)], sph).distance);
     }
   }
   return best;

@@ -8,8 +8,8 @@
 
 #include "ivpf/fields.hpp"
 #include "ivpf/parameters.hpp"
-#include "ivpf/route.hpp"
-#include "ivpf/safety_filter.hpp"
+#include "ivpf/route/route.hpp"
+#include "ivpf/safety/safety_filter.hpp"
 #include "firmware/parameter_yaml.hpp"  // set_ivpf_parameter, ivpf_parameters_yaml
 #include "hal/joint_limits.hpp"
 #include "hal/result.hpp"
@@ -70,8 +70,8 @@ struct Config {
   kinematics::HandModel hand = kinematics::HandModel::kFine;
   ivpf::Parameters params = ivpf::tuned();
   WatchdogConfig watchdog;
-  ivpf::SafetyParameters safety;  // the safety layer under the field (docs/safety.md)
-  ivpf::RouteParameters route;    // the way round a stall (docs/route.md)
+  ivpf::safety::SafetyParameters safety;  // the safety layer under the field (docs/safety.md)
+  ivpf::route::RouteParameters route;    // the way round a stall (docs/route.md)
   EnvelopeConfig envelope;
   TelemetryConfig telemetry;
 };

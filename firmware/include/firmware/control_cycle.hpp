@@ -3,7 +3,7 @@
 // argument (the cycle's SYNC time, in the executive's clock: scene time), so every watchdog and fault reaction is tested with hal's
 // in-memory bus and feed without sleeping. One call per cycle: read feedback and obstacles, run
 // the watchdogs, build the step input (tracks extrapolated), ivpf::step (the field), the safety
-// layer (ivpf::SafetyFilter), the separation monitor, write the command. No heap, no exceptions, no I/O (docs/firmware.md).
+// layer (ivpf::safety::SafetyFilter), the separation monitor, write the command. No heap, no exceptions, no I/O (docs/firmware.md).
 #include <array>
 #include <cstdint>
 
@@ -14,7 +14,7 @@
 #include "hal/joint_bus.hpp"
 #include "hal/obstacle_feed.hpp"
 #include "ivpf/controller.hpp"
-#include "ivpf/route.hpp"
+#include "ivpf/route/route.hpp"
 
 namespace firmware {
 
@@ -118,17 +118,17 @@ class ControlCycle {
   [[nodiscard]] const CycleCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] const CycleRecord& record() const noexcept { return record_; }
   [[nodiscard]] const ivpf::StepOutput& step_output() const noexcept { return out_; }
-  [[nodiscard]] const ivpf::SafetyResult& safety_result() const noexcept { return safety_result_; }
+  [[nodiscard]] const ivpf::safety::SafetyResult& safety_result() const noexcept { return safety_result_; }
   [[nodiscard]] bool arrived() const noexcept { return arrived_; }
   [[nodiscard]] double arrival_time_s() const noexcept { return arrival_s_; }
   [[nodiscard]] double control_time_s() const noexcept { return record_.t_s; }
   [[nodiscard]] std::uint64_t period_us() const noexcept { return period_us_; }
   // The planner's side of the way round (another thread, or the simulator between cycles): a
   // stall's request, and the answer (a Route with count 0: none found). Both lock-free SPSC.
-  bool pop_plan_request(ivpf::PlanRequest& r) noexcept { return plan_requests_.pop(r); }
-  bool deliver_route(const ivpf::Route& r) noexcept { return routes_.push(r); }
+  bool pop_plan_request(ivpf::route::PlanRequest& r) noexcept { return plan_requests_.pop(r); }
+  bool deliver_route(const ivpf::route::Route& r) noexcept { return routes_.push(r); }
   [[nodiscard]] bool following_route() const noexcept { return follower_.active(); }
-  [[nodiscard]] const ivpf::RouteFollower& follower() const noexcept { return follower_; }
+  [[nodiscard]] const ivpf::route::RouteFollower& follower() const noexcept { return follower_; }
   // Events (faults, recoveries) for the logger, drained off the hot path.
   bool pop_event(FaultEvent& e) noexcept { return events_.pop(e); }
 
@@ -139,20 +139,20 @@ class ControlCycle {
   void write_zero() noexcept;
   void startup(std::uint64_t now_us) noexcept;
   void run(std::uint64_t now_us) noexcept;
-  ivpf::FollowStatus route_update(std::uint64_t now_us, kinematics::JointVector& nominal) noexcept;
+  ivpf::route::FollowStatus route_update(std::uint64_t now_us, kinematics::JointVector& nominal) noexcept;
   void route_reset(std::uint64_t now_us) noexcept;
 
   // Ordered by size and alignment (clang-analyzer's optimal order: no excess padding).
-  ivpf::Route reply_{};
+  ivpf::route::Route reply_{};
   // The way round (route follower).
-  ivpf::RouteFollower follower_;
+  ivpf::route::RouteFollower follower_;
   ivpf::StepOutput out_;
-  SpscRing<ivpf::Route, 2> routes_;
+  SpscRing<ivpf::route::Route, 2> routes_;
   ivpf::StepInput in_;
-  ivpf::PlanRequest request_{};
-  SpscRing<ivpf::PlanRequest, 2> plan_requests_;
+  ivpf::route::PlanRequest request_{};
+  SpscRing<ivpf::route::PlanRequest, 2> plan_requests_;
   ivpf::Data data_;
-  ivpf::SafetyFilter safety_;
+  ivpf::safety::SafetyFilter safety_;
   const Config& cfg_;
   const ivpf::Model& model_;
   hal::JointBus& bus_;
@@ -166,7 +166,7 @@ class ControlCycle {
   std::uint64_t retry_at_us_ = 0;
   double best_d0_ = 0.0;
   std::uint64_t best_d0_us_ = 0;  // 0: no reference yet
-  ivpf::SafetyResult safety_result_{};
+  ivpf::safety::SafetyResult safety_result_{};
   FaultEvent last_fault_{};
   std::array<std::uint64_t, hal::kJoints> last_stamp_{};
   hal::JointCommand cmd_{};

@@ -9,8 +9,8 @@
 
 #include "hal/result.hpp"
 #include "ivpf/parameters.hpp"
-#include "ivpf/route.hpp"
-#include "ivpf/safety_filter.hpp"
+#include "ivpf/route/route.hpp"
+#include "ivpf/safety/safety_filter.hpp"
 
 namespace YAML {
 class Node;
@@ -31,12 +31,12 @@ hal::Result<> read_parameters(const YAML::Node& map, const std::string& file, co
                               ivpf::Parameters& p, const char* skip = nullptr);
 
 // A mapping of safety-layer (safety:) or route (route:) parameters through that section's one
-// table (ivpf::set_safety_parameter, ivpf::set_route_parameter): `enabled` is true | false, every
+// table (ivpf::safety::set_safety_parameter, ivpf::route::set_route_parameter): `enabled` is true | false, every
 // other key a number. Not validated here either.
 hal::Result<> read_safety_parameters(const YAML::Node& map, const std::string& file, const std::string& section,
-                                     ivpf::SafetyParameters& p);
+                                     ivpf::safety::SafetyParameters& p);
 hal::Result<> read_route_parameters(const YAML::Node& map, const std::string& file, const std::string& section,
-                                    ivpf::RouteParameters& p);
+                                    ivpf::route::RouteParameters& p);
 
 // The spelling that replaced the retired `value` of the choice `name` (orientation: point ->
 // point_at_target; angular_law: euler -> euler_xyz, rotvec -> rotation_vector); nullptr when

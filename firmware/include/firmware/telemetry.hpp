@@ -40,7 +40,7 @@ struct CycleRecord {
   std::uint8_t step_status = 0;
   std::uint8_t safety = 0;             // bits of SafetyFlag: what the safety layer did
   std::uint8_t safety_constraints = 0; // link-obstacle pairs the safety layer constrained
-  std::uint8_t route = 0;              // ivpf::FollowStatus: 1 while a route (not the field) commands
+  std::uint8_t route = 0;              // ivpf::route::FollowStatus: 1 while a route (not the field) commands
   // Timing, filled by the executive (0 in unit tests).
   std::int32_t wake_late_us = 0;       // actual wake-up minus the deadline
   std::int32_t feedback_us = 0;        // SYNC to the last TPDO of this cycle (-1: not all came)

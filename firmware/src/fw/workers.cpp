@@ -8,7 +8,7 @@
 #include <cstring>
 
 #include "fw/fw.hpp"
-#include "ivpf/route.hpp"
+#include "ivpf/route/route.hpp"
 
 namespace fw {
 namespace {
@@ -107,24 +107,24 @@ Workers::Workers(Rig& rig, const firmware::Config& cfg, const firmware::Executiv
   });
   // The way round a stall (docs/route.md): plans off the hot path, at normal priority.
   planner_ = std::thread([this, &rig, &cfg]() {
-    auto rp = std::make_unique<ivpf::RoutePlanner>();
-    auto req = std::make_unique<ivpf::PlanRequest>();
-    auto route = std::make_unique<ivpf::Route>();
+    auto rp = std::make_unique<ivpf::route::RoutePlanner>();
+    auto req = std::make_unique<ivpf::route::PlanRequest>();
+    auto route = std::make_unique<ivpf::route::Route>();
     while (planner_run_.load()) {
       if (!rig.cc->pop_plan_request(*req)) {
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
         continue;
       }
       const auto t_plan = std::chrono::steady_clock::now();
-      const ivpf::PlanStats ps = rp->plan(cfg.route, *rig.model, *req, 1U, *route);
+      const ivpf::route::PlanStats ps = rp->plan(cfg.route, *rig.model, *req, 1U, *route);
       const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_plan).count();
       if (!rig.cc->deliver_route(*route)) std::fprintf(stderr, "ivpf-fw: route %u: answer dropped (queue full)\n", req->id);
-      if (ps.status == ivpf::RouteStatus::kFound) {
+      if (ps.status == ivpf::route::RouteStatus::kFound) {
         std::fprintf(stderr, "ivpf-fw: stall %u: route of %d waypoints (%.2f rad) in %.1f ms, %d samples\n", req->id,
                      route->count, ps.length, ms, ps.samples);
       } else {
         std::fprintf(stderr, "ivpf-fw: stall %u: no route: %s (%.1f ms, %d samples, %d goals)\n", req->id,
-                     ivpf::to_string(ps.status), ms, ps.samples, ps.goals);
+                     ivpf::route::to_string(ps.status), ms, ps.samples, ps.goals);
       }
     }
   });

@@ -4,11 +4,20 @@
 #include <array>
 #include <cstdint>
 
+#include "hal/enum_names.hpp"
+
 namespace hal {
 
 inline constexpr int kMaxObstacles = 16;
 
-enum class ObstacleShape : std::uint8_t { kSphere = 0, kCapsule = 1, kBox = 2 };
+// The kind of a convex shape: the one enum of the sensor's obstacles, the scenario files'
+// obstacles and the distance engine's shapes (the alternatives of ivpf::geometry::Shape, in this
+// order). The sensor publishes spheres, capsules and boxes only; a hull is the engine's (a
+// decimated mesh).
+enum class ObstacleShape : std::uint8_t { kSphere = 0, kCapsule = 1, kBox = 2, kHull = 3 };
+// Its names, as scenario files spell them.
+inline constexpr EnumNames<ObstacleShape::kHull> kObstacleShapeNames{"sphere", "capsule", "box", "hull"};
+inline const char* to_string(ObstacleShape s) noexcept { return kObstacleShapeNames.name(s); }
 
 struct Obstacle {
   std::uint8_t id = 0;                        // the sensor's track id

@@ -50,13 +50,14 @@ struct ReplayIndexEntry {
 // index.html: every experiment's table, links to its replays, its figures.
 hal::Result<> write_replay_index(const std::string& path, const std::vector<ReplayIndexEntry>& entries);
 
-// The arm's collision bodies in world coordinates at q (forward kinematics, then
-// ivpf::update_link_bodies): what the controller and the metrics measure distances to.
+// The arm's collision bodies in world coordinates at q (ivpf::world::bodies_at): what the
+// controller and the metrics measure distances to.
 std::vector<ivpf::geometry::Shape> arm_bodies_at(const kinematics::Model& robot,
                                                  const kinematics::JointVector& q);
 
-// The closest pair between the arm's bodies and one obstacle: distance (inf when no body gave a
-// finite one), the body (index into Model::bodies, -1 for none) and the two witness points.
+// The closest pair between the arm's bodies and one obstacle (ivpf::world::nearest_body):
+// distance (inf when no body gave a finite one), the body (index into Model::bodies, -1 for
+// none) and the two witness points.
 struct ClosestPair {
   double distance = 0.0;
   int body = -1;

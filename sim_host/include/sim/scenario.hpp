@@ -4,19 +4,18 @@
 #include <string>
 #include <vector>
 
+#include "hal/obstacle_feed.hpp"
 #include "hal/result.hpp"
 #include "ivpf/controller.hpp"
 #include "ivpf/parameters.hpp"
-#include "ivpf/route.hpp"
-#include "ivpf/safety_filter.hpp"
+#include "ivpf/route/route.hpp"
+#include "ivpf/safety/safety_filter.hpp"
 #include "kinematics/model.hpp"
 
 namespace sim {
 
 using Vec3 = Eigen::Vector3d;
 using Quat = Eigen::Quaterniond;
-
-enum class ObstacleType { kSphere, kCapsule, kBox };
 
 // A waypoint of piecewise-linear obstacle motion.
 struct Waypoint {
@@ -27,7 +26,7 @@ struct Waypoint {
 struct ScenarioObstacle {
   std::string name;  // e.g. "A", "B", "wall"
   int id = 0;
-  ObstacleType type = ObstacleType::kSphere;
+  hal::ObstacleShape type = hal::ObstacleShape::kSphere;
   Vec3 position = Vec3::Zero();      // centre at t = 0 (m, base frame)
   Quat orientation = Quat::Identity();  // box axes / capsule axis (z)
   double radius = 0.0;               // sphere, capsule
@@ -72,9 +71,9 @@ struct Scenario {
   ivpf::Parameters vpf_params; // VPF baseline parameters after overrides
   // The firmware's safety layer in the software-in-the-loop runs (the file's `safety:` mapping;
   // enabled is decided by RunOptions::layers).
-  ivpf::SafetyParameters safety;
+  ivpf::safety::SafetyParameters safety;
   // The firmware's way round a stall (the file's `route:` mapping; docs/route.md).
-  ivpf::RouteParameters route;
+  ivpf::route::RouteParameters route;
 
   // Informed RRT* (OMPL).
   double rrt_time = 1.0;        // planning time limit (s)

@@ -1,11 +1,15 @@
 #pragma once
 // Convex shapes for link-obstacle distances. All fixed-size, all in world (base) coordinates.
 #include <array>
+#include <cstddef>
 #include <cstdint>
+#include <type_traits>
 #include <variant>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+
+#include "hal/obstacle_feed.hpp"
 
 namespace ivpf::geometry {
 
@@ -52,7 +56,33 @@ struct ConvexHull {
 
 using Shape = std::variant<Sphere, Capsule, Box, ConvexHull>;
 
-enum class ShapeType : std::uint8_t { kSphere = 0, kCapsule = 1, kBox = 2, kHull = 3 };
-inline ShapeType type_of(const Shape& s) noexcept { return static_cast<ShapeType>(s.index()); }
+// The kind of a shape: hal::ObstacleShape, whose enumerators follow Shape's alternatives.
+using ShapeKind = hal::ObstacleShape;
+static_assert(std::variant_size_v<Shape> == static_cast<std::size_t>(ShapeKind::kHull) + 1 &&
+                  std::is_same_v<std::variant_alternative_t<static_cast<std::size_t>(ShapeKind::kSphere), Shape>, Sphere> &&
+                  std::is_same_v<std::variant_alternative_t<static_cast<std::size_t>(ShapeKind::kCapsule), Shape>, Capsule> &&
+                  std::is_same_v<std::variant_alternative_t<static_cast<std::size_t>(ShapeKind::kBox), Shape>, Box>,
+              "ShapeKind follows Shape's alternatives");
+inline ShapeKind kind_of(const Shape& s) noexcept { return static_cast<ShapeKind>(s.index()); }
+
+// An obstacle's shape from its kind, centre, orientation (used as given: the caller normalises)
+// and size: sphere {radius, -, -}; capsule {radius, half length along the orientation's z axis,
+// -}; box: the half extents along the orientation's axes (hal::Obstacle::size_m's convention).
+// A hull has no such description: the sphere of size[0] (as an unknown kind).
+inline Shape shape_of(ShapeKind kind, const Vec3& center, const Eigen::Quaterniond& orientation,
+                      const Vec3& size) noexcept {
+  switch (kind) {
+    case ShapeKind::kCapsule: {
+      const Vec3 axis = orientation.toRotationMatrix().col(2) * size[1];
+      return Capsule{center - axis, center + axis, size[0]};
+    }
+    case ShapeKind::kBox:
+      return Box{center, orientation.toRotationMatrix(), size};
+    case ShapeKind::kSphere:
+    case ShapeKind::kHull:
+      break;
+  }
+  return Sphere{center, size[0]};
+}
 
 }  // namespace ivpf::geometry

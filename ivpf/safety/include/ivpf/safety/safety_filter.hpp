@@ -1,0 +1,112 @@
+#pragma once
+// ivpf::safety::SafetyFilter: the safety layer under the potential field (docs/safety.md). It can only make
+// the field's command safer. Every cycle it projects the field's joint velocities onto the set
+// of commands that keep every link-obstacle pair able to stop before contact:
+//
+//   minimise   (qdot - qdot_field)^T W (qdot - qdot_field)
+//   subject to n_i^T J_i(O_i) qdot - n_i^T v_obs,i <= xi (d_i - d_s) / (d_in - d_s)   for every
+//              (body, obstacle) pair with d_i < d_in      (velocity damper, Faverjon & Tournassoud)
+//              joint position, speed and acceleration limits (boxes on qdot)
+//
+// n_i: unit normal from the arm's closest point O_i towards the obstacle; d_i the pair's signed
+// distance; d_in the influence distance; d_s the stopping distance; xi the damper's gain (the
+// approach speed allowed at d_in); W = J_v^T J_v + l^2 J_w^T J_w + mu I weighs the deviation as
+// the tool's twist would (J the tool Jacobian). Solved by safety::qp (dual active set), fixed size,
+// bounded iterations, no heap. When the limits leave no command, it is solved again without the
+// acceleration limits (the drives ramp anyway); when even that set is empty, the layer brings the
+// arm to a controlled stop: each joint's previous command ramped to zero at the braking limit.
+#include <array>
+#include <cstdint>
+
+#include "ivpf/controller.hpp"
+#include "ivpf/safety/qp.hpp"
+
+namespace ivpf::safety {
+
+struct SafetyParameters {
+  double influence_distance = 0.15;  // d_in [m]: pairs closer than this are constrained
+  double stopping_distance = 0.005;  // d_s [m]: where the allowed approach speed reaches zero
+  double gain = 0.30;                // xi [m/s]: approach speed allowed at d_in
+  double reaction_time_s = 0.012;    // T_r: cycle + bus + drive latency (3 periods at 250 Hz)
+  double point_decel = 1.0;          // a_s [m/s^2]: braking of the arm's closest point
+  // validate() requires d_in - d_s >= xi T_r + xi^2 / (2 a_s) and xi^2 / (d_in - d_s) <= a_s:
+  // a pair obeying its damper anywhere in [d_s, d_in] can be stopped before it comes closer
+  // than d_s, and following the damper never asks for more than a_s (docs/safety.md).
+  double joint_accel = 4.0;          // [rad/s^2] the drives' acceleration limit (0: none)
+  double brake_decel = 4.0;          // [rad/s^2] joint deceleration of the controlled stop
+  double angular_length = 0.10;      // l [m] in W
+  double joint_weight = 0.01;        // mu [m^2] in W
+  int max_iterations = 256;          // QP iteration bound
+  bool enabled = true;               // (last: the struct packs without padding holes)
+  bool evade = true;                 // no command meets every row: weakened rows (true) or stop (false)
+};
+
+// The one table of the safety layer's parameter names (as config and scenario files spell them,
+// without the "safety." prefix): sets `name` to `value` (flags: 0 or 1; max_iterations rounded).
+// Returns false for an unknown name or a non-finite value.
+bool set_safety_parameter(SafetyParameters& p, const char* name, double value) noexcept;
+// Reads `name` back (flags as 0/1). Returns false for an unknown name.
+bool get_safety_parameter(const SafetyParameters& p, const char* name, double& value) noexcept;
+// The names set_safety_parameter() takes, nullptr-terminated.
+const char* const* safety_parameter_names() noexcept;
+
+// nullptr when usable, else what is wrong (naming the field as the config files spell it).
+const char* validate(const SafetyParameters& p) noexcept;
+
+enum class SafetyOutcome : std::uint8_t {
+  kPassed = 0,     // the field's command was already safe
+  kProjected,      // the command was changed to the nearest safe one
+  kAccelRelaxed,   // ... found only without the acceleration limits
+  kEvade,          // no command meets every row: the rows weakened by the largest shares of the
+                   // movers' approach (alpha) and of the retreat from pairs inside d_s (beta)
+                   // that leave one (docs/safety.md)
+  kStop,           // no safe command and evade off: controlled stop
+  kSolverFailure,  // the solver failed (iteration bound, bad numbers): controlled stop
+};
+const char* to_string(SafetyOutcome o) noexcept;
+
+struct SafetyResult {
+  SafetyOutcome outcome = SafetyOutcome::kPassed;
+  int pairs = 0;             // (body, obstacle) pairs constrained
+  int active = 0;            // constraints active at the solution
+  int iterations = 0;
+  double min_slack = 0.0;    // smallest b_i - c_i^T qdot over the pair rows (m/s), after filtering
+  double evade_share = 1.0;   // kEvade: the share alpha of the movers' approach speeds matched (else 1)
+  double retreat_share = 1.0; // kEvade: the share beta of the retreat asked by pairs inside d_s (else 1)
+  int limiting_obstacle = -1;  // index into StepInput::obstacles of the most active pair (-1: none)
+};
+
+class SafetyFilter {
+ public:
+  // Filters `nominal` (the field's command) into `qdot`. data.kin and data.bodies must hold the
+  // configuration in.q (ivpf::step leaves them there); `previous` is the command sent last cycle
+  // (the acceleration limits and the controlled stop start from it); dt the cycle period [s].
+  SafetyResult filter(const SafetyParameters& sp, const Model& model, const Data& data, const StepInput& in,
+                      const kinematics::JointVector& nominal, const kinematics::JointVector& previous, double dt,
+                      kinematics::JointVector& qdot) noexcept;
+
+ private:
+  struct Pair {
+    double distance = 0.0;
+    int body = 0;
+    int obstacle = 0;
+    Vec3 point = Vec3::Zero();
+    Vec3 normal = Vec3::UnitX();
+  };
+  static constexpr int kMaxPairs = kinematics::kMaxBodies * kMaxObstacles;
+  static constexpr int kBoxRows = 2 * kinematics::kDof;
+  static constexpr int kMaxPairRows = qp::kMaxConstraints - kBoxRows;
+  static constexpr int kEvadeBisections = 10;  // the movers' share alpha to 1/1024
+
+  std::array<Pair, kMaxPairs> pairs_{};
+  std::array<qp::Vec, kMaxPairRows> rows_{};  // every pair's damper row, redundant ones included;
+                                              // its bound is damper_ + closing_
+  std::array<double, kMaxPairRows> damper_{};    // xi (d - d_s) / (d_in - d_s): the row's static part
+  std::array<double, kMaxPairRows> closing_{};   // n^T v_obs: the obstacle's own part (< 0: it approaches)
+  std::array<double, kMaxPairRows> reach_{};     // sum |c_k| max(|lo_k|, |hi_k|) over the speed boxes
+  qp::Problem problem_;
+  qp::Workspace work_;
+  qp::Result result_;
+};
+
+}  // namespace ivpf::safety

@@ -1,0 +1,352 @@
+// The safety layer under the potential field (see safety_filter.hpp and docs/safety.md).
+#include "ivpf/safety/safety_filter.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <utility>
+
+#include "hal/enum_names.hpp"
+#include "ivpf/named_fields.hpp"
+
+namespace ivpf::safety {
+
+using kinematics::JointVector;
+
+namespace {
+
+constexpr NamedField<SafetyParameters> kSafetyFields[] = {
+    {"enabled", &SafetyParameters::enabled},
+    {"influence_distance", &SafetyParameters::influence_distance},
+    {"gain", &SafetyParameters::gain},
+    {"stopping_distance", &SafetyParameters::stopping_distance},
+    {"reaction_time_s", &SafetyParameters::reaction_time_s},
+    {"point_decel", &SafetyParameters::point_decel},
+    {"joint_accel", &SafetyParameters::joint_accel},
+    {"brake_decel", &SafetyParameters::brake_decel},
+    {"angular_length", &SafetyParameters::angular_length},
+    {"joint_weight", &SafetyParameters::joint_weight},
+    {"max_iterations", &SafetyParameters::max_iterations},
+    {"evade", &SafetyParameters::evade},
+};
+constexpr FieldNames kSafetyNames{kSafetyFields};
+
+}  // namespace
+
+const char* const* safety_parameter_names() noexcept { return kSafetyNames.names; }
+
+bool set_safety_parameter(SafetyParameters& p, const char* name, double value) noexcept {
+  return set_named(kSafetyFields, p, name, value, 1e6);
+}
+
+bool get_safety_parameter(const SafetyParameters& p, const char* name, double& value) noexcept {
+  return get_named(kSafetyFields, p, name, value);
+}
+
+const char* validate(const SafetyParameters& p) noexcept {
+  if (!(p.influence_distance > 0.0 && p.influence_distance <= 1.0)) return "safety.influence_distance: must be in (0, 1] m";
+  if (!(p.gain > 0.0 && p.gain <= 2.0)) return "safety.gain: must be in (0, 2] m/s";
+  if (!(p.stopping_distance >= 0.0)) return "safety.stopping_distance: must be >= 0";
+  if (!(p.reaction_time_s >= 0.0 && p.reaction_time_s <= 1.0)) return "safety.reaction_time_s: must be in [0, 1] s";
+  if (!(p.point_decel > 0.0)) return "safety.point_decel: must be > 0";
+  if (!(p.joint_accel >= 0.0)) return "safety.joint_accel: must be >= 0 (0: no acceleration limits)";
+  if (!(p.brake_decel > 0.0)) return "safety.brake_decel: must be > 0";
+  if (!(p.angular_length >= 0.0)) return "safety.angular_length: must be >= 0";
+  if (!(p.joint_weight > 0.0)) return "safety.joint_weight: must be > 0 (keeps W positive definite)";
+  if (p.max_iterations < 1 || p.max_iterations > 10000) return "safety.max_iterations: must be in [1, 10000]";
+  const double span = p.influence_distance - p.stopping_distance;
+  if (!(span > 0.0)) return "safety.stopping_distance: must be below influence_distance";
+  if (span < p.gain * p.reaction_time_s + p.gain * p.gain / (2.0 * p.point_decel)) {
+    return "safety: influence_distance - stopping_distance must cover the stop from the damper's speed "
+           "(gain * reaction_time_s + gain^2 / (2 point_decel))";
+  }
+  if (p.gain * p.gain / span > p.point_decel) {
+    return "safety: following the damper would need more than point_decel (gain^2 / (influence_distance - "
+           "stopping_distance) > point_decel)";
+  }
+  return nullptr;
+}
+
+const char* to_string(SafetyOutcome o) noexcept {
+  static constexpr hal::EnumNames<SafetyOutcome::kSolverFailure> kNames{
+      "passed", "projected", "projected without acceleration limits",
+      "evading (movers faster than the arm: static rows kept, movers matched in part)",
+      "controlled stop (no safe command)", "controlled stop (solver failure)"};
+  return kNames.name(o);
+}
+
+namespace {
+
+// The controlled stop: each joint's previous command ramped towards zero at the braking limit.
+void brake(const SafetyParameters& sp, const JointVector& previous, double dt, JointVector& qdot) noexcept {
+  const double step = sp.brake_decel * dt;
+  for (int j = 0; j < kinematics::kDof; ++j) {
+    const double v = std::isfinite(previous[j]) ? previous[j] : 0.0;
+    qdot[j] = v > step ? v - step : (v < -step ? v + step : 0.0);
+  }
+}
+
+}  // namespace
+
+// NOLINTNEXTLINE(bugprone-exception-escape): fixed-size Eigen and variant reads only.
+SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model, const Data& data,
+                                  const StepInput& in, const JointVector& nominal, const JointVector& previous,
+                                  double dt, JointVector& qdot) noexcept {
+  SafetyResult r;
+  r.min_slack = std::numeric_limits<double>::infinity();
+  if (!nominal.allFinite() || !(dt > 0.0)) {
+    brake(sp, previous, dt > 0.0 ? dt : 0.0, qdot);
+    r.outcome = SafetyOutcome::kSolverFailure;
+    return r;
+  }
+  const Parameters& p = model.params;
+  const double d_in = sp.influence_distance;
+  const double d_s = sp.stopping_distance;
+
+  // Pairs within the influence distance: bounding spheres first, exact distances for the rest.
+  int np = 0;
+  const int nobs = std::clamp(in.num_obstacles, 0, kMaxObstacles);
+  for (int j = 0; j < nobs; ++j) {
+    const Obstacle& ob = in.obstacles[static_cast<std::size_t>(j)];
+    const world::Bound ob_bound = world::bound_of(ob.shape);
+    for (int b = 0; b < model.robot.num_bodies; ++b) {
+      const world::Bound& bb = data.arm.bound[static_cast<std::size_t>(b)];
+      // |c_b - c_o| - r_b - r_o >= d_in, compared squared (no square root per pair).
+      const double reach = d_in + bb.radius + ob_bound.radius;
+      if ((bb.center - ob_bound.center).squaredNorm() >= reach * reach) continue;
+      // The field's step computed most of these pairs this cycle (Data::pairs): reused, not redone.
+      // (read in place when known: no copy of the result)
+      const geometry::DistanceResult* known = data.pairs.find(b, j, ob.shape);
+      geometry::DistanceResult fresh;
+      if (known == nullptr) {
+        fresh = geometry::distance(data.arm.shape[static_cast<std::size_t>(b)], ob.shape);
+      }
+      const geometry::DistanceResult& d = known != nullptr ? *known : fresh;
+      if (d.status == geometry::DistanceStatus::kInvalidInput || d.status == geometry::DistanceStatus::kDegenerateInput ||
+          !std::isfinite(d.distance) || !d.normal.allFinite()) {
+        continue;  // the field reports the broken obstacle (StepStatus::kDistanceFailure)
+      }
+      if (d.distance >= d_in) continue;
+      Pair& pr = pairs_[static_cast<std::size_t>(np++)];
+      pr.distance = d.distance;
+      pr.body = b;
+      pr.obstacle = j;
+      pr.point = d.point_a;
+      pr.normal = d.normal;
+    }
+  }
+  // More pairs than rows: keep the closest.
+  if (np > kMaxPairRows) {
+    std::nth_element(pairs_.begin(), pairs_.begin() + kMaxPairRows, pairs_.begin() + np,
+                     [](const Pair& a, const Pair& b) { return a.distance < b.distance; });
+    np = kMaxPairRows;
+  }
+  r.pairs = np;
+
+  // W = J_v^T J_v + l^2 J_w^T J_w + mu I; the objective 1/2 x^T W x - (W qdot_field)^T x.
+  const kinematics::Jacobian& jt = data.jac_tool;
+  qp::Mat w = jt.topRows<3>().transpose() * jt.topRows<3>();
+  w.noalias() += (sp.angular_length * sp.angular_length) * (jt.bottomRows<3>().transpose() * jt.bottomRows<3>());
+  w.diagonal().array() += sp.joint_weight;
+  problem_.G = w;
+  problem_.a = -(w * nominal);
+  // Joint boxes: speed limits, position limits (as the field's: approach speed to a limit at
+  // most limit_gain times what is left), acceleration limits from the previous command.
+  std::array<double, kinematics::kDof> lo{};
+  std::array<double, kinematics::kDof> hi{};
+  std::array<double, kinematics::kDof> lo_accel{};  // the boxes with the acceleration limits
+  std::array<double, kinematics::kDof> hi_accel{};
+  bool accel_fits = true;
+  for (int j = 0; j < kinematics::kDof; ++j) {
+    const kinematics::JointLimit& lim = model.robot.limits[static_cast<std::size_t>(j)];
+    double vmax = p.speed_scale * lim.max_speed;
+    if (p.max_joint_speed > 0.0) vmax = std::min(vmax, p.max_joint_speed);
+    double l = -vmax;
+    double h = vmax;
+    if (!lim.continuous) {
+      h = std::min(h, p.limit_gain * std::max(0.0, lim.upper - p.joint_margin - in.q[j]));
+      l = std::max(l, -p.limit_gain * std::max(0.0, in.q[j] - (lim.lower + p.joint_margin)));
+    }
+    lo[static_cast<std::size_t>(j)] = l;
+    hi[static_cast<std::size_t>(j)] = h;
+    if (sp.joint_accel > 0.0) {
+      const double prev = std::isfinite(previous[j]) ? previous[j] : 0.0;
+      const double la = std::max(l, prev - sp.joint_accel * dt);
+      const double ha = std::min(h, prev + sp.joint_accel * dt);
+      lo_accel[static_cast<std::size_t>(j)] = la;
+      hi_accel[static_cast<std::size_t>(j)] = ha;
+      if (la > ha) accel_fits = false;
+    }
+  }
+  for (int i = 0; i < np; ++i) {
+    const Pair& pr = pairs_[static_cast<std::size_t>(i)];
+    const int link = std::clamp(model.robot.bodies[static_cast<std::size_t>(pr.body)].link, 0, kinematics::kDof);
+    // n^T J_v(point): column c of J_v is z_c x (point - o_c) (kinematics::point_jacobian's linear
+    // rows), dotted with n; the joints after the link do not move the point.
+    // Written out as scalars: n . (z x r) without the cross product stored and reloaded.
+    qp::Vec row = qp::Vec::Zero();
+    const double n0 = pr.normal.x();
+    const double n1 = pr.normal.y();
+    const double n2 = pr.normal.z();
+    for (int c = 0; c < link; ++c) {
+      const auto cc = static_cast<std::size_t>(c);
+      const Vec3& z = data.kin.axis_world[cc];
+      const double r0 = pr.point.x() - data.kin.axis_origin[cc].x();
+      const double r1 = pr.point.y() - data.kin.axis_origin[cc].y();
+      const double r2 = pr.point.z() - data.kin.axis_origin[cc].z();
+      row[c] = (z.y() * r2 - z.z() * r1) * n0 + (z.z() * r0 - z.x() * r2) * n1 + (z.x() * r1 - z.y() * r0) * n2;
+    }
+    const Vec3& v_obs = in.obstacles[static_cast<std::size_t>(pr.obstacle)].velocity;
+    const auto ii = static_cast<std::size_t>(i);
+    damper_[ii] = sp.gain * (pr.distance - d_s) / (d_in - d_s);
+    closing_[ii] = pr.normal.dot(v_obs);
+    rows_[ii] = row;
+    // sum |c_k| max(|lo_k|, |hi_k|): what any command inside the speed boxes can give the row.
+    double reach = 0.0;
+    for (int k = 0; k < link; ++k) {
+      const auto kk = static_cast<std::size_t>(k);
+      reach += std::abs(row[k]) * std::max(std::abs(lo[kk]), std::abs(hi[kk]));
+    }
+    reach_[ii] = reach;
+  }
+  // The pair rows into the QP, each bound weakened by the shares alpha (the movers' approach) and
+  // beta (the retreat from pairs inside d_s); alpha = beta = 1 is the damper itself, g + v:
+  //   b(alpha, beta) = (g >= 0 ? g : beta g) + (v < 0 ? alpha v : v)
+  // A row that no command inside the joint boxes can violate (reach <= b) is redundant: the QP's
+  // solution lies in the boxes, so leaving it out changes nothing but the work. It still counts
+  // for the slack reported below.
+  auto add_pair_rows = [&](double alpha, double beta) {
+    problem_.m = 0;
+    for (int i = 0; i < np; ++i) {
+      const auto ii = static_cast<std::size_t>(i);
+      const double g = damper_[ii];
+      const double v = closing_[ii];
+      const double rhs = (g >= 0.0 ? g : beta * g) + (v < 0.0 ? alpha * v : v);
+      if (!(reach_[ii] <= rhs)) problem_.add(rows_[ii], rhs);
+    }
+  };
+  add_pair_rows(1.0, 1.0);
+  int pair_rows = problem_.m;
+  auto add_boxes = [&](bool with_accel) {
+    problem_.m = pair_rows;
+    for (int j = 0; j < kinematics::kDof; ++j) {
+      const double l = with_accel ? lo_accel[static_cast<std::size_t>(j)] : lo[static_cast<std::size_t>(j)];
+      const double h = with_accel ? hi_accel[static_cast<std::size_t>(j)] : hi[static_cast<std::size_t>(j)];
+      qp::Vec e = qp::Vec::Zero();
+      e[j] = 1.0;
+      problem_.add(e, h);
+      problem_.add(-e, -l);
+    }
+  };
+
+  // The field's command already inside every constraint: passed unchanged (the paper's
+  // behaviour wherever the layer is inactive).
+  auto slack_of = [&](const JointVector& x) {
+    double s = std::numeric_limits<double>::infinity();
+    int arg = -1;
+    for (int i = 0; i < np; ++i) {
+      const auto ii = static_cast<std::size_t>(i);
+      const double si = damper_[ii] + closing_[ii] - rows_[ii].dot(x);
+      if (si < s) {
+        s = si;
+        arg = i;
+      }
+    }
+    return std::pair<double, int>{s, arg};
+  };
+
+  const bool with_accel = sp.joint_accel > 0.0 && accel_fits;
+  add_boxes(with_accel);
+  bool inside = true;
+  for (int i = 0; i < problem_.m; ++i) {
+    if (problem_.c[static_cast<std::size_t>(i)].dot(nominal) > problem_.b[static_cast<std::size_t>(i)]) {
+      inside = false;
+      break;
+    }
+  }
+  if (inside) {
+    qdot = nominal;
+    const auto [s, arg] = slack_of(qdot);
+    r.min_slack = s;
+    r.limiting_obstacle = arg >= 0 ? pairs_[static_cast<std::size_t>(arg)].obstacle : -1;
+    return r;
+  }
+  qp::Status st = qp::solve(problem_, work_, result_, sp.max_iterations);
+  // Relaxed: acceleration limits were asked for but left no command (accel_fits false or the QP
+  // infeasible with them).
+  r.outcome = with_accel || !(sp.joint_accel > 0.0) ? SafetyOutcome::kProjected : SafetyOutcome::kAccelRelaxed;
+  if (st == qp::Status::kInfeasible && with_accel) {
+    add_boxes(false);
+    st = qp::solve(problem_, work_, result_, sp.max_iterations);
+    r.outcome = SafetyOutcome::kAccelRelaxed;
+  }
+  if (st == qp::Status::kInfeasible && sp.evade) {
+    // No command meets every row (docs/safety.md, "When no command is safe"): the rows are
+    // weakened by the two shares of add_pair_rows, found by bisection, instead of giving up the
+    // command:
+    // 1. Movers faster than the arm can retreat: beta = 1 (every static part whole), the largest
+    //    common share alpha of the movers' approach speeds that the speed boxes can still match.
+    //    alpha = 0 is the static problem, which the arm at rest meets while every pair is beyond d_s.
+    // 2. If even that is empty (a pair already inside d_s, the arm unable to leave it fast enough):
+    //    alpha = 0 and the largest share beta of the retreat the pairs inside d_s ask for. beta = 0
+    //    asks only that no such pair comes closer, which the arm at rest always meets; every other
+    //    pair keeps its damper. So the layer never commands an approach a damper forbids; the
+    //    controlled stop remains for a solver failure, or with evade off.
+    auto solve_shares = [&](double alpha, double beta) {
+      add_pair_rows(alpha, beta);
+      pair_rows = problem_.m;
+      add_boxes(false);
+      return qp::solve(problem_, work_, result_, sp.max_iterations) == qp::Status::kOptimal && result_.x.allFinite();
+    };
+    // The largest share in [0, 1] for which solve(share) succeeds, given that it fails at 1;
+    // false if it fails at 0 too. qdot and the counts are those of the last success.
+    auto largest_share = [&](auto&& solve, double& share) {
+      if (!solve(0.0)) return false;
+      qdot = result_.x;
+      r.iterations = result_.iterations;
+      r.active = result_.active_count;
+      double lo_share = 0.0;
+      double hi_share = 1.0;
+      for (int k = 0; k < kEvadeBisections; ++k) {
+        const double mid = 0.5 * (lo_share + hi_share);
+        if (solve(mid)) {
+          lo_share = mid;
+          qdot = result_.x;
+          r.iterations = result_.iterations;
+          r.active = result_.active_count;
+        } else {
+          hi_share = mid;
+        }
+      }
+      share = lo_share;
+      return true;
+    };
+    bool found = largest_share([&](double a) { return solve_shares(a, 1.0); }, r.evade_share);
+    if (!found) {
+      r.evade_share = 0.0;
+      found = largest_share([&](double b) { return solve_shares(0.0, b); }, r.retreat_share);
+    }
+    if (found) {
+      r.outcome = SafetyOutcome::kEvade;
+      const auto [s, arg] = slack_of(qdot);
+      r.min_slack = s;
+      r.limiting_obstacle = arg >= 0 ? pairs_[static_cast<std::size_t>(arg)].obstacle : -1;
+      return r;
+    }
+    st = qp::Status::kInfeasible;
+  }
+  r.iterations = result_.iterations;
+  r.active = result_.active_count;
+  if (st != qp::Status::kOptimal || !result_.x.allFinite()) {
+    r.outcome = st == qp::Status::kInfeasible ? SafetyOutcome::kStop : SafetyOutcome::kSolverFailure;
+    brake(sp, previous, dt, qdot);
+  } else {
+    qdot = result_.x;
+  }
+  const auto [s, arg] = slack_of(qdot);
+  r.min_slack = s;
+  r.limiting_obstacle = arg >= 0 ? pairs_[static_cast<std::size_t>(arg)].obstacle : -1;
+  return r;
+}
+
+}  // namespace ivpf::safety
