@@ -13,6 +13,7 @@
 #include "alloc_counter.hpp"
 #include "hal/splitmix.hpp"
 #include "ivpf/route/route.hpp"
+#include "ivpf/world/ik.hpp"
 #include "kinematics/forward_kinematics.hpp"
 
 // CppUTest last: its leak-detector macros redefine new.

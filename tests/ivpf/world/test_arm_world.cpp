@@ -122,7 +122,8 @@ TEST(ArmWorld, CertifiedMotionNeverBelowKeep) {
   int rejected = 0;
   for (int trial = 0; trial < 80; ++trial) {
     const JointVector a = s.near_home(rng, 0.4);
-    const JointVector b = s.near_home(rng, 0.4);
+    JointVector b = a;
+    for (int i = 0; i < kinematics::kDof; ++i) b[i] += rng.uniform(-0.25, 0.25);
     world::MotionCheck c;
     c.required = 0.02;
     c.keep = 0.01;

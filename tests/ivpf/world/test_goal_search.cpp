@@ -7,6 +7,7 @@
 #include <limits>
 #include <numbers>
 #include <random>
+#include <utility>
 
 #include "alloc_counter.hpp"
 #include "hal/splitmix.hpp"
@@ -118,16 +119,17 @@ PlannerGoals planner_reference(const kinematics::Model& m, world::ArmWorld& w, c
       }
     }
   }
-  std::array<int, 4> order{0, 1, 2, 3};
-  std::sort(order.begin(), order.begin() + g.count, [&](int x, int y) {
-    return (g.q[static_cast<std::size_t>(x)] - start).squaredNorm() < (g.q[static_cast<std::size_t>(y)] - start).squaredNorm();
-  });
-  PlannerGoals sorted = g;
-  for (int j = 0; j < g.count; ++j) {
-    sorted.q[static_cast<std::size_t>(j)] = g.q[static_cast<std::size_t>(order[static_cast<std::size_t>(j)])];
-    sorted.c[static_cast<std::size_t>(j)] = g.c[static_cast<std::size_t>(order[static_cast<std::size_t>(j)])];
+  // Nearest first (insertion: the costs are distinct in practice, so any stable order agrees).
+  for (int j = 1; j < g.count; ++j) {
+    for (int k = j; k > 0; --k) {
+      const auto a = static_cast<std::size_t>(k - 1);
+      const auto b = static_cast<std::size_t>(k);
+      if (!((g.q[b] - start).squaredNorm() < (g.q[a] - start).squaredNorm())) break;
+      std::swap(g.q[a], g.q[b]);
+      std::swap(g.c[a], g.c[b]);
+    }
   }
-  return sorted;
+  return g;
 }
 
 // `ivpf-sim ik`'s loop as it was written there (the reference): no world, seeds around the seed.
@@ -273,8 +275,13 @@ TEST(GoalSearch, AllocatesNothing) {
   w.add_obstacle(geo::Sphere{target + Vec3(0.0, 0.1, 0.0), 0.03});
   const world::GoalSearchOptions o = planner_options(m, home(), 0.02, 8);
   SplitMixUnit unit(4);
-  ivpf::test::AllocScope scope;
-  const world::GoalSearchResult r = world::search_goals(m, home(), target, nullptr, o, unit, &w);
-  CHECK(r.count > 0);
-  if (ivpf::test::alloc_counting_available()) CHECK_EQUAL(0U, scope.stats().allocations);
+  int count = 0;
+  std::uint64_t allocations = 0;
+  {
+    ivpf::test::AllocScope scope;
+    count = world::search_goals(m, home(), target, nullptr, o, unit, &w).count;
+    allocations = scope.stats().allocations;
+  }
+  CHECK(count > 0);
+  if (ivpf::test::alloc_counting_available()) CHECK_EQUAL(0U, allocations);
 }
