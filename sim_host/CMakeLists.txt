@@ -1,30 +1,20 @@
-# ivpf-sim: the host tool. Each subcommand is one cmd_*.cpp.
-add_executable(ivpf-sim
-  src/main.cpp
-  src/cmd_fk.cpp
-  src/cmd_ik.cpp
-  src/cmd_run.cpp
-  src/cmd_distance.cpp
-  src/cmd_drives.cpp
-  src/cmd_sensor.cpp
-  src/drive_loop.cpp
-  src/sensor_loop.cpp)
-target_include_directories(ivpf-sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(ivpf-sim PRIVATE ivpf::kinematics ivpf::geometry CLI11::CLI11 sim_can ivpf::can sim_core)
-ivpf_strict(ivpf-sim)
-# ivpf-sim e2e: drives, sensor and ivpf-fw as separate processes on a CAN bus (issue 7).
-target_sources(ivpf-sim PRIVATE src/cmd_e2e.cpp)
-target_link_libraries(ivpf-sim PRIVATE firmware_core)
-
-# The drives' plant, shared by the CAN drive emulator and the in-process simulator.
-add_library(sim_plant STATIC src/joint_plant.cpp)
-target_include_directories(sim_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(sim_plant PUBLIC ivpf::kinematics)
-ivpf_strict(sim_plant)
+# sim_host: the host simulator and its tools, one folder per library (docs/architecture.md):
+#   world/        sim::world        the scenario model, its files, obstacles, the drives' plant
+#   report/       sim::report       a run's metrics, result JSON, CSV series, plots, the HTML replay
+#   baselines/    sim::baselines    informed RRT* (OMPL)
+#   sitl/         sim::sitl         runs: the field alone, the firmware's cycle in the loop, paths
+#   experiments/  sim::experiments  the paper's tables and the randomized sweep
+#   cli/          ivpf-sim          the host tool, one cmd_*.cpp per subcommand
+add_subdirectory(world)
+add_subdirectory(report)
+add_subdirectory(baselines)
+add_subdirectory(sitl)
+add_subdirectory(experiments)
+# standins/: the CAN stand-ins (drive and sensor processes).
 
 # The CAN stand-ins' drives: the CiA 402 drive emulator. Its object dictionary is the shipped EDS,
 # compiled in as text and read with the EDS reader (inih). (The sensor's obstacles are a
-# scenario's: sim_core.)
+# scenario's: sim::world.)
 if(NOT TARGET can_eds)
   message(FATAL_ERROR "the drive emulator reads its dictionary from an EDS: install inih (libinih-dev)")
 endif()
@@ -35,24 +25,11 @@ configure_file(src/shipped_eds.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/shipped_eds.cp
 add_library(sim_can STATIC src/drive_emulator.cpp src/drive_objects.cpp src/drive_sdo.cpp
             ${CMAKE_CURRENT_BINARY_DIR}/shipped_eds.cpp)
 target_include_directories(sim_can PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(sim_can PUBLIC sim_plant ivpf::can_protocol can_eds)
+target_link_libraries(sim_can PUBLIC sim::world ivpf::can_protocol can_eds)
 ivpf_strict(sim_can)
 
-# The in-process simulator: scenarios, plant, planners (IVPF, VPF, informed RRT*), metrics.
-set(SIM_CORE_SOURCES src/scenario.cpp src/obstacles.cpp src/simulation.cpp src/run_metrics.cpp src/run_recorder.cpp src/sitl.cpp)
-# The files and the metrics of `ivpf-sim e2e` (the firmware's config and telemetry).
-list(APPEND SIM_CORE_SOURCES src/e2e.cpp)
-# Results as JSON (nlohmann-json), scene checks before a run, scenario files written back (issue 11).
-list(APPEND SIM_CORE_SOURCES src/result_json.cpp src/scene_checks.cpp src/scenario_writer.cpp src/text_file.cpp)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/rrt_planner.cpp)
-  list(APPEND SIM_CORE_SOURCES src/rrt_planner.cpp src/rrt_world.cpp src/goal_ik.cpp)
-endif()
-add_library(sim_core STATIC ${SIM_CORE_SOURCES})
-target_include_directories(sim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_include_directories(sim_core SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
-target_include_directories(sim_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(sim_core PUBLIC ivpf::ivpf sim_plant nlohmann_json::nlohmann_json
-                      PRIVATE firmware_core yaml-cpp ${OMPL_LIBRARIES})
-ivpf_strict(sim_core)
-include(${CMAKE_CURRENT_SOURCE_DIR}/experiments.cmake)
-include(${CMAKE_CURRENT_SOURCE_DIR}/replay.cmake)
+add_subdirectory(cli)
+# The CAN stand-ins' loops behind `ivpf-sim drives`, `sensor` and `e2e`.
+target_sources(ivpf-sim PRIVATE src/drive_loop.cpp src/sensor_loop.cpp)
+target_include_directories(ivpf-sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(ivpf-sim PRIVATE sim_can ivpf::can)

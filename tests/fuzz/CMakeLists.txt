@@ -10,13 +10,13 @@ if(NOT TARGET yaml-cpp)
 endif()
 
 # The scenario parser without the rest of the simulator (no OMPL): its own small library when
-# sim_core is not built.
-if(TARGET sim_core)
-  set(IVPF_FUZZ_SCENARIO_LIB sim_core)
-elseif(TARGET yaml-cpp AND TARGET ivpf::ivpf AND TARGET firmware_core AND EXISTS ${PROJECT_SOURCE_DIR}/sim_host/src/scenario.cpp)
+# sim_world is not built.
+if(TARGET sim_world)
+  set(IVPF_FUZZ_SCENARIO_LIB sim_world)
+elseif(TARGET yaml-cpp AND TARGET ivpf::ivpf AND TARGET firmware_core AND EXISTS ${PROJECT_SOURCE_DIR}/sim_host/world/src/scenario.cpp)
   # The parameter sections go through the firmware's reader (firmware/parameter_yaml.hpp).
-  add_library(fuzz_scenario_parser STATIC ${PROJECT_SOURCE_DIR}/sim_host/src/scenario.cpp)
-  target_include_directories(fuzz_scenario_parser PUBLIC ${PROJECT_SOURCE_DIR}/sim_host/include)
+  add_library(fuzz_scenario_parser STATIC ${PROJECT_SOURCE_DIR}/sim_host/world/src/scenario.cpp)
+  target_include_directories(fuzz_scenario_parser PUBLIC ${PROJECT_SOURCE_DIR}/sim_host/world/include)
   target_link_libraries(fuzz_scenario_parser PUBLIC ivpf::ivpf PRIVATE firmware_core yaml-cpp)
   ivpf_strict(fuzz_scenario_parser)
   set(IVPF_FUZZ_SCENARIO_LIB fuzz_scenario_parser)

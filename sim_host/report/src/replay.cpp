@@ -1,0 +1,569 @@
+// The HTML replay of a run (see sim/replay.hpp). The C++ side computes everything the page shows
+// (body and obstacle poses, closest pairs, intervals of the layers' activity) and embeds it as one
+// JSON object; the page (replay_page.cpp) only draws it.
+#include "sim/report/replay.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <sstream>
+#include <utility>
+#include <variant>
+
+#include "ivpf/controller.hpp"
+#include "kinematics/forward_kinematics.hpp"
+#include "sim/text_file.hpp"
+
+namespace sim::report {
+
+// The page's style sheet and script (replay_page.cpp).
+const char* replay_page_style() noexcept;
+const char* replay_page_script() noexcept;
+
+namespace {
+
+using ivpf::geometry::Box;
+using ivpf::geometry::Capsule;
+using ivpf::geometry::Shape;
+using ivpf::geometry::Sphere;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// A fixed-point number with trailing zeros dropped ("0.25", "-1", "0"); null when not finite.
+void put(std::string& out, double v, int decimals) {
+  if (!std::isfinite(v)) {
+    out += "null";
+    return;
+  }
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  std::string s = buf;
+  if (s.find('.') != std::string::npos) {
+    while (!s.empty() && s.back() == '0') {
+      s.pop_back();
+    }
+    if (!s.empty() && s.back() == '.') {
+      s.pop_back();
+    }
+  }
+  if (s == "-0") {
+    s = "0";
+  }
+  out += s;
+}
+
+// A JSON string whose characters cannot close the <script> element it is embedded in or open an
+// HTML comment: < > & become \u003c \u003e \u0026 (and U+2028/2029 are escaped for old parsers).
+std::string jstr(const std::string& v) {
+  std::string s = "\"";
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const auto c = static_cast<unsigned char>(v[i]);
+    char buf[8];
+    if (c == '"' || c == '\\') {
+      s += '\\';
+      s += static_cast<char>(c);
+    } else if (c < 0x20 || c == '<' || c == '>' || c == '&') {
+      std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(c));
+      s += buf;
+    } else if (c == 0xE2 && i + 2 < v.size() && static_cast<unsigned char>(v[i + 1]) == 0x80 &&
+               (static_cast<unsigned char>(v[i + 2]) == 0xA8 ||
+                static_cast<unsigned char>(v[i + 2]) == 0xA9)) {
+      s += static_cast<unsigned char>(v[i + 2]) == 0xA8 ? "\\u2028" : "\\u2029";
+      i += 2;
+    } else {
+      s += static_cast<char>(c);
+    }
+  }
+  return s + "\"";
+}
+
+const char* bool_str(bool b) { return b ? "true" : "false"; }
+
+// Pose of a drawable shape: centre and the rotation taking the drawing's frame to the world's.
+// Capsules are drawn along +y (three.js's cylinder axis), boxes along their own axes.
+struct Pose {
+  Vec3 position = Vec3::Zero();
+  Quat rotation = Quat::Identity();
+};
+
+Pose pose_of(const Shape& shape) {
+  Pose p;
+  if (const auto* sp = std::get_if<Sphere>(&shape)) {
+    p.position = sp->center;
+  } else if (const auto* c = std::get_if<Capsule>(&shape)) {
+    p.position = 0.5 * (c->a + c->b);
+    const Vec3 axis = c->b - c->a;
+    if (axis.norm() > 1e-12) {
+      p.rotation = Quat::FromTwoVectors(Vec3::UnitY(), axis.normalized());
+    }
+  } else if (const auto* b = std::get_if<Box>(&shape)) {
+    p.position = b->center;
+    p.rotation = Quat(b->rotation);
+  } else if (const auto* h = std::get_if<ivpf::geometry::ConvexHull>(&shape)) {
+    Vec3 sum = Vec3::Zero();
+    for (int i = 0; i < h->count; ++i) {
+      sum += h->vertices[static_cast<std::size_t>(i)];
+    }
+    p.position = sum / std::max(1, h->count);
+  }
+  p.rotation.normalize();
+  return p;
+}
+
+void put_pose(std::string& out, const Pose& p) {
+  const Vec3& x = p.position;
+  put(out, x.x(), 4);
+  out += ',';
+  put(out, x.y(), 4);
+  out += ',';
+  put(out, x.z(), 4);
+  // three.js's Quaternion order: x, y, z, w.
+  for (double v : {p.rotation.x(), p.rotation.y(), p.rotation.z(), p.rotation.w()}) {
+    out += ',';
+    put(out, v, 5);
+  }
+}
+
+// A flat JSON array of numbers that writes its own commas: the replay's per-frame series (a pose
+// is seven numbers in a row).
+class FlatArray {
+ public:
+  void add(double v, int decimals) { put(next(), v, decimals); }
+  void add(int v) { next() += std::to_string(v); }
+  void add(const Pose& p) { put_pose(next(), p); }
+  // ,"key":[...]
+  void write(std::string& out, const char* key) const {
+    out += ",\"";
+    out += key;
+    out += "\":[" + text_ + ']';
+  }
+
+ private:
+  std::string& next() {
+    if (!text_.empty()) text_ += ',';
+    return text_;
+  }
+  std::string text_;
+};
+
+// A shape's drawing parameters: kind, radius, core length (capsule), half extents (box).
+std::string shape_fields(const Shape& shape) {
+  std::string out;
+  if (const auto* sp = std::get_if<Sphere>(&shape)) {
+    out += "\"kind\":\"sphere\",\"radius\":";
+    put(out, sp->radius, 5);
+  } else if (const auto* c = std::get_if<Capsule>(&shape)) {
+    out += "\"kind\":\"capsule\",\"radius\":";
+    put(out, c->radius, 5);
+    out += ",\"length\":";
+    put(out, (c->b - c->a).norm(), 5);
+  } else if (const auto* b = std::get_if<Box>(&shape)) {
+    out += "\"kind\":\"box\",\"half_extents\":[";
+    put(out, b->half_extents.x(), 5);
+    out += ',';
+    put(out, b->half_extents.y(), 5);
+    out += ',';
+    put(out, b->half_extents.z(), 5);
+    out += ']';
+  } else {
+    const Pose p = pose_of(shape);
+    const auto& h = std::get<ivpf::geometry::ConvexHull>(shape);
+    double r = 0.0;
+    for (int i = 0; i < h.count; ++i) {
+      r = std::max(r, (h.vertices[static_cast<std::size_t>(i)] - p.position).norm());
+    }
+    out += "\"kind\":\"sphere\",\"radius\":";  // drawn as its bounding sphere
+    put(out, r + h.radius, 5);
+  }
+  return out;
+}
+
+bool obstacle_moves(const ScenarioObstacle& o) {
+  if (!o.waypoints.empty()) {
+    for (const Waypoint& w : o.waypoints) {
+      if ((w.position - o.waypoints.front().position).norm() > 0.0) {
+        return true;
+      }
+    }
+    return (o.waypoints.front().position - o.position).norm() > 0.0;
+  }
+  return o.velocity.norm() > 0.0;
+}
+
+// Intervals [t_first, t_last] of consecutive samples where `flag` holds.
+template <typename Flag>
+std::string intervals(const std::vector<Sample>& series, Flag flag) {
+  std::string out = "[";
+  bool open = false;
+  bool first = true;
+  double t0 = 0.0;
+  double t1 = 0.0;
+  auto close = [&]() {
+    out += first ? "[" : ",[";
+    first = false;
+    put(out, t0, 3);
+    out += ',';
+    put(out, t1, 3);
+    out += ']';
+  };
+  for (const Sample& x : series) {
+    if (flag(x)) {
+      if (!open) {
+        t0 = x.t;
+        open = true;
+      }
+      t1 = x.t;
+    } else if (open) {
+      close();
+      open = false;
+    }
+  }
+  if (open) {
+    close();
+  }
+  return out + "]";
+}
+
+std::string read_file(const std::string& path, bool& ok) {
+  std::ifstream f(path, std::ios::binary);
+  ok = static_cast<bool>(f);
+  if (!ok) {
+    return {};
+  }
+  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+}
+
+}  // namespace
+
+std::vector<Shape> arm_bodies_at(const kinematics::Model& robot, const kinematics::JointVector& q) {
+  ivpf::Model model;
+  model.robot = robot;
+  ivpf::Data data;
+  kinematics::forward_kinematics(robot, q, data.kin);
+  ivpf::update_link_bodies(model, data);
+  return std::vector<Shape>(data.bodies.begin(), data.bodies.begin() + robot.num_bodies);
+}
+
+ClosestPair closest_pair(const std::vector<Shape>& bodies, const Shape& obstacle) {
+  ClosestPair best;
+  best.distance = kInf;
+  for (std::size_t b = 0; b < bodies.size(); ++b) {
+    const ivpf::geometry::DistanceResult d = ivpf::geometry::distance(bodies[b], obstacle);
+    if (std::isfinite(d.distance) && d.distance < best.distance) {
+      best.distance = d.distance;
+      best.body = static_cast<int>(b);
+      best.on_arm = d.point_a;
+      best.on_obstacle = d.point_b;
+    }
+  }
+  return best;
+}
+
+std::string three_js_dir() {
+  const char* env = std::getenv("IVPF_THREE_JS_DIR");
+  return env != nullptr && *env != '\0' ? std::string(env) : std::string("/usr/share/javascript/three");
+}
+
+std::string replay_file_name(const RunResult& r) {
+  return r.scenario + "_" + to_string(r.planner) + ".html";
+}
+
+std::string html_escape(const std::string& s) {
+  std::string out;
+  out.reserve(s.size());
+  for (char c : s) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+std::vector<std::size_t> replay_sample_indices(const RunResult& r, double rate_hz) {
+  std::vector<std::size_t> idx;
+  const std::size_t n = r.series.size();
+  if (n == 0) {
+    return idx;
+  }
+  std::size_t stride = 1;
+  if (n >= 2 && rate_hz > 0.0) {
+    const double dt = (r.series.back().t - r.series.front().t) / static_cast<double>(n - 1);
+    if (dt > 0.0) {
+      const double k = std::floor(1.0 / (rate_hz * dt) + 1e-9);
+      stride = k >= 1.0 ? static_cast<std::size_t>(k) : 1;
+    }
+  }
+  for (std::size_t i = 0; i < n; i += stride) {
+    idx.push_back(i);
+  }
+  if (idx.back() != n - 1) {
+    idx.push_back(n - 1);
+  }
+  return idx;
+}
+
+std::string replay_json(const Scenario& s, const RunResult& r, const ReplayOptions& opt) {
+  const kinematics::Model robot = kinematics::j2n6s200(s.hand);
+  const int nb = robot.num_bodies;
+  const std::size_t no = s.obstacles.size();
+  const std::vector<std::size_t> idx = replay_sample_indices(r, opt.rate_hz);
+  const Metrics& m = r.metrics;
+
+  std::string out;
+  out.reserve(4096 + idx.size() * (static_cast<std::size_t>(nb) + 2 * no) * 64);
+  out += "{\"format\":\"ivpf-replay/1\",\"scenario\":" + jstr(r.scenario) +
+         ",\"planner\":" + jstr(to_string(r.planner)) + ",\"description\":" + jstr(s.description) +
+         ",\"layers\":" + jstr(to_string(m.layers)) + ",\"source_samples\":" +
+         std::to_string(r.series.size()) + ",\"frames\":" + std::to_string(idx.size()) +
+         ",\"stride\":" + std::to_string(idx.size() >= 2 ? idx[1] - idx[0] : 1) + ",\"rate_hz\":";
+  put(out, opt.rate_hz, 3);
+  out += ",\"obstacle_a\":" + jstr(s.obstacle_a) + ",\"obstacle_b\":" + jstr(s.obstacle_b);
+
+  // Metrics, as the run printed them.
+  out += ",\"metrics\":{\"arrived\":";
+  out += bool_str(m.arrived);
+  out += ",\"time_s\":";
+  put(out, m.time_s, 3);
+  out += ",\"collision\":";
+  out += bool_str(m.collision);
+  out += ",\"collision_time_s\":";
+  put(out, m.collision_time_s, 3);
+  out += ",\"collision_with\":" + jstr(m.collision_with) + ",\"min_d1_m\":";
+  put(out, m.min_d1_m, 5);
+  out += ",\"min_d2_m\":";
+  put(out, m.min_d2_m, 5);
+  out += ",\"min_distance_m\":";
+  put(out, m.min_distance_m, 5);
+  out += ",\"final_d0_m\":";
+  put(out, m.final_d0_m, 5);
+  out += ",\"path_length_m\":";
+  put(out, m.path_length_m, 4);
+  out += ",\"planning_failed\":";
+  out += bool_str(m.planning_failed);
+  out += ",\"note\":" + jstr(m.note) + "}";
+
+  // Target.
+  out += ",\"target\":{\"position\":[";
+  put(out, s.target.position.x(), 4);
+  out += ',';
+  put(out, s.target.position.y(), 4);
+  out += ',';
+  put(out, s.target.position.z(), 4);
+  out += "],\"tolerance\":";
+  put(out, s.tolerance, 4);
+  out += '}';
+
+  // Arm bodies: shapes (constant) from the start configuration.
+  std::vector<Shape> arm = arm_bodies_at(robot, r.series.empty() ? s.start_q : r.series.front().q);
+  out += ",\"bodies\":[";
+  for (int b = 0; b < nb; ++b) {
+    const kinematics::LinkBody& lb = robot.bodies[static_cast<std::size_t>(b)];
+    out += b == 0 ? "{" : ",{";
+    out += "\"name\":" + jstr(lb.name) + ",\"link\":" + std::to_string(lb.link) + ',' +
+           shape_fields(arm[static_cast<std::size_t>(b)]) + '}';
+  }
+  out += ']';
+
+  // Obstacles: shapes (constant), whether they move.
+  out += ",\"obstacles\":[";
+  for (std::size_t j = 0; j < no; ++j) {
+    const ScenarioObstacle& o = s.obstacles[j];
+    out += j == 0 ? "{" : ",{";
+    out += "\"name\":" + jstr(o.name) + ",\"static\":" + bool_str(!obstacle_moves(o)) + ',' +
+           shape_fields(obstacle_shape_at(o, 0.0)) + '}';
+  }
+  out += ']';
+
+  // Per obstacle, its closest approach over every recorded sample (not only the replayed ones).
+  std::vector<ClosestPair> nearest(no);
+  for (ClosestPair& c : nearest) {
+    c.distance = kInf;
+  }
+  std::vector<double> nearest_t(no, 0.0);
+  for (const Sample& x : r.series) {
+    arm = arm_bodies_at(robot, x.q);
+    for (std::size_t j = 0; j < no; ++j) {
+      const ClosestPair c = closest_pair(arm, obstacle_shape_at(s.obstacles[j], x.t));
+      if (c.distance < nearest[j].distance) {
+        nearest[j] = c;
+        nearest_t[j] = x.t;
+      }
+    }
+  }
+  out += ",\"closest_approach\":[";
+  for (std::size_t j = 0; j < no; ++j) {
+    out += j == 0 ? "{\"t\":" : ",{\"t\":";
+    put(out, nearest_t[j], 3);
+    out += ",\"distance\":";
+    put(out, nearest[j].distance, 5);
+    out += ",\"body\":" + std::to_string(nearest[j].body) + '}';
+  }
+  out += ']';
+
+  // The replayed frames, one flat array per series.
+  FlatArray t;
+  FlatArray ee;
+  FlatArray body_pose;
+  FlatArray obstacle_pose;
+  FlatArray closest;
+  FlatArray d0;
+  FlatArray d1;
+  FlatArray d2;
+  FlatArray d_min;
+  FlatArray flags;
+  std::size_t prev = 0;
+  for (std::size_t f = 0; f < idx.size(); ++f) {
+    const Sample& x = r.series[idx[f]];
+    t.add(x.t, 4);
+    for (double v : {x.ee.x(), x.ee.y(), x.ee.z()}) ee.add(v, 4);
+    d0.add(x.d0, 5);
+    d1.add(x.d1, 5);
+    d2.add(x.d2, 5);
+    d_min.add(x.d_min, 5);
+    // Flags: any sample since the previous frame (a short event is not lost by the decimation).
+    int bits = 0;
+    for (std::size_t i = f == 0 ? 0 : prev + 1; i <= idx[f]; ++i) {
+      const Sample& y = r.series[i];
+      bits |= (y.tangential ? 1 : 0) | (y.safety_active ? 2 : 0) | (y.safety_stop ? 4 : 0) |
+              (y.monitor_limited ? 8 : 0) | (y.contact ? 16 : 0);
+    }
+    prev = idx[f];
+    flags.add(bits);
+
+    arm = arm_bodies_at(robot, x.q);
+    for (int b = 0; b < nb; ++b) body_pose.add(pose_of(arm[static_cast<std::size_t>(b)]));
+    for (std::size_t j = 0; j < no; ++j) {
+      const Shape shape = obstacle_shape_at(s.obstacles[j], x.t);
+      obstacle_pose.add(pose_of(shape));
+      const ClosestPair c = closest_pair(arm, shape);
+      for (double v : {c.on_arm.x(), c.on_arm.y(), c.on_arm.z(), c.on_obstacle.x(), c.on_obstacle.y(),
+                       c.on_obstacle.z()}) {
+        closest.add(v, 4);
+      }
+      closest.add(c.distance, 5);
+      closest.add(c.body);
+    }
+  }
+  t.write(out, "t");
+  ee.write(out, "ee");
+  body_pose.write(out, "body_pose");
+  obstacle_pose.write(out, "obstacle_pose");
+  closest.write(out, "closest");
+  d0.write(out, "d0");
+  d1.write(out, "d1");
+  d2.write(out, "d2");
+  d_min.write(out, "d_min");
+  flags.write(out, "flags");
+
+  // What the layers did, as intervals over every sample, and the contacts.
+  out += ",\"intervals\":{\"tangential\":" +
+         intervals(r.series, [](const Sample& x) { return x.tangential; }) +
+         ",\"safety_active\":" + intervals(r.series, [](const Sample& x) { return x.safety_active; }) +
+         ",\"safety_stop\":" + intervals(r.series, [](const Sample& x) { return x.safety_stop; }) +
+         ",\"monitor_limited\":" +
+         intervals(r.series, [](const Sample& x) { return x.monitor_limited; }) +
+         ",\"contact\":" + intervals(r.series, [](const Sample& x) { return x.contact; }) + "}";
+  out += ",\"contacts\":[";
+  for (std::size_t i = 0; i < m.contacts.size(); ++i) {
+    const Contact& c = m.contacts[i];
+    out += i == 0 ? "{\"t\":" : ",{\"t\":";
+    put(out, c.t, 4);
+    out += ",\"obstacle\":" + jstr(c.obstacle) + ",\"link\":" + std::to_string(c.link) +
+           ",\"static\":" + bool_str(c.obstacle_static) + ",\"approach_speed_m_s\":";
+    put(out, c.approach_speed_m_s, 4);
+    out += ",\"depth_m\":";
+    put(out, c.depth_m, 5);
+    out += '}';
+  }
+  out += "]}";
+  return out;
+}
+
+hal::Result<> write_replay(const Scenario& s, const RunResult& r, const std::string& path,
+                           const ReplayOptions& opt) {
+  const std::string dir = opt.three_dir.empty() ? three_js_dir() : opt.three_dir;
+  bool ok = false;
+  const std::string three = read_file(dir + "/three.min.js", ok);
+  if (!ok) {
+    return hal::failure(dir + "/three.min.js not found: the replay needs three.js from Debian's libjs-three "
+                        "(scripts/install-deps installs it; IVPF_THREE_JS_DIR points elsewhere)");
+  }
+  const std::string orbit = read_file(dir + "/examples/js/controls/OrbitControls.js", ok);
+  if (!ok) {
+    return hal::failure(dir + "/examples/js/controls/OrbitControls.js not found (libjs-three)");
+  }
+  for (const std::string* js : {&three, &orbit}) {
+    std::string lower = *js;
+    std::transform(lower.begin(), lower.end(), lower.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (lower.find("</script") != std::string::npos) {
+      return hal::failure(dir + ": a three.js file contains '</script' and cannot be inlined");
+    }
+  }
+  std::ostringstream f;
+  const std::string title = r.scenario + " / " + to_string(r.planner) + ": ivpf-sim replay";
+  f << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+    << "<meta name=\"generator\" content=\"ivpf-sim (sim_host/src/replay.cpp)\">\n"
+    << "<title>" << html_escape(title) << "</title>\n<style>\n"
+    << replay_page_style() << "</style>\n</head>\n<body>\n"
+    << "<!-- three.js r111 from " << html_escape(dir) << " (Debian libjs-three, MIT licence), inlined "
+    << "at write time -->\n<script>\n"
+    << three << "\n</script>\n<script>\n"
+    << orbit << "\n</script>\n"
+    << "<script type=\"application/json\" id=\"replay-data\">"
+    << replay_json(s, r, opt) << "</script>\n<script>\n"
+    << replay_page_script() << "</script>\n</body>\n</html>\n";
+  return write_text_file(path, f.str());
+}
+
+hal::Result<> write_replay_index(const std::string& path, const std::vector<ReplayIndexEntry>& entries) {
+  std::ostringstream f;
+  f << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+    << "<title>ivpf-sim paper: replays and tables</title>\n<style>\n"
+    << "body { font: 14px/1.4 sans-serif; margin: 1.5em auto; max-width: 1100px; color: #222; }\n"
+    << "pre { background: #f5f5f5; padding: 8px; overflow-x: auto; font-size: 12px; }\n"
+    << "a.replay { display: inline-block; margin: 0 8px 4px 0; padding: 3px 10px; border: 1px solid #4e79a7;"
+    << " border-radius: 4px; text-decoration: none; color: #4e79a7; }\n"
+    << "img { max-width: 100%; border: 1px solid #ddd; margin: 4px 0; }\n</style>\n</head>\n<body>\n"
+    << "<h1>ivpf-sim paper: replays and tables</h1>\n"
+    << "<p>Each replay is a self-contained page (three.js inlined): the arm's collision bodies, the "
+    << "obstacles, the target, the tool path and the closest pairs, with a linked distance plot. "
+    << "See docs/results.md for how to read the tables.</p>\n";
+  for (const ReplayIndexEntry& e : entries) {
+    f << "<h2 id=\"" << html_escape(e.scenario) << "\">" << html_escape(e.scenario) << "</h2>\n<p>"
+      << html_escape(e.description) << "</p>\n<p>";
+    for (std::size_t i = 0; i < e.replays.size(); ++i) {
+      f << "<a class=\"replay\" href=\"" << html_escape(e.replays[i]) << "\">replay: "
+        << html_escape(i < e.planners.size() ? e.planners[i] : e.replays[i]) << "</a>";
+    }
+    f << "</p>\n<pre>" << html_escape(e.table) << "</pre>\n";
+    for (const std::string& img : e.images) {
+      f << "<p><img src=\"" << html_escape(img) << "\" alt=\"" << html_escape(img) << "\"></p>\n";
+    }
+  }
+  f << "</body>\n</html>\n";
+  return write_text_file(path, f.str());
+}
+
+}  // namespace sim::report

@@ -1,0 +1,136 @@
+// The metrics of a run, computed in one place (see sim/run_metrics.hpp).
+#include "sim/report/run_metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "ivpf/controller.hpp"
+
+namespace sim::report {
+
+using kinematics::JointVector;
+
+double arm_obstacle_proximity(const Scenario& s, const kinematics::Model& robot, const JointVector& q, double t,
+                              std::vector<ObstacleProximity>& per) {
+  ivpf::Model model;
+  model.robot = robot;
+  ivpf::Data data;
+  kinematics::forward_kinematics(robot, q, data.kin);
+  ivpf::update_link_bodies(model, data);
+  const double inf = std::numeric_limits<double>::infinity();
+  per.assign(s.obstacles.size(), ObstacleProximity{inf, 0, Vec3::Zero(), Vec3::UnitX()});
+  double best = inf;
+  for (std::size_t j = 0; j < s.obstacles.size(); ++j) {
+    const ivpf::geometry::Shape shape = obstacle_shape_at(s.obstacles[j], t);
+    ObstacleProximity& p = per[j];
+    for (int b = 0; b < robot.num_bodies; ++b) {
+      const ivpf::geometry::DistanceResult d =
+          ivpf::geometry::distance(data.bodies[static_cast<std::size_t>(b)], shape);
+      if (d.distance < p.distance) {
+        p.distance = d.distance;
+        p.link = robot.bodies[static_cast<std::size_t>(b)].link;
+        p.point_arm = d.point_a;
+        p.normal = d.normal;
+      }
+    }
+    best = std::min(best, p.distance);
+  }
+  return best;
+}
+
+bool obstacle_is_static(const ScenarioObstacle& o) noexcept {
+  if (o.waypoints.empty()) return o.velocity.squaredNorm() == 0.0;
+  for (const Waypoint& w : o.waypoints) {
+    if (w.position != o.waypoints.front().position) return false;
+  }
+  return true;
+}
+
+RunMetrics::RunMetrics(const Scenario& s, Planner planner, Layers layers, bool keep_series)
+    : s_(s), robot_(kinematics::j2n6s200(s.hand)), keep_series_(keep_series) {
+  result_.scenario = s.name;
+  result_.planner = planner;
+  result_.metrics.layers = layers;
+  ia_ = find_obstacle(s, s.obstacle_a);
+  ib_ = find_obstacle(s, s.obstacle_b);
+  for (const ScenarioObstacle& o : s.obstacles) static_.push_back(obstacle_is_static(o));
+  in_contact_.assign(s.obstacles.size(), false);
+  Metrics& m = result_.metrics;
+  m.min_d1_m = m.min_d2_m = m.min_distance_m = std::numeric_limits<double>::infinity();
+  dt_ = 1.0 / s.control_rate;
+}
+
+void RunMetrics::add(double t, const JointVector& q_now, const JointVector& vel, const JointVector& qdot,
+                     Sample extra) {
+  kinematics::forward_kinematics(robot_, q_now, kin_);
+  const Vec3 ee = kinematics::tool_pose(kin_).translation();
+  const double dmin = arm_obstacle_proximity(s_, robot_, q_now, t, per_obstacle_);
+  Metrics& m = result_.metrics;
+  const double inf = std::numeric_limits<double>::infinity();
+  const double d0 = (s_.target.position - ee).norm();
+  const double d1 = ia_ >= 0 ? per_obstacle_[static_cast<std::size_t>(ia_)].distance : inf;
+  const double d2 = ib_ >= 0 ? per_obstacle_[static_cast<std::size_t>(ib_)].distance : inf;
+  m.min_d1_m = std::min(m.min_d1_m, d1);
+  m.min_d2_m = std::min(m.min_d2_m, d2);
+  m.min_distance_m = std::min(m.min_distance_m, dmin);
+  // Contacts: one per interval in which an obstacle touches the arm, taken at its first sample.
+  for (std::size_t j = 0; j < per_obstacle_.size(); ++j) {
+    const ObstacleProximity& p = per_obstacle_[j];
+    const bool touching = p.distance <= 0.0;
+    if (touching && !in_contact_[j]) {
+      kinematics::point_jacobian(kin_, p.link, p.point_arm, jac_);
+      Contact c;
+      c.t = t;
+      c.obstacle = s_.obstacles[j].name;
+      c.link = p.link;
+      c.obstacle_static = static_[j];
+      c.approach_speed_m_s = p.normal.dot(jac_.topRows<3>() * vel);
+      c.depth_m = -p.distance;
+      if (c.obstacle_static) ++m.contacts_static;
+      if (c.approach_speed_m_s > kContactApproachThreshold) {
+        ++m.contacts_approaching;
+      } else {
+        ++m.contacts_stopped;
+      }
+      if (!m.collision) {
+        m.collision = true;
+        m.collision_time_s = t;
+        m.collision_with = c.obstacle;
+      }
+      m.contacts.push_back(c);
+    }
+    in_contact_[j] = touching;
+  }
+  if (have_prev_) m.path_length_m += (ee - prev_ee_).norm();
+  m.peak_joint_speed = std::max(m.peak_joint_speed, vel.cwiseAbs().maxCoeff());
+  // Jerk from the second difference of the drives' velocity at the control rate.
+  if (nvel_ >= 2) {
+    const JointVector jerk = (vel - 2.0 * vel1_ + vel2_) / (dt_ * dt_);
+    m.jerk_cost += jerk.squaredNorm() * dt_;
+  }
+  vel2_ = vel1_;
+  vel1_ = vel;
+  ++nvel_;
+  prev_ee_ = ee;
+  have_prev_ = true;
+  m.final_d0_m = d0;
+  if (!m.arrived && d0 < s_.tolerance) {
+    m.arrived = true;
+    m.time_s = t;
+  }
+  if (keep_series_) {
+    extra.t = t;
+    extra.q = q_now;
+    extra.qdot = qdot;
+    extra.ee = ee;
+    extra.d0 = d0;
+    extra.d1 = d1;
+    extra.d2 = d2;
+    extra.d_min = dmin;
+    extra.contact = dmin <= 0.0;
+    result_.series.push_back(extra);
+  }
+}
+
+}  // namespace sim::report
