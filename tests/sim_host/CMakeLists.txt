@@ -1,33 +1,42 @@
-# sim_host suites: the informed RRT* baseline, the paper tables, the sweep generator.
-if(NOT TARGET sim_core)
+# sim_host suites, one folder per library of sim_host/ (world, report, baselines, sitl, experiments,
+# cli), one test_<unit>.cpp per unit.
+if(NOT TARGET sim_world)
   return()
 endif()
-ivpf_add_test(NAME sim_rrt_test SOURCES test_rrt_planner.cpp LIBS sim_core)
-if(TARGET sim_experiments)
-  ivpf_add_test(NAME sim_experiments_test SOURCES test_experiments.cpp LIBS sim_experiments)
-endif()
-# The obstacle sensor's scenarios (ivpf-sim sensor, e2e) and the old obstacle file's spellings.
-ivpf_add_test(NAME sim_sensor_scenario_test SOURCES test_sensor_scenario.cpp LIBS sim_core ivpf::hal)
-ivpf_add_test(NAME sim_scenarios_test SOURCES test_scenarios.cpp LIBS sim_core LABELS scenario)
-target_compile_definitions(sim_scenarios_test PRIVATE IVPF_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
-# The controller's parameter sections: one reader for the firmware's configuration and the
-# scenario files, one spelling per choice (firmware/parameter_yaml.hpp).
-ivpf_add_test(NAME sim_parameter_yaml_test SOURCES test_parameter_yaml.cpp LIBS sim_core firmware_core)
-# Software in the loop (the firmware's cycle in the simulator) and contact accounting (issue 11).
-ivpf_add_test(NAME sim_sitl_test SOURCES test_sitl.cpp LIBS sim_core LABELS scenario)
-target_compile_definitions(sim_sitl_test PRIVATE IVPF_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
-if(TARGET sim_replay)
-  ivpf_add_test(NAME sim_replay_test SOURCES test_replay.cpp LIBS sim_replay)
-endif()
-if(TARGET sim_experiments AND TARGET sim_replay)
-  ivpf_add_test(NAME sim_plots_test SOURCES test_plots.cpp LIBS sim_experiments)
-endif()
-# The sweep of issue 11 (families, threads, shards, export, scene checks, result JSON); its CLI
-# cases run ivpf-sim.
-if(TARGET sim_experiments AND TARGET ivpf-sim)
-  ivpf_add_test(NAME sim_sweep_test SOURCES test_sweep.cpp LIBS sim_experiments ARGS -xg SweepFamiliesSlow)
-  add_test(NAME sim_sweep_families_200_seeds COMMAND sim_sweep_test -g SweepFamiliesSlow)
-  set_tests_properties(sim_sweep_families_200_seeds PROPERTIES LABELS slow TIMEOUT 900)
-  target_compile_definitions(sim_sweep_test PRIVATE IVPF_SIM_BINARY="$<TARGET_FILE:ivpf-sim>")
-  add_dependencies(sim_sweep_test ivpf-sim)
+
+# world: the scenario files, the controller's parameter sections in them, the sensor's view.
+ivpf_add_test(NAME test_sim_scenario SOURCES world/test_scenario.cpp LIBS sim::world LABELS scenario)
+target_compile_definitions(test_sim_scenario PRIVATE IVPF_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+# One reader for the firmware's configuration and the scenario files (firmware/parameter_yaml.hpp).
+ivpf_add_test(NAME test_sim_parameter_yaml SOURCES world/test_parameter_yaml.cpp LIBS sim::world firmware_core)
+ivpf_add_test(NAME test_sim_sensor SOURCES world/test_sensor.cpp LIBS sim::world ivpf::hal)
+
+# report: the result JSON, the HTML replay, the gnuplot figures.
+ivpf_add_test(NAME test_sim_result_json SOURCES report/test_result_json.cpp LIBS sim::report)
+ivpf_add_test(NAME test_sim_replay SOURCES report/test_replay.cpp LIBS sim::report sim::sitl)
+ivpf_add_test(NAME test_sim_plots SOURCES report/test_plots.cpp LIBS sim::report)
+
+# baselines: informed RRT*.
+ivpf_add_test(NAME test_sim_rrt_planner SOURCES baselines/test_rrt_planner.cpp LIBS sim::baselines)
+
+# sitl: the paper's experiments run in process, the firmware's cycle in the loop and contact
+# accounting, the scene checks.
+ivpf_add_test(NAME test_sim_simulation SOURCES sitl/test_simulation.cpp LIBS sim::sitl LABELS scenario)
+target_compile_definitions(test_sim_simulation PRIVATE IVPF_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+ivpf_add_test(NAME test_sim_sitl SOURCES sitl/test_sitl.cpp LIBS sim::sitl LABELS scenario)
+target_compile_definitions(test_sim_sitl PRIVATE IVPF_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+ivpf_add_test(NAME test_sim_scene_checks SOURCES sitl/test_scene_checks.cpp LIBS sim::sitl)
+
+# experiments: the paper tables; the sweep (families, threads, shards, export). The 200-seed
+# family check is label slow.
+ivpf_add_test(NAME test_sim_paper SOURCES experiments/test_paper.cpp LIBS sim::experiments)
+ivpf_add_test(NAME test_sim_sweep SOURCES experiments/test_sweep.cpp LIBS sim::experiments ARGS -xg SweepFamiliesSlow)
+add_test(NAME test_sim_sweep_families_200_seeds COMMAND test_sim_sweep -g SweepFamiliesSlow)
+set_tests_properties(test_sim_sweep_families_200_seeds PROPERTIES LABELS slow TIMEOUT 900)
+
+# cli: ivpf-sim run as a user runs it.
+if(TARGET ivpf-sim)
+  ivpf_add_test(NAME test_sim_cmd_run SOURCES cli/test_cmd_run.cpp LIBS sim::world ivpf::kinematics)
+  target_compile_definitions(test_sim_cmd_run PRIVATE IVPF_SIM_BINARY="$<TARGET_FILE:ivpf-sim>")
+  add_dependencies(test_sim_cmd_run ivpf-sim)
 endif()

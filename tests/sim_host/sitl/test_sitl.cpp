@@ -3,7 +3,7 @@
 #include <cmath>
 #include <string>
 
-#include "sim/simulation.hpp"
+#include "sim/sitl/simulation.hpp"
 #include "result_text.hpp"
 
 // CppUTest last: its leak-detector macros redefine new.
@@ -24,10 +24,10 @@ sim::Scenario load(const std::string& name) {
 }
 
 sim::Metrics simulate(const sim::Scenario& s, sim::Layers layers, sim::Planner p = sim::Planner::kIvpf) {
-  sim::RunOptions o;
+  sim::sitl::RunOptions o;
   o.record = false;
   o.layers = layers;
-  return sim::run(s, p, o).metrics;
+  return sim::sitl::run(s, p, o).metrics;
 }
 
 }  // namespace

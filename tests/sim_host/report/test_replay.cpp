@@ -11,8 +11,8 @@
 
 #include <unistd.h>
 
-#include "sim/replay.hpp"
-#include "sim/simulation.hpp"
+#include "sim/report/replay.hpp"
+#include "sim/sitl/simulation.hpp"
 #include "result_text.hpp"
 
 // CppUTest last: its leak-detector macros redefine new.
@@ -137,18 +137,18 @@ TEST_GROUP(ReplaySamples){};
 TEST(ReplaySamples, KeepsEveryKthSampleAtMost50HzAndTheLast) {
   const sim::Scenario s = scenario();
   // 250 Hz: every 5th sample; 1001 samples end on a multiple of 5.
-  std::vector<std::size_t> idx = sim::replay_sample_indices(series(s, 1001, 0.004), 50.0);
+  std::vector<std::size_t> idx = sim::report::replay_sample_indices(series(s, 1001, 0.004), 50.0);
   CHECK_EQUAL(201U, idx.size());
   CHECK_EQUAL(5U, idx[1]);
   CHECK_EQUAL(1000U, idx.back());
   // 1003 samples: 0, 5, ..., 1000 and the last one, 1002.
-  idx = sim::replay_sample_indices(series(s, 1003, 0.004), 50.0);
+  idx = sim::report::replay_sample_indices(series(s, 1003, 0.004), 50.0);
   CHECK_EQUAL(202U, idx.size());
   CHECK_EQUAL(1000U, idx[200]);
   CHECK_EQUAL(1002U, idx.back());
   // Slower than 50 Hz already: every sample.
-  CHECK_EQUAL(7U, sim::replay_sample_indices(series(s, 7, 0.05), 50.0).size());
-  CHECK_EQUAL(0U, sim::replay_sample_indices(sim::RunResult{}, 50.0).size());
+  CHECK_EQUAL(7U, sim::report::replay_sample_indices(series(s, 7, 0.05), 50.0).size());
+  CHECK_EQUAL(0U, sim::report::replay_sample_indices(sim::RunResult{}, 50.0).size());
 }
 
 TEST_GROUP(ReplayJson){};
@@ -156,7 +156,7 @@ TEST_GROUP(ReplayJson){};
 TEST(ReplayJson, CountsMatchTheSeries) {
   const sim::Scenario s = scenario();
   const sim::RunResult r = series(s, 26, 0.004);  // 25 intervals at 250 Hz: frames 0, 5, ..., 25
-  const std::string j = sim::replay_json(s, r, sim::ReplayOptions{});
+  const std::string j = sim::report::replay_json(s, r, sim::report::ReplayOptions{});
   const int nb = kinematics::j2n6s200(s.hand).num_bodies;
   CHECK_EQUAL(8, nb);  // fine hand: shoulder, upper arm, forearm, two wrists, palm, two fingers
   CHECK(j.find("\"source_samples\":26,\"frames\":6,\"stride\":5") != std::string::npos);
@@ -178,7 +178,7 @@ TEST(ReplayJson, CountsMatchTheSeries) {
 TEST(ReplayJson, ObstaclesMoveAsTheScenarioSays) {
   const sim::Scenario s = scenario();
   const sim::RunResult r = series(s, 26, 0.004);
-  const std::string j = sim::replay_json(s, r, sim::ReplayOptions{});
+  const std::string j = sim::report::replay_json(s, r, sim::report::ReplayOptions{});
   const std::vector<double> pose = array_of(j, "obstacle_pose");
   CHECK(j.find("\"name\":\"A\",\"static\":true,\"kind\":\"sphere\",\"radius\":0.05") != std::string::npos);
   CHECK(j.find("\"name\":\"wall\",\"static\":false,\"kind\":\"box\",\"half_extents\":[0.01,0.15,0.15]") !=
@@ -195,13 +195,13 @@ TEST(ReplayJson, ObstaclesMoveAsTheScenarioSays) {
 TEST(ReplayJson, ClosestPairsAgreeWithTheSimulatorsDistance) {
   const sim::Scenario s = scenario();
   const sim::RunResult r = series(s, 26, 0.004);
-  const std::string j = sim::replay_json(s, r, sim::ReplayOptions{});
+  const std::string j = sim::report::replay_json(s, r, sim::report::ReplayOptions{});
   const kinematics::Model robot = kinematics::j2n6s200(s.hand);
   const std::vector<double> closest = array_of(j, "closest");
   for (std::size_t f = 0; f < 6; ++f) {
     const sim::Sample& x = r.series[f * 5];
     std::vector<double> per;
-    sim::arm_obstacle_distance(s, robot, x.q, x.t, &per);
+    sim::sitl::arm_obstacle_distance(s, robot, x.q, x.t, &per);
     for (std::size_t o = 0; o < 2; ++o) {
       const double* c = &closest[(f * 2 + o) * 8];
       DOUBLES_EQUAL(per[o], c[6], 1e-5);
@@ -216,7 +216,7 @@ TEST(ReplayJson, ClosestPairsAgreeWithTheSimulatorsDistance) {
   double best = 1e9;
   for (const sim::Sample& x : r.series) {
     std::vector<double> per;
-    sim::arm_obstacle_distance(s, robot, x.q, x.t, &per);
+    sim::sitl::arm_obstacle_distance(s, robot, x.q, x.t, &per);
     best = std::min(best, per[0]);
   }
   const auto at = j.find("\"closest_approach\":[{\"t\":");
@@ -231,12 +231,12 @@ TEST(ReplayJson, NamesCannotCloseTheScriptElement) {
   s.description = "line\nbreak";
   sim::RunResult r = series(s, 3, 0.004);
   r.scenario = "x</SCRIPT>";
-  const std::string j = sim::replay_json(s, r, sim::ReplayOptions{});
+  const std::string j = sim::report::replay_json(s, r, sim::report::ReplayOptions{});
   CHECK(j.find("\"name\":\"A\\u003c/script\\u003e\\u003c!--\\u0026\\\"\"") != std::string::npos);
   CHECK(j.find("\"scenario\":\"x\\u003c/SCRIPT\\u003e\"") != std::string::npos);
   CHECK(j.find("\"description\":\"line\\u000abreak\"") != std::string::npos);
   CHECK_EQUAL(0U, count(j, "<"));
-  STRCMP_EQUAL("&lt;a href=&#39;x&#39;&gt;&amp;&quot;", sim::html_escape("<a href='x'>&\"").c_str());
+  STRCMP_EQUAL("&lt;a href=&#39;x&#39;&gt;&amp;&quot;", sim::report::html_escape("<a href='x'>&\"").c_str());
 }
 
 TEST_GROUP(ReplayPage){};
@@ -246,11 +246,11 @@ TEST(ReplayPage, InlinesThreeJsAndEmbedsTheData) {
   const sim::Scenario s = scenario();
   sim::RunResult r = series(s, 26, 0.004);
   r.scenario = "a<b";
-  sim::ReplayOptions opt;
+  sim::report::ReplayOptions opt;
   opt.three_dir = (three.dir / "three").string();
   const fs::path out = three.dir / "page.html";
   std::string err;
-  CHECK_TEXT(passed(sim::write_replay(s, r, out.string(), opt), err), err.c_str());
+  CHECK_TEXT(passed(sim::report::write_replay(s, r, out.string(), opt), err), err.c_str());
   const std::string html = read(out);
   CHECK_EQUAL(1U, count(html, "/*FAKE_THREE_r111*/var THREE={};"));
   CHECK_EQUAL(1U, count(html, "/*FAKE_ORBIT*/"));
@@ -259,20 +259,20 @@ TEST(ReplayPage, InlinesThreeJsAndEmbedsTheData) {
   const auto at = html.find(open);
   CHECK(at != std::string::npos);
   const auto end = html.find("</script>", at);
-  CHECK(html.substr(at + open.size(), end - at - open.size()) == sim::replay_json(s, r, opt));
+  CHECK(html.substr(at + open.size(), end - at - open.size()) == sim::report::replay_json(s, r, opt));
   // The page's own script comes after the data and reads it.
   CHECK(html.find("window.replayState", end) != std::string::npos);
   CHECK(html.find("preserveDrawingBuffer: true", end) != std::string::npos);
-  STRCMP_EQUAL("a<b_ivpf.html", sim::replay_file_name(r).c_str());
+  STRCMP_EQUAL("a<b_ivpf.html", sim::report::replay_file_name(r).c_str());
 }
 
 TEST(ReplayPage, FailsClearlyWithoutThreeJs) {
   const FakeThree three;
   const sim::Scenario s = scenario();
-  sim::ReplayOptions opt;
+  sim::report::ReplayOptions opt;
   opt.three_dir = (three.dir / "missing").string();
   std::string err;
-  CHECK_FALSE(passed(sim::write_replay(s, series(s, 3, 0.004), (three.dir / "p.html").string(), opt), err));
+  CHECK_FALSE(passed(sim::report::write_replay(s, series(s, 3, 0.004), (three.dir / "p.html").string(), opt), err));
   CHECK_TEXT(err.find("libjs-three") != std::string::npos, err.c_str());
   CHECK_TEXT(err.find("scripts/install-deps") != std::string::npos, err.c_str());
   CHECK_FALSE(fs::exists(three.dir / "p.html"));
@@ -282,16 +282,16 @@ TEST(ReplayPage, RefusesAThreeJsThatWouldEndItsScriptElement) {
   const FakeThree three;
   write(three.dir / "three" / "three.min.js", "var s = '</SCRIPT>';");
   const sim::Scenario s = scenario();
-  sim::ReplayOptions opt;
+  sim::report::ReplayOptions opt;
   opt.three_dir = (three.dir / "three").string();
   std::string err;
-  CHECK_FALSE(passed(sim::write_replay(s, series(s, 3, 0.004), (three.dir / "p.html").string(), opt), err));
+  CHECK_FALSE(passed(sim::report::write_replay(s, series(s, 3, 0.004), (three.dir / "p.html").string(), opt), err));
   CHECK_TEXT(err.find("</script") != std::string::npos, err.c_str());
 }
 
 TEST(ReplayPage, IndexLinksEveryReplayAndEscapesTheTables) {
   const FakeThree three;
-  sim::ReplayIndexEntry e;
+  sim::report::ReplayIndexEntry e;
   e.scenario = "paper_static_2";
   e.description = "a wall";
   e.table = "row | a<b & c\n";
@@ -300,7 +300,7 @@ TEST(ReplayPage, IndexLinksEveryReplayAndEscapesTheTables) {
   e.images = {"paper_static_2_distances.png"};
   std::string err;
   const fs::path out = three.dir / "index.html";
-  CHECK_TEXT(passed(sim::write_replay_index(out.string(), {e}), err), err.c_str());
+  CHECK_TEXT(passed(sim::report::write_replay_index(out.string(), {e}), err), err.c_str());
   const std::string html = read(out);
   CHECK(html.find("<a class=\"replay\" href=\"paper_static_2_rrt.html\">replay: rrt</a>") != std::string::npos);
   CHECK(html.find("href=\"paper_static_2_ivpf.html\"") != std::string::npos);
@@ -316,11 +316,11 @@ TEST(ReplayPage, ARunWithoutSamplesStillGetsAPage) {
   r.planner = sim::Planner::kRrt;
   r.metrics.planning_failed = true;
   r.metrics.note = "no plan";
-  sim::ReplayOptions opt;
+  sim::report::ReplayOptions opt;
   opt.three_dir = (three.dir / "three").string();
   std::string err;
-  CHECK_TEXT(passed(sim::write_replay(s, r, (three.dir / "e.html").string(), opt), err), err.c_str());
-  const std::string j = sim::replay_json(s, r, opt);
+  CHECK_TEXT(passed(sim::report::write_replay(s, r, (three.dir / "e.html").string(), opt), err), err.c_str());
+  const std::string j = sim::report::replay_json(s, r, opt);
   CHECK(j.find("\"source_samples\":0,\"frames\":0") != std::string::npos);
   CHECK_EQUAL(0U, array_of(j, "t").size());
   CHECK(j.find("\"note\":\"no plan\"") != std::string::npos);
@@ -343,7 +343,7 @@ TEST(ReplayJson, CarriesTheLayersActivityAndTheContacts) {
   c.approach_speed_m_s = 0.025;
   c.depth_m = 0.002;
   r.metrics.contacts.push_back(c);
-  const std::string j = sim::replay_json(s, r, sim::ReplayOptions{});
+  const std::string j = sim::report::replay_json(s, r, sim::report::ReplayOptions{});
   CHECK(j.find("\"safety_active\":[[0.04,0.048]]") != std::string::npos);
   CHECK(j.find("\"safety_stop\":[[0.044,0.044]]") != std::string::npos);
   CHECK(j.find("\"monitor_limited\":[[0.08,0.08]]") != std::string::npos);

@@ -1,4 +1,4 @@
-// Informed RRT* baseline (sim_host/src/rrt_planner.cpp): the IK goal, the path's clearance
+// Informed RRT* baseline (sim_host/baselines/src/rrt_planner.cpp): the IK goal, the path's clearance
 // against the static obstacles it was planned for (checked independently, densely), and the
 // failure cases as clear errors.
 #include <cmath>
@@ -8,7 +8,7 @@
 #include "ivpf/controller.hpp"
 #include "ivpf/geometry/distance.hpp"
 #include "kinematics/forward_kinematics.hpp"
-#include "sim/rrt_planner.hpp"
+#include "sim/baselines/rrt_planner.hpp"
 #include "result_text.hpp"
 
 // CppUTest last: its leak-detector macros redefine new.
@@ -75,8 +75,8 @@ Vec3 tool_point(const JointVector& q) {
   return kinematics::tool_pose(d).translation();
 }
 
-sim::RrtOptions quick() {
-  sim::RrtOptions o;
+sim::baselines::RrtOptions quick() {
+  sim::baselines::RrtOptions o;
   o.time_limit_s = 5.0;
   o.max_iterations = 1000;
   return o;
@@ -95,22 +95,22 @@ TEST(RrtPlanner, IkGoalReachesTheTargetWithinOneMillimetreAndIsValid) {
   JointVector goal;
   double err = 1.0;
   std::string error;
-  const bool ok = passed(sim::solve_goal_ik(s, 48, goal, err), error);
+  const bool ok = passed(sim::baselines::solve_goal_ik(s, 48, goal, err), error);
   CHECK_TEXT(ok, error.c_str());
   CHECK((tool_point(goal) - s.target.position).norm() < 1e-3);
   CHECK(err < 1e-3);
   CHECK(kinematics::within_limits(kinematics::j2n6s200(), goal));
   CHECK(clearance(s, goal) > s.rrt_clearance);
-  CHECK(sim::rrt_state_valid(s, goal));
+  CHECK(sim::baselines::rrt_state_valid(s, goal));
 }
 
 TEST(RrtPlanner, PathIsCollisionFreeWhenCheckedDenselyAndEndsAtTheTarget) {
   IGNORE_ALL_LEAKS_IN_TEST();
   const sim::Scenario s = static_one();
   sim::JointPath path;
-  sim::RrtReport report;
+  sim::baselines::RrtReport report;
   std::string error;
-  const bool ok = passed(sim::plan_rrt(s, quick(), path, report), error);
+  const bool ok = passed(sim::baselines::plan_rrt(s, quick(), path, report), error);
   CHECK_TEXT(ok, error.c_str());
   CHECK(path.waypoints.size() >= 2);
   CHECK((path.waypoints.front() - s.start_q).norm() < 1e-12);
@@ -139,13 +139,13 @@ TEST(RrtPlanner, UnreachableTargetIsAClearErrorNotACrash) {
   sim::Scenario s = static_one();
   s.target.position = Vec3(2.0, 0.0, 0.4);
   sim::JointPath path;
-  sim::RrtReport report;
+  sim::baselines::RrtReport report;
   std::string error;
-  CHECK_FALSE(passed(sim::plan_rrt(s, quick(), path, report), error));
+  CHECK_FALSE(passed(sim::baselines::plan_rrt(s, quick(), path, report), error));
   CHECK(path.waypoints.empty());
   CHECK_TEXT(error.find("out of reach") != std::string::npos, error.c_str());
   double t = -1.0;
-  CHECK_FALSE(passed(sim::plan_rrt(s, path, t), error));
+  CHECK_FALSE(passed(sim::baselines::plan_rrt(s, path, t), error));
 }
 
 TEST(RrtPlanner, StartInCollisionIsAClearError) {
@@ -153,9 +153,9 @@ TEST(RrtPlanner, StartInCollisionIsAClearError) {
   sim::Scenario s = static_one();
   s.obstacles.push_back(sphere("C", tool_point(s.start_q), 0.05));
   sim::JointPath path;
-  sim::RrtReport report;
+  sim::baselines::RrtReport report;
   std::string error;
-  CHECK_FALSE(passed(sim::plan_rrt(s, quick(), path, report), error));
+  CHECK_FALSE(passed(sim::baselines::plan_rrt(s, quick(), path, report), error));
   CHECK_TEXT(error.find("start configuration is in collision") != std::string::npos, error.c_str());
 }
 
@@ -164,9 +164,9 @@ TEST(RrtPlanner, NoObstaclesPlansStraightToTheGoal) {
   sim::Scenario s = static_one();
   s.obstacles.clear();
   sim::JointPath path;
-  sim::RrtReport report;
+  sim::baselines::RrtReport report;
   std::string error;
-  const bool ok = passed(sim::plan_rrt(s, quick(), path, report), error);
+  const bool ok = passed(sim::baselines::plan_rrt(s, quick(), path, report), error);
   CHECK_TEXT(ok, error.c_str());
   DOUBLES_EQUAL((report.goal - s.start_q).norm(), report.path_cost, 1e-6);
 }

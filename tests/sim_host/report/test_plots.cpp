@@ -9,8 +9,8 @@
 
 #include <unistd.h>
 
-#include "sim/plots.hpp"
-#include "sim/replay.hpp"
+#include "sim/report/plots.hpp"
+#include "sim/report/replay.hpp"
 #include "result_text.hpp"
 
 // CppUTest last: its leak-detector macros redefine new.
@@ -78,10 +78,10 @@ TEST(SnapshotFigure, DrawsEveryBodyAndObstacleAtFiveInstantsIncludingTheClosest)
   }
   const fs::path dir = fs::temp_directory_path() / ("ivpf_plots_test_" + std::to_string(getpid()));
   fs::create_directories(dir);
-  sim::PlotFiles files;
+  sim::report::PlotFiles files;
   std::string warning;
   std::string err;
-  const bool ok = passed(sim::write_plots(s, {r}, dir.string(), files, warning), err);
+  const bool ok = passed(sim::report::write_plots(s, {r}, dir.string(), files, warning), err);
   const std::string gp = read(dir / "plots_test.gp");
   const std::string dat = read(dir / "plots_test_snapshots.dat");
   const bool png = fs::exists(dir / "plots_test_snapshots.png") && fs::file_size(dir / "plots_test_snapshots.png") > 1000;

@@ -1,0 +1,122 @@
+// The checks of a scene before it runs (sim/sitl/scene_checks.hpp): a bad start names the
+// obstacle and the link, a mover through the fixed shoulder is found, unreachable targets are warned
+// about.
+#include <string>
+#include <vector>
+
+#include "kinematics/forward_kinematics.hpp"
+#include "sim/scenario.hpp"
+#include "sim/sitl/scene_checks.hpp"
+#include "result_text.hpp"
+
+// CppUTest last: its leak-detector macros redefine new.
+#include <CppUTest/TestHarness.h>
+
+namespace {
+
+bool contains(const std::string& text, const std::string& what) { return text.find(what) != std::string::npos; }
+
+const char* const kHomeScene = R"(name: t
+robot:
+  start_deg: [275, 167.5, 57, 240, 82.5, 75]
+target:
+  position: [0.45, 0.0, 0.4]
+obstacles:
+  - name: A
+    type: sphere
+    position: [0.45, 0.2, 0.4]
+    radius: 0.05
+)";
+
+// yaml-cpp allocates some statics the first time it parses (and the first time it fails): take
+// them once before CppUTest's per-test leak detector starts counting.
+const bool g_warm = [] {
+  sim::Scenario s;
+  std::string err;
+  passed(sim::parse_scenario(kHomeScene, "t.yaml", s), err);
+  passed(sim::parse_scenario("name: [", "t.yaml", s), err);
+  return true;
+}();
+
+sim::Scenario parse(const std::string& text) {
+  sim::Scenario s;
+  std::string err;
+  CHECK_TEXT(passed(sim::parse_scenario(text, "t.yaml", s), err), err.c_str());
+  return s;
+}
+
+// The midpoint of the upper arm (link 2) at the scene's start.
+sim::Vec3 upper_arm_midpoint(const sim::Scenario& s) {
+  kinematics::Data kin;
+  kinematics::forward_kinematics(kinematics::j2n6s200(s.hand), s.start_q, kin);
+  return 0.5 * (kin.frames[1].translation() + kin.frames[2].translation());
+}
+
+}  // namespace
+
+TEST_GROUP(SceneChecks){};
+
+// Given a sphere on the upper arm at t = 0, the start is rejected naming the obstacle and link 2.
+TEST(SceneChecks, BadStartIsRejectedNamingObstacleAndLink) {
+  CHECK(g_warm);
+  sim::Scenario s = parse(kHomeScene);
+  std::string err;
+  CHECK_TEXT(passed(sim::sitl::check_start(s), err), err.c_str());
+  s.obstacles[0].name = "crate";
+  s.obstacles[0].position = upper_arm_midpoint(s);
+  s.obstacles[0].radius = 0.01;
+  CHECK_FALSE(passed(sim::sitl::check_start(s), err));
+  CHECK_TEXT(contains(err, "obstacle 'crate'"), err.c_str());
+  CHECK_TEXT(contains(err, "link 2 (upper_arm)"), err.c_str());
+  const std::vector<sim::sitl::StartOverlap> o = sim::sitl::start_overlaps(s);
+  LONGS_EQUAL(1, static_cast<long>(o.size()));
+  CHECK(o[0].distance_m < -0.04);  // the sphere's 1 cm radius inside a 4.5 cm capsule
+}
+
+// The shoulder capsule (on the joint-1 axis) is the one body no joint moves, for both hands; a
+// sphere sent through it is found (naming it and the time), one passing 10 cm beside it is not.
+TEST(SceneChecks, MoverThroughTheFixedShoulderIsFound) {
+  for (const kinematics::HandModel hand : {kinematics::HandModel::kFine, kinematics::HandModel::kCoarse}) {
+    const kinematics::Model robot = kinematics::j2n6s200(hand);
+    const std::vector<int> fixed = sim::sitl::fixed_bodies(robot);
+    LONGS_EQUAL(1, static_cast<long>(fixed.size()));
+    STRCMP_EQUAL("shoulder", robot.bodies[static_cast<std::size_t>(fixed[0])].name);
+  }
+  sim::Scenario s = parse(kHomeScene);
+  s.duration = 4.0;
+  // From 0.6 m out along -y at 0.2 m/s: the axis (x = y = 0) at t = 3 s, at z = 0.2 m (the column
+  // runs from the base's top to the shoulder point at D1 = 0.2755 m).
+  s.obstacles[0].name = "ball";
+  s.obstacles[0].radius = 0.03;
+  s.obstacles[0].position = sim::Vec3(0.0, 0.6, 0.2);
+  s.obstacles[0].waypoints = {sim::Waypoint{0.0, sim::Vec3(0.0, 0.6, 0.2)}, sim::Waypoint{6.0, sim::Vec3(0.0, -0.6, 0.2)}};
+  std::string why;
+  CHECK_TEXT(sim::sitl::mover_hits_fixed_body(s, 0.0, 0.005, why), "a sphere through the column");
+  CHECK_TEXT(contains(why, "obstacle 'ball'") && contains(why, "shoulder (link 1)"), why.c_str());
+  // First touch when |y| = 0.045 + 0.03: t = (0.6 - 0.075) / 0.2 = 2.625 s.
+  CHECK_TEXT(contains(why, "t = 2.6"), why.c_str());
+  for (sim::Waypoint& w : s.obstacles[0].waypoints) w.position.x() = 0.1;
+  s.obstacles[0].position.x() = 0.1;
+  why.clear();
+  CHECK_FALSE_TEXT(sim::sitl::mover_hits_fixed_body(s, 0.0, 0.005, why), why.c_str());
+  // The same sphere held still on the axis is a static obstacle (and a bad start), not a mover.
+  s.obstacles[0].waypoints.clear();
+  s.obstacles[0].position = sim::Vec3(0.0, 0.0, 0.2);
+  CHECK_FALSE(sim::sitl::mover_hits_fixed_body(s, 0.0, 0.005, why));
+}
+
+// Given a target beyond the arm's reach, or inside an obstacle, `run` warns; a normal one does not.
+TEST(SceneChecks, WarningsOnTargetOutOfReachAndInsideAnObstacle) {
+  sim::Scenario s = parse(kHomeScene);
+  CHECK(sim::sitl::target_warnings(s).empty());
+  s.target.position = sim::Vec3(1.4, 0.0, 0.3);
+  std::vector<std::string> w = sim::sitl::target_warnings(s);
+  LONGS_EQUAL(1, static_cast<long>(w.size()));
+  CHECK_TEXT(contains(w[0], "out of the arm's reach"), w[0].c_str());
+  s.target.position = s.obstacles[0].position + sim::Vec3(0.0, 0.0, 0.02);
+  w = sim::sitl::target_warnings(s);
+  LONGS_EQUAL(1, static_cast<long>(w.size()));
+  CHECK_TEXT(contains(w[0], "inside obstacle 'A'"), w[0].c_str());
+  // The reach bound: the sum of the link offsets (0.958 m for the J2N6S200).
+  DOUBLES_EQUAL(0.958, sim::sitl::arm_reach_m(kinematics::j2n6s200()), 0.005);
+}
