@@ -1,5 +1,5 @@
 // Inverse kinematics for the informed RRT* baseline: the goal configuration for a scenario's
-// target (sim::solve_goal_ik, sim/rrt_planner.hpp) and the approach chain out of a narrow passage
+// target (sim::baselines::solve_goal_ik, sim/baselines/rrt_planner.hpp) and the approach chain out of a narrow passage
 // at the goal (rrt_world.hpp), by ivpf's damped-least-squares descents in the planner's world.
 #include <algorithm>
 #include <limits>

@@ -6,7 +6,7 @@
 // `ivpf-sim run`; --compare also runs the in-process simulation and checks the tolerances of
 // docs/firmware.md. This file starts and stops the processes; the drive and sensor loops are
 // those of `ivpf-sim drives` and `ivpf-sim sensor` (drive_loop.hpp, sensor_loop.hpp), the files
-// and the metrics are sim/e2e.hpp's.
+// and the metrics are e2e.hpp's.
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>

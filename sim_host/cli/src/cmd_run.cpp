@@ -87,7 +87,7 @@ int run_cmd(const RunCliOptions& o) {
     std::fprintf(stderr, "ivpf-sim run: %s\n", loaded.message().c_str());
     return kExitUsage;
   }
-  if (const hal::Result<> start = sitl::check_start(s); !start) {  // a bad start (sim/scene_checks.hpp)
+  if (const hal::Result<> start = sitl::check_start(s); !start) {  // a bad start (sim/sitl/scene_checks.hpp)
     std::fprintf(stderr, "ivpf-sim run: %s\n", start.message().c_str());
     return kExitUsage;
   }

@@ -45,12 +45,12 @@ inline CLI::Option* add_can_option(CLI::App& app, std::string& can) {
 
 void add_fk_command(CLI::App& app, int& exit_code);
 void add_ik_command(CLI::App& app, int& exit_code);
-void add_run_command(CLI::App& app, int& exit_code);  // in-process simulator (issue 5)
-void add_paper_command(CLI::App& app, int& exit_code);  // the paper's experiments (issue 5)
-void add_sweep_command(CLI::App& app, int& exit_code);  // randomized sweep (issue 5)
-void add_distance_command(CLI::App& app, int& exit_code);  // shape distances (issue 3)
-void add_drives_command(CLI::App& app, int& exit_code);  // CAN stand-ins (issue 6)
+void add_run_command(CLI::App& app, int& exit_code);  // in-process simulator
+void add_paper_command(CLI::App& app, int& exit_code);  // the paper's experiments
+void add_sweep_command(CLI::App& app, int& exit_code);  // randomized sweep
+void add_distance_command(CLI::App& app, int& exit_code);  // shape distances
+void add_drives_command(CLI::App& app, int& exit_code);  // CAN stand-ins
 void add_sensor_command(CLI::App& app, int& exit_code);
-void add_e2e_command(CLI::App& app, int& exit_code);  // end to end over CAN (issue 7)
+void add_e2e_command(CLI::App& app, int& exit_code);  // end to end over CAN
 
 }  // namespace sim::cli

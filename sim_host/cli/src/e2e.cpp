@@ -1,4 +1,4 @@
-// The files and the bookkeeping of `ivpf-sim e2e` (see sim/e2e.hpp).
+// The files and the bookkeeping of `ivpf-sim e2e` (see e2e.hpp).
 #include "e2e.hpp"
 
 #include <algorithm>

@@ -1,7 +1,7 @@
 #pragma once
 // What `ivpf-sim e2e` does besides starting processes: the firmware's configuration for a
 // scenario, its telemetry read back, the run's metrics from that telemetry (through
-// sim::RunMetrics, as the in-process runs), and the comparison with the in-process run within the
+// sim::report::RunMetrics, as the in-process runs), and the comparison with the in-process run within the
 // tolerances of docs/firmware.md.
 #include <cstdio>
 #include <string>

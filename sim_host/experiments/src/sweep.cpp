@@ -1,4 +1,4 @@
-// Randomized sweep scenes (see sim/sweep.hpp).
+// Randomized sweep scenes (see sim/experiments/sweep.hpp).
 #include "sim/experiments/sweep.hpp"
 
 #include <algorithm>

@@ -1,5 +1,5 @@
 // Sweeps as JSON: a run's records and per-family summary, read back strictly, and the shards of a
-// sweep merged (see sim/sweep_run.hpp).
+// sweep merged (see sim/experiments/sweep_run.hpp).
 #include <cmath>
 #include <map>
 #include <stdexcept>

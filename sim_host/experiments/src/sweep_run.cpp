@@ -1,4 +1,4 @@
-// Running and tabulating sweeps (see sim/sweep_run.hpp); their JSON and merging: sweep_json.cpp.
+// Running and tabulating sweeps (see sim/experiments/sweep_run.hpp); their JSON and merging: sweep_json.cpp.
 #include "sim/experiments/sweep_run.hpp"
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// gnuplot figures of a scenario's runs (see sim/plots.hpp).
+// gnuplot figures of a scenario's runs (see sim/report/plots.hpp).
 #include "sim/report/plots.hpp"
 
 #include <algorithm>

@@ -1,6 +1,6 @@
-// The HTML replay of a run (see sim/replay.hpp). The C++ side computes everything the page shows
+// The HTML replay of a run (see sim/report/replay.hpp). The C++ side computes everything the page shows
 // (body and obstacle poses, closest pairs, intervals of the layers' activity) and embeds it as one
-// JSON object; the page (replay_page.cpp) only draws it.
+// JSON object; the page (assets/replay.js) only draws it.
 #include "sim/report/replay.hpp"
 
 #include <algorithm>
@@ -21,7 +21,7 @@
 
 namespace sim::report {
 
-// The page's style sheet and script (replay_page.cpp).
+// The page's style sheet and script (assets/replay.css, assets/replay.js, embedded at build time).
 const char* replay_page_style() noexcept;
 const char* replay_page_script() noexcept;
 

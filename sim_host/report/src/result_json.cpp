@@ -1,4 +1,4 @@
-// RunResult <-> JSON (see sim/result_json.hpp).
+// RunResult <-> JSON (see sim/report/result_json.hpp).
 #include "sim/report/result_json.hpp"
 
 #include <cmath>

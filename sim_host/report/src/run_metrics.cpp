@@ -1,4 +1,4 @@
-// The metrics of a run, computed in one place (see sim/run_metrics.hpp).
+// The metrics of a run, computed in one place (see sim/report/run_metrics.hpp).
 #include "sim/report/run_metrics.hpp"
 
 #include <algorithm>

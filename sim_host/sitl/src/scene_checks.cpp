@@ -1,4 +1,4 @@
-// Scene checks before a run (see sim/scene_checks.hpp).
+// Scene checks before a run (see sim/sitl/scene_checks.hpp).
 #include "sim/sitl/scene_checks.hpp"
 
 #include <algorithm>

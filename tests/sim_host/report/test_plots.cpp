@@ -1,4 +1,4 @@
-// The gnuplot figures (sim/plots.hpp): the snapshot figure's data (one surface per arm body or
+// The gnuplot figures (sim/report/plots.hpp): the snapshot figure's data (one surface per arm body or
 // box face per instant, obstacles where they are at that instant) and its script (equal axes, one
 // row per planner, five instants, the closest approach among them).
 #include <filesystem>

@@ -1,4 +1,4 @@
-// The HTML replay writer (sim/replay.hpp): which samples it keeps, what JSON it embeds (counts,
+// The HTML replay writer (sim/report/replay.hpp): which samples it keeps, what JSON it embeds (counts,
 // closest distances against the simulator's own distance function), that it inlines three.js,
 // escapes what could break out of the page, and fails clearly without libjs-three.
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Software in the loop and contact accounting (issue 11; docs/safety.md): the simulator runs the
+// Software in the loop and contact accounting (docs/safety.md): the simulator runs the
 // firmware's own cycle, the layers can be compared, and every contact is counted by who caused it.
 #include <cmath>
 #include <string>
@@ -77,7 +77,7 @@ TEST(ContactAccounting, GivenTheFieldAloneDrivesIntoAWall_ThenOneStaticContactAp
   CHECK(m.contacts_static >= 1);
   CHECK(m.contacts_approaching >= 1);
   LONGS_EQUAL(static_cast<long>(m.contacts.size()), m.contacts_approaching + m.contacts_stopped);
-  DOUBLES_EQUAL(0.48, m.collision_time_s, 0.05);  // issue 11: contact at 0.48 s
+  DOUBLES_EQUAL(0.48, m.collision_time_s, 0.05);  // measured: contact at 0.48 s
 }
 
 TEST(ContactAccounting, GivenASphereThrownAtAStoppedArm_ThenTheContactCountsAsArmStopped) {
@@ -96,9 +96,9 @@ TEST(ContactAccounting, GivenASphereThrownAtAStoppedArm_ThenTheContactCountsAsAr
 
 TEST_GROUP(SoftwareInTheLoop){};
 
-TEST(SoftwareInTheLoop, GivenTheWallScene_TheLayersBehaveAsIssue11Measured) {
+TEST(SoftwareInTheLoop, GivenTheWallScene_TheLayersBehaveAsMeasured) {
   const sim::Scenario s = load("regressions/wall_tangent_contact");
-  // Without the safety layer (and without the way round, as issue 11 measured it) the firmware's
+  // Without the safety layer (and without the way round, as first measured) the firmware's
   // separation monitor prevents the contact by holding the arm: safe, but stuck short of the target.
   sim::Scenario no_route = s;
   no_route.route.enabled = false;

@@ -60,7 +60,7 @@ struct Scenario {
   double plant_rate = 1000.0;  // Hz (an integer multiple of the control rate)
   double max_accel = 4.0;      // rad/s^2 of the simulated drives
   double settle_time = 0.0;    // keep running this long after arrival (s)
-  // The simulated obstacle sensor of the software-in-the-loop runs (sim::run_firmware): a list
+  // The simulated obstacle sensor of the software-in-the-loop runs (sim::sitl::run_firmware): a list
   // of every obstacle every 1/sensor_rate s, each pose sensor_latency s old when it arrives.
   double sensor_rate = 30.0;   // Hz (the CAN sensor emulator's default)
   double sensor_latency = 0.0; // s

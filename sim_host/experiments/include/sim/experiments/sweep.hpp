@@ -55,7 +55,7 @@ Scenario make_sweep_scenario(unsigned seed, int index);  // make_sweep_scene(see
 //   - an obstacle within kSweepStartClearance of the arm at t = 0;
 //   - the target inside an obstacle or closer than kSweepTargetClearance to one (at t = 0);
 //   - the target out of reach, or no collision-free goal configuration for it (inverse
-//     kinematics against the obstacles at t = 0, sim::solve_goal_ik);
+//     kinematics against the obstacles at t = 0, sim::baselines::solve_goal_ik);
 //   - the start already within 15 cm of the target.
 bool sweep_scene_valid(const Scenario& s, std::string& why);
 inline constexpr double kSweepStartClearance = 0.03;   // m

@@ -1,5 +1,5 @@
 #pragma once
-// The interactive 3D replay of a run (issue 15): one self-contained HTML file with three.js (Debian's
+// The interactive 3D replay of a run: one self-contained HTML file with three.js (Debian's
 // libjs-three, inlined when the file is written), the arm's collision bodies and the obstacles at
 // every replayed sample, the target, the tool path, the closest pair per obstacle, play/pause, a
 // time slider, an orbit camera and a linked d0/d1/d2/d_min plot with the tangential mode, the

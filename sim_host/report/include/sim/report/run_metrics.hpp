@@ -1,9 +1,9 @@
 #pragma once
-// sim::RunMetrics: the one place the metrics of a run are computed, whatever moved the arm: the
+// sim::report::RunMetrics: the one place the metrics of a run are computed, whatever moved the arm: the
 // paper's metrics (d0, d1, d2, arrival, time, path length, peak joint speed, jerk), the contact
 // accounting of docs/safety.md and the recorded series. The in-process runs feed it through
 // RunRecorder (field only, firmware in the loop, RRT* path execution); `ivpf-sim e2e` feeds it
-// the firmware's telemetry (sim/e2e.hpp).
+// the firmware's telemetry (sim_host/cli/src/e2e.hpp).
 #include <vector>
 
 #include "kinematics/forward_kinematics.hpp"
