@@ -1,41 +1,16 @@
-# ivpf-sim: the host tool. Each subcommand is one cmd_*.cpp.
-add_executable(ivpf-sim
-  src/main.cpp
-  src/cmd_fk.cpp
-  src/cmd_ik.cpp
-  src/cmd_run.cpp
-  src/cmd_distance.cpp
-  src/cmd_drives.cpp
-  src/cmd_sensor.cpp)
-target_include_directories(ivpf-sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(ivpf-sim PRIVATE ivpf::kinematics ivpf::geometry CLI11::CLI11 sim_standins ivpf::can_linux sim_core)
-ivpf_strict(ivpf-sim)
-# ivpf-sim e2e: drives, sensor and ivpf-fw as separate processes on a CAN bus (issue 7).
-target_sources(ivpf-sim PRIVATE src/cmd_e2e.cpp)
-target_link_libraries(ivpf-sim PRIVATE firmware_core)
-
-# The drives' plant, shared by the CAN drive emulator and the in-process simulator.
-add_library(sim_plant STATIC src/joint_plant.cpp)
-target_include_directories(sim_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(sim_plant PUBLIC ivpf::kinematics)
-ivpf_strict(sim_plant)
-
-# The in-process simulator: scenarios, plant, planners (IVPF, VPF, informed RRT*), metrics.
-set(SIM_CORE_SOURCES src/scenario.cpp src/obstacles.cpp src/simulation.cpp src/run_metrics.cpp src/run_recorder.cpp src/sitl.cpp)
-# The files and the metrics of `ivpf-sim e2e` (the firmware's config and telemetry).
-list(APPEND SIM_CORE_SOURCES src/e2e.cpp)
-# Results as JSON (nlohmann-json), scene checks before a run, scenario files written back (issue 11).
-list(APPEND SIM_CORE_SOURCES src/result_json.cpp src/scene_checks.cpp src/scenario_writer.cpp src/text_file.cpp)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/rrt_planner.cpp)
-  list(APPEND SIM_CORE_SOURCES src/rrt_planner.cpp src/rrt_world.cpp src/goal_ik.cpp)
-endif()
-add_library(sim_core STATIC ${SIM_CORE_SOURCES})
-target_include_directories(sim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_include_directories(sim_core SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
-target_include_directories(sim_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(sim_core PUBLIC ivpf::ivpf sim_plant nlohmann_json::nlohmann_json
-                      PRIVATE firmware_core yaml-cpp ${OMPL_LIBRARIES})
-ivpf_strict(sim_core)
-add_subdirectory(standins)  # the drive and sensor stand-ins (CAN)
-include(${CMAKE_CURRENT_SOURCE_DIR}/experiments.cmake)
-include(${CMAKE_CURRENT_SOURCE_DIR}/replay.cmake)
+# sim_host: the host simulator and its tools, one folder per library (docs/architecture.md):
+#   world/        sim::world        the scenario model, its files, obstacles, the drives' plant
+#   report/       sim::report       a run's metrics, result JSON, CSV series, plots, the HTML replay
+#   baselines/    sim::baselines    informed RRT* (OMPL)
+#   sitl/         sim::sitl         runs: the field alone, the firmware's cycle in the loop, paths
+#   experiments/  sim::experiments  the paper's tables and the randomized sweep
+#   standins/     sim::standins     the CAN stand-ins: emulated CiA 402 drives and the obstacle sensor
+#   cli/          ivpf-sim          the host tool, one cmd_*.cpp per subcommand
+add_subdirectory(world)
+add_subdirectory(report)
+add_subdirectory(baselines)
+add_subdirectory(sitl)
+add_subdirectory(experiments)
+add_subdirectory(standins)  # the CAN stand-ins: drive and sensor processes over can/device
+add_subdirectory(cli)
+target_link_libraries(ivpf-sim PRIVATE sim_standins)

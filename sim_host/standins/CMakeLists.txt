@@ -10,4 +10,4 @@ file(READ ${IVPF_SHIPPED_EDS} IVPF_SHIPPED_EDS_TEXT)
 configure_file(src/shipped_eds.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/shipped_eds.cpp @ONLY)
 ivpf_library(sim_standins
   SOURCES src/drive_emulator.cpp ${CMAKE_CURRENT_BINARY_DIR}/shipped_eds.cpp src/drive_loop.cpp src/sensor_loop.cpp
-  PUBLIC sim_plant ivpf::can_device ivpf::can_config ivpf::can_linux sim_core)
+  PUBLIC sim::world ivpf::can_device ivpf::can_config ivpf::can_linux)
