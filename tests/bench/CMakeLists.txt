@@ -12,7 +12,7 @@ endif()
 # Distance engine vs FCL 0.7 and libccd (issue 3).
 if(TARGET ivpf::geometry AND TARGET fcl)
   add_executable(bench_distance bench_distance.cpp)
-  target_include_directories(bench_distance PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../geometry)
+  target_include_directories(bench_distance PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../ivpf/geometry)
   target_link_libraries(bench_distance PRIVATE ivpf::geometry fcl benchmark::benchmark)
   ivpf_strict(bench_distance)
   add_test(NAME bench_distance_smoke COMMAND bench_distance --benchmark_min_time=0.01)
