@@ -3,7 +3,7 @@
 # scripts/package; what is in it and why: docs/deploy.md.
 #
 #   /usr/bin/ivpf-fw                               stripped
-#   /etc/ivpf/ivpf-fw.yaml, bus.yml, can.conf,     conffiles (firmware/deploy/, can/bus/default.yml,
+#   /etc/ivpf/ivpf-fw.yaml, bus.yml, can.conf,     conffiles (firmware/app/deploy/, can/bus/default.yml,
 #   /etc/ivpf/eds/ivpf_cia402_drive.eds             can/eds/)
 #   /lib/systemd/system/ivpf-fw.service, ivpf-can@.service
 #   /usr/lib/sysusers.d/ivpf-fw.conf               the service's user
@@ -18,7 +18,7 @@ endif()
 
 # `make install`/cpack install only what is built: scripts/package builds the ivpf-fw target alone.
 set(CMAKE_SKIP_INSTALL_ALL_DEPENDENCY ON)
-set(IVPF_DEPLOY_DIR ${PROJECT_SOURCE_DIR}/firmware/deploy)
+set(IVPF_DEPLOY_DIR ${PROJECT_SOURCE_DIR}/firmware/app/deploy)
 
 # The bus file: can/bus/default.yml (the built-in configuration, tested equal to it) with the EDS
 # looked up beside it in /etc/ivpf/eds/.

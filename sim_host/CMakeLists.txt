@@ -14,7 +14,7 @@ target_link_libraries(ivpf-sim PRIVATE ivpf::kinematics ivpf::geometry CLI11::CL
 ivpf_strict(ivpf-sim)
 # ivpf-sim e2e: drives, sensor and ivpf-fw as separate processes on a CAN bus (issue 7).
 target_sources(ivpf-sim PRIVATE src/cmd_e2e.cpp)
-target_link_libraries(ivpf-sim PRIVATE firmware_core)
+target_link_libraries(ivpf-sim PRIVATE firmware::cycle)
 
 # The drives' plant, shared by the CAN drive emulator and the in-process simulator.
 add_library(sim_plant STATIC src/joint_plant.cpp)
@@ -39,7 +39,8 @@ target_link_libraries(sim_can PUBLIC sim_plant ivpf::can_protocol can_eds)
 ivpf_strict(sim_can)
 
 # The in-process simulator: scenarios, plant, planners (IVPF, VPF, informed RRT*), metrics.
-set(SIM_CORE_SOURCES src/scenario.cpp src/obstacles.cpp src/simulation.cpp src/run_metrics.cpp src/run_recorder.cpp src/sitl.cpp)
+set(SIM_CORE_SOURCES src/scenario.cpp src/obstacles.cpp src/simulation.cpp src/run_metrics.cpp src/run_recorder.cpp src/sitl.cpp
+    sitl/sim_port.cpp)
 # The files and the metrics of `ivpf-sim e2e` (the firmware's config and telemetry).
 list(APPEND SIM_CORE_SOURCES src/e2e.cpp)
 # Results as JSON (nlohmann-json), scene checks before a run, scenario files written back (issue 11).
@@ -50,9 +51,9 @@ endif()
 add_library(sim_core STATIC ${SIM_CORE_SOURCES})
 target_include_directories(sim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(sim_core SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
-target_include_directories(sim_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_include_directories(sim_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}/sitl)
 target_link_libraries(sim_core PUBLIC ivpf::ivpf sim_plant nlohmann_json::nlohmann_json
-                      PRIVATE firmware_core yaml-cpp ${OMPL_LIBRARIES})
+                      PRIVATE firmware::executive firmware::app yaml-cpp ${OMPL_LIBRARIES})
 ivpf_strict(sim_core)
 include(${CMAKE_CURRENT_SOURCE_DIR}/experiments.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/replay.cmake)

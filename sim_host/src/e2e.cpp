@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "firmware/config.hpp"
+#include "firmware/app/parameter_yaml.hpp"
 #include "sim/run_metrics.hpp"
 
 namespace sim {
@@ -40,7 +40,7 @@ std::string write_firmware_config(const Scenario& s, const FirmwareRunOptions& o
     y << "  orientation: [" << num(q.w()) << ", " << num(q.x()) << ", " << num(q.y()) << ", " << num(q.z()) << "]\n";
   }
   y << "  tolerance: " << num(s.tolerance) << "\n";
-  y << "ivpf:\n" << firmware::ivpf_parameters_yaml(s.params, "  ");
+  y << "ivpf:\n" << firmware::app::ivpf_parameters_yaml(s.params, "  ");
   y << "safety:\n";
   for (const char* const* n = ivpf::safety_parameter_names(); *n != nullptr; ++n) {
     double v = 0.0;

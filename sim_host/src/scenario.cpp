@@ -6,7 +6,7 @@
 #include <sstream>
 #include <utility>
 
-#include "firmware/parameter_yaml.hpp"
+#include "firmware/app/parameter_yaml.hpp"
 #include "scenario_reader.hpp"
 #include "sim/scenario.hpp"
 
@@ -23,7 +23,7 @@ void apply_overrides(const Reader& rd, const YAML::Node& node, const std::string
   if (!node.IsDefined()) {
     return;
   }
-  rd.check(firmware::read_parameters(node, rd.file(), field, p));
+  rd.check(firmware::app::read_parameters(node, rd.file(), field, p));
   if (const char* err = ivpf::validate(p)) {
     rd.fail(node, field, err);
   }
@@ -123,8 +123,8 @@ void parse_root(const Reader& rd, const YAML::Node& root, Scenario& s) {
   rd.only_keys(root, "", {"name", "description", "robot", "target", "obstacles", "metrics",
                           "simulation", "planner", "safety", "route"});
   s.name = rd.text(root["name"], "name");
-  parse_table(rd, root, "safety", &firmware::read_safety_parameters, s.safety);
-  parse_table(rd, root, "route", &firmware::read_route_parameters, s.route);
+  parse_table(rd, root, "safety", &firmware::app::read_safety_parameters, s.safety);
+  parse_table(rd, root, "route", &firmware::app::read_route_parameters, s.route);
   if (root["description"]) {
     s.description = rd.text(root["description"], "description");
   }

@@ -31,9 +31,9 @@ if(TARGET ivpf::ivpf)
 endif()
 
 # The firmware's whole cycle (field + safety layer + monitor) beside its parts (issue 11).
-if(TARGET firmware_core)
+if(TARGET firmware_cycle)
   add_executable(bench_cycle bench_cycle.cpp)
-  target_link_libraries(bench_cycle PRIVATE firmware_core benchmark::benchmark)
+  target_link_libraries(bench_cycle PRIVATE firmware::cycle benchmark::benchmark)
   ivpf_strict(bench_cycle)
   add_test(NAME bench_cycle_smoke COMMAND bench_cycle --benchmark_min_time=0.01)
   set_tests_properties(bench_cycle_smoke PROPERTIES LABELS bench TIMEOUT 120

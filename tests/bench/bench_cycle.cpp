@@ -1,4 +1,4 @@
-// The firmware's whole control cycle (firmware::ControlCycle::cycle over hal's in-memory bus and
+// The firmware's whole control cycle (firmware::cycle::ControlCycle::cycle over hal's in-memory bus and
 // feed: watchdogs, tracker, IVPF field, safety layer, separation monitor), for the typical and
 // the crowded scene of bench_ivpf, with its parts timed in the same process: the field alone
 // (ivpf::step, the anchor), the safety layer alone, the monitor alone. Every figure is printed as
@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "firmware/control_cycle.hpp"
+#include "firmware/cycle/control_cycle.hpp"
 #include "hal/memory.hpp"
 #include "ivpf/controller.hpp"
 #include "ivpf/safety_filter.hpp"
@@ -128,10 +128,10 @@ void BM_SeparationMonitor(benchmark::State& st) {
   ivpf::StepOutput out;
   const ivpf::StepInput in = step_input(st.range(0) != 0);
   ivpf::step(m, d, in, out);
-  const firmware::EnvelopeConfig e;
-  firmware::SeparationMonitor mon;
+  const firmware::cycle::EnvelopeConfig e;
+  firmware::cycle::SeparationMonitor mon;
   for (auto _ : st) {
-    const firmware::EnvelopeResult r = mon.evaluate(e, d, in, out, out.qdot);
+    const firmware::cycle::EnvelopeResult r = mon.evaluate(e, d, in, out, out.qdot);
     benchmark::DoNotOptimize(r.scale);
   }
 }
@@ -140,13 +140,13 @@ BENCHMARK(BM_SeparationMonitor)->Arg(0)->Arg(1)->ReportAggregatesOnly(true);
 // The whole cycle as ivpf-fw runs it, every layer on (Layers::kFull of the simulator).
 void BM_ControlCycle(benchmark::State& st) {
   static const ivpf::Model m = model();
-  firmware::Config cfg;
+  firmware::cycle::Config cfg;
   cfg.has_target = true;
   cfg.target.position = Vec3(0.45, 0.0, 0.4);
   cfg.safety.enabled = st.range(1) != 0;
   auto bus = std::make_unique<hal::MemoryJointBus>();
   auto feed = std::make_unique<hal::MemoryObstacleFeed>();
-  auto cycle = std::make_unique<firmware::ControlCycle>(cfg, m, *bus, *feed);
+  auto cycle = std::make_unique<firmware::cycle::ControlCycle>(cfg, m, *bus, *feed);
   const kinematics::JointVector q = home();
   for (int j = 0; j < hal::kJoints; ++j) {
     hal::JointFeedback& f = bus->feedback.joints[static_cast<std::size_t>(j)];
@@ -175,11 +175,11 @@ void BM_ControlCycle(benchmark::State& st) {
       feed->list.stamp_us = now;
       for (auto& o : feed->list.items) o.stamp_us = now;
     }
-    const firmware::CycleRecord& r = cycle->cycle(now);
+    const firmware::cycle::CycleRecord& r = cycle->cycle(now);
     safety_cycles += r.safety != 0 ? 1 : 0;
     benchmark::DoNotOptimize(r.qdot_cmd);
   }
-  if (cycle->state() != firmware::State::kRunning) st.SkipWithError("the cycle left Running");
+  if (cycle->state() != firmware::cycle::State::kRunning) st.SkipWithError("the cycle left Running");
   st.counters["safety_active"] = benchmark::Counter(safety_cycles, benchmark::Counter::kAvgIterations);
 }
 BENCHMARK(BM_ControlCycle)

@@ -6,15 +6,15 @@
 #include <memory>
 
 #include "can/master.hpp"
-#include "firmware/control_cycle.hpp"
+#include "firmware/cycle/control_cycle.hpp"
 #include "kinematics/model.hpp"
 #include "sim/drive_emulator.hpp"
 
 #include <CppUTest/TestHarness.h>
 
 using can::Frame;
-using firmware::FaultCause;
-using firmware::State;
+using firmware::cycle::FaultCause;
+using firmware::cycle::State;
 
 namespace {
 
@@ -27,12 +27,12 @@ struct Queue final : can::FrameSink {
 };
 
 struct Loop {
-  firmware::Config cfg;
+  firmware::cycle::Config cfg;
   ivpf::Model model;
   can::BusMaster master;
   sim::DriveBank bank;
   Queue to_bank, to_master;
-  std::unique_ptr<firmware::ControlCycle> cc;
+  std::unique_ptr<firmware::cycle::ControlCycle> cc;
   std::uint64_t t = 1000000;
   bool drop_to_master = false;
 
@@ -41,7 +41,7 @@ struct Loop {
     cfg.target.position = ivpf::Vec3(0.45, 0.0, 0.4);
     cfg.watchdog.require_sensor = false;
     CHECK_TRUE(ivpf::make_model(kinematics::j2n6s200(kinematics::HandModel::kFine), cfg.params, model).ok());
-    cc = std::make_unique<firmware::ControlCycle>(cfg, model, master, master);
+    cc = std::make_unique<firmware::cycle::ControlCycle>(cfg, model, master, master);
     bank.power_on(t, to_master);
     to_master.q.clear();
     master.start(t);
@@ -64,7 +64,7 @@ struct Loop {
     master.cycle(t, to_bank);
     deliver();
     const can::BusStatus& s = master.bus_status();
-    cc->cycle(t, firmware::BusHealth{s.bus_off, s.error_passive});
+    cc->cycle(t, firmware::cycle::BusHealth{s.bus_off, s.error_passive});
     t += 4000;
   }
   int run_until(State want, int max) {
@@ -92,7 +92,7 @@ Outcome fault_run(const char* name, Inject inject) {
   inject(loop);
   Outcome o{loop.run_until(State::kStopping, 400), 0, loop.cc->cause(), loop.cc->last_fault().joint};
   o.to_stopped = loop.run_until(State::kStopped, 50);
-  std::printf("\n  %-22s -> %-18s joint %d after %d cycles, stopped %d cycles later", name, firmware::to_string(o.cause),
+  std::printf("\n  %-22s -> %-18s joint %d after %d cycles, stopped %d cycles later", name, firmware::cycle::to_string(o.cause),
               o.joint + 1, o.to_stopping, o.to_stopped);
   CHECK_EQUAL(2, o.to_stopped);  // docs/can.md: quick stop, then 2 more cycles to kStopped in every case
   return o;

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 
-#include "firmware/control_cycle.hpp"
+#include "firmware/cycle/control_cycle.hpp"
 #include "hal/memory.hpp"
 #include "kinematics/model.hpp"
 
@@ -13,7 +13,7 @@ namespace fwtest {
 inline constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 struct Rig {
-  firmware::Config cfg;
+  firmware::cycle::Config cfg;
   ivpf::Model model;
   hal::MemoryJointBus bus;
   hal::MemoryObstacleFeed feed;
@@ -24,7 +24,7 @@ struct Rig {
   bool drives_answer = true;
   int silent_joint = -1;        // this joint's feedback stamp stops advancing
   std::uint32_t seq = 0;
-  firmware::ControlCycle* cc = nullptr;
+  firmware::cycle::ControlCycle* cc = nullptr;
 
   Rig() {
     cfg.has_target = true;
@@ -47,8 +47,8 @@ struct Rig {
   }
   ~Rig() { delete cc; }
 
-  firmware::ControlCycle& make() {
-    cc = new firmware::ControlCycle(cfg, model, bus, feed);
+  firmware::cycle::ControlCycle& make() {
+    cc = new firmware::cycle::ControlCycle(cfg, model, bus, feed);
     cc->start(now);
     return *cc;
   }
@@ -68,9 +68,9 @@ struct Rig {
     }
   }
 
-  const firmware::CycleRecord& step(const firmware::BusHealth& h = {}) {
+  const firmware::cycle::CycleRecord& step(const firmware::cycle::BusHealth& h = {}) {
     world();
-    const firmware::CycleRecord& r = cc->cycle(now, h);
+    const firmware::cycle::CycleRecord& r = cc->cycle(now, h);
     now += period;
     return r;
   }

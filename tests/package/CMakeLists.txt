@@ -1,4 +1,4 @@
-# The Debian package and the systemd units (cmake/Packaging.cmake, firmware/deploy/, docs/deploy.md).
+# The Debian package and the systemd units (cmake/Packaging.cmake, firmware/app/deploy/, docs/deploy.md).
 # Label `package`. The install test needs root (CI is) and skips (77) elsewhere; each test that
 # runs cpack holds the build's cpack lock (one _CPack_Packages/ per build tree).
 # Not in a sanitizer build: no package is made from one (it would depend on libasan, and the

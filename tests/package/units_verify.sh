@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # ctest package_units_verify: systemd-analyze verify accepts ivpf-fw.service and
-# ivpf-can@can0.service exactly as packaged (firmware/deploy/), with no warning at all, and rejects
+# ivpf-can@can0.service exactly as packaged (firmware/app/deploy/), with no warning at all, and rejects
 # a broken copy (so the check can fail). Needs no running systemd: verify loads the units offline.
 # The only change to the files: ExecStart's /usr/bin/ivpf-fw is the build's binary (verify checks
 # that every command exists and is executable).
@@ -26,7 +26,7 @@ verify() {  # verify DIR UNIT...: 0 only when systemd-analyze exits 0 and prints
 }
 
 mkdir "$tmp/units"
-cp "$src/firmware/deploy/ivpf-fw.service" "$src/firmware/deploy/ivpf-can@.service" "$tmp/units/"
+cp "$src/firmware/app/deploy/ivpf-fw.service" "$src/firmware/app/deploy/ivpf-can@.service" "$tmp/units/"
 grep -q '^ExecStart=/usr/bin/ivpf-fw ' "$tmp/units/ivpf-fw.service" || { echo "FAIL: ExecStart is not /usr/bin/ivpf-fw"; exit 1; }
 sed -i "s|^ExecStart=/usr/bin/ivpf-fw |ExecStart=$fw |" "$tmp/units/ivpf-fw.service"
 if ! verify "$tmp/units" ivpf-fw.service ivpf-can@can0.service; then
@@ -37,7 +37,7 @@ fi
 echo "ok: systemd-analyze verify ivpf-fw.service ivpf-can@can0.service: no findings ($(systemd-analyze --version | head -1))"
 
 # The unit's settings that the deployment relies on (docs/deploy.md).
-unit=$src/firmware/deploy/ivpf-fw.service
+unit=$src/firmware/app/deploy/ivpf-fw.service
 for want in '^Type=notify$' '^WatchdogSec=' '^Restart=on-failure$' '^RestartPreventExitStatus=2 3$' '^StartLimitBurst=' \
             '^User=ivpf$' '^AmbientCapabilities=CAP_SYS_NICE CAP_IPC_LOCK$' '^CapabilityBoundingSet=CAP_SYS_NICE CAP_IPC_LOCK$' \
             '^Requires=ivpf-can@can0.service$' '^After=ivpf-can@can0.service$' '^StandardError=journal$' \
@@ -45,9 +45,9 @@ for want in '^Type=notify$' '^WatchdogSec=' '^Restart=on-failure$' '^RestartPrev
   grep -qE "$want" "$unit" || { echo "FAIL: ivpf-fw.service has no line matching $want"; exit 1; }
 done
 # The service's interface and the configuration's must be the same one.
-cfg_can=$(sed -n 's/^can: *\([a-z0-9]*\).*/\1/p' "$src/firmware/deploy/ivpf-fw.yaml")
+cfg_can=$(sed -n 's/^can: *\([a-z0-9]*\).*/\1/p' "$src/firmware/app/deploy/ivpf-fw.yaml")
 [ "$cfg_can" = can0 ] || { echo "FAIL: /etc/ivpf/ivpf-fw.yaml names '$cfg_can', the unit requires ivpf-can@can0"; exit 1; }
-can_unit=$src/firmware/deploy/ivpf-can@.service
+can_unit=$src/firmware/app/deploy/ivpf-can@.service
 for want in 'bitrate \$\{IVPF_CAN_BITRATE\}' 'restart-ms \$\{IVPF_CAN_RESTART_MS\}' 'txqueuelen \$\{IVPF_CAN_TXQUEUELEN\}' \
             '^EnvironmentFile=-/etc/ivpf/can.conf$' '^BindsTo=sys-subsystem-net-devices-%i.device$'; do
   grep -qE "$want" "$can_unit" || { echo "FAIL: ivpf-can@.service has no line matching $want"; exit 1; }

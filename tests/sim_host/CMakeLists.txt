@@ -11,8 +11,8 @@ ivpf_add_test(NAME sim_sensor_scenario_test SOURCES test_sensor_scenario.cpp LIB
 ivpf_add_test(NAME sim_scenarios_test SOURCES test_scenarios.cpp LIBS sim_core LABELS scenario)
 target_compile_definitions(sim_scenarios_test PRIVATE IVPF_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 # The controller's parameter sections: one reader for the firmware's configuration and the
-# scenario files, one spelling per choice (firmware/parameter_yaml.hpp).
-ivpf_add_test(NAME sim_parameter_yaml_test SOURCES test_parameter_yaml.cpp LIBS sim_core firmware_core)
+# scenario files, one spelling per choice (firmware/app/parameter_yaml.hpp).
+ivpf_add_test(NAME sim_parameter_yaml_test SOURCES test_parameter_yaml.cpp LIBS sim_core firmware::app)
 # Software in the loop (the firmware's cycle in the simulator) and contact accounting (issue 11).
 ivpf_add_test(NAME sim_sitl_test SOURCES test_sitl.cpp LIBS sim_core LABELS scenario)
 target_compile_definitions(sim_sitl_test PRIVATE IVPF_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "firmware/config.hpp"
-#include "firmware/parameter_yaml.hpp"
+#include "firmware/cycle/config.hpp"
+#include "firmware/app/parameter_yaml.hpp"
 #include "ivpf/parameters.hpp"
 #include "result_text.hpp"
 #include "sim/scenario.hpp"
@@ -26,8 +26,8 @@ target:
 
 // `section` as the firmware's ivpf: mapping.
 bool firmware_reads(const std::string& section, ivpf::Parameters& out, std::string& err) {
-  firmware::Config c;
-  const bool ok = passed(firmware::parse_config("ivpf:\n" + section, "fw.yaml", c), err);
+  firmware::cycle::Config c;
+  const bool ok = passed(firmware::app::parse_config("ivpf:\n" + section, "fw.yaml", c), err);
   out = c.params;
   return ok;
 }
@@ -91,7 +91,7 @@ TEST(ParameterYaml, EverySpellingRoundTripsThroughTheWriterAndBothReaders) {
     for (const std::string& value : spellings(*name)) {
       ivpf::Parameters p = ivpf::tuned();
       CHECK(ivpf::set_choice_parameter(p, *name, value.c_str()));
-      const std::string written = firmware::ivpf_parameters_yaml(p, "  ");
+      const std::string written = firmware::app::ivpf_parameters_yaml(p, "  ");
       STRCMP_CONTAINS(("  " + std::string(*name) + ": " + value + "\n").c_str(), written.c_str());
       ivpf::Parameters fw;
       ivpf::Parameters sc;
@@ -101,8 +101,8 @@ TEST(ParameterYaml, EverySpellingRoundTripsThroughTheWriterAndBothReaders) {
       // A scenario's overrides take the same lines (the writer's rad/s speed cap included).
       CHECK_TEXT(scenario_reads(written, sc, err), err.c_str());
       STRCMP_EQUAL(value.c_str(), ivpf::get_choice_parameter(sc, *name));
-      STRCMP_EQUAL(written.c_str(), firmware::ivpf_parameters_yaml(fw, "  ").c_str());
-      STRCMP_EQUAL(written.c_str(), firmware::ivpf_parameters_yaml(sc, "  ").c_str());
+      STRCMP_EQUAL(written.c_str(), firmware::app::ivpf_parameters_yaml(fw, "  ").c_str());
+      STRCMP_EQUAL(written.c_str(), firmware::app::ivpf_parameters_yaml(sc, "  ").c_str());
     }
   }
 }
@@ -139,8 +139,8 @@ TEST(ParameterYaml, ARetiredSpellingIsRefusedNamingItsReplacement) {
   STRCMP_EQUAL("fw.yaml:2: ivpf.orientation: expected none, point_at_target or full", err.c_str());
   CHECK_FALSE(scenario_reads("  angular_law: euler_zyx\n", p, err));
   STRCMP_CONTAINS("planner.overrides.angular_law: expected euler_xyz or rotation_vector", err.c_str());
-  STRCMP_EQUAL("point_at_target", firmware::replacement_spelling("orientation", "point"));
-  CHECK(firmware::replacement_spelling("orientation", "euler") == nullptr);
+  STRCMP_EQUAL("point_at_target", firmware::app::replacement_spelling("orientation", "point"));
+  CHECK(firmware::app::replacement_spelling("orientation", "euler") == nullptr);
 }
 
 // The same section text gives the same ivpf::Parameters in the firmware's configuration and in a
@@ -158,7 +158,7 @@ TEST(ParameterYaml, BothReadersGiveTheSameParametersForTheSameSection) {
     std::string err;
     CHECK_TEXT(firmware_reads(section, fw, err), err.c_str());
     CHECK_TEXT(scenario_reads(section, sc, err), err.c_str());
-    STRCMP_EQUAL(firmware::ivpf_parameters_yaml(fw, "").c_str(), firmware::ivpf_parameters_yaml(sc, "").c_str());
+    STRCMP_EQUAL(firmware::app::ivpf_parameters_yaml(fw, "").c_str(), firmware::app::ivpf_parameters_yaml(sc, "").c_str());
   }
   ivpf::Parameters fw;
   std::string err;
@@ -182,12 +182,12 @@ TEST(ParameterYaml, BothReadersGiveTheSameParametersForTheSameSection) {
 // set_ivpf_parameter takes a choice by the index of its spelling.
 TEST(ParameterYaml, ChoicesByIndex) {
   ivpf::Parameters p;
-  CHECK(firmware::set_ivpf_parameter(p, "orientation", 2.0));
+  CHECK(firmware::app::set_ivpf_parameter(p, "orientation", 2.0));
   CHECK(p.orientation == ivpf::OrientationMode::kFullOrientation);
-  CHECK(firmware::set_ivpf_parameter(p, "angular_law", 1.0));
+  CHECK(firmware::app::set_ivpf_parameter(p, "angular_law", 1.0));
   CHECK(p.angular_law == ivpf::AngularLaw::kRotationVector);
-  CHECK(firmware::set_ivpf_parameter(p, "tangential", 0.0));
+  CHECK(firmware::app::set_ivpf_parameter(p, "tangential", 0.0));
   CHECK_FALSE(p.tangential);
-  CHECK_FALSE(firmware::set_ivpf_parameter(p, "orientation", 3.0));
-  CHECK_FALSE(firmware::set_ivpf_parameter(p, "orientation_mode", 0.0));
+  CHECK_FALSE(firmware::app::set_ivpf_parameter(p, "orientation", 3.0));
+  CHECK_FALSE(firmware::app::set_ivpf_parameter(p, "orientation_mode", 0.0));
 }

@@ -27,6 +27,6 @@ endfunction()
 # The controller step loop over the HAL, and the firmware's ControlCycle itself (start-up, fault,
 # stop, recovery).
 ivpf_memcheck_test(cycle_memcheck cycle_memcheck.cpp ivpf::ivpf ivpf::hal)
-if(TARGET ivpf::firmware)
-  ivpf_memcheck_test(firmware_memcheck firmware_memcheck.cpp ivpf::firmware)
+if(TARGET firmware::cycle)
+  ivpf_memcheck_test(firmware_memcheck firmware_memcheck.cpp firmware::cycle)
 endif()

@@ -1,4 +1,4 @@
-// The firmware's own cycle (firmware::ControlCycle) for a few thousand cycles against hal's
+// The firmware's own cycle (firmware::cycle::ControlCycle) for a few thousand cycles against hal's
 // in-memory bus and feed, run under valgrind memcheck by ctest (label valgrind): start-up, running
 // with the joints following the command, a fault (a NaN joint position) and its controlled stop,
 // the explicit recovery, and running again. memcheck must report no invalid access, no use of
@@ -38,8 +38,8 @@ int main(int argc, char** argv) {
         f.position_rad += dt * f.velocity_rad_s;
       }
     }
-    running += rig.cc->state() == firmware::State::kRunning ? 1 : 0;
-    stopped += rig.cc->state() == firmware::State::kStopped ? 1 : 0;
+    running += rig.cc->state() == firmware::cycle::State::kRunning ? 1 : 0;
+    stopped += rig.cc->state() == firmware::cycle::State::kStopped ? 1 : 0;
   }
   std::printf("firmware_memcheck: %d cycles, %d running, %d stopped, recovery %s\n", cycles, running,
               stopped, recovered ? "accepted" : "refused");

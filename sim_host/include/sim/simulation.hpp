@@ -16,9 +16,9 @@ bool parse_planner(const std::string& s, Planner& out) noexcept;
 
 // Which layers of the firmware's cycle a controller run goes through (docs/safety.md):
 //   kField:    ivpf::step alone (the paper's method, no firmware), for comparison;
-//   kFirmware: firmware::ControlCycle with the safety layer switched off (tracker, watchdogs,
+//   kFirmware: firmware::cycle::ControlCycle with the safety layer switched off (tracker, watchdogs,
 //              separation monitor);
-//   kFull:     firmware::ControlCycle with every layer: field, safety layer, monitor (default).
+//   kFull:     firmware::cycle::ControlCycle with every layer: field, safety layer, monitor (default).
 enum class Layers { kField, kFirmware, kFull };
 const char* to_string(Layers l) noexcept;
 bool parse_layers(const std::string& s, Layers& out) noexcept;
@@ -124,7 +124,7 @@ struct JointPath {
 };
 
 // Runs the scenario closed-loop with the IVPF or VPF controller, through opt.layers: run_field
-// (ivpf::step alone) or run_firmware (firmware::ControlCycle in process, software in the loop).
+// (ivpf::step alone) or run_firmware (firmware::cycle::ControlCycle in process, software in the loop).
 RunResult run_controller(const Scenario& s, Planner planner, const RunOptions& opt);
 RunResult run_field(const Scenario& s, Planner planner, const RunOptions& opt);
 RunResult run_firmware(const Scenario& s, Planner planner, const RunOptions& opt);

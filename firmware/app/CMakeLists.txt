@@ -1,0 +1,25 @@
+# firmware::app: ivpf-fw. The library holds everything but main(): the configuration file reader
+# (yaml-cpp) and the parameter sections' reader the scenario files share, the command line,
+# start-up, the CAN binding of the executive's port, the threads off the hot path, the systemd
+# service (sd_notify, the journal, the CAN interface check; docs/deploy.md). deploy/ holds the
+# units and the packaged configuration (cmake/Packaging.cmake).
+if(NOT TARGET yaml-cpp)
+  find_package(yaml-cpp QUIET)
+endif()
+ivpf_require_target(yaml-cpp WARNING "firmware: yaml-cpp not found, ivpf-fw not built")
+
+configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/firmware/app/version.hpp @ONLY)
+ivpf_library(firmware_app ALIAS firmware::app
+  SOURCES src/config_file.cpp src/parameter_yaml.cpp src/service.cpp src/cli.cpp src/startup.cpp src/can_port.cpp
+          src/workers.cpp
+  PUBLIC firmware::executive ivpf::can Threads::Threads
+  PRIVATE yaml-cpp)
+target_include_directories(firmware_app PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+if(TARGET can_config)  # --bus FILE (bus.yml + EDS); needs yaml-cpp and inih
+  target_link_libraries(firmware_app PRIVATE can_config)
+  target_compile_definitions(firmware_app PRIVATE IVPF_HAVE_BUS_FILE=1)
+endif()
+
+add_executable(ivpf-fw src/main.cpp)
+target_link_libraries(ivpf-fw PRIVATE firmware::app)
+ivpf_strict(ivpf-fw)

@@ -1,0 +1,59 @@
+// The executive's port over can::SocketBus (app.hpp).
+#include "app.hpp"
+
+namespace firmware::app {
+
+using executive::Priority;
+using executive::prio;
+
+cycle::BusHealth CanPort::health() const noexcept {
+  const can::BusStatus& s = bus_.master().bus_status();
+  cycle::BusHealth h;
+  h.bus_off = s.bus_off;
+  h.error_passive = s.error_passive;
+  return h;
+}
+
+int CanPort::failed_bring_up() const noexcept {
+  for (int j = 0; j < hal::kJoints; ++j) {
+    if (bus_.master().drive(j).phase() == can::DrivePhase::kFailed) return j;
+  }
+  return -1;
+}
+
+void CanPort::leave(std::uint64_t now_us) noexcept {
+  // Leave the drives standing: zero velocity, quick stop.
+  bus_.master().request(hal::DriveRequest::kQuickStop, -1);
+  const hal::JointCommand zero{};
+  bus_.master().write(zero);
+  bus_.send_commands(now_us);
+}
+
+void CanPort::print_start_failure(std::FILE* out) const {
+  for (int j = 0; j < hal::kJoints; ++j) {
+    const can::Cia402Drive& d = bus_.master().drive(j);
+    if (d.phase() == can::DrivePhase::kFailed) {
+      char why[200];
+      can::format(d.bring_up_error(), why, sizeof why);
+      std::fprintf(out, "%sivpf-fw:   drive %d: bring-up failed: %s\n", prio(Priority::kErr), j + 1, why);
+    } else if (d.phase() != can::DrivePhase::kRunning || d.link_fault() != can::LinkFault::kNone) {
+      std::fprintf(out, "%sivpf-fw:   drive %d: phase %s, link: %s\n", prio(Priority::kErr), j + 1, can::to_string(d.phase()),
+                   hal::to_string(d.link_fault()));
+    }
+  }
+}
+
+void CanPort::print_counters(std::FILE* out) const {
+  const can::SocketCounters& sc = bus_.socket_counters();
+  std::fprintf(out, "ivpf-fw:   CAN: sent %llu, received %llu, error frames %llu, tx retries %llu, tx dropped %llu\n",
+               static_cast<unsigned long long>(sc.sent), static_cast<unsigned long long>(sc.received),
+               static_cast<unsigned long long>(sc.error_frames), static_cast<unsigned long long>(sc.retries),
+               static_cast<unsigned long long>(sc.dropped_tx));
+  for (int j = 0; j < hal::kJoints; ++j) {
+    const can::DriveCounters& d = bus_.master().drive(j).counters();
+    std::fprintf(out, "ivpf-fw:   drive %d: emcy %u, heartbeat timeouts %u, feedback timeouts %u, bad frames %u\n", j + 1,
+                 d.emcy, d.heartbeat_timeouts, d.feedback_timeouts, d.bad_frames);
+  }
+}
+
+}  // namespace firmware::app

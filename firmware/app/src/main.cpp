@@ -1,0 +1,52 @@
+// ivpf-fw: the control program of the arm's onboard computer (docs/firmware.md).
+//
+//   ivpf-fw --can vcan0 [--rate 250] [--config FILE] [--target x,y,z[,qw,qx,qy,qz]] [--rt]
+//           [--csv FILE] [--duration S] [--exit-on-arrival] [--summary FILE]
+//
+// main() parses, wires and runs. Start-up (startup.cpp) makes everything the run needs and
+// checks the bus, the interface and the configuration; the cyclic executive
+// (firmware/executive/executive.hpp) brings the six drives to Operation enabled through the CiA 402 master
+// and runs the cycle over the clock it is given (scene time: hal::ScaledClock) until its exit
+// policy ends it; the report (firmware/executive/report.hpp) follows. Telemetry, logging, route planning
+// and the operator's commands (stdin `recover`, `stop`, `quit`; SIGUSR1 recover, SIGUSR2 stop,
+// SIGTERM/SIGINT quit) run in threads of their own (workers.cpp). Under systemd
+// (docs/deploy.md): READY=1 when the drives are enabled, WATCHDOG=1 from the cyclic executive,
+// "<N>" priorities on the journal's lines. Exit codes: 0 done, 1 refused to start / I/O failure
+// (the CAN interface missing), 2 usage or configuration error, 3 ended in a latched fault stop.
+#include <unistd.h>
+
+#include <cstdlib>
+
+#include "app.hpp"
+
+int main(int argc, char** argv) {
+  const sigset_t operator_signals = firmware::app::block_operator_signals();
+  // Under systemd stderr is a journal stream: lines carry "<N>" priorities (journald reads them).
+  firmware::executive::set_journal_prefixes(firmware::app::journal_stream(std::getenv("JOURNAL_STREAM"), STDERR_FILENO));  // NOLINT(concurrency-mt-unsafe): before any thread starts
+  firmware::app::Options o;
+  if (const int rc = firmware::app::parse_command_line(argc, argv, o); rc != firmware::app::kGoOn) return rc;
+  const firmware::cycle::Config& cfg = o.cfg;
+  firmware::app::Rig rig;
+  if (const int rc = firmware::app::start_up(o, rig); rc != firmware::app::kGoOn) return rc;
+
+  // Static: the detached stdin and signal threads may outlive main's frame.
+  static firmware::executive::OperatorCommands commands;
+  firmware::executive::Executive exec(*rig.clock, *rig.port, *rig.cc, *rig.ring, *rig.timing, commands, rig.notifier, *rig.watchdog);
+  firmware::app::Workers workers(rig, cfg, exec, commands, operator_signals);
+  if (cfg.rt) firmware::app::go_realtime(cfg.rt_priority);
+  std::fprintf(stderr, "ivpf-fw: %s at %.0f Hz, target (%.3f, %.3f, %.3f)%s; bringing up drives 1-6\n", cfg.can.c_str(),
+               cfg.rate_hz, cfg.target.position.x(), cfg.target.position.y(), cfg.target.position.z(),
+               cfg.target.has_orientation ? " with orientation" : "");
+  char status[64];
+  std::snprintf(status, sizeof status, "STATUS=bringing up drives 1-6 on %s", cfg.can.c_str());
+  rig.notifier.send(status);
+
+  const firmware::executive::ExitReason why = exec.run(firmware::app::exit_policy(cfg, *rig.clock), firmware::executive::executive_timing(cfg));
+  workers.stop();
+
+  firmware::executive::print_counters(stderr, *rig.cc, rig.ring->dropped());
+  rig.port->print_counters(stderr);
+  firmware::executive::print_timing(stderr, *rig.timing);
+  if (!o.summary_path.empty()) firmware::executive::write_summary(o.summary_path, *rig.cc, *rig.timing);
+  return firmware::executive::exit_status(why, rig.cc->state());
+}
