@@ -12,6 +12,20 @@ namespace sim {
 using firmware::cycle::State;
 using kinematics::JointVector;
 
+firmware::cycle::Config firmware_config(const Scenario& s, Planner planner, Layers layers) {
+  firmware::cycle::Config c;
+  c.rate_hz = s.control_rate;
+  c.tolerance = s.tolerance;
+  c.has_target = true;
+  c.target = s.target;
+  c.hand = s.hand;
+  c.params = planner == Planner::kVpf ? s.vpf_params : s.params;
+  c.safety = s.safety;
+  c.safety.enabled = layers == Layers::kFull;
+  c.route = s.route;
+  return c;
+}
+
 void SimDrives::take_requests(hal::MemoryJointBus& bus) noexcept {
   for (int i = 0; i < bus.request_count; ++i) {
     switch (bus.requests[static_cast<std::size_t>(i)].what) {

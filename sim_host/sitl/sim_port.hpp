@@ -21,8 +21,13 @@
 #include "hal/memory.hpp"
 #include "run_recorder.hpp"
 #include "sim/scenario.hpp"
+#include "sim/simulation.hpp"
 
 namespace sim {
+
+// The firmware's configuration of a scenario's run: its rate, target, tolerance, hand, the
+// planner's parameter set, the safety layer (on only with Layers::kFull), the route.
+firmware::cycle::Config firmware_config(const Scenario& s, Planner planner, Layers layers);
 
 // Six drives' CiA 402 power state as the firmware's requests move it (the CAN emulator's
 // behaviour without the bus): enable -> Operation enabled in the next cycle; quick stop -> Quick

@@ -24,20 +24,6 @@ namespace {
 // The executive's clock at its first cycle (the simulated sensor's first measurement).
 constexpr std::uint64_t kFirstCycleUs = 1'000'000;
 
-firmware::cycle::Config firmware_config(const Scenario& s, Planner planner, Layers layers) {
-  firmware::cycle::Config c;
-  c.rate_hz = s.control_rate;
-  c.tolerance = s.tolerance;
-  c.has_target = true;
-  c.target = s.target;
-  c.hand = s.hand;
-  c.params = planner == Planner::kVpf ? s.vpf_params : s.params;
-  c.safety = s.safety;
-  c.safety.enabled = layers == Layers::kFull;
-  c.route = s.route;
-  return c;
-}
-
 }  // namespace
 
 RunResult run_firmware(const Scenario& s, Planner planner, const RunOptions& opt) {

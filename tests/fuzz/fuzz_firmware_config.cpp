@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <string>
 
+#include "firmware/app/config_file.hpp"
 #include "firmware/cycle/config.hpp"
 #include "fuzz_input.hpp"
 

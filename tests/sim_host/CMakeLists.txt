@@ -14,7 +14,8 @@ target_compile_definitions(sim_scenarios_test PRIVATE IVPF_SCENARIO_DIR="${PROJE
 # scenario files, one spelling per choice (firmware/app/parameter_yaml.hpp).
 ivpf_add_test(NAME sim_parameter_yaml_test SOURCES test_parameter_yaml.cpp LIBS sim_core firmware::app)
 # Software in the loop (the firmware's cycle in the simulator) and contact accounting (issue 11).
-ivpf_add_test(NAME sim_sitl_test SOURCES test_sitl.cpp LIBS sim_core LABELS scenario)
+ivpf_add_test(NAME sim_sitl_test SOURCES test_sitl.cpp test_sim_port.cpp LIBS sim_core firmware::executive LABELS scenario)
+target_include_directories(sim_sitl_test PRIVATE ${PROJECT_SOURCE_DIR}/sim_host/sitl ${PROJECT_SOURCE_DIR}/sim_host/src)
 target_compile_definitions(sim_sitl_test PRIVATE IVPF_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 if(TARGET sim_replay)
   ivpf_add_test(NAME sim_replay_test SOURCES test_replay.cpp LIBS sim_replay)

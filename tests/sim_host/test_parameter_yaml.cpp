@@ -5,8 +5,9 @@
 #include <string>
 #include <vector>
 
-#include "firmware/cycle/config.hpp"
+#include "firmware/app/config_file.hpp"
 #include "firmware/app/parameter_yaml.hpp"
+#include "firmware/cycle/config.hpp"
 #include "ivpf/parameters.hpp"
 #include "result_text.hpp"
 #include "sim/scenario.hpp"
