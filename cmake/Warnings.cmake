@@ -11,9 +11,9 @@ function(ivpf_strict target)
   target_link_libraries(${target} PRIVATE ivpf_warnings)
 endfunction()
 
-# The control cycle's libraries (kinematics, ivpf, hal, firmware_cycle, firmware_executive) at -O3 in the optimised
-# builds: measured by bench_cycle in one process, the crowded full cycle is ~8 % faster than at -O2
-# (docs/performance.md). IEEE semantics are unchanged (no -ffast-math); the sanitizer and fuzz
+# The control cycle's libraries (kinematics, ivpf, hal, firmware_cycle, firmware_executive) at -O3
+# in the optimised builds: measured by bench_cycle in one process, the crowded full cycle is ~8 %
+# faster than at -O2 (docs/performance.md). IEEE semantics are unchanged (no -ffast-math); the sanitizer and fuzz
 # builds keep their own -O level. Called as ivpf_cycle_path(target).
 function(ivpf_cycle_path target)
   if(NOT IVPF_SANITIZE AND NOT IVPF_FUZZ)

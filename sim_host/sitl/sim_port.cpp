@@ -125,7 +125,9 @@ void SimPort::send_commands(std::uint64_t /*now_us*/) noexcept {
     const ivpf::PlanStats& ps = planner_.stats();
     LayerCounts& lc = rec_.metrics().layer_counts;
     lc.route_samples += ps.samples;
-    if (ps.status != ivpf::RouteStatus::kFound && lc.route_failure.empty()) lc.route_failure = ivpf::to_string(ps.status);
+    if (ps.status != ivpf::RouteStatus::kFound && lc.route_failure.empty()) {
+      lc.route_failure = ivpf::to_string(ps.status);
+    }
     reply_pending_ = true;
     reply_at_us_ = now + planner_latency_us_;
   }

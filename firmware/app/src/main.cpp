@@ -20,20 +20,24 @@
 #include "app.hpp"
 
 int main(int argc, char** argv) {
-  const sigset_t operator_signals = firmware::app::block_operator_signals();
+  namespace app = firmware::app;
+  namespace executive = firmware::executive;
+  const sigset_t operator_signals = app::block_operator_signals();
   // Under systemd stderr is a journal stream: lines carry "<N>" priorities (journald reads them).
-  firmware::executive::set_journal_prefixes(firmware::app::journal_stream(std::getenv("JOURNAL_STREAM"), STDERR_FILENO));  // NOLINT(concurrency-mt-unsafe): before any thread starts
-  firmware::app::Options o;
-  if (const int rc = firmware::app::parse_command_line(argc, argv, o); rc != firmware::app::kGoOn) return rc;
+  // NOLINTNEXTLINE(concurrency-mt-unsafe): before any thread starts
+  executive::set_journal_prefixes(app::journal_stream(std::getenv("JOURNAL_STREAM"), STDERR_FILENO));
+  app::Options o;
+  if (const int rc = app::parse_command_line(argc, argv, o); rc != app::kGoOn) return rc;
   const firmware::cycle::Config& cfg = o.cfg;
-  firmware::app::Rig rig;
-  if (const int rc = firmware::app::start_up(o, rig); rc != firmware::app::kGoOn) return rc;
+  app::Rig rig;
+  if (const int rc = app::start_up(o, rig); rc != app::kGoOn) return rc;
 
   // Static: the detached stdin and signal threads may outlive main's frame.
-  static firmware::executive::OperatorCommands commands;
-  firmware::executive::Executive exec(*rig.clock, *rig.port, *rig.cc, *rig.ring, *rig.timing, commands, rig.notifier, *rig.watchdog);
-  firmware::app::Workers workers(rig, cfg, exec, commands, operator_signals);
-  if (cfg.rt) firmware::app::go_realtime(cfg.rt_priority);
+  static executive::OperatorCommands commands;
+  executive::Executive exec(*rig.clock, *rig.port, *rig.cc, *rig.ring, *rig.timing, commands, rig.notifier,
+                            *rig.watchdog);
+  app::Workers workers(rig, cfg, exec, commands, operator_signals);
+  if (cfg.rt) app::go_realtime(cfg.rt_priority);
   std::fprintf(stderr, "ivpf-fw: %s at %.0f Hz, target (%.3f, %.3f, %.3f)%s; bringing up drives 1-6\n", cfg.can.c_str(),
                cfg.rate_hz, cfg.target.position.x(), cfg.target.position.y(), cfg.target.position.z(),
                cfg.target.has_orientation ? " with orientation" : "");
@@ -41,12 +45,12 @@ int main(int argc, char** argv) {
   std::snprintf(status, sizeof status, "STATUS=bringing up drives 1-6 on %s", cfg.can.c_str());
   rig.notifier.send(status);
 
-  const firmware::executive::ExitReason why = exec.run(firmware::app::exit_policy(cfg, *rig.clock), firmware::executive::executive_timing(cfg));
+  const executive::ExitReason why = exec.run(app::exit_policy(cfg, *rig.clock), executive::executive_timing(cfg));
   workers.stop();
 
-  firmware::executive::print_counters(stderr, *rig.cc, rig.ring->dropped());
+  executive::print_counters(stderr, *rig.cc, rig.ring->dropped());
   rig.port->print_counters(stderr);
-  firmware::executive::print_timing(stderr, *rig.timing);
-  if (!o.summary_path.empty()) firmware::executive::write_summary(o.summary_path, *rig.cc, *rig.timing);
-  return firmware::executive::exit_status(why, rig.cc->state());
+  executive::print_timing(stderr, *rig.timing);
+  if (!o.summary_path.empty()) executive::write_summary(o.summary_path, *rig.cc, *rig.timing);
+  return executive::exit_status(why, rig.cc->state());
 }

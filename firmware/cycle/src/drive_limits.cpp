@@ -1,4 +1,4 @@
-// The bus file's per-drive limits applied to the controller's model (see firmware/config.hpp).
+// The bus file's per-drive limits applied to the controller's model (see firmware/cycle/config.hpp).
 #include <cstdio>
 #include <string>
 

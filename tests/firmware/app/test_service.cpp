@@ -1,5 +1,6 @@
-// firmware/service.hpp: the systemd notification protocol against a datagram socket bound here,
-// the watchdog's interval and schedule, the journal stream test, the CAN interface check.
+// firmware::app's service side: the systemd notification protocol against a datagram socket
+// bound here, the watchdog interval systemd asks for, the journal stream test and the log
+// prefixes, the CAN interface check.
 #include <fcntl.h>
 #include <net/if.h>
 #include <sys/socket.h>
@@ -147,27 +148,6 @@ TEST(Watchdog, IntervalFromTheEnvironment) {
   CHECK_EQUAL(std::uint64_t{0}, firmware::app::watchdog_interval_us("0", nullptr, 42));
   CHECK_EQUAL(std::uint64_t{0}, firmware::app::watchdog_interval_us("2s", nullptr, 42));
   CHECK_EQUAL(std::uint64_t{0}, firmware::app::watchdog_interval_us("-5", nullptr, 42));
-}
-
-TEST(Watchdog, GivenATwoSecondInterval_ThenPingsAtTheFirstCycleAndEverySecond) {
-  firmware::executive::WatchdogSchedule w(2000000);
-  CHECK(w.enabled());
-  CHECK_EQUAL(std::uint64_t{1000000}, w.every_us());
-  CHECK(w.due(5000000));
-  CHECK_FALSE(w.due(5004000));
-  CHECK_FALSE(w.due(5999999));
-  CHECK(w.due(6000000));
-  CHECK_FALSE(w.due(6500000));
-  CHECK(w.due(7200000));  // a late cycle pings at once; the next one is a second after it
-  CHECK_FALSE(w.due(8100000));
-  CHECK(w.due(8200000));
-}
-
-TEST(Watchdog, GivenNoInterval_ThenNeverDue) {
-  firmware::executive::WatchdogSchedule w(0);
-  CHECK_FALSE(w.enabled());
-  CHECK_FALSE(w.due(0));
-  CHECK_FALSE(w.due(10000000));
 }
 
 TEST_GROUP(Journal) {

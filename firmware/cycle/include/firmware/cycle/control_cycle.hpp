@@ -1,9 +1,10 @@
 #pragma once
-// firmware::ControlCycle: the firmware's cycle logic over the hal interfaces. Time comes in as an
-// argument (the cycle's SYNC time, in the executive's clock: scene time), so every watchdog and fault reaction is tested with hal's
-// in-memory bus and feed without sleeping. One call per cycle: read feedback and obstacles, run
-// the watchdogs, build the step input (tracks extrapolated), ivpf::step (the field), the safety
-// layer (ivpf::SafetyFilter), the separation monitor, write the command. No heap, no exceptions, no I/O (docs/firmware.md).
+// firmware::cycle::ControlCycle: the firmware's cycle logic over the hal interfaces. Time comes
+// in as an argument (the cycle's SYNC time, in the executive's clock: scene time), so every
+// watchdog and fault reaction is tested with hal's in-memory bus and feed without sleeping. One
+// call per cycle: read feedback and obstacles, run the watchdogs, build the step input (tracks
+// extrapolated), ivpf::step (the field), the safety layer (ivpf::SafetyFilter), the separation
+// monitor, write the command. No heap, no exceptions, no I/O (docs/firmware.md).
 #include <array>
 #include <cstdint>
 

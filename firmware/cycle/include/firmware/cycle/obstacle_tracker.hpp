@@ -1,5 +1,5 @@
 #pragma once
-// firmware::ObstacleTracker: the sensor's tracks between its updates. Tracks are kept by id;
+// firmware::cycle::ObstacleTracker: the sensor's tracks between its updates. Tracks are kept by id;
 // between lists each is extrapolated with its velocity to the cycle's time; a track not updated
 // for longer than the stale age is held at its last received pose (velocity 0) and counted stale.
 // Tracks that leave the list are kept (conservative). Fixed size, no heap, noexcept.

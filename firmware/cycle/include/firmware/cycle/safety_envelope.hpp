@@ -1,5 +1,5 @@
 #pragma once
-// firmware::SeparationMonitor: a speed-and-separation monitor in the spirit of ISO/TS 15066,
+// firmware::cycle::SeparationMonitor: a speed-and-separation monitor in the spirit of ISO/TS 15066,
 // independent of the potential field. For every obstacle's closest (link, obstacle) pair:
 //
 //   S_p(v_r) = S_h + S_r + S_s + C + Z_d + Z_r                         (ISO/TS 15066, eq. 1)
