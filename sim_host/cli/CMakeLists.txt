@@ -14,6 +14,6 @@ add_executable(ivpf-sim
   src/e2e.cpp)
 target_include_directories(ivpf-sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(ivpf-sim PRIVATE sim::experiments sim::sitl sim::report sim::world ivpf::kinematics
-                      ivpf::geometry firmware_core CLI11::CLI11)
+                      ivpf::geometry firmware::config CLI11::CLI11)
 target_compile_definitions(ivpf-sim PRIVATE IVPF_SCENARIOS_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 ivpf_strict(ivpf-sim)

@@ -8,8 +8,8 @@ add_subdirectory(standins)
 # world: the scenario files, the controller's parameter sections in them, the sensor's view.
 ivpf_add_test(NAME test_sim_scenario SOURCES world/test_scenario.cpp LIBS sim::world LABELS scenario)
 target_compile_definitions(test_sim_scenario PRIVATE IVPF_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
-# One reader for the firmware's configuration and the scenario files (firmware/parameter_yaml.hpp).
-ivpf_add_test(NAME test_sim_parameter_yaml SOURCES world/test_parameter_yaml.cpp LIBS sim::world firmware_core)
+# One reader for the firmware's configuration and the scenario files (firmware/config/parameter_yaml.hpp).
+ivpf_add_test(NAME test_sim_parameter_yaml SOURCES world/test_parameter_yaml.cpp LIBS sim::world firmware::config)
 ivpf_add_test(NAME test_sim_sensor SOURCES world/test_sensor.cpp LIBS sim::world ivpf::hal)
 
 # report: the result JSON, the HTML replay, the gnuplot figures.
@@ -24,7 +24,9 @@ ivpf_add_test(NAME test_sim_rrt_planner SOURCES baselines/test_rrt_planner.cpp L
 # accounting, the scene checks.
 ivpf_add_test(NAME test_sim_simulation SOURCES sitl/test_simulation.cpp LIBS sim::sitl LABELS scenario)
 target_compile_definitions(test_sim_simulation PRIVATE IVPF_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
-ivpf_add_test(NAME test_sim_sitl SOURCES sitl/test_sitl.cpp LIBS sim::sitl LABELS scenario)
+ivpf_add_test(NAME test_sim_sitl SOURCES sitl/test_sitl.cpp sitl/test_sim_port.cpp LIBS sim::sitl firmware::executive
+              LABELS scenario)
+target_include_directories(test_sim_sitl PRIVATE ${PROJECT_SOURCE_DIR}/sim_host/sitl/src)
 target_compile_definitions(test_sim_sitl PRIVATE IVPF_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 ivpf_add_test(NAME test_sim_scene_checks SOURCES sitl/test_scene_checks.cpp LIBS sim::sitl)
 

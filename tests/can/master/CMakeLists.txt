@@ -10,7 +10,7 @@ if(TARGET can_config)
   target_compile_definitions(test_can_master_sdo_client PRIVATE IVPF_GOLDEN_DEFAULT_DIR="${IVPF_CAN_GOLDEN_DIR}"
                              IVPF_CAN_DIR="${PROJECT_SOURCE_DIR}/can")
 endif()
-if(TARGET sim_standins AND TARGET firmware_core)
+if(TARGET sim_standins AND TARGET firmware_cycle)
   ivpf_add_test(NAME test_can_master_firmware_over_can SOURCES test_firmware_over_can.cpp
-                LIBS firmware_core sim_standins)
+                LIBS firmware::cycle sim_standins)
 endif()

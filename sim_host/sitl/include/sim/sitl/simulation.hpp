@@ -20,7 +20,7 @@ struct RunOptions {
 };
 
 // Runs the scenario closed-loop with the IVPF or VPF controller, through opt.layers: run_field
-// (ivpf::step alone) or run_firmware (firmware::ControlCycle in process, software in the loop).
+// (ivpf::step alone) or run_firmware (firmware::executive::Executive over the cycle in process, software in the loop).
 RunResult run_controller(const Scenario& s, Planner planner, const RunOptions& opt);
 RunResult run_field(const Scenario& s, Planner planner, const RunOptions& opt);
 RunResult run_firmware(const Scenario& s, Planner planner, const RunOptions& opt);
