@@ -12,7 +12,7 @@ if(IVPF_BUILD_TESTS)
     add_library(CppUTest INTERFACE IMPORTED)
     target_link_libraries(CppUTest INTERFACE PkgConfig::CPPUTEST)
   endif()
-  find_package(orocos_kdl REQUIRED)   # test oracle (the URDF chain), also used by kinematics_unit_test
+  find_package(orocos_kdl REQUIRED)   # test oracle (the URDF chain), also used by test_kinematics
   if(IVPF_BUILD_ORACLES)
     find_package(fcl 0.7 REQUIRED)     # test oracle only
   endif()

@@ -9,7 +9,7 @@ if(TARGET kinematics_kdl_oracle)
     PASS_REGULAR_EXPRESSION "kdl/ours ratio = [0-9]")
 endif()
 
-# Distance engine vs FCL 0.7 and libccd (issue 3).
+# Distance engine vs FCL 0.7 and libccd.
 if(TARGET ivpf::geometry AND TARGET fcl)
   add_executable(bench_distance bench_distance.cpp)
   target_include_directories(bench_distance PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../ivpf/geometry)
@@ -20,7 +20,7 @@ if(TARGET ivpf::geometry AND TARGET fcl)
     PASS_REGULAR_EXPRESSION "capsule-box fcl/ours ratio = [0-9]")
 endif()
 
-# The controller step and its breakdown, with the plain VPF step as the anchor (issue 4).
+# The controller step and its breakdown, with the plain VPF step as the anchor.
 if(TARGET ivpf::ivpf)
   add_executable(bench_ivpf bench_ivpf.cpp)
   target_link_libraries(bench_ivpf PRIVATE ivpf::ivpf benchmark::benchmark)
@@ -30,7 +30,7 @@ if(TARGET ivpf::ivpf)
     PASS_REGULAR_EXPRESSION "ivpf/vpf ratio = [0-9]")
 endif()
 
-# The firmware's whole cycle (field + safety layer + monitor) beside its parts (issue 11).
+# The firmware's whole cycle (field + safety layer + monitor) beside its parts.
 if(TARGET firmware_cycle)
   add_executable(bench_cycle bench_cycle.cpp)
   target_link_libraries(bench_cycle PRIVATE firmware::cycle benchmark::benchmark)

@@ -1,4 +1,4 @@
-# The replay in a real browser (issue 15, label `browser`): headless Chromium (Debian's chromium)
+# The replay in a real browser (label `browser`): headless Chromium (Debian's chromium)
 # driven by Node.js over the DevTools pipe, no npm packages. Needs ivpf-sim (the simulator build).
 # The fine hand has 8 bodies (shoulder, upper arm, forearm, two wrists, palm, two fingers).
 if(NOT TARGET ivpf-sim)

@@ -8,29 +8,29 @@ target_link_libraries(kinematics_kdl_oracle INTERFACE ${orocos_kdl_LIBRARIES} iv
 # FK and Jacobians against the independent URDF chain evaluated by KDL.
 # (Oracle suites are off in the aarch64 cross build: IVPF_BUILD_ORACLES=OFF.)
 if(IVPF_BUILD_ORACLES)
-  ivpf_add_test(NAME kinematics_kdl_oracle_test
+  ivpf_add_test(NAME test_kinematics_kdl_oracle
     SOURCES test_fk_kdl.cpp test_jacobian_kdl.cpp
     LIBS kinematics_kdl_oracle
     LABELS oracle)
 endif()
 
 # Finite differences, orientation helpers, model sanity.
-ivpf_add_test(NAME kinematics_unit_test
+ivpf_add_test(NAME test_kinematics
   SOURCES test_jacobian_fd.cpp test_orientation.cpp test_model.cpp
   LIBS kinematics_kdl_oracle)
 
 # FK + all 7 Jacobians under the allocation counter: zero heap.
-ivpf_add_test(NAME kinematics_alloc_test
+ivpf_add_test(NAME test_kinematics_alloc
   SOURCES test_alloc.cpp
   LIBS ivpf::kinematics)
-target_include_directories(kinematics_alloc_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(test_kinematics_alloc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
 # `ivpf-sim fk` and `ik` as a user runs them (output values, exit codes, help; KDL as the oracle).
 if(TARGET ivpf-sim)
-  ivpf_add_test(NAME sim_fk_cli_test
+  ivpf_add_test(NAME test_sim_cmd_fk
     SOURCES test_cli_fk.cpp
     LIBS kinematics_kdl_oracle)
-  target_compile_definitions(sim_fk_cli_test PRIVATE IVPF_SIM_BINARY="$<TARGET_FILE:ivpf-sim>")
-  add_dependencies(sim_fk_cli_test ivpf-sim)
+  target_compile_definitions(test_sim_cmd_fk PRIVATE IVPF_SIM_BINARY="$<TARGET_FILE:ivpf-sim>")
+  add_dependencies(test_sim_cmd_fk ivpf-sim)
 endif()
 add_subdirectory(meshes)  # Kinova meshes vs the bodies (tests/kinematics/meshes)

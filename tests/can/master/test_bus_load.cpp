@@ -203,7 +203,7 @@ TEST(BusBudget, GivenTheVendorDefaultMappingThenTheSkippedConfigurationIsVisible
   DOUBLES_EQUAL(6.0 * (75 + 85), b.worst, 0.5);
 }
 
-// ---- the DBC decodes the golden frames to the codecs' values (issue 13) ---------------------------
+// ---- the DBC decodes the golden frames to the codecs' values --------------------------------------
 
 namespace {
 struct DbcSignal {

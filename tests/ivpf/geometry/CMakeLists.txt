@@ -1,19 +1,19 @@
 # The distance engine's suites.
-ivpf_add_test(NAME test_geometry_distance SOURCES test_distance.cpp test_closed_forms.cpp LIBS ivpf::geometry)
+ivpf_add_test(NAME test_ivpf_geometry_distance SOURCES test_distance.cpp test_closed_forms.cpp LIBS ivpf::geometry)
 
 # 100k random pairs per shape pair against the independent oracles and FCL 0.7 (test-only).
 # Not built without IVPF_BUILD_ORACLES (the aarch64 cross build has no arm64 FCL).
 if(TARGET fcl)
-  ivpf_add_test(NAME test_geometry_oracle SOURCES test_distance_oracle.cpp
+  ivpf_add_test(NAME test_ivpf_geometry_oracle SOURCES test_distance_oracle.cpp
     LIBS ivpf::geometry fcl LABELS oracle)
 endif()
 
 # Penetration depth: our EPA vs libccd MPR against exact depths (prints the error distribution).
-ivpf_add_test(NAME test_geometry_penetration SOURCES test_penetration.cpp LIBS ivpf::geometry)
+ivpf_add_test(NAME test_ivpf_geometry_penetration SOURCES test_penetration.cpp LIBS ivpf::geometry)
 
 # `ivpf-sim distance` as a user runs it.
 if(TARGET ivpf-sim)
-  ivpf_add_test(NAME sim_distance_cli_test SOURCES test_cli_distance.cpp LIBS nlohmann_json::nlohmann_json)
-  target_compile_definitions(sim_distance_cli_test PRIVATE IVPF_SIM_BINARY="$<TARGET_FILE:ivpf-sim>")
-  add_dependencies(sim_distance_cli_test ivpf-sim)
+  ivpf_add_test(NAME test_sim_cmd_distance SOURCES test_cli_distance.cpp LIBS nlohmann_json::nlohmann_json)
+  target_compile_definitions(test_sim_cmd_distance PRIVATE IVPF_SIM_BINARY="$<TARGET_FILE:ivpf-sim>")
+  add_dependencies(test_sim_cmd_distance ivpf-sim)
 endif()

@@ -96,7 +96,7 @@ TEST(PaperExperiments, IvpfArrivesWithoutCollisionEverywhere) {
   check_arrivals(refs, 5, sim::Layers::kFull);
 }
 
-// The paper's method alone (ivpf::step, --layers field): the outcomes of the first round.
+// The paper's method alone (ivpf::step, --layers field): every experiment arrives without contact.
 TEST(PaperExperiments, TheFieldAloneArrivesWithoutCollisionEverywhere) {
   const PaperRef refs[] = {{"paper_static_1", 5.02, 0.0042},
                            {"paper_static_2", 11.70, 0.0315},
