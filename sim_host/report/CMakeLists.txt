@@ -20,5 +20,5 @@ add_custom_command(
   VERBATIM)
 
 ivpf_library(sim_report ALIAS sim::report
-  SOURCES src/run_metrics.cpp src/result_json.cpp src/series_csv.cpp src/plots.cpp src/replay.cpp ${_page}
+  SOURCES src/run_metrics.cpp src/result_json.cpp src/series_csv.cpp src/plots.cpp src/replay.cpp src/replay_json.cpp ${_page}
   PUBLIC sim::world nlohmann_json::nlohmann_json)
