@@ -9,5 +9,5 @@ if(INIH_FOUND AND TARGET yaml-cpp)
   ivpf_library(can_config ALIAS ivpf::can_config
     SOURCES src/bus_file.cpp src/eds.cpp src/device_dictionary.cpp
     PUBLIC ivpf::can_master ivpf::can_device
-    PRIVATE PkgConfig::INIH yaml-cpp)
+    PRIVATE hal::config PkgConfig::INIH yaml-cpp)
 endif()

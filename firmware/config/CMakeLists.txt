@@ -9,4 +9,4 @@ ivpf_require_target(yaml-cpp WARNING "firmware: yaml-cpp not found, the config r
 ivpf_library(firmware_config ALIAS firmware::config
   SOURCES src/config_file.cpp src/parameter_yaml.cpp
   PUBLIC firmware::cycle ivpf::hal
-  PRIVATE yaml-cpp)
+  PRIVATE hal::config yaml-cpp)

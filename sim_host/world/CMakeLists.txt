@@ -5,4 +5,4 @@ ivpf_library(sim_world ALIAS sim::world
   SOURCES src/scenario.cpp src/scenario_writer.cpp src/obstacles.cpp src/run_result.cpp src/joint_plant.cpp
           src/text_file.cpp
   PUBLIC ivpf::ivpf ivpf::kinematics ivpf::hal
-  PRIVATE firmware::config yaml-cpp)
+  PRIVATE firmware::config hal::config yaml-cpp)

@@ -7,6 +7,7 @@
 #include <set>
 
 #include "can/config/eds.hpp"
+#include "hal/config/reader.hpp"
 
 namespace can::config {
 
@@ -25,33 +26,25 @@ struct Reader {
     error = hal::Error{file, key, what};
     return false;
   }
+  // The typed reads are hal::config's (errors with the node's line).
   template <typename T>
   bool get(const YAML::Node& n, const std::string& key, T lo, T hi, T& out) {
-    try {
-      const long long v = n.as<long long>();
-      if (v < static_cast<long long>(lo) || v > static_cast<long long>(hi)) {
-        return fail(key, "out of range " + std::to_string(static_cast<long long>(lo)) + ".." +
-                             std::to_string(static_cast<long long>(hi)) + ": " + std::to_string(v));
-      }
-      out = static_cast<T>(v);
-      return true;
-    } catch (const YAML::Exception&) {
-      return fail(key, "not an integer");
+    hal::Result<long long> v = hal::config::Reader(file).integer_in(n, key, static_cast<long long>(lo),
+                                                                    static_cast<long long>(hi));
+    if (!v.ok()) {
+      error = v.error();
+      return false;
     }
+    out = static_cast<T>(v.value());
+    return true;
   }
   bool number(const YAML::Node& n, const std::string& key, double lo, double hi, const char* unit, double& out) {
-    double v = 0.0;
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      return fail(key, "not a number");
+    hal::Result<double> v = hal::config::Reader(file).number_in(n, key, lo, hi, unit);
+    if (!v.ok()) {
+      error = v.error();
+      return false;
     }
-    if (!std::isfinite(v) || v < lo || v > hi) {
-      char b[96];
-      std::snprintf(b, sizeof b, "%g %s outside %g..%g %s", v, unit, lo, hi, unit);
-      return fail(key, b);
-    }
-    out = v;
+    out = v.value();
     return true;
   }
   // Applies one drive key (from defaults or a node) to d; `dcf` gets the EDS name.

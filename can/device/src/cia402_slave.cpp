@@ -14,7 +14,6 @@
 
 namespace can::device {
 
-using co::Frame;
 namespace obj = co::obj;
 using hal::DriveState;
 

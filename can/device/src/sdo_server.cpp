@@ -12,7 +12,6 @@
 
 namespace can::device {
 
-using co::Frame;
 namespace obj = co::obj;
 
 bool Cia402Slave::sdo_segmented(const co::Frame& f, co::FrameSink& out) noexcept {

@@ -9,11 +9,14 @@
 #include <cstdio>
 #include <fstream>
 #include <initializer_list>
+#include <limits>
 #include <sstream>
 #include <variant>
+#include <utility>
 #include <vector>
 
 #include "firmware/config/parameter_yaml.hpp"
+#include "hal/config/reader.hpp"
 
 namespace firmware::config {
 namespace {
@@ -22,14 +25,9 @@ using cycle::Config;
 using cycle::EnvelopeConfig;
 using cycle::WatchdogConfig;
 
-// The error at node `n` (its line) of `file`, field `key`.
+// The error at node `n` (its line) of `file`, field `key` (hal::config's "file:line: key: reason").
 hal::Error at(const std::string& file, const YAML::Node& n, const std::string& key, const std::string& reason) {
-  hal::Error e;
-  e.file = file;
-  e.line = n.Mark().line >= 0 ? n.Mark().line + 1 : 0;
-  e.field = key;
-  e.reason = reason;
-  return e;
+  return hal::config::Reader(file).error(n, key, reason);
 }
 
 // A reader's Result as this file's (ok, error).
@@ -38,45 +36,35 @@ bool passed(const hal::Result<>& r, hal::Error& error) {
   return r.ok();
 }
 
-// n as a T; else the error `expected` at n.
-template <typename T>
-bool get_as(const YAML::Node& n, const std::string& file, const std::string& key, const char* expected, T& out,
-            hal::Error& error) {
-  try {
-    out = n.as<T>();
-  } catch (const YAML::Exception&) {
-    error = at(file, n, key, expected);
+// A typed read of hal::config::Reader into `out`; else its error into `error`.
+template <typename T, typename U>
+bool take(hal::Result<U> r, T& out, hal::Error& error) {
+  if (!r.ok()) {
+    error = r.error();
     return false;
   }
+  out = static_cast<T>(std::move(r).value());
   return true;
 }
 
 bool read_value(const YAML::Node& n, const std::string& file, const std::string& key, double& out,
                 hal::Error& error) {
-  if (!get_as(n, file, key, "expected a number", out, error)) return false;
-  if (!std::isfinite(out)) {
-    error = at(file, n, key, "must be finite");
-    return false;
-  }
-  return true;
+  return take(hal::config::Reader(file).number(n, key), out, error);
 }
 
 bool read_value(const YAML::Node& n, const std::string& file, const std::string& key, int& out, hal::Error& error) {
-  return get_as(n, file, key, "expected an integer", out, error);
+  return take(hal::config::Reader(file).integer_in(n, key, std::numeric_limits<int>::min(),
+                                                   std::numeric_limits<int>::max()),
+              out, error);
 }
 
 bool read_value(const YAML::Node& n, const std::string& file, const std::string& key, bool& out, hal::Error& error) {
-  return get_as(n, file, key, "expected true or false", out, error);
+  return take(hal::config::Reader(file).boolean(n, key), out, error);
 }
 
 bool get_string(const YAML::Node& n, const std::string& file, const std::string& key, std::string& out,
                 hal::Error& error) {
-  if (!n.IsScalar()) {
-    error = at(file, n, key, "expected a string");
-    return false;
-  }
-  out = n.as<std::string>();
-  return true;
+  return take(hal::config::Reader(file).text(n, key), out, error);
 }
 
 bool get_vector(const YAML::Node& n, const std::string& file, const std::string& key, std::size_t size,

@@ -9,6 +9,9 @@
 #include <cstring>
 #include <numbers>
 #include <sstream>
+#include <utility>
+
+#include "hal/config/reader.hpp"
 
 namespace firmware::config {
 namespace {
@@ -40,26 +43,25 @@ constexpr Retired kRetired[] = {
 // The on/off switches of the safety and route tables, which also take true | false.
 constexpr const char* kSwitches[] = {"enabled", "evade"};
 
+// The error at node `n` of `file` (hal::config's "file:line: field: reason").
 hal::Error at(const std::string& file, const YAML::Node& n, const std::string& field, const std::string& reason) {
-  hal::Error e;
-  e.file = file;
-  e.line = n.IsDefined() && n.Mark().line >= 0 ? n.Mark().line + 1 : 0;
-  e.field = field;
-  e.reason = reason;
-  return e;
+  return hal::config::Reader(file).error(n, field, reason);
+}
+
+// A result's value into `out` (nothing on an error).
+template <typename T>
+hal::Result<> into(hal::Result<T> r, T& out) {
+  if (!r.ok()) return r.error();
+  out = std::move(r).value();
+  return {};
 }
 
 hal::Result<> read_number(const YAML::Node& n, const std::string& file, const std::string& field, double& out) {
-  if (!n.IsScalar()) return at(file, n, field, "expected a number");
-  if (!YAML::convert<double>::decode(n, out) || !std::isfinite(out)) {
-    return at(file, n, field, "expected a finite number, got '" + n.Scalar() + "'");
-  }
-  return {};
+  return into(hal::config::Reader(file).number(n, field), out);
 }
 
 hal::Result<> read_flag(const YAML::Node& n, const std::string& file, const std::string& field, bool& out) {
-  if (!n.IsScalar() || !YAML::convert<bool>::decode(n, out)) return at(file, n, field, "expected true or false");
-  return {};
+  return into(hal::config::Reader(file).boolean(n, field), out);
 }
 
 // "expected a, b or c" over a nullptr-terminated list.

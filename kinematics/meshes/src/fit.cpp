@@ -127,6 +127,7 @@ std::vector<Vec3> subsample(const std::vector<Vec3>& pts, std::size_t directions
   std::sort(keep.begin(), keep.end());
   keep.erase(std::unique(keep.begin(), keep.end()), keep.end());
   std::vector<Vec3> out;
+  out.reserve(keep.size());
   for (std::size_t i : keep) out.push_back(pts[i]);
   return out;
 }
@@ -161,7 +162,7 @@ std::vector<Vec3> vertices_of(const std::vector<Triangle>& tris) {
 }  // namespace
 
 std::vector<double> nelder_mead(const std::function<double(const std::vector<double>&)>& f,
-                                std::vector<double> start, double step, int iterations) {
+                                const std::vector<double>& start, double step, int iterations) {
   const std::size_t n = start.size();
   std::vector<std::vector<double>> x(n + 1, start);
   for (std::size_t i = 0; i < n; ++i) x[i + 1][i] += step;
@@ -238,7 +239,7 @@ double body_volume(const Body& body) {
   return kInf;
 }
 
-Body fit_capsule(const std::vector<Vec3>& points, double margin, std::string name, int link) {
+Body fit_capsule(const std::vector<Vec3>& points, double margin, const std::string& name, int link) {
   const std::vector<Vec3> pts = subsample(points, 1500);
   Vec3 centroid;
   const Mat3 axes = principal_axes(pts, centroid);
@@ -272,7 +273,7 @@ Body fit_capsule(const std::vector<Vec3>& points, double margin, std::string nam
   return best;
 }
 
-Body fit_box(const std::vector<Vec3>& points, double margin, std::string name, int link) {
+Body fit_box(const std::vector<Vec3>& points, double margin, const std::string& name, int link) {
   const std::vector<Vec3> pts = subsample(points, 1500);
   Vec3 centroid;
   const Mat3 pca = principal_axes(pts, centroid);

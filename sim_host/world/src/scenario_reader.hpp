@@ -1,16 +1,18 @@
 #pragma once
-// The scenario reader's YAML helpers (sim_host/src/scenario.cpp): typed reads that raise a
+// The scenario reader's YAML helpers (scenario.cpp): hal::config's typed reads, raised as a
 // ParseError naming the file, the line and the field.
 #include <yaml-cpp/yaml.h>
 
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <initializer_list>
 #include <numbers>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
 
+#include "hal/config/reader.hpp"
 #include "hal/result.hpp"
 #include "sim/scenario.hpp"
 
@@ -22,60 +24,33 @@ struct ParseError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The scenario parser's view of hal::config::Reader (the one typed reader of every config file):
+// the same reads and messages, raised as a ParseError, which the parser's callers turn back into
+// a hal::Result (sim::parse_scenario).
 class Reader {
  public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
+  explicit Reader(std::string file) : typed_(std::move(file)) {}
 
   [[noreturn]] void fail(const YAML::Node& n, const std::string& field, const std::string& msg) const {
-    std::ostringstream s;
-    s << file_;
-    if (n.IsDefined() && n.Mark().line >= 0) {
-      s << ":" << n.Mark().line + 1;
-    }
-    s << ": " << field << ": " << msg;
-    throw ParseError(s.str());
+    throw ParseError(typed_.error(n, field, msg).message());
   }
 
-  double number(const YAML::Node& n, const std::string& field) const {
-    if (!n.IsDefined() || !n.IsScalar()) {
-      fail(n, field, "expected a number");
-    }
-    double v = 0.0;
-    if (!YAML::convert<double>::decode(n, v) || !std::isfinite(v)) {
-      fail(n, field, "expected a finite number, got '" + n.Scalar() + "'");
-    }
-    return v;
-  }
+  double number(const YAML::Node& n, const std::string& field) const { return take(typed_.number(n, field)); }
 
   double number_or(const YAML::Node& parent, const char* key, double def, const std::string& field) const {
     const YAML::Node n = parent[key];
     return n.IsDefined() ? number(n, field) : def;
   }
 
-  double positive(const YAML::Node& n, const std::string& field) const {
-    const double v = number(n, field);
-    if (!(v > 0.0)) {
-      fail(n, field, "must be > 0");
-    }
-    return v;
-  }
+  double positive(const YAML::Node& n, const std::string& field) const { return take(typed_.positive(n, field)); }
 
-  std::string text(const YAML::Node& n, const std::string& field) const {
-    if (!n.IsDefined() || !n.IsScalar()) {
-      fail(n, field, "expected a string");
-    }
-    return n.Scalar();
-  }
+  std::string text(const YAML::Node& n, const std::string& field) const { return take(typed_.text(n, field)); }
 
   template <int N>
   Eigen::Matrix<double, N, 1> vec(const YAML::Node& n, const std::string& field) const {
-    if (!n.IsDefined() || !n.IsSequence() || n.size() != static_cast<std::size_t>(N)) {
-      fail(n, field, "expected a list of " + std::to_string(N) + " numbers");
-    }
+    const auto a = take(typed_.numbers<static_cast<std::size_t>(N)>(n, field));
     Eigen::Matrix<double, N, 1> v;
-    for (int i = 0; i < N; ++i) {
-      v[i] = number(n[static_cast<std::size_t>(i)], field + "[" + std::to_string(i) + "]");
-    }
+    for (int i = 0; i < N; ++i) v[i] = a[static_cast<std::size_t>(i)];
     return v;
   }
 
@@ -109,31 +84,21 @@ class Reader {
     if (!r.ok()) throw ParseError(r.message());
   }
 
-  [[nodiscard]] const std::string& file() const { return file_; }
+  [[nodiscard]] const std::string& file() const { return typed_.file(); }
 
   void only_keys(const YAML::Node& n, const std::string& field,
                  std::initializer_list<const char*> keys) const {
-    if (!n.IsMap()) {
-      fail(n, field, "expected a mapping");
-    }
-    for (const auto& kv : n) {
-      const std::string k = kv.first.Scalar();
-      bool ok = false;
-      for (const char* allowed : keys) {
-        ok = ok || k == allowed;
-      }
-      if (!ok) {
-        std::string list;
-        for (const char* allowed : keys) {
-          list += list.empty() ? allowed : std::string(", ") + allowed;
-        }
-        fail(kv.first, field.empty() ? k : field + "." + k, "unknown key (expected one of: " + list + ")");
-      }
-    }
+    check(typed_.only_keys(n, field, keys));
   }
 
  private:
-  std::string file_;
+  template <typename T>
+  T take(hal::Result<T> r) const {
+    if (!r.ok()) throw ParseError(r.message());
+    return std::move(r).value();
+  }
+
+  hal::config::Reader typed_;
 };
 
 }  // namespace sim::scenario_file

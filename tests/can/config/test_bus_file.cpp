@@ -49,6 +49,18 @@ std::string read_file(const std::string& p) {
 }
 }  // namespace
 
+// Whether `err` is "<file>[:<line>]: <want>...": the error names the file (and the key's line
+// where the typed reader gives it).
+static bool at_line_of(const std::string& err, const std::string& file, const std::string& want) {
+  if (err.rfind(file, 0) != 0) return false;
+  std::size_t k = file.size();
+  if (k < err.size() && err[k] == ':' && k + 1 < err.size() && err[k + 1] >= '0' && err[k + 1] <= '9') {
+    ++k;
+    while (k < err.size() && err[k] >= '0' && err[k] <= '9') ++k;
+  }
+  return err.compare(k, 2 + want.size(), ": " + want) == 0;
+}
+
 TEST_GROUP(BusFile){
   TempDir tmp;
 };
@@ -164,9 +176,9 @@ TEST(BusFile, GivenJointLimitsThenTheyAreReadPerDriveAndMistakesNameTheKey) {
   CHECK_FALSE(plain.limits[0].has_max_speed);  // without keys: the built-in table
   struct Row { std::string defaults, node1; const char* want; };
   const Row rows[] = {
-      {"", "{node_id: 1, max_speed: fast}", "nodes.joint_1.max_speed: not a number"},
+      {"", "{node_id: 1, max_speed: fast}", "nodes.joint_1.max_speed: expected a finite number, got 'fast'"},
       {"", "{node_id: 1, max_speed: 0}", "nodes.joint_1.max_speed: 0 rad/s outside 0.001..10 rad/s"},
-      {"", "{node_id: 1, max_speed: .nan}", "nodes.joint_1.max_speed: nan rad/s outside"},
+      {"", "{node_id: 1, max_speed: .nan}", "nodes.joint_1.max_speed: expected a finite number, got '.nan'"},
       {"", "{node_id: 1, position_lower: 1.0}", "nodes.joint_1.position_upper: missing (position_lower given"},
       {"", "{node_id: 1, position_upper: 1.0}", "nodes.joint_1.position_lower: missing (position_upper given"},
       {"", "{node_id: 1, position_lower: 2.0, position_upper: 1.0}",
@@ -177,7 +189,7 @@ TEST(BusFile, GivenJointLimitsThenTheyAreReadPerDriveAndMistakesNameTheKey) {
   for (const Row& r : rows) {
     const std::string f = tmp.write("bad.yml", bus_yaml(r.defaults, r.node1));
     CHECK_FALSE(passed(can::config::load_bus_file(f, bus), err));
-    CHECK_TEXT(err.rfind(f + ": " + r.want, 0) == 0, (std::string{"want '"} + r.want + "' in '" + err + "'").c_str());
+    CHECK_TEXT(at_line_of(err, f, r.want), (std::string{"want '"} + r.want + "' in '" + err + "'").c_str());
   }
 }
 
@@ -216,7 +228,7 @@ void run_bitrate_mistakes(const TempDir& tmp) {
       {"bitrate: 100000", "master.bitrate: 100000 bit/s: not a CiA 301 bit rate"},
       {"bitrate: 1000", "master.bitrate: 1000 bit/s: not a CiA 301 bit rate"},
       {"bitrate: 2000000", "master.bitrate: out of range 1..1000000: 2000000"},
-      {"bitrate: fast", "master.bitrate: not an integer"},
+      {"bitrate: fast", "master.bitrate: expected an integer"},
       {"baudrate: 100", "master.baudrate: 100 kbit/s: not a CiA 301 bit rate"},
       {"bitrate: 500000, baudrate: 1000", "master.baudrate: 1000000 bit/s disagrees with master.bitrate (500000 bit/s)"},
       {"sensor_obstacles: 17", "master.sensor_obstacles: out of range 1..16: 17"},
@@ -225,7 +237,7 @@ void run_bitrate_mistakes(const TempDir& tmp) {
   for (const Row& r : rows) {
     const std::string p = tmp.write("bus.yml", std::string{"master: {sync_period: 4000, "} + r.master + "}\n" + rest);
     CHECK_FALSE(passed(can::config::load_bus_file(p, bus), err));
-    CHECK_TEXT(err.rfind(p + ": " + r.want, 0) == 0, (std::string{"want '"} + r.want + "' in '" + err + "'").c_str());
+    CHECK_TEXT(at_line_of(err, p, r.want), (std::string{"want '"} + r.want + "' in '" + err + "'").c_str());
   }
 }
 

@@ -79,7 +79,7 @@ TEST(FirmwareConfig, ErrorsNameFileLineAndKey) {
   CHECK_FALSE(passed(firmware::config::parse_config("rate_hz: 250\nwatchdog:\n  bogus: 1\n", "f.yaml", c), err));
   STRCMP_EQUAL("f.yaml:3: watchdog.bogus: unknown key", err.c_str());
   CHECK_FALSE(passed(firmware::config::parse_config("rate_hz: fast\n", "f.yaml", c), err));
-  STRCMP_EQUAL("f.yaml:1: rate_hz: expected a number", err.c_str());
+  STRCMP_EQUAL("f.yaml:1: rate_hz: expected a finite number, got 'fast'", err.c_str());
   CHECK_FALSE(passed(firmware::config::parse_config("ivpf: {kk: 1}\n", "f.yaml", c), err));
   STRCMP_CONTAINS("ivpf.kk: unknown controller parameter", err.c_str());
   CHECK_FALSE(passed(firmware::config::parse_config("target: {position: [1, 2]}\n", "f.yaml", c), err));

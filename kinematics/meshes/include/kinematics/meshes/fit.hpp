@@ -15,7 +15,7 @@ namespace kinematics::meshes {
 
 // Nelder-Mead on n parameters (the fits' outer search; deterministic).
 std::vector<double> nelder_mead(const std::function<double(const std::vector<double>&)>& f,
-                                std::vector<double> start, double step, int iterations);
+                                const std::vector<double>& start, double step, int iterations);
 
 // Volume of one body (a hull: its polytope swept by the radius, on a grid, approximately).
 double body_volume(const Body& body);
@@ -23,11 +23,11 @@ double body_volume(const Body& body);
 // The smallest capsule found (local search from the principal axis and the frame's axes)
 // containing every point by `margin`: for a given axis line and radius R the shortest segment is
 // exact, [min_i(t_i + h_i), max_i(t_i - h_i)] with h_i = sqrt((R - margin)^2 - rho_i^2).
-Body fit_capsule(const std::vector<Vec3>& points, double margin, std::string name, int link);
+Body fit_capsule(const std::vector<Vec3>& points, double margin, const std::string& name, int link);
 
 // The smallest-volume oriented box found (local search over rotations from the frame's axes and
 // the principal axes): the points' bounds in the box's axes, grown by `margin`.
-Body fit_box(const std::vector<Vec3>& points, double margin, std::string name, int link);
+Body fit_box(const std::vector<Vec3>& points, double margin, const std::string& name, int link);
 
 // A convex hull of at most max_vertices of the points, chosen greedily (each time the point
 // farthest outside the current polytope), swept by radius = (largest distance of a point outside
