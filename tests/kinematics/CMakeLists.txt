@@ -25,12 +25,4 @@ ivpf_add_test(NAME test_kinematics_alloc
   LIBS ivpf::kinematics)
 target_include_directories(test_kinematics_alloc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
-# `ivpf-sim fk` and `ik` as a user runs them (output values, exit codes, help; KDL as the oracle).
-if(TARGET ivpf-sim)
-  ivpf_add_test(NAME test_sim_cmd_fk
-    SOURCES test_cli_fk.cpp
-    LIBS kinematics_kdl_oracle)
-  target_compile_definitions(test_sim_cmd_fk PRIVATE IVPF_SIM_BINARY="$<TARGET_FILE:ivpf-sim>")
-  add_dependencies(test_sim_cmd_fk ivpf-sim)
-endif()
 add_subdirectory(meshes)  # Kinova meshes vs the bodies (tests/kinematics/meshes)

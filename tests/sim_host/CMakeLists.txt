@@ -42,4 +42,12 @@ if(TARGET ivpf-sim)
   ivpf_add_test(NAME test_sim_cmd_run SOURCES cli/test_cmd_run.cpp LIBS sim::world ivpf::kinematics)
   target_compile_definitions(test_sim_cmd_run PRIVATE IVPF_SIM_BINARY="$<TARGET_FILE:ivpf-sim>")
   add_dependencies(test_sim_cmd_run ivpf-sim)
+  # `ivpf-sim fk` and `ik` (output values, exit codes, help; the URDF chain in KDL as the oracle).
+  ivpf_add_test(NAME test_sim_cmd_fk SOURCES cli/test_cmd_fk.cpp LIBS kinematics_kdl_oracle)
+  # `ivpf-sim distance`.
+  ivpf_add_test(NAME test_sim_cmd_distance SOURCES cli/test_cmd_distance.cpp LIBS nlohmann_json::nlohmann_json)
+  foreach(t test_sim_cmd_fk test_sim_cmd_distance)
+    target_compile_definitions(${t} PRIVATE IVPF_SIM_BINARY="$<TARGET_FILE:ivpf-sim>")
+    add_dependencies(${t} ivpf-sim)
+  endforeach()
 endif()

@@ -10,10 +10,3 @@ endif()
 
 # Penetration depth: our EPA vs libccd MPR against exact depths (prints the error distribution).
 ivpf_add_test(NAME test_ivpf_geometry_penetration SOURCES test_penetration.cpp LIBS ivpf::geometry)
-
-# `ivpf-sim distance` as a user runs it.
-if(TARGET ivpf-sim)
-  ivpf_add_test(NAME test_sim_cmd_distance SOURCES test_cli_distance.cpp LIBS nlohmann_json::nlohmann_json)
-  target_compile_definitions(test_sim_cmd_distance PRIVATE IVPF_SIM_BINARY="$<TARGET_FILE:ivpf-sim>")
-  add_dependencies(test_sim_cmd_distance ivpf-sim)
-endif()
