@@ -12,45 +12,14 @@
 // CppUTest last: its leak-detector macros redefine new.
 #include <CppUTest/TestHarness.h>
 
+#include "scene_fixture.hpp"
+
 namespace {
 
-bool contains(const std::string& text, const std::string& what) { return text.find(what) != std::string::npos; }
-
-const char* const kHomeScene = R"(name: t
-robot:
-  start_deg: [275, 167.5, 57, 240, 82.5, 75]
-target:
-  position: [0.45, 0.0, 0.4]
-obstacles:
-  - name: A
-    type: sphere
-    position: [0.45, 0.2, 0.4]
-    radius: 0.05
-)";
-
-// yaml-cpp allocates some statics the first time it parses (and the first time it fails): take
-// them once before CppUTest's per-test leak detector starts counting.
-const bool g_warm = [] {
-  sim::Scenario s;
-  std::string err;
-  passed(sim::parse_scenario(kHomeScene, "t.yaml", s), err);
-  passed(sim::parse_scenario("name: [", "t.yaml", s), err);
-  return true;
-}();
-
-sim::Scenario parse(const std::string& text) {
-  sim::Scenario s;
-  std::string err;
-  CHECK_TEXT(passed(sim::parse_scenario(text, "t.yaml", s), err), err.c_str());
-  return s;
-}
-
-// The midpoint of the upper arm (link 2) at the scene's start.
-sim::Vec3 upper_arm_midpoint(const sim::Scenario& s) {
-  kinematics::Data kin;
-  kinematics::forward_kinematics(kinematics::j2n6s200(s.hand), s.start_q, kin);
-  return 0.5 * (kin.frames[1].translation() + kin.frames[2].translation());
-}
+using sim_test::contains;
+using sim_test::kHomeScene;
+using sim_test::parse;
+using sim_test::upper_arm_midpoint;
 
 }  // namespace
 
@@ -58,7 +27,7 @@ TEST_GROUP(SceneChecks){};
 
 // Given a sphere on the upper arm at t = 0, the start is rejected naming the obstacle and link 2.
 TEST(SceneChecks, BadStartIsRejectedNamingObstacleAndLink) {
-  CHECK(g_warm);
+  CHECK(sim_test::yaml_warmed);
   sim::Scenario s = parse(kHomeScene);
   std::string err;
   CHECK_TEXT(passed(sim::sitl::check_start(s), err), err.c_str());
