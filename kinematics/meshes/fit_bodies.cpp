@@ -53,6 +53,7 @@ struct Options {
   double margin = 0.002;
   double quantum = 1e-4;
   int steps = 1510;
+  bool help = false;  // --help: print the usage and leave
 };
 
 bool parse(int argc, char** argv, Options& o) {
@@ -78,8 +79,8 @@ bool parse(int argc, char** argv, Options& o) {
       return true;
     };
     if (a == "--help" || a == "-h") {
-      std::fputs(kHelp, stdout);
-      std::exit(0);
+      o.help = true;
+      return true;
     } else if (a == "--meshes") {
       const char* v = value("--meshes");
       if (v == nullptr) return false;
@@ -173,6 +174,7 @@ std::vector<Body> fit_certified(const ArmMeshes& arm, const PieceSpec& spec, con
   for (Body& b : bodies) b.attach = attach;  // a following finger's triangles are in its own frame
   for (int round = 0; round < 6; ++round) {
     std::vector<Body> r;
+    r.reserve(bodies.size());
     for (const Body& b : bodies) r.push_back(rounded(b, o.quantum));
     const PieceStickout s = piece_stickout(arm, r, spec, lo, hi, attach == Attach::kLink ? o.steps : 0);
     if (s.upper <= -o.margin) return r;
@@ -187,6 +189,10 @@ std::vector<Body> fit_certified(const ArmMeshes& arm, const PieceSpec& spec, con
 int main(int argc, char** argv) {
   Options o;
   if (!parse(argc, argv, o)) return 2;
+  if (o.help) {
+    std::fputs(kHelp, stdout);
+    return 0;
+  }
   hal::Result<ArmMeshes> loaded = load_arm_meshes(o.meshes);
   if (!loaded) {
     std::fprintf(stderr, "ivpf-fit-bodies: %s\n", loaded.message().c_str());
@@ -273,6 +279,7 @@ int main(int argc, char** argv) {
       const double opening = closed ? kFingerDriverClosed : kFingerOpen;
       const UrdfPoses u = urdf_poses(q, {opening, opening});
       std::vector<Solid> world;
+      world.reserve(today.size());
       for (const Body& b : today) world.emplace_back(moved(b, data.frames[static_cast<std::size_t>(b.link)]));
       for (std::size_t i = 0; i < pieces.size(); ++i) {
         const PieceSpec& spec = pieces[i];

@@ -17,7 +17,7 @@ elseif(TARGET yaml-cpp AND TARGET ivpf::ivpf AND TARGET firmware_config AND EXIS
   # The parameter sections go through the firmware's reader (firmware/config/parameter_yaml.hpp).
   add_library(fuzz_scenario_parser STATIC ${PROJECT_SOURCE_DIR}/sim_host/world/src/scenario.cpp)
   target_include_directories(fuzz_scenario_parser PUBLIC ${PROJECT_SOURCE_DIR}/sim_host/world/include)
-  target_link_libraries(fuzz_scenario_parser PUBLIC ivpf::ivpf PRIVATE firmware::config yaml-cpp)
+  target_link_libraries(fuzz_scenario_parser PUBLIC ivpf::ivpf PRIVATE firmware::config hal::config yaml-cpp)
   ivpf_strict(fuzz_scenario_parser)
   set(IVPF_FUZZ_SCENARIO_LIB fuzz_scenario_parser)
 endif()

@@ -13,7 +13,6 @@
 
 namespace can::device {
 
-using co::Frame;
 namespace obj = co::obj;
 
 void Cia402Slave::set_dictionary(std::vector<OdEntry> od) noexcept {

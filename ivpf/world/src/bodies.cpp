@@ -54,7 +54,7 @@ void place_bodies(const kinematics::Model& robot, const kinematics::Data& kin, A
   }
 }
 
-ArmBodies bodies_at(const kinematics::Model& robot, const JointVector& q) noexcept {
+ArmBodies bodies_at(const kinematics::Model& robot, const JointVector& q) {
   kinematics::Data kin;
   kinematics::forward_kinematics(robot, q, kin);
   ArmBodies out;

@@ -4,8 +4,8 @@
 // turns a configuration into the shapes the field, the safety layer, the route planner, the
 // RRT* baseline, the metrics, the replay and the scene checks measure against.
 //
-// Contract: fixed size (kinematics::kMaxBodies), no heap, noexcept; bodies_at() returns by value
-// (about 13 kB: for callers off the control cycle).
+// Contract: fixed size (kinematics::kMaxBodies), no heap, noexcept but bodies_at(), which returns by
+// value (about 13 kB, a copy of the shapes' variants: for callers off the control cycle).
 #include <array>
 
 #include "ivpf/geometry/distance.hpp"
@@ -45,7 +45,7 @@ struct ArmBodies {
 void place_bodies(const kinematics::Model& robot, const kinematics::Data& kin, ArmBodies& out) noexcept;
 
 // Forward kinematics at q, then place_bodies().
-ArmBodies bodies_at(const kinematics::Model& robot, const JointVector& q) noexcept;
+ArmBodies bodies_at(const kinematics::Model& robot, const JointVector& q);
 
 // The body of `bodies` nearest to `obstacle` (geometry::distance(), every body in order, the
 // first of equal distances kept; a failed query, NaN, is left out). body = -1 when none measured.
