@@ -3,7 +3,7 @@
 #include <ctime>
 
 #include "hal/clock.hpp"
-#include "hal/enum_names.hpp"
+#include "hal/base/enum_names.hpp"
 #include "hal/joint_bus.hpp"
 
 namespace hal {

@@ -4,7 +4,7 @@
 #include <string>
 #include <utility>
 
-#include "hal/result.hpp"
+#include "hal/base/result.hpp"
 
 inline bool passed(const hal::Result<>& r, std::string& err) {
   err = r.ok() ? std::string() : r.message();

@@ -8,7 +8,7 @@
 #include <map>
 #include <utility>
 
-#include "hal/enum_names.hpp"
+#include "hal/base/enum_names.hpp"
 
 namespace can::config {
 

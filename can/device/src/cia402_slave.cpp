@@ -10,7 +10,7 @@
 
 #include "can/protocol/cia402.hpp"
 #include "can/protocol/mapping.hpp"
-#include "hal/enum_names.hpp"
+#include "hal/base/enum_names.hpp"
 
 namespace can::device {
 

@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <numbers>
 
-#include "hal/enum_names.hpp"
+#include "hal/base/enum_names.hpp"
 
 namespace can::master {
 

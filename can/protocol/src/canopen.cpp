@@ -1,7 +1,7 @@
 #include "can/protocol/canopen.hpp"
 
 #include "codec.hpp"
-#include "hal/enum_names.hpp"
+#include "hal/base/enum_names.hpp"
 
 namespace can::co {
 

@@ -21,7 +21,7 @@
 #include "firmware/executive/report.hpp"
 #include "firmware/executive/route_service.hpp"
 #include "hal/clock.hpp"
-#include "hal/result.hpp"
+#include "hal/base/result.hpp"
 #include "ivpf/controller.hpp"
 
 namespace firmware::app {

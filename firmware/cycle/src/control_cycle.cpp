@@ -3,7 +3,7 @@
 #include <cmath>
 #include <limits>
 
-#include "hal/enum_names.hpp"
+#include "hal/base/enum_names.hpp"
 
 namespace firmware::cycle {
 

@@ -1,7 +1,7 @@
 // When the executive's loop ends (firmware/executive/exit_policy.hpp).
 #include "firmware/executive/exit_policy.hpp"
 
-#include "hal/enum_names.hpp"
+#include "hal/base/enum_names.hpp"
 
 namespace firmware::executive {
 

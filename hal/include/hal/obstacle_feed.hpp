@@ -4,7 +4,7 @@
 #include <array>
 #include <cstdint>
 
-#include "hal/enum_names.hpp"
+#include "hal/base/enum_names.hpp"
 
 namespace hal {
 

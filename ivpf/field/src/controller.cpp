@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <limits>
 
-#include "hal/enum_names.hpp"
+#include "hal/base/enum_names.hpp"
 #include "stages.hpp"
 
 namespace ivpf {

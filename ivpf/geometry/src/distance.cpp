@@ -7,7 +7,7 @@
 #include <limits>
 
 #include "checks.hpp"
-#include "hal/enum_names.hpp"
+#include "hal/base/enum_names.hpp"
 #include "ivpf/geometry/detail/closed_forms.hpp"
 #include "ivpf/geometry/detail/segment_box.hpp"
 

@@ -2,7 +2,7 @@
 // in arm_world.cpp, the planner in route_planner.cpp, the follower in route_follower.cpp.
 #include "ivpf/route/route.hpp"
 
-#include "hal/enum_names.hpp"
+#include "hal/base/enum_names.hpp"
 #include "ivpf/named_fields.hpp"
 
 namespace ivpf::route {

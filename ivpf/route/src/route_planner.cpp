@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "hal/splitmix.hpp"
+#include "hal/base/splitmix.hpp"
 #include "ivpf/route/route.hpp"
 #include "ivpf/world/goal_search.hpp"
 #include "joint_space.hpp"

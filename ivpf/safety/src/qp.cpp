@@ -11,7 +11,7 @@
 #include <cmath>
 #include <limits>
 
-#include "hal/enum_names.hpp"
+#include "hal/base/enum_names.hpp"
 #include "qp_factor.hpp"
 
 namespace ivpf::safety::qp {

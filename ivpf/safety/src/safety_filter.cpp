@@ -6,7 +6,7 @@
 #include <limits>
 #include <utility>
 
-#include "hal/enum_names.hpp"
+#include "hal/base/enum_names.hpp"
 #include "ivpf/named_fields.hpp"
 
 namespace ivpf::safety {

@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "hal/result.hpp"
+#include "hal/base/result.hpp"
 #include "ivpf/geometry/distance.hpp"
 
 namespace sim::cli {

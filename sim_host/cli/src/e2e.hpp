@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "hal/result.hpp"
+#include "hal/base/result.hpp"
 #include "sim/sitl/simulation.hpp"
 
 namespace sim::cli {

@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <numbers>
 
-#include "hal/enum_names.hpp"
-#include "hal/splitmix.hpp"
+#include "hal/base/enum_names.hpp"
+#include "hal/base/splitmix.hpp"
 #include "ivpf/geometry/distance.hpp"
 #include "ivpf/parameters.hpp"
 #include "kinematics/forward_kinematics.hpp"

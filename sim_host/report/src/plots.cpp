@@ -11,7 +11,7 @@
 #include <numbers>
 #include <variant>
 
-#include "hal/enum_names.hpp"
+#include "hal/base/enum_names.hpp"
 #include "sim/report/replay.hpp"
 
 namespace sim::report {

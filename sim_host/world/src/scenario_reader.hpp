@@ -13,7 +13,7 @@
 #include <utility>
 
 #include "hal/config/reader.hpp"
-#include "hal/result.hpp"
+#include "hal/base/result.hpp"
 #include "sim/scenario.hpp"
 
 namespace sim::scenario_file {

@@ -6,7 +6,7 @@
 #include <cstring>
 #include <numbers>
 
-#include "hal/enum_names.hpp"
+#include "hal/base/enum_names.hpp"
 #include "ivpf/parameters.hpp"
 #include "sim/text_file.hpp"
 

@@ -11,7 +11,7 @@
 #include <numbers>
 
 #include "alloc_counter.hpp"
-#include "hal/splitmix.hpp"
+#include "hal/base/splitmix.hpp"
 #include "ivpf/route/route.hpp"
 #include "ivpf/world/ik.hpp"
 #include "kinematics/forward_kinematics.hpp"

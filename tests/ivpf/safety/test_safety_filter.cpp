@@ -14,7 +14,7 @@
 #include <variant>
 
 #include "alloc_counter.hpp"
-#include "hal/splitmix.hpp"
+#include "hal/base/splitmix.hpp"
 #include "ivpf/controller.hpp"
 #include "ivpf/safety/safety_filter.hpp"
 

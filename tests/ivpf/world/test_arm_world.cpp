@@ -6,7 +6,7 @@
 #include <limits>
 #include <numbers>
 
-#include "hal/splitmix.hpp"
+#include "hal/base/splitmix.hpp"
 #include "ivpf/world/arm_world.hpp"
 
 // CppUTest last: its leak-detector macros redefine new.

@@ -10,7 +10,7 @@
 #include <utility>
 
 #include "alloc_counter.hpp"
-#include "hal/splitmix.hpp"
+#include "hal/base/splitmix.hpp"
 #include "ivpf/world/goal_search.hpp"
 #include "ivpf/world/ik.hpp"
 

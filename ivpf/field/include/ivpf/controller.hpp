@@ -4,7 +4,7 @@
 #include <array>
 #include <cstdint>
 
-#include "hal/result.hpp"
+#include "hal/base/result.hpp"
 #include "ivpf/damped_least_squares.hpp"
 #include "ivpf/fields.hpp"
 #include "ivpf/geometry/distance.hpp"

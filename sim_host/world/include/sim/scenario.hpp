@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "hal/obstacle_feed.hpp"
-#include "hal/result.hpp"
+#include "hal/base/result.hpp"
 #include "ivpf/controller.hpp"
 #include "ivpf/parameters.hpp"
 #include "ivpf/route/route.hpp"

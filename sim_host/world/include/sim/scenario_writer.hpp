@@ -4,7 +4,7 @@
 // reproduce the sweep's run exactly.
 #include <string>
 
-#include "hal/result.hpp"
+#include "hal/base/result.hpp"
 #include "sim/scenario.hpp"
 
 namespace sim {

@@ -3,7 +3,7 @@
 // them and to say what went wrong.
 #include <string>
 
-#include "hal/result.hpp"
+#include "hal/base/result.hpp"
 
 namespace sim {
 

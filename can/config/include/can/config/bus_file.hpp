@@ -33,7 +33,7 @@
 #include "can/master/bus_load.hpp"
 #include "can/master/master.hpp"
 #include "hal/joint_limits.hpp"
-#include "hal/result.hpp"
+#include "hal/base/result.hpp"
 
 namespace can::config {
 

@@ -10,7 +10,7 @@
 
 #include "can/device/cia402_slave.hpp"
 #include "can/master/master.hpp"
-#include "hal/result.hpp"
+#include "hal/base/result.hpp"
 
 namespace can::config {
 

@@ -6,7 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "hal/result.hpp"
+#include "hal/base/result.hpp"
 
 namespace can::socketcan {
 

@@ -12,7 +12,7 @@
 #include <cstdint>
 
 #include "can/protocol/frame.hpp"
-#include "hal/result.hpp"
+#include "hal/base/result.hpp"
 
 namespace can::master {
 class BusMaster;

@@ -16,7 +16,7 @@
 #include <cstdint>
 
 #include "firmware/executive/service_link.hpp"
-#include "hal/result.hpp"
+#include "hal/base/result.hpp"
 
 namespace firmware::app {
 

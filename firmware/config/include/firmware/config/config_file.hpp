@@ -6,7 +6,7 @@
 #include <string>
 
 #include "firmware/cycle/config.hpp"
-#include "hal/result.hpp"
+#include "hal/base/result.hpp"
 #include "ivpf/fields.hpp"
 
 namespace firmware::config {

@@ -7,7 +7,7 @@
 // cycle path; yaml-cpp stays out of ivpf/.
 #include <string>
 
-#include "hal/result.hpp"
+#include "hal/base/result.hpp"
 #include "ivpf/parameters.hpp"
 #include "ivpf/route/route.hpp"
 #include "ivpf/safety/safety_filter.hpp"

@@ -12,7 +12,7 @@
 #include "ivpf/route/route.hpp"
 #include "ivpf/safety/safety_filter.hpp"
 #include "hal/joint_limits.hpp"
-#include "hal/result.hpp"
+#include "hal/base/result.hpp"
 #include "kinematics/model.hpp"
 
 namespace firmware::cycle {

@@ -14,7 +14,7 @@
 #include <initializer_list>
 #include <string>
 
-#include "hal/result.hpp"
+#include "hal/base/result.hpp"
 
 namespace hal::config {
 

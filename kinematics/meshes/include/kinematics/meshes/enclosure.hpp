@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "hal/result.hpp"
+#include "hal/base/result.hpp"
 #include "kinematics/meshes/bodies.hpp"
 #include "kinematics/meshes/stl.hpp"
 #include "kinematics/meshes/urdf.hpp"

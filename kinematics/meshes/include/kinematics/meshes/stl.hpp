@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "hal/result.hpp"
+#include "hal/base/result.hpp"
 #include "kinematics/types.hpp"
 
 namespace kinematics::meshes {

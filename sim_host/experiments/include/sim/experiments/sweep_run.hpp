@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "hal/result.hpp"
+#include "hal/base/result.hpp"
 #include "sim/experiments/sweep.hpp"
 #include "sim/run_result.hpp"
 

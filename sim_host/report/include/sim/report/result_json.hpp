@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "hal/result.hpp"
+#include "hal/base/result.hpp"
 #include "sim/run_result.hpp"
 
 namespace sim::report {

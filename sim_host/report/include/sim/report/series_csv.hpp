@@ -3,7 +3,7 @@
 // no exceptions (the error names the file).
 #include <string>
 
-#include "hal/result.hpp"
+#include "hal/base/result.hpp"
 #include "sim/run_result.hpp"
 
 namespace sim::report {

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "hal/result.hpp"
+#include "hal/base/result.hpp"
 #include "kinematics/model.hpp"
 #include "sim/scenario.hpp"
 

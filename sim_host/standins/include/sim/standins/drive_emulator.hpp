@@ -12,7 +12,7 @@
 #include "can/device/axis.hpp"
 #include "can/device/cia402_slave.hpp"
 #include "hal/joint_bus.hpp"
-#include "hal/result.hpp"
+#include "hal/base/result.hpp"
 #include "sim/joint_plant.hpp"
 
 namespace sim::standins {
