@@ -1,6 +1,7 @@
-# Writes OUT, a C++ source that defines, in namespace sim::report, one function per asset file
-# returning the file's bytes as a NUL-terminated string:
-#   cmake -DOUT=file.cpp "-DASSETS=function=path;function=path" -P embed_assets.cmake
+# Writes OUT, a C++ source that defines, in namespace sim::report, one function per asset returning
+# its bytes as a NUL-terminated string:
+#   cmake -DOUT=file.cpp "-DASSETS=function=path;function=path|path|path" -P embed_assets.cmake
+# An asset named by several paths (separated by |) is their bytes one after the other, in order.
 # The bytes are written as a character array, so any file content is kept exactly.
 set(text "// Generated from sim_host/report/assets/ by sim_host/report/embed_assets.cmake: do not edit.\n")
 string(APPEND text "namespace sim::report {\nnamespace {\n")
@@ -11,8 +12,12 @@ foreach(asset IN LISTS ASSETS)
     message(FATAL_ERROR "embed_assets: '${asset}' is not FUNCTION=PATH")
   endif()
   set(function ${CMAKE_MATCH_1})
-  set(path ${CMAKE_MATCH_2})
-  file(READ "${path}" hex HEX)
+  string(REPLACE "|" ";" paths "${CMAKE_MATCH_2}")
+  set(hex "")
+  foreach(path IN LISTS paths)
+    file(READ "${path}" part HEX)
+    string(APPEND hex "${part}")
+  endforeach()
   string(REGEX REPLACE "([0-9a-f][0-9a-f])" "0x\\1," bytes "${hex}")
   string(REGEX REPLACE "(0x..,0x..,0x..,0x..,0x..,0x..,0x..,0x..,0x..,0x..,0x..,0x..,0x..,0x..,0x..,0x..,)" "\\1\n" bytes "${bytes}")
   string(APPEND text "constexpr unsigned char k_${function}[] = {\n${bytes}0x00};\n")

@@ -88,22 +88,14 @@ void brake(const SafetyParameters& sp, const JointVector& previous, double dt, J
 
 }  // namespace
 
-// NOLINTNEXTLINE(bugprone-exception-escape): fixed-size Eigen and variant reads only.
-SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model, const Data& data,
-                                  const StepInput& in, const JointVector& nominal, const JointVector& previous,
-                                  double dt, JointVector& qdot) noexcept {
-  SafetyResult r;
-  r.min_slack = std::numeric_limits<double>::infinity();
-  if (!nominal.allFinite() || !(dt > 0.0)) {
-    brake(sp, previous, dt > 0.0 ? dt : 0.0, qdot);
-    r.outcome = SafetyOutcome::kSolverFailure;
-    return r;
-  }
-  const Parameters& p = model.params;
-  const double d_in = sp.influence_distance;
-  const double d_s = sp.stopping_distance;
+// The stages of SafetyFilter::filter, in the order it runs them.
 
-  // Pairs within the influence distance: bounding spheres first, exact distances for the rest.
+// Stage 1, the pairs: every (body, obstacle) pair within the influence distance, bounding spheres
+// first, exact distances for the rest (the field's own results reused where it computed them). More
+// pairs than rows: the closest are kept.
+int SafetyFilter::collect_pairs(const SafetyParameters& sp, const Model& model, const Data& data,
+                                const StepInput& in) noexcept {
+  const double d_in = sp.influence_distance;
   int np = 0;
   const int nobs = std::clamp(in.num_obstacles, 0, kMaxObstacles);
   for (int j = 0; j < nobs; ++j) {
@@ -114,8 +106,7 @@ SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model
       // |c_b - c_o| - r_b - r_o >= d_in, compared squared (no square root per pair).
       const double reach = d_in + bb.radius + ob_bound.radius;
       if ((bb.center - ob_bound.center).squaredNorm() >= reach * reach) continue;
-      // The field's step computed most of these pairs this cycle (Data::pairs): reused, not redone.
-      // (read in place when known: no copy of the result)
+      // The field's step computed most of these pairs this cycle (Data::pairs): read in place.
       const geometry::DistanceResult* known = data.pairs.find(b, j, ob.shape);
       geometry::DistanceResult fresh;
       if (known == nullptr) {
@@ -135,27 +126,30 @@ SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model
       pr.normal = d.normal;
     }
   }
-  // More pairs than rows: keep the closest.
   if (np > kMaxPairRows) {
     std::nth_element(pairs_.begin(), pairs_.begin() + kMaxPairRows, pairs_.begin() + np,
                      [](const Pair& a, const Pair& b) { return a.distance < b.distance; });
     np = kMaxPairRows;
   }
-  r.pairs = np;
+  return np;
+}
 
-  // W = J_v^T J_v + l^2 J_w^T J_w + mu I; the objective 1/2 x^T W x - (W qdot_field)^T x.
+// Stage 2, the objective: W = J_v^T J_v + l^2 J_w^T J_w + mu I; 1/2 x^T W x - (W qdot_field)^T x.
+void SafetyFilter::set_objective(const SafetyParameters& sp, const Data& data, const JointVector& nominal) noexcept {
   const kinematics::Jacobian& jt = data.jac_tool;
   qp::Mat w = jt.topRows<3>().transpose() * jt.topRows<3>();
   w.noalias() += (sp.angular_length * sp.angular_length) * (jt.bottomRows<3>().transpose() * jt.bottomRows<3>());
   w.diagonal().array() += sp.joint_weight;
   problem_.G = w;
   problem_.a = -(w * nominal);
-  // Joint boxes: speed limits, position limits (as the field's: approach speed to a limit at
-  // most limit_gain times what is left), acceleration limits from the previous command.
-  std::array<double, kinematics::kDof> lo{};
-  std::array<double, kinematics::kDof> hi{};
-  std::array<double, kinematics::kDof> lo_accel{};  // the boxes with the acceleration limits
-  std::array<double, kinematics::kDof> hi_accel{};
+}
+
+// Stage 3, the joint boxes: speed limits, position limits (as the field's: approach speed to a
+// limit at most limit_gain times what is left) and, from the previous command, the acceleration
+// limits. Returns false when the acceleration boxes leave some joint no command.
+bool SafetyFilter::joint_boxes(const SafetyParameters& sp, const Model& model, const StepInput& in,
+                               const JointVector& previous, double dt) noexcept {
+  const Parameters& p = model.params;
   bool accel_fits = true;
   for (int j = 0; j < kinematics::kDof; ++j) {
     const kinematics::JointLimit& lim = model.robot.limits[static_cast<std::size_t>(j)];
@@ -167,23 +161,32 @@ SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model
       h = std::min(h, p.limit_gain * std::max(0.0, lim.upper - p.joint_margin - in.q[j]));
       l = std::max(l, -p.limit_gain * std::max(0.0, in.q[j] - (lim.lower + p.joint_margin)));
     }
-    lo[static_cast<std::size_t>(j)] = l;
-    hi[static_cast<std::size_t>(j)] = h;
+    lo_[static_cast<std::size_t>(j)] = l;
+    hi_[static_cast<std::size_t>(j)] = h;
     if (sp.joint_accel > 0.0) {
       const double prev = std::isfinite(previous[j]) ? previous[j] : 0.0;
       const double la = std::max(l, prev - sp.joint_accel * dt);
       const double ha = std::min(h, prev + sp.joint_accel * dt);
-      lo_accel[static_cast<std::size_t>(j)] = la;
-      hi_accel[static_cast<std::size_t>(j)] = ha;
+      lo_accel_[static_cast<std::size_t>(j)] = la;
+      hi_accel_[static_cast<std::size_t>(j)] = ha;
       if (la > ha) accel_fits = false;
     }
   }
+  return accel_fits;
+}
+
+// Stage 4, the damper rows: n^T J_v(point) per pair, its static part xi (d - d_s) / (d_in - d_s),
+// the obstacle's part n^T v_obs, and what any command inside the speed boxes can give the row.
+void SafetyFilter::damper_rows(const SafetyParameters& sp, const Model& model, const Data& data, const StepInput& in,
+                               int np) noexcept {
+  const double d_in = sp.influence_distance;
+  const double d_s = sp.stopping_distance;
   for (int i = 0; i < np; ++i) {
     const Pair& pr = pairs_[static_cast<std::size_t>(i)];
     const int link = std::clamp(model.robot.bodies[static_cast<std::size_t>(pr.body)].link, 0, kinematics::kDof);
-    // n^T J_v(point): column c of J_v is z_c x (point - o_c) (kinematics::point_jacobian's linear
-    // rows), dotted with n; the joints after the link do not move the point.
-    // Written out as scalars: n . (z x r) without the cross product stored and reloaded.
+    // Column c of J_v is z_c x (point - o_c) (kinematics::point_jacobian's linear rows), dotted
+    // with n; the joints after the link do not move the point. Written out as scalars: n . (z x r)
+    // without the cross product stored and reloaded.
     qp::Vec row = qp::Vec::Zero();
     const double n0 = pr.normal.x();
     const double n1 = pr.normal.y();
@@ -201,136 +204,165 @@ SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model
     damper_[ii] = sp.gain * (pr.distance - d_s) / (d_in - d_s);
     closing_[ii] = pr.normal.dot(v_obs);
     rows_[ii] = row;
-    // sum |c_k| max(|lo_k|, |hi_k|): what any command inside the speed boxes can give the row.
+    // sum |c_k| max(|lo_k|, |hi_k|)
     double reach = 0.0;
     for (int k = 0; k < link; ++k) {
       const auto kk = static_cast<std::size_t>(k);
-      reach += std::abs(row[k]) * std::max(std::abs(lo[kk]), std::abs(hi[kk]));
+      reach += std::abs(row[k]) * std::max(std::abs(lo_[kk]), std::abs(hi_[kk]));
     }
     reach_[ii] = reach;
   }
-  // The pair rows into the QP, each bound weakened by the shares alpha (the movers' approach) and
-  // beta (the retreat from pairs inside d_s); alpha = beta = 1 is the damper itself, g + v:
-  //   b(alpha, beta) = (g >= 0 ? g : beta g) + (v < 0 ? alpha v : v)
-  // A row that no command inside the joint boxes can violate (reach <= b) is redundant: the QP's
-  // solution lies in the boxes, so leaving it out changes nothing but the work. It still counts
-  // for the slack reported below.
-  auto add_pair_rows = [&](double alpha, double beta) {
-    problem_.m = 0;
-    for (int i = 0; i < np; ++i) {
-      const auto ii = static_cast<std::size_t>(i);
-      const double g = damper_[ii];
-      const double v = closing_[ii];
-      const double rhs = (g >= 0.0 ? g : beta * g) + (v < 0.0 ? alpha * v : v);
-      if (!(reach_[ii] <= rhs)) problem_.add(rows_[ii], rhs);
-    }
-  };
-  add_pair_rows(1.0, 1.0);
-  int pair_rows = problem_.m;
-  auto add_boxes = [&](bool with_accel) {
-    problem_.m = pair_rows;
-    for (int j = 0; j < kinematics::kDof; ++j) {
-      const double l = with_accel ? lo_accel[static_cast<std::size_t>(j)] : lo[static_cast<std::size_t>(j)];
-      const double h = with_accel ? hi_accel[static_cast<std::size_t>(j)] : hi[static_cast<std::size_t>(j)];
-      qp::Vec e = qp::Vec::Zero();
-      e[j] = 1.0;
-      problem_.add(e, h);
-      problem_.add(-e, -l);
-    }
-  };
+}
 
-  // The field's command already inside every constraint: passed unchanged (the paper's
-  // behaviour wherever the layer is inactive).
-  auto slack_of = [&](const JointVector& x) {
-    double s = std::numeric_limits<double>::infinity();
-    int arg = -1;
-    for (int i = 0; i < np; ++i) {
-      const auto ii = static_cast<std::size_t>(i);
-      const double si = damper_[ii] + closing_[ii] - rows_[ii].dot(x);
-      if (si < s) {
-        s = si;
-        arg = i;
-      }
-    }
-    return std::pair<double, int>{s, arg};
-  };
+// The pair rows into the QP, each bound weakened by the shares alpha (the movers' approach) and
+// beta (the retreat from pairs inside d_s); alpha = beta = 1 is the damper itself, g + v:
+//   b(alpha, beta) = (g >= 0 ? g : beta g) + (v < 0 ? alpha v : v)
+// A row that no command inside the joint boxes can violate (reach <= b) is redundant: the QP's
+// solution lies in the boxes, so leaving it out changes nothing but the work. It still counts for
+// the slack reported. Returns the number of rows added.
+int SafetyFilter::add_pair_rows(int np, double alpha, double beta) noexcept {
+  problem_.m = 0;
+  for (int i = 0; i < np; ++i) {
+    const auto ii = static_cast<std::size_t>(i);
+    const double g = damper_[ii];
+    const double v = closing_[ii];
+    const double rhs = (g >= 0.0 ? g : beta * g) + (v < 0.0 ? alpha * v : v);
+    if (!(reach_[ii] <= rhs)) problem_.add(rows_[ii], rhs);
+  }
+  return problem_.m;
+}
 
-  const bool with_accel = sp.joint_accel > 0.0 && accel_fits;
-  add_boxes(with_accel);
-  bool inside = true;
+// The joint boxes after the pair_rows pair rows, with or without the acceleration limits.
+void SafetyFilter::add_boxes(int pair_rows, bool with_accel) noexcept {
+  problem_.m = pair_rows;
+  for (int j = 0; j < kinematics::kDof; ++j) {
+    const auto jj = static_cast<std::size_t>(j);
+    const double l = with_accel ? lo_accel_[jj] : lo_[jj];
+    const double h = with_accel ? hi_accel_[jj] : hi_[jj];
+    qp::Vec e = qp::Vec::Zero();
+    e[j] = 1.0;
+    problem_.add(e, h);
+    problem_.add(-e, -l);
+  }
+}
+
+// True when x meets every row of the problem as it stands.
+bool SafetyFilter::inside(const JointVector& x) const noexcept {
   for (int i = 0; i < problem_.m; ++i) {
-    if (problem_.c[static_cast<std::size_t>(i)].dot(nominal) > problem_.b[static_cast<std::size_t>(i)]) {
-      inside = false;
-      break;
+    if (problem_.c[static_cast<std::size_t>(i)].dot(x) > problem_.b[static_cast<std::size_t>(i)]) return false;
+  }
+  return true;
+}
+
+// The smallest slack damper + closing - row . x over the np pairs (redundant ones included) and the
+// obstacle of the pair that has it, into r.
+void SafetyFilter::report_slack(int np, const JointVector& x, SafetyResult& r) const noexcept {
+  double s = std::numeric_limits<double>::infinity();
+  int arg = -1;
+  for (int i = 0; i < np; ++i) {
+    const auto ii = static_cast<std::size_t>(i);
+    const double si = damper_[ii] + closing_[ii] - rows_[ii].dot(x);
+    if (si < s) {
+      s = si;
+      arg = i;
     }
   }
-  if (inside) {
+  r.min_slack = s;
+  r.limiting_obstacle = arg >= 0 ? pairs_[static_cast<std::size_t>(arg)].obstacle : -1;
+}
+
+// Solves the problem with the pair rows weakened by (alpha, beta) and the speed boxes; true when
+// it has a finite optimum (in result_).
+bool SafetyFilter::solve_shares(const SafetyParameters& sp, int np, double alpha, double beta) noexcept {
+  add_boxes(add_pair_rows(np, alpha, beta), false);
+  return qp::solve(problem_, work_, result_, sp.max_iterations) == qp::Status::kOptimal && result_.x.allFinite();
+}
+
+// The largest share in [0, 1] for which solve(share) succeeds, given that it fails at 1, by
+// bisection; false if it fails at 0 too. qdot and r's counts are those of the last success.
+template <typename Solve>
+bool SafetyFilter::largest_share(Solve&& solve, JointVector& qdot, SafetyResult& r, double& share) noexcept {
+  if (!solve(0.0)) return false;
+  qdot = result_.x;
+  r.iterations = result_.iterations;
+  r.active = result_.active_count;
+  double lo_share = 0.0;
+  double hi_share = 1.0;
+  for (int k = 0; k < kEvadeBisections; ++k) {
+    const double mid = 0.5 * (lo_share + hi_share);
+    if (solve(mid)) {
+      lo_share = mid;
+      qdot = result_.x;
+      r.iterations = result_.iterations;
+      r.active = result_.active_count;
+    } else {
+      hi_share = mid;
+    }
+  }
+  share = lo_share;
+  return true;
+}
+
+// Stage 6, when no command meets every row (docs/safety.md, "When no command is safe"): the rows
+// are weakened by the two shares of add_pair_rows, found by bisection, instead of giving up the
+// command:
+// 1. Movers faster than the arm can retreat: beta = 1 (every static part whole), the largest common
+//    share alpha of the movers' approach speeds that the speed boxes can still match. alpha = 0 is
+//    the static problem, which the arm at rest meets while every pair is beyond d_s.
+// 2. If even that is empty (a pair already inside d_s, the arm unable to leave it fast enough):
+//    alpha = 0 and the largest share beta of the retreat the pairs inside d_s ask for. beta = 0
+//    asks only that no such pair comes closer, which the arm at rest always meets; every other pair
+//    keeps its damper. So the layer never commands an approach a damper forbids; the controlled
+//    stop remains for a solver failure, or with evade off.
+// True (outcome kEvade, qdot set) when a share was found.
+bool SafetyFilter::evade(const SafetyParameters& sp, int np, JointVector& qdot, SafetyResult& r) noexcept {
+  bool found = largest_share([&](double a) { return solve_shares(sp, np, a, 1.0); }, qdot, r, r.evade_share);
+  if (!found) {
+    r.evade_share = 0.0;
+    found = largest_share([&](double b) { return solve_shares(sp, np, 0.0, b); }, qdot, r, r.retreat_share);
+  }
+  if (found) r.outcome = SafetyOutcome::kEvade;
+  return found;
+}
+
+// NOLINTNEXTLINE(bugprone-exception-escape): fixed-size Eigen and variant reads only.
+SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model, const Data& data,
+                                  const StepInput& in, const JointVector& nominal, const JointVector& previous,
+                                  double dt, JointVector& qdot) noexcept {
+  SafetyResult r;
+  r.min_slack = std::numeric_limits<double>::infinity();
+  if (!nominal.allFinite() || !(dt > 0.0)) {
+    brake(sp, previous, dt > 0.0 ? dt : 0.0, qdot);
+    r.outcome = SafetyOutcome::kSolverFailure;
+    return r;
+  }
+  const int np = collect_pairs(sp, model, data, in);
+  r.pairs = np;
+  set_objective(sp, data, nominal);
+  const bool accel_fits = joint_boxes(sp, model, in, previous, dt);
+  damper_rows(sp, model, data, in, np);
+
+  // Stage 5, the projection. The field's command already inside every constraint is passed
+  // unchanged (the paper's behaviour wherever the layer is inactive); else the QP, then without
+  // the acceleration limits (asked for but leaving no command), then the evasion.
+  const int pair_rows = add_pair_rows(np, 1.0, 1.0);
+  const bool with_accel = sp.joint_accel > 0.0 && accel_fits;
+  add_boxes(pair_rows, with_accel);
+  if (inside(nominal)) {
     qdot = nominal;
-    const auto [s, arg] = slack_of(qdot);
-    r.min_slack = s;
-    r.limiting_obstacle = arg >= 0 ? pairs_[static_cast<std::size_t>(arg)].obstacle : -1;
+    report_slack(np, qdot, r);
     return r;
   }
   qp::Status st = qp::solve(problem_, work_, result_, sp.max_iterations);
-  // Relaxed: acceleration limits were asked for but left no command (accel_fits false or the QP
-  // infeasible with them).
   r.outcome = with_accel || !(sp.joint_accel > 0.0) ? SafetyOutcome::kProjected : SafetyOutcome::kAccelRelaxed;
   if (st == qp::Status::kInfeasible && with_accel) {
-    add_boxes(false);
+    add_boxes(pair_rows, false);
     st = qp::solve(problem_, work_, result_, sp.max_iterations);
     r.outcome = SafetyOutcome::kAccelRelaxed;
   }
   if (st == qp::Status::kInfeasible && sp.evade) {
-    // No command meets every row (docs/safety.md, "When no command is safe"): the rows are
-    // weakened by the two shares of add_pair_rows, found by bisection, instead of giving up the
-    // command:
-    // 1. Movers faster than the arm can retreat: beta = 1 (every static part whole), the largest
-    //    common share alpha of the movers' approach speeds that the speed boxes can still match.
-    //    alpha = 0 is the static problem, which the arm at rest meets while every pair is beyond d_s.
-    // 2. If even that is empty (a pair already inside d_s, the arm unable to leave it fast enough):
-    //    alpha = 0 and the largest share beta of the retreat the pairs inside d_s ask for. beta = 0
-    //    asks only that no such pair comes closer, which the arm at rest always meets; every other
-    //    pair keeps its damper. So the layer never commands an approach a damper forbids; the
-    //    controlled stop remains for a solver failure, or with evade off.
-    auto solve_shares = [&](double alpha, double beta) {
-      add_pair_rows(alpha, beta);
-      pair_rows = problem_.m;
-      add_boxes(false);
-      return qp::solve(problem_, work_, result_, sp.max_iterations) == qp::Status::kOptimal && result_.x.allFinite();
-    };
-    // The largest share in [0, 1] for which solve(share) succeeds, given that it fails at 1;
-    // false if it fails at 0 too. qdot and the counts are those of the last success.
-    auto largest_share = [&](auto&& solve, double& share) {
-      if (!solve(0.0)) return false;
-      qdot = result_.x;
-      r.iterations = result_.iterations;
-      r.active = result_.active_count;
-      double lo_share = 0.0;
-      double hi_share = 1.0;
-      for (int k = 0; k < kEvadeBisections; ++k) {
-        const double mid = 0.5 * (lo_share + hi_share);
-        if (solve(mid)) {
-          lo_share = mid;
-          qdot = result_.x;
-          r.iterations = result_.iterations;
-          r.active = result_.active_count;
-        } else {
-          hi_share = mid;
-        }
-      }
-      share = lo_share;
-      return true;
-    };
-    bool found = largest_share([&](double a) { return solve_shares(a, 1.0); }, r.evade_share);
-    if (!found) {
-      r.evade_share = 0.0;
-      found = largest_share([&](double b) { return solve_shares(0.0, b); }, r.retreat_share);
-    }
-    if (found) {
-      r.outcome = SafetyOutcome::kEvade;
-      const auto [s, arg] = slack_of(qdot);
-      r.min_slack = s;
-      r.limiting_obstacle = arg >= 0 ? pairs_[static_cast<std::size_t>(arg)].obstacle : -1;
+    if (evade(sp, np, qdot, r)) {
+      report_slack(np, qdot, r);
       return r;
     }
     st = qp::Status::kInfeasible;
@@ -343,9 +375,7 @@ SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model
   } else {
     qdot = result_.x;
   }
-  const auto [s, arg] = slack_of(qdot);
-  r.min_slack = s;
-  r.limiting_obstacle = arg >= 0 ? pairs_[static_cast<std::size_t>(arg)].obstacle : -1;
+  report_slack(np, qdot, r);
   return r;
 }
 

@@ -20,7 +20,8 @@
 
 namespace sim::report {
 
-// The page's style sheet and script (assets/replay.css, assets/replay.js, embedded at build time).
+// The page's style sheet and script (assets/replay.css, assets/replay_*.js, embedded at build time;
+// the script's three parts share one function scope, opened and closed here).
 const char* replay_page_style() noexcept;
 const char* replay_page_script() noexcept;
 
@@ -128,7 +129,7 @@ hal::Result<> write_replay(const Scenario& s, const RunResult& r, const std::str
     << orbit << "\n</script>\n"
     << "<script type=\"application/json\" id=\"replay-data\">"
     << replay_json(s, r, opt) << "</script>\n<script>\n"
-    << replay_page_script() << "</script>\n</body>\n</html>\n";
+    << "(function () {\n'use strict';\n" << replay_page_script() << "})();\n</script>\n</body>\n</html>\n";
   return write_text_file(path, f.str());
 }
 

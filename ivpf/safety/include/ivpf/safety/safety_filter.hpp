@@ -98,12 +98,33 @@ class SafetyFilter {
   static constexpr int kMaxPairRows = qp::kMaxConstraints - kBoxRows;
   static constexpr int kEvadeBisections = 10;  // the movers' share alpha to 1/1024
 
+  // The stages of filter() (safety_filter.cpp), in order: the pairs, the objective, the joint
+  // boxes, the damper rows, the projection (with the helpers below), the evasion.
+  int collect_pairs(const SafetyParameters& sp, const Model& model, const Data& data, const StepInput& in) noexcept;
+  void set_objective(const SafetyParameters& sp, const Data& data, const kinematics::JointVector& nominal) noexcept;
+  bool joint_boxes(const SafetyParameters& sp, const Model& model, const StepInput& in,
+                   const kinematics::JointVector& previous, double dt) noexcept;
+  void damper_rows(const SafetyParameters& sp, const Model& model, const Data& data, const StepInput& in,
+                   int np) noexcept;
+  int add_pair_rows(int np, double alpha, double beta) noexcept;
+  void add_boxes(int pair_rows, bool with_accel) noexcept;
+  bool inside(const kinematics::JointVector& x) const noexcept;
+  void report_slack(int np, const kinematics::JointVector& x, SafetyResult& r) const noexcept;
+  bool solve_shares(const SafetyParameters& sp, int np, double alpha, double beta) noexcept;
+  template <typename Solve>
+  bool largest_share(Solve&& solve, kinematics::JointVector& qdot, SafetyResult& r, double& share) noexcept;
+  bool evade(const SafetyParameters& sp, int np, kinematics::JointVector& qdot, SafetyResult& r) noexcept;
+
   std::array<Pair, kMaxPairs> pairs_{};
   std::array<qp::Vec, kMaxPairRows> rows_{};  // every pair's damper row, redundant ones included;
                                               // its bound is damper_ + closing_
   std::array<double, kMaxPairRows> damper_{};    // xi (d - d_s) / (d_in - d_s): the row's static part
   std::array<double, kMaxPairRows> closing_{};   // n^T v_obs: the obstacle's own part (< 0: it approaches)
   std::array<double, kMaxPairRows> reach_{};     // sum |c_k| max(|lo_k|, |hi_k|) over the speed boxes
+  std::array<double, kinematics::kDof> lo_{};        // the joint boxes without ...
+  std::array<double, kinematics::kDof> hi_{};
+  std::array<double, kinematics::kDof> lo_accel_{};  // ... and with the acceleration limits
+  std::array<double, kinematics::kDof> hi_accel_{};
   qp::Problem problem_;
   qp::Workspace work_;
   qp::Result result_;
