@@ -1,6 +1,8 @@
 #include "kinematics/model.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <numbers>
 
 namespace kinematics {
@@ -17,27 +19,43 @@ constexpr double kD4 = 0.0741;
 constexpr double kD5 = 0.0741;
 constexpr double kD6 = 0.160;
 constexpr double kE2 = 0.0098;
-constexpr double kBaseTop = 0.15675;  // top of the base, where link 1 starts (URDF joint 1)
-
-// Origin of DH frame i-1 expressed in DH frame i: A_i^-1 * 0 = (-a, -d sin(alpha), -d cos(alpha)),
-// independent of theta.
-Vec3 previous_origin_in(const DhRow& row) {
-  return {-row.a, -row.d * std::sin(row.alpha), -row.d * std::cos(row.alpha)};
-}
-
-// A point given in DH frame i-1 that lies on joint i's axis (z_{i-1}), expressed in frame i.
-Vec3 axis_point_in(const DhRow& row, double z_prev) {
-  const Vec3 o = previous_origin_in(row);
-  const Vec3 z_prev_axis(0.0, std::sin(row.alpha), std::cos(row.alpha));  // Rx(-alpha) * e_z
-  return o + z_prev * z_prev_axis;
-}
-
 LinkBody capsule(const char* name, int link, const Vec3& a, const Vec3& b, double r) {
   return LinkBody{name, link, BodyShape::kCapsule, a, b, r, Mat3::Identity(), Vec3::Zero()};
 }
 
-LinkBody box(const char* name, int link, const Vec3& centre, const Vec3& half) {
-  return LinkBody{name, link, BodyShape::kBox, centre, centre, 0.0, Mat3::Identity(), half};
+// A box: centre, axes (the columns of `rotation`), half extents.
+LinkBody box(const char* name, int link, const Vec3& centre, const Mat3& rotation, const Vec3& half) {
+  return LinkBody{name, link, BodyShape::kBox, centre, centre, 0.0, rotation, half};
+}
+
+// A rotation given by its rows, as ivpf-fit-bodies prints it.
+Mat3 rows(double r00, double r01, double r02, double r10, double r11, double r12, double r20, double r21,
+          double r22) {
+  Mat3 r;
+  r << r00, r01, r02, r10, r11, r12, r20, r21, r22;
+  return r;
+}
+
+// The coarse hand: one capsule along z6 (through the tool point) holding every corner of the given
+// boxes, so it encloses whatever they enclose.
+LinkBody enclosing_capsule(const char* name, std::initializer_list<const LinkBody*> boxes) {
+  double radius = 0.0;
+  double z_lo = 0.0;
+  double z_hi = 0.0;
+  bool first = true;
+  for (const LinkBody* b : boxes) {
+    for (int corner = 0; corner < 8; ++corner) {
+      const Vec3 sign((corner & 1) != 0 ? 1.0 : -1.0, (corner & 2) != 0 ? 1.0 : -1.0, (corner & 4) != 0 ? 1.0 : -1.0);
+      const Vec3 p = b->a + b->rotation * sign.cwiseProduct(b->half_extents);
+      radius = std::max(radius, std::hypot(p.x(), p.y()));
+      z_lo = first ? p.z() : std::min(z_lo, p.z());
+      z_hi = first ? p.z() : std::max(z_hi, p.z());
+      first = false;
+    }
+  }
+  // The cylinder between the corners' lowest and highest z of that radius holds every corner, so
+  // (being convex) every box; the capsule holds the cylinder.
+  return capsule(name, 6, Vec3(0.0, 0.0, z_lo), Vec3(0.0, 0.0, z_hi), radius);
 }
 
 }  // namespace
@@ -72,41 +90,62 @@ Model j2n6s200(HandModel hand) noexcept {
   // The hand: the joint-6 actuator is D6 behind the tool point, on the approach axis.
   m.hand_length = kD6;
 
-  // Collision geometry (radii from the kinova_description meshes, docs/kinematics.md).
+  // Collision geometry: the bodies ivpf-fit-bodies fitted to Kinova's meshes (kinematics/meshes,
+  // its README has the fit and the measures): every point of every link's mesh inside its own
+  // link's bodies by >= 2 mm, the fingers over their whole travel (0 .. 1.51 rad: no finger
+  // position is measured, so the model assumes none). Coordinates in the DH link frames, m.
   int n = 0;
-  // Link 1: from the top of the base up the joint-1 axis to the shoulder point (0, 0, D1).
-  m.bodies[static_cast<std::size_t>(n++)] =
-      capsule("shoulder", 1, axis_point_in(m.dh[0], kBaseTop), axis_point_in(m.dh[0], kD1), 0.045);
-  // Link 2: upper arm, shoulder point o1 to elbow o2.
-  m.bodies[static_cast<std::size_t>(n++)] =
-      capsule("upper_arm", 2, previous_origin_in(m.dh[1]), Vec3::Zero(), 0.045);
-  // Link 3: forearm, elbow o2 to wrist point o4 = (0, 0, d4) in frame 3.
-  m.bodies[static_cast<std::size_t>(n++)] =
-      capsule("forearm", 3, previous_origin_in(m.dh[2]), Vec3(0.0, 0.0, m.dh[3].d), 0.045);
-  // Link 4: first wrist segment, o4 to o5 = (0, 0, d5) in frame 4.
-  m.bodies[static_cast<std::size_t>(n++)] =
-      capsule("wrist_1", 4, Vec3::Zero(), Vec3(0.0, 0.0, m.dh[4].d), 0.035);
-  // Link 5: second wrist segment, o5 to the joint-6 actuator, sa/s2a * D5 down -z5.
-  m.bodies[static_cast<std::size_t>(n++)] =
-      capsule("wrist_2", 5, Vec3::Zero(), Vec3(0.0, 0.0, -sa_s2a * kD5), 0.035);
-  // Link 6: the hand. In DH frame 6 the joint-6 actuator is at z = -D6 and the tool point (between
-  // the fingers) at the origin; +z6 is the approach direction, x6 the fingers' spread.
+  auto add = [&m, &n](const LinkBody& b) { m.bodies[static_cast<std::size_t>(n++)] = b; };
+  // Link 0, the base (fixed): from the mounting plane to the top of the base (0.15675 m).
+  add(box("base", 0, Vec3(0.0, 0.0, 0.0784), Mat3::Identity(), Vec3(0.0434, 0.0434, 0.0805)));
+  // Link 1: the shoulder housing, from the base's top up the joint-1 axis to joint 2.
+  add(capsule("shoulder", 1, Vec3(0.0, -0.1197, 0.0), Vec3(0.0, -0.0022, 0.0122), 0.0476));
+  // Link 2: the upper arm with the joint-2 and joint-3 housings.
+  add(box("upper_arm", 2, Vec3(-0.2067, 0.0, 0.0174), Mat3::Identity(), Vec3(0.2501, 0.0466, 0.0294)));
+  // Link 3: the forearm with the joint-3 housing, up to the joint-4 housing.
+  add(box("forearm", 3, Vec3(0.0, -0.0001, -0.0813), Mat3::Identity(), Vec3(0.0466, 0.0336, 0.128)));
+  // Links 4 and 5: the wrist housings (the same part twice).
+  add(capsule("wrist_1", 4, Vec3(0.0, 0.0341, 0.0197), Vec3(0.0, 0.0, -0.0253), 0.0381));
+  add(capsule("wrist_2", 5, Vec3(0.0, 0.0341, 0.0197), Vec3(0.0, 0.0, -0.0253), 0.0381));
+  // Link 6: in DH frame 6 the tool point (between the fingers) is the origin, +z6 the approach
+  // direction, x6 the fingers' spread, the joint-6 actuator at z = -D6.
+  const LinkBody palm = box("hand", 6, Vec3(-0.0006, -0.0002, -0.1047),
+                            rows(-0.000000003, 0.963881648, -0.266330940, -0.000000002, 0.266330940, 0.963881648,
+                                 1.000000000, 0.000000004, 0.000000001),
+                            Vec3(0.0672, 0.0556, 0.0361));
+  const LinkBody finger_1 = box("finger_1", 6, Vec3(0.0408, -0.0025, 0.0055),
+                                rows(0.646873935, -0.762596952, 0.000000000, -0.000000000, -0.000000000, 1.000000000,
+                                     -0.762596952, -0.646873935, -0.000000000),
+                                Vec3(0.056, 0.0498, 0.0136));
+  const LinkBody finger_2 = box("finger_2", 6, Vec3(-0.0399, -0.0024, 0.0054),
+                                rows(0.662166898, -0.749356188, 0.000549810, 0.001332303, 0.000443578, -0.999999014,
+                                     0.749355206, 0.662166978, 0.001292093),
+                                Vec3(0.0561, 0.0498, 0.0136));
   if (hand == HandModel::kFine) {
-    // Palm: 0.115 m from the joint-6 actuator to the finger bases, +-0.0543 x +-0.0315 m.
-    m.bodies[static_cast<std::size_t>(n++)] =
-        box("palm", 6, Vec3(0.0, 0.0, -kD6 + 0.0575), Vec3(0.0543, 0.0315, 0.0575));
-    // Fingers: bases at the URDF's (-0.0025, +-0.03095, -0.11482) in link_6, which is
-    // (+-0.03095, -0.0025, 0.11482 - D6) in DH frame 6; closing towards the tool point.
-    const double finger_z = 0.11482 - kD6;
-    m.bodies[static_cast<std::size_t>(n++)] = capsule(
-        "finger_1", 6, Vec3(0.03095, -0.0025, finger_z), Vec3(0.012, -0.0025, 0.035), 0.010);
-    m.bodies[static_cast<std::size_t>(n++)] = capsule(
-        "finger_2", 6, Vec3(-0.03095, -0.0025, finger_z), Vec3(-0.012, -0.0025, 0.035), 0.010);
+    add(palm);
+    add(finger_1);
+    add(finger_2);
   } else {
-    m.bodies[static_cast<std::size_t>(n++)] =
-        capsule("hand", 6, Vec3(0.0, 0.0, -kD6), Vec3(0.0, 0.0, 0.04), 0.06);
+    add(enclosing_capsule("hand", {&palm, &finger_1, &finger_2}));
   }
   m.num_bodies = n;
+  // Self pairs: every body of one link against every body of the other, for these link pairs
+  // (docs/kinematics.md, "Self pairs": measured over the joint ranges, the other pairs of links are
+  // either in contact everywhere, a joint's two sides, or never closer than 14 mm).
+  static constexpr std::array<std::array<int, 2>, 10> kSelfLinks = {{
+      {0, 2}, {0, 4}, {0, 5}, {0, 6}, {1, 4}, {1, 5}, {1, 6}, {2, 4}, {2, 5}, {2, 6}}};
+  m.num_self_pairs = 0;
+  for (const auto& links : kSelfLinks) {
+    for (int a = 0; a < n; ++a) {
+      for (int b = 0; b < n; ++b) {
+        if (m.bodies[static_cast<std::size_t>(a)].link != links[0] ||
+            m.bodies[static_cast<std::size_t>(b)].link != links[1] || m.num_self_pairs >= kMaxSelfPairs) {
+          continue;
+        }
+        m.self_pairs[static_cast<std::size_t>(m.num_self_pairs++)] = {a, b};
+      }
+    }
+  }
   return m;
 }
 

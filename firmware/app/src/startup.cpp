@@ -138,6 +138,7 @@ int start_up(const Options& o, Rig& rig) {
   if (const hal::Result<> made = ivpf::make_model(robot, cfg.params, *rig.model); !made) {
     return fail(kExitUsage, {"", "controller parameters", made.error().reason});
   }
+  rig.model->cell = cfg.cell;
   bus.cfg.cycle_us = nominal_us;
   for (auto& d : bus.cfg.drives) d.cycle_us = nominal_us;
   if (const int rc = check_bus_load(bus, bus_name); rc != kGoOn) return rc;

@@ -135,6 +135,16 @@ hal::Result<> parse_watchdog(const YAML::Node& node, const std::string& file, Co
                      {"max_obstacle_size", &w.max_obstacle_size}});
 }
 
+hal::Result<> parse_cell(const YAML::Node& node, const std::string& file, Config& c) {
+  ivpf::world::Cell& cell = c.cell;
+  hal::Result<> r = parse_keys(node, file, "cell", {{"mounting_plane", &cell.mounting_plane}, {"plane_z", &cell.plane_z}});
+  if (r.ok() && !(cell.plane_z >= -1.0 && cell.plane_z <= 0.0)) {
+    return at(file, node["plane_z"], "cell.plane_z",
+              "must be in [-1, 0] m (the base's foot is z = 0; the plane cannot be above it)");
+  }
+  return r;
+}
+
 hal::Result<> parse_envelope(const YAML::Node& node, const std::string& file, Config& c) {
   EnvelopeConfig& e = c.envelope;
   return parse_keys(node, file, "envelope",
@@ -276,6 +286,8 @@ bool parse_root(const YAML::Node& root, const std::string& file, Config& c, hal:
         ok = passed(read_route_parameters(v, file, k, c.route), error);
       } else if (k == "envelope") {
         ok = mapping(v, k, parse_envelope);
+      } else if (k == "cell") {
+        ok = mapping(v, k, parse_cell);
       } else if (k == "telemetry") {
         if (!v.IsMap()) {
           error = at(file, v, k, "expected a mapping (csv, every)");

@@ -81,6 +81,7 @@ PlanStats RoutePlanner::plan(const RouteParameters& rp, const Model& model, cons
   }
   rng_ = seed ^ (0xA0761D6478BD642FULL * (static_cast<std::uint64_t>(req.id) + 1U));
   world_.set_robot(model.robot);
+  world_.set_cell(model.cell);
   world_.clear_obstacles();
   for (int j = 0; j < req.num_obstacles; ++j) world_.add_obstacle(req.obstacles[at(j)].shape);
   const std::uint64_t checks0 = world_.checks();

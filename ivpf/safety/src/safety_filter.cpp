@@ -22,6 +22,8 @@ constexpr NamedField<SafetyParameters> kSafetyFields[] = {
     {"stopping_distance", &SafetyParameters::stopping_distance},
     {"reaction_time_s", &SafetyParameters::reaction_time_s},
     {"point_decel", &SafetyParameters::point_decel},
+    {"self_influence_distance", &SafetyParameters::self_influence_distance},
+    {"self_gain", &SafetyParameters::self_gain},
     {"joint_accel", &SafetyParameters::joint_accel},
     {"brake_decel", &SafetyParameters::brake_decel},
     {"angular_length", &SafetyParameters::angular_length},
@@ -54,6 +56,20 @@ const char* validate(const SafetyParameters& p) noexcept {
   if (!(p.angular_length >= 0.0)) return "safety.angular_length: must be >= 0";
   if (!(p.joint_weight > 0.0)) return "safety.joint_weight: must be > 0 (keeps W positive definite)";
   if (p.max_iterations < 1 || p.max_iterations > 10000) return "safety.max_iterations: must be in [1, 10000]";
+  if (!(p.self_influence_distance > 0.0 && p.self_influence_distance <= 1.0)) {
+    return "safety.self_influence_distance: must be in (0, 1] m";
+  }
+  if (!(p.self_gain > 0.0 && p.self_gain <= 2.0)) return "safety.self_gain: must be in (0, 2] m/s";
+  const double self_span = p.self_influence_distance - p.stopping_distance;
+  if (!(self_span > 0.0)) return "safety.stopping_distance: must be below self_influence_distance";
+  if (self_span < p.self_gain * p.reaction_time_s + p.self_gain * p.self_gain / (2.0 * p.point_decel)) {
+    return "safety: self_influence_distance - stopping_distance must cover the stop from the self damper's speed "
+           "(self_gain * reaction_time_s + self_gain^2 / (2 point_decel))";
+  }
+  if (p.self_gain * p.self_gain / self_span > p.point_decel) {
+    return "safety: following the self damper would need more than point_decel (self_gain^2 / "
+           "(self_influence_distance - stopping_distance) > point_decel)";
+  }
   const double span = p.influence_distance - p.stopping_distance;
   if (!(span > 0.0)) return "safety.stopping_distance: must be below influence_distance";
   if (span < p.gain * p.reaction_time_s + p.gain * p.gain / (2.0 * p.point_decel)) {
@@ -122,8 +138,49 @@ int SafetyFilter::collect_pairs(const SafetyParameters& sp, const Model& model, 
       pr.distance = d.distance;
       pr.body = b;
       pr.obstacle = j;
+      pr.other = world::kPlane;
       pr.point = d.point_a;
       pr.normal = d.normal;
+    }
+  }
+  return np;
+}
+
+// Stage 1b, the arm's own pairs: the model's self pairs and every moving body against the mounting
+// plane, within the self influence distance (bounding spheres first), after the np obstacle pairs.
+// More pairs than rows, obstacles' and these together: the closest are kept.
+int SafetyFilter::collect_self_pairs(const SafetyParameters& sp, const Model& model, const Data& data,
+                                     int np) noexcept {
+  const double d_in = sp.self_influence_distance;
+  auto keep = [&](int a, int b, const geometry::DistanceResult& d) {
+    if (!std::isfinite(d.distance) || !d.normal.allFinite() || d.distance >= d_in ||
+        d.status == geometry::DistanceStatus::kInvalidInput || d.status == geometry::DistanceStatus::kDegenerateInput) {
+      return;
+    }
+    Pair& pr = pairs_[static_cast<std::size_t>(np++)];
+    pr.distance = d.distance;
+    pr.body = a;
+    pr.obstacle = -1;
+    pr.other = b;
+    pr.point = d.point_a;
+    pr.point_other = d.point_b;
+    pr.normal = d.normal;
+  };
+  const kinematics::Model& robot = model.robot;
+  for (int i = 0; i < robot.num_self_pairs; ++i) {
+    const kinematics::SelfPair& p = robot.self_pairs[static_cast<std::size_t>(i)];
+    const world::Bound& ba = data.arm.bound[static_cast<std::size_t>(p.a)];
+    const world::Bound& bb = data.arm.bound[static_cast<std::size_t>(p.b)];
+    const double reach = d_in + ba.radius + bb.radius;
+    if ((ba.center - bb.center).squaredNorm() >= reach * reach) continue;
+    keep(p.a, p.b, world::self_pair_distance(robot, data.arm, i).result);
+  }
+  if (model.cell.mounting_plane) {
+    for (int b = 0; b < data.arm.count; ++b) {
+      if (robot.bodies[static_cast<std::size_t>(b)].link == 0) continue;
+      const world::Bound& bb = data.arm.bound[static_cast<std::size_t>(b)];
+      if (bb.center.z() - bb.radius - model.cell.plane_z >= d_in) continue;
+      keep(b, world::kPlane, world::plane_distance(data.arm.shape[static_cast<std::size_t>(b)], model.cell.plane_z));
     }
   }
   if (np > kMaxPairRows) {
@@ -175,34 +232,57 @@ bool SafetyFilter::joint_boxes(const SafetyParameters& sp, const Model& model, c
   return accel_fits;
 }
 
-// Stage 4, the damper rows: n^T J_v(point) per pair, its static part xi (d - d_s) / (d_in - d_s),
-// the obstacle's part n^T v_obs, and what any command inside the speed boxes can give the row.
+namespace {
+
+// n^T J_v(point) over the joints that move `link` (the others give 0): column c of J_v is
+// z_c x (point - o_c) (kinematics::point_jacobian's linear rows), dotted with n. Written out as
+// scalars: n . (z x r) without the cross product stored and reloaded. Added to `row` times `sign`.
+void add_normal_row(const Data& data, int link, const Vec3& point, const Vec3& normal, double sign,
+                    qp::Vec& row) noexcept {
+  const double n0 = normal.x();
+  const double n1 = normal.y();
+  const double n2 = normal.z();
+  for (int c = 0; c < link; ++c) {
+    const auto cc = static_cast<std::size_t>(c);
+    const Vec3& z = data.kin.axis_world[cc];
+    const double r0 = point.x() - data.kin.axis_origin[cc].x();
+    const double r1 = point.y() - data.kin.axis_origin[cc].y();
+    const double r2 = point.z() - data.kin.axis_origin[cc].z();
+    row[c] += sign * ((z.y() * r2 - z.z() * r1) * n0 + (z.z() * r0 - z.x() * r2) * n1 + (z.x() * r1 - z.y() * r0) * n2);
+  }
+}
+
+}  // namespace
+
+// Stage 4, the damper rows: per pair n^T J_v(point) (a self pair: n^T (J_a(A) - J_b(B)), the rate
+// at which the two bodies close), its static part xi (d - d_s) / (d_in - d_s) (self and plane
+// pairs: xi_s, d_in,s), the obstacle's part n^T v_obs, and what any command inside the speed boxes
+// can give the row.
 void SafetyFilter::damper_rows(const SafetyParameters& sp, const Model& model, const Data& data, const StepInput& in,
                                int np) noexcept {
-  const double d_in = sp.influence_distance;
   const double d_s = sp.stopping_distance;
+  auto link_of = [&model](int body) {
+    return std::clamp(model.robot.bodies[static_cast<std::size_t>(body)].link, 0, kinematics::kDof);
+  };
   for (int i = 0; i < np; ++i) {
     const Pair& pr = pairs_[static_cast<std::size_t>(i)];
-    const int link = std::clamp(model.robot.bodies[static_cast<std::size_t>(pr.body)].link, 0, kinematics::kDof);
-    // Column c of J_v is z_c x (point - o_c) (kinematics::point_jacobian's linear rows), dotted
-    // with n; the joints after the link do not move the point. Written out as scalars: n . (z x r)
-    // without the cross product stored and reloaded.
-    qp::Vec row = qp::Vec::Zero();
-    const double n0 = pr.normal.x();
-    const double n1 = pr.normal.y();
-    const double n2 = pr.normal.z();
-    for (int c = 0; c < link; ++c) {
-      const auto cc = static_cast<std::size_t>(c);
-      const Vec3& z = data.kin.axis_world[cc];
-      const double r0 = pr.point.x() - data.kin.axis_origin[cc].x();
-      const double r1 = pr.point.y() - data.kin.axis_origin[cc].y();
-      const double r2 = pr.point.z() - data.kin.axis_origin[cc].z();
-      row[c] = (z.y() * r2 - z.z() * r1) * n0 + (z.z() * r0 - z.x() * r2) * n1 + (z.x() * r1 - z.y() * r0) * n2;
-    }
-    const Vec3& v_obs = in.obstacles[static_cast<std::size_t>(pr.obstacle)].velocity;
     const auto ii = static_cast<std::size_t>(i);
-    damper_[ii] = sp.gain * (pr.distance - d_s) / (d_in - d_s);
-    closing_[ii] = pr.normal.dot(v_obs);
+    qp::Vec row = qp::Vec::Zero();
+    int link = link_of(pr.body);
+    add_normal_row(data, link, pr.point, pr.normal, 1.0, row);
+    if (pr.obstacle >= 0) {
+      const Vec3& v_obs = in.obstacles[static_cast<std::size_t>(pr.obstacle)].velocity;
+      damper_[ii] = sp.gain * (pr.distance - d_s) / (sp.influence_distance - d_s);
+      closing_[ii] = pr.normal.dot(v_obs);
+    } else {
+      if (pr.other != world::kPlane) {
+        const int other = link_of(pr.other);
+        add_normal_row(data, other, pr.point_other, pr.normal, -1.0, row);
+        link = std::max(link, other);
+      }
+      damper_[ii] = sp.self_gain * (pr.distance - d_s) / (sp.self_influence_distance - d_s);
+      closing_[ii] = 0.0;
+    }
     rows_[ii] = row;
     // sum |c_k| max(|lo_k|, |hi_k|)
     double reach = 0.0;
@@ -268,7 +348,7 @@ void SafetyFilter::report_slack(int np, const JointVector& x, SafetyResult& r) c
     }
   }
   r.min_slack = s;
-  r.limiting_obstacle = arg >= 0 ? pairs_[static_cast<std::size_t>(arg)].obstacle : -1;
+  r.limiting_obstacle = arg >= 0 ? std::max(-1, pairs_[static_cast<std::size_t>(arg)].obstacle) : -1;
 }
 
 // Solves the problem with the pair rows weakened by (alpha, beta) and the speed boxes; true when
@@ -336,8 +416,11 @@ SafetyResult SafetyFilter::filter(const SafetyParameters& sp, const Model& model
     r.outcome = SafetyOutcome::kSolverFailure;
     return r;
   }
-  const int np = collect_pairs(sp, model, data, in);
+  const int n_obstacle = collect_pairs(sp, model, data, in);
+  const int np = collect_self_pairs(sp, model, data, n_obstacle);
   r.pairs = np;
+  r.self_pairs = 0;
+  for (int i = 0; i < np; ++i) r.self_pairs += pairs_[static_cast<std::size_t>(i)].obstacle < 0 ? 1 : 0;
   set_objective(sp, data, nominal);
   const bool accel_fits = joint_boxes(sp, model, in, previous, dt);
   damper_rows(sp, model, data, in, np);

@@ -30,11 +30,14 @@ bool ArmWorld::in_limits(const JointVector& q, double margin) const noexcept {
 
 // NOLINTNEXTLINE(bugprone-exception-escape): see add_obstacle().
 double ArmWorld::clearance(const JointVector& q) noexcept {
+  self_ = SelfDistance{};
+  self_.result.distance = kInf;
   if (!has_robot_ || !q.allFinite()) return -kInf;
   ++checks_;
   kinematics::forward_kinematics(robot_, q, kin_);
   place_bodies(robot_, kin_, bodies_);
-  double d_min = kInf;
+  self_ = nearest_self(robot_, cell_, bodies_);
+  double d_min = self_.result.distance <= kSelfMargin ? self_.result.distance - kSelfMargin : kInf;
   for (int b = 0; b < robot_.num_bodies; ++b) {
     const Bound& bb = bodies_.bound[at(b)];
     for (int j = 0; j < count_; ++j) {
@@ -67,7 +70,9 @@ Motion ArmWorld::motion(const JointVector& a, const JointVector& b, const Motion
       m.valid = true;
       return m;
     }
-    const double step = (d - check.keep) / speed;
+    double step = (d - check.keep) / speed;
+    const double d_self = self_.result.distance;
+    if (d_self < kInf) step = std::min(step, (d_self - 0.5 * kSelfMargin) / (2.0 * speed));
     if (!(step > check.min_step)) return m;
     t = std::min(1.0, t + step);
     ++m.advances;

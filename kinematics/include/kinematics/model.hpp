@@ -25,7 +25,8 @@ struct JointLimit {
   double max_speed;  // rad/s
 };
 
-// Collision geometry rigidly attached to link `link` (1..6: the body moved by joints 1..link).
+// Collision geometry rigidly attached to link `link` (0: the base, fixed; 1..6: the body moved by
+// joints 1..link).
 // Capsule: segment a-b (in the link's DH frame) swept by `radius`. Box: centre `a`, axes given by
 // the columns of `rotation`, half extents `half_extents` (all in the link's DH frame).
 enum class BodyShape { kCapsule, kBox };
@@ -43,12 +44,23 @@ struct LinkBody {
 
 inline constexpr int kMaxBodies = 10;
 
+// Two bodies (indices into Model::bodies, a < b) that can meet: the pairs the self-collision checks
+// and dampers cover. Left out: bodies on one link, and pairs in contact wherever the joints are
+// (a joint's two sides; docs/kinematics.md lists them and tests/kinematics checks the rule).
+struct SelfPair {
+  int a;
+  int b;
+};
+inline constexpr int kMaxSelfPairs = 24;
+
 struct Model {
   std::array<DhRow, kDof> dh;
   std::array<JointLimit, kDof> limits;
   Iso3 tool;  // tool (end-effector) frame relative to DH frame 6
   std::array<LinkBody, kMaxBodies> bodies;
   int num_bodies;
+  std::array<SelfPair, kMaxSelfPairs> self_pairs;
+  int num_self_pairs;
   // Points and lengths the controller takes from the arm (docs/kinematics.md):
   Vec3 shoulder;       // the shoulder point, origin of DH frame 1 on joint 2's axis: (0, 0, D1) in
                        // the base frame whatever q1 (the tangent points' reach is measured from it)

@@ -48,6 +48,7 @@ void print_metrics(const RunResult& r, double tolerance) {
   std::printf("\n  minimum d1         %.4f m\n", m.min_d1_m);
   std::printf("  minimum d2         %.4f m\n", m.min_d2_m);
   std::printf("  minimum distance   %.4f m (any obstacle)\n", m.min_distance_m);
+  std::printf("  arm to itself      %.4f m (closest self pair or body to the mounting plane)\n", m.min_self_distance_m);
   std::printf("  final d0           %.4f m\n", m.final_d0_m);
   std::printf("  path length        %.4f m\n", m.path_length_m);
   std::printf("  peak joint speed   %.4f rad/s\n", m.peak_joint_speed);
@@ -69,9 +70,9 @@ void print_metrics(const RunResult& r, double tolerance) {
       std::printf("\n");
     }
   }
-  std::printf("  contacts           %zu (static %d, arm approaching > %.0f cm/s %d, arm stopped or retreating %d)\n",
-              m.contacts.size(), m.contacts_static, kContactApproachThreshold * 100.0, m.contacts_approaching,
-              m.contacts_stopped);
+  std::printf("  contacts           %zu (static %d, self %d, arm approaching > %.0f cm/s %d, arm stopped or retreating %d)\n",
+              m.contacts.size(), m.contacts_static, m.contacts_self, kContactApproachThreshold * 100.0,
+              m.contacts_approaching, m.contacts_stopped);
   for (const Contact& c : m.contacts) {
     std::printf("    t %.3f s  %-10s link %d  %s  approach %+.4f m/s  depth %.4f m\n", c.t, c.obstacle.c_str(), c.link,
                 c.obstacle_static ? "static" : "moving", c.approach_speed_m_s, c.depth_m);

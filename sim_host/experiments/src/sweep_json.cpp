@@ -34,6 +34,7 @@ json stats_json(const Stats& s) {
               {"arrival_rate", s.arrived / n},
               {"contact_scenes", s.contact_scenes},
               {"contacts_static", s.contacts_static},
+              {"contacts_self", s.contacts_self},
               {"contacts_approaching", s.contacts_approaching},
               {"contacts_stopped", s.contacts_stopped},
               {"planning_failures", s.planning_failures},

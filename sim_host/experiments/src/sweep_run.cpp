@@ -236,13 +236,13 @@ std::string sweep_table(const SweepConfig& c, const std::vector<SweepRecord>& re
   for (const SweepRecord& r : records) invalid += r.valid ? 0 : 1;
   for (Planner p : c.planners) {
     std::snprintf(line, sizeof line,
-                  "\n%s\n%-19s %6s %7s %7s %7s | %6s %6s %6s | %7s | %-30s | %-25s%s\n", to_string(p), "family",
-                  "scenes", "success", "arrived", "contact", "static", "approa", "stoppd", "no plan",
+                  "\n%s\n%-19s %6s %7s %7s %7s | %6s %6s %6s %6s | %7s | %-30s | %-25s%s\n", to_string(p),
+                  "family", "scenes", "success", "arrived", "contact", "static", "self", "approa", "stoppd", "no plan",
                   "clearance (cm) min/med/p90/max", "time (s) min/med/p90/max",
                   c.prove_blocked ? " | no path / path" : "");
     out += line;
     for (const auto& [name, st] : rows_of(p, records)) {
-      if (name == "all static") out += std::string(120, '-') + "\n";
+      if (name == "all static") out += std::string(127, '-') + "\n";
       const Distribution d = distribution(st.clearance);
       const Distribution t = distribution(st.time);
       char dd[80] = "-";
@@ -259,17 +259,17 @@ std::string sweep_table(const SweepConfig& c, const std::vector<SweepRecord>& re
       if (c.prove_blocked) {
         std::snprintf(proof, sizeof proof, " | %7d / %d", st.no_path, st.path_exists);
       }
-      std::snprintf(line, sizeof line, "%-19s %6d %6.0f%% %6.0f%% %6.0f%% | %6d %6d %6d | %7d | %-30s | %-25s%s\n",
+      std::snprintf(line, sizeof line, "%-19s %6d %6.0f%% %6.0f%% %6.0f%% | %6d %6d %6d %6d | %7d | %-30s | %-25s%s\n",
                     name.c_str(), st.scenes, 100.0 * st.success / n, 100.0 * st.arrived / n,
-                    100.0 * st.contact_scenes / n, st.contacts_static, st.contacts_approaching,
+                    100.0 * st.contact_scenes / n, st.contacts_static, st.contacts_self, st.contacts_approaching,
                     st.contacts_stopped, st.planning_failures, dd, tt, proof);
       out += line;
     }
   }
   out +=
-      "\nsuccess = arrived and no contact; contact = scenes with any contact; static / approa / stoppd = "
-      "contacts with\na static obstacle, with the arm approaching faster than 1 cm/s, with the arm stopped or "
-      "retreating;\nclearance = smallest arm-obstacle distance of the run; time over arrived runs only.\n";
+      "\nsuccess = arrived and no contact; contact = scenes with any contact; static / self / approa / stoppd = "
+      "contacts with\na static obstacle or the mounting plane, of the arm with itself, with the arm approaching "
+      "faster than 1 cm/s,\nwith the arm stopped or retreating; clearance = smallest arm-obstacle distance of the run; time over arrived runs only.\n";
   if (c.prove_blocked) {
     out +=
         "no path / path: failed scenes of static families where informed RRT* (" +

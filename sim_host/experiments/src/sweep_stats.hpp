@@ -19,6 +19,7 @@ struct Stats {
   int arrived = 0;
   int contact_scenes = 0;
   int contacts_static = 0;
+  int contacts_self = 0;
   int contacts_approaching = 0;
   int contacts_stopped = 0;
   int planning_failures = 0;
@@ -35,6 +36,7 @@ struct Stats {
     arrived += m.arrived ? 1 : 0;
     contact_scenes += (m.collision || !m.contacts.empty()) ? 1 : 0;
     contacts_static += m.contacts_static;
+    contacts_self += m.contacts_self;
     contacts_approaching += m.contacts_approaching;
     contacts_stopped += m.contacts_stopped;
     planning_failures += m.planning_failed ? 1 : 0;

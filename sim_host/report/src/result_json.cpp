@@ -176,6 +176,8 @@ nlohmann::json to_json(const RunResult& r) {
               {"note", m.note},
               {"contacts", contacts},
               {"contacts_static", m.contacts_static},
+              {"contacts_self", m.contacts_self},
+              {"min_self_distance_m", number(m.min_self_distance_m)},
               {"contacts_approaching", m.contacts_approaching},
               {"contacts_stopped", m.contacts_stopped},
               {"layers", to_string(m.layers)},
@@ -211,6 +213,8 @@ hal::Result<> from_json(const nlohmann::json& j, RunResult& out) {
   m.planning_time_s = f.number("planning_time_s", std::numeric_limits<double>::quiet_NaN());
   m.note = f.text("note");
   m.contacts_static = f.integer("contacts_static");
+  m.contacts_self = f.integer("contacts_self");
+  m.min_self_distance_m = f.number("min_self_distance_m", no_distance);
   m.contacts_approaching = f.integer("contacts_approaching");
   m.contacts_stopped = f.integer("contacts_stopped");
   const std::string layers = f.text("layers");

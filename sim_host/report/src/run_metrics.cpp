@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "ivpf/world/bodies.hpp"
+#include "ivpf/world/self.hpp"
 
 namespace sim::report {
 
@@ -48,14 +49,76 @@ RunMetrics::RunMetrics(const Scenario& s, Planner planner, Layers layers, bool k
   ib_ = find_obstacle(s, s.obstacle_b);
   for (const ScenarioObstacle& o : s.obstacles) static_.push_back(obstacle_is_static(o));
   in_contact_.assign(s.obstacles.size(), false);
+  self_in_contact_.assign(static_cast<std::size_t>(robot_.num_self_pairs + robot_.num_bodies), false);
   Metrics& m = result_.metrics;
-  m.min_d1_m = m.min_d2_m = m.min_distance_m = std::numeric_limits<double>::infinity();
+  m.min_d1_m = m.min_d2_m = m.min_distance_m = m.min_self_distance_m = std::numeric_limits<double>::infinity();
   dt_ = 1.0 / s.control_rate;
+}
+
+// The arm against itself and the mounting plane (ivpf::world::self.hpp): a contact per interval in
+// which a self pair or a body and the plane touch, at its first sample. The approach speed is the
+// rate at which the two sides close (n . (v_a - v_b); the plane does not move).
+void RunMetrics::add_self_contacts(double t, const JointVector& vel) {
+  const ivpf::world::ArmBodies bodies = ivpf::world::bodies_at(robot_, q_last_);
+  Metrics& m = result_.metrics;
+  const auto record = [&](std::size_t slot, int a, int b, const ivpf::geometry::DistanceResult& d) {
+    const bool touching = d.distance <= 0.0;
+    if (touching && !self_in_contact_[slot]) {
+      const int link_a = robot_.bodies[static_cast<std::size_t>(a)].link;
+      kinematics::point_jacobian(kin_, link_a, d.point_a, jac_);
+      double approach = d.normal.dot(jac_.topRows<3>() * vel);
+      Contact c;
+      c.t = t;
+      c.link = link_a;
+      c.depth_m = -d.distance;
+      if (b == ivpf::world::kPlane) {
+        c.obstacle = "mounting plane";
+        c.obstacle_static = true;
+        ++m.contacts_static;
+      } else {
+        const int link_b = robot_.bodies[static_cast<std::size_t>(b)].link;
+        kinematics::point_jacobian(kin_, link_b, d.point_b, jac_);
+        approach -= d.normal.dot(jac_.topRows<3>() * vel);
+        c.obstacle = std::string("self: ") + robot_.bodies[static_cast<std::size_t>(a)].name + " / " +
+                     robot_.bodies[static_cast<std::size_t>(b)].name;
+        c.obstacle_static = false;
+        ++m.contacts_self;
+      }
+      c.approach_speed_m_s = approach;
+      if (approach > kContactApproachThreshold) {
+        ++m.contacts_approaching;
+      } else {
+        ++m.contacts_stopped;
+      }
+      if (!m.collision) {
+        m.collision = true;
+        m.collision_time_s = t;
+        m.collision_with = c.obstacle;
+      }
+      m.contacts.push_back(c);
+    }
+    self_in_contact_[slot] = touching;
+    return d.distance;
+  };
+  double nearest = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < robot_.num_self_pairs; ++i) {
+    const ivpf::world::SelfDistance sd = ivpf::world::self_pair_distance(robot_, bodies, i);
+    nearest = std::min(nearest, record(static_cast<std::size_t>(i), sd.a, sd.b, sd.result));
+  }
+  if (s_.cell.mounting_plane) {
+    for (int b = 0; b < robot_.num_bodies; ++b) {
+      if (robot_.bodies[static_cast<std::size_t>(b)].link == 0) continue;
+      const ivpf::geometry::DistanceResult d = ivpf::world::plane_distance(bodies.shape[static_cast<std::size_t>(b)], s_.cell.plane_z);
+      nearest = std::min(nearest, record(static_cast<std::size_t>(robot_.num_self_pairs + b), b, ivpf::world::kPlane, d));
+    }
+  }
+  m.min_self_distance_m = std::min(m.min_self_distance_m, nearest);
 }
 
 void RunMetrics::add(double t, const JointVector& q_now, const JointVector& vel, const JointVector& qdot,
                      Sample extra) {
   kinematics::forward_kinematics(robot_, q_now, kin_);
+  q_last_ = q_now;
   const Vec3 ee = kinematics::tool_pose(kin_).translation();
   const double dmin = arm_obstacle_proximity(s_, robot_, q_now, t, per_obstacle_);
   Metrics& m = result_.metrics;
@@ -94,6 +157,7 @@ void RunMetrics::add(double t, const JointVector& q_now, const JointVector& vel,
     }
     in_contact_[j] = touching;
   }
+  add_self_contacts(t, vel);
   if (have_prev_) m.path_length_m += (ee - prev_ee_).norm();
   m.peak_joint_speed = std::max(m.peak_joint_speed, vel.cwiseAbs().maxCoeff());
   // Jerk from the second difference of the drives' velocity at the control rate.

@@ -36,6 +36,7 @@ RunResult run_field(const Scenario& s, Planner planner, const RunOptions& opt) {
     r.metrics.note = "invalid parameters: " + made.message();
     return r;
   }
+  model.cell = s.cell;
   ivpf::Data data;
   ivpf::StepInput in;
   ivpf::StepOutput out;

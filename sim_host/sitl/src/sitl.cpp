@@ -42,6 +42,7 @@ RunResult run_firmware(const Scenario& s, Planner planner, const RunOptions& opt
     r.metrics.note = "invalid parameters: " + made.message();
     return r;
   }
+  model.cell = s.cell;
   if (s.obstacles.size() > static_cast<std::size_t>(hal::kMaxObstacles)) {
     RunResult r = rec.take();
     r.metrics.note = "more obstacles than the sensor's list holds (" + std::to_string(hal::kMaxObstacles) + ")";

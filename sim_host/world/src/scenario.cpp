@@ -120,7 +120,7 @@ void parse_root(const Reader& rd, const YAML::Node& root, Scenario& s) {
     rd.fail(root, "scenario", "expected a mapping at the top level");
   }
   reject_old_obstacle_file(rd, root);
-  rd.only_keys(root, "", {"name", "description", "robot", "target", "obstacles", "metrics",
+  rd.only_keys(root, "", {"name", "description", "robot", "cell", "target", "obstacles", "metrics",
                           "simulation", "planner", "safety", "route"});
   s.name = rd.text(root["name"], "name");
   parse_table(rd, root, "safety", &firmware::config::read_safety_parameters, s.safety);
@@ -151,6 +151,15 @@ void parse_root(const Reader& rd, const YAML::Node& root, Scenario& s) {
   }
   if (!kinematics::within_limits(kinematics::j2n6s200(s.hand), s.start_q)) {
     rd.fail(robot, "robot.start", "start configuration outside the joint limits");
+  }
+
+  if (const YAML::Node cell = root["cell"]) {
+    rd.only_keys(cell, "cell", {"mounting_plane", "plane_z"});
+    if (cell["mounting_plane"]) s.cell.mounting_plane = rd.boolean(cell["mounting_plane"], "cell.mounting_plane");
+    if (cell["plane_z"]) s.cell.plane_z = rd.number(cell["plane_z"], "cell.plane_z");
+    if (!(s.cell.plane_z >= -1.0 && s.cell.plane_z <= 0.0)) {
+      rd.fail(cell["plane_z"], "cell.plane_z", "must be in [-1, 0] m (the base's foot is z = 0; the plane cannot be above it)");
+    }
   }
 
   const YAML::Node target = root["target"];

@@ -44,6 +44,8 @@ class Reader {
 
   double positive(const YAML::Node& n, const std::string& field) const { return take(typed_.positive(n, field)); }
 
+  bool boolean(const YAML::Node& n, const std::string& field) const { return take(typed_.boolean(n, field)); }
+
   std::string text(const YAML::Node& n, const std::string& field) const { return take(typed_.text(n, field)); }
 
   template <int N>

@@ -164,6 +164,10 @@ std::string scenario_yaml(const Scenario& s) {
   }
   y += "robot:\n  start_rad: " + list(s.start_q) + "\n";
   y += std::string("  hand: ") + (s.hand == kinematics::HandModel::kFine ? "fine" : "coarse") + "\n";
+  if (!s.cell.mounting_plane || s.cell.plane_z != 0.0) {
+    y += std::string("cell:\n  mounting_plane: ") + (s.cell.mounting_plane ? "true" : "false") + "\n  plane_z: " +
+         num(s.cell.plane_z) + "\n";
+  }
   y += "target:\n  position: " + list(s.target.position) + "\n";
   if (s.target.has_orientation) {
     y += "  orientation: " + quat(s.target.orientation) + "\n";

@@ -49,10 +49,19 @@ struct Scene {
     w.set_robot(robot);
     for (const geo::Shape& o : obstacles) CHECK_TRUE(w.add_obstacle(o));
   }
-  // Every body against every obstacle, no broad phase.
+  // Every body against every obstacle, no broad phase; a self or plane distance within the self
+  // margin as that distance less the margin (arm_world.hpp).
   double direct_clearance(const JointVector& q) const {
     const world::ArmBodies bodies = world::bodies_at(robot, q);
     double best = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < robot.num_self_pairs; ++i) {
+      const double d = world::self_pair_distance(robot, bodies, i).result.distance;
+      if (d <= world::kSelfMargin) best = std::min(best, d - world::kSelfMargin);
+    }
+    for (int b = 1; b < bodies.count; ++b) {
+      const double d = world::plane_distance(bodies.shape[static_cast<std::size_t>(b)], 0.0).distance;
+      if (d <= world::kSelfMargin) best = std::min(best, d - world::kSelfMargin);
+    }
     for (int b = 0; b < bodies.count; ++b) {
       for (const geo::Shape& o : obstacles) {
         best = std::min(best, geo::distance(bodies.shape[static_cast<std::size_t>(b)], o).distance);

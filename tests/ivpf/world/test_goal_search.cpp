@@ -197,7 +197,7 @@ TEST(GoalSearch, FindsWhatThePlannersLoopFound) {
     w.set_robot(m);
     const Vec3 target = ee + Vec3(0.15 - 0.05 * scene, 0.02 * scene, -0.1);
     w.add_obstacle(geo::Sphere{0.5 * (ee + target) + Vec3(0.0, 0.0, 0.03), 0.03 + 0.005 * scene});
-    w.add_obstacle(geo::Box{target + Vec3(0.0, 0.1, 0.0), kinematics::Mat3::Identity(), Vec3(0.05, 0.01, 0.05)});
+    w.add_obstacle(geo::Box{target + Vec3(0.0, 0.2, 0.0), kinematics::Mat3::Identity(), Vec3(0.05, 0.01, 0.05)});
     const Quat oriented(Eigen::AngleAxisd(0.3, Vec3::UnitX()));
     const Quat* orientation = scene % 2 == 0 ? nullptr : &oriented;
     std::uint64_t ref_rng = 0x1234 + static_cast<std::uint64_t>(scene);

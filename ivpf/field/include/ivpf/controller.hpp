@@ -9,6 +9,7 @@
 #include "ivpf/fields.hpp"
 #include "ivpf/geometry/distance.hpp"
 #include "ivpf/world/bodies.hpp"
+#include "ivpf/world/self.hpp"
 #include "ivpf/world/arm_world.hpp"
 #include "kinematics/forward_kinematics.hpp"
 
@@ -87,6 +88,7 @@ struct StepOutput {
 struct Model {
   kinematics::Model robot;
   Parameters params;
+  world::Cell cell;  // the mounting plane (the safety layer keeps the arm off it)
 };
 
 // The exact (body, obstacle) distances ivpf::step computed this cycle, kept for the layers under

@@ -48,8 +48,9 @@ struct Sample {
 // recorded at its first sample.
 struct Contact {
   double t = 0.0;
-  std::string obstacle;            // scenario name
-  int link = 0;                    // 1..6 (the link of the arm body that touched)
+  std::string obstacle;            // scenario name; "self: A / B" for the arm's bodies A and B,
+                                   // "mounting plane" for the cell's plane
+  int link = 0;                    // 0..6 (the link of the arm body that touched; a self contact: A's)
   bool obstacle_static = true;     // the obstacle does not move at any time in the scenario
   double approach_speed_m_s = 0.0; // the arm's own speed at the contact point along the normal
                                    // towards the obstacle (> 0: approaching), from the drives'
@@ -86,6 +87,7 @@ struct Metrics {
   double min_d1_m = 0.0;
   double min_d2_m = 0.0;
   double min_distance_m = 0.0;    // to any obstacle
+  double min_self_distance_m = 0.0;  // of any self pair, or of a body to the mounting plane
   double final_d0_m = 0.0;
   double path_length_m = 0.0;     // end-effector path length
   double peak_joint_speed = 0.0;  // rad/s, largest |qdot_i| actually reached
@@ -95,7 +97,8 @@ struct Metrics {
   std::string note;               // e.g. why a planner failed
   // Contact accounting (every contact, and the three counts of docs/safety.md).
   std::vector<Contact> contacts;
-  int contacts_static = 0;        // with an obstacle that never moves
+  int contacts_static = 0;        // with an obstacle that never moves (the mounting plane included)
+  int contacts_self = 0;          // of the arm with itself (a self pair, kinematics::Model::self_pairs)
   int contacts_approaching = 0;   // the arm moving towards the obstacle faster than 1 cm/s
   int contacts_stopped = 0;       // the arm stopped or retreating (approach <= 1 cm/s)
   Layers layers = Layers::kField; // what the run went through

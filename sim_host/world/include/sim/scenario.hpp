@@ -10,6 +10,7 @@
 #include "ivpf/parameters.hpp"
 #include "ivpf/route/route.hpp"
 #include "ivpf/safety/safety_filter.hpp"
+#include "ivpf/world/self.hpp"
 #include "kinematics/model.hpp"
 
 namespace sim {
@@ -44,6 +45,8 @@ struct Scenario {
   // Robot.
   kinematics::JointVector start_q = kinematics::JointVector::Zero();  // rad
   kinematics::HandModel hand = kinematics::HandModel::kFine;
+  // The cell the arm is mounted in (`cell:`): the mounting plane, on by default at the base's foot.
+  ivpf::world::Cell cell;
 
   // Target.
   ivpf::Target target;

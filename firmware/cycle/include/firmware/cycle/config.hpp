@@ -12,6 +12,7 @@
 #include "ivpf/route/route.hpp"
 #include "ivpf/safety/safety_filter.hpp"
 #include "hal/joint_limits.hpp"
+#include "ivpf/world/self.hpp"
 #include "hal/base/result.hpp"
 #include "kinematics/model.hpp"
 
@@ -68,6 +69,7 @@ struct Config {
   double settle_s = 0.0;
   ivpf::Target target;
   kinematics::HandModel hand = kinematics::HandModel::kFine;
+  ivpf::world::Cell cell;  // `cell:` the mounting plane (on, at z = 0, by default)
   ivpf::Parameters params = ivpf::tuned();
   WatchdogConfig watchdog;
   ivpf::safety::SafetyParameters safety;  // the safety layer under the field (docs/safety.md)

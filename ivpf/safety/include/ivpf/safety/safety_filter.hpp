@@ -6,6 +6,9 @@
 //   minimise   (qdot - qdot_field)^T W (qdot - qdot_field)
 //   subject to n_i^T J_i(O_i) qdot - n_i^T v_obs,i <= xi (d_i - d_s) / (d_in - d_s)   for every
 //              (body, obstacle) pair with d_i < d_in      (velocity damper, Faverjon & Tournassoud)
+//              n_k^T (J_a(A_k) - J_b(B_k)) qdot <= xi_s (d_k - d_s) / (d_in,s - d_s)  for every self
+//              pair (bodies a, b of the arm, kinematics::Model::self_pairs) and every moving body
+//              against the mounting plane (b: the plane, J_b = 0) with d_k < d_in,s
 //              joint position, speed and acceleration limits (boxes on qdot)
 //
 // n_i: unit normal from the arm's closest point O_i towards the obstacle; d_i the pair's signed
@@ -29,6 +32,10 @@ struct SafetyParameters {
   double gain = 0.30;                // xi [m/s]: approach speed allowed at d_in
   double reaction_time_s = 0.012;    // T_r: cycle + bus + drive latency (3 periods at 250 Hz)
   double point_decel = 1.0;          // a_s [m/s^2]: braking of the arm's closest point
+  // The arm against itself and the mounting plane: the same damper with its own influence
+  // distance d_in,s and gain xi_s (the same d_s, T_r and a_s, and validate()'s same two rules).
+  double self_influence_distance = 0.06;  // d_in,s [m]
+  double self_gain = 0.12;                // xi_s [m/s]
   // validate() requires d_in - d_s >= xi T_r + xi^2 / (2 a_s) and xi^2 / (d_in - d_s) <= a_s:
   // a pair obeying its damper anywhere in [d_s, d_in] can be stopped before it comes closer
   // than d_s, and following the damper never asks for more than a_s (docs/safety.md).
@@ -68,12 +75,14 @@ const char* to_string(SafetyOutcome o) noexcept;
 struct SafetyResult {
   SafetyOutcome outcome = SafetyOutcome::kPassed;
   int pairs = 0;             // (body, obstacle) pairs constrained
+  int self_pairs = 0;        // self and mounting-plane pairs constrained (of `pairs`)
   int active = 0;            // constraints active at the solution
   int iterations = 0;
   double min_slack = 0.0;    // smallest b_i - c_i^T qdot over the pair rows (m/s), after filtering
   double evade_share = 1.0;   // kEvade: the share alpha of the movers' approach speeds matched (else 1)
   double retreat_share = 1.0; // kEvade: the share beta of the retreat asked by pairs inside d_s (else 1)
-  int limiting_obstacle = -1;  // index into StepInput::obstacles of the most active pair (-1: none)
+  int limiting_obstacle = -1;  // index into StepInput::obstacles of the most active pair (-1: none,
+                               // or a self or mounting-plane pair)
 };
 
 class SafetyFilter {
@@ -89,11 +98,14 @@ class SafetyFilter {
   struct Pair {
     double distance = 0.0;
     int body = 0;
-    int obstacle = 0;
+    int obstacle = 0;       // -1: a self or mounting-plane pair
+    int other = world::kPlane;  // a self pair's second body (kPlane: the mounting plane)
     Vec3 point = Vec3::Zero();
+    Vec3 point_other = Vec3::Zero();
     Vec3 normal = Vec3::UnitX();
   };
-  static constexpr int kMaxPairs = kinematics::kMaxBodies * kMaxObstacles;
+  static constexpr int kMaxPairs =
+      kinematics::kMaxBodies * kMaxObstacles + kinematics::kMaxSelfPairs + kinematics::kMaxBodies;
   static constexpr int kBoxRows = 2 * kinematics::kDof;
   static constexpr int kMaxPairRows = qp::kMaxConstraints - kBoxRows;
   static constexpr int kEvadeBisections = 10;  // the movers' share alpha to 1/1024
@@ -101,6 +113,7 @@ class SafetyFilter {
   // The stages of filter() (safety_filter.cpp), in order: the pairs, the objective, the joint
   // boxes, the damper rows, the projection (with the helpers below), the evasion.
   int collect_pairs(const SafetyParameters& sp, const Model& model, const Data& data, const StepInput& in) noexcept;
+  int collect_self_pairs(const SafetyParameters& sp, const Model& model, const Data& data, int np) noexcept;
   void set_objective(const SafetyParameters& sp, const Data& data, const kinematics::JointVector& nominal) noexcept;
   bool joint_boxes(const SafetyParameters& sp, const Model& model, const StepInput& in,
                    const kinematics::JointVector& previous, double dt) noexcept;

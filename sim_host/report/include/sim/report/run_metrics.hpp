@@ -42,13 +42,17 @@ class RunMetrics {
   RunResult take() { return std::move(result_); }
 
  private:
+  void add_self_contacts(double t, const kinematics::JointVector& vel);
+
   const Scenario& s_;
+  kinematics::JointVector q_last_ = kinematics::JointVector::Zero();
   kinematics::Model robot_;
   kinematics::Data kin_;
   kinematics::Jacobian jac_ = kinematics::Jacobian::Zero();
   RunResult result_;
   std::vector<bool> static_;
   std::vector<bool> in_contact_;
+  std::vector<bool> self_in_contact_;  // per self pair, then per body against the mounting plane
   std::vector<ObstacleProximity> per_obstacle_;
   Vec3 prev_ee_ = Vec3::Zero();
   kinematics::JointVector vel1_ = kinematics::JointVector::Zero();
