@@ -22,7 +22,7 @@
 #   VPF arrives at 7.5 s): it stalls in front of B, as in static I. (The pose of the previous
 #   version, found under the extension, (166.3, 188.7, 61.1, 232.7, 76.8, 82.4), stalls 3 cm
 #   short under eq. (11) as printed: the hand's wide side across the gap, docs/results.md.)
-# - hand: the fine model (palm box + two finger capsules): the 6 cm single capsule cannot reach a
+# - hand: the fine model (palm box + a box per finger, fingers closed): the single capsule cannot reach a
 #   point 2 cm from two spheres without touching them (docs/kinematics.md).
 # - law: eq. (11) as printed (orientation: point_at_target). The target also carries an
 #   orientation (the hand's narrow side across the gap), used only by the project's
@@ -36,6 +36,7 @@ description: Obstacle A of experiment A moving at (-0.05, 0.2, 0.05) m/s (paper 
 robot:
   start_deg: [161.7, 183.3, 65.2, 230.6, 63.4, -1.3]
   hand: fine
+  fingers: closed   # the gripper stays closed (docs/kinematics.md): open fingers cannot pass between the obstacles
 target:
   position: [0.45, 0.0, 0.4]
   # Approach horizontally along +x with the hand's narrow side (+-3.15 cm, y6) across the gap

@@ -8,7 +8,7 @@
 #   about 1 s after the start: the paper says the sphere moves towards joint 3 and that RRT*
 #   hits it at 1.02 s. The tool point starts at (0.67, 0.32, 0.43), 0.42 m from the target.
 #   (From Kinova's home pose the sphere, moving at z = 0.4, never comes near joint 3.)
-# - hand: fine model; target without orientation (the hand points at the target, eq. 11).
+# - hand: fine model, fingers closed; target without orientation (the hand points at the target, eq. 11).
 # - obstacle B: none (d2 is not reported for this experiment).
 # - arrival tolerance 1 cm; run time 20 s.
 name: paper_dynamic_2
@@ -16,6 +16,7 @@ description: A sphere moving towards joint 3 while the arm reaches up (paper exp
 robot:
   start_deg: [136, 251, 152, 333, 256, 58]
   hand: fine
+  fingers: closed   # the gripper stays closed (docs/kinematics.md): open fingers cannot pass between the obstacles
 target:
   position: [0.7, 0.0, 0.7]
   tolerance: 0.01

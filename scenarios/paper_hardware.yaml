@@ -15,6 +15,7 @@ description: Crossing an iron plate in front of the robot, joints capped at 15 d
 robot:
   start_deg: [95, 167.5, 57, 240, 82.5, 75]
   hand: fine
+  fingers: closed   # the gripper stays closed (docs/kinematics.md): open fingers cannot pass between the obstacles
 target:
   position: [0.45, 0.0, 0.25]
   tolerance: 0.01

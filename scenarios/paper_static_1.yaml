@@ -10,7 +10,7 @@
 #   From the home pose's roll the palm's wide side (10.86 cm) lies across the 4 cm gap and the
 #   hand stalls 4.7 cm short (field alone; docs/results.md, "Eq. (11) as printed"); rolled a
 #   quarter turn its narrow side (6.3 cm) faces the gap and it arrives.
-# - hand: the fine model (palm box + two finger capsules): the 6 cm single capsule cannot reach a
+# - hand: the fine model (palm box + a box per finger, fingers closed): the single capsule cannot reach a
 #   point 2 cm from two spheres without touching them (docs/kinematics.md).
 # - law: eq. (11) as printed (orientation: point_at_target). The target also carries an
 #   orientation (the hand's narrow side across the gap), used only by the project's
@@ -24,6 +24,7 @@ description: Two static spheres, target between them (paper experiment A)
 robot:
   start_deg: [275, 167.5, 57, 240, 82.5, 165]
   hand: fine
+  fingers: closed   # the gripper stays closed (docs/kinematics.md): open fingers cannot pass between the obstacles
 target:
   position: [0.45, 0.0, 0.4]
   # Approach horizontally along +x with the hand's narrow side (+-3.15 cm, y6) across the gap

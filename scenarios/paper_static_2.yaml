@@ -19,7 +19,7 @@
 #   in front of and above the wall, so B leans the hand over the wall; the target, 3.5 cm behind
 #   the wall's back face, admits the hand only upright with its narrow side to the wall, and it
 #   stalls 8.7 cm short (field alone; docs/results.md, "Eq. (11) as printed").
-# - hand: fine model.
+# - hand: fine model, fingers closed.
 # - law: eq. (11) as printed (orientation: point_at_target). The target also carries an
 #   orientation (upright, narrow side to the wall), used only by the project's full-orientation
 #   extension of eq. (11) (ivpf-sim paper's column "full orient."; from this start it stalls
@@ -30,6 +30,7 @@ description: A wall between the arm and the target, a sphere beside the target (
 robot:
   start_deg: [263.8, 146.0, 42.0, 249.3, 104.9, 119.7]
   hand: fine
+  fingers: closed   # the gripper stays closed (docs/kinematics.md): open fingers cannot pass between the obstacles
 target:
   position: [0.4, -0.15, 0.4]
   # Hand pointing down (-z) with its narrow side (+-3.15 cm, y6) towards the wall: the target is

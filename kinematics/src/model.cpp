@@ -60,7 +60,7 @@ LinkBody enclosing_capsule(const char* name, std::initializer_list<const LinkBod
 
 }  // namespace
 
-Model j2n6s200(HandModel hand) noexcept {
+Model j2n6s200(HandModel hand, Fingers fingers) noexcept {
   const double aa = deg(30.0);
   const double sa_s2a = std::sin(aa) / std::sin(2.0 * aa);
   const double d4b = kD3 + sa_s2a * kD4;
@@ -92,8 +92,8 @@ Model j2n6s200(HandModel hand) noexcept {
 
   // Collision geometry: the bodies ivpf-fit-bodies fitted to Kinova's meshes (kinematics/meshes,
   // its README has the fit and the measures): every point of every link's mesh inside its own
-  // link's bodies by >= 2 mm, the fingers over their whole travel (0 .. 1.51 rad: no finger
-  // position is measured, so the model assumes none). Coordinates in the DH link frames, m.
+  // link's bodies by >= 2 mm, the fingers over their whole travel (0 .. 1.51 rad) or closed (the
+  // fit that follows the opening, placed at 80 deg). Coordinates in the DH link frames, m.
   int n = 0;
   auto add = [&m, &n](const LinkBody& b) { m.bodies[static_cast<std::size_t>(n++)] = b; };
   // Link 0, the base (fixed): from the mounting plane to the top of the base (0.15675 m).
@@ -113,14 +113,25 @@ Model j2n6s200(HandModel hand) noexcept {
                             rows(-0.000000003, 0.963881648, -0.266330940, -0.000000002, 0.266330940, 0.963881648,
                                  1.000000000, 0.000000004, 0.000000001),
                             Vec3(0.0672, 0.0556, 0.0361));
-  const LinkBody finger_1 = box("finger_1", 6, Vec3(0.0408, -0.0025, 0.0055),
-                                rows(0.646873935, -0.762596952, 0.000000000, -0.000000000, -0.000000000, 1.000000000,
-                                     -0.762596952, -0.646873935, -0.000000000),
-                                Vec3(0.056, 0.0498, 0.0136));
-  const LinkBody finger_2 = box("finger_2", 6, Vec3(-0.0399, -0.0024, 0.0054),
-                                rows(0.662166898, -0.749356188, 0.000549810, 0.001332303, 0.000443578, -0.999999014,
-                                     0.749355206, 0.662166978, 0.001292093),
-                                Vec3(0.0561, 0.0498, 0.0136));
+  const bool travel = fingers == Fingers::kTravel;
+  const LinkBody finger_1 =
+      travel ? box("finger_1", 6, Vec3(0.0408, -0.0025, 0.0055),
+                   rows(0.646873935, -0.762596952, 0.000000000, -0.000000000, -0.000000000, 1.000000000,
+                        -0.762596952, -0.646873935, -0.000000000),
+                   Vec3(0.056, 0.0498, 0.0136))
+             : box("finger_1", 6, Vec3(0.021868, -0.0025, -0.005185),
+                   rows(-0.406965416, -0.000000008, -0.913443568, -0.000000002, 1.000000000, -0.000000009,
+                        0.913443568, -0.000000001, -0.406965416),
+                   Vec3(0.0497, 0.0136, 0.0153));
+  const LinkBody finger_2 =
+      travel ? box("finger_2", 6, Vec3(-0.0399, -0.0024, 0.0054),
+                   rows(0.662166898, -0.749356188, 0.000549810, 0.001332303, 0.000443578, -0.999999014,
+                        0.749355206, 0.662166978, 0.001292093),
+                   Vec3(0.0561, 0.0498, 0.0136))
+             : box("finger_2", 6, Vec3(-0.021791, -0.0025, -0.005185),
+                   rows(0.406965416, 0.000000008, 0.913443568, 0.000000002, -1.000000000, 0.000000009,
+                        0.913443568, -0.000000001, -0.406965416),
+                   Vec3(0.0497, 0.0136, 0.0153));
   if (hand == HandModel::kFine) {
     add(palm);
     add(finger_1);

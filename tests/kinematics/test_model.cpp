@@ -118,103 +118,61 @@ TEST(Model, WithinLimits) {
   }
 }
 
-// Both hand models: every link 1..6 carries a body, the names are unique, radii and extents are
-// the documented ones.
+// Both hand models and both finger models: every link 0..6 carries a body, the names are unique,
+// the box axes orthonormal; the base is the only link-0 body; the finger models differ in the
+// finger bodies only, and the coarse hand only in the link-6 bodies.
 TEST(Model, BodiesAreComplete) {
   const Model coarse = j2n6s200(HandModel::kCoarse);
-  CHECK_EQUAL(8, model.num_bodies);
-  CHECK_EQUAL(6, coarse.num_bodies);
-  const Model* const models[] = {&model, &coarse};
+  const Model closed = j2n6s200(HandModel::kFine, Fingers::kClosed);
+  CHECK_EQUAL(9, model.num_bodies);
+  CHECK_EQUAL(9, closed.num_bodies);
+  CHECK_EQUAL(7, coarse.num_bodies);
+  const Model* const models[] = {&model, &coarse, &closed};
   for (const Model* m : models) {
-    for (int link = 1; link <= kDof; ++link) {
-      bool found = false;
-      for (int b = 0; b < m->num_bodies; ++b) {
-        found = found || m->bodies[static_cast<std::size_t>(b)].link == link;
-      }
-      CHECK_TRUE(found);
+    for (int link = 0; link <= kDof; ++link) {
+      int found = 0;
+      for (int b = 0; b < m->num_bodies; ++b) found += m->bodies[static_cast<std::size_t>(b)].link == link ? 1 : 0;
+      CHECK_TRUE(found >= 1);
+      if (link < kDof) CHECK_EQUAL(1, found);
     }
+    STRCMP_EQUAL("base", m->bodies[0].name);
     for (int b = 0; b < m->num_bodies; ++b) {
       const LinkBody& body = m->bodies[static_cast<std::size_t>(b)];
       CHECK_TRUE(find_body(*m, body.name) == &body);
-      CHECK_TRUE((body.rotation.transpose() * body.rotation - Mat3::Identity()).isZero(1e-15));
-    }
-    for (const char* name : {"shoulder", "upper_arm", "forearm"}) {
-      DOUBLES_EQUAL(0.045, find_body(*m, name)->radius, 0.0);
-    }
-    for (const char* name : {"wrist_1", "wrist_2"}) {
-      DOUBLES_EQUAL(0.035, find_body(*m, name)->radius, 0.0);
+      CHECK_TRUE((body.rotation.transpose() * body.rotation - Mat3::Identity()).isZero(1e-8));
     }
   }
-  DOUBLES_EQUAL(0.06, find_body(coarse, "hand")->radius, 0.0);
-  const LinkBody* palm = find_body(model, "palm");
-  CHECK_TRUE(palm != nullptr && palm->shape == BodyShape::kBox);
-  DOUBLES_EQUAL(0.0543, palm->half_extents.x(), 0.0);
-  DOUBLES_EQUAL(0.0315, palm->half_extents.y(), 0.0);
-  DOUBLES_EQUAL(0.010, find_body(model, "finger_1")->radius, 0.0);
-  DOUBLES_EQUAL(0.010, find_body(model, "finger_2")->radius, 0.0);
+  for (int b = 0; b < model.num_bodies; ++b) {
+    const LinkBody& travel = model.bodies[static_cast<std::size_t>(b)];
+    const LinkBody& shut = closed.bodies[static_cast<std::size_t>(b)];
+    const bool finger = std::strncmp(travel.name, "finger_", 7) == 0;
+    CHECK_EQUAL(!finger, (travel.a - shut.a).norm() == 0.0 && (travel.half_extents - shut.half_extents).norm() == 0.0);
+    if (travel.link < kDof) {
+      const LinkBody& c = coarse.bodies[static_cast<std::size_t>(b)];
+      STRCMP_EQUAL(travel.name, c.name);
+      CHECK_TRUE((travel.a - c.a).norm() == 0.0);
+    }
+  }
 }
 
-// Given random configurations, each body's end points sit where they claim to in the world:
-// arm capsules between DH frame origins, the wrist-2 capsule and the hand ending at the joint-6
-// actuator (URDF joint 6 origin), the finger bases at the URDF's, the palm's bottom face on the
-// joint-6 actuator and its top face at the finger bases.
-TEST(Model, BodiesEndWhereTheyClaim) {
-  const Model coarse = j2n6s200(HandModel::kCoarse);
+// The base box stands on the base's foot (2.1 mm below it, the fit's margin) and reaches above the
+// top of the base, where the URDF's joint 1 sits; the shoulder capsule starts within 1 mm of it.
+TEST(Model, BaseAndShoulderMeetAtJointOne) {
   const KDL::Chain chain = make_urdf_chain();
   KDL::ChainFkSolverPos_recursive fk(chain);
   std::vector<KDL::Frame> urdf(kUrdfSegments);
   RandomConfigs gen(model, 91);
   Data d;
-  constexpr double kExact = 1e-12;  // frames of the same DH chain
-  constexpr double kUrdf = 1e-4;    // against the URDF chain (its rounding, as in the FK test)
-  for (int s = 0; s < 1000; ++s) {
+  const LinkBody& base = *find_body(model, "base");
+  const LinkBody& shoulder = *find_body(model, "shoulder");
+  DOUBLES_EQUAL(-0.0021, base.a.z() - base.half_extents.z(), 1e-12);
+  for (int s = 0; s < 200; ++s) {
     const JointVector q = gen.next();
     forward_kinematics(model, q, d);
     CHECK_EQUAL(0, fk.JntToCart(to_kdl(q), urdf));
-    auto o = [&d](int i) { return d.frames[static_cast<std::size_t>(i)].translation(); };
     const Vec3 joint1_origin = to_eigen(urdf[static_cast<std::size_t>(urdf_joint_origin_segments(1) - 1)].p);
-    const Vec3 joint6_origin = to_eigen(urdf[static_cast<std::size_t>(urdf_joint_origin_segments(6) - 1)].p);
-    const KDL::Frame& link6 = urdf[static_cast<std::size_t>(urdf_link_segments(6) - 1)];
-    const Vec3 z6 = d.frames[6].linear().col(2);
-
-    const LinkBody& shoulder = *find_body(model, "shoulder");
-    CHECK_TRUE((world(d, shoulder, shoulder.a) - joint1_origin).norm() < kUrdf);
-    CHECK_TRUE((world(d, shoulder, shoulder.a) - Vec3(0, 0, 0.15675)).norm() < kExact);
-    CHECK_TRUE((world(d, shoulder, shoulder.b) - o(1)).norm() < kExact);
-    const LinkBody& upper = *find_body(model, "upper_arm");
-    CHECK_TRUE((world(d, upper, upper.a) - o(1)).norm() < kExact);
-    CHECK_TRUE((world(d, upper, upper.b) - o(2)).norm() < kExact);
-    const LinkBody& fore = *find_body(model, "forearm");
-    CHECK_TRUE((world(d, fore, fore.a) - o(2)).norm() < kExact);
-    CHECK_TRUE((world(d, fore, fore.b) - o(4)).norm() < kExact);
-    const LinkBody& w1 = *find_body(model, "wrist_1");
-    CHECK_TRUE((world(d, w1, w1.a) - o(4)).norm() < kExact);
-    CHECK_TRUE((world(d, w1, w1.b) - o(5)).norm() < kExact);
-    const LinkBody& w2 = *find_body(model, "wrist_2");
-    CHECK_TRUE((world(d, w2, w2.a) - o(5)).norm() < kExact);
-    CHECK_TRUE((world(d, w2, w2.b) - joint6_origin).norm() < kUrdf);
-
-    const LinkBody& palm = *find_body(model, "palm");
-    const Vec3 palm_bottom = world(d, palm, palm.a - palm.half_extents.z() * Vec3::UnitZ());
-    const Vec3 palm_top = world(d, palm, palm.a + palm.half_extents.z() * Vec3::UnitZ());
-    CHECK_TRUE((palm_bottom - joint6_origin).norm() < kUrdf);
-    for (int f = 1; f <= 2; ++f) {
-      const LinkBody& finger = *find_body(model, f == 1 ? "finger_1" : "finger_2");
-      const Vec3 urdf_base = to_eigen(link6 * KDL::Vector(urdf_finger_base_in_link6(f).x(),
-                                                          urdf_finger_base_in_link6(f).y(),
-                                                          urdf_finger_base_in_link6(f).z()));
-      CHECK_TRUE((world(d, finger, finger.a) - urdf_base).norm() < kUrdf);
-      // The finger bases lie on the palm's top face (to 0.5 mm), inside its width.
-      DOUBLES_EQUAL(0.0, (world(d, finger, finger.a) - palm_top).dot(z6), 5e-4);
-      CHECK_TRUE(std::abs(finger.a.x()) < palm.half_extents.x());
-      // The fingertips reach past the tool point towards the approach direction.
-      CHECK_TRUE(finger.b.z() > 0.0);
-    }
-
-    forward_kinematics(coarse, q, d);
-    const LinkBody& hand = *find_body(coarse, "hand");
-    CHECK_TRUE((world(d, hand, hand.a) - joint6_origin).norm() < kUrdf);
-    CHECK_TRUE((world(d, hand, hand.b) - (o(6) + 0.04 * z6)).norm() < kExact);
+    CHECK_TRUE(world(d, base, base.a).z() + base.half_extents.z() > joint1_origin.z());
+    CHECK_TRUE((world(d, shoulder, shoulder.a) - joint1_origin).norm() < 1e-3);
   }
 }
 

@@ -130,7 +130,7 @@ int start_up(const Options& o, Rig& rig) {
   const auto nominal_us = static_cast<std::uint32_t>(std::llround(1e6 / cfg.rate_hz));
   const std::string bus_name = o.bus_path.empty() ? std::string{"built-in bus configuration"} : o.bus_path;
   Bus bus;
-  kinematics::Model robot = kinematics::j2n6s200(cfg.hand);
+  kinematics::Model robot = kinematics::j2n6s200(cfg.hand, cfg.fingers);
   if (!o.bus_path.empty()) {
     if (const int rc = read_bus_file(o.bus_path, nominal_us, bus, robot); rc != kGoOn) return rc;
   }

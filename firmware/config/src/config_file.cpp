@@ -243,6 +243,15 @@ bool parse_root(const YAML::Node& root, const std::string& file, Config& c, hal:
           error = at(file, v, k, "expected fine or coarse");
           ok = false;
         }
+      } else if (k == "fingers") {
+        std::string f;
+        ok = get_string(v, file, k, f, error);
+        if (ok && f == "travel") c.fingers = kinematics::Fingers::kTravel;
+        else if (ok && f == "closed") c.fingers = kinematics::Fingers::kClosed;
+        else if (ok) {
+          error = at(file, v, k, "expected travel (bodies over every opening) or closed");
+          ok = false;
+        }
       } else if (k == "target") {
         if (!v.IsMap()) {
           error = at(file, v, k, "expected a mapping (position, orientation, tolerance)");

@@ -68,11 +68,17 @@ struct Model {
                        // attraction's direction B starts (docs/ivpf.md, eq. 11)
 };
 
-// The J2N6S200 as published (see docs/kinematics.md for every number and its source).
-// `hand` chooses the hand geometry: kFine models the palm as a box and the two fingers as thin
-// capsules (needed to get between the paper's spheres); kCoarse is one 6 cm capsule.
+// The J2N6S200 as published (see docs/kinematics.md for every number and its source), with the
+// collision bodies fitted to Kinova's meshes (kinematics/meshes).
+// `hand` chooses the hand geometry: kFine is the palm's box and one box per finger; kCoarse one
+// capsule holding those three boxes. `fingers` what the finger bodies hold: kTravel every opening
+// of the finger's travel (0 .. 1.51 rad: no finger position needed, the default), kClosed the
+// fingers closed (the driver's closed state, 80 deg, with nothing between them): a declaration
+// that nothing opens the gripper while the controller runs, which leaves the hand 117 mm narrower
+// across the fingers' spread (docs/kinematics.md).
 enum class HandModel { kFine, kCoarse };
-Model j2n6s200(HandModel hand = HandModel::kFine) noexcept;
+enum class Fingers { kTravel, kClosed };
+Model j2n6s200(HandModel hand = HandModel::kFine, Fingers fingers = Fingers::kTravel) noexcept;
 
 // Wrap an angle to (-pi, pi].
 double wrap_angle(double a) noexcept;

@@ -18,7 +18,7 @@ std::size_t idx(int i) { return static_cast<std::size_t>(i); }
 }  // namespace
 
 StaticWorld::StaticWorld(const Scenario& s) : clearance_required_(s.rrt_clearance) {
-  world_.set_robot(kinematics::j2n6s200(s.hand));
+  world_.set_robot(kinematics::j2n6s200(s.hand, s.fingers));
   world_.set_cell(s.cell);
   for (const ScenarioObstacle& o : s.obstacles) {
     world_.add_obstacle(obstacle_shape_at(o, 0.0));

@@ -147,7 +147,7 @@ Scenario draw(unsigned seed, int index, int attempt, SweepFamily family) {
   s.tolerance = 0.01;
   s.rrt_time = 0.3;
   s.rrt_seed = seed == 0 ? 1U : seed;
-  const kinematics::Model robot = kinematics::j2n6s200(s.hand);
+  const kinematics::Model robot = kinematics::j2n6s200(s.hand, s.fingers);
   kinematics::Data kin;
   if (family == SweepFamily::kRandomStart) {
     // Joints 1, 4, 5, 6 anywhere; joints 2 and 3 within 60 degrees of home, inside their limits.
@@ -283,11 +283,9 @@ Scenario draw(unsigned seed, int index, int attempt, SweepFamily family) {
       break;
     }
     case SweepFamily::kTableTarget: {
-      // Nothing else in the model knows the table; here it is a 5 cm thick box whose top is z = 0,
-      // 1.2 m x 1.4 m around the base. The target is 4-12 cm above it; 0-2 blocks stand on the
-      // table 10-20 cm from the target.
+      // The table the arm stands on is the cell's mounting plane (z = 0, on in every scene). The
+      // target is 4-12 cm above it; 0-2 blocks stand on the table 10-20 cm from the target.
       s.target.position.z() = rng.uniform(0.04, 0.12);
-      s.obstacles.push_back(box("table", 1, Vec3(0.3, 0.0, -0.025), Vec3(1.2, 1.4, 0.05), Quat::Identity()));
       const int n = rng.integer(0, 2);
       for (int k = 0; k < n; ++k) {
         const double a = rng.uniform(0.04, 0.10);
@@ -347,7 +345,7 @@ SweepFamily sweep_family(int index) noexcept {
 }
 
 bool sweep_scene_valid(const Scenario& s, std::string& why) {
-  const kinematics::Model robot = kinematics::j2n6s200(s.hand);
+  const kinematics::Model robot = kinematics::j2n6s200(s.hand, s.fingers);
   if (!kinematics::within_limits(robot, s.start_q, 0.05)) {
     why = "start pose within 0.05 rad of a joint limit";
     return false;

@@ -249,7 +249,7 @@ hal::Result<> write_plots(const Scenario& s, const std::vector<RunResult>& runs,
     }
     f << "# " << s.name << ": arm bodies and obstacles at the snapshot instants: x y z colour "
          "(0-5: links 1-6, 6: static obstacle, 7: moving obstacle); one data set per surface\n";
-    const kinematics::Model robot = kinematics::j2n6s200(s.hand);
+    const kinematics::Model robot = kinematics::j2n6s200(s.hand, s.fingers);
     int sets = 0;
     snap_bounds.add(s.target.position);
     for (std::size_t ri = 0; ri < runs.size(); ++ri) {

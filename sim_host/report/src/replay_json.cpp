@@ -249,7 +249,7 @@ std::vector<std::size_t> replay_sample_indices(const RunResult& r, double rate_h
 }
 
 std::string replay_json(const Scenario& s, const RunResult& r, const ReplayOptions& opt) {
-  const kinematics::Model robot = kinematics::j2n6s200(s.hand);
+  const kinematics::Model robot = kinematics::j2n6s200(s.hand, s.fingers);
   const int nb = robot.num_bodies;
   const std::size_t no = s.obstacles.size();
   const std::vector<std::size_t> idx = replay_sample_indices(r, opt.rate_hz);

@@ -41,7 +41,7 @@ bool obstacle_is_static(const ScenarioObstacle& o) noexcept {
 }
 
 RunMetrics::RunMetrics(const Scenario& s, Planner planner, Layers layers, bool keep_series)
-    : s_(s), robot_(kinematics::j2n6s200(s.hand)), keep_series_(keep_series) {
+    : s_(s), robot_(kinematics::j2n6s200(s.hand, s.fingers)), keep_series_(keep_series) {
   result_.scenario = s.name;
   result_.planner = planner;
   result_.metrics.layers = layers;

@@ -17,7 +17,7 @@ namespace sim::sitl {
 using report::obstacle_is_static;
 
 std::vector<StartOverlap> start_overlaps(const Scenario& s, double margin_m) {
-  const kinematics::Model robot = kinematics::j2n6s200(s.hand);
+  const kinematics::Model robot = kinematics::j2n6s200(s.hand, s.fingers);
   const ivpf::world::ArmBodies arm = ivpf::world::bodies_at(robot, s.start_q);
   std::vector<StartOverlap> out;
   for (const ScenarioObstacle& o : s.obstacles) {
@@ -82,7 +82,7 @@ const BodyMask& fixed_bodies_with(kinematics::HandModel hand) {
 }  // namespace
 
 bool mover_hits_fixed_body(const Scenario& s, double margin_m, double step_s, std::string& why) {
-  const kinematics::Model robot = kinematics::j2n6s200(s.hand);
+  const kinematics::Model robot = kinematics::j2n6s200(s.hand, s.fingers);
   const BodyMask& fixed = fixed_bodies_with(s.hand);
   if (std::none_of(fixed.begin(), fixed.end(), [](bool f) { return f; })) return false;
   const ivpf::world::ArmBodies arm = ivpf::world::bodies_at(robot, s.start_q);  // fixed bodies: any q will do
@@ -141,7 +141,7 @@ double arm_reach_m(const kinematics::Model& robot) {
 }
 
 double target_distance_from_shoulder(const Scenario& s) {
-  const kinematics::Model robot = kinematics::j2n6s200(s.hand);
+  const kinematics::Model robot = kinematics::j2n6s200(s.hand, s.fingers);
   kinematics::Data kin;
   kinematics::forward_kinematics(robot, s.start_q, kin);
   return (s.target.position - kin.frames[1].translation()).norm();
@@ -160,7 +160,7 @@ std::vector<std::string> obstacles_containing_target(const Scenario& s) {
 
 std::vector<std::string> target_warnings(const Scenario& s) {
   std::vector<std::string> out;
-  const double reach = arm_reach_m(kinematics::j2n6s200(s.hand));
+  const double reach = arm_reach_m(kinematics::j2n6s200(s.hand, s.fingers));
   const double d = target_distance_from_shoulder(s);
   char buf[256];
   if (d > reach) {

@@ -19,6 +19,7 @@ firmware::cycle::Config firmware_config(const Scenario& s, Planner planner, Laye
   c.has_target = true;
   c.target = s.target;
   c.hand = s.hand;
+  c.fingers = s.fingers;
   c.cell = s.cell;
   c.params = planner == Planner::kVpf ? s.vpf_params : s.params;
   c.safety = s.safety;

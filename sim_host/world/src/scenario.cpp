@@ -133,7 +133,7 @@ void parse_root(const Reader& rd, const YAML::Node& root, Scenario& s) {
   if (!robot) {
     rd.fail(root, "robot", "missing (start_deg is required)");
   }
-  rd.only_keys(robot, "robot", {"start_deg", "start_rad", "hand"});
+  rd.only_keys(robot, "robot", {"start_deg", "start_rad", "hand", "fingers"});
   if (robot["start_deg"]) {
     s.start_q = rd.vec<6>(robot["start_deg"], "robot.start_deg") * kDeg;
   } else {
@@ -149,7 +149,17 @@ void parse_root(const Reader& rd, const YAML::Node& root, Scenario& s) {
       rd.fail(robot["hand"], "robot.hand", "expected fine or coarse");
     }
   }
-  if (!kinematics::within_limits(kinematics::j2n6s200(s.hand), s.start_q)) {
+  if (robot["fingers"]) {
+    const std::string f = rd.text(robot["fingers"], "robot.fingers");
+    if (f == "travel") {
+      s.fingers = kinematics::Fingers::kTravel;
+    } else if (f == "closed") {
+      s.fingers = kinematics::Fingers::kClosed;
+    } else {
+      rd.fail(robot["fingers"], "robot.fingers", "expected travel (bodies over every opening) or closed");
+    }
+  }
+  if (!kinematics::within_limits(kinematics::j2n6s200(s.hand, s.fingers), s.start_q)) {
     rd.fail(robot, "robot.start", "start configuration outside the joint limits");
   }
 

@@ -164,6 +164,7 @@ std::string scenario_yaml(const Scenario& s) {
   }
   y += "robot:\n  start_rad: " + list(s.start_q) + "\n";
   y += std::string("  hand: ") + (s.hand == kinematics::HandModel::kFine ? "fine" : "coarse") + "\n";
+  y += std::string("  fingers: ") + (s.fingers == kinematics::Fingers::kTravel ? "travel" : "closed") + "\n";
   if (!s.cell.mounting_plane || s.cell.plane_z != 0.0) {
     y += std::string("cell:\n  mounting_plane: ") + (s.cell.mounting_plane ? "true" : "false") + "\n  plane_z: " +
          num(s.cell.plane_z) + "\n";

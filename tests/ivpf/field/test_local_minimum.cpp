@@ -1,6 +1,8 @@
-// The paper's experiment A geometry (two spheres, target 2 cm from each surface) in a minimal
+// The paper's experiment A geometry (two spheres, the target between them) in a minimal
 // integration loop: the plain VPF stalls in the local minimum in front of the spheres, the IVPF
-// reaches the target without touching them (section 3.1, table 2).
+// reaches the target without touching them (section 3.1, table 2). The paper's gap (4 cm, the
+// target 2 cm from each surface) is narrower than the real hand even with its fingers closed
+// (docs/results.md, "The whole arm"): the spheres stand 3 cm further out each, a 10 cm gap.
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -26,7 +28,8 @@ struct Outcome {
 // Explicit Euler at 250 Hz: q += qdot dt, the command already inside the speed limits.
 Outcome integrate(const ivpf::Parameters& params, double duration) {
   ivpf::Model model;
-  const hal::Result<> made = ivpf::make_model(kinematics::j2n6s200(), params, model);
+  const hal::Result<> made =
+      ivpf::make_model(kinematics::j2n6s200(kinematics::HandModel::kFine, kinematics::Fingers::kClosed), params, model);
   CHECK_TEXT(made.ok(), made.message().c_str());
   ivpf::Data data;
   ivpf::StepInput in;
@@ -36,8 +39,8 @@ Outcome integrate(const ivpf::Parameters& params, double duration) {
   in.target.orientation = ivpf::Quat(Eigen::AngleAxisd(std::numbers::pi / 2.0, Vec3::UnitY()));
   in.target.has_orientation = true;
   in.num_obstacles = 2;
-  in.obstacles[0] = {geo::Sphere{Vec3(0.45, 0.1, 0.4), 0.08}, Vec3::Zero(), 1};
-  in.obstacles[1] = {geo::Sphere{Vec3(0.45, -0.1, 0.4), 0.08}, Vec3::Zero(), 2};
+  in.obstacles[0] = {geo::Sphere{Vec3(0.45, 0.13, 0.4), 0.08}, Vec3::Zero(), 1};
+  in.obstacles[1] = {geo::Sphere{Vec3(0.45, -0.13, 0.4), 0.08}, Vec3::Zero(), 2};
   const double dt = 1.0 / 250.0;
   Outcome o;
   for (double t = 0.0; t < duration; t += dt) {

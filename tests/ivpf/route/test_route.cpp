@@ -37,7 +37,10 @@ struct Rig {
   ivpf::route::RouteParameters rp;
   std::unique_ptr<ivpf::route::PlanRequest> req = std::make_unique<ivpf::route::PlanRequest>();
   Rig() {
-    CHECK(ivpf::make_model(kinematics::j2n6s200(), ivpf::tuned(), model).ok());
+    // Fingers closed: the scenes put a wall 9 cm before the tool, inside the open fingers' sweep.
+    CHECK(ivpf::make_model(kinematics::j2n6s200(kinematics::HandModel::kFine, kinematics::Fingers::kClosed),
+                           ivpf::tuned(), model)
+              .ok());
     req->q = home();
   }
   void add_box(const Vec3& c, const Vec3& half) {

@@ -255,7 +255,7 @@ TEST(SafetyFilter, GivenAMoverAndAStaticObstacle_WhenEvading_ThenEveryStaticDamp
   mover_faster_than_the_arm(rig);
   const Vec3 ee = kinematics::tool_pose(rig.data.kin).translation();
   rig.in.num_obstacles = 2;
-  rig.in.obstacles[1].shape = geo::Sphere{ee + Vec3(0.0, -0.09, -0.02), 0.03};  // beside the tool, static
+  rig.in.obstacles[1].shape = geo::Sphere{ee + Vec3(0.0, -0.16, -0.02), 0.03};  // beside the hand, static
   rig.in.obstacles[1].velocity = Vec3::Zero();
   JointVector out = JointVector::Zero();
   const ivpf::safety::SafetyResult r = rig.filter.filter(rig.sp, rig.model, rig.data, rig.in, JointVector::Zero(),
@@ -575,7 +575,7 @@ TEST(SafetyParameters, DefaultsAreValidAndEveryNameInTheTableSetsItsField) {
                *n);
     ++names;
   }
-  LONGS_EQUAL(12, names);
+  LONGS_EQUAL(14, names);
   CHECK(ivpf::safety::set_safety_parameter(p, "gain", 0.2));
   DOUBLES_EQUAL(0.2, p.gain, 0.0);
   CHECK_FALSE(ivpf::safety::set_safety_parameter(p, "gian", 0.2));

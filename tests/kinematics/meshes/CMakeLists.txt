@@ -4,7 +4,7 @@
 ivpf_add_test(NAME test_kinematics_meshes
   SOURCES test_meshes.cpp
   LIBS ivpf::kinematics_meshes
-  ARGS -g StlReader -g UrdfPlacement)
+  ARGS -g StlReader -g UrdfPlacement -g ModelBodies)
 target_compile_definitions(test_kinematics_meshes PRIVATE IVPF_MESHES_DIR="${IVPF_MESHES_DIR}")
 add_test(NAME test_kinematics_meshes_enclosure COMMAND test_kinematics_meshes -v -g Enclosure)
 set_tests_properties(test_kinematics_meshes_enclosure PROPERTIES LABELS "oracle;slow" TIMEOUT 900

@@ -3,6 +3,7 @@
 // fitted bodies (kinematics/meshes/src/fitted_bodies.cpp) at random configurations.
 // The meshes are read from IVPF_MESHES_DIR (../shared/meshes/j2n6s200 beside the project); where
 // that folder is absent the mesh tests print a loud SKIPPED line and ctest reports them skipped.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -212,9 +213,10 @@ namespace {
 
 // Every piece's mesh placed by the URDF chain at q, the fitted bodies by kinematics' FK, both in
 // the base frame; the certified stick-out of each piece against its own link's bodies.
-void check_enclosure(FittedVariant variant, int configurations, std::uint64_t seed) {
+// Finger openings: uniform over the travel, or fixed at `fixed_opening` (>= 0).
+void check_enclosure(const std::vector<Body>& bodies, int configurations, std::uint64_t seed,
+                     double fixed_opening = -1.0) {
   const Model model = j2n6s200();
-  const std::vector<Body> bodies = fitted_bodies(variant);
   CHECK(!bodies.empty());
   Data data;
   std::mt19937_64 rng(seed);
@@ -222,7 +224,8 @@ void check_enclosure(FittedVariant variant, int configurations, std::uint64_t se
   std::string where;
   for (int s = 0; s < configurations; ++s) {
     const JointVector q = random_q(model, rng);
-    const double opening = std::uniform_real_distribution<double>(0.0, kFingerMax)(rng);
+    const double drawn = std::uniform_real_distribution<double>(0.0, kFingerMax)(rng);
+    const double opening = fixed_opening >= 0.0 ? fixed_opening : drawn;
     forward_kinematics(model, q, data);
     const UrdfPoses u = urdf_poses(q, {opening, opening});
     for (const PieceSpec& piece : arm_pieces()) {
@@ -253,17 +256,17 @@ void check_enclosure(FittedVariant variant, int configurations, std::uint64_t se
 
 TEST(Enclosure, GivenPrimitivesCoveringTheFingersTravelThenEveryMeshPointIsInsideBy2mm) {
   if (!meshes_present()) return;
-  check_enclosure(FittedVariant::kPrimitivesTravel, 200, 1);
+  check_enclosure(fitted_bodies(FittedVariant::kPrimitivesTravel), 200, 1);
 }
 
 TEST(Enclosure, GivenFingerBodiesFollowingTheOpeningThenEveryMeshPointIsInsideBy2mm) {
   if (!meshes_present()) return;
-  check_enclosure(FittedVariant::kPrimitivesFollow, 200, 2);
+  check_enclosure(fitted_bodies(FittedVariant::kPrimitivesFollow), 200, 2);
 }
 
 TEST(Enclosure, GivenHullsThenEveryMeshPointIsInsideBy2mm) {
   if (!meshes_present()) return;
-  check_enclosure(FittedVariant::kHullsTravel, 200, 3);
+  check_enclosure(fitted_bodies(FittedVariant::kHullsTravel), 200, 3);
 }
 
 // The exact measure, in the link frames over the whole finger travel (the tool's own check).
@@ -278,13 +281,49 @@ TEST(Enclosure, GivenTheWholeFingerTravelThenTheCertifiedStickOutIsInsideTheMarg
   }
 }
 
-// Today's bodies reproduce the measurement of ../shared/meshes/j2n6s200/README.md (own link).
-TEST(Enclosure, GivenTodaysBodiesThenTheyStickOutAsMeasured) {
+// The model's own bodies (kinematics::j2n6s200()): fingers over their travel at random openings,
+// and the closed-finger model at the driver's closed state.
+TEST(Enclosure, GivenTheModelsBodiesThenEveryMeshPointIsInsideBy2mm) {
   if (!meshes_present()) return;
-  const std::vector<Body> today = from_model(j2n6s200());
-  const auto pieces = arm_pieces();
-  auto own = [&](int i, double opening) { return piece_stickout(arm(), today, pieces[static_cast<std::size_t>(i)], opening, opening, 0).upper; };
-  DOUBLES_EQUAL(0.0074, own(2, 0.0), 1e-4);  // upper arm: the joint housings
-  DOUBLES_EQUAL(0.0115, own(7, kFingerDriverClosed), 2e-4);  // closed finger
-  DOUBLES_EQUAL(0.0693, own(7, 0.0), 2e-4);  // open finger
+  check_enclosure(from_model(j2n6s200(HandModel::kFine, Fingers::kTravel)), 200, 4);
+}
+
+TEST(Enclosure, GivenTheModelsClosedFingersThenEveryMeshPointIsInsideBy2mm) {
+  if (!meshes_present()) return;
+  check_enclosure(from_model(j2n6s200(HandModel::kFine, Fingers::kClosed)), 200, 5, kFingerDriverClosed);
+}
+
+TEST_GROUP(ModelBodies){};
+
+// The model's bodies are the fitted table's, number for number (fingers over the travel), and its
+// closed fingers the opening-following fit placed at the driver's closed state (printed at 1e-6 m).
+TEST(ModelBodies, GivenTheModelThenItsBodiesAreTheFittedOnes) {
+  const std::vector<Body> model = from_model(j2n6s200(HandModel::kFine, Fingers::kTravel));
+  const std::vector<Body> fitted = fitted_bodies(FittedVariant::kPrimitivesTravel);
+  LONGS_EQUAL(static_cast<long>(fitted.size()), static_cast<long>(model.size()));
+  for (std::size_t i = 0; i < model.size(); ++i) {
+    STRCMP_EQUAL(fitted[i].name.c_str(), model[i].name.c_str());
+    LONGS_EQUAL(fitted[i].link, model[i].link);
+    CHECK(fitted[i].kind == model[i].kind);
+    CHECK((fitted[i].a - model[i].a).norm() == 0.0);
+    CHECK(fitted[i].kind == Kind::kBox || (fitted[i].b - model[i].b).norm() == 0.0);
+    DOUBLES_EQUAL(fitted[i].radius, model[i].radius, 0.0);
+    CHECK((fitted[i].rotation - model[i].rotation).norm() == 0.0);
+    CHECK((fitted[i].half_extents - model[i].half_extents).norm() == 0.0);
+  }
+  const std::vector<Body> closed = from_model(j2n6s200(HandModel::kFine, Fingers::kClosed));
+  const std::vector<Body> follow = fitted_bodies(FittedVariant::kPrimitivesFollow);
+  int fingers = 0;
+  for (const Body& f : follow) {
+    if (f.attach == Attach::kLink) continue;
+    const Iso3 place = finger_in_dh6(f.attach == Attach::kFinger1 ? UrdfLink::kFinger1 : UrdfLink::kFinger2,
+                                     kFingerDriverClosed);
+    const auto it = std::find_if(closed.begin(), closed.end(), [&](const Body& b) { return b.name == f.name; });
+    CHECK(it != closed.end());
+    CHECK((it->a - place * f.a).norm() < 1e-6);
+    CHECK((it->rotation - place.linear() * f.rotation).norm() < 1e-8);
+    CHECK((it->half_extents - f.half_extents).norm() == 0.0);
+    ++fingers;
+  }
+  LONGS_EQUAL(2, fingers);
 }

@@ -35,26 +35,26 @@ sim::ScenarioObstacle sphere(const char* name, const Vec3& c, double r) {
   return o;
 }
 
-// The paper's static experiment I: two 8 cm spheres, the target between them.
+// The paper's static experiment I with a wider gap: two 8 cm spheres, the target between them,
+// fingers closed. The paper's 4 cm gap is narrower than the real hand (docs/results.md, "The whole
+// arm"): the spheres stand 3 cm further out each.
 sim::Scenario static_one() {
   sim::Scenario s;
   s.name = "static_1";
   s.start_q = home();
+  s.fingers = kinematics::Fingers::kClosed;
   s.target.position = Vec3(0.45, 0.0, 0.4);
-  s.obstacles.push_back(sphere("A", Vec3(0.45, 0.1, 0.4), 0.08));
-  s.obstacles.push_back(sphere("B", Vec3(0.45, -0.1, 0.4), 0.08));
+  s.obstacles.push_back(sphere("A", Vec3(0.45, 0.13, 0.4), 0.08));
+  s.obstacles.push_back(sphere("B", Vec3(0.45, -0.13, 0.4), 0.08));
   s.rrt_time = 2.0;
   s.rrt_seed = 7;
-  // The fine hand fits edge-on between the spheres with about 1.5 mm to spare, so the paper's
-  // static I cannot be planned with the default 5 mm clearance.
-  s.rrt_clearance = 0.001;
   return s;
 }
 
 // Independent of the planner's own world: the controller's link bodies + the distance engine.
 double clearance(const sim::Scenario& s, const JointVector& q) {
   ivpf::Model m;
-  m.robot = kinematics::j2n6s200(s.hand);
+  m.robot = kinematics::j2n6s200(s.hand, s.fingers);
   ivpf::Data d;
   kinematics::forward_kinematics(m.robot, q, d.kin);
   ivpf::update_link_bodies(m, d);

@@ -91,7 +91,8 @@ int check_family_scene(unsigned seed, int index) {
   CHECK_TEXT(sim::sitl::start_overlaps(s, sim::experiments::kSweepStartClearance).empty(), where.c_str());
   CHECK_TEXT(sim::sitl::target_distance_from_shoulder(s) <= reach, where.c_str());
   CHECK_TEXT(sim::sitl::obstacles_containing_target(s).empty(), where.c_str());
-  CHECK_TEXT(!s.obstacles.empty(), where.c_str());
+  // Every scene has an obstacle, but the table scenes, whose table is the mounting plane.
+  CHECK_TEXT(!s.obstacles.empty() || scene.family == sim::experiments::SweepFamily::kTableTarget, where.c_str());
   CHECK_TEXT(kinematics::within_limits(kinematics::j2n6s200(), s.start_q), where.c_str());
   for (const sim::ScenarioObstacle& o : s.obstacles) {
     const double v = sim::obstacle_velocity_at(o, 0.0).norm();
@@ -106,7 +107,9 @@ int check_family_scene(unsigned seed, int index) {
     }
   }
   if (scene.family == sim::experiments::SweepFamily::kTableTarget) {
-    STRCMP_EQUAL("table", s.obstacles[0].name.c_str());
+    // The table is the cell's mounting plane, not an obstacle.
+    CHECK_TEXT(s.cell.mounting_plane && s.cell.plane_z == 0.0, where.c_str());
+    for (const sim::ScenarioObstacle& o : s.obstacles) CHECK_TEXT(o.name != "table", where.c_str());
     CHECK_TEXT(s.target.position.z() >= 0.04 && s.target.position.z() <= 0.12, where.c_str());
   }
   if (scene.family == sim::experiments::SweepFamily::kRandomStart) {
@@ -169,6 +172,9 @@ TEST(Sweep, FamiliesMatchTheSpecification) {
         for (const sim::ScenarioObstacle& o : s.obstacles) {
           CHECK(sim::obstacle_velocity_at(o, 0.0).norm() > 0.0);
         }
+        break;
+      case sim::experiments::SweepFamily::kTableTarget:
+        CHECK(s.obstacles.size() <= 2);  // 0-2 blocks; the table is the mounting plane
         break;
       default:
         CHECK(!s.obstacles.empty());

@@ -90,9 +90,9 @@ TEST(SnapshotFigure, DrawsEveryBodyAndObstacleAtFiveInstantsIncludingTheClosest)
   CHECK_TEXT(ok, err.c_str());
   CHECK_TEXT(warning.empty(), warning.c_str());  // gnuplot is a build dependency
   CHECK(png);
-  // Data sets end with two blank lines. Per instant: 7 capsules and the palm's 6 faces, sphere A,
-  // the wall's 6 faces: 20; five instants.
-  CHECK_EQUAL(100U, count(dat, "\n\n\n"));
+  // Data sets end with two blank lines. Per instant: 3 capsules (shoulder, wrists), 6 boxes of 6
+  // faces (base, upper arm, forearm, hand, fingers), sphere A, the wall's 6 faces: 46; five instants.
+  CHECK_EQUAL(230U, count(dat, "\n\n\n"));
   CHECK(gp.find("set view equal xyz") != std::string::npos);
   CHECK(gp.find("set multiplot layout 1,5") != std::string::npos);
   CHECK_EQUAL(0U, count(gp, "path3d"));

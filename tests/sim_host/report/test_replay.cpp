@@ -158,7 +158,7 @@ TEST(ReplayJson, CountsMatchTheSeries) {
   const sim::RunResult r = series(s, 26, 0.004);  // 25 intervals at 250 Hz: frames 0, 5, ..., 25
   const std::string j = sim::report::replay_json(s, r, sim::report::ReplayOptions{});
   const int nb = kinematics::j2n6s200(s.hand).num_bodies;
-  CHECK_EQUAL(8, nb);  // fine hand: shoulder, upper arm, forearm, two wrists, palm, two fingers
+  CHECK_EQUAL(9, nb);  // fine hand: base, shoulder, upper arm, forearm, two wrists, hand, two fingers
   CHECK(j.find("\"source_samples\":26,\"frames\":6,\"stride\":5") != std::string::npos);
   const std::vector<double> t = array_of(j, "t");
   CHECK_EQUAL(6U, t.size());

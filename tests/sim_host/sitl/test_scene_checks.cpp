@@ -39,30 +39,30 @@ TEST(SceneChecks, BadStartIsRejectedNamingObstacleAndLink) {
   CHECK_TEXT(contains(err, "link 2 (upper_arm)"), err.c_str());
   const std::vector<sim::sitl::StartOverlap> o = sim::sitl::start_overlaps(s);
   LONGS_EQUAL(1, static_cast<long>(o.size()));
-  CHECK(o[0].distance_m < -0.04);  // the sphere's 1 cm radius inside a 4.5 cm capsule
+  CHECK(o[0].distance_m < -0.01);  // the sphere (1 cm) wholly inside the upper arm's box
 }
 
-// The shoulder capsule (on the joint-1 axis) is the one body no joint moves, for both hands; a
-// sphere sent through it is found (naming it and the time), one passing 10 cm beside it is not.
-TEST(SceneChecks, MoverThroughTheFixedShoulderIsFound) {
+// The base (link 0) is the one body no joint moves, for both hands; a sphere sent through it is
+// found (naming it and the time), one passing 10 cm beside it is not.
+TEST(SceneChecks, MoverThroughTheFixedBaseIsFound) {
   for (const kinematics::HandModel hand : {kinematics::HandModel::kFine, kinematics::HandModel::kCoarse}) {
     const kinematics::Model robot = kinematics::j2n6s200(hand);
     const std::vector<int> fixed = sim::sitl::fixed_bodies(robot);
     LONGS_EQUAL(1, static_cast<long>(fixed.size()));
-    STRCMP_EQUAL("shoulder", robot.bodies[static_cast<std::size_t>(fixed[0])].name);
+    STRCMP_EQUAL("base", robot.bodies[static_cast<std::size_t>(fixed[0])].name);
   }
   sim::Scenario s = parse(kHomeScene);
   s.duration = 4.0;
-  // From 0.6 m out along -y at 0.2 m/s: the axis (x = y = 0) at t = 3 s, at z = 0.2 m (the column
-  // runs from the base's top to the shoulder point at D1 = 0.2755 m).
+  // From 0.6 m out along -y at 0.2 m/s: the axis (x = y = 0) at t = 3 s, at z = 0.1 m (the base's
+  // box runs from its foot to 0.159 m).
   s.obstacles[0].name = "ball";
   s.obstacles[0].radius = 0.03;
-  s.obstacles[0].position = sim::Vec3(0.0, 0.6, 0.2);
-  s.obstacles[0].waypoints = {sim::Waypoint{0.0, sim::Vec3(0.0, 0.6, 0.2)}, sim::Waypoint{6.0, sim::Vec3(0.0, -0.6, 0.2)}};
+  s.obstacles[0].position = sim::Vec3(0.0, 0.6, 0.1);
+  s.obstacles[0].waypoints = {sim::Waypoint{0.0, sim::Vec3(0.0, 0.6, 0.1)}, sim::Waypoint{6.0, sim::Vec3(0.0, -0.6, 0.1)}};
   std::string why;
   CHECK_TEXT(sim::sitl::mover_hits_fixed_body(s, 0.0, 0.005, why), "a sphere through the column");
-  CHECK_TEXT(contains(why, "obstacle 'ball'") && contains(why, "shoulder (link 1)"), why.c_str());
-  // First touch when |y| = 0.045 + 0.03: t = (0.6 - 0.075) / 0.2 = 2.625 s.
+  CHECK_TEXT(contains(why, "obstacle 'ball'") && contains(why, "base (link 0)"), why.c_str());
+  // First touch when |y| = 0.0434 + 0.03: t = (0.6 - 0.0734) / 0.2 = 2.633 s.
   CHECK_TEXT(contains(why, "t = 2.6"), why.c_str());
   for (sim::Waypoint& w : s.obstacles[0].waypoints) w.position.x() = 0.1;
   s.obstacles[0].position.x() = 0.1;
@@ -70,7 +70,7 @@ TEST(SceneChecks, MoverThroughTheFixedShoulderIsFound) {
   CHECK_FALSE_TEXT(sim::sitl::mover_hits_fixed_body(s, 0.0, 0.005, why), why.c_str());
   // The same sphere held still on the axis is a static obstacle (and a bad start), not a mover.
   s.obstacles[0].waypoints.clear();
-  s.obstacles[0].position = sim::Vec3(0.0, 0.0, 0.2);
+  s.obstacles[0].position = sim::Vec3(0.0, 0.0, 0.1);
   CHECK_FALSE(sim::sitl::mover_hits_fixed_body(s, 0.0, 0.005, why));
 }
 

@@ -47,11 +47,14 @@ TEST(PaperExperiments, RunsAreDeterministic) {
 // Reference values committed from `ivpf-sim paper` (docs/results.md); tolerances: arrival time
 // +-0.5 s, minimum distances +-0.5 cm. A change of the controller that moves them must update
 // the reference here and the results in docs/results.md together.
+// time_s < 0: the run does not arrive, and stops short without a contact (static I: no configuration
+// of the real hand reaches its target clear of both spheres, docs/results.md "The whole arm").
 struct PaperRef {
   const char* name;
   double time_s;
   double min_d1_m;
 };
+constexpr double kBlocked = -1.0;
 
 // The target orientation of check_arrivals' runs: the scenario file's, or the project's extension
 // to the target's whole orientation.
@@ -73,66 +76,75 @@ void check_arrivals(const PaperRef* refs, int n, sim::Layers layers, const char*
       s.params.orientation = ivpf::OrientationMode::kFullOrientation;
     }
     const sim::Metrics m = sim::sitl::run(s, sim::Planner::kIvpf, o).metrics;
-    CHECK_TEXT(m.arrived, r.name);
     CHECK_FALSE_TEXT(m.collision, r.name);
     LONGS_EQUAL_TEXT(0, static_cast<long>(m.contacts.size()), r.name);
-    DOUBLES_EQUAL_TEXT(r.time_s, m.time_s, 0.5, r.name);
     DOUBLES_EQUAL_TEXT(r.min_d1_m, m.min_d1_m, 0.005, r.name);
+    if (r.time_s == kBlocked) {
+      CHECK_FALSE_TEXT(m.arrived, r.name);
+      CHECK_TEXT(m.final_d0_m > s.tolerance, r.name);
+    } else {
+      CHECK_TEXT(m.arrived, r.name);
+      DOUBLES_EQUAL_TEXT(r.time_s, m.time_s, 0.5, r.name);
+    }
   }
 }
 
 // Eq. (11) as printed (the scenario files' orientation: point_at_target), through what runs on the
-// arm: the firmware's cycle with every layer (the simulator's default).
-TEST(PaperExperiments, IvpfArrivesWithoutCollisionEverywhere) {
+// arm: the firmware's cycle with every layer (the simulator's default). Static I stops short: the
+// safety layer holds the hand 5 mm from the spheres.
+TEST(PaperExperiments, IvpfArrivesWithoutCollisionWhereTheHandFits) {
   for (const char* name : {"paper_static_1", "paper_static_2", "paper_dynamic_1", "paper_dynamic_2",
                            "paper_hardware"}) {
     CHECK_TEXT(load(name).params.orientation == ivpf::OrientationMode::kPointAtTarget, name);
   }
-  const PaperRef refs[] = {{"paper_static_1", 4.41, 0.0067},
-                           {"paper_static_2", 10.19, 0.0336},
-                           {"paper_dynamic_1", 5.07, 0.0972},
-                           {"paper_dynamic_2", 5.95, 0.0736},
-                           {"paper_hardware", 9.42, 0.0084}};  // the way round (docs/route.md): 39.03 s without it
+  const PaperRef refs[] = {{"paper_static_1", kBlocked, 0.0050},
+                           {"paper_static_2", 12.97, 0.0203},
+                           {"paper_dynamic_1", 5.28, 0.0963},
+                           {"paper_dynamic_2", 9.71, 0.0424},
+                           {"paper_hardware", 9.69, 0.0097}};  // the way round (docs/route.md)
   check_arrivals(refs, 5, sim::Layers::kFull);
 }
 
-// The paper's method alone (ivpf::step, --layers field): every experiment arrives without contact.
-TEST(PaperExperiments, TheFieldAloneArrivesWithoutCollisionEverywhere) {
-  const PaperRef refs[] = {{"paper_static_1", 5.02, 0.0042},
-                           {"paper_static_2", 11.70, 0.0315},
-                           {"paper_dynamic_1", 4.71, 0.0968},
-                           {"paper_dynamic_2", 5.66, 0.0726},
-                           {"paper_hardware", 32.33, 0.0036}};
+// The paper's method alone (ivpf::step, --layers field): no contact anywhere; it arrives where the
+// hand fits, but in the hardware experiment, where only the way round (a firmware layer) arrives in
+// the run's time.
+TEST(PaperExperiments, TheFieldAloneArrivesWithoutCollisionWhereTheHandFits) {
+  const PaperRef refs[] = {{"paper_static_1", kBlocked, 0.0028},
+                           {"paper_static_2", 14.02, 0.0265},
+                           {"paper_dynamic_1", 4.75, 0.0956},
+                           {"paper_dynamic_2", 9.70, 0.0424},
+                           {"paper_hardware", kBlocked, 0.0038}};
   check_arrivals(refs, 5, sim::Layers::kField);
 }
 
 // The paper set (Table 1 with s, rho_g0, a and k changed; docs/ivpf.md, "The paper set") arrives
 // without collision in the five experiments, through every layer and with the field alone, where
 // Table 1 taken literally stalls in all five.
-TEST(PaperExperiments, ThePaperSetArrivesWithoutCollisionEverywhere) {
-  const PaperRef refs[] = {{"paper_static_1", 4.09, 0.0079},
-                           {"paper_static_2", 10.07, 0.0328},
-                           {"paper_dynamic_1", 4.77, 0.1193},
-                           {"paper_dynamic_2", 7.26, 0.0736},
-                           {"paper_hardware", 9.39, 0.0085}};
+TEST(PaperExperiments, ThePaperSetArrivesWithoutCollisionWhereTheHandFits) {
+  const PaperRef refs[] = {{"paper_static_1", kBlocked, 0.0050},
+                           {"paper_static_2", 12.25, 0.0251},
+                           {"paper_dynamic_1", 4.88, 0.1111},
+                           {"paper_dynamic_2", 10.36, 0.0715},
+                           {"paper_hardware", 10.18, 0.0070}};
   check_arrivals(refs, 5, sim::Layers::kFull, "paper");
 }
 
-TEST(PaperExperiments, ThePaperSetArrivesWithTheFieldAlone) {
-  const PaperRef refs[] = {{"paper_static_1", 5.15, 0.0036},
-                           {"paper_static_2", 9.86, 0.0337},
-                           {"paper_dynamic_1", 4.42, 0.1168},
-                           {"paper_dynamic_2", 7.21, 0.0741},
-                           {"paper_hardware", 31.60, 0.0036}};
+// The paper set with the field alone: no contact; static II now stalls 1.7 cm short (the wider
+// real hand), the hardware experiment does not arrive in the run's time.
+TEST(PaperExperiments, ThePaperSetWithTheFieldAloneNeverTouches) {
+  const PaperRef refs[] = {{"paper_static_1", kBlocked, 0.0011},
+                           {"paper_static_2", kBlocked, 0.0270},
+                           {"paper_dynamic_1", 4.22, 0.1075},
+                           {"paper_dynamic_2", 9.94, 0.0721},
+                           {"paper_hardware", kBlocked, 0.0038}};
   check_arrivals(refs, 5, sim::Layers::kField, "paper");
 }
 
 // The project's extension of eq. (11) to the target's whole orientation (ivpf-sim paper's column
-// "full orient."), from the same starts: it arrives in static I and dynamic I, and stalls in static
-// II, whose start was chosen for eq. (11) as printed (the file's header; from Kinova's home pose
-// the extension arrives there).
-TEST(PaperExperiments, TheFullOrientationExtensionArrivesInStaticIAndDynamicI) {
-  const PaperRef refs[] = {{"paper_static_1", 4.14, 0.0080}, {"paper_dynamic_1", 5.68, 0.0984}};
+// "full orient."), from the same starts: with the real hand it arrives in none of static I,
+// dynamic I and static II (whose start was chosen for eq. (11) as printed), and touches nothing.
+TEST(PaperExperiments, TheFullOrientationExtensionNeverTouches) {
+  const PaperRef refs[] = {{"paper_static_1", kBlocked, 0.0050}, {"paper_dynamic_1", kBlocked, 0.0989}};
   check_arrivals(refs, 2, sim::Layers::kFull, nullptr, Orientation::kFull);
   sim::Scenario s = load("paper_static_2");
   s.params.orientation = ivpf::OrientationMode::kFullOrientation;
@@ -178,11 +190,12 @@ TEST(PaperExperiments, OpenLoopRrtHitsTheObstacleMovingAtJoint3) {
   CHECK(m.collision_time_s < 1.5);  // the paper: at 1.02 s
 }
 
-TEST(PaperExperiments, OpenLoopRrtHitsTheMovingSphereOfDynamicI) {
+TEST(PaperExperiments, OpenLoopRrtFindsNoGoalInDynamicI) {
   IGNORE_ALL_LEAKS_IN_TEST();  // OMPL's singletons, as above
+  // The target between A (at its start) and B: no configuration of the real hand reaches it clear
+  // of both (docs/results.md, "The whole arm"), so RRT* has no goal to plan to.
   const sim::Metrics m = simulate("paper_dynamic_1", sim::Planner::kRrt);
-  CHECK_FALSE(m.planning_failed);
-  CHECK(m.collision);
-  STRCMP_EQUAL("A", m.collision_with.c_str());
-  CHECK(m.collision_time_s < 1.5);  // the paper: at 1.5 s; this start: 0.78-0.94 s for 9 of seeds 1-10
+  CHECK_TRUE(m.planning_failed);
+  CHECK_TEXT(m.note.find("no collision-free goal configuration") != std::string::npos, m.note.c_str());
+  CHECK_FALSE(m.collision);
 }

@@ -77,7 +77,7 @@ TEST(ContactAccounting, GivenTheFieldAloneDrivesIntoAWall_ThenOneStaticContactAp
   CHECK(m.contacts_static >= 1);
   CHECK(m.contacts_approaching >= 1);
   LONGS_EQUAL(static_cast<long>(m.contacts.size()), m.contacts_approaching + m.contacts_stopped);
-  DOUBLES_EQUAL(0.48, m.collision_time_s, 0.05);  // measured: contact at 0.48 s
+  DOUBLES_EQUAL(0.29, m.collision_time_s, 0.05);  // measured: contact at 0.29 s (0.48 s with the old, thinner bodies)
 }
 
 TEST(ContactAccounting, GivenASphereThrownAtAStoppedArm_ThenTheContactCountsAsArmStopped) {
@@ -122,7 +122,8 @@ TEST(SoftwareInTheLoop, GivenTheWallScene_TheLayersBehaveAsMeasured) {
   LONGS_EQUAL(0, full.layer_counts.faults);
 }
 
-// The way round (docs/route.md): the field stalls 20 cm short of the target, 5 mm from the wall;
+// The way round (docs/route.md): the field stalls 5 cm short of the target (20 cm with the old,
+// thinner bodies), 5 mm from the wall;
 // the firmware plans a route over it, follows it through the safety layer and arrives.
 TEST(SoftwareInTheLoop, GivenAStallBehindAWall_TheWayRoundArrives) {
   const sim::Scenario s = load("regressions/wall_stall_way_round");
@@ -130,7 +131,7 @@ TEST(SoftwareInTheLoop, GivenAStallBehindAWall_TheWayRoundArrives) {
   no_route.route.enabled = false;
   const sim::Metrics stuck = simulate(no_route, sim::Layers::kFull);
   CHECK_FALSE(stuck.arrived);
-  CHECK(stuck.final_d0_m > 0.15);
+  CHECK(stuck.final_d0_m > 0.04);
   LONGS_EQUAL(0, stuck.layer_counts.route_plans);
   const sim::Metrics m = simulate(s, sim::Layers::kFull);
   CHECK(m.arrived);

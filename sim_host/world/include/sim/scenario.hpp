@@ -45,6 +45,7 @@ struct Scenario {
   // Robot.
   kinematics::JointVector start_q = kinematics::JointVector::Zero();  // rad
   kinematics::HandModel hand = kinematics::HandModel::kFine;
+  kinematics::Fingers fingers = kinematics::Fingers::kTravel;  // robot.fingers: travel | closed
   // The cell the arm is mounted in (`cell:`): the mounting plane, on by default at the base's foot.
   ivpf::world::Cell cell;
 

@@ -69,6 +69,7 @@ struct Config {
   double settle_s = 0.0;
   ivpf::Target target;
   kinematics::HandModel hand = kinematics::HandModel::kFine;
+  kinematics::Fingers fingers = kinematics::Fingers::kTravel;  // `fingers:` travel | closed
   ivpf::world::Cell cell;  // `cell:` the mounting plane (on, at z = 0, by default)
   ivpf::Parameters params = ivpf::tuned();
   WatchdogConfig watchdog;
