@@ -10,6 +10,8 @@ master:
   heartbeat_producer: 50  # ms
 defaults:
   dcf: ivpf_cia402_drive.eds
+  mode: auto                     # csv, csp, ip or pv: the first the drive's EDS (0x6502) has
+  velocity_feedback: 0x2100      # the shipped EDS's 16-bit velocity in TPDO1 (default 0x606C in TPDO2)
   heartbeat_producer: 100        # ms, written to 0x1017
   heartbeat_consumer: 150        # ms, written to 0x1016:1 (the drive watches the master)
   heartbeat_timeout: 300         # ms, the master watches the drive

@@ -7,7 +7,7 @@ if(PkgConfig_FOUND)
 endif()
 if(INIH_FOUND AND TARGET yaml-cpp)
   ivpf_library(can_config ALIAS ivpf::can_config
-    SOURCES src/bus_file.cpp src/eds.cpp src/device_dictionary.cpp
+    SOURCES src/bus_file.cpp src/eds.cpp src/eds_check.cpp src/drive_plan.cpp src/device_dictionary.cpp
     PUBLIC ivpf::can_master ivpf::can_device
     PRIVATE hal::config PkgConfig::INIH yaml-cpp)
 endif()

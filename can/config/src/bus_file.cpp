@@ -49,9 +49,33 @@ struct Reader {
   }
   // Applies one drive key (from defaults or a node) to d; `dcf` gets the EDS name.
   bool drive_key(const std::string& prefix, const std::string& k, const YAML::Node& v, master::DriveConfig& d,
-                 std::string& dcf, DriveLimits& lim, bool& lower_given, bool& upper_given) {
+                 PlanRequest& req, std::string& dcf, DriveLimits& lim, bool& lower_given, bool& upper_given) {
     const std::string key = prefix + "." + k;
     std::uint32_t ms = 0;
+    if (k == "velocity_feedback") {
+      std::uint32_t obj = 0;
+      if (!get<std::uint32_t>(v, key, 0, 0xFFFF, obj)) return false;
+      if (obj == co::obj::kVelocityActual) req.velocity_feedback = master::VelocityFeedback::kVelocityActual;
+      else if (obj == co::obj::kVelocityActual16) req.velocity_feedback = master::VelocityFeedback::kVelocity16;
+      else return fail(key, "not 0x606C (velocity actual, standard) or 0x2100 (the project's 16-bit copy)");
+      return true;
+    }
+    if (k == "mode") {
+      std::string m;
+      try {
+        m = v.as<std::string>();
+      } catch (const YAML::Exception&) {
+        return fail(key, "not a string");
+      }
+      using M = master::OperatingMode;
+      if (m == "auto") req.modes = PlanRequest{}.modes;
+      else if (m == "csv") req.modes = {M::kCyclicSyncVelocity};
+      else if (m == "csp") req.modes = {M::kCyclicSyncPosition};
+      else if (m == "ip") req.modes = {M::kInterpolatedPosition};
+      else if (m == "pv") req.modes = {M::kProfileVelocity};
+      else return fail(key, "'" + m + "': auto (csv, csp, ip, pv, the first the drive has), csv, csp, ip or pv");
+      return true;
+    }
     if (k == "max_speed") {
       if (!number(v, key, 1e-3, 10.0, "rad/s", lim.max_speed)) return false;
       lim.has_max_speed = true;
@@ -117,7 +141,7 @@ struct Reader {
   }
 };
 
-bool read_bus_file(const std::string& path, BusFile& out, hal::Error& error) {
+bool read_bus_file(const std::string& path, BusFile& out, hal::Error& error, bool collect) {
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);
@@ -130,6 +154,7 @@ bool read_bus_file(const std::string& path, BusFile& out, hal::Error& error) {
   master::BusConfig& bus = out.bus;
   std::string dcf_path = folder_of(path);
   master::DriveConfig defaults = bus.drives[0];
+  PlanRequest default_request;  // the standard feedback unless the file asks for 0x2100
   DriveLimits default_limits;
   std::string default_dcf;
   const char* bitrate_key = nullptr;  // the first of master.bitrate / master.baudrate given
@@ -186,8 +211,8 @@ bool read_bus_file(const std::string& path, BusFile& out, hal::Error& error) {
       for (const auto& kv : n) {
         if (kv.first.as<std::string>() == "node_id") return r.fail("defaults.node_id", "a node id is per node");
         bool lo = false, hi = false;
-        if (!r.drive_key("defaults", kv.first.as<std::string>(), kv.second, defaults, default_dcf, default_limits, lo,
-                         hi)) {
+        if (!r.drive_key("defaults", kv.first.as<std::string>(), kv.second, defaults, default_request, default_dcf,
+                         default_limits, lo, hi)) {
           return false;
         }
       }
@@ -197,6 +222,7 @@ bool read_bus_file(const std::string& path, BusFile& out, hal::Error& error) {
   const YAML::Node nodes = root["nodes"];
   if (!nodes || !nodes.IsMap()) return r.fail("nodes", "missing: one entry per joint, joint_1..joint_6");
   std::array<bool, hal::kJoints> seen{};
+  std::array<PlanRequest, hal::kJoints> requests{};
   std::set<int> ids;
   for (const auto& kv : nodes) {
     const std::string name = kv.first.as<std::string>();
@@ -205,6 +231,7 @@ bool read_bus_file(const std::string& path, BusFile& out, hal::Error& error) {
     if (j < 0) return r.fail("nodes." + name, "not a joint name (joint_1..joint_6)");
     if (!kv.second.IsMap()) return r.fail("nodes." + name, "not a mapping");
     master::DriveConfig d = defaults;
+    PlanRequest req = default_request;
     DriveLimits lim = default_limits;
     std::string dcf = default_dcf;
     bool has_id = false;
@@ -212,7 +239,7 @@ bool read_bus_file(const std::string& path, BusFile& out, hal::Error& error) {
     for (const auto& item : kv.second) {
       const std::string k = item.first.as<std::string>();
       has_id = has_id || k == "node_id";
-      if (!r.drive_key("nodes." + name, k, item.second, d, dcf, lim, lower_given, upper_given)) return false;
+      if (!r.drive_key("nodes." + name, k, item.second, d, req, dcf, lim, lower_given, upper_given)) return false;
     }
     if (lower_given != upper_given) {
       return r.fail("nodes." + name + (lower_given ? ".position_upper" : ".position_lower"),
@@ -236,7 +263,7 @@ bool read_bus_file(const std::string& path, BusFile& out, hal::Error& error) {
       co::DriveUnits u;
       std::uint16_t bad = 0;
       const char* why = nullptr;
-      if (!master::check_units(d.factor, u, bad, why)) {
+      if (!master::check_units(d.factor, req.velocity_feedback, u, bad, why)) {
         const char* keys = bad == co::obj::kSiUnitVelocity ? "si_unit_velocity"
                            : bad == co::obj::kGearRatio    ? "gear_motor_revolutions/gear_shaft_revolutions"
                                                                : "encoder_increments/encoder_motor_revolutions";
@@ -248,6 +275,8 @@ bool read_bus_file(const std::string& path, BusFile& out, hal::Error& error) {
     d.master_node = bus.master_node;
     d.cycle_us = bus.cycle_us;
     bus.drives[static_cast<std::size_t>(j)] = d;
+    req.bitrate = out.bitrate;
+    requests[static_cast<std::size_t>(j)] = req;
     std::string file = dcf;
     if (dcf[0] != '/') {
       file = dcf_path;
@@ -260,19 +289,21 @@ bool read_bus_file(const std::string& path, BusFile& out, hal::Error& error) {
   for (int j = 0; j < hal::kJoints; ++j) {
     if (!seen[static_cast<std::size_t>(j)]) return r.fail("nodes.joint_" + std::to_string(j + 1), "missing");
   }
-  // Every drive's dictionary must hold what the master will write.
+  // Every drive's plan from its EDS/DCF (can/config/drive_plan.hpp): the master follows it.
   for (int j = 0; j < hal::kJoints; ++j) {
+    const auto jj = static_cast<std::size_t>(j);
     config::EdsDictionary dict;
-    if (const hal::Result<> loaded = config::load_eds(out.eds[static_cast<std::size_t>(j)], dict); !loaded) {
+    if (const hal::Result<> loaded = config::load_eds(out.eds[jj], dict); !loaded) {
       error = loaded.error();  // names the EDS file itself
       return false;
     }
-    const master::ConfigPlan plan = master::make_config_plan(bus.drives[static_cast<std::size_t>(j)]);
-    if (!plan.ok) return r.fail("master.sync_period", "no 0x60C2 interpolation period for it");
-    if (const hal::Result<> checked = config::check_plan(dict, plan); !checked) {
-      error = checked.error().within(path + ": nodes.joint_" + std::to_string(j + 1));
+    out.plans[jj] = plan_drive(dict, bus.drives[jj], requests[jj]);
+    const DrivePlan& plan = out.plans[jj];
+    if (!plan.accepted() && !collect) {
+      error = plan.problems.front().within(path + ": nodes.joint_" + std::to_string(j + 1));
       return false;
     }
+    if (plan.accepted()) bus.drives[jj] = plan.cfg;
   }
   return true;
 }
@@ -281,7 +312,13 @@ bool read_bus_file(const std::string& path, BusFile& out, hal::Error& error) {
 
 hal::Result<> load_bus_file(const std::string& path, BusFile& out) {
   hal::Error error;
-  if (!read_bus_file(path, out, error)) return error;
+  if (!read_bus_file(path, out, error, false)) return error;
+  return {};
+}
+
+hal::Result<> check_bus_file(const std::string& path, BusFile& out) {
+  hal::Error error;
+  if (!read_bus_file(path, out, error, true)) return error;
   return {};
 }
 

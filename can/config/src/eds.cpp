@@ -2,13 +2,15 @@
 
 #include <ini.h>
 
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <map>
 #include <utility>
 
-#include "hal/base/enum_names.hpp"
+#include "eds_text.hpp"
 
 namespace can::config {
 
@@ -19,18 +21,35 @@ const EdsEntry* EdsDictionary::find(std::uint16_t index, std::uint8_t subindex) 
   return nullptr;
 }
 
+bool EdsDictionary::has(std::uint16_t index) const noexcept {
+  for (const EdsEntry& e : entries) {
+    if (e.index == index) return true;
+  }
+  return false;
+}
+
+bool EdsDictionary::supports_bitrate(std::uint32_t bit_s) const noexcept {
+  if (bitrates == 0) return true;  // the file does not say
+  for (std::size_t k = 0; k < std::size(kBitrates); ++k) {
+    if (kBitrates[k] == bit_s) return (bitrates & (1U << k)) != 0;
+  }
+  return false;
+}
+
+using detail::at;
+using detail::section_of;
+
 namespace {
 
 struct Raw {
-  std::map<std::string, std::string> keys;
+  std::map<std::string, std::string> keys;  // upper-case key
 };
 
 struct Parse {
   std::map<std::string, Raw> sections;  // upper-case section name
-  std::string current;
 };
 
-std::string upper(const char* s) {
+std::string upper(const std::string& s) {
   std::string r{s};
   for (char& c : r) {
     if (c >= 'a' && c <= 'z') c = static_cast<char>(c - 'a' + 'A');
@@ -38,37 +57,60 @@ std::string upper(const char* s) {
   return r;
 }
 
+std::string trim(const std::string& s) {
+  std::size_t a = 0, b = s.size();
+  while (a < b && (s[a] == ' ' || s[a] == '\t')) ++a;
+  while (b > a && (s[b - 1] == ' ' || s[b - 1] == '\t' || s[b - 1] == '\r')) --b;
+  return s.substr(a, b - a);
+}
+
 int on_key(void* user, const char* section, const char* name, const char* value) {
   auto* p = static_cast<Parse*>(user);
   Raw& r = p->sections[upper(section)];
-  if (name != nullptr) r.keys[upper(name)] = value != nullptr ? value : "";
+  if (name != nullptr) r.keys[upper(name)] = value != nullptr ? trim(value) : "";
   return 1;
 }
 
-// Section names of objects: "1018" or "1018SUB2" (hex).
-bool object_section(const std::string& s, std::uint16_t& index, int& sub) {
+bool hex4(const std::string& s) {
   if (s.size() < 4) return false;
   for (int i = 0; i < 4; ++i) {
     if (std::strchr("0123456789ABCDEF", s[static_cast<std::size_t>(i)]) == nullptr) return false;
   }
+  return true;
+}
+
+// Section names of objects: "1018" or "1018SUB2" (hex).
+bool object_section(const std::string& s, std::uint16_t& index, int& sub) {
+  if (!hex4(s)) return false;
   index = static_cast<std::uint16_t>(std::strtoul(s.substr(0, 4).c_str(), nullptr, 16));
   if (s.size() == 4) {
     sub = -1;
     return true;
   }
   if (s.compare(4, 3, "SUB") != 0 || s.size() == 7) return false;
-  char* end = nullptr;
-  const unsigned long v = std::strtoul(s.c_str() + 7, &end, 16);
-  if (*end != '\0' || v > 255) return false;
+  for (std::size_t i = 7; i < s.size(); ++i) {
+    if (std::strchr("0123456789ABCDEF", s[i]) == nullptr) return false;
+  }
+  const unsigned long v = std::strtoul(s.c_str() + 7, nullptr, 16);
+  if (v > 255) return false;
   sub = static_cast<int>(v);
   return true;
 }
 
-bool number(const std::string& v, unsigned long& out) {
-  if (v.empty()) return false;
+// A plain CiA 306 unsigned number: decimal, 0x hex, 0 octal.
+bool unsigned_number(const std::string& v, std::uint64_t& out) {
+  if (v.empty() || v[0] == '-' || v[0] == '+' || v[0] == ' ') return false;
+  errno = 0;
   char* end = nullptr;
-  out = std::strtoul(v.c_str(), &end, 0);
-  return *end == '\0';
+  out = std::strtoull(v.c_str(), &end, 0);  // base 0: 0x hex, leading 0 octal, else decimal
+  return *end == '\0' && errno == 0;
+}
+
+bool small_number(const std::string& v, unsigned long& out) {
+  std::uint64_t n = 0;
+  if (!unsigned_number(v, n) || n > 0xFFFFFFFFULL) return false;
+  out = static_cast<unsigned long>(n);
+  return true;
 }
 
 bool access_of(std::string v, co::Access& out) {
@@ -76,7 +118,7 @@ bool access_of(std::string v, co::Access& out) {
     if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
   }
   const std::pair<const char*, co::Access> table[] = {{"ro", co::Access::kRo},   {"wo", co::Access::kWo},   {"rw", co::Access::kRw},
-                                                  {"rwr", co::Access::kRwr}, {"rww", co::Access::kRww}, {"const", co::Access::kConst}};
+                                                      {"rwr", co::Access::kRwr}, {"rww", co::Access::kRww}, {"const", co::Access::kConst}};
   for (const auto& [name, a] : table) {
     if (v == name) {
       out = a;
@@ -86,32 +128,11 @@ bool access_of(std::string v, co::Access& out) {
   return false;
 }
 
-// An error at `[section] key` of the dictionary's file.
-hal::Error at(const EdsDictionary& d, const std::string& section, const char* key, std::string reason) {
-  std::string field = "[" + section + "]";
-  if (key != nullptr) field += std::string{" "} + key;
-  return {d.file, std::move(field), std::move(reason)};
+const std::string* key_of(const Raw& raw, const char* k) {
+  const auto it = raw.keys.find(k);
+  return it == raw.keys.end() ? nullptr : &it->second;
 }
 
-std::string obj_name(std::uint16_t index, std::uint8_t sub) {
-  char b[16];
-  std::snprintf(b, sizeof b, "0x%04X:%02X", index, sub);
-  return b;
-}
-
-std::string section_of(std::uint16_t index, int sub) {
-  char b[16];
-  if (sub < 0) {
-    std::snprintf(b, sizeof b, "%04X", index);
-  } else {
-    std::snprintf(b, sizeof b, "%04Xsub%X", index, static_cast<unsigned>(sub));
-  }
-  return b;
-}
-
-}  // namespace
-
-namespace {
 hal::Result<> build(Parse& p, EdsDictionary& out);
 
 // inih's answer: 0, or the first line it could not parse.
@@ -119,6 +140,167 @@ hal::Result<> parsed(int rc, Parse& p, EdsDictionary& out) {
   if (rc != 0) return hal::Error{out.file, "", "not an INI file (inih stopped at this line)", rc};
   return build(p, out);
 }
+
+// The keys of one entry (a VAR, a sub-object, or a CompactSubObj's main section).
+hal::Result<> read_entry(const EdsDictionary& d, const Raw& raw, const std::string& sec, EdsEntry& e) {
+  const std::string* dt = key_of(raw, "DATATYPE");
+  unsigned long t = 0;
+  if (dt == nullptr || !small_number(*dt, t) || t > 0xFFFF) {
+    return at(d, sec, "DataType", dt == nullptr ? "missing" : "not a type index: '" + *dt + "'");
+  }
+  e.data_type = static_cast<std::uint16_t>(t);
+  const std::string* ac = key_of(raw, "ACCESSTYPE");
+  if (ac == nullptr || !access_of(*ac, e.access)) {
+    return at(d, sec, "AccessType", ac == nullptr ? "missing" : "unknown: '" + *ac + "'");
+  }
+  if (const std::string* m = key_of(raw, "PDOMAPPING"); m != nullptr && !m->empty()) {
+    unsigned long v = 0;
+    if (!small_number(*m, v) || v > 1) return at(d, sec, "PDOMapping", "not 0 or 1: '" + *m + "'");
+    e.pdo_mapping = v == 1;
+  }
+  if (const std::string* f = key_of(raw, "OBJFLAGS"); f != nullptr && !f->empty()) {
+    unsigned long v = 0;
+    if (!small_number(*f, v) || v > 0xFF) return at(d, sec, "ObjFlags", "not a number of 8 bits: '" + *f + "'");
+    e.obj_flags = static_cast<std::uint8_t>(v);
+  }
+  if (const std::string* v = key_of(raw, "DEFAULTVALUE"); v != nullptr && !v->empty()) {
+    e.default_value = *v;
+    e.has_default = true;
+  }
+  if (const std::string* v = key_of(raw, "PARAMETERVALUE"); v != nullptr && !v->empty()) {
+    e.parameter_value = *v;
+    e.has_parameter = true;
+  }
+  if (const std::string* v = key_of(raw, "PARAMETERNAME"); v != nullptr) e.name = *v;
+  return {};
+}
+
+// [DeviceInfo] and a DCF's [DeviceComissioning].
+hal::Result<> device_info(Parse& p, EdsDictionary& out) {
+  const auto number_key = [&](const Raw& raw, const char* section, const char* k, const char* key_name,
+                              std::uint32_t& v, bool& given) -> hal::Result<> {
+    const std::string* s = key_of(raw, k);
+    if (s == nullptr || s->empty()) return {};
+    unsigned long n = 0;
+    if (!small_number(*s, n)) return at(out, section, key_name, "not a number: '" + *s + "'");
+    v = static_cast<std::uint32_t>(n);
+    given = true;
+    return {};
+  };
+  if (const auto it = p.sections.find("DEVICEINFO"); it != p.sections.end()) {
+    const Raw& raw = it->second;
+    if (hal::Result<> r = number_key(raw, "DeviceInfo", "VENDORNUMBER", "VendorNumber", out.vendor, out.has_vendor); !r) return r;
+    if (hal::Result<> r = number_key(raw, "DeviceInfo", "PRODUCTNUMBER", "ProductNumber", out.product, out.has_product); !r) return r;
+    const char* const pdo_keys[2][2] = {{"NROFRXPDO", "NrOfRXPDO"}, {"NROFTXPDO", "NrOfTXPDO"}};
+    int* const pdo_out[2] = {&out.rx_pdos, &out.tx_pdos};
+    for (int i = 0; i < 2; ++i) {
+      std::uint32_t n = 0;
+      bool given = false;
+      if (hal::Result<> r = number_key(raw, "DeviceInfo", pdo_keys[i][0], pdo_keys[i][1], n, given); !r) return r;
+      if (given && n > 512) return at(out, "DeviceInfo", pdo_keys[i][1], "more than 512 PDOs: " + std::to_string(n));
+      if (given) *pdo_out[i] = static_cast<int>(n);
+    }
+    for (std::size_t k = 0; k < std::size(kBitrates); ++k) {
+      const std::string name = "BaudRate_" + std::to_string(kBitrates[k] / 1000);
+      std::uint32_t v = 0;
+      bool given = false;
+      if (hal::Result<> r = number_key(raw, "DeviceInfo", upper(name).c_str(), name.c_str(), v, given); !r) return r;
+      if (given && v > 1) return at(out, "DeviceInfo", name, "not 0 or 1: " + std::to_string(v));
+      if (given && v == 1) out.bitrates |= 1U << k;
+    }
+  }
+  if (const auto it = p.sections.find("DEVICECOMISSIONING"); it != p.sections.end()) {  // CiA 306's spelling
+    out.dcf = true;
+    std::uint32_t v = 0;
+    bool given = false;
+    if (hal::Result<> r = number_key(it->second, "DeviceComissioning", "NODEID", "NodeID", v, given); !r) return r;
+    if (given && (v < 1 || v > 127)) return at(out, "DeviceComissioning", "NodeID", "not a node id 1..127: " + std::to_string(v));
+    if (given) out.node_id = static_cast<std::uint8_t>(v);
+    given = false;
+    if (hal::Result<> r = number_key(it->second, "DeviceComissioning", "BAUDRATE", "Baudrate", v, given); !r) return r;
+    if (given) {
+      bool standard = false;
+      for (const std::uint32_t b : kBitrates) standard = standard || b == v * 1000U;
+      if (!standard) return at(out, "DeviceComissioning", "Baudrate", std::to_string(v) + " kbit/s: not a CiA 301 bit rate");
+      out.bitrate = v * 1000U;
+    }
+  }
+  return {};
+}
+
+hal::Result<> build(Parse& p, EdsDictionary& out) {
+  if (hal::Result<> r = device_info(p, out); !r) return r;
+  for (const auto& section : p.sections) {
+    const std::string& name = section.first;
+    const Raw& raw = section.second;
+    std::uint16_t index = 0;
+    int sub = -1;
+    if (!object_section(name, index, sub)) continue;  // FileInfo, DeviceInfo, object lists, IIIIValue/IIIIName
+    const std::string sec = section_of(index, sub);
+    unsigned long object_type = 0x7;
+    if (const std::string* v = key_of(raw, "OBJECTTYPE"); v != nullptr && !v->empty() && !small_number(*v, object_type)) {
+      return at(out, sec, "ObjectType", "not a number: '" + *v + "'");
+    }
+    if (sub < 0 && (object_type == 0x8 || object_type == 0x9)) {
+      unsigned long compact = 0;
+      if (const std::string* c = key_of(raw, "COMPACTSUBOBJ"); c != nullptr && !c->empty()) {
+        if (!small_number(*c, compact) || compact > 254) {
+          return at(out, sec, "CompactSubObj", "not a number of sub-indices 0..254: '" + *c + "'");
+        }
+      }
+      if (compact == 0) continue;  // its sub-objects have their own sections
+      // CompactSubObj: sub 0 is the count, 1..n share the main section's keys.
+      EdsEntry proto;
+      proto.index = index;
+      if (hal::Result<> r = read_entry(out, raw, sec, proto); !r) return r;
+      EdsEntry count;
+      count.index = index;
+      count.data_type = 0x0005;
+      count.access = co::Access::kRo;
+      count.default_value = std::to_string(compact);
+      count.has_default = true;
+      count.section = sec;
+      count.value_section = sec;
+      count.value_key = "CompactSubObj";
+      out.entries.push_back(count);
+      const auto values = p.sections.find(name + "VALUE");
+      const auto names = p.sections.find(name + "NAME");
+      for (unsigned long s = 1; s <= compact; ++s) {
+        EdsEntry e = proto;
+        e.subindex = static_cast<std::uint8_t>(s);
+        e.section = sec;
+        const std::string k = upper(std::to_string(s));
+        if (values != p.sections.end()) {
+          if (const std::string* v = key_of(values->second, k.c_str()); v != nullptr && !v->empty()) {
+            e.default_value = *v;
+            e.has_default = true;
+            e.value_section = sec + "Value";
+            e.value_key = std::to_string(s);
+          }
+        }
+        if (names != p.sections.end()) {
+          if (const std::string* v = key_of(names->second, k.c_str()); v != nullptr) e.name = *v;
+        }
+        out.entries.push_back(std::move(e));
+      }
+      continue;
+    }
+    EdsEntry e;
+    e.index = index;
+    e.subindex = static_cast<std::uint8_t>(sub < 0 ? 0 : sub);
+    e.section = sec;
+    if (hal::Result<> r = read_entry(out, raw, sec, e); !r) return r;
+    if (e.has_parameter) out.dcf = true;
+    out.entries.push_back(std::move(e));
+  }
+  return {};
+}
+
+bool is_real(std::uint16_t t) { return t == 0x0008 || t == 0x0011; }
+bool is_signed(std::uint16_t t) {
+  return t == 0x0002 || t == 0x0003 || t == 0x0004 || t == 0x0010 || (t >= 0x0012 && t <= 0x0015);
+}
+
 }  // namespace
 
 hal::Result<> load_eds(const std::string& path, EdsDictionary& out) {
@@ -139,120 +321,117 @@ hal::Result<> load_eds_text(const std::string& name, const char* text, EdsDictio
   return parsed(ini_parse_string(text, on_key, &p), p, out);
 }
 
-namespace {
-hal::Result<> build(Parse& p, EdsDictionary& out) {
-  for (const auto& section : p.sections) {
-    const std::string& name = section.first;
-    const auto& raw = section.second;  // a plain reference: lambdas may capture it (not a binding)
-    std::uint16_t index = 0;
-    int sub = -1;
-    if (!object_section(name, index, sub)) continue;  // FileInfo, DeviceInfo, object lists
-    const auto key = [&](const char* k) -> const std::string* {
-      const auto it = raw.keys.find(k);
-      return it == raw.keys.end() ? nullptr : &it->second;
-    };
-    const std::string sec = section_of(index, sub);
-    unsigned long object_type = 0x7;
-    if (const std::string* v = key("OBJECTTYPE"); v != nullptr && !number(*v, object_type)) {
-      return at(out, sec, "ObjectType", "not a number: '" + *v + "'");
-    }
-    if (sub < 0 && (object_type == 0x8 || object_type == 0x9)) continue;  // ARRAY/RECORD: its subs follow
-    EdsEntry e;
-    e.index = index;
-    e.subindex = static_cast<std::uint8_t>(sub < 0 ? 0 : sub);
-    e.section = sec;
-    const std::string* dt = key("DATATYPE");
-    unsigned long t = 0;
-    if (dt == nullptr || !number(*dt, t) || t > 0xFFFF) {
-      return at(out, sec, "DataType", dt == nullptr ? "missing" : "not a type index: '" + *dt + "'");
-    }
-    e.data_type = static_cast<std::uint16_t>(t);
-    const std::string* ac = key("ACCESSTYPE");
-    if (ac == nullptr || !access_of(*ac, e.access)) {
-      return at(out, sec, "AccessType", ac == nullptr ? "missing" : "unknown: '" + *ac + "'");
-    }
-    if (const std::string* m = key("PDOMAPPING"); m != nullptr) {
-      e.pdo_mapping = *m == "1";
-    }
-    if (const std::string* d = key("DEFAULTVALUE"); d != nullptr) e.default_value = *d;
-    out.entries.push_back(e);
+bool parse_number(const std::string& text, std::uint16_t data_type, std::uint8_t node, std::uint64_t& out,
+                  const char*& why) noexcept {
+  const int size = co::type_size(data_type);
+  if (size == 0) {
+    why = "not a numeric type";
+    return false;
   }
-  return {};
+  if (is_real(data_type)) {
+    char* end = nullptr;
+    const double x = std::strtod(text.c_str(), &end);
+    if (end == text.c_str() || *end != '\0' || !std::isfinite(x)) {
+      why = "not a real number";
+      return false;
+    }
+    if (size == 4) {
+      const float f = static_cast<float>(x);
+      std::uint32_t bits = 0;
+      std::memcpy(&bits, &f, sizeof bits);
+      out = bits;
+    } else {
+      std::memcpy(&out, &x, sizeof out);
+    }
+    return true;
+  }
+  // A sum of terms: numbers and at most one $NODEID (CiA 306: "$NODEID+0x180").
+  std::uint64_t sum = 0;
+  bool negative_seen = false;
+  bool node_seen = false;
+  std::size_t i = 0;
+  int terms = 0;
+  const std::size_t n = text.size();
+  while (i <= n) {
+    std::size_t j = text.find('+', i);
+    if (j == std::string::npos) j = n;
+    const std::string term = trim(text.substr(i, j - i));
+    if (term.empty()) {
+      why = "an empty term";
+      return false;
+    }
+    ++terms;
+    if (upper(term) == "$NODEID") {
+      if (node_seen) {
+        why = "$NODEID twice";
+        return false;
+      }
+      node_seen = true;
+      sum += node;
+    } else if (term[0] == '-') {
+      std::uint64_t mag = 0;
+      if (!unsigned_number(term.substr(1), mag) || mag > (1ULL << (size * 8 - 1))) {
+        why = "not a number";
+        return false;
+      }
+      negative_seen = true;
+      sum -= mag;
+    } else {
+      std::uint64_t v = 0;
+      if (!unsigned_number(term, v)) {
+        why = "not a number";
+        return false;
+      }
+      sum += v;
+    }
+    i = j + 1;
+  }
+  if (negative_seen && (!is_signed(data_type) || terms > 1)) {
+    why = "negative";
+    return false;
+  }
+  if (size < 8) {
+    const std::uint64_t mask = (1ULL << (size * 8)) - 1ULL;
+    if (!negative_seen && sum > mask) {
+      why = "too large";
+      return false;
+    }
+    sum &= mask;  // two's complement in the object's size
+  }
+  out = sum;
+  return true;
+}
+
+namespace {
+hal::Result<std::uint64_t> number_at(const EdsDictionary& d, const EdsEntry& e, const std::string& text,
+                                     const std::string& key, std::uint8_t node) {
+  std::uint64_t v = 0;
+  const char* why = nullptr;
+  if (!parse_number(text, e.data_type, node, v, why)) {
+    return at(d, key == e.value_key && !e.value_section.empty() ? e.value_section : e.section, key,
+              "'" + text + "': not a number of " + std::to_string(co::type_size(e.data_type)) + " bytes (" + why + ")");
+  }
+  return v;
 }
 }  // namespace
 
-hal::Result<std::uint32_t> default_number(const EdsDictionary& d, const EdsEntry& e, std::uint8_t node) {
-  std::string v = e.default_value;
-  std::uint32_t base = 0;
-  std::string upper_v = upper(v.c_str());
-  if (upper_v.rfind("$NODEID", 0) == 0) {  // "$NODEID+0x180" (CiA 306)
-    base = node;
-    v = v.substr(7);
-    while (!v.empty() && v[0] == ' ') v.erase(0, 1);
-    if (v.empty()) return base;
-    if (v[0] != '+') return at(d, e.section, "DefaultValue", "'" + e.default_value + "': only $NODEID+n");
-    v.erase(0, 1);
-  }
-  if (v.empty()) return base;
-  const bool negative = v[0] == '-';
-  char* end = nullptr;
-  const long long n = std::strtoll(v.c_str(), &end, 0);
-  const int size = co::type_size(e.data_type);
-  const long long lo = negative ? -(1LL << (size * 8 - 1)) : 0;
-  const long long hi = size >= 4 ? 0xFFFFFFFFLL : (1LL << (size * 8)) - 1;
-  if (end == v.c_str() || *end != '\0' || size == 0 || size > 4 || n < lo || n > hi) {
-    return at(d, e.section, "DefaultValue",
-              "'" + e.default_value + "': not a number of " + std::to_string(size) + " bytes");
-  }
-  std::uint32_t out = static_cast<std::uint32_t>(n) + base;
-  if (size < 4) out &= (1U << (size * 8)) - 1U;  // two's complement in the object's size
-  return out;
+hal::Result<std::uint64_t> default_value(const EdsDictionary& d, const EdsEntry& e, std::uint8_t node) {
+  if (!e.has_default) return std::uint64_t{0};
+  return number_at(d, e, e.default_value, e.value_key, node);
 }
 
-hal::Result<> check_plan(const EdsDictionary& d, const master::ConfigPlan& plan) {
-  for (int i = 0; i < plan.count; ++i) {
-    const master::ConfigStep& st = plan.steps[static_cast<std::size_t>(i)];
-    const EdsEntry* e = d.find(st.index, st.subindex);
-    const std::string obj = obj_name(st.index, st.subindex);
-    if (e == nullptr) {
-      // Sub-index 0 of a plain variable is the section without "sub".
-      return hal::Error{d.file, "[" + section_of(st.index, st.subindex) + "] or [" + section_of(st.index, -1) + "]",
-                        std::string{"no such section: the master "} +
-                            (st.kind == co::SdoKind::kUploadRequest ? "reads " : "writes ") + obj};
-    }
-    const bool write = st.kind == co::SdoKind::kDownloadRequest;
-    if (write && (e->access == co::Access::kRo || e->access == co::Access::kConst)) {
-      return at(d, e->section, "AccessType", std::string{"is "} + co::to_string(e->access) + ": the master writes " + obj);
-    }
-    if (!write && e->access == co::Access::kWo) {
-      return at(d, e->section, "AccessType", "is wo: the master reads " + obj);
-    }
-    const int size = co::type_size(e->data_type);
-    if (write && size != 0 && size != st.size) {
-      char b[96];
-      std::snprintf(b, sizeof b, "is 0x%04X (%d bytes): the master writes %d bytes to ", e->data_type, size, st.size);
-      return at(d, e->section, "DataType", b + obj);
-    }
-    // A mapping entry: the mapped object must exist, be mappable, and have the mapped length.
-    const bool mapping = (st.index >= 0x1600 && st.index < 0x1800) || (st.index >= 0x1A00 && st.index < 0x1C00);
-    if (write && mapping && st.subindex != 0) {
-      const auto mi = static_cast<std::uint16_t>(st.value >> 16);
-      const auto ms = static_cast<std::uint8_t>((st.value >> 8) & 0xFFU);
-      const int bits = static_cast<int>(st.value & 0xFFU);
-      const EdsEntry* m = d.find(mi, ms);
-      std::string maps = "the master maps " + obj_name(mi, ms);
-      maps += " into ";
-      maps += obj;
-      if (m == nullptr) return at(d, section_of(mi, -1), nullptr, "no such section: " + maps);
-      if (!m->pdo_mapping) return at(d, m->section, "PDOMapping", "is 0: " + maps);
-      if (co::type_size(m->data_type) * 8 != bits) {
-        return at(d, m->section, "DataType",
-                  "is " + std::to_string(co::type_size(m->data_type) * 8) + " bits: the master maps " +
-                      std::to_string(bits) + " bits of " + obj_name(mi, ms));
-      }
-    }
+hal::Result<std::uint32_t> default_number(const EdsDictionary& d, const EdsEntry& e, std::uint8_t node) {
+  hal::Result<std::uint64_t> v = default_value(d, e, node);
+  if (!v) return v.error();
+  if (co::type_size(e.data_type) > 4) {
+    return at(d, e.value_section.empty() ? e.section : e.value_section, e.value_key, "'" + e.default_value + "': a 64-bit value where 32 bits are read");
   }
-  return {};
+  return static_cast<std::uint32_t>(v.value());
+}
+
+hal::Result<std::uint64_t> configured_value(const EdsDictionary& d, const EdsEntry& e, std::uint8_t node) {
+  if (e.has_parameter) return number_at(d, e, e.parameter_value, "ParameterValue", node);
+  return default_value(d, e, node);
 }
 
 }  // namespace can::config

@@ -22,7 +22,8 @@ SocketOptions master_socket_options() noexcept {
   o.filters[5] = {co::kObstaclePoseBase, 0x7C0};     // 0x680-0x6BF: obstacle frames
   o.filters[6] = {co::kRpdo1Base, 0x780};             // 0x200-0x27F: RPDO1 of another producer
   o.filters[7] = {co::kNmtId, 0x7FF};                 // NMT from another master
-  o.filter_count = 8;
+  o.filters[8] = {co::kTpdo2Base, 0x780};             // 0x280-0x2FF: TPDO2 (velocity actual, standard mapping)
+  o.filter_count = 9;
   o.error_frames = true;
   return o;
 }

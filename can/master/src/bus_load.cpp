@@ -7,6 +7,7 @@ namespace can::master {
 namespace {
 constexpr int kRpdo1Bytes = 6;     // controlword + target velocity
 constexpr int kTpdo1Bytes = 8;     // statusword + position + velocity
+constexpr int kTpdo1StandardBytes = 6;
 constexpr int kSyncBytes = 0;      // SYNC without counter
 constexpr int kHeartbeatBytes = 1;
 constexpr int kObstacleBytes = 8;  // pose / velocity / size / orientation; the list end (6) counted as 8
@@ -22,7 +23,14 @@ CycleLoad worst_cycle(const BusConfig& bus, std::uint32_t bitrate, const SensorT
   c.bitrate = bitrate;
   c.cycle_us = bus.cycle_us;
   add(c.control, kRpdo1Bytes, hal::kJoints);
-  add(c.control, kTpdo1Bytes, hal::kJoints);
+  for (const DriveConfig& d : bus.drives) {
+    if (d.velocity_feedback == VelocityFeedback::kVelocityActual) {
+      add(c.control, kTpdo1StandardBytes, 1);  // statusword + position
+      add(c.control, d.error_code_feedback ? 6 : 4, 1);  // TPDO2: velocity actual [+ error code]
+    } else {
+      add(c.control, kTpdo1Bytes, 1);
+    }
+  }
   add(c.control, kSyncBytes, 1);
   c.heartbeat_frames = bus.master_heartbeat_ms > 0 ? 1 : 0;
   for (const DriveConfig& d : bus.drives) c.heartbeat_frames += d.producer_heartbeat_ms > 0 ? 1 : 0;

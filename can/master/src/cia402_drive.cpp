@@ -8,6 +8,10 @@
 
 namespace can::master {
 
+namespace {
+constexpr std::uint16_t kEnableIpMode = 0x0010;  // controlword bit 4 in interpolated position mode
+}  // namespace
+
 // ---- Cia402Drive -------------------------------------------------------------------------------
 
 Cia402Drive::Cia402Drive(const DriveConfig& cfg) noexcept : cfg_{cfg}, plan_{make_config_plan(cfg)} {
@@ -65,6 +69,7 @@ bool Cia402Drive::send(co::FrameSink& out, const co::Frame& f) noexcept {
 void Cia402Drive::note_sync(std::uint64_t /*now_us*/) noexcept {
   if (phase_ == DrivePhase::kRunning) {
     tpdo_due_ = true;
+    tpdo2_due_ = cfg_.velocity_feedback == VelocityFeedback::kVelocityActual;
   }
 }
 
@@ -73,7 +78,7 @@ bool Cia402Drive::awaiting_reply() const noexcept {
     case DrivePhase::kResetting:
     case DrivePhase::kStarting: return true;
     case DrivePhase::kConfiguring: return sdo_outstanding_;
-    case DrivePhase::kRunning: return tpdo_due_ && !lost();
+    case DrivePhase::kRunning: return (tpdo_due_ || tpdo2_due_) && !lost();
     default: return false;
   }
 }
@@ -85,13 +90,18 @@ hal::DriveState Cia402Drive::state() const noexcept {
   if (phase_ != DrivePhase::kRunning || tpdo_us_ == 0) {
     return hal::DriveState::kUnknown;
   }
+  if (following_fault_) {
+    return hal::DriveState::kFault;  // the master's own following-error supervision (CSP/IP)
+  }
   return co::decode_state(statusword_);
 }
 
 hal::JointFeedback Cia402Drive::feedback(std::uint64_t now_us) const noexcept {
   hal::JointFeedback fb;
   fb.position_rad = static_cast<double>(position_) * units_.position_rad;
-  fb.velocity_rad_s = static_cast<double>(velocity_) * units_.velocity16_rad_s;
+  fb.velocity_rad_s = cfg_.velocity_feedback == VelocityFeedback::kVelocityActual
+                          ? static_cast<double>(velocity32_) * units_.velocity_rad_s
+                          : static_cast<double>(velocity_) * units_.velocity16_rad_s;
   fb.state = state();
   fb.statusword = statusword_;
   fb.last_emcy = last_emcy_;
@@ -105,6 +115,7 @@ hal::JointFeedback Cia402Drive::feedback(std::uint64_t now_us) const noexcept {
 void Cia402Drive::set_target_velocity(double rad_s) noexcept {
   bool ok = true;
   target_ = units_.velocity_rad_s > 0.0 ? co::to_i32(rad_s, units_.velocity_rad_s, ok) : 0;
+  target_rad_s_ = std::isfinite(rad_s) ? rad_s : 0.0;
   if (!std::isfinite(rad_s)) {
     target_ = 0;
   }
@@ -120,6 +131,7 @@ void Cia402Drive::request(hal::DriveRequest r) noexcept {
     case hal::DriveRequest::kDisable: goal_ = Goal::kDisabled; break;
     case hal::DriveRequest::kFaultReset:
       fault_reset_pending_ = true;
+      following_fault_ = false;
       // The explicit recovery of a drive that left the master's control (NMT state, bit 9) or
       // whose bring-up failed is a new bring-up, from reset communication.
       if (link_ != LinkFault::kNone || phase_ == DrivePhase::kFailed) {
@@ -143,11 +155,36 @@ std::uint16_t Cia402Drive::next_controlword() noexcept {
     fault_reset_pending_ = false;  // a reported state that is no Fault: the reset is done (or moot)
   }
   switch (goal_) {
-    case Goal::kEnabled: return co::next_enable_command(s);
+    case Goal::kEnabled:
+      if (following_fault_) {
+        return co::cw::kQuickStop;
+      }
+      if (cfg_.mode == OperatingMode::kInterpolatedPosition && s == hal::DriveState::kOperationEnabled) {
+        return static_cast<std::uint16_t>(co::cw::kEnableOperation | kEnableIpMode);
+      }
+      return co::next_enable_command(s);
     case Goal::kQuickStop: return co::cw::kQuickStop;
     case Goal::kDisabled: break;
   }
   return co::cw::kDisableVoltage;
+}
+
+std::int32_t Cia402Drive::position_setpoint(bool drive_it) noexcept {
+  // CSP/IP: the velocity command integrated over the SYNC period into the position set-point;
+  // while not driven the set-point is the actual position, so enabling never jumps.
+  const double actual = static_cast<double>(position_);
+  if (!drive_it || units_.position_rad <= 0.0) {
+    setpoint_ = actual;
+  } else {
+    setpoint_ += target_rad_s_ * static_cast<double>(cfg_.cycle_us) * 1e-6 / units_.position_rad;
+    if (std::fabs(setpoint_ - actual) * units_.position_rad > cfg_.following_error_rad && !following_fault_) {
+      following_fault_ = true;  // state() reports Fault until a fault reset
+      ++counters_.following_errors;
+      setpoint_ = actual;
+    }
+  }
+  constexpr double kMax = 2147483647.0;
+  return static_cast<std::int32_t>(std::lround(std::fmax(-kMax, std::fmin(kMax, setpoint_))));
 }
 
 void Cia402Drive::process(std::uint64_t now_us, co::FrameSink& out) noexcept {
@@ -169,8 +206,13 @@ void Cia402Drive::process(std::uint64_t now_us, co::FrameSink& out) noexcept {
   was_fresh_ = fresh;
 
   switch (phase_) {
-    case DrivePhase::kIdle:
     case DrivePhase::kFailed:
+      if (rollback_pending_ && send(out, co::encode_nmt(co::NmtCommand::kResetCommunication, cfg_.node))) {
+        rollback_pending_ = false;
+        ++counters_.rollbacks;
+      }
+      return;
+    case DrivePhase::kIdle:
       return;
     case DrivePhase::kResetting:
     case DrivePhase::kStarting: {
@@ -217,7 +259,12 @@ void Cia402Drive::process(std::uint64_t now_us, co::FrameSink& out) noexcept {
     case DrivePhase::kRunning: {
       controlword_ = next_controlword();
       const bool drive_it = goal_ == Goal::kEnabled && state() == hal::DriveState::kOperationEnabled && fresh;
-      sent_target_ = drive_it ? target_ : 0;
+      sent_rad_s_ = drive_it ? target_rad_s_ : 0.0;
+      if (position_mode(cfg_.mode)) {
+        sent_target_ = position_setpoint(drive_it);
+      } else {
+        sent_target_ = drive_it ? target_ : 0;
+      }
       send(out, co::encode_rpdo1(cfg_.node, {controlword_, sent_target_}));
       return;
     }
@@ -284,12 +331,21 @@ bool Cia402Drive::on_frame(const co::Frame& f, std::uint64_t now_us) noexcept {
     on_sdo(s, now_us);
     return true;
   }
+  const bool standard = cfg_.velocity_feedback == VelocityFeedback::kVelocityActual;
+  if (standard && f.id == co::kTpdo2Base + n) {
+    std::uint8_t node = 0;
+    co::Tpdo2 p{};
+    if (malformed(co::decode_tpdo2(f, node, p), counters_.bad_frames)) return true;
+    velocity32_ = p.velocity;
+    tpdo2_due_ = false;
+    return true;
+  }
   if (f.id == co::kTpdo1Base + n) {
     std::uint8_t node = 0;
     co::Tpdo1 p{};
-    if (malformed(co::decode_tpdo1(f, node, p), counters_.bad_frames)) return true;
-    const bool moving_cmd =
-        std::fabs(static_cast<double>(sent_target_) * units_.velocity_rad_s) >= cfg_.frozen_min_speed_rad_s;
+    const co::Status st = standard ? co::decode_tpdo1_standard(f, node, p) : co::decode_tpdo1(f, node, p);
+    if (malformed(st, counters_.bad_frames)) return true;
+    const bool moving_cmd = std::fabs(sent_rad_s_) >= cfg_.frozen_min_speed_rad_s;
     if (tpdo_us_ != 0 && moving_cmd && p.position == position_ &&
         co::decode_state(p.statusword) == hal::DriveState::kOperationEnabled) {
       if (++frozen_count_ >= cfg_.frozen_cycles && !frozen_) {

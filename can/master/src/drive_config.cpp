@@ -22,6 +22,11 @@ const char* to_string(UnitsPolicy p) noexcept {
 }
 
 bool check_units(const co::FactorGroup& f, co::DriveUnits& out, std::uint16_t& index, const char*& why) noexcept {
+  return check_units(f, VelocityFeedback::kVelocity16, out, index, why);
+}
+
+bool check_units(const co::FactorGroup& f, VelocityFeedback v, co::DriveUnits& out, std::uint16_t& index,
+                 const char*& why) noexcept {
   namespace obj = co::obj;
   if (f.encoder_increments == 0 || f.encoder_revolutions == 0) {
     index = obj::kEncoderResolution;
@@ -50,6 +55,20 @@ bool check_units(const co::FactorGroup& f, co::DriveUnits& out, std::uint16_t& i
     why = "position range of 0x6064 below +-64 rad";
     return false;
   }
+  if (v == VelocityFeedback::kVelocityActual) {
+    if (u.velocity_rad_s > 1e-3) {
+      index = obj::kSiUnitVelocity;
+      why = "0x606C coarser than 1e-3 rad/s per increment";
+      return false;
+    }
+    if (u.velocity_rad_s * kMaxIncrement < 1.0) {
+      index = obj::kSiUnitVelocity;
+      why = "0x606C range below +-1 rad/s";
+      return false;
+    }
+    out = u;
+    return true;
+  }
   if (u.velocity16_rad_s > 1e-3) {
     index = obj::kSiUnitVelocity;
     why = "0x2100 coarser than 1e-3 rad/s per increment";
@@ -65,7 +84,7 @@ bool check_units(const co::FactorGroup& f, co::DriveUnits& out, std::uint16_t& i
 }
 
 const char* to_string(BringUpError::Kind k) noexcept {
-  static constexpr hal::EnumNames<BringUpError::Kind::kUnitsMismatch> kNames{
+  static constexpr hal::EnumNames<BringUpError::Kind::kFollowingError> kNames{
       "none",                                        // kNone
       "no boot-up after reset communication",        // kNoBootUp
       "SDO timeout",                                 // kSdoTimeout
@@ -74,7 +93,8 @@ const char* to_string(BringUpError::Kind k) noexcept {
       "unexpected value",                            // kCheckFailed
       "no heartbeat 'operational' after NMT start",  // kNoOperational
       "configuration not expressible",               // kBadConfig
-      "factor group mismatch"};                      // kUnitsMismatch
+      "factor group mismatch",                       // kUnitsMismatch
+      "following error"};                            // kFollowingError
   return kNames.name(k);
 }
 
@@ -137,11 +157,27 @@ ConfigPlan make_config_plan(const DriveConfig& cfg) noexcept {
   auto read = [&add](std::uint16_t i, std::uint8_t sub, std::uint32_t want, StepCheck c, std::uint8_t capture = 0) {
     add({SdoKind::kUploadRequest, i, sub, want, 0, c, capture});
   };
+  // An optional object: written, or read back and compared (read-only), or left alone.
+  auto optional = [&](Optional o, std::uint16_t i, std::uint8_t sub, std::uint32_t v, std::uint8_t size) {
+    switch (cfg.optional[static_cast<std::size_t>(o)]) {
+      case ObjectUse::kWrite: write(i, sub, v, size); break;
+      case ObjectUse::kCheck: read(i, sub, v, StepCheck::kEqual); break;
+      case ObjectUse::kSkip: break;
+    }
+  };
   // Identity first: a wrong device is not configured at all.
   read(obj::kDeviceType, 0, co::kProfile, StepCheck::kLow16);
   read(obj::kIdentity, 1, cfg.vendor_id, cfg.vendor_id != 0 ? StepCheck::kEqual : StepCheck::kNone);
-  read(obj::kIdentity, 2, cfg.product_code, cfg.product_code != 0 ? StepCheck::kEqual : StepCheck::kNone);
-  read(obj::kSupportedModes, 0, co::kSupportsCsv, StepCheck::kAllBits);
+  if (cfg.optional[static_cast<std::size_t>(Optional::kProductCode)] != ObjectUse::kSkip) {
+    read(obj::kIdentity, 2, cfg.product_code, cfg.product_code != 0 ? StepCheck::kEqual : StepCheck::kNone);
+  }
+  read(obj::kSupportedModes, 0, supported_mode_bit(cfg.mode), StepCheck::kAllBits);
+  optional(Optional::kEmcyCobId, 0x1014, 0, co::kEmcyBase + n, 4);
+  // A DCF's configured values of the objects the master does not set itself.
+  for (int i = 0; i < cfg.parameter_count && i < kMaxParameterWrites; ++i) {
+    const ParameterWrite& w = cfg.parameters[static_cast<std::size_t>(i)];
+    write(w.index, w.subindex, w.value, w.size);
+  }
   // PDOs (CiA 301): disable (COB-ID bit 31), count 0, entries, count, transmission type, enable.
   auto pdo = [&](std::uint16_t comm, std::uint16_t mapping, std::uint32_t cob, const std::uint32_t* entries,
                  int count) {
@@ -154,29 +190,47 @@ ConfigPlan make_config_plan(const DriveConfig& cfg) noexcept {
     write(comm, 2, 1, 1);  // RPDO: applied at the next SYNC; TPDO: sent on every SYNC
     write(comm, 1, cob, 4);
   };
+  const std::uint16_t target = mode_target(cfg.mode);
   const std::uint32_t rpdo1[] = {co::map_entry(obj::kControlword, 0, 16),
-                                 co::map_entry(obj::kTargetVelocity, 0, 32)};
-  const std::uint32_t tpdo1[] = {co::map_entry(obj::kStatusword, 0, 16),
-                                 co::map_entry(obj::kPositionActual, 0, 32),
-                                 co::map_entry(obj::kVelocityActual16, 0, 16)};
+                                 co::map_entry(target, target == 0x60C1 ? 1 : 0, 32)};
   pdo(obj::kRpdoComm, obj::kRpdoMap, co::kRpdo1Base + n, rpdo1, 2);
-  pdo(obj::kTpdoComm, obj::kTpdoMap, co::kTpdo1Base + n, tpdo1, 3);
-  for (std::uint16_t k = 1; k < 4; ++k) {  // RPDO2-4 and TPDO2-4 unused: disabled
-    write(static_cast<std::uint16_t>(obj::kRpdoComm + k), 1,
-          co::kPdoDisabled | (co::kRpdo1Base + 0x100U * k + n), 4);
-    write(static_cast<std::uint16_t>(obj::kTpdoComm + k), 1,
-          co::kPdoDisabled | (co::kTpdo1Base + 0x100U * k + n), 4);
+  int tpdos_used = 1;
+  if (cfg.velocity_feedback == VelocityFeedback::kVelocity16) {
+    const std::uint32_t tpdo1[] = {co::map_entry(obj::kStatusword, 0, 16),
+                                   co::map_entry(obj::kPositionActual, 0, 32),
+                                   co::map_entry(obj::kVelocityActual16, 0, 16)};
+    pdo(obj::kTpdoComm, obj::kTpdoMap, co::kTpdo1Base + n, tpdo1, 3);
+  } else {
+    const std::uint32_t tpdo1[] = {co::map_entry(obj::kStatusword, 0, 16), co::map_entry(obj::kPositionActual, 0, 32)};
+    const std::uint32_t tpdo2[] = {co::map_entry(obj::kVelocityActual, 0, 32), co::map_entry(obj::kErrorCode, 0, 16)};
+    pdo(obj::kTpdoComm, obj::kTpdoMap, co::kTpdo1Base + n, tpdo1, 2);
+    pdo(static_cast<std::uint16_t>(obj::kTpdoComm + 1), static_cast<std::uint16_t>(obj::kTpdoMap + 1),
+        co::kTpdo2Base + n, tpdo2, cfg.error_code_feedback ? 2 : 1);
+    tpdos_used = 2;
+    if (cfg.tpdos < 2) {
+      p.ok = false;
+    }
   }
-  // Mode 9 (0x6502 said the drive has it), its interpolation period, the SYNC period.
-  write(obj::kModesOfOperation, 0, static_cast<std::uint8_t>(co::kModeCyclicSyncVelocity), 1);
+  for (std::uint16_t k = 1; k < 4; ++k) {  // the drive's other PDOs: disabled
+    if (k < cfg.rpdos) {
+      write(static_cast<std::uint16_t>(obj::kRpdoComm + k), 1, co::kPdoDisabled | (co::kRpdo1Base + 0x100U * k + n), 4);
+    }
+    if (k >= tpdos_used && k < cfg.tpdos) {
+      write(static_cast<std::uint16_t>(obj::kTpdoComm + k), 1, co::kPdoDisabled | (co::kTpdo1Base + 0x100U * k + n), 4);
+    }
+  }
+  // The mode (0x6502 said the drive has it), its interpolation period, the SYNC period.
+  write(obj::kModesOfOperation, 0, static_cast<std::uint8_t>(cfg.mode), 1);
   std::uint8_t ip_value = 0;
   std::int8_t ip_index = 0;
-  if (!interpolation_period(cfg.cycle_us, ip_value, ip_index)) {
+  const bool ip_used = cfg.optional[static_cast<std::size_t>(Optional::kInterpolationPeriod)] != ObjectUse::kSkip ||
+                       cfg.optional[static_cast<std::size_t>(Optional::kInterpolationIndex)] != ObjectUse::kSkip;
+  if (!interpolation_period(cfg.cycle_us, ip_value, ip_index) && ip_used) {
     p.ok = false;
   }
-  write(obj::kInterpolationPeriod, 1, ip_value, 1);
-  write(obj::kInterpolationPeriod, 2, static_cast<std::uint8_t>(ip_index), 1);
-  write(obj::kCyclePeriod, 0, cfg.cycle_us, 4);
+  optional(Optional::kInterpolationPeriod, obj::kInterpolationPeriod, 1, ip_value, 1);
+  optional(Optional::kInterpolationIndex, obj::kInterpolationPeriod, 2, static_cast<std::uint8_t>(ip_index), 1);
+  optional(Optional::kCyclePeriod, obj::kCyclePeriod, 0, cfg.cycle_us, 4);
   // Units: the factor group written, or read (and compared where the configuration expects values).
   const struct {
     std::uint16_t index;
@@ -189,7 +243,9 @@ ConfigPlan make_config_plan(const DriveConfig& cfg) noexcept {
                               {obj::kSiUnitVelocity, 0, cfg.factor.si_unit_velocity}};
   for (int i = 0; i < kFactorObjects; ++i) {
     const auto& f = factor[i];
-    if (cfg.units == UnitsPolicy::kConfigure) {
+    const ObjectUse use = cfg.factor_use[static_cast<std::size_t>(i)];
+    if (use == ObjectUse::kSkip) continue;
+    if (cfg.units == UnitsPolicy::kConfigure && use == ObjectUse::kWrite) {
       write(f.index, f.sub, f.value, 4);
     } else {
       const bool expected = (cfg.factor_expected & (1U << i)) != 0;
@@ -200,33 +256,53 @@ ConfigPlan make_config_plan(const DriveConfig& cfg) noexcept {
     co::DriveUnits u;
     std::uint16_t bad = 0;
     const char* why = nullptr;
-    if (!check_units(cfg.factor, u, bad, why)) {
+    if (!check_units(cfg.factor, cfg.velocity_feedback, u, bad, why)) {
       p.ok = false;  // units the master cannot use: nothing is sent
     }
   }
+  if (cfg.mode == OperatingMode::kCyclicSyncPosition) {
+    co::DriveUnits u;
+    std::uint32_t window = cfg.following_window;
+    if (window == 0 && co::units_of(cfg.factor, u) && u.position_rad > 0.0) {
+      window = static_cast<std::uint32_t>(std::lround(cfg.following_error_rad / u.position_rad));
+    }
+    optional(Optional::kFollowingWindow, 0x6065, 0, window, 4);
+  }
   // Reactions: quick stop, lost connection, communication error.
-  write(obj::kQuickStopOption, 0, static_cast<std::uint16_t>(cfg.quick_stop_option), 2);
-  write(obj::kAbortConnection, 0, static_cast<std::uint16_t>(cfg.abort_connection_option), 2);
-  write(obj::kErrorBehaviour, 1, cfg.error_behaviour, 1);
+  optional(Optional::kQuickStopOption, obj::kQuickStopOption, 0, static_cast<std::uint16_t>(cfg.quick_stop_option), 2);
+  optional(Optional::kAbortConnection, obj::kAbortConnection, 0, static_cast<std::uint16_t>(cfg.abort_connection_option), 2);
+  optional(Optional::kErrorBehaviour, obj::kErrorBehaviour, 1, cfg.error_behaviour, 1);
   // Heartbeats: the drive produces, and consumes the master's.
   write(obj::kProducerHeartbeat, 0, cfg.producer_heartbeat_ms, 2);
-  write(obj::kConsumerHeartbeat, 1,
-        (static_cast<std::uint32_t>(cfg.master_node) << 16) | cfg.consumer_heartbeat_ms, 4);
-  read(obj::kModesDisplay, 0, static_cast<std::uint8_t>(co::kModeCyclicSyncVelocity), StepCheck::kEqual);
+  optional(Optional::kConsumerHeartbeat, obj::kConsumerHeartbeat, 1,
+           (static_cast<std::uint32_t>(cfg.master_node) << 16) | cfg.consumer_heartbeat_ms, 4);
+  read(obj::kModesDisplay, 0, static_cast<std::uint8_t>(cfg.mode), StepCheck::kEqual);
   return p;
 }
 
 // ---- Cia402Drive: bring-up ---------------------------------------------------------------------
 
 bool Cia402Drive::finish_units() noexcept {
-  if (cfg_.units != UnitsPolicy::kRead) {
+  // Read objects replace the configured values; written and absent ones are the configuration's.
+  bool any_read = false;
+  std::array<std::uint32_t, kFactorObjects> v{cfg_.factor.encoder_increments, cfg_.factor.encoder_revolutions,
+                                              cfg_.factor.gear_motor_revolutions, cfg_.factor.gear_shaft_revolutions,
+                                              cfg_.factor.si_unit_velocity};
+  for (int i = 0; i < kFactorObjects; ++i) {
+    const ObjectUse use = cfg_.factor_use[static_cast<std::size_t>(i)];
+    if (use == ObjectUse::kCheck || (use == ObjectUse::kWrite && cfg_.units == UnitsPolicy::kRead)) {
+      v[static_cast<std::size_t>(i)] = factor_read_[static_cast<std::size_t>(i)];
+      any_read = true;
+    }
+  }
+  if (!any_read) {
     return true;
   }
-  const co::FactorGroup f{factor_read_[0], factor_read_[1], factor_read_[2], factor_read_[3], factor_read_[4]};
+  const co::FactorGroup f{v[0], v[1], v[2], v[3], v[4]};
   std::uint16_t index = 0;
   const char* why = nullptr;
   co::DriveUnits u;
-  if (!check_units(f, u, index, why)) {
+  if (!check_units(f, cfg_.velocity_feedback, u, index, why)) {
     fail(BringUpError::Kind::kUnitsMismatch, 0);
     error_.index = index;
     error_.subindex = index == co::obj::kSiUnitVelocity ? 0 : 1;
@@ -261,6 +337,9 @@ void Cia402Drive::start(std::uint64_t now_us) noexcept {
   link_ = LinkFault::kNone;
   rebring_up_ = false;
   fault_reset_pending_ = false;
+  following_fault_ = false;
+  rollback_pending_ = false;
+  tpdo2_due_ = false;
   ++counters_.bring_ups;
   if (!plan_.ok) {
     fail(BringUpError::Kind::kBadConfig, 0);
@@ -279,6 +358,13 @@ void Cia402Drive::fail(BringUpError::Kind k, std::uint32_t abort_code, std::uint
   error_.got = got;
   error_.want = want;
   last_abort_ = abort_code;
+  // A configuration that failed part-way is put back: reset communication restores the drive's
+  // communication objects (CiA 301), so no drive is left half-configured.
+  if (phase_ == DrivePhase::kConfiguring) {
+    for (int i = 0; i <= sdo_index_ && i < plan_.count; ++i) {
+      rollback_pending_ = rollback_pending_ || plan_.steps[static_cast<std::size_t>(i)].kind == co::SdoKind::kDownloadRequest;
+    }
+  }
   phase_ = DrivePhase::kFailed;
 }
 

@@ -64,6 +64,33 @@ co::Status decode_tpdo1(const Frame& f, std::uint8_t& node, Tpdo1& out) noexcept
   return st;
 }
 
+Frame encode_tpdo1_standard(std::uint8_t node, std::uint16_t statusword, std::int32_t position) noexcept {
+  Frame f = make(co::kTpdo1Base + node, kTpdo1StandardLen);
+  put_u16(f, 0, statusword);
+  put_i32(f, 2, position);
+  return f;
+}
+
+co::Status decode_tpdo1_standard(const Frame& f, std::uint8_t& node, Tpdo1& out) noexcept {
+  const co::Status st = node_of(f, co::kTpdo1Base, kTpdo1StandardLen, node);
+  if (st == co::Status::kOk) out = {get_u16(f, 0), get_i32(f, 2), 0};
+  return st;
+}
+
+Frame encode_tpdo2(std::uint8_t node, const Tpdo2& p) noexcept {
+  Frame f = make(kTpdo2Base + node, p.has_error_code ? std::uint8_t{6} : std::uint8_t{4});
+  put_i32(f, 0, p.velocity);
+  if (p.has_error_code) put_u16(f, 4, p.error_code);
+  return f;
+}
+
+co::Status decode_tpdo2(const Frame& f, std::uint8_t& node, Tpdo2& out) noexcept {
+  const std::uint8_t len = f.len == 6 ? std::uint8_t{6} : std::uint8_t{4};
+  const co::Status st = node_of(f, kTpdo2Base, len, node);
+  if (st == co::Status::kOk) out = {get_i32(f, 0), len == 6 ? get_u16(f, 4) : std::uint16_t{0}, len == 6};
+  return st;
+}
+
 int encode_obstacle(int slot, std::uint8_t seq, const hal::Obstacle& o, Frame (&out)[4]) noexcept {
   if (slot < 0 || slot >= hal::kMaxObstacles) {
     return 0;

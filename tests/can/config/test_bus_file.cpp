@@ -148,6 +148,12 @@ TEST(BusFile, GivenUnitsOfADriveThenTheyReachItsConfiguration) {
   CHECK_TEXT(err.find("nodes.joint_1.gear_shaft_revolutions: out of range 1..4294967295: 0") != std::string::npos,
              err.c_str());
   CHECK_FALSE(passed(can::config::load_bus_file(tmp.write("b4.yml", bus_yaml("", "{node_id: 1, si_unit_velocity: 0x00B44700}")), bus), err));
+  CHECK_TEXT(err.find("nodes.joint_1.si_unit_velocity: (0x60A9) 0x606C coarser than 1e-3 rad/s per increment") !=
+                 std::string::npos,
+             err.c_str());
+  // The same unit with the 16-bit feedback: 0x2100's own limit.
+  CHECK_FALSE(passed(can::config::load_bus_file(tmp.write("b4b.yml", bus_yaml("", "{node_id: 1, velocity_feedback: 0x2100, "
+                                                                   "si_unit_velocity: 0x00B44700}")), bus), err));
   CHECK_TEXT(err.find("nodes.joint_1.si_unit_velocity: (0x60A9) 0x2100 coarser than 1e-3 rad/s per increment") !=
                  std::string::npos,
              err.c_str());
@@ -202,9 +208,12 @@ TEST(BusFile, GivenNoBitrateThenItIsOneMegabitAndAStandardRateIsReadInBitsOrKilo
   CHECK_TEXT(passed(can::config::load_bus_file(tmp.write("bus.yml", "master: {sync_period: 4000, bitrate: 125000}\n" + rest), bus), err),
              err.c_str());
   CHECK_EQUAL(125000U, bus.bitrate);
-  CHECK_TEXT(passed(can::config::load_bus_file(tmp.write("bus.yml", "master: {sync_period: 4000, bitrate: 800000}\n" + rest), bus), err),
-             err.c_str());
-  CHECK_EQUAL(800000U, bus.bitrate);
+  // 800 kbit/s is CiA 301's, but the shipped EDS does not declare it ([DeviceInfo] BaudRate_800).
+  const std::string p800 = tmp.write("bus.yml", "master: {sync_period: 4000, bitrate: 800000}\n" + rest);
+  CHECK_FALSE(passed(can::config::load_bus_file(p800, bus), err));
+  STRCMP_CONTAINS("nodes.joint_1: ", err.c_str());
+  STRCMP_CONTAINS("ivpf_cia402_drive.eds: [DeviceInfo] BaudRate_800: not 1: the drive does not declare the bus's 800000 bit/s",
+                  err.c_str());
   // ros2_canopen's spelling, kbit/s
   CHECK_TEXT(passed(can::config::load_bus_file(tmp.write("bus.yml", "master: {sync_period: 4000, baudrate: 500}\n" + rest), bus), err),
              err.c_str());
@@ -252,7 +261,7 @@ TEST(BusFile, GivenABitrateThatIsNotCia301ThenTheErrorNamesFileAndKey) {
 namespace {
 void run_eds_mismatch(const TempDir& tmp) {
   std::string eds = read_file(kEds);
-  eds.replace(eds.find("[60C2sub2]"), 10, "[60C2subX]");
+  eds.replace(eds.find("[6064]"), 6, "[6X64]");  // a required object: the position feedback
   const std::string eds_path = tmp.write("drive.eds", eds);
   std::string yaml = bus_yaml();
   yaml.replace(yaml.find(kEds), kEds.size(), eds_path);
@@ -261,8 +270,8 @@ void run_eds_mismatch(const TempDir& tmp) {
   const hal::Result<> r = can::config::load_bus_file(bus_path, bus);
   CHECK_FALSE(r.ok());
   STRCMP_EQUAL((bus_path + ": nodes.joint_1: " + eds_path).c_str(), r.error().file.c_str());
-  STRCMP_EQUAL("[60C2sub2] or [60C2]", r.error().field.c_str());
-  STRCMP_EQUAL("no such section: the master writes 0x60C2:02", r.error().reason.c_str());
+  STRCMP_EQUAL("[6064]", r.error().field.c_str());
+  STRCMP_EQUAL("no such section: the master maps 0x6064:00 into 0x1A00:02 (the position feedback)", r.error().reason.c_str());
 }
 }  // namespace
 

@@ -64,13 +64,13 @@ TEST(Eds, GivenAnEdsThatDisagreesThenTheCheckNamesSectionAndKey) {
   const Row rows[] = {
       {"[6060]\nParameterName=Modes of operation\nObjectType=0x7\nDataType=0x0002\nAccessType=rww",
        "[6060]\nParameterName=Modes of operation\nObjectType=0x7\nDataType=0x0002\nAccessType=ro",
-       "[6060] AccessType", "is ro: the master writes 0x6060:00"},
+       "[6060] AccessType", "is ro: the master writes 0x6060:00 (the mode of operation)"},
       {"[1017]\nParameterName=Producer heartbeat time\nObjectType=0x7\nDataType=0x0006",
        "[1017]\nParameterName=Producer heartbeat time\nObjectType=0x7\nDataType=0x0007",
-       "[1017] DataType", "is 0x0007 (4 bytes): the master writes 2 bytes to 0x1017:00"},
+       "[1017] DataType", "is 0x0007 (4 bytes): the master writes 2 bytes to 0x1017:00 (the drive's heartbeat, which the master watches)"},
       {"DataType=0x0003\nAccessType=ro\nDefaultValue=0\nPDOMapping=1", "DataType=0x0003\nAccessType=ro\nDefaultValue=0\nPDOMapping=0",
-       "[2100] PDOMapping", "is 0: the master maps 0x2100:00 into 0x1A00:03"},
-      {"[60C2sub2]", "[60C2subX]", "[60C2sub2] or [60C2]", "no such section: the master writes 0x60C2:02"},
+       "[2100] PDOMapping", "is 0: the master maps 0x2100:00 into 0x1A00:03 (the 16-bit velocity feedback the bus file asks for)"},
+      {"[60C2sub2]", "[60C2subX]", "[60C2sub2] or [60C2]", "no such section: the master writes 0x60C2:02 (the interpolation period)"},
   };
   for (const Row& r : rows) {
     std::string t = text;
@@ -241,7 +241,7 @@ TEST(Eds, GivenAnEdsWithoutAnObjectThenTheDeviceDoesNotServeItAndTheMasterStopsT
   const hal::Result<> checked = can::config::check_plan(d, can::master::make_config_plan(can::master::DriveConfig{}));
   CHECK_FALSE(checked.ok());
   STRCMP_EQUAL("[6502sub0] or [6502]", checked.error().field.c_str());
-  STRCMP_EQUAL("no such section: the master reads 0x6502:00", checked.error().reason.c_str());
+  STRCMP_EQUAL("no such section: the master reads 0x6502:00 (the supported modes)", checked.error().reason.c_str());
 }
 
 TEST(Eds, GivenAnEdsWithOtherDefaultsThenTheDeviceIsThatDrive) {
@@ -265,7 +265,7 @@ TEST(Eds, GivenAnEdsWithOtherDefaultsThenTheDeviceIsThatDrive) {
   CHECK_FALSE(refused.ok());
   STRCMP_EQUAL(bad.c_str(), refused.error().file.c_str());
   STRCMP_EQUAL("[1017] DefaultValue", refused.error().field.c_str());
-  STRCMP_EQUAL("'often': not a number of 2 bytes", refused.error().reason.c_str());
+  STRCMP_EQUAL("'often': not a number of 2 bytes (not a number)", refused.error().reason.c_str());
   const std::string big = tmp.write("big_default.eds", "[1017]\nDataType=0x0006\nAccessType=rw\nDefaultValue=70000\n");
   CHECK_TRUE(can::config::load_eds(big, d).ok());
   CHECK_FALSE(cantest::load_dictionary(drive, d).ok());

@@ -14,7 +14,9 @@
 // Per-drive keys: node_id, dcf, heartbeat_producer (ms, 0x1017), heartbeat_consumer (ms, 0x1016:1),
 // heartbeat_timeout (ms, the master's watch), sdo_timeout (ms), vendor_id, product_code (0x1018,
 // 0 = not checked), quick_stop_option (0x605A), abort_connection_option (0x6007),
-// error_behaviour (0x1029:1); units: configure | read (default configure) with the factor group
+// error_behaviour (0x1029:1); mode: auto | csv | csp | ip | pv (auto: the first of those the
+// drive has); velocity_feedback: 0x606C (default, TPDO2) | 0x2100 (the shipped EDS's 16-bit copy
+// in TPDO1); units: configure | read (default configure) with the factor group
 // encoder_increments / encoder_motor_revolutions (0x608F:1/2), gear_motor_revolutions /
 // gear_shaft_revolutions (0x6091:1/2), si_unit_velocity (0x60A9, CiA 303-2 code, e.g. 0xFA100300 =
 // 10^-6 rad/s): written when configure, compared with the drive's when read (only the keys given).
@@ -30,6 +32,7 @@
 #include <array>
 #include <string>
 
+#include "can/config/drive_plan.hpp"
 #include "can/master/bus_load.hpp"
 #include "can/master/master.hpp"
 #include "hal/joint_limits.hpp"
@@ -46,9 +49,14 @@ struct BusFile {
   std::uint32_t bitrate = master::kDefaultBitrate;  // bit/s
   master::SensorTraffic sensor{};
   std::array<std::string, hal::kJoints> eds{};  // resolved paths
+  std::array<DrivePlan, hal::kJoints> plans{};  // each drive's plan from its EDS (bus.drives holds the accepted ones)
 };
 
-// The error names the file and the key. Unknown keys are errors.
+// The error names the file and the key. Unknown keys are errors; so is a drive whose plan from
+// its EDS is refused (the first problem, within "FILE: nodes.joint_N").
 hal::Result<> load_bus_file(const std::string& path, BusFile& out);
+// The same, but a refused plan is no error: every drive's plan, notes and problems are in
+// out.plans (ivpf-fw --check-bus).
+hal::Result<> check_bus_file(const std::string& path, BusFile& out);
 
 }  // namespace can::config

@@ -18,11 +18,62 @@ namespace can::master {
 // How a drive's units are set at bring-up: written by the master, or read from the drive.
 enum class UnitsPolicy : std::uint8_t { kConfigure, kRead };
 const char* to_string(UnitsPolicy p) noexcept;
+
+// The CiA 402 modes the master drives a joint in (0x6060), best first: cyclic synchronous velocity,
+// cyclic synchronous position (the master integrates the velocity command into 0x607A every SYNC),
+// interpolated position (the same into 0x60C1:01), profile velocity (0x60FF, no SYNC timing).
+enum class OperatingMode : std::int8_t {
+  kProfileVelocity = 3,
+  kInterpolatedPosition = 7,
+  kCyclicSyncPosition = 8,
+  kCyclicSyncVelocity = 9,
+};
+const char* to_string(OperatingMode m) noexcept;       // "cyclic synchronous velocity (9)"
+std::uint32_t supported_mode_bit(OperatingMode m) noexcept;  // its bit in 0x6502
+std::uint16_t mode_target(OperatingMode m) noexcept;   // the object RPDO1 carries: 0x60FF, 0x607A, 0x60C1
+bool position_mode(OperatingMode m) noexcept;          // CSP, IP: the master sends a position set-point
+
+// What the master does with an object the drive may not have (chosen from its EDS/DCF): write it,
+// read it and compare (read-only), or leave it (absent; a note in the plan).
+enum class ObjectUse : std::uint8_t { kWrite, kCheck, kSkip };
+const char* to_string(ObjectUse u) noexcept;
+// The optional objects of the configuration.
+enum class Optional : std::uint8_t {
+  kCyclePeriod,          // 0x1006 = SYNC period
+  kErrorBehaviour,       // 0x1029:1
+  kQuickStopOption,      // 0x605A
+  kAbortConnection,      // 0x6007
+  kConsumerHeartbeat,    // 0x1016:1 (the drive watches the master)
+  kEmcyCobId,            // 0x1014 = 0x80 + node (checked, never written)
+  kInterpolationPeriod,  // 0x60C2:1 (mantissa)
+  kInterpolationIndex,   // 0x60C2:2 (power of ten)
+  kFollowingWindow,      // 0x6065 (cyclic synchronous position)
+  kProductCode,          // 0x1018:2 (read; compared when product_code is given)
+  kCount,
+};
+inline constexpr int kOptionalObjects = static_cast<int>(Optional::kCount);
+
+// Where the velocity feedback comes from: the project's 16-bit 0x2100 in TPDO1 (one 8-byte TPDO
+// per drive, the shipped EDS), or the standard 0x606C in TPDO2 (with 0x603F when mappable).
+enum class VelocityFeedback : std::uint8_t { kVelocity16, kVelocityActual };
+
+// A value a DCF configures (ParameterValue) for an object the master does not set itself.
+struct ParameterWrite {
+  std::uint16_t index = 0;
+  std::uint8_t subindex = 0;
+  std::uint8_t size = 0;
+  std::uint32_t value = 0;
+};
+inline constexpr int kMaxParameterWrites = 16;
 // What the master needs of those units: position at least 1e-4 rad per increment and a range of
 // +-64 rad; 0x2100 at least 1e-3 rad/s per increment and a range of +-1 rad/s (the J2N6S200's
 // fastest joint is 0.84 rad/s). False with the object at fault (0x608F/0x6091 sub 0 for the
 // position ratio as a whole, 0x60A9) and a static text saying why.
 bool check_units(const co::FactorGroup& f, co::DriveUnits& out, std::uint16_t& index, const char*& why) noexcept;
+// The same for a drive whose velocity feedback is `v` (kVelocityActual: 0x606C, i32, at least
+// 1e-3 rad/s per increment and +-1 rad/s of range, instead of 0x2100's).
+bool check_units(const co::FactorGroup& f, VelocityFeedback v, co::DriveUnits& out, std::uint16_t& index,
+                 const char*& why) noexcept;
 
 struct DriveConfig {
   std::uint8_t node = 1;
@@ -52,6 +103,25 @@ struct DriveConfig {
   co::FactorGroup factor{};
   std::uint8_t factor_expected = 0;
   double frozen_min_speed_rad_s = 0.01;         // commanded speed below which a still joint is plausible
+  // What the drive's EDS allows (can::config::plan_drive; the defaults are the shipped EDS's):
+  OperatingMode mode = OperatingMode::kCyclicSyncVelocity;
+  VelocityFeedback velocity_feedback = VelocityFeedback::kVelocity16;
+  std::array<ObjectUse, kOptionalObjects> optional{ObjectUse::kWrite, ObjectUse::kWrite, ObjectUse::kWrite,
+                                                   ObjectUse::kWrite, ObjectUse::kWrite, ObjectUse::kSkip,
+                                                   ObjectUse::kWrite, ObjectUse::kWrite, ObjectUse::kSkip,
+                                                   ObjectUse::kCheck};
+  // Per factor-group object (0x608F:1, :2, 0x6091:1, :2, 0x60A9): kWrite = writable (written when
+  // configuring, read when reading), kCheck = read-only (read), kSkip = absent (`factor` holds the
+  // drive's value, from the bus file).
+  std::array<ObjectUse, 5> factor_use{ObjectUse::kWrite, ObjectUse::kWrite, ObjectUse::kWrite, ObjectUse::kWrite,
+                                      ObjectUse::kWrite};
+  std::uint8_t rpdos = 4;                       // PDO communication objects the drive has (0x1400.., 0x1800..)
+  std::uint8_t tpdos = 4;
+  bool error_code_feedback = false;             // 0x603F in TPDO2 (kVelocityActual)
+  std::uint32_t following_window = 0;           // 0x6065 in position increments (CSP; 0: from following_error_rad)
+  double following_error_rad = 0.05;            // the master's own supervision in CSP/IP: set-point vs actual
+  std::array<ParameterWrite, kMaxParameterWrites> parameters{};  // a DCF's values, written after identity
+  int parameter_count = 0;
 };
 
 // One step of the configuration a master performs over SDO before NMT start (CiA 301 / 402).
@@ -73,7 +143,7 @@ struct ConfigStep {
   StepCheck check;
   std::uint8_t capture;  // 0, or 1..kFactorObjects: keep the uploaded value (factor group)
 };
-inline constexpr int kMaxConfigSteps = 48;
+inline constexpr int kMaxConfigSteps = 80;
 struct ConfigPlan {
   std::array<ConfigStep, kMaxConfigSteps> steps{};
   int count = 0;
@@ -98,6 +168,7 @@ struct BringUpError {
     kNoOperational,   // no heartbeat "operational" after NMT start (all retries)
     kBadConfig,       // the configuration cannot be expressed for this drive
     kUnitsMismatch,   // the factor group read is not the expected one, or gives units the master cannot use
+    kFollowingError,  // CSP/IP: the position set-point and the actual position apart by more than allowed
   };
   Kind kind = Kind::kNone;
   std::uint8_t node = 0;
@@ -150,6 +221,8 @@ struct DriveCounters {
   std::uint32_t emcy_resets = 0;         // EMCY 0x0000 (error reset / no error): not an error
   std::uint32_t link_faults = 0;         // transitions into a LinkFault other than the timeout
   std::uint32_t bring_ups = 0;           // start() calls (first bring-up and every re-bring-up)
+  std::uint32_t following_errors = 0;    // CSP/IP: set-point and actual position too far apart
+  std::uint32_t rollbacks = 0;           // reset communication sent after a configuration that failed part-way
 };
 
 class Cia402Drive {
@@ -188,6 +261,8 @@ class Cia402Drive {
   [[nodiscard]] std::uint16_t last_controlword() const noexcept { return controlword_; }
   // True while a reply is due (SDO response, boot-up, operational heartbeat, TPDO after SYNC).
   [[nodiscard]] bool awaiting_reply() const noexcept;
+  [[nodiscard]] bool following_fault() const noexcept { return following_fault_; }
+  [[nodiscard]] double setpoint() const noexcept { return setpoint_; }
   // Called by the bus master when it sends SYNC.
   void note_sync(std::uint64_t now_us) noexcept;
 
@@ -200,6 +275,7 @@ class Cia402Drive {
   void set_link(LinkFault f) noexcept;
   bool finish_units() noexcept;  // kRead: units from the uploaded factor group; false: failed
   std::uint16_t next_controlword() noexcept;
+  std::int32_t position_setpoint(bool drive_it) noexcept;  // CSP/IP
 
   // Ordered by size (clang-analyzer's optimal order: 7 padding bytes instead of 39).
   std::uint64_t phase_since_us_ = 0;
@@ -224,6 +300,13 @@ class Cia402Drive {
   ConfigPlan plan_{};
   std::uint16_t statusword_ = 0;
   std::int16_t velocity_ = 0;
+  std::int32_t velocity32_ = 0;   // 0x606C (kVelocityActual)
+  double target_rad_s_ = 0.0;     // the command, for the position modes' integration
+  double sent_rad_s_ = 0.0;       // the command last sent (0 when not driven)
+  double setpoint_ = 0.0;         // CSP/IP: position set-point in increments
+  bool tpdo2_due_ = false;
+  bool following_fault_ = false;  // latched until a fault reset
+  bool rollback_pending_ = false; // reset communication owed after a failed configuration
   std::uint16_t last_emcy_ = 0;
   std::uint16_t controlword_ = 0;
   LinkFault link_ = LinkFault::kNone;

@@ -48,6 +48,22 @@ co::Status decode_rpdo1(const Frame& f, std::uint8_t& node, Rpdo1& out) noexcept
 Frame encode_tpdo1(std::uint8_t node, const Tpdo1& p) noexcept;
 co::Status decode_tpdo1(const Frame& f, std::uint8_t& node, Tpdo1& out) noexcept;
 
+// The mapping from standard objects only (a drive without 0x2100, docs/can.md "Feedback"):
+//   TPDO1 0x180+n, 6 bytes: statusword 0x6041 (u16) | position actual 0x6064 (i32)
+//   TPDO2 0x280+n, 4 or 6 bytes: velocity actual 0x606C (i32) [| error code 0x603F (u16)]
+// The RPDO1 layout is the same in every mode: controlword | one i32 (0x60FF, 0x607A or 0x60C1:01).
+inline constexpr std::uint8_t kTpdo1StandardLen = 6;
+inline constexpr std::uint32_t kTpdo2Base = 0x280;
+struct Tpdo2 {
+  std::int32_t velocity;    // 0x606C, in the drive's velocity unit
+  std::uint16_t error_code; // 0x603F (0 when not mapped)
+  bool has_error_code;
+};
+Frame encode_tpdo1_standard(std::uint8_t node, std::uint16_t statusword, std::int32_t position) noexcept;
+co::Status decode_tpdo1_standard(const Frame& f, std::uint8_t& node, Tpdo1& out) noexcept;  // velocity 0
+Frame encode_tpdo2(std::uint8_t node, const Tpdo2& p) noexcept;
+co::Status decode_tpdo2(const Frame& f, std::uint8_t& node, Tpdo2& out) noexcept;
+
 // --- obstacle sensor ---------------------------------------------------------------------------
 inline constexpr std::uint32_t kObstaclePoseBase = 0x680;
 inline constexpr std::uint32_t kObstacleVelocityBase = 0x690;
