@@ -11,3 +11,7 @@ if(INIH_FOUND AND TARGET yaml-cpp)
     PUBLIC ivpf::can_master ivpf::can_device
     PRIVATE hal::config PkgConfig::INIH yaml-cpp)
 endif()
+# Real drives' EDS/DCF files (../shared/eds beside the project, read by the interoperability tests;
+# never copied into the project). A clone without them skips those tests loudly.
+set(IVPF_REAL_EDS_DIR "${PROJECT_SOURCE_DIR}/../shared/eds" CACHE PATH
+    "folder of the real drives' EDS/DCF files (maxon EPOS4, ZeroErr eDriver, Pilz PRBT, ros2_canopen's slave)")

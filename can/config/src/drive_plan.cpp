@@ -28,6 +28,11 @@ bool writable(const EdsEntry& e) {
          (e.obj_flags & 1U) == 0;
 }
 bool readable(const EdsEntry& e) { return e.access != co::Access::kWo; }
+// Written through a receive PDO (ObjFlags concern a configuration download, not PDOs).
+bool receivable(const EdsEntry& e) {
+  return e.access == co::Access::kRw || e.access == co::Access::kRww || e.access == co::Access::kRwr ||
+         e.access == co::Access::kWo;
+}
 
 std::string field_of(const EdsEntry* e, std::uint16_t index, std::uint8_t sub) {
   return e != nullptr ? e->section : section_of(index, sub == 0 ? -1 : sub);
@@ -42,7 +47,7 @@ std::string mappable(const EdsDictionary& d, std::uint16_t index, std::uint8_t s
     return obj_name(index, sub) + " is " + std::to_string(co::type_size(e->data_type) * 8) + " bits, not " +
            std::to_string(bits);
   }
-  if (receive && !writable(*e)) return obj_name(index, sub) + " not writable";
+  if (receive && !receivable(*e)) return obj_name(index, sub) + " not writable";
   if (!receive && !readable(*e)) return obj_name(index, sub) + " not readable";
   return "";
 }
