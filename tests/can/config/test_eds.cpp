@@ -270,3 +270,101 @@ TEST(Eds, GivenAnEdsWithOtherDefaultsThenTheDeviceIsThatDrive) {
   CHECK_TRUE(can::config::load_eds(big, d).ok());
   CHECK_FALSE(cantest::load_dictionary(drive, d).ok());
 }
+
+// CiA 306's numbers, $NODEID terms, 64-bit values, CompactSubObj, ObjFlags, a DCF's values and its
+// commissioning section, each read as the standard says; mistakes name file, section and key.
+TEST(Eds, GivenCia306NumbersThenDecimalHexOctalNodeIdAnd64BitAreRead) {
+  const std::string text =
+      "[DeviceInfo]\nVendorNumber=0x000000FB\nNrOfRXPDO=2\nNrOfTXPDO=0x4\nBaudRate_500=1\nBaudRate_1000=0\n"
+      "[DeviceComissioning]\nNodeID=0x05\nBaudrate=500\n"
+      "[1014]\nDataType=0x0007\nAccessType=ro\nDefaultValue=$NODEID+0x80\n"
+      "[1400sub1]\nDataType=0x0007\nAccessType=rw\nDefaultValue=0x200 + $NodeID\nParameterValue=$NODEID+0x80000200\n"
+      "[2000]\nDataType=0x0005\nAccessType=rw\nDefaultValue=010\nPDOMapping=0x1\nObjFlags=0x3\n"
+      "[2001]\nDataType=0x0003\nAccessType=rw\nDefaultValue=-32768\n"
+      "[2002]\nDataType=0x001B\nAccessType=ro\nDefaultValue=0xFFFFFFFFFFFFFFFF\n"
+      "[2003]\nDataType=0x0015\nAccessType=ro\nDefaultValue=-1\n"
+      "[2004]\nDataType=0x0007\nAccessType=ro\n"
+      "[2005]\nDataType=0x0008\nAccessType=rw\nDefaultValue=1.5\n"
+      "[2006]\nObjectType=0x8\nDataType=0x0006\nAccessType=rw\nPDOMapping=1\nCompactSubObj=3\nDefaultValue=7\n"
+      "[2006Value]\nNrOfEntries=1\n2=0x22\n"
+      "[2006Name]\nNrOfEntries=1\n1=first\n";
+  can::config::EdsDictionary d;
+  const hal::Result<> r = can::config::load_eds(tmp.write("cia306.dcf", text), d);
+  CHECK_TEXT(r.ok(), r.message().c_str());
+  CHECK_TRUE(d.dcf);
+  CHECK_EQUAL(5, d.node_id);
+  CHECK_EQUAL(500000U, d.bitrate);
+  CHECK_EQUAL(0xFBU, d.vendor);
+  CHECK_EQUAL(2, d.rx_pdos);
+  CHECK_EQUAL(4, d.tx_pdos);
+  CHECK_TRUE(d.supports_bitrate(500000));
+  CHECK_FALSE(d.supports_bitrate(1000000));
+  CHECK_FALSE(d.supports_bitrate(250000));  // not listed: not declared
+  const auto value = [&](std::uint16_t i, std::uint8_t s) { return can::config::default_value(d, *d.find(i, s), 5).value(); };
+  CHECK_EQUAL(0x85U, value(0x1014, 0));
+  CHECK_EQUAL(0x205U, value(0x1400, 1));
+  CHECK_EQUAL(0x80000205U, can::config::configured_value(d, *d.find(0x1400, 1), 5).value());
+  CHECK_EQUAL(8U, value(0x2000, 0));  // octal
+  CHECK_TRUE(d.find(0x2000, 0)->pdo_mapping);
+  CHECK_EQUAL(3, d.find(0x2000, 0)->obj_flags);
+  CHECK_EQUAL(0x8000U, value(0x2001, 0));  // two's complement in 16 bits
+  CHECK_TRUE(value(0x2002, 0) == 0xFFFFFFFFFFFFFFFFULL);
+  CHECK_TRUE(value(0x2003, 0) == 0xFFFFFFFFFFFFFFFFULL);
+  CHECK_FALSE(d.find(0x2004, 0)->has_default);
+  CHECK_EQUAL(0U, value(0x2004, 0));  // no DefaultValue: 0
+  CHECK_EQUAL(0x3FC00000U, value(0x2005, 0));  // 1.5f
+  // CompactSubObj=3: sub 0 = 3 (u8 ro), subs 1..3 of the main section's type, values from [2006Value].
+  CHECK_EQUAL(3U, value(0x2006, 0));
+  CHECK_EQUAL(0x0005, d.find(0x2006, 0)->data_type);
+  CHECK_TRUE(d.find(0x2006, 0)->access == co::Access::kRo);
+  CHECK_EQUAL(7U, value(0x2006, 1));
+  CHECK_EQUAL(0x22U, value(0x2006, 2));
+  CHECK_EQUAL(0x0006, d.find(0x2006, 3)->data_type);
+  CHECK_TRUE(d.find(0x2006, 3)->pdo_mapping);
+  STRCMP_EQUAL("first", d.find(0x2006, 1)->name.c_str());
+  CHECK(d.find(0x2006, 4) == nullptr);
+  // A 64-bit value where 32 bits are read is an error, not a truncation.
+  CHECK_FALSE(can::config::default_number(d, *d.find(0x2002, 0), 5).ok());
+
+  // Mistakes: each names the file, the section and the key.
+  struct Row { std::string text; const char* field; const char* reason; };
+  const Row rows[] = {
+      {"[2000]\nDataType=0x0005\nAccessType=rw\nPDOMapping=2\n", "[2000] PDOMapping", "not 0 or 1: '2'"},
+      {"[2000]\nDataType=0x0005\nAccessType=rw\nObjFlags=x\n", "[2000] ObjFlags", "not a number of 8 bits: 'x'"},
+      {"[2006]\nObjectType=0x8\nDataType=0x0006\nAccessType=rw\nCompactSubObj=many\n", "[2006] CompactSubObj",
+       "not a number of sub-indices 0..254: 'many'"},
+      {"[DeviceComissioning]\nNodeID=200\n", "[DeviceComissioning] NodeID", "not a node id 1..127: 200"},
+      {"[DeviceComissioning]\nBaudrate=100\n", "[DeviceComissioning] Baudrate", "100 kbit/s: not a CiA 301 bit rate"},
+      {"[DeviceInfo]\nNrOfRXPDO=four\n", "[DeviceInfo] NrOfRXPDO", "not a number: 'four'"},
+  };
+  for (const Row& row : rows) {
+    const std::string p = tmp.write("bad.eds", row.text);
+    const hal::Result<> bad = can::config::load_eds(p, d);
+    CHECK_FALSE(bad.ok());
+    STRCMP_EQUAL(p.c_str(), bad.error().file.c_str());
+    STRCMP_EQUAL(row.field, bad.error().field.c_str());
+    STRCMP_EQUAL(row.reason, bad.error().reason.c_str());
+  }
+  // Values that are none: named at the key they came from.
+  const std::string p = tmp.write("values.eds",
+                                  "[2000]\nDataType=0x0005\nAccessType=rw\nDefaultValue=256\n"
+                                  "[2001]\nDataType=0x0005\nAccessType=rw\nDefaultValue=09\n"
+                                  "[2002]\nDataType=0x0007\nAccessType=rw\nDefaultValue=$NODEID+$NODEID\n"
+                                  "[2003]\nDataType=0x0007\nAccessType=rw\nDefaultValue=-1\n"
+                                  "[2004]\nObjectType=0x8\nDataType=0x0005\nAccessType=rw\nCompactSubObj=1\n"
+                                  "[2004Value]\n1=0x1FF\n");
+  CHECK_TRUE(can::config::load_eds(p, d).ok());
+  const struct { std::uint16_t index; std::uint8_t sub; const char* field; const char* reason; } values[] = {
+      {0x2000, 0, "[2000] DefaultValue", "'256': not a number of 1 bytes (too large)"},
+      {0x2001, 0, "[2001] DefaultValue", "'09': not a number of 1 bytes (not a number)"},  // 0 prefix: octal
+      {0x2002, 0, "[2002] DefaultValue", "'$NODEID+$NODEID': not a number of 4 bytes ($NODEID twice)"},
+      {0x2003, 0, "[2003] DefaultValue", "'-1': not a number of 4 bytes (negative)"},
+      {0x2004, 1, "[2004Value] 1", "'0x1FF': not a number of 1 bytes (too large)"},
+  };
+  for (const auto& v : values) {
+    const hal::Result<std::uint64_t> got = can::config::default_value(d, *d.find(v.index, v.sub), 1);
+    CHECK_FALSE(got.ok());
+    STRCMP_EQUAL(v.field, got.error().field.c_str());
+    STRCMP_EQUAL(v.reason, got.error().reason.c_str());
+  }
+}
