@@ -6,8 +6,14 @@ if(PkgConfig_FOUND)
   pkg_check_modules(INIH QUIET IMPORTED_TARGET inih)
 endif()
 if(INIH_FOUND AND TARGET yaml-cpp)
+  # The shipped EDS compiled in (can::config::shipped_eds_text), re-generated when the file changes.
+  set(IVPF_SHIPPED_EDS ${PROJECT_SOURCE_DIR}/can/eds/ivpf_cia402_drive.eds)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${IVPF_SHIPPED_EDS})
+  file(READ ${IVPF_SHIPPED_EDS} IVPF_SHIPPED_EDS_TEXT)
+  configure_file(src/shipped_eds.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/shipped_eds.cpp @ONLY)
   ivpf_library(can_config ALIAS ivpf::can_config
     SOURCES src/bus_file.cpp src/eds.cpp src/eds_check.cpp src/drive_plan.cpp src/device_dictionary.cpp
+            ${CMAKE_CURRENT_BINARY_DIR}/shipped_eds.cpp
     PUBLIC ivpf::can_master ivpf::can_device
     PRIVATE hal::config PkgConfig::INIH yaml-cpp)
 endif()

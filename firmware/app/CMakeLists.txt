@@ -9,7 +9,7 @@ ivpf_require_target(yaml-cpp WARNING "firmware: yaml-cpp not found, ivpf-fw not 
 
 configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/firmware/app/version.hpp @ONLY)
 ivpf_library(firmware_app ALIAS firmware::app
-  SOURCES src/service.cpp src/cli.cpp src/startup.cpp src/can_port.cpp src/workers.cpp
+  SOURCES src/service.cpp src/cli.cpp src/startup.cpp src/check_bus.cpp src/can_port.cpp src/workers.cpp
   PUBLIC firmware::executive firmware::config ivpf::can_linux Threads::Threads
   PRIVATE yaml-cpp)
 target_include_directories(firmware_app PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -316,6 +316,26 @@ hal::Result<> load_bus_file(const std::string& path, BusFile& out) {
   return {};
 }
 
+hal::Result<> built_in_bus(BusFile& out, bool collect) {
+  out = BusFile{};
+  config::EdsDictionary dict;
+  if (const hal::Result<> r = config::load_eds_text(kShippedEdsName, shipped_eds_text(), dict); !r) return r;
+  for (int j = 0; j < hal::kJoints; ++j) {
+    const auto jj = static_cast<std::size_t>(j);
+    out.eds[jj] = kShippedEdsName;
+    PlanRequest req;
+    req.velocity_feedback = out.bus.drives[jj].velocity_feedback;
+    req.bitrate = out.bitrate;
+    out.plans[jj] = plan_drive(dict, out.bus.drives[jj], req);
+    const DrivePlan& plan = out.plans[jj];
+    if (!plan.accepted() && !collect) {
+      return plan.problems.front().within("built-in bus configuration: joint_" + std::to_string(j + 1));
+    }
+    if (plan.accepted()) out.bus.drives[jj] = plan.cfg;
+  }
+  return {};
+}
+
 hal::Result<> check_bus_file(const std::string& path, BusFile& out) {
   hal::Error error;
   if (!read_bus_file(path, out, error, true)) return error;

@@ -131,7 +131,7 @@ void choose_feedback(const EdsDictionary& d, const PlanRequest& req, DrivePlan& 
   master::DriveConfig& c = out.cfg;
   c.velocity_feedback = req.velocity_feedback;
   if (req.velocity_feedback == master::VelocityFeedback::kVelocity16) {
-    out.notes.push_back("velocity feedback: 0x2100 (16 bits) in TPDO1, as the bus file asks");
+    out.notes.push_back("velocity feedback: 0x2100 (16 bits) in TPDO1, as the configuration asks (velocity_feedback)");
     return;  // the plan's check names what is missing
   }
   out.notes.push_back("velocity feedback: 0x606C (32 bits) in TPDO2");
@@ -357,8 +357,8 @@ DrivePlan plan_drive(const EdsDictionary& eds, const master::DriveConfig& wanted
 std::string describe(const master::ConfigStep& st) {
   char b[96];
   if (st.kind == co::SdoKind::kDownloadRequest) {
-    std::snprintf(b, sizeof b, "write %s = 0x%0*X (%u bytes)", obj_name(st.index, st.subindex).c_str(), st.size * 2,
-                  st.value, st.size);
+    std::snprintf(b, sizeof b, "write %s = 0x%0*X (%u byte%s)", obj_name(st.index, st.subindex).c_str(), st.size * 2,
+                  st.value, st.size, st.size == 1 ? "" : "s");
     return b;
   }
   const char* check = "";

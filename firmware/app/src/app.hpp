@@ -39,7 +39,11 @@ struct Options {
   cycle::Config cfg;
   std::string bus_path;      // --bus: empty for the built-in configuration
   std::string summary_path;  // --summary
+  bool check_bus = false;    // --check-bus: print every drive's plan and problems, then exit
 };
+// --check-bus: every drive's plan from its EDS (the bus file's, or the built-in configuration's
+// against the shipped EDS) and every problem, on stdout; 0 when every drive is accepted, else 2.
+int check_bus(const Options& o);
 // kGoOn, or the exit status (--help, --version, a usage or configuration error).
 int parse_command_line(int argc, char** argv, Options& out);
 

@@ -19,6 +19,8 @@ void usage(std::FILE* f) {
       "  --can IFACE        SocketCAN interface of the drives and the sensor (default vcan0)\n"
       "  --bus FILE         bus configuration (YAML, ros2_canopen bus.yml style, with EDS files;\n"
       "                     docs/can.md); default: can/bus/default.yml's values, built in\n"
+      "  --check-bus        print every drive's plan from its EDS/DCF (mode, units, what is written,\n"
+      "                     checked or skipped) and every problem, then exit (0: all accepted, 2: not)\n"
       "  --rate HZ          control rate, 10..1000 (default 250)\n"
       "  --config FILE      YAML configuration (docs/firmware.md); flags override it\n"
       "  --target ...       end-effector target position (m) and optional unit quaternion\n"
@@ -63,6 +65,7 @@ int parse_command_line(int argc, char** argv, Options& out) {
       {"duration", required_argument, nullptr, 'd'}, {"exit-on-arrival", no_argument, nullptr, 'a'},
       {"summary", required_argument, nullptr, 's'},  {"help", no_argument, nullptr, 'h'},
       {"bus", required_argument, nullptr, 'b'},      {"version", no_argument, nullptr, 'V'},
+      {"check-bus", no_argument, nullptr, 'C'},
       {nullptr, 0, nullptr, 0}};
   opterr = 0;
   for (;;) {
@@ -73,6 +76,7 @@ int parse_command_line(int argc, char** argv, Options& out) {
     switch (c) {
       case 'c': f.can_if = optarg; break;
       case 'b': out.bus_path = optarg; break;
+      case 'C': out.check_bus = true; break;
       case 'r': x = number("--rate", optarg); f.rate = x ? x.value() : 0.0; f.rate_given = true; break;
       case 'f': f.config_path = optarg; break;
       case 't': f.target_text = optarg; break;
@@ -94,6 +98,7 @@ int parse_command_line(int argc, char** argv, Options& out) {
     std::fprintf(stderr, "%sivpf-fw: error: unexpected argument '%s'\n", prio(Priority::kErr), argv[optind]);
     return kExitUsage;
   }
+  if (out.check_bus) return kGoOn;  // the bus alone: no target, no control configuration
   cycle::Config& cfg = out.cfg;
   if (!f.config_path.empty()) {
     if (const hal::Result<> r = config::load_config(f.config_path, cfg); !r) return fail(kExitUsage, r.error());

@@ -1,7 +1,7 @@
 // ivpf-fw: the control program of the arm's onboard computer (docs/firmware.md).
 //
 //   ivpf-fw --can vcan0 [--rate 250] [--config FILE] [--target x,y,z[,qw,qx,qy,qz]] [--rt]
-//           [--csv FILE] [--duration S] [--exit-on-arrival] [--summary FILE]
+//           [--csv FILE] [--duration S] [--exit-on-arrival] [--summary FILE] [--bus FILE] [--check-bus]
 //
 // main() parses, wires and runs. Start-up (startup.cpp) makes everything the run needs and
 // checks the bus, the interface and the configuration; the cyclic executive
@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   executive::set_journal_prefixes(app::journal_stream(std::getenv("JOURNAL_STREAM"), STDERR_FILENO));
   app::Options o;
   if (const int rc = app::parse_command_line(argc, argv, o); rc != app::kGoOn) return rc;
+  if (o.check_bus) return app::check_bus(o);
   const firmware::cycle::Config& cfg = o.cfg;
   app::Rig rig;
   if (const int rc = app::start_up(o, rig); rc != app::kGoOn) return rc;

@@ -53,6 +53,19 @@ int read_bus_file(const std::string& path, std::uint32_t nominal_us, Bus& bus, k
 #endif
 }
 
+// The built-in configuration planned against the shipped EDS (compiled in), before any frame.
+int plan_built_in(Bus& bus) {
+#ifdef IVPF_HAVE_BUS_FILE
+  can::config::BusFile file;
+  if (const hal::Result<> r = can::config::built_in_bus(file, false); !r) return fail(kExitUsage, r.error());
+  bus.cfg.drives = file.bus.drives;
+  std::fprintf(stderr, "ivpf-fw: built-in bus configuration: plans checked against %s\n", can::config::kShippedEdsName);
+#else
+  (void)bus;
+#endif
+  return kGoOn;
+}
+
 // The busiest single cycle (every heartbeat in it, the sensor's share) at the bus's bit rate.
 int check_bus_load(const Bus& bus, const std::string& bus_name) {
   const can::master::CycleLoad l = can::master::worst_cycle(bus.cfg, bus.bitrate, bus.sensor);
@@ -133,6 +146,8 @@ int start_up(const Options& o, Rig& rig) {
   kinematics::Model robot = kinematics::j2n6s200(cfg.hand);
   if (!o.bus_path.empty()) {
     if (const int rc = read_bus_file(o.bus_path, nominal_us, bus, robot); rc != kGoOn) return rc;
+  } else if (const int rc = plan_built_in(bus); rc != kGoOn) {
+    return rc;
   }
   rig.model = std::make_unique<ivpf::Model>();
   if (const hal::Result<> made = ivpf::make_model(robot, cfg.params, *rig.model); !made) {

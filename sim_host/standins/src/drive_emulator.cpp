@@ -10,7 +10,7 @@ namespace sim::standins {
 const can::config::EdsDictionary& shipped_eds() noexcept {
   static const can::config::EdsDictionary d = [] {
     can::config::EdsDictionary out;
-    if (const hal::Result<> r = can::config::load_eds_text("ivpf_cia402_drive.eds (compiled in)", shipped_eds_text(), out);
+    if (const hal::Result<> r = can::config::load_eds_text(can::config::kShippedEdsName, can::config::shipped_eds_text(), out);
         !r) {
       std::fprintf(stderr, "%s\n", r.message().c_str());  // a build defect: the EDS tests check the file
     }

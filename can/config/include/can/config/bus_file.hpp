@@ -58,5 +58,8 @@ hal::Result<> load_bus_file(const std::string& path, BusFile& out);
 // The same, but a refused plan is no error: every drive's plan, notes and problems are in
 // out.plans (ivpf-fw --check-bus).
 hal::Result<> check_bus_file(const std::string& path, BusFile& out);
+// The built-in configuration (master::default_bus_config, can/bus/default.yml's values) planned
+// against the shipped EDS as compiled in; `collect` as check_bus_file, else the first problem.
+hal::Result<> built_in_bus(BusFile& out, bool collect);
 
 }  // namespace can::config

@@ -70,6 +70,10 @@ hal::Result<> load_eds(const std::string& path, EdsDictionary& out);
 // The same from text (e.g. an EDS compiled in); `name` stands for the file in errors.
 hal::Result<> load_eds_text(const std::string& name, const char* text, EdsDictionary& out);
 
+// The shipped EDS (can/eds/ivpf_cia402_drive.eds) as compiled in, and its name in errors.
+const char* shipped_eds_text() noexcept;
+inline constexpr const char* kShippedEdsName = "ivpf_cia402_drive.eds (compiled in)";
+
 // A CiA 306 number as the object of `data_type` holds it (two's complement in its size), $NODEID
 // terms resolved with `node`. False with `why` (static text) when it is none.
 bool parse_number(const std::string& text, std::uint16_t data_type, std::uint8_t node, std::uint64_t& out,

@@ -17,8 +17,7 @@
 
 namespace sim::standins {
 
-// The shipped EDS, compiled in; parsed once, at program start.
-const char* shipped_eds_text() noexcept;
+// The shipped EDS (can::config::shipped_eds_text), parsed once, at program start.
 const can::config::EdsDictionary& shipped_eds() noexcept;
 
 // A sim::JointPlant as a drive's axis.
