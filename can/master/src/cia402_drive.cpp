@@ -175,7 +175,12 @@ std::int32_t Cia402Drive::position_setpoint(bool drive_it) noexcept {
   const double actual = static_cast<double>(position_);
   if (!drive_it || units_.position_rad <= 0.0) {
     setpoint_ = actual;
+    driven_ = false;
   } else {
+    if (!driven_) {
+      setpoint_ = actual;  // the first driven SYNC starts from where the joint is
+      driven_ = true;
+    }
     setpoint_ += target_rad_s_ * static_cast<double>(cfg_.cycle_us) * 1e-6 / units_.position_rad;
     if (std::fabs(setpoint_ - actual) * units_.position_rad > cfg_.following_error_rad && !following_fault_) {
       following_fault_ = true;  // state() reports Fault until a fault reset

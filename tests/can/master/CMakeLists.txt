@@ -14,3 +14,4 @@ if(TARGET sim_standins AND TARGET firmware_cycle)
   ivpf_add_test(NAME test_can_master_firmware_over_can SOURCES test_firmware_over_can.cpp
                 LIBS firmware::cycle sim_standins)
 endif()
+ivpf_add_test(NAME test_can_master_modes SOURCES test_modes.cpp LIBS ivpf::can_master)

@@ -305,6 +305,7 @@ class Cia402Drive {
   double sent_rad_s_ = 0.0;       // the command last sent (0 when not driven)
   double setpoint_ = 0.0;         // CSP/IP: position set-point in increments
   bool tpdo2_due_ = false;
+  bool driven_ = false;           // CSP/IP: the set-point was integrated last SYNC
   bool following_fault_ = false;  // latched until a fault reset
   bool rollback_pending_ = false; // reset communication owed after a failed configuration
   std::uint16_t last_emcy_ = 0;
