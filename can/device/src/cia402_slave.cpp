@@ -96,8 +96,20 @@ std::uint16_t Cia402Slave::statusword() const noexcept {
   return s;
 }
 
+bool Cia402Slave::mode_supported(std::int8_t m) const noexcept {
+  std::uint32_t bit = 0;
+  switch (m) {  // CiA 402 0x6502: bit 2 pv, 6 ip, 7 csp, 8 csv
+    case kModePv: bit = 1U << 2; break;
+    case kModeIp: bit = 1U << 6; break;
+    case kModeCsp: bit = 1U << 7; break;
+    case kModeCsv: bit = 1U << 8; break;
+    default: return false;
+  }
+  return (od_default(co::obj::kSupportedModes, 0, 0) & bit) != 0;
+}
+
 void Cia402Slave::emcy(std::uint16_t code, co::FrameSink& out) noexcept {
-  out.send(co::encode_emcy({node_, code, static_cast<std::uint8_t>(code == 0 ? 0x00 : 0x81), {}}));
+  out.send(co::encode_emcy({node_, code, co::error_register_of(code), {}}));
 }
 
 void Cia402Slave::heartbeat(co::FrameSink& out) noexcept { out.send(co::encode_heartbeat(node_, nmt_)); }
@@ -234,8 +246,24 @@ void Cia402Slave::on_sync(std::uint64_t now_us, co::FrameSink& out) noexcept {
   if (was_fault && state_ != DriveState::kFault) {
     emcy(co::emcy::kNoError, out);  // error reset (CiA 301): the error is gone
   }
-  const bool drive_it = state_ == DriveState::kOperationEnabled && mode_ == co::kModeCyclicSyncVelocity;
-  const double v_cmd = drive_it ? static_cast<double>(target_) * units_.velocity_rad_s : 0.0;
+  const bool drive_it = state_ == DriveState::kOperationEnabled && mode_supported(mode_);
+  double v_cmd = 0.0;
+  if (drive_it) {
+    switch (mode_) {
+      case kModeCsp:
+      case kModeIp: {
+        // The position set-point (0x607A, or 0x60C1:01 with controlword bit 4, "enable ip mode"),
+        // reached within this SYNC period as far as the axis's limits allow.
+        const OdEntry* t = mode_ == kModeCsp ? od_find(0x607A, 0) : od_find(0x60C1, 1);
+        if (t != nullptr && (mode_ == kModeCsp || (controlword_ & 0x0010U) != 0)) {
+          const double target = static_cast<double>(static_cast<std::int32_t>(t->value)) * units_.position_rad;
+          v_cmd = (target - axis_->position()) / dt;
+        }
+        break;
+      }
+      default: v_cmd = static_cast<double>(target_) * units_.velocity_rad_s; break;  // CSV, PV
+    }
+  }
   // Quick stop and fault reaction ramp down at the plant's acceleration limit.
   const AxisStep st = axis_->step(v_cmd, dt);
   if (st.speed_limited != speed_limited_) {
@@ -332,6 +360,9 @@ void Cia402Slave::process(std::uint64_t now_us, co::FrameSink& out) noexcept {
     }
   }
   // Without SYNC (the master is gone) a fault reaction still has to bring the joint to rest.
+  if ((state_ == DriveState::kFaultReactionActive || master_lost_) && last_sync_us_ == 0) {
+    last_sync_us_ = now_us;  // no SYNC yet: the reaction runs on the drive's own time from here
+  }
   if ((state_ == DriveState::kFaultReactionActive || master_lost_) && last_sync_us_ != 0 &&
       now_us > last_sync_us_ + 20000) {
     axis_->step(0.0, static_cast<double>(now_us - last_sync_us_) * 1e-6);

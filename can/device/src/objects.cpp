@@ -40,7 +40,7 @@ std::uint32_t Cia402Slave::od_default(std::uint16_t index, std::uint8_t sub, std
 }
 
 co::FactorGroup Cia402Slave::factor_defaults() const noexcept {
-  const co::FactorGroup& v = kVendorFactor;  // an EDS without the factor group: fixed units
+  const co::FactorGroup& v = fixed_factor_;  // an EDS without the factor group: the drive's fixed units
   return {od_default(obj::kEncoderResolution, 1, v.encoder_increments),
           od_default(obj::kEncoderResolution, 2, v.encoder_revolutions),
           od_default(obj::kGearRatio, 1, v.gear_motor_revolutions),
@@ -70,6 +70,7 @@ void Cia402Slave::set_factor_defaults(const co::FactorGroup& f) noexcept {
   for (int i = 0; i < 5; ++i) {
     if (OdEntry* o = od_find(objs[i].first, objs[i].second)) o->default_value = o->value = values[i];
   }
+  fixed_factor_ = f;  // and the units of a drive whose EDS lacks some of these objects
   set_factor(f);
 }
 

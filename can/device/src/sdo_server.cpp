@@ -35,7 +35,9 @@ bool Cia402Slave::sdo_segmented(const co::Frame& f, co::FrameSink& out) noexcept
     return true;
   };
   OdEntry* const obj_entry = od_find(in.index, in.subindex);
-  const bool string_object = obj_entry != nullptr && obj_entry->data_type == 0x0009;  // VISIBLE_STRING
+  // VISIBLE_STRING, OCTET_STRING, DOMAIN and the 64-bit numbers (their 8 bytes): segmented.
+  const bool string_object = obj_entry != nullptr && (obj_entry->data_type == 0x0009 || obj_entry->data_type == 0x000A ||
+                                                      obj_entry->data_type == 0x000F || co::type_size(obj_entry->data_type) > 4);
   const bool writable = obj_entry != nullptr && obj_entry->access != co::Access::kRo &&
                         obj_entry->access != co::Access::kConst;
   switch (in.kind) {
@@ -249,9 +251,8 @@ void Cia402Slave::on_sdo(const co::Sdo& s, co::FrameSink& out) noexcept {
       if (s.subindex != 0) return abort(co::abort_code::kNoSubindex);
       if (!write) return upload(static_cast<std::uint8_t>(mode_), 1);
       if (!size_ok(1)) return abort(co::abort_code::kLengthMismatch);
-      if (static_cast<std::int8_t>(s.value & 0xFF) != co::kModeCyclicSyncVelocity)
-        return abort(co::abort_code::kValueRange);
-      mode_ = co::kModeCyclicSyncVelocity;
+      if (!mode_supported(static_cast<std::int8_t>(s.value & 0xFF))) return abort(co::abort_code::kValueRange);
+      mode_ = static_cast<std::int8_t>(s.value & 0xFF);
       return done();
     case obj::kCyclePeriod:
       if (s.subindex != 0) return abort(co::abort_code::kNoSubindex);
@@ -301,7 +302,7 @@ void Cia402Slave::on_sdo(const co::Sdo& s, co::FrameSink& out) noexcept {
       return upload(error_code_, 2);
     case obj::kErrorRegister:
       if (write) return abort(co::abort_code::kReadOnly);
-      return upload(error_code_ != 0 ? 0x81U : 0U, 1);
+      return upload(co::error_register_of(error_code_), 1);
     default:
       return plain();
   }
@@ -322,7 +323,7 @@ std::uint32_t Cia402Slave::read_object(std::uint32_t entry, std::uint32_t& value
     case obj::kModesOfOperation: value = static_cast<std::uint8_t>(mode_); break;
     case obj::kModesDisplay: value = static_cast<std::uint8_t>(mode_); break;
     case obj::kErrorCode: value = error_code_; break;
-    case obj::kErrorRegister: value = error_code_ != 0 ? 0x81U : 0U; break;
+    case obj::kErrorRegister: value = co::error_register_of(error_code_); break;
     case obj::kTargetVelocity: value = static_cast<std::uint32_t>(target_); break;
     case obj::kPositionActual:
       value = static_cast<std::uint32_t>(fault_ == DriveFault::kFreezePosition
@@ -349,8 +350,8 @@ bool Cia402Slave::write_object(std::uint32_t entry, std::uint32_t value) noexcep
     case obj::kControlword: controlword_ = static_cast<std::uint16_t>(value); return true;
     case obj::kTargetVelocity: target_ = static_cast<std::int32_t>(value); return true;
     case obj::kModesOfOperation:
-      if (static_cast<std::int8_t>(value & 0xFFU) == co::kModeCyclicSyncVelocity) {
-        mode_ = co::kModeCyclicSyncVelocity;
+      if (mode_supported(static_cast<std::int8_t>(value & 0xFFU))) {
+        mode_ = static_cast<std::int8_t>(value & 0xFFU);
       }
       return true;
     default:

@@ -89,7 +89,8 @@ TEST(Cia402Slave, BootsWithBootUpAndAnswersSdo) {
   CHECK_EQUAL(9U, up.value);
   struct Row { co::Sdo req; std::uint32_t abort; };
   const Row rows[] = {
-      {{co::SdoKind::kDownloadRequest, 0x6060, 0, 3, 1}, co::abort_code::kValueRange},
+      {{co::SdoKind::kDownloadRequest, 0x6060, 0, 1, 1}, co::abort_code::kValueRange},  // pp: not a mode it runs
+      {{co::SdoKind::kDownloadRequest, 0x6060, 0, 7, 1}, co::abort_code::kValueRange},  // ip: not in its 0x6502
       {{co::SdoKind::kDownloadRequest, 0x6060, 0, 9, 2}, co::abort_code::kLengthMismatch},
       {{co::SdoKind::kDownloadRequest, 0x6061, 0, 9, 1}, co::abort_code::kReadOnly},
       {{co::SdoKind::kUploadRequest, 0x1234, 0, 0, 0}, co::abort_code::kNoObject},

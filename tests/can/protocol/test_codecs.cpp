@@ -388,3 +388,19 @@ TEST(Candump, GarbageIsRejected) {
   char tiny[8];
   CHECK_EQUAL(0U, can::co::format_candump(encode_sync(), 0, "vcan0", tiny, sizeof tiny));
 }
+
+TEST_GROUP(ErrorRegister){};
+
+// CiA 301's error register (0x1001) by error class: bit 0 with every error, the class bit beside it.
+TEST(ErrorRegister, GivenErrorCodesThenTheClassBitsOfCia301) {
+  CHECK_EQUAL(0x00, can::co::error_register_of(0x0000));  // error reset / no error
+  CHECK_EQUAL(0x01, can::co::error_register_of(0x1000));  // generic
+  CHECK_EQUAL(0x03, can::co::error_register_of(0x2310));  // current: output overcurrent
+  CHECK_EQUAL(0x05, can::co::error_register_of(0x3210));  // voltage: DC link overvoltage
+  CHECK_EQUAL(0x09, can::co::error_register_of(0x4210));  // temperature
+  CHECK_EQUAL(0x01, can::co::error_register_of(0x7121));  // additional modules: motor blocked
+  CHECK_EQUAL(0x11, can::co::error_register_of(0x8130));  // communication: heartbeat
+  CHECK_EQUAL(0x11, can::co::error_register_of(0x8210));  // protocol: PDO length
+  CHECK_EQUAL(0x21, can::co::error_register_of(0x8611));  // CiA 402 positioning controller
+  CHECK_EQUAL(0x81, can::co::error_register_of(0xFF01));  // device specific
+}

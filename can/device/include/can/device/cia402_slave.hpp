@@ -129,6 +129,9 @@ class Cia402Slave {
 
  private:
   void on_sync(std::uint64_t now_us, co::FrameSink& out) noexcept;
+  // The modes it runs (0x6060): those of its 0x6502 among pv 3, ip 7, csp 8, csv 9.
+  static constexpr std::int8_t kModePv = 3, kModeIp = 7, kModeCsp = 8, kModeCsv = 9;
+  [[nodiscard]] bool mode_supported(std::int8_t m) const noexcept;
   void on_sdo(const co::Sdo& s, co::FrameSink& out) noexcept;
   void on_nmt(co::NmtCommand c, std::uint64_t now_us, co::FrameSink& out) noexcept;
   void apply_controlword() noexcept;
@@ -191,6 +194,7 @@ class Cia402Slave {
   std::uint8_t ip_value_ = 1;
   std::int8_t ip_index_ = -3;
   co::FactorGroup factor_ = kVendorFactor;
+  co::FactorGroup fixed_factor_ = kVendorFactor;  // the values of the factor-group objects its EDS lacks
   co::DriveUnits units_{};
   void set_factor(const co::FactorGroup& f) noexcept;
   std::vector<OdEntry> od_;

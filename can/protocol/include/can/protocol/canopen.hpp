@@ -85,6 +85,11 @@ struct Emcy {
   std::array<std::uint8_t, 5> manufacturer;
 };
 Frame encode_emcy(const Emcy& e) noexcept;
+// The error register (0x1001, EMCY byte 2) for an active error `code` (CiA 301): bit 0 generic,
+// with bit 1 current (0x2xxx), 2 voltage (0x3xxx), 3 temperature (0x4xxx), 4 communication
+// (0x81xx, 0x82xx), 5 device profile specific (0x83xx-0x8Fxx: CiA 402's controllers), 7
+// manufacturer specific (0xFFxx); 0 for 0x0000 (no error).
+std::uint8_t error_register_of(std::uint16_t code) noexcept;
 Status decode_emcy(const Frame& f, Emcy& out) noexcept;
 
 // --- SDO expedited -----------------------------------------------------------------------------

@@ -1,0 +1,169 @@
+// The emulator as each real drive of ../shared/eds (maxon EPOS4, ZeroErr eDriver, Pilz PRBT's DCF,
+// ros2_canopen's CiA 402 slave), six of it on an in-memory bus under the master planned from the
+// same file: every drive reaches Operation enabled in the mode its file gives, then 2 s of motion
+// at 0.1 rad/s read back in SI units against the emulated plants. Skipped loudly without the folder.
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <string>
+
+#include "can/config/drive_plan.hpp"
+#include "sim/standins/drive_emulator.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+namespace co = can::co;
+using can::co::Frame;
+using can::master::OperatingMode;
+using hal::DriveState;
+
+namespace {
+
+const std::string kDir = IVPF_REAL_EDS_DIR;
+
+bool present() {
+  const bool here = std::filesystem::exists(kDir + "/maxon_epos4_module_50-5.eds");
+  static bool told = false;
+  if (!here && !told) {
+    told = true;
+    std::printf("\n*** SKIPPED: the real drives' EDS files are absent: %s (configure with -DIVPF_REAL_EDS_DIR=...)\n",
+                kDir.c_str());
+  }
+  return here;
+}
+
+// The drive's units, as the bus file declares them where its EDS has no factor group: 2^17
+// increments per motor turn, 160:1, 10^-4 degree/s (the emulator's fixed units for it too).
+const co::FactorGroup kDeclared{131072, 1, 160, 1, co::si::velocity(-4, co::si::kDegree, co::si::kSecond)};
+
+struct Bus {
+  struct Q final : co::FrameSink {
+    std::deque<Frame> q;
+    bool send(const Frame& f) noexcept override {
+      q.push_back(f);
+      return true;
+    }
+  };
+  can::master::BusMaster master;
+  sim::standins::DriveBank bank;
+  Q to_bank, to_master;
+  std::uint64_t t = 1000000;
+  int emcys = 0;
+
+  explicit Bus(const can::master::BusConfig& c) : master{c} {}
+  void cycle() {
+    master.cycle(t, to_bank);
+    while (!to_bank.q.empty()) {
+      const Frame f = to_bank.q.front();
+      to_bank.q.pop_front();
+      bank.on_frame(f, t, to_master);
+    }
+    bank.process(t, to_master);
+    while (!to_master.q.empty()) {
+      const Frame f = to_master.q.front();
+      to_master.q.pop_front();
+      emcys += (f.id > 0x80 && f.id < 0x100) ? 1 : 0;
+      master.on_frame(f, t);
+    }
+    t += master.config().cycle_us;
+  }
+};
+
+struct Result {
+  int cycles_to_enabled = 0;
+  OperatingMode mode{};
+};
+
+// Six drives of `file`, planned and emulated; enabled, then 500 cycles (2 s) at 0.1 rad/s.
+Result run_drives(const std::string& file, OperatingMode want) {
+  Result out;
+  can::config::EdsDictionary eds;
+  const hal::Result<> loaded = can::config::load_eds(kDir + "/" + file, eds);
+  CHECK_TEXT(loaded.ok(), loaded.message().c_str());
+  can::master::BusConfig cfg = can::master::default_bus_config();
+  for (int j = 0; j < 6; ++j) {
+    can::master::DriveConfig d = cfg.drives[static_cast<std::size_t>(j)];
+    d.factor = kDeclared;
+    can::config::PlanRequest req;
+    req.bitrate = 1000000;
+    const can::config::DrivePlan p = can::config::plan_drive(eds, d, req);
+    std::string problems;
+    for (const hal::Error& e : p.problems) problems += e.message() + "\n";
+    CHECK_TEXT(p.accepted(), (file + ": " + problems).c_str());
+    CHECK_TEXT(p.cfg.mode == want, (file + ": " + can::master::to_string(p.cfg.mode)).c_str());
+    cfg.drives[static_cast<std::size_t>(j)] = p.cfg;
+  }
+  out.mode = cfg.drives[0].mode;
+  Bus bus{cfg};
+  for (int j = 0; j < 6; ++j) {
+    sim::standins::DriveEmulator& e = bus.bank.drive(j);
+    const hal::Result<> r = e.load_dictionary(eds);
+    CHECK_TEXT(r.ok(), r.message().c_str());
+    e.set_factor_defaults(kDeclared);
+  }
+  bus.bank.power_on(bus.t, bus.to_master);
+  bus.to_master.q.clear();
+  bus.master.start(bus.t);
+  bus.master.request(hal::DriveRequest::kEnable);
+  while (!bus.master.all_in(DriveState::kOperationEnabled) && out.cycles_to_enabled < 200) {
+    bus.cycle();
+    ++out.cycles_to_enabled;
+  }
+  for (int j = 0; j < 6; ++j) {
+    char b[200] = "";
+    can::master::format(bus.master.drive(j).bring_up_error(), b, sizeof b);
+    CHECK_TEXT(bus.master.drive(j).state() == DriveState::kOperationEnabled, (file + ": " + b).c_str());
+    CHECK_EQUAL(static_cast<int>(want), bus.bank.drive(j).mode());  // the emulator runs that mode
+  }
+  hal::JointBusFeedback fb0, fb;
+  bus.master.read(fb0);
+  double q0[6];
+  for (int j = 0; j < 6; ++j) q0[j] = bus.bank.drive(j).plant().position();
+  hal::JointCommand cmd;
+  cmd.velocity_rad_s = {0.1, 0.1, 0.1, -0.1, -0.1, -0.1};
+  for (int i = 0; i < 500; ++i) {
+    bus.master.write(cmd);
+    bus.cycle();
+  }
+  bus.master.read(fb);
+  for (int j = 0; j < 6; ++j) {
+    const hal::JointFeedback& a = fb.joints[static_cast<std::size_t>(j)];
+    const double sign = j < 3 ? 1.0 : -1.0;
+    CHECK_TEXT(a.fresh, file.c_str());
+    // The feedback in SI units: 0.1 rad/s read as 0.1 rad/s, the position as the plant's.
+    DOUBLES_EQUAL(sign * 0.1, a.velocity_rad_s, 2e-4);
+    const double q = bus.bank.drive(j).plant().position();
+    DOUBLES_EQUAL(q, a.position_rad, 1e-4);
+    // Velocity modes: 2 s at 0.1 rad/s after a 0.05 s ramp at 2 rad/s^2, 0.2 rad less 2.5 mrad.
+    // Position modes: the set-point moved 0.2 rad and the drive caught up with it after the ramp.
+    const double moved = can::master::position_mode(want) ? 0.2 : 0.1975;
+    DOUBLES_EQUAL(sign * moved, q - q0[j], 5e-4);
+  }
+  CHECK_EQUAL(0, bus.emcys);
+  return out;
+}
+
+}  // namespace
+
+TEST_GROUP(EmulatedRealDrives){};
+
+TEST(EmulatedRealDrives, GivenSixMaxonEpos4ThenOperationEnabledInCsvAndTwoSecondsOfMotionInSi) {
+  if (!present()) return;
+  run_drives("maxon_epos4_module_50-5.eds", OperatingMode::kCyclicSyncVelocity);
+}
+
+TEST(EmulatedRealDrives, GivenSixZeroErrEDriversThenOperationEnabledInCsvAndTwoSecondsOfMotionInSi) {
+  if (!present()) return;
+  run_drives("zeroerr_driver_v1.5.eds", OperatingMode::kCyclicSyncVelocity);
+}
+
+TEST(EmulatedRealDrives, GivenSixRos2CanopenSlavesThenOperationEnabledInCspAndTwoSecondsOfMotionInSi) {
+  if (!present()) return;
+  run_drives("ros2_canopen_cia402_slave.eds", OperatingMode::kCyclicSyncPosition);
+}
+
+TEST(EmulatedRealDrives, GivenSixPilzPrbtsThenOperationEnabledInInterpolatedPositionAndTwoSecondsOfMotionInSi) {
+  if (!present()) return;
+  run_drives("pilz_prbt_0_1.dcf", OperatingMode::kInterpolatedPosition);
+}
