@@ -90,6 +90,17 @@ hal::Error Socket::fail(const char* step, int err) {
   return {ifname_.data(), step, std::string{err != 0 ? strerror_r(err, why, sizeof why) : "failed"} + hint};
 }
 
+hal::Result<> Socket::adopt(int fd) {
+  close();
+  std::snprintf(ifname_.data(), ifname_.size(), "fd %d", fd);
+  fd_ = fd;
+  const int on = 1;
+  if (::setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMP, &on, sizeof on) < 0) {
+    return fail("setsockopt(SO_TIMESTAMP)", errno);
+  }
+  return {};
+}
+
 hal::Result<> Socket::open(const char* ifname, const SocketOptions& opts) {
   close();
   ifname_[0] = '\0';

@@ -54,12 +54,25 @@ void SocketBus::handle(const co::Frame& f, std::uint64_t kernel_us, std::uint64_
   }
 }
 
+std::uint64_t receive_time(const hal::MonotonicClock& clock, std::uint64_t kernel_us) noexcept {
+  const std::uint64_t now = clock.now_us();
+  if (kernel_us == 0) return now;
+  const std::uint64_t wall = realtime_us();
+  const std::uint64_t age = wall > kernel_us ? wall - kernel_us : 0;
+  return now > age ? now - age : 0;
+}
+
 int SocketBus::drain(std::uint64_t now_us) noexcept {
   int n = 0;
   co::Frame f;
   std::uint64_t stamp = 0;
+  std::uint64_t last = 0;
   while (socket_.receive(f, stamp, 0) == RecvResult::kFrame) {
-    handle(f, stamp, now_us);
+    std::uint64_t t = receive_time(clock_, stamp);
+    t = t > now_us ? now_us : t;  // the cycle's feedback is never from its future
+    t = t < last ? last : t;      // in receive order
+    last = t;
+    handle(f, stamp, t);
     ++n;
   }
   return n;

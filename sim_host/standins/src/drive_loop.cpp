@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "can/linux/socket_bus.hpp"
 #include "sim/standins/can_io.hpp"
 
 namespace sim::standins {
@@ -103,9 +104,14 @@ int run_drive_loop(DriveBank& bank, const DriveLoopOptions& o) {
     if (r > 0 && (fds[0].revents & POLLIN) != 0) {
       can::co::Frame f;
       std::uint64_t stamp = 0;
+      std::uint64_t last = 0;
       while (sock.receive(f, stamp, 0) == can::socketcan::RecvResult::kFrame) {
         log.log(f, stamp);
-        bank.on_frame(f, t, sink);
+        // Each frame at its own receive time (a heartbeat drained late is not a late heartbeat).
+        std::uint64_t at = can::socketcan::receive_time(clock, stamp);
+        at = at < last ? last : at;
+        last = at;
+        bank.on_frame(f, at, sink);
       }
     }
     if (use_stdin && r > 0 && (fds[1].revents & (POLLIN | POLLHUP)) != 0) {

@@ -106,3 +106,51 @@ TEST(ErrorFrames, GivenPassiveThenActiveThenRestartedFramesThenMasterRecoversAnd
   CHECK_FALSE(m.bus_status().bus_off);
   CHECK_EQUAL(2U, m.drive(0).counters().bring_ups);
 }
+
+// Every frame of one drain gets its own receive time: N frames queued 400 us apart, drained at
+// once, reach the master with N distinct times in their order, each its age before the drain
+// (the kernel's SO_TIMESTAMP on a socketpair; no CAN kernel needed).
+#include <linux/can.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include "can/linux/socket_bus.hpp"
+#include "hal/memory.hpp"
+
+TEST_GROUP(DrainStamps){};
+
+TEST(DrainStamps, GivenNFramesQueuedApartWhenDrainedAtOnceThenNDistinctReceiveTimesInOrder) {
+  int sv[2] = {-1, -1};
+  CHECK_EQUAL(0, ::socketpair(AF_UNIX, SOCK_DGRAM | SOCK_NONBLOCK, 0, sv));
+  can::socketcan::Socket sock;
+  const hal::Result<> adopted = sock.adopt(sv[0]);
+  CHECK_TEXT(adopted.ok(), adopted.message().c_str());
+  constexpr int kFrames = 6;
+  // EMCYs of node 1 with distinct codes: the master keeps each one's time in its history.
+  for (int i = 0; i < kFrames; ++i) {
+    can_frame cf{};
+    cf.can_id = 0x081;
+    cf.len = 8;
+    cf.data[0] = static_cast<std::uint8_t>(0x10 + i);
+    cf.data[1] = 0x42;
+    CHECK_EQUAL(static_cast<long>(sizeof cf), static_cast<long>(::write(sv[1], &cf, sizeof cf)));
+    ::usleep(400);
+  }
+  can::master::BusMaster master;
+  hal::ManualClock clock{50'000'000};
+  can::socketcan::SocketBus bus{sock, master, clock};
+  CHECK_EQUAL(kFrames, bus.drain(clock.now_us()));
+  const can::master::Cia402Drive& d = master.drive(0);
+  CHECK_EQUAL(kFrames, d.emcy_count());
+  // History is newest first: emcy(0) is the last frame written.
+  std::uint64_t later = clock.now_us() + 1;
+  for (int i = 0; i < kFrames; ++i) {
+    const can::master::EmcyRecord& e = d.emcy(i);
+    CHECK_EQUAL(0x4210 + (kFrames - 1 - i), e.code);  // code 0x4210 + k for the k-th frame written
+    CHECK(e.t_us < later);                       // strictly earlier than the next frame's
+    CHECK(e.t_us <= clock.now_us());
+    if (i + 1 < kFrames) CHECK(e.t_us - d.emcy(i + 1).t_us >= 300);  // about the 400 us they were apart
+    later = e.t_us;
+  }
+  ::close(sv[1]);
+}

@@ -80,6 +80,9 @@ class Socket {
   // the step that failed (the field: "interface lookup (SIOCGIFINDEX)") and why, with a hint
   // where the kernel or the interface is missing.
   hal::Result<> open(const char* ifname, const SocketOptions& opts = {});
+  // Takes over an open datagram fd that carries struct can_frame records (a test's socketpair end),
+  // with SO_TIMESTAMP as open() sets it. The socket closes it.
+  hal::Result<> adopt(int fd);
   void close() noexcept;
   [[nodiscard]] bool is_open() const noexcept { return fd_ >= 0; }
   [[nodiscard]] int fd() const noexcept { return fd_; }

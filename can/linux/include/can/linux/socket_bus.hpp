@@ -33,7 +33,9 @@ class SocketBus final : public hal::JointBus, public hal::ObstacleFeed {
   void cycle() noexcept { master_.cycle(clock_.now_us(), sink_); }
 
   // The phases (can::master::BusMaster::send_sync / on_frame / send_commands over this socket):
-  // Receives every queued frame, at now_us, without waiting. Returns the number received.
+  // Receives every queued frame without waiting, each at its own receive time (receive_time, no
+  // later than now_us, the cycle's time, nor earlier than the previous frame's). Returns the number
+  // received.
   int drain(std::uint64_t now_us) noexcept;
   // Retries what the kernel refused last cycle, then SYNC when a drive runs. True when sent.
   bool send_sync(std::uint64_t now_us) noexcept;
@@ -86,5 +88,9 @@ class SocketBus final : public hal::JointBus, public hal::ObstacleFeed {
 
 // Wall-clock microseconds (CLOCK_REALTIME), the time base of candump logs.
 std::uint64_t realtime_us() noexcept;
+// When a frame was received, on `clock`: the clock now less the frame's age, the kernel's receive
+// stamp (SO_TIMESTAMP, wall clock) against the wall clock now; the clock now where the kernel gave
+// no stamp. Frames drained together keep their own times (a clock read per frame).
+std::uint64_t receive_time(const hal::MonotonicClock& clock, std::uint64_t kernel_us) noexcept;
 
 }  // namespace can::socketcan
