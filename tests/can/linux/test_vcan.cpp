@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "can/config/drive_plan.hpp"
 #include "can/protocol/candump.hpp"
 #include "can/linux/socket.hpp"
 #include "can/linux/socket_bus.hpp"
@@ -43,14 +44,20 @@ struct PlainSink final : can::co::FrameSink {
   can::socketcan::Socket& sock;
 };
 
-// Six emulated drives on their own socket and thread.
+// Six emulated drives on their own socket and thread: the shipped EDS's, or those of `eds` with
+// `fixed` as the units of the factor-group objects it lacks.
 class EmulatorThread {
  public:
-  EmulatorThread() {
+  explicit EmulatorThread(const can::config::EdsDictionary* eds = nullptr, const co::FactorGroup* fixed = nullptr) {
     can::socketcan::SocketOptions o;
     o.error_frames = false;
     if (const hal::Result<> r = sock_.open(ifname(), o); !r) {
       FAIL(r.message().c_str());
+    }
+    for (int j = 0; eds != nullptr && j < 6; ++j) {
+      const hal::Result<> r = bank_.drive(j).load_dictionary(*eds);
+      CHECK_TEXT(r.ok(), r.message().c_str());
+      if (fixed != nullptr) bank_.drive(j).set_factor_defaults(*fixed);
     }
     PlainSink sink{sock_};
     bank_.power_on(clock_.now_us(), sink);
@@ -59,6 +66,15 @@ class EmulatorThread {
   ~EmulatorThread() {
     stop_ = true;
     thread_.join();
+  }
+  // Plant position and the mode the drive runs, of joint j.
+  double position(int j) {
+    std::lock_guard<std::mutex> lk(mu_);
+    return bank_.drive(j).plant().position();
+  }
+  int mode(int j) {
+    std::lock_guard<std::mutex> lk(mu_);
+    return bank_.drive(j).mode();
   }
   void inject(int node, can::device::DriveFault f) {
     std::lock_guard<std::mutex> lk(mu_);
@@ -98,7 +114,7 @@ can::master::BusConfig test_config() {
 struct Rig {
   EmulatorThread emu;
   can::socketcan::Socket sock;
-  can::master::BusMaster master{test_config()};
+  can::master::BusMaster master;
   hal::SteadyClock clock;
   char* log_buf = nullptr;
   std::size_t log_len = 0;
@@ -107,7 +123,9 @@ struct Rig {
   can::socketcan::SocketBus* bus = nullptr;
   timespec next{};
 
-  Rig() {
+  explicit Rig(const can::master::BusConfig& cfg = test_config(), const can::config::EdsDictionary* eds = nullptr,
+               const co::FactorGroup* fixed = nullptr)
+      : emu{eds, fixed}, master{cfg} {
     if (const hal::Result<> r = sock.open(ifname(), can::socketcan::master_socket_options()); !r) {
       FAIL(r.message().c_str());
     }
@@ -394,4 +412,85 @@ TEST(Vcan, GivenThePhaseApiThenCollectReturnsWhenEveryTpdoIsInOrAtTheDeadline) {
   CHECK(rig.bus->last_feedback_us() > t_fb);  // the other five kept answering
   rig.bus->send_commands(rig.clock.now_us());
   CHECK_EQUAL(0U, rig.sock.counters().kernel_drops);
+}
+
+// The real drives' files (../shared/eds; in the VM the copies vcan_runner.sh put in /tests): six
+// emulated drives of each, the master planned from the same file, to Operation enabled in the
+// file's mode and 2 s at 0.1 rad/s, read back in SI units. The fixed units of the drives without a
+// factor group are declared (2^17 increments per turn, 160:1, 10^-4 degree/s), as a bus file would.
+namespace {
+std::string real_eds(const std::string& name) {
+  for (const char* dir : {IVPF_REAL_EDS_DIR, "/tests"}) {
+    const std::string p = std::string{dir} + "/" + name;
+    if (std::FILE* f = std::fopen(p.c_str(), "r")) {
+      std::fclose(f);
+      return p;
+    }
+  }
+  return "";
+}
+
+void real_drive_on_vcan(const char* name, can::master::OperatingMode want) {
+  const std::string path = real_eds(name);
+  if (path.empty()) {
+    std::printf("\n*** SKIPPED: %s absent (the real drives' EDS files, ../shared/eds)\n", name);
+    return;
+  }
+  can::config::EdsDictionary eds;
+  const hal::Result<> loaded = can::config::load_eds(path, eds);
+  CHECK_TEXT(loaded.ok(), loaded.message().c_str());
+  const co::FactorGroup declared{131072, 1, 160, 1, co::si::velocity(-4, co::si::kDegree, co::si::kSecond)};
+  can::master::BusConfig cfg = test_config();
+  for (auto& d : cfg.drives) {
+    d.factor = declared;
+    can::config::PlanRequest req;
+    req.bitrate = 1000000;
+    const can::config::DrivePlan p = can::config::plan_drive(eds, d, req);
+    CHECK_TEXT(p.accepted(), p.accepted() ? "" : p.problems.front().message().c_str());
+    CHECK_TRUE(p.cfg.mode == want);
+    d = p.cfg;
+  }
+  Rig rig{cfg, &eds, &declared};
+  rig.bring_up();
+  hal::JointBusFeedback fb;
+  double q0[6];
+  for (int j = 0; j < 6; ++j) {
+    q0[j] = rig.emu.position(j);
+    CHECK_EQUAL(static_cast<int>(want), rig.emu.mode(j));
+  }
+  hal::JointCommand cmd;
+  cmd.velocity_rad_s = {0.1, 0.1, 0.1, -0.1, -0.1, -0.1};
+  for (int i = 0; i < 500; ++i) {  // 2 s of 4 ms cycles
+    rig.master.write(cmd);
+    rig.cycle();
+  }
+  CHECK_TRUE(rig.bus->read(fb));
+  const double moved = can::master::position_mode(want) ? 0.2 : 0.1975;
+  for (std::size_t j = 0; j < 6; ++j) {
+    const double sign = j < 3 ? 1.0 : -1.0;
+    CHECK_TEXT(fb.joints[j].fresh, name);
+    DOUBLES_EQUAL(sign * 0.1, fb.joints[j].velocity_rad_s, 2e-3);
+    const double q = rig.emu.position(static_cast<int>(j));
+    DOUBLES_EQUAL(q, fb.joints[j].position_rad, 5e-3);  // the feedback is one cycle old
+    DOUBLES_EQUAL(sign * moved, q - q0[j], 1e-2);
+  }
+  std::printf("\nvcan: %s: six drives in %s, 2 s at 0.1 rad/s, feedback %.4f rad/s, moved %.4f rad\n", name,
+              can::master::to_string(want), fb.joints[0].velocity_rad_s, rig.emu.position(0) - q0[0]);
+}
+}  // namespace
+
+TEST(Vcan, GivenSixEmulatedMaxonEpos4ThenCsvOperationEnabledAndTwoSecondsOfMotionInSi) {
+  real_drive_on_vcan("maxon_epos4_module_50-5.eds", can::master::OperatingMode::kCyclicSyncVelocity);
+}
+
+TEST(Vcan, GivenSixEmulatedZeroErrEDriversThenCsvOperationEnabledAndTwoSecondsOfMotionInSi) {
+  real_drive_on_vcan("zeroerr_driver_v1.5.eds", can::master::OperatingMode::kCyclicSyncVelocity);
+}
+
+TEST(Vcan, GivenSixEmulatedRos2CanopenSlavesThenCspOperationEnabledAndTwoSecondsOfMotionInSi) {
+  real_drive_on_vcan("ros2_canopen_cia402_slave.eds", can::master::OperatingMode::kCyclicSyncPosition);
+}
+
+TEST(Vcan, GivenSixEmulatedPilzPrbtsThenIpOperationEnabledAndTwoSecondsOfMotionInSi) {
+  real_drive_on_vcan("pilz_prbt_0_1.dcf", can::master::OperatingMode::kInterpolatedPosition);
 }
