@@ -383,3 +383,30 @@ TEST(Cia402Slave, GivenItsFactorGroupThenPositionVelocityAndTargetsAreInItsUnits
   CHECK_EQUAL(4096U, sdo_reply(d, rec, {co::SdoKind::kUploadRequest, 0x608F, 1, 0, 0}).value);
 }
 
+
+// A fault while moving: the reaction ramps the axis down on the drive's own time when no SYNC
+// comes (a master gone), and ends in Fault; the EMCY's error register is CiA 301's (temperature:
+// generic + bit 3), and 0x1001 reads the same.
+TEST(Cia402Slave, GivenAFaultWithoutSyncThenTheReactionCompletesAndTheErrorRegisterHasTheClass) {
+  auto d = make_drive();
+  operational(d, rec);
+  for (int cw : {0x06, 0x07, 0x0F}) step(d, rec, static_cast<std::uint16_t>(cw), 0, 1000);
+  for (int i = 0; i < 100; ++i) step(d, rec, 0x0F, 300000, 1000);  // 0.3 rad/s
+  DOUBLES_EQUAL(0.3, d.axis().velocity(), 1e-9);
+  d.inject(can::device::DriveFault::kFault, 2000, rec);
+  const Frame* e = rec.last(0x081);
+  CHECK(e != nullptr);
+  CHECK_EQUAL(co::emcy::kTemperature, get_u16(*e, 0));
+  CHECK_EQUAL(0x09, e->data[2]);
+  CHECK_TRUE(d.state() == DriveState::kFaultReactionActive);
+  // No SYNC from here: 10 ms steps of the drive's own time; 0.3 rad/s at 2 rad/s^2 stops in 0.15 s.
+  std::uint64_t t = 2000;
+  for (int i = 0; i < 100 && d.state() != DriveState::kFault; ++i) d.process(t += 10000, rec);
+  CHECK_TRUE(d.state() == DriveState::kFault);
+  DOUBLES_EQUAL(0.0, d.axis().velocity(), 1e-12);
+  CHECK(t <= 2000 + 300000);
+  CHECK_EQUAL(0x09U, sdo_reply(d, rec, {co::SdoKind::kUploadRequest, 0x1001, 0, 0, 0}).value);
+  // The shipped EDS's 0x1005 and 0x1014 (CiA 301): SYNC at 0x080, EMCY at 0x80 + node.
+  CHECK_EQUAL(0x80U, sdo_reply(d, rec, {co::SdoKind::kUploadRequest, 0x1005, 0, 0, 0}).value);
+  CHECK_EQUAL(0x81U, sdo_reply(d, rec, {co::SdoKind::kUploadRequest, 0x1014, 0, 0, 0}).value);
+}

@@ -356,7 +356,7 @@ TEST(Dbc, GivenTheGoldenTracesThenTheDbcDecodesPdosSdosAndStatesAsTheCodecsDo) {
   UT_PRINT(msg);
   CHECK(tpdos > 30);
   CHECK(rpdos > 30);
-  CHECK_EQUAL(6 * 40 * 2, sdos);
+  CHECK_EQUAL(6 * 41 * 2, sdos);  // 41 transfers per drive, request and answer
   CHECK_EQUAL(6, states);
 }
 
@@ -416,4 +416,21 @@ TEST(BusBudget, GivenOnlyCia301RatesThenTheyAreStandardAndOthersAreNot) {
   CHECK_FALSE(master::is_standard_bitrate(100000));
   CHECK_FALSE(master::is_standard_bitrate(0));
   CHECK_FALSE(master::is_standard_bitrate(1000001));
+}
+
+// A drive with the standard feedback sends two 6-byte TPDOs per SYNC (0x6041 + 0x6064; 0x606C +
+// 0x603F) instead of one 8-byte TPDO1: the worst cycle counts what each drive's plan maps.
+TEST(BusBudget, GivenDrivesWithTheStandardFeedbackThenEachCountsTwoSixByteTpdos) {
+  can::master::BusConfig bus = can::master::default_bus_config();
+  const can::master::CycleLoad shipped = can::master::worst_cycle(bus, 1000000, {});
+  CHECK_EQUAL(6U * 95U + 47U + 6U * 111U, shipped.control.nominal);  // 47 + 8n bits: 1,283
+  for (auto& d : bus.drives) {
+    d.velocity_feedback = can::master::VelocityFeedback::kVelocityActual;
+    d.error_code_feedback = true;
+  }
+  const can::master::CycleLoad standard = can::master::worst_cycle(bus, 1000000, {});
+  CHECK_EQUAL(6U * 95U + 47U + 12U * 95U, standard.control.nominal);  // 1,757 bits
+  CHECK_EQUAL(6U * 115U + 55U + 12U * 115U, standard.control.worst);  // stuffing floor((34 + 8n - 1) / 4)
+  bus.drives[2].error_code_feedback = false;  // a TPDO2 of 0x606C alone: 4 bytes
+  CHECK_EQUAL(6U * 95U + 47U + 11U * 95U + 79U, can::master::worst_cycle(bus, 1000000, {}).control.nominal);
 }

@@ -106,8 +106,8 @@ TEST(FirmwareOverCan, GivenSixEmulatedDrivesThenTheFirmwareStartsThroughTheFullB
   Loop loop;
   const int n = loop.run_until(State::kRunning, 200);
   std::printf("\n  start-up: running after %d cycles", n);
-  // docs/can.md: 1 reset, 40 SDO transfers, NMT start, 3 controlwords, the TPDO that reports the state
-  CHECK_EQUAL(46, n);
+  // docs/can.md: 1 reset, 41 SDO transfers, NMT start, 3 controlwords, the TPDO that reports the state
+  CHECK_EQUAL(47, n);
   CHECK_EQUAL(1U, loop.master.drive(0).counters().bring_ups);
 }
 
@@ -187,7 +187,7 @@ TEST(FirmwareOverCan, GivenPreOperationalDriveWhenRecoveredThenFullReBringUpAndR
   CHECK_TRUE(loop.cc->request_recovery(loop.t));
   const int n = loop.run_until(State::kRunning, 200);
   std::printf("\n  pre-operational drive recovered: running again after %d cycles (re-bring-up)", n);
-  CHECK_EQUAL(42, n);  // docs/can.md
+  CHECK_EQUAL(43, n);  // docs/can.md
   CHECK_EQUAL(2U, loop.master.drive(1).counters().bring_ups);
 }
 
@@ -201,5 +201,5 @@ TEST(FirmwareOverCan, GivenBusOffRestartThenEveryDriveIsBroughtUpAgainAndRecover
   CHECK_TRUE(loop.cc->request_recovery(loop.t));
   const int n = loop.run_until(State::kRunning, 200);
   std::printf("\n  bus-off restart: running again after %d cycles (six drives brought up again)", n);
-  CHECK_EQUAL(46, n);  // docs/can.md
+  CHECK_EQUAL(47, n);  // docs/can.md
 }

@@ -67,7 +67,8 @@ Frame answer(const Frame& req, std::uint16_t wrong_index = 0, std::uint32_t wron
   co::Sdo s{};
   CHECK_TRUE(co::decode_sdo_request(req, node, s) == co::Status::kOk);
   if (s.kind == co::SdoKind::kUploadRequest) {
-    const std::uint32_t v = s.index == wrong_index ? wrong_value : drive_value(s.index, s.subindex);
+    std::uint32_t v = s.index == wrong_index ? wrong_value : drive_value(s.index, s.subindex);
+    if (s.index == 0x1014 && s.index != wrong_index) v = 0x80U + node;  // COB-ID EMCY: 0x80 + node
     return co::encode_sdo_response(node, {co::SdoKind::kUploadResponse, s.index, s.subindex, v, 4});
   }
   return co::encode_sdo_response(node, {co::SdoKind::kDownloadResponse, s.index, s.subindex, 0, 0});
@@ -141,6 +142,7 @@ TEST(DriveMaster, GivenBootUpWhenConfiguredThenIdentityModesPdosReactionsAndHear
   struct Want { bool upload; std::uint16_t index; std::uint8_t sub; std::uint32_t value; std::uint8_t size; };
   const Want want[] = {
       {true, 0x1000, 0, 0, 0}, {true, 0x1018, 1, 0, 0}, {true, 0x1018, 2, 0, 0}, {true, 0x6502, 0, 0, 0},
+      {true, 0x1014, 0, 0, 0},  // the EMCY COB-ID the master listens to (checked: 0x81)
       // RPDO1: disable, count 0, 0x6040 and 0x60FF, count 2, on SYNC, enable
       {false, 0x1400, 1, 0x80000201, 4}, {false, 0x1600, 0, 0, 1}, {false, 0x1600, 1, 0x60400010, 4},
       {false, 0x1600, 2, 0x60FF0020, 4}, {false, 0x1600, 0, 2, 1}, {false, 0x1400, 2, 1, 1},

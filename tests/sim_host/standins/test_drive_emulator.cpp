@@ -124,8 +124,8 @@ TEST(MasterWithEmulatedDrives, EnableSequenceMatchesGoldenTrace) {
     ++cycles;
   }
   CHECK_TRUE(loop.master.all_in(DriveState::kOperationEnabled));
-  // 1 reset + 40 SDO transfers + NMT start + 3 controlwords + the TPDO that reports the state.
-  CHECK_EQUAL(46, cycles);
+  // 1 reset + 41 SDO transfers + NMT start + 3 controlwords + the TPDO that reports the state.
+  CHECK_EQUAL(47, cycles);
   const std::string diff = cantest::check_golden("enable_sequence.log", loop.trace.text());
   CHECK_TEXT(diff.empty(), diff.c_str());
   // One SYNC cycle with targets.
@@ -211,7 +211,7 @@ TEST(MasterWithEmulatedDrives, GivenDriveDropsToPreOperationalThenLostWithCauseA
   CHECK_TRUE(loop.master.all_in(DriveState::kOperationEnabled));
   CHECK_EQUAL(2U, loop.master.drive(3).counters().bring_ups);
   CHECK_EQUAL(1U, loop.master.drive(0).counters().bring_ups);  // the others kept running
-  CHECK_EQUAL(42, cycles);  // reset, 40 SDO transfers, NMT start (the drive kept its power state)
+  CHECK_EQUAL(43, cycles);  // reset, 41 SDO transfers, NMT start (the drive kept its power state)
 }
 
 TEST(MasterWithEmulatedDrives, GivenDriveStoppedOrLocalThenLostWithItsCause) {
@@ -317,7 +317,7 @@ TEST(MasterWithEmulatedDrives, GivenBusOffRestartThenFullBringUpAgainMatchesGold
     ++cycles;
   }
   CHECK_TRUE(loop.master.all_in(DriveState::kOperationEnabled));
-  CHECK_EQUAL(46, cycles);  // reset communication, 40 SDO transfers, NMT start, the enable ladder
+  CHECK_EQUAL(47, cycles);  // reset communication, 41 SDO transfers, NMT start, the enable ladder
   const std::string text = loop.trace.text();
   CHECK(text.find("000#8201") != std::string::npos);
   CHECK(text.find("601#2F001A0003000000") != std::string::npos);  // 0x1A00:0 = 3 again
@@ -327,6 +327,9 @@ TEST(MasterWithEmulatedDrives, GivenBusOffRestartThenFullBringUpAgainMatchesGold
 
 TEST(MasterWithEmulatedDrives, GivenSilentMasterThenDrivesFaultAndGoPreOperationalAndRecoveryReBringsAllUp) {
   enable_all(loop);
+  // Running for 100 ms: the drives' consumers have seen a master heartbeat since 0x1016:1 was
+  // written (they watch only from the first one, CiA 301).
+  for (int i = 0; i < 25; ++i) loop.cycle();
   // The master stops cycling for 400 ms but keeps listening.
   for (int i = 0; i < 100; ++i) {
     loop.deliver();
@@ -344,7 +347,7 @@ TEST(MasterWithEmulatedDrives, GivenSilentMasterThenDrivesFaultAndGoPreOperation
     ++cycles;
   }
   CHECK_TRUE(loop.master.all_in(DriveState::kOperationEnabled));
-  CHECK_EQUAL(47, cycles);  // reset, 40 SDO transfers, NMT start, fault reset, the ladder
+  CHECK_EQUAL(48, cycles);  // reset, 41 SDO transfers, NMT start, fault reset, the ladder
 }
 
 namespace {

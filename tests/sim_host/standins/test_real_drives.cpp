@@ -76,7 +76,7 @@ struct Result {
 };
 
 // Six drives of `file`, planned and emulated; enabled, then 500 cycles (2 s) at 0.1 rad/s.
-Result run_drives(const std::string& file, OperatingMode want) {
+Result run_drives(const std::string& file, OperatingMode want, bool forced = false) {
   Result out;
   can::config::EdsDictionary eds;
   const hal::Result<> loaded = can::config::load_eds(kDir + "/" + file, eds);
@@ -87,6 +87,7 @@ Result run_drives(const std::string& file, OperatingMode want) {
     d.factor = kDeclared;
     can::config::PlanRequest req;
     req.bitrate = 1000000;
+    if (forced) req.modes = {want};  // the bus file's `mode`
     const can::config::DrivePlan p = can::config::plan_drive(eds, d, req);
     std::string problems;
     for (const hal::Error& e : p.problems) problems += e.message() + "\n";
@@ -166,4 +167,9 @@ TEST(EmulatedRealDrives, GivenSixRos2CanopenSlavesThenOperationEnabledInCspAndTw
 TEST(EmulatedRealDrives, GivenSixPilzPrbtsThenOperationEnabledInInterpolatedPositionAndTwoSecondsOfMotionInSi) {
   if (!present()) return;
   run_drives("pilz_prbt_0_1.dcf", OperatingMode::kInterpolatedPosition);
+}
+
+TEST(EmulatedRealDrives, GivenSixMaxonEpos4InProfileVelocityThenOperationEnabledAndTwoSecondsOfMotionInSi) {
+  if (!present()) return;
+  run_drives("maxon_epos4_module_50-5.eds", OperatingMode::kProfileVelocity, true);  // `mode: pv`
 }

@@ -107,7 +107,7 @@ struct DriveConfig {
   OperatingMode mode = OperatingMode::kCyclicSyncVelocity;
   VelocityFeedback velocity_feedback = VelocityFeedback::kVelocity16;
   std::array<ObjectUse, kOptionalObjects> optional{ObjectUse::kWrite, ObjectUse::kWrite, ObjectUse::kWrite,
-                                                   ObjectUse::kWrite, ObjectUse::kWrite, ObjectUse::kSkip,
+                                                   ObjectUse::kWrite, ObjectUse::kWrite, ObjectUse::kCheck,
                                                    ObjectUse::kWrite, ObjectUse::kWrite, ObjectUse::kSkip,
                                                    ObjectUse::kCheck};
   // Per factor-group object (0x608F:1, :2, 0x6091:1, :2, 0x60A9): kWrite = writable (written when
