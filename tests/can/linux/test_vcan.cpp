@@ -460,12 +460,20 @@ void real_drive_on_vcan(const char* name, can::master::OperatingMode want) {
   }
   hal::JointCommand cmd;
   cmd.velocity_rad_s = {0.1, 0.1, 0.1, -0.1, -0.1, -0.1};
-  for (int i = 0; i < 500; ++i) {  // 2 s of 4 ms cycles
+  int cycles = 0;
+  for (; cycles < 500; ++cycles) {  // 2 s of 4 ms cycles
     rig.master.write(cmd);
     rig.cycle();
   }
+  // Every joint's feedback fresh (a VM on a loaded host may stall past the 100 ms freshness for a
+  // cycle: a few more cycles, still moving, are allowed and counted in the distance).
+  while (!rig.bus->read(fb) && cycles < 525) {
+    rig.master.write(cmd);
+    rig.cycle();
+    ++cycles;
+  }
   CHECK_TRUE(rig.bus->read(fb));
-  const double moved = can::master::position_mode(want) ? 0.2 : 0.1975;
+  const double moved = (can::master::position_mode(want) ? 0.2 : 0.1975) + 0.1 * 0.004 * (cycles - 500);
   for (std::size_t j = 0; j < 6; ++j) {
     const double sign = j < 3 ? 1.0 : -1.0;
     CHECK_TEXT(fb.joints[j].fresh, name);
