@@ -151,16 +151,16 @@ const char* to_string(Access a) noexcept {
 
 std::uint8_t error_register_of(std::uint16_t code) noexcept {
   if (code == emcy::kNoError) return 0;
-  std::uint8_t r = 0x01;  // generic error: set with every error
+  unsigned r = 0x01;  // generic error: set with every error
   switch (code >> 12) {
-    case 0x2: r |= 0x02; break;  // current
-    case 0x3: r |= 0x04; break;  // voltage
-    case 0x4: r |= 0x08; break;  // temperature
-    case 0x8: r |= (code >> 8) == 0x81 || (code >> 8) == 0x82 ? 0x10 : 0x20; break;  // communication / profile
-    case 0xF: r |= (code >> 8) == 0xFF ? 0x80 : 0x00; break;  // device specific
+    case 0x2: r |= 0x02U; break;  // current
+    case 0x3: r |= 0x04U; break;  // voltage
+    case 0x4: r |= 0x08U; break;  // temperature
+    case 0x8: r |= (code >> 8) == 0x81 || (code >> 8) == 0x82 ? 0x10U : 0x20U; break;  // communication / profile
+    case 0xF: r |= (code >> 8) == 0xFF ? 0x80U : 0x00U; break;  // device specific
     default: break;
   }
-  return r;
+  return static_cast<std::uint8_t>(r);
 }
 
 int type_size(std::uint16_t data_type) noexcept {
