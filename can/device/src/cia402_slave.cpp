@@ -62,6 +62,14 @@ void Cia402Slave::power_on(std::uint64_t now_us, co::FrameSink& out) noexcept {
   ip_value_ = static_cast<std::uint8_t>(od_default(obj::kInterpolationPeriod, 1, 1));
   ip_index_ = static_cast<std::int8_t>(static_cast<std::uint8_t>(od_default(obj::kInterpolationPeriod, 2, 0xFD)));
   mode_ = static_cast<std::int8_t>(static_cast<std::uint8_t>(od_default(obj::kModesOfOperation, 0, 0)));
+  // Looked up once: the cycle reads them every SYNC.
+  supported_modes_ = od_default(co::obj::kSupportedModes, 0, 0);
+  const auto index_of = [this](std::uint16_t index, std::uint8_t sub) {
+    const OdEntry* o = od_find(index, sub);
+    return o != nullptr ? static_cast<int>(o - od_.data()) : -1;
+  };
+  target_position_ = index_of(0x607A, 0);
+  ip_setpoint_ = index_of(0x60C1, 1);
   state_ = DriveState::kSwitchOnDisabled;  // not ready to switch on passes at once
   controlword_ = prev_controlword_ = 0;
   target_ = 0;
@@ -105,7 +113,7 @@ bool Cia402Slave::mode_supported(std::int8_t m) const noexcept {
     case kModeCsv: bit = 1U << 8; break;
     default: return false;
   }
-  return (od_default(co::obj::kSupportedModes, 0, 0) & bit) != 0;
+  return (supported_modes_ & bit) != 0;
 }
 
 void Cia402Slave::emcy(std::uint16_t code, co::FrameSink& out) noexcept {
@@ -254,7 +262,8 @@ void Cia402Slave::on_sync(std::uint64_t now_us, co::FrameSink& out) noexcept {
       case kModeIp: {
         // The position set-point (0x607A, or 0x60C1:01 with controlword bit 4, "enable ip mode"),
         // reached within this SYNC period as far as the axis's limits allow.
-        const OdEntry* t = mode_ == kModeCsp ? od_find(0x607A, 0) : od_find(0x60C1, 1);
+        const int k = mode_ == kModeCsp ? target_position_ : ip_setpoint_;
+        const OdEntry* t = k >= 0 && k < static_cast<int>(od_.size()) ? &od_[static_cast<std::size_t>(k)] : nullptr;
         if (t != nullptr && (mode_ == kModeCsp || (controlword_ & 0x0010U) != 0)) {
           const double target = static_cast<double>(static_cast<std::int32_t>(t->value)) * units_.position_rad;
           v_cmd = (target - axis_->position()) / dt;

@@ -195,6 +195,9 @@ class Cia402Slave {
   std::int8_t ip_index_ = -3;
   co::FactorGroup factor_ = kVendorFactor;
   co::FactorGroup fixed_factor_ = kVendorFactor;  // the values of the factor-group objects its EDS lacks
+  std::uint32_t supported_modes_ = 0;    // 0x6502 as powered on
+  int target_position_ = -1;             // od_ index of 0x607A (CSP); -1: not in the dictionary
+  int ip_setpoint_ = -1;                 // od_ index of 0x60C1:01 (IP)
   co::DriveUnits units_{};
   void set_factor(const co::FactorGroup& f) noexcept;
   std::vector<OdEntry> od_;
