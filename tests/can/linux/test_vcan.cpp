@@ -443,6 +443,11 @@ void real_drive_on_vcan(const char* name, can::master::OperatingMode want) {
   can::master::BusConfig cfg = test_config();
   for (auto& d : cfg.drives) {
     d.factor = declared;
+    // Heartbeat watches both ways with room for a VM stalled on a loaded host (the golden-compared
+    // tests keep the defaults).
+    d.consumer_heartbeat_ms = 1000;
+    d.heartbeat_timeout_us = 2000000;
+    d.following_error_rad = 0.3;  // CSP/IP: a stalled emulator thread lags its set-point (supervision: test_can_master_modes)
     can::config::PlanRequest req;
     req.bitrate = 1000000;
     const can::config::DrivePlan p = can::config::plan_drive(eds, d, req);
