@@ -22,7 +22,8 @@ SocketOptions master_socket_options() noexcept {
   o.filters[5] = {co::kObstaclePoseBase, 0x7C0};     // 0x680-0x6BF: obstacle frames
   o.filters[6] = {co::kRpdo1Base, 0x780};             // 0x200-0x27F: RPDO1 of another producer
   o.filters[7] = {co::kNmtId, 0x7FF};                 // NMT from another master
-  o.filter_count = 8;
+  o.filters[8] = {co::kTpdo2Base, 0x780};             // 0x280-0x2FF: TPDO2 (velocity actual, standard mapping)
+  o.filter_count = 9;
   o.error_frames = true;
   return o;
 }
@@ -53,12 +54,25 @@ void SocketBus::handle(const co::Frame& f, std::uint64_t kernel_us, std::uint64_
   }
 }
 
+std::uint64_t receive_time(const hal::MonotonicClock& clock, std::uint64_t kernel_us) noexcept {
+  const std::uint64_t now = clock.now_us();
+  if (kernel_us == 0) return now;
+  const std::uint64_t wall = realtime_us();
+  const std::uint64_t age = wall > kernel_us ? wall - kernel_us : 0;
+  return now > age ? now - age : 0;
+}
+
 int SocketBus::drain(std::uint64_t now_us) noexcept {
   int n = 0;
   co::Frame f;
   std::uint64_t stamp = 0;
+  std::uint64_t last = 0;
   while (socket_.receive(f, stamp, 0) == RecvResult::kFrame) {
-    handle(f, stamp, now_us);
+    std::uint64_t t = receive_time(clock_, stamp);
+    t = t > now_us ? now_us : t;  // the cycle's feedback is never from its future
+    t = t < last ? last : t;      // in receive order
+    last = t;
+    handle(f, stamp, t);
     ++n;
   }
   return n;
