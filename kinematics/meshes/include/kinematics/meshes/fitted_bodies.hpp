@@ -1,7 +1,7 @@
 #pragma once
 // The bodies ivpf-fit-bodies fitted to Kinova's meshes (its printed table rows, pasted), with the
-// margin they were certified for. Not yet the model's (kinematics/src/model.cpp still has the old
-// bodies): tests/kinematics/meshes checks these against the meshes at random configurations.
+// margin they were certified for. kinematics::j2n6s200() carries fit 1 (and fit 2's fingers when
+// closed); tests/kinematics/meshes checks both against the meshes at random configurations.
 #include <vector>
 
 #include "kinematics/meshes/bodies.hpp"
