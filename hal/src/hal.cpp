@@ -52,4 +52,14 @@ const char* to_string(LinkLoss l) noexcept {
   return kNames.name(l);
 }
 
+namespace {
+constexpr EnumNames<StartupFaultReset::kNone> kStartupFaultResetNames{"communication", "all", "none"};
+}  // namespace
+
+const char* to_string(StartupFaultReset p) noexcept { return kStartupFaultResetNames.name(p); }
+
+bool parse_startup_fault_reset(const char* s, StartupFaultReset& out) noexcept {
+  return s != nullptr && kStartupFaultResetNames.parse(s, out);
+}
+
 }  // namespace hal

@@ -73,7 +73,7 @@ bool Cia402Drive::awaiting_reply() const noexcept {
     case DrivePhase::kResetting:
     case DrivePhase::kStarting: return true;
     case DrivePhase::kConfiguring: return sdo_outstanding_;
-    case DrivePhase::kRunning: return tpdo_due_ && !lost();
+    case DrivePhase::kRunning: return (tpdo_due_ && !lost()) || sdo_outstanding_;
     default: return false;
   }
 }
@@ -82,8 +82,8 @@ hal::DriveState Cia402Drive::state() const noexcept {
   if (lost()) {
     return hal::DriveState::kLost;
   }
-  if (phase_ != DrivePhase::kRunning || tpdo_us_ == 0) {
-    return hal::DriveState::kUnknown;
+  if (phase_ != DrivePhase::kRunning || tpdo_us_ == 0 || check_ != StartCheck::kDone) {
+    return hal::DriveState::kUnknown;  // not brought up, no state reported, or the start-up check
   }
   return co::decode_state(statusword_);
 }
@@ -215,6 +215,10 @@ void Cia402Drive::process(std::uint64_t now_us, co::FrameSink& out) noexcept {
       return;
     }
     case DrivePhase::kRunning: {
+      start_check_process(now_us, out);
+      if (phase_ != DrivePhase::kRunning) {
+        return;  // the start-up check failed the bring-up
+      }
       controlword_ = next_controlword();
       const bool drive_it = goal_ == Goal::kEnabled && state() == hal::DriveState::kOperationEnabled && fresh;
       sent_target_ = drive_it ? target_ : 0;
@@ -307,6 +311,9 @@ bool Cia402Drive::on_frame(const co::Frame& f, std::uint64_t now_us) noexcept {
     tpdo_due_ = false;
     if (phase_ == DrivePhase::kStarting) {
       phase_ = DrivePhase::kRunning;  // PDOs flow only in Operational
+    }
+    if (phase_ == DrivePhase::kRunning && check_ != StartCheck::kDone) {
+      start_check_tpdo(p.statusword);
     }
     // Statusword bit 9 (remote): 0 means the drive takes no commands from the bus.
     if (phase_ == DrivePhase::kRunning) {

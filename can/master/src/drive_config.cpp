@@ -65,7 +65,7 @@ bool check_units(const co::FactorGroup& f, co::DriveUnits& out, std::uint16_t& i
 }
 
 const char* to_string(BringUpError::Kind k) noexcept {
-  static constexpr hal::EnumNames<BringUpError::Kind::kUnitsMismatch> kNames{
+  static constexpr hal::EnumNames<BringUpError::Kind::kFaultPersists> kNames{
       "none",                                        // kNone
       "no boot-up after reset communication",        // kNoBootUp
       "SDO timeout",                                 // kSdoTimeout
@@ -74,7 +74,9 @@ const char* to_string(BringUpError::Kind k) noexcept {
       "unexpected value",                            // kCheckFailed
       "no heartbeat 'operational' after NMT start",  // kNoOperational
       "configuration not expressible",               // kBadConfig
-      "factor group mismatch"};                      // kUnitsMismatch
+      "factor group mismatch",                       // kUnitsMismatch
+      "in Fault at start-up, not reset",             // kFaultNotReset
+      "still in Fault after the start-up fault reset"};  // kFaultPersists
   return kNames.name(k);
 }
 
@@ -96,6 +98,13 @@ int format(const BringUpError& e, char* buf, std::size_t n) noexcept {
       }
       return std::snprintf(buf, n, "node %u: %s in 0x%04X:%02X: read 0x%08X, want 0x%08X", e.node,
                            to_string(e.kind), e.index, e.subindex, e.got, e.want);
+    case K::kFaultNotReset:
+      return std::snprintf(buf, n, "node %u: %s: 0x%04X (%s), startup_fault_reset: %s", e.node, to_string(e.kind),
+                           e.got, e.got != 0 ? co::emcy_text(static_cast<std::uint16_t>(e.got)) : "no error code given",
+                           to_string(static_cast<StartupFaultReset>(e.want)));
+    case K::kFaultPersists:
+      return std::snprintf(buf, n, "node %u: %s: 0x%04X (%s)", e.node, to_string(e.kind), e.got,
+                           e.got != 0 ? co::emcy_text(static_cast<std::uint16_t>(e.got)) : "no error code given");
     default:
       return std::snprintf(buf, n, "node %u: %s", e.node, to_string(e.kind));
   }
@@ -261,6 +270,10 @@ void Cia402Drive::start(std::uint64_t now_us) noexcept {
   link_ = LinkFault::kNone;
   rebring_up_ = false;
   fault_reset_pending_ = false;
+  check_ = StartCheck::kPending;
+  check_tries_ = 0;
+  fault_tpdos_ = 0;
+  startup_fault_ = {};
   ++counters_.bring_ups;
   if (!plan_.ok) {
     fail(BringUpError::Kind::kBadConfig, 0);
@@ -283,6 +296,10 @@ void Cia402Drive::fail(BringUpError::Kind k, std::uint32_t abort_code, std::uint
 }
 
 void Cia402Drive::on_sdo(const co::Sdo& s, std::uint64_t now_us) noexcept {
+  if (phase_ == DrivePhase::kRunning && (check_ == StartCheck::kErrorCode || check_ == StartCheck::kHistory)) {
+    start_check_sdo(s);
+    return;
+  }
   if (phase_ != DrivePhase::kConfiguring || !sdo_outstanding_) {
     ++counters_.unexpected_sdo;
     return;

@@ -144,6 +144,50 @@ const char* abort_text(std::uint32_t code) noexcept {
   }
 }
 
+const char* emcy_text(std::uint16_t code) noexcept {
+  switch (code) {  // CiA 301 table 21, CiA 402 (IEC 61800-7-201) annex
+    case 0x0000: return "no error";
+    case 0x2310: return "continuous over-current";
+    case 0x2320: return "short circuit / earth leakage";
+    case 0x3210: return "DC link over-voltage";
+    case 0x3220: return "DC link under-voltage";
+    case 0x4210: return "excess temperature device";
+    case 0x4310: return "excess temperature drive";
+    case 0x5530: return "EEPROM / data storage";
+    case 0x7121: return "motor blocked";
+    case 0x7300: return "sensor";
+    case 0x7305: return "incremental sensor 1 fault";
+    case 0x8100: return "communication";
+    case 0x8110: return "CAN overrun (objects lost)";
+    case 0x8120: return "CAN in error passive mode";
+    case 0x8130: return "heartbeat or life guard error";
+    case 0x8140: return "recovered from bus-off";
+    case 0x8150: return "CAN-ID collision";
+    case 0x8210: return "PDO not processed due to length error";
+    case 0x8220: return "PDO length exceeded";
+    case 0x8240: return "unexpected SYNC data length";
+    case 0x8250: return "RPDO timeout";
+    case 0x8611: return "following error";
+    case 0x8612: return "reference limit";
+    case 0x8700: return "sync controller";
+    case 0x8A00: return "control";
+    default: break;
+  }
+  switch (code >> 12U) {
+    case 0x1: return "generic error";
+    case 0x2: return "current";
+    case 0x3: return "voltage";
+    case 0x4: return "temperature";
+    case 0x5: return "device hardware";
+    case 0x6: return "device software";
+    case 0x7: return "additional modules";
+    case 0x8: return (code >> 8U) == 0x81U ? "communication" : (code >> 8U) == 0x82U ? "protocol error" : "monitoring";
+    case 0x9: return "external error";
+    case 0xF: return (code >> 8U) == 0xFFU ? "manufacturer-specific" : "additional functions";
+    default: return "unknown error code";
+  }
+}
+
 const char* to_string(Access a) noexcept {
   static constexpr hal::EnumNames<Access::kConst> kNames{"ro", "wo", "rw", "rwr", "rww", "const"};
   return kNames.name(a);

@@ -39,6 +39,13 @@ enum class LinkLoss : std::uint8_t {
 };
 const char* to_string(LinkLoss l) noexcept;
 
+// Which faults the backend resets when it finds a drive in Fault at start-up: those its own absence
+// causes (lost heartbeat or life guarding, SYNC or RPDO timeout: kCommunication), every fault
+// (kAll) or none (kNone). Any other is a refused start naming the fault.
+enum class StartupFaultReset : std::uint8_t { kCommunication = 0, kAll, kNone };
+const char* to_string(StartupFaultReset p) noexcept;  // "communication", "all", "none"
+bool parse_startup_fault_reset(const char* s, StartupFaultReset& out) noexcept;
+
 struct JointFeedback {
   double position_rad = 0.0;      // actuator angle (Kinova API angle)
   double velocity_rad_s = 0.0;

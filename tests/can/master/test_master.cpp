@@ -397,6 +397,7 @@ TEST(DriveMaster, GivenQuickStopRequestThenControlwordIsQuickStop) {
 TEST(DriveMaster, GivenFaultWhenResetRequestedThenRisingEdgeOfBit7ThenReEnable) {
   std::uint64_t t = bring_up(d, rec);
   d.request(hal::DriveRequest::kEnable);
+  d.on_frame(tpdo(1, hal::DriveState::kSwitchOnDisabled), t += 100);  // the start-up check: no Fault
   d.on_frame(tpdo(1, hal::DriveState::kFault), t += 100);
   rec.clear();
   d.process(t += 1000, rec);
@@ -412,6 +413,162 @@ TEST(DriveMaster, GivenFaultWhenResetRequestedThenRisingEdgeOfBit7ThenReEnable) 
   rec.clear();
   d.process(t += 1000, rec);
   CHECK_EQUAL(0x06, get_u16(*rec.last(0x201), 0));
+}
+
+// ---- the start-up check: a drive found in Fault by the first TPDO after its bring-up ----------------
+
+namespace {
+// The SDO upload the drive master sent last (node 1), or {} with index 0.
+co::Sdo last_upload(const Recorder& rec) {
+  const Frame* f = rec.last(0x601);
+  return f != nullptr ? request_of(*f) : co::Sdo{};
+}
+Frame upload_answer(std::uint16_t index, std::uint8_t sub, std::uint32_t value) {
+  return co::encode_sdo_response(1, {co::SdoKind::kUploadResponse, index, sub, value, 4});
+}
+Frame abort_answer(std::uint16_t index, std::uint8_t sub) {
+  return co::encode_sdo_response(1, {co::SdoKind::kAbort, index, sub, co::abort_code::kNoObject, 0});
+}
+// Brings the drive up, reports Fault in its first TPDO and answers the 0x603F upload with `code`.
+std::uint64_t fault_at_start(Cia402Drive& d, Recorder& rec, std::uint16_t code) {
+  std::uint64_t t = bring_up(d, rec);
+  d.request(hal::DriveRequest::kEnable);
+  d.on_frame(tpdo(1, hal::DriveState::kFault), t += 100);
+  CHECK_TRUE(d.state() == hal::DriveState::kUnknown);  // not a Fault to the firmware while it is checked
+  rec.clear();
+  d.process(t += 1000, rec);
+  const co::Sdo up = last_upload(rec);
+  CHECK_TRUE(up.kind == co::SdoKind::kUploadRequest);
+  CHECK_EQUAL(0x603F, up.index);
+  CHECK_EQUAL(0x00, get_u16(*rec.last(0x201), 0));  // no reset before the cause is known
+  CHECK_TRUE(d.awaiting_reply());
+  d.on_frame(upload_answer(0x603F, 0, code), t += 100);
+  return t;
+}
+}  // namespace
+
+TEST(DriveMaster, GivenFaultAtStartWithHeartbeatLossThenErrorCodeReadThenResetThenEnabled) {
+  std::uint64_t t = fault_at_start(d, rec, 0x8130);
+  CHECK_TRUE(d.startup_fault().found);
+  CHECK_TRUE(d.startup_fault().reset);
+  CHECK_EQUAL(0x8130, d.startup_fault().code);
+  rec.clear();
+  d.process(t += 1000, rec);
+  CHECK_EQUAL(0x80, get_u16(*rec.last(0x201), 0));  // bit 7 rising edge
+  d.on_frame(tpdo(1, hal::DriveState::kSwitchOnDisabled), t += 100);
+  CHECK_TRUE(d.state() == hal::DriveState::kSwitchOnDisabled);
+  rec.clear();
+  d.process(t += 1000, rec);
+  CHECK_EQUAL(0x06, get_u16(*rec.last(0x201), 0));  // the enable sequence
+  CHECK_TRUE(d.phase() == DrivePhase::kRunning);
+}
+
+TEST(DriveMaster, GivenFaultAtStartWithOverCurrentThenBringUpFailsNamingTheFault) {
+  const std::uint64_t t = fault_at_start(d, rec, 0x2310);
+  CHECK_TRUE(d.phase() == DrivePhase::kFailed);
+  CHECK_TRUE(d.bring_up_error().kind == BringUpError::Kind::kFaultNotReset);
+  CHECK_EQUAL(0x2310U, d.bring_up_error().got);
+  CHECK_FALSE(d.startup_fault().reset);
+  char buf[200];
+  format(d.bring_up_error(), buf, sizeof buf);
+  STRCMP_EQUAL("node 1: in Fault at start-up, not reset: 0x2310 (continuous over-current), startup_fault_reset: communication", buf);
+  rec.clear();
+  d.process(t + 1000, rec);
+  CHECK_EQUAL(0, rec.count(0x201));  // a failed drive gets no controlword, no reset
+}
+
+TEST(DriveMaster, GivenNoErrorCodeObjectThenTheEmcyHistoryDecides) {
+  std::uint64_t t = bring_up(d, rec);
+  d.request(hal::DriveRequest::kEnable);
+  d.on_frame(tpdo(1, hal::DriveState::kFault), t += 100);
+  d.process(t += 1000, rec);
+  d.on_frame(abort_answer(0x603F, 0), t += 100);  // 0x603F is optional in CiA 402
+  rec.clear();
+  d.process(t += 1000, rec);
+  CHECK_EQUAL(0x1003, last_upload(rec).index);
+  CHECK_EQUAL(1, last_upload(rec).subindex);
+  d.on_frame(upload_answer(0x1003, 1, 0x12348250U), t += 100);  // manufacturer bits above the code
+  CHECK_EQUAL(0x8250, d.startup_fault().code);  // RPDO timeout: reset
+  CHECK_TRUE(d.startup_fault().reset);
+}
+
+TEST(DriveMaster, GivenNoCodeAtAllThenTheFaultIsNotReset) {
+  std::uint64_t t = bring_up(d, rec);
+  d.on_frame(tpdo(1, hal::DriveState::kFault), t += 100);
+  d.process(t += 1000, rec);
+  d.on_frame(upload_answer(0x603F, 0, 0), t += 100);
+  d.process(t += 1000, rec);
+  d.on_frame(abort_answer(0x1003, 1), t += 100);
+  CHECK_TRUE(d.bring_up_error().kind == BringUpError::Kind::kFaultNotReset);
+  CHECK_EQUAL(0U, d.bring_up_error().got);
+}
+
+TEST(DriveMaster, GivenPoliciesAllAndNoneThenEveryOrNoFaultIsReset) {
+  DriveConfig all;
+  all.startup_fault_reset = StartupFaultReset::kAll;
+  Cia402Drive a{all};
+  fault_at_start(a, rec, 0x2310);
+  CHECK_TRUE(a.startup_fault().reset);
+  CHECK_TRUE(a.phase() == DrivePhase::kRunning);
+  DriveConfig none;
+  none.startup_fault_reset = StartupFaultReset::kNone;
+  Cia402Drive n{none};
+  fault_at_start(n, rec, 0x8130);
+  CHECK_TRUE(n.bring_up_error().kind == BringUpError::Kind::kFaultNotReset);
+  CHECK_EQUAL(static_cast<std::uint32_t>(StartupFaultReset::kNone), n.bring_up_error().want);
+}
+
+TEST(DriveMaster, GivenAFaultThatStaysAfterTheResetThenBringUpFailsAfterTenTpdos) {
+  std::uint64_t t = fault_at_start(d, rec, 0x8130);
+  for (int i = 0; i < 10; ++i) {
+    d.process(t += 1000, rec);
+    d.on_frame(tpdo(1, hal::DriveState::kFault), t += 100);
+  }
+  CHECK_TRUE(d.phase() == DrivePhase::kRunning);
+  d.process(t += 1000, rec);
+  d.on_frame(tpdo(1, hal::DriveState::kFault), t += 100);
+  CHECK_TRUE(d.phase() == DrivePhase::kFailed);
+  CHECK_TRUE(d.bring_up_error().kind == BringUpError::Kind::kFaultPersists);
+}
+
+TEST(DriveMaster, GivenNoAnswerToTheErrorCodeUploadThenRetriedThenHistoryThenNotReset) {
+  std::uint64_t t = bring_up(d, rec);
+  d.on_frame(tpdo(1, hal::DriveState::kFault), t += 100);
+  int uploads = 0;
+  for (int i = 0; i < 40 && d.phase() == DrivePhase::kRunning; ++i) {
+    d.on_frame(hb(1), t += 20000);
+    rec.clear();
+    d.process(t, rec);
+    const co::Sdo s = last_upload(rec);
+    uploads += s.kind == co::SdoKind::kUploadRequest ? 1 : 0;
+  }
+  CHECK_EQUAL(6, uploads);  // 3 tries of 0x603F, 3 of 0x1003:1
+  CHECK_TRUE(d.bring_up_error().kind == BringUpError::Kind::kFaultNotReset);
+}
+
+TEST(DriveMaster, GivenAnOperatorRecoveryThenAnyFaultAtStartIsReset) {
+  std::uint64_t t = bring_up(d, rec);
+  d.request(hal::DriveRequest::kFaultReset);  // recover: asks for the reset before the state is known
+  d.on_frame(tpdo(1, hal::DriveState::kFault), t += 100);
+  d.process(t += 1000, rec);
+  d.on_frame(upload_answer(0x603F, 0, 0x4210), t += 100);
+  CHECK_TRUE(d.startup_fault().reset);
+  CHECK_TRUE(d.phase() == DrivePhase::kRunning);
+}
+
+TEST(DriveMaster, GivenErrorCodesThenConnectionLossIsTheCommunicationClassOnlyAndNamesAreCia) {
+  for (const int c : {0x8100, 0x8120, 0x8130, 0x8140, 0x8250}) CHECK_TRUE(is_connection_loss(static_cast<std::uint16_t>(c)));
+  for (const int c : {0x0000, 0x2310, 0x4210, 0x8110, 0x8150, 0x8210, 0x8220, 0x8611, 0xFF00})
+    CHECK_FALSE(is_connection_loss(static_cast<std::uint16_t>(c)));
+  STRCMP_EQUAL("heartbeat or life guard error", co::emcy_text(0x8130));
+  STRCMP_EQUAL("RPDO timeout", co::emcy_text(0x8250));
+  STRCMP_EQUAL("temperature", co::emcy_text(0x4299));
+  STRCMP_EQUAL("manufacturer-specific", co::emcy_text(0xFF03));
+  StartupFaultReset p{};
+  CHECK_TRUE(hal::parse_startup_fault_reset("all", p));
+  CHECK_TRUE(p == StartupFaultReset::kAll);
+  CHECK_FALSE(hal::parse_startup_fault_reset("some", p));
+  STRCMP_EQUAL("communication", hal::to_string(StartupFaultReset::kCommunication));
 }
 
 TEST(DriveMaster, GivenSilentDriveThenHeartbeatTimeoutMarksItLostAndRecovery) {

@@ -24,6 +24,18 @@ const char* to_string(UnitsPolicy p) noexcept;
 // position ratio as a whole, 0x60A9) and a static text saying why.
 bool check_units(const co::FactorGroup& f, co::DriveUnits& out, std::uint16_t& index, const char*& why) noexcept;
 
+// What the master does with a drive it finds in Fault at start-up (docs/can.md, "Start-up
+// faults"): the HAL's policy (hal::StartupFaultReset); a fault not reset fails the bring-up with
+// its code and name.
+using StartupFaultReset = hal::StartupFaultReset;
+// True for the error codes a drive records when its master goes away (CiA 301 / 402): 0x8100
+// communication, 0x8120 error passive (nobody acknowledges), 0x8130 heartbeat or life guard,
+// 0x8140 recovered from bus-off, 0x8250 RPDO timeout. Not 0x8110 (overrun), 0x8150 (CAN-ID
+// collision), the PDO length errors (a configuration mismatch) or any other class.
+bool is_connection_loss(std::uint16_t code) noexcept;
+// Whether `p` resets a Fault whose code is `code` (0: the drive gave none).
+bool resets(StartupFaultReset p, std::uint16_t code) noexcept;
+
 struct DriveConfig {
   std::uint8_t node = 1;
   std::uint8_t master_node = 0x7F;              // the node id the master's heartbeat uses
@@ -52,6 +64,8 @@ struct DriveConfig {
   co::FactorGroup factor{};
   std::uint8_t factor_expected = 0;
   double frozen_min_speed_rad_s = 0.01;         // commanded speed below which a still joint is plausible
+  StartupFaultReset startup_fault_reset = StartupFaultReset::kCommunication;
+  std::uint8_t fault_reset_tpdos = 10;          // TPDOs still in Fault after the reset: bring-up failed
 };
 
 // One step of the configuration a master performs over SDO before NMT start (CiA 301 / 402).
@@ -98,6 +112,8 @@ struct BringUpError {
     kNoOperational,   // no heartbeat "operational" after NMT start (all retries)
     kBadConfig,       // the configuration cannot be expressed for this drive
     kUnitsMismatch,   // the factor group read is not the expected one, or gives units the master cannot use
+    kFaultNotReset,   // in Fault at start-up with a code the policy does not reset (`got` = code, `want` = policy)
+    kFaultPersists,   // still in Fault after the start-up fault reset (`got` = code)
   };
   Kind kind = Kind::kNone;
   std::uint8_t node = 0;
@@ -174,6 +190,15 @@ class Cia402Drive {
   [[nodiscard]] std::uint32_t last_abort() const noexcept { return last_abort_; }
   [[nodiscard]] std::uint16_t last_emcy() const noexcept { return last_emcy_; }
   [[nodiscard]] const BringUpError& bring_up_error() const noexcept { return error_; }
+  // The Fault found at start-up (after the last bring-up): its code (0x603F, else 0x1003:1; 0 when
+  // the drive gives none) and whether the master reset it. found false: the drive was not in Fault.
+  struct StartupFault {
+    bool found = false;
+    bool reset = false;
+    std::uint16_t code = 0;
+    std::uint16_t statusword = 0;
+  };
+  [[nodiscard]] const StartupFault& startup_fault() const noexcept { return startup_fault_; }
   // EMCY history, newest first (i < emcy_count(), at most kEmcyHistory kept).
   [[nodiscard]] int emcy_count() const noexcept;
   [[nodiscard]] const EmcyRecord& emcy(int i) const noexcept;
@@ -193,6 +218,14 @@ class Cia402Drive {
 
  private:
   enum class Goal : std::uint8_t { kDisabled, kEnabled, kQuickStop };
+  // The start-up check of the drive's state (startup_fault.cpp): decided at the first TPDO after a
+  // bring-up; a drive in Fault has its error code read (0x603F, then 0x1003:1) and is reset or
+  // refused. The drive's state reads kUnknown until the check is done.
+  enum class StartCheck : std::uint8_t { kPending, kErrorCode, kHistory, kResetting, kDone };
+  void start_check_tpdo(std::uint16_t statusword) noexcept;           // a TPDO while checking
+  void start_check_sdo(const co::Sdo& s) noexcept;                    // the answer to its upload
+  void start_check_process(std::uint64_t now_us, co::FrameSink& out) noexcept;  // uploads, timeouts
+  void start_check_decide(std::uint16_t code) noexcept;
   bool send(co::FrameSink& out, const co::Frame& f) noexcept;
   void on_sdo(const co::Sdo& s, std::uint64_t now_us) noexcept;
   void on_emcy(const co::Emcy& e, std::uint64_t now_us) noexcept;
@@ -239,6 +272,10 @@ class Cia402Drive {
   bool heartbeat_seen_ = false;
   co::NmtState nmt_state_ = co::NmtState::kBootUp;
   bool lost_ = false;
+  StartCheck check_ = StartCheck::kPending;
+  std::uint8_t check_tries_ = 0;
+  std::uint8_t fault_tpdos_ = 0;
+  StartupFault startup_fault_{};
 };
 
 // What the CAN controller reports (SocketCAN error frames), as the master acts on it.

@@ -77,7 +77,14 @@ inline constexpr std::uint16_t kPdoLength = 0x8210;
 inline constexpr std::uint16_t kRpdoTimeout = 0x8250;
 inline constexpr std::uint16_t kPositionLimit = 0x8611;   // positioning controller: following/limit
 inline constexpr std::uint16_t kControl = 0x8A00;
+inline constexpr std::uint16_t kCommunication = 0x8100;
+inline constexpr std::uint16_t kErrorPassive = 0x8120;
+inline constexpr std::uint16_t kBusOffRecovered = 0x8140;
 }  // namespace emcy
+// The CiA 301 / CiA 402 name of an error code (EMCY, 0x603F, 0x1003), by its most specific entry:
+// "heartbeat or life guard error" for 0x8130, the class ("temperature") for an unlisted 0x42xx,
+// "manufacturer-specific" for 0xFFxx.
+const char* emcy_text(std::uint16_t code) noexcept;
 struct Emcy {
   std::uint8_t node;
   std::uint16_t code;

@@ -11,6 +11,7 @@ namespace can::co {
 namespace obj {
 inline constexpr std::uint16_t kDeviceType = 0x1000;        // u32: profile in bits 0-15 (402)
 inline constexpr std::uint16_t kErrorRegister = 0x1001;
+inline constexpr std::uint16_t kErrorHistory = 0x1003;     // pre-defined error field: 0 count, 1 newest (u32, code in bits 0-15)
 inline constexpr std::uint16_t kCyclePeriod = 0x1006;       // u32 us: communication cycle period
 inline constexpr std::uint16_t kConsumerHeartbeat = 0x1016;  // sub 1: u32 (node << 16) | ms
 inline constexpr std::uint16_t kProducerHeartbeat = 0x1017;  // u16 ms
