@@ -36,6 +36,11 @@ void Cia402Drive::start_check_tpdo(std::uint16_t statusword) noexcept {
         return;
       }
       startup_fault_ = {true, false, 0, statusword};
+      if (fault_reset_pending_) {
+        // An operator's explicit recovery resets any fault: no need to ask the drive why.
+        start_check_decide(last_emcy_);
+        return;
+      }
       check_ = StartCheck::kErrorCode;
       check_tries_ = 0;
       return;
@@ -57,7 +62,6 @@ void Cia402Drive::start_check_tpdo(std::uint16_t statusword) noexcept {
 
 void Cia402Drive::start_check_decide(std::uint16_t code) noexcept {
   startup_fault_.code = code;
-  // An operator's explicit recovery (fault_reset_pending_ before the check) resets any fault.
   if (fault_reset_pending_ || resets(cfg_.startup_fault_reset, code)) {
     startup_fault_.reset = true;
     fault_reset_pending_ = true;

@@ -13,6 +13,11 @@ exit_on_arrival: false
 hand: fine
 # Where the end effector goes after start-up. Set this for your cell before enabling the service.
 target: {position: [0.45, 0.0, 0.4], orientation: [0.70710678, 0, 0.70710678, 0], tolerance: 0.01}
+# A drive found in Fault at start-up: `communication` resets only the faults this controller's own
+# absence causes (lost heartbeat 0x8130, RPDO timeout 0x8250, ...: a restart after a crash or a
+# watchdog kill), and refuses to start naming any other (over-current, temperature, following
+# error: an operator looks first, then `systemctl kill -s USR1` or `all` here); `none` resets nothing.
+startup_fault_reset: communication
 ivpf:
   parameter_set: tuned
 watchdog:

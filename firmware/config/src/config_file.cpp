@@ -224,7 +224,14 @@ bool parse_root(const YAML::Node& root, const std::string& file, Config& c, hal:
       else if (k == "duration_s") ok = read_value(v, file, k, c.duration_s, error);
       else if (k == "exit_on_arrival") ok = read_value(v, file, k, c.exit_on_arrival, error);
       else if (k == "settle_s") ok = read_value(v, file, k, c.settle_s, error);
-      else if (k == "hand") {
+      else if (k == "startup_fault_reset") {
+        std::string p;
+        ok = get_string(v, file, k, p, error);
+        if (ok && !hal::parse_startup_fault_reset(p.c_str(), c.startup_fault_reset)) {
+          error = at(file, v, k, "expected communication, all or none");
+          ok = false;
+        }
+      } else if (k == "hand") {
         std::string h;
         ok = get_string(v, file, k, h, error);
         if (ok && h == "fine") c.hand = kinematics::HandModel::kFine;

@@ -65,7 +65,28 @@ struct Loop {
     deliver();
     const can::master::BusStatus& s = master.bus_status();
     cc->cycle(t, firmware::cycle::BusHealth{s.bus_off, s.error_passive});
+    // As the executive does: a drive the master could not bring up refuses the start at once.
+    for (int j = 0; j < hal::kJoints && cc->state() == State::kStartup; ++j) {
+      if (master.drive(j).phase() == can::master::DrivePhase::kFailed) cc->refuse_start(t, j);
+    }
     t += 4000;
+  }
+  // The controller is gone (killed): the drives alone for `us`, nothing reaches a master.
+  void controller_gone(std::uint64_t us) {
+    for (const std::uint64_t end = t + us; t < end; t += 4000) {
+      to_bank.q.clear();
+      bank.process(t, to_master);
+      to_master.q.clear();
+    }
+  }
+  // A fresh controller process on the same drives: a new master and cycle, started.
+  void new_controller(hal::StartupFaultReset policy) {
+    can::master::BusConfig bc = can::master::default_bus_config();
+    for (auto& d : bc.drives) d.startup_fault_reset = policy;
+    master = can::master::BusMaster{bc};
+    cc = std::make_unique<firmware::cycle::ControlCycle>(cfg, model, master, master);
+    master.start(t);
+    cc->start(t);
   }
   int run_until(State want, int max) {
     for (int i = 1; i <= max; ++i) {
@@ -109,6 +130,63 @@ TEST(FirmwareOverCan, GivenSixEmulatedDrivesThenTheFirmwareStartsThroughTheFullB
   // docs/can.md: 1 reset, 40 SDO transfers, NMT start, 3 controlwords, the TPDO that reports the state
   CHECK_EQUAL(46, n);
   CHECK_EQUAL(1U, loop.master.drive(0).counters().bring_ups);
+}
+
+// ---- a restart: the drives in Fault because the last controller went away ------------------------
+
+TEST(FirmwareOverCan, GivenTheDrivesFaultedByTheLossOfTheLastControllerThenANewOneResetsThemAndRuns) {
+  Loop loop;
+  loop.running();
+  for (int i = 0; i < 25; ++i) loop.cycle();  // moving
+  loop.controller_gone(500000);               // kill -9: the drives' 150 ms heartbeat consumer faults them
+  for (int j = 0; j < 6; ++j) CHECK_TRUE(loop.bank.drive(j).state() == hal::DriveState::kFault);
+  loop.new_controller(hal::StartupFaultReset::kCommunication);
+  const int n = loop.run_until(State::kRunning, 200);
+  std::printf("\n  restart after a lost heartbeat: running after %d cycles", n);
+  // The fresh start-up's 46 cycles, plus the cycle of the 0x603F upload (answered within it) and the
+  // one of the reset edge: docs/can.md, "Start-up faults".
+  CHECK_EQUAL(48, n);
+  for (int j = 0; j < 6; ++j) {
+    const auto& f = loop.master.drive(j).startup_fault();
+    CHECK_TRUE(f.found);
+    CHECK_TRUE(f.reset);
+    CHECK_EQUAL(0x8130, f.code);
+  }
+}
+
+TEST(FirmwareOverCan, GivenADriveInFaultForAnotherCauseThenTheStartIsRefusedNamingItUnlessAll) {
+  Loop loop;
+  loop.running();
+  loop.bank.inject(3, can::device::DriveFault::kFault, loop.t, loop.to_master);  // over-temperature
+  CHECK_TRUE(loop.run_until(State::kStopped, 50) > 0);
+  loop.controller_gone(500000);
+  loop.new_controller(hal::StartupFaultReset::kCommunication);
+  const int n = loop.run_until(State::kStartFailed, 200);
+  CHECK_TRUE(n > 0);
+  CHECK_TRUE(loop.cc->cause() == FaultCause::kBringUpFailed);
+  CHECK_EQUAL(2, loop.cc->last_fault().joint);
+  const can::master::BringUpError& e = loop.master.drive(2).bring_up_error();
+  CHECK_TRUE(e.kind == can::master::BringUpError::Kind::kFaultNotReset);
+  char why[200];
+  can::master::format(e, why, sizeof why);
+  std::printf("\n  restart with drive 3 over-temperature: refused after %d cycles: %s", n, why);
+  STRCMP_EQUAL("node 3: in Fault at start-up, not reset: 0x4210 (excess temperature device), startup_fault_reset: communication", why);
+  // The same drives under `startup_fault_reset: all`: reset and running.
+  loop.controller_gone(500000);
+  loop.new_controller(hal::StartupFaultReset::kAll);
+  CHECK_TRUE(loop.run_until(State::kRunning, 200) > 0);
+  CHECK_EQUAL(0x4210, loop.master.drive(2).startup_fault().code);
+  CHECK_TRUE(loop.master.drive(2).startup_fault().reset);
+}
+
+TEST(FirmwareOverCan, GivenPolicyNoneThenEvenAHeartbeatLossFaultRefusesTheStart) {
+  Loop loop;
+  loop.running();
+  loop.controller_gone(500000);
+  loop.new_controller(hal::StartupFaultReset::kNone);
+  CHECK_TRUE(loop.run_until(State::kStartFailed, 200) > 0);
+  CHECK_TRUE(loop.master.drive(0).bring_up_error().kind == can::master::BringUpError::Kind::kFaultNotReset);
+  CHECK_EQUAL(0x8130U, loop.master.drive(0).bring_up_error().got);
 }
 
 TEST(FirmwareOverCan, GivenDriveFaultThenStopWithEmcy) {

@@ -550,9 +550,11 @@ TEST(DriveMaster, GivenAnOperatorRecoveryThenAnyFaultAtStartIsReset) {
   std::uint64_t t = bring_up(d, rec);
   d.request(hal::DriveRequest::kFaultReset);  // recover: asks for the reset before the state is known
   d.on_frame(tpdo(1, hal::DriveState::kFault), t += 100);
+  CHECK_TRUE(d.startup_fault().reset);  // at once: no upload of the cause
+  rec.clear();
   d.process(t += 1000, rec);
-  d.on_frame(upload_answer(0x603F, 0, 0x4210), t += 100);
-  CHECK_TRUE(d.startup_fault().reset);
+  CHECK_TRUE(last_upload(rec).index == 0);
+  CHECK_EQUAL(0x80, get_u16(*rec.last(0x201), 0));
   CHECK_TRUE(d.phase() == DrivePhase::kRunning);
 }
 

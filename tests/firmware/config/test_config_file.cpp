@@ -17,7 +17,7 @@ namespace {
 // before CppUTest's per-test leak detector starts counting.
 const bool g_warm = [] {
   for (const char* y : {"rate_hz: 250\nwatchdog:\n  bogus: 1\n", "rate_hz: fast\n", "ivpf: {kk: 1}\n",
-                        "target: {position: [1, 2]}\n", "a: [\n", "ivpf: {k: 0.5, tangential: false, orientation: full}\n",
+                        "target: {position: [1, 2]}\n", "a: [\n", "startup_fault_reset: always\n", "ivpf: {k: 0.5, tangential: false, orientation: full}\n",
                         "target: {position: [0.4, 0.1, 0.3], orientation: [1, 0, 0, 0], tolerance: 0.02}\n"}) {
     firmware::cycle::Config c;
     std::string err;
@@ -85,6 +85,18 @@ TEST(FirmwareConfig, ErrorsNameFileLineAndKey) {
   CHECK_FALSE(passed(firmware::config::parse_config("target: {position: [1, 2]}\n", "f.yaml", c), err));
   STRCMP_CONTAINS("target.position: expected a list of 3 numbers", err.c_str());
   CHECK_FALSE(passed(firmware::config::parse_config("a: [\n", "f.yaml", c), err));
+}
+
+TEST(FirmwareConfig, StartupFaultResetByNameDefaultCommunication) {
+  firmware::cycle::Config c;
+  CHECK_TRUE(c.startup_fault_reset == hal::StartupFaultReset::kCommunication);
+  std::string err;
+  CHECK_TRUE_TEXT(passed(firmware::config::parse_config("startup_fault_reset: all\n", "f.yaml", c), err), err.c_str());
+  CHECK_TRUE(c.startup_fault_reset == hal::StartupFaultReset::kAll);
+  CHECK_TRUE_TEXT(passed(firmware::config::parse_config("startup_fault_reset: none\n", "f.yaml", c), err), err.c_str());
+  CHECK_TRUE(c.startup_fault_reset == hal::StartupFaultReset::kNone);
+  CHECK_FALSE(passed(firmware::config::parse_config("rate_hz: 250\nstartup_fault_reset: always\n", "f.yaml", c), err));
+  STRCMP_EQUAL("f.yaml:2: startup_fault_reset: expected communication, all or none", err.c_str());
 }
 
 TEST(FirmwareConfig, Validation) {

@@ -11,6 +11,7 @@
 #include "ivpf/parameters.hpp"
 #include "ivpf/route/route.hpp"
 #include "ivpf/safety/safety_filter.hpp"
+#include "hal/joint_bus.hpp"
 #include "hal/joint_limits.hpp"
 #include "hal/base/result.hpp"
 #include "kinematics/model.hpp"
@@ -66,6 +67,9 @@ struct Config {
   double duration_s = 0.0;        // 0: run until stopped
   double tolerance = 0.01;        // m
   double settle_s = 0.0;
+  // Which faults the bus backend resets when it finds a drive in Fault at start-up (docs/firmware.md,
+  // "Start-up"): those this controller's absence causes, all, or none; the rest refuse the start.
+  hal::StartupFaultReset startup_fault_reset = hal::StartupFaultReset::kCommunication;
   ivpf::Target target;
   kinematics::HandModel hand = kinematics::HandModel::kFine;
   ivpf::Parameters params = ivpf::tuned();

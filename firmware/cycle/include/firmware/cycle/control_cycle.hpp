@@ -116,6 +116,8 @@ class ControlCycle {
   [[nodiscard]] State state() const noexcept { return state_; }
   [[nodiscard]] FaultCause cause() const noexcept { return last_fault_.cause; }
   [[nodiscard]] const FaultEvent& last_fault() const noexcept { return last_fault_; }
+  // The obstacle tracks the cycle holds now (every id the sensor has sent, docs/firmware.md).
+  [[nodiscard]] int tracks() const noexcept { return tracker_.tracks(); }
   [[nodiscard]] const CycleCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] const CycleRecord& record() const noexcept { return record_; }
   [[nodiscard]] const ivpf::StepOutput& step_output() const noexcept { return out_; }
