@@ -38,6 +38,7 @@ install(FILES ${PROJECT_SOURCE_DIR}/can/eds/ivpf_cia402_drive.eds DESTINATION /e
 install(FILES ${IVPF_DEPLOY_DIR}/ivpf-fw.service ${IVPF_DEPLOY_DIR}/ivpf-can@.service
         DESTINATION /lib/systemd/system COMPONENT ivpf-fw)
 install(FILES ${IVPF_DEPLOY_DIR}/ivpf-fw.conf DESTINATION lib/sysusers.d COMPONENT ivpf-fw)
+install(PROGRAMS ${IVPF_DEPLOY_DIR}/ivpf-can DESTINATION libexec/ivpf-fw COMPONENT ivpf-fw)
 install(FILES ${PROJECT_SOURCE_DIR}/README.md ${PROJECT_SOURCE_DIR}/docs/deploy.md ${PROJECT_SOURCE_DIR}/docs/firmware.md
               ${PROJECT_SOURCE_DIR}/docs/can.md
         DESTINATION share/doc/ivpf-fw COMPONENT ivpf-fw)

@@ -12,6 +12,10 @@ add_test(NAME package_units_verify
   COMMAND bash ${_pkg}/units_verify.sh ${PROJECT_SOURCE_DIR} $<TARGET_FILE:ivpf-fw>)
 set_tests_properties(package_units_verify PROPERTIES LABELS package TIMEOUT 60)
 
+# The interface unit's script against a stand-in `ip`: CAN controller, vcan, missing, failed steps.
+add_test(NAME package_can_script COMMAND bash ${_pkg}/can_script.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(package_can_script PROPERTIES LABELS package TIMEOUT 60)
+
 # dpkg-deb -c and the binary of this build's package: arm64 in the aarch64 build (run under qemu-user).
 add_test(NAME package_deb_contents
   COMMAND bash ${_pkg}/deb_contents.sh ${CMAKE_BINARY_DIR} ${IVPF_VERSION_STRING} ${IVPF_DEB_ARCH}

@@ -35,6 +35,7 @@ expected=$(sort <<'LIST'
 /lib/systemd/system/ivpf-fw.service
 /usr/bin/ivpf-fw
 /usr/lib/sysusers.d/ivpf-fw.conf
+/usr/libexec/ivpf-fw/ivpf-can
 /usr/share/doc/ivpf-fw/README.md
 /usr/share/doc/ivpf-fw/can.md
 /usr/share/doc/ivpf-fw/deploy.md

@@ -30,7 +30,7 @@ deb=$build/packages/ivpf-fw_${version}_amd64.deb
 [ -f "$deb" ] || fail "no $deb"
 echo "package: $(basename "$deb"), $(stat -c %s "$deb") bytes"
 
-watched=(/etc/ivpf /etc/systemd/system /lib/systemd/system /usr/lib/sysusers.d /usr/share/doc/ivpf-fw /var/lib/ivpf /usr/bin/ivpf-fw)
+watched=(/etc/ivpf /etc/systemd/system /lib/systemd/system /usr/lib/sysusers.d /usr/libexec/ivpf-fw /usr/share/doc/ivpf-fw /var/lib/ivpf /usr/bin/ivpf-fw)
 snapshot() {
   for p in "${watched[@]}"; do
     [ -e "$p" ] && find "$p" -printf '%p %y %m %U:%G\n'
@@ -63,10 +63,11 @@ grep -q 'systemctl enable --now ivpf-fw' <<<"$out" || { echo "$out"; fail "posti
 [ "$(dpkg-query -W -f='${Status} ${Version}' ivpf-fw)" = "install ok installed $version" ] || fail "dpkg status: $(dpkg-query -W -f='${Status} ${Version}' ivpf-fw)"
 for f in /usr/bin/ivpf-fw /etc/ivpf/ivpf-fw.yaml /etc/ivpf/bus.yml /etc/ivpf/can.conf /etc/ivpf/eds/ivpf_cia402_drive.eds \
          /lib/systemd/system/ivpf-fw.service /lib/systemd/system/ivpf-can@.service /usr/lib/sysusers.d/ivpf-fw.conf \
-         /usr/share/doc/ivpf-fw/deploy.md; do
+         /usr/libexec/ivpf-fw/ivpf-can /usr/share/doc/ivpf-fw/deploy.md; do
   [ -f "$f" ] || fail "$f not installed"
 done
 [ -x /usr/bin/ivpf-fw ] || fail "/usr/bin/ivpf-fw not executable"
+[ -x /usr/libexec/ivpf-fw/ivpf-can ] || fail "/usr/libexec/ivpf-fw/ivpf-can not executable"
 conffiles=$(dpkg-query -W -f='${Conffiles}\n' ivpf-fw | awk 'NF {print $1}' | sort | tr '\n' ' ')
 [ "$conffiles" = "/etc/ivpf/bus.yml /etc/ivpf/can.conf /etc/ivpf/eds/ivpf_cia402_drive.eds /etc/ivpf/ivpf-fw.yaml " ] \
   || fail "conffiles: '$conffiles'"
