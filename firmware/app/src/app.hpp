@@ -58,6 +58,7 @@ class CanPort final : public executive::CyclePort {
   void leave(std::uint64_t now_us) noexcept override;
   void print_start_failure(std::FILE* out) const override;
   void print_counters(std::FILE* out) const override;
+  void print_start_report(std::FILE* out) const override;
 
  private:
   can::socketcan::SocketBus& bus_;

@@ -43,6 +43,17 @@ void CanPort::print_start_failure(std::FILE* out) const {
   }
 }
 
+void CanPort::print_start_report(std::FILE* out) const {
+  for (int j = 0; j < hal::kJoints; ++j) {
+    const can::master::Cia402Drive& d = bus_.master().drive(j);
+    const can::master::Cia402Drive::StartupFault& f = d.startup_fault();
+    if (!f.found) continue;
+    std::fprintf(out, "%sivpf-fw: drive %d: in Fault at start-up: 0x%04X (%s): reset (startup_fault_reset: %s)\n",
+                 prio(Priority::kNotice), j + 1, f.code, f.code != 0 ? can::co::emcy_text(f.code) : "no error code given",
+                 hal::to_string(d.config().startup_fault_reset));
+  }
+}
+
 void CanPort::print_counters(std::FILE* out) const {
   const can::socketcan::SocketCounters& sc = bus_.socket_counters();
   std::fprintf(out, "ivpf-fw:   CAN: sent %llu, received %llu, error frames %llu, tx retries %llu, tx dropped %llu\n",

@@ -86,8 +86,9 @@ void open_service(Rig& rig) {
   rig.watchdog = std::make_unique<executive::WatchdogSchedule>(
       static_cast<std::uint64_t>(std::llround(rig.clock->scene_s(static_cast<double>(interval_us) * 1e-6) * 1e6)));
   if (rig.watchdog->enabled()) {
-    std::fprintf(stderr, "ivpf-fw: service watchdog: WATCHDOG=1 every %.3f s from the cycle\n",
-                 static_cast<double>(rig.watchdog->every_us()) * 1e-6);
+    // systemd measures wall time: the line says it in wall seconds (scene time at time_scale > 1).
+    std::fprintf(stderr, "ivpf-fw: service watchdog: WATCHDOG=1 every %.3f s of wall time from the cycle\n",
+                 rig.clock->wall_s(static_cast<double>(rig.watchdog->every_us()) * 1e-6));
   }
 }
 
@@ -139,7 +140,10 @@ int start_up(const Options& o, Rig& rig) {
     return fail(kExitUsage, {"", "controller parameters", made.error().reason});
   }
   bus.cfg.cycle_us = nominal_us;
-  for (auto& d : bus.cfg.drives) d.cycle_us = nominal_us;
+  for (auto& d : bus.cfg.drives) {
+    d.cycle_us = nominal_us;
+    d.startup_fault_reset = cfg.startup_fault_reset;
+  }
   if (const int rc = check_bus_load(bus, bus_name); rc != kGoOn) return rc;
   if (rig.clock->scaled()) {
     std::fprintf(stderr, "ivpf-fw: time_scale %.1f: cycles every %.1f ms of wall time (simulation only)\n",

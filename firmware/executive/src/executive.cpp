@@ -34,7 +34,10 @@ ExitReason Executive::run(const ExitPolicy& policy, const ExecutiveTiming& t) no
     bool complete = true;
     std::uint64_t t_fb = t_sync;
     if (synced) {
-      complete = port_.collect(due + t.collect_us);
+      // The drives' window runs from the SYNC this cycle sent: a late wake-up (measured: wake - due)
+      // is the cycle's own lateness, which the overrun watchdog judges; it must not shorten the
+      // drives' time to answer and be counted as their feedback missing.
+      complete = port_.collect((t_sync > due ? t_sync : due) + t.collect_us);
       t_fb = port_.last_feedback_us();
     } else {
       port_.drain(t_sync);
@@ -108,8 +111,9 @@ void Executive::announce(State st) noexcept {
   if (st == announced_) return;
   if (st == State::kRunning) {
     if (log_ != nullptr) {
+      if (!ready_sent_) port_.print_start_report(log_);
       std::fprintf(log_, "%sivpf-fw: running: six drives in Operation enabled, feedback inside the limits, %d obstacle tracks\n",
-                   prio(Priority::kNotice), static_cast<int>(cc_.record().obstacles));
+                   prio(Priority::kNotice), cc_.tracks());
     }
     // Once (the first time): the service is up. After a recovery only the status changes.
     service_.send(ready_sent_ ? "STATUS=running" : "READY=1\nSTATUS=running");

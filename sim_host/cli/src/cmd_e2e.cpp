@@ -90,6 +90,7 @@ struct StandInOptions {
   double duration = 0.0;
   double time_scale = 1.0;
   double rate = 30.0;  // e2e-sensor
+  bool commands = false;  // e2e-drives: fault injection on stdin (fault N KIND | clear N | quit)
 };
 using StandIn = Command<StandInOptions>;
 
@@ -117,6 +118,7 @@ int run_drives(const StandInOptions& in) {
   o.duration_s = in.duration;
   o.time_scale = in.time_scale;  // the drives in scene time, as the firmware
   o.poll_ms = 2;
+  o.commands_on_stdin = in.commands;
   return standins::run_drive_loop(*bank, o);
 }
 
@@ -250,7 +252,8 @@ void add_e2e_command(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   c->add_option("--duration", o->duration, "Override the scenario's duration (s, both runs)");
 
-  add_stand_in(app, exit_code, "e2e-drives", run_drives, "(for e2e) six drives at the scenario's start pose");
+  const StandIn drives = add_stand_in(app, exit_code, "e2e-drives", run_drives, "(for e2e) six drives at the scenario's start pose");
+  drives.app->add_flag("--commands", drives.options->commands, "Fault injection on stdin: fault N KIND | clear N | quit");
   const StandIn sensor = add_stand_in(app, exit_code, "e2e-sensor", run_sensor,
                                       "(for e2e) the scenario's obstacles from the first motion command");
   sensor.app->add_option("--rate", sensor.options->rate);

@@ -39,6 +39,97 @@ grep -q "refusing to start: drive bring-up failed" "$log" || { echo "e2e_vcan: F
 grep -q "bring-up failed: node " "$log" || { echo "e2e_vcan: FAIL: no drive bring-up error printed"; rc=1; }
 if grep -q "operator stop" "$log"; then echo "e2e_vcan: FAIL: an operator stop nobody asked for"; rc=1; fi
 echo "e2e_vcan: no drives: exit status $st after ${waited} s"
+
+# Restarts (docs/firmware.md, "Start-up"): drives and sensor stay up while ivpf-fw is killed and
+# started again. Killed (-9), the drives lose its heartbeat and go to Fault (EMCY 0x8130); the next
+# ivpf-fw resets that fault and runs. A drive in Fault for another cause (over-temperature, injected
+# on the drives' stdin) refuses the start by name under `startup_fault_reset: communication` and is
+# reset under `all`. Times are scene time: wall time over the scale, from /proc/uptime.
+now_cs() { awk '{printf "%d", $1 * 100}' /proc/uptime; }
+restart_cfg() {  # $1 file, $2 policy
+  cat > "$1" <<EOF2
+can: vcan0
+time_scale: $scale
+target: {position: [0.45, 0.0, 0.4], tolerance: 0.01}
+startup_fault_reset: $2
+watchdog: {overrun_max_gap_periods: $gap, overrun_fault_cycles: $overruns}
+EOF2
+}
+# Starts ivpf-fw ($1 config, $2 log); waits until it runs or ends; sets fw_pid, fw_scene_s, fw_ran.
+start_fw() {
+  "$bin/ivpf-fw" --config "$1" </dev/null >"$2" 2>&1 &
+  fw_pid=$!
+  t0=$(now_cs)
+  fw_ran=0
+  # Bound: 5 s of scene time (the issue's target at time_scale 1) in wall time.
+  limit=$((500 * scale))
+  while [ $(($(now_cs) - t0)) -lt "$limit" ] && kill -0 "$fw_pid" 2>/dev/null; do
+    if grep -q "ivpf-fw: running:" "$2"; then fw_ran=1; break; fi
+    sleep 0.2
+  done
+  fw_scene_s=$(awk -v d=$(($(now_cs) - t0)) -v s="$scale" 'BEGIN{printf "%.2f", d / 100 / s}')
+}
+# Waits for the drives to notice the master's absence: 1 s of scene time (their consumer: 150 ms,
+# then the fault reaction's ramp to rest).
+drives_alone() { sleep "$scale"; }
+echo "e2e_vcan: restarts: drives in Fault after a killed controller"
+scen="$scenarios/paper_static_1.yaml"
+rm -f /tmp/drives.in
+mkfifo /tmp/drives.in
+"$bin/ivpf-sim" e2e-drives "$scen" --can vcan0 --time-scale "$scale" --commands </tmp/drives.in >/tmp/restart_drives.log 2>&1 &
+drives_pid=$!
+exec 3>/tmp/drives.in
+"$bin/ivpf-sim" e2e-sensor "$scen" --can vcan0 --time-scale "$scale" >/tmp/restart_sensor.log 2>&1 &
+sensor_pid=$!
+sleep 1
+restart_cfg /tmp/restart_comm.yaml communication
+restart_cfg /tmp/restart_all.yaml all
+start_fw /tmp/restart_comm.yaml /tmp/restart_1.log
+if [ "$fw_ran" != 1 ]; then echo "e2e_vcan: FAIL: first start: not running after ${fw_scene_s} s"; cat /tmp/restart_1.log; rc=1; fi
+kill -9 "$fw_pid"; wait "$fw_pid" 2>/dev/null
+drives_alone
+start_fw /tmp/restart_comm.yaml /tmp/restart_2.log
+cat /tmp/restart_2.log
+if [ "$fw_ran" = 1 ]; then
+  echo "e2e_vcan: restart after kill -9: running again after ${fw_scene_s} s of scene time"
+else
+  echo "e2e_vcan: FAIL: restart after kill -9: not running after ${fw_scene_s} s"; rc=1
+fi
+grep -q "drive 1: in Fault at start-up: 0x8130 (heartbeat or life guard error): reset (startup_fault_reset: communication)" /tmp/restart_2.log ||
+  { echo "e2e_vcan: FAIL: no start-up fault reset of drive 1 logged"; rc=1; }
+echo "fault 3 fault" >&3  # drive 3 to Fault, EMCY 0x4210: the running controller stops (latched)
+waited=0
+while ! grep -q "STOP: drive in Fault" /tmp/restart_2.log && [ "$waited" -lt 20 ]; do sleep 0.5; waited=$((waited + 1)); done
+grep -q "STOP: drive in Fault" /tmp/restart_2.log || { echo "e2e_vcan: FAIL: no stop on the injected fault"; rc=1; }
+kill -9 "$fw_pid"; wait "$fw_pid" 2>/dev/null
+drives_alone
+start_fw /tmp/restart_comm.yaml /tmp/restart_3.log
+wait "$fw_pid"
+st=$?
+cat /tmp/restart_3.log
+[ "$st" -eq 1 ] || { echo "e2e_vcan: FAIL: drive 3 over-temperature: exit status $st, want 1 (refused)"; rc=1; }
+grep -q "drive 3: bring-up failed: node 3: in Fault at start-up, not reset: 0x4210 (excess temperature device), startup_fault_reset: communication" /tmp/restart_3.log ||
+  { echo "e2e_vcan: FAIL: the refusal does not name drive 3's fault"; rc=1; }
+drives_alone
+start_fw /tmp/restart_all.yaml /tmp/restart_4.log
+cat /tmp/restart_4.log
+if [ "$fw_ran" = 1 ]; then
+  echo "e2e_vcan: startup_fault_reset all: running after ${fw_scene_s} s of scene time"
+else
+  echo "e2e_vcan: FAIL: startup_fault_reset all: not running after ${fw_scene_s} s"; rc=1
+fi
+grep -q "drive 3: in Fault at start-up: 0x4210 (excess temperature device): reset (startup_fault_reset: all)" /tmp/restart_4.log ||
+  { echo "e2e_vcan: FAIL: no reset of drive 3 under startup_fault_reset: all"; rc=1; }
+kill -TERM "$fw_pid"; wait "$fw_pid"
+st=$?
+[ "$st" -eq 0 ] || { echo "e2e_vcan: FAIL: SIGTERM of a running controller: exit status $st, want 0"; rc=1; }
+echo quit >&3
+exec 3>&-
+kill "$sensor_pid" 2>/dev/null
+wait "$drives_pid" "$sensor_pid" 2>/dev/null
+rm -f /tmp/drives.in
+echo "e2e_vcan: restarts: done (exit status so far $rc)"
+
 for s in ${IVPF_E2E_LIST:-paper_static_1 paper_dynamic_2}; do
   echo "e2e_vcan: $s"
   "$bin/ivpf-sim" e2e "$scenarios/$s.yaml" --can vcan0 --fw "$bin/ivpf-fw" --compare --time-scale "$scale" --duration "$duration" \

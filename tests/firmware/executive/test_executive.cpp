@@ -29,6 +29,7 @@ class MemoryPort final : public firmware::executive::CyclePort {
   void drain(std::uint64_t /*now_us*/) noexcept override {}
   bool send_sync(std::uint64_t now_us) noexcept override {
     ++syncs;
+    clock_.advance(sync_delay_us);  // a cycle whose SYNC goes out late (the cycle's own lateness)
     rig_.now = now_us + 300;
     rig_.world();
     return rig_.drives_answer;
@@ -47,14 +48,17 @@ class MemoryPort final : public firmware::executive::CyclePort {
   void leave(std::uint64_t /*now_us*/) noexcept override { left = true; }
   void print_start_failure(std::FILE* /*out*/) const override { ++start_failures_printed; }
   void print_counters(std::FILE* /*out*/) const override {}
+  void print_start_report(std::FILE* /*out*/) const override { ++start_reports_printed; }
 
   std::uint64_t started_us = 0;
   std::uint64_t last_deadline_us = 0;
   int syncs = 0;
   int fail_after = -1;
   int failed_joint = 0;
+  std::uint64_t sync_delay_us = 0;
   bool left = false;
   mutable int start_failures_printed = 0;
+  mutable int start_reports_printed = 0;
 
  private:
   fwtest::Rig& rig_;
@@ -73,8 +77,10 @@ struct Loop {
   firmware::executive::ExecutiveTiming t;
 
   firmware::cycle::ControlCycle& cc() { return rig.cc != nullptr ? *rig.cc : rig.make(); }
+  std::FILE* log = stderr;
   ExitReason run(const ExitPolicy& p) {
     firmware::executive::Executive exec(clock, port, cc(), *ring, *timing, commands, service, watchdog);
+    exec.set_log(log);
     return exec.run(p, t);
   }
 };
@@ -201,6 +207,36 @@ TEST(Executive, GivenNoDrivesThenTheStartIsRefusedWhenTheBringUpFailsNotStoppedF
   CHECK_EQUAL(1, l.port.start_failures_printed);
   CHECK(l.port.left);
   CHECK_EQUAL(0, l.timing->step.count());  // no running cycle
+}
+
+// A SYNC sent late (3 ms after the deadline of a 4 ms cycle): the drives still get the whole
+// collect window after it, so the cycle's own lateness is not counted as their missing feedback.
+TEST(Executive, GivenALateSyncThenTheCollectWindowRunsFromTheSyncSent) {
+  Loop l;
+  l.port.sync_delay_us = 3000;
+  ExitPolicy p;
+  p.duration_s = 0.02;
+  l.run(p);
+  const std::uint64_t due = l.port.started_us + l.t.period_us * static_cast<std::uint64_t>(l.port.syncs);
+  CHECK_EQUAL(due + 3000 + l.t.collect_us, l.port.last_deadline_us);
+}
+
+// The start line counts the tracks the cycle holds (the sensor's one obstacle, received during
+// start-up), and the port's start report comes once, with it.
+TEST(Executive, GivenOneObstacleThenTheRunningLineCountsOneTrack) {
+  Loop l;
+  l.log = std::tmpfile();
+  CHECK(l.log != nullptr);
+  ExitPolicy p;
+  p.duration_s = 0.02;
+  CHECK(l.run(p) == ExitReason::kDuration);
+  std::rewind(l.log);
+  char text[4096] = {};
+  const std::size_t n = std::fread(text, 1, sizeof text - 1, l.log);
+  std::fclose(l.log);
+  text[n] = '\0';
+  STRCMP_CONTAINS("ivpf-fw: running: six drives in Operation enabled, feedback inside the limits, 1 obstacle tracks", text);
+  CHECK_EQUAL(1, l.port.start_reports_printed);
 }
 
 TEST(Executive, GivenTheOperatorsQuitThenTheLoopEndsAfterOneCycleWithExit0) {

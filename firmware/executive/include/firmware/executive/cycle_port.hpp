@@ -2,7 +2,7 @@
 // firmware::executive::CyclePort: the executive's view of the bus, the CiA 402 master's phases in
 // the cycle's order, each at the time given (ivpf-fw's CanPort over can::socketcan::SocketBus; the
 // simulator's SimPort over its plant). Every phase is noexcept and must not allocate; only the
-// two print_ methods, called outside the loop, may.
+// print_ methods, called outside the loop or once on entering running, may.
 #include <cstdint>
 #include <cstdio>
 
@@ -34,6 +34,8 @@ class CyclePort {
   virtual void print_start_failure(std::FILE* out) const = 0;
   // On exit: the bus's counters (frames, errors, per drive).
   virtual void print_counters(std::FILE* out) const = 0;
+  // Once running: what start-up found and did beyond the plain bring-up (a drive's fault reset).
+  virtual void print_start_report(std::FILE* /*out*/) const {}
 };
 
 }  // namespace firmware::executive

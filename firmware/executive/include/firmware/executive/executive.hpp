@@ -31,7 +31,7 @@ struct OperatorCommands {
 
 struct ExecutiveTiming {
   std::uint64_t period_us = 4000;   // of the executive's clock
-  std::uint64_t collect_us = 2400;  // in-cycle deadline for the TPDOs, after the cycle's deadline
+  std::uint64_t collect_us = 2400;  // in-cycle deadline for the TPDOs, after the cycle's deadline or its later SYNC
 };
 // The configuration's timing: the period of rate_hz, the collect deadline at collect_fraction of it.
 ExecutiveTiming executive_timing(const cycle::Config& cfg) noexcept;
