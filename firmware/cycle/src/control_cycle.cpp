@@ -74,6 +74,11 @@ const char* to_string(FaultCause c) noexcept {
   return kNames.name(c);
 }
 
+bool refuses_start(FaultCause c) noexcept {
+  return c == FaultCause::kStartupTimeout || c == FaultCause::kStartupLimits || c == FaultCause::kDriveFault ||
+         c == FaultCause::kBringUpFailed;
+}
+
 ControlCycle::ControlCycle(const Config& cfg, const ivpf::Model& model, hal::JointBus& bus,
                            hal::ObstacleFeed& feed) noexcept
     : cfg_{cfg},
@@ -130,8 +135,7 @@ void ControlCycle::fault(std::uint64_t now_us, FaultCause c, int joint, std::uin
   last_fault_ = e;
   events_.push(e);
   ++counters_.faults;
-  if (state_ == State::kStartup && (c == FaultCause::kStartupTimeout || c == FaultCause::kStartupLimits ||
-                                    c == FaultCause::kDriveFault || c == FaultCause::kBringUpFailed)) {
+  if (state_ == State::kStartup && refuses_start(c)) {
     state_ = State::kStartFailed;
     bus_.request(hal::DriveRequest::kQuickStop, -1);
     return;

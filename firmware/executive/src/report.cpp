@@ -44,6 +44,16 @@ void print_event(std::FILE* out, const FaultEvent& e, double t0_s, std::uint64_t
   const int qs = quick_stop_delay_cycles;
   char joint[32] = "";
   if (e.joint >= 0) std::snprintf(joint, sizeof joint, ", joint %d", e.joint + 1);
+  if (e.state_before == cycle::State::kStartup && cycle::refuses_start(e.cause)) {
+    // A refused start: nothing to recover in this process, which ends (exit 1).
+    std::fprintf(out, "%sivpf-fw: cycle %llu (t=%.3f s): START REFUSED: %s%s, detail 0x%X; drives to quick stop, exit 1\n",
+                 prio(Priority::kErr), static_cast<unsigned long long>(e.cycle), static_cast<double>(e.t_us) * 1e-6 - t0_s,
+                 to_string(e.cause), joint, e.detail);
+    char status[160];
+    std::snprintf(status, sizeof status, "STATUS=start refused: %s%s, detail 0x%X", to_string(e.cause), joint, e.detail);
+    service.send(status);
+    return;
+  }
   std::fprintf(out,
                "%sivpf-fw: cycle %llu (t=%.3f s): STOP: %s%s, detail 0x%X; zero velocity now, quick stop in %d "
                "cycles (%.1f ms); recover with `recover` on stdin, SIGUSR1 (systemctl kill -s USR1 --kill-whom=main "

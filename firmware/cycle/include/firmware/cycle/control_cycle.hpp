@@ -52,6 +52,8 @@ enum class FaultCause : std::uint8_t {
   kBringUpFailed,        // the bus master could not bring a drive up (refuse_start)
 };
 const char* to_string(FaultCause c) noexcept;
+// The causes that, in start-up, refuse the start (state start-failed, exit 1) instead of a stop.
+bool refuses_start(FaultCause c) noexcept;
 
 // Bus conditions the executive learns from the CAN controller (error frames).
 struct BusHealth {
