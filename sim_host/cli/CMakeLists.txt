@@ -11,6 +11,7 @@ add_executable(ivpf-sim
   src/cmd_drives.cpp
   src/cmd_sensor.cpp
   src/cmd_e2e.cpp
+  src/cmd_lateness.cpp
   src/e2e.cpp)
 target_include_directories(ivpf-sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(ivpf-sim PRIVATE sim::experiments sim::sitl sim::report sim::world ivpf::kinematics

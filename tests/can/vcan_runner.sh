@@ -174,12 +174,14 @@ run_vm() {
   case "$(vm_accel)" in
     kvm) accel=(-enable-kvm -cpu host) ;;
   esac
+  # no_timer_check: a TCG guest on a loaded host can miss the kernel's IO-APIC timer check at boot
+  # ("IO-APIC + timer doesn't work!", a panic before anything ran); the emulated timer is fine.
   local out="$cache/console.log"
   local t_boot
   t_boot=$(date +%s.%N)
   timeout "${IVPF_VM_TIMEOUT:-280}" qemu-system-x86_64 "${accel[@]}" -m 512 -smp 2 -nographic -no-reboot \
     -kernel "$cache/vmlinuz" -initrd "$cache/initrd.gz" \
-    -append "console=ttyS0 panic=-1 quiet loglevel=3" </dev/null 2>&1 | tee "$out" | grep -v -e '^\s*$' -e 'SeaBIOS' -e 'iPXE' -e 'Booting from' -e 'Press Ctrl-B' | sed -e 's/\x1b\[[0-9;?]*[a-zA-Z]//g' -e 's/\x1bc//g' || true
+    -append "console=ttyS0 panic=-1 quiet loglevel=3 no_timer_check" </dev/null 2>&1 | tee "$out" | grep -v -e '^\s*$' -e 'SeaBIOS' -e 'iPXE' -e 'Booting from' -e 'Press Ctrl-B' | sed -e 's/\x1b\[[0-9;?]*[a-zA-Z]//g' -e 's/\x1bc//g' || true
   local rc
   rc=$(sed -n 's/.*IVPF_VM_EXIT=\([0-9]*\).*/\1/p' "$out" | tail -1)
   if [ -z "$rc" ]; then

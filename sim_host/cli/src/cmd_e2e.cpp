@@ -247,6 +247,9 @@ void add_e2e_command(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   c->add_option("--overrun-fault-cycles", o->firmware.overrun_fault_cycles, "Firmware watchdog: overruns in a row")
       ->capture_default_str();
+  c->add_option("--feedback-missing-cycles", o->firmware.feedback_missing_cycles,
+                "Firmware watchdog: cycles without a drive's feedback")
+      ->capture_default_str();
   c->add_option("--sensor-rate", o->sensor_rate, "Sensor publication rate (Hz)")->capture_default_str();
   c->add_option("--time-scale", o->firmware.time_scale, "Run every process this many times slower (slow VMs)")
       ->capture_default_str();

@@ -52,5 +52,6 @@ void add_distance_command(CLI::App& app, int& exit_code);  // shape distances
 void add_drives_command(CLI::App& app, int& exit_code);  // CAN stand-ins
 void add_sensor_command(CLI::App& app, int& exit_code);
 void add_e2e_command(CLI::App& app, int& exit_code);  // end to end over CAN
+void add_lateness_command(CLI::App& app, int& exit_code);  // this machine's wake-up lateness
 
 }  // namespace sim::cli

@@ -52,7 +52,8 @@ std::string write_firmware_config(const Scenario& s, const FirmwareRunOptions& o
     }
   }
   y << "watchdog:\n  overrun_max_gap_periods: " << num(o.overrun_gap_periods)
-    << "\n  overrun_fault_cycles: " << o.overrun_fault_cycles << "\n  startup_timeout_s: 10\n";
+    << "\n  overrun_fault_cycles: " << o.overrun_fault_cycles
+    << "\n  feedback_missing_cycles: " << o.feedback_missing_cycles << "\n  startup_timeout_s: 10\n";
   y << "telemetry:\n  csv: " << dir << "/telemetry.csv\n";
   const std::string path = dir + "/firmware.yaml";
   std::ofstream f(path);

@@ -18,6 +18,7 @@ struct FirmwareRunOptions {
   double time_scale = 1.0;           // > 1 in a slow VM: docs/firmware.md, "Timing"
   double overrun_gap_periods = 4.0;  // the firmware defaults
   int overrun_fault_cycles = 3;
+  int feedback_missing_cycles = 3;
 };
 
 // Writes dir/firmware.yaml: the firmware configured with the scenario's rate, duration, target,

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   sim::cli::add_drives_command(app, exit_code);
   sim::cli::add_sensor_command(app, exit_code);
   sim::cli::add_e2e_command(app, exit_code);
+  sim::cli::add_lateness_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

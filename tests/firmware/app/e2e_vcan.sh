@@ -16,6 +16,26 @@ duration=${IVPF_E2E_DURATION:-0}
 # periods) when the host is loaded, which is the emulation, not the program; the watchdog's own
 # behaviour is tested in test_firmware_cycle. Natively the firmware's defaults (4 periods, 3 in a row).
 if [ -n "${IVPF_E2E_BIN:-}" ]; then gap=${IVPF_E2E_GAP_PERIODS:-4}; overruns=3; else gap=${IVPF_E2E_GAP_PERIODS:-12}; overruns=6; fi
+missing=3
+# In the VM the tolerances come from the guest's own lateness: `ivpf-sim lateness` sleeps to
+# absolute deadlines at the run's wall period (4 ms x time_scale) for 5 s and reports how late it
+# woke. A process the guest stalls for L misses ceil(L / P) cycles of wall period P (the drives'
+# TPDOs, or the firmware's own deadlines, which it then runs late one after the other), so the
+# feedback watchdog, the overrun streak and the longest gap tolerate ceil(2 L_max / P) + 1 cycles
+# (twice the longest stall measured), never fewer than the VM's defaults above. Natively the
+# firmware's defaults hold. The measured stall and the tolerances are printed.
+if [ -z "${IVPF_E2E_BIN:-}" ]; then
+  period_us=$((4000 * scale))
+  probe=$("$bin/ivpf-sim" lateness --period-ms "$((period_us / 1000))" --seconds 5)
+  echo "e2e_vcan: guest $probe"
+  late_max=$(echo "$probe" | sed -n 's/.* max \([0-9]*\) us.*/\1/p')
+  n=$(awk -v l="${late_max:-0}" -v p="$period_us" 'BEGIN{n = int((2 * l + p - 1) / p) + 1; print n}')
+  [ "$n" -gt 100 ] && n=100  # the feedback watchdog's largest setting
+  [ "$n" -gt "$missing" ] && missing=$n
+  [ "$n" -gt "$overruns" ] && overruns=$n
+  [ "$n" -gt "${gap%.*}" ] && gap=$n
+  echo "e2e_vcan: watchdog tolerances from the guest's lateness (max ${late_max} us at a ${period_us} us period): feedback missing $missing cycles, $overruns overruns in a row, gap $gap periods"
+fi
 rc=0
 # ivpf-fw alone on the bus, stdin at end of file (as under systemd or a script): start-up is
 # refused with exit 1, the cause and each drive's bring-up error printed (docs/firmware.md,
@@ -52,7 +72,7 @@ can: vcan0
 time_scale: $scale
 target: {position: [0.45, 0.0, 0.4], tolerance: 0.01}
 startup_fault_reset: $2
-watchdog: {overrun_max_gap_periods: $gap, overrun_fault_cycles: $overruns}
+watchdog: {overrun_max_gap_periods: $gap, overrun_fault_cycles: $overruns, feedback_missing_cycles: $missing}
 EOF2
 }
 # Starts ivpf-fw ($1 config, $2 log); waits until it runs or ends; sets fw_pid, fw_scene_s, fw_ran.
@@ -86,6 +106,9 @@ restart_cfg /tmp/restart_comm.yaml communication
 restart_cfg /tmp/restart_all.yaml all
 start_fw /tmp/restart_comm.yaml /tmp/restart_1.log
 if [ "$fw_ran" != 1 ]; then echo "e2e_vcan: FAIL: first start: not running after ${fw_scene_s} s"; cat /tmp/restart_1.log; rc=1; fi
+# Killed while running (the drives in Operation enabled): a stop before would leave them switched
+# off, and their heartbeat consumer would then find nothing to fault.
+if grep "STOP: " /tmp/restart_1.log; then echo "e2e_vcan: FAIL: the first controller stopped before it was killed"; rc=1; fi
 kill -9 "$fw_pid"; wait "$fw_pid" 2>/dev/null
 drives_alone
 start_fw /tmp/restart_comm.yaml /tmp/restart_2.log
@@ -98,9 +121,14 @@ fi
 grep -q "drive 1: in Fault at start-up: 0x8130 (heartbeat or life guard error): reset (startup_fault_reset: communication)" /tmp/restart_2.log ||
   { echo "e2e_vcan: FAIL: no start-up fault reset of drive 1 logged"; rc=1; }
 echo "fault 3 fault" >&3  # drive 3 to Fault, EMCY 0x4210: the running controller stops (latched)
+# Waits up to 2 s of scene time for the stop line.
 waited=0
-while ! grep -q "STOP: drive in Fault" /tmp/restart_2.log && [ "$waited" -lt 20 ]; do sleep 0.5; waited=$((waited + 1)); done
-grep -q "STOP: drive in Fault" /tmp/restart_2.log || { echo "e2e_vcan: FAIL: no stop on the injected fault"; rc=1; }
+while ! grep -q "STOP: drive in Fault, joint 3" /tmp/restart_2.log && [ "$waited" -lt $((10 * scale)) ]; do
+  sleep 0.2; waited=$((waited + 1))
+done
+grep "STOP: " /tmp/restart_2.log
+grep -q "STOP: drive in Fault, joint 3" /tmp/restart_2.log ||
+  { echo "e2e_vcan: FAIL: no stop on drive 3's injected fault"; tail -5 /tmp/restart_2.log; tail -5 /tmp/restart_drives.log; rc=1; }
 kill -9 "$fw_pid"; wait "$fw_pid" 2>/dev/null
 drives_alone
 start_fw /tmp/restart_comm.yaml /tmp/restart_3.log
@@ -133,7 +161,7 @@ echo "e2e_vcan: restarts: done (exit status so far $rc)"
 for s in ${IVPF_E2E_LIST:-paper_static_1 paper_dynamic_2}; do
   echo "e2e_vcan: $s"
   "$bin/ivpf-sim" e2e "$scenarios/$s.yaml" --can vcan0 --fw "$bin/ivpf-fw" --compare --time-scale "$scale" --duration "$duration" \
-    --overrun-gap-periods "$gap" --overrun-fault-cycles "$overruns" || rc=1
+    --overrun-gap-periods "$gap" --overrun-fault-cycles "$overruns" --feedback-missing-cycles "$missing" || rc=1
 done
 echo "e2e_vcan: exit status $rc"
 exit $rc

@@ -1,0 +1,191 @@
+#!/bin/bash
+# The booted-system test's sequence, run by ivpf-test.service inside the Debian 12 guest of
+# booted_runner.sh (systemd as PID 1, vcan can0, no network). Phase 1 (first boot): install with
+# apt, the stand-ins as services, enable --now to READY, kill -9, SIGSTOP (watchdog kill), stop then
+# start, USR2 / USR1, stand-ins killed (latched stop, no restart), systemctl restart, reboot.
+# Phase 2 (after the reboot): running by itself, remove, purge. Each check prints one line; the
+# last line is IVPF_VM_EXIT=<number of failed checks, 0 = passed>.
+# Times are wall seconds from /proc/uptime and, over the time scale, scene seconds.
+set -u
+here=/mnt/ivpf-test
+state=/var/lib/ivpf-test
+. "$here/settings"
+scale=$IVPF_TIME_SCALE
+tries=$IVPF_TRIES
+phase=$(cat "$state/phase" 2>/dev/null || echo 1)
+failures=$(cat "$state/failures" 2>/dev/null || echo 0)
+# The boot's jobs done (this unit is Type=exec: it does not hold the boot up).
+systemctl is-system-running --wait >/dev/null 2>&1
+echo "ivpf-test: boot, phase $phase ($(uname -r), $(systemctl --version | head -1), time scale $scale, system $(systemctl is-system-running), $(awk '{print $1}' /proc/uptime) s after boot)"
+now() { awk '{print $1}' /proc/uptime; }
+since() { awk -v a="$1" -v b="$(now)" 'BEGIN{printf "%.1f", b - a}'; }
+ok() { echo "ivpf-test: ok: $*"; }
+bad() { echo "ivpf-test: FAIL: $*"; failures=$((failures + 1)); echo "$failures" > "$state/failures"; }
+finish() {
+  echo "ivpf-test: $failures failed checks"
+  journalctl -b -u ivpf-fw -u ivpf-can@can0 --no-pager -o short-monotonic | tail -60
+  echo "IVPF_VM_EXIT=$failures"
+  sync
+  systemctl poweroff 2>/dev/null
+  exit 0
+}
+mainpid() { systemctl show -p MainPID --value ivpf-fw; }
+status_text() { systemctl show -p StatusText --value ivpf-fw; }
+# Waits up to $2 wall seconds for `$1` (a command) to succeed; true when it did.
+wait_for() {
+  local t0
+  t0=$(now)
+  while ! eval "$1" >/dev/null 2>&1; do
+    if awk -v a="$t0" -v b="$(now)" -v l="$2" 'BEGIN{exit !(b - a > l)}'; then return 1; fi
+    sleep 0.2
+  done
+}
+running() { [ "$(systemctl is-active ivpf-fw)" = active ] && [ "$(status_text)" = running ]; }
+# The target of the issue: running again within 5 s of scene time at time_scale 1, here its scaled
+# equivalent (plus RestartSec=2s, which systemd waits in wall time) is the bound of every wait.
+bound=$(awk -v s="$scale" 'BEGIN{printf "%d", 5 * s + 2 + 10}')
+# Running again with a main PID other than $1: prints the time taken.
+back_again() {  # $1 old pid, $2 what happened
+  local t0=$3
+  if wait_for "running && [ \"\$(mainpid)\" != $1 ] && [ \"\$(mainpid)\" != 0 ]" "$bound"; then
+    ok "$2: running again (pid $(mainpid)) after $(since "$t0") s wall, $(awk -v d="$(since "$t0")" -v s="$scale" 'BEGIN{printf "%.2f", d / s}') s scene"
+  else
+    bad "$2: not running again within $bound s (state $(systemctl is-active ivpf-fw), status '$(status_text)')"
+  fi
+}
+
+if [ "$phase" = 1 ]; then
+  # --- install with apt (offline: every dependency is in the image) ---
+  cd "$here" || exit 1
+  t0=$(now)
+  if apt-get install -y -q --no-install-recommends ./ivpf-fw_*.deb >/tmp/apt.log 2>&1; then
+    ok "apt install ./$(basename "$here"/ivpf-fw_*.deb) in $(since "$t0") s"
+  else
+    bad "apt install"; cat /tmp/apt.log; finish
+  fi
+  id ivpf >/dev/null 2>&1 && ok "user ivpf exists" || bad "no user ivpf"
+  # The cell: the vcan can0, the scenario's target, scaled time, the VM's overrun tolerance.
+  scen=$(ls "$here"/*.yaml | head -1)
+  sed -i -e "s/^duration_s:.*/duration_s: 0/" /etc/ivpf/ivpf-fw.yaml
+  printf 'time_scale: %s\n' "$scale" >> /etc/ivpf/ivpf-fw.yaml
+  sed -i -e "s/^watchdog:.*/watchdog: {require_sensor: true, overrun_max_gap_periods: 12, overrun_fault_cycles: 6}/" \
+         -e '/^  require_sensor:/d' /etc/ivpf/ivpf-fw.yaml
+  mkdir -p /opt/ivpf-test
+  cp "$here/ivpf-sim" "$scen" /opt/ivpf-test/
+  cp -r "$here/lib" /opt/ivpf-test/
+  for s in drives sensor; do
+    cat > /etc/systemd/system/ivpf-test-$s.service <<UNIT
+[Unit]
+Description=the $s stand-in of the booted-system test
+After=ivpf-can@can0.service
+Requires=ivpf-can@can0.service
+Before=ivpf-fw.service
+[Service]
+Environment=LD_LIBRARY_PATH=/opt/ivpf-test/lib
+ExecStart=/opt/ivpf-test/ivpf-sim e2e-$s /opt/ivpf-test/$(basename "$scen") --can can0 --time-scale $scale
+[Install]
+WantedBy=multi-user.target
+UNIT
+  done
+  systemctl daemon-reload
+  systemctl enable --now ivpf-test-drives ivpf-test-sensor >/dev/null 2>&1 || bad "stand-ins did not start"
+  systemctl is-active ivpf-can@can0 >/dev/null && ok "ivpf-can@can0 active on a vcan: $(journalctl -b -u ivpf-can@can0 -o cat | grep -m1 'without bit timing')" \
+    || bad "ivpf-can@can0 not active: $(systemctl status ivpf-can@can0 --no-pager | tail -5)"
+
+  # --- enable --now: returns at READY=1 (Type=notify) ---
+  t0=$(now)
+  if systemctl enable --now ivpf-fw >/dev/null 2>&1 && running; then
+    ok "enable --now: READY and running after $(since "$t0") s"
+  else
+    bad "enable --now: state $(systemctl is-active ivpf-fw), status '$(status_text)'"
+  fi
+  journalctl -b -u ivpf-fw -o cat | grep -q 'bit rate not checked' && bad "the sandbox blocked the bit-rate check: $(journalctl -b -u ivpf-fw -o cat | grep -m1 'bit rate not checked')"
+  journalctl -b -u ivpf-fw -o cat | grep -q 'has no bit timing: bit rate check skipped' && ok "bit rate read over netlink under the unit's sandbox (vcan: nothing to compare)"
+  caps=$(grep CapEff "/proc/$(mainpid)/status" | awk '{print $2}')
+  [ "$caps" = 0000000000804000 ] && ok "CapEff $caps (CAP_SYS_NICE + CAP_IPC_LOCK)" || bad "CapEff $caps"
+
+  for i in $(seq "$tries"); do
+    # Four starts per round and one after it: StartLimitBurst=5 in 10 minutes refuses a sixth
+    # start (on the arm too, until an operator's reset-failed), so each round begins with it.
+    systemctl reset-failed ivpf-fw
+    # --- crash ---
+    pid=$(mainpid); t0=$(now)
+    kill -9 "$pid"
+    back_again "$pid" "kill -9 ($i/$tries)" "$t0"
+    journalctl -b -u ivpf-fw -o cat | grep -q 'in Fault at start-up: 0x8130 (heartbeat or life guard error): reset' &&
+      ok "the restart reset the drives' heartbeat-loss fault" || bad "no start-up fault reset in the journal"
+    # --- hung process: the service watchdog kills it ---
+    pid=$(mainpid); t0=$(now)
+    kill -STOP "$pid"
+    back_again "$pid" "SIGSTOP, watchdog kill ($i/$tries)" "$t0"
+    # --- stop, then start ---
+    pid=$(mainpid); t0=$(now)
+    systemctl stop ivpf-fw
+    [ "$(systemctl is-active ivpf-fw)" = inactive ] && ok "stop: inactive" || bad "stop: $(systemctl is-active ivpf-fw)"
+    systemctl start ivpf-fw
+    back_again "$pid" "stop then start ($i/$tries)" "$t0"
+    # --- systemctl restart ---
+    pid=$(mainpid); t0=$(now)
+    systemctl restart ivpf-fw
+    back_again "$pid" "systemctl restart ($i/$tries)" "$t0"
+  done
+  wd=$(journalctl -b -u ivpf-fw -o cat | grep -m1 'Watchdog timeout')
+  [ -n "$wd" ] && ok "the service watchdog fired: $wd" || bad "no 'Watchdog timeout' in the journal after SIGSTOP"
+
+  # --- operator stop and recover ---
+  systemctl kill -s USR2 --kill-whom=main ivpf-fw
+  wait_for 'status_text | grep -q "^STOPPED"' "$bound" &&
+    ok "USR2: $(status_text)" || bad "USR2: status '$(status_text)'"
+  systemctl kill -s USR1 --kill-whom=main ivpf-fw
+  wait_for running "$bound" && ok "USR1: running" || bad "USR1: status '$(status_text)'"
+
+  # --- stand-ins gone: a latched stop, no restart ---
+  restarts=$(systemctl show -p NRestarts --value ivpf-fw); pid=$(mainpid)
+  systemctl stop ivpf-test-drives ivpf-test-sensor
+  wait_for 'status_text | grep -q "^STOPPED"' "$bound" && ok "stand-ins killed: $(status_text)" || bad "stand-ins killed: status '$(status_text)'"
+  sleep 5
+  [ "$(mainpid)" = "$pid" ] && [ "$(systemctl show -p NRestarts --value ivpf-fw)" = "$restarts" ] &&
+    ok "latched stop: same process, no restart" || bad "a latched stop was restarted (pid $pid -> $(mainpid))"
+  # An operator's stop of a stopped controller (exit 3) ends the unit cleanly.
+  systemctl stop ivpf-fw
+  result=$(systemctl show -p Result --value ivpf-fw)
+  [ "$(systemctl is-failed ivpf-fw)" != failed ] && ok "stop in a latched stop: $(systemctl is-active ivpf-fw), result $result" ||
+    bad "stop in a latched stop left the unit failed (result $result)"
+  systemctl start ivpf-test-drives ivpf-test-sensor
+  t0=$(now)
+  systemctl restart ivpf-fw
+  back_again "$pid" "systemctl restart after the stand-ins came back" "$t0"
+
+  echo 2 > "$state/phase"
+  echo "ivpf-test: rebooting"
+  sync
+  systemctl reboot 2>/dev/null
+  exit 0
+fi
+
+# --- phase 2: after the reboot ---
+if wait_for running "$bound"; then
+  ok "after the reboot: running by itself (pid $(mainpid), $(journalctl -b -u ivpf-fw -o cat | grep -c 'running:') running line)"
+else
+  bad "after the reboot: state $(systemctl is-active ivpf-fw), status '$(status_text)'"
+fi
+systemctl stop ivpf-test-drives ivpf-test-sensor
+echo "# changed" >> /etc/ivpf/ivpf-fw.yaml
+if apt-get remove -y -q ivpf-fw >/tmp/apt.log 2>&1; then
+  [ ! -e /usr/bin/ivpf-fw ] && [ ! -e /lib/systemd/system/ivpf-fw.service ] && [ -f /etc/ivpf/ivpf-fw.yaml ] &&
+    ok "apt remove: binary and units gone, changed conffile kept" || bad "apt remove left: $(ls /usr/bin/ivpf-fw /lib/systemd/system/ivpf-* 2>&1)"
+  [ "$(systemctl is-active ivpf-fw)" != active ] || bad "ivpf-fw still active after remove"
+else
+  bad "apt remove"; cat /tmp/apt.log
+fi
+if apt-get purge -y -q ivpf-fw >/tmp/apt.log 2>&1; then
+  left=$(ls -d /etc/ivpf /var/lib/ivpf /usr/libexec/ivpf-fw /etc/systemd/system/multi-user.target.wants/ivpf-fw.service 2>/dev/null)
+  if [ -z "$left" ] && ! id ivpf >/dev/null 2>&1 && ! dpkg -l ivpf-fw 2>/dev/null | grep -q '^[ir]'; then
+    ok "apt purge: nothing left (configuration, state, user, links)"
+  else
+    bad "apt purge left: $left $(id ivpf 2>&1)"
+  fi
+else
+  bad "apt purge"; cat /tmp/apt.log
+fi
+finish
