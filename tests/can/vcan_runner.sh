@@ -176,10 +176,16 @@ run_vm() {
   esac
   # no_timer_check: a TCG guest on a loaded host can miss the kernel's IO-APIC timer check at boot
   # ("IO-APIC + timer doesn't work!", a panic before anything ran); the emulated timer is fine.
+  # As root (CI), the VM runs at nice -10: beside CPU hogs at nice 0 (a loaded CI machine,
+  # `stress-ng --cpu 6` on 2 cores) its vCPU threads still get most of the CPU and short waits,
+  # which TCG turns into the guest's own timing; what is left of the host's stalls the tests
+  # measure in the guest (tests/firmware/app/e2e_vcan.sh). IVPF_VM_NICE overrides the value.
+  local vm_nice=()
+  [ "$(id -u)" = 0 ] && vm_nice=(nice -n "${IVPF_VM_NICE:--10}")
   local out="$cache/console.log"
   local t_boot
   t_boot=$(date +%s.%N)
-  timeout "${IVPF_VM_TIMEOUT:-280}" qemu-system-x86_64 "${accel[@]}" -m 512 -smp 2 -nographic -no-reboot \
+  "${vm_nice[@]}" timeout "${IVPF_VM_TIMEOUT:-280}" qemu-system-x86_64 "${accel[@]}" -m 512 -smp 2 -nographic -no-reboot \
     -kernel "$cache/vmlinuz" -initrd "$cache/initrd.gz" \
     -append "console=ttyS0 panic=-1 quiet loglevel=3 no_timer_check" </dev/null 2>&1 | tee "$out" | grep -v -e '^\s*$' -e 'SeaBIOS' -e 'iPXE' -e 'Booting from' -e 'Press Ctrl-B' | sed -e 's/\x1b\[[0-9;?]*[a-zA-Z]//g' -e 's/\x1bc//g' || true
   local rc

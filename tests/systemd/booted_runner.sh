@@ -128,7 +128,9 @@ echo "booted_runner: disks ready in $(elapsed "$t_disks") s"
 # --- one boot (and the reboot the sequence asks for) ---------------------------------------------
 out="$cache/console.log"
 t_boot=$(date +%s.%N)
-timeout "${IVPF_VM_TIMEOUT:-1500}" qemu-system-x86_64 -m 1536 -smp 2 -nographic \
+vm_nice=()
+[ "$(id -u)" = 0 ] && vm_nice=(nice -n "${IVPF_VM_NICE:--10}")  # as the vcan VM (tests/can/vcan_runner.sh)
+"${vm_nice[@]}" timeout "${IVPF_VM_TIMEOUT:-1500}" qemu-system-x86_64 -m 1536 -smp 2 -nographic \
   -kernel "$cache/vmlinuz" -initrd "$cache/initrd.img" \
   -append "root=/dev/vda rw console=ttyS0 quiet loglevel=3 systemd.show_status=0 panic=-1 no_timer_check" \
   -drive file="$cache/run.qcow2",if=virtio,format=qcow2 -drive file="$cache/payload.img",if=virtio,format=raw,readonly=on \

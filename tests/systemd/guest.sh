@@ -68,11 +68,21 @@ if [ "$phase" = 1 ]; then
   scen=$(ls "$here"/*.yaml | head -1)
   sed -i -e "s/^duration_s:.*/duration_s: 0/" /etc/ivpf/ivpf-fw.yaml
   printf 'time_scale: %s\n' "$scale" >> /etc/ivpf/ivpf-fw.yaml
-  sed -i -e "s/^watchdog:.*/watchdog: {require_sensor: true, overrun_max_gap_periods: 12, overrun_fault_cycles: 6}/" \
-         -e '/^  require_sensor:/d' /etc/ivpf/ivpf-fw.yaml
   mkdir -p /opt/ivpf-test
   cp "$here/ivpf-sim" "$scen" /opt/ivpf-test/
   cp -r "$here/lib" /opt/ivpf-test/
+  # The watchdogs' tolerances from the guest's own lateness, as tests/firmware/app/e2e_vcan.sh.
+  period_us=$((4000 * scale))
+  probe=$(LD_LIBRARY_PATH=/opt/ivpf-test/lib /opt/ivpf-test/ivpf-sim lateness --period-ms $((period_us / 1000)) --seconds 5)
+  late_max=$(echo "$probe" | sed -n 's/.* max \([0-9]*\) us.*/\1/p')
+  n=$(awk -v l="${late_max:-0}" -v p="$period_us" 'BEGIN{n = int((2 * l + p - 1) / p) + 1; if (n > 100) n = 100; print n}')
+  missing=3; overruns=6; gap=12
+  [ "$n" -gt "$missing" ] && missing=$n
+  [ "$n" -gt "$overruns" ] && overruns=$n
+  [ "$n" -gt "$gap" ] && gap=$n
+  ok "guest $probe: feedback missing $missing cycles, $overruns overruns in a row, gap $gap periods"
+  sed -i -e "s/^watchdog:.*/watchdog: {require_sensor: true, overrun_max_gap_periods: $gap, overrun_fault_cycles: $overruns, feedback_missing_cycles: $missing}/" \
+         -e '/^  require_sensor:/d' /etc/ivpf/ivpf-fw.yaml
   for s in drives sensor; do
     cat > /etc/systemd/system/ivpf-test-$s.service <<UNIT
 [Unit]
