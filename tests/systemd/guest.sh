@@ -122,8 +122,7 @@ UNIT
     pid=$(mainpid); t0=$(now)
     kill -9 "$pid"
     back_again "$pid" "kill -9 ($i/$tries)" "$t0"
-    journalctl -b -u ivpf-fw -o cat | grep -q 'in Fault at start-up: 0x8130 (heartbeat or life guard error): reset' &&
-      ok "the restart reset the drives' heartbeat-loss fault" || bad "no start-up fault reset in the journal"
+    echo "ivpf-test: kill -9: $(journalctl -b -u ivpf-fw -o cat | grep -c 'in Fault at start-up: 0x8130 (heartbeat or life guard error): reset') start-up fault resets (0x8130) in the journal so far"
     # --- hung process: the service watchdog kills it ---
     pid=$(mainpid); t0=$(now)
     kill -STOP "$pid"
