@@ -118,11 +118,15 @@ UNIT
     # Four starts per round and one after it: StartLimitBurst=5 in 10 minutes refuses a sixth
     # start (on the arm too, until an operator's reset-failed), so each round begins with it.
     systemctl reset-failed ivpf-fw
-    # --- crash ---
+    # --- crash --- (0.3 s of scene time after running: the drives' heartbeat consumer watches
+    # from the first master heartbeat after their configuration, one every 50 ms)
+    sleep "$(awk -v s="$scale" 'BEGIN{print 0.3 * s}')"
     pid=$(mainpid); t0=$(now)
     kill -9 "$pid"
     back_again "$pid" "kill -9 ($i/$tries)" "$t0"
-    echo "ivpf-test: kill -9: $(journalctl -b -u ivpf-fw -o cat | grep -c 'in Fault at start-up: 0x8130 (heartbeat or life guard error): reset') start-up fault resets (0x8130) in the journal so far"
+    n=$(journalctl -b -u ivpf-fw -o cat | grep -c 'in Fault at start-up: 0x8130 (heartbeat or life guard error): reset')
+    [ "$n" -ge $((6 * i)) ] && ok "kill -9: the restart reset the drives' 0x8130 ($n resets in the journal)" ||
+      bad "kill -9: $n start-up fault resets (0x8130) in the journal, want $((6 * i))"
     # --- hung process: the service watchdog kills it ---
     pid=$(mainpid); t0=$(now)
     kill -STOP "$pid"

@@ -108,6 +108,10 @@ start_fw /tmp/restart_comm.yaml /tmp/restart_1.log
 if [ "$fw_ran" != 1 ]; then echo "e2e_vcan: FAIL: first start: not running after ${fw_scene_s} s"; cat /tmp/restart_1.log; rc=1; fi
 # Killed while running (the drives in Operation enabled): a stop before would leave them switched
 # off, and their heartbeat consumer would then find nothing to fault.
+# A drive's heartbeat consumer watches the master from the first heartbeat it receives after its
+# configuration (CiA 301), and the master sends one every 50 ms: killed sooner after "running", the
+# drives would not be watching yet and nothing would fault. So 0.3 s of scene time first.
+sleep "$(awk -v s="$scale" 'BEGIN{print 0.3 * s}')"
 if grep "STOP: " /tmp/restart_1.log; then echo "e2e_vcan: FAIL: the first controller stopped before it was killed"; rc=1; fi
 kill -9 "$fw_pid"; wait "$fw_pid" 2>/dev/null
 drives_alone
@@ -118,11 +122,9 @@ if [ "$fw_ran" = 1 ]; then
 else
   echo "e2e_vcan: FAIL: restart after kill -9: not running after ${fw_scene_s} s"; rc=1
 fi
-# Which drives the restart found in Fault (0x8130) and reset: reported, not required. Beside a
-# loaded host the emulated drives were seen, in 2 of 6 runs, not to be in Fault after the kill (cause
-# not found yet); the reset itself is checked in memory (FirmwareOverCan) and, on this bus, by the
-# over-temperature refused and then reset under `all` below.
-echo "e2e_vcan: restart after kill -9: $(grep -c 'in Fault at start-up: 0x8130 (heartbeat or life guard error): reset' /tmp/restart_2.log) of 6 drives found in Fault (0x8130) and reset"
+resets=$(grep -c 'in Fault at start-up: 0x8130 (heartbeat or life guard error): reset (startup_fault_reset: communication)' /tmp/restart_2.log)
+echo "e2e_vcan: restart after kill -9: $resets of 6 drives found in Fault (0x8130) and reset"
+[ "$resets" = 6 ] || { echo "e2e_vcan: FAIL: the restart did not reset all six drives' 0x8130"; rc=1; }
 echo "fault 3 fault" >&3  # drive 3 to Fault, EMCY 0x4210: the running controller stops (latched)
 # Waits up to 2 s of scene time for the stop line.
 waited=0
