@@ -7,7 +7,7 @@ target_compile_options(ivpf_test_support PRIVATE -Wall -Wextra -Werror)
 ivpf_add_test(NAME test_support SOURCES support/test_support_selftest.cpp)
 
 # One directory per room; each registers its own suites.
-foreach(room kinematics ivpf hal can firmware sim_host browser fuzz valgrind package)
+foreach(room kinematics ivpf hal can firmware sim_host browser fuzz valgrind package systemd)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${room}/CMakeLists.txt)
     add_subdirectory(${room})
   endif()
