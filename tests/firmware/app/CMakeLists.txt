@@ -9,6 +9,7 @@ if(TARGET ivpf-sim AND TARGET ivpf-fw)
     COMMAND bash ${PROJECT_SOURCE_DIR}/tests/can/vcan_runner.sh --cache ${CMAKE_BINARY_DIR}/vcan-vm
             --extra $<TARGET_FILE:ivpf-sim> --extra $<TARGET_FILE:ivpf-fw>
             --extra ${PROJECT_SOURCE_DIR}/scenarios/paper_static_1.yaml
+            --extra ${PROJECT_SOURCE_DIR}/scenarios/paper_dynamic_1.yaml
             --extra ${PROJECT_SOURCE_DIR}/scenarios/paper_dynamic_2.yaml
             -- ${CMAKE_CURRENT_SOURCE_DIR}/e2e_vcan.sh)
   set_tests_properties(fw_e2e_vcan PROPERTIES LABELS vcan TIMEOUT 900 RESOURCE_LOCK vcan_vm

@@ -8,7 +8,8 @@ bin=${IVPF_E2E_BIN:-$here}
 scenarios=${IVPF_E2E_SCENARIOS:-$here}
 # In the VM (TCG, no KVM) every process runs time_scale times slower in wall time and the runs
 # run to arrival (the firmware's exit_on_arrival) or to IVPF_E2E_DURATION seconds of scenario time
-# (0: the scenario's own duration): static I and dynamic II both arrive, so the compare checks
+# (0: the scenario's own duration): dynamic I and II both arrive (static I does not with the real hand,
+# docs/results.md), so the compare checks
 # arrival, time and clearances of the whole run against the in-process run of the same cycle.
 if [ -n "${IVPF_E2E_BIN:-}" ]; then scale=${IVPF_E2E_TIME_SCALE:-1}; else scale=${IVPF_E2E_TIME_SCALE:-10}; fi
 duration=${IVPF_E2E_DURATION:-0}
@@ -16,6 +17,26 @@ duration=${IVPF_E2E_DURATION:-0}
 # periods) when the host is loaded, which is the emulation, not the program; the watchdog's own
 # behaviour is tested in test_firmware_cycle. Natively the firmware's defaults (4 periods, 3 in a row).
 if [ -n "${IVPF_E2E_BIN:-}" ]; then gap=${IVPF_E2E_GAP_PERIODS:-4}; overruns=3; else gap=${IVPF_E2E_GAP_PERIODS:-12}; overruns=6; fi
+missing=3
+# In the VM the tolerances come from the guest's own lateness: `ivpf-sim lateness` sleeps to
+# absolute deadlines at the run's wall period (4 ms x time_scale) for 5 s and reports how late it
+# woke. A process the guest stalls for L misses ceil(L / P) cycles of wall period P (the drives'
+# TPDOs, or the firmware's own deadlines, which it then runs late one after the other), so the
+# feedback watchdog, the overrun streak and the longest gap tolerate ceil(2 L_max / P) + 1 cycles
+# (twice the longest stall measured), never fewer than the VM's defaults above. Natively the
+# firmware's defaults hold. The measured stall and the tolerances are printed.
+if [ -z "${IVPF_E2E_BIN:-}" ]; then
+  period_us=$((4000 * scale))
+  probe=$("$bin/ivpf-sim" lateness --period-ms "$((period_us / 1000))" --seconds 5)
+  echo "e2e_vcan: guest $probe"
+  late_max=$(echo "$probe" | sed -n 's/.* max \([0-9]*\) us.*/\1/p')
+  n=$(awk -v l="${late_max:-0}" -v p="$period_us" 'BEGIN{n = int((2 * l + p - 1) / p) + 1; print n}')
+  [ "$n" -gt 100 ] && n=100  # the feedback watchdog's largest setting
+  [ "$n" -gt "$missing" ] && missing=$n
+  [ "$n" -gt "$overruns" ] && overruns=$n
+  [ "$n" -gt "${gap%.*}" ] && gap=$n
+  echo "e2e_vcan: watchdog tolerances from the guest's lateness (max ${late_max} us at a ${period_us} us period): feedback missing $missing cycles, $overruns overruns in a row, gap $gap periods"
+fi
 rc=0
 # ivpf-fw alone on the bus, stdin at end of file (as under systemd or a script): start-up is
 # refused with exit 1, the cause and each drive's bring-up error printed (docs/firmware.md,
@@ -39,10 +60,114 @@ grep -q "refusing to start: drive bring-up failed" "$log" || { echo "e2e_vcan: F
 grep -q "bring-up failed: node " "$log" || { echo "e2e_vcan: FAIL: no drive bring-up error printed"; rc=1; }
 if grep -q "operator stop" "$log"; then echo "e2e_vcan: FAIL: an operator stop nobody asked for"; rc=1; fi
 echo "e2e_vcan: no drives: exit status $st after ${waited} s"
-for s in ${IVPF_E2E_LIST:-paper_static_1 paper_dynamic_2}; do
+
+# Restarts (docs/firmware.md, "Start-up"): drives and sensor stay up while ivpf-fw is killed and
+# started again. Killed (-9), the drives lose its heartbeat and go to Fault (EMCY 0x8130); the next
+# ivpf-fw resets that fault and runs. A drive in Fault for another cause (over-temperature, injected
+# on the drives' stdin) refuses the start by name under `startup_fault_reset: communication` and is
+# reset under `all`. Times are scene time: wall time over the scale, from /proc/uptime.
+now_cs() { awk '{printf "%d", $1 * 100}' /proc/uptime; }
+restart_cfg() {  # $1 file, $2 policy
+  cat > "$1" <<EOF2
+can: vcan0
+time_scale: $scale
+target: {position: [0.45, 0.0, 0.4], tolerance: 0.01}
+startup_fault_reset: $2
+watchdog: {overrun_max_gap_periods: $gap, overrun_fault_cycles: $overruns, feedback_missing_cycles: $missing}
+EOF2
+}
+# Starts ivpf-fw ($1 config, $2 log); waits until it runs or ends; sets fw_pid, fw_scene_s, fw_ran.
+start_fw() {
+  "$bin/ivpf-fw" --config "$1" </dev/null >"$2" 2>&1 &
+  fw_pid=$!
+  t0=$(now_cs)
+  fw_ran=0
+  # Bound: 5 s of scene time (the issue's target at time_scale 1) in wall time.
+  limit=$((500 * scale))
+  while [ $(($(now_cs) - t0)) -lt "$limit" ] && kill -0 "$fw_pid" 2>/dev/null; do
+    if grep -q "ivpf-fw: running:" "$2"; then fw_ran=1; break; fi
+    sleep 0.2
+  done
+  fw_scene_s=$(awk -v d=$(($(now_cs) - t0)) -v s="$scale" 'BEGIN{printf "%.2f", d / 100 / s}')
+}
+# Waits for the drives to notice the master's absence: 1 s of scene time (their consumer: 150 ms,
+# then the fault reaction's ramp to rest).
+drives_alone() { sleep "$scale"; }
+echo "e2e_vcan: restarts: drives in Fault after a killed controller"
+scen="$scenarios/paper_static_1.yaml"
+rm -f /tmp/drives.in
+mkfifo /tmp/drives.in
+"$bin/ivpf-sim" e2e-drives "$scen" --can vcan0 --time-scale "$scale" --commands </tmp/drives.in >/tmp/restart_drives.log 2>&1 &
+drives_pid=$!
+exec 3>/tmp/drives.in
+"$bin/ivpf-sim" e2e-sensor "$scen" --can vcan0 --time-scale "$scale" >/tmp/restart_sensor.log 2>&1 &
+sensor_pid=$!
+sleep 1
+restart_cfg /tmp/restart_comm.yaml communication
+restart_cfg /tmp/restart_all.yaml all
+start_fw /tmp/restart_comm.yaml /tmp/restart_1.log
+if [ "$fw_ran" != 1 ]; then echo "e2e_vcan: FAIL: first start: not running after ${fw_scene_s} s"; cat /tmp/restart_1.log; rc=1; fi
+# Killed while running (the drives in Operation enabled): a stop before would leave them switched
+# off, and their heartbeat consumer would then find nothing to fault.
+# A drive's heartbeat consumer watches the master from the first heartbeat it receives after its
+# configuration (CiA 301), and the master sends one every 50 ms: killed sooner after "running", the
+# drives would not be watching yet and nothing would fault. So 0.3 s of scene time first.
+sleep "$(awk -v s="$scale" 'BEGIN{print 0.3 * s}')"
+if grep "STOP: " /tmp/restart_1.log; then echo "e2e_vcan: FAIL: the first controller stopped before it was killed"; rc=1; fi
+kill -9 "$fw_pid"; wait "$fw_pid" 2>/dev/null
+drives_alone
+start_fw /tmp/restart_comm.yaml /tmp/restart_2.log
+cat /tmp/restart_2.log
+if [ "$fw_ran" = 1 ]; then
+  echo "e2e_vcan: restart after kill -9: running again after ${fw_scene_s} s of scene time"
+else
+  echo "e2e_vcan: FAIL: restart after kill -9: not running after ${fw_scene_s} s"; rc=1
+fi
+resets=$(grep -c 'in Fault at start-up: 0x8130 (heartbeat or life guard error): reset (startup_fault_reset: communication)' /tmp/restart_2.log)
+echo "e2e_vcan: restart after kill -9: $resets of 6 drives found in Fault (0x8130) and reset"
+[ "$resets" = 6 ] || { echo "e2e_vcan: FAIL: the restart did not reset all six drives' 0x8130"; rc=1; }
+echo "fault 3 fault" >&3  # drive 3 to Fault, EMCY 0x4210: the running controller stops (latched)
+# Waits up to 2 s of scene time for the stop line.
+waited=0
+while ! grep -q "STOP: drive in Fault, joint 3" /tmp/restart_2.log && [ "$waited" -lt $((10 * scale)) ]; do
+  sleep 0.2; waited=$((waited + 1))
+done
+grep "STOP: " /tmp/restart_2.log
+grep -q "STOP: drive in Fault, joint 3" /tmp/restart_2.log ||
+  { echo "e2e_vcan: FAIL: no stop on drive 3's injected fault"; tail -5 /tmp/restart_2.log; tail -5 /tmp/restart_drives.log; rc=1; }
+kill -9 "$fw_pid"; wait "$fw_pid" 2>/dev/null
+drives_alone
+start_fw /tmp/restart_comm.yaml /tmp/restart_3.log
+wait "$fw_pid"
+st=$?
+cat /tmp/restart_3.log
+[ "$st" -eq 1 ] || { echo "e2e_vcan: FAIL: drive 3 over-temperature: exit status $st, want 1 (refused)"; rc=1; }
+grep -q "drive 3: bring-up failed: node 3: in Fault at start-up, not reset: 0x4210 (excess temperature device), startup_fault_reset: communication" /tmp/restart_3.log ||
+  { echo "e2e_vcan: FAIL: the refusal does not name drive 3's fault"; rc=1; }
+drives_alone
+start_fw /tmp/restart_all.yaml /tmp/restart_4.log
+cat /tmp/restart_4.log
+if [ "$fw_ran" = 1 ]; then
+  echo "e2e_vcan: startup_fault_reset all: running after ${fw_scene_s} s of scene time"
+else
+  echo "e2e_vcan: FAIL: startup_fault_reset all: not running after ${fw_scene_s} s"; rc=1
+fi
+grep -q "drive 3: in Fault at start-up: 0x4210 (excess temperature device): reset (startup_fault_reset: all)" /tmp/restart_4.log ||
+  { echo "e2e_vcan: FAIL: no reset of drive 3 under startup_fault_reset: all"; rc=1; }
+kill -TERM "$fw_pid"; wait "$fw_pid"
+st=$?
+[ "$st" -eq 0 ] || { echo "e2e_vcan: FAIL: SIGTERM of a running controller: exit status $st, want 0"; rc=1; }
+echo quit >&3
+exec 3>&-
+kill "$sensor_pid" 2>/dev/null
+wait "$drives_pid" "$sensor_pid" 2>/dev/null
+rm -f /tmp/drives.in
+echo "e2e_vcan: restarts: done (exit status so far $rc)"
+
+for s in ${IVPF_E2E_LIST:-paper_dynamic_1 paper_dynamic_2}; do
   echo "e2e_vcan: $s"
   "$bin/ivpf-sim" e2e "$scenarios/$s.yaml" --can vcan0 --fw "$bin/ivpf-fw" --compare --time-scale "$scale" --duration "$duration" \
-    --overrun-gap-periods "$gap" --overrun-fault-cycles "$overruns" || rc=1
+    --overrun-gap-periods "$gap" --overrun-fault-cycles "$overruns" --feedback-missing-cycles "$missing" || rc=1
 done
 echo "e2e_vcan: exit status $rc"
 exit $rc

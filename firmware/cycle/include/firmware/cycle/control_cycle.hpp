@@ -52,6 +52,8 @@ enum class FaultCause : std::uint8_t {
   kBringUpFailed,        // the bus master could not bring a drive up (refuse_start)
 };
 const char* to_string(FaultCause c) noexcept;
+// The causes that, in start-up, refuse the start (state start-failed, exit 1) instead of a stop.
+bool refuses_start(FaultCause c) noexcept;
 
 // Bus conditions the executive learns from the CAN controller (error frames).
 struct BusHealth {
@@ -116,6 +118,8 @@ class ControlCycle {
   [[nodiscard]] State state() const noexcept { return state_; }
   [[nodiscard]] FaultCause cause() const noexcept { return last_fault_.cause; }
   [[nodiscard]] const FaultEvent& last_fault() const noexcept { return last_fault_; }
+  // The obstacle tracks the cycle holds now (every id the sensor has sent, docs/firmware.md).
+  [[nodiscard]] int tracks() const noexcept { return tracker_.tracks(); }
   [[nodiscard]] const CycleCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] const CycleRecord& record() const noexcept { return record_; }
   [[nodiscard]] const ivpf::StepOutput& step_output() const noexcept { return out_; }
