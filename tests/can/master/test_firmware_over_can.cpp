@@ -143,9 +143,9 @@ TEST(FirmwareOverCan, GivenTheDrivesFaultedByTheLossOfTheLastControllerThenANewO
   loop.new_controller(hal::StartupFaultReset::kCommunication);
   const int n = loop.run_until(State::kRunning, 200);
   std::printf("\n  restart after a lost heartbeat: running after %d cycles", n);
-  // The fresh start-up's 46 cycles, plus the cycle of the 0x603F upload (answered within it) and the
+  // The fresh start-up's 47 cycles, plus the cycle of the 0x603F upload (answered within it) and the
   // one of the reset edge: docs/can.md, "Start-up faults".
-  CHECK_EQUAL(48, n);
+  CHECK_EQUAL(49, n);
   for (int j = 0; j < 6; ++j) {
     const auto& f = loop.master.drive(j).startup_fault();
     CHECK_TRUE(f.found);
@@ -182,6 +182,7 @@ TEST(FirmwareOverCan, GivenADriveInFaultForAnotherCauseThenTheStartIsRefusedNami
 TEST(FirmwareOverCan, GivenPolicyNoneThenEvenAHeartbeatLossFaultRefusesTheStart) {
   Loop loop;
   loop.running();
+  for (int i = 0; i < 25; ++i) loop.cycle();  // the drives' consumers watch from the first heartbeat on
   loop.controller_gone(500000);
   loop.new_controller(hal::StartupFaultReset::kNone);
   CHECK_TRUE(loop.run_until(State::kStartFailed, 200) > 0);

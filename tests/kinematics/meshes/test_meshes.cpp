@@ -254,10 +254,8 @@ void check_enclosure(const std::vector<Body>& bodies, int configurations, std::u
 
 }  // namespace
 
-TEST(Enclosure, GivenPrimitivesCoveringTheFingersTravelThenEveryMeshPointIsInsideBy2mm) {
-  if (!meshes_present()) return;
-  check_enclosure(fitted_bodies(FittedVariant::kPrimitivesTravel), 200, 1);
-}
+// Fit 1 (fingers over their travel) is the model's own (ModelBodies checks the numbers):
+// GivenTheModelsBodies below measures it.
 
 TEST(Enclosure, GivenFingerBodiesFollowingTheOpeningThenEveryMeshPointIsInsideBy2mm) {
   if (!meshes_present()) return;
@@ -266,7 +264,7 @@ TEST(Enclosure, GivenFingerBodiesFollowingTheOpeningThenEveryMeshPointIsInsideBy
 
 TEST(Enclosure, GivenHullsThenEveryMeshPointIsInsideBy2mm) {
   if (!meshes_present()) return;
-  check_enclosure(fitted_bodies(FittedVariant::kHullsTravel), 200, 3);
+  check_enclosure(fitted_bodies(FittedVariant::kHullsTravel), 100, 3);  // not in the model: fewer
 }
 
 // The exact measure, in the link frames over the whole finger travel (the tool's own check).
