@@ -10,6 +10,7 @@
 #include "hal/base/splitmix.hpp"
 #include "ivpf/geometry/distance.hpp"
 #include "ivpf/parameters.hpp"
+#include "ivpf/world/self.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "sim/baselines/rrt_planner.hpp"
 #include "sim/scenario_writer.hpp"
@@ -368,7 +369,14 @@ bool sweep_scene_valid(const Scenario& s, std::string& why) {
           " m of link " + std::to_string(near.front().link) + " at the start";
     return false;
   }
-  // A mover that runs into a part of the arm no joint can move (the shoulder column): no motion
+  // A start pose touching (or nearly) itself or the mounting plane.
+  const ivpf::world::SelfDistance self =
+      ivpf::world::nearest_self(robot, s.cell, ivpf::world::bodies_at(robot, s.start_q));
+  if (self.result.distance < kSweepStartClearance) {
+    why = "start pose within " + std::to_string(kSweepStartClearance) + " m of itself or the mounting plane";
+    return false;
+  }
+  // A mover that runs into a part of the arm no joint can move (the base): no motion
   // avoids it, so the scene tests nothing but the generator (docs/results.md).
   if (sitl::mover_hits_fixed_body(s, 0.0, sitl::kMoverSampleStep, why)) return false;
   const ivpf::geometry::Shape point = ivpf::geometry::Sphere{s.target.position, 0.0};

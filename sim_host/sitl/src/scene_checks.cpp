@@ -9,6 +9,7 @@
 
 #include "ivpf/geometry/distance.hpp"
 #include "ivpf/world/bodies.hpp"
+#include "ivpf/world/self.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "sim/report/run_metrics.hpp"
 
@@ -110,6 +111,21 @@ bool mover_hits_fixed_body(const Scenario& s, double margin_m, double step_s, st
 }
 
 hal::Result<> check_start(const Scenario& s) {
+  const kinematics::Model robot = kinematics::j2n6s200(s.hand, s.fingers);
+  const ivpf::world::SelfDistance self =
+      ivpf::world::nearest_self(robot, s.cell, ivpf::world::bodies_at(robot, s.start_q));
+  if (self.result.distance <= 0.0) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "the start pose is in contact with %s: %s (link %d) at distance %.4f m; change robot.start",
+                  self.b == ivpf::world::kPlane ? "the mounting plane" : "itself",
+                  self.b == ivpf::world::kPlane
+                      ? robot.bodies[static_cast<std::size_t>(self.a)].name
+                      : (std::string(robot.bodies[static_cast<std::size_t>(self.a)].name) + " / " +
+                         robot.bodies[static_cast<std::size_t>(self.b)].name)
+                            .c_str(),
+                  robot.bodies[static_cast<std::size_t>(self.a)].link, self.result.distance);
+    return hal::Error{s.file, "", buf};
+  }
   const std::vector<StartOverlap> bad = start_overlaps(s, 0.0);
   if (bad.empty()) {
     return {};

@@ -6,6 +6,8 @@
 
 #include "kinematics/forward_kinematics.hpp"
 #include "sim/scenario.hpp"
+#include "hal/base/splitmix.hpp"
+#include "ivpf/world/self.hpp"
 #include "sim/sitl/scene_checks.hpp"
 #include "result_text.hpp"
 
@@ -40,6 +42,36 @@ TEST(SceneChecks, BadStartIsRejectedNamingObstacleAndLink) {
   const std::vector<sim::sitl::StartOverlap> o = sim::sitl::start_overlaps(s);
   LONGS_EQUAL(1, static_cast<long>(o.size()));
   CHECK(o[0].distance_m < -0.01);  // the sphere (1 cm) wholly inside the upper arm's box
+}
+
+// Given a start pose in contact with the arm itself or with the mounting plane, the start is
+// refused naming which; the home pose is not.
+TEST(SceneChecks, StartInSelfContactOrOnThePlaneIsRefused) {
+  sim::Scenario s = parse(kHomeScene);
+  s.obstacles.clear();
+  std::string err;
+  CHECK_TEXT(passed(sim::sitl::check_start(s), err), err.c_str());
+  const kinematics::Model robot = kinematics::j2n6s200(s.hand, s.fingers);
+  hal::SplitMix64 rng(17);
+  bool self_seen = false;
+  bool plane_seen = false;
+  for (int k = 0; k < 20000 && !(self_seen && plane_seen); ++k) {
+    kinematics::JointVector q;
+    for (int j = 0; j < kinematics::kDof; ++j) {
+      const kinematics::JointLimit& lim = robot.limits[static_cast<std::size_t>(j)];
+      q[j] = lim.continuous ? rng.uniform(-3.14, 3.14) : rng.uniform(lim.lower, lim.upper);
+    }
+    const ivpf::world::SelfDistance d = ivpf::world::nearest_self(robot, s.cell, ivpf::world::bodies_at(robot, q));
+    if (d.result.distance > -0.005) continue;
+    const bool plane = d.b == ivpf::world::kPlane;
+    if ((plane && plane_seen) || (!plane && self_seen)) continue;
+    s.start_q = q;
+    CHECK_FALSE(passed(sim::sitl::check_start(s), err));
+    CHECK_TEXT(contains(err, plane ? "in contact with the mounting plane" : "in contact with itself"), err.c_str());
+    (plane ? plane_seen : self_seen) = true;
+  }
+  CHECK_TRUE(self_seen);
+  CHECK_TRUE(plane_seen);
 }
 
 // The base (link 0) is the one body no joint moves, for both hands; a sphere sent through it is
