@@ -32,7 +32,10 @@ std::string write_firmware_config(const Scenario& s, const FirmwareRunOptions& o
   y << "# written by ivpf-sim e2e from " << s.file << "\n";
   y << "can: " << o.can << "\ntime_scale: " << num(o.time_scale) << "\nrate_hz: " << num(s.control_rate) << "\nduration_s: " << num(s.duration)
     << "\nexit_on_arrival: true\nsettle_s: " << num(s.settle_time)
-    << "\nhand: " << (s.hand == kinematics::HandModel::kFine ? "fine" : "coarse") << "\n";
+    << "\nhand: " << (s.hand == kinematics::HandModel::kFine ? "fine" : "coarse")
+    << "\nfingers: " << (s.fingers == kinematics::Fingers::kTravel ? "travel" : "closed") << "\n";
+  y << "cell:\n  mounting_plane: " << (s.cell.mounting_plane ? "true" : "false") << "\n  plane_z: " << num(s.cell.plane_z)
+    << "\n";
   y << "target:\n  position: [" << num(s.target.position.x()) << ", " << num(s.target.position.y()) << ", "
     << num(s.target.position.z()) << "]\n";
   if (s.target.has_orientation) {
