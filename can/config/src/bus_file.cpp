@@ -319,7 +319,7 @@ hal::Result<> load_bus_file(const std::string& path, BusFile& out) {
 hal::Result<> built_in_bus(BusFile& out, bool collect) {
   out = BusFile{};
   config::EdsDictionary dict;
-  if (const hal::Result<> r = config::load_eds_text(kShippedEdsName, shipped_eds_text(), dict); !r) return r;
+  if (hal::Result<> r = config::load_eds_text(kShippedEdsName, shipped_eds_text(), dict); !r) return r;
   for (int j = 0; j < hal::kJoints; ++j) {
     const auto jj = static_cast<std::size_t>(j);
     out.eds[jj] = kShippedEdsName;

@@ -17,7 +17,12 @@ duration=${IVPF_E2E_DURATION:-0}
 # periods) when the host is loaded, which is the emulation, not the program; the watchdog's own
 # behaviour is tested in test_firmware_cycle. Natively the firmware's defaults (4 periods, 3 in a row).
 if [ -n "${IVPF_E2E_BIN:-}" ]; then gap=${IVPF_E2E_GAP_PERIODS:-4}; overruns=3; else gap=${IVPF_E2E_GAP_PERIODS:-12}; overruns=6; fi
-missing=3
+# The feedback watchdog in the VM: at least 6 missed cycles (240 ms of wall time at time_scale 10),
+# natively the firmware's 3. The guest's probe below can only raise it; a loaded CI host stalled a
+# guest for longer than twice the probe's worst once (a false "drive feedback missing" in dynamic
+# II, 98 s of wall time, beside a sanitizer build and clang-tidy). The watchdog itself is tested in
+# test_firmware_cycle.
+if [ -n "${IVPF_E2E_BIN:-}" ]; then missing=3; else missing=6; fi
 # In the VM the tolerances come from the guest's own lateness: `ivpf-sim lateness` sleeps to
 # absolute deadlines at the run's wall period (4 ms x time_scale) for 5 s and reports how late it
 # woke. A process the guest stalls for L misses ceil(L / P) cycles of wall period P (the drives'
