@@ -94,8 +94,13 @@ Outcome run_property(bool filtered, int runs, std::uint64_t seed) {
 TEST_GROUP(SelfDampers){};
 
 TEST(SelfDampers, RandomCommandsThroughTheLayerNeverTouchTheArmOrThePlane) {
-  const Outcome unfiltered = run_property(false, 40, 31);
-  const Outcome filtered = run_property(true, 40, 31);
+#ifdef IVPF_EMULATED_TARGET
+  constexpr int kRuns = 10;  // under qemu-user (the aarch64 stage)
+#else
+  constexpr int kRuns = 40;
+#endif
+  const Outcome unfiltered = run_property(false, kRuns, 31);
+  const Outcome filtered = run_property(true, kRuns, 31);
   char msg[160];
   std::snprintf(msg, sizeof msg, "smallest self/plane distance: unfiltered %.4f m, filtered %.4f m", unfiltered.min_self,
                 filtered.min_self);

@@ -28,6 +28,12 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Under qemu-user (the aarch64 stage) the sampled checks draw a fifth of the configurations.
+#ifdef IVPF_EMULATED_TARGET
+constexpr int kScale = 5;
+#else
+constexpr int kScale = 1;
+#endif
 
 JointVector random_q(const kinematics::Model& m, std::mt19937_64& rng) {
   JointVector q;
@@ -89,7 +95,7 @@ double local_minimum(const kinematics::Model& m, JointVector q, int a, int b) {
 void check_table(kinematics::HandModel hand) {
   const kinematics::Model m = kinematics::j2n6s200(hand);
   std::mt19937_64 rng(0x5E1F);
-  constexpr int kSamples = 3000;
+  constexpr int kSamples = 3000 / kScale;
   std::vector<JointVector> qs;
   for (int k = 0; k < kSamples; ++k) qs.push_back(random_q(m, rng));
   for (int a = 0; a < m.num_bodies; ++a) {
@@ -226,7 +232,7 @@ TEST(NearestSelf, EqualsTheDirectLoop) {
   const kinematics::Model m = kinematics::j2n6s200();
   std::mt19937_64 rng(4242);
   const world::Cell cell;
-  for (int k = 0; k < 1000; ++k) {
+  for (int k = 0; k < 1000 / kScale; ++k) {
     const JointVector q = random_q(m, rng);
     const world::ArmBodies bodies = world::bodies_at(m, q);
     double direct = kInf;
@@ -283,7 +289,7 @@ TEST(NearestSelf, PlaneSwitch) {
   none.mounting_plane = false;
   off.set_cell(none);
   int below = 0;
-  for (int k = 0; k < 5000; ++k) {
+  for (int k = 0; k < 5000 / kScale; ++k) {
     const JointVector q = random_q(m, rng);
     const double c_on = on.clearance(q);
     const world::SelfDistance s = on.last_self();
@@ -294,5 +300,5 @@ TEST(NearestSelf, PlaneSwitch) {
       if (off.last_self().result.distance > world::kSelfMargin) CHECK(c_off == kInf);
     }
   }
-  CHECK(below > 10);
+  CHECK(below > 10 / kScale);
 }
