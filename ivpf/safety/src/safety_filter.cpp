@@ -45,6 +45,41 @@ bool get_safety_parameter(const SafetyParameters& p, const char* name, double& v
   return get_named(kSafetyFields, p, name, value);
 }
 
+namespace {
+
+// What check_damper() says of each of its three rules.
+struct DamperMessages {
+  const char* span;   // influence distance not above d_s
+  const char* stop;   // the stop from the damper's speed does not fit
+  const char* decel;  // following the damper needs more than point_decel
+};
+
+constexpr DamperMessages kDamperMessages{
+    "safety.stopping_distance: must be below influence_distance",
+    "safety: influence_distance - stopping_distance must cover the stop from the damper's speed "
+    "(gain * reaction_time_s + gain^2 / (2 point_decel))",
+    "safety: following the damper would need more than point_decel (gain^2 / (influence_distance - "
+    "stopping_distance) > point_decel)"};
+
+constexpr DamperMessages kSelfDamperMessages{
+    "safety.stopping_distance: must be below self_influence_distance",
+    "safety: self_influence_distance - stopping_distance must cover the stop from the self damper's speed "
+    "(self_gain * reaction_time_s + self_gain^2 / (2 point_decel))",
+    "safety: following the self damper would need more than point_decel (self_gain^2 / "
+    "(self_influence_distance - stopping_distance) > point_decel)"};
+
+// The two rules of a damper with influence distance `influence` and gain `gain` (safety_filter.hpp):
+// d_in - d_s >= xi T_r + xi^2 / (2 a_s) and xi^2 / (d_in - d_s) <= a_s. nullptr when both hold.
+const char* check_damper(const SafetyParameters& p, double influence, double gain, const DamperMessages& m) noexcept {
+  const double span = influence - p.stopping_distance;
+  if (!(span > 0.0)) return m.span;
+  if (span < gain * p.reaction_time_s + gain * gain / (2.0 * p.point_decel)) return m.stop;
+  if (gain * gain / span > p.point_decel) return m.decel;
+  return nullptr;
+}
+
+}  // namespace
+
 const char* validate(const SafetyParameters& p) noexcept {
   if (!(p.influence_distance > 0.0 && p.influence_distance <= 1.0)) return "safety.influence_distance: must be in (0, 1] m";
   if (!(p.gain > 0.0 && p.gain <= 2.0)) return "safety.gain: must be in (0, 2] m/s";
@@ -60,26 +95,8 @@ const char* validate(const SafetyParameters& p) noexcept {
     return "safety.self_influence_distance: must be in (0, 1] m";
   }
   if (!(p.self_gain > 0.0 && p.self_gain <= 2.0)) return "safety.self_gain: must be in (0, 2] m/s";
-  const double self_span = p.self_influence_distance - p.stopping_distance;
-  if (!(self_span > 0.0)) return "safety.stopping_distance: must be below self_influence_distance";
-  if (self_span < p.self_gain * p.reaction_time_s + p.self_gain * p.self_gain / (2.0 * p.point_decel)) {
-    return "safety: self_influence_distance - stopping_distance must cover the stop from the self damper's speed "
-           "(self_gain * reaction_time_s + self_gain^2 / (2 point_decel))";
-  }
-  if (p.self_gain * p.self_gain / self_span > p.point_decel) {
-    return "safety: following the self damper would need more than point_decel (self_gain^2 / "
-           "(self_influence_distance - stopping_distance) > point_decel)";
-  }
-  const double span = p.influence_distance - p.stopping_distance;
-  if (!(span > 0.0)) return "safety.stopping_distance: must be below influence_distance";
-  if (span < p.gain * p.reaction_time_s + p.gain * p.gain / (2.0 * p.point_decel)) {
-    return "safety: influence_distance - stopping_distance must cover the stop from the damper's speed "
-           "(gain * reaction_time_s + gain^2 / (2 point_decel))";
-  }
-  if (p.gain * p.gain / span > p.point_decel) {
-    return "safety: following the damper would need more than point_decel (gain^2 / (influence_distance - "
-           "stopping_distance) > point_decel)";
-  }
+  if (const char* why = check_damper(p, p.self_influence_distance, p.self_gain, kSelfDamperMessages)) return why;
+  if (const char* why = check_damper(p, p.influence_distance, p.gain, kDamperMessages)) return why;
   return nullptr;
 }
 

@@ -55,11 +55,31 @@ RunMetrics::RunMetrics(const Scenario& s, Planner planner, Layers layers, bool k
   dt_ = 1.0 / s.control_rate;
 }
 
+namespace {
+
+// A new contact into the metrics: approaching or stopped, the run's first collision, the list.
+void count_contact(const Contact& c, Metrics& m) {
+  if (c.approach_speed_m_s > kContactApproachThreshold) {
+    ++m.contacts_approaching;
+  } else {
+    ++m.contacts_stopped;
+  }
+  if (!m.collision) {
+    m.collision = true;
+    m.collision_time_s = c.t;
+    m.collision_with = c.obstacle;
+  }
+  m.contacts.push_back(c);
+}
+
+}  // namespace
+
 // The arm against itself and the mounting plane (ivpf::world::self.hpp): a contact per interval in
 // which a self pair or a body and the plane touch, at its first sample. The approach speed is the
 // rate at which the two sides close (n . (v_a - v_b); the plane does not move).
 void RunMetrics::add_self_contacts(double t, const JointVector& vel) {
-  const ivpf::world::ArmBodies bodies = ivpf::world::bodies_at(robot_, q_last_);
+  ivpf::world::ArmBodies bodies;
+  ivpf::world::place_bodies(robot_, kin_, bodies);  // kin_ holds this sample's q (add())
   Metrics& m = result_.metrics;
   const auto record = [&](std::size_t slot, int a, int b, const ivpf::geometry::DistanceResult& d) {
     const bool touching = d.distance <= 0.0;
@@ -85,17 +105,7 @@ void RunMetrics::add_self_contacts(double t, const JointVector& vel) {
         ++m.contacts_self;
       }
       c.approach_speed_m_s = approach;
-      if (approach > kContactApproachThreshold) {
-        ++m.contacts_approaching;
-      } else {
-        ++m.contacts_stopped;
-      }
-      if (!m.collision) {
-        m.collision = true;
-        m.collision_time_s = t;
-        m.collision_with = c.obstacle;
-      }
-      m.contacts.push_back(c);
+      count_contact(c, m);
     }
     self_in_contact_[slot] = touching;
     return d.distance;
@@ -118,7 +128,6 @@ void RunMetrics::add_self_contacts(double t, const JointVector& vel) {
 void RunMetrics::add(double t, const JointVector& q_now, const JointVector& vel, const JointVector& qdot,
                      Sample extra) {
   kinematics::forward_kinematics(robot_, q_now, kin_);
-  q_last_ = q_now;
   const Vec3 ee = kinematics::tool_pose(kin_).translation();
   const double dmin = arm_obstacle_proximity(s_, robot_, q_now, t, per_obstacle_);
   Metrics& m = result_.metrics;
@@ -143,17 +152,7 @@ void RunMetrics::add(double t, const JointVector& q_now, const JointVector& vel,
       c.approach_speed_m_s = p.normal.dot(jac_.topRows<3>() * vel);
       c.depth_m = -p.distance;
       if (c.obstacle_static) ++m.contacts_static;
-      if (c.approach_speed_m_s > kContactApproachThreshold) {
-        ++m.contacts_approaching;
-      } else {
-        ++m.contacts_stopped;
-      }
-      if (!m.collision) {
-        m.collision = true;
-        m.collision_time_s = t;
-        m.collision_with = c.obstacle;
-      }
-      m.contacts.push_back(c);
+      count_contact(c, m);
     }
     in_contact_[j] = touching;
   }

@@ -45,7 +45,6 @@ class RunMetrics {
   void add_self_contacts(double t, const kinematics::JointVector& vel);
 
   const Scenario& s_;
-  kinematics::JointVector q_last_ = kinematics::JointVector::Zero();
   kinematics::Model robot_;
   kinematics::Data kin_;
   kinematics::Jacobian jac_ = kinematics::Jacobian::Zero();
