@@ -1,6 +1,7 @@
 # The replay in a real browser (label `browser`): headless Chromium (Debian's chromium)
 # driven by Node.js over the DevTools pipe, no npm packages. Needs ivpf-sim (the simulator build).
-# The fine hand has 8 bodies (shoulder, upper arm, forearm, two wrists, palm, two fingers).
+# The arm with the fine hand has 9 bodies (base, shoulder, upper arm, forearm, two wrists, palm,
+# two fingers).
 if(NOT TARGET ivpf-sim)
   return()
 endif()
@@ -8,10 +9,10 @@ set(_replay_browser ${CMAKE_CURRENT_SOURCE_DIR}/run_replay_browser_test.sh)
 # Static II: the wall and sphere A, IVPF.
 add_test(NAME replay_browser_static_2
          COMMAND ${_replay_browser} $<TARGET_FILE:ivpf-sim> ${PROJECT_SOURCE_DIR}/scenarios/paper_static_2.yaml
-                 ivpf ${CMAKE_CURRENT_BINARY_DIR}/static_2 8 2)
+                 ivpf ${CMAKE_CURRENT_BINARY_DIR}/static_2 9 2)
 # Dynamic II: one moving sphere (index 0), open-loop RRT*, which runs into it.
 add_test(NAME replay_browser_dynamic_2
          COMMAND ${_replay_browser} $<TARGET_FILE:ivpf-sim> ${PROJECT_SOURCE_DIR}/scenarios/paper_dynamic_2.yaml
-                 rrt ${CMAKE_CURRENT_BINARY_DIR}/dynamic_2 8 1 0)
+                 rrt ${CMAKE_CURRENT_BINARY_DIR}/dynamic_2 9 1 0)
 set_tests_properties(replay_browser_static_2 replay_browser_dynamic_2 PROPERTIES
                      LABELS browser TIMEOUT 180 RUN_SERIAL TRUE)

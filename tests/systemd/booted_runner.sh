@@ -50,8 +50,10 @@ sources=/etc/apt/sources.list.d/debian.sources
 if [ ! -f "$cache/base.tar" ] || [ "$(cat "$cache/base.packages" 2>/dev/null)" != "$packages" ]; then
   echo "booted_runner: mmdebstrap of Debian 12 ($packages) into $cache/base.tar (first run only)"
   t0=$(date +%s.%N)
-  rm -f "$cache/base.tar" "$cache/root.img"
-  mmdebstrap --variant=apt --include="$packages" bookworm "$cache/base.tar.part" "$sources" > "$cache/mmdebstrap.log" 2>&1 ||
+  # --format=tar: mmdebstrap picks the format from the name's ending otherwise, and the
+  # temporary name's ".part" would give a directory.
+  rm -rf "$cache/base.tar" "$cache/base.tar.part" "$cache/root.img"
+  mmdebstrap --variant=apt --format=tar --include="$packages" bookworm "$cache/base.tar.part" "$sources" > "$cache/mmdebstrap.log" 2>&1 ||
     { tail -20 "$cache/mmdebstrap.log"; fail "mmdebstrap from Debian's archive failed ($cache/mmdebstrap.log)"; }
   mv "$cache/base.tar.part" "$cache/base.tar"
   echo "$packages" > "$cache/base.packages"
