@@ -77,6 +77,7 @@ Before=ivpf-can@can0.service
 Type=oneshot
 RemainAfterExit=yes
 ExecStart=/sbin/modprobe vcan
+ExecStart=/bin/sh -c 'if [ -e /sys/class/net/can0 ] && [ ! -e /sys/devices/virtual/net/can0 ]; then ip link set can0 name canhw0; fi'
 ExecStart=/sbin/ip link add dev can0 type vcan
 [Install]
 WantedBy=multi-user.target
@@ -94,6 +95,9 @@ TimeoutStartSec=infinity
 [Install]
 WantedBy=multi-user.target
 UNIT
+  # The guest's CAN controller (qemu's Kvaser PCIcan, an SJA1000: the kernel's kvaser_pci, with
+  # bit timing) is loaded by guest.sh once can0 is the vcan, so it never takes that name.
+  printf 'blacklist kvaser_pci\n' > "$root/etc/modprobe.d/ivpf-test.conf"
   systemctl --root="$root" enable ivpf-test-vcan.service ivpf-test.service >/dev/null 2>&1
   systemctl --root="$root" mask serial-getty@ttyS0.service getty@tty1.service apt-daily.timer apt-daily-upgrade.timer \
     e2scrub_reap.service systemd-timesyncd.service >/dev/null 2>&1
@@ -128,6 +132,9 @@ qemu-img create -q -f qcow2 -b "$cache/root.img" -F raw "$cache/run.qcow2"
 echo "booted_runner: disks ready in $(elapsed "$t_disks") s"
 
 # --- one boot (and the reboot the sequence asks for) ---------------------------------------------
+# Besides the vcan: one real CAN controller on a qemu CAN bus of its own (qemu's SJA1000 model,
+# the Kvaser PCIcan), so that the bit rate ivpf-can@ sets is read back over rtnetlink by ivpf-fw
+# under its unit (the bit-rate refusal of guest.sh). No other node is on that bus.
 out="$cache/console.log"
 t_boot=$(date +%s.%N)
 vm_nice=()
@@ -135,6 +142,7 @@ vm_nice=()
 "${vm_nice[@]}" timeout "${IVPF_VM_TIMEOUT:-1500}" qemu-system-x86_64 -m 1536 -smp 2 -nographic \
   -kernel "$cache/vmlinuz" -initrd "$cache/initrd.img" \
   -append "root=/dev/vda rw console=ttyS0 quiet loglevel=3 systemd.show_status=0 panic=-1 no_timer_check" \
+  -object can-bus,id=ivpfcan -device kvaser_pci,canbus=ivpfcan \
   -drive file="$cache/run.qcow2",if=virtio,format=qcow2 -drive file="$cache/payload.img",if=virtio,format=raw,readonly=on \
   </dev/null 2>&1 | tee "$out" | sed -e 's/\x1b\[[0-9;?]*[a-zA-Z]//g' -e 's/\x1bc//g' | grep -v -e '^\s*$' -e SeaBIOS -e iPXE -e 'Booting from' || true
 rc=$(sed -n 's/.*IVPF_VM_EXIT=\([0-9]*\).*/\1/p' "$out" | tail -1)

@@ -44,14 +44,56 @@ running() { [ "$(systemctl is-active ivpf-fw)" = active ] && [ "$(status_text)" 
 # The target of the issue: running again within 5 s of scene time at time_scale 1, here its scaled
 # equivalent (plus RestartSec=2s, which systemd waits in wall time) is the bound of every wait.
 bound=$(awk -v s="$scale" 'BEGIN{printf "%d", 5 * s + 2 + 10}')
-# Running again with a main PID other than $1: prints the time taken.
-back_again() {  # $1 old pid, $2 what happened
+# What a restart would take at time_scale 1: systemd's part (noticing the death or the hang, the
+# core dump of a watchdog's SIGABRT, RestartSec=2s, the exec) is wall time at every scale; the new
+# process's start-up (the drives' bring-up over the bus, its timeouts and cycles) runs in scene
+# time, `scale` times slower in wall time here. From the journal's monotonic stamps (the clock of
+# /proc/uptime): t_exec, the new process's first line; t_run, its "running:" line.
+#   at time_scale 1 = (t_exec - t0) + (t_run - t_exec) / scale
+# (the exec's own few milliseconds of loading are divided too: an underestimate of those only).
+restart_split() {  # $1 new pid, $2 t0; prints "systemd_s start_wall_s equivalent_s"
+  journalctl -b "_PID=$1" -o short-monotonic --no-pager 2>/dev/null |
+    awk -v t0="$2" -v s="$scale" '
+      { gsub(/^\[ */, ""); t = $1 + 0 }
+      NR == 1 { te = t }
+      /ivpf-fw: running:/ && tr == "" { tr = t }
+      END { if (te == "" || tr == "") { print "? ? ?"; exit } printf "%.2f %.2f %.2f\n", te - t0, tr - te, (te - t0) + (tr - te) / s }'
+}
+# Running again with a main PID other than $1: prints the time taken, and records it (kind, wall,
+# systemd's part, the start-up's wall, the time_scale-1 equivalent) in $state/restarts.
+back_again() {  # $1 old pid, $2 what happened, $3 t0, $4 kind (for the summary)
   local t0=$3
   if wait_for "running && [ \"\$(mainpid)\" != $1 ] && [ \"\$(mainpid)\" != 0 ]" "$bound"; then
-    ok "$2: running again (pid $(mainpid)) after $(since "$t0") s wall, $(awk -v d="$(since "$t0")" -v s="$scale" 'BEGIN{printf "%.2f", d / s}') s scene"
+    local wall split
+    wall=$(since "$t0")
+    split=$(restart_split "$(mainpid)" "$t0")
+    set -- "$@" $split
+    ok "$2: running again (pid $(mainpid)) after $wall s wall (systemd $5 s, start-up $6 s wall = $(awk -v d="$6" -v s="$scale" 'BEGIN{printf "%.2f", d / s}') s scene): $7 s at time_scale 1"
+    [ -n "${4:-}" ] && echo "$4 $wall $5 $6 $7" >> "$state/restarts"
+    if [ -n "${4:-}" ] && awk -v e="$7" 'BEGIN{exit !(e == "?" || e > 5)}'; then
+      bad "$2: $7 s at time_scale 1, the target is under 5 s"
+    fi
   else
     bad "$2: not running again within $bound s (state $(systemctl is-active ivpf-fw), status '$(status_text)')"
+    [ -n "${4:-}" ] && echo "$4 - - - -" >> "$state/restarts"
   fi
+}
+# Per kind: how many of the tries came back, wall time and the time_scale-1 equivalent (min,
+# median, max).
+restart_summary() {
+  local k
+  for k in kill-9 watchdog stop-start restart; do
+    awk -v k="$k" -v n="$tries" '
+      $1 == k { all++; if ($2 != "-") { ok++; w[ok] = $2 + 0; e[ok] = $5 + 0 } }
+      function sort(a, m,   i, j, t) { for (i = 1; i <= m; i++) for (j = i + 1; j <= m; j++) if (a[j] < a[i]) { t = a[i]; a[i] = a[j]; a[j] = t } }
+      function med(a, m) { return m % 2 ? a[(m + 1) / 2] : (a[m / 2] + a[m / 2 + 1]) / 2 }
+      END {
+        if (ok == 0) { printf "ivpf-test: restarts: %s: 0 of %d running again\n", k, all; exit }
+        sort(w, ok); sort(e, ok)
+        printf "ivpf-test: restarts: %s: %d of %d running again; wall s min %.1f median %.1f max %.1f; at time_scale 1 s min %.2f median %.2f max %.2f\n",
+               k, ok, all, w[1], med(w, ok), w[ok], e[1], med(e, ok), e[ok]
+      }' "$state/restarts"
+  done
 }
 
 if [ "$phase" = 1 ]; then
@@ -123,27 +165,82 @@ UNIT
     sleep "$(awk -v s="$scale" 'BEGIN{print 0.3 * s}')"
     pid=$(mainpid); t0=$(now)
     kill -9 "$pid"
-    back_again "$pid" "kill -9 ($i/$tries)" "$t0"
+    back_again "$pid" "kill -9 ($i/$tries)" "$t0" kill-9
     n=$(journalctl -b -u ivpf-fw -o cat | grep -c 'in Fault at start-up: 0x8130 (heartbeat or life guard error): reset')
     [ "$n" -ge $((6 * i)) ] && ok "kill -9: the restart reset the drives' 0x8130 ($n resets in the journal)" ||
       bad "kill -9: $n start-up fault resets (0x8130) in the journal, want $((6 * i))"
     # --- hung process: the service watchdog kills it ---
     pid=$(mainpid); t0=$(now)
     kill -STOP "$pid"
-    back_again "$pid" "SIGSTOP, watchdog kill ($i/$tries)" "$t0"
+    back_again "$pid" "SIGSTOP, watchdog kill ($i/$tries)" "$t0" watchdog
     # --- stop, then start ---
     pid=$(mainpid); t0=$(now)
     systemctl stop ivpf-fw
     [ "$(systemctl is-active ivpf-fw)" = inactive ] && ok "stop: inactive" || bad "stop: $(systemctl is-active ivpf-fw)"
     systemctl start ivpf-fw
-    back_again "$pid" "stop then start ($i/$tries)" "$t0"
+    back_again "$pid" "stop then start ($i/$tries)" "$t0" stop-start
     # --- systemctl restart ---
     pid=$(mainpid); t0=$(now)
     systemctl restart ivpf-fw
-    back_again "$pid" "systemctl restart ($i/$tries)" "$t0"
+    back_again "$pid" "systemctl restart ($i/$tries)" "$t0" restart
   done
   wd=$(journalctl -b -u ivpf-fw -o cat | grep -m1 'Watchdog timeout')
   [ -n "$wd" ] && ok "the service watchdog fired: $wd" || bad "no 'Watchdog timeout' in the journal after SIGSTOP"
+  restart_summary
+
+  # --- a can.conf bit rate that is not the bus file's: refused under the installed unit ---
+  # The guest's real CAN controller (qemu's Kvaser PCIcan, kvaser_pci: bit timing, unlike the vcan)
+  # as the documented second interface (docs/deploy.md: `can:` in ivpf-fw.yaml and a drop-in
+  # naming ivpf-can@IFACE), its /etc/ivpf/can-IFACE.conf at 500 kbit/s while bus.yml says 1 Mbit/s:
+  # ivpf-can@ sets it, ivpf-fw reads it over rtnetlink inside its own sandbox and refuses (exit 1).
+  # Then at 1 Mbit/s the same check passes (the start then fails for want of drives on that bus).
+  modprobe kvaser_pci 2>/dev/null
+  hw=
+  for d in /sys/class/net/*; do
+    [ "$(basename "$(readlink -f "$d/device/driver" 2>/dev/null)")" = kvaser_pci ] && hw=$(basename "$d")
+  done
+  if [ -z "$hw" ]; then
+    bad "no CAN controller in the guest (qemu's kvaser_pci): the bit-rate refusal is not tested"
+  else
+    systemctl stop ivpf-fw
+    cp /etc/ivpf/ivpf-fw.yaml "$state/ivpf-fw.yaml"
+    sed -i -e "s/^can:.*/can: $hw/" /etc/ivpf/ivpf-fw.yaml
+    mkdir -p /run/systemd/system/ivpf-fw.service.d
+    printf '[Unit]\nRequires=\nAfter=\nRequires=ivpf-can@%s.service\nAfter=ivpf-can@%s.service\n' "$hw" "$hw" \
+      > /run/systemd/system/ivpf-fw.service.d/ivpf-test-bitrate.conf
+    echo "IVPF_CAN_BITRATE=500000" > "/etc/ivpf/can-$hw.conf"
+    systemctl daemon-reload
+    systemctl reset-failed ivpf-fw
+    systemctl start ivpf-fw 2>/dev/null && bad "bit rate 500000 on $hw: the start did not fail"
+    rate=$(ip -details link show "$hw" | sed -n 's/.*bitrate \([0-9]*\).*/\1/p' | head -1)
+    line=$(journalctl -b -u ivpf-fw -o cat | grep 'CAN bitrate mismatch' | tail -1)
+    st=$(systemctl show -p ExecMainStatus --value ivpf-fw)
+    if [ "$rate" = 500000 ] && [ "$st" = 1 ] &&
+       echo "$line" | grep -q "CAN bitrate mismatch: $hw runs at 500000 bit/s, the bus configuration says 1000000 bit/s (/etc/ivpf/bus.yml: master.bitrate)"; then
+      ok "can-$hw.conf at 500000 bit/s (ip: $rate): refused under the unit, exit $st: $line"
+    else
+      bad "bit rate mismatch on $hw not refused as documented (ip: ${rate:-none}, exit ${st:-?}): '${line}' $(journalctl -b -u ivpf-fw -o cat | tail -3)"
+    fi
+    systemctl stop ivpf-fw
+    echo "IVPF_CAN_BITRATE=1000000" > "/etc/ivpf/can-$hw.conf"
+    systemctl restart "ivpf-can@$hw"
+    systemctl reset-failed ivpf-fw
+    systemctl start --no-block ivpf-fw
+    wait_for "journalctl -b -u ivpf-fw -o cat | grep -q '$hw runs at'" "$bound"
+    systemctl stop ivpf-fw
+    line=$(journalctl -b -u ivpf-fw -o cat | grep "$hw runs at" | tail -1)
+    echo "$line" | grep -q "$hw runs at 1000000 bit/s (sample point [0-9.]* %) as configured" &&
+      ok "can-$hw.conf at 1000000 bit/s: the check passes under the unit: $line" ||
+      bad "bit rate 1000000 on $hw: no 'as configured' line ('$line')"
+    rm -f /run/systemd/system/ivpf-fw.service.d/ivpf-test-bitrate.conf "/etc/ivpf/can-$hw.conf"
+    cp "$state/ivpf-fw.yaml" /etc/ivpf/ivpf-fw.yaml
+    systemctl daemon-reload
+    systemctl stop "ivpf-can@$hw"
+    systemctl reset-failed ivpf-fw
+    t0=$(now)
+    systemctl start ivpf-fw
+    wait_for running "$bound" && ok "back on can0: running after $(since "$t0") s" || bad "back on can0: status '$(status_text)'"
+  fi
 
   # --- operator stop and recover ---
   systemctl kill -s USR2 --kill-whom=main ivpf-fw
@@ -167,7 +264,7 @@ UNIT
   systemctl start ivpf-test-drives ivpf-test-sensor
   t0=$(now)
   systemctl restart ivpf-fw
-  back_again "$pid" "systemctl restart after the stand-ins came back" "$t0"
+  back_again "$pid" "systemctl restart after the stand-ins came back" "$t0" ""
 
   echo 2 > "$state/phase"
   echo "ivpf-test: rebooting"

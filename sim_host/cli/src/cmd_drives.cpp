@@ -17,6 +17,7 @@ struct DrivesOptions {
   std::vector<std::string> faults;  // NODE:KIND
   std::string log;
   double duration_s = 0.0;          // 0: until SIGINT/SIGTERM or `quit` on stdin
+  double time_scale = 1.0;          // scene time, this many times slower (as ivpf-fw's time_scale, in a slow VM)
   bool no_stdin = false;
   std::string eds;                  // the drives' dictionary (default: the shipped EDS, compiled in)
   std::string units;                // INC,REV,GEAR_MOTOR,GEAR_SHAFT,SI: the fixed factor group
@@ -75,6 +76,7 @@ int run_drives(const DrivesOptions& o) {
   loop.can = o.can;
   loop.log = o.log;
   loop.duration_s = o.duration_s;
+  loop.time_scale = o.time_scale;
   loop.commands_on_stdin = !o.no_stdin;
   return standins::run_drive_loop(*bank, loop);
 }
@@ -94,6 +96,10 @@ void add_drives_command(CLI::App& app, int& exit_code) {
   c->add_option("--log", o->log, "Write a candump log of every frame sent and received");
   c->add_option("--duration", o->duration_s, "Stop after this many seconds (default: run until stopped)");
   c->add_flag("--no-stdin", o->no_stdin, "Do not read commands from stdin");
+  c->add_option("--time-scale", o->time_scale,
+                "Run the drives' clock this many times slower (heartbeats, timeouts, the plants), as ivpf-fw's "
+                "time_scale in a slow VM")
+      ->check(CLI::Range(1.0, 1000.0));
   c->add_option("--eds", o->eds, "The drives' object dictionary (default: can/eds/ivpf_cia402_drive.eds, built in)");
   c->add_option("--units", o->units,
                 "The drives' fixed factor group INC,REV,GEAR_MOTOR,GEAR_SHAFT,SI for the objects their EDS lacks "

@@ -4,6 +4,9 @@
 #include <poll.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -93,6 +96,16 @@ int run_drive_loop(DriveBank& bank, const DriveLoopOptions& o) {
   } else {
     std::fprintf(stderr, "%s: nodes 1-6 on %s\n", o.who, o.can.c_str());
   }
+  // What each plant did, in SI at the joint (the truth the master's feedback is compared with, in
+  // its own units: docs/can.md, "Interoperability"): start position, path length, peak speed.
+  std::array<double, DriveBank::kDrives> q_start{};
+  std::array<double, DriveBank::kDrives> q_last{};
+  std::array<double, DriveBank::kDrives> path{};
+  std::array<double, DriveBank::kDrives> peak{};
+  for (int j = 0; j < DriveBank::kDrives; ++j) {
+    q_start[static_cast<std::size_t>(j)] = bank.drive(j).plant().position();
+    q_last[static_cast<std::size_t>(j)] = q_start[static_cast<std::size_t>(j)];
+  }
   bool use_stdin = o.commands_on_stdin;
   std::string pending;
   while (g_stop == 0) {
@@ -119,8 +132,20 @@ int run_drive_loop(DriveBank& bank, const DriveLoopOptions& o) {
     }
     bank.process(clock.now_us(), sink);
     sock.flush();
+    for (int j = 0; j < DriveBank::kDrives; ++j) {
+      const auto i = static_cast<std::size_t>(j);
+      const double q = bank.drive(j).plant().position();
+      path[i] += std::abs(q - q_last[i]);
+      q_last[i] = q;
+      peak[i] = std::max(peak[i], std::abs(bank.drive(j).plant().velocity()));
+    }
   }
   if (logf != nullptr) std::fclose(logf);
+  for (int j = 0; j < DriveBank::kDrives; ++j) {
+    const auto i = static_cast<std::size_t>(j);
+    std::fprintf(stderr, "%s: node %d: mode %d, plant start %.6f rad, end %.6f rad, path %.6f rad, peak %.6f rad/s\n", o.who,
+                 j + 1, static_cast<int>(bank.drive(j).mode()), q_start[i], q_last[i], path[i], peak[i]);
+  }
   std::fprintf(stderr, "%s: stopped (%u SYNCs seen by node 1, %lu send failures)\n", o.who, bank.drive(0).syncs(),
                sink.failures);
   return EXIT_SUCCESS;

@@ -430,7 +430,8 @@ std::string real_eds(const std::string& name) {
   return "";
 }
 
-void real_drive_on_vcan(const char* name, can::master::OperatingMode want) {
+// `forced`: the bus file's `mode:` (only that one), else the default `auto`.
+void real_drive_on_vcan(const char* name, can::master::OperatingMode want, bool forced = false) {
   const std::string path = real_eds(name);
   if (path.empty()) {
     std::printf("\n*** SKIPPED: %s absent (the real drives' EDS files, ../shared/eds)\n", name);
@@ -450,6 +451,7 @@ void real_drive_on_vcan(const char* name, can::master::OperatingMode want) {
     d.following_error_rad = 0.3;  // CSP/IP: a stalled emulator thread lags its set-point (supervision: test_can_master_modes)
     can::config::PlanRequest req;
     req.bitrate = 1000000;
+    if (forced) req.modes = {want};
     const can::config::DrivePlan p = can::config::plan_drive(eds, d, req);
     CHECK_TEXT(p.accepted(), p.accepted() ? "" : p.problems.front().message().c_str());
     CHECK_TRUE(p.cfg.mode == want);
@@ -506,4 +508,10 @@ TEST(Vcan, GivenSixEmulatedRos2CanopenSlavesThenCspOperationEnabledAndTwoSeconds
 
 TEST(Vcan, GivenSixEmulatedPilzPrbtsThenIpOperationEnabledAndTwoSecondsOfMotionInSi) {
   real_drive_on_vcan("pilz_prbt_0_1.dcf", can::master::OperatingMode::kInterpolatedPosition);
+}
+
+// No file of the four chooses profile velocity by itself: the EPOS4 (0x6502 without a DefaultValue,
+// its bit 2 checked at bring-up) with the bus file's `mode: pv`.
+TEST(Vcan, GivenSixEmulatedMaxonEpos4WithModePvThenPvOperationEnabledAndTwoSecondsOfMotionInSi) {
+  real_drive_on_vcan("maxon_epos4_module_50-5.eds", can::master::OperatingMode::kProfileVelocity, true);
 }

@@ -169,6 +169,100 @@ wait "$drives_pid" "$sensor_pid" 2>/dev/null
 rm -f /tmp/drives.in
 echo "e2e_vcan: restarts: done (exit status so far $rc)"
 
+# The real drives' files (../shared/eds: natively from IVPF_E2E_EDS, in the VM the copies beside
+# this script), each as separate processes: `ivpf-sim drives --eds FILE` (six drives of that file,
+# the fixed units of the factor-group objects it lacks declared with --units) and ivpf-fw with a
+# bus file naming it (mode auto, the standard feedback 0x606C, units configure, the same declared
+# factor group). `ivpf-fw --check-bus` first prints the plan and the mode; ivpf-fw then runs 2 s of
+# scene time towards the target from Operation enabled, without a sensor (require_sensor: false),
+# its telemetry in a CSV; the drives report what their plants did. The feedback is right in SI
+# when (per joint) the first feedback position is the plant's start (the position unit, absolute),
+# the feedback velocity integrates to the feedback positions' change (velocity against position
+# unit) and follows the command (the target's unit): sum(v qd) / sum(qd^2) within 0.8..1.2 for
+# every joint commanded faster than 0.05 rad/s (a unit error is a factor 1.6, 3.2 or 57). The
+# EPOS4 runs a second time with `mode: pv` in the bus file: profile velocity.
+eds_dir=${IVPF_E2E_EDS:-$here}
+declared=131072,1,160,1,0xFC410300  # 2^17 increments per turn, 160:1, 10^-4 degree/s
+real_drive() {  # $1 file, $2 mode (auto | pv), $3 label
+  name=$(basename "$1"); dir=$(cd "$(dirname "$1")" && pwd)
+  bus=/tmp/bus_$3.yml; cfg=/tmp/fw_$3.yaml; csv=/tmp/fw_$3.csv
+  {
+    echo "options: {dcf_path: $dir}"
+    echo "master: {node_id: 127, bitrate: 1000000, sensor_rate: 0, sync_period: 4000, heartbeat_producer: 50}"
+    echo "defaults:"
+    echo "  dcf: $name"
+    echo "  mode: $2"
+    echo "  units: configure"
+    echo "  encoder_increments: 131072"
+    echo "  encoder_motor_revolutions: 1"
+    echo "  gear_motor_revolutions: 160"
+    echo "  gear_shaft_revolutions: 1"
+    echo "  si_unit_velocity: 0xFC410300"
+    echo "nodes:"
+    for j in 1 2 3 4 5 6; do echo "  joint_$j: {node_id: $j}"; done
+  } > "$bus"
+  cat > "$cfg" <<EOF2
+can: vcan0
+time_scale: $scale
+duration_s: 2
+target: {position: [0.45, 0.0, 0.4], tolerance: 0.01}
+watchdog: {require_sensor: false, overrun_max_gap_periods: $gap, overrun_fault_cycles: $overruns, feedback_missing_cycles: $missing}
+telemetry: {csv: $csv, every: 1}
+EOF2
+  "$bin/ivpf-fw" --check-bus --bus "$bus" > "/tmp/check_$3.log" 2>&1
+  st=$?
+  plan=$(sed -n 's/^joint_1: node 1, [^:]*: \(.*\)$/\1/p' "/tmp/check_$3.log")
+  want=$(echo "$plan" | sed -n 's/.*(\([0-9]*\)),.*/\1/p')
+  echo "e2e_vcan: $3: --check-bus exit $st: joint_1 $plan; $(tail -1 "/tmp/check_$3.log")"
+  if [ "$st" -ne 0 ] || [ -z "$want" ]; then
+    echo "e2e_vcan: FAIL: $3: the plan is refused"; cat "/tmp/check_$3.log"; rc=1; return
+  fi
+  rm -f "$csv"
+  "$bin/ivpf-sim" drives --can vcan0 --eds "$1" --units "$declared" --time-scale "$scale" --no-stdin \
+    > "/tmp/drives_$3.log" 2>&1 &
+  dpid=$!
+  sleep 1
+  "$bin/ivpf-fw" --config "$cfg" --bus "$bus" </dev/null > "/tmp/fw_$3.log" 2>&1
+  st=$?
+  kill -TERM "$dpid"; wait "$dpid"
+  grep -q "ivpf-fw: running:" "/tmp/fw_$3.log" && [ "$st" -eq 0 ] ||
+    { echo "e2e_vcan: FAIL: $3: ivpf-fw exit $st, not running for 2 s"; tail -20 "/tmp/fw_$3.log"; tail -8 "/tmp/drives_$3.log"; rc=1; return; }
+  bad=0
+  for j in 1 2 3 4 5 6; do
+    line=$(grep "ivpf-sim drives: node $j: mode" "/tmp/drives_$3.log")
+    m=$(echo "$line" | sed -n 's/.* mode \([0-9]*\),.*/\1/p')
+    q0=$(echo "$line" | sed -n 's/.* plant start \([-0-9.]*\) rad.*/\1/p')
+    [ "$m" = "$want" ] || { echo "e2e_vcan: FAIL: $3: drive $j runs mode '$m', the plan says $want"; bad=1; }
+    r=$(awk -F, -v j="$j" -v q0="$q0" '
+      NR == 1 || $4 != 1 { next }  # the header; rows not in state running (1)
+      { t = $3 + 0; q = $(5 + j) + 0; v = $(11 + j) + 0; qd = $(23 + j) + 0 }
+      n == 0 { qf = q; tp = t; vp = v }
+      n > 0 { iv += 0.5 * (v + vp) * (t - tp); tp = t; vp = v }
+      { n++; ql = q; vq += v * qd; qq += qd * qd; a = qd < 0 ? -qd : qd; if (a > peak) { peak = a; vpk = v; qpk = qd } }
+      END {
+        d0 = qf - q0; dq = ql - qf; e = dq - iv
+        g = qq > 0 ? vq / qq : 1
+        ok = (d0 < 1e-3 && d0 > -1e-3) && (e < 0.01 + 0.05 * (dq < 0 ? -dq : dq) && e > -0.01 - 0.05 * (dq < 0 ? -dq : dq)) && (peak < 0.05 || (g > 0.8 && g < 1.2))
+        printf "%d start %.6f (plant %.6f) moved %.4f rad, integral of v %.4f rad, gain %.3f, at the peak command %.4f rad/s reads %.4f rad/s, %d rows\n", ok, qf, q0, dq, iv, g, qpk, vpk, n
+      }' "$csv")
+    echo "e2e_vcan: $3: joint $j mode $m: ${r#* }"
+    [ "${r%% *}" = 1 ] || { echo "e2e_vcan: FAIL: $3: joint $j: feedback not in the plant's units"; bad=1; }
+  done
+  moving=$(awk -F, 'NR > 1 && $4 == 1 { for (j = 1; j <= 6; j++) { a = $(23 + j) + 0; if (a > 0.05 || a < -0.05) m[j] = 1 } } END { n = 0; for (j in m) n++; print n }' "$csv")
+  [ "$moving" -ge 1 ] || { echo "e2e_vcan: FAIL: $3: no joint commanded faster than 0.05 rad/s in 2 s"; bad=1; }
+  [ "$bad" = 0 ] && echo "e2e_vcan: $3: six drives of $name in mode $want (separate processes), 2 s of motion, feedback in SI ($moving joints faster than 0.05 rad/s)" || rc=1
+}
+found=0
+for f in "$eds_dir"/*.eds "$eds_dir"/*.dcf; do
+  [ -f "$f" ] || continue
+  case "$(basename "$f")" in ivpf_cia402_drive.eds) continue ;; esac
+  found=$((found + 1))
+  label=$(basename "$f" | sed 's/[^A-Za-z0-9]/_/g')
+  real_drive "$f" auto "$label"
+  case "$(basename "$f")" in maxon_epos4*) real_drive "$f" pv "${label}_pv" ;; esac
+done
+[ "$found" -gt 0 ] || echo "e2e_vcan: *** SKIPPED: the real drives' files (../shared/eds) are absent"
+
 for s in ${IVPF_E2E_LIST:-paper_dynamic_1 paper_dynamic_2}; do
   echo "e2e_vcan: $s"
   "$bin/ivpf-sim" e2e "$scenarios/$s.yaml" --can vcan0 --fw "$bin/ivpf-fw" --compare --time-scale "$scale" --duration "$duration" \
