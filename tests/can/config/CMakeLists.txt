@@ -14,5 +14,6 @@ if(TARGET can_config)
   ivpf_add_test(NAME test_can_config_real_drives SOURCES test_real_drives.cpp LIBS ivpf::can_config)
   target_compile_definitions(test_can_config_real_drives PRIVATE IVPF_REAL_EDS_DIR="${IVPF_REAL_EDS_DIR}"
                              IVPF_CAN_DIR="${PROJECT_SOURCE_DIR}/can")
+  target_include_directories(test_can_config_real_drives PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)  # device_rig.hpp
   set_tests_properties(test_can_config_real_drives PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED: the real drives' EDS files are absent")
 endif()

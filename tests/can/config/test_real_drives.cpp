@@ -9,6 +9,7 @@
 
 #include "can/config/drive_plan.hpp"
 #include "can/config/eds.hpp"
+#include "device_rig.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -21,21 +22,7 @@ namespace {
 
 const std::string kDir = IVPF_REAL_EDS_DIR;
 
-bool present() {
-  const bool here = std::filesystem::exists(kDir + "/maxon_epos4_module_50-5.eds");
-  static bool told = false;
-  if (!here && !told) {
-    told = true;
-    std::printf(
-        "\n**********************************************************************\n"
-        "*** SKIPPED: the real drives' EDS files are absent: %s\n"
-        "*** (the interoperability tests need ../shared/eds beside the project;\n"
-        "***  configure with -DIVPF_REAL_EDS_DIR=... where they live elsewhere)\n"
-        "**********************************************************************\n",
-        kDir.c_str());
-  }
-  return here;
-}
+bool present() { return cantest::real_eds_present(kDir); }
 
 can::config::EdsDictionary load(const std::string& name) {
   can::config::EdsDictionary d;

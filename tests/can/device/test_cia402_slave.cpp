@@ -14,18 +14,7 @@ namespace co = can::co;
 using hal::DriveState;
 
 namespace {
-struct Rec final : can::co::FrameSink {
-  std::vector<Frame> frames;
-  bool send(const Frame& f) noexcept override {
-    frames.push_back(f);
-    return true;
-  }
-  const Frame* last(std::uint32_t id) const {
-    for (auto it = frames.rbegin(); it != frames.rend(); ++it)
-      if (it->id == id) return &*it;
-    return nullptr;
-  }
-};
+using Rec = cantest::FrameLog;
 
 co::Sdo sdo_reply(cantest::TestDrive& d, Rec& rec, co::Sdo req) {
   rec.frames.clear();

@@ -18,6 +18,7 @@
 #include "can/protocol/candump.hpp"
 #include "can/linux/socket.hpp"
 #include "can/linux/socket_bus.hpp"
+#include "device_rig.hpp"
 #include "hal/clock.hpp"
 #include "sim/standins/drive_emulator.hpp"
 #include "trace.hpp"
@@ -419,16 +420,7 @@ TEST(Vcan, GivenThePhaseApiThenCollectReturnsWhenEveryTpdoIsInOrAtTheDeadline) {
 // file's mode and 2 s at 0.1 rad/s, read back in SI units. The fixed units of the drives without a
 // factor group are declared (2^17 increments per turn, 160:1, 10^-4 degree/s), as a bus file would.
 namespace {
-std::string real_eds(const std::string& name) {
-  for (const char* dir : {IVPF_REAL_EDS_DIR, "/tests"}) {
-    const std::string p = std::string{dir} + "/" + name;
-    if (std::FILE* f = std::fopen(p.c_str(), "r")) {
-      std::fclose(f);
-      return p;
-    }
-  }
-  return "";
-}
+std::string real_eds(const std::string& name) { return cantest::real_eds_path(IVPF_REAL_EDS_DIR, name); }
 
 // `forced`: the bus file's `mode:` (only that one), else the default `auto`.
 void real_drive_on_vcan(const char* name, can::master::OperatingMode want, bool forced = false) {
@@ -440,7 +432,7 @@ void real_drive_on_vcan(const char* name, can::master::OperatingMode want, bool 
   can::config::EdsDictionary eds;
   const hal::Result<> loaded = can::config::load_eds(path, eds);
   CHECK_TEXT(loaded.ok(), loaded.message().c_str());
-  const co::FactorGroup declared{131072, 1, 160, 1, co::si::velocity(-4, co::si::kDegree, co::si::kSecond)};
+  const co::FactorGroup& declared = cantest::kDeclaredUnits;
   can::master::BusConfig cfg = test_config();
   for (auto& d : cfg.drives) {
     d.factor = declared;

@@ -13,5 +13,7 @@ endif()
 if(TARGET sim_standins AND TARGET firmware_cycle)
   ivpf_add_test(NAME test_can_master_firmware_over_can SOURCES test_firmware_over_can.cpp
                 LIBS firmware::cycle sim_standins)
+  target_include_directories(test_can_master_firmware_over_can PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 endif()
 ivpf_add_test(NAME test_can_master_modes SOURCES test_modes.cpp LIBS ivpf::can_master)
+target_include_directories(test_can_master_modes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)  # device_rig.hpp

@@ -2,10 +2,10 @@
 // bus fault, injected while running, ends in a controlled stop with its cause within a stated number
 // of 4 ms cycles. The figures printed here are the ones quoted in docs/can.md.
 #include <cstdio>
-#include <deque>
 #include <memory>
 
 #include "can/master/master.hpp"
+#include "device_rig.hpp"
 #include "firmware/cycle/control_cycle.hpp"
 #include "kinematics/model.hpp"
 #include "sim/standins/drive_emulator.hpp"
@@ -18,23 +18,12 @@ using firmware::cycle::State;
 
 namespace {
 
-struct Queue final : can::co::FrameSink {
-  std::deque<Frame> q;
-  bool send(const Frame& f) noexcept override {
-    q.push_back(f);
-    return true;
-  }
-};
-
-struct Loop {
+// The shared in-memory bus (master, six emulated drives, the queues, the time, drop_to_master)
+// with the firmware's cycle on top.
+struct Loop : cantest::MemoryBus<sim::standins::DriveBank> {
   firmware::cycle::Config cfg;
   ivpf::Model model;
-  can::master::BusMaster master;
-  sim::standins::DriveBank bank;
-  Queue to_bank, to_master;
   std::unique_ptr<firmware::cycle::ControlCycle> cc;
-  std::uint64_t t = 1000000;
-  bool drop_to_master = false;
 
   Loop() {
     cfg.has_target = true;
@@ -42,23 +31,9 @@ struct Loop {
     cfg.watchdog.require_sensor = false;
     CHECK_TRUE(ivpf::make_model(kinematics::j2n6s200(kinematics::HandModel::kFine), cfg.params, model).ok());
     cc = std::make_unique<firmware::cycle::ControlCycle>(cfg, model, master, master);
-    bank.power_on(t, to_master);
-    to_master.q.clear();
+    power_on();
     master.start(t);
     cc->start(t);
-  }
-  void deliver() {
-    while (!to_bank.q.empty()) {
-      const Frame f = to_bank.q.front();
-      to_bank.q.pop_front();
-      bank.on_frame(f, t, to_master);
-    }
-    bank.process(t, to_master);
-    while (!to_master.q.empty()) {
-      const Frame f = to_master.q.front();
-      to_master.q.pop_front();
-      if (!drop_to_master) master.on_frame(f, t);
-    }
   }
   void cycle() {
     master.cycle(t, to_bank);

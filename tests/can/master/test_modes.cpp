@@ -10,6 +10,7 @@
 
 #include "alloc_counter.hpp"
 #include "can/master/master.hpp"
+#include "device_rig.hpp"
 
 namespace co = can::co;
 using can::co::Frame;
@@ -17,23 +18,7 @@ using namespace can::master;
 
 namespace {
 
-struct Recorder final : co::FrameSink {
-  std::vector<Frame> frames;
-  bool send(const Frame& f) noexcept override {
-    frames.push_back(f);
-    return true;
-  }
-  const Frame* last(std::uint32_t id) const {
-    for (auto it = frames.rbegin(); it != frames.rend(); ++it)
-      if (it->id == id) return &*it;
-    return nullptr;
-  }
-  int count(std::uint32_t id) const {
-    int n = 0;
-    for (const Frame& f : frames) n += f.id == id ? 1 : 0;
-    return n;
-  }
-};
+using Recorder = cantest::FrameLog;
 
 constexpr std::uint16_t kOperationEnabled = 0x0237;  // 0x27 with bit 9 (remote) and bit 4 (voltage)
 

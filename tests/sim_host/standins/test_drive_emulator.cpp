@@ -10,6 +10,7 @@
 #include "can/master/master.hpp"
 #include "sim/joint_plant.hpp"
 #include "sim/standins/drive_emulator.hpp"
+#include "device_rig.hpp"
 #include "trace.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -50,41 +51,18 @@ TEST(JointPlant, LimitsComeFromTheKinematicsModel) {
 // ---- master + six emulated drives over an in-memory bus ----------------------------------------
 
 namespace {
-struct MemoryLoop {
-  struct Q final : can::co::FrameSink {
-    std::deque<Frame> q;
-    bool send(const Frame& f) noexcept override {
-      q.push_back(f);
-      return true;
-    }
-  };
-  can::master::BusMaster master;
-  sim::standins::DriveBank bank;
-  Q to_bank, to_master;
+// The shared in-memory bus (tests/can/device_rig.hpp) with every delivered frame in the trace.
+struct MemoryLoop : cantest::MemoryBus<sim::standins::DriveBank> {
   cantest::Trace trace;
-  std::uint64_t t = 1000000;
 
   explicit MemoryLoop(const can::master::BusConfig& c = can::master::default_bus_config(), const can::co::FactorGroup* drives = nullptr)
-      : master{c} {
+      : MemoryBus{c} {
     for (int j = 0; drives != nullptr && j < 6; ++j) bank.drive(j).set_factor_defaults(*drives);
-    bank.power_on(t, to_master);
-    to_master.q.clear();
+    power_on();
+    seen = [this](const Frame& f) { trace.add(f); };
   }
-  void deliver() {
-    while (!to_bank.q.empty()) {
-      const Frame f = to_bank.q.front();
-      to_bank.q.pop_front();
-      trace.add(f);
-      bank.on_frame(f, t, to_master);
-    }
-    bank.process(t, to_master);
-    while (!to_master.q.empty()) {
-      const Frame f = to_master.q.front();
-      to_master.q.pop_front();
-      trace.add(f);
-      master.on_frame(f, t);
-    }
-  }
+  MemoryLoop(const MemoryLoop&) = delete;  // `seen` holds this loop's trace
+  MemoryLoop& operator=(const MemoryLoop&) = delete;
   bool skip_configuration = false;  // PDO configuration never reaches the drives; a stand-in says "done"
   bool skip_units = false;          // the same for the factor group: a master that assumes its units
   void cycle() {
@@ -352,7 +330,7 @@ TEST(MasterWithEmulatedDrives, GivenSilentMasterThenDrivesFaultAndGoPreOperation
 
 namespace {
 // Six drives of another make: 2^17 increments per motor turn, 160:1, velocity in 10^-4 degree/s.
-const can::co::FactorGroup kOtherDrive{131072, 1, 160, 1, can::co::si::velocity(-4, can::co::si::kDegree, can::co::si::kSecond)};
+const can::co::FactorGroup& kOtherDrive = cantest::kDeclaredUnits;
 
 can::master::BusConfig units_config(can::master::UnitsPolicy p) {
   can::master::BusConfig c = can::master::default_bus_config();

@@ -4,11 +4,10 @@
 // at 0.1 rad/s read back in SI units against the emulated plants. Skipped loudly without the folder.
 #include <cmath>
 #include <cstdio>
-#include <deque>
-#include <filesystem>
 #include <string>
 
 #include "can/config/drive_plan.hpp"
+#include "device_rig.hpp"
 #include "sim/standins/drive_emulator.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -22,52 +21,20 @@ namespace {
 
 const std::string kDir = IVPF_REAL_EDS_DIR;
 
-bool present() {
-  const bool here = std::filesystem::exists(kDir + "/maxon_epos4_module_50-5.eds");
-  static bool told = false;
-  if (!here && !told) {
-    told = true;
-    std::printf("\n*** SKIPPED: the real drives' EDS files are absent: %s (configure with -DIVPF_REAL_EDS_DIR=...)\n",
-                kDir.c_str());
-  }
-  return here;
-}
+bool present() { return cantest::real_eds_present(kDir); }
 
-// The drive's units, as the bus file declares them where its EDS has no factor group: 2^17
-// increments per motor turn, 160:1, 10^-4 degree/s (the emulator's fixed units for it too).
-const co::FactorGroup kDeclared{131072, 1, 160, 1, co::si::velocity(-4, co::si::kDegree, co::si::kSecond)};
+// The drive's units, as the bus file declares them where its EDS has no factor group (the
+// emulator's fixed units for it too): tests/can/device_rig.hpp.
+const co::FactorGroup& kDeclared = cantest::kDeclaredUnits;
 
-struct Bus {
-  struct Q final : co::FrameSink {
-    std::deque<Frame> q;
-    bool send(const Frame& f) noexcept override {
-      q.push_back(f);
-      return true;
-    }
-  };
-  can::master::BusMaster master;
-  sim::standins::DriveBank bank;
-  Q to_bank, to_master;
-  std::uint64_t t = 1000000;
+// The shared in-memory bus, counting the drives' EMCYs.
+struct Bus : cantest::MemoryBus<sim::standins::DriveBank> {
   int emcys = 0;
-
-  explicit Bus(const can::master::BusConfig& c) : master{c} {}
-  void cycle() {
-    master.cycle(t, to_bank);
-    while (!to_bank.q.empty()) {
-      const Frame f = to_bank.q.front();
-      to_bank.q.pop_front();
-      bank.on_frame(f, t, to_master);
-    }
-    bank.process(t, to_master);
-    while (!to_master.q.empty()) {
-      const Frame f = to_master.q.front();
-      to_master.q.pop_front();
-      emcys += (f.id > 0x80 && f.id < 0x100) ? 1 : 0;
-      master.on_frame(f, t);
-    }
-    t += master.config().cycle_us;
+  explicit Bus(const can::master::BusConfig& c) : MemoryBus{c} {
+    seen = [this](const Frame& f) { emcys += (f.id > 0x80 && f.id < 0x100) ? 1 : 0; };
   }
+  Bus(const Bus&) = delete;  // `seen` counts into this one
+  Bus& operator=(const Bus&) = delete;
 };
 
 struct Result {
@@ -103,8 +70,7 @@ Result run_drives(const std::string& file, OperatingMode want, bool forced = fal
     CHECK_TEXT(r.ok(), r.message().c_str());
     e.set_factor_defaults(kDeclared);
   }
-  bus.bank.power_on(bus.t, bus.to_master);
-  bus.to_master.q.clear();
+  bus.power_on();
   bus.master.start(bus.t);
   bus.master.request(hal::DriveRequest::kEnable);
   while (!bus.master.all_in(DriveState::kOperationEnabled) && out.cycles_to_enabled < 200) {
