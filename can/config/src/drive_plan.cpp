@@ -83,6 +83,7 @@ constexpr OptionalObject kOptional[] = {
     {Optional::kInterpolationIndex, 0x60C2, 2, "interpolation period index"},
     {Optional::kFollowingWindow, 0x6065, 0, "following error window"},
     {Optional::kProductCode, 0x1018, 2, "product code"},
+    {Optional::kSiUnitPosition, 0x60A8, 0, "SI unit position"},
 };
 
 // The value the plan gives (index, sub), when it has that step.
@@ -174,10 +175,13 @@ void choose_optional(const EdsDictionary& d, DrivePlan& out) {
     std::uint32_t want = 0;
     if (o.which == Optional::kEmcyCobId) {
       want = co::kEmcyBase + c.node;
+    } else if (o.which == Optional::kSiUnitPosition) {
+      want = master::kSiUnitPositionIncrements;
     } else if (!planned_value(wanted, o.index, o.sub, want)) {
       continue;
     }
-    const bool check_only = o.which == Optional::kEmcyCobId || o.which == Optional::kProductCode;
+    const bool check_only =
+        o.which == Optional::kEmcyCobId || o.which == Optional::kProductCode || o.which == Optional::kSiUnitPosition;
     if (!check_only && writable(*e)) {
       use = ObjectUse::kWrite;
       continue;

@@ -41,6 +41,7 @@ const char* purpose_of(std::uint16_t index) {
     case 0x606C: return "the velocity feedback";
     case 0x607A: return "the target of cyclic synchronous position";
     case 0x608F: case 0x6091: case 0x60A9: return "the units (factor group)";
+    case 0x60A8: return "the unit of the position feedback (SI unit position)";
     case 0x60C1: return "the target of interpolated position";
     case 0x60C2: return "the interpolation period";
     case 0x60FF: return "the target velocity";

@@ -261,6 +261,8 @@ ConfigPlan make_config_plan(const DriveConfig& cfg) noexcept {
       read(f.index, f.sub, f.value, expected ? StepCheck::kEqual : StepCheck::kNone, static_cast<std::uint8_t>(i + 1));
     }
   }
+  // 0x60A8 (a drive that has it): 0x6064 must count increments, the unit the factor group scales.
+  optional(Optional::kSiUnitPosition, 0x60A8, 0, kSiUnitPositionIncrements, 4);
   if (cfg.units == UnitsPolicy::kConfigure) {
     co::DriveUnits u;
     std::uint16_t bad = 0;

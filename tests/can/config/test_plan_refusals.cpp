@@ -169,6 +169,11 @@ TEST(PlanRefusals, GivenOneCraftedChangePerRefusalThenEachIsRefusedWithItsExactM
       {"read-only with another value", {set("60C2sub2", "AccessType", "ro"), set("60C2sub2", "DefaultValue", "-2")}, no_bus_change,
        "drive.eds: [60C2sub2] DefaultValue: ro 0x60C2:02 (interpolation period index) holds 0x000000FE, the master "
        "needs 0x000000FD"},
+      {"a position unit other than increments (0x60A8)",
+       {set("60A8", "ParameterName", "SI unit position"), set("60A8", "ObjectType", "0x7"), set("60A8", "DataType", "0x0007"),
+        set("60A8", "AccessType", "ro"), set("60A8", "DefaultValue", "0xFD410000"), set("60A8", "PDOMapping", "0")},
+       no_bus_change,
+       "drive.eds: [60A8] DefaultValue: ro 0x60A8:00 (SI unit position) holds 0xFD410000, the master needs 0x00B50000"},
       {"read-only, not a number", {set("1014", "DefaultValue", "0x8O")}, no_bus_change,
        "drive.eds: [1014] DefaultValue: '0x8O': not a number of 4 bytes (not a number)"},
       // --- the units (choose_units) ---

@@ -49,9 +49,13 @@ enum class Optional : std::uint8_t {
   kInterpolationIndex,   // 0x60C2:2 (power of ten)
   kFollowingWindow,      // 0x6065 (cyclic synchronous position)
   kProductCode,          // 0x1018:2 (read; compared when product_code is given)
+  kSiUnitPosition,       // 0x60A8 (CiA 402-2 v4) = increments (checked, never written)
   kCount,
 };
 inline constexpr int kOptionalObjects = static_cast<int>(Optional::kCount);
+// 0x60A8 SI unit position as the master reads 0x6064: encoder increments ("inc", CiA 303-2 unit
+// 0xB5, no prefix), counted through the factor group (docs/can.md, "Units").
+inline constexpr std::uint32_t kSiUnitPositionIncrements = 0x00B50000;
 
 // Where the velocity feedback comes from: the project's 16-bit 0x2100 in TPDO1 (one 8-byte TPDO
 // per drive, the shipped EDS), or the standard 0x606C in TPDO2 (with 0x603F when mappable).
@@ -121,7 +125,7 @@ struct DriveConfig {
   std::array<ObjectUse, kOptionalObjects> optional{ObjectUse::kWrite, ObjectUse::kWrite, ObjectUse::kWrite,
                                                    ObjectUse::kWrite, ObjectUse::kWrite, ObjectUse::kCheck,
                                                    ObjectUse::kWrite, ObjectUse::kWrite, ObjectUse::kSkip,
-                                                   ObjectUse::kCheck};
+                                                   ObjectUse::kCheck, ObjectUse::kSkip};
   // Per factor-group object (0x608F:1, :2, 0x6091:1, :2, 0x60A9): kWrite = writable (written when
   // configuring, read when reading), kCheck = read-only (read), kSkip = absent (`factor` holds the
   // drive's value, from the bus file).
