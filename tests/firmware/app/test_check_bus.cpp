@@ -174,6 +174,15 @@ TEST(CheckBus, GivenRefusedDrivesThenEveryProblemOfEachIsListedTheOthersPlannedA
     CHECK_TRUE(find_line(r, "  problem: " + kRealDir + "/pilz_prbt_0_1.dcf: [6502] DefaultValue: no mode the master drives "
                             "(cyclic synchronous velocity (9): 0x6502 is 0x00000043, without bit 8)") > 0);
     CHECK_TRUE(expected.plans[1].cfg.mode == can::master::OperatingMode::kInterpolatedPosition);
+    // The EPOS4's 0x60A8 (SI unit position) is checked to be increments, never written.
+    bool checked = false;
+    bool written = false;
+    for (const std::string& l : r.lines) {
+      checked = checked || l.find("read 0x60A8:00, must equal 0x00B50000") != std::string::npos;
+      written = written || l.find("write 0x60A8") != std::string::npos;
+    }
+    CHECK_TRUE(checked);
+    CHECK_FALSE(written);
   }
   for (int j : {0, 1, 3, 5}) CHECK_TRUE(expected.plans[static_cast<std::size_t>(j)].accepted());
   CHECK_TRUE(expected.plans[5].cfg.mode == can::master::OperatingMode::kProfileVelocity);
