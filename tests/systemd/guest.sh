@@ -42,22 +42,32 @@ wait_for() {
 }
 running() { [ "$(systemctl is-active ivpf-fw)" = active ] && [ "$(status_text)" = running ]; }
 # The target of the issue: running again within 5 s of scene time at time_scale 1, here its scaled
-# equivalent (plus RestartSec=2s, which systemd waits in wall time) is the bound of every wait.
+# equivalent (plus RestartSec and WatchdogSec, which systemd waits in wall time) is the bound of
+# every wait.
 bound=$(awk -v s="$scale" 'BEGIN{printf "%d", 5 * s + 2 + 10}')
-# What a restart would take at time_scale 1: systemd's part (noticing the death or the hang, the
-# core dump of a watchdog's SIGABRT, RestartSec=2s, the exec) is wall time at every scale; the new
-# process's start-up (the drives' bring-up over the bus, its timeouts and cycles) runs in scene
-# time, `scale` times slower in wall time here. From the journal's monotonic stamps (the clock of
-# /proc/uptime): t_exec, the new process's first line; t_run, its "running:" line.
-#   at time_scale 1 = (t_exec - t0) + (t_run - t_exec) / scale
-# (the exec's own few milliseconds of loading are divided too: an underestimate of those only).
-restart_split() {  # $1 new pid, $2 t0; prints "systemd_s start_wall_s equivalent_s"
-  journalctl -b "_PID=$1" -o short-monotonic --no-pager 2>/dev/null |
+# What a restart takes, split at the journal's monotonic stamps (the clock of /proc/uptime) from
+# t0, the kill or the command: notice = until systemd logs the main process's exit (a watchdog kill:
+# its detection, up to WatchdogSec, and the SIGABRT), wait = until it logs "Starting" the unit again
+# (RestartSec after a crash or a watchdog kill), exec = until the new process's first line (exec,
+# reading the configuration, bus file and EDS, building the model: CPU work, as slow as the guest
+# is), bring-up = until its "running:" line (the drives' bring-up over the bus: scene time, `scale`
+# times longer in wall time here).
+#   at time_scale 1 = notice + wait + exec + bring-up / scale
+# counts the guest's slow CPU work whole (exec, and the kill's own part of notice): an upper bound
+# for a native machine.
+restart_split() {  # $1 new pid, $2 t0; prints "notice wait exec bringup_wall equivalent" (seconds)
+  { journalctl -b -u ivpf-fw -o short-monotonic --no-pager 2>/dev/null | sed 's/^/U /'
+    journalctl -b "_PID=$1" -o short-monotonic --no-pager 2>/dev/null | sed 's/^/P /'; } |
     awk -v t0="$2" -v s="$scale" '
-      { gsub(/^\[ */, ""); t = $1 + 0 }
-      NR == 1 { te = t }
-      /ivpf-fw: running:/ && tr == "" { tr = t }
-      END { if (te == "" || tr == "") { print "? ? ?"; exit } printf "%.2f %.2f %.2f\n", te - t0, tr - te, (te - t0) + (tr - te) / s }'
+      { src = $1; $1 = ""; line = $0; gsub(/^ *\[ */, "", line); t = line + 0 }
+      src == "U" && t >= t0 && te == "" && /Main process exited/ { te = t }
+      src == "U" && t >= t0 && ts == "" && /Starting ivpf-fw/ { ts = t }
+      src == "P" && tf == "" { tf = t }
+      src == "P" && tr == "" && /ivpf-fw: running:/ { tr = t }
+      END {
+        if (te == "" || ts == "" || tf == "" || tr == "") { print "? ? ? ? ?"; exit }
+        printf "%.2f %.2f %.2f %.2f %.2f\n", te - t0, ts - te, tf - ts, tr - tf, (tf - t0) + (tr - tf) / s
+      }'
 }
 # Running again with a main PID other than $1: prints the time taken, and records it (kind, wall,
 # systemd's part, the start-up's wall, the time_scale-1 equivalent) in $state/restarts.
@@ -68,14 +78,14 @@ back_again() {  # $1 old pid, $2 what happened, $3 t0, $4 kind (for the summary)
     wall=$(since "$t0")
     split=$(restart_split "$(mainpid)" "$t0")
     set -- "$@" $split
-    ok "$2: running again (pid $(mainpid)) after $wall s wall (systemd $5 s, start-up $6 s wall = $(awk -v d="$6" -v s="$scale" 'BEGIN{printf "%.2f", d / s}') s scene): $7 s at time_scale 1"
-    [ -n "${4:-}" ] && echo "$4 $wall $5 $6 $7" >> "$state/restarts"
-    if [ -n "${4:-}" ] && awk -v e="$7" 'BEGIN{exit !(e == "?" || e > 5)}'; then
-      bad "$2: $7 s at time_scale 1, the target is under 5 s"
+    ok "$2: running again (pid $(mainpid)) after $wall s wall (notice $5, wait $6, exec $7, bring-up $8 s wall = $(awk -v d="$8" -v s="$scale" 'BEGIN{printf "%.2f", d / s}') s scene): $9 s at time_scale 1"
+    [ -n "${4:-}" ] && echo "$4 $wall $5 $6 $7 $8 $9" >> "$state/restarts"
+    if [ -n "${4:-}" ] && awk -v e="$9" 'BEGIN{exit !(e == "?" || e > 5)}'; then
+      bad "$2: $9 s at time_scale 1, the target is under 5 s"
     fi
   else
     bad "$2: not running again within $bound s (state $(systemctl is-active ivpf-fw), status '$(status_text)')"
-    [ -n "${4:-}" ] && echo "$4 - - - -" >> "$state/restarts"
+    [ -n "${4:-}" ] && echo "$4 - - - - - -" >> "$state/restarts"
   fi
 }
 # Per kind: how many of the tries came back, wall time and the time_scale-1 equivalent (min,
@@ -84,14 +94,14 @@ restart_summary() {
   local k
   for k in kill-9 watchdog stop-start restart; do
     awk -v k="$k" -v n="$tries" '
-      $1 == k { all++; if ($2 != "-") { ok++; w[ok] = $2 + 0; e[ok] = $5 + 0 } }
+      $1 == k { all++; if ($2 != "-") { ok++; w[ok] = $2 + 0; e[ok] = $7 + 0; nt[ok] = $3 + 0; wt[ok] = $4 + 0; ex[ok] = $5 + 0; br[ok] = $6 + 0 } }
       function sort(a, m,   i, j, t) { for (i = 1; i <= m; i++) for (j = i + 1; j <= m; j++) if (a[j] < a[i]) { t = a[i]; a[i] = a[j]; a[j] = t } }
       function med(a, m) { return m % 2 ? a[(m + 1) / 2] : (a[m / 2] + a[m / 2 + 1]) / 2 }
       END {
         if (ok == 0) { printf "ivpf-test: restarts: %s: 0 of %d running again\n", k, all; exit }
-        sort(w, ok); sort(e, ok)
-        printf "ivpf-test: restarts: %s: %d of %d running again; wall s min %.1f median %.1f max %.1f; at time_scale 1 s min %.2f median %.2f max %.2f\n",
-               k, ok, all, w[1], med(w, ok), w[ok], e[1], med(e, ok), e[ok]
+        sort(w, ok); sort(e, ok); sort(nt, ok); sort(wt, ok); sort(ex, ok); sort(br, ok)
+        printf "ivpf-test: restarts: %s: %d of %d running again; wall s min %.1f median %.1f max %.1f; at time_scale 1 s min %.2f median %.2f max %.2f (medians: notice %.2f, wait %.2f, exec %.2f, bring-up %.2f wall)\n",
+               k, ok, all, w[1], med(w, ok), w[ok], e[1], med(e, ok), e[ok], med(nt, ok), med(wt, ok), med(ex, ok), med(br, ok)
       }' "$state/restarts"
   done
 }
@@ -118,7 +128,9 @@ if [ "$phase" = 1 ]; then
   probe=$(LD_LIBRARY_PATH=/opt/ivpf-test/lib /opt/ivpf-test/ivpf-sim lateness --period-ms $((period_us / 1000)) --seconds 5)
   late_max=$(echo "$probe" | sed -n 's/.* max \([0-9]*\) us.*/\1/p')
   n=$(awk -v l="${late_max:-0}" -v p="$period_us" 'BEGIN{n = int((2 * l + p - 1) / p) + 1; if (n > 100) n = 100; print n}')
-  missing=3; overruns=6; gap=12
+  # The floors are e2e_vcan.sh's in the VM: 6 missed cycles (240 ms of wall time at time_scale 10;
+  # 3, the firmware's own, tripped twice in 40 restarts here beside a build on the host).
+  missing=6; overruns=6; gap=12
   [ "$n" -gt "$missing" ] && missing=$n
   [ "$n" -gt "$overruns" ] && overruns=$n
   [ "$n" -gt "$gap" ] && gap=$n
@@ -166,9 +178,10 @@ UNIT
     pid=$(mainpid); t0=$(now)
     kill -9 "$pid"
     back_again "$pid" "kill -9 ($i/$tries)" "$t0" kill-9
-    n=$(journalctl -b -u ivpf-fw -o cat | grep -c 'in Fault at start-up: 0x8130 (heartbeat or life guard error): reset')
-    [ "$n" -ge $((6 * i)) ] && ok "kill -9: the restart reset the drives' 0x8130 ($n resets in the journal)" ||
-      bad "kill -9: $n start-up fault resets (0x8130) in the journal, want $((6 * i))"
+    # The new process found all six in Fault by the loss of the old one's heartbeat, and reset them.
+    n=$(journalctl -b "_PID=$(mainpid)" -o cat | grep -c 'in Fault at start-up: 0x8130 (heartbeat or life guard error): reset')
+    [ "$n" = 6 ] && ok "kill -9: the restart reset the six drives' 0x8130" ||
+      bad "kill -9: the new process reset $n drives' 0x8130, want 6"
     # --- hung process: the service watchdog kills it ---
     pid=$(mainpid); t0=$(now)
     kill -STOP "$pid"
