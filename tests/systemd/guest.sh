@@ -3,7 +3,9 @@
 # booted_runner.sh (systemd as PID 1, vcan can0, no network). Phase 1 (first boot): install with
 # apt, the stand-ins as services, enable --now to READY, kill -9, SIGSTOP (watchdog kill), stop then
 # start, USR2 / USR1, stand-ins killed (latched stop, no restart), systemctl restart, reboot.
-# Phase 2 (after the reboot): running by itself, remove, purge. Each check prints one line; the
+# Then a can.conf bit rate that is not the bus file's, on the guest's real CAN controller (qemu's
+# Kvaser PCIcan), refused under the installed unit. Phase 2 (after the reboot): running by itself,
+# remove, purge. Each check prints one line; the
 # last line is IVPF_VM_EXIT=<number of failed checks, 0 = passed>.
 # Times are wall seconds from /proc/uptime and, over the time scale, scene seconds.
 set -u
@@ -237,14 +239,15 @@ UNIT
     systemctl stop ivpf-fw
     echo "IVPF_CAN_BITRATE=1000000" > "/etc/ivpf/can-$hw.conf"
     systemctl restart "ivpf-can@$hw"
+    rate=$(ip -details link show "$hw" | sed -n 's/.*bitrate \([0-9]*\).*/\1/p' | head -1)
     systemctl reset-failed ivpf-fw
     systemctl start --no-block ivpf-fw
-    wait_for "journalctl -b -u ivpf-fw -o cat | grep -q '$hw runs at'" "$bound"
+    wait_for "journalctl -b -u ivpf-fw -o cat | grep -q '$hw runs at [0-9]* bit/s (sample point'" "$bound"
     systemctl stop ivpf-fw
-    line=$(journalctl -b -u ivpf-fw -o cat | grep "$hw runs at" | tail -1)
+    line=$(journalctl -b -u ivpf-fw -o cat | grep "$hw runs at [0-9]* bit/s (sample point" | tail -1)
     echo "$line" | grep -q "$hw runs at 1000000 bit/s (sample point [0-9.]* %) as configured" &&
-      ok "can-$hw.conf at 1000000 bit/s: the check passes under the unit: $line" ||
-      bad "bit rate 1000000 on $hw: no 'as configured' line ('$line')"
+      ok "can-$hw.conf at 1000000 bit/s (ip: $rate): the check passes under the unit: $line" ||
+      bad "bit rate 1000000 on $hw (ip: ${rate:-none}): no 'as configured' line ('$line')"
     rm -f /run/systemd/system/ivpf-fw.service.d/ivpf-test-bitrate.conf "/etc/ivpf/can-$hw.conf"
     cp "$state/ivpf-fw.yaml" /etc/ivpf/ivpf-fw.yaml
     systemctl daemon-reload
