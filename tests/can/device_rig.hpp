@@ -15,10 +15,12 @@
 #include <utility>
 #include <vector>
 
+#include "can/master/master.hpp"
+#ifdef IVPF_CAN_DIR  // the slave part: can_device and can_config
 #include "can/config/eds.hpp"
 #include "can/device/axis.hpp"
 #include "can/device/cia402_slave.hpp"
-#include "can/master/master.hpp"
+#endif
 
 namespace cantest {
 

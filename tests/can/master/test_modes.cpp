@@ -3,6 +3,8 @@
 // master's own following-error supervision), profile velocity, the standard feedback (0x606C in
 // TPDO2), and the transactional bring-up (reset communication after a configuration that failed
 // part-way). Time is an argument; nothing sleeps.
+#include "device_rig.hpp"  // before CppUTest: its standard headers (CppUTest redefines new)
+
 #include <CppUTest/TestHarness.h>
 
 #include <cmath>
@@ -10,7 +12,6 @@
 
 #include "alloc_counter.hpp"
 #include "can/master/master.hpp"
-#include "device_rig.hpp"
 
 namespace co = can::co;
 using can::co::Frame;
