@@ -16,6 +16,7 @@
 #include "can/config/bus_file.hpp"
 
 #include <CppUTest/TestHarness.h>
+#include <CppUTest/MemoryLeakWarningPlugin.h>
 
 namespace {
 
@@ -25,12 +26,13 @@ struct Run {
   std::string err;                 // stderr
 };
 
+// One directory for the run (a plain array: CppUTest counts a static string as a leak).
 std::string temp_dir() {
-  static std::string dir;
-  if (dir.empty()) {
+  static char dir[32] = "";
+  if (dir[0] == '\0') {
     char tmpl[] = "/tmp/ivpf-check-bus-XXXXXX";
     const char* d = ::mkdtemp(tmpl);
-    dir = d != nullptr ? d : "/tmp";
+    std::snprintf(dir, sizeof dir, "%s", d != nullptr ? d : "/tmp");
   }
   return dir;
 }
@@ -120,7 +122,7 @@ TEST(CheckBus, GivenTheBuiltInConfigurationThenEveryDrivesWholePlanIsPrintedAndT
   STRCMP_EQUAL("built-in bus configuration: 1000000 bit/s, SYNC every 4000 us, master node 0x7F", r.lines.at(0).c_str());
   for (int j = 0; j < 6; ++j) {
     CHECK_TRUE(bus.plans[static_cast<std::size_t>(j)].accepted());
-    CHECK_EQUAL(40, bus.plans[static_cast<std::size_t>(j)].plan.count);
+    CHECK_EQUAL(41, bus.plans[static_cast<std::size_t>(j)].plan.count);
     check_block(r, bus, j);
   }
   STRCMP_EQUAL("6 of 6 drives accepted", r.lines.back().c_str());
@@ -128,7 +130,20 @@ TEST(CheckBus, GivenTheBuiltInConfigurationThenEveryDrivesWholePlanIsPrintedAndT
   CHECK_TRUE(find_line(r, "   1 read 0x1000:00, low 16 bits must equal 0x00000192") > 0);
 }
 
+namespace {
+void refused_drives();
+}
+
 TEST(CheckBus, GivenRefusedDrivesThenEveryProblemOfEachIsListedTheOthersPlannedAndTheExitIsTwo) {
+  // yaml-cpp keeps allocations of its own (as in test_bus_file): the whole body without the
+  // leak detector's new/delete, so nothing it allocates is freed under the other.
+  MemoryLeakWarningPlugin::saveAndDisableNewDeleteOverloads();
+  refused_drives();
+  MemoryLeakWarningPlugin::restoreNewDeleteOverloads();
+}
+
+namespace {
+void refused_drives() {
   const std::string dir = temp_dir();
   // A crafted drive with two problems: no position actual 0x6064, and 0x6060 read-only.
   std::string eds = slurp(std::string{IVPF_CAN_DIR} + "/eds/ivpf_cia402_drive.eds");
@@ -137,9 +152,9 @@ TEST(CheckBus, GivenRefusedDrivesThenEveryProblemOfEachIsListedTheOthersPlannedA
   CHECK_TRUE(b != std::string::npos && e != std::string::npos);
   eds.erase(b + 1, e - b);
   const std::size_t m = eds.find("\n[6060]\n");
-  const std::size_t acc = eds.find("AccessType=rw", m);
+  const std::size_t acc = eds.find("AccessType=", m);
   CHECK_TRUE(m != std::string::npos && acc != std::string::npos);
-  eds.replace(acc, 13, "AccessType=ro");
+  eds.replace(acc, eds.find('\n', acc) - acc, "AccessType=ro");
   write(dir + "/broken.eds", eds);
   write(dir + "/ivpf_cia402_drive.eds", slurp(std::string{IVPF_CAN_DIR} + "/eds/ivpf_cia402_drive.eds"));
   const bool real = real_present();
@@ -188,6 +203,7 @@ TEST(CheckBus, GivenRefusedDrivesThenEveryProblemOfEachIsListedTheOthersPlannedA
   CHECK_TRUE(expected.plans[5].cfg.mode == can::master::OperatingMode::kProfileVelocity);
   STRCMP_EQUAL("4 of 6 drives accepted", r.lines.back().c_str());
 }
+}  // namespace
 
 TEST(CheckBus, GivenABrokenBusFileThenTheErrorNamesFileAndKeyAndTheExitIsTwo) {
   const std::string path = temp_dir() + "/typo.yml";
