@@ -180,7 +180,11 @@ echo "e2e_vcan: restarts: done (exit status so far $rc)"
 # the feedback velocity integrates to the feedback positions' change (velocity against position
 # unit) and follows the command (the target's unit): sum(v qd) / sum(qd^2) within 0.8..1.2 for
 # every joint commanded faster than 0.05 rad/s (a unit error is a factor 1.6, 3.2 or 57). The
-# EPOS4 runs a second time with `mode: pv` in the bus file: profile velocity.
+# EPOS4 runs a second time with `mode: pv` in the bus file: profile velocity. These runs check the
+# plan, the mode and the units, not the watchdogs (the restarts above and the paper runs below
+# do, with the tolerances from the guest's lateness): their overrun and feedback watchdogs are at
+# their largest settings (100 cycles), since a loaded host stalled the guest for 1.5 s of wall time
+# (37 periods, twice the probe's worst) in one of them and stopped it with "cycle overrun".
 eds_dir=${IVPF_E2E_EDS:-$here}
 declared=131072,1,160,1,0xFC410300  # 2^17 increments per turn, 160:1, 10^-4 degree/s
 real_drive() {  # $1 file, $2 mode (auto | pv), $3 label
@@ -206,7 +210,7 @@ can: vcan0
 time_scale: $scale
 duration_s: 2
 target: {position: [0.45, 0.0, 0.4], tolerance: 0.01}
-watchdog: {require_sensor: false, overrun_max_gap_periods: $gap, overrun_fault_cycles: $overruns, feedback_missing_cycles: $missing}
+watchdog: {require_sensor: false, overrun_max_gap_periods: 100, overrun_fault_cycles: 100, feedback_missing_cycles: 100}
 telemetry: {csv: $csv, every: 1}
 EOF2
   "$bin/ivpf-fw" --check-bus --bus "$bus" > "/tmp/check_$3.log" 2>&1
