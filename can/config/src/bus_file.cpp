@@ -106,6 +106,8 @@ struct Reader {
       d.sdo_timeout_us = ms * 1000U;
       return true;
     }
+    // CSP/IP: the master's supervision of set-point against 0x6064 (and 0x6065 where writable).
+    if (k == "following_error") return number(v, key, 1e-3, 1.0, "rad", d.following_error_rad);
     if (k == "vendor_id") return get<std::uint32_t>(v, key, 0, 0xFFFFFFFFU, d.vendor_id);
     if (k == "product_code") return get<std::uint32_t>(v, key, 0, 0xFFFFFFFFU, d.product_code);
     if (k == "quick_stop_option") return get<std::int16_t>(v, key, -32768, 32767, d.quick_stop_option);

@@ -112,6 +112,18 @@ TEST(BusFile, GivenOverridesThenTheyReachTheDrive) {
   CHECK_EQUAL(2, bus.bus.drives[3].quick_stop_option);
 }
 
+TEST(BusFile, GivenAFollowingErrorThenItReachesTheDriveAndOutOfRangeNamesTheKey) {
+  can::config::BusFile bus;
+  std::string err;
+  const std::string p = tmp.write("bus.yml", bus_yaml("  following_error: 0.3\n", "{node_id: 1, following_error: 0.1}"));
+  CHECK_TEXT(passed(can::config::load_bus_file(p, bus), err), err.c_str());
+  DOUBLES_EQUAL(0.1, bus.bus.drives[0].following_error_rad, 1e-12);
+  DOUBLES_EQUAL(0.3, bus.bus.drives[1].following_error_rad, 1e-12);
+  const std::string q = tmp.write("bad.yml", bus_yaml("  following_error: 2\n", "{node_id: 1}"));
+  CHECK_FALSE(passed(can::config::load_bus_file(q, bus), err));
+  STRCMP_CONTAINS("defaults.following_error", err.c_str());
+}
+
 TEST(BusFile, GivenUnitsOfADriveThenTheyReachItsConfiguration) {
   can::config::BusFile bus;
   std::string err;
