@@ -48,7 +48,8 @@ running() { [ "$(systemctl is-active ivpf-fw)" = active ] && [ "$(status_text)" 
 # every wait.
 bound=$(awk -v s="$scale" 'BEGIN{printf "%d", 5 * s + 2 + 10}')
 # What a restart takes, split at the journal's monotonic stamps (the clock of /proc/uptime) from
-# t0, the kill or the command: notice = until systemd logs the main process's exit (a watchdog kill:
+# t0, the kill or the command: notice = until systemd logs the main process's end ("Main process
+# exited", or "Deactivated successfully" after a clean stop; a watchdog kill:
 # its detection, up to WatchdogSec, and the SIGABRT), wait = until it logs "Starting" the unit again
 # (RestartSec after a crash or a watchdog kill), exec = until the new process's first line (exec,
 # reading the configuration, bus file and EDS, building the model: CPU work, as slow as the guest
@@ -62,7 +63,7 @@ restart_split() {  # $1 new pid, $2 t0; prints "notice wait exec bringup_wall eq
     journalctl -b "_PID=$1" -o short-monotonic --no-pager 2>/dev/null | sed 's/^/P /'; } |
     awk -v t0="$2" -v s="$scale" '
       { src = $1; $1 = ""; line = $0; gsub(/^ *\[ */, "", line); t = line + 0 }
-      src == "U" && t >= t0 && te == "" && /Main process exited/ { te = t }
+      src == "U" && t >= t0 && te == "" && /Main process exited|Deactivated successfully|Failed with result/ { te = t }
       src == "U" && t >= t0 && ts == "" && /Starting ivpf-fw/ { ts = t }
       src == "P" && tf == "" { tf = t }
       src == "P" && tr == "" && /ivpf-fw: running:/ { tr = t }
