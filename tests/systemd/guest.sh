@@ -185,7 +185,10 @@ UNIT
     kill -9 "$pid"
     back_again "$pid" "kill -9 ($i/$tries)" "$t0" kill-9
     # The new process found all six in Fault by the loss of the old one's heartbeat, and reset them.
-    n=$(journalctl -b "_PID=$(mainpid)" -o cat | grep -c 'in Fault at start-up: 0x8130 (heartbeat or life guard error): reset')
+    # (the journal may lag behind the status the service manager already has: up to 10 s)
+    resets() { journalctl -b "_PID=$(mainpid)" -o cat | grep -c 'in Fault at start-up: 0x8130 (heartbeat or life guard error): reset'; }
+    wait_for '[ "$(resets)" = 6 ]' 10
+    n=$(resets)
     [ "$n" = 6 ] && ok "kill -9: the restart reset the six drives' 0x8130" ||
       bad "kill -9: the new process reset $n drives' 0x8130, want 6"
     # --- hung process: the service watchdog kills it ---
@@ -233,7 +236,8 @@ UNIT
     systemctl start ivpf-fw 2>/dev/null && bad "bit rate 500000 on $hw: the start did not fail"
     rate=$(ip -details link show "$hw" | sed -n 's/.*bitrate \([0-9]*\).*/\1/p' | head -1)
     line=$(journalctl -b -u ivpf-fw -o cat | grep 'CAN bitrate mismatch' | tail -1)
-    st=$(systemctl show -p ExecMainStatus --value ivpf-fw)
+    # The exit status from the journal (ExecMainStatus is the next start's once the restart runs).
+    st=$(journalctl -b -u ivpf-fw -o cat | grep 'Main process exited, code=exited, status=' | tail -1 | sed -n 's/.*status=\([0-9]*\).*/\1/p')
     if [ "$rate" = 500000 ] && [ "$st" = 1 ] &&
        echo "$line" | grep -q "CAN bitrate mismatch: $hw runs at 500000 bit/s, the bus configuration says 1000000 bit/s (/etc/ivpf/bus.yml: master.bitrate)"; then
       ok "can-$hw.conf at 500000 bit/s (ip: $rate): refused under the unit, exit $st: $line"
