@@ -108,6 +108,7 @@ struct Reader {
     }
     // CSP/IP: the master's supervision of set-point against 0x6064 (and 0x6065 where writable).
     if (k == "following_error") return number(v, key, 1e-3, 1.0, "rad", d.following_error_rad);
+    if (k == "acceleration") return number(v, key, 0.01, 1000.0, "rad/s^2", d.setpoint_accel_rad_s2);
     if (k == "vendor_id") return get<std::uint32_t>(v, key, 0, 0xFFFFFFFFU, d.vendor_id);
     if (k == "product_code") return get<std::uint32_t>(v, key, 0, 0xFFFFFFFFU, d.product_code);
     if (k == "quick_stop_option") return get<std::int16_t>(v, key, -32768, 32767, d.quick_stop_option);

@@ -99,9 +99,7 @@ hal::DriveState Cia402Drive::state() const noexcept {
 hal::JointFeedback Cia402Drive::feedback(std::uint64_t now_us) const noexcept {
   hal::JointFeedback fb;
   fb.position_rad = static_cast<double>(position_) * units_.position_rad;
-  fb.velocity_rad_s = cfg_.velocity_feedback == VelocityFeedback::kVelocityActual
-                          ? static_cast<double>(velocity32_) * units_.velocity_rad_s
-                          : static_cast<double>(velocity_) * units_.velocity16_rad_s;
+  fb.velocity_rad_s = feedback_velocity();
   fb.state = state();
   fb.statusword = statusword_;
   fb.last_emcy = last_emcy_;
@@ -110,6 +108,12 @@ hal::JointFeedback Cia402Drive::feedback(std::uint64_t now_us) const noexcept {
   fb.fresh = !lost() && !frozen_ && tpdo_us_ != 0 && now_us >= tpdo_us_ &&
              now_us - tpdo_us_ <= cfg_.feedback_timeout_us;
   return fb;
+}
+
+double Cia402Drive::feedback_velocity() const noexcept {
+  return cfg_.velocity_feedback == VelocityFeedback::kVelocityActual
+             ? static_cast<double>(velocity32_) * units_.velocity_rad_s
+             : static_cast<double>(velocity_) * units_.velocity16_rad_s;
 }
 
 void Cia402Drive::set_target_velocity(double rad_s) noexcept {
@@ -172,20 +176,32 @@ std::uint16_t Cia402Drive::next_controlword() noexcept {
 std::int32_t Cia402Drive::position_setpoint(bool drive_it) noexcept {
   // CSP/IP: the velocity command integrated over the SYNC period into the position set-point;
   // while not driven the set-point is the actual position, so enabling never jumps.
+  // With setpoint_accel_rad_s2 the set-point's speed ramps towards the command within the drive's
+  // acceleration, so a drive that follows its set-point never falls v^2/2a behind a step.
   const double actual = static_cast<double>(position_);
+  const double dt = static_cast<double>(cfg_.cycle_us) * 1e-6;
   if (!drive_it || units_.position_rad <= 0.0) {
     setpoint_ = actual;
+    setpoint_rad_s_ = 0.0;
     driven_ = false;
   } else {
     if (!driven_) {
-      setpoint_ = actual;  // the first driven SYNC starts from where the joint is
+      setpoint_ = actual;  // the first driven SYNC starts from where the joint is, at its speed
+      setpoint_rad_s_ = feedback_velocity();
       driven_ = true;
     }
-    setpoint_ += target_rad_s_ * static_cast<double>(cfg_.cycle_us) * 1e-6 / units_.position_rad;
+    double v = target_rad_s_;
+    if (cfg_.setpoint_accel_rad_s2 > 0.0) {
+      const double dv = cfg_.setpoint_accel_rad_s2 * dt;
+      v = std::fmax(setpoint_rad_s_ - dv, std::fmin(setpoint_rad_s_ + dv, v));
+    }
+    setpoint_rad_s_ = v;
+    setpoint_ += v * dt / units_.position_rad;
     if (std::fabs(setpoint_ - actual) * units_.position_rad > cfg_.following_error_rad && !following_fault_) {
       following_fault_ = true;  // state() reports Fault until a fault reset
       ++counters_.following_errors;
       setpoint_ = actual;
+      setpoint_rad_s_ = 0.0;
     }
   }
   constexpr double kMax = 2147483647.0;

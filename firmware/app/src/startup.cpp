@@ -159,6 +159,16 @@ int start_up(const Options& o, Rig& rig) {
   for (auto& d : bus.cfg.drives) {
     d.cycle_us = nominal_us;
     d.startup_fault_reset = cfg.startup_fault_reset;
+    // CSP/IP: the set-point ramps within the drive's acceleration; not given in the bus file, it
+    // is the one the safety layer assumes of the drives.
+    if (d.setpoint_accel_rad_s2 <= 0.0) {
+      d.setpoint_accel_rad_s2 = cfg.safety.joint_accel;
+    } else if (can::master::position_mode(d.mode) && cfg.safety.joint_accel > d.setpoint_accel_rad_s2) {
+      std::fprintf(stderr,
+                   "%sivpf-fw: warning: node %u: acceleration %.3g rad/s^2 (bus file) is below safety.joint_accel "
+                   "%.3g rad/s^2: the joint lags the layer's commands; lower safety.joint_accel to the drives'\n",
+                   prio(Priority::kWarning), d.node, d.setpoint_accel_rad_s2, cfg.safety.joint_accel);
+    }
   }
   if (const int rc = check_bus_load(bus, bus_name); rc != kGoOn) return rc;
   if (rig.clock->scaled()) {

@@ -124,6 +124,24 @@ TEST(BusFile, GivenAFollowingErrorThenItReachesTheDriveAndOutOfRangeNamesTheKey)
   STRCMP_CONTAINS("defaults.following_error", err.c_str());
 }
 
+TEST(BusFile, GivenAnAccelerationThenItReachesTheDriveAndOutOfRangeNamesTheKey) {
+  can::config::BusFile bus;
+  std::string err;
+  const std::string p = tmp.write("bus.yml", bus_yaml("  acceleration: 2.5\n", "{node_id: 1, acceleration: 8}"));
+  CHECK_TEXT(passed(can::config::load_bus_file(p, bus), err), err.c_str());
+  DOUBLES_EQUAL(8.0, bus.bus.drives[0].setpoint_accel_rad_s2, 1e-12);
+  DOUBLES_EQUAL(2.5, bus.bus.drives[1].setpoint_accel_rad_s2, 1e-12);
+  // Not given: 0 in the bus configuration (the firmware puts safety.joint_accel there).
+  const std::string n = tmp.write("none.yml", bus_yaml("", "{node_id: 1}"));
+  CHECK_TEXT(passed(can::config::load_bus_file(n, bus), err), err.c_str());
+  DOUBLES_EQUAL(0.0, bus.bus.drives[0].setpoint_accel_rad_s2, 0.0);
+  for (const char* bad : {"  acceleration: 0\n", "  acceleration: -2\n", "  acceleration: .nan\n", "  acceleration: fast\n"}) {
+    const std::string q = tmp.write("bad.yml", bus_yaml(bad, "{node_id: 1}"));
+    CHECK_FALSE(passed(can::config::load_bus_file(q, bus), err));
+    STRCMP_CONTAINS("defaults.acceleration", err.c_str());
+  }
+}
+
 TEST(BusFile, GivenUnitsOfADriveThenTheyReachItsConfiguration) {
   can::config::BusFile bus;
   std::string err;

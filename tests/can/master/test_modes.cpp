@@ -212,6 +212,91 @@ TEST(Modes, GivenCspWhenTheDriveDoesNotFollowThenFollowingErrorFaultQuickStopAnd
   CHECK_TRUE(d.state() == hal::DriveState::kOperationEnabled);
 }
 
+namespace {
+
+// A drive that reaches its position set-point within one SYNC as far as its acceleration allows
+// (the emulator's cyclic synchronous position, can/device): the velocity (set-point - position) / dt,
+// limited to a change of accel x dt per SYNC. Returns the largest |set-point - position| in rad
+// over `syncs` SYNCs of `command` rad/s, then as many of -command (a reversal); `faulted` whether the
+// master's supervision stopped it.
+double follow(double setpoint_accel, double command, int syncs, bool& faulted) {
+  DriveConfig c = config(OperatingMode::kCyclicSyncPosition);
+  c.setpoint_accel_rad_s2 = setpoint_accel;
+  Cia402Drive d{c};
+  ScriptedDrive drive;
+  drive.mode = 8;
+  Recorder rec;
+  std::uint64_t t = bring_up(d, drive, rec);
+  d.request(hal::DriveRequest::kEnable);
+  const double unit = 2.0 * 3.14159265358979323846 / 6553600.0;
+  const double dt = 0.004;
+  const double accel = 2.0;  // the drive's, rad/s^2
+  double q = 0.0;            // rad
+  double v = 0.0;            // rad/s
+  double worst = 0.0;
+  faulted = false;
+  for (int k = 0; k < 2 * syncs && !faulted; ++k) {
+    d.set_target_velocity(k < syncs ? command : -command);
+    const auto position = static_cast<std::int32_t>(std::lround(q / unit));
+    const co::Rpdo1 r = cycle(d, rec, t, position, static_cast<std::int32_t>(std::lround(v * 1e6)));
+    faulted = d.following_fault();
+    if (d.last_controlword() != 0x000F) continue;  // not yet enabled: the set-point is the position
+    const double sp = static_cast<double>(r.target_velocity) * unit;
+    worst = std::fmax(worst, std::fabs(sp - q));
+    const double want = (sp - q) / dt;
+    v = std::fmax(v - accel * dt, std::fmin(v + accel * dt, want));
+    q += v * dt;
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST(Modes, GivenCspWithTheDrivesAccelerationThenTheSetPointRampsAndAStepNeverBecomesAFollowingError) {
+  // The IVPF's first command stepped joint 5 to 0.575 rad/s: integrated at once, a 2 rad/s^2 drive
+  // falls v^2 / 2a = 0.083 rad behind, past the 0.05 rad supervision (measured on vcan, docs/can.md).
+  bool faulted = false;
+  follow(0.0, 0.575, 150, faulted);
+  CHECK_TRUE(faulted);
+  // Ramped within the drive's 2 rad/s^2: the set-point stays within a few SYNCs of motion, through
+  // the step and the reversal to -0.575 rad/s, and the supervision never trips.
+  const double worst = follow(2.0, 0.575, 150, faulted);
+  CHECK_FALSE(faulted);
+  CHECK_TRUE(worst < 0.575 * 0.004 * 2.0);
+  CHECK_TRUE(worst > 0.0);
+}
+
+TEST(Modes, GivenCspWithAnAccelerationThenEachSyncsStepGrowsByAccelTimesDtSquared) {
+  DriveConfig c = config(OperatingMode::kCyclicSyncPosition);
+  c.setpoint_accel_rad_s2 = 2.0;
+  Cia402Drive d{c};
+  ScriptedDrive drive;
+  drive.mode = 8;
+  std::uint64_t t = bring_up(d, drive, rec);
+  d.request(hal::DriveRequest::kEnable);
+  d.set_target_velocity(0.5);
+  const double unit = 2.0 * 3.14159265358979323846 / 6553600.0;
+  std::int32_t position = 100000;
+  cycle(d, rec, t, position, 0, 0x0250);  // switch on disabled: not driven
+  double setpoint = 100000.0;
+  std::int32_t sent = 0;
+  {
+    ivpf::test::AllocScope scope;
+    for (int k = 1; k <= 100; ++k) {
+      sent = cycle(d, rec, t, position).target_velocity;
+      // SYNC k: the set-point's speed min(k x 2 rad/s^2 x 4 ms, 0.5 rad/s), 63 SYNCs to full speed.
+      setpoint += std::fmin(k * 2.0 * 0.004, 0.5) * 0.004 / unit;
+      CHECK_EQUAL(static_cast<std::int32_t>(std::lround(setpoint)), sent);
+      position = sent;
+    }
+    CHECK_EQUAL(0U, scope.stats().allocations);
+  }
+  // A stop command ramps down the same way: the first step after it is one a*dt^2 shorter, not 0.
+  d.set_target_velocity(0.0);
+  const std::int32_t next = cycle(d, rec, t, position).target_velocity;
+  DOUBLES_EQUAL((0.5 - 2.0 * 0.004) * 0.004 / unit, static_cast<double>(next - position), 1.0);
+}
+
 TEST(Modes, GivenInterpolatedPositionThenOperationEnabledCarriesBit4AndTheSetPointMoves) {
   Cia402Drive d{config(OperatingMode::kInterpolatedPosition)};
   ScriptedDrive drive;

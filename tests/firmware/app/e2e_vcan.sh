@@ -184,11 +184,12 @@ echo "e2e_vcan: restarts: done (exit status so far $rc)"
 # plan, the mode and the units, not the watchdogs (the restarts above and the paper runs below
 # do, with the tolerances from the guest's lateness): their overrun and feedback watchdogs are at
 # their largest settings (100 cycles), since a loaded host stalled the guest for 1.5 s of wall time
-# (37 periods, twice the probe's worst) in one of them and stopped it with "cycle overrun". In CSP
-# and IP the master's following-error supervision is 0.3 rad (`following_error`), not 0.05: the
-# IVPF's first command steps joint 5 to 0.575 rad/s, which the drives' 2 rad/s^2 plant follows
-# 0.08 rad behind (v^2 / 2a), so at 0.05 rad both position-mode drives stop at 0.57 s with a
-# following error (docs/can.md, "Interoperability": a limitation of the set-point integration).
+# (37 periods, twice the probe's worst) in one of them and stopped it with "cycle overrun". The bus
+# file declares the drives' acceleration (`acceleration: 2`, the emulated plant's 2 rad/s^2) and the
+# firmware's safety layer assumes the same (safety.joint_accel): in CSP and IP the master ramps the
+# set-point within it, so the master's following-error supervision keeps its default 0.05 rad.
+# Integrated at once, the IVPF's first command (joint 5 to 0.575 rad/s) had left both position-mode
+# drives 0.08 rad behind (v^2 / 2a) and stopped them at 0.57 s (docs/can.md, "Interoperability").
 eds_dir=${IVPF_E2E_EDS:-$here}
 declared=131072,1,160,1,0xFC410300  # 2^17 increments per turn, 160:1, 10^-4 degree/s
 real_drive() {  # $1 file, $2 mode (auto | pv), $3 label
@@ -206,7 +207,7 @@ real_drive() {  # $1 file, $2 mode (auto | pv), $3 label
     echo "  gear_motor_revolutions: 160"
     echo "  gear_shaft_revolutions: 1"
     echo "  si_unit_velocity: 0xFC410300"
-    echo "  following_error: 0.3"
+    echo "  acceleration: 2"
     echo "nodes:"
     for j in 1 2 3 4 5 6; do echo "  joint_$j: {node_id: $j}"; done
   } > "$bus"
@@ -216,6 +217,7 @@ time_scale: $scale
 duration_s: 2
 target: {position: [0.45, 0.0, 0.4], tolerance: 0.01}
 watchdog: {require_sensor: false, overrun_max_gap_periods: 100, overrun_fault_cycles: 100, feedback_missing_cycles: 100}
+safety: {joint_accel: 2}
 telemetry: {csv: $csv, every: 1}
 EOF2
   "$bin/ivpf-fw" --check-bus --bus "$bus" > "/tmp/check_$3.log" 2>&1

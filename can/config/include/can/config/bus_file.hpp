@@ -14,7 +14,9 @@
 // Per-drive keys: node_id, dcf, heartbeat_producer (ms, 0x1017), heartbeat_consumer (ms, 0x1016:1),
 // heartbeat_timeout (ms, the master's watch), sdo_timeout (ms), vendor_id, product_code (0x1018,
 // 0 = not checked), quick_stop_option (0x605A), abort_connection_option (0x6007),
-// error_behaviour (0x1029:1); mode: auto | csv | csp | ip | pv (auto: the first of those the
+// error_behaviour (0x1029:1); following_error (rad, the master's set-point supervision in CSP/IP);
+// acceleration (rad/s^2, what the drive reaches: the CSP/IP set-point ramps within it; default
+// the firmware's safety.joint_accel); mode: auto | csv | csp | ip | pv (auto: the first of those the
 // drive has); velocity_feedback: 0x606C (default, TPDO2) | 0x2100 (the shipped EDS's 16-bit copy
 // in TPDO1); units: configure | read (default configure) with the factor group
 // encoder_increments / encoder_motor_revolutions (0x608F:1/2), gear_motor_revolutions /

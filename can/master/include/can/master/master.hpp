@@ -136,6 +136,8 @@ struct DriveConfig {
   bool error_code_feedback = false;             // 0x603F in TPDO2 (kVelocityActual)
   std::uint32_t following_window = 0;           // 0x6065 in position increments (CSP; 0: from following_error_rad)
   double following_error_rad = 0.05;            // the master's own supervision in CSP/IP: set-point vs actual
+  double setpoint_accel_rad_s2 = 0.0;           // CSP/IP: the set-point's speed changes by at most this per
+                                                // second, so a drive of that acceleration follows it (0: steps)
   std::array<ParameterWrite, kMaxParameterWrites> parameters{};  // a DCF's values, written after identity
   int parameter_count = 0;
   StartupFaultReset startup_fault_reset = StartupFaultReset::kCommunication;
@@ -313,6 +315,7 @@ class Cia402Drive {
   bool finish_units() noexcept;  // kRead: units from the uploaded factor group; false: failed
   std::uint16_t next_controlword() noexcept;
   std::int32_t position_setpoint(bool drive_it) noexcept;  // CSP/IP
+  double feedback_velocity() const noexcept;                // rad/s, from the TPDO's velocity object
 
   // Ordered by size (clang-analyzer's optimal order: 7 padding bytes instead of 39).
   std::uint64_t phase_since_us_ = 0;
@@ -341,6 +344,7 @@ class Cia402Drive {
   double target_rad_s_ = 0.0;     // the command, for the position modes' integration
   double sent_rad_s_ = 0.0;       // the command last sent (0 when not driven)
   double setpoint_ = 0.0;         // CSP/IP: position set-point in increments
+  double setpoint_rad_s_ = 0.0;   // CSP/IP: the set-point's speed, ramped towards the command
   bool tpdo2_due_ = false;
   bool driven_ = false;           // CSP/IP: the set-point was integrated last SYNC
   bool following_fault_ = false;  // latched until a fault reset
