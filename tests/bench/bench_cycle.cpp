@@ -1,12 +1,13 @@
 // The firmware's whole control cycle (firmware::cycle::ControlCycle::cycle over hal's in-memory bus and
-// feed: watchdogs, tracker, IVPF field, safety layer, separation monitor), for the typical and
-// the crowded scene of bench_ivpf, with its parts timed in the same process: the field alone
+// feed: watchdogs, tracker, IVPF field, safety layer, separation monitor), for the typical, the
+// crowded and the in-contact scene of bench_scenes.hpp, with its parts timed in the same process: the field alone
 // (ivpf::step, the anchor), the safety layer alone, the monitor alone. Every figure is printed as
 // the median of the repetitions with its min and max, and the full cycle as a ratio against the
 // field step measured beside it (docs/safety.md, "Cost").
 #include <benchmark/benchmark.h>
 
 #include "bench_args.hpp"
+#include "bench_scenes.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -29,63 +30,42 @@ using ivpf::Vec3;
 namespace geo = ivpf::geometry;
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-kinematics::JointVector home() {
-  kinematics::JointVector q;
-  q << 275 * kDeg, 167.5 * kDeg, 57 * kDeg, 240 * kDeg, 82.5 * kDeg, 75 * kDeg;
-  return q;
-}
-
-// The scenes of bench_ivpf: 16 obstacles, 2 of them boxes; crowded: all within 20 cm of the arm.
-hal::ObstacleList sensor_list(bool crowded) {
-  hal::ObstacleList l{};
-  l.count = 16;
-  for (int j = 0; j < 16; ++j) {
-    hal::Obstacle& o = l.items[static_cast<std::size_t>(j)];
-    o.id = static_cast<std::uint8_t>(j);
-    const double a = 0.39 * j;
-    const Vec3 c = crowded ? Vec3(0.3 + 0.18 * std::cos(a), -0.2 + 0.2 * std::sin(a), 0.35 + 0.015 * j)
-                           : Vec3(0.55 * std::cos(a), 0.55 * std::sin(a), 0.15 + 0.04 * j);
-    o.position_m = {c.x(), c.y(), c.z()};
-    o.velocity_m_s = {0.02 * (j % 3), -0.05, 0.01};
-    if (j == 4 || j == 11) {
-      o.shape = hal::ObstacleShape::kBox;
-      o.size_m = {0.005, 0.12, 0.12};
-      const Eigen::Quaterniond q(Eigen::AngleAxisd(a, Vec3::UnitZ()));
-      o.orientation_wxyz = {q.w(), q.x(), q.y(), q.z()};
-    } else {
-      o.shape = hal::ObstacleShape::kSphere;
-      o.size_m = {0.04, 0.0, 0.0};
-    }
-  }
-  return l;
-}
-
-ivpf::StepInput step_input(bool crowded) {
-  ivpf::StepInput in;
-  in.q = home();
-  in.target.position = Vec3(0.45, 0.0, 0.4);
-  const hal::ObstacleList l = sensor_list(crowded);
-  in.num_obstacles = l.count;
-  for (int j = 0; j < l.count; ++j) {
-    const hal::Obstacle& h = l.items[static_cast<std::size_t>(j)];
-    const Vec3 c(h.position_m[0], h.position_m[1], h.position_m[2]);
-    ivpf::Obstacle& o = in.obstacles[static_cast<std::size_t>(j)];
-    o.id = h.id;
-    o.velocity = Vec3(h.velocity_m_s[0], h.velocity_m_s[1], h.velocity_m_s[2]);
-    if (h.shape == hal::ObstacleShape::kBox) {
-      const Eigen::Quaterniond q(h.orientation_wxyz[0], h.orientation_wxyz[1], h.orientation_wxyz[2], h.orientation_wxyz[3]);
-      o.shape = geo::Box{c, q.toRotationMatrix(), Vec3(h.size_m[0], h.size_m[1], h.size_m[2])};
-    } else {
-      o.shape = geo::Sphere{c, h.size_m[0]};
-    }
-  }
-  return in;
-}
-
 ivpf::Model model() {
   ivpf::Model m;
   if (!ivpf::make_model(kinematics::j2n6s200(), ivpf::tuned(), m)) std::abort();
   return m;
+}
+
+// The scene of bench_scenes.hpp selected by a benchmark argument (0 typical, 1 crowded, 2 in contact).
+ivpf::StepInput step_input(std::int64_t which) {
+  static const ivpf::Model m = model();
+  return bench::scene(m, static_cast<bench::Scene>(which));
+}
+
+// The same scene as the sensor's list.
+hal::ObstacleList sensor_list(std::int64_t which) {
+  const ivpf::StepInput in = step_input(which);
+  hal::ObstacleList l{};
+  l.count = in.num_obstacles;
+  for (int j = 0; j < in.num_obstacles; ++j) {
+    const ivpf::Obstacle& src = in.obstacles[static_cast<std::size_t>(j)];
+    hal::Obstacle& o = l.items[static_cast<std::size_t>(j)];
+    o.id = static_cast<std::uint8_t>(src.id);
+    o.velocity_m_s = {src.velocity.x(), src.velocity.y(), src.velocity.z()};
+    if (const auto* box = std::get_if<geo::Box>(&src.shape)) {
+      const Eigen::Quaterniond q(box->rotation);
+      o.shape = hal::ObstacleShape::kBox;
+      o.position_m = {box->center.x(), box->center.y(), box->center.z()};
+      o.size_m = {box->half_extents.x(), box->half_extents.y(), box->half_extents.z()};
+      o.orientation_wxyz = {q.w(), q.x(), q.y(), q.z()};
+    } else {
+      const auto& sphere = std::get<geo::Sphere>(src.shape);
+      o.shape = hal::ObstacleShape::kSphere;
+      o.position_m = {sphere.center.x(), sphere.center.y(), sphere.center.z()};
+      o.size_m = {sphere.radius, 0.0, 0.0};
+    }
+  }
+  return l;
 }
 
 // The anchor: the field alone.
@@ -93,20 +73,20 @@ void BM_FieldStep(benchmark::State& st) {
   const ivpf::Model m = model();
   ivpf::Data d;
   ivpf::StepOutput out;
-  const ivpf::StepInput in = step_input(st.range(0) != 0);
+  const ivpf::StepInput in = step_input(st.range(0));
   for (auto _ : st) {
     ivpf::step(m, d, in, out);
     benchmark::DoNotOptimize(out.qdot);
   }
 }
-BENCHMARK(BM_FieldStep)->Arg(0)->Arg(1)->ReportAggregatesOnly(true);
+BENCHMARK(BM_FieldStep)->Arg(0)->Arg(1)->Arg(2)->ReportAggregatesOnly(true);
 
 // The safety layer alone, after the field's step (kinematics and bodies in place).
 void BM_SafetyLayer(benchmark::State& st) {
   const ivpf::Model m = model();
   ivpf::Data d;
   ivpf::StepOutput out;
-  const ivpf::StepInput in = step_input(st.range(0) != 0);
+  const ivpf::StepInput in = step_input(st.range(0));
   ivpf::step(m, d, in, out);
   const ivpf::safety::SafetyParameters sp;
   auto filter = std::make_unique<ivpf::safety::SafetyFilter>();
@@ -119,14 +99,17 @@ void BM_SafetyLayer(benchmark::State& st) {
   st.counters["pairs"] = r.pairs;
   st.counters["active"] = r.active;
   st.counters["qp_iterations"] = r.iterations;
+  st.counters["self_pairs"] = r.self_pairs;
+  st.counters["evading"] = r.outcome == ivpf::safety::SafetyOutcome::kEvade ? 1.0 : 0.0;
+  st.counters["min_distance"] = out.min_distance;
 }
-BENCHMARK(BM_SafetyLayer)->Arg(0)->Arg(1)->ReportAggregatesOnly(true);
+BENCHMARK(BM_SafetyLayer)->Arg(0)->Arg(1)->Arg(2)->ReportAggregatesOnly(true);
 
 void BM_SeparationMonitor(benchmark::State& st) {
   const ivpf::Model m = model();
   ivpf::Data d;
   ivpf::StepOutput out;
-  const ivpf::StepInput in = step_input(st.range(0) != 0);
+  const ivpf::StepInput in = step_input(st.range(0));
   ivpf::step(m, d, in, out);
   const firmware::cycle::EnvelopeConfig e;
   firmware::cycle::SeparationMonitor mon;
@@ -147,14 +130,14 @@ void BM_ControlCycle(benchmark::State& st) {
   auto bus = std::make_unique<hal::MemoryJointBus>();
   auto feed = std::make_unique<hal::MemoryObstacleFeed>();
   auto cycle = std::make_unique<firmware::cycle::ControlCycle>(cfg, m, *bus, *feed);
-  const kinematics::JointVector q = home();
+  const kinematics::JointVector q = bench::home();
   for (int j = 0; j < hal::kJoints; ++j) {
     hal::JointFeedback& f = bus->feedback.joints[static_cast<std::size_t>(j)];
     f.position_rad = q[j];
     f.state = hal::DriveState::kOperationEnabled;
     f.fresh = true;
   }
-  feed->list = sensor_list(st.range(0) != 0);
+  feed->list = sensor_list(st.range(0));
   std::uint64_t now = 1'000'000;
   const std::uint64_t period = cycle->period_us();
   feed->list.stamp_us = now;
@@ -187,6 +170,7 @@ BENCHMARK(BM_ControlCycle)
     ->Args({1, 1})
     ->Args({0, 0})
     ->Args({1, 0})
+    ->Args({2, 1})
     ->ReportAggregatesOnly(true);
 
 struct Spread {
@@ -226,19 +210,23 @@ int main(int argc, char** argv) {
     std::snprintf(buf, sizeof buf, "%.2f us (cv %.0f %%)", s.median / 1e3, 100.0 * s.cv);
     return std::string(buf);
   };
-  std::printf("\nFirmware control cycle, 8 link bodies x 16 obstacles, median CPU time of 9 repetitions (cv: their spread):\n");
-  for (int crowded = 0; crowded < 2; ++crowded) {
-    const std::string a = crowded != 0 ? "1" : "0";
+  std::printf("\nFirmware control cycle, %d link bodies x 16 obstacles, median CPU time of the repetitions (cv: their "
+              "spread):\n", model().robot.num_bodies);
+  static constexpr const char* kScenes[] = {"typical", "crowded", "in contact"};
+  for (int scene = 0; scene < 3; ++scene) {
+    const std::string a = std::to_string(scene);
     const Spread full = get("BM_ControlCycle/" + a + "/1");
-    const Spread nolayer = get("BM_ControlCycle/" + a + "/0");
     const Spread field = get("BM_FieldStep/" + a);
     std::printf("  %s scene: full cycle %s; without the safety layer %s; parts: field %s, safety layer %s, "
                 "monitor %s\n",
-                crowded != 0 ? "crowded" : "typical", us(full).c_str(), us(nolayer).c_str(), us(field).c_str(),
-                us(get("BM_SafetyLayer/" + a)).c_str(), us(get("BM_SeparationMonitor/" + a)).c_str());
+                kScenes[scene], us(full).c_str(), scene < 2 ? us(get("BM_ControlCycle/" + a + "/0")).c_str() : "-",
+                us(field).c_str(), us(get("BM_SafetyLayer/" + a)).c_str(),
+                scene < 2 ? us(get("BM_SeparationMonitor/" + a)).c_str() : "-");
     if (field.median > 0.0) {
-      std::printf("  %s full-cycle/field-step ratio = %.2f (goal: full cycle <= %s us)\n",
-                  crowded != 0 ? "crowded" : "typical", full.median / field.median, crowded != 0 ? "20" : "10");
+      static constexpr const char* kGoals[] = {"(goal: full cycle <= 10 us)", "(goal: full cycle <= 20 us)",
+                                               "(the evasion's worst case, no goal)"};
+      std::printf("  %s full-cycle/field-step ratio = %.2f %s\n", kScenes[scene], full.median / field.median,
+                  kGoals[scene]);
     }
   }
   benchmark::Shutdown();

@@ -1,9 +1,10 @@
-// The controller step: 8 link bodies (fine hand) x 16 obstacles (2 boxes), the median time of one
+// The controller step: 9 link bodies (fine hand) x 16 obstacles (2 boxes), the median time of one
 // full IVPF step, its breakdown (kinematics, distances, fields, DLS), and the plain VPF step run
 // side by side as the anchor. Prints the share of a 1 kHz cycle the IVPF step costs.
 #include <benchmark/benchmark.h>
 
 #include "bench_args.hpp"
+#include "bench_scenes.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -22,33 +23,17 @@ using ivpf::Vec3;
 namespace geo = ivpf::geometry;
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-// crowded: every obstacle within 20 cm of the arm (about 44 link-obstacle pairs in range);
-// typical: 16 obstacles spread over the workspace, a few of them near the arm.
-ivpf::StepInput scene(bool crowded = true) {
-  ivpf::StepInput in;
-  in.q << 275 * kDeg, 167.5 * kDeg, 57 * kDeg, 240 * kDeg, 82.5 * kDeg, 75 * kDeg;
-  in.target.position = Vec3(0.45, 0.0, 0.4);
-  in.num_obstacles = 16;
-  for (int j = 0; j < 16; ++j) {
-    ivpf::Obstacle& o = in.obstacles[static_cast<std::size_t>(j)];
-    o.id = j;
-    const double a = 0.39 * j;
-    const Vec3 c = crowded ? Vec3(0.3 + 0.18 * std::cos(a), -0.2 + 0.2 * std::sin(a), 0.35 + 0.015 * j)
-                           : Vec3(0.55 * std::cos(a), 0.55 * std::sin(a), 0.15 + 0.04 * j);
-    if (j == 4 || j == 11) {
-      o.shape = geo::Box{c, Eigen::AngleAxisd(a, Vec3::UnitZ()).toRotationMatrix(), Vec3(0.005, 0.12, 0.12)};
-    } else {
-      o.shape = geo::Sphere{c, 0.04};
-    }
-    o.velocity = Vec3(0.02 * (j % 3), -0.05, 0.01);
-  }
-  return in;
-}
-
 ivpf::Model model(bool vpf) {
   ivpf::Model m;
   if (!ivpf::make_model(kinematics::j2n6s200(), vpf ? ivpf::vpf_baseline() : ivpf::tuned(), m)) std::abort();
   return m;
+}
+
+// The scenes of bench_scenes.hpp (crowded: every obstacle within 20 cm of the arm, none closer
+// than 1 cm; about 44 link-obstacle pairs in range).
+ivpf::StepInput scene(bool crowded = true) {
+  static const ivpf::Model m = model(false);
+  return bench::scene(m, crowded ? bench::Scene::kCrowded : bench::Scene::kTypical);
 }
 
 void BM_IvpfStep(benchmark::State& st) {
@@ -201,12 +186,13 @@ int main(int argc, char** argv) {
   const auto get = [&](const char* n) { return rep.median_ns.count(n) ? rep.median_ns[n] : 0.0; };
   const double typical = get("BM_IvpfStep/0");
   const double crowded = get("BM_IvpfStep/1");
-  std::printf("\nIVPF step, 8 link bodies x 16 obstacles (2 boxes), median CPU time:\n");
+  const int bodies = model(false).robot.num_bodies;
+  std::printf("\nIVPF step, %d link bodies x 16 obstacles (2 boxes), median CPU time:\n", bodies);
   std::printf("  typical scene %.2f us (plain VPF %.2f us), crowded scene %.2f us (plain VPF %.2f us)\n",
               typical / 1e3, get("BM_VpfStep/0") / 1e3, crowded / 1e3, get("BM_VpfStep/1") / 1e3);
-  std::printf("  breakdown of the crowded scene's parts: kinematics %.0f ns, all 128 distances %.0f ns, "
+  std::printf("  breakdown of the crowded scene's parts: kinematics %.0f ns, all %d distances %.0f ns, "
               "16 repulsive fields %.0f ns, 17 DLS solves %.0f ns\n",
-              get("BM_PartKinematics"), get("BM_PartDistances"), get("BM_PartFields"), get("BM_PartDls"));
+              get("BM_PartKinematics"), 16 * bodies, get("BM_PartDistances"), get("BM_PartFields"), get("BM_PartDls"));
   if (get("BM_VpfStep/0") > 0.0) {
     std::printf("ivpf/vpf ratio = %.2f (typical), %.2f (crowded)\n", typical / get("BM_VpfStep/0"),
                 crowded / std::max(1.0, get("BM_VpfStep/1")));
