@@ -7,6 +7,6 @@ if(NOT TARGET yaml-cpp)
 endif()
 ivpf_require_target(yaml-cpp WARNING "firmware: yaml-cpp not found, the config reader and ivpf-fw not built")
 ivpf_library(firmware_config ALIAS firmware::config
-  SOURCES src/config_file.cpp src/parameter_yaml.cpp
+  SOURCES src/config_file.cpp src/parameter_yaml.cpp src/cell_yaml.cpp
   PUBLIC firmware::cycle ivpf::hal
   PRIVATE hal::config yaml-cpp)

@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "firmware/config/cell_yaml.hpp"
 #include "firmware/config/parameter_yaml.hpp"
 #include "hal/config/reader.hpp"
 
@@ -136,13 +137,7 @@ hal::Result<> parse_watchdog(const YAML::Node& node, const std::string& file, Co
 }
 
 hal::Result<> parse_cell(const YAML::Node& node, const std::string& file, Config& c) {
-  ivpf::world::Cell& cell = c.cell;
-  hal::Result<> r = parse_keys(node, file, "cell", {{"mounting_plane", &cell.mounting_plane}, {"plane_z", &cell.plane_z}});
-  if (r.ok() && !(cell.plane_z >= -1.0 && cell.plane_z <= 0.0)) {
-    return at(file, node["plane_z"], "cell.plane_z",
-              "must be in [-1, 0] m (the base's foot is z = 0; the plane cannot be above it)");
-  }
-  return r;
+  return read_cell(node, file, "cell", c.cell);
 }
 
 hal::Result<> parse_envelope(const YAML::Node& node, const std::string& file, Config& c) {

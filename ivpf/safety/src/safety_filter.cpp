@@ -163,8 +163,8 @@ int SafetyFilter::collect_pairs(const SafetyParameters& sp, const Model& model, 
   return np;
 }
 
-// Stage 1b, the arm's own pairs: the model's self pairs and every moving body against the mounting
-// plane, within the self influence distance (bounding spheres first), after the np obstacle pairs.
+// Stage 1b, the arm's own pairs: the model's self pairs and every moving body against the cell's
+// elements (mounting plane, shapes, zones; world::cell_applies), within the self influence distance (bounding spheres first), after the np obstacle pairs.
 // More pairs than rows, obstacles' and these together: the closest are kept.
 int SafetyFilter::collect_self_pairs(const SafetyParameters& sp, const Model& model, const Data& data,
                                      int np) noexcept {
@@ -192,12 +192,13 @@ int SafetyFilter::collect_self_pairs(const SafetyParameters& sp, const Model& mo
     if ((ba.center - bb.center).squaredNorm() >= reach * reach) continue;
     keep(p.a, p.b, world::self_pair_distance(robot, data.arm, i).result);
   }
-  if (model.cell.mounting_plane) {
-    for (int b = 0; b < data.arm.count; ++b) {
-      if (robot.bodies[static_cast<std::size_t>(b)].link == 0) continue;
-      const world::Bound& bb = data.arm.bound[static_cast<std::size_t>(b)];
-      if (bb.center.z() - bb.radius - model.cell.plane_z >= d_in) continue;
-      keep(b, world::kPlane, world::plane_distance(data.arm.shape[static_cast<std::size_t>(b)], model.cell.plane_z));
+  const int elements = world::cell_elements(model.cell);
+  for (int e = 0; e < elements && np < kMaxPairs; ++e) {
+    const int element = world::cell_element(model.cell, e);
+    for (int b = 0; b < data.arm.count && np < kMaxPairs; ++b) {
+      if (!world::cell_applies(robot, model.cell, element, b)) continue;
+      if (world::cell_gap_bound(model.cell, element, data.arm.bound[static_cast<std::size_t>(b)]) >= d_in) continue;
+      keep(b, element, world::cell_distance(model.cell, element, data.arm.shape[static_cast<std::size_t>(b)]));
     }
   }
   if (np > kMaxPairRows) {
@@ -292,7 +293,7 @@ void SafetyFilter::damper_rows(const SafetyParameters& sp, const Model& model, c
       damper_[ii] = sp.gain * (pr.distance - d_s) / (sp.influence_distance - d_s);
       closing_[ii] = pr.normal.dot(v_obs);
     } else {
-      if (pr.other != world::kPlane) {
+      if (pr.other >= 0) {  // a self pair: the second body's rate too (a cell element does not move)
         const int other = link_of(pr.other);
         add_normal_row(data, other, pr.point_other, pr.normal, -1.0, row);
         link = std::max(link, other);

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <limits>
 #include <variant>
 
 #include "joint_space.hpp"
@@ -39,6 +41,95 @@ geometry::DistanceResult plane_distance(const geometry::Shape& body, double plan
   r.point_a = lowest;
   r.point_b = Vec3(lowest.x(), lowest.y(), plane_z);
   return r;
+}
+
+int cell_elements(const Cell& cell) noexcept {
+  return (cell.mounting_plane ? 1 : 0) + std::clamp(cell.num_shapes, 0, kMaxCellShapes) +
+         std::clamp(cell.num_zones, 0, kMaxZones);
+}
+
+int cell_element(const Cell& cell, int i) noexcept {
+  if (cell.mounting_plane) {
+    if (i == 0) return kPlane;
+    --i;
+  }
+  const int shapes = std::clamp(cell.num_shapes, 0, kMaxCellShapes);
+  return i < shapes ? cell_shape(i) : zone(i - shapes);
+}
+
+const char* cell_element_name(const Cell& cell, int element) noexcept {
+  if (is_cell_shape(element)) return cell.shapes[at(cell_shape_index(element))].name.data();
+  if (is_zone(element)) return cell.zones[at(zone_index(element))].name.data();
+  return "mounting plane";
+}
+
+bool cell_applies(const kinematics::Model& robot, const Cell& cell, int element, int body) noexcept {
+  const int link = robot.bodies[at(body)].link;
+  if (link == 0) return false;
+  if (is_zone(element) && cell.zones[at(zone_index(element))].tool_only) return link == kinematics::kDof;
+  return true;
+}
+
+double cell_gap_bound(const Cell& cell, int element, const Bound& bound) noexcept {
+  if (element == kPlane) return bound.center.z() - bound.radius - cell.plane_z;
+  const Bound e = is_cell_shape(element) ? bound_of(cell.shapes[at(cell_shape_index(element))].shape)
+                                         : bound_of(geometry::Shape{cell.zones[at(zone_index(element))].box});
+  return (bound.center - e.center).norm() - bound.radius - e.radius;
+}
+
+geometry::DistanceResult cell_distance(const Cell& cell, int element, const geometry::Shape& body) noexcept {
+  if (element == kPlane) return plane_distance(body, cell.plane_z);
+  if (is_cell_shape(element)) return geometry::distance(body, cell.shapes[at(cell_shape_index(element))].shape);
+  if (is_zone(element)) return geometry::distance(body, geometry::Shape{cell.zones[at(zone_index(element))].box});
+  geometry::DistanceResult r;
+  r.distance = std::numeric_limits<double>::quiet_NaN();
+  r.status = geometry::DistanceStatus::kInvalidInput;
+  return r;
+}
+
+namespace {
+
+bool finite_positive(const Vec3& v, int n) noexcept {
+  for (int k = 0; k < n; ++k) {
+    if (!(std::isfinite(v[k]) && v[k] > 0.0)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+// NOLINTNEXTLINE(bugprone-exception-escape): variant reads of fixed-size Eigen members only.
+const char* validate(const Cell& cell) noexcept {
+  if (!std::isfinite(cell.plane_z)) return "cell.plane_z: must be finite";
+  if (cell.num_shapes < 0 || cell.num_shapes > kMaxCellShapes) return "cell.shapes: at most 8 shapes";
+  if (cell.num_zones < 0 || cell.num_zones > kMaxZones) return "cell.zones: at most 8 zones";
+  for (int k = 0; k < cell.num_shapes; ++k) {
+    const CellShape& c = cell.shapes[at(k)];
+    if (c.name[0] == '\0') return "cell.shapes: every shape needs a name";
+    bool ok = false;
+    if (const auto* sp = std::get_if<geometry::Sphere>(&c.shape)) {
+      ok = sp->center.allFinite() && std::isfinite(sp->radius) && sp->radius > 0.0;
+    } else if (const auto* cp = std::get_if<geometry::Capsule>(&c.shape)) {
+      ok = cp->a.allFinite() && cp->b.allFinite() && std::isfinite(cp->radius) && cp->radius > 0.0;
+    } else if (const auto* bx = std::get_if<geometry::Box>(&c.shape)) {
+      ok = bx->center.allFinite() && bx->rotation.allFinite() && finite_positive(bx->half_extents, 3);
+    }
+    if (!ok) return "cell.shapes: a shape must be a sphere, capsule or box with finite position and positive sizes";
+  }
+  for (int k = 0; k < cell.num_zones; ++k) {
+    const Zone& z = cell.zones[at(k)];
+    if (z.name[0] == '\0') return "cell.zones: every zone needs a name";
+    if (!(z.box.center.allFinite() && z.box.rotation.allFinite() && finite_positive(z.box.half_extents, 3))) {
+      return "cell.zones: a zone must be a box with finite position and positive sizes";
+    }
+  }
+  return nullptr;
+}
+
+void set_name(std::array<char, kCellNameSize>& out, const char* name) noexcept {
+  out.fill('\0');
+  if (name == nullptr) return;
+  for (std::size_t i = 0; i + 1 < out.size() && name[i] != '\0'; ++i) out[i] = name[i];
 }
 
 SelfDistance self_pair_distance(const kinematics::Model& robot, const ArmBodies& bodies, int pair) noexcept {
@@ -78,12 +169,13 @@ SelfDistance nearest_self(const kinematics::Model& robot, const Cell& cell, cons
     if ((ba.center - bb.center).norm() - ba.radius - bb.radius >= best.result.distance) continue;
     offer(p.a, p.b, geometry::distance(bodies.shape[at(p.a)], bodies.shape[at(p.b)]));
   }
-  if (cell.mounting_plane) {
+  const int elements = cell_elements(cell);
+  for (int e = 0; e < elements; ++e) {
+    const int element = cell_element(cell, e);
     for (int b = 0; b < bodies.count; ++b) {
-      if (robot.bodies[at(b)].link == 0) continue;
-      const Bound& bb = bodies.bound[at(b)];
-      if (bb.center.z() - bb.radius - cell.plane_z >= best.result.distance) continue;
-      offer(b, kPlane, plane_distance(bodies.shape[at(b)], cell.plane_z));
+      if (!cell_applies(robot, cell, element, b)) continue;
+      if (cell_gap_bound(cell, element, bodies.bound[at(b)]) >= best.result.distance) continue;
+      offer(b, element, cell_distance(cell, element, bodies.shape[at(b)]));
     }
   }
   return best;

@@ -1,4 +1,4 @@
-// ivpf-sim sweep: randomized scenes in eleven families, every planner, a per-family table of
+// ivpf-sim sweep: randomized scenes in eleven families (or the arm suite's five), every planner, a per-family table of
 // success, arrival, contacts, clearance and time; threads, shards, JSON records and merging.
 #include <unistd.h>
 
@@ -25,6 +25,7 @@ namespace {
 struct SweepCliOptions {
   int n = 30;
   unsigned seed = 1;
+  std::string suite = "standard";
   std::string planners = "ivpf,vpf,rrt";
   std::string layers = "full";
   int threads = 0;  // 0: every core
@@ -135,6 +136,10 @@ int sweep_cmd(const SweepCliOptions& o) {
   experiments::SweepConfig c;
   c.n = o.n;
   c.seed = o.seed;
+  if (!experiments::parse_sweep_suite(o.suite, c.suite)) {
+    std::fprintf(stderr, "ivpf-sim sweep: unknown suite '%s' (standard or arm)\n", o.suite.c_str());
+    return kExitUsage;
+  }
   c.planners.clear();
   std::stringstream list(o.planners);
   std::string item;
@@ -211,6 +216,10 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
       "N, the threads or the shard. docs/results.md describes the families.");
   cmd->add_option("--n", opts->n, "Number of scenes (default 30)");
   cmd->add_option("--seed", opts->seed, "Seed (default 1); the same seed gives the same scenes");
+  cmd->add_option("--suite", opts->suite,
+                  "standard (the eleven families above, default) or arm: the arm against its own body and "
+                  "its cell, no sensed obstacles (near_base, low_target, behind_base, folded_start, "
+                  "cell_shapes; docs/results.md)");
   cmd->add_option("--planners", opts->planners, "Comma-separated: ivpf,vpf,rrt (default all)");
   cmd->add_option("--layers", opts->layers,
                   "Controller layers for IVPF/VPF: field (ivpf::step alone), firmware (the firmware's "

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "firmware/config/cell_yaml.hpp"
 #include "firmware/config/parameter_yaml.hpp"
 #include "sim/report/run_metrics.hpp"
 
@@ -34,8 +35,7 @@ std::string write_firmware_config(const Scenario& s, const FirmwareRunOptions& o
     << "\nexit_on_arrival: true\nsettle_s: " << num(s.settle_time)
     << "\nhand: " << (s.hand == kinematics::HandModel::kFine ? "fine" : "coarse")
     << "\nfingers: " << (s.fingers == kinematics::Fingers::kTravel ? "travel" : "closed") << "\n";
-  y << "cell:\n  mounting_plane: " << (s.cell.mounting_plane ? "true" : "false") << "\n  plane_z: " << num(s.cell.plane_z)
-    << "\n";
+  y << "cell:\n" << firmware::config::cell_yaml(s.cell, "  ");
   y << "target:\n  position: [" << num(s.target.position.x()) << ", " << num(s.target.position.y()) << ", "
     << num(s.target.position.z()) << "]\n";
   if (s.target.has_orientation) {

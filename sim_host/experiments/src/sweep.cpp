@@ -150,6 +150,20 @@ Scenario draw(unsigned seed, int index, int attempt, SweepFamily family) {
   s.rrt_seed = seed == 0 ? 1U : seed;
   const kinematics::Model robot = kinematics::j2n6s200(s.hand, s.fingers);
   kinematics::Data kin;
+  if (family == SweepFamily::kFoldedStart) {
+    // Folded: joint 2 and 3 bent back towards the base, the wrist anywhere, until the tool is
+    // within 30 cm of the base's axis (sweep_scene_valid refuses a start touching itself).
+    for (int tries = 0; tries < 200; ++tries) {
+      for (int i : {0, 3, 4, 5}) s.start_q[i] = rng.uniform(0.0, 2.0 * kPi);
+      for (int i : {1, 2}) {
+        const auto& lim = robot.limits[static_cast<std::size_t>(i)];
+        s.start_q[i] = rng.uniform(lim.lower + 0.1, lim.upper - 0.1);
+      }
+      kinematics::forward_kinematics(robot, s.start_q, kin);
+      const Vec3 p = kinematics::tool_pose(kin).translation();
+      if (std::hypot(p.x(), p.y()) < 0.30 && p.z() > 0.1) break;
+    }
+  }
   if (family == SweepFamily::kRandomStart) {
     // Joints 1, 4, 5, 6 anywhere; joints 2 and 3 within 60 degrees of home, inside their limits.
     for (int i : {0, 3, 4, 5}) {
@@ -298,6 +312,49 @@ Scenario draw(unsigned seed, int index, int attempt, SweepFamily family) {
       }
       break;
     }
+    case SweepFamily::kNearBase: {
+      const double r = rng.uniform(0.12, 0.30);
+      const double phi = rng.uniform(-kPi, kPi);
+      s.target.position = Vec3(r * std::cos(phi), r * std::sin(phi), rng.uniform(0.02, 0.25));
+      break;
+    }
+    case SweepFamily::kLowTarget: {
+      const double r = rng.uniform(0.35, 0.65);
+      const double phi = rng.uniform(-0.5 * kPi, 0.5 * kPi);
+      s.target.position = Vec3(r * std::cos(phi), r * std::sin(phi), rng.uniform(0.02, 0.08));
+      break;
+    }
+    case SweepFamily::kBehindBase: {
+      const double r = rng.uniform(0.30, 0.60);
+      const double phi = kPi + rng.uniform(-50.0, 50.0) * kDeg;
+      s.target.position = Vec3(r * std::cos(phi), r * std::sin(phi), rng.uniform(0.10, 0.50));
+      break;
+    }
+    case SweepFamily::kFoldedStart:
+      break;  // the start above, the target of every family
+    case SweepFamily::kCellShapes: {
+      // A wall (cell shape) across the straight way, a post beside it and a keep-out zone on the
+      // other side of the way; nothing sensed.
+      const Vec3 mid = along(ee, target, rng.uniform(0.35, 0.65));
+      const Vec3 side = d.cross(Vec3::UnitZ()).normalized();
+      ivpf::world::Cell& cell = s.cell;
+      cell.num_shapes = 2;
+      ivpf::world::set_name(cell.shapes[0].name, "wall");
+      const double yaw = std::atan2(d.y(), d.x());
+      cell.shapes[0].shape = ivpf::geometry::Box{mid, Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix(),
+                                                 Vec3(0.01, rng.uniform(0.06, 0.12), rng.uniform(0.06, 0.12))};
+      ivpf::world::set_name(cell.shapes[1].name, "post");
+      const Vec3 foot = mid + rng.uniform(0.15, 0.25) * side;
+      cell.shapes[1].shape = ivpf::geometry::Capsule{Vec3(foot.x(), foot.y(), 0.0), Vec3(foot.x(), foot.y(), rng.uniform(0.3, 0.7)),
+                                                     rng.uniform(0.02, 0.05)};
+      cell.num_zones = 1;
+      ivpf::world::set_name(cell.zones[0].name, "keep out");
+      const Vec3 zc = mid - rng.uniform(0.18, 0.28) * side;
+      cell.zones[0].box = ivpf::geometry::Box{zc, Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix(),
+                                              Vec3(rng.uniform(0.05, 0.12), rng.uniform(0.05, 0.1), rng.uniform(0.1, 0.3))};
+      cell.zones[0].tool_only = rng.integer(0, 1) == 1;
+      break;
+    }
     case SweepFamily::kRandomStart: {
       const int n = rng.integer(1, 3);
       for (int k = 0; k < n; ++k) {
@@ -325,14 +382,19 @@ Scenario draw(unsigned seed, int index, int attempt, SweepFamily family) {
 }  // namespace
 
 namespace {
-constexpr hal::EnumNames<SweepFamily::kRandomStart> kFamilyNames{
+constexpr hal::EnumNames<SweepFamily::kCellShapes> kFamilyNames{
     "approaching_sphere", "wall",          "clutter",      "wall_behind",        "between",       "rotated_boxes",
-    "moving_box_capsule", "several_movers", "fast_obstacle", "table_target", "random_start"};
-static_assert(decltype(kFamilyNames)::kCount == kSweepFamilies);
+    "moving_box_capsule", "several_movers", "fast_obstacle", "table_target", "random_start",
+    "near_base",          "low_target",    "behind_base",  "folded_start",       "cell_shapes"};
+static_assert(decltype(kFamilyNames)::kCount == kAllFamilies);
+constexpr hal::EnumNames<SweepSuite::kArm> kSuiteNames{"standard", "arm"};
 }  // namespace
 
-// Every value past kTableTarget reads "random_start".
-const char* to_string(SweepFamily f) noexcept { return kFamilyNames.name(f, "random_start"); }
+const char* to_string(SweepFamily f) noexcept { return kFamilyNames.name(f, "unknown"); }
+
+const char* to_string(SweepSuite s) noexcept { return kSuiteNames.name(s, "unknown"); }
+
+bool parse_sweep_suite(const std::string& s, SweepSuite& out) noexcept { return kSuiteNames.parse(s, out); }
 
 bool parse_sweep_family(const std::string& s, SweepFamily& out) noexcept { return kFamilyNames.parse(s, out); }
 
@@ -341,7 +403,10 @@ bool sweep_family_moving(SweepFamily f) noexcept {
          f == SweepFamily::kSeveralMovers || f == SweepFamily::kFastObstacle;
 }
 
-SweepFamily sweep_family(int index) noexcept {
+SweepFamily sweep_family(int index, SweepSuite suite) noexcept {
+  if (suite == SweepSuite::kArm) {
+    return static_cast<SweepFamily>(kSweepFamilies + ((index % kArmFamilies) + kArmFamilies) % kArmFamilies);
+  }
   return static_cast<SweepFamily>(((index % kSweepFamilies) + kSweepFamilies) % kSweepFamilies);
 }
 
@@ -369,11 +434,11 @@ bool sweep_scene_valid(const Scenario& s, std::string& why) {
           " m of link " + std::to_string(near.front().link) + " at the start";
     return false;
   }
-  // A start pose touching (or nearly) itself or the mounting plane.
+  // A start pose touching (or nearly) itself or the cell (mounting plane, shapes, zones).
   const ivpf::world::SelfDistance self =
       ivpf::world::nearest_self(robot, s.cell, ivpf::world::bodies_at(robot, s.start_q));
   if (self.result.distance < kSweepStartClearance) {
-    why = "start pose within " + std::to_string(kSweepStartClearance) + " m of itself or the mounting plane";
+    why = "start pose within " + std::to_string(kSweepStartClearance) + " m of itself or the cell";
     return false;
   }
   // A mover that runs into a part of the arm no joint can move (the base): no motion
@@ -403,9 +468,9 @@ bool sweep_scene_valid(const Scenario& s, std::string& why) {
   return true;
 }
 
-SweepScene make_sweep_scene(unsigned seed, int index) {
+SweepScene make_sweep_scene(unsigned seed, int index, SweepSuite suite) {
   SweepScene out;
-  out.family = sweep_family(index);
+  out.family = sweep_family(index, suite);
   for (int attempt = 0; attempt < kSweepMaxAttempts; ++attempt) {
     out.scenario = draw(seed, index, attempt, out.family);
     out.attempts = attempt + 1;

@@ -118,7 +118,7 @@ nlohmann::json sweep_to_json(const SweepConfig& c, const std::vector<SweepRecord
       summary.push_back(row);
     }
   }
-  return json{{"format", kFormat},
+  json out{{"format", kFormat},
               {"seed", c.seed},
               {"n", c.n},
               {"planners", planners},
@@ -130,6 +130,8 @@ nlohmann::json sweep_to_json(const SweepConfig& c, const std::vector<SweepRecord
               {"shard", json{{"index", c.shard_index}, {"count", c.shard_count}}},
               {"scenes", scenes},
               {"summary", summary}};
+  if (c.suite != SweepSuite::kStandard) out["suite"] = to_string(c.suite);  // absent: the standard suite
+  return out;
 }
 
 hal::Result<> sweep_from_json(const nlohmann::json& j, SweepConfig& c, std::vector<SweepRecord>& records) {
@@ -150,6 +152,11 @@ hal::Result<> sweep_from_json(const nlohmann::json& j, SweepConfig& c, std::vect
     return hal::failure("seed: expected an unsigned 32-bit integer");
   }
   cfg.seed = static_cast<unsigned>(sd->get<long long>());
+  if (const auto su = j.find("suite"); su != j.end()) {
+    if (!su->is_string() || !parse_sweep_suite(su->get<std::string>(), cfg.suite)) {
+      return hal::failure("suite: expected standard or arm");
+    }
+  }
   if (!get_int(j, "n", cfg.n, error) || !get_string(j, "layers", layers, error) ||
       !get_bool(j, "prove_blocked", cfg.prove_blocked, error) ||
       !get_number(j, "prove_time_s", cfg.prove_time_s, error)) {
@@ -213,7 +220,7 @@ hal::Result<> sweep_from_json(const nlohmann::json& j, SweepConfig& c, std::vect
     if (!parse_sweep_family(family, r.family) || !parse_planner(planner, r.planner)) {
       return hal::failure(where + ": unknown family '" + family + "' or planner '" + planner + "'");
     }
-    if (r.index < 0 || r.index >= cfg.n || sweep_family(r.index) != r.family) {
+    if (r.index < 0 || r.index >= cfg.n || sweep_family(r.index, cfg.suite) != r.family) {
       return hal::failure(where + ": index " + std::to_string(r.index) + " does not belong to family '" + family +
                           "' of a sweep of " + std::to_string(cfg.n));
     }

@@ -42,6 +42,9 @@ if (NF !== D.frames) { problems.push('frames ' + NF + ' != ' + D.frames); }
 if (D.source_samples > 0 && NF !== expectedFrames) { problems.push('frames ' + NF + ' != expected ' + expectedFrames); }
 if (NB < 1 || countKind('arm-body') !== NB) { problems.push('arm bodies in the scene ' + countKind('arm-body') + ' != ' + NB); }
 if (countKind('obstacle') !== NO) { problems.push('obstacles in the scene ' + countKind('obstacle') + ' != ' + NO); }
+var cellWanted = (cell.mounting_plane ? 1 : 0) + cell.shapes.length + cell.zones.length;
+var cellDrawn = countKind('cell-plane') + countKind('cell-shape') + countKind('cell-zone');
+if (cellDrawn !== cellWanted) { problems.push('cell elements in the scene ' + cellDrawn + ' != ' + cellWanted); }
 if (D.body_pose.length !== NF * NB * 7) { problems.push('body poses ' + D.body_pose.length); }
 if (D.obstacle_pose.length !== NF * NO * 7) { problems.push('obstacle poses ' + D.obstacle_pose.length); }
 if (D.closest.length !== NF * NO * 8) { problems.push('closest pairs ' + D.closest.length); }
@@ -67,6 +70,8 @@ window.replayState = Object.freeze({
   get stride() { return D.stride; },
   get bodies() { return countKind('arm-body'); },
   get obstacles() { return countKind('obstacle'); },
+  get cellShapes() { return countKind('cell-shape'); },
+  get cellZones() { return countKind('cell-zone'); },
   get errors() { return errors.slice(); },
   bodyPosition: function (b) { var p = bodies[b].position; return [p.x, p.y, p.z]; },
   obstaclePosition: function (j) { var p = obstacles[j].position; return [p.x, p.y, p.z]; },

@@ -122,6 +122,44 @@ var obstacles = D.obstacles.map(function (o) {
   return g;
 });
 
+// The cell (constant): the mounting plane as a translucent sheet at plane_z, the fixed shapes in
+// grey with their edges, the keep-out zones as red wire boxes (orange: tool-only zones).
+var cell = D.cell || {mounting_plane: false, plane_z: 0, shapes: [], zones: []};
+var cellObjects = [];
+if (cell.mounting_plane) {
+  var sheet = new THREE.Mesh(new THREE.PlaneBufferGeometry(2, 2),
+                             new THREE.MeshBasicMaterial({color: 0x9aa5b1, transparent: true, opacity: 0.18,
+                                                          depthWrite: false, side: THREE.DoubleSide}));
+  sheet.position.z = cell.plane_z;
+  sheet.userData = {kind: 'cell-plane', name: 'mounting plane'};
+  scene.add(sheet);
+  cellObjects.push(sheet);
+}
+cell.shapes.forEach(function (c) {
+  var mat = new THREE.MeshLambertMaterial({color: 0x7d7f86, transparent: true, opacity: 0.6, depthWrite: false,
+                                           side: THREE.DoubleSide});
+  var g = makeShape(c, mat, true);
+  setPose(g, c.pose, 0);
+  g.userData = {kind: 'cell-shape', name: c.name};
+  g.renderOrder = 1;
+  scene.add(g);
+  cellObjects.push(g);
+});
+cell.zones.forEach(function (z) {
+  var h = z.half_extents;
+  var geo = new THREE.BoxBufferGeometry(2 * h[0], 2 * h[1], 2 * h[2]);
+  var g = new THREE.Group();
+  var colour = z.tool_only ? 0xf28e2b : 0xd62728;
+  g.add(new THREE.Mesh(geo, new THREE.MeshBasicMaterial({color: colour, transparent: true, opacity: 0.08,
+                                                         depthWrite: false, side: THREE.DoubleSide})));
+  g.add(new THREE.LineSegments(new THREE.EdgesGeometry(geo), new THREE.LineBasicMaterial({color: colour})));
+  setPose(g, z.pose, 0);
+  g.userData = {kind: 'cell-zone', name: z.name};
+  g.renderOrder = 1;
+  scene.add(g);
+  cellObjects.push(g);
+});
+
 // Target: its arrival tolerance as a wire sphere, the point itself solid.
 var tp = D.target.position;
 var target = new THREE.Group();

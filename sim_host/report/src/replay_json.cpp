@@ -320,6 +320,30 @@ std::string replay_json(const Scenario& s, const RunResult& r, const ReplayOptio
   }
   out += ']';
 
+  // The cell: the mounting plane, the fixed shapes and the keep-out zones (constant).
+  out += ",\"cell\":{\"mounting_plane\":";
+  out += bool_str(s.cell.mounting_plane);
+  out += ",\"plane_z\":";
+  put(out, s.cell.plane_z, 5);
+  out += ",\"shapes\":[";
+  for (int k = 0; k < s.cell.num_shapes; ++k) {
+    const ivpf::world::CellShape& c = s.cell.shapes[static_cast<std::size_t>(k)];
+    out += k == 0 ? "{" : ",{";
+    out += "\"name\":" + jstr(c.name.data()) + ',' + shape_fields(c.shape) + ",\"pose\":[";
+    put_pose(out, pose_of(c.shape));
+    out += "]}";
+  }
+  out += "],\"zones\":[";
+  for (int k = 0; k < s.cell.num_zones; ++k) {
+    const ivpf::world::Zone& z = s.cell.zones[static_cast<std::size_t>(k)];
+    out += k == 0 ? "{" : ",{";
+    out += "\"name\":" + jstr(z.name.data()) + ",\"tool_only\":" + std::string(bool_str(z.tool_only)) + ',' +
+           shape_fields(Shape{z.box}) + ",\"pose\":[";
+    put_pose(out, pose_of(Shape{z.box}));
+    out += "]}";
+  }
+  out += "]}";
+
   // Per obstacle, its closest approach over every recorded sample (not only the replayed ones).
   std::vector<ClosestPair> nearest(no);
   for (ClosestPair& c : nearest) {

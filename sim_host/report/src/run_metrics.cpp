@@ -49,7 +49,8 @@ RunMetrics::RunMetrics(const Scenario& s, Planner planner, Layers layers, bool k
   ib_ = find_obstacle(s, s.obstacle_b);
   for (const ScenarioObstacle& o : s.obstacles) static_.push_back(obstacle_is_static(o));
   in_contact_.assign(s.obstacles.size(), false);
-  self_in_contact_.assign(static_cast<std::size_t>(robot_.num_self_pairs + robot_.num_bodies), false);
+  self_in_contact_.assign(
+      static_cast<std::size_t>(robot_.num_self_pairs + robot_.num_bodies * ivpf::world::cell_elements(s_.cell)), false);
   Metrics& m = result_.metrics;
   m.min_d1_m = m.min_d2_m = m.min_distance_m = m.min_self_distance_m = std::numeric_limits<double>::infinity();
   dt_ = 1.0 / s.control_rate;
@@ -91,8 +92,10 @@ void RunMetrics::add_self_contacts(double t, const JointVector& vel) {
       c.t = t;
       c.link = link_a;
       c.depth_m = -d.distance;
-      if (b == ivpf::world::kPlane) {
-        c.obstacle = "mounting plane";
+      if (b < 0) {  // a cell element: the plane, a fixed shape or a keep-out zone, all static
+        c.obstacle = ivpf::world::is_zone(b) ? std::string("zone: ") + ivpf::world::cell_element_name(s_.cell, b)
+                     : ivpf::world::is_cell_shape(b) ? std::string("cell: ") + ivpf::world::cell_element_name(s_.cell, b)
+                                                     : std::string("mounting plane");
         c.obstacle_static = true;
         ++m.contacts_static;
       } else {
@@ -115,11 +118,15 @@ void RunMetrics::add_self_contacts(double t, const JointVector& vel) {
     const ivpf::world::SelfDistance sd = ivpf::world::self_pair_distance(robot_, bodies, i);
     nearest = std::min(nearest, record(static_cast<std::size_t>(i), sd.a, sd.b, sd.result));
   }
-  if (s_.cell.mounting_plane) {
+  const int elements = ivpf::world::cell_elements(s_.cell);
+  for (int e = 0; e < elements; ++e) {
+    const int element = ivpf::world::cell_element(s_.cell, e);
     for (int b = 0; b < robot_.num_bodies; ++b) {
-      if (robot_.bodies[static_cast<std::size_t>(b)].link == 0) continue;
-      const ivpf::geometry::DistanceResult d = ivpf::world::plane_distance(bodies.shape[static_cast<std::size_t>(b)], s_.cell.plane_z);
-      nearest = std::min(nearest, record(static_cast<std::size_t>(robot_.num_self_pairs + b), b, ivpf::world::kPlane, d));
+      if (!ivpf::world::cell_applies(robot_, s_.cell, element, b)) continue;
+      const ivpf::geometry::DistanceResult d =
+          ivpf::world::cell_distance(s_.cell, element, bodies.shape[static_cast<std::size_t>(b)]);
+      const auto slot = static_cast<std::size_t>(robot_.num_self_pairs + e * robot_.num_bodies + b);
+      nearest = std::min(nearest, record(slot, b, element, d));
     }
   }
   m.min_self_distance_m = std::min(m.min_self_distance_m, nearest);

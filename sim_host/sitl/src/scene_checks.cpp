@@ -116,14 +116,18 @@ hal::Result<> check_start(const Scenario& s) {
       ivpf::world::nearest_self(robot, s.cell, ivpf::world::bodies_at(robot, s.start_q));
   if (self.result.distance <= 0.0) {
     char buf[256];
-    std::snprintf(buf, sizeof buf, "the start pose is in contact with %s: %s (link %d) at distance %.4f m; change robot.start",
-                  self.b == ivpf::world::kPlane ? "the mounting plane" : "itself",
-                  self.b == ivpf::world::kPlane
-                      ? robot.bodies[static_cast<std::size_t>(self.a)].name
-                      : (std::string(robot.bodies[static_cast<std::size_t>(self.a)].name) + " / " +
-                         robot.bodies[static_cast<std::size_t>(self.b)].name)
-                            .c_str(),
-                  robot.bodies[static_cast<std::size_t>(self.a)].link, self.result.distance);
+    const std::string with =
+        self.b >= 0 ? std::string("itself: ") + robot.bodies[static_cast<std::size_t>(self.a)].name + " / " +
+                          robot.bodies[static_cast<std::size_t>(self.b)].name
+        : ivpf::world::is_zone(self.b)
+            ? std::string("the keep-out zone '") + ivpf::world::cell_element_name(s.cell, self.b) + "': " +
+                  robot.bodies[static_cast<std::size_t>(self.a)].name
+        : ivpf::world::is_cell_shape(self.b)
+            ? std::string("the cell's '") + ivpf::world::cell_element_name(s.cell, self.b) + "': " +
+                  robot.bodies[static_cast<std::size_t>(self.a)].name
+            : std::string("the mounting plane: ") + robot.bodies[static_cast<std::size_t>(self.a)].name;
+    std::snprintf(buf, sizeof buf, "the start pose is in contact with %s (link %d) at distance %.4f m; change robot.start",
+                  with.c_str(), robot.bodies[static_cast<std::size_t>(self.a)].link, self.result.distance);
     return hal::Error{s.file, "", buf};
   }
   const std::vector<StartOverlap> bad = start_overlaps(s, 0.0);

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <utility>
 
+#include "firmware/config/cell_yaml.hpp"
 #include "firmware/config/parameter_yaml.hpp"
 #include "scenario_reader.hpp"
 #include "sim/scenario.hpp"
@@ -164,12 +165,7 @@ void parse_root(const Reader& rd, const YAML::Node& root, Scenario& s) {
   }
 
   if (const YAML::Node cell = root["cell"]) {
-    rd.only_keys(cell, "cell", {"mounting_plane", "plane_z"});
-    if (cell["mounting_plane"]) s.cell.mounting_plane = rd.boolean(cell["mounting_plane"], "cell.mounting_plane");
-    if (cell["plane_z"]) s.cell.plane_z = rd.number(cell["plane_z"], "cell.plane_z");
-    if (!(s.cell.plane_z >= -1.0 && s.cell.plane_z <= 0.0)) {
-      rd.fail(cell["plane_z"], "cell.plane_z", "must be in [-1, 0] m (the base's foot is z = 0; the plane cannot be above it)");
-    }
+    rd.check(firmware::config::read_cell(cell, rd.file(), "cell", s.cell));
   }
 
   const YAML::Node target = root["target"];

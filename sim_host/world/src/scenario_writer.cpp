@@ -6,6 +6,7 @@
 #include <cstring>
 #include <numbers>
 
+#include "firmware/config/cell_yaml.hpp"
 #include "hal/base/enum_names.hpp"
 #include "ivpf/parameters.hpp"
 #include "sim/text_file.hpp"
@@ -165,9 +166,8 @@ std::string scenario_yaml(const Scenario& s) {
   y += "robot:\n  start_rad: " + list(s.start_q) + "\n";
   y += std::string("  hand: ") + (s.hand == kinematics::HandModel::kFine ? "fine" : "coarse") + "\n";
   y += std::string("  fingers: ") + (s.fingers == kinematics::Fingers::kTravel ? "travel" : "closed") + "\n";
-  if (!s.cell.mounting_plane || s.cell.plane_z != 0.0) {
-    y += std::string("cell:\n  mounting_plane: ") + (s.cell.mounting_plane ? "true" : "false") + "\n  plane_z: " +
-         num(s.cell.plane_z) + "\n";
+  if (!s.cell.mounting_plane || s.cell.plane_z != 0.0 || s.cell.num_shapes > 0 || s.cell.num_zones > 0) {
+    y += "cell:\n" + firmware::config::cell_yaml(s.cell, "  ");
   }
   y += "target:\n  position: " + list(s.target.position) + "\n";
   if (s.target.has_orientation) {

@@ -1,5 +1,5 @@
-// The safety layer keeps the arm off itself and off the mounting plane (docs/safety.md, "The arm
-// itself and the mounting plane"). Property: from random configurations clear of itself, random
+// The safety layer keeps the arm off itself and off its cell: the mounting plane, fixed shapes and
+// keep-out zones (docs/safety.md, "The arm itself and the cell"). Property: from random configurations clear of itself, random
 // nominal commands (each joint up to its speed limit, redrawn every 0.2 s, drives' acceleration
 // limits as the simulator's plant has them) filtered every cycle and integrated never bring a self
 // pair or a body and the plane below zero; the same commands unfiltered do, often.
@@ -45,11 +45,33 @@ struct Outcome {
   int runs = 0;
 };
 
+// A cluttered cell: a wall, a post and a lamp, a keep-out zone for the arm and one for the tool.
+world::Cell cluttered_cell() {
+  namespace geo = ivpf::geometry;
+  using ivpf::Vec3;
+  world::Cell c;
+  c.num_shapes = 3;
+  world::set_name(c.shapes[0].name, "wall");
+  c.shapes[0].shape = geo::Box{Vec3(0.45, 0.0, 0.4), Eigen::Matrix3d::Identity(), Vec3(0.02, 0.4, 0.4)};
+  world::set_name(c.shapes[1].name, "post");
+  c.shapes[1].shape = geo::Capsule{Vec3(-0.3, 0.3, 0.0), Vec3(-0.3, 0.3, 0.8), 0.05};
+  world::set_name(c.shapes[2].name, "lamp");
+  c.shapes[2].shape = geo::Sphere{Vec3(0.0, 0.0, 1.0), 0.08};
+  c.num_zones = 2;
+  world::set_name(c.zones[0].name, "operator");
+  c.zones[0].box = geo::Box{Vec3(0.0, -0.55, 0.4), Eigen::Matrix3d::Identity(), Vec3(0.3, 0.1, 0.4)};
+  world::set_name(c.zones[1].name, "fixture");
+  c.zones[1].box = geo::Box{Vec3(-0.35, -0.3, 0.3), Eigen::Matrix3d::Identity(), Vec3(0.12, 0.12, 0.12)};
+  c.zones[1].tool_only = true;
+  return c;
+}
+
 // `filtered`: through the safety layer; else the nominal command as it is (both through the
-// drives' acceleration limit).
-Outcome run_property(bool filtered, int runs, std::uint64_t seed) {
+// drives' acceleration limit). In `cell` (the mounting plane alone by default).
+Outcome run_property(bool filtered, int runs, std::uint64_t seed, const world::Cell& cell = world::Cell{}) {
   ivpf::Model model;
   CHECK(ivpf::make_model(kinematics::j2n6s200(), ivpf::tuned(), model).ok());
+  model.cell = cell;
   ivpf::Data data;
   ivpf::StepInput in;  // no obstacles: the arm, itself and the plane only
   ivpf::safety::SafetyFilter filter;
@@ -106,6 +128,23 @@ TEST(SelfDampers, RandomCommandsThroughTheLayerNeverTouchTheArmOrThePlane) {
                 filtered.min_self);
   UT_PRINT(msg);
   CHECK_TEXT(unfiltered.min_self < -0.01, msg);  // the commands do drive the arm into itself
+  CHECK_TEXT(filtered.min_self > 0.0, msg);
+}
+
+TEST(SelfDampers, RandomCommandsThroughTheLayerNeverEnterTheCellsShapesOrZones) {
+#ifdef IVPF_EMULATED_TARGET
+  constexpr int kRuns = 10;
+#else
+  constexpr int kRuns = 40;
+#endif
+  const world::Cell cell = cluttered_cell();
+  const Outcome unfiltered = run_property(false, kRuns, 47, cell);
+  const Outcome filtered = run_property(true, kRuns, 47, cell);
+  char msg[160];
+  std::snprintf(msg, sizeof msg, "smallest self/cell distance: unfiltered %.4f m, filtered %.4f m", unfiltered.min_self,
+                filtered.min_self);
+  UT_PRINT(msg);
+  CHECK_TEXT(unfiltered.min_self < -0.01, msg);
   CHECK_TEXT(filtered.min_self > 0.0, msg);
 }
 

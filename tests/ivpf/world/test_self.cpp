@@ -302,3 +302,134 @@ TEST(NearestSelf, PlaneSwitch) {
   }
   CHECK(below > 10 / kScale);
 }
+
+namespace {
+
+// A cell with every kind of element: a wall (box), a post (capsule), a lamp (sphere), a keep-out
+// zone for the whole arm and one for the tool only.
+world::Cell test_cell() {
+  world::Cell c;
+  c.num_shapes = 3;
+  world::set_name(c.shapes[0].name, "wall");
+  c.shapes[0].shape = geo::Box{Vec3(0.45, 0.0, 0.4), Eigen::Matrix3d::Identity(), Vec3(0.02, 0.4, 0.4)};
+  world::set_name(c.shapes[1].name, "post");
+  c.shapes[1].shape = geo::Capsule{Vec3(-0.3, 0.3, 0.0), Vec3(-0.3, 0.3, 0.8), 0.05};
+  world::set_name(c.shapes[2].name, "lamp");
+  c.shapes[2].shape = geo::Sphere{Vec3(0.0, 0.0, 1.0), 0.08};
+  c.num_zones = 2;
+  world::set_name(c.zones[0].name, "operator");
+  c.zones[0].box = geo::Box{Vec3(0.0, -0.55, 0.4), Eigen::Matrix3d::Identity(), Vec3(0.3, 0.1, 0.4)};
+  world::set_name(c.zones[1].name, "fixture");
+  c.zones[1].box = geo::Box{Vec3(-0.35, -0.3, 0.3), Eigen::Matrix3d::Identity(), Vec3(0.12, 0.12, 0.12)};
+  c.zones[1].tool_only = true;
+  return c;
+}
+
+}  // namespace
+
+TEST_GROUP(CellElements){};
+
+TEST(CellElements, OrderNamesAndKinds) {
+  const world::Cell c = test_cell();
+  LONGS_EQUAL(6, world::cell_elements(c));
+  LONGS_EQUAL(world::kPlane, world::cell_element(c, 0));
+  CHECK_TRUE(world::is_cell_shape(world::cell_element(c, 1)));
+  LONGS_EQUAL(2, world::cell_shape_index(world::cell_element(c, 3)));
+  CHECK_TRUE(world::is_zone(world::cell_element(c, 4)));
+  LONGS_EQUAL(1, world::zone_index(world::cell_element(c, 5)));
+  STRCMP_EQUAL("mounting plane", world::cell_element_name(c, world::kPlane));
+  STRCMP_EQUAL("post", world::cell_element_name(c, world::cell_element(c, 2)));
+  STRCMP_EQUAL("fixture", world::cell_element_name(c, world::cell_element(c, 5)));
+  CHECK_FALSE(world::is_cell_shape(world::kPlane) || world::is_zone(world::kPlane) || world::is_zone(3));
+  world::Cell off = c;
+  off.mounting_plane = false;
+  LONGS_EQUAL(5, world::cell_elements(off));
+  CHECK_TRUE(world::is_cell_shape(world::cell_element(off, 0)));
+  CHECK(world::validate(c) == nullptr);
+}
+
+TEST(CellElements, ToolOnlyZonesKeepOutTheHandAlone) {
+  const kinematics::Model m = kinematics::j2n6s200();
+  const world::Cell c = test_cell();
+  const int tool_zone = world::zone(1);
+  const int arm_zone = world::zone(0);
+  int hand_bodies = 0;
+  for (int b = 0; b < m.num_bodies; ++b) {
+    const int link = m.bodies[static_cast<std::size_t>(b)].link;
+    CHECK_EQUAL(link == kinematics::kDof, world::cell_applies(m, c, tool_zone, b));
+    CHECK_EQUAL(link != 0, world::cell_applies(m, c, arm_zone, b));
+    CHECK_EQUAL(link != 0, world::cell_applies(m, c, world::cell_shape(0), b));
+    hand_bodies += link == kinematics::kDof ? 1 : 0;
+  }
+  CHECK(hand_bodies >= 3);  // the palm and two fingers
+}
+
+TEST(CellElements, NearestSelfEqualsTheDirectLoopWithShapesAndZones) {
+  // Against GJK called directly on every (body, element) the element applies to, and the culling
+  // bound never above the distance it bounds.
+  const kinematics::Model m = kinematics::j2n6s200();
+  const world::Cell c = test_cell();
+  std::mt19937_64 rng(777);
+  int nearest_is_cell = 0;
+  for (int k = 0; k < 1000 / kScale; ++k) {
+    const JointVector q = random_q(m, rng);
+    const world::ArmBodies bodies = world::bodies_at(m, q);
+    double direct = kInf;
+    for (int i = 0; i < m.num_self_pairs; ++i) {
+      direct = std::min(direct, world::self_pair_distance(m, bodies, i).result.distance);
+    }
+    for (int b = 0; b < m.num_bodies; ++b) {
+      const geo::Shape& body = bodies.shape[static_cast<std::size_t>(b)];
+      const int link = m.bodies[static_cast<std::size_t>(b)].link;
+      if (link == 0) continue;
+      direct = std::min(direct, world::plane_distance(body, 0.0).distance);
+      for (int s = 0; s < c.num_shapes; ++s) {
+        const double d = geo::distance(body, c.shapes[static_cast<std::size_t>(s)].shape).distance;
+        CHECK(world::cell_gap_bound(c, world::cell_shape(s), bodies.bound[static_cast<std::size_t>(b)]) <= d + 1e-12);
+        direct = std::min(direct, d);
+      }
+      for (int z = 0; z < c.num_zones; ++z) {
+        if (c.zones[static_cast<std::size_t>(z)].tool_only && link != kinematics::kDof) continue;
+        direct = std::min(direct, geo::distance(body, geo::Shape{c.zones[static_cast<std::size_t>(z)].box}).distance);
+      }
+    }
+    const world::SelfDistance s = world::nearest_self(m, c, bodies);
+    DOUBLES_EQUAL(direct, s.result.distance, 0.0);
+    nearest_is_cell += (world::is_cell_shape(s.b) || world::is_zone(s.b)) ? 1 : 0;
+  }
+  CHECK(nearest_is_cell > 50 / kScale);  // the shapes and zones do decide often
+}
+
+TEST(CellElements, ArmWorldRefusesAConfigurationInAZone) {
+  const kinematics::Model m = kinematics::j2n6s200();
+  world::ArmWorld w;
+  w.set_robot(m);
+  w.set_cell(test_cell());
+  std::mt19937_64 rng(31);
+  int in_zone = 0;
+  for (int k = 0; k < 3000 / kScale; ++k) {
+    const JointVector q = random_q(m, rng);
+    const double clearance = w.clearance(q);
+    const world::SelfDistance s = w.last_self();
+    if (world::is_zone(s.b) && s.result.distance < -0.01) {
+      ++in_zone;
+      CHECK(clearance < 0.0);
+    }
+  }
+  CHECK(in_zone > 5 / kScale);
+}
+
+TEST(CellElements, ValidationNamesWhatIsWrong) {
+  world::Cell c = test_cell();
+  c.shapes[1].name[0] = '\0';
+  STRCMP_CONTAINS("every shape needs a name", world::validate(c));
+  c = test_cell();
+  std::get<geo::Sphere>(c.shapes[2].shape).radius = std::numeric_limits<double>::quiet_NaN();
+  STRCMP_CONTAINS("cell.shapes", world::validate(c));
+  c = test_cell();
+  c.zones[0].box.half_extents.y() = 0.0;
+  STRCMP_CONTAINS("cell.zones", world::validate(c));
+  c = test_cell();
+  c.num_zones = world::kMaxZones + 1;
+  STRCMP_CONTAINS("at most 8 zones", world::validate(c));
+}

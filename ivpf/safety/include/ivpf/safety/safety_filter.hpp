@@ -98,14 +98,15 @@ class SafetyFilter {
   struct Pair {
     double distance = 0.0;
     int body = 0;
-    int obstacle = 0;       // -1: a self or mounting-plane pair
-    int other = world::kPlane;  // a self pair's second body (kPlane: the mounting plane)
+    int obstacle = 0;       // -1: a self or cell pair
+    int other = world::kPlane;  // a self pair's second body (>= 0), or a cell element (world::cell_element)
     Vec3 point = Vec3::Zero();
     Vec3 point_other = Vec3::Zero();
     Vec3 normal = Vec3::UnitX();
   };
   static constexpr int kMaxPairs =
-      kinematics::kMaxBodies * kMaxObstacles + kinematics::kMaxSelfPairs + kinematics::kMaxBodies;
+      kinematics::kMaxBodies * kMaxObstacles + kinematics::kMaxSelfPairs +
+      kinematics::kMaxBodies * (1 + world::kMaxCellShapes + world::kMaxZones);
   static constexpr int kBoxRows = 2 * kinematics::kDof;
   static constexpr int kMaxPairRows = qp::kMaxConstraints - kBoxRows;
   static constexpr int kEvadeBisections = 10;  // the movers' share alpha to 1/1024

@@ -22,14 +22,27 @@ enum class SweepFamily {
   kFastObstacle,       // a sphere crossing the way at 0.6-1.2 m/s (faster than the arm's tool)
   kTableTarget,        // the table (z = 0) as a box, the target 4-12 cm above it, 0-2 blocks on it
   kRandomStart,        // a random start pose within the joint limits, 1-3 static obstacles
+  // The arm suite (SweepSuite::kArm): the arm against its own body and its cell, no sensed obstacles.
+  kNearBase,           // the target 12-30 cm from the base's axis, 2-25 cm over the mounting plane
+  kLowTarget,          // the target 35-65 cm out, anywhere in front, 2-8 cm over the mounting plane
+  kBehindBase,         // the target behind the base (bearing 130-230 deg), 30-60 cm out, 10-50 cm high
+  kFoldedStart,        // a folded start (the tool within 30 cm of the base's axis), a target in front
+  kCellShapes,         // a wall and a post as cell shapes across the way, a keep-out zone beside it
 };
+// The standard suite's families (the first kSweepFamilies), the arm suite's (the next kArmFamilies).
 inline constexpr int kSweepFamilies = 11;
+inline constexpr int kArmFamilies = 5;
+inline constexpr int kAllFamilies = kSweepFamilies + kArmFamilies;
+enum class SweepSuite { kStandard, kArm };
+const char* to_string(SweepSuite s) noexcept;
+bool parse_sweep_suite(const std::string& s, SweepSuite& out) noexcept;
 const char* to_string(SweepFamily f) noexcept;
 bool parse_sweep_family(const std::string& s, SweepFamily& out) noexcept;
 // Families whose obstacles move.
 bool sweep_family_moving(SweepFamily f) noexcept;
-// Scene `index` belongs to family index % kSweepFamilies.
-SweepFamily sweep_family(int index) noexcept;
+// Scene `index` of the standard suite belongs to family index % kSweepFamilies; of the arm suite,
+// to its family index % kArmFamilies.
+SweepFamily sweep_family(int index, SweepSuite suite = SweepSuite::kStandard) noexcept;
 
 // Moving obstacles move at constant velocity through a point of the arm's way and stop 1 m past
 // it (waypoints), so that they stay inside the sensor's workspace.
@@ -48,7 +61,7 @@ inline constexpr int kSweepMaxAttempts = 64;
 // (seed, index, k) alone, so scene `index` is the same whatever N, the shard or the thread is.
 // Start: the Kinova home pose (random for kRandomStart); target: a random point in front of the
 // arm; 10 s runs; RRT* 0.3 s.
-SweepScene make_sweep_scene(unsigned seed, int index);
+SweepScene make_sweep_scene(unsigned seed, int index, SweepSuite suite = SweepSuite::kStandard);
 Scenario make_sweep_scenario(unsigned seed, int index);  // make_sweep_scene(seed, index).scenario
 
 // The generator's acceptance test. False with `why`:

@@ -16,6 +16,7 @@ namespace sim::experiments {
 
 struct SweepConfig {
   unsigned seed = 1;
+  SweepSuite suite = SweepSuite::kStandard;
   int n = 30;                       // scenes 0..n-1 (before sharding)
   std::vector<Planner> planners = {Planner::kIvpf, Planner::kVpf, Planner::kRrt};
   Layers layers = Layers::kFull;

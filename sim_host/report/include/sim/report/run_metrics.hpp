@@ -51,7 +51,7 @@ class RunMetrics {
   RunResult result_;
   std::vector<bool> static_;
   std::vector<bool> in_contact_;
-  std::vector<bool> self_in_contact_;  // per self pair, then per body against the mounting plane
+  std::vector<bool> self_in_contact_;  // per self pair, then per cell element and body
   std::vector<ObstacleProximity> per_obstacle_;
   Vec3 prev_ee_ = Vec3::Zero();
   kinematics::JointVector vel1_ = kinematics::JointVector::Zero();
