@@ -14,5 +14,10 @@ add_test(NAME replay_browser_static_2
 add_test(NAME replay_browser_dynamic_2
          COMMAND ${_replay_browser} $<TARGET_FILE:ivpf-sim> ${PROJECT_SOURCE_DIR}/scenarios/paper_dynamic_2.yaml
                  rrt ${CMAKE_CURRENT_BINARY_DIR}/dynamic_2 9 1 0)
-set_tests_properties(replay_browser_static_2 replay_browser_dynamic_2 PROPERTIES
+# The cell: a wall and a post as cell shapes, a tool-only keep-out zone; no sensed obstacle. The
+# page's self-check counts the drawn plane, shapes and zones against the run's cell.
+add_test(NAME replay_browser_cell_wall
+         COMMAND ${_replay_browser} $<TARGET_FILE:ivpf-sim> ${PROJECT_SOURCE_DIR}/scenarios/cell_wall.yaml
+                 ivpf ${CMAKE_CURRENT_BINARY_DIR}/cell_wall 9 0)
+set_tests_properties(replay_browser_static_2 replay_browser_dynamic_2 replay_browser_cell_wall PROPERTIES
                      LABELS browser TIMEOUT 180 RUN_SERIAL TRUE)

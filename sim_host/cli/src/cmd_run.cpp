@@ -48,7 +48,7 @@ void print_metrics(const RunResult& r, double tolerance) {
   std::printf("\n  minimum d1         %.4f m\n", m.min_d1_m);
   std::printf("  minimum d2         %.4f m\n", m.min_d2_m);
   std::printf("  minimum distance   %.4f m (any obstacle)\n", m.min_distance_m);
-  std::printf("  arm to itself      %.4f m (closest self pair or body to the mounting plane)\n", m.min_self_distance_m);
+  std::printf("  arm to itself      %.4f m (closest self pair, or body to the cell: plane, shapes, zones)\n", m.min_self_distance_m);
   std::printf("  final d0           %.4f m\n", m.final_d0_m);
   std::printf("  path length        %.4f m\n", m.path_length_m);
   std::printf("  peak joint speed   %.4f rad/s\n", m.peak_joint_speed);

@@ -251,6 +251,8 @@ viewBtn.addEventListener('click', resetView);
 (function () {
   var rows = [['arm, link 1..6', LINK_COLOURS.join(',')], ['static obstacle', '#8c96a8'], ['moving obstacle', '#e8684a'],
               ['target (tolerance)', '#2ca02c'], ['tool path', '#111111']];
+  if (cell.shapes.length) { rows.push(['cell shape', '#7d7f86']); }
+  if (cell.zones.length) { rows.push(['keep-out zone (arm, tool only)', '#d62728,#f28e2b']); }
   rows.forEach(function (r) {
     var d = el('div', {}, legend);
     r[1].split(',').forEach(function (c) { el('span', {'class': 'sw', style: 'background:' + c}, d); });

@@ -80,6 +80,27 @@ TEST(ContactAccounting, GivenTheFieldAloneDrivesIntoAWall_ThenOneStaticContactAp
   DOUBLES_EQUAL(0.29, m.collision_time_s, 0.05);  // measured: contact at 0.29 s (0.48 s with the old, thinner bodies)
 }
 
+// The cell's wall and post are known to every layer but the field: the field alone drives the
+// hand through the wall (counted as static contacts named by the cell), every layer keeps off it
+// and arrives round it (measured: 4.6 s over the wall, the closest approach to the cell 5.5 mm).
+TEST(ContactAccounting, GivenTheCellsWall_TheFieldAloneTouchesItAndEveryLayerKeepsOff) {
+  const sim::Scenario s = load("cell_wall");
+  LONGS_EQUAL(2, s.cell.num_shapes);
+  LONGS_EQUAL(1, s.cell.num_zones);
+  const sim::Metrics field = simulate(s, sim::Layers::kField);
+  CHECK(field.collision);
+  CHECK(field.contacts_static >= 1);
+  STRCMP_EQUAL("cell: wall", field.contacts.front().obstacle.c_str());
+  CHECK(field.contacts.front().obstacle_static);
+  CHECK(field.min_self_distance_m < 0.0);
+  const sim::Metrics full = simulate(s, sim::Layers::kFull);
+  CHECK_TEXT(full.arrived, full.note.c_str());
+  CHECK_FALSE(full.collision);
+  LONGS_EQUAL(0, static_cast<long>(full.contacts.size()));
+  CHECK(full.min_self_distance_m > 0.0);
+  DOUBLES_EQUAL(4.6, full.time_s, 1.0);
+}
+
 TEST(ContactAccounting, GivenASphereThrownAtAStoppedArm_ThenTheContactCountsAsArmStopped) {
   const sim::Scenario s = load("regressions/sphere_at_stopped_arm");
   const sim::Metrics m = simulate(s, sim::Layers::kField);

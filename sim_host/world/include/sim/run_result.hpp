@@ -49,7 +49,7 @@ struct Sample {
 struct Contact {
   double t = 0.0;
   std::string obstacle;            // scenario name; "self: A / B" for the arm's bodies A and B,
-                                   // "mounting plane" for the cell's plane
+                                   // "mounting plane", "cell: NAME" or "zone: NAME" for the cell
   int link = 0;                    // 0..6 (the link of the arm body that touched; a self contact: A's)
   bool obstacle_static = true;     // the obstacle does not move at any time in the scenario
   double approach_speed_m_s = 0.0; // the arm's own speed at the contact point along the normal
