@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "hal/base/enum_names.hpp"
+#include "ivpf/cell_obstacles.hpp"
 
 namespace firmware::cycle {
 
@@ -271,6 +272,7 @@ void ControlCycle::run(std::uint64_t now_us) noexcept {
   const int stale = tracker_.build(now_us, static_cast<std::uint64_t>(cfg_.watchdog.obstacle_stale_s * 1e6), in_);
   if (stale > 0) ++counters_.stale_obstacle_cycles;
   record_.stale = static_cast<std::uint8_t>(stale);
+  ivpf::append_cell_shapes(model_.cell, in_);  // the cell's fixed shapes after the tracks, static
   ivpf::step(model_, data_, in_, out_);
   record_.step_status = static_cast<std::uint8_t>(out_.status);
   if (out_.status == ivpf::StepStatus::kInvalidInput || out_.status == ivpf::StepStatus::kInvalidParameters) {

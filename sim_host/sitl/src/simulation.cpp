@@ -6,6 +6,7 @@
 #include <limits>
 #include <numbers>
 
+#include "ivpf/cell_obstacles.hpp"
 #include "run_recorder.hpp"
 #include "sim/baselines/rrt_planner.hpp"
 #include "sim/report/run_metrics.hpp"
@@ -52,6 +53,8 @@ RunResult run_field(const Scenario& s, Planner planner, const RunOptions& opt) {
       o.shape = obstacle_shape_at(s.obstacles[j], t);
       o.velocity = obstacle_velocity_at(s.obstacles[j], t);
     }
+    in.num_obstacles = static_cast<int>(s.obstacles.size());
+    ivpf::append_cell_shapes(model.cell, in);  // as the firmware's cycle: the cell's shapes after the obstacles
     ivpf::step(model, data, in, out);
     Sample extra;
     extra.tangential = out.tangential_active;

@@ -9,6 +9,7 @@
 #include <numbers>
 #include <random>
 
+#include "ivpf/cell_obstacles.hpp"
 #include "ivpf/controller.hpp"
 #include "ivpf/parameters.hpp"
 #include "ivpf/safety/safety_filter.hpp"
@@ -146,6 +147,25 @@ TEST(SelfDampers, RandomCommandsThroughTheLayerNeverEnterTheCellsShapesOrZones) 
   UT_PRINT(msg);
   CHECK_TEXT(unfiltered.min_self < -0.01, msg);
   CHECK_TEXT(filtered.min_self > 0.0, msg);
+}
+
+// The cell's fixed shapes join the field's obstacles after the sensor's, static, while there is room.
+TEST(SelfDampers, CellShapesAreAppendedToTheFieldsObstaclesWhileThereIsRoom) {
+  const world::Cell cell = cluttered_cell();  // 3 shapes, 2 zones
+  ivpf::StepInput in;
+  in.num_obstacles = 2;
+  LONGS_EQUAL(3, ivpf::append_cell_shapes(cell, in));
+  LONGS_EQUAL(5, in.num_obstacles);
+  for (int k = 0; k < 3; ++k) {
+    const ivpf::Obstacle& o = in.obstacles[static_cast<std::size_t>(2 + k)];
+    LONGS_EQUAL(ivpf::kCellObstacleId + k, o.id);
+    CHECK(o.velocity.isZero(0.0));
+    LONGS_EQUAL(static_cast<long>(cell.shapes[static_cast<std::size_t>(k)].shape.index()), static_cast<long>(o.shape.index()));
+  }
+  in.num_obstacles = ivpf::kMaxObstacles - 1;  // one slot left: one shape; the others stay cell elements only
+  LONGS_EQUAL(1, ivpf::append_cell_shapes(cell, in));
+  LONGS_EQUAL(ivpf::kMaxObstacles, in.num_obstacles);
+  LONGS_EQUAL(0, ivpf::append_cell_shapes(cell, in));
 }
 
 TEST(SelfDampers, ValidationNamesTheSelfParameters) {

@@ -80,9 +80,9 @@ TEST(ContactAccounting, GivenTheFieldAloneDrivesIntoAWall_ThenOneStaticContactAp
   DOUBLES_EQUAL(0.29, m.collision_time_s, 0.05);  // measured: contact at 0.29 s (0.48 s with the old, thinner bodies)
 }
 
-// The cell's wall and post are known to every layer but the field: the field alone drives the
-// hand through the wall (counted as static contacts named by the cell), every layer keeps off it
-// and arrives round it (measured: 4.6 s over the wall, the closest approach to the cell 5.5 mm).
+// The cell's wall and post: the field alone (which repels from them as from obstacles) still
+// touches the wall (counted as a static contact named by the cell), every layer keeps off it
+// and arrives round it (measured: 4.1 s over the wall, the closest approach to the cell 7.3 mm).
 TEST(ContactAccounting, GivenTheCellsWall_TheFieldAloneTouchesItAndEveryLayerKeepsOff) {
   const sim::Scenario s = load("cell_wall");
   LONGS_EQUAL(2, s.cell.num_shapes);
@@ -98,7 +98,7 @@ TEST(ContactAccounting, GivenTheCellsWall_TheFieldAloneTouchesItAndEveryLayerKee
   CHECK_FALSE(full.collision);
   LONGS_EQUAL(0, static_cast<long>(full.contacts.size()));
   CHECK(full.min_self_distance_m > 0.0);
-  DOUBLES_EQUAL(4.6, full.time_s, 1.0);
+  DOUBLES_EQUAL(4.1, full.time_s, 1.0);
 }
 
 TEST(ContactAccounting, GivenASphereThrownAtAStoppedArm_ThenTheContactCountsAsArmStopped) {

@@ -9,7 +9,8 @@
 //   enter, as Kinova's protection zones.
 // The base (link 0) stands in the cell and is measured against none of them. Every layer that
 // keeps the arm off itself keeps it off these too (the safety layer's self damper, the planners'
-// validity, the goal search, the contact count); the field does not repel from them.
+// validity, the goal search, the contact count); the field repels from the fixed shapes, which
+// join its obstacles (ivpf/cell_obstacles.hpp), not from the plane or the zones.
 //
 // Contract: fixed size, no heap, noexcept, no clock.
 #include <array>
