@@ -87,6 +87,9 @@ ControlCycle::ControlCycle(const Config& cfg, const ivpf::Model& model, hal::Joi
       feed_{feed},
       period_us_{static_cast<std::uint64_t>(std::llround(1e6 / cfg.rate_hz))} {
   in_.target = cfg.target;
+  goal_.target = cfg.target;
+  goal_.tolerance = cfg.tolerance;
+  if (cfg.has_target) queue_.push(goal_);  // the configuration's target: the first goal (id 0)
 }
 
 void ControlCycle::start(std::uint64_t now_us) noexcept {
@@ -271,6 +274,7 @@ void ControlCycle::run(std::uint64_t now_us) noexcept {
   const int stale = tracker_.build(now_us, static_cast<std::uint64_t>(cfg_.watchdog.obstacle_stale_s * 1e6), in_);
   if (stale > 0) ++counters_.stale_obstacle_cycles;
   record_.stale = static_cast<std::uint8_t>(stale);
+  goals_before_step(now_us);
   ivpf::step(model_, data_, in_, out_);
   record_.step_status = static_cast<std::uint8_t>(out_.status);
   if (out_.status == ivpf::StepStatus::kInvalidInput || out_.status == ivpf::StepStatus::kInvalidParameters) {
@@ -280,8 +284,16 @@ void ControlCycle::run(std::uint64_t now_us) noexcept {
   }
   if (out_.status == ivpf::StepStatus::kDistanceFailure) ++counters_.distance_failures;
   // The way round a stall: while a route is followed, its command is the nominal one.
-  kinematics::JointVector nominal = out_.qdot;
-  record_.route = static_cast<std::uint8_t>(route_update(now_us, nominal));
+  // Without a goal the field's command is zero: the arm holds where it is (the safety layer below
+  // still keeps it clear of movers). With one, the goal's speed scale and the override apply.
+  kinematics::JointVector nominal = kinematics::JointVector::Zero();
+  if (phase_ != GoalPhase::kIdle) {
+    nominal = out_.qdot;
+    const double scale = goal_.speed_scale * speed_override_;
+    if (!(scale > 0.0)) best_d0_us_ = now_us;  // held by the override: no stall
+    record_.route = static_cast<std::uint8_t>(route_update(now_us, nominal));
+    nominal *= scale;
+  }
   // The safety layer: the nearest command that keeps every pair able to stop (docs/safety.md).
   kinematics::JointVector qdot = nominal;
   if (cfg_.safety.enabled) {
@@ -315,10 +327,7 @@ void ControlCycle::run(std::uint64_t now_us) noexcept {
   record_.min_distance_m = out_.min_distance;
   record_.d0_m = out_.d0;
   record_.obstacles = static_cast<std::uint8_t>(in_.num_obstacles);
-  if (!arrived_ && out_.d0 < cfg_.tolerance) {
-    arrived_ = true;
-    arrival_s_ = static_cast<double>(now_us - t0_us_) * 1e-6;
-  }
+  goals_after_step(now_us);
 }
 
 const CycleRecord& ControlCycle::cycle(std::uint64_t now_us, const BusHealth& health) noexcept {
@@ -347,6 +356,7 @@ const CycleRecord& ControlCycle::cycle(std::uint64_t now_us, const BusHealth& he
   prev_now_us_ = now_us;
 
   bus_.read(fb_);
+  take_goal_commands(now_us);
   if (feed_.read(list_) || list_.stamp_us != 0) {
     const ObstacleCheck oc = tracker_.update(list_, cfg_.watchdog);
     if (oc != ObstacleCheck::kOk && state_ == State::kRunning) {

@@ -44,7 +44,7 @@ ivpf::route::FollowStatus ControlCycle::route_update(std::uint64_t now_us, kinem
     kinematics::JointVector q_route;
     // The tool already within the tolerance of the target: the route has done its job (its last
     // waypoint is the goal configuration), the field holds the target from here.
-    const ivpf::route::FollowStatus st = out_.d0 < cfg_.tolerance ? (follower_.stop(), ivpf::route::FollowStatus::kFinished)
+    const ivpf::route::FollowStatus st = out_.d0 < goal_tolerance() ? (follower_.stop(), ivpf::route::FollowStatus::kFinished)
                                                             : follower_.command(rp, model_, in_.q, q_route);
     if (st == ivpf::route::FollowStatus::kFollowing) {
       nominal = q_route;
@@ -74,7 +74,7 @@ ivpf::route::FollowStatus ControlCycle::route_update(std::uint64_t now_us, kinem
     best_d0_ = out_.d0;
     best_d0_us_ = now_us;
   }
-  if (out_.d0 >= cfg_.tolerance && !plan_pending_ && now_us >= retry_at_us_ &&
+  if (out_.d0 >= goal_tolerance() && !plan_pending_ && now_us >= retry_at_us_ &&
       now_us > best_d0_us_ + static_cast<std::uint64_t>(rp.stall_time_s * us)) {
     request_.id = ++request_id_;
     request_.q = in_.q;
@@ -85,6 +85,8 @@ ivpf::route::FollowStatus ControlCycle::route_update(std::uint64_t now_us, kinem
       plan_pending_ = true;
       plan_sent_us_ = now_us;
       ++counters_.route_requests;
+      ++counters_.goal_stalls;
+      goal_event(now_us, GoalEventKind::kStalled, goal_.id);
     }
     best_d0_us_ = now_us;  // the stall clock starts again
   }

@@ -452,6 +452,9 @@ TEST(ControlCycleHeap, NoAllocationOverThousandsOfCycles) {
   ivpf::test::AllocStats st;
   int safety_cycles = 0;
   int max_pairs = 0;
+  int submitted = 0;
+  int goal_events = 0;
+  firmware::cycle::GoalEvent goal_event;
   {
     ivpf::test::AllocScope scope;
     for (int i = 0; i < 5000; ++i) {
@@ -461,6 +464,24 @@ TEST(ControlCycleHeap, NoAllocationOverThousandsOfCycles) {
         f.velocity_rad_s = rig.bus.command.velocity_rad_s[static_cast<std::size_t>(j)];
         f.position_rad += f.velocity_rad_s * 0.004;
       }
+      // Goals handed in and their events taken while counting: a queue of three, a goto, a
+      // stream, the speed override, a cancel.
+      if (i % 250 == 0) {
+        firmware::cycle::GoalCommand c;
+        c.goal.id = static_cast<std::uint32_t>(i);
+        c.goal.target.position = ivpf::Vec3(0.45 + 0.01 * ((i / 250) % 5), -0.05, 0.4);
+        c.goal.dwell_s = 0.05;
+        c.goal.speed_scale = 0.8;
+        const int phase = (i / 250) % 5;
+        c.kind = phase == 0 ? firmware::cycle::GoalCommandKind::kQueue
+                 : phase == 1 ? firmware::cycle::GoalCommandKind::kGoto
+                 : phase == 2 ? firmware::cycle::GoalCommandKind::kStream
+                 : phase == 3 ? firmware::cycle::GoalCommandKind::kSpeed
+                              : firmware::cycle::GoalCommandKind::kCancel;
+        c.value = phase == 2 ? 0.5 : 0.7;
+        for (int k = 0; k < (phase == 0 ? 3 : 1); ++k) submitted += rig.cc->submit(c) ? 1 : 0;
+      }
+      while (rig.cc->pop_goal_event(goal_event)) ++goal_events;
       const firmware::cycle::CycleRecord& rec = rig.step();
       safety_cycles += rec.safety != 0 ? 1 : 0;
       max_pairs = rec.safety_constraints > max_pairs ? rec.safety_constraints : max_pairs;
@@ -473,9 +494,13 @@ TEST(ControlCycleHeap, NoAllocationOverThousandsOfCycles) {
     st = scope.stats();
   }
   delete ring;
-  std::printf("\n  heap: %llu allocations over 5000 cycles (state %s; safety layer active in %d, up to %d pairs)",
+  std::printf("\n  heap: %llu allocations over 5000 cycles (state %s; safety layer active in %d, up to %d pairs; "
+              "%d goal commands, %d goal events, %u goals started)",
               static_cast<unsigned long long>(st.allocations), firmware::cycle::to_string(rig.cc->state()), safety_cycles,
-              max_pairs);
+              max_pairs, submitted, goal_events, rig.cc->counters().goals_started);
+  CHECK_EQUAL(submitted, static_cast<int>(rig.cc->counters().goal_commands));  // every command taken
+  CHECK(rig.cc->counters().goals_started >= 8);
+  CHECK(goal_events > 20);
   CHECK(safety_cycles > 0);  // the QP path ran inside the counted scope
   CHECK_EQUAL(static_cast<int>(State::kRunning), static_cast<int>(rig.cc->state()));
   if (ivpf::test::alloc_counting_available()) {

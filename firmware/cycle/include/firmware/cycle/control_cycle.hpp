@@ -4,11 +4,14 @@
 // watchdog and fault reaction is tested with hal's in-memory bus and feed without sleeping. One
 // call per cycle: read feedback and obstacles, run the watchdogs, build the step input (tracks
 // extrapolated), ivpf::step (the field), the safety layer (ivpf::safety::SafetyFilter), the separation
-// monitor, write the command. No heap, no exceptions, no I/O (docs/firmware.md).
+// monitor, write the command. No heap, no exceptions, no I/O (docs/firmware.md). The goals come
+// from a fixed-size queue (goal_queue.hpp): the configuration's target is its first goal, later
+// ones are handed in through submit() (docs/operate.md).
 #include <array>
 #include <cstdint>
 
 #include "firmware/cycle/config.hpp"
+#include "firmware/cycle/goal_queue.hpp"
 #include "firmware/cycle/obstacle_tracker.hpp"
 #include "firmware/cycle/safety_envelope.hpp"
 #include "firmware/cycle/telemetry.hpp"
@@ -95,6 +98,13 @@ struct CycleCounters {
   std::uint32_t routes_finished = 0;  // followed to their end
   std::uint32_t routes_abandoned = 0; // pushed off (moving obstacles, the safety layer)
   std::uint64_t route_cycles = 0;     // cycles a route, not the field, gave the nominal command
+  // The goals (docs/operate.md).
+  std::uint32_t goal_commands = 0;    // commands taken from the ring
+  std::uint32_t goals_started = 0;
+  std::uint32_t goals_arrived = 0;
+  std::uint32_t goals_abandoned = 0;  // replaced, cancelled, timed out, refused (queue full)
+  std::uint32_t goal_stalls = 0;      // stalls reported (each asks the planner for a way round)
+  std::uint32_t stream_timeouts = 0;
 };
 
 class ControlCycle {
@@ -124,6 +134,8 @@ class ControlCycle {
   [[nodiscard]] const CycleRecord& record() const noexcept { return record_; }
   [[nodiscard]] const ivpf::StepOutput& step_output() const noexcept { return out_; }
   [[nodiscard]] const ivpf::safety::SafetyResult& safety_result() const noexcept { return safety_result_; }
+  // True from the cycle in which a goal arrived with no goal queued behind it (the task's end; a
+  // single target: its arrival).
   [[nodiscard]] bool arrived() const noexcept { return arrived_; }
   [[nodiscard]] double arrival_time_s() const noexcept { return arrival_s_; }
   [[nodiscard]] double control_time_s() const noexcept { return record_.t_s; }
@@ -137,6 +149,19 @@ class ControlCycle {
   // Events (faults, recoveries) for the logger, drained off the hot path.
   bool pop_event(FaultEvent& e) noexcept { return events_.pop(e); }
 
+  // The goals (docs/operate.md). One producer (a command thread, or the simulator between
+  // cycles) hands in checked commands; the cycle applies them at its start, in order. False: the
+  // ring is full (nothing taken; the sender says so).
+  bool submit(const GoalCommand& c) noexcept { return goal_commands_.push(c); }
+  // Goal events (arrival, stall, abandonment, ...) for one consumer, off the hot path; a full
+  // ring drops the newest (counted).
+  bool pop_goal_event(GoalEvent& e) noexcept { return goal_events_.pop(e); }
+  [[nodiscard]] std::uint64_t goal_events_dropped() const noexcept { return goal_events_.dropped(); }
+  [[nodiscard]] GoalPhase goal_phase() const noexcept { return phase_; }
+  [[nodiscard]] const Goal& goal() const noexcept { return goal_; }  // current (or last) goal
+  [[nodiscard]] int queued() const noexcept { return queue_.size(); }
+  [[nodiscard]] double speed_override() const noexcept { return speed_override_; }
+
  private:
   void fault(std::uint64_t now_us, FaultCause c, int joint, std::uint32_t detail) noexcept;
   bool check_drives(std::uint64_t now_us, const BusHealth& health) noexcept;  // false: fault raised
@@ -146,6 +171,16 @@ class ControlCycle {
   void run(std::uint64_t now_us) noexcept;
   ivpf::route::FollowStatus route_update(std::uint64_t now_us, kinematics::JointVector& nominal) noexcept;
   void route_reset(std::uint64_t now_us) noexcept;
+  // The goals (control_cycle_goals.cpp).
+  void take_goal_commands(std::uint64_t now_us) noexcept;
+  void goals_before_step(std::uint64_t now_us) noexcept;
+  void goals_after_step(std::uint64_t now_us) noexcept;
+  void start_goal(std::uint64_t now_us, const Goal& g, GoalPhase phase) noexcept;
+  void finish_goal(std::uint64_t now_us) noexcept;
+  void abandon_goals(std::uint64_t now_us, AbandonReason why) noexcept;
+  void goal_event(std::uint64_t now_us, GoalEventKind kind, std::uint32_t id,
+                  AbandonReason why = AbandonReason::kNone) noexcept;
+  [[nodiscard]] double goal_tolerance() const noexcept { return goal_.tolerance; }
 
   // Ordered by size and alignment (clang-analyzer's optimal order: no excess padding).
   ivpf::route::Route reply_{};
@@ -190,6 +225,17 @@ class ControlCycle {
   bool arrived_ = false;
   SeparationMonitor monitor_;
   bool plan_pending_ = false;
+  // The goals.
+  GoalPhase phase_ = GoalPhase::kIdle;
+  GoalQueue queue_;
+  Goal goal_{};
+  GoalCommand command_{};
+  SpscRing<GoalCommand, 64> goal_commands_;
+  SpscRing<GoalEvent, 128> goal_events_;
+  double speed_override_ = 1.0;
+  std::uint64_t goal_since_us_ = 0;
+  std::uint64_t dwell_until_us_ = 0;
+  std::uint64_t stream_deadline_us_ = 0;
 };
 
 }  // namespace firmware::cycle
