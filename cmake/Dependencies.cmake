@@ -20,6 +20,9 @@ endif()
 if(IVPF_BUILD_BENCH)
   find_package(benchmark REQUIRED)
 endif()
+# ivpf-fw's command socket (firmware/command/, docs/operate.md): header-only, also on the target.
+find_package(nlohmann_json 3 QUIET)
+find_package(CLI11 QUIET)  # ivpf-ctl (firmware/ctl/), and the host tools below
 if(IVPF_BUILD_SIM)
   find_package(yaml-cpp REQUIRED)
   find_package(CLI11 REQUIRED)

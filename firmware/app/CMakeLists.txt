@@ -13,6 +13,10 @@ ivpf_library(firmware_app ALIAS firmware::app
   PUBLIC firmware::executive firmware::config ivpf::can_linux Threads::Threads
   PRIVATE yaml-cpp)
 target_include_directories(firmware_app PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+if(TARGET firmware_command)  # the command socket (docs/operate.md)
+  target_link_libraries(firmware_app PUBLIC firmware::command)
+  target_compile_definitions(firmware_app PUBLIC IVPF_HAVE_COMMAND_SOCKET=1)
+endif()
 if(TARGET can_config)  # --bus FILE (bus.yml + EDS); needs yaml-cpp and inih
   target_link_libraries(firmware_app PRIVATE can_config)
   target_compile_definitions(firmware_app PRIVATE IVPF_HAVE_BUS_FILE=1)

@@ -24,7 +24,7 @@ ivpf_add_test(NAME test_sim_rrt_planner SOURCES baselines/test_rrt_planner.cpp L
 # accounting, the scene checks.
 ivpf_add_test(NAME test_sim_simulation SOURCES sitl/test_simulation.cpp LIBS sim::sitl LABELS scenario)
 target_compile_definitions(test_sim_simulation PRIVATE IVPF_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
-ivpf_add_test(NAME test_sim_sitl SOURCES sitl/test_sitl.cpp sitl/test_sim_port.cpp LIBS sim::sitl firmware::executive
+ivpf_add_test(NAME test_sim_sitl SOURCES sitl/test_task.cpp sitl/test_sitl.cpp sitl/test_sim_port.cpp LIBS sim::sitl firmware::executive
               LABELS scenario)
 target_include_directories(test_sim_sitl PRIVATE ${PROJECT_SOURCE_DIR}/sim_host/sitl/src)
 target_compile_definitions(test_sim_sitl PRIVATE IVPF_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")

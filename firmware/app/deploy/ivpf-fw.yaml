@@ -18,6 +18,9 @@ target: {position: [0.45, 0.0, 0.4], orientation: [0.70710678, 0, 0.70710678, 0]
 # watchdog kill), and refuses to start naming any other (over-current, temperature, following
 # error: an operator looks first, then `systemctl kill -s USR1` or `all` here); `none` resets nothing.
 startup_fault_reset: communication
+# The operator's command socket (docs/operate.md: goals, status, events; `ivpf-ctl`): mode 0660,
+# group ivpf (add an operator with `adduser NAME ivpf`). The target above is the first goal.
+command_socket: {path: /run/ivpf/ivpf-fw.sock, group: ivpf}
 ivpf:
   parameter_set: tuned
 watchdog:

@@ -14,6 +14,9 @@
 #include "can/linux/socket_bus.hpp"
 #include "firmware/config/config_file.hpp"
 #include "firmware/app/service.hpp"
+#ifdef IVPF_HAVE_COMMAND_SOCKET
+#include "firmware/command/server.hpp"
+#endif
 #include "firmware/cycle/config.hpp"
 #include "firmware/cycle/control_cycle.hpp"
 #include "firmware/executive/executive.hpp"
@@ -119,6 +122,12 @@ class Workers {
   std::atomic<bool> planner_run_{true};
   std::thread telemetry_;
   std::thread planner_;
+#ifdef IVPF_HAVE_COMMAND_SOCKET
+  // The command socket (docs/operate.md): its own thread, at normal priority.
+  std::unique_ptr<command::CommandServer> server_;
+  std::atomic<bool> server_run_{true};
+  std::thread server_thread_;
+#endif
 };
 
 }  // namespace firmware::app

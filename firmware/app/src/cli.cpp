@@ -29,6 +29,8 @@ void usage(std::FILE* f) {
       "  --duration S       stop after S seconds of control\n"
       "  --exit-on-arrival  leave settle_s after the target is reached\n"
       "  --summary FILE     write the exit summary (counters, timing) as JSON\n"
+      "  --socket PATH      the command socket (docs/operate.md; default /run/ivpf/ivpf-fw.sock,\n"
+      "                     'none': no socket)\n"
       "  --version          print the version and exit\n"
       "operator commands: stdin recover | stop | quit, or signals SIGUSR1 (recover), SIGUSR2 (stop),\n"
       "                   SIGTERM or SIGINT (quit)\n",
@@ -37,7 +39,8 @@ void usage(std::FILE* f) {
 
 // What the flags say; applied over the file's configuration.
 struct Flags {
-  std::string config_path, target_text, csv_path, can_if;
+  std::string config_path, target_text, csv_path, can_if, socket_path;
+  bool socket_given = false;
   double rate = -1.0, duration = -1.0;
   bool rt = false, exit_on_arrival = false, rate_given = false;
 };
@@ -65,7 +68,7 @@ int parse_command_line(int argc, char** argv, Options& out) {
       {"duration", required_argument, nullptr, 'd'}, {"exit-on-arrival", no_argument, nullptr, 'a'},
       {"summary", required_argument, nullptr, 's'},  {"help", no_argument, nullptr, 'h'},
       {"bus", required_argument, nullptr, 'b'},      {"version", no_argument, nullptr, 'V'},
-      {"check-bus", no_argument, nullptr, 'C'},
+      {"check-bus", no_argument, nullptr, 'C'},     {"socket", required_argument, nullptr, 'S'},
       {nullptr, 0, nullptr, 0}};
   opterr = 0;
   for (;;) {
@@ -85,6 +88,7 @@ int parse_command_line(int argc, char** argv, Options& out) {
       case 'd': x = number("--duration", optarg); f.duration = x ? x.value() : 0.0; break;
       case 'a': f.exit_on_arrival = true; break;
       case 's': out.summary_path = optarg; break;
+      case 'S': f.socket_path = optarg; f.socket_given = true; break;
       case 'h': usage(stdout); return kExitOk;
       case 'V': std::printf("ivpf-fw %s\n", IVPF_VERSION); return kExitOk;
       default:
@@ -109,6 +113,7 @@ int parse_command_line(int argc, char** argv, Options& out) {
   if (!f.csv_path.empty()) cfg.telemetry.csv_path = f.csv_path;
   if (f.duration != -1.0) cfg.duration_s = f.duration;
   if (f.exit_on_arrival) cfg.exit_on_arrival = true;
+  if (f.socket_given) cfg.command_socket.path = f.socket_path == "none" ? "" : f.socket_path;
   if (!f.target_text.empty()) {
     hal::Result<ivpf::Target> t = config::parse_target(f.target_text);
     if (!t) return fail(kExitUsage, t.error());

@@ -39,9 +39,14 @@ int main(int argc, char** argv) {
                             *rig.watchdog);
   app::Workers workers(rig, cfg, exec, commands, operator_signals);
   if (cfg.rt) app::go_realtime(cfg.rt_priority);
-  std::fprintf(stderr, "ivpf-fw: %s at %.0f Hz, target (%.3f, %.3f, %.3f)%s; bringing up drives 1-6\n", cfg.can.c_str(),
-               cfg.rate_hz, cfg.target.position.x(), cfg.target.position.y(), cfg.target.position.z(),
-               cfg.target.has_orientation ? " with orientation" : "");
+  if (cfg.has_target) {
+    std::fprintf(stderr, "ivpf-fw: %s at %.0f Hz, target (%.3f, %.3f, %.3f)%s; bringing up drives 1-6\n", cfg.can.c_str(),
+                 cfg.rate_hz, cfg.target.position.x(), cfg.target.position.y(), cfg.target.position.z(),
+                 cfg.target.has_orientation ? " with orientation" : "");
+  } else {
+    std::fprintf(stderr, "ivpf-fw: %s at %.0f Hz, no target: holding for goals on the command socket; bringing up drives 1-6\n",
+                 cfg.can.c_str(), cfg.rate_hz);
+  }
   char status[64];
   std::snprintf(status, sizeof status, "STATUS=bringing up drives 1-6 on %s", cfg.can.c_str());
   rig.notifier.send(status);

@@ -129,9 +129,31 @@ Workers::Workers(Rig& rig, const cycle::Config& cfg, const executive::Executive&
     }
   });
   std::thread(stdin_commands, std::ref(commands)).detach();
+#ifdef IVPF_HAVE_COMMAND_SOCKET
+  if (!cfg.command_socket.path.empty()) {
+    server_ = std::make_unique<command::CommandServer>(*rig.cc, commands, rig.model->robot, stderr);
+    command::ServerOptions so;
+    so.path = cfg.command_socket.path;
+    so.group = cfg.command_socket.group;
+    if (const hal::Result<> opened = server_->open(so); !opened) {
+      std::fprintf(stderr, "%sivpf-fw: %s; running without it (stdin and signals only)\n", prio(Priority::kWarning),
+                   opened.message().c_str());
+      server_.reset();
+    } else {
+      std::fprintf(stderr, "ivpf-fw: command socket %s (protocol %d, docs/operate.md)\n", so.path.c_str(),
+                   command::kProtocolVersion);
+      server_thread_ = std::thread([this]() { server_->run(server_run_); });
+    }
+  }
+#endif
 }
 
 void Workers::stop() {
+#ifdef IVPF_HAVE_COMMAND_SOCKET
+  server_run_ = false;
+  if (server_thread_.joinable()) server_thread_.join();
+  server_.reset();
+#endif
   telemetry_run_ = false;
   if (telemetry_.joinable()) telemetry_.join();
   planner_run_ = false;

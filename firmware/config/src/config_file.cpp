@@ -319,6 +319,21 @@ bool parse_root(const YAML::Node& root, const std::string& file, Config& c, hal:
           }
           if (!ok) return false;
         }
+      } else if (k == "command_socket") {
+        if (!v.IsMap()) {
+          error = at(file, v, k, "expected a mapping (path, group)");
+          return false;
+        }
+        for (const auto& tk : v) {
+          const std::string n = tk.first.as<std::string>();
+          if (n == "path") ok = get_string(tk.second, file, "command_socket.path", c.command_socket.path, error);
+          else if (n == "group") ok = get_string(tk.second, file, "command_socket.group", c.command_socket.group, error);
+          else {
+            error = at(file, tk.first, "command_socket." + n, "unknown key");
+            ok = false;
+          }
+          if (!ok) return false;
+        }
       } else {
         error = at(file, kv.first, k, "unknown key");
         return false;

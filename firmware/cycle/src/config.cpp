@@ -31,7 +31,10 @@ const char* invalid(const Config& c) noexcept {
   if (!(c.duration_s >= 0.0)) return "duration_s: must be >= 0";
   if (!(c.tolerance > 0.0)) return "target.tolerance: must be > 0";
   if (!(c.settle_s >= 0.0)) return "settle_s: must be >= 0";
-  if (!c.has_target) return "no target: give --target x,y,z[,qw,qx,qy,qz] or target.position in the config";
+  // Without a target the arm holds until a goal comes through the command socket.
+  if (!c.has_target && c.command_socket.path.empty()) {
+    return "no target: give --target x,y,z[,qw,qx,qy,qz] or target.position in the config, or a command socket";
+  }
   if (!c.target.position.allFinite() || c.target.position.norm() > 1.5) return "target: position must be finite and within 1.5 m of the base";
   const WatchdogConfig& w = c.watchdog;
   if (w.feedback_missing_cycles < 1 || w.feedback_missing_cycles > 100) return "watchdog.feedback_missing_cycles: must be in [1, 100]";

@@ -276,6 +276,8 @@ void ControlCycle::run(std::uint64_t now_us) noexcept {
   record_.stale = static_cast<std::uint8_t>(stale);
   goals_before_step(now_us);
   ivpf::step(model_, data_, in_, out_);
+  const kinematics::Quat tool(data_.kin.frames[kinematics::kToolFrame].rotation());
+  tool_orientation_ = {tool.w(), tool.x(), tool.y(), tool.z()};
   record_.step_status = static_cast<std::uint8_t>(out_.status);
   if (out_.status == ivpf::StepStatus::kInvalidInput || out_.status == ivpf::StepStatus::kInvalidParameters) {
     fault(now_us, FaultCause::kStepFailure, -1, static_cast<std::uint32_t>(out_.status));
@@ -402,6 +404,7 @@ const CycleRecord& ControlCycle::cycle(std::uint64_t now_us, const BusHealth& he
     record_.v[k] = fb_.joints[k].velocity_rad_s;
     record_.qdot_cmd[k] = cmd_.velocity_rad_s[k];
   }
+  publish_status();
   return record_;
 }
 

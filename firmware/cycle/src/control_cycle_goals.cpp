@@ -29,6 +29,38 @@ namespace {
 std::uint64_t seconds_us(double s) noexcept { return s > 0.0 ? static_cast<std::uint64_t>(std::llround(s * 1e6)) : 0; }
 }  // namespace
 
+void ControlCycle::publish_status() noexcept {
+  CycleStatus& s = status_.back();
+  s.cycle = record_.cycle;
+  s.t_us = record_.t_us;
+  s.state = record_.state;
+  s.cause = record_.cause;
+  s.q = record_.q;
+  s.tool_position = {out_.ee_position.x(), out_.ee_position.y(), out_.ee_position.z()};
+  s.tool_orientation = tool_orientation_;  // of the last step (the kinematics hold nothing before it)
+  s.goal = goal_;
+  s.phase = phase_;
+  s.queued = queue_.size();
+  s.speed_override = speed_override_;
+  s.d0_m = out_.d0;
+  s.min_distance_m = out_.min_distance;
+  s.closest_obstacle = -1;
+  double closest = out_.min_distance;
+  for (int j = 0; j < out_.num_obstacles; ++j) {
+    const ivpf::ObstacleDiagnostics& o = out_.obstacles[static_cast<std::size_t>(j)];
+    if (o.rho_b <= closest) {
+      closest = o.rho_b;
+      s.closest_obstacle = o.id;
+    }
+  }
+  s.safety = record_.safety;
+  s.route = record_.route;
+  s.envelope_scale = record_.envelope_scale;
+  s.goal_commands = counters_.goal_commands;
+  s.obstacles = list_;
+  status_.publish();
+}
+
 void ControlCycle::goal_event(std::uint64_t now_us, GoalEventKind kind, std::uint32_t id, AbandonReason why) noexcept {
   GoalEvent e;
   e.cycle = counters_.cycles;
@@ -108,6 +140,13 @@ void ControlCycle::take_goal_commands(std::uint64_t now_us) noexcept {
           goal_event(now_us, GoalEventKind::kIdle, goal_.id);
         }
         break;
+      case GoalCommandKind::kMove:
+        if ((phase_ == GoalPhase::kMoving || phase_ == GoalPhase::kDwelling) && command_.goal.id == goal_.id) {
+          goal_.target = command_.goal.target;
+          goal_.moving = command_.goal.moving;
+          in_.target = goal_.target;
+        }
+        break;
       case GoalCommandKind::kSpeed:
         if (std::isfinite(command_.value)) {
           speed_override_ = command_.value < 0.0 ? 0.0 : (command_.value > 1.0 ? 1.0 : command_.value);
@@ -137,7 +176,7 @@ void ControlCycle::goals_before_step(std::uint64_t now_us) noexcept {
 
 // In a running cycle, after the step: arrival (d0 of this step), the dwell.
 void ControlCycle::goals_after_step(std::uint64_t now_us) noexcept {
-  if (phase_ == GoalPhase::kMoving && out_.d0 < goal_.tolerance) {
+  if (phase_ == GoalPhase::kMoving && !goal_.moving && out_.d0 < goal_.tolerance) {
     goal_event(now_us, GoalEventKind::kArrived, goal_.id);
     ++counters_.goals_arrived;
     if (!arrived_ && queue_.empty()) {

@@ -171,6 +171,13 @@ int run_processes(const E2eOptions& o, const Scenario& s, const std::string& cfg
 int run_e2e(const E2eOptions& o) {
   Scenario s;
   if (!standins::load_sensor_scenario("ivpf-sim e2e", o.scenario, s)) return kExitUsage;
+  if (!s.targets.empty()) {
+    // The firmware's configuration holds one target; a task's goals go over its command socket
+    // (ivpf-ctl queue), which this run does not drive yet.
+    std::fprintf(stderr, "ivpf-sim e2e: %s: a task (targets:) does not run on the bus yet; use ivpf-sim run\n",
+                 o.scenario.c_str());
+    return kExitUsage;
+  }
   if (o.duration > 0.0) s.duration = o.duration;
   std::string dir = o.workdir;
   if (dir.empty()) {

@@ -37,6 +37,7 @@ struct SweepCliOptions {
   bool prove_blocked = false;
   double prove_time = 10.0;
   std::vector<std::string> merge;
+  std::vector<std::string> families;  // --family NAME
 };
 
 void progress(int done, int total) {
@@ -146,6 +147,14 @@ int sweep_cmd(const SweepCliOptions& o) {
     }
     c.planners.push_back(p);
   }
+  for (const std::string& name : o.families) {
+    experiments::SweepFamily f{};
+    if (!experiments::parse_sweep_family(name, f)) {
+      std::fprintf(stderr, "ivpf-sim sweep: --family: unknown family '%s'\n", name.c_str());
+      return kExitUsage;
+    }
+    c.families.push_back(f);
+  }
   if (!parse_layers(o.layers, c.layers)) {
     std::fprintf(stderr, "ivpf-sim sweep: --layers: expected field, firmware or full, got '%s'\n",
                  o.layers.c_str());
@@ -235,6 +244,9 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
                 "Where IVPF or VPF failed on a static family, run informed RRT* with a long budget "
                 "to show whether a collision-free path exists at all");
   cmd->add_option("--prove-time", opts->prove_time, "RRT* budget of --prove-blocked (default 10 s)");
+  cmd->add_option("--family", opts->families,
+                  "Run only this family (repeatable; scene i is of the i-th mod the count); the task "
+                  "families pick_place and follow run only so");
   cmd->add_option("--merge", opts->merge,
                   "Combine the --json files of a sharded sweep: print the same table (and with "
                   "--json, the same JSON) as the unsharded run; other options are ignored")

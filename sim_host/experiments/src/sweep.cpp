@@ -10,6 +10,7 @@
 #include "hal/base/splitmix.hpp"
 #include "ivpf/geometry/distance.hpp"
 #include "ivpf/parameters.hpp"
+#include "ivpf/world/goal_check.hpp"
 #include "ivpf/world/self.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "sim/baselines/rrt_planner.hpp"
@@ -298,6 +299,53 @@ Scenario draw(unsigned seed, int index, int attempt, SweepFamily family) {
       }
       break;
     }
+    case SweepFamily::kPickPlace: {
+      // A pick-and-place task on the table (the mounting plane): 2-4 blocks 4-10 cm on it, 2-4
+      // goals 8-25 cm above it in front of the arm (0.2 s dwell at each), then home (the start's
+      // tool point).
+      s.duration = 40.0;
+      const int blocks = rng.integer(2, 4);
+      for (int k = 0; k < blocks; ++k) {
+        const double a = rng.uniform(0.04, 0.10);
+        const double r = rng.uniform(0.30, 0.65);
+        const double phi = rng.uniform(-0.8, 0.8);
+        s.obstacles.push_back(box(letter_name(k), k + 1, Vec3(r * std::cos(phi), r * std::sin(phi), 0.5 * a),
+                                  Vec3(a, a, a), Quat(Eigen::AngleAxisd(rng.uniform(0.0, kPi), Vec3::UnitZ()))));
+      }
+      const int goals = rng.integer(2, 4);
+      for (int k = 0; k < goals; ++k) {
+        ScenarioGoal g;
+        const double r = rng.uniform(0.35, 0.60);
+        const double phi = rng.uniform(-0.7, 0.7);
+        g.target.position = Vec3(r * std::cos(phi), r * std::sin(phi), rng.uniform(0.08, 0.25));
+        g.dwell_s = 0.2;
+        s.targets.push_back(g);
+      }
+      ScenarioGoal home_goal;
+      home_goal.target.position = ee;
+      s.targets.push_back(home_goal);
+      s.target = s.targets.front().target;
+      break;
+    }
+    case SweepFamily::kFollow: {
+      // A goal that moves (a conveyor, a hand-guided target): from the drawn target along a random
+      // direction at 2-10 cm/s for 2-4 s, then held; 0-2 static spheres 12-25 cm off its line.
+      ScenarioGoal g;
+      const Vec3 dir = rng.unit_vector();
+      const double speed = rng.uniform(0.02, 0.10);
+      const double t_end = rng.uniform(2.0, 4.0);
+      g.waypoints = {Waypoint{0.0, target}, Waypoint{t_end, target + speed * t_end * dir}};
+      g.target.position = target;
+      s.targets.push_back(g);
+      const int n = rng.integer(0, 2);
+      for (int k = 0; k < n; ++k) {
+        const Vec3 mid = target + rng.uniform(0.0, 1.0) * speed * t_end * dir;
+        const Vec3 off = perpendicular(dir);
+        const Vec3 c = mid + rng.uniform(0.12, 0.25) * (Eigen::AngleAxisd(rng.uniform(0.0, 2.0 * kPi), dir) * off);
+        s.obstacles.push_back(sphere(letter_name(k), k + 1, c, rng.uniform(0.04, 0.06)));
+      }
+      break;
+    }
     case SweepFamily::kRandomStart: {
       const int n = rng.integer(1, 3);
       for (int k = 0; k < n; ++k) {
@@ -325,10 +373,11 @@ Scenario draw(unsigned seed, int index, int attempt, SweepFamily family) {
 }  // namespace
 
 namespace {
-constexpr hal::EnumNames<SweepFamily::kRandomStart> kFamilyNames{
+constexpr hal::EnumNames<SweepFamily::kFollow> kFamilyNames{
     "approaching_sphere", "wall",          "clutter",      "wall_behind",        "between",       "rotated_boxes",
-    "moving_box_capsule", "several_movers", "fast_obstacle", "table_target", "random_start"};
-static_assert(decltype(kFamilyNames)::kCount == kSweepFamilies);
+    "moving_box_capsule", "several_movers", "fast_obstacle", "table_target", "random_start", "pick_place",
+    "follow"};
+static_assert(decltype(kFamilyNames)::kCount == kSweepAllFamilies);
 }  // namespace
 
 // Every value past kTableTarget reads "random_start".
@@ -339,7 +388,7 @@ bool parse_sweep_family(const std::string& s, SweepFamily& out) noexcept { retur
 bool sweep_family_moving(SweepFamily f) noexcept {
   return f == SweepFamily::kApproachingSphere || f == SweepFamily::kMovingBoxCapsule ||
          f == SweepFamily::kSeveralMovers || f == SweepFamily::kFastObstacle;
-}
+}  // (follow's goal moves, its obstacles do not)
 
 SweepFamily sweep_family(int index) noexcept {
   return static_cast<SweepFamily>(((index % kSweepFamilies) + kSweepFamilies) % kSweepFamilies);
@@ -390,6 +439,30 @@ bool sweep_scene_valid(const Scenario& s, std::string& why) {
     why = "target out of reach";
     return false;
   }
+  // A task: every later goal (a moving one along its path, every 0.25 s) passes the goal checks
+  // against the obstacles at t = 0, at least kSweepTargetClearance from each.
+  std::vector<ivpf::geometry::Shape> shapes;
+  for (const ScenarioObstacle& o : s.obstacles) shapes.push_back(obstacle_shape_at(o, 0.0));
+  for (std::size_t i = 0; i < s.targets.size(); ++i) {
+    const ScenarioGoal& g = s.targets[i];
+    const double t_end = g.waypoints.empty() ? 0.0 : g.waypoints.back().t;
+    for (double t = 0.0; t <= t_end + 1e-9; t += 0.25) {
+      ivpf::world::GoalPose pose;
+      pose.position = goal_position_at(g, t);
+      pose.orientation = g.target.orientation;
+      pose.has_orientation = g.target.has_orientation;
+      pose.tolerance = std::max(g.tolerance, kSweepTargetClearance);
+      const ivpf::world::GoalCheck c = ivpf::world::check_goal(robot, s.start_q, pose, ivpf::world::GoalScene{shapes, {}});
+      if (!c.accepted()) {
+        why = "targets[" + std::to_string(i) + "]: " + ivpf::world::to_string(c.rejection);
+        return false;
+      }
+      if (pose.position.z() < 0.05) {
+        why = "targets[" + std::to_string(i) + "]: within 5 cm of the table";
+        return false;
+      }
+    }
+  }
   kinematics::JointVector goal;
   double error_m = 0.0;
   // Few IK seeds first (most targets are found from the start pose or the next two), more
@@ -403,9 +476,11 @@ bool sweep_scene_valid(const Scenario& s, std::string& why) {
   return true;
 }
 
-SweepScene make_sweep_scene(unsigned seed, int index) {
+SweepScene make_sweep_scene(unsigned seed, int index) { return make_sweep_scene(seed, index, sweep_family(index)); }
+
+SweepScene make_sweep_scene(unsigned seed, int index, SweepFamily family) {
   SweepScene out;
-  out.family = sweep_family(index);
+  out.family = family;
   for (int attempt = 0; attempt < kSweepMaxAttempts; ++attempt) {
     out.scenario = draw(seed, index, attempt, out.family);
     out.attempts = attempt + 1;

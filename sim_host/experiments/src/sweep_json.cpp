@@ -91,7 +91,7 @@ json sets_json(const std::vector<std::pair<std::string, double>>& sets) {
 bool same_sweep(const SweepConfig& a, const SweepConfig& b) {
   return a.seed == b.seed && a.n == b.n && a.planners == b.planners && a.layers == b.layers &&
          a.duration == b.duration && a.prove_blocked == b.prove_blocked && a.prove_time_s == b.prove_time_s &&
-         a.sets == b.sets;
+         a.sets == b.sets && a.families == b.families;
 }
 
 }  // namespace
@@ -118,7 +118,7 @@ nlohmann::json sweep_to_json(const SweepConfig& c, const std::vector<SweepRecord
       summary.push_back(row);
     }
   }
-  return json{{"format", kFormat},
+  json out = json{{"format", kFormat},
               {"seed", c.seed},
               {"n", c.n},
               {"planners", planners},
@@ -130,6 +130,12 @@ nlohmann::json sweep_to_json(const SweepConfig& c, const std::vector<SweepRecord
               {"shard", json{{"index", c.shard_index}, {"count", c.shard_count}}},
               {"scenes", scenes},
               {"summary", summary}};
+  if (!c.families.empty()) {  // only with --family: the files of a round sweep are as before
+    json families = json::array();
+    for (SweepFamily f : c.families) families.push_back(to_string(f));
+    out["families"] = families;
+  }
+  return out;
 }
 
 hal::Result<> sweep_from_json(const nlohmann::json& j, SweepConfig& c, std::vector<SweepRecord>& records) {
@@ -175,6 +181,17 @@ hal::Result<> sweep_from_json(const nlohmann::json& j, SweepConfig& c, std::vect
       cfg.sets.emplace_back(kv[0].get<std::string>(), kv[1].get<double>());
     }
   }
+  const auto fm = j.find("families");
+  if (fm != j.end()) {  // only with --family
+    if (!fm->is_array()) return hal::failure("families: expected a list of family names");
+    for (const json& f : *fm) {
+      SweepFamily family{};
+      if (!f.is_string() || !parse_sweep_family(f.get<std::string>(), family)) {
+        return hal::failure("families: unknown family " + f.dump());
+      }
+      cfg.families.push_back(family);
+    }
+  }
   const auto pl = j.find("planners");
   if (pl == j.end() || !pl->is_array()) {
     return hal::failure("planners: expected a list");
@@ -213,7 +230,7 @@ hal::Result<> sweep_from_json(const nlohmann::json& j, SweepConfig& c, std::vect
     if (!parse_sweep_family(family, r.family) || !parse_planner(planner, r.planner)) {
       return hal::failure(where + ": unknown family '" + family + "' or planner '" + planner + "'");
     }
-    if (r.index < 0 || r.index >= cfg.n || sweep_family(r.index) != r.family) {
+    if (r.index < 0 || r.index >= cfg.n || sweep_family(cfg, r.index) != r.family) {
       return hal::failure(where + ": index " + std::to_string(r.index) + " does not belong to family '" + family +
                           "' of a sweep of " + std::to_string(cfg.n));
     }

@@ -61,7 +61,7 @@ void sort_records(const SweepConfig& c, std::vector<SweepRecord>& records) {
 
 // Rows of one planner: every family present, then the static and moving totals and all.
 std::vector<std::pair<std::string, Stats>> rows_of(Planner p, const std::vector<SweepRecord>& records) {
-  std::vector<Stats> fam(kSweepFamilies);
+  std::vector<Stats> fam(kSweepAllFamilies);
   Stats stat;
   Stats moving;
   Stats all;
@@ -72,7 +72,7 @@ std::vector<std::pair<std::string, Stats>> rows_of(Planner p, const std::vector<
     all.add(r);
   }
   std::vector<std::pair<std::string, Stats>> rows;
-  for (int f = 0; f < kSweepFamilies; ++f) {
+  for (int f = 0; f < kSweepAllFamilies; ++f) {
     if (fam[static_cast<std::size_t>(f)].scenes > 0) {
       rows.emplace_back(to_string(static_cast<SweepFamily>(f)), fam[static_cast<std::size_t>(f)]);
     }
@@ -102,8 +102,13 @@ std::vector<int> shard_indices(const SweepConfig& c) {
   return out;
 }
 
+SweepFamily sweep_family(const SweepConfig& c, int index) noexcept {
+  if (c.families.empty()) return sweep_family(index);
+  return c.families[static_cast<std::size_t>(index) % c.families.size()];
+}
+
 SweepScene sweep_scene(const SweepConfig& c, int index) {
-  SweepScene s = make_sweep_scene(c.seed, index);
+  SweepScene s = make_sweep_scene(c.seed, index, sweep_family(c, index));
   if (c.duration > 0.0) {
     s.scenario.duration = c.duration;
   }

@@ -157,7 +157,7 @@ nlohmann::json to_json(const RunResult& r) {
   for (const Contact& c : m.contacts) {
     contacts.push_back(contact_json(c));
   }
-  return json{{"scenario", r.scenario},
+  json out = json{{"scenario", r.scenario},
               {"planner", to_string(r.planner)},
               {"arrived", m.arrived},
               {"collision", m.collision},
@@ -182,6 +182,19 @@ nlohmann::json to_json(const RunResult& r) {
               {"contacts_stopped", m.contacts_stopped},
               {"layers", to_string(m.layers)},
               {"layer_counts", layer_counts_json(m.layer_counts)}};
+  // A task's goals (only then: a single target's result is as before).
+  if (!m.legs.empty()) {
+    json legs = json::array();
+    for (const LegMetrics& l : m.legs) {
+      legs.push_back(json{{"arrived", l.arrived},
+                          {"start_s", l.start_s >= 0.0 ? number(l.start_s) : json(nullptr)},
+                          {"time_s", l.arrived ? number(l.time_s) : json(nullptr)},
+                          {"min_distance_m", number(l.min_distance_m)},
+                          {"contacts", l.contacts}});
+    }
+    out["legs"] = legs;
+  }
+  return out;
 }
 
 hal::Result<> from_json(const nlohmann::json& j, RunResult& out) {
@@ -238,6 +251,22 @@ hal::Result<> from_json(const nlohmann::json& j, RunResult& out) {
             }
           },
           field);
+    }
+  }
+  if (const json* ls = j.is_object() && j.contains("legs") ? f.field("legs") : nullptr) {
+    if (!ls->is_array()) {
+      f.fail("legs", "expected a list");
+    } else {
+      for (std::size_t i = 0; i < ls->size() && f.ok(); ++i) {
+        Fields g((*ls)[i], "legs[" + std::to_string(i) + "]", error);
+        LegMetrics l;
+        l.arrived = g.boolean("arrived");
+        l.start_s = g.number("start_s", -1.0);
+        l.time_s = g.number("time_s", -1.0);
+        l.min_distance_m = g.number("min_distance_m", std::numeric_limits<double>::infinity());
+        l.contacts = g.integer("contacts");
+        m.legs.push_back(l);
+      }
     }
   }
   if (const json* cs = f.field("contacts")) {

@@ -52,7 +52,32 @@ RunMetrics::RunMetrics(const Scenario& s, Planner planner, Layers layers, bool k
   self_in_contact_.assign(static_cast<std::size_t>(robot_.num_self_pairs + robot_.num_bodies), false);
   Metrics& m = result_.metrics;
   m.min_d1_m = m.min_d2_m = m.min_distance_m = m.min_self_distance_m = std::numeric_limits<double>::infinity();
+  m.legs.resize(s.targets.size());
+  for (LegMetrics& l : m.legs) l.min_distance_m = std::numeric_limits<double>::infinity();
   dt_ = 1.0 / s.control_rate;
+}
+
+void RunMetrics::start_leg(int leg, double t) {
+  Metrics& m = result_.metrics;
+  if (leg < 0 || leg >= static_cast<int>(m.legs.size())) return;
+  leg_ = leg;
+  leg_contacts_ = static_cast<int>(m.contacts.size());
+  m.legs[static_cast<std::size_t>(leg)].start_s = t;
+}
+
+void RunMetrics::arrive_leg(int leg, double t) {
+  Metrics& m = result_.metrics;
+  if (leg < 0 || leg >= static_cast<int>(m.legs.size())) return;
+  LegMetrics& l = m.legs[static_cast<std::size_t>(leg)];
+  if (l.arrived) return;
+  l.arrived = true;
+  l.time_s = t - l.start_s;
+  bool all = true;
+  for (const LegMetrics& x : m.legs) all = all && x.arrived;
+  if (all && !m.arrived) {
+    m.arrived = true;
+    m.time_s = t;
+  }
 }
 
 namespace {
@@ -132,7 +157,10 @@ void RunMetrics::add(double t, const JointVector& q_now, const JointVector& vel,
   const double dmin = arm_obstacle_proximity(s_, robot_, q_now, t, per_obstacle_);
   Metrics& m = result_.metrics;
   const double inf = std::numeric_limits<double>::infinity();
-  const double d0 = (s_.target.position - ee).norm();
+  const bool task = !s_.targets.empty();
+  const Vec3 goal = task && leg_ >= 0 ? goal_position_at(s_.targets[static_cast<std::size_t>(leg_)], t)
+                                      : s_.target.position;
+  const double d0 = (goal - ee).norm();
   const double d1 = ia_ >= 0 ? per_obstacle_[static_cast<std::size_t>(ia_)].distance : inf;
   const double d2 = ib_ >= 0 ? per_obstacle_[static_cast<std::size_t>(ib_)].distance : inf;
   m.min_d1_m = std::min(m.min_d1_m, d1);
@@ -170,7 +198,12 @@ void RunMetrics::add(double t, const JointVector& q_now, const JointVector& vel,
   prev_ee_ = ee;
   have_prev_ = true;
   m.final_d0_m = d0;
-  if (!m.arrived && d0 < s_.tolerance) {
+  if (task && leg_ >= 0) {
+    LegMetrics& l = m.legs[static_cast<std::size_t>(leg_)];
+    l.min_distance_m = std::min(l.min_distance_m, dmin);
+    l.contacts = static_cast<int>(m.contacts.size()) - leg_contacts_;
+  }
+  if (!task && !m.arrived && d0 < s_.tolerance) {
     m.arrived = true;
     m.time_s = t;
   }

@@ -29,6 +29,10 @@ class RunRecorder {
   // Advances the plant by one control period towards the commanded velocities.
   void apply(const kinematics::JointVector& qdot);
 
+  // A task's legs (RunMetrics::start_leg, arrive_leg).
+  void start_leg(int leg, double t) { metrics_.start_leg(leg, t); }
+  void arrive_leg(int leg, double t) { metrics_.arrive_leg(leg, t); }
+
   RunResult take() { return metrics_.take(); }
   Metrics& metrics() { return metrics_.metrics(); }
 

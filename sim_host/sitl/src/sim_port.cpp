@@ -96,9 +96,36 @@ void SimPort::sense(std::uint64_t now) noexcept {
   }
 }
 
+// Goal id k is the task's leg k - 1 (run_firmware submits them so).
+void SimPort::move_goal(std::uint64_t now) noexcept {
+  const std::uint32_t id = cc_.goal().id;
+  if (s_.targets.empty() || id == 0 || id > s_.targets.size() || cc_.goal_phase() != firmware::cycle::GoalPhase::kMoving) return;
+  const ScenarioGoal& g = s_.targets[id - 1];
+  if (g.waypoints.empty() || !cc_.goal().moving) {
+    if (g.waypoints.empty() || cc_.goal().target.position == g.waypoints.back().position) return;
+  }
+  const double t = scene_time(now);
+  firmware::cycle::GoalCommand c;
+  c.kind = firmware::cycle::GoalCommandKind::kMove;
+  c.goal = cc_.goal();
+  c.goal.target.position = goal_position_at(g, t);
+  c.goal.moving = t < g.waypoints.back().t;
+  cc_.submit(c);
+}
+
+void SimPort::take_goal_events(double t) noexcept {
+  firmware::cycle::GoalEvent e;
+  while (cc_.pop_goal_event(e)) {
+    const int leg = static_cast<int>(e.goal) - 1;
+    if (e.kind == firmware::cycle::GoalEventKind::kStarted) rec_.start_leg(leg, t);
+    if (e.kind == firmware::cycle::GoalEventKind::kArrived) rec_.arrive_leg(leg, t);
+  }
+}
+
 bool SimPort::send_sync(std::uint64_t now) noexcept {
   sync_us_ = now;
   sense(now);
+  move_goal(now);
   // The drives: their state, and feedback sampled at this cycle's SYNC.
   drives_.take_requests(bus_);
   const JointVector q = rec_.q();
@@ -189,6 +216,7 @@ void SimPort::record(std::uint64_t now, const firmware::cycle::CycleRecord& r, S
     lc.faults = 1;
     lc.first_fault = firmware::cycle::to_string(cc_.cause());
   }
+  take_goal_events(t);
   if (!rec_.record(t, cmd, extra)) {
     end_run();
     return;

@@ -69,6 +69,10 @@ class SimPort final : public firmware::executive::CyclePort {
   void sense(std::uint64_t now_us) noexcept;
   void record(std::uint64_t now_us, const firmware::cycle::CycleRecord& r, firmware::cycle::State state) noexcept;
   void end_run() noexcept { commands_.quit = 1; }
+  // A task (s.targets): a moving leg's pose handed to the cycle before it runs; the cycle's goal
+  // events (goal id = leg + 1) into the metrics' legs.
+  void move_goal(std::uint64_t now_us) noexcept;
+  void take_goal_events(double t) noexcept;
 
   const Scenario& s_;
   const firmware::cycle::Config& cfg_;

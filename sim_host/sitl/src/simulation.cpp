@@ -72,6 +72,16 @@ RunResult run_controller(const Scenario& s, Planner planner, const RunOptions& o
   return opt.layers == Layers::kField ? run_field(s, planner, opt) : run_firmware(s, planner, opt);
 }
 
+namespace {
+// A task (targets:) is the cycle's goal queue: the field alone and RRT* follow one target.
+RunResult task_not_supported(const Scenario& s, Planner planner, const RunOptions& opt, const char* what) {
+  RunRecorder runner(s, opt, planner);
+  RunResult r = runner.take();
+  r.metrics.note = std::string("a task (targets:) runs through the firmware's layers only; ") + what;
+  return r;
+}
+}  // namespace
+
 RunResult execute_path(const Scenario& s, const JointPath& path, const RunOptions& opt) {
   RunRecorder runner(s, opt, Planner::kRrt);
   if (path.waypoints.empty()) {
@@ -149,6 +159,10 @@ RunResult execute_path(const Scenario& s, const JointPath& path, const RunOption
 }
 
 RunResult run(const Scenario& s, Planner planner, const RunOptions& opt) {
+  if (!s.targets.empty() && planner == Planner::kRrt) return task_not_supported(s, planner, opt, "RRT* plans one goal");
+  if (!s.targets.empty() && opt.layers == Layers::kField) {
+    return task_not_supported(s, planner, opt, "not --layers field");
+  }
   if (planner != Planner::kRrt) {
     return run_controller(s, planner, opt);
   }

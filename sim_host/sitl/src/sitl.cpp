@@ -50,7 +50,22 @@ RunResult run_firmware(const Scenario& s, Planner planner, const RunOptions& opt
   }
   auto bus = std::make_unique<hal::MemoryJointBus>();
   auto feed = std::make_unique<hal::MemoryObstacleFeed>();
-  auto cycle = std::make_unique<fwc::ControlCycle>(cfg, model, *bus, *feed);
+  // A task: its goals are handed to the cycle as an operator's queue (ids 1..n), none from the
+  // configuration.
+  fwc::Config cycle_cfg = cfg;
+  cycle_cfg.has_target = s.targets.empty();
+  auto cycle = std::make_unique<fwc::ControlCycle>(cycle_cfg, model, *bus, *feed);
+  for (std::size_t i = 0; i < s.targets.size(); ++i) {
+    fwc::GoalCommand c;
+    c.kind = fwc::GoalCommandKind::kQueue;
+    c.goal.id = static_cast<std::uint32_t>(i + 1);
+    c.goal.target = s.targets[i].target;
+    c.goal.tolerance = s.targets[i].tolerance;
+    c.goal.dwell_s = s.targets[i].dwell_s;
+    c.goal.speed_scale = s.targets[i].speed_scale;
+    c.goal.moving = !s.targets[i].waypoints.empty();
+    cycle->submit(c);
+  }
   auto planner_service = std::make_unique<fwe::RouteService>(cfg.route, model, s.rrt_seed);
   fwe::OperatorCommands commands;
   SimPort port(s, cfg, rec, *cycle, *bus, *feed, *planner_service, commands, kFirstCycleUs);

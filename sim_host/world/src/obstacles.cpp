@@ -8,22 +8,33 @@
 
 namespace sim {
 
-Vec3 obstacle_position_at(const ScenarioObstacle& o, double t) noexcept {
-  if (o.waypoints.empty()) {
-    return o.position + t * o.velocity;
+namespace {
+// Piecewise-linear along the waypoints (not empty), held before the first and after the last.
+Vec3 along_waypoints(const std::vector<Waypoint>& w, double t) noexcept {
+  if (t <= w.front().t) {
+    return w.front().position;
   }
-  if (t <= o.waypoints.front().t) {
-    return o.waypoints.front().position;
-  }
-  for (std::size_t i = 1; i < o.waypoints.size(); ++i) {
-    const Waypoint& a = o.waypoints[i - 1];
-    const Waypoint& b = o.waypoints[i];
+  for (std::size_t i = 1; i < w.size(); ++i) {
+    const Waypoint& a = w[i - 1];
+    const Waypoint& b = w[i];
     if (t <= b.t) {
       const double u = (t - a.t) / (b.t - a.t);
       return a.position + u * (b.position - a.position);
     }
   }
-  return o.waypoints.back().position;
+  return w.back().position;
+}
+}  // namespace
+
+Vec3 obstacle_position_at(const ScenarioObstacle& o, double t) noexcept {
+  if (o.waypoints.empty()) {
+    return o.position + t * o.velocity;
+  }
+  return along_waypoints(o.waypoints, t);
+}
+
+Vec3 goal_position_at(const ScenarioGoal& g, double t) noexcept {
+  return g.waypoints.empty() ? g.target.position : along_waypoints(g.waypoints, t);
 }
 
 Vec3 obstacle_velocity_at(const ScenarioObstacle& o, double t) noexcept {

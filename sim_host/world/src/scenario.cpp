@@ -29,6 +29,55 @@ void apply_overrides(const Reader& rd, const YAML::Node& node, const std::string
   }
 }
 
+// `waypoints:` of an obstacle or a goal: a list of {t, position}, times increasing.
+std::vector<Waypoint> parse_waypoints(const Reader& rd, const YAML::Node& w, const std::string& field) {
+  if (!w.IsSequence() || w.size() < 1) {
+    rd.fail(w, field + ".waypoints", "expected a list of {t, position}");
+  }
+  std::vector<Waypoint> out;
+  double prev = -1.0;
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    const std::string wf = field + ".waypoints[" + std::to_string(i) + "]";
+    rd.only_keys(w[i], wf, {"t", "position"});
+    Waypoint wp{rd.number(w[i]["t"], wf + ".t"), rd.vec<3>(w[i]["position"], wf + ".position")};
+    if (!(wp.t > prev)) {
+      rd.fail(w[i]["t"], wf + ".t", "waypoint times must increase");
+    }
+    prev = wp.t;
+    out.push_back(wp);
+  }
+  return out;
+}
+
+// One goal of `targets:`: target's fields, dwell_s, speed_scale, waypoints (a moving goal).
+ScenarioGoal parse_goal(const Reader& rd, const YAML::Node& n, const std::string& field) {
+  rd.only_keys(n, field, {"position", "orientation", "rpy_deg", "tolerance", "dwell_s", "speed_scale", "waypoints"});
+  ScenarioGoal g;
+  if (const YAML::Node w = n["waypoints"]) {
+    if (n["position"]) rd.fail(n["position"], field, "give either position or waypoints, not both");
+    g.waypoints = parse_waypoints(rd, w, field);
+    g.target.position = g.waypoints.front().position;
+  } else {
+    g.target.position = rd.vec<3>(n["position"], field + ".position");
+  }
+  if (n["orientation"] || n["rpy_deg"]) {
+    g.target.orientation = rd.orientation(n, field);
+    g.target.has_orientation = true;
+  }
+  if (n["tolerance"]) g.tolerance = rd.positive(n["tolerance"], field + ".tolerance");
+  if (n["dwell_s"]) {
+    g.dwell_s = rd.number(n["dwell_s"], field + ".dwell_s");
+    if (!(g.dwell_s >= 0.0)) rd.fail(n["dwell_s"], field + ".dwell_s", "must be >= 0");
+  }
+  if (n["speed_scale"]) {
+    g.speed_scale = rd.number(n["speed_scale"], field + ".speed_scale");
+    if (!(g.speed_scale > 0.0 && g.speed_scale <= 1.0)) {
+      rd.fail(n["speed_scale"], field + ".speed_scale", "must be in (0, 1]");
+    }
+  }
+  return g;
+}
+
 ScenarioObstacle parse_obstacle(const Reader& rd, const YAML::Node& n, const std::string& field, int index) {
   rd.only_keys(n, field, {"name", "id", "type", "position", "radius", "half_length", "size",
                           "orientation", "rpy_deg", "velocity", "waypoints"});
@@ -64,20 +113,7 @@ ScenarioObstacle parse_obstacle(const Reader& rd, const YAML::Node& n, const std
     o.velocity = rd.vec<3>(n["velocity"], field + ".velocity");
   }
   if (const YAML::Node w = n["waypoints"]) {
-    if (!w.IsSequence() || w.size() < 1) {
-      rd.fail(w, field + ".waypoints", "expected a list of {t, position}");
-    }
-    double prev = -1.0;
-    for (std::size_t i = 0; i < w.size(); ++i) {
-      const std::string wf = field + ".waypoints[" + std::to_string(i) + "]";
-      rd.only_keys(w[i], wf, {"t", "position"});
-      Waypoint wp{rd.number(w[i]["t"], wf + ".t"), rd.vec<3>(w[i]["position"], wf + ".position")};
-      if (!(wp.t > prev)) {
-        rd.fail(w[i]["t"], wf + ".t", "waypoint times must increase");
-      }
-      prev = wp.t;
-      o.waypoints.push_back(wp);
-    }
+    o.waypoints = parse_waypoints(rd, w, field);
     o.position = o.waypoints.front().position;
   }
   return o;
@@ -120,7 +156,7 @@ void parse_root(const Reader& rd, const YAML::Node& root, Scenario& s) {
     rd.fail(root, "scenario", "expected a mapping at the top level");
   }
   reject_old_obstacle_file(rd, root);
-  rd.only_keys(root, "", {"name", "description", "robot", "cell", "target", "obstacles", "metrics",
+  rd.only_keys(root, "", {"name", "description", "robot", "cell", "target", "targets", "obstacles", "metrics",
                           "simulation", "planner", "safety", "route"});
   s.name = rd.text(root["name"], "name");
   parse_table(rd, root, "safety", &firmware::config::read_safety_parameters, s.safety);
@@ -173,17 +209,30 @@ void parse_root(const Reader& rd, const YAML::Node& root, Scenario& s) {
   }
 
   const YAML::Node target = root["target"];
-  if (!target) {
+  if (const YAML::Node task = root["targets"]) {
+    // A task: its goals in order; the first is also the scenario's target.
+    if (target) rd.fail(task, "targets", "give either target or targets, not both");
+    if (!task.IsSequence() || task.size() < 1) rd.fail(task, "targets", "expected a list of goals");
+    if (task.size() > static_cast<std::size_t>(kMaxTaskGoals)) {
+      rd.fail(task, "targets", "at most " + std::to_string(kMaxTaskGoals) + " goals");
+    }
+    for (std::size_t i = 0; i < task.size(); ++i) {
+      s.targets.push_back(parse_goal(rd, task[i], "targets[" + std::to_string(i) + "]"));
+    }
+    s.target = s.targets.front().target;
+    s.tolerance = s.targets.front().tolerance;
+  } else if (!target) {
     rd.fail(root, "target", "missing");
-  }
-  rd.only_keys(target, "target", {"position", "orientation", "rpy_deg", "tolerance"});
-  s.target.position = rd.vec<3>(target["position"], "target.position");
-  if (target["orientation"] || target["rpy_deg"]) {
-    s.target.orientation = rd.orientation(target, "target");
-    s.target.has_orientation = true;
-  }
-  if (target["tolerance"]) {
-    s.tolerance = rd.positive(target["tolerance"], "target.tolerance");
+  } else {
+    rd.only_keys(target, "target", {"position", "orientation", "rpy_deg", "tolerance"});
+    s.target.position = rd.vec<3>(target["position"], "target.position");
+    if (target["orientation"] || target["rpy_deg"]) {
+      s.target.orientation = rd.orientation(target, "target");
+      s.target.has_orientation = true;
+    }
+    if (target["tolerance"]) {
+      s.tolerance = rd.positive(target["tolerance"], "target.tolerance");
+    }
   }
 
   if (const YAML::Node obs = root["obstacles"]) {

@@ -169,11 +169,29 @@ std::string scenario_yaml(const Scenario& s) {
     y += std::string("cell:\n  mounting_plane: ") + (s.cell.mounting_plane ? "true" : "false") + "\n  plane_z: " +
          num(s.cell.plane_z) + "\n";
   }
-  y += "target:\n  position: " + list(s.target.position) + "\n";
-  if (s.target.has_orientation) {
-    y += "  orientation: " + quat(s.target.orientation) + "\n";
+  if (s.targets.empty()) {
+    y += "target:\n  position: " + list(s.target.position) + "\n";
+    if (s.target.has_orientation) {
+      y += "  orientation: " + quat(s.target.orientation) + "\n";
+    }
+    y += "  tolerance: " + num(s.tolerance) + "\n";
+  } else {
+    y += "targets:\n";
+    for (const ScenarioGoal& g : s.targets) {
+      if (g.waypoints.empty()) {
+        y += "  - position: " + list(g.target.position) + "\n";
+      } else {
+        y += "  - waypoints:\n";
+        for (const Waypoint& w : g.waypoints) {
+          y += "      - {t: " + num(w.t) + ", position: " + list(w.position) + "}\n";
+        }
+      }
+      if (g.target.has_orientation) y += "    orientation: " + quat(g.target.orientation) + "\n";
+      y += "    tolerance: " + num(g.tolerance) + "\n";
+      y += "    dwell_s: " + num(g.dwell_s) + "\n";
+      y += "    speed_scale: " + num(g.speed_scale) + "\n";
+    }
   }
-  y += "  tolerance: " + num(s.tolerance) + "\n";
   if (!s.obstacles.empty()) {
     y += "obstacles:\n";
   }

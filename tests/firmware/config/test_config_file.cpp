@@ -99,9 +99,23 @@ TEST(FirmwareConfig, StartupFaultResetByNameDefaultCommunication) {
   STRCMP_EQUAL("f.yaml:2: startup_fault_reset: expected communication, all or none", err.c_str());
 }
 
+TEST(FirmwareConfig, GivenACommandSocketSection_ThenItsPathAndGroupAreRead) {
+  firmware::cycle::Config c;
+  std::string err;
+  CHECK_TRUE_TEXT(passed(firmware::config::parse_config("command_socket: {path: /tmp/x.sock, group: wheel}\n", "f.yaml", c), err),
+                  err.c_str());
+  CHECK_EQUAL(std::string("/tmp/x.sock"), c.command_socket.path);
+  CHECK_EQUAL(std::string("wheel"), c.command_socket.group);
+  CHECK_FALSE(passed(firmware::config::parse_config("command_socket: {mode: 777}\n", "f.yaml", c), err));
+  STRCMP_CONTAINS("f.yaml:1: command_socket.mode: unknown key", err.c_str());
+}
+
 TEST(FirmwareConfig, Validation) {
   firmware::cycle::Config c;
   std::string err;
+  // No target: the arm holds and waits for goals on the command socket (on by default).
+  CHECK_TRUE_TEXT(passed(firmware::cycle::validate(c), err), err.c_str());
+  c.command_socket.path.clear();
   CHECK_FALSE(passed(firmware::cycle::validate(c), err));
   STRCMP_CONTAINS("no target", err.c_str());
   c.has_target = true;

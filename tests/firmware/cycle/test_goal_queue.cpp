@@ -270,3 +270,35 @@ TEST(ControlCycleGoals, GivenAConfiguredTarget_ThenItIsTheFirstGoalAndArrivesAsB
   DOUBLES_EQUAL(0.45, rig.cc->goal().target.position.x(), 0.0);
   CHECK_EQUAL(1U, rig.cc->counters().goals_started);
 }
+
+TEST(ControlCycleGoals, GivenAMovingGoal_ThenItArrivesOnlyOnceItHasStopped) {
+  GoalRig rig;
+  rig.make();
+  rig.follow();
+  const ivpf::Vec3 p0 = rig.tool();
+  GoalCommand q;  // where the tool is: would arrive at once, but it is queued as a moving goal
+  q.goal.id = 4;
+  q.goal.target.position = p0;
+  q.goal.moving = true;
+  CHECK(rig.cc->submit(q));
+  GoalCommand m;
+  m.kind = GoalCommandKind::kMove;
+  m.goal.id = 4;
+  m.goal.moving = true;
+  for (int i = 0; i < 100; ++i) {  // 2 cm/s along y for 0.4 s
+    m.goal.target.position = p0 + ivpf::Vec3(0.0, 0.00008 * i, 0.0);
+    CHECK(rig.cc->submit(m));
+    rig.follow();
+  }
+  CHECK_EQUAL(0, rig.count(GoalEventKind::kArrived));
+  CHECK_EQUAL(static_cast<int>(GoalPhase::kMoving), static_cast<int>(rig.cc->goal_phase()));
+  DOUBLES_EQUAL(p0.y() + 0.00792, rig.cc->goal().target.position.y(), 1e-12);
+  m.goal.moving = false;
+  m.goal.id = 9;  // another goal's move: ignored
+  CHECK(rig.cc->submit(m));
+  rig.follow();
+  CHECK(rig.cc->goal().moving);
+  m.goal.id = 4;
+  CHECK(rig.cc->submit(m));
+  CHECK(rig.until(GoalEventKind::kArrived, 4, 500) >= 0);
+}

@@ -78,8 +78,17 @@ struct LayerCounts {
   std::string route_failure;       // why the first failed plan failed, empty when none
 };
 
-struct Metrics {
+// One goal of a task (a scenario's `targets:`): from the cycle that started it to its arrival.
+struct LegMetrics {
   bool arrived = false;
+  double start_s = -1.0;          // scene time the cycle took the goal (-1: never)
+  double time_s = -1.0;           // from its start to its arrival (-1: never arrived)
+  double min_distance_m = 0.0;    // to any obstacle while it was the goal
+  int contacts = 0;               // contacts that began while it was the goal
+};
+
+struct Metrics {
+  bool arrived = false;           // a task: every leg arrived
   double time_s = -1.0;           // first time d0 < tolerance (-1: never)
   bool collision = false;
   double collision_time_s = -1.0; // first time any link-obstacle distance <= 0
@@ -103,6 +112,7 @@ struct Metrics {
   int contacts_stopped = 0;       // the arm stopped or retreating (approach <= 1 cm/s)
   Layers layers = Layers::kField; // what the run went through
   LayerCounts layer_counts;
+  std::vector<LegMetrics> legs;   // a task's goals in order (empty: a single target)
 };
 
 // Approach speeds above this count a contact as "the arm drove into it".

@@ -37,6 +37,22 @@ struct ScenarioObstacle {
   std::vector<Waypoint> waypoints;   // piecewise-linear motion (held after the last one)
 };
 
+// One goal of a task (`targets:`): the fields of `target:`, how long to stay, how fast to go,
+// and, for a moving goal, its path (waypoints as obstacles have, held after the last).
+struct ScenarioGoal {
+  ivpf::Target target;              // position at t = 0 (the first waypoint's when it moves)
+  double tolerance = 0.01;          // m
+  double dwell_s = 0.0;             // s after the arrival before the next goal
+  double speed_scale = 1.0;         // (0, 1]
+  std::vector<Waypoint> waypoints;  // empty: the goal does not move
+};
+
+// A task's goals at most (the cycle's queue: firmware::cycle::kGoalQueueCapacity).
+inline constexpr int kMaxTaskGoals = 32;
+
+// Where goal `g` is at scene time t.
+Vec3 goal_position_at(const ScenarioGoal& g, double t) noexcept;
+
 struct Scenario {
   std::string name;
   std::string description;
@@ -52,6 +68,9 @@ struct Scenario {
   // Target.
   ivpf::Target target;
   double tolerance = 0.01;  // arrival when d0 < tolerance (m)
+  // A task (`targets:` instead of `target:`): its goals in order; target and tolerance above are
+  // the first goal's. Empty: the single target.
+  std::vector<ScenarioGoal> targets;
 
   std::vector<ScenarioObstacle> obstacles;
   std::string obstacle_a;  // names used for d1 and d2 (empty: none)

@@ -53,6 +53,12 @@ struct TelemetryConfig {
   int every = 1;                  // write every n-th cycle record
 };
 
+// The command socket (firmware/command/, docs/operate.md): `command_socket:` / --socket.
+struct CommandSocketConfig {
+  std::string path = "/run/ivpf/ivpf-fw.sock";  // empty: no socket
+  std::string group = "ivpf";                   // the socket's group (mode 0660)
+};
+
 struct Config {
   std::string can = "vcan0";
   double rate_hz = 250.0;
@@ -81,6 +87,7 @@ struct Config {
   ivpf::route::RouteParameters route;    // the way round a stall (docs/route.md)
   EnvelopeConfig envelope;
   TelemetryConfig telemetry;
+  CommandSocketConfig command_socket;
 };
 
 // Applies the bus file's per-drive limits (ivpf-fw --bus; keys max_speed, position_lower,

@@ -14,6 +14,7 @@
 #include "firmware/cycle/goal_queue.hpp"
 #include "firmware/cycle/obstacle_tracker.hpp"
 #include "firmware/cycle/safety_envelope.hpp"
+#include "firmware/cycle/status.hpp"
 #include "firmware/cycle/telemetry.hpp"
 #include "hal/joint_bus.hpp"
 #include "hal/obstacle_feed.hpp"
@@ -153,6 +154,9 @@ class ControlCycle {
   // cycles) hands in checked commands; the cycle applies them at its start, in order. False: the
   // ring is full (nothing taken; the sender says so).
   bool submit(const GoalCommand& c) noexcept { return goal_commands_.push(c); }
+  // Commands handed in and not yet taken (at most kGoalCommandRing; the producer's view).
+  [[nodiscard]] std::size_t pending_goal_commands() const noexcept { return goal_commands_.size(); }
+  static constexpr std::size_t kGoalCommandRing = 64;
   // Goal events (arrival, stall, abandonment, ...) for one consumer, off the hot path; a full
   // ring drops the newest (counted).
   bool pop_goal_event(GoalEvent& e) noexcept { return goal_events_.pop(e); }
@@ -161,6 +165,9 @@ class ControlCycle {
   [[nodiscard]] const Goal& goal() const noexcept { return goal_; }  // current (or last) goal
   [[nodiscard]] int queued() const noexcept { return queue_.size(); }
   [[nodiscard]] double speed_override() const noexcept { return speed_override_; }
+  // The newest snapshot of the cycle for one reader thread (status.hpp); false before the first
+  // cycle.
+  bool read_status(CycleStatus& out) noexcept { return status_.read(out); }
 
  private:
   void fault(std::uint64_t now_us, FaultCause c, int joint, std::uint32_t detail) noexcept;
@@ -178,6 +185,7 @@ class ControlCycle {
   void start_goal(std::uint64_t now_us, const Goal& g, GoalPhase phase) noexcept;
   void finish_goal(std::uint64_t now_us) noexcept;
   void abandon_goals(std::uint64_t now_us, AbandonReason why) noexcept;
+  void publish_status() noexcept;
   void goal_event(std::uint64_t now_us, GoalEventKind kind, std::uint32_t id,
                   AbandonReason why = AbandonReason::kNone) noexcept;
   [[nodiscard]] double goal_tolerance() const noexcept { return goal_.tolerance; }
@@ -230,8 +238,10 @@ class ControlCycle {
   GoalQueue queue_;
   Goal goal_{};
   GoalCommand command_{};
-  SpscRing<GoalCommand, 64> goal_commands_;
+  SpscRing<GoalCommand, kGoalCommandRing> goal_commands_;
   SpscRing<GoalEvent, 128> goal_events_;
+  LatestValue<CycleStatus> status_;
+  std::array<double, 4> tool_orientation_{1.0, 0.0, 0.0, 0.0};  // w, x, y, z of the last step's tool
   double speed_override_ = 1.0;
   std::uint64_t goal_since_us_ = 0;
   std::uint64_t dwell_until_us_ = 0;

@@ -20,6 +20,7 @@ struct Goal {
   double dwell_s = 0.0;         // stay this long after the arrival before the next goal
   double speed_scale = 1.0;     // (0, 1]: the nominal command's scale while this goal is followed
   double timeout_s = 0.0;       // > 0: abandoned when not arrived this long after it started
+  bool moving = false;          // a moving goal on its way (kMove): its arrival is not judged yet
 };
 
 // The queue itself: a ring of kGoalQueueCapacity goals, single-threaded (the cycle's).
@@ -57,6 +58,8 @@ enum class GoalCommandKind : std::uint8_t {
   kStream,     // the streamed goal: replaces the current one; a later kStream updates it
   kCancel,     // the current goal and the queue abandoned (kCancelled); the arm holds
   kSpeed,      // the speed override `value` in [0, 1] (scales every goal's command)
+  kMove,       // the current goal (the same id) moved: its new pose and `moving` flag; a moving
+               // goal of a task (the simulator's waypoints). Another id: ignored
 };
 
 struct GoalCommand {

@@ -22,8 +22,13 @@ enum class SweepFamily {
   kFastObstacle,       // a sphere crossing the way at 0.6-1.2 m/s (faster than the arm's tool)
   kTableTarget,        // the table (z = 0) as a box, the target 4-12 cm above it, 0-2 blocks on it
   kRandomStart,        // a random start pose within the joint limits, 1-3 static obstacles
+  // The task families (a scenario's targets:, the cycle's goal queue), run when asked for by
+  // name (SweepConfig::families), never in the round of the eleven above:
+  kPickPlace,          // 3-5 goals among 2-4 blocks on the table, 0.2 s dwell each, home at the end
+  kFollow,             // one goal moving at 2-10 cm/s for 2-4 s, 0-2 static spheres off its line
 };
-inline constexpr int kSweepFamilies = 11;
+inline constexpr int kSweepFamilies = 11;       // the round: scene index % 11
+inline constexpr int kSweepAllFamilies = 13;    // with the task families
 const char* to_string(SweepFamily f) noexcept;
 bool parse_sweep_family(const std::string& s, SweepFamily& out) noexcept;
 // Families whose obstacles move.
@@ -49,6 +54,8 @@ inline constexpr int kSweepMaxAttempts = 64;
 // Start: the Kinova home pose (random for kRandomStart); target: a random point in front of the
 // arm; 10 s runs; RRT* 0.3 s.
 SweepScene make_sweep_scene(unsigned seed, int index);
+// The same for a given family (the task families, or any other out of its round).
+SweepScene make_sweep_scene(unsigned seed, int index, SweepFamily family);
 Scenario make_sweep_scenario(unsigned seed, int index);  // make_sweep_scene(seed, index).scenario
 
 // The generator's acceptance test. False with `why`:

@@ -27,8 +27,13 @@ struct SweepConfig {
   // --set NAME=VALUE: controller, safety (safety.*) and route (route.*) parameters applied to
   // every scene after it is generated, in this order (names as in the scenario files).
   std::vector<std::pair<std::string, double>> sets;
+  // --family NAME (repeatable): scene i is of families[i % size]; empty: the round of the
+  // eleven (sweep_family). The task families run only so.
+  std::vector<SweepFamily> families;
   int threads = 1;                  // not part of the results
 };
+// The family of scene `index` under c.
+SweepFamily sweep_family(const SweepConfig& c, int index) noexcept;
 
 // One planner's run of one scene.
 struct SweepRecord {

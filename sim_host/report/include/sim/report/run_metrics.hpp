@@ -37,6 +37,11 @@ class RunMetrics {
   void add(double t, const kinematics::JointVector& q, const kinematics::JointVector& vel,
            const kinematics::JointVector& qdot, Sample extra);
 
+  // A task (s.targets): the cycle took leg `leg` (0-based) at scene time t / it arrived at t. The
+  // run's d0 is to the current leg's goal; the run arrived when the last leg did.
+  void start_leg(int leg, double t);
+  void arrive_leg(int leg, double t);
+
   [[nodiscard]] const kinematics::Model& robot() const { return robot_; }
   Metrics& metrics() { return result_.metrics; }
   RunResult take() { return std::move(result_); }
@@ -59,6 +64,8 @@ class RunMetrics {
   double dt_ = 0.004;
   int ia_ = -1;
   int ib_ = -1;
+  int leg_ = -1;           // the task's current leg (-1: none started)
+  int leg_contacts_ = 0;   // the run's contacts when it started
   int nvel_ = 0;
   bool keep_series_ = true;
   bool have_prev_ = false;
