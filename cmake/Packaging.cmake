@@ -32,6 +32,9 @@ string(REPLACE "what ivpf-fw does without --bus." "/etc/ivpf/bus.yml, generated 
 file(WRITE ${CMAKE_BINARY_DIR}/deploy/bus.yml "${_ivpf_bus_etc}")
 
 install(TARGETS ivpf-fw RUNTIME DESTINATION bin COMPONENT ivpf-fw)
+if(TARGET ivpf-ctl)  # the operator's client of the command socket (docs/operate.md)
+  install(TARGETS ivpf-ctl RUNTIME DESTINATION bin COMPONENT ivpf-fw)
+endif()
 install(FILES ${IVPF_DEPLOY_DIR}/ivpf-fw.yaml ${IVPF_DEPLOY_DIR}/can.conf ${CMAKE_BINARY_DIR}/deploy/bus.yml
         DESTINATION /etc/ivpf COMPONENT ivpf-fw)
 install(FILES ${PROJECT_SOURCE_DIR}/can/eds/ivpf_cia402_drive.eds DESTINATION /etc/ivpf/eds COMPONENT ivpf-fw)
@@ -40,7 +43,7 @@ install(FILES ${IVPF_DEPLOY_DIR}/ivpf-fw.service ${IVPF_DEPLOY_DIR}/ivpf-can@.se
 install(FILES ${IVPF_DEPLOY_DIR}/ivpf-fw.conf DESTINATION lib/sysusers.d COMPONENT ivpf-fw)
 install(PROGRAMS ${IVPF_DEPLOY_DIR}/ivpf-can DESTINATION libexec/ivpf-fw COMPONENT ivpf-fw)
 install(FILES ${PROJECT_SOURCE_DIR}/README.md ${PROJECT_SOURCE_DIR}/docs/deploy.md ${PROJECT_SOURCE_DIR}/docs/firmware.md
-              ${PROJECT_SOURCE_DIR}/docs/can.md
+              ${PROJECT_SOURCE_DIR}/docs/can.md ${PROJECT_SOURCE_DIR}/docs/operate.md
         DESTINATION share/doc/ivpf-fw COMPONENT ivpf-fw)
 
 # dpkg's architecture name of the target.

@@ -33,6 +33,7 @@ expected=$(sort <<'LIST'
 /etc/ivpf/ivpf-fw.yaml
 /lib/systemd/system/ivpf-can@.service
 /lib/systemd/system/ivpf-fw.service
+/usr/bin/ivpf-ctl
 /usr/bin/ivpf-fw
 /usr/lib/sysusers.d/ivpf-fw.conf
 /usr/libexec/ivpf-fw/ivpf-can
@@ -40,6 +41,7 @@ expected=$(sort <<'LIST'
 /usr/share/doc/ivpf-fw/can.md
 /usr/share/doc/ivpf-fw/deploy.md
 /usr/share/doc/ivpf-fw/firmware.md
+/usr/share/doc/ivpf-fw/operate.md
 LIST
 )
 if [ "$files" != "$expected" ]; then
