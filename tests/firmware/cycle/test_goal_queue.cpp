@@ -302,3 +302,30 @@ TEST(ControlCycleGoals, GivenAMovingGoal_ThenItArrivesOnlyOnceItHasStopped) {
   CHECK(rig.cc->submit(m));
   CHECK(rig.until(GoalEventKind::kArrived, 4, 500) >= 0);
 }
+
+TEST(ControlCycleGoals, GivenAGoalBehindTheSphere_WhenTheFieldStalls_ThenAStallEventPerPlanRequest) {
+  // The paper's static scene with the real hand: the tool cannot reach the target beside the
+  // sphere (docs/results.md), the field stalls and the route layer asks for a way round.
+  GoalRig rig;
+  rig.feed.list.items[0].position_m = {0.45, 0.1, 0.4};
+  rig.make();
+  rig.follow();
+  rig.submit(GoalCommandKind::kQueue, 6, ivpf::Vec3(0.45, 0.0, 0.4));
+  ivpf::route::PlanRequest req;
+  for (int i = 0; i < 3000; ++i) {
+    rig.follow();
+    while (rig.cc->pop_plan_request(req)) {
+      ivpf::route::Route none;  // the planner found nothing: the field goes on
+      none.request = req.id;
+      rig.cc->deliver_route(none);
+    }
+  }
+  const auto requests = rig.cc->counters().route_requests;
+  std::printf("\n  goal behind the sphere: %u plan requests, %d stall events", requests, rig.count(GoalEventKind::kStalled));
+  CHECK(requests > 0);
+  CHECK_EQUAL(static_cast<int>(requests), rig.count(GoalEventKind::kStalled));
+  CHECK_EQUAL(requests, rig.cc->counters().goal_stalls);
+  for (const GoalEvent& e : rig.events) {
+    if (e.kind == GoalEventKind::kStalled) CHECK_EQUAL(6U, e.goal);
+  }
+}
