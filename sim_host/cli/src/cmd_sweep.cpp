@@ -38,6 +38,7 @@ struct SweepCliOptions {
   bool prove_blocked = false;
   double prove_time = 10.0;
   std::vector<std::string> merge;
+  std::vector<std::string> families;  // --family NAME
 };
 
 void progress(int done, int total) {
@@ -136,10 +137,16 @@ int sweep_cmd(const SweepCliOptions& o) {
   experiments::SweepConfig c;
   c.n = o.n;
   c.seed = o.seed;
-  if (!experiments::parse_sweep_suite(o.suite, c.suite)) {
+  experiments::SweepSuite suite{};
+  if (!experiments::parse_sweep_suite(o.suite, suite)) {
     std::fprintf(stderr, "ivpf-sim sweep: unknown suite '%s' (standard or arm)\n", o.suite.c_str());
     return kExitUsage;
   }
+  if (suite != experiments::SweepSuite::kStandard && !o.families.empty()) {
+    std::fprintf(stderr, "ivpf-sim sweep: give --suite or --family, not both\n");
+    return kExitUsage;
+  }
+  c.families = experiments::sweep_suite_families(suite);
   c.planners.clear();
   std::stringstream list(o.planners);
   std::string item;
@@ -150,6 +157,14 @@ int sweep_cmd(const SweepCliOptions& o) {
       return kExitUsage;
     }
     c.planners.push_back(p);
+  }
+  for (const std::string& name : o.families) {
+    experiments::SweepFamily f{};
+    if (!experiments::parse_sweep_family(name, f)) {
+      std::fprintf(stderr, "ivpf-sim sweep: --family: unknown family '%s'\n", name.c_str());
+      return kExitUsage;
+    }
+    c.families.push_back(f);
   }
   if (!parse_layers(o.layers, c.layers)) {
     std::fprintf(stderr, "ivpf-sim sweep: --layers: expected field, firmware or full, got '%s'\n",
@@ -218,8 +233,8 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--seed", opts->seed, "Seed (default 1); the same seed gives the same scenes");
   cmd->add_option("--suite", opts->suite,
                   "standard (the eleven families above, default) or arm: the arm against its own body and "
-                  "its cell, no sensed obstacles (near_base, low_target, behind_base, folded_start, "
-                  "cell_shapes; docs/results.md)");
+                  "its cell, no sensed obstacles, as --family near_base --family low_target --family "
+                  "behind_base --family folded_start --family cell_shapes (docs/results.md)");
   cmd->add_option("--planners", opts->planners, "Comma-separated: ivpf,vpf,rrt (default all)");
   cmd->add_option("--layers", opts->layers,
                   "Controller layers for IVPF/VPF: field (ivpf::step alone), firmware (the firmware's "
@@ -244,6 +259,9 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
                 "Where IVPF or VPF failed on a static family, run informed RRT* with a long budget "
                 "to show whether a collision-free path exists at all");
   cmd->add_option("--prove-time", opts->prove_time, "RRT* budget of --prove-blocked (default 10 s)");
+  cmd->add_option("--family", opts->families,
+                  "Run only this family (repeatable; scene i is of the i-th mod the count); the task "
+                  "families pick_place and follow run only so");
   cmd->add_option("--merge", opts->merge,
                   "Combine the --json files of a sharded sweep: print the same table (and with "
                   "--json, the same JSON) as the unsharded run; other options are ignored")

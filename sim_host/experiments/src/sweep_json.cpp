@@ -91,7 +91,7 @@ json sets_json(const std::vector<std::pair<std::string, double>>& sets) {
 bool same_sweep(const SweepConfig& a, const SweepConfig& b) {
   return a.seed == b.seed && a.n == b.n && a.planners == b.planners && a.layers == b.layers &&
          a.duration == b.duration && a.prove_blocked == b.prove_blocked && a.prove_time_s == b.prove_time_s &&
-         a.sets == b.sets;
+         a.sets == b.sets && a.families == b.families;
 }
 
 }  // namespace
@@ -118,7 +118,7 @@ nlohmann::json sweep_to_json(const SweepConfig& c, const std::vector<SweepRecord
       summary.push_back(row);
     }
   }
-  json out{{"format", kFormat},
+  json out = json{{"format", kFormat},
               {"seed", c.seed},
               {"n", c.n},
               {"planners", planners},
@@ -130,7 +130,11 @@ nlohmann::json sweep_to_json(const SweepConfig& c, const std::vector<SweepRecord
               {"shard", json{{"index", c.shard_index}, {"count", c.shard_count}}},
               {"scenes", scenes},
               {"summary", summary}};
-  if (c.suite != SweepSuite::kStandard) out["suite"] = to_string(c.suite);  // absent: the standard suite
+  if (!c.families.empty()) {  // only with --family: the files of a round sweep are as before
+    json families = json::array();
+    for (SweepFamily f : c.families) families.push_back(to_string(f));
+    out["families"] = families;
+  }
   return out;
 }
 
@@ -152,11 +156,6 @@ hal::Result<> sweep_from_json(const nlohmann::json& j, SweepConfig& c, std::vect
     return hal::failure("seed: expected an unsigned 32-bit integer");
   }
   cfg.seed = static_cast<unsigned>(sd->get<long long>());
-  if (const auto su = j.find("suite"); su != j.end()) {
-    if (!su->is_string() || !parse_sweep_suite(su->get<std::string>(), cfg.suite)) {
-      return hal::failure("suite: expected standard or arm");
-    }
-  }
   if (!get_int(j, "n", cfg.n, error) || !get_string(j, "layers", layers, error) ||
       !get_bool(j, "prove_blocked", cfg.prove_blocked, error) ||
       !get_number(j, "prove_time_s", cfg.prove_time_s, error)) {
@@ -180,6 +179,17 @@ hal::Result<> sweep_from_json(const nlohmann::json& j, SweepConfig& c, std::vect
         return hal::failure("sets: expected a list of [name, value], got " + kv.dump());
       }
       cfg.sets.emplace_back(kv[0].get<std::string>(), kv[1].get<double>());
+    }
+  }
+  const auto fm = j.find("families");
+  if (fm != j.end()) {  // only with --family
+    if (!fm->is_array()) return hal::failure("families: expected a list of family names");
+    for (const json& f : *fm) {
+      SweepFamily family{};
+      if (!f.is_string() || !parse_sweep_family(f.get<std::string>(), family)) {
+        return hal::failure("families: unknown family " + f.dump());
+      }
+      cfg.families.push_back(family);
     }
   }
   const auto pl = j.find("planners");
@@ -220,7 +230,7 @@ hal::Result<> sweep_from_json(const nlohmann::json& j, SweepConfig& c, std::vect
     if (!parse_sweep_family(family, r.family) || !parse_planner(planner, r.planner)) {
       return hal::failure(where + ": unknown family '" + family + "' or planner '" + planner + "'");
     }
-    if (r.index < 0 || r.index >= cfg.n || sweep_family(r.index, cfg.suite) != r.family) {
+    if (r.index < 0 || r.index >= cfg.n || sweep_family(cfg, r.index) != r.family) {
       return hal::failure(where + ": index " + std::to_string(r.index) + " does not belong to family '" + family +
                           "' of a sweep of " + std::to_string(cfg.n));
     }
