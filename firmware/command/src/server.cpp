@@ -46,7 +46,10 @@ bool set_nonblocking(int fd) {
   return flags >= 0 && fcntl(fd, F_SETFL, flags | O_NONBLOCK) == 0;
 }
 
-std::string errno_text() { return std::strerror(errno); }
+std::string errno_text() {
+  char buf[128];
+  return strerror_r(errno, buf, sizeof buf);  // GNU: the message, in buf or static
+}
 
 kinematics::Quat quat_of(const std::array<double, 4>& wxyz) {
   return kinematics::Quat(wxyz[0], wxyz[1], wxyz[2], wxyz[3]);

@@ -186,14 +186,14 @@ hal::Result<> read_cell(const YAML::Node& map, const std::string& file, const st
   }
   std::set<std::string> seen;
   if (const YAML::Node shapes = map["shapes"]) {
-    const hal::Result<> r = read_list(rd, shapes, section + ".shapes", cell.shapes, cell.num_shapes,
+    hal::Result<> r = read_list(rd, shapes, section + ".shapes", cell.shapes, cell.num_shapes,
                                       [&](const YAML::Node& n, const std::string& f, ivpf::world::CellShape& out) {
                                         return read_shape(rd, n, f, seen, out);
                                       });
     if (!r) return r;
   }
   if (const YAML::Node zones = map["zones"]) {
-    const hal::Result<> r = read_list(rd, zones, section + ".zones", cell.zones, cell.num_zones,
+    hal::Result<> r = read_list(rd, zones, section + ".zones", cell.zones, cell.num_zones,
                                       [&](const YAML::Node& n, const std::string& f, ivpf::world::Zone& out) {
                                         return read_zone(rd, n, f, seen, out);
                                       });

@@ -49,7 +49,8 @@ class Connection {
     std::memcpy(a.sun_path, path.c_str(), path.size() + 1);
     fd_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
     if (fd_ < 0 || ::connect(fd_, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0) {  // NOLINT
-      why = std::strerror(errno);
+      char buf[128];
+      why = strerror_r(errno, buf, sizeof buf);  // GNU: the message, in buf or static
       return false;
     }
     return true;
