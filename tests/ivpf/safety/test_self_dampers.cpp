@@ -14,6 +14,7 @@
 #include "ivpf/parameters.hpp"
 #include "ivpf/safety/safety_filter.hpp"
 #include "ivpf/world/self.hpp"
+#include "test_cell.hpp"
 
 // CppUTest last: its leak-detector macros redefine new.
 #include <CppUTest/TestHarness.h>
@@ -46,26 +47,6 @@ struct Outcome {
   int runs = 0;
 };
 
-// A cluttered cell: a wall, a post and a lamp, a keep-out zone for the arm and one for the tool.
-world::Cell cluttered_cell() {
-  namespace geo = ivpf::geometry;
-  using ivpf::Vec3;
-  world::Cell c;
-  c.num_shapes = 3;
-  world::set_name(c.shapes[0].name, "wall");
-  c.shapes[0].shape = geo::Box{Vec3(0.45, 0.0, 0.4), Eigen::Matrix3d::Identity(), Vec3(0.02, 0.4, 0.4)};
-  world::set_name(c.shapes[1].name, "post");
-  c.shapes[1].shape = geo::Capsule{Vec3(-0.3, 0.3, 0.0), Vec3(-0.3, 0.3, 0.8), 0.05};
-  world::set_name(c.shapes[2].name, "lamp");
-  c.shapes[2].shape = geo::Sphere{Vec3(0.0, 0.0, 1.0), 0.08};
-  c.num_zones = 2;
-  world::set_name(c.zones[0].name, "operator");
-  c.zones[0].box = geo::Box{Vec3(0.0, -0.55, 0.4), Eigen::Matrix3d::Identity(), Vec3(0.3, 0.1, 0.4)};
-  world::set_name(c.zones[1].name, "fixture");
-  c.zones[1].box = geo::Box{Vec3(-0.35, -0.3, 0.3), Eigen::Matrix3d::Identity(), Vec3(0.12, 0.12, 0.12)};
-  c.zones[1].tool_only = true;
-  return c;
-}
 
 // `filtered`: through the safety layer; else the nominal command as it is (both through the
 // drives' acceleration limit). In `cell` (the mounting plane alone by default).
@@ -138,7 +119,7 @@ TEST(SelfDampers, RandomCommandsThroughTheLayerNeverEnterTheCellsShapesOrZones) 
 #else
   constexpr int kRuns = 40;
 #endif
-  const world::Cell cell = cluttered_cell();
+  const world::Cell cell = test_support::cluttered_cell();
   const Outcome unfiltered = run_property(false, kRuns, 47, cell);
   const Outcome filtered = run_property(true, kRuns, 47, cell);
   char msg[160];
@@ -151,7 +132,7 @@ TEST(SelfDampers, RandomCommandsThroughTheLayerNeverEnterTheCellsShapesOrZones) 
 
 // The cell's fixed shapes join the field's obstacles after the sensor's, static, while there is room.
 TEST(SelfDampers, CellShapesAreAppendedToTheFieldsObstaclesWhileThereIsRoom) {
-  const world::Cell cell = cluttered_cell();  // 3 shapes, 2 zones
+  const world::Cell cell = test_support::cluttered_cell();  // 3 shapes, 2 zones
   ivpf::StepInput in;
   in.num_obstacles = 2;
   LONGS_EQUAL(3, ivpf::append_cell_shapes(cell, in));

@@ -15,6 +15,7 @@
 
 #include "ivpf/world/arm_world.hpp"
 #include "ivpf/world/self.hpp"
+#include "test_cell.hpp"
 
 // CppUTest last: its leak-detector macros redefine new.
 #include <CppUTest/TestHarness.h>
@@ -303,34 +304,11 @@ TEST(NearestSelf, PlaneSwitch) {
   CHECK(below > 10 / kScale);
 }
 
-namespace {
-
-// A cell with every kind of element: a wall (box), a post (capsule), a lamp (sphere), a keep-out
-// zone for the whole arm and one for the tool only.
-world::Cell test_cell() {
-  world::Cell c;
-  c.num_shapes = 3;
-  world::set_name(c.shapes[0].name, "wall");
-  c.shapes[0].shape = geo::Box{Vec3(0.45, 0.0, 0.4), Eigen::Matrix3d::Identity(), Vec3(0.02, 0.4, 0.4)};
-  world::set_name(c.shapes[1].name, "post");
-  c.shapes[1].shape = geo::Capsule{Vec3(-0.3, 0.3, 0.0), Vec3(-0.3, 0.3, 0.8), 0.05};
-  world::set_name(c.shapes[2].name, "lamp");
-  c.shapes[2].shape = geo::Sphere{Vec3(0.0, 0.0, 1.0), 0.08};
-  c.num_zones = 2;
-  world::set_name(c.zones[0].name, "operator");
-  c.zones[0].box = geo::Box{Vec3(0.0, -0.55, 0.4), Eigen::Matrix3d::Identity(), Vec3(0.3, 0.1, 0.4)};
-  world::set_name(c.zones[1].name, "fixture");
-  c.zones[1].box = geo::Box{Vec3(-0.35, -0.3, 0.3), Eigen::Matrix3d::Identity(), Vec3(0.12, 0.12, 0.12)};
-  c.zones[1].tool_only = true;
-  return c;
-}
-
-}  // namespace
 
 TEST_GROUP(CellElements){};
 
 TEST(CellElements, OrderNamesAndKinds) {
-  const world::Cell c = test_cell();
+  const world::Cell c = test_support::cluttered_cell();
   LONGS_EQUAL(6, world::cell_elements(c));
   LONGS_EQUAL(world::kPlane, world::cell_element(c, 0));
   CHECK_TRUE(world::is_cell_shape(world::cell_element(c, 1)));
@@ -350,7 +328,7 @@ TEST(CellElements, OrderNamesAndKinds) {
 
 TEST(CellElements, ToolOnlyZonesKeepOutTheHandAlone) {
   const kinematics::Model m = kinematics::j2n6s200();
-  const world::Cell c = test_cell();
+  const world::Cell c = test_support::cluttered_cell();
   const int tool_zone = world::zone(1);
   const int arm_zone = world::zone(0);
   int hand_bodies = 0;
@@ -368,7 +346,7 @@ TEST(CellElements, NearestSelfEqualsTheDirectLoopWithShapesAndZones) {
   // Against GJK called directly on every (body, element) the element applies to, and the culling
   // bound never above the distance it bounds.
   const kinematics::Model m = kinematics::j2n6s200();
-  const world::Cell c = test_cell();
+  const world::Cell c = test_support::cluttered_cell();
   std::mt19937_64 rng(777);
   int nearest_is_cell = 0;
   for (int k = 0; k < 1000 / kScale; ++k) {
@@ -404,7 +382,7 @@ TEST(CellElements, ArmWorldRefusesAConfigurationInAZone) {
   const kinematics::Model m = kinematics::j2n6s200();
   world::ArmWorld w;
   w.set_robot(m);
-  w.set_cell(test_cell());
+  w.set_cell(test_support::cluttered_cell());
   std::mt19937_64 rng(31);
   int in_zone = 0;
   for (int k = 0; k < 3000 / kScale; ++k) {
@@ -420,16 +398,16 @@ TEST(CellElements, ArmWorldRefusesAConfigurationInAZone) {
 }
 
 TEST(CellElements, ValidationNamesWhatIsWrong) {
-  world::Cell c = test_cell();
+  world::Cell c = test_support::cluttered_cell();
   c.shapes[1].name[0] = '\0';
   STRCMP_CONTAINS("every shape needs a name", world::validate(c));
-  c = test_cell();
+  c = test_support::cluttered_cell();
   std::get<geo::Sphere>(c.shapes[2].shape).radius = std::numeric_limits<double>::quiet_NaN();
   STRCMP_CONTAINS("cell.shapes", world::validate(c));
-  c = test_cell();
+  c = test_support::cluttered_cell();
   c.zones[0].box.half_extents.y() = 0.0;
   STRCMP_CONTAINS("cell.zones", world::validate(c));
-  c = test_cell();
+  c = test_support::cluttered_cell();
   c.num_zones = world::kMaxZones + 1;
   STRCMP_CONTAINS("at most 8 zones", world::validate(c));
 }
