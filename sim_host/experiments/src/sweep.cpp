@@ -10,6 +10,7 @@
 #include "hal/base/splitmix.hpp"
 #include "ivpf/geometry/distance.hpp"
 #include "ivpf/parameters.hpp"
+#include "ivpf/world/goal_check.hpp"
 #include "ivpf/world/self.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "sim/baselines/rrt_planner.hpp"
@@ -150,6 +151,20 @@ Scenario draw(unsigned seed, int index, int attempt, SweepFamily family) {
   s.rrt_seed = seed == 0 ? 1U : seed;
   const kinematics::Model robot = kinematics::j2n6s200(s.hand, s.fingers);
   kinematics::Data kin;
+  if (family == SweepFamily::kFoldedStart) {
+    // Folded: joint 2 and 3 bent back towards the base, the wrist anywhere, until the tool is
+    // within 30 cm of the base's axis (sweep_scene_valid refuses a start touching itself).
+    for (int tries = 0; tries < 200; ++tries) {
+      for (int i : {0, 3, 4, 5}) s.start_q[i] = rng.uniform(0.0, 2.0 * kPi);
+      for (int i : {1, 2}) {
+        const auto& lim = robot.limits[static_cast<std::size_t>(i)];
+        s.start_q[i] = rng.uniform(lim.lower + 0.1, lim.upper - 0.1);
+      }
+      kinematics::forward_kinematics(robot, s.start_q, kin);
+      const Vec3 p = kinematics::tool_pose(kin).translation();
+      if (std::hypot(p.x(), p.y()) < 0.30 && p.z() > 0.1) break;
+    }
+  }
   if (family == SweepFamily::kRandomStart) {
     // Joints 1, 4, 5, 6 anywhere; joints 2 and 3 within 60 degrees of home, inside their limits.
     for (int i : {0, 3, 4, 5}) {
@@ -298,6 +313,96 @@ Scenario draw(unsigned seed, int index, int attempt, SweepFamily family) {
       }
       break;
     }
+    case SweepFamily::kPickPlace: {
+      // A pick-and-place task on the table (the mounting plane): 2-4 blocks 4-10 cm on it, 2-4
+      // goals 8-25 cm above it in front of the arm (0.2 s dwell at each), then home (the start's
+      // tool point).
+      s.duration = 40.0;
+      const int blocks = rng.integer(2, 4);
+      for (int k = 0; k < blocks; ++k) {
+        const double a = rng.uniform(0.04, 0.10);
+        const double r = rng.uniform(0.30, 0.65);
+        const double phi = rng.uniform(-0.8, 0.8);
+        s.obstacles.push_back(box(letter_name(k), k + 1, Vec3(r * std::cos(phi), r * std::sin(phi), 0.5 * a),
+                                  Vec3(a, a, a), Quat(Eigen::AngleAxisd(rng.uniform(0.0, kPi), Vec3::UnitZ()))));
+      }
+      const int goals = rng.integer(2, 4);
+      for (int k = 0; k < goals; ++k) {
+        ScenarioGoal g;
+        const double r = rng.uniform(0.35, 0.60);
+        const double phi = rng.uniform(-0.7, 0.7);
+        g.target.position = Vec3(r * std::cos(phi), r * std::sin(phi), rng.uniform(0.08, 0.25));
+        g.dwell_s = 0.2;
+        s.targets.push_back(g);
+      }
+      ScenarioGoal home_goal;
+      home_goal.target.position = ee;
+      s.targets.push_back(home_goal);
+      s.target = s.targets.front().target;
+      break;
+    }
+    case SweepFamily::kFollow: {
+      // A goal that moves (a conveyor, a hand-guided target): from the drawn target along a random
+      // direction at 2-10 cm/s for 2-4 s, then held; 0-2 static spheres 12-25 cm off its line.
+      ScenarioGoal g;
+      const Vec3 dir = rng.unit_vector();
+      const double speed = rng.uniform(0.02, 0.10);
+      const double t_end = rng.uniform(2.0, 4.0);
+      g.waypoints = {Waypoint{0.0, target}, Waypoint{t_end, target + speed * t_end * dir}};
+      g.target.position = target;
+      s.targets.push_back(g);
+      const int n = rng.integer(0, 2);
+      for (int k = 0; k < n; ++k) {
+        const Vec3 mid = target + rng.uniform(0.0, 1.0) * speed * t_end * dir;
+        const Vec3 off = perpendicular(dir);
+        const Vec3 c = mid + rng.uniform(0.12, 0.25) * (Eigen::AngleAxisd(rng.uniform(0.0, 2.0 * kPi), dir) * off);
+        s.obstacles.push_back(sphere(letter_name(k), k + 1, c, rng.uniform(0.04, 0.06)));
+      }
+      break;
+    }
+    case SweepFamily::kNearBase: {
+      const double r = rng.uniform(0.12, 0.30);
+      const double phi = rng.uniform(-kPi, kPi);
+      s.target.position = Vec3(r * std::cos(phi), r * std::sin(phi), rng.uniform(0.02, 0.25));
+      break;
+    }
+    case SweepFamily::kLowTarget: {
+      const double r = rng.uniform(0.35, 0.65);
+      const double phi = rng.uniform(-0.5 * kPi, 0.5 * kPi);
+      s.target.position = Vec3(r * std::cos(phi), r * std::sin(phi), rng.uniform(0.02, 0.08));
+      break;
+    }
+    case SweepFamily::kBehindBase: {
+      const double r = rng.uniform(0.30, 0.60);
+      const double phi = kPi + rng.uniform(-50.0, 50.0) * kDeg;
+      s.target.position = Vec3(r * std::cos(phi), r * std::sin(phi), rng.uniform(0.10, 0.50));
+      break;
+    }
+    case SweepFamily::kFoldedStart:
+      break;  // the start above, the target of every family
+    case SweepFamily::kCellShapes: {
+      // A wall (cell shape) across the straight way, a post beside it and a keep-out zone on the
+      // other side of the way; nothing sensed.
+      const Vec3 mid = along(ee, target, rng.uniform(0.35, 0.65));
+      const Vec3 side = d.cross(Vec3::UnitZ()).normalized();
+      ivpf::world::Cell& cell = s.cell;
+      cell.num_shapes = 2;
+      ivpf::world::set_name(cell.shapes[0].name, "wall");
+      const double yaw = std::atan2(d.y(), d.x());
+      cell.shapes[0].shape = ivpf::geometry::Box{mid, Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix(),
+                                                 Vec3(0.01, rng.uniform(0.06, 0.12), rng.uniform(0.06, 0.12))};
+      ivpf::world::set_name(cell.shapes[1].name, "post");
+      const Vec3 foot = mid + rng.uniform(0.15, 0.25) * side;
+      cell.shapes[1].shape = ivpf::geometry::Capsule{Vec3(foot.x(), foot.y(), 0.0), Vec3(foot.x(), foot.y(), rng.uniform(0.3, 0.7)),
+                                                     rng.uniform(0.02, 0.05)};
+      cell.num_zones = 1;
+      ivpf::world::set_name(cell.zones[0].name, "keep out");
+      const Vec3 zc = mid - rng.uniform(0.18, 0.28) * side;
+      cell.zones[0].box = ivpf::geometry::Box{zc, Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix(),
+                                              Vec3(rng.uniform(0.05, 0.12), rng.uniform(0.05, 0.1), rng.uniform(0.1, 0.3))};
+      cell.zones[0].tool_only = rng.integer(0, 1) == 1;
+      break;
+    }
     case SweepFamily::kRandomStart: {
       const int n = rng.integer(1, 3);
       for (int k = 0; k < n; ++k) {
@@ -325,24 +430,37 @@ Scenario draw(unsigned seed, int index, int attempt, SweepFamily family) {
 }  // namespace
 
 namespace {
-constexpr hal::EnumNames<SweepFamily::kRandomStart> kFamilyNames{
+constexpr hal::EnumNames<SweepFamily::kCellShapes> kFamilyNames{
     "approaching_sphere", "wall",          "clutter",      "wall_behind",        "between",       "rotated_boxes",
-    "moving_box_capsule", "several_movers", "fast_obstacle", "table_target", "random_start"};
-static_assert(decltype(kFamilyNames)::kCount == kSweepFamilies);
+    "moving_box_capsule", "several_movers", "fast_obstacle", "table_target", "random_start", "pick_place",
+    "follow",             "near_base",     "low_target",   "behind_base",        "folded_start",  "cell_shapes"};
+static_assert(decltype(kFamilyNames)::kCount == kSweepAllFamilies);
+constexpr hal::EnumNames<SweepSuite::kArm> kSuiteNames{"standard", "arm"};
 }  // namespace
 
-// Every value past kTableTarget reads "random_start".
-const char* to_string(SweepFamily f) noexcept { return kFamilyNames.name(f, "random_start"); }
+const char* to_string(SweepFamily f) noexcept { return kFamilyNames.name(f, "unknown"); }
+
+const char* to_string(SweepSuite s) noexcept { return kSuiteNames.name(s, "unknown"); }
+
+bool parse_sweep_suite(const std::string& s, SweepSuite& out) noexcept { return kSuiteNames.parse(s, out); }
 
 bool parse_sweep_family(const std::string& s, SweepFamily& out) noexcept { return kFamilyNames.parse(s, out); }
 
 bool sweep_family_moving(SweepFamily f) noexcept {
   return f == SweepFamily::kApproachingSphere || f == SweepFamily::kMovingBoxCapsule ||
          f == SweepFamily::kSeveralMovers || f == SweepFamily::kFastObstacle;
-}
+}  // (follow's goal moves, its obstacles do not)
 
 SweepFamily sweep_family(int index) noexcept {
   return static_cast<SweepFamily>(((index % kSweepFamilies) + kSweepFamilies) % kSweepFamilies);
+}
+
+std::vector<SweepFamily> sweep_suite_families(SweepSuite s) {
+  if (s == SweepSuite::kArm) {
+    return {SweepFamily::kNearBase, SweepFamily::kLowTarget, SweepFamily::kBehindBase, SweepFamily::kFoldedStart,
+            SweepFamily::kCellShapes};
+  }
+  return {};
 }
 
 bool sweep_scene_valid(const Scenario& s, std::string& why) {
@@ -369,11 +487,11 @@ bool sweep_scene_valid(const Scenario& s, std::string& why) {
           " m of link " + std::to_string(near.front().link) + " at the start";
     return false;
   }
-  // A start pose touching (or nearly) itself or the mounting plane.
+  // A start pose touching (or nearly) itself or the cell (mounting plane, shapes, zones).
   const ivpf::world::SelfDistance self =
       ivpf::world::nearest_self(robot, s.cell, ivpf::world::bodies_at(robot, s.start_q));
   if (self.result.distance < kSweepStartClearance) {
-    why = "start pose within " + std::to_string(kSweepStartClearance) + " m of itself or the mounting plane";
+    why = "start pose within " + std::to_string(kSweepStartClearance) + " m of itself or the cell";
     return false;
   }
   // A mover that runs into a part of the arm no joint can move (the base): no motion
@@ -390,6 +508,30 @@ bool sweep_scene_valid(const Scenario& s, std::string& why) {
     why = "target out of reach";
     return false;
   }
+  // A task: every later goal (a moving one along its path, every 0.25 s) passes the goal checks
+  // against the obstacles at t = 0, at least kSweepTargetClearance from each.
+  std::vector<ivpf::geometry::Shape> shapes;
+  for (const ScenarioObstacle& o : s.obstacles) shapes.push_back(obstacle_shape_at(o, 0.0));
+  for (std::size_t i = 0; i < s.targets.size(); ++i) {
+    const ScenarioGoal& g = s.targets[i];
+    const double t_end = g.waypoints.empty() ? 0.0 : g.waypoints.back().t;
+    for (double t = 0.0; t <= t_end + 1e-9; t += 0.25) {
+      ivpf::world::GoalPose pose;
+      pose.position = goal_position_at(g, t);
+      pose.orientation = g.target.orientation;
+      pose.has_orientation = g.target.has_orientation;
+      pose.tolerance = std::max(g.tolerance, kSweepTargetClearance);
+      const ivpf::world::GoalCheck c = ivpf::world::check_goal(robot, s.start_q, pose, ivpf::world::GoalScene{shapes, {}});
+      if (!c.accepted()) {
+        why = "targets[" + std::to_string(i) + "]: " + ivpf::world::to_string(c.rejection);
+        return false;
+      }
+      if (pose.position.z() < 0.05) {
+        why = "targets[" + std::to_string(i) + "]: within 5 cm of the table";
+        return false;
+      }
+    }
+  }
   kinematics::JointVector goal;
   double error_m = 0.0;
   // Few IK seeds first (most targets are found from the start pose or the next two), more
@@ -403,9 +545,11 @@ bool sweep_scene_valid(const Scenario& s, std::string& why) {
   return true;
 }
 
-SweepScene make_sweep_scene(unsigned seed, int index) {
+SweepScene make_sweep_scene(unsigned seed, int index) { return make_sweep_scene(seed, index, sweep_family(index)); }
+
+SweepScene make_sweep_scene(unsigned seed, int index, SweepFamily family) {
   SweepScene out;
-  out.family = sweep_family(index);
+  out.family = family;
   for (int attempt = 0; attempt < kSweepMaxAttempts; ++attempt) {
     out.scenario = draw(seed, index, attempt, out.family);
     out.attempts = attempt + 1;

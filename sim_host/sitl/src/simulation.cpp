@@ -6,6 +6,7 @@
 #include <limits>
 #include <numbers>
 
+#include "ivpf/cell_obstacles.hpp"
 #include "run_recorder.hpp"
 #include "sim/baselines/rrt_planner.hpp"
 #include "sim/report/run_metrics.hpp"
@@ -52,6 +53,8 @@ RunResult run_field(const Scenario& s, Planner planner, const RunOptions& opt) {
       o.shape = obstacle_shape_at(s.obstacles[j], t);
       o.velocity = obstacle_velocity_at(s.obstacles[j], t);
     }
+    in.num_obstacles = static_cast<int>(s.obstacles.size());
+    ivpf::append_cell_shapes(model.cell, in);  // as the firmware's cycle: the cell's shapes after the obstacles
     ivpf::step(model, data, in, out);
     Sample extra;
     extra.tangential = out.tangential_active;
@@ -71,6 +74,16 @@ RunResult run_field(const Scenario& s, Planner planner, const RunOptions& opt) {
 RunResult run_controller(const Scenario& s, Planner planner, const RunOptions& opt) {
   return opt.layers == Layers::kField ? run_field(s, planner, opt) : run_firmware(s, planner, opt);
 }
+
+namespace {
+// A task (targets:) is the cycle's goal queue: the field alone and RRT* follow one target.
+RunResult task_not_supported(const Scenario& s, Planner planner, const RunOptions& opt, const char* what) {
+  RunRecorder runner(s, opt, planner);
+  RunResult r = runner.take();
+  r.metrics.note = std::string("a task (targets:) runs through the firmware's layers only; ") + what;
+  return r;
+}
+}  // namespace
 
 RunResult execute_path(const Scenario& s, const JointPath& path, const RunOptions& opt) {
   RunRecorder runner(s, opt, Planner::kRrt);
@@ -149,6 +162,10 @@ RunResult execute_path(const Scenario& s, const JointPath& path, const RunOption
 }
 
 RunResult run(const Scenario& s, Planner planner, const RunOptions& opt) {
+  if (!s.targets.empty() && planner == Planner::kRrt) return task_not_supported(s, planner, opt, "RRT* plans one goal");
+  if (!s.targets.empty() && opt.layers == Layers::kField) {
+    return task_not_supported(s, planner, opt, "not --layers field");
+  }
   if (planner != Planner::kRrt) {
     return run_controller(s, planner, opt);
   }

@@ -1,5 +1,5 @@
-// The safety layer keeps the arm off itself and off the mounting plane (docs/safety.md, "The arm
-// itself and the mounting plane"). Property: from random configurations clear of itself, random
+// The safety layer keeps the arm off itself and off its cell: the mounting plane, fixed shapes and
+// keep-out zones (docs/safety.md, "The arm itself and the cell"). Property: from random configurations clear of itself, random
 // nominal commands (each joint up to its speed limit, redrawn every 0.2 s, drives' acceleration
 // limits as the simulator's plant has them) filtered every cycle and integrated never bring a self
 // pair or a body and the plane below zero; the same commands unfiltered do, often.
@@ -9,10 +9,12 @@
 #include <numbers>
 #include <random>
 
+#include "ivpf/cell_obstacles.hpp"
 #include "ivpf/controller.hpp"
 #include "ivpf/parameters.hpp"
 #include "ivpf/safety/safety_filter.hpp"
 #include "ivpf/world/self.hpp"
+#include "test_cell.hpp"
 
 // CppUTest last: its leak-detector macros redefine new.
 #include <CppUTest/TestHarness.h>
@@ -45,11 +47,13 @@ struct Outcome {
   int runs = 0;
 };
 
+
 // `filtered`: through the safety layer; else the nominal command as it is (both through the
-// drives' acceleration limit).
-Outcome run_property(bool filtered, int runs, std::uint64_t seed) {
+// drives' acceleration limit). In `cell` (the mounting plane alone by default).
+Outcome run_property(bool filtered, int runs, std::uint64_t seed, const world::Cell& cell = world::Cell{}) {
   ivpf::Model model;
   CHECK(ivpf::make_model(kinematics::j2n6s200(), ivpf::tuned(), model).ok());
+  model.cell = cell;
   ivpf::Data data;
   ivpf::StepInput in;  // no obstacles: the arm, itself and the plane only
   ivpf::safety::SafetyFilter filter;
@@ -107,6 +111,42 @@ TEST(SelfDampers, RandomCommandsThroughTheLayerNeverTouchTheArmOrThePlane) {
   UT_PRINT(msg);
   CHECK_TEXT(unfiltered.min_self < -0.01, msg);  // the commands do drive the arm into itself
   CHECK_TEXT(filtered.min_self > 0.0, msg);
+}
+
+TEST(SelfDampers, RandomCommandsThroughTheLayerNeverEnterTheCellsShapesOrZones) {
+#ifdef IVPF_EMULATED_TARGET
+  constexpr int kRuns = 10;
+#else
+  constexpr int kRuns = 40;
+#endif
+  const world::Cell cell = test_support::cluttered_cell();
+  const Outcome unfiltered = run_property(false, kRuns, 47, cell);
+  const Outcome filtered = run_property(true, kRuns, 47, cell);
+  char msg[160];
+  std::snprintf(msg, sizeof msg, "smallest self/cell distance: unfiltered %.4f m, filtered %.4f m", unfiltered.min_self,
+                filtered.min_self);
+  UT_PRINT(msg);
+  CHECK_TEXT(unfiltered.min_self < -0.01, msg);
+  CHECK_TEXT(filtered.min_self > 0.0, msg);
+}
+
+// The cell's fixed shapes join the field's obstacles after the sensor's, static, while there is room.
+TEST(SelfDampers, CellShapesAreAppendedToTheFieldsObstaclesWhileThereIsRoom) {
+  const world::Cell cell = test_support::cluttered_cell();  // 3 shapes, 2 zones
+  ivpf::StepInput in;
+  in.num_obstacles = 2;
+  LONGS_EQUAL(3, ivpf::append_cell_shapes(cell, in));
+  LONGS_EQUAL(5, in.num_obstacles);
+  for (int k = 0; k < 3; ++k) {
+    const ivpf::Obstacle& o = in.obstacles[static_cast<std::size_t>(2 + k)];
+    LONGS_EQUAL(ivpf::kCellObstacleId + k, o.id);
+    CHECK(o.velocity.isZero(0.0));
+    LONGS_EQUAL(static_cast<long>(cell.shapes[static_cast<std::size_t>(k)].shape.index()), static_cast<long>(o.shape.index()));
+  }
+  in.num_obstacles = ivpf::kMaxObstacles - 1;  // one slot left: one shape; the others stay cell elements only
+  LONGS_EQUAL(1, ivpf::append_cell_shapes(cell, in));
+  LONGS_EQUAL(ivpf::kMaxObstacles, in.num_obstacles);
+  LONGS_EQUAL(0, ivpf::append_cell_shapes(cell, in));
 }
 
 TEST(SelfDampers, ValidationNamesTheSelfParameters) {
