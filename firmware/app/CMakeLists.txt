@@ -11,7 +11,7 @@ configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/firmware/app
 ivpf_library(firmware_app ALIAS firmware::app
   SOURCES src/service.cpp src/cli.cpp src/startup.cpp src/check_bus.cpp src/can_port.cpp src/workers.cpp
   PUBLIC firmware::executive firmware::config ivpf::can_linux Threads::Threads
-  PRIVATE yaml-cpp)
+  PRIVATE yaml-cpp ivpf::world)
 target_include_directories(firmware_app PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 if(TARGET firmware_command)  # the command socket (docs/operate.md)
   target_link_libraries(firmware_app PUBLIC firmware::command)

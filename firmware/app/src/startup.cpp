@@ -11,6 +11,7 @@
 #endif
 #include "can/master/bus_load.hpp"
 #include "can/linux/netlink.hpp"
+#include "ivpf/world/goal_check.hpp"
 #include "app.hpp"
 
 namespace firmware::app {
@@ -85,6 +86,45 @@ int check_bus_load(const Bus& bus, const std::string& bus_name) {
   return kExitUsage;
 }
 
+// The configured target (`target:` or --target) passes the checks a goal of the command socket
+// passes (ivpf/world/goal_check.hpp), against the cell, before anything moves: an unreachable target,
+// or one in the cell's shapes, zones or under its plane, refuses the start by name. The drives'
+// positions are not known yet: the IK starts from the middle of the joints' ranges (reachability
+// does not depend on it; the closest pose given for an unreachable target does).
+int check_start_target(const cycle::Config& cfg, const ivpf::Model& model) {
+  if (!cfg.has_target) return kGoOn;
+  kinematics::JointVector q;
+  for (int j = 0; j < kinematics::kDof; ++j) {
+    const kinematics::JointLimit& l = model.robot.limits[static_cast<std::size_t>(j)];
+    q[j] = l.continuous ? 0.0 : 0.5 * (l.lower + l.upper);
+  }
+  ivpf::world::GoalPose g;
+  g.position = cfg.target.position;
+  g.orientation = cfg.target.orientation;
+  g.has_orientation = cfg.target.has_orientation;
+  g.tolerance = cfg.tolerance;
+  ivpf::world::GoalScene scene;
+  scene.cell = &model.cell;
+  const ivpf::world::GoalCheck c = ivpf::world::check_goal(model.robot, q, g, scene);
+  if (c.accepted()) {
+    std::fprintf(stderr, "ivpf-fw: target (%.3f, %.3f, %.3f) checked: reachable, clear of the cell\n",
+                 g.position.x(), g.position.y(), g.position.z());
+    return kGoOn;
+  }
+  char detail[200] = "";
+  if (c.rejection == ivpf::world::GoalRejection::kUnreachable) {
+    std::snprintf(detail, sizeof detail, ": the closest reachable tool point is (%.3f, %.3f, %.3f), %.3f m from it",
+                  c.closest_position.x(), c.closest_position.y(), c.closest_position.z(), c.closest_error_m);
+  } else if (c.rejection == ivpf::world::GoalRejection::kInCell || c.rejection == ivpf::world::GoalRejection::kInKeepOut) {
+    std::snprintf(detail, sizeof detail, ": %.4f m from the cell's %s (tolerance %.4f m)", c.distance_m,
+                  ivpf::world::cell_element_name(model.cell, c.element), g.tolerance);
+  }
+  char where[96];
+  std::snprintf(where, sizeof where, "(%.3f, %.3f, %.3f)", g.position.x(), g.position.y(), g.position.z());
+  return fail(kExitUsage, {"", "target", std::string(where) + " refused: " + ivpf::world::to_string(c.rejection) +
+                                             detail + "; nothing moved"});
+}
+
 // The service manager: READY/STATUS/WATCHDOG to $NOTIFY_SOCKET (nothing when not under systemd).
 void open_service(Rig& rig) {
   // NOLINTBEGIN(concurrency-mt-unsafe): getenv before any thread starts
@@ -155,6 +195,7 @@ int start_up(const Options& o, Rig& rig) {
     return fail(kExitUsage, {"", "controller parameters", made.error().reason});
   }
   rig.model->cell = cfg.cell;
+  if (const int rc = check_start_target(cfg, *rig.model); rc != kGoOn) return rc;
   bus.cfg.cycle_us = nominal_us;
   for (auto& d : bus.cfg.drives) {
     d.cycle_us = nominal_us;

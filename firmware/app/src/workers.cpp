@@ -131,7 +131,7 @@ Workers::Workers(Rig& rig, const cycle::Config& cfg, const executive::Executive&
   std::thread(stdin_commands, std::ref(commands)).detach();
 #ifdef IVPF_HAVE_COMMAND_SOCKET
   if (!cfg.command_socket.path.empty()) {
-    server_ = std::make_unique<command::CommandServer>(*rig.cc, commands, rig.model->robot, stderr);
+    server_ = std::make_unique<command::CommandServer>(*rig.cc, commands, rig.model->robot, stderr, &rig.model->cell);
     command::ServerOptions so;
     so.path = cfg.command_socket.path;
     so.group = cfg.command_socket.group;

@@ -64,8 +64,8 @@ std::string vec_text(const kinematics::Vec3& v) {
 }  // namespace
 
 CommandServer::CommandServer(cycle::ControlCycle& cc, executive::OperatorCommands& ops, const kinematics::Model& robot,
-                             std::FILE* log) noexcept
-    : cc_{cc}, ops_{ops}, robot_{robot}, log_{log} {}
+                             std::FILE* log, const ivpf::world::Cell* cell) noexcept
+    : cc_{cc}, ops_{ops}, robot_{robot}, cell_{cell}, log_{log} {}
 
 CommandServer::~CommandServer() {
   for (const auto& c : clients_) ::close(c->fd);
@@ -304,8 +304,7 @@ void CommandServer::goals(Client& c, const Request& r) {
                                            quat_of(o.orientation_wxyz).normalized(),
                                            kinematics::Vec3(o.size_m[0], o.size_m[1], o.size_m[2]));
   }
-  // The cell's keep-out zones join the scene here once the configuration declares them.
-  const ivpf::world::GoalScene scene{std::span<const ivpf::geometry::Shape>(shapes.data(), n), {}};
+  const ivpf::world::GoalScene scene{std::span<const ivpf::geometry::Shape>(shapes.data(), n), {}, cell_};
   for (std::size_t i = 0; i < r.goals.size(); ++i) {
     const GoalSpec& g = r.goals[i];
     ivpf::world::GoalPose pose;
@@ -323,6 +322,13 @@ void CommandServer::goals(Client& c, const Request& r) {
       char buf[160];
       std::snprintf(buf, sizeof buf, "; the closest reachable tool point is %s, %.3f m from it",
                     vec_text(check.closest_position).c_str(), check.closest_error_m);
+      msg += buf;
+    } else if (check.index < 0 && cell_ != nullptr &&
+               (check.rejection == ivpf::world::GoalRejection::kInCell ||
+                check.rejection == ivpf::world::GoalRejection::kInKeepOut)) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, ": %.4f m from the cell's %s (tolerance %.4f m)", check.distance_m,
+                    ivpf::world::cell_element_name(*cell_, check.element), g.tolerance);
       msg += buf;
     } else if (check.rejection == ivpf::world::GoalRejection::kInObstacle) {
       char buf[128];

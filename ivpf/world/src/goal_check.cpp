@@ -14,7 +14,7 @@ namespace ivpf::world {
 
 const char* to_string(GoalRejection r) noexcept {
   static constexpr hal::EnumNames<GoalRejection::kUnreachable> kNames{
-      "none", "not-finite", "bad-tolerance", "orientation-not-unit", "in-obstacle", "in-keep-out", "unreachable"};
+      "none", "not-finite", "bad-tolerance", "orientation-not-unit", "in-obstacle", "in-keep-out", "in-cell", "unreachable"};
   return kNames.name(r);
 }
 
@@ -38,6 +38,22 @@ int nearest_within(std::span<const geometry::Shape> shapes, const kinematics::Ve
     }
   }
   return -1;
+}
+
+// The first element of the cell whose distance to the point p is at most `tolerance`: the plane
+// and the shapes when `zones` is false, else the zones.
+int cell_within(const Cell& cell, bool zones, const kinematics::Vec3& p, double tolerance, double& distance) noexcept {
+  const geometry::Shape point = geometry::Sphere{p, 0.0};
+  for (int i = 0; i < cell_elements(cell); ++i) {
+    const int e = cell_element(cell, i);
+    if (is_zone(e) != zones) continue;
+    const double d = cell_distance(cell, e, point).distance;
+    if (!(d > tolerance)) {  // NaN: refused, as above
+      distance = d;
+      return e;
+    }
+  }
+  return 0;
 }
 
 }  // namespace
@@ -65,6 +81,14 @@ GoalCheck check_goal(const kinematics::Model& robot, const kinematics::JointVect
   if ((r.index = nearest_within(scene.keep_out, goal.position, goal.tolerance, r.distance_m)) >= 0) {
     r.rejection = GoalRejection::kInKeepOut;
     return r;
+  }
+  if (scene.cell != nullptr) {
+    for (const bool zones : {false, true}) {
+      if ((r.element = cell_within(*scene.cell, zones, goal.position, goal.tolerance, r.distance_m)) != 0) {
+        r.rejection = zones ? GoalRejection::kInKeepOut : GoalRejection::kInCell;
+        return r;
+      }
+    }
   }
   const kinematics::Quat unit = goal.orientation.normalized();
   const kinematics::Quat* orientation = goal.has_orientation ? &unit : nullptr;

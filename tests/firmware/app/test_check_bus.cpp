@@ -49,12 +49,11 @@ void write(const std::string& path, const std::string& text) {
   f << text;
 }
 
-Run check_bus(const std::string& bus_path) {
+// ivpf-fw with `args` (shell words), its output captured.
+Run run_fw(const std::string& args) {
   const std::string out = temp_dir() + "/out.txt";
   const std::string err = temp_dir() + "/err.txt";
-  std::string cmd = std::string{IVPF_FW_BIN} + " --check-bus";
-  if (!bus_path.empty()) cmd += " --bus '" + bus_path + "'";
-  cmd += " >'" + out + "' 2>'" + err + "'";
+  const std::string cmd = std::string{IVPF_FW_BIN} + " " + args + " </dev/null >'" + out + "' 2>'" + err + "'";
   // NOLINTNEXTLINE(concurrency-mt-unsafe, cert-env33-c): the test runs the program as a user would
   const int st = std::system(cmd.c_str());
   Run r;
@@ -63,6 +62,10 @@ Run check_bus(const std::string& bus_path) {
   for (std::string l; std::getline(s, l);) r.lines.push_back(l);
   r.err = slurp(err);
   return r;
+}
+
+Run check_bus(const std::string& bus_path) {
+  return run_fw(bus_path.empty() ? std::string{"--check-bus"} : "--check-bus --bus '" + bus_path + "'");
 }
 
 // The index of the first line equal to `want` at or after `from`, or -1.
@@ -213,4 +216,42 @@ TEST(CheckBus, GivenABrokenBusFileThenTheErrorNamesFileAndKeyAndTheExitIsTwo) {
   CHECK_TRUE(r.lines.empty());
   STRCMP_CONTAINS((path + ": master.bitrat").c_str(), r.err.c_str());
   STRCMP_CONTAINS("ivpf-fw: error: ", r.err.c_str());
+}
+
+// The start-up target passes the command socket's goal checks before the bus is touched: refused
+// by name with exit 2, the CAN interface never opened (a name no machine has is given).
+TEST_GROUP(StartTarget){};
+
+TEST(StartTarget, GivenAnUnreachableTargetThenTheStartIsRefusedWithTheClosestReachablePointBeforeTheBus) {
+  const Run r = run_fw("--can ivpfnosuch0 --target 1.1,0,0.3");
+  CHECK_EQUAL_TEXT(2, r.exit_code, dump(r).c_str());
+  STRCMP_CONTAINS("ivpf-fw: error: target: (1.100, 0.000, 0.300) refused: unreachable: the closest reachable tool point is (",
+                  r.err.c_str());
+  STRCMP_CONTAINS("; nothing moved", r.err.c_str());
+  CHECK_TEXT(r.err.find("ivpfnosuch0") == std::string::npos, r.err.c_str());  // refused before the interface
+}
+
+TEST(StartTarget, GivenATargetUnderTheMountingPlaneOrInAZoneThenTheStartIsRefusedNamingTheCellElement) {
+  Run r = run_fw("--can ivpfnosuch0 --target 0.4,0,-0.05");
+  CHECK_EQUAL_TEXT(2, r.exit_code, dump(r).c_str());
+  STRCMP_CONTAINS("refused: in-cell: -0.0500 m from the cell's mounting plane (tolerance 0.0100 m); nothing moved",
+                  r.err.c_str());
+  const std::string cfg = temp_dir() + "/zone.yaml";
+  write(cfg,
+        "can: ivpfnosuch0\n"
+        "target: {position: [0.15, 0.27, 0.45], tolerance: 0.02}\n"
+        "cell:\n"
+        "  zones:\n"
+        "    - {name: fixture, position: [0.15, 0.27, 0.45], size: [0.12, 0.12, 0.30], applies_to: tool}\n");
+  r = run_fw("--config '" + cfg + "'");
+  CHECK_EQUAL_TEXT(2, r.exit_code, dump(r).c_str());
+  STRCMP_CONTAINS("refused: in-keep-out: -0.0600 m from the cell's fixture (tolerance 0.0200 m)", r.err.c_str());
+}
+
+TEST(StartTarget, GivenAReachableClearTargetThenItIsCheckedAndTheStartGoesOnToTheInterface) {
+  const Run r = run_fw("--can ivpfnosuch0 --target 0.45,0,0.4");
+  STRCMP_CONTAINS("ivpf-fw: target (0.450, 0.000, 0.400) checked: reachable, clear of the cell", r.err.c_str());
+  // Then the interface, which this name is not: refused to start (1), not a usage error.
+  CHECK_EQUAL_TEXT(1, r.exit_code, dump(r).c_str());
+  STRCMP_CONTAINS("ivpfnosuch0", r.err.c_str());
 }

@@ -39,7 +39,7 @@ struct ServerRig : fwtest::Rig {
     dir = d;
     path = dir + "/fw.sock";
     make();
-    server = std::make_unique<firmware::command::CommandServer>(*cc, ops, model.robot, nullptr);
+    server = std::make_unique<firmware::command::CommandServer>(*cc, ops, model.robot, nullptr, &model.cell);
     firmware::command::ServerOptions o;
     o.path = path;
     o.group = "";
@@ -193,6 +193,26 @@ TEST(CommandServer, GivenAnUnreachableOrBlockedGoal_ThenRejectedByNameAndNothing
   rig.step();
   CHECK_EQUAL(0U, rig.cc->counters().goal_commands);
   CHECK_EQUAL(4U, rig.server->counters().goals_rejected);
+  ::close(fd);
+}
+
+TEST(CommandServer, GivenAGoalUnderTheMountingPlaneOrInAZoneOfTheCell_ThenRejectedNamingTheElement) {
+  ServerRig rig;  // the configuration's cell: the mounting plane at z = 0
+  ivpf::world::set_name(rig.model.cell.zones[0].name, "operator");
+  rig.model.cell.zones[0].box = ivpf::geometry::Box{ivpf::Vec3(0.0, -0.55, 0.4), kinematics::Mat3::Identity(),
+                                                    ivpf::Vec3(0.3, 0.1, 0.4)};
+  rig.model.cell.num_zones = 1;
+  rig.step();
+  const int fd = rig.connect_client();
+  const std::string low = ask(rig, fd, R"({"cmd":"goto","position":[0.4,0,-0.05]})");
+  STRCMP_CONTAINS("\"error\":\"in-cell\"", low.c_str());
+  STRCMP_CONTAINS("-0.0500 m from the cell's mounting plane", low.c_str());
+  const std::string zone = ask(rig, fd, R"({"cmd":"goto","position":[0.0,-0.5,0.4],"tolerance":0.02})");
+  STRCMP_CONTAINS("\"error\":\"in-keep-out\"", zone.c_str());
+  STRCMP_CONTAINS("from the cell's operator (tolerance 0.0200 m)", zone.c_str());
+  rig.step();
+  CHECK_EQUAL(0U, rig.cc->counters().goal_commands);
+  CHECK_EQUAL(2U, rig.server->counters().goals_rejected);
   ::close(fd);
 }
 

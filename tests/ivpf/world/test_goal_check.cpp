@@ -8,6 +8,7 @@
 
 #include "ivpf/world/goal_check.hpp"
 #include "kinematics/forward_kinematics.hpp"
+#include "test_cell.hpp"
 
 // CppUTest last: its leak-detector macros redefine new.
 #include <CppUTest/TestHarness.h>
@@ -100,6 +101,42 @@ TEST(GoalCheck, GivenAGoalInAKeepOutZone_ThenRefusedByName) {
   CHECK_EQUAL(static_cast<int>(GoalRejection::kInKeepOut), static_cast<int>(c.rejection));
   CHECK_EQUAL(0, c.index);
   STRCMP_EQUAL("in-keep-out", world::to_string(c.rejection));
+}
+
+TEST(GoalCheck, GivenTheCell_ThenTheMountingPlaneItsShapesAndItsZonesRefuseAGoalByTheElementsName) {
+  const world::Cell cell = test_support::cluttered_cell();
+  world::GoalScene scene;
+  scene.cell = &cell;
+  // Inside the wall (a box 4 cm thick at x = 0.45): in the cell, named.
+  world::GoalCheck c = world::check_goal(robot, home(), at(Vec3(0.45, 0.0, 0.4)), scene);
+  CHECK_EQUAL(static_cast<int>(GoalRejection::kInCell), static_cast<int>(c.rejection));
+  CHECK_EQUAL(world::cell_shape(0), c.element);
+  CHECK_EQUAL(-1, c.index);
+  STRCMP_EQUAL("wall", world::cell_element_name(cell, c.element));
+  DOUBLES_EQUAL(-0.02, c.distance_m, 1e-9);
+  STRCMP_EQUAL("in-cell", world::to_string(c.rejection));
+  // 5 mm over the mounting plane with a 1 cm tolerance: the plane.
+  c = world::check_goal(robot, home(), at(Vec3(0.3, 0.2, 0.005)), scene);
+  CHECK_EQUAL(static_cast<int>(GoalRejection::kInCell), static_cast<int>(c.rejection));
+  CHECK_EQUAL(world::kPlane, c.element);
+  DOUBLES_EQUAL(0.005, c.distance_m, 1e-12);
+  // Inside the tool-only zone "fixture": keep-out, named.
+  c = world::check_goal(robot, home(), at(Vec3(-0.35, -0.3, 0.3)), scene);
+  CHECK_EQUAL(static_cast<int>(GoalRejection::kInKeepOut), static_cast<int>(c.rejection));
+  CHECK_EQUAL(world::zone(1), c.element);
+  STRCMP_EQUAL("fixture", world::cell_element_name(cell, c.element));
+  // 5 mm in front of the whole-arm zone "operator" (y from -0.65 to -0.45).
+  c = world::check_goal(robot, home(), at(Vec3(0.0, -0.445, 0.4)), scene);
+  CHECK_EQUAL(static_cast<int>(GoalRejection::kInKeepOut), static_cast<int>(c.rejection));
+  CHECK_EQUAL(world::zone(0), c.element);
+  DOUBLES_EQUAL(0.005, c.distance_m, 1e-9);
+  // Clear of all of them (13 cm from the wall, 20 cm over the plane): accepted, with the plane off too.
+  c = world::check_goal(robot, home(), at(Vec3(0.3, 0.3, 0.3)), scene);
+  CHECK_TEXT(c.accepted(), world::to_string(c.rejection));
+  world::Cell no_plane = cell;
+  no_plane.mounting_plane = false;
+  scene.cell = &no_plane;
+  CHECK(world::check_goal(robot, home(), at(Vec3(0.3, 0.2, 0.005)), scene).rejection != GoalRejection::kInCell);
 }
 
 TEST(GoalCheck, GivenMalformedGoals_ThenEachIsRefusedByItsName) {

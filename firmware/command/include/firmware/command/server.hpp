@@ -42,9 +42,10 @@ struct ServerCounters {
 
 class CommandServer {
  public:
-  // The references must outlive the server; `log` may be null (nothing logged).
+  // The references must outlive the server; `log` may be null (nothing logged). `cell` (may be
+  // null: none) is the configuration's: goals in its shapes, zones or under its plane are refused.
   CommandServer(cycle::ControlCycle& cc, executive::OperatorCommands& ops, const kinematics::Model& robot,
-                std::FILE* log) noexcept;
+                std::FILE* log, const ivpf::world::Cell* cell = nullptr) noexcept;
   CommandServer(const CommandServer&) = delete;
   CommandServer& operator=(const CommandServer&) = delete;
   ~CommandServer();
@@ -76,6 +77,7 @@ class CommandServer {
   cycle::ControlCycle& cc_;
   executive::OperatorCommands& ops_;
   const kinematics::Model& robot_;
+  const ivpf::world::Cell* cell_ = nullptr;
   std::FILE* log_;
   ServerOptions options_;
   int listen_fd_ = -1;

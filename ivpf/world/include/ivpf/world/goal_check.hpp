@@ -7,6 +7,8 @@
 //   kOrientationNotUnit the orientation quaternion's norm is not 1 (within kUnitTolerance)
 //   kInObstacle         the tool point is inside an obstacle or within the tolerance of one
 //   kInKeepOut          ... inside a keep-out zone of the cell or within the tolerance of one
+//   kInCell             ... below the mounting plane or inside a shape of the cell (a table, a
+//                       wall, a post), or within the tolerance of it
 //   kUnreachable        no IK solution inside the joint limits (the goal search of
 //                       goal_search.hpp, as `ivpf-sim ik` runs it); the closest reachable tool
 //                       pose is given
@@ -19,6 +21,7 @@
 #include <span>
 
 #include "ivpf/geometry/shapes.hpp"
+#include "ivpf/world/self.hpp"
 #include "kinematics/model.hpp"
 
 namespace ivpf::world {
@@ -30,6 +33,7 @@ enum class GoalRejection : std::uint8_t {
   kOrientationNotUnit,
   kInObstacle,
   kInKeepOut,
+  kInCell,
   kUnreachable,
 };
 // The rejection's name, as the command socket and the tools print it ("unreachable", ...).
@@ -48,9 +52,11 @@ struct GoalPose {
 // What the goal is checked against.
 struct GoalScene {
   std::span<const geometry::Shape> obstacles;  // as they are now
-  // The cell's keep-out zones: volumes the tool must not be sent into. Empty until the cell
-  // declares them (the `cell:` section's reader fills this place).
+  // Further keep-out volumes the tool must not be sent into (kInKeepOut, `index` into them).
   std::span<const geometry::Shape> keep_out;
+  // The cell (the firmware's and the scenario's `cell:`): its mounting plane and shapes
+  // (kInCell), its zones, whole-arm and tool-only alike (kInKeepOut); `element` names which.
+  const Cell* cell = nullptr;
 };
 
 struct GoalCheckOptions {
@@ -63,7 +69,9 @@ struct GoalCheckOptions {
 
 struct GoalCheck {
   GoalRejection rejection = GoalRejection::kNone;
-  int index = -1;             // kInObstacle / kInKeepOut: which shape of the scene
+  int index = -1;             // kInObstacle / kInKeepOut: which shape of the scene (-1: a cell element)
+  int element = 0;            // kInCell / kInKeepOut from the cell: the element (world::kPlane,
+                              // cell_shape(k), zone(k)); its name is cell_element_name(cell, element)
   double distance_m = 0.0;    // ... the tool point's distance to it (<= tolerance)
   // kUnreachable: the closest reachable tool pose (the end of a position descent from the start,
   // inside the limits) and how far its point is from the goal.
