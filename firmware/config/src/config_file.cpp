@@ -24,6 +24,7 @@ namespace {
 
 using cycle::Config;
 using cycle::EnvelopeConfig;
+using cycle::SensorConfig;
 using cycle::WatchdogConfig;
 
 // The error at node `n` (its line) of `file`, field `key` (hal::config's "file:line: key: reason").
@@ -134,6 +135,39 @@ hal::Result<> parse_watchdog(const YAML::Node& node, const std::string& file, Co
                      {"workspace_radius", &w.workspace_radius},
                      {"max_obstacle_speed", &w.max_obstacle_speed},
                      {"max_obstacle_size", &w.max_obstacle_size}});
+}
+
+// sensor: the obstacle sensor's declaration (firmware/cycle/config.hpp SensorConfig); `velocity`
+// is reported (the sensor's) or estimated (the tracker's own).
+hal::Result<> parse_sensor(const YAML::Node& node, const std::string& file, Config& c) {
+  SensorConfig& s = c.sensor;
+  const std::initializer_list<Key> keys = {{"rate_hz", &s.rate_hz},
+                                           {"latency_s", &s.latency_s},
+                                           {"latency_jitter_s", &s.latency_jitter_s},
+                                           {"lost_lists", &s.lost_lists},
+                                           {"noise_m", &s.noise_m},
+                                           {"velocity_noise_m_s", &s.velocity_noise_m_s},
+                                           {"max_speed_m_s", &s.max_speed_m_s},
+                                           {"max_accel_m_s2", &s.max_accel_m_s2},
+                                           {"max_margin_m", &s.max_margin_m}};
+  for (const auto& kv : node) {
+    const std::string k = kv.first.as<std::string>();
+    hal::Error error;
+    if (k == "velocity") {
+      std::string v;
+      if (!get_string(kv.second, file, "sensor.velocity", v, error)) return error;
+      if (v != "reported" && v != "estimated") {
+        return at(file, kv.second, "sensor.velocity", "'" + v + "': reported (the sensor's) or estimated (the tracker's)");
+      }
+      s.estimate_velocity = v == "estimated";
+      continue;
+    }
+    const auto* found = std::find_if(keys.begin(), keys.end(), [&](const Key& e) { return k == e.name; });
+    if (found == keys.end()) return at(file, kv.first, "sensor." + k, "unknown key");
+    const std::string key = "sensor." + k;
+    if (!std::visit([&](auto* out) { return read_value(kv.second, file, key, *out, error); }, found->out)) return error;
+  }
+  return {};
 }
 
 hal::Result<> parse_cell(const YAML::Node& node, const std::string& file, Config& c) {
@@ -297,6 +331,8 @@ bool parse_root(const YAML::Node& root, const std::string& file, Config& c, hal:
         ok = passed(read_route_parameters(v, file, k, c.route), error);
       } else if (k == "envelope") {
         ok = mapping(v, k, parse_envelope);
+      } else if (k == "sensor") {
+        ok = mapping(v, k, parse_sensor);
       } else if (k == "cell") {
         ok = mapping(v, k, parse_cell);
       } else if (k == "telemetry") {

@@ -1,5 +1,6 @@
 #include "firmware/cycle/control_cycle.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -126,6 +127,27 @@ void ControlCycle::refuse_start(std::uint64_t now_us, int joint) noexcept {
 
 void ControlCycle::operator_stop(std::uint64_t now_us) noexcept {
   if (state_ == State::kRunning || state_ == State::kStartup) fault(now_us, FaultCause::kOperatorStop, -1, 0);
+}
+
+// A list that arrives older than the stale bound: its tracks are stale from the start, which the
+// sensor's declaration (sensor.latency_s, sensor.rate_hz) says should not happen. Counted, and
+// reported at most once a second.
+void ControlCycle::note_list_age(std::uint64_t now_us, std::uint64_t bound_us) noexcept {
+  const std::uint64_t age = tracker_.last_list_age_us();
+  counters_.max_list_age_us = std::max(counters_.max_list_age_us, age);
+  if (age <= bound_us) return;
+  ++counters_.late_lists;
+  if (late_notice_us_ != 0 && now_us - late_notice_us_ < 1000000U) return;
+  late_notice_us_ = now_us;
+  FaultEvent e;
+  e.cycle = counters_.cycles;
+  e.t_us = now_us;
+  e.late_list = true;
+  e.detail = static_cast<std::uint32_t>(std::min<std::uint64_t>(age, 0xFFFFFFFFU));
+  e.bound_us = static_cast<std::uint32_t>(std::min<std::uint64_t>(bound_us, 0xFFFFFFFFU));
+  e.count = static_cast<std::uint32_t>(std::min<std::uint64_t>(counters_.late_lists, 0xFFFFFFFFU));
+  e.state_before = state_;
+  events_.push(e);
 }
 
 void ControlCycle::fault(std::uint64_t now_us, FaultCause c, int joint, std::uint32_t detail) noexcept {
@@ -264,15 +286,15 @@ void ControlCycle::run(std::uint64_t now_us) noexcept {
   // A list received after this cycle's SYNC time (frames collected within the cycle) has age 0.
   const std::uint64_t last_list = tracker_.last_list_us();
   const std::uint64_t silent_us = now_us > last_list ? now_us - last_list : 0;
+  const SensorTiming timing = sensor_timing(cfg_);
   if (cfg_.watchdog.require_sensor &&
-      (last_list == 0 ||
-       silent_us > static_cast<std::uint64_t>(cfg_.watchdog.sensor_timeout_s * 1e6))) {
+      (last_list == 0 || silent_us > static_cast<std::uint64_t>(std::llround(timing.timeout_s * 1e6)))) {
     fault(now_us, FaultCause::kSensorSilent, -1, static_cast<std::uint32_t>(silent_us / 1000U));
     write_zero();
     return;
   }
   for (int j = 0; j < hal::kJoints; ++j) in_.q[j] = fb_.joints[static_cast<std::size_t>(j)].position_rad;
-  const int stale = tracker_.build(now_us, static_cast<std::uint64_t>(cfg_.watchdog.obstacle_stale_s * 1e6), in_);
+  const int stale = tracker_.build(now_us, track_policy(cfg_), in_);
   if (stale > 0) ++counters_.stale_obstacle_cycles;
   record_.stale = static_cast<std::uint8_t>(stale);
   ivpf::append_cell_shapes(model_.cell, in_);  // the cell's fixed shapes after the tracks, static
@@ -362,10 +384,13 @@ const CycleRecord& ControlCycle::cycle(std::uint64_t now_us, const BusHealth& he
   bus_.read(fb_);
   take_goal_commands(now_us);
   if (feed_.read(list_) || list_.stamp_us != 0) {
-    const ObstacleCheck oc = tracker_.update(list_, cfg_.watchdog);
+    const std::uint32_t lists_before = tracker_.lists();
+    const TrackPolicy policy = track_policy(cfg_);
+    const ObstacleCheck oc = tracker_.update(list_, cfg_.watchdog, policy);
     if (oc != ObstacleCheck::kOk && state_ == State::kRunning) {
       fault(now_us, FaultCause::kInvalidObstacle, -1, static_cast<std::uint32_t>(oc));
     }
+    if (tracker_.lists() != lists_before) note_list_age(now_us, policy.stale_us);
   }
   counters_.obstacle_lists = tracker_.lists();
 

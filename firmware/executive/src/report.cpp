@@ -41,6 +41,16 @@ void print_event(std::FILE* out, const FaultEvent& e, double t0_s, std::uint64_t
     service.send(status);
     return;
   }
+  if (e.late_list) {
+    std::fprintf(out,
+                 "%sivpf-fw: cycle %llu (t=%.3f s): warning: obstacle list %.0f ms old > bound %.0f ms: sensor.latency_s "
+                 "or sensor.rate_hz too optimistic (%u late lists so far; its tracks are held, stale, until a newer "
+                 "one)\n",
+                 prio(Priority::kWarning), static_cast<unsigned long long>(e.cycle),
+                 static_cast<double>(e.t_us) * 1e-6 - t0_s, static_cast<double>(e.detail) * 1e-3,
+                 static_cast<double>(e.bound_us) * 1e-3, e.count);
+    return;
+  }
   const int qs = quick_stop_delay_cycles;
   char joint[32] = "";
   if (e.joint >= 0) std::snprintf(joint, sizeof joint, ", joint %d", e.joint + 1);
@@ -79,6 +89,10 @@ void print_counters(std::FILE* out, const ControlCycle& cc, std::uint64_t teleme
                static_cast<unsigned long long>(k.stale_obstacle_cycles),
                static_cast<unsigned long long>(k.envelope_limited_cycles), k.min_envelope_scale, k.faults, k.recoveries,
                static_cast<unsigned long long>(telemetry_dropped));
+  if (k.late_lists > 0) {
+    std::fprintf(out, "ivpf-fw:   late obstacle lists %llu (older than the stale bound on arrival; the oldest %.1f ms)\n",
+                 static_cast<unsigned long long>(k.late_lists), static_cast<double>(k.max_list_age_us) * 1e-3);
+  }
 }
 
 void print_timing(std::FILE* out, const Timing& t) {

@@ -35,6 +35,9 @@ struct ObstacleList {
   std::array<Obstacle, kMaxObstacles> items{};
   int count = 0;
   std::uint64_t stamp_us = 0;                 // when this list was completed (0: never)
+  // When the sensor captured it, in the same clock (its age at sending subtracted from the
+  // arrival); 0: not known, taken as stamp_us.
+  std::uint64_t capture_us = 0;
   std::uint32_t sequence = 0;                 // publications received
   std::uint32_t error_count = 0;              // malformed / inconsistent frames (cumulative)
 };

@@ -25,6 +25,13 @@ firmware::cycle::Config firmware_config(const Scenario& s, Planner planner, Laye
   c.safety = s.safety;
   c.safety.enabled = layers == Layers::kFull;
   c.route = s.route;
+  // The firmware is told the sensor as it is (the errors by their 3 sigma bounds).
+  c.sensor.rate_hz = s.sensor_rate;
+  c.sensor.latency_s = s.sensor_latency;
+  c.sensor.latency_jitter_s = s.sensor_latency_jitter;
+  c.sensor.noise_m = 3.0 * s.sensor_noise;
+  c.sensor.velocity_noise_m_s = 3.0 * s.sensor_velocity_noise;
+  c.sensor.max_accel_m_s2 = s.sensor_max_accel;
   return c;
 }
 
@@ -59,9 +66,9 @@ SimPort::SimPort(const Scenario& s, const firmware::cycle::Config& cfg, RunRecor
       planner_{planner},
       commands_{commands},
       sensor_period_us_{static_cast<std::uint64_t>(std::llround(1e6 / s.sensor_rate))},
-      latency_us_{static_cast<std::uint64_t>(std::llround(1e6 * s.sensor_latency))},
       planner_latency_us_{static_cast<std::uint64_t>(std::llround(cfg.route.planner_latency_s * 1e6))},
       next_list_us_{first_cycle_us},
+      sensor_{s, cfg.watchdog.workspace_radius},
       cycles_{rec.cycles()},
       max_startup_cycles_{static_cast<int>(std::ceil(cfg.watchdog.startup_timeout_s * s.control_rate)) + 10} {}
 
@@ -69,30 +76,17 @@ double SimPort::scene_time(std::uint64_t t_us) const noexcept {
   return control_t0_us_ == 0 || t_us <= control_t0_us_ ? 0.0 : static_cast<double>(t_us - control_t0_us_) * 1e-6;
 }
 
-// The sensor: measure, and deliver what has arrived by now.
+// The sensor: capture, and deliver what has arrived by now (the newest arrived list is what the
+// in-memory feed holds; an older one arrived in the same cycle is overwritten, as on the bus).
 void SimPort::sense(std::uint64_t now) noexcept {
   while (next_list_us_ <= now) {
-    hal::ObstacleList l{};
-    const double t_meas = scene_time(next_list_us_);
-    for (const ScenarioObstacle& o : s_.obstacles) {
-      // The sensor sees the workspace only: an obstacle that has flown beyond the radius the
-      // firmware accepts is not in the list (the CAN sensor emulator drops what its frames
-      // cannot carry); the tracker keeps its last track.
-      if (obstacle_position_at(o, t_meas).norm() > cfg_.watchdog.workspace_radius) continue;
-      l.items[static_cast<std::size_t>(l.count)] = sensor_obstacle(o, t_meas);
-      l.items[static_cast<std::size_t>(l.count)].stamp_us = next_list_us_ + latency_us_;
-      ++l.count;
-    }
-    l.stamp_us = next_list_us_ + latency_us_;
-    in_flight_ = l;
-    in_flight_arrival_us_ = l.stamp_us;
-    pending_ = true;
+    sensor_.capture(scene_time(next_list_us_), next_list_us_);
     next_list_us_ += sensor_period_us_;
   }
-  if (pending_ && in_flight_arrival_us_ <= now) {
-    in_flight_.sequence = ++sequence_;
-    feed_.list = in_flight_;
-    pending_ = false;
+  hal::ObstacleList l;
+  while (sensor_.deliver(now, l)) {
+    l.sequence = ++sequence_;
+    feed_.list = l;
   }
 }
 

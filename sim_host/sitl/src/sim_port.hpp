@@ -21,6 +21,7 @@
 #include "hal/memory.hpp"
 #include "run_recorder.hpp"
 #include "sim/scenario.hpp"
+#include "sim/sensor_model.hpp"
 #include "sim/sitl/simulation.hpp"
 
 namespace sim::sitl {
@@ -84,22 +85,18 @@ class SimPort final : public firmware::executive::CyclePort {
   firmware::executive::OperatorCommands& commands_;
   SimDrives drives_;
   std::uint64_t sensor_period_us_;
-  std::uint64_t latency_us_;
   std::uint64_t planner_latency_us_;
   std::uint64_t next_list_us_;      // the sensor's next measurement
   std::uint64_t control_t0_us_ = 0; // first running cycle: scene time 0
   std::uint64_t sync_us_ = 0;       // this cycle's SYNC
-  std::uint64_t in_flight_arrival_us_ = 0;
   std::uint64_t reply_at_us_ = 0;
-  // A list in flight: measured at next_list_us_, delivered latency_us_ later. One pending list is
-  // enough while the latency is below a sensor period; a longer latency keeps the newest.
-  hal::ObstacleList in_flight_{};
+  // The lists in flight: captured at next_list_us_, delivered as the scenario's sensor says.
+  SensorModel sensor_;
   std::uint32_t sequence_ = 0;
   int cycle_ = 0;                   // cycles since the start
   int cycles_ = 0;                  // the run's length in cycles (the recorder's)
   int startup_cycles_ = 0;
   int max_startup_cycles_ = 0;
-  bool pending_ = false;
   bool reply_pending_ = false;
   bool running_seen_ = false;
 };

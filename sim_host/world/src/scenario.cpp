@@ -2,6 +2,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <utility>
@@ -10,6 +11,7 @@
 #include "firmware/config/parameter_yaml.hpp"
 #include "scenario_reader.hpp"
 #include "sim/scenario.hpp"
+#include "sim/sensor_model.hpp"
 
 namespace sim {
 namespace {
@@ -48,6 +50,40 @@ std::vector<Waypoint> parse_waypoints(const Reader& rd, const YAML::Node& w, con
     out.push_back(wp);
   }
   return out;
+}
+
+// simulation.sensor_*: the imperfect sensor (sim/sensor_model.hpp), each in its range.
+void read_sensor_keys(const Reader& rd, const YAML::Node& sim, Scenario& s) {
+  const auto in_range = [&](const char* key, double lo, double hi, const char* unit, double& out) {
+    const YAML::Node n = sim[key];
+    if (!n) return;
+    out = rd.number(n, std::string("simulation.") + key);
+    if (!(out >= lo && out <= hi)) {
+      char msg[96];
+      std::snprintf(msg, sizeof msg, "must be in [%g, %g] %s", lo, hi, unit);
+      rd.fail(n, std::string("simulation.") + key, msg);
+    }
+  };
+  in_range("sensor_latency", 0.0, 1.0, "s", s.sensor_latency);
+  in_range("sensor_latency_jitter", 0.0, s.sensor_latency, "s (at most simulation.sensor_latency)", s.sensor_latency_jitter);
+  in_range("sensor_noise", 0.0, 0.15, "m (sigma, per axis)", s.sensor_noise);
+  in_range("sensor_velocity_noise", 0.0, 1.5, "m/s (sigma, per axis)", s.sensor_velocity_noise);
+  in_range("sensor_dropout", 0.0, 0.9, "(a fraction of the lists)", s.sensor_dropout);
+  in_range("sensor_miss", 0.0, 0.9, "(a probability per obstacle per list)", s.sensor_miss);
+  in_range("sensor_miss_burst", 1.0, 100.0, "lists", s.sensor_miss_burst);
+  in_range("sensor_max_accel", 0.0, 100.0, "m/s^2", s.sensor_max_accel);
+  if (const YAML::Node n = sim["sensor_seed"]) {
+    const double v = rd.number(n, "simulation.sensor_seed");
+    if (!(v >= 0.0 && v <= 9007199254740992.0 && v == std::floor(v))) {
+      rd.fail(n, "simulation.sensor_seed", "must be a whole number >= 0");
+    }
+    s.sensor_seed = static_cast<std::uint64_t>(v);
+  }
+  if ((s.sensor_latency + s.sensor_latency_jitter) * s.sensor_rate >= static_cast<double>(kSensorInFlight) - 1.0) {
+    rd.fail(sim, "simulation.sensor_latency",
+            "(sensor_latency + sensor_latency_jitter) x sensor_rate: at most " + std::to_string(kSensorInFlight - 2) +
+                " lists in flight");
+  }
 }
 
 // One goal of `targets:`: target's fields, dwell_s, speed_scale, waypoints (a moving goal).
@@ -267,19 +303,16 @@ void parse_root(const Reader& rd, const YAML::Node& root, Scenario& s) {
 
   if (const YAML::Node sim = root["simulation"]) {
     rd.only_keys(sim, "simulation", {"duration", "control_rate", "plant_rate", "max_accel", "settle_time",
-                                           "sensor_rate", "sensor_latency"});
+                                           "sensor_rate", "sensor_latency", "sensor_latency_jitter", "sensor_noise",
+                                           "sensor_velocity_noise", "sensor_dropout", "sensor_miss",
+                                           "sensor_miss_burst", "sensor_max_accel", "sensor_seed"});
     if (sim["duration"]) s.duration = rd.positive(sim["duration"], "simulation.duration");
     if (sim["control_rate"]) s.control_rate = rd.positive(sim["control_rate"], "simulation.control_rate");
     if (sim["plant_rate"]) s.plant_rate = rd.positive(sim["plant_rate"], "simulation.plant_rate");
     if (sim["max_accel"]) s.max_accel = rd.positive(sim["max_accel"], "simulation.max_accel");
     if (sim["settle_time"]) s.settle_time = rd.number(sim["settle_time"], "simulation.settle_time");
     if (sim["sensor_rate"]) s.sensor_rate = rd.positive(sim["sensor_rate"], "simulation.sensor_rate");
-    if (sim["sensor_latency"]) {
-      s.sensor_latency = rd.number(sim["sensor_latency"], "simulation.sensor_latency");
-      if (!(s.sensor_latency >= 0.0 && s.sensor_latency <= 1.0)) {
-        rd.fail(sim["sensor_latency"], "simulation.sensor_latency", "must be in [0, 1] s");
-      }
-    }
+    read_sensor_keys(rd, sim, s);
     const double ratio = s.plant_rate / s.control_rate;
     if (ratio < 1.0 || std::abs(ratio - std::round(ratio)) > 1e-9) {
       rd.fail(sim, "simulation.plant_rate", "must be an integer multiple of control_rate");

@@ -230,6 +230,21 @@ std::string scenario_yaml(const Scenario& s) {
   y += "  plant_rate: " + num(s.plant_rate) + "\n";
   y += "  max_accel: " + num(s.max_accel) + "\n";
   y += "  settle_time: " + num(s.settle_time) + "\n";
+  // The sensor, key by key where it is not the ideal default.
+  const Scenario ideal;
+  const auto sensor_key = [&y](const char* key, double v, double def) {
+    if (v != def) y += std::string("  ") + key + ": " + num(v) + "\n";
+  };
+  sensor_key("sensor_rate", s.sensor_rate, ideal.sensor_rate);
+  sensor_key("sensor_latency", s.sensor_latency, ideal.sensor_latency);
+  sensor_key("sensor_latency_jitter", s.sensor_latency_jitter, ideal.sensor_latency_jitter);
+  sensor_key("sensor_noise", s.sensor_noise, ideal.sensor_noise);
+  sensor_key("sensor_velocity_noise", s.sensor_velocity_noise, ideal.sensor_velocity_noise);
+  sensor_key("sensor_dropout", s.sensor_dropout, ideal.sensor_dropout);
+  sensor_key("sensor_miss", s.sensor_miss, ideal.sensor_miss);
+  sensor_key("sensor_miss_burst", s.sensor_miss_burst, ideal.sensor_miss_burst);
+  sensor_key("sensor_max_accel", s.sensor_max_accel, ideal.sensor_max_accel);
+  if (s.sensor_seed != ideal.sensor_seed) y += "  sensor_seed: " + std::to_string(s.sensor_seed) + "\n";
 
   // The reader starts from the named set (and the VPF baseline with, for table1, its zeta and
   // k), applies planner.overrides to both and planner.vpf_overrides to the VPF set.

@@ -1,6 +1,7 @@
 #pragma once
 // A simulation scenario: the arm's start, the target, the obstacles and how they move, what to
 // measure and how long to run. Loaded from YAML (scenarios/*.yaml; format in docs/scenarios.md).
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -86,6 +87,19 @@ struct Scenario {
   // of every obstacle every 1/sensor_rate s, each pose sensor_latency s old when it arrives.
   double sensor_rate = 30.0;   // Hz (the CAN sensor emulator's default)
   double sensor_latency = 0.0; // s
+  // Imperfect on request (sim/sensor_model.hpp): latency varies uniformly by +- jitter; Gaussian
+  // position and velocity errors (sigma per axis, clipped at 3 sigma); a fraction of lists lost;
+  // misses per obstacle per list, in bursts of sensor_miss_burst lists on average; drawn from
+  // sensor_seed. The firmware is told the truth (its `sensor:` declaration, with the errors' 3
+  // sigma bounds) and sensor_max_accel as the obstacles' declared acceleration.
+  double sensor_latency_jitter = 0.0;  // s
+  double sensor_noise = 0.0;           // m
+  double sensor_velocity_noise = 0.0;  // m/s
+  double sensor_dropout = 0.0;         // fraction of lists
+  double sensor_miss = 0.0;            // probability per obstacle per list that a burst starts
+  double sensor_miss_burst = 3.0;      // lists, on average
+  double sensor_max_accel = 0.0;       // m/s^2 declared to the firmware (0: not declared)
+  std::uint64_t sensor_seed = 1;
 
   // Controller parameters: a named base set ("tuned" or "table1") plus overrides; the VPF
   // baseline uses vpf_baseline() with the same overrides where they apply.

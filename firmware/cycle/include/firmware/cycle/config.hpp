@@ -22,8 +22,10 @@ namespace firmware::cycle {
 // Watchdogs and the fault reaction (docs/firmware.md, "Watchdogs").
 struct WatchdogConfig {
   int feedback_missing_cycles = 3;     // a drive's TPDO missing this many cycles in a row -> stop
-  double sensor_timeout_s = 0.25;      // no obstacle list for this long -> stop
-  double obstacle_stale_s = 0.10;      // a track not updated for this long: last pose, counted stale
+  // 0: derived from the sensor's declaration (sensor_timing below); given, they must be
+  // consistent with it.
+  double sensor_timeout_s = 0.0;       // no obstacle list for this long -> stop
+  double obstacle_stale_s = 0.0;       // a track captured longer ago than this: held, counted stale
   double overrun_tolerance = 0.5;      // a cycle starting later than (1 + this) periods overruns
   int overrun_fault_cycles = 3;        // this many overruns in a row -> stop
   double overrun_max_gap_periods = 4.0;  // one gap this long (in periods) -> stop at once
@@ -35,6 +37,29 @@ struct WatchdogConfig {
   double workspace_radius = 3.0;       // m: obstacle centres farther from the base are invalid
   double max_obstacle_speed = 5.0;     // m/s
   double max_obstacle_size = 2.0;      // m: any size entry above this is invalid
+};
+
+// The obstacle sensor as declared (`sensor:`, docs/firmware.md "Obstacles"): its timing and its
+// errors. The tracker's staleness bound, the sensor watchdog's timeout and the tracks' margins are
+// derived from it. The defaults are an ideal sensor at 30 Hz: no latency, no noise, no margins.
+struct SensorConfig {
+  double rate_hz = 30.0;            // lists per second
+  double latency_s = 0.0;           // capture to arrival, nominal
+  double latency_jitter_s = 0.0;    // the latency varies by up to this either way (<= latency_s)
+  int lost_lists = 2;               // lists in a row that may be lost before a track is stale
+  double noise_m = 0.0;             // bound of a reported position's error
+  double velocity_noise_m_s = 0.0;  // bound of a reported velocity's error
+  double max_speed_m_s = 2.0;       // the obstacles' largest speed (<= watchdog.max_obstacle_speed)
+  double max_accel_m_s2 = 0.0;      // the obstacles' largest acceleration (0: not declared)
+  double max_margin_m = 0.3;        // a track's margin grows to at most this
+  bool estimate_velocity = false;   // `velocity: estimated`: the tracker's own estimate, not the reported one
+};
+
+// What the tracker and the sensor watchdog use, from SensorConfig and the watchdog's overrides.
+struct SensorTiming {
+  double stale_s = 0.1;    // a track whose capture is older: held at its last pose, counted stale
+  double timeout_s = 0.25; // no list arrived for this long: stop
+  bool margins = false;    // the declaration has an error or dynamics: tracks get margins
 };
 
 // The speed-and-separation monitor (docs/firmware.md, "Safety envelope").
@@ -83,6 +108,7 @@ struct Config {
   ivpf::world::Cell cell;  // `cell:` the mounting plane (on, at z = 0, by default)
   ivpf::Parameters params = ivpf::tuned();
   WatchdogConfig watchdog;
+  SensorConfig sensor;
   ivpf::safety::SafetyParameters safety;  // the safety layer under the field (docs/safety.md)
   ivpf::route::RouteParameters route;    // the way round a stall (docs/route.md)
   EnvelopeConfig envelope;
@@ -100,5 +126,11 @@ hal::Result<> apply_joint_limits(const std::array<hal::DriveLimits, kinematics::
 
 // Whether the configuration is usable; the error names the field.
 hal::Result<> validate(const Config& c);
+
+// The derived sensor timing (no heap, noexcept): the staleness bound is the newest list's age at
+// its oldest (latency + jitter + one period) plus lost_lists periods, 0.1 s for the default 30 Hz;
+// the timeout is the longest gap between two arrivals with lost_lists lost (lost_lists + 2 periods
+// + 2 x jitter), at least 0.25 s. A watchdog value given (> 0) is taken instead.
+SensorTiming sensor_timing(const Config& c) noexcept;
 
 }  // namespace firmware::cycle

@@ -73,6 +73,11 @@ struct FaultEvent {
   std::uint32_t detail = 0;     // EMCY code, gap in us, statusword, obstacle id, ...
   State state_before = State::kStartup;
   bool recovery = false;        // true: this event records an operator recovery, not a fault
+  // true: a report, not a fault: an obstacle list arrived older than the stale bound (detail its
+  // age, bound_us the bound, count the late lists so far); at most one a second.
+  bool late_list = false;
+  std::uint32_t bound_us = 0;
+  std::uint32_t count = 0;
 };
 
 struct CycleCounters {
@@ -80,6 +85,8 @@ struct CycleCounters {
   std::uint64_t running_cycles = 0;
   std::uint64_t overruns = 0;
   std::uint64_t stale_obstacle_cycles = 0;   // cycles with at least one stale track
+  std::uint64_t late_lists = 0;              // obstacle lists older than the stale bound on arrival
+  std::uint64_t max_list_age_us = 0;         // the oldest list on arrival (capture to arrival)
   std::uint64_t safety_active_cycles = 0;    // cycles the safety layer changed the field's command
   std::uint64_t safety_relaxed_cycles = 0;   // ... solved without the acceleration limits
   std::uint64_t safety_evade_cycles = 0;     // ... movers faster than the arm: retreat, static rows kept
@@ -171,6 +178,7 @@ class ControlCycle {
 
  private:
   void fault(std::uint64_t now_us, FaultCause c, int joint, std::uint32_t detail) noexcept;
+  void note_list_age(std::uint64_t now_us, std::uint64_t bound_us) noexcept;
   bool check_drives(std::uint64_t now_us, const BusHealth& health) noexcept;  // false: fault raised
   bool feedback_sane(int& bad_joint) const noexcept;
   void write_zero() noexcept;
@@ -224,6 +232,7 @@ class ControlCycle {
   SpscRing<FaultEvent, 32> events_;
   hal::ObstacleList list_{};
   ObstacleTracker tracker_;
+  std::uint64_t late_notice_us_ = 0;  // the last late-list report (0: none yet)
   int consecutive_overruns_ = 0;
   int stop_cycles_ = 0;
   std::uint32_t request_id_ = 0;
