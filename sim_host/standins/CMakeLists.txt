@@ -6,4 +6,5 @@ if(NOT TARGET can_config)
 endif()
 ivpf_library(sim_standins
   SOURCES src/drive_emulator.cpp src/drive_loop.cpp src/sensor_loop.cpp
-  PUBLIC sim::world ivpf::can_device ivpf::can_config ivpf::can_linux)
+  PUBLIC sim::world ivpf::can_device ivpf::can_config ivpf::can_linux
+  PRIVATE firmware::cycle)

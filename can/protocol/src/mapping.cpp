@@ -145,13 +145,15 @@ int encode_obstacle(int slot, std::uint8_t seq, const hal::Obstacle& o, Frame (&
   return 4;
 }
 
-Frame encode_obstacle_end(std::uint8_t seq, std::uint8_t count, std::uint32_t sensor_ms) noexcept {
+Frame encode_obstacle_end(std::uint8_t seq, std::uint8_t count, std::uint32_t sensor_ms, std::uint64_t age_us) noexcept {
   Frame f;
   f.id = kObstacleEndId;
-  f.len = 6;
+  f.len = kObstacleEndLen;
   f.data[0] = seq;
   f.data[1] = count;
   put_u32(f, 2, sensor_ms);
+  const std::uint64_t units = (age_us + 50U) / 100U;  // 0.1 ms, rounded
+  put_u16(f, 6, static_cast<std::uint16_t>(units > kObstacleAgeMax ? kObstacleAgeMax : units));
   return f;
 }
 
@@ -164,7 +166,12 @@ bool ObstacleAssembler::on_frame(const Frame& f, std::uint64_t now_us) noexcept 
     return true;
   }
   if (f.id == kObstacleEndId) {
-    if (f.len != 6 || f.data[1] > hal::kMaxObstacles) {
+    if (f.len == kObstacleEndLenV1) {
+      ++v1_list_ends_;  // an old sensor: no capture age, so no list (named at start-up)
+      ++errors_;
+      return true;
+    }
+    if (f.len != kObstacleEndLen || f.data[1] > hal::kMaxObstacles) {
       ++errors_;
       return true;
     }
@@ -186,6 +193,8 @@ bool ObstacleAssembler::on_frame(const Frame& f, std::uint64_t now_us) noexcept 
     }
     next.count = count;
     next.stamp_us = now_us;
+    const std::uint64_t age_us = static_cast<std::uint64_t>(get_u16(f, 6)) * 100U;
+    next.capture_us = now_us > age_us ? now_us - age_us : 1;
     next.sequence = latest_.sequence + 1;
     next.error_count = errors_;
     latest_ = next;

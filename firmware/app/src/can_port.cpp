@@ -29,7 +29,22 @@ void CanPort::leave(std::uint64_t now_us) noexcept {
   bus_.send_commands(now_us);
 }
 
+namespace {
+
+// An old obstacle sensor on the bus: its lists are refused, and this says why.
+void print_sensor_protocol(std::FILE* out, const can::master::BusMaster& m) {
+  if (m.sensor_v1_list_ends() == 0) return;
+  std::fprintf(out,
+               "%sivpf-fw:   obstacle sensor: %u list-end frames of sensor protocol v1 (6 bytes, no capture age) "
+               "refused: this firmware needs v2 (8 bytes, the list's age at sending: docs/can.md, \"Obstacle sensor "
+               "frames\"); update the sensor's publisher\n",
+               prio(Priority::kErr), m.sensor_v1_list_ends());
+}
+
+}  // namespace
+
 void CanPort::print_start_failure(std::FILE* out) const {
+  print_sensor_protocol(out, bus_.master());
   for (int j = 0; j < hal::kJoints; ++j) {
     const can::master::Cia402Drive& d = bus_.master().drive(j);
     if (d.phase() == can::master::DrivePhase::kFailed) {
@@ -65,6 +80,7 @@ void CanPort::print_counters(std::FILE* out) const {
     std::fprintf(out, "ivpf-fw:   drive %d: emcy %u, heartbeat timeouts %u, feedback timeouts %u, bad frames %u\n", j + 1,
                  d.emcy, d.heartbeat_timeouts, d.feedback_timeouts, d.bad_frames);
   }
+  print_sensor_protocol(out, bus_.master());
 }
 
 }  // namespace firmware::app

@@ -40,7 +40,7 @@ struct E2eOptions {
   std::string fw;        // path of ivpf-fw (default: next to ivpf-sim)
   std::string workdir;   // where the config, telemetry and logs go (default: a temp dir)
   FirmwareRunOptions firmware;  // the bus, time_scale (> 1 in a slow VM: docs/firmware.md, "Timing"), watchdog
-  double sensor_rate = 30.0;
+  double sensor_rate = 0.0;  // 0: the scenario's simulation.sensor_rate
   double duration = 0.0;    // > 0: overrides the scenario's duration (both runs)
   bool compare = false;
   bool json = false;
@@ -89,7 +89,7 @@ struct StandInOptions {
   std::string can = "vcan0";
   double duration = 0.0;
   double time_scale = 1.0;
-  double rate = 30.0;  // e2e-sensor
+  double rate = 0.0;  // e2e-sensor (0: the scenario's simulation.sensor_rate)
   bool commands = false;  // e2e-drives: fault injection on stdin (fault N KIND | clear N | quit)
 };
 using StandIn = Command<StandInOptions>;
@@ -131,11 +131,11 @@ int run_sensor(const StandInOptions& in) {
   standins::SensorLoopOptions o;
   o.who = "ivpf-sim e2e-sensor";
   o.can = in.can;
-  o.rate_hz = in.rate;
+  o.rate_hz = in.rate > 0.0 ? in.rate : s.sensor_rate;
   o.duration_s = in.duration;
   o.time_scale = in.time_scale;
   o.wait_for_motion = true;
-  return standins::run_sensor_loop(s.obstacles, o);
+  return standins::run_sensor_loop(s, o);
 }
 
 // The firmware's exit status (-1: it did not start) after the stand-ins were stopped.
@@ -179,6 +179,7 @@ int run_e2e(const E2eOptions& o) {
     return kExitUsage;
   }
   if (o.duration > 0.0) s.duration = o.duration;
+  if (o.sensor_rate > 0.0) s.sensor_rate = o.sensor_rate;  // both runs and the firmware's declaration
   std::string dir = o.workdir;
   if (dir.empty()) {
     char tmpl[] = "/tmp/ivpf-e2e.XXXXXX";
@@ -257,7 +258,8 @@ void add_e2e_command(CLI::App& app, int& exit_code) {
   c->add_option("--feedback-missing-cycles", o->firmware.feedback_missing_cycles,
                 "Firmware watchdog: cycles without a drive's feedback")
       ->capture_default_str();
-  c->add_option("--sensor-rate", o->sensor_rate, "Sensor publication rate (Hz)")->capture_default_str();
+  c->add_option("--sensor-rate", o->sensor_rate,
+                "Sensor publication rate (Hz; default the scenario's simulation.sensor_rate, as its other sensor keys)");
   c->add_option("--time-scale", o->firmware.time_scale, "Run every process this many times slower (slow VMs)")
       ->capture_default_str();
   c->add_option("--duration", o->duration, "Override the scenario's duration (s, both runs)");

@@ -26,7 +26,7 @@ int run_sensor(const SensorOptions& o) {
   loop.rate_hz = o.rate_hz > 0.0 ? o.rate_hz : s.sensor_rate;
   loop.duration_s = o.duration_s;
   loop.once = o.once;
-  return standins::run_sensor_loop(s.obstacles, loop);
+  return standins::run_sensor_loop(s, loop);
 }
 
 }  // namespace

@@ -2,12 +2,16 @@
 // success, arrival, contacts, clearance and time; threads, shards, JSON records and merging.
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -39,7 +43,24 @@ struct SweepCliOptions {
   double prove_time = 10.0;
   std::vector<std::string> merge;
   std::vector<std::string> families;  // --family NAME
+  // --sensor-*: the simulated sensor of every scene (simulation.sensor_*; NaN: the scene's own).
+  std::vector<std::pair<std::string, double>> sensor;
 };
+
+// The sensor options: --sensor-rate -> simulation.sensor_rate, and so on.
+constexpr const char* kSensorOptions[] = {"rate",           "latency", "latency_jitter", "noise",     "velocity_noise",
+                                          "dropout",        "miss",    "miss_burst",     "max_accel", "seed"};
+constexpr const char* kSensorHelp[] = {
+    "Hz",
+    "s, capture to arrival",
+    "s, +- around the latency",
+    "m, position error sigma per axis",
+    "m/s, velocity error sigma per axis",
+    "fraction of the lists lost",
+    "chance per obstacle per list that a miss burst starts",
+    "lists a miss burst lasts on average",
+    "m/s^2 of the obstacles, as the firmware is told",
+    "the sensor's draws"};
 
 void progress(int done, int total) {
   if (isatty(STDERR_FILENO) == 0) {
@@ -179,6 +200,9 @@ int sweep_cmd(const SweepCliOptions& o) {
   c.threads = o.threads > 0 ? o.threads : static_cast<int>(cores > 0 ? cores : 1);
   c.duration = o.duration;
   if (!parse_set_options("sweep", o.sets, c.sets)) return kExitUsage;
+  for (const auto& [name, value] : o.sensor) {
+    if (!std::isnan(value)) c.sets.emplace_back("simulation.sensor_" + name, value);
+  }
   c.prove_blocked = o.prove_blocked;
   c.prove_time_s = o.prove_time;
   const hal::Result<> valid =
@@ -255,6 +279,15 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--set", opts->sets,
                   "Override one controller parameter in every scene, NAME=VALUE (repeatable; names as in `run --set`: "
                   "the scenario files' planner.overrides, safety.NAME and route.NAME)");
+  opts->sensor.clear();
+  for (const char* name : kSensorOptions) opts->sensor.emplace_back(name, std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t i = 0; i < opts->sensor.size(); ++i) {
+    std::string flag = std::string("--sensor-") + kSensorOptions[i];
+    std::replace(flag.begin(), flag.end(), '_', '-');
+    cmd->add_option(flag, opts->sensor[i].second,
+                    std::string("The simulated sensor of every scene: simulation.sensor_") + kSensorOptions[i] + " (" +
+                        kSensorHelp[i] + "; docs/scenarios.md \"The sensor\")");
+  }
   cmd->add_flag("--prove-blocked", opts->prove_blocked,
                 "Where IVPF or VPF failed on a static family, run informed RRT* with a long budget "
                 "to show whether a collision-free path exists at all");

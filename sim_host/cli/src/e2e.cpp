@@ -10,6 +10,7 @@
 #include "firmware/config/cell_yaml.hpp"
 #include "firmware/config/parameter_yaml.hpp"
 #include "sim/report/run_metrics.hpp"
+#include "sim/sensor_model.hpp"
 
 namespace sim::cli {
 namespace {
@@ -57,6 +58,10 @@ std::string write_firmware_config(const Scenario& s, const FirmwareRunOptions& o
   y << "watchdog:\n  overrun_max_gap_periods: " << num(o.overrun_gap_periods)
     << "\n  overrun_fault_cycles: " << o.overrun_fault_cycles
     << "\n  feedback_missing_cycles: " << o.feedback_missing_cycles << "\n  startup_timeout_s: 10\n";
+  const SensorDeclaration d = sensor_declaration(s);  // the sensor as e2e-sensor runs it
+  y << "sensor:\n  rate_hz: " << num(d.rate_hz) << "\n  latency_s: " << num(d.latency_s)
+    << "\n  latency_jitter_s: " << num(d.latency_jitter_s) << "\n  noise_m: " << num(d.noise_m)
+    << "\n  velocity_noise_m_s: " << num(d.velocity_noise_m_s) << "\n  max_accel_m_s2: " << num(d.max_accel_m_s2) << "\n";
   y << "telemetry:\n  csv: " << dir << "/telemetry.csv\n";
   const std::string path = dir + "/firmware.yaml";
   std::ofstream f(path);

@@ -38,6 +38,10 @@ hal::Result<> sets_valid(const std::vector<std::pair<std::string, double>>& sets
                           "' (names as in the scenario files' planner.overrides, safety.* and route.*)");
     }
   }
+  std::string field;
+  if (const std::string why = sensor_problem(s, field); !why.empty()) {
+    return hal::failure("--set " + field + ": " + why);
+  }
   const char* bad = ivpf::validate(s.params);
   if (bad == nullptr) bad = ivpf::validate(s.vpf_params);
   if (bad == nullptr) bad = ivpf::safety::validate(s.safety);

@@ -25,13 +25,14 @@ firmware::cycle::Config firmware_config(const Scenario& s, Planner planner, Laye
   c.safety = s.safety;
   c.safety.enabled = layers == Layers::kFull;
   c.route = s.route;
-  // The firmware is told the sensor as it is (the errors by their 3 sigma bounds).
-  c.sensor.rate_hz = s.sensor_rate;
-  c.sensor.latency_s = s.sensor_latency;
-  c.sensor.latency_jitter_s = s.sensor_latency_jitter;
-  c.sensor.noise_m = 3.0 * s.sensor_noise;
-  c.sensor.velocity_noise_m_s = 3.0 * s.sensor_velocity_noise;
-  c.sensor.max_accel_m_s2 = s.sensor_max_accel;
+  // The firmware is told the sensor as it is.
+  const SensorDeclaration d = sensor_declaration(s);
+  c.sensor.rate_hz = d.rate_hz;
+  c.sensor.latency_s = d.latency_s;
+  c.sensor.latency_jitter_s = d.latency_jitter_s;
+  c.sensor.noise_m = d.noise_m;
+  c.sensor.velocity_noise_m_s = d.velocity_noise_m_s;
+  c.sensor.max_accel_m_s2 = d.max_accel_m_s2;
   return c;
 }
 

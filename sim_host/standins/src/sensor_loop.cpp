@@ -3,16 +3,21 @@
 
 #include <poll.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
 
 #include "can/protocol/mapping.hpp"
 #include "sim/standins/can_io.hpp"
-#include "sim/sensor.hpp"
+#include "firmware/cycle/config.hpp"
+#include "sim/sensor_model.hpp"
 
 namespace sim::standins {
 namespace {
+
+// An obstacle farther from the base than the firmware accepts is not reported (its default).
+double cycle_watchdog_workspace_radius() { return firmware::cycle::WatchdogConfig{}.workspace_radius; }
 
 // True when a received frame is a non-zero RPDO1 velocity command (the firmware's first running
 // cycle).
@@ -27,20 +32,22 @@ bool motion_command_seen(can::socketcan::Socket& sock) {
   return false;
 }
 
-// One obstacle list at scene time t: the obstacles the frames can carry, then the list's end.
-void publish(const std::vector<ScenarioObstacle>& obstacles, double t, std::uint8_t seq, can::co::FrameSink& sink) {
+// One obstacle list as captured: the obstacles the frames can carry, then the list's end with the
+// sensor's clock at capture (ms) and its age now, at sending.
+void publish(const hal::ObstacleList& l, std::uint64_t now_us, std::uint8_t seq, can::co::FrameSink& sink) {
   int count = 0;
-  for (const ScenarioObstacle& o : obstacles) {
+  for (int i = 0; i < l.count; ++i) {
     can::co::Frame frames[4];
     // Velocities in scene time (m per scene second), as the controller uses them: the
     // firmware's tracker extrapolates over ages in its clock's scene time.
-    const hal::Obstacle h = sensor_obstacle(o, t);
-    const int n = can::co::encode_obstacle(count, seq, h, frames);
+    const int n = can::co::encode_obstacle(count, seq, l.items[static_cast<std::size_t>(i)], frames);
     if (n == 0) continue;  // out of the frame's range at this time: not published
     for (int k = 0; k < n; ++k) sink.send(frames[k]);
     ++count;
   }
-  sink.send(can::co::encode_obstacle_end(seq, static_cast<std::uint8_t>(count), static_cast<std::uint32_t>(t * 1000.0)));
+  const std::uint64_t age = now_us > l.capture_us ? now_us - l.capture_us : 0;
+  sink.send(can::co::encode_obstacle_end(seq, static_cast<std::uint8_t>(count),
+                                         static_cast<std::uint32_t>(l.capture_us / 1000U), age));
 }
 
 }  // namespace
@@ -57,7 +64,7 @@ bool load_sensor_scenario(const char* who, const std::string& path, Scenario& s)
   return true;
 }
 
-int run_sensor_loop(const std::vector<ScenarioObstacle>& obstacles, const SensorLoopOptions& o) {
+int run_sensor_loop(const Scenario& s, const SensorLoopOptions& o) {
   can::socketcan::Socket sock;
   can::socketcan::SocketOptions opts;
   if (o.wait_for_motion) {
@@ -75,7 +82,12 @@ int run_sensor_loop(const std::vector<ScenarioObstacle>& obstacles, const Sensor
   can::co::CandumpLog log{logf, o.can.c_str()};
   SocketSink sink{sock, log};
   install_stop_handlers();
-  std::fprintf(stderr, "%s: %zu obstacles on %s at %.1f Hz\n", o.who, obstacles.size(), o.can.c_str(), o.rate_hz);
+  std::fprintf(stderr, "%s: %zu obstacles on %s at %.1f Hz, latency %.3f s +- %.3f s, noise %.4f m / %.4f m/s, "
+               "dropout %.3f, misses %.3f (bursts of %.1f), seed %llu\n",
+               o.who, s.obstacles.size(), o.can.c_str(), o.rate_hz, s.sensor_latency, s.sensor_latency_jitter,
+               s.sensor_noise, s.sensor_velocity_noise, s.sensor_dropout, s.sensor_miss, s.sensor_miss_burst,
+               static_cast<unsigned long long>(s.sensor_seed));
+  SensorModel model(s, cycle_watchdog_workspace_radius());
   hal::SteadyClock wall;
   const hal::ScaledClock clock{wall, o.time_scale};  // scene time, as the firmware's
   const auto period_us = static_cast<std::uint64_t>(1e6 / o.rate_hz);
@@ -92,23 +104,31 @@ int run_sensor_loop(const std::vector<ScenarioObstacle>& obstacles, const Sensor
     const double t = t_start == 0 ? 0.0 : static_cast<double>(now - t_start) * 1e-6;
     if (o.duration_s > 0.0 && clock.wall_s(t) >= o.duration_s) break;  // the duration in wall time
     if (now >= next_us) {
-      publish(obstacles, t, seq, sink);
-      ++seq;
-      ++published;
-      sock.flush();
-      if (o.once) break;
+      model.capture(t, now);
       next_us += period_us;
       if (next_us < now) next_us = now + period_us;
     }
+    hal::ObstacleList l;
+    bool sent = false;
+    while (model.deliver(now, l)) {
+      publish(l, now, seq, sink);
+      ++seq;
+      ++published;
+      sent = true;
+    }
+    if (sent) sock.flush();
+    if (sent && o.once) break;
     if (t_start == 0) {
       pollfd p{sock.fd(), POLLIN, 0};
       ::poll(&p, 1, 1);  // notice the first command within a millisecond
     } else {
-      clock.sleep_until_us(next_us);
+      clock.sleep_until_us(std::min(next_us, model.next_arrival_us()));
     }
   }
   if (logf != nullptr) std::fclose(logf);
-  std::fprintf(stderr, "%s: %lu lists published, %lu send failures\n", o.who, published, sink.failures);
+  std::fprintf(stderr, "%s: %lu lists published, %u lost (sensor_dropout), %u obstacle reports missed (sensor_miss), "
+               "%lu send failures\n",
+               o.who, published, model.dropped(), model.missed(), sink.failures);
   return EXIT_SUCCESS;
 }
 

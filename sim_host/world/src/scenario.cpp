@@ -52,26 +52,30 @@ std::vector<Waypoint> parse_waypoints(const Reader& rd, const YAML::Node& w, con
   return out;
 }
 
-// simulation.sensor_*: the imperfect sensor (sim/sensor_model.hpp), each in its range.
+// simulation.sensor_*: the imperfect sensor (sim/sensor_model.hpp), each key with its range; the
+// reader and --set (set_scenario_parameter) share them.
+struct SensorKey {
+  const char* key;
+  double lo, hi;
+  const char* unit;
+  double Scenario::*member;
+};
+constexpr SensorKey kSensorKeys[] = {
+    {"sensor_rate", 1.0, 1000.0, "Hz", &Scenario::sensor_rate},
+    {"sensor_latency", 0.0, 1.0, "s", &Scenario::sensor_latency},
+    {"sensor_latency_jitter", 0.0, 1.0, "s (at most simulation.sensor_latency)", &Scenario::sensor_latency_jitter},
+    {"sensor_noise", 0.0, 0.15, "m (sigma, per axis)", &Scenario::sensor_noise},
+    {"sensor_velocity_noise", 0.0, 1.5, "m/s (sigma, per axis)", &Scenario::sensor_velocity_noise},
+    {"sensor_dropout", 0.0, 0.9, "(a fraction of the lists)", &Scenario::sensor_dropout},
+    {"sensor_miss", 0.0, 0.9, "(a probability per obstacle per list)", &Scenario::sensor_miss},
+    {"sensor_miss_burst", 1.0, 100.0, "lists", &Scenario::sensor_miss_burst},
+    {"sensor_max_accel", 0.0, 100.0, "m/s^2", &Scenario::sensor_max_accel},
+};
+
 void read_sensor_keys(const Reader& rd, const YAML::Node& sim, Scenario& s) {
-  const auto in_range = [&](const char* key, double lo, double hi, const char* unit, double& out) {
-    const YAML::Node n = sim[key];
-    if (!n) return;
-    out = rd.number(n, std::string("simulation.") + key);
-    if (!(out >= lo && out <= hi)) {
-      char msg[96];
-      std::snprintf(msg, sizeof msg, "must be in [%g, %g] %s", lo, hi, unit);
-      rd.fail(n, std::string("simulation.") + key, msg);
-    }
-  };
-  in_range("sensor_latency", 0.0, 1.0, "s", s.sensor_latency);
-  in_range("sensor_latency_jitter", 0.0, s.sensor_latency, "s (at most simulation.sensor_latency)", s.sensor_latency_jitter);
-  in_range("sensor_noise", 0.0, 0.15, "m (sigma, per axis)", s.sensor_noise);
-  in_range("sensor_velocity_noise", 0.0, 1.5, "m/s (sigma, per axis)", s.sensor_velocity_noise);
-  in_range("sensor_dropout", 0.0, 0.9, "(a fraction of the lists)", s.sensor_dropout);
-  in_range("sensor_miss", 0.0, 0.9, "(a probability per obstacle per list)", s.sensor_miss);
-  in_range("sensor_miss_burst", 1.0, 100.0, "lists", s.sensor_miss_burst);
-  in_range("sensor_max_accel", 0.0, 100.0, "m/s^2", s.sensor_max_accel);
+  for (const SensorKey& k : kSensorKeys) {
+    if (const YAML::Node n = sim[k.key]) s.*k.member = rd.number(n, std::string("simulation.") + k.key);
+  }
   if (const YAML::Node n = sim["sensor_seed"]) {
     const double v = rd.number(n, "simulation.sensor_seed");
     if (!(v >= 0.0 && v <= 9007199254740992.0 && v == std::floor(v))) {
@@ -79,10 +83,10 @@ void read_sensor_keys(const Reader& rd, const YAML::Node& sim, Scenario& s) {
     }
     s.sensor_seed = static_cast<std::uint64_t>(v);
   }
-  if ((s.sensor_latency + s.sensor_latency_jitter) * s.sensor_rate >= static_cast<double>(kSensorInFlight) - 1.0) {
-    rd.fail(sim, "simulation.sensor_latency",
-            "(sensor_latency + sensor_latency_jitter) x sensor_rate: at most " + std::to_string(kSensorInFlight - 2) +
-                " lists in flight");
+  std::string field;
+  if (const std::string why = sensor_problem(s, field); !why.empty()) {
+    const YAML::Node n = sim[field.substr(std::string("simulation.").size())];
+    rd.fail(n ? n : sim, field, why);
   }
 }
 
@@ -409,7 +413,39 @@ bool use_parameter_set(Scenario& s, const std::string& name) {
   return true;
 }
 
+std::string sensor_problem(const Scenario& s, std::string& field) {
+  for (const SensorKey& k : kSensorKeys) {
+    const double v = s.*k.member;
+    const double hi = k.member == &Scenario::sensor_latency_jitter ? s.sensor_latency : k.hi;
+    if (!(v >= k.lo && v <= hi)) {
+      field = std::string("simulation.") + k.key;
+      char msg[128];
+      std::snprintf(msg, sizeof msg, "must be in [%g, %g] %s", k.lo, hi, k.unit);
+      return msg;
+    }
+  }
+  if ((s.sensor_latency + s.sensor_latency_jitter) * s.sensor_rate >= static_cast<double>(kSensorInFlight) - 1.0) {
+    field = "simulation.sensor_latency";
+    return "(sensor_latency + sensor_latency_jitter) x sensor_rate: at most " + std::to_string(kSensorInFlight - 2) +
+           " lists in flight";
+  }
+  return {};
+}
+
 bool set_scenario_parameter(Scenario& s, const std::string& name, double value) noexcept {
+  if (name.rfind("simulation.", 0) == 0) {
+    for (const SensorKey& k : kSensorKeys) {
+      if (name.compare(11, std::string::npos, k.key) == 0) {
+        s.*k.member = value;
+        return true;
+      }
+    }
+    if (name == "simulation.sensor_seed" && value >= 0.0 && value <= 9007199254740992.0 && value == std::floor(value)) {
+      s.sensor_seed = static_cast<std::uint64_t>(value);
+      return true;
+    }
+    return false;
+  }
   if (name.rfind("safety.", 0) == 0) return ivpf::safety::set_safety_parameter(s.safety, name.c_str() + 7, value);
   if (name.rfind("route.", 0) == 0) return ivpf::route::set_route_parameter(s.route, name.c_str() + 6, value);
   if (!set_parameter(s.params, name, value)) return false;

@@ -8,13 +8,24 @@
 
 namespace sim {
 
+SensorDeclaration sensor_declaration(const Scenario& s) noexcept {
+  SensorDeclaration d;
+  d.rate_hz = s.sensor_rate;
+  d.latency_s = s.sensor_latency;
+  d.latency_jitter_s = s.sensor_latency_jitter;
+  d.noise_m = kSensorErrorBound * s.sensor_noise;
+  d.velocity_noise_m_s = kSensorErrorBound * s.sensor_velocity_noise;
+  d.max_accel_m_s2 = s.sensor_max_accel;
+  return d;
+}
+
 SensorModel::SensorModel(const Scenario& s, double workspace_radius)
     : s_{s}, workspace_radius_{workspace_radius}, rng_{s.sensor_seed}, miss_left_(s.obstacles.size(), 0) {}
 
 double SensorModel::gauss_clipped(double sigma) noexcept {
   if (!(sigma > 0.0)) return 0.0;
   std::normal_distribution<double> n(0.0, sigma);
-  return std::clamp(n(rng_), -3.0 * sigma, 3.0 * sigma);
+  return std::clamp(n(rng_), -kSensorErrorBound * sigma, kSensorErrorBound * sigma);
 }
 
 bool SensorModel::capture(double t_s, std::uint64_t capture_us) noexcept {
@@ -67,6 +78,10 @@ bool SensorModel::capture(double t_s, std::uint64_t capture_us) noexcept {
   ring_[static_cast<std::size_t>((head_ + count_) % kSensorInFlight)] = l;
   ++count_;
   return true;
+}
+
+std::uint64_t SensorModel::next_arrival_us() const noexcept {
+  return count_ == 0 ? ~std::uint64_t{0} : ring_[static_cast<std::size_t>(head_)].stamp_us;
 }
 
 bool SensorModel::deliver(std::uint64_t now_us, hal::ObstacleList& out) noexcept {

@@ -78,8 +78,8 @@ TEST(BusBudget, DefaultBudgetBelow60Percent) {
   std::snprintf(msg, sizeof msg, "6 drives @ 250 Hz + 8 boxes @ 30 Hz + heartbeats: %.2f %% nominal, %.2f %% worst",
                 master::percent(b.nominal), master::percent(b.worst));
   UT_PRINT(msg);
-  DOUBLES_EQUAL(43.46, master::percent(b.nominal), 0.01);
-  DOUBLES_EQUAL(52.70, master::percent(b.worst), 0.01);
+  DOUBLES_EQUAL(43.50, master::percent(b.nominal), 0.01);  // the list end of sensor protocol v2: 8 bytes
+  DOUBLES_EQUAL(52.76, master::percent(b.worst), 0.01);
   CHECK(master::percent(b.worst) < 60.0);
 }
 
@@ -174,8 +174,8 @@ TEST(BusBudget, GivenAllHeartbeatsAndAFullSensorBurstInOneCycleThenTheBurstSpill
   std::snprintf(msg, sizeof msg, "worst 4 ms cycle (+ 8 boxes of the sensor in one burst): %.0f us nominal, %.0f us worst",
                 all.nominal, all.worst);
   UT_PRINT(msg);
-  DOUBLES_EQUAL(5315.0, all.nominal, 0.5);
-  DOUBLES_EQUAL(6445.0, all.worst, 0.5);
+  DOUBLES_EQUAL(5331.0, all.nominal, 0.5);
+  DOUBLES_EQUAL(6465.0, all.worst, 0.5);
   // The sensor's COB-IDs (0x680-0x6C0) lose arbitration to every control frame (0x080-0x206) and
   // win it against the heartbeats (0x701-0x77F): the control frames go first and fit the 4 ms even
   // in the worst case; the burst and the heartbeats behind it slip into the next cycle.

@@ -293,6 +293,24 @@ TEST(ObstacleFrames, SphereAndBoxRoundTrip) {
   CHECK_EQUAL(0U, a.errors());
 }
 
+TEST(ObstacleFrames, GivenTheListsAgeThenTheEndFrameCarriesItAndTheListItsCaptureTime) {
+  // Protocol v2: seq, count, sensor time, age in 0.1 ms (little endian), 8 bytes.
+  const Frame end = can::co::encode_obstacle_end(3, 0, 0x01020304U, 70049);
+  STRCMP_EQUAL("6C0#030004030201BC02", dump(end).c_str());  // 700 x 0.1 ms (70.049 ms rounds to 70.0)
+  can::co::ObstacleAssembler a;
+  CHECK_TRUE(a.on_frame(end, 1000000));
+  CHECK_EQUAL(1000000U, a.latest().stamp_us);
+  CHECK_EQUAL(1000000U - 70000U, a.latest().capture_us);
+  // Saturated at 6.5535 s.
+  STRCMP_EQUAL("6C0#000000000000FFFF", dump(can::co::encode_obstacle_end(0, 0, 0, 9000000)).c_str());
+  // A v1 sensor (6-byte list end, no age): refused, counted by name, no list.
+  can::co::ObstacleAssembler old;
+  CHECK_TRUE(old.on_frame(frame(0x6C0, {0, 0, 0, 0, 0, 0}), 5));
+  CHECK_EQUAL(1U, old.v1_list_ends());
+  CHECK_EQUAL(1U, old.errors());
+  CHECK_EQUAL(0U, old.latest().stamp_us);
+}
+
 TEST(ObstacleFrames, GivenEverySlotAndShapeThenTheCobIdsAreOutsideEveryPredefinedCia301Range) {
   // CiA 301's predefined connection set and restricted ids: NMT 0x000, SYNC/EMCY 0x080-0x0FF, TIME
   // 0x100, PDOs 0x181-0x57F, SDO 0x581-0x67F, restricted 0x6E0-0x6FF, NMT error control 0x701-0x77F,
@@ -342,8 +360,9 @@ TEST(ObstacleFrames, IncompleteOrMixedListsAreCountedAndNotPublished) {
   CHECK_EQUAL(1U, a.errors());
   a.on_frame(frame(0x683, {1, 2}), 3);              // wrong DLC
   a.on_frame(frame(0x683, {1, 9, 0, 0, 0, 0, 0, 0}), 3);  // unknown shape
-  a.on_frame(frame(0x6C0, {1, 17, 0, 0, 0, 0}), 3);  // count > 16
+  a.on_frame(frame(0x6C0, {1, 17, 0, 0, 0, 0, 0, 0}), 3);  // count > 16
   CHECK_EQUAL(4U, a.errors());
+  CHECK_EQUAL(0U, a.v1_list_ends());
   CHECK_FALSE(a.on_frame(frame(0x181, {}), 3));
 }
 

@@ -199,3 +199,79 @@ TEST(FirmwareConfig, ThetaRobTarOriginByItsSpellingOrIndexAndRoundTrips) {
   CHECK_FALSE(firmware::config::set_ivpf_parameter(p, "theta_rob_tar_origin", 2.0));
   CHECK_FALSE(firmware::config::set_ivpf_parameter(p, "theta_rob_tar_origin", 0.5));
 }
+
+TEST(FirmwareConfig, GivenASensorSectionThenItIsReadAndTheTimingDerivedFromIt) {
+  firmware::cycle::Config c;
+  // The default: an ideal sensor at 30 Hz, the staleness bound 0.1 s and the timeout 0.25 s.
+  firmware::cycle::SensorTiming t = firmware::cycle::sensor_timing(c);
+  DOUBLES_EQUAL(0.1, t.stale_s, 1e-12);
+  DOUBLES_EQUAL(0.25, t.timeout_s, 1e-12);
+  CHECK_FALSE(t.margins);
+  std::string err;
+  CHECK_TRUE_TEXT(passed(firmware::config::parse_config(
+                             "sensor: {rate_hz: 15, latency_s: 0.1, latency_jitter_s: 0.02, noise_m: 0.005,\n"
+                             "         velocity_noise_m_s: 0.05, max_speed_m_s: 1.5, max_accel_m_s2: 3,\n"
+                             "         max_margin_m: 0.2, lost_lists: 1, velocity: estimated}\n",
+                             "f.yaml", c),
+                         err),
+                  err.c_str());
+  DOUBLES_EQUAL(15.0, c.sensor.rate_hz, 0.0);
+  DOUBLES_EQUAL(0.02, c.sensor.latency_jitter_s, 0.0);
+  CHECK_EQUAL(1, c.sensor.lost_lists);
+  CHECK_TRUE(c.sensor.estimate_velocity);
+  t = firmware::cycle::sensor_timing(c);
+  // 0.1 + 0.02 + (1 + 1) / 15 s; the timeout max(0.25, 3 / 15 + 0.04).
+  DOUBLES_EQUAL(0.12 + 2.0 / 15.0, t.stale_s, 1e-12);
+  DOUBLES_EQUAL(0.25, t.timeout_s, 1e-12);
+  CHECK_TRUE(t.margins);
+  c.sensor.rate_hz = 5.0;
+  DOUBLES_EQUAL(3.0 / 5.0 + 0.04, firmware::cycle::sensor_timing(c).timeout_s, 1e-12);
+  // Given watchdog values are taken as given.
+  c.watchdog.obstacle_stale_s = 0.5;
+  c.watchdog.sensor_timeout_s = 0.9;
+  DOUBLES_EQUAL(0.5, firmware::cycle::sensor_timing(c).stale_s, 0.0);
+  DOUBLES_EQUAL(0.9, firmware::cycle::sensor_timing(c).timeout_s, 0.0);
+  // Mistakes name the key.
+  CHECK_FALSE(passed(firmware::config::parse_config("sensor: {velocity: guessed}\n", "f.yaml", c), err));
+  STRCMP_EQUAL("f.yaml:1: sensor.velocity: 'guessed': reported (the sensor's) or estimated (the tracker's)", err.c_str());
+  CHECK_FALSE(passed(firmware::config::parse_config("sensor: {latency: 0.1}\n", "f.yaml", c), err));
+  STRCMP_EQUAL("f.yaml:1: sensor.latency: unknown key", err.c_str());
+  CHECK_FALSE(passed(firmware::config::parse_config("sensor: {rate_hz: fast}\n", "f.yaml", c), err));
+  STRCMP_CONTAINS("sensor.rate_hz: expected a finite number, got 'fast'", err.c_str());
+}
+
+TEST(FirmwareConfig, GivenAnInconsistentSensorDeclarationThenTheStartIsRefusedNamingTheKeys) {
+  const auto refused = [](const firmware::cycle::Config& c) {
+    const hal::Result<> r = firmware::cycle::validate(c);
+    CHECK_FALSE(r.ok());
+    return r.ok() ? std::string{} : r.message();
+  };
+  firmware::cycle::Config c;
+  c.sensor.rate_hz = 15.0;
+  c.sensor.latency_s = 0.07;
+  std::string err;
+  CHECK_TRUE_TEXT(passed(firmware::cycle::validate(c), err), err.c_str());  // derived: consistent
+  // The old fixed bound against 15 Hz at 70 ms: every track stale between lists.
+  c.watchdog.obstacle_stale_s = 0.1;
+  STRCMP_EQUAL("watchdog.obstacle_stale_s: 0.100 s is below the newest list's age at its oldest, sensor.latency_s + "
+               "sensor.latency_jitter_s + 1/sensor.rate_hz = 0.137 s: every track would be stale between lists "
+               "(raise it, or leave it out to derive it)",
+               refused(c).c_str());
+  c.watchdog.obstacle_stale_s = 0.0;
+  c.watchdog.sensor_timeout_s = 0.05;
+  STRCMP_CONTAINS("watchdog.sensor_timeout_s: 0.050 s is not above the sensor's longest gap between two lists, "
+                  "1/sensor.rate_hz + 2 x sensor.latency_jitter_s = 0.067 s",
+                  refused(c).c_str());
+  c.watchdog.sensor_timeout_s = 0.0;
+  c.watchdog.startup_timeout_s = 0.1;
+  STRCMP_CONTAINS("watchdog.startup_timeout_s: 0.100 s is not above the first list's arrival", refused(c).c_str());
+  c.watchdog.startup_timeout_s = 5.0;
+  c.sensor.latency_jitter_s = 0.08;
+  STRCMP_CONTAINS("sensor.latency_jitter_s: must be in [0, sensor.latency_s]", refused(c).c_str());
+  c.sensor.latency_jitter_s = 0.0;
+  c.sensor.max_speed_m_s = 9.0;
+  STRCMP_CONTAINS("sensor.max_speed_m_s: must be > 0 and <= watchdog.max_obstacle_speed", refused(c).c_str());
+  c.sensor.max_speed_m_s = 2.0;
+  c.sensor.rate_hz = 0.5;
+  STRCMP_EQUAL("sensor.rate_hz: must be in [1, 1000]", refused(c).c_str());
+}

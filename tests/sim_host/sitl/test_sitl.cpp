@@ -208,6 +208,35 @@ TEST(SoftwareInTheLoop, ASlowSensorStillKeepsTheArmClear) {
   CHECK(m.min_distance_m > 0.0);
 }
 
+TEST(SoftwareInTheLoop, GivenASensorAt15HzWith70msLatencyThenTheFirmwareStartsAndArrives) {
+  // The lists in flight overlap (70 ms > the 66.7 ms period): one in-flight slot had replaced every
+  // list before it arrived, and the firmware never started ("start-up timed out").
+  sim::Scenario s = load("paper_dynamic_1");
+  s.sensor_rate = 15.0;
+  s.sensor_latency = 0.07;
+  const sim::Metrics m = simulate(s, sim::Layers::kFull);
+  LONGS_EQUAL(0, m.layer_counts.faults);
+  CHECK(m.arrived);
+  CHECK_FALSE(m.collision);
+}
+
+TEST(SoftwareInTheLoop, GivenAnImperfectSensorThenTheStaticScenesKeepClearAndTheRunIsTheSameForTheSameSeed) {
+  // (15 Hz, 100 ms, 5 mm, 5 % dropout) on the paper's static scenes: no contact, no fault.
+  for (const char* name : {"paper_static_1", "paper_static_2"}) {
+    sim::Scenario s = load(name);
+    s.sensor_rate = 15.0;
+    s.sensor_latency = 0.1;
+    s.sensor_noise = 0.005 / 3.0;
+    s.sensor_dropout = 0.05;
+    s.sensor_seed = 3;
+    const sim::Metrics a = simulate(s, sim::Layers::kFull);
+    CHECK_TEXT(!a.collision, name);
+    LONGS_EQUAL(0, a.layer_counts.faults);
+    const sim::Metrics b = simulate(s, sim::Layers::kFull);
+    DOUBLES_EQUAL(a.min_distance_m, b.min_distance_m, 0.0);
+    DOUBLES_EQUAL(a.time_s, b.time_s, 0.0);
+  }
+}
 
 // Defined last, so it runs first (CppUTest runs tests in reverse order): the process's first
 // yaml-cpp parse allocates statics that live until exit, which the per-test leak check would

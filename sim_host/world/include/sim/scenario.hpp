@@ -140,8 +140,12 @@ bool set_parameter(ivpf::Parameters& p, const std::string& name, double value) n
 bool use_parameter_set(Scenario& s, const std::string& name);
 
 // Sets a parameter of the scenario's controller by the name --set and the files use: "safety.X"
-// for the safety layer, anything else as set_parameter() (IVPF and, where it applies, VPF).
+// for the safety layer, "route.X" for the way round, "simulation.sensor_X" for the simulated
+// sensor (ranges: sensor_problem), anything else as set_parameter() (IVPF and, where it applies, VPF).
 bool set_scenario_parameter(Scenario& s, const std::string& name, double value) noexcept;
+// Why the scenario's sensor keys are out of range ("must be in [0, 0.9] ..."), with the key in
+// `field`; empty when they are not.
+std::string sensor_problem(const Scenario& s, std::string& field);
 
 // Index of the obstacle called `name`, or -1.
 int find_obstacle(const Scenario& s, const std::string& name) noexcept;

@@ -21,6 +21,20 @@ namespace sim {
 
 // Lists in flight at once: latency x rate below this (the scenario reader checks).
 inline constexpr int kSensorInFlight = 64;
+inline constexpr double kSensorErrorBound = 3.0;  // errors are clipped at this many sigma
+
+// What the firmware is told of the simulated sensor (its `sensor:` declaration, docs/firmware.md):
+// the truth, the errors by their bounds (kSensorErrorBound sigma), the obstacles' acceleration as
+// the scenario declares it. The software-in-the-loop run and `ivpf-sim e2e` both use it.
+struct SensorDeclaration {
+  double rate_hz = 30.0;
+  double latency_s = 0.0;
+  double latency_jitter_s = 0.0;
+  double noise_m = 0.0;
+  double velocity_noise_m_s = 0.0;
+  double max_accel_m_s2 = 0.0;
+};
+SensorDeclaration sensor_declaration(const Scenario& s) noexcept;
 
 class SensorModel {
  public:
@@ -34,6 +48,8 @@ class SensorModel {
   // capture); false when none has.
   bool deliver(std::uint64_t now_us, hal::ObstacleList& out) noexcept;
   [[nodiscard]] bool in_flight() const noexcept { return count_ > 0; }
+  // The oldest list's arrival (UINT64_MAX with none in flight).
+  [[nodiscard]] std::uint64_t next_arrival_us() const noexcept;
 
   [[nodiscard]] std::uint32_t dropped() const noexcept { return dropped_; }
   [[nodiscard]] std::uint32_t missed() const noexcept { return missed_; }

@@ -428,6 +428,8 @@ class BusMaster final : public hal::JointBus, public hal::ObstacleFeed {
   [[nodiscard]] bool awaiting_reply() const noexcept;
   [[nodiscard]] std::uint32_t unknown_frames() const noexcept { return unknown_frames_; }
   [[nodiscard]] std::uint32_t error_count() const noexcept;
+  // Obstacle list ends of sensor protocol v1 (no capture age) refused so far.
+  [[nodiscard]] std::uint32_t sensor_v1_list_ends() const noexcept { return obstacles_.v1_list_ends(); }
   [[nodiscard]] const BusConfig& config() const noexcept { return cfg_; }
 
  private:

@@ -12,7 +12,9 @@
 //   0x690+s velocity:  id u8 | seq u8 | vx,vy,vz i16 (mm/s)                   8 bytes
 //   0x6A0+s size:      id u8 | seq u8 | s0,s1,s2 u16 (0.1 mm)                 8 bytes
 //   0x6B0+s orient.:   qw,qx,qy,qz i16 (1/32767), capsule and box only        8 bytes
-//   0x6C0  list end:   seq u8 | count u8 | sensor time u32 (ms)               6 bytes
+//   0x6C0  list end:   seq u8 | count u8 | sensor time u32 (ms)               8 bytes
+//                      | age u16 (0.1 ms: capture to sending; 0xFFFF: 6.5535 s or more)
+//          Protocol v2. A v1 sensor's list end (6 bytes, no age) is refused and counted by name.
 #include <cstdint>
 
 #include "can/protocol/canopen.hpp"
@@ -81,7 +83,12 @@ inline constexpr double kQuaternionUnit = 1.0 / 32767.0;
 // Returns the number written to `out` (0 when slot is out of range or the obstacle holds
 // non-finite numbers, which are never put on the bus).
 int encode_obstacle(int slot, std::uint8_t seq, const hal::Obstacle& o, Frame (&out)[4]) noexcept;
-Frame encode_obstacle_end(std::uint8_t seq, std::uint8_t count, std::uint32_t sensor_ms) noexcept;
+inline constexpr std::uint8_t kObstacleEndLen = 8;    // protocol v2
+inline constexpr std::uint8_t kObstacleEndLenV1 = 6;  // protocol v1: refused
+inline constexpr double kObstacleAgeUnitS = 1e-4;
+inline constexpr std::uint16_t kObstacleAgeMax = 0xFFFF;
+// `age_us`: the list's age when sent (capture to sending, us), saturated at kObstacleAgeMax units.
+Frame encode_obstacle_end(std::uint8_t seq, std::uint8_t count, std::uint32_t sensor_ms, std::uint64_t age_us = 0) noexcept;
 
 // Assembles obstacle frames into lists. Feed every frame; a list is published into `latest()` at
 // each end frame whose slots 0..count-1 all arrived complete with the same sequence number.
@@ -91,6 +98,8 @@ class ObstacleAssembler {
   bool on_frame(const Frame& f, std::uint64_t now_us) noexcept;
   [[nodiscard]] const hal::ObstacleList& latest() const noexcept { return latest_; }
   [[nodiscard]] std::uint32_t errors() const noexcept { return errors_; }
+  // List ends of protocol v1 (6 bytes, no capture age) seen: an old sensor, refused.
+  [[nodiscard]] std::uint32_t v1_list_ends() const noexcept { return v1_list_ends_; }
 
  private:
   static constexpr std::uint8_t kPose = 1, kVel = 2, kSize = 4, kOrient = 8;
@@ -102,6 +111,7 @@ class ObstacleAssembler {
   std::array<Slot, hal::kMaxObstacles> slots_{};
   hal::ObstacleList latest_{};
   std::uint32_t errors_ = 0;
+  std::uint32_t v1_list_ends_ = 0;
 };
 
 }  // namespace can::co

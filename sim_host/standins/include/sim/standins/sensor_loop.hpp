@@ -1,6 +1,6 @@
 #pragma once
-// The one sensor loop of the CAN stand-ins: a scenario's obstacles (sim::sensor_obstacle at scene
-// time t) published in the sensor frames of docs/can.md at a fixed rate until stopped or for a
+// The one sensor loop of the CAN stand-ins: a scenario's obstacles (sim::SensorModel, as the
+// software-in-the-loop run's sensor) published in the sensor frames of docs/can.md at a fixed rate until stopped or for a
 // duration. `ivpf-sim sensor` starts the scene at once; `ivpf-sim e2e` (its e2e-sensor process)
 // holds it at t = 0 until the firmware's first motion command.
 #include <string>
@@ -25,7 +25,10 @@ struct SensorLoopOptions {
 // stderr, when it does not load or has more obstacles than the sensor frames carry.
 bool load_sensor_scenario(const char* who, const std::string& path, Scenario& s);
 
-// Runs the sensor on the bus; returns EXIT_SUCCESS, or EXIT_FAILURE when the bus cannot be opened.
-int run_sensor_loop(const std::vector<ScenarioObstacle>& obstacles, const SensorLoopOptions& o);
+// Runs the sensor on the bus: the scenario's obstacles through its sensor model
+// (sim/sensor_model.hpp: latency, jitter, noise, dropout, misses, seed), each list sent when it
+// arrives with its age at sending in the list end (protocol v2); returns EXIT_SUCCESS, or
+// EXIT_FAILURE when the bus cannot be opened.
+int run_sensor_loop(const Scenario& s, const SensorLoopOptions& o);
 
 }  // namespace sim::standins
