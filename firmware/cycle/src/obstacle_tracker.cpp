@@ -145,7 +145,10 @@ int ObstacleTracker::build(std::uint64_t now_us, const TrackPolicy& p, ivpf::Ste
     if (!t.used) continue;
     const hal::Obstacle& o = t.o;
     const ivpf::Vec3 p0(o.position_m[0], o.position_m[1], o.position_m[2]);
-    const ivpf::Vec3 v(o.velocity_m_s[0], o.velocity_m_s[1], o.velocity_m_s[2]);
+    ivpf::Vec3 v(o.velocity_m_s[0], o.velocity_m_s[1], o.velocity_m_s[2]);
+    // A reported speed within the declared velocity noise is not told apart from standing still:
+    // taken as 0 (the margin's velocity-noise term covers what it may be).
+    if (p.margins && !p.estimate_velocity && v.norm() <= p.velocity_noise_m_s) v.setZero();
     const std::uint64_t age_us = now_us > t.capture_us ? now_us - t.capture_us : 0;
     const double age_s = static_cast<double>(age_us) * 1e-6;
     ivpf::Obstacle& out = in.obstacles[static_cast<std::size_t>(n)];

@@ -116,8 +116,17 @@ SweepScene sweep_scene(const SweepConfig& c, int index) {
   if (c.duration > 0.0) {
     s.scenario.duration = c.duration;
   }
+  bool sensor_set = false;
+  bool seed_set = false;
   for (const auto& [name, value] : c.sets) {
     set_scenario_parameter(s.scenario, name, value);  // checked by validate_sweep_config
+    sensor_set = sensor_set || name.rfind("simulation.sensor_", 0) == 0;
+    seed_set = seed_set || name == "simulation.sensor_seed";
+  }
+  // An imperfect sensor draws per scene, from the sweep's seed and the scene's index (unless
+  // --sensor-seed fixes it): the same scene gets the same lists whatever the threads or shards.
+  if (sensor_set && !seed_set) {
+    s.scenario.sensor_seed = (static_cast<std::uint64_t>(c.seed) << 32U) + static_cast<std::uint64_t>(index) + 1U;
   }
   return s;
 }

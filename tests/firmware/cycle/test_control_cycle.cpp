@@ -445,6 +445,11 @@ TEST(ControlCycleHeap, NoAllocationOverThousandsOfCycles) {
   box.shape = hal::ObstacleShape::kBox;
   box.position_m = {0.3, 0.3, 0.2};
   box.size_m = {0.05, 0.1, 0.2};
+  // A declared imperfect sensor: margins on every track and the tracker's own velocity estimate.
+  rig.cfg.sensor.noise_m = 0.005;
+  rig.cfg.sensor.velocity_noise_m_s = 0.05;
+  rig.cfg.sensor.max_accel_m_s2 = 2.0;
+  rig.cfg.sensor.estimate_velocity = true;
   rig.make();
   rig.step();
   firmware::cycle::TelemetryRing* ring = new firmware::cycle::TelemetryRing;
@@ -506,6 +511,36 @@ TEST(ControlCycleHeap, NoAllocationOverThousandsOfCycles) {
   if (ivpf::test::alloc_counting_available()) {
     CHECK_EQUAL(0U, st.allocations);
   }
+}
+
+TEST(ControlCycleObstacles, GivenAListOlderThanTheBoundOnArrivalThenItIsCountedAndReportedOnceASecond) {
+  Rig rig;
+  rig.make();
+  for (int i = 0; i < 10; ++i) rig.step();  // running
+  firmware::cycle::FaultEvent e;
+  while (rig.cc->pop_event(e)) {
+  }
+  // From now on every list arrives 130 ms after its capture: older than the 0.1 s bound.
+  for (int i = 0; i < 400; ++i) {  // 1.6 s
+    rig.world();
+    rig.feed.list.capture_us = rig.feed.list.stamp_us - 130000;
+    rig.cc->cycle(rig.now);
+    rig.now += rig.period;
+  }
+  CHECK(rig.cc->counters().late_lists >= 40);  // a list every 8 cycles
+  CHECK_EQUAL(130000U, rig.cc->counters().max_list_age_us);
+  int reports = 0;
+  while (rig.cc->pop_event(e)) {
+    if (!e.late_list) continue;
+    ++reports;
+    CHECK_EQUAL(130000U, e.detail);
+    CHECK_EQUAL(100000U, e.bound_us);
+    CHECK(e.count >= 1U);
+  }
+  CHECK_EQUAL(2, reports);  // at its first, and a second later
+  // Its tracks are stale from the start (held), and the arm keeps running.
+  CHECK_EQUAL(static_cast<int>(State::kRunning), static_cast<int>(rig.cc->state()));
+  CHECK(rig.cc->counters().stale_obstacle_cycles > 300);
 }
 
 TEST(ControlCycleObstacles, AListStampedAfterTheCycleTimeIsFresh) {

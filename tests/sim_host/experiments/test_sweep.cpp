@@ -400,3 +400,43 @@ TEST(SweepRun, ExportedScenesReproduceTheirRuns) {
   }
   std::filesystem::remove_all(dir);
 }
+
+// Given an imperfect sensor (15 Hz, 100 ms, 5 mm sigma, 5 % of the lists lost) on every scene of
+// the static families (wall, clutter, wall behind, between, rotated boxes, table), with every
+// layer: no static contact, and each scene draws its own sensor errors, the same on every run.
+TEST(SweepRun, GivenAnImperfectSensorThenStaticScenesGiveNoStaticContact) {
+  sim::experiments::SweepConfig c;
+  c.seed = 11;
+  c.n = 12;
+  c.planners = {sim::Planner::kIvpf};
+  c.layers = sim::Layers::kFull;
+  c.threads = 2;
+  c.families = {sim::experiments::SweepFamily::kWall,        sim::experiments::SweepFamily::kClutter,
+                sim::experiments::SweepFamily::kWallBehind,  sim::experiments::SweepFamily::kBetween,
+                sim::experiments::SweepFamily::kRotatedBoxes, sim::experiments::SweepFamily::kTableTarget};
+  c.sets = {{"simulation.sensor_rate", 15.0},
+            {"simulation.sensor_latency", 0.1},
+            {"simulation.sensor_noise", 0.005},
+            {"simulation.sensor_dropout", 0.05}};
+  std::string err;
+  CHECK_TEXT(passed(sim::experiments::validate_sweep_config(c), err), err.c_str());
+  const sim::experiments::SweepScene a = sim::experiments::sweep_scene(c, 0);
+  const sim::experiments::SweepScene b = sim::experiments::sweep_scene(c, 1);
+  DOUBLES_EQUAL(15.0, a.scenario.sensor_rate, 0.0);
+  CHECK(a.scenario.sensor_seed != b.scenario.sensor_seed);
+  const std::vector<sim::experiments::SweepRecord> runs = sim::experiments::run_sweep(c, nullptr);
+  int moved = 0;
+  for (const sim::experiments::SweepRecord& r : runs) {
+    if (!r.valid) continue;
+    LONGS_EQUAL_TEXT(0, r.result.metrics.contacts_static, sim::experiments::to_string(r.family));
+    LONGS_EQUAL(0, r.result.metrics.layer_counts.faults);
+    moved += r.result.metrics.path_length_m > 0.05 ? 1 : 0;
+  }
+  CHECK(moved >= 10);
+  const std::vector<sim::experiments::SweepRecord> again = sim::experiments::run_sweep(c, nullptr);
+  STRCMP_EQUAL(sim::experiments::sweep_to_json(c, runs).dump().c_str(), sim::experiments::sweep_to_json(c, again).dump().c_str());
+  // Out of range: refused naming the key.
+  c.sets.emplace_back("simulation.sensor_dropout", 1.5);
+  CHECK_FALSE(passed(sim::experiments::validate_sweep_config(c), err));
+  CHECK_TEXT(contains(err, "simulation.sensor_dropout: must be in [0, 0.9]"), err.c_str());
+}
