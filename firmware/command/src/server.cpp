@@ -132,10 +132,18 @@ hal::Result<> CommandServer::open(const ServerOptions& o) {
 }
 
 void CommandServer::run(const std::atomic<bool>& run) {
-  while (run.load()) {
+  const auto now_us = [] {
     const auto now = std::chrono::steady_clock::now().time_since_epoch();
-    poll_once(static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(now).count()), 20);
-  }
+    return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(now).count());
+  };
+  while (run.load()) poll_once(now_us(), 20);
+  finish(now_us());
+}
+
+void CommandServer::finish(std::uint64_t now_us) {
+  if (listen_fd_ < 0) return;
+  broadcast_news(now_us);
+  for (const auto& c : clients_) flush(*c);  // what the socket takes now; the rest is lost with it
 }
 
 void CommandServer::send(Client& c, const std::string& line, bool droppable) {

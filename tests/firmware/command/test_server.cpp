@@ -173,6 +173,29 @@ TEST(CommandServer, GivenAReachableGoto_ThenTheCycleTakesItAndTheSubscriberSeesI
   ::close(watcher);
 }
 
+TEST(CommandServer, GivenAnArrivalAfterTheLastPoll_WhenTheServerFinishes_ThenTheSubscriberStillSeesIt) {
+  // ivpf-fw under exit_on_arrival: the cycle ends in the cycle of the last arrival, before the
+  // server's next round; its last round (finish) must still tell the subscriber.
+  ServerRig rig;
+  rig.feed.list.items[0].position_m = {-0.6, -0.6, 0.9};
+  rig.step();
+  const int watcher = rig.connect_client();
+  STRCMP_CONTAINS("\"ok\":true", ask(rig, watcher, R"({"cmd":"subscribe","events":true})").c_str());
+  const ivpf::Vec3 goal = rig.tool() + ivpf::Vec3(0.05, 0.0, 0.0);
+  STRCMP_CONTAINS("\"ok\":true", ask(rig, watcher, std::string(R"({"cmd":"goto","position":)") + vec(goal) + "}").c_str());
+  for (int i = 0; i < 1500; ++i) rig.follow();  // no poll: the arrival waits in the event ring
+  CHECK_EQUAL(1U, rig.cc->counters().goals_arrived);
+  std::string pending;
+  for (const std::string& e : lines(watcher, pending)) CHECK(e.find("\"arrived\"") == std::string::npos);
+  rig.server->finish(rig.server_now);
+  bool arrived = false;
+  for (const std::string& e : lines(watcher, pending)) {
+    arrived = arrived || e.find("\"event\":\"arrived\",\"goal\":1") != std::string::npos;
+  }
+  CHECK(arrived);
+  ::close(watcher);
+}
+
 TEST(CommandServer, GivenAnUnreachableOrBlockedGoal_ThenRejectedByNameAndNothingHandedIn) {
   ServerRig rig;  // the sphere (r 8 cm) at (0.45, 0.1, 0.4)
   rig.step();

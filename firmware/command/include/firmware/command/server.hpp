@@ -55,8 +55,13 @@ class CommandServer {
   // One round: the cycle's news (status, events) to subscribers, then up to timeout_ms waiting
   // for clients; `now_us` (a monotonic clock's) paces the telemetry.
   void poll_once(std::uint64_t now_us, int timeout_ms);
-  // poll_once every 20 ms until `run` is false (the server thread).
+  // poll_once every 20 ms until `run` is false (the server thread), then finish().
   void run(const std::atomic<bool>& run);
+  // The last round, after the cycle has ended: its news since the last poll (an arrival that ended
+  // the run under exit_on_arrival, the last state change) to the subscribers, without waiting for
+  // anyone. Without it a client waiting for that arrival (`ivpf-ctl queue --wait`) would see the
+  // socket close instead.
+  void finish(std::uint64_t now_us);
 
   [[nodiscard]] const ServerCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] int clients() const noexcept { return static_cast<int>(clients_.size()); }
