@@ -46,6 +46,9 @@ if(TARGET ivpf-sim)
   ivpf_add_test(NAME test_sim_cmd_fk SOURCES cli/test_cmd_fk.cpp LIBS kinematics_kdl_oracle)
   # `ivpf-sim distance`.
   ivpf_add_test(NAME test_sim_cmd_distance SOURCES cli/test_cmd_distance.cpp LIBS nlohmann_json::nlohmann_json)
+  # `ivpf-sim e2e`'s task: the firmware's configuration, the goals file, ivpf-ctl's lines, the
+  # legs' metrics and their comparison (no bus: fw_e2e_vcan runs the processes).
+  ivpf_add_test(NAME test_sim_e2e SOURCES cli/test_e2e.cpp LIBS sim_cli_e2e firmware::config)
   foreach(t test_sim_cmd_fk test_sim_cmd_distance)
     target_compile_definitions(${t} PRIVATE IVPF_SIM_BINARY="$<TARGET_FILE:ivpf-sim>")
     add_dependencies(${t} ivpf-sim)

@@ -356,7 +356,10 @@ class Tool {
       const json j = json::parse(line, nullptr, false);
       if (!j.is_object() || !j.contains("event")) continue;
       const std::string ev = j.value("event", "");
-      if (common.json_out) std::fprintf(out_, "%s\n", line.c_str());
+      if (common.json_out) {  // as it happens: a script reading the lines, or killing the client, has them all
+        std::fprintf(out_, "%s\n", line.c_str());
+        std::fflush(out_);
+      }
       if (ev == "state") {
         const std::string st = j.value("state", "");
         if (st == "stopping" || st == "stopped" || st == "start-failed") {

@@ -274,10 +274,45 @@ for f in "$eds_dir"/*.eds "$eds_dir"/*.dcf; do
 done
 [ "$found" -gt 0 ] || echo "e2e_vcan: *** SKIPPED: the real drives' files (../shared/eds) are absent"
 
-for s in ${IVPF_E2E_LIST:-paper_dynamic_1 paper_dynamic_2}; do
+# The paper's runs, then a task (docs/operate.md): task_three_goals' three goals queued by
+# ivpf-ctl over the firmware's command socket while the sensor publishes a sphere coming down
+# through the second leg's way; each leg's arrival (yes/no, time) compared with the in-process run.
+for s in ${IVPF_E2E_LIST:-paper_dynamic_1 paper_dynamic_2 task_three_goals}; do
   echo "e2e_vcan: $s"
-  "$bin/ivpf-sim" e2e "$scenarios/$s.yaml" --can vcan0 --fw "$bin/ivpf-fw" --compare --time-scale "$scale" --duration "$duration" \
+  "$bin/ivpf-sim" e2e "$scenarios/$s.yaml" --can vcan0 --fw "$bin/ivpf-fw" --ctl "$bin/ivpf-ctl" --compare \
+    --time-scale "$scale" --duration "$duration" \
     --overrun-gap-periods "$gap" --overrun-fault-cycles "$overruns" --feedback-missing-cycles "$missing" || rc=1
 done
+
+# A task with a goal the firmware refuses (1.1 m from the base, docs/operate.md's example): the
+# queue is refused as a whole, e2e names the refusal and fails, and the firmware is ended at once
+# (bounded: 60 s of wall time beyond the start-up's).
+echo "e2e_vcan: a task with an unreachable goal"
+cat > /tmp/task_unreachable.yaml <<EOF2
+name: task_unreachable
+robot:
+  start_deg: [275, 167.5, 57, 240, 82.5, 75]
+  hand: fine
+  fingers: closed
+targets:
+  - position: [0.40, -0.20, 0.35]
+  - position: [1.1, 0.0, 0.3]
+  - position: [0.35, 0.15, 0.40]
+obstacles:
+  - {name: B, type: sphere, position: [0.45, 0.12, 0.28], radius: 0.05}
+simulation:
+  duration: 5
+EOF2
+t0=$(now_cs)
+"$bin/ivpf-sim" e2e /tmp/task_unreachable.yaml --can vcan0 --fw "$bin/ivpf-fw" --ctl "$bin/ivpf-ctl" --time-scale "$scale" \
+  --overrun-gap-periods "$gap" --overrun-fault-cycles "$overruns" --feedback-missing-cycles "$missing" >/tmp/task_unreachable.log 2>&1
+st=$?
+waited=$(( ($(now_cs) - t0) / 100 ))
+grep -E "rejected|ivpf-ctl|exit status" /tmp/task_unreachable.log
+if [ "$st" -eq 0 ]; then echo "e2e_vcan: FAIL: a task with an unreachable goal: exit status 0"; rc=1; fi
+grep -q "the firmware rejected the task: unreachable: goals\[1\]: goal \[1.1000,0.0000,0.3000\]: unreachable" /tmp/task_unreachable.log ||
+  { echo "e2e_vcan: FAIL: the refusal is not named"; tail -20 /tmp/task_unreachable.log; rc=1; }
+if [ "$waited" -gt $((10 * scale + 120)) ]; then echo "e2e_vcan: FAIL: the refused task took ${waited} s of wall time"; rc=1; fi
+echo "e2e_vcan: a task with an unreachable goal: exit status $st after ${waited} s of wall time"
 echo "e2e_vcan: exit status $rc"
 exit $rc

@@ -134,3 +134,28 @@ TEST(ScenarioTask, GivenATask_WhenTheFieldAloneRuns_ThenTheRunSaysItCannot) {
   CHECK_FALSE(m.arrived);
   STRCMP_CONTAINS("a task (targets:) runs through the firmware's layers only", m.note.c_str());
 }
+
+TEST(ScenarioTask, GivenTheTaskOfTheBusRun_ThenEveryLegArrivesWithoutContactOrStall) {
+  // scenarios/task_three_goals.yaml, which fw_e2e_vcan runs on the bus and compares with this
+  // run: its header's figures (three legs, no contact, no route, sphere A delaying leg 2).
+  sim::Scenario s;
+  std::string err;
+  CHECK_TEXT(passed(sim::load_scenario(std::string(IVPF_SCENARIO_DIR) + "/task_three_goals.yaml", s), err), err.c_str());
+  sim::sitl::RunOptions o;
+  o.record = false;
+  const sim::Metrics m = sim::sitl::run(s, sim::Planner::kIvpf, o).metrics;
+  CHECK_TEXT(m.note.empty(), m.note.c_str());
+  CHECK(m.arrived);
+  CHECK_FALSE(m.collision);
+  CHECK_EQUAL(3U, m.legs.size());
+  for (const sim::LegMetrics& l : m.legs) {
+    CHECK(l.arrived);
+    CHECK_EQUAL(0, l.contacts);
+  }
+  CHECK_EQUAL(0, m.layer_counts.route_plans);
+  DOUBLES_EQUAL(1.904, m.legs[0].time_s, 0.02);
+  DOUBLES_EQUAL(2.640, m.legs[1].time_s, 0.02);  // 1.68 s without A
+  DOUBLES_EQUAL(1.572, m.legs[2].time_s, 0.02);
+  DOUBLES_EQUAL(0.0124, m.min_d1_m, 0.002);
+  DOUBLES_EQUAL(0.0254, m.min_d2_m, 0.002);
+}
