@@ -220,15 +220,22 @@ int run_task(const E2eOptions& o, const Scenario& s, pid_t firmware, const std::
     client = spawn({ctl, "--socket", sock, "--json", "queue", goals, "--wait"}, true, dir + "/ctl.jsonl");
     if (client < 0) run.why = "cannot start " + ctl;
   }
-  // Until both have ended.
+  // Until both have ended. A process sent SIGTERM that is still there 30 s later gets SIGKILL.
   const double task_limit_s = (s.duration + kTaskHoldMarginS) * scale + 60.0;
   const Clock::time_point started = Clock::now();
-  Clock::time_point ended{};  // when the first of the two ended
-  bool fw_termed = false;
-  bool ctl_termed = false;
+  Clock::time_point ended{};     // when the first of the two ended
+  Clock::time_point fw_term{};   // when the firmware was sent SIGTERM
+  Clock::time_point ctl_term{};  // and ivpf-ctl
+  const auto term = [](pid_t pid, Clock::time_point& at) {
+    if (at == Clock::time_point{}) {
+      ::kill(pid, SIGTERM);
+      at = Clock::now();
+    } else if (wall_since(at) > 30.0) {
+      ::kill(pid, SIGKILL);
+    }
+  };
   if (client < 0 && fw_status < 0) {  // no task: the firmware is ended
-    ::kill(firmware, SIGTERM);
-    fw_termed = true;
+    term(firmware, fw_term);
     ended = Clock::now();
   }
   while (fw_status < 0 || (client > 0 && run.ctl_status < 0)) {
@@ -236,24 +243,22 @@ int run_task(const E2eOptions& o, const Scenario& s, pid_t firmware, const std::
     if (client > 0 && run.ctl_status < 0) run.ctl_status = reap(client);
     const bool ctl_done = client < 0 || run.ctl_status >= 0;
     if ((fw_status >= 0 || ctl_done) && ended == Clock::time_point{}) ended = Clock::now();
-    if (fw_status < 0 && ctl_done && !fw_termed) {
+    if (fw_status < 0 && ctl_done) {
       // All arrived: the firmware's own exit, settle_s after the last arrival (and 30 s of wall
       // time); otherwise the task is over now.
       const bool arrived = run.ctl_status == 0;
-      if (!arrived || wall_since(ended) > s.settle_time * scale + 30.0) {
-        ::kill(firmware, SIGTERM);
-        fw_termed = true;
+      if (!arrived || fw_term != Clock::time_point{} || wall_since(ended) > s.settle_time * scale + 30.0) {
+        term(firmware, fw_term);
       }
     }
-    if (fw_status >= 0 && !ctl_done && !ctl_termed && wall_since(ended) > 10.0) {
-      ::kill(client, SIGTERM);  // the socket closed and ivpf-ctl did not notice
-      ctl_termed = true;
+    if (fw_status >= 0 && !ctl_done && (ctl_term != Clock::time_point{} || wall_since(ended) > 10.0)) {
+      term(client, ctl_term);  // the socket closed and ivpf-ctl did not notice
     }
-    if (wall_since(started) > task_limit_s && !fw_termed) {
-      run.why = "the task did not end within " + std::to_string(task_limit_s) + " s of wall time";
-      ::kill(firmware, SIGTERM);
-      fw_termed = true;
-      ended = Clock::now();
+    if (fw_status < 0 && (fw_term != Clock::time_point{} || wall_since(started) > task_limit_s)) {
+      if (fw_term == Clock::time_point{}) {
+        run.why = "the task did not end within " + std::to_string(task_limit_s) + " s of wall time";
+      }
+      term(firmware, fw_term);
     }
     ::usleep(50000);
   }
@@ -409,9 +414,12 @@ int run_e2e(const E2eOptions& o) {
   }
   // The run itself succeeds when the firmware ran to its end (arrival is the controller's
   // business and is compared, not required: the parameters are the scenario's). A task also
-  // fails when the firmware stopped in it or a backstop ended it.
+  // fails when a goal was abandoned or the firmware stopped in it (ivpf-ctl's 1 and 3; 4 is the
+  // socket closing at the firmware's duration, whose legs are compared), or a backstop ended it.
   int rc = fw_status == 0 ? kExitOk : kExitFailure;
-  if (task && (!log.stopped.empty() || !run.why.empty())) rc = kExitFailure;
+  if (task && (run.ctl_status == 1 || run.ctl_status == 3 || !log.stopped.empty() || !run.why.empty())) {
+    rc = kExitFailure;
+  }
   if (o.compare) {
     sitl::RunOptions ro;
     ro.record = false;
