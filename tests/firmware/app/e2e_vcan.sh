@@ -314,5 +314,19 @@ grep -q "the firmware rejected the task: unreachable: goals\[1\]: goal \[1.1000,
   { echo "e2e_vcan: FAIL: the refusal is not named"; tail -20 /tmp/task_unreachable.log; rc=1; }
 if [ "$waited" -gt $((10 * scale + 120)) ]; then echo "e2e_vcan: FAIL: the refused task took ${waited} s of wall time"; rc=1; fi
 echo "e2e_vcan: a task with an unreachable goal: exit status $st after ${waited} s of wall time"
+
+# An imperfect sensor on the bus (docs/scenarios.md, "The sensor"): paper_dynamic_2 with the sensor
+# at 30 Hz, 60 ms latency, 2 mm noise (seed 1). e2e-sensor runs the same sensor model as the
+# in-process run and puts each list's age in its list end (sensor protocol v2); the firmware is
+# told the sensor (its `sensor:` section) and extrapolates from the capture. The two runs draw the
+# same errors but not at the same scene times (the bus sensor captures from its own start), which
+# moves a run as another seed does: in process, seeds 1-3 agree within 12 ms of arrival time, 1.2
+# mm of clearance and 4.5 mm of path, inside the comparison's tolerances.
+echo "e2e_vcan: paper_dynamic_2 with an imperfect sensor"
+sed 's/^simulation:/simulation:\n  sensor_rate: 30\n  sensor_latency: 0.06\n  sensor_noise: 0.002\n  sensor_seed: 1/' \
+  "$scenarios/paper_dynamic_2.yaml" > /tmp/paper_dynamic_2_sensor.yaml
+grep -q "sensor_latency: 0.06" /tmp/paper_dynamic_2_sensor.yaml || { echo "e2e_vcan: FAIL: the sensor keys were not added"; rc=1; }
+"$bin/ivpf-sim" e2e /tmp/paper_dynamic_2_sensor.yaml --can vcan0 --fw "$bin/ivpf-fw" --compare --time-scale "$scale" \
+  --duration "$duration" --overrun-gap-periods "$gap" --overrun-fault-cycles "$overruns" --feedback-missing-cycles "$missing" || rc=1
 echo "e2e_vcan: exit status $rc"
 exit $rc
