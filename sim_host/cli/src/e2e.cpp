@@ -88,7 +88,8 @@ std::string write_firmware_config(const Scenario& s, const FirmwareRunOptions& o
   const SensorDeclaration d = sensor_declaration(s);  // the sensor as e2e-sensor runs it
   y << "sensor:\n  rate_hz: " << num(d.rate_hz) << "\n  latency_s: " << num(d.latency_s)
     << "\n  latency_jitter_s: " << num(d.latency_jitter_s) << "\n  noise_m: " << num(d.noise_m)
-    << "\n  velocity_noise_m_s: " << num(d.velocity_noise_m_s) << "\n  max_accel_m_s2: " << num(d.max_accel_m_s2) << "\n";
+    << "\n  velocity_noise_m_s: " << num(d.velocity_noise_m_s) << "\n  max_accel_m_s2: " << num(d.max_accel_m_s2)
+    << "\n  lost_lists: " << d.lost_lists << "\n";
   y << "telemetry:\n  csv: " << dir << "/telemetry.csv\n";
   const std::string path = dir + "/firmware.yaml";
   std::ofstream f(path);

@@ -33,6 +33,7 @@ firmware::cycle::Config firmware_config(const Scenario& s, Planner planner, Laye
   c.sensor.noise_m = d.noise_m;
   c.sensor.velocity_noise_m_s = d.velocity_noise_m_s;
   c.sensor.max_accel_m_s2 = d.max_accel_m_s2;
+  c.sensor.lost_lists = d.lost_lists;
   return c;
 }
 

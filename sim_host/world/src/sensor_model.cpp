@@ -16,6 +16,10 @@ SensorDeclaration sensor_declaration(const Scenario& s) noexcept {
   d.noise_m = kSensorErrorBound * s.sensor_noise;
   d.velocity_noise_m_s = kSensorErrorBound * s.sensor_velocity_noise;
   d.max_accel_m_s2 = s.sensor_max_accel;
+  if (s.sensor_dropout > 0.0) {
+    const int runs = static_cast<int>(std::ceil(std::log(1e-6) / std::log(s.sensor_dropout)));
+    d.lost_lists = std::clamp(runs - 1, 2, 10);
+  }
   return d;
 }
 

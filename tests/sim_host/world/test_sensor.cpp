@@ -219,3 +219,16 @@ TEST(SensorModel, GivenOutOfRangeSensorKeysThenTheScenarioNamesThem) {
   STRCMP_CONTAINS("simulation.sensor_bogus: unknown key",
                   parse_error(std::string(kHead) + "simulation: {sensor_bogus: 1}\n").c_str());
 }
+
+TEST(SensorModel, GivenADropoutThenTheDeclarationAllowsTheLossesItWillHave) {
+  sim::Scenario s;
+  CHECK_EQUAL(2, sim::sensor_declaration(s).lost_lists);  // lossless: the firmware's default
+  s.sensor_dropout = 0.05;
+  CHECK_EQUAL(4, sim::sensor_declaration(s).lost_lists);  // 0.05^5 = 3e-7 < 1e-6 < 0.05^4
+  s.sensor_dropout = 0.1;
+  CHECK_EQUAL(5, sim::sensor_declaration(s).lost_lists);
+  s.sensor_dropout = 0.9;
+  CHECK_EQUAL(10, sim::sensor_declaration(s).lost_lists);  // at most the firmware's 10
+  s.sensor_noise = 0.004;
+  DOUBLES_EQUAL(0.012, sim::sensor_declaration(s).noise_m, 1e-15);  // the 3 sigma bound
+}

@@ -33,6 +33,9 @@ struct SensorDeclaration {
   double noise_m = 0.0;
   double velocity_noise_m_s = 0.0;
   double max_accel_m_s2 = 0.0;
+  // Lists in a row it may lose: enough that a longer run of losses has a chance below 1e-6 per
+  // list at its dropout (at least the firmware's default, 2): 4 at 5 %, 5 at 10 %.
+  int lost_lists = 2;
 };
 SensorDeclaration sensor_declaration(const Scenario& s) noexcept;
 
