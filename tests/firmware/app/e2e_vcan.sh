@@ -132,13 +132,17 @@ resets=$(grep -c 'in Fault at start-up: 0x8130 (heartbeat or life guard error): 
 echo "e2e_vcan: restart after kill -9: $resets of 6 drives found in Fault (0x8130) and reset"
 [ "$resets" = 6 ] || { echo "e2e_vcan: FAIL: the restart did not reset all six drives' 0x8130"; rc=1; }
 echo "fault 3 fault" >&3  # drive 3 to Fault, EMCY 0x4210: the running controller stops (latched)
-# Waits up to 2 s of scene time for the stop line.
+# Waits up to 2 s of scene time for the stop line. The drive sends its EMCY and then reports Fault
+# in its statusword; which of the two the cycle sees first depends on how the guest schedules the
+# frames' arrival (beside stress-ng the EMCY came first in one run of three), and either is the
+# drive's fault: the stop must name joint 3 and one of them.
+stop_re="STOP: (drive in Fault|EMCY received), joint 3"
 waited=0
-while ! grep -q "STOP: drive in Fault, joint 3" /tmp/restart_2.log && [ "$waited" -lt $((10 * scale)) ]; do
+while ! grep -qE "$stop_re" /tmp/restart_2.log && [ "$waited" -lt $((10 * scale)) ]; do
   sleep 0.2; waited=$((waited + 1))
 done
 grep "STOP: " /tmp/restart_2.log
-grep -q "STOP: drive in Fault, joint 3" /tmp/restart_2.log ||
+grep -qE "$stop_re" /tmp/restart_2.log ||
   { echo "e2e_vcan: FAIL: no stop on drive 3's injected fault"; tail -5 /tmp/restart_2.log; tail -5 /tmp/restart_drives.log; rc=1; }
 kill -9 "$fw_pid"; wait "$fw_pid" 2>/dev/null
 drives_alone
