@@ -122,7 +122,7 @@ hal::Result<> consistent_sensor(const Config& c) {
                   w.sensor_timeout_s, gap);
     return hal::Error{"", "watchdog.sensor_timeout_s", msg};
   }
-  const double first = s.latency_s + s.latency_jitter_s + 1.0 / s.rate_hz;
+  const double first = newest;  // the first list's arrival at its latest: the same sum
   if (w.startup_timeout_s <= first) {
     std::snprintf(msg, sizeof msg,
                   "%.3f s is not above the first list's arrival at its latest, sensor.latency_s + "
