@@ -286,15 +286,13 @@ void ControlCycle::run(std::uint64_t now_us) noexcept {
   // A list received after this cycle's SYNC time (frames collected within the cycle) has age 0.
   const std::uint64_t last_list = tracker_.last_list_us();
   const std::uint64_t silent_us = now_us > last_list ? now_us - last_list : 0;
-  const SensorTiming timing = sensor_timing(cfg_);
-  if (cfg_.watchdog.require_sensor &&
-      (last_list == 0 || silent_us > static_cast<std::uint64_t>(std::llround(timing.timeout_s * 1e6)))) {
+  if (cfg_.watchdog.require_sensor && (last_list == 0 || silent_us > sensor_timeout_us_)) {
     fault(now_us, FaultCause::kSensorSilent, -1, static_cast<std::uint32_t>(silent_us / 1000U));
     write_zero();
     return;
   }
   for (int j = 0; j < hal::kJoints; ++j) in_.q[j] = fb_.joints[static_cast<std::size_t>(j)].position_rad;
-  const int stale = tracker_.build(now_us, track_policy(cfg_), in_);
+  const int stale = tracker_.build(now_us, policy_, in_);
   if (stale > 0) ++counters_.stale_obstacle_cycles;
   record_.stale = static_cast<std::uint8_t>(stale);
   ivpf::append_cell_shapes(model_.cell, in_);  // the cell's fixed shapes after the tracks, static
@@ -361,6 +359,8 @@ const CycleRecord& ControlCycle::cycle(std::uint64_t now_us, const BusHealth& he
   record_.cycle = counters_.cycles;
   record_.t_us = now_us;
   ++counters_.cycles;
+  policy_ = track_policy(cfg_);
+  sensor_timeout_us_ = static_cast<std::uint64_t>(std::llround(sensor_timing(cfg_).timeout_s * 1e6));
 
   // Cycle overrun: this cycle started too long after the previous one.
   if (prev_now_us_ != 0 && now_us > prev_now_us_) {
@@ -385,12 +385,11 @@ const CycleRecord& ControlCycle::cycle(std::uint64_t now_us, const BusHealth& he
   take_goal_commands(now_us);
   if (feed_.read(list_) || list_.stamp_us != 0) {
     const std::uint32_t lists_before = tracker_.lists();
-    const TrackPolicy policy = track_policy(cfg_);
-    const ObstacleCheck oc = tracker_.update(list_, cfg_.watchdog, policy);
+    const ObstacleCheck oc = tracker_.update(list_, cfg_.watchdog, policy_);
     if (oc != ObstacleCheck::kOk && state_ == State::kRunning) {
       fault(now_us, FaultCause::kInvalidObstacle, -1, static_cast<std::uint32_t>(oc));
     }
-    if (tracker_.lists() != lists_before) note_list_age(now_us, policy.stale_us);
+    if (tracker_.lists() != lists_before) note_list_age(now_us, policy_.stale_us);
   }
   counters_.obstacle_lists = tracker_.lists();
 

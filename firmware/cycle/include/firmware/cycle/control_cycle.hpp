@@ -233,6 +233,9 @@ class ControlCycle {
   hal::ObstacleList list_{};
   ObstacleTracker tracker_;
   std::uint64_t late_notice_us_ = 0;  // the last late-list report (0: none yet)
+  // The tracker's policy and the sensor timeout, from the configuration once per cycle.
+  TrackPolicy policy_{};
+  std::uint64_t sensor_timeout_us_ = 250000;
   int consecutive_overruns_ = 0;
   int stop_cycles_ = 0;
   std::uint32_t request_id_ = 0;
